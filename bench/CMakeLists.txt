@@ -1,0 +1,2 @@
+add_executable(smoothing_bench smoothing_bench.cc)
+target_link_libraries(smoothing_bench PRIVATE divelab_kinematics benchmark::benchmark)

@@ -1,0 +1,58 @@
+# divelab configuration: every key, its default, its unit and what it trades off.
+# A config file may set any subset; unknown keys are errors.
+
+athlete:
+  body_mass_kg: 70         # kg, 15..200: the diver's body mass
+  sex: male                # male | female: selects the de Leva table
+  facing: auto             # auto | positive_x | negative_x: the way the diver faces
+                           #   (auto: where the toes point); sets the sign of joint angles
+
+anthropometrics:
+  table: dempster          # dempster (Dempster via Winter, the thesis's) | de_leva (de Leva 1996, by sex)
+  hand_knuckle_fraction: 0.57  # 0.3..1: knuckle position on wrist -> fingertip (fingers
+                           #   extended); the tables' hand ends at the knuckle, ours at the fingertip
+
+input:
+  min_confidence: 0.2      # 0..1: samples with lower landmark confidence count as missing
+  max_gap_s: 0.1           # s, 0..1: longest run of missing samples bridged by the smoother;
+                           #   longer gaps are an error naming the landmark and frames
+
+smoothing:
+  method: spline           # spline (quintic, GCVSPL-style) | butterworth (4th-order zero lag)
+  spline:
+    criterion: gcv         # gcv (generalised cross-validation) | known_variance | fixed
+    noise_sd_m: 0.002      # m, > 0: noise standard deviation, for criterion known_variance
+    fixed_cutoff_hz: 6     # Hz, > 0: for criterion fixed, the smoothing as an equivalent
+                           #   low-pass cut-off (lambda = 1 / (h (2 pi f)^6), h = mean step)
+    lambda_s5: 0           # s^5, >= 0: for criterion fixed, lambda itself (0: use fixed_cutoff_hz)
+    min_cutoff_fraction: 0.0033333333333333335  # of the sampling rate: strongest smoothing searched
+    max_cutoff_fraction: 0.5  # of the sampling rate: weakest smoothing searched
+  butterworth:
+    cutoff: residual       # residual (Winter's residual analysis) | fixed
+    cutoff_hz: 6           # Hz: the cut-off when cutoff is fixed
+    residual_min_hz: 0.5   # Hz: lowest cut-off examined by the residual analysis
+    residual_max_hz: 0     # Hz: highest cut-off examined (0: a quarter of the sampling rate)
+    residual_fit_from_fraction: 0.6  # 0..1: the noise line is fitted above this part of the range
+
+phases:
+  toe_height_on_board_m: 0  # m, 0..0.1: height of the toe landmark above the board surface when
+                           #   the foot stands on it (0 for a toe-tip marker, ~0.015 for a pose
+                           #   model's foot-index point); touchdown is interpolated at this height
+  toe_contact_height_m: 0.03  # m: the feet count as on the board while the lower toe is within
+                           #   this of its on-board height (board tip if tracked, else y = 0)
+  takeoff_acceleration_tolerance_m_per_s2: 1  # m/s^2: take-off is where the contact force
+                           #   (CG acceleration above free fall) falls to zero; used when the recoil
+                           #   shows more than this excess, otherwise the toes alone decide
+  min_contact_frames: 3    # frames, >= 2: shortest run that counts as board contact
+
+flight:
+  min_frames: 5            # frames, >= 3: fewest flight samples for the parabola fit
+  skip_frames: 1           # frames, 0..20: samples ignored right after take-off
+
+estimation:
+  segment_masses: true     # estimate the five segment masses from the flight phase
+  mass_bound_fraction: 0.25  # 0..1: each mass stays within this fraction of its table value
+  use_horizontal: true     # also require constant horizontal CG velocity in flight
+  apply_segment_masses: false  # use the estimated masses for the CG and everything after
+  board: true              # estimate board stiffness and effective mass (needs board_tip_y_m)
+  board_edge_frames: 2     # frames, 0..20: contact samples ignored at touchdown and take-off

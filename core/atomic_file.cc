@@ -1,0 +1,50 @@
+#include "core/atomic_file.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "core/error.h"
+
+namespace divelab {
+
+void WriteFileAtomically(const std::filesystem::path& path, std::string_view content) {
+  const std::filesystem::path tmp =
+      path.string() + ".tmp-" + std::to_string(static_cast<long>(::getpid()));
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (f == nullptr) {
+    throw Error(std::string("cannot create output file: ") + std::strerror(errno),
+                {.file = path.string()}, "check that the output folder exists and is writable");
+  }
+  const size_t written = std::fwrite(content.data(), 1, content.size(), f);
+  const bool flushed = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
+  const bool closed = std::fclose(f) == 0;
+  if (written != content.size() || !flushed || !closed) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw Error("could not write the whole file (disk full?)", {.file = path.string()},
+                "free some space or choose another --out folder");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw Error("cannot move the finished file into place: " + ec.message(),
+                {.file = path.string()});
+  }
+}
+
+void EnsureDirectory(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(dir, ec)) return;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    throw Error("cannot create the output folder: " + ec.message(), {.file = dir.string()},
+                "choose a writable --out folder");
+  }
+}
+
+}  // namespace divelab

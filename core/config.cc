@@ -1,0 +1,258 @@
+#include "core/config.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <functional>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace divelab {
+namespace {
+
+std::string Join(const std::string& prefix, const std::string& key) {
+  return prefix.empty() ? key : prefix + "." + key;
+}
+
+std::string ScalarText(const YAML::Node& node) {
+  if (node.IsScalar()) return node.Scalar();
+  if (node.IsSequence()) return "a list";
+  if (node.IsMap()) return "a map";
+  return "nothing";
+}
+
+}  // namespace
+
+std::unique_ptr<Config> Config::Load(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw Error("config file not found", {.file = path.string()},
+                "give an existing YAML file with --config (see configs/default.yaml)");
+  }
+  try {
+    YAML::Node root = YAML::LoadFile(path.string());
+    if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+    if (!root.IsMap()) {
+      throw Error("a config file must be a YAML map of sections", {.file = path.string()});
+    }
+    return std::unique_ptr<Config>(new Config(root, path.string()));
+  } catch (const YAML::Exception& e) {
+    throw Error("YAML syntax error: " + e.msg, {.file = path.string(), .line = e.mark.line + 1},
+                "fix the YAML at that line");
+  }
+}
+
+std::unique_ptr<Config> Config::Empty() {
+  return std::unique_ptr<Config>(new Config(YAML::Node(YAML::NodeType::Map), "(defaults)"));
+}
+
+std::unique_ptr<Config> Config::FromString(const std::string& text,
+                                           const std::string& source_name) {
+  try {
+    YAML::Node root = YAML::Load(text);
+    if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+    if (!root.IsMap()) throw Error("a config must be a YAML map", {.file = source_name});
+    return std::unique_ptr<Config>(new Config(root, source_name));
+  } catch (const YAML::Exception& e) {
+    throw Error("YAML syntax error: " + e.msg, {.file = source_name, .line = e.mark.line + 1});
+  }
+}
+
+ConfigSection Config::Root() { return ConfigSection(this, root_, ""); }
+
+void Config::Record(const std::string& dotted_key, const YAML::Node& value) {
+  read_keys_.insert(dotted_key);
+  // Rebuild the nested map of the effective configuration.
+  YAML::Node node = effective_;
+  std::vector<std::string> parts;
+  std::stringstream ss(dotted_key);
+  for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    if (!node[parts[i]]) node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+    node.reset(node[parts[i]]);
+  }
+  node[parts.back()] = value;
+}
+
+void Config::Fail(const std::string& dotted_key, const YAML::Node& at,
+                  const std::string& message) const {
+  throw Error(message, {.file = source_name_, .line = at.Mark().line + 1, .key = dotted_key},
+              "see configs/default.yaml for the keys, their units and ranges");
+}
+
+void Config::CheckNoUnknownKeys() const {
+  std::function<void(const YAML::Node&, const std::string&)> walk = [&](const YAML::Node& node,
+                                                                        const std::string& prefix) {
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const std::string key = Join(prefix, it->first.as<std::string>());
+      // A section counts as known when any key below it was read or it was read itself.
+      if (it->second.IsMap() && !read_keys_.contains(key)) {
+        bool any_below = false;
+        for (const auto& k : read_keys_) {
+          if (k.starts_with(key + ".")) any_below = true;
+        }
+        if (!any_below) {
+          throw Error("unknown config section",
+                      {.file = source_name_, .line = it->first.Mark().line + 1, .key = key},
+                      "check the spelling against configs/default.yaml");
+        }
+        walk(it->second, key);
+      } else if (!read_keys_.contains(key)) {
+        throw Error("unknown config key",
+                    {.file = source_name_, .line = it->first.Mark().line + 1, .key = key},
+                    "check the spelling against configs/default.yaml");
+      }
+    }
+  };
+  walk(root_, "");
+}
+
+int Config::LineOf(const std::string& dotted_key) const {
+  YAML::Node node = root_;
+  std::stringstream ss(dotted_key);
+  int line = -1;
+  for (std::string part; std::getline(ss, part, '.');) {
+    if (!node.IsMap() || !node[part]) return line;
+    node.reset(node[part]);
+    line = node.Mark().line + 1;
+  }
+  return line;
+}
+
+std::string Config::EffectiveYaml() const {
+  YAML::Emitter out;
+  out << effective_;
+  return std::string(out.c_str()) + "\n";
+}
+
+ConfigSection ConfigSection::Section(const std::string& key) const {
+  const auto child = Lookup(key);
+  if (child && !child->IsMap()) {
+    config_->Fail(Path(key), *child, "expected a map of keys, got " + ScalarText(*child));
+  }
+  return ConfigSection(config_, child ? *child : YAML::Node(YAML::NodeType::Map), Path(key));
+}
+
+std::string ConfigSection::Path(const std::string& key) const { return Join(prefix_, key); }
+
+std::optional<YAML::Node> ConfigSection::Lookup(const std::string& key) const {
+  if (!node_.IsMap()) return std::nullopt;
+  // operator[] on a const node does not insert.
+  const YAML::Node& const_node = node_;
+  YAML::Node child = const_node[key];
+  if (!child.IsDefined() || child.IsNull()) return std::nullopt;
+  return child;
+}
+
+bool ConfigSection::Has(const std::string& key) const { return Lookup(key).has_value(); }
+
+double ConfigSection::GetDouble(const std::string& key, double default_value) const {
+  const auto found = Lookup(key);
+  const YAML::Node n = found.value_or(YAML::Node());
+  double value = default_value;
+  if (found) {
+    if (!n.IsScalar()) config_->Fail(Path(key), n, "expected a number, got " + ScalarText(n));
+    try {
+      value = n.as<double>();
+    } catch (const YAML::Exception&) {
+      config_->Fail(Path(key), n, fmt::format("expected a number, got '{}'", n.Scalar()));
+    }
+    if (!std::isfinite(value)) {
+      config_->Fail(Path(key), n, fmt::format("expected a finite number, got '{}'", n.Scalar()));
+    }
+  }
+  config_->Record(Path(key), YAML::Node(value));
+  return value;
+}
+
+int ConfigSection::GetInt(const std::string& key, int default_value) const {
+  const auto found = Lookup(key);
+  const YAML::Node n = found.value_or(YAML::Node());
+  int value = default_value;
+  if (found) {
+    try {
+      if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+      value = n.as<int>();
+    } catch (const YAML::Exception&) {
+      config_->Fail(Path(key), n, fmt::format("expected a whole number, got '{}'", ScalarText(n)));
+    }
+  }
+  config_->Record(Path(key), YAML::Node(value));
+  return value;
+}
+
+bool ConfigSection::GetBool(const std::string& key, bool default_value) const {
+  const auto found = Lookup(key);
+  const YAML::Node n = found.value_or(YAML::Node());
+  bool value = default_value;
+  if (found) {
+    try {
+      if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+      value = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      config_->Fail(Path(key), n, fmt::format("expected true or false, got '{}'", ScalarText(n)));
+    }
+  }
+  config_->Record(Path(key), YAML::Node(value));
+  return value;
+}
+
+std::string ConfigSection::GetString(const std::string& key,
+                                     const std::string& default_value) const {
+  const auto found = Lookup(key);
+  const YAML::Node n = found.value_or(YAML::Node());
+  std::string value = default_value;
+  if (found) {
+    if (!n.IsScalar()) config_->Fail(Path(key), n, "expected text, got " + ScalarText(n));
+    value = n.Scalar();
+  }
+  config_->Record(Path(key), YAML::Node(value));
+  return value;
+}
+
+std::string ConfigSection::GetEnum(const std::string& key, const std::string& default_value,
+                                   const std::vector<std::string>& allowed) const {
+  const std::string value = GetString(key, default_value);
+  for (const auto& a : allowed) {
+    if (a == value) return value;
+  }
+  config_->Fail(Path(key), Lookup(key).value_or(YAML::Node()),
+                fmt::format("'{}' is not one of: {}", value, fmt::join(allowed, ", ")));
+}
+
+std::vector<double> ConfigSection::GetDoubleList(const std::string& key,
+                                                 const std::vector<double>& default_value) const {
+  const auto found = Lookup(key);
+  const YAML::Node n = found.value_or(YAML::Node());
+  std::vector<double> value = default_value;
+  if (found) {
+    if (!n.IsSequence()) config_->Fail(Path(key), n, "expected a list of numbers");
+    value.clear();
+    for (const auto& item : n) {
+      try {
+        value.push_back(item.as<double>());
+      } catch (const YAML::Exception&) {
+        config_->Fail(Path(key), item,
+                      fmt::format("expected a number, got '{}'", ScalarText(item)));
+      }
+    }
+  }
+  YAML::Node seq(YAML::NodeType::Sequence);
+  for (double v : value) seq.push_back(v);
+  seq.SetStyle(YAML::EmitterStyle::Flow);
+  config_->Record(Path(key), seq);
+  return value;
+}
+
+void RethrowWithConfigLocation(const Error& error, const Config& config) {
+  Error e = error;
+  if (!error.context().key.empty() && error.context().file.empty()) {
+    e.WithFile(config.source_name());
+    const int line = config.LineOf(error.context().key);
+    if (line > 0) e.WithLine(line);
+  }
+  throw e;
+}
+
+}  // namespace divelab

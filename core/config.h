@@ -1,0 +1,96 @@
+// Reading YAML configuration into Options structs.
+//
+// A Config is one loaded file. Stages read their options through a
+// ConfigSection (a map inside the file), giving each key its default. Every
+// key read is recorded, with its effective value, so that
+//   * keys nobody asked for are reported as unknown (with their line), and
+//   * the effective configuration (defaults included) can be written as run.yaml.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace divelab {
+
+class Config;
+
+/// A view on one YAML map of a Config, addressed by a dotted key prefix.
+class ConfigSection {
+ public:
+  /// The nested map `key`; an absent key gives an empty section.
+  ConfigSection Section(const std::string& key) const;
+
+  double GetDouble(const std::string& key, double default_value) const;
+  int GetInt(const std::string& key, int default_value) const;
+  bool GetBool(const std::string& key, bool default_value) const;
+  std::string GetString(const std::string& key, const std::string& default_value) const;
+  /// A string that must be one of `allowed`.
+  std::string GetEnum(const std::string& key, const std::string& default_value,
+                      const std::vector<std::string>& allowed) const;
+  std::vector<double> GetDoubleList(const std::string& key,
+                                    const std::vector<double>& default_value) const;
+  bool Has(const std::string& key) const;
+
+  /// The full dotted key of `key` inside this section, e.g. "smoothing.spline.criterion".
+  std::string Path(const std::string& key) const;
+
+ private:
+  friend class Config;
+  ConfigSection(Config* config, YAML::Node node, std::string prefix)
+      : config_(config), node_(std::move(node)), prefix_(std::move(prefix)) {}
+  /// The value of `key`, or nullopt when absent or null.
+  std::optional<YAML::Node> Lookup(const std::string& key) const;
+
+  Config* config_;
+  YAML::Node node_;
+  std::string prefix_;
+};
+
+/// One configuration file (or an empty one), with the bookkeeping of what was read.
+class Config {
+ public:
+  /// Loads `path`; throws divelab::Error on a missing file or a YAML syntax error.
+  static std::unique_ptr<Config> Load(const std::filesystem::path& path);
+  /// An empty configuration: every key takes its default.
+  static std::unique_ptr<Config> Empty();
+  /// Parses YAML text; `source_name` is used in error messages.
+  static std::unique_ptr<Config> FromString(const std::string& text,
+                                            const std::string& source_name);
+
+  ConfigSection Root();
+
+  /// Throws divelab::Error for the first key in the file that no stage read.
+  void CheckNoUnknownKeys() const;
+  /// The 1-based line of a dotted key in the file, or -1.
+  int LineOf(const std::string& dotted_key) const;
+  const std::string& source_name() const { return source_name_; }
+
+  /// The effective configuration: every key read, with its value or default.
+  std::string EffectiveYaml() const;
+
+ private:
+  friend class ConfigSection;
+  Config(YAML::Node root, std::string source_name)
+      : root_(std::move(root)), source_name_(std::move(source_name)) {}
+  void Record(const std::string& dotted_key, const YAML::Node& value);
+  [[noreturn]] void Fail(const std::string& dotted_key, const YAML::Node& at,
+                         const std::string& message) const;
+
+  YAML::Node root_;
+  std::string source_name_;
+  std::set<std::string> read_keys_;
+  YAML::Node effective_ = YAML::Node(YAML::NodeType::Map);
+};
+
+/// Adds the file name and line of `error.context().key` to a validation error
+/// thrown by an Options::Check(), then rethrows it.
+[[noreturn]] void RethrowWithConfigLocation(const class Error& error, const Config& config);
+
+}  // namespace divelab

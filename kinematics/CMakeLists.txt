@@ -1,0 +1,11 @@
+add_library(divelab_kinematics
+  angles.cc
+  estimation.cc
+  flight.cc
+  kinematics.cc
+  landmark_track.cc
+  phases.cc
+  segment_model.cc
+  smoothing.cc
+)
+target_link_libraries(divelab_kinematics PUBLIC divelab_core nlohmann_json::nlohmann_json)

@@ -1,0 +1,183 @@
+#include "kinematics/landmark_track.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/csv.h"
+#include "core/error.h"
+
+namespace divelab::kinematics {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+const std::array<std::string, 6> kSuffixes = {"_x_m", "_y_m", "_conf", "_x_px", "_y_px", "_filled"};
+
+LandmarkTrack FromTable(const CsvTable& table) {
+  LandmarkTrack track;
+  track.source = table.source;
+  const auto time_col = table.Column("time_s");
+  if (!time_col) {
+    throw Error("missing column 'time_s'", {.file = table.source, .line = table.header_line},
+                "the first columns are frame (optional) and time_s (seconds)");
+  }
+  const auto frame_col = table.Column("frame");
+  const auto board_col = table.Column("board_tip_y_m");
+
+  // Every other column must be <landmark><suffix>.
+  for (size_t c = 0; c < table.header.size(); ++c) {
+    const std::string& name = table.header[c];
+    if (name == "time_s" || name == "frame" || name == "board_tip_y_m" || name == "board_tip_x_m") {
+      continue;
+    }
+    bool ok = false;
+    for (const auto& suffix : kSuffixes) {
+      if (name.size() > suffix.size() && name.ends_with(suffix)) {
+        const std::string lm = name.substr(0, name.size() - suffix.size());
+        if (!LandmarkFromName(lm)) {
+          throw Error(fmt::format("unknown landmark '{}' in column '{}'", lm, name),
+                      {.file = table.source, .line = table.header_line},
+                      "landmarks are ear_r, shoulder_r, elbow_r, wrist_r, fingertip_r, "
+                      "shoulder_l, elbow_l, wrist_l, fingertip_l, hip_r, knee_r, ankle_r, toe_r, "
+                      "knee_l, ankle_l, toe_l");
+        }
+        ok = true;
+        break;
+      }
+    }
+    if (!ok) {
+      throw Error(fmt::format("unknown column '{}'", name),
+                  {.file = table.source, .line = table.header_line},
+                  "columns are time_s, frame, <landmark>_x_m, <landmark>_y_m, <landmark>_conf "
+                  "and board_tip_y_m");
+    }
+  }
+
+  std::array<size_t, kLandmarkCount> xc{}, yc{};
+  std::array<std::optional<size_t>, kLandmarkCount> cc{};
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    const std::string base(LandmarkName(static_cast<Landmark>(l)));
+    const auto x = table.Column(base + "_x_m");
+    const auto y = table.Column(base + "_y_m");
+    if (!x || !y) {
+      throw Error(fmt::format("missing column '{}'", base + (x ? "_y_m" : "_x_m")),
+                  {.file = table.source, .line = table.header_line},
+                  "every landmark needs both _x_m and _y_m columns (cells may be empty)");
+    }
+    xc[l] = *x;
+    yc[l] = *y;
+    cc[l] = table.Column(base + "_conf");
+  }
+
+  const size_t n = table.rows.size();
+  if (n < kMinimumFrames) {
+    throw Error(
+        fmt::format("only {} frames; the kinematics stage needs at least {}", n, kMinimumFrames),
+        {.file = table.source}, "give a longer recording");
+  }
+  track.time_s.resize(n);
+  track.frame.resize(n);
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    track.x_m[l].assign(n, kNaN);
+    track.y_m[l].assign(n, kNaN);
+    track.confidence[l].assign(n, 0.0);
+  }
+  if (board_col) track.board_tip_y_m.assign(n, kNaN);
+
+  for (size_t r = 0; r < n; ++r) {
+    const int line = table.line_numbers[r];
+    const auto t = ParseCsvNumber(table, r, *time_col);
+    if (!t) {
+      throw Error("time_s is empty", {.file = table.source, .line = line, .key = "time_s"},
+                  "every row needs a time");
+    }
+    track.time_s[r] = *t;
+    if (r > 0 && !(*t > track.time_s[r - 1])) {
+      throw Error(
+          fmt::format("time goes backwards or repeats ({} s after {} s)", *t, track.time_s[r - 1]),
+          {.file = table.source, .line = line, .key = "time_s", .frame = (long)r},
+          "rows must be in time order with distinct times");
+    }
+    long frame = static_cast<long>(r);
+    if (frame_col) {
+      const auto f = ParseCsvNumber(table, r, *frame_col);
+      if (!f || *f < 0 || *f != std::floor(*f)) {
+        throw Error("frame must be a whole number >= 0",
+                    {.file = table.source, .line = line, .key = "frame"});
+      }
+      frame = static_cast<long>(*f);
+      if (r > 0 && frame <= track.frame[r - 1]) {
+        throw Error("frame numbers must increase",
+                    {.file = table.source, .line = line, .key = "frame", .frame = frame});
+      }
+    }
+    track.frame[r] = frame;
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const auto x = ParseCsvNumber(table, r, xc[l]);
+      const auto y = ParseCsvNumber(table, r, yc[l]);
+      double conf = 1.0;
+      if (cc[l]) {
+        const auto cv = ParseCsvNumber(table, r, *cc[l]);
+        if (cv) {
+          if (*cv < 0 || *cv > 1) {
+            throw Error(fmt::format("confidence {} is outside [0, 1]", *cv),
+                        {.file = table.source, .line = line, .key = table.header[*cc[l]]});
+          }
+          conf = *cv;
+        }
+      }
+      if (x.has_value() != y.has_value()) {
+        throw Error("x and y of a landmark must both be given or both be empty",
+                    {.file = table.source, .line = line, .key = table.header[xc[l]]});
+      }
+      if (x) {
+        track.x_m[l][r] = *x;
+        track.y_m[l][r] = *y;
+        track.confidence[l][r] = conf;
+      }
+    }
+    if (board_col) {
+      const auto b = ParseCsvNumber(table, r, *board_col);
+      if (b) track.board_tip_y_m[r] = *b;
+    }
+  }
+  return track;
+}
+
+}  // namespace
+
+LandmarkTrack ReadLandmarkCsv(const std::filesystem::path& path) {
+  return FromTable(ReadCsv(path));
+}
+
+LandmarkTrack ParseLandmarkCsv(const std::string& text, const std::string& source) {
+  return FromTable(ParseCsv(text, source));
+}
+
+std::string LandmarkCsvText(const LandmarkTrack& track) {
+  std::vector<std::string> header = {"frame", "time_s"};
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    const std::string base(LandmarkName(static_cast<Landmark>(l)));
+    header.push_back(base + "_x_m");
+    header.push_back(base + "_y_m");
+    header.push_back(base + "_conf");
+  }
+  if (track.has_board()) header.push_back("board_tip_y_m");
+  CsvWriter w(header);
+  for (size_t k = 0; k < track.size(); ++k) {
+    std::vector<double> row = {static_cast<double>(track.frame[k]), track.time_s[k]};
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const bool present = std::isfinite(track.x_m[l][k]);
+      row.push_back(track.x_m[l][k]);
+      row.push_back(track.y_m[l][k]);
+      row.push_back(present ? track.confidence[l][k] : kNaN);
+    }
+    if (track.has_board()) row.push_back(track.board_tip_y_m[k]);
+    w.AddRow(row);
+  }
+  return w.text();
+}
+
+}  // namespace divelab::kinematics

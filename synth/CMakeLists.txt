@@ -1,0 +1,2 @@
+add_library(divelab_synth landmark_dive.cc)
+target_link_libraries(divelab_synth PUBLIC divelab_kinematics divelab_core)

@@ -1,0 +1,415 @@
+#include "synth/landmark_dive.h"
+
+#include <fmt/format.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <random>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "kinematics/segment_model.h"
+
+namespace divelab::synth {
+namespace {
+
+constexpr double kG = 9.81;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// A joint-angle profile: keyframes (time from touchdown, degrees) joined by the
+// quintic smoothstep, so the angle is C2 and its accelerations stay continuous.
+struct Profile {
+  std::vector<std::pair<double, double>> keys;
+  double operator()(double t) const {
+    if (t <= keys.front().first) return keys.front().second;
+    if (t >= keys.back().first) return keys.back().second;
+    for (size_t i = 1; i < keys.size(); ++i) {
+      if (t <= keys[i].first) {
+        const double u = (t - keys[i - 1].first) / (keys[i].first - keys[i - 1].first);
+        const double s = u * u * u * (10 - 15 * u + 6 * u * u);
+        return keys[i - 1].second + s * (keys[i].second - keys[i - 1].second);
+      }
+    }
+    return keys.back().second;
+  }
+};
+
+// Segment directions as angles from vertical-up, positive toward +x (the water).
+// Early in board contact the board is still nearly unloaded and can only push:
+// the flexion starts gently (zero relative acceleration at touchdown) so the
+// contact force stays positive; the arms pass touchdown mid-swing.
+const Profile kFoot{{{-0.40, 150},
+                     {-0.05, 140},
+                     {0.0, 135},
+                     {0.18, 100},
+                     {0.26, 98},
+                     {0.36, 122},
+                     {0.44, 150},
+                     {0.58, 160},
+                     {0.90, 150}}};
+const Profile kShank{{{-0.40, 0},
+                      {0.0, 5},
+                      {0.18, 28},
+                      {0.32, 10},
+                      {0.42, 0},
+                      {0.58, -5},
+                      {0.76, -35},
+                      {0.92, -10}}};
+const Profile kThigh{{{-0.40, 0},
+                      {0.0, -5},
+                      {0.18, -40},
+                      {0.32, -15},
+                      {0.42, 0},
+                      {0.58, 0},
+                      {0.74, -30},
+                      {0.90, -5}}};
+const Profile kTrunk{
+    {{-0.40, -3}, {0.0, 5}, {0.18, 25}, {0.34, 5}, {0.44, -2}, {0.62, 5}, {0.80, 35}, {0.92, 15}}};
+const Profile kHeadRel{{{-0.40, 0}, {0.15, -10}, {0.50, 5}, {0.80, 20}}};
+const Profile kUpperArm{{{-0.40, 10}, {0.14, 200}, {0.42, 20}, {0.52, 0}, {0.64, 10}, {0.88, 150}}};
+const Profile kElbowBend{{{-0.40, 0}, {0.14, 20}, {0.32, 10}, {0.52, 0}, {0.90, 30}}};
+const Profile kWristBend{{{-0.40, 0}, {0.20, 15}, {0.52, 0}, {0.90, 10}}};
+
+constexpr double kLeftArmLag_s = 0.02;
+
+struct Lengths {
+  double foot, shank, thigh, trunk, neck, upper_arm, forearm, hand;
+};
+
+// Segment lengths as fractions of height (after Drillis and Contini, as drawn by Winter).
+Lengths LengthsFor(double h) {
+  return {0.130 * h, 0.246 * h, 0.245 * h, 0.288 * h, 0.112 * h, 0.186 * h, 0.146 * h, 0.108 * h};
+}
+
+using Pose = std::array<Eigen::Vector2d, kLandmarkCount>;
+
+Eigen::Vector2d Dir(double deg) { return {std::sin(deg * kDeg), std::cos(deg * kDeg)}; }
+
+// Landmarks relative to the right toe at time t from touchdown.
+Pose PoseAt(const Lengths& len, double t) {
+  Pose p;
+  using L = Landmark;
+  auto leg = [&](L toe, L ankle, L knee) {
+    p[Index(toe)] = {0, 0};
+    p[Index(ankle)] = p[Index(toe)] - len.foot * Dir(kFoot(t));
+    p[Index(knee)] = p[Index(ankle)] + len.shank * Dir(kShank(t));
+  };
+  leg(L::kToeR, L::kAnkleR, L::kKneeR);
+  leg(L::kToeL, L::kAnkleL, L::kKneeL);
+  p[Index(L::kHipR)] = p[Index(L::kKneeR)] + len.thigh * Dir(kThigh(t));
+  const Eigen::Vector2d shoulder = p[Index(L::kHipR)] + len.trunk * Dir(kTrunk(t));
+  p[Index(L::kShoulderR)] = shoulder;
+  p[Index(L::kShoulderL)] = shoulder;
+  p[Index(L::kEarR)] = shoulder + len.neck * Dir(kTrunk(t) + kHeadRel(t));
+  auto arm = [&](L s, L e, L w, L f, double ta) {
+    const double ua = kUpperArm(ta);
+    const double fa = ua - kElbowBend(ta);
+    const double hd = fa - kWristBend(ta);
+    p[Index(e)] = p[Index(s)] + len.upper_arm * Dir(ua);
+    p[Index(w)] = p[Index(e)] + len.forearm * Dir(fa);
+    p[Index(f)] = p[Index(w)] + len.hand * Dir(hd);
+  };
+  arm(L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, t);
+  arm(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, t - kLeftArmLag_s);
+  return p;
+}
+
+// The body model with the *true* segment masses: the within-segment
+// distribution is Dempster's, the five totals are the options'.
+struct TrueBody {
+  Lengths len;
+  kinematics::SegmentModel model;
+  double mass;
+  // CG relative to the right toe.
+  Eigen::Vector2d Offset(double t) const {
+    const Pose p = PoseAt(len, t);
+    Eigen::Vector2d cg(0, 0);
+    for (int l = 0; l < kLandmarkCount; ++l) cg += model.cg_weights()(l) * p[l];
+    return cg;
+  }
+  Eigen::Vector2d OffsetDot(double t) const {
+    const double h = 1e-4;
+    return (Offset(t + h) - Offset(t - h)) / (2 * h);
+  }
+  Eigen::Vector2d OffsetDdot(double t) const {
+    const double h = 1e-3;
+    return (Offset(t + h) - 2 * Offset(t) + Offset(t - h)) / (h * h);
+  }
+};
+
+// Box-Muller on mt19937_64: the same numbers on every standard library.
+class Noise {
+ public:
+  explicit Noise(uint64_t seed) : rng_(seed) {}
+  double Gaussian(double sd) {
+    if (sd == 0) return 0;
+    const double u1 = (static_cast<double>(rng_() >> 11) + 0.5) * 0x1.0p-53;
+    const double u2 = (static_cast<double>(rng_() >> 11) + 0.5) * 0x1.0p-53;
+    return sd * std::sqrt(-2 * std::log(u1)) * std::cos(2 * std::numbers::pi * u2);
+  }
+  double Uniform(double half) {
+    return half * (2 * (static_cast<double>(rng_() >> 11) * 0x1.0p-53) - 1);
+  }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+}  // namespace
+
+void LandmarkDiveOptions::Check() const {
+  auto positive = [](double v, const char* key) {
+    if (!(v > 0)) throw Error(fmt::format("must be > 0, got {}", v), {.key = key});
+  };
+  positive(body_mass_kg, "athlete.body_mass_kg");
+  positive(height_m, "athlete.height_m");
+  positive(hurdle_s, "motion.hurdle_s");
+  positive(flight_s, "motion.flight_s");
+  positive(board_stiffness_n_per_m, "board.stiffness_n_per_m");
+  positive(board_mass_kg, "board.effective_mass_kg");
+  positive(sample_rate_hz, "camera.sample_rate_hz");
+  if (!(touchdown_vy_m_per_s < 0)) {
+    throw Error(fmt::format("must be < 0 (falling onto the board), got {}", touchdown_vy_m_per_s),
+                {.key = "motion.touchdown_vy_m_per_s"});
+  }
+  double sum = 0;
+  for (double f : mass_fractions) {
+    if (!(f > 0)) throw Error("every fraction must be > 0", {.key = "athlete.mass_fractions"});
+    sum += f;
+  }
+  if (std::abs(sum - 1) > 1e-6) {
+    throw Error(fmt::format("fractions sum to {}, not 1", sum), {.key = "athlete.mass_fractions"});
+  }
+  if (time_jitter_s < 0 || time_jitter_s >= 0.4 / sample_rate_hz) {
+    throw Error("must be in [0, 0.4 / sample_rate_hz)", {.key = "camera.time_jitter_s"});
+  }
+  if (landmark_noise_sd_m < 0 || board_noise_sd_m < 0) {
+    throw Error("noise must be >= 0", {.key = "noise.landmark_sd_m"});
+  }
+}
+
+LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
+  LandmarkDiveOptions o;
+  const auto a = root.Section("athlete");
+  o.body_mass_kg = a.GetDouble("body_mass_kg", o.body_mass_kg);
+  o.height_m = a.GetDouble("height_m", o.height_m);
+  const auto fr = a.GetDoubleList(
+      "mass_fractions", std::vector<double>(o.mass_fractions.begin(), o.mass_fractions.end()));
+  if (fr.size() != kBodySegmentCount) {
+    throw Error("needs 5 values: arms, head_and_torso, upper_legs, lower_legs, feet",
+                {.key = "athlete.mass_fractions"});
+  }
+  std::copy(fr.begin(), fr.end(), o.mass_fractions.begin());
+  const auto m = root.Section("motion");
+  o.hurdle_s = m.GetDouble("hurdle_s", o.hurdle_s);
+  o.touchdown_vy_m_per_s = m.GetDouble("touchdown_vy_m_per_s", o.touchdown_vy_m_per_s);
+  o.hurdle_vx_m_per_s = m.GetDouble("hurdle_vx_m_per_s", o.hurdle_vx_m_per_s);
+  o.flight_s = m.GetDouble("flight_s", o.flight_s);
+  const auto b = root.Section("board");
+  o.board_stiffness_n_per_m = b.GetDouble("stiffness_n_per_m", o.board_stiffness_n_per_m);
+  o.board_mass_kg = b.GetDouble("effective_mass_kg", o.board_mass_kg);
+  o.track_board_tip = b.GetBool("track_tip", o.track_board_tip);
+  const auto c = root.Section("camera");
+  o.sample_rate_hz = c.GetDouble("sample_rate_hz", o.sample_rate_hz);
+  o.start_time_s = c.GetDouble("start_time_s", o.start_time_s);
+  o.time_jitter_s = c.GetDouble("time_jitter_s", o.time_jitter_s);
+  const auto n = root.Section("noise");
+  o.landmark_noise_sd_m = n.GetDouble("landmark_sd_m", o.landmark_noise_sd_m);
+  o.board_noise_sd_m = n.GetDouble("board_sd_m", o.board_noise_sd_m);
+  o.seed = static_cast<uint64_t>(n.GetInt("seed", static_cast<int>(o.seed)));
+  o.Check();
+  return o;
+}
+
+LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
+  o.Check();
+  // The true body: Dempster's table with the five totals rescaled.
+  kinematics::SegmentParameters params = kinematics::LoadSegmentParameters(
+      kinematics::AnthropometricTable::kDempster, kinematics::Sex::kMale);
+  const auto table5 = kinematics::BodySegmentFractions(params);
+  for (int s = 0; s < kSegmentCount; ++s) {
+    const int b = Index(BodySegmentOf(static_cast<Segment>(s)));
+    params.mass_fraction[s] *= o.mass_fractions[b] / table5[b];
+  }
+  const TrueBody body{LengthsFor(o.height_m),
+                      kinematics::SegmentModel(params, 0.57, o.body_mass_kg), o.body_mass_kg};
+  const double M = o.body_mass_kg, mb = o.board_mass_kg, k = o.board_stiffness_n_per_m;
+
+  // Board contact: integrate the board (RK4, fine fixed step) from touchdown
+  // until the contact force vanishes during the recoil.
+  const double t_td = o.start_time_s + o.hurdle_s;  // absolute time of touchdown
+  auto rel = [&](double t) { return t - t_td; };
+  const Eigen::Vector2d cg_td = body.Offset(0.0);  // toe at the origin at touchdown
+  const double toe_v_td = o.touchdown_vy_m_per_s - body.OffsetDot(0.0).y();
+  auto board_acc = [&](double t, double y) {
+    return (-k * y - M * (body.OffsetDdot(rel(t)).y() + kG)) / (M + mb);
+  };
+  auto contact_force = [&](double t, double y) {
+    return M * (board_acc(t, y) + body.OffsetDdot(rel(t)).y() + kG);
+  };
+  struct BoardState {
+    double t, y, v;
+  };
+  std::vector<BoardState> contact;
+  const double dt = 1e-4;
+  BoardState s{t_td, 0.0, toe_v_td};
+  contact.push_back(s);
+  double t_low = t_td, y_low = 0, peak_force = 0, min_force = 1e300;
+  double t_to = -1;
+  for (int step = 0; step < 200000; ++step) {
+    auto f = [&](double t, double y, double v) {
+      return std::array<double, 2>{v, board_acc(t, y)};
+    };
+    const auto k1 = f(s.t, s.y, s.v);
+    const auto k2 = f(s.t + dt / 2, s.y + dt / 2 * k1[0], s.v + dt / 2 * k1[1]);
+    const auto k3 = f(s.t + dt / 2, s.y + dt / 2 * k2[0], s.v + dt / 2 * k2[1]);
+    const auto k4 = f(s.t + dt, s.y + dt * k3[0], s.v + dt * k3[1]);
+    BoardState next{s.t + dt, s.y + dt / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]),
+                    s.v + dt / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])};
+    const double force = contact_force(next.t, next.y);
+    if (next.y < y_low) {
+      y_low = next.y;
+      t_low = next.t;
+    }
+    if (next.v > 0 && force <= 0) {
+      // Take-off between s and next: interpolate the zero of the force.
+      const double f0 = contact_force(s.t, s.y);
+      const double u = f0 / (f0 - force);
+      t_to = s.t + u * dt;
+      contact.push_back({t_to, s.y + u * (next.y - s.y), s.v + u * (next.v - s.v)});
+      break;
+    }
+    peak_force = std::max(peak_force, force);
+    min_force = std::min(min_force, force);
+    s = next;
+    contact.push_back(s);
+  }
+  if (t_to < 0) throw Error("synthetic dive: the diver never leaves the board");
+  const BoardState dep = contact.back();
+  const Eigen::Vector2d off_to = body.Offset(rel(t_to));
+  const Eigen::Vector2d offd_to = body.OffsetDot(rel(t_to));
+  const double cg_y_to = dep.y + off_to.y(), cg_vy_to = dep.v + offd_to.y();
+  const double cg_x_to = off_to.x(), cg_vx_to = offd_to.x();
+  const double board_w = std::sqrt(k / mb);
+
+  auto board_at = [&](double t) -> std::array<double, 3> {  // y, v, a
+    if (t <= t_td) return {0, 0, 0};
+    if (t >= t_to) {  // free vibration of the unloaded board
+      const double tau = t - t_to;
+      const double y = dep.y * std::cos(board_w * tau) + dep.v / board_w * std::sin(board_w * tau);
+      const double v = -dep.y * board_w * std::sin(board_w * tau) + dep.v * std::cos(board_w * tau);
+      return {y, v, -board_w * board_w * y};
+    }
+    const size_t i = std::min<size_t>(static_cast<size_t>((t - t_td) / dt), contact.size() - 2);
+    const BoardState& a = contact[i];
+    const BoardState& b = contact[i + 1];
+    const double u = (t - a.t) / (b.t - a.t);
+    const double y = a.y + u * (b.y - a.y);
+    return {y, a.v + u * (b.v - a.v), board_acc(t, y)};
+  };
+
+  LandmarkDive dive;
+  LandmarkDiveTruth& truth = dive.truth;
+  truth.touchdown_s = t_td;
+  truth.takeoff_s = t_to;
+  truth.max_depression_s = t_low;
+  truth.takeoff_cg_y_m = cg_y_to;
+  truth.takeoff_cg_vy_m_per_s = cg_vy_to;
+  truth.apex_height_m = cg_y_to + cg_vy_to * cg_vy_to / (2 * kG);
+  truth.peak_contact_force_n = peak_force;
+  truth.min_contact_force_n = min_force;
+  truth.segment_mass_kg = body.model.body_segment_mass_kg();
+
+  Noise noise(o.seed);
+  kinematics::LandmarkTrack& track = dive.track;
+  track.source = "synthetic";
+  const double t_end = t_to + o.flight_s;
+  const int n = static_cast<int>(std::floor((t_end - o.start_time_s) * o.sample_rate_hz)) + 1;
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    track.x_m[l].resize(n);
+    track.y_m[l].resize(n);
+    track.confidence[l].assign(n, 1.0);
+  }
+  if (o.track_board_tip) track.board_tip_y_m.resize(n);
+  for (int i = 0; i < n; ++i) {
+    double t = o.start_time_s + i / o.sample_rate_hz;
+    if (i > 0) t += noise.Uniform(o.time_jitter_s);
+    track.time_s.push_back(t);
+    track.frame.push_back(i);
+    const Pose pose = PoseAt(body.len, rel(t));
+    const Eigen::Vector2d off = body.Offset(rel(t));
+    Eigen::Vector2d cg, toe;
+    double vy = 0, ay = 0;
+    std::string phase;
+    const auto board = board_at(t);
+    if (t < t_td) {
+      const double tau = t - t_td;
+      cg = {cg_td.x() + o.hurdle_vx_m_per_s * tau,
+            cg_td.y() + o.touchdown_vy_m_per_s * tau - 0.5 * kG * tau * tau};
+      vy = o.touchdown_vy_m_per_s - kG * tau;
+      ay = -kG;
+      toe = cg - off;
+      phase = "hurdle";
+      if (toe.y() < -1e-9)
+        throw Error("synthetic dive: the toes pass through the board in the hurdle");
+    } else if (t <= t_to) {
+      toe = {0.0, board[0]};
+      cg = toe + off;
+      vy = board[1] + body.OffsetDot(rel(t)).y();
+      ay = board[2] + body.OffsetDdot(rel(t)).y();
+      phase = "contact";
+    } else {
+      const double tau = t - t_to;
+      cg = {cg_x_to + cg_vx_to * tau, cg_y_to + cg_vy_to * tau - 0.5 * kG * tau * tau};
+      vy = cg_vy_to - kG * tau;
+      ay = -kG;
+      toe = cg - off;
+      phase = "flight";
+    }
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const Eigen::Vector2d p = toe + pose[l];
+      track.x_m[l][i] = p.x() + noise.Gaussian(o.landmark_noise_sd_m);
+      track.y_m[l][i] = p.y() + noise.Gaussian(o.landmark_noise_sd_m);
+    }
+    if (o.track_board_tip) track.board_tip_y_m[i] = board[0] + noise.Gaussian(o.board_noise_sd_m);
+    truth.cg_x_m.push_back(cg.x());
+    truth.cg_y_m.push_back(cg.y());
+    truth.cg_vy_m_per_s.push_back(vy);
+    truth.cg_ay_m_per_s2.push_back(ay);
+    truth.board_y_m.push_back(board[0]);
+    truth.board_ay_m_per_s2.push_back(board[2]);
+    truth.phase.push_back(phase);
+  }
+  return dive;
+}
+
+void WriteLandmarkDive(const std::filesystem::path& dir, const LandmarkDive& dive,
+                       const std::string& effective_config_yaml) {
+  using Json = nlohmann::ordered_json;
+  const auto& t = dive.truth;
+  Json masses = Json::object();
+  for (int b = 0; b < kBodySegmentCount; ++b) {
+    masses[std::string(BodySegmentName(static_cast<BodySegment>(b)))] = t.segment_mass_kg[b];
+  }
+  Json truth{{"events_s",
+              {{"touchdown", t.touchdown_s},
+               {"max_depression", t.max_depression_s},
+               {"takeoff", t.takeoff_s}}},
+             {"segment_mass_kg", masses},
+             {"takeoff_cg_y_m", t.takeoff_cg_y_m},
+             {"takeoff_cg_vy_m_per_s", t.takeoff_cg_vy_m_per_s},
+             {"apex_height_m", t.apex_height_m},
+             {"peak_contact_force_n", t.peak_contact_force_n}};
+  EnsureDirectory(dir);
+  WriteFileAtomically(dir / "landmarks.csv",
+                      "# synthetic springboard jump made by `divelab synth` (see README)\n" +
+                          kinematics::LandmarkCsvText(dive.track));
+  WriteFileAtomically(dir / "truth.json", truth.dump(2) + "\n");
+  WriteFileAtomically(dir / "run.yaml",
+                      "# effective configuration of this run\n" + effective_config_yaml);
+}
+
+}  // namespace divelab::synth

@@ -1,0 +1,22 @@
+include(GoogleTest)
+add_executable(divelab_tests
+  core/config_test.cc
+  core/csv_test.cc
+  kinematics/smoothing_test.cc
+  kinematics/segment_model_test.cc
+  kinematics/landmark_track_test.cc
+  kinematics/phases_test.cc
+  kinematics/flight_test.cc
+  kinematics/estimation_test.cc
+  kinematics/angles_test.cc
+  synth/landmark_dive_test.cc
+  e2e/kinematics_cli_test.cc
+)
+target_link_libraries(divelab_tests PRIVATE divelab_synth divelab_kinematics divelab_core
+                      nlohmann_json::nlohmann_json
+                      GTest::gtest GTest::gtest_main)
+target_compile_definitions(divelab_tests PRIVATE
+  DIVELAB_BINARY="$<TARGET_FILE:divelab>"
+  DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(divelab_tests divelab)
+gtest_discover_tests(divelab_tests DISCOVERY_TIMEOUT 60)

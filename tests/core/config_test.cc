@@ -1,0 +1,88 @@
+#include "core/config.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "kinematics/kinematics.h"
+
+namespace divelab {
+namespace {
+
+std::string ErrorOf(const std::string& yaml) {
+  try {
+    auto config = Config::FromString(yaml, "c.yaml");
+    try {
+      kinematics::ReadKinematicsOptions(config->Root());
+    } catch (const Error& e) {
+      RethrowWithConfigLocation(e, *config);
+    }
+    config->CheckNoUnknownKeys();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Config, DefaultsNeedNoFile) {
+  auto config = Config::Empty();
+  const auto o = kinematics::ReadKinematicsOptions(config->Root());
+  EXPECT_EQ(o.athlete.body_mass_kg, 70.0);
+  config->CheckNoUnknownKeys();
+  // The effective configuration lists every key with its default.
+  const std::string yaml = config->EffectiveYaml();
+  EXPECT_NE(yaml.find("body_mass_kg: 70"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("criterion: gcv"), std::string::npos) << yaml;
+}
+
+TEST(Config, UnknownKeyIsNamedWithItsLine) {
+  const std::string msg = ErrorOf("athlete:\n  body_mass_kg: 60\n  bodymass: 3\n");
+  EXPECT_NE(msg.find("c.yaml:3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("athlete.bodymass"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("unknown"), std::string::npos) << msg;
+}
+
+TEST(Config, UnknownSectionIsNamed) {
+  const std::string msg = ErrorOf("athlete:\n  body_mass_kg: 60\nsmoothin:\n  method: spline\n");
+  EXPECT_NE(msg.find("c.yaml:3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("smoothin"), std::string::npos) << msg;
+}
+
+TEST(Config, WrongTypeIsNamedWithValueAndLine) {
+  const std::string msg = ErrorOf("flight:\n  min_frames: many\n");
+  EXPECT_NE(msg.find("c.yaml:2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("flight.min_frames"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'many'"), std::string::npos) << msg;
+}
+
+TEST(Config, NegativeMassIsOutOfRange) {
+  const std::string msg = ErrorOf("\nathlete:\n  body_mass_kg: -70\n");
+  EXPECT_NE(msg.find("c.yaml:3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("athlete.body_mass_kg"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("-70"), std::string::npos) << msg;
+}
+
+TEST(Config, BadEnumListsTheChoices) {
+  const std::string msg = ErrorOf("smoothing:\n  spline:\n    criterion: gvc\n");
+  EXPECT_NE(msg.find("c.yaml:3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("gcv, known_variance, fixed"), std::string::npos) << msg;
+}
+
+TEST(Config, YamlSyntaxErrorHasALine) {
+  const std::string msg = ErrorOf("athlete:\n  body_mass_kg: [1, 2\n");
+  EXPECT_NE(msg.find("c.yaml:"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("YAML"), std::string::npos) << msg;
+}
+
+TEST(Config, TheShippedDefaultFileIsComplete) {
+  // configs/default.yaml documents every key: reading it must use all of its
+  // keys, and it must set every key the stage reads.
+  auto file = Config::Load(std::string(DIVELAB_SOURCE_DIR) + "/configs/default.yaml");
+  kinematics::ReadKinematicsOptions(file->Root());
+  file->CheckNoUnknownKeys();
+  auto empty = Config::Empty();
+  kinematics::ReadKinematicsOptions(empty->Root());
+  EXPECT_EQ(file->EffectiveYaml(), empty->EffectiveYaml());
+}
+
+}  // namespace
+}  // namespace divelab

@@ -1,0 +1,151 @@
+// End-to-end: the divelab binary on synthetic landmark files, as a user runs it.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code;
+  std::string output;
+};
+
+Result RunDivelab(const std::string& args) {
+  const std::string cmd = std::string(DIVELAB_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class KinematicsCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("divelab_e2e_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+  const std::string src_ = DIVELAB_SOURCE_DIR;
+};
+
+TEST_F(KinematicsCli, HelpAndUsage) {
+  EXPECT_EQ(RunDivelab("--help").exit_code, 0);
+  const Result k = RunDivelab("kinematics --help");
+  EXPECT_EQ(k.exit_code, 0);
+  EXPECT_NE(k.output.find("--config"), std::string::npos);
+  EXPECT_EQ(RunDivelab("synth --help").exit_code, 0);
+  EXPECT_EQ(RunDivelab("").exit_code, 2);                     // no subcommand
+  EXPECT_EQ(RunDivelab("kinematics some.csv").exit_code, 2);  // --out missing
+  EXPECT_EQ(RunDivelab("frobnicate").exit_code, 2);
+}
+
+TEST_F(KinematicsCli, SynthThenKinematicsWritesEveryOutput) {
+  const Result s = RunDivelab("synth --config " + src_ + "/configs/synth/forward_jump.yaml --out " +
+                              (dir_ / "synth").string());
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  const Result k =
+      RunDivelab("kinematics " + (dir_ / "synth" / "landmarks.csv").string() + " --config " + src_ +
+                 "/configs/default.yaml --out " + (dir_ / "kin").string());
+  ASSERT_EQ(k.exit_code, 0) << k.output;
+  for (const char* f : {"kinematics.csv", "movement_patterns.csv", "events.json", "flight.json",
+                        "parameters.json", "run.yaml"}) {
+    EXPECT_TRUE(fs::exists(dir_ / "kin" / f)) << f;
+  }
+  const auto truth = nlohmann::json::parse(Slurp(dir_ / "synth" / "truth.json"));
+  const auto events = nlohmann::json::parse(Slurp(dir_ / "kin" / "events.json"));
+  EXPECT_NEAR(events["touchdown"]["time_s"].get<double>(),
+              truth["events_s"]["touchdown"].get<double>(), 0.011);
+  EXPECT_NEAR(events["takeoff"]["time_s"].get<double>(), truth["events_s"]["takeoff"].get<double>(),
+              0.011);
+  const auto flight = nlohmann::json::parse(Slurp(dir_ / "kin" / "flight.json"));
+  EXPECT_NEAR(flight["fit"]["apex_height_m"].get<double>(), truth["apex_height_m"].get<double>(),
+              0.01);
+  // Units are in the column names.
+  const std::string csv = Slurp(dir_ / "kin" / "kinematics.csv");
+  EXPECT_EQ(csv.rfind("frame,time_s,phase,arms_y_m,arms_vy_m_per_s,arms_ay_m_per_s2", 0), 0u);
+  // The same input and config give the same numbers.
+  const Result again =
+      RunDivelab("kinematics " + (dir_ / "synth" / "landmarks.csv").string() + " --config " + src_ +
+                 "/configs/default.yaml --out " + (dir_ / "kin2").string());
+  ASSERT_EQ(again.exit_code, 0);
+  EXPECT_EQ(csv, Slurp(dir_ / "kin2" / "kinematics.csv"));
+}
+
+TEST_F(KinematicsCli, BundledExampleIsReproducibleFromItsGenerator) {
+  const Result s = RunDivelab("synth --config " + src_ + "/configs/synth/forward_jump.yaml --out " +
+                              (dir_ / "synth").string());
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  EXPECT_EQ(Slurp(dir_ / "synth" / "landmarks.csv"),
+            Slurp(src_ + "/examples/forward_jump/landmarks.csv"));
+}
+
+TEST_F(KinematicsCli, BadConfigKeyExitsOneNamingTheLine) {
+  std::ofstream(dir_ / "c.yaml") << "athlete:\n  body_mas_kg: 70\n";
+  const Result r =
+      RunDivelab("kinematics " + src_ + "/examples/forward_jump/landmarks.csv --config " +
+                 (dir_ / "c.yaml").string() + " --out " + (dir_ / "out").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("c.yaml:2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("athlete.body_mas_kg"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(KinematicsCli, FailedRunWritesNothing) {
+  // A landmark missing for 0.3 s cannot be bridged: an error, and no outputs.
+  std::string csv = Slurp(src_ + "/examples/forward_jump/landmarks.csv");
+  std::stringstream in(csv), out;
+  std::string line;
+  int row = -1;
+  while (std::getline(in, line)) {
+    if (line[0] == '#') {
+      out << line << "\n";
+      continue;
+    }
+    if (row >= 20 && row < 50) {  // blank knee_r x,y (columns 32, 33)
+      std::vector<std::string> f;
+      std::stringstream ls(line);
+      for (std::string c; std::getline(ls, c, ',');) f.push_back(c);
+      f[32] = f[33] = "";
+      line.clear();
+      for (size_t i = 0; i < f.size(); ++i) line += (i ? "," : "") + f[i];
+    }
+    out << line << "\n";
+    ++row;
+  }
+  std::ofstream(dir_ / "gap.csv") << out.str();
+  const Result r =
+      RunDivelab("kinematics " + (dir_ / "gap.csv").string() + " --out " + (dir_ / "out").string());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("knee_r"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("frames 20 to 49"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(KinematicsCli, MissingInputFileExitsOne) {
+  const Result r = RunDivelab("kinematics " + (dir_ / "nope.csv").string() + " --out " +
+                              (dir_ / "out").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("nope.csv"), std::string::npos) << r.output;
+}
+
+}  // namespace

@@ -1,0 +1,97 @@
+#include "kinematics/phases.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "kinematics/kinematics.h"
+#include "synth/landmark_dive.h"
+
+namespace divelab::kinematics {
+namespace {
+
+// Index of the first sample at or after t.
+int FirstAtOrAfter(const std::vector<double>& time, double t) {
+  for (size_t k = 0; k < time.size(); ++k) {
+    if (time[k] >= t) return static_cast<int>(k);
+  }
+  return static_cast<int>(time.size()) - 1;
+}
+int LastAtOrBefore(const std::vector<double>& time, double t) {
+  return FirstAtOrAfter(time, t + 1e-12) - 1;
+}
+
+struct PhaseCase {
+  const char* name;
+  bool board;
+  double noise_m;
+  uint64_t seed;
+  bool butterworth;
+};
+
+class PhaseDetection : public ::testing::TestWithParam<PhaseCase> {};
+
+TEST_P(PhaseDetection, EventsWithinOneFrameOfTheTruth) {
+  const PhaseCase c = GetParam();
+  synth::LandmarkDiveOptions so;
+  so.track_board_tip = c.board;
+  so.landmark_noise_sd_m = c.noise_m;
+  so.board_noise_sd_m = c.noise_m;
+  so.seed = c.seed;
+  const auto dive = synth::MakeLandmarkDive(so);
+  KinematicsOptions ko;
+  if (c.butterworth) ko.smoothing.method = SmoothingMethod::kButterworth;
+  const Kinematics k = ComputeKinematics(ko, dive.track);
+  const auto& t = dive.track.time_s;
+  EXPECT_EQ(k.phases.method, c.board ? "board+cg" : "toes+cg");
+  EXPECT_NEAR(k.phases.touchdown.index, FirstAtOrAfter(t, dive.truth.touchdown_s), 1);
+  EXPECT_NEAR(k.phases.takeoff.index, LastAtOrBefore(t, dive.truth.takeoff_s), 1);
+  EXPECT_NEAR(k.phases.max_depression.time_s, dive.truth.max_depression_s, 0.0101);
+  EXPECT_NEAR(k.phases.touchdown.time_s, dive.truth.touchdown_s, 0.0101);
+  EXPECT_NEAR(k.phases.takeoff.time_s, dive.truth.takeoff_s, 0.0101);
+  EXPECT_TRUE(k.phases.touchdown.observed);
+  EXPECT_TRUE(k.phases.takeoff.observed);
+  // The recording starts in the hurdle flight.
+  EXPECT_EQ(k.phases.hurdle_start.index, 0);
+  EXPECT_FALSE(k.phases.hurdle_start.observed);
+}
+
+INSTANTIATE_TEST_SUITE_P(Synthetic, PhaseDetection,
+                         ::testing::Values(PhaseCase{"ToesNoiseFree", false, 0.0, 1, false},
+                                           PhaseCase{"ToesNoisy", false, 0.002, 2, false},
+                                           PhaseCase{"BoardNoisy", true, 0.002, 3, false},
+                                           PhaseCase{"ToesNoisyOtherSeed", false, 0.002, 4, false},
+                                           PhaseCase{"ToesNoisyButterworth", false, 0.002, 5,
+                                                     true}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(PhaseDetection, NoContactIsAClearError) {
+  const std::vector<double> t = {0, 0.01, 0.02, 0.03, 0.04, 0.05};
+  const std::vector<long> f = {0, 1, 2, 3, 4, 5};
+  const std::vector<double> toe = {1.0, 0.9, 0.8, 0.7, 0.6, 0.5};
+  try {
+    DetectPhases(PhaseOptions{}, t, f, toe, {});
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no board contact"), std::string::npos);
+  }
+}
+
+TEST(PhaseDetection, PhaseNamesFollowTheEvents) {
+  const std::vector<double> t = {0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08};
+  const std::vector<long> f = {0, 1, 2, 3, 4, 5, 6, 7, 8};
+  const std::vector<double> toe = {0.2, 0.1, 0.0, -0.1, -0.15, -0.1, 0.0, 0.1, 0.2};
+  const DivePhases p = DetectPhases(PhaseOptions{}, t, f, toe, {});
+  EXPECT_EQ(p.touchdown.index, 2);
+  EXPECT_EQ(p.takeoff.index, 6);
+  EXPECT_EQ(p.max_depression.index, 4);
+  EXPECT_EQ(PhaseAt(p, 0), "hurdle");
+  EXPECT_EQ(PhaseAt(p, 4), "contact");
+  EXPECT_EQ(PhaseAt(p, 8), "flight");
+  // The toe reaches the board surface at sample 2 exactly.
+  EXPECT_NEAR(p.touchdown.time_s, 0.02, 1e-12);
+}
+
+}  // namespace
+}  // namespace divelab::kinematics
