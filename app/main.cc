@@ -25,13 +25,7 @@ std::unique_ptr<Config> LoadConfig(const std::string& path) {
 int RunKinematics(const std::string& input, const std::string& config_path,
                   const std::string& out_dir) {
   auto config = LoadConfig(config_path);
-  divelab::kinematics::KinematicsOptions options;
-  try {
-    options = divelab::kinematics::ReadKinematicsOptions(config->Root());
-  } catch (const Error& e) {
-    divelab::RethrowWithConfigLocation(e, *config);
-  }
-  config->CheckNoUnknownKeys();
+  const auto options = divelab::ReadOptions(*config, divelab::kinematics::ReadKinematicsOptions);
   const auto track = divelab::kinematics::ReadLandmarkCsv(input);
   spdlog::info("read {} frames from {}", track.size(), input);
   const auto result = divelab::kinematics::ComputeKinematics(options, track);
@@ -53,13 +47,7 @@ int RunKinematics(const std::string& input, const std::string& config_path,
 
 int RunSynth(const std::string& config_path, const std::string& out_dir) {
   auto config = LoadConfig(config_path);
-  divelab::synth::LandmarkDiveOptions options;
-  try {
-    options = divelab::synth::ReadLandmarkDiveOptions(config->Root());
-  } catch (const Error& e) {
-    divelab::RethrowWithConfigLocation(e, *config);
-  }
-  config->CheckNoUnknownKeys();
+  const auto options = divelab::ReadOptions(*config, divelab::synth::ReadLandmarkDiveOptions);
   const auto dive = divelab::synth::MakeLandmarkDive(options);
   divelab::synth::WriteLandmarkDive(out_dir, dive, config->EffectiveYaml());
   std::cout << fmt::format("{} frames; touchdown {:.3f} s, take-off {:.3f} s, apex {:.3f} m\n",

@@ -166,36 +166,29 @@ double ConfigSection::GetDouble(const std::string& key, double default_value) co
   return value;
 }
 
-int ConfigSection::GetInt(const std::string& key, int default_value) const {
+template <typename T>
+T ConfigSection::GetScalar(const std::string& key, T default_value, const char* expected) const {
   const auto found = Lookup(key);
-  const YAML::Node n = found.value_or(YAML::Node());
-  int value = default_value;
+  T value = default_value;
   if (found) {
     try {
-      if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
-      value = n.as<int>();
+      if (!found->IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+      value = found->as<T>();
     } catch (const YAML::Exception&) {
-      config_->Fail(Path(key), n, fmt::format("expected a whole number, got '{}'", ScalarText(n)));
+      config_->Fail(Path(key), *found,
+                    fmt::format("expected {}, got '{}'", expected, ScalarText(*found)));
     }
   }
   config_->Record(Path(key), YAML::Node(value));
   return value;
 }
 
+int ConfigSection::GetInt(const std::string& key, int default_value) const {
+  return GetScalar<int>(key, default_value, "a whole number");
+}
+
 bool ConfigSection::GetBool(const std::string& key, bool default_value) const {
-  const auto found = Lookup(key);
-  const YAML::Node n = found.value_or(YAML::Node());
-  bool value = default_value;
-  if (found) {
-    try {
-      if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
-      value = n.as<bool>();
-    } catch (const YAML::Exception&) {
-      config_->Fail(Path(key), n, fmt::format("expected true or false, got '{}'", ScalarText(n)));
-    }
-  }
-  config_->Record(Path(key), YAML::Node(value));
-  return value;
+  return GetScalar<bool>(key, default_value, "true or false");
 }
 
 std::string ConfigSection::GetString(const std::string& key,

@@ -9,6 +9,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "core/error.h"
+
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -42,6 +44,9 @@ class ConfigSection {
   std::string Path(const std::string& key) const;
 
  private:
+  // A scalar converted by yaml-cpp; `expected` names the type in the message.
+  template <typename T>
+  T GetScalar(const std::string& key, T default_value, const char* expected) const;
   friend class Config;
   ConfigSection(Config* config, YAML::Node node, std::string prefix)
       : config_(config), node_(std::move(node)), prefix_(std::move(prefix)) {}
@@ -92,5 +97,18 @@ class Config {
 /// Adds the file name and line of `error.context().key` to a validation error
 /// thrown by an Options::Check(), then rethrows it.
 [[noreturn]] void RethrowWithConfigLocation(const class Error& error, const Config& config);
+
+/// Reads a stage's options with `read(config.Root())`: validation errors get
+/// the file and line of their key, and keys no reader asked for are errors.
+template <typename Read>
+auto ReadOptions(Config& config, Read read) -> decltype(read(config.Root())) {
+  try {
+    auto options = read(config.Root());
+    config.CheckNoUnknownKeys();
+    return options;
+  } catch (const Error& e) {
+    RethrowWithConfigLocation(e, config);
+  }
+}
 
 }  // namespace divelab

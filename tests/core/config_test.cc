@@ -11,12 +11,7 @@ namespace {
 std::string ErrorOf(const std::string& yaml) {
   try {
     auto config = Config::FromString(yaml, "c.yaml");
-    try {
-      kinematics::ReadKinematicsOptions(config->Root());
-    } catch (const Error& e) {
-      RethrowWithConfigLocation(e, *config);
-    }
-    config->CheckNoUnknownKeys();
+    ReadOptions(*config, kinematics::ReadKinematicsOptions);
   } catch (const Error& e) {
     return e.what();
   }
