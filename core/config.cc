@@ -98,6 +98,12 @@ void Config::CheckNoUnknownKeys() const {
                       "check the spelling against configs/default.yaml");
         }
         walk(it->second, key);
+      } else if (it->second.IsSequence() && read_keys_.contains(key)) {
+        int i = 0;  // lists of maps: their items' keys are checked too
+        for (const auto& item : it->second) {
+          if (item.IsMap()) walk(item, fmt::format("{}.{}", key, i));
+          ++i;
+        }
       } else if (!read_keys_.contains(key)) {
         throw Error("unknown config key",
                     {.file = source_name_, .line = it->first.Mark().line + 1, .key = key},
@@ -136,6 +142,51 @@ ConfigSection ConfigSection::Section(const std::string& key) const {
 
 std::string ConfigSection::Path(const std::string& key) const { return Join(prefix_, key); }
 
+void ConfigSection::Record(const std::string& key, const YAML::Node& value) const {
+  if (record_values_) {
+    config_->Record(key, value);
+  } else {
+    config_->MarkRead(key);
+  }
+}
+
+std::vector<std::vector<double>> ConfigSection::GetRows(const std::string& key, int width) const {
+  std::vector<std::vector<double>> rows;
+  const auto found = Lookup(key);
+  if (!found) return rows;
+  if (!found->IsSequence()) config_->Fail(Path(key), *found, "expected a list of rows");
+  for (const auto& row : *found) {
+    if (!row.IsSequence() || static_cast<int>(row.size()) != width) {
+      config_->Fail(Path(key), row, fmt::format("each row needs {} numbers", width));
+    }
+    std::vector<double> r;
+    for (const auto& v : row) {
+      try {
+        r.push_back(v.as<double>());
+      } catch (const YAML::Exception&) {
+        config_->Fail(Path(key), v, fmt::format("expected a number, got '{}'", ScalarText(v)));
+      }
+    }
+    rows.push_back(r);
+  }
+  Record(Path(key), *found);
+  return rows;
+}
+
+std::vector<ConfigSection> ConfigSection::GetMaps(const std::string& key) const {
+  std::vector<ConfigSection> items;
+  const auto found = Lookup(key);
+  if (!found) return items;
+  if (!found->IsSequence()) config_->Fail(Path(key), *found, "expected a list of maps");
+  int i = 0;
+  for (const auto& item : *found) {
+    if (!item.IsMap()) config_->Fail(Path(key), item, "each item must be a map of keys");
+    items.push_back(ConfigSection(config_, item, fmt::format("{}.{}", Path(key), i++), false));
+  }
+  Record(Path(key), *found);
+  return items;
+}
+
 std::optional<YAML::Node> ConfigSection::Lookup(const std::string& key) const {
   if (!node_.IsMap()) return std::nullopt;
   // operator[] on a const node does not insert.
@@ -162,7 +213,7 @@ double ConfigSection::GetDouble(const std::string& key, double default_value) co
       config_->Fail(Path(key), n, fmt::format("expected a finite number, got '{}'", n.Scalar()));
     }
   }
-  config_->Record(Path(key), YAML::Node(value));
+  Record(Path(key), YAML::Node(value));
   return value;
 }
 
@@ -179,7 +230,7 @@ T ConfigSection::GetScalar(const std::string& key, T default_value, const char* 
                     fmt::format("expected {}, got '{}'", expected, ScalarText(*found)));
     }
   }
-  config_->Record(Path(key), YAML::Node(value));
+  Record(Path(key), YAML::Node(value));
   return value;
 }
 
@@ -200,7 +251,7 @@ std::string ConfigSection::GetString(const std::string& key,
     if (!n.IsScalar()) config_->Fail(Path(key), n, "expected text, got " + ScalarText(n));
     value = n.Scalar();
   }
-  config_->Record(Path(key), YAML::Node(value));
+  Record(Path(key), YAML::Node(value));
   return value;
 }
 
@@ -234,7 +285,7 @@ std::vector<double> ConfigSection::GetDoubleList(const std::string& key,
   YAML::Node seq(YAML::NodeType::Sequence);
   for (double v : value) seq.push_back(v);
   seq.SetStyle(YAML::EmitterStyle::Flow);
-  config_->Record(Path(key), seq);
+  Record(Path(key), seq);
   return value;
 }
 

@@ -38,6 +38,11 @@ class ConfigSection {
                       const std::vector<std::string>& allowed) const;
   std::vector<double> GetDoubleList(const std::string& key,
                                     const std::vector<double>& default_value) const;
+  /// A list of rows of `width` numbers, e.g. [[0.0, 0.2, 41e-8, 54e-4], ...].
+  std::vector<std::vector<double>> GetRows(const std::string& key, int width) const;
+  /// A list of maps; each item is a section (keys "key.0.x", ...) whose
+  /// unknown keys are reported like any other.
+  std::vector<ConfigSection> GetMaps(const std::string& key) const;
   bool Has(const std::string& key) const;
 
   /// The full dotted key of `key` inside this section, e.g. "smoothing.spline.criterion".
@@ -48,14 +53,21 @@ class ConfigSection {
   template <typename T>
   T GetScalar(const std::string& key, T default_value, const char* expected) const;
   friend class Config;
-  ConfigSection(Config* config, YAML::Node node, std::string prefix)
-      : config_(config), node_(std::move(node)), prefix_(std::move(prefix)) {}
+  ConfigSection(Config* config, YAML::Node node, std::string prefix, bool record_values = true)
+      : config_(config),
+        node_(std::move(node)),
+        prefix_(std::move(prefix)),
+        record_values_(record_values) {}
+  void Record(const std::string& key, const YAML::Node& value) const;
   /// The value of `key`, or nullopt when absent or null.
   std::optional<YAML::Node> Lookup(const std::string& key) const;
 
   Config* config_;
   YAML::Node node_;
   std::string prefix_;
+  // Items of a list record that their keys were read, but the effective
+  // configuration keeps the list as written.
+  bool record_values_ = true;
 };
 
 /// One configuration file (or an empty one), with the bookkeeping of what was read.
@@ -85,6 +97,7 @@ class Config {
   Config(YAML::Node root, std::string source_name)
       : root_(std::move(root)), source_name_(std::move(source_name)) {}
   void Record(const std::string& dotted_key, const YAML::Node& value);
+  void MarkRead(const std::string& dotted_key) { read_keys_.insert(dotted_key); }
   [[noreturn]] void Fail(const std::string& dotted_key, const YAML::Node& at,
                          const std::string& message) const;
 

@@ -9,10 +9,11 @@ add_executable(divelab_tests
   kinematics/flight_test.cc
   kinematics/estimation_test.cc
   kinematics/angles_test.cc
+  simulate/board_test.cc
   synth/landmark_dive_test.cc
   e2e/kinematics_cli_test.cc
 )
-target_link_libraries(divelab_tests PRIVATE divelab_synth divelab_kinematics divelab_core
+target_link_libraries(divelab_tests PRIVATE divelab_synth divelab_simulate divelab_kinematics divelab_core
                       nlohmann_json::nlohmann_json
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(divelab_tests PRIVATE
