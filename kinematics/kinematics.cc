@@ -140,6 +140,21 @@ std::string_view MovementPatternName(MovementPattern p) {
   return "";
 }
 
+std::vector<std::vector<double>> MovementPatternsFromSegments(
+    const SmoothingOptions& smoothing, const std::vector<double>& time_s,
+    const std::vector<std::vector<double>>& segment_y_m) {
+  const std::vector<double> w(time_s.size(), 1.0);
+  std::vector<std::vector<double>> acc;
+  for (const auto& y : segment_y_m) acc.push_back(Smooth(smoothing, time_s, y, w).acceleration);
+  std::vector<std::vector<double>> patterns;
+  for (size_t j = 0; j + 1 < acc.size(); ++j) {
+    std::vector<double> r(time_s.size());
+    for (size_t k = 0; k < r.size(); ++k) r[k] = acc[j][k] - acc[j + 1][k];
+    patterns.push_back(r);
+  }
+  return patterns;
+}
+
 namespace {
 
 // Samples below the confidence threshold are missing; runs of missing samples
@@ -294,6 +309,13 @@ Kinematics ComputeKinematics(const KinematicsOptions& o, const LandmarkTrack& tr
   out.cg_x_m = combine(cgw, px);
   out.cg_vx_m_per_s = combine(cgw, vx);
   out.cg_ax_m_per_s2 = combine(cgw, ax);
+  {
+    LandmarkRow toes = LandmarkRow::Zero();
+    toes(Index(Landmark::kToeR)) = toes(Index(Landmark::kToeL)) = 0.5;
+    out.toe_y.y_m = combine(toes, py);
+    out.toe_y.vy_m_per_s = combine(toes, vy);
+    out.toe_y.ay_m_per_s2 = combine(toes, ay);
+  }
   out.raw_cg_x_m = combine(cgw, rx);
   out.raw_cg_y_m = combine(cgw, ry);
 
@@ -405,8 +427,9 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
       c.push_back(FormatNumber(r.segments[b].vy_m_per_s[k]));
       c.push_back(FormatNumber(r.segments[b].ay_m_per_s2[k]));
     }
-    for (double v : {r.cg_x_m[k], r.cg_y.y_m[k], r.cg_vx_m_per_s[k], r.cg_y.vy_m_per_s[k],
-                     r.cg_ax_m_per_s2[k], r.cg_y.ay_m_per_s2[k]}) {
+    for (double v :
+         {r.cg_x_m[k], r.cg_y.y_m[k], r.cg_vx_m_per_s[k], r.cg_y.vy_m_per_s[k], r.cg_ax_m_per_s2[k],
+          r.cg_y.ay_m_per_s2[k], r.toe_y.y_m[k], r.toe_y.vy_m_per_s[k], r.toe_y.ay_m_per_s2[k]}) {
       c.push_back(FormatNumber(v));
     }
     for (const auto& a : r.angles.values) c.push_back(FormatNumber(a[k]));

@@ -66,6 +66,8 @@ struct Kinematics {
   std::array<VerticalKinematics, kBodySegmentCount> segments;
   VerticalKinematics cg_y;
   std::vector<double> cg_x_m, cg_vx_m_per_s, cg_ax_m_per_s2;
+  /// The contact point with the board: the mean of the two toes (smoothed).
+  VerticalKinematics toe_y;
   /// CG from the unsmoothed landmarks (NaN where a landmark is missing).
   std::vector<double> raw_cg_x_m, raw_cg_y_m;
   JointAngles angles;
@@ -84,6 +86,13 @@ struct Kinematics {
   double cutoff_min_hz = 0, cutoff_median_hz = 0, cutoff_max_hz = 0;
   std::vector<std::string> warnings;
 };
+
+/// Movement patterns from segment trajectories directly: each segment's vertical
+/// position is smoothed (the stage's smoother) and differentiated; pattern j is
+/// the acceleration of segment j minus that of segment j + 1.
+std::vector<std::vector<double>> MovementPatternsFromSegments(
+    const SmoothingOptions& smoothing, const std::vector<double>& time_s,
+    const std::vector<std::vector<double>>& segment_y_m);
 
 /// Runs the stage. Throws divelab::Error for input it cannot use (long gaps,
 /// no board contact, ...), naming the landmark and the frames.

@@ -1,4 +1,10 @@
 add_library(divelab_simulate
   board.cc
+  cvode.cc
+  diver_board.cc
+  performance.cc
 )
 target_link_libraries(divelab_simulate PUBLIC divelab_kinematics divelab_core)
+find_package(SUNDIALS REQUIRED)
+target_link_libraries(divelab_simulate PUBLIC SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+                      SUNDIALS::sunnonlinsolfixedpoint_shared)

@@ -10,6 +10,7 @@ add_executable(divelab_tests
   kinematics/estimation_test.cc
   kinematics/angles_test.cc
   simulate/board_test.cc
+  simulate/diver_board_test.cc
   synth/landmark_dive_test.cc
   e2e/kinematics_cli_test.cc
 )

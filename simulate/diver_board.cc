@@ -1,0 +1,370 @@
+#include "simulate/diver_board.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "simulate/cvode.h"
+
+namespace divelab::simulate {
+namespace {
+
+constexpr double kG = 9.81;
+
+enum class Phase { kAirborneBeforeContact, kContact, kFlight };
+
+// Root functions (fixed set; inactive ones return a constant).
+enum Root { kTouchdownRoot, kZeroForceRoot, kBoardRestRoot, kMaxDepressionRoot, kRootCount };
+
+// A movement pattern as a C1 cubic through its samples (finite-difference
+// slopes), so a shift can be any fraction of a frame.
+struct Curve {
+  const std::vector<double>* t = nullptr;
+  std::vector<double> v, slope;
+  void Init(const std::vector<double>& time, const std::vector<double>& values) {
+    t = &time;
+    v = values;
+    const size_t n = values.size();
+    slope.assign(n, 0.0);
+    for (size_t k = 0; k < n; ++k) {
+      const size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? n - 1 : k + 1;
+      slope[k] = (v[b] - v[a]) / ((*t)[b] - (*t)[a]);
+    }
+  }
+  double operator()(double x) const {
+    const auto& tt = *t;
+    const auto it = std::upper_bound(tt.begin(), tt.end(), x);
+    size_t k = it == tt.begin() ? 0 : static_cast<size_t>(it - tt.begin()) - 1;
+    k = std::min(k, tt.size() - 2);
+    const double h = tt[k + 1] - tt[k], u = (x - tt[k]) / h;
+    const double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u);
+    const double h01 = u * u * (3 - 2 * u), h11 = u * u * (u - 1);
+    return h00 * v[k] + h10 * h * slope[k] + h01 * v[k + 1] + h11 * h * slope[k + 1];
+  }
+};
+
+}  // namespace
+
+void DiverBoardOptions::Check() const {
+  board.Check("board");
+  if (!(contact_mass_fraction >= 0 && contact_mass_fraction <= 1)) {
+    throw Error(fmt::format("must be in [0, 1], got {}", contact_mass_fraction),
+                {.key = "simulate.contact_mass_fraction"});
+  }
+  if (!depart_on_zero_force && !depart_at_board_rest) {
+    throw Error("at least one take-off criterion must be on",
+                {.key = "simulate.depart_on_zero_force"});
+  }
+  if (!(output_step_s > 0 && output_step_s <= 0.1)) {
+    throw Error(fmt::format("must be in (0, 0.1] s, got {}", output_step_s),
+                {.key = "simulate.output_step_s"});
+  }
+  if (!(relative_tolerance > 0 && relative_tolerance < 1e-2)) {
+    throw Error("must be in (0, 0.01)", {.key = "simulate.relative_tolerance"});
+  }
+  if (!(max_duration_s > 0)) throw Error("must be > 0", {.key = "simulate.max_duration_s"});
+}
+
+struct DiverBoardSimulator::Impl {
+  DiverBoardOptions options;
+  Performance perf;
+  int n = 0;     // segments
+  int size = 0;  // state: y[n], v[n], board y, board v
+  double mass = 0;
+  std::vector<Curve> curves;
+  bool feet_move = false;  // feet over toes measured (else the thesis's constant height)
+  Curve feet_h, feet_v, feet_a;
+  // Per run:
+  Phase phase = Phase::kAirborneBeforeContact;
+  std::vector<double> shifts;
+  std::vector<double> d;  // relative offsets d_i (work space)
+  bool outside = false;
+  double outside_time = 0;
+  int outside_pattern = 0;
+  std::unique_ptr<Cvode> cvode;
+
+  // d_i(t) = sum_{j >= i} r_j(t - s_j), d_n = 0; returns sum m_i d_i.
+  double Offsets(double t) {
+    double weighted = 0;
+    double acc = 0;
+    d[n - 1] = 0;
+    for (int j = n - 2; j >= 0; --j) {
+      const double tau = t - shifts[j];
+      double r = 0;
+      if (tau < perf.time_s.front() || tau > perf.time_s.back()) {
+        if (!outside) {
+          outside = true;
+          outside_time = tau;
+          outside_pattern = j;
+        }
+      } else {
+        r = curves[j](tau);
+      }
+      acc += r;
+      d[j] = acc;
+    }
+    for (int i = 0; i < n; ++i) weighted += perf.masses_kg[i] * d[i];
+    return weighted;
+  }
+
+  // Feet centre of mass above the toes (position, velocity, acceleration),
+  // moving with the ankle pattern's shift; held at the ends of the recording.
+  void FeetOverToes(double t, double* h, double* hv, double* ha) const {
+    if (!feet_move) {
+      *h = perf.feet_height_m;
+      *hv = *ha = 0;
+      return;
+    }
+    const double tau = std::clamp(t - shifts[n - 2], perf.time_s.front(), perf.time_s.back());
+    *h = feet_h(tau);
+    *hv = feet_v(tau);
+    *ha = feet_a(tau);
+  }
+
+  // Accelerations for the current phase; returns the contact force on the diver.
+  double Accelerations(double t, const double* y, double* a, double* board_a) {
+    const double weighted = Offsets(t);
+    double h, hv, ha;
+    FeetOverToes(t, &h, &hv, &ha);
+    const double yb = y[2 * n], vb = y[2 * n + 1];
+    const LumpedBoard& b = options.board;
+    const double spring = -b.stiffness_n_per_m * yb - b.damping_n_s_per_m * vb;
+    double feet_a = 0, force = 0;
+    if (phase == Phase::kContact) {
+      // The toes ride the board; the feet move over them by h(t).
+      *board_a = (-mass * kG + spring - weighted - mass * ha) / (mass + b.effective_mass_kg);
+      feet_a = *board_a + ha;
+      force = mass * (feet_a + kG) + weighted;
+    } else {
+      *board_a = spring / b.effective_mass_kg;
+      feet_a = -kG - weighted / mass;
+    }
+    for (int i = 0; i < n; ++i) a[i] = feet_a + d[i];
+    return force;
+  }
+
+  static int Rhs(double t, const double* y, double* ydot, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    const int n = self->n;
+    double board_a = 0;
+    self->Accelerations(t, y, ydot + n, &board_a);
+    for (int i = 0; i < n; ++i) ydot[i] = y[n + i];
+    ydot[2 * n] = y[2 * n + 1];
+    ydot[2 * n + 1] = board_a;
+    return 0;
+  }
+
+  static int Roots(double t, const double* y, double* g, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    const int n = self->n;
+    for (int r = 0; r < kRootCount; ++r) g[r] = 1.0;
+    if (self->phase == Phase::kAirborneBeforeContact) {
+      double h, hv, ha;
+      self->FeetOverToes(t, &h, &hv, &ha);
+      g[kTouchdownRoot] = y[n - 1] - h - y[2 * n];
+    } else if (self->phase == Phase::kContact) {
+      std::vector<double> a(n);
+      double board_a = 0;
+      const double force = self->Accelerations(t, y, a.data(), &board_a);
+      if (self->options.depart_on_zero_force) g[kZeroForceRoot] = force;
+      if (self->options.depart_at_board_rest) g[kBoardRestRoot] = y[2 * n];
+      g[kMaxDepressionRoot] = y[2 * n + 1];
+    }
+    return 0;
+  }
+
+  double Cg(const double* y, int offset) const {
+    double s = 0;
+    for (int i = 0; i < n; ++i) s += perf.masses_kg[i] * y[offset + i];
+    return s / mass;
+  }
+
+  void Sample(double t, const double* y, Trajectory* tr) {
+    std::vector<double> a(n);
+    double board_a = 0;
+    const double force = Accelerations(t, y, a.data(), &board_a);
+    tr->time_s.push_back(t);
+    double kinetic = 0, cg_a = 0;
+    for (int i = 0; i < n; ++i) {
+      tr->y_m[i].push_back(y[i]);
+      tr->vy_m_per_s[i].push_back(y[n + i]);
+      tr->ay_m_per_s2[i].push_back(a[i]);
+      kinetic += 0.5 * perf.masses_kg[i] * y[n + i] * y[n + i];
+      cg_a += perf.masses_kg[i] * a[i] / mass;
+    }
+    const LumpedBoard& b = options.board;
+    tr->board_y_m.push_back(y[2 * n]);
+    tr->board_vy_m_per_s.push_back(y[2 * n + 1]);
+    tr->board_ay_m_per_s2.push_back(board_a);
+    tr->cg_y_m.push_back(Cg(y, 0));
+    tr->cg_vy_m_per_s.push_back(Cg(y, n));
+    tr->cg_ay_m_per_s2.push_back(cg_a);
+    tr->contact_force_n.push_back(phase == Phase::kContact ? force : 0.0);
+    tr->phase.push_back(phase == Phase::kAirborneBeforeContact ? "hurdle"
+                        : phase == Phase::kContact             ? "contact"
+                                                               : "flight");
+    tr->energy_j.push_back(kinetic + mass * kG * Cg(y, 0) +
+                           0.5 * b.effective_mass_kg * y[2 * n + 1] * y[2 * n + 1] +
+                           0.5 * b.stiffness_n_per_m * y[2 * n] * y[2 * n]);
+  }
+};
+
+DiverBoardSimulator::DiverBoardSimulator(const DiverBoardOptions& options,
+                                         const Performance& performance)
+    : impl_(std::make_unique<Impl>()) {
+  options.Check();
+  performance.Check();
+  Impl& s = *impl_;
+  s.options = options;
+  s.perf = performance;
+  s.n = static_cast<int>(performance.segments());
+  s.size = 2 * s.n + 2;
+  s.mass = performance.total_mass_kg();
+  s.curves.resize(s.n - 1);
+  for (int j = 0; j < s.n - 1; ++j) s.curves[j].Init(s.perf.time_s, s.perf.patterns[j]);
+  s.feet_move = !s.perf.feet_over_toes_m.empty();
+  if (s.feet_move) {
+    s.feet_h.Init(s.perf.time_s, s.perf.feet_over_toes_m);
+    s.feet_v.Init(s.perf.time_s, s.perf.feet_over_toes_vy_m_per_s);
+    s.feet_a.Init(s.perf.time_s, s.perf.feet_over_toes_ay_m_per_s2);
+  }
+  s.d.resize(s.n);
+  s.cvode = std::make_unique<Cvode>(s.size, kRootCount, &Impl::Rhs, &Impl::Roots, &s,
+                                    options.relative_tolerance, options.absolute_tolerance);
+}
+
+DiverBoardSimulator::~DiverBoardSimulator() = default;
+
+const Performance& DiverBoardSimulator::performance() const { return impl_->perf; }
+const DiverBoardOptions& DiverBoardSimulator::options() const { return impl_->options; }
+
+TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<double>& shifts_s,
+                                      Trajectory* record) {
+  Impl& s = *impl_;
+  const int n = s.n;
+  if (static_cast<int>(shifts_s.size()) != n - 1) {
+    throw Error(fmt::format("{} shifts given for {} movement patterns", shifts_s.size(), n - 1));
+  }
+  s.shifts = shifts_s;
+  s.outside = false;
+  if (record != nullptr) {
+    *record = Trajectory{};
+    record->y_m.resize(n);
+    record->vy_m_per_s.resize(n);
+    record->ay_m_per_s2.resize(n);
+  }
+
+  const double t0 =
+      start == SimulationStart::kTouchdown ? s.perf.touchdown_s : s.perf.hurdle_start_s;
+  std::vector<double> y(s.size, 0.0);
+  const auto pos = s.perf.PositionsAt(t0), vel = s.perf.VelocitiesAt(t0);
+  for (int i = 0; i < n; ++i) {
+    y[i] = pos[i];
+    y[n + i] = vel[i];
+  }
+  TakeoffState out;
+  const double t_end = t0 + s.options.max_duration_s;
+  const LumpedBoard& board = s.options.board;
+
+  auto touchdown = [&](double t) {
+    // The toes stand on the board from now on, and the feet exchange momentum
+    // with a reduced board mass: the board takes the toes' velocity.
+    const double mc = s.options.contact_mass_fraction * board.effective_mass_kg;
+    const double mf = s.perf.masses_kg[n - 1];
+    double h, hv, ha;
+    s.FeetOverToes(t, &h, &hv, &ha);
+    out.touchdown_s = t;
+    out.touchdown_momentum_kg_m_per_s = mf * y[2 * n - 1] + mc * y[2 * n + 1];
+    const double vb = (out.touchdown_momentum_kg_m_per_s - mf * hv) / (mf + mc);
+    y[2 * n - 1] = vb + hv;
+    y[2 * n + 1] = vb;
+    y[2 * n] = y[n - 1] - h;
+    out.touchdown_momentum_after_kg_m_per_s = mf * y[2 * n - 1] + mc * y[2 * n + 1];
+    s.phase = Phase::kContact;
+    s.cvode->Restart(t, y.data());
+  };
+
+  double t = t0;
+  if (start == SimulationStart::kTouchdown) {
+    s.phase = Phase::kContact;
+    s.cvode->Restart(t, y.data());
+    if (record != nullptr) {
+      s.phase = Phase::kAirborneBeforeContact;
+      s.Sample(t, y.data(), record);
+    }
+    touchdown(t);
+  } else {
+    s.phase = Phase::kAirborneBeforeContact;
+    s.cvode->Restart(t, y.data());
+  }
+  s.cvode->SetRootDirections({-1, -1, +1, +1});
+  s.cvode->SetStopTime(t_end);
+
+  double next_out =
+      t0 + (record != nullptr && start == SimulationStart::kHurdle ? 0.0 : s.options.output_step_s);
+  double flight_end = t_end;
+  bool max_depression_seen = false;
+  while (t < t_end) {
+    const double target = record != nullptr ? std::min(next_out, flight_end) : t_end;
+    if (record != nullptr && next_out <= t + 1e-12) {
+      s.Sample(t, y.data(), record);
+      next_out += s.options.output_step_s;
+      continue;
+    }
+    const bool root = s.cvode->Advance(target, &t, y.data());
+    if (!root) {
+      if (record != nullptr && std::abs(t - next_out) < 1e-9) {
+        s.Sample(t, y.data(), record);
+        next_out += s.options.output_step_s;
+      }
+      if (t >= flight_end - 1e-12) break;
+      continue;
+    }
+    const auto found = s.cvode->RootsFound();
+    if (s.phase == Phase::kAirborneBeforeContact && found[kTouchdownRoot] != 0) {
+      touchdown(t);
+      continue;
+    }
+    if (s.phase == Phase::kContact) {
+      if (found[kMaxDepressionRoot] != 0 && !max_depression_seen) {
+        max_depression_seen = true;
+        out.max_depression_s = t;
+        out.max_depression_m = y[2 * n];
+      }
+      const bool depart =
+          found[kZeroForceRoot] != 0 || (found[kBoardRestRoot] != 0 && max_depression_seen);
+      if (depart) {
+        out.takeoff_s = t;
+        out.cg_y_m = s.Cg(y.data(), 0);
+        out.cg_vy_m_per_s = s.Cg(y.data(), n);
+        out.height_m = out.cg_y_m + out.cg_vy_m_per_s * out.cg_vy_m_per_s / (2 * kG);
+        if (record == nullptr) break;
+        s.phase = Phase::kFlight;
+        s.cvode->Restart(t, y.data());
+        flight_end = std::min(t_end, t + s.options.flight_after_takeoff_s);
+        s.cvode->SetStopTime(flight_end);
+      }
+    }
+  }
+  out.steps = s.cvode->Steps();
+  if (out.takeoff_s == 0) {
+    throw Error(fmt::format("no take-off within {} s of the start (t = {:.3f} s)",
+                            s.options.max_duration_s, t0),
+                {.key = "simulate.max_duration_s"},
+                "check the board stiffness and the movement patterns");
+  }
+  if (s.outside && s.options.outside_data == OutsideData::kError) {
+    throw Error(fmt::format("movement pattern '{}' shifted by {:+.3f} s needs data at {:.3f} s, "
+                            "outside the recording ({:.3f}..{:.3f} s)",
+                            s.perf.pattern_names.at(s.outside_pattern), s.shifts[s.outside_pattern],
+                            s.outside_time, s.perf.time_s.front(), s.perf.time_s.back()),
+                {.key = "optimise.shift_range_s"},
+                "narrow the shift range, record longer, or set simulate.outside_data: zero "
+                "(no relative acceleration outside the recording)");
+  }
+  return out;
+}
+
+}  // namespace divelab::simulate

@@ -1,0 +1,166 @@
+#include "simulate/performance.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "core/csv.h"
+#include "core/error.h"
+#include "kinematics/flight.h"
+
+namespace divelab::simulate {
+
+double Performance::total_mass_kg() const {
+  double m = 0;
+  for (double v : masses_kg) m += v;
+  return m;
+}
+
+std::vector<double> Performance::PositionsAt(double t) const {
+  std::vector<double> out;
+  for (const auto& s : y_m) out.push_back(kinematics::InterpolateAt(time_s, s, t));
+  return out;
+}
+
+std::vector<double> Performance::VelocitiesAt(double t) const {
+  std::vector<double> out;
+  for (const auto& s : vy_m_per_s) out.push_back(kinematics::InterpolateAt(time_s, s, t));
+  return out;
+}
+
+void Performance::Check() const {
+  const size_t n = segments();
+  if (n < 2) throw Error("a performance needs at least two segments", {.file = source});
+  if (patterns.size() != n - 1 || y_m.size() != n || vy_m_per_s.size() != n) {
+    throw Error("a performance needs one movement pattern fewer than segments", {.file = source});
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!(masses_kg[i] > 0)) {
+      throw Error(fmt::format("segment {} has mass {} kg; masses must be > 0", segment_names.at(i),
+                              masses_kg[i]),
+                  {.file = source, .key = "masses"});
+    }
+  }
+  if (time_s.size() < 4) throw Error("too few samples", {.file = source});
+  for (const auto* series : {&y_m, &vy_m_per_s, &patterns}) {
+    for (const auto& s : *series) {
+      if (s.size() != time_s.size()) throw Error("series of unequal length", {.file = source});
+      for (double v : s) {
+        if (!std::isfinite(v)) throw Error("a series holds a non-finite value", {.file = source});
+      }
+    }
+  }
+  for (const auto* s :
+       {&feet_over_toes_m, &feet_over_toes_vy_m_per_s, &feet_over_toes_ay_m_per_s2}) {
+    if (!s->empty() && s->size() != time_s.size()) {
+      throw Error("feet-over-toes series of the wrong length", {.file = source});
+    }
+  }
+  if (!(touchdown_s >= time_s.front() && touchdown_s <= time_s.back())) {
+    throw Error(fmt::format("touchdown at {} s is outside the recording", touchdown_s),
+                {.file = source});
+  }
+}
+
+Performance PerformanceFromKinematics(const kinematics::Kinematics& k) {
+  Performance p;
+  p.source = k.source;
+  for (int b = 0; b < kBodySegmentCount; ++b) {
+    p.segment_names.emplace_back(BodySegmentName(static_cast<BodySegment>(b)));
+    p.masses_kg.push_back(k.masses_used_kg[b]);
+    p.y_m.push_back(k.segments[b].y_m);
+    p.vy_m_per_s.push_back(k.segments[b].vy_m_per_s);
+  }
+  for (int j = 0; j < kinematics::kMovementPatternCount; ++j) {
+    p.pattern_names.emplace_back(
+        kinematics::MovementPatternName(static_cast<kinematics::MovementPattern>(j)));
+    p.patterns.push_back(k.movement_patterns[j]);
+  }
+  p.time_s = k.time_s;
+  p.hurdle_start_s = k.phases.hurdle_start.time_s;
+  p.touchdown_s = k.phases.touchdown.time_s;
+  p.takeoff_s = k.phases.takeoff.time_s;
+  const auto& feet = k.segments[kBodySegmentCount - 1];
+  for (size_t i = 0; i < k.time_s.size(); ++i) {
+    p.feet_over_toes_m.push_back(feet.y_m[i] - k.toe_y.y_m[i]);
+    p.feet_over_toes_vy_m_per_s.push_back(feet.vy_m_per_s[i] - k.toe_y.vy_m_per_s[i]);
+    p.feet_over_toes_ay_m_per_s2.push_back(feet.ay_m_per_s2[i] - k.toe_y.ay_m_per_s2[i]);
+  }
+  p.feet_height_m = kinematics::InterpolateAt(k.time_s, p.feet_over_toes_m, p.touchdown_s);
+  p.Check();
+  return p;
+}
+
+Performance LoadPerformance(const std::filesystem::path& dir) {
+  const auto kin = ReadCsv(dir / "kinematics.csv");
+  auto read_json = [&](const char* name) {
+    std::ifstream in(dir / name);
+    if (!in) {
+      throw Error("missing file", {.file = (dir / name).string()},
+                  "give the output folder of `divelab kinematics`");
+    }
+    try {
+      return nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(std::string("not valid JSON: ") + e.what(), {.file = (dir / name).string()});
+    }
+  };
+  const auto events = read_json("events.json");
+  const auto params = read_json("parameters.json");
+  Performance p;
+  p.source = dir.string();
+  auto column = [&](const std::string& name) {
+    const auto c = kin.Column(name);
+    if (!c) {
+      throw Error(fmt::format("missing column '{}'", name),
+                  {.file = (dir / "kinematics.csv").string(), .line = kin.header_line});
+    }
+    std::vector<double> v;
+    for (size_t r = 0; r < kin.rows.size(); ++r) {
+      const auto x = ParseCsvNumber(kin, r, *c);
+      if (!x) {
+        throw Error("empty cell", {.file = kin.source, .line = kin.line_numbers[r], .key = name});
+      }
+      v.push_back(*x);
+    }
+    return v;
+  };
+  p.time_s = column("time_s");
+  try {
+    for (int b = 0; b < kBodySegmentCount; ++b) {
+      const std::string s(BodySegmentName(static_cast<BodySegment>(b)));
+      p.segment_names.push_back(s);
+      p.masses_kg.push_back(params.at("segment_masses").at(s).at("used_kg").get<double>());
+      p.y_m.push_back(column(s + "_y_m"));
+      p.vy_m_per_s.push_back(column(s + "_vy_m_per_s"));
+    }
+    for (int j = 0; j < kinematics::kMovementPatternCount; ++j) {
+      const std::string name(
+          kinematics::MovementPatternName(static_cast<kinematics::MovementPattern>(j)));
+      p.pattern_names.push_back(name);
+      p.patterns.push_back(column(name + "_rel_ay_m_per_s2"));
+    }
+    p.hurdle_start_s = events.at("hurdle_start").at("time_s").get<double>();
+    p.touchdown_s = events.at("touchdown").at("time_s").get<double>();
+    p.takeoff_s = events.at("takeoff").at("time_s").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("events.json / parameters.json lack a field: ") + e.what(),
+                {.file = dir.string()}, "re-run `divelab kinematics` to regenerate the folder");
+  }
+  const auto toe = column("toe_y_m"), toe_v = column("toe_vy_m_per_s"),
+             toe_a = column("toe_ay_m_per_s2"), feet_a = column("feet_ay_m_per_s2");
+  for (size_t i = 0; i < p.time_s.size(); ++i) {
+    p.feet_over_toes_m.push_back(p.y_m.back()[i] - toe[i]);
+    p.feet_over_toes_vy_m_per_s.push_back(p.vy_m_per_s.back()[i] - toe_v[i]);
+    p.feet_over_toes_ay_m_per_s2.push_back(feet_a[i] - toe_a[i]);
+  }
+  p.feet_height_m = kinematics::InterpolateAt(p.time_s, p.feet_over_toes_m, p.touchdown_s);
+  p.Check();
+  return p;
+}
+
+}  // namespace divelab::simulate

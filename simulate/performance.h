@@ -1,0 +1,47 @@
+// A performance as the simulator needs it: the segments' masses, their
+// observed vertical motion (for initial conditions) and the movement patterns
+// (relative accelerations between adjacent segments), from the kinematics stage.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "kinematics/kinematics.h"
+
+namespace divelab::simulate {
+
+struct Performance {
+  std::string source;
+  std::vector<std::string> segment_names;  // top to bottom; the last one stands on the board
+  std::vector<std::string> pattern_names;  // one fewer than segments
+  std::vector<double> masses_kg;
+  std::vector<double> time_s;
+  /// [segment][sample]: observed vertical position (m) and velocity (m/s).
+  std::vector<std::vector<double>> y_m, vy_m_per_s;
+  /// [pattern][sample]: relative acceleration segment j minus segment j+1 (m/s^2).
+  std::vector<std::vector<double>> patterns;
+  double hurdle_start_s = 0, touchdown_s = 0, takeoff_s = 0;
+  /// Height of the lowest segment's centre of mass above the contact point
+  /// (the toes) while on the board. The thesis keeps it constant (the observed
+  /// value at touchdown, `feet_height_m`); when the toes are tracked it is the
+  /// measured series below, so the body rising over the toes (heel drop, then
+  /// plantarflexion) drives the board too. Empty series: constant.
+  double feet_height_m = 0;
+  std::vector<double> feet_over_toes_m, feet_over_toes_vy_m_per_s, feet_over_toes_ay_m_per_s2;
+
+  size_t segments() const { return masses_kg.size(); }
+  double total_mass_kg() const;
+  /// Observed position / velocity of every segment at time t (interpolated).
+  std::vector<double> PositionsAt(double t) const;
+  std::vector<double> VelocitiesAt(double t) const;
+  /// Checks sizes and values; throws divelab::Error naming what is wrong.
+  void Check() const;
+};
+
+/// From the kinematics stage's result in memory.
+Performance PerformanceFromKinematics(const kinematics::Kinematics& k);
+/// From a `divelab kinematics` output folder (kinematics.csv, events.json, parameters.json).
+Performance LoadPerformance(const std::filesystem::path& kinematics_dir);
+
+}  // namespace divelab::simulate
