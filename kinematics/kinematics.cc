@@ -407,8 +407,8 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
     header.push_back(s + "_vy_m_per_s");
     header.push_back(s + "_ay_m_per_s2");
   }
-  for (const char* c :
-       {"cg_x_m", "cg_y_m", "cg_vx_m_per_s", "cg_vy_m_per_s", "cg_ax_m_per_s2", "cg_ay_m_per_s2"}) {
+  for (const char* c : {"cg_x_m", "cg_y_m", "cg_vx_m_per_s", "cg_vy_m_per_s", "cg_ax_m_per_s2",
+                        "cg_ay_m_per_s2", "toe_y_m", "toe_vy_m_per_s", "toe_ay_m_per_s2"}) {
     header.push_back(c);
   }
   for (const auto& a : r.angles.names) header.push_back(a);
