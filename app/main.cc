@@ -11,6 +11,9 @@
 #include "core/config.h"
 #include "core/error.h"
 #include "kinematics/kinematics.h"
+#include "simulate/experiment.h"
+#include "simulate/options.h"
+#include "simulate/outputs.h"
 #include "synth/landmark_dive.h"
 
 namespace {
@@ -22,10 +25,101 @@ std::unique_ptr<Config> LoadConfig(const std::string& path) {
   return path.empty() ? Config::Empty() : Config::Load(path);
 }
 
+std::filesystem::path ConfigDir(const std::string& path) {
+  return path.empty() ? std::filesystem::current_path()
+                      : std::filesystem::absolute(path).parent_path();
+}
+
+// Every subcommand accepts the whole configuration (configs/default.yaml) and
+// validates all of it; each uses the sections it needs.
+struct AllOptions {
+  divelab::kinematics::KinematicsOptions kinematics;
+  divelab::simulate::SimulateConfig simulate;
+};
+
+AllOptions ReadAll(Config& config, const std::string& path) {
+  return divelab::ReadOptions(config, [&](const divelab::ConfigSection& root) {
+    AllOptions a;
+    a.kinematics = divelab::kinematics::ReadKinematicsOptions(root);
+    a.simulate = divelab::simulate::ReadSimulateConfig(root, ConfigDir(path));
+    return a;
+  });
+}
+
+divelab::simulate::Performance LoadPerformanceInput(const std::string& input,
+                                                    const AllOptions& options) {
+  if (std::filesystem::is_directory(input)) return divelab::simulate::LoadPerformance(input);
+  // A landmark CSV: run the kinematics stage first.
+  const auto track = divelab::kinematics::ReadLandmarkCsv(input);
+  return divelab::simulate::PerformanceFromKinematics(
+      divelab::kinematics::ComputeKinematics(options.kinematics, track));
+}
+
+int RunBoard(const std::string& config_path, const std::vector<double>& points, bool json) {
+  auto config = LoadConfig(config_path);
+  const AllOptions options = ReadAll(*config, config_path);
+  std::cout << divelab::simulate::BoardReport(options.simulate.board_selection, points,
+                                              ConfigDir(config_path), json);
+  return 0;
+}
+
+int RunSimulate(const std::string& input, const std::string& config_path, const std::string& out,
+                bool hurdle) {
+  auto config = LoadConfig(config_path);
+  const AllOptions options = ReadAll(*config, config_path);
+  const auto perf = LoadPerformanceInput(input, options);
+  divelab::simulate::DiverBoardSimulator sim(options.simulate.simulation, perf);
+  divelab::simulate::Trajectory tr;
+  const auto start = hurdle ? divelab::simulate::SimulationStart::kHurdle
+                            : divelab::simulate::SimulationStart::kTouchdown;
+  const auto state = sim.Run(start, std::vector<double>(perf.segments() - 1, 0.0), &tr);
+  divelab::simulate::WriteSimulationOutputs(out, perf, options.simulate.simulation, state, tr,
+                                            config->EffectiveYaml());
+  std::cout << fmt::format(
+      "board k = {:.0f} N/m, m = {:.2f} kg; touchdown {:.3f} s, max depression {:.3f} s "
+      "({:.3f} m), take-off {:.3f} s\ntake-off CG y = {:.3f} m, vy = {:.3f} m/s, h = {:.3f} m "
+      "(observed take-off {:.3f} s)\noutputs in {}\n",
+      options.simulate.simulation.board.stiffness_n_per_m,
+      options.simulate.simulation.board.effective_mass_kg, state.touchdown_s,
+      state.max_depression_s, state.max_depression_m, state.takeoff_s, state.cg_y_m,
+      state.cg_vy_m_per_s, state.height_m, perf.takeoff_s, std::filesystem::absolute(out).string());
+  return 0;
+}
+
+int RunOptimise(const std::string& input, const std::string& config_path, const std::string& out) {
+  auto config = LoadConfig(config_path);
+  const AllOptions options = ReadAll(*config, config_path);
+  const auto perf = LoadPerformanceInput(input, options);
+  const auto result = divelab::simulate::OptimiseTiming(options.simulate.optimise,
+                                                        options.simulate.simulation, perf);
+  divelab::simulate::WriteOptimisationOutputs(out, result, perf, config->EffectiveYaml());
+  std::cout << divelab::simulate::OptimisationTable(result, perf);
+  std::cout << "outputs in " << std::filesystem::absolute(out).string() << "\n";
+  return 0;
+}
+
+int RunExperiment(const std::string& config_path, const std::string& out) {
+  auto config = LoadConfig(config_path);
+  divelab::simulate::ExperimentSpec spec;
+  const AllOptions options = divelab::ReadOptions(*config, [&](const divelab::ConfigSection& root) {
+    spec = divelab::simulate::ReadExperimentSpec(root);
+    AllOptions a;
+    a.kinematics = divelab::kinematics::ReadKinematicsOptions(root);
+    a.simulate = divelab::simulate::ReadSimulateConfig(root, ConfigDir(config_path));
+    return a;
+  });
+  const auto result = divelab::simulate::RunExperiment(spec, options.kinematics, options.simulate,
+                                                       ConfigDir(config_path));
+  divelab::simulate::WriteExperimentOutputs(out, result, config->EffectiveYaml());
+  std::cout << result.Summary();
+  std::cout << "outputs in " << std::filesystem::absolute(out).string() << "\n";
+  return 0;
+}
+
 int RunKinematics(const std::string& input, const std::string& config_path,
                   const std::string& out_dir) {
   auto config = LoadConfig(config_path);
-  const auto options = divelab::ReadOptions(*config, divelab::kinematics::ReadKinematicsOptions);
+  const auto options = ReadAll(*config, config_path).kinematics;
   const auto track = divelab::kinematics::ReadLandmarkCsv(input);
   spdlog::info("read {} frames from {}", track.size(), input);
   const auto result = divelab::kinematics::ComputeKinematics(options, track);
@@ -61,8 +155,9 @@ int RunSynth(const std::string& config_path, const std::string& out_dir) {
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "divelab: springboard dive analysis — landmarks to centre of mass, phases, movement "
-      "patterns and more.\nRun 'divelab SUBCOMMAND --help' for each stage."};
+      "divelab: springboard dive analysis — landmarks to centre of mass, phases and movement "
+      "patterns; the diver on the springboard; timing optimisation.\nRun 'divelab SUBCOMMAND "
+      "--help' for each stage."};
   app.require_subcommand(1);
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "print progress and details on stderr");
@@ -81,6 +176,44 @@ int main(int argc, char** argv) {
   syn->add_option("-c,--config", config_path, "YAML config (e.g. configs/synth/forward_jump.yaml)");
   syn->add_option("-o,--out", out_dir, "output folder")->required();
 
+  std::string sim_input;
+  bool hurdle = false;
+  auto* sim = app.add_subcommand(
+      "simulate",
+      "simulate the diver on the springboard from a performance (a kinematics output folder or a "
+      "landmark CSV) -> simulation.csv, takeoff.json");
+  sim->add_option("INPUT", sim_input, "`divelab kinematics` output folder, or a landmark CSV")
+      ->required();
+  sim->add_option("-c,--config", config_path, "YAML config (sections board, simulate)");
+  sim->add_option("-o,--out", out_dir, "output folder")->required();
+  sim->add_flag("--hurdle", hurdle, "start in the hurdle flight (default: at touchdown)");
+
+  auto* opt = app.add_subcommand(
+      "optimise",
+      "timing optimisation of the movement patterns for maximum flight height (Jacobi, "
+      "Gauss-Seidel, exhaustive grid, sub-frame refinement) -> optimisation.json, shifts.csv");
+  opt->add_option("INPUT", sim_input, "`divelab kinematics` output folder, or a landmark CSV")
+      ->required();
+  opt->add_option("-c,--config", config_path, "YAML config (sections board, simulate, optimise)");
+  opt->add_option("-o,--out", out_dir, "output folder")->required();
+
+  auto* exp = app.add_subcommand("experiment",
+                                 "sweep a setting (fulcrum, stiffness, contact point, body mass, "
+                                 "shift range) -> experiment.csv and a printed summary");
+  std::string experiment_file;
+  exp->add_option("EXPERIMENT", experiment_file, "experiment YAML (configs/experiments/)")
+      ->required();
+  exp->add_option("-o,--out", out_dir, "output folder")->required();
+
+  std::vector<double> points = {0.2, 0.4, 0.6, 0.8};
+  bool json = false;
+  auto* brd = app.add_subcommand(
+      "board", "stiffness, effective mass and period of a board at contact points");
+  brd->add_option("-c,--config", config_path,
+                  "YAML config: board.file, board.model (table | fe), board.fulcrum");
+  brd->add_option("--at", points, "contact points, m from the free end (default 0.2 0.4 0.6 0.8)");
+  brd->add_flag("--json", json, "machine-readable output");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -96,6 +229,10 @@ int main(int argc, char** argv) {
   try {
     if (kin->parsed()) return RunKinematics(input, config_path, out_dir);
     if (syn->parsed()) return RunSynth(config_path, out_dir);
+    if (sim->parsed()) return RunSimulate(sim_input, config_path, out_dir, hurdle);
+    if (opt->parsed()) return RunOptimise(sim_input, config_path, out_dir);
+    if (exp->parsed()) return RunExperiment(experiment_file, out_dir);
+    if (brd->parsed()) return RunBoard(config_path, points, json);
   } catch (const Error& e) {
     std::cerr << "divelab: error: " << e.what() << "\n";
     return 1;

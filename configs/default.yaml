@@ -56,3 +56,42 @@ estimation:
   apply_segment_masses: false  # use the estimated masses for the CG and everything after
   board: true              # estimate board stiffness and effective mass (needs board_tip_y_m)
   board_edge_frames: 2     # frames, 0..20: contact samples ignored at touchdown and take-off
+
+# --- the springboard and the diver-board simulation (divelab board / simulate / optimise) ---
+board:
+  file: configs/boards/duraflex_model_a.yaml  # board description (relative: beside the config,
+                           #   the current folder, or the divelab data root)
+  model: table             # table (interpolated measurements) | fe (finite-element beam) | lumped
+  fulcrum: centered        # a named setting of the board file, or metres from the free end
+  contact_m: 0.2           # m from the free end where the toes land
+  extrapolate: false       # allow table lookups outside the measured range (linear)
+  use_damping: true        # use the table's damping (the thesis neglected it)
+  stiffness_n_per_m: 7490  # N/m, for model lumped (the thesis's program value)
+  effective_mass_kg: 13.75 # kg, for model lumped
+  damping_n_s_per_m: 0     # N s/m, for model lumped
+  beam:
+    subdivisions: 4        # 1..200: finite elements per geometry element
+    mass_matrix: consistent  # consistent | lumped
+    total_mass_kg: 61      # kg: scale the sections to this board mass (0: density x areas)
+
+simulate:
+  contact_mass_fraction: 1.0e-05  # 0..1: share of the board mass the feet meet at touchdown
+  depart_on_zero_force: true   # take-off when the contact force reaches zero
+  depart_at_board_rest: true   # ... or when the board is back at rest moving up
+  flight_after_takeoff_s: 0.3  # s of flight recorded by divelab simulate
+  output_step_s: 0.01      # s: sample spacing of simulation.csv
+  relative_tolerance: 1.0e-07  # CVODE relative tolerance
+  absolute_tolerance: 1.0e-09  # CVODE absolute tolerance (m, m/s)
+  max_duration_s: 3        # s: give up when no take-off within this time
+  outside_data: error      # error | zero: movement patterns needed outside the recording
+
+optimise:
+  mode: contact            # contact (from the observed touchdown) | hurdle (from the hurdle flight)
+  shift_range_s: 0.1       # s, 0..0.5: each pattern is shifted within +- this
+  step_s: 0                # s: grid step (0: one frame of the recording)
+  exhaustive: true         # the joint grid over all patterns (21^4 runs for +-10 frames)
+  refine: true             # sub-frame refinement from the best grid point
+  threads: 0               # worker threads for the grid (0: all cores)
+  max_sweeps: 20           # Gauss-Seidel sweeps at most
+  grid_relative_tolerance: 3.0e-05  # CVODE tolerance while screening the grid (h to ~0.5 mm)
+  confirm_best: 16         # grid points re-simulated at the full tolerance

@@ -45,6 +45,15 @@ Cvode::Cvode(int size, int roots, Rhs rhs, Roots root_fn, void* user, double rto
   nonlinear_ = SUNNonlinSol_FixedPoint(y_, 0, context_);
   CVodeSetNonlinearSolver(memory_, nonlinear_);
   CVodeSetMaxNumSteps(memory_, 100000);
+  // Measured on the optimiser's simulations: most of a run is CVODE's own
+  // per-step work, whose Nordsieck predictor grows with the square of the
+  // order; order 5 and two corrector iterations are ~10 % cheaper than the
+  // defaults (12, 3) for the same take-off state to 1e-6 m.
+  CVodeSetMaxOrd(memory_, 5);
+  CVodeSetMaxNonlinIters(memory_, 2);
+  // Failures are turned into divelab::Error below; CVODE should not print.
+  CVodeSetErrHandlerFn(
+      memory_, [](int, const char*, const char*, char*, void*) {}, nullptr);
   if (roots > 0) CVodeRootInit(memory_, roots, RootThunk);
   CVodeSetNoInactiveRootWarn(memory_);
 }
@@ -91,6 +100,15 @@ long Cvode::Steps() const {
   long steps = 0;
   CVodeGetNumSteps(memory_, &steps);
   return steps;
+}
+
+std::vector<long> Cvode::Statistics() const {
+  long rhs = 0, etf = 0, ncf = 0, roots = 0;
+  CVodeGetNumRhsEvals(memory_, &rhs);
+  CVodeGetNumErrTestFails(memory_, &etf);
+  CVodeGetNumNonlinSolvConvFails(memory_, &ncf);
+  CVodeGetNumGEvals(memory_, &roots);
+  return {rhs, etf, ncf, roots};
 }
 
 void Cvode::Fail(const char* what, int flag, double t) const {

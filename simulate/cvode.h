@@ -36,6 +36,8 @@ class Cvode {
   /// After Advance returned true: which roots fired (1 = rising, -1 = falling, 0).
   std::vector<int> RootsFound() const;
   long Steps() const;
+  /// rhs evaluations, error-test failures, nonlinear convergence failures, root evaluations.
+  std::vector<long> Statistics() const;
 
  private:
   [[noreturn]] void Fail(const char* what, int flag, double t) const;

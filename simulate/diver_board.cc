@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/error.h"
+#include "kinematics/smoothing.h"
 #include "simulate/cvode.h"
 
 namespace divelab::simulate {
@@ -18,30 +20,52 @@ enum class Phase { kAirborneBeforeContact, kContact, kFlight };
 // Root functions (fixed set; inactive ones return a constant).
 enum Root { kTouchdownRoot, kZeroForceRoot, kBoardRestRoot, kMaxDepressionRoot, kRootCount };
 
-// A movement pattern as a C1 cubic through its samples (finite-difference
-// slopes), so a shift can be any fraction of a frame.
+// A movement pattern as a quintic spline through its samples (the kinematics
+// stage's own quintic smoother at negligible smoothing), stored per interval
+// as Taylor coefficients, so a shift can be any fraction of a frame. The
+// smoothness matters: the integrator's step is limited by the smoothness of
+// the forcing (with a C1 cubic the optimiser needed 3x more steps). The
+// evaluation is written here, not through Eigen's spline module, because it is
+// the innermost call of the optimiser and Eigen's allocates; the cursor makes
+// the usual call (time moving forward) O(1).
 struct Curve {
-  const std::vector<double>* t = nullptr;
-  std::vector<double> v, slope;
+  std::vector<double> t;
+  std::vector<std::array<double, 6>> c;  // per interval: value and derivatives / k!
+  mutable size_t cursor = 0;
   void Init(const std::vector<double>& time, const std::vector<double>& values) {
-    t = &time;
-    v = values;
-    const size_t n = values.size();
-    slope.assign(n, 0.0);
-    for (size_t k = 0; k < n; ++k) {
-      const size_t a = k == 0 ? 0 : k - 1, b = k + 1 == n ? n - 1 : k + 1;
-      slope[k] = (v[b] - v[a]) / ((*t)[b] - (*t)[a]);
+    t = time;
+    kinematics::SplineOptions interpolate;
+    interpolate.criterion = kinematics::SplineCriterion::kFixed;
+    interpolate.lambda_s5 = 1e-22;
+    const kinematics::SplineSmoother smoother(time, values, std::vector<double>(time.size(), 1.0));
+    const kinematics::QuinticSpline spline = smoother.Fit(interpolate).spline;
+    c.resize(time.size() - 1);
+    const double factorial[6] = {1, 1, 2, 6, 24, 120};
+    for (size_t k = 0; k + 1 < time.size(); ++k) {
+      // Just inside the interval, so each derivative is this piece's.
+      const double h = time[k + 1] - time[k];
+      for (int d = 0; d < 6; ++d) {
+        c[k][d] = spline.Evaluate(time[k] + 1e-9 * h, d) / factorial[d];
+      }
+      // Shift the expansion point back to time[k] exactly (first order is plenty at 1e-9 h).
+      for (int d = 0; d < 5; ++d) c[k][d] -= (d + 1) * c[k][d + 1] * 1e-9 * h;
     }
   }
   double operator()(double x) const {
-    const auto& tt = *t;
-    const auto it = std::upper_bound(tt.begin(), tt.end(), x);
-    size_t k = it == tt.begin() ? 0 : static_cast<size_t>(it - tt.begin()) - 1;
-    k = std::min(k, tt.size() - 2);
-    const double h = tt[k + 1] - tt[k], u = (x - tt[k]) / h;
-    const double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u);
-    const double h01 = u * u * (3 - 2 * u), h11 = u * u * (u - 1);
-    return h00 * v[k] + h10 * h * slope[k] + h01 * v[k + 1] + h11 * h * slope[k + 1];
+    const size_t last = t.size() - 2;
+    size_t k = std::min(cursor, last);
+    if (x < t[k] || x > t[k + 1]) {
+      if (k < last && x > t[k + 1] && x <= t[k + 2]) {
+        ++k;
+      } else {
+        const auto it = std::upper_bound(t.begin(), t.end(), x);
+        k = it == t.begin() ? 0 : std::min(static_cast<size_t>(it - t.begin()) - 1, last);
+      }
+      cursor = k;
+    }
+    const double u = x - t[k];
+    const auto& a = c[k];
+    return a[0] + u * (a[1] + u * (a[2] + u * (a[3] + u * (a[4] + u * a[5]))));
   }
 };
 
@@ -79,7 +103,8 @@ struct DiverBoardSimulator::Impl {
   // Per run:
   Phase phase = Phase::kAirborneBeforeContact;
   std::vector<double> shifts;
-  std::vector<double> d;  // relative offsets d_i (work space)
+  std::vector<double> d;     // relative offsets d_i (work space)
+  std::vector<double> work;  // accelerations (work space)
   bool outside = false;
   double outside_time = 0;
   int outside_pattern = 0;
@@ -126,8 +151,9 @@ struct DiverBoardSimulator::Impl {
   // Accelerations for the current phase; returns the contact force on the diver.
   double Accelerations(double t, const double* y, double* a, double* board_a) {
     const double weighted = Offsets(t);
-    double h, hv, ha;
-    FeetOverToes(t, &h, &hv, &ha);
+    const double ha =
+        feet_move ? feet_a(std::clamp(t - shifts[n - 2], perf.time_s.front(), perf.time_s.back()))
+                  : 0.0;
     const double yb = y[2 * n], vb = y[2 * n + 1];
     const LumpedBoard& b = options.board;
     const double spring = -b.stiffness_n_per_m * yb - b.damping_n_s_per_m * vb;
@@ -165,9 +191,8 @@ struct DiverBoardSimulator::Impl {
       self->FeetOverToes(t, &h, &hv, &ha);
       g[kTouchdownRoot] = y[n - 1] - h - y[2 * n];
     } else if (self->phase == Phase::kContact) {
-      std::vector<double> a(n);
       double board_a = 0;
-      const double force = self->Accelerations(t, y, a.data(), &board_a);
+      const double force = self->Accelerations(t, y, self->work.data(), &board_a);
       if (self->options.depart_on_zero_force) g[kZeroForceRoot] = force;
       if (self->options.depart_at_board_rest) g[kBoardRestRoot] = y[2 * n];
       g[kMaxDepressionRoot] = y[2 * n + 1];
@@ -231,6 +256,7 @@ DiverBoardSimulator::DiverBoardSimulator(const DiverBoardOptions& options,
     s.feet_a.Init(s.perf.time_s, s.perf.feet_over_toes_ay_m_per_s2);
   }
   s.d.resize(s.n);
+  s.work.resize(s.n);
   s.cvode = std::make_unique<Cvode>(s.size, kRootCount, &Impl::Rhs, &Impl::Roots, &s,
                                     options.relative_tolerance, options.absolute_tolerance);
 }
@@ -288,8 +314,6 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
 
   double t = t0;
   if (start == SimulationStart::kTouchdown) {
-    s.phase = Phase::kContact;
-    s.cvode->Restart(t, y.data());
     if (record != nullptr) {
       s.phase = Phase::kAirborneBeforeContact;
       s.Sample(t, y.data(), record);
@@ -349,6 +373,7 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
     }
   }
   out.steps = s.cvode->Steps();
+  out.solver_statistics = s.cvode->Statistics();
   if (out.takeoff_s == 0) {
     throw Error(fmt::format("no take-off within {} s of the start (t = {:.3f} s)",
                             s.options.max_duration_s, t0),

@@ -39,8 +39,10 @@ struct DiverBoardOptions {
   bool depart_at_board_rest = true;
   double flight_after_takeoff_s = 0.3;  // recorded flight
   double output_step_s = 0.01;          // recorded sample spacing
-  double relative_tolerance = 1e-8;
-  double absolute_tolerance = 1e-10;
+  /// CVODE tolerances: 1e-7 puts the take-off height within a few micrometres
+  /// of the converged value (see the tolerance test) at a third of the cost of 1e-9.
+  double relative_tolerance = 1e-7;
+  double absolute_tolerance = 1e-9;
   double max_duration_s = 3.0;
   /// Pattern values needed outside the recording: an error, or zero.
   OutsideData outside_data = OutsideData::kError;
@@ -61,6 +63,7 @@ struct TakeoffState {
   double touchdown_momentum_kg_m_per_s = 0;  // feet + reduced board, before the exchange
   double touchdown_momentum_after_kg_m_per_s = 0;
   long steps = 0;
+  std::vector<long> solver_statistics;  // see Cvode::Statistics
 };
 
 /// Recorded motion: [segment][sample], the board, the CG and the contact force.

@@ -11,6 +11,7 @@ add_executable(divelab_tests
   kinematics/angles_test.cc
   simulate/board_test.cc
   simulate/diver_board_test.cc
+  simulate/optimise_test.cc
   synth/landmark_dive_test.cc
   e2e/kinematics_cli_test.cc
 )

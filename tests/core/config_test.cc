@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "kinematics/kinematics.h"
+#include "simulate/options.h"
 
 namespace divelab {
 namespace {
@@ -71,11 +72,17 @@ TEST(Config, YamlSyntaxErrorHasALine) {
 TEST(Config, TheShippedDefaultFileIsComplete) {
   // configs/default.yaml documents every key: reading it must use all of its
   // keys, and it must set every key the stage reads.
-  auto file = Config::Load(std::string(DIVELAB_SOURCE_DIR) + "/configs/default.yaml");
-  kinematics::ReadKinematicsOptions(file->Root());
-  file->CheckNoUnknownKeys();
+  const std::string dir = std::string(DIVELAB_SOURCE_DIR);
+  auto read_all = [&](Config& c) {
+    ReadOptions(c, [&](const ConfigSection& root) {
+      kinematics::ReadKinematicsOptions(root);
+      return simulate::ReadSimulateConfig(root, dir);
+    });
+  };
+  auto file = Config::Load(dir + "/configs/default.yaml");
+  read_all(*file);
   auto empty = Config::Empty();
-  kinematics::ReadKinematicsOptions(empty->Root());
+  read_all(*empty);
   EXPECT_EQ(file->EffectiveYaml(), empty->EffectiveYaml());
 }
 

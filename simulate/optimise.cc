@@ -1,0 +1,288 @@
+#include "simulate/optimise.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "core/error.h"
+
+namespace divelab::simulate {
+namespace {
+
+// The simulator starts at a given time: a copy of the performance whose
+// hurdle start is moved (touchdown mode ignores it).
+Performance WithStart(const Performance& p, SimulationStart mode, double start) {
+  Performance q = p;
+  if (mode == SimulationStart::kHurdle) q.hurdle_start_s = start;
+  return q;
+}
+
+ShiftRow MakeRow(std::string name, std::vector<double> shifts, const TakeoffState& s,
+                 const TakeoffState& executed) {
+  ShiftRow r;
+  r.name = std::move(name);
+  r.shifts_s = std::move(shifts);
+  r.state = s;
+  r.y_ratio = s.cg_y_m / executed.cg_y_m;
+  r.vy_ratio = s.cg_vy_m_per_s / executed.cg_vy_m_per_s;
+  r.height_ratio = s.height_m / executed.height_m;
+  return r;
+}
+
+}  // namespace
+
+void OptimiseOptions::Check() const {
+  if (!(shift_range_s >= 0 && shift_range_s <= 0.5)) {
+    throw Error(fmt::format("must be in [0, 0.5] s, got {}", shift_range_s),
+                {.key = "optimise.shift_range_s"});
+  }
+  if (step_s < 0) throw Error("must be >= 0 (0: one frame)", {.key = "optimise.step_s"});
+  if (threads < 0 || threads > 256) throw Error("must be in [0, 256]", {.key = "optimise.threads"});
+  if (max_sweeps < 1) throw Error("must be >= 1", {.key = "optimise.max_sweeps"});
+  if (!(grid_relative_tolerance > 0 && grid_relative_tolerance < 1e-2)) {
+    throw Error("must be in (0, 0.01)", {.key = "optimise.grid_relative_tolerance"});
+  }
+  if (confirm_best < 1) throw Error("must be >= 1", {.key = "optimise.confirm_best"});
+}
+
+double OptimisationStart(const OptimiseOptions& o, const Performance& p) {
+  if (o.mode == SimulationStart::kTouchdown) return p.touchdown_s;
+  return std::max(p.hurdle_start_s, p.time_s.front() + o.shift_range_s);
+}
+
+OptimisationResult OptimiseTiming(const OptimiseOptions& o, const DiverBoardOptions& sim_options,
+                                  const Performance& perf) {
+  o.Check();
+  OptimisationResult out;
+  out.mode = o.mode == SimulationStart::kTouchdown ? "contact" : "hurdle";
+  out.start_s = OptimisationStart(o, perf);
+  const double frame = (perf.time_s.back() - perf.time_s.front()) / (perf.time_s.size() - 1);
+  out.step_s = o.step_s > 0 ? o.step_s : frame;
+  out.steps_each_way = static_cast<int>(std::floor(o.shift_range_s / out.step_s + 1e-9));
+  const int n_patterns = static_cast<int>(perf.segments()) - 1;
+  const int grid_size = 2 * out.steps_each_way + 1;
+
+  // Every shift must find its movement patterns inside the recording.
+  const double needed_from = out.start_s - o.shift_range_s;
+  const double needed_to = perf.takeoff_s + 0.05 + o.shift_range_s;
+  if (sim_options.outside_data == OutsideData::kError &&
+      (needed_from < perf.time_s.front() - 1e-9 || needed_to > perf.time_s.back() + 1e-9)) {
+    throw Error(fmt::format("shifts of +-{:.3f} s need movement patterns from {:.3f} s to {:.3f} s "
+                            "(the take-off may move), but the recording covers {:.3f}..{:.3f} s",
+                            o.shift_range_s, needed_from, needed_to, perf.time_s.front(),
+                            perf.time_s.back()),
+                {.key = "optimise.shift_range_s"},
+                "narrow the shift range or set simulate.outside_data: zero");
+  }
+
+  const Performance started = WithStart(perf, o.mode, out.start_s);
+  DiverBoardSimulator sim(sim_options, started);
+  auto run = [&](const std::vector<double>& shifts) {
+    ++out.simulations;
+    return sim.Run(o.mode, shifts);
+  };
+  auto shift_of = [&](int index) { return (index - out.steps_each_way) * out.step_s; };
+  const std::vector<double> zero(n_patterns, 0.0);
+  const TakeoffState executed = run(zero);
+  out.executed = MakeRow("as executed", zero, executed, executed);
+
+  // Jacobi: each pattern alone; then the whole sequence.
+  std::vector<double> jacobi_best(n_patterns, 0.0);
+  for (int j = 0; j <= n_patterns; ++j) {
+    TakeoffState best = executed;
+    double best_shift = 0;
+    for (int i = 0; i < grid_size; ++i) {
+      std::vector<double> shifts = zero;
+      if (j < n_patterns) {
+        shifts[j] = shift_of(i);
+      } else {
+        shifts.assign(n_patterns, shift_of(i));
+      }
+      const TakeoffState s = run(shifts);
+      if (s.height_m > best.height_m + 1e-12) {
+        best = s;
+        best_shift = shift_of(i);
+      }
+    }
+    std::vector<double> shifts = zero;
+    if (j < n_patterns) {
+      shifts[j] = best_shift;
+      jacobi_best[j] = best_shift;
+    } else {
+      shifts.assign(n_patterns, best_shift);
+    }
+    out.jacobi.push_back(
+        MakeRow(j < n_patterns ? perf.pattern_names[j] : "whole sequence", shifts, best, executed));
+  }
+  out.jacobi_combined =
+      MakeRow("optimised coordination (Jacobi)", jacobi_best, run(jacobi_best), executed);
+
+  // Gauss-Seidel: coordinate ascent until a sweep changes nothing.
+  std::vector<double> gs = zero;
+  TakeoffState gs_state = executed;
+  for (int sweep = 0; sweep < o.max_sweeps; ++sweep) {
+    bool changed = false;
+    for (int j = 0; j < n_patterns; ++j) {
+      for (int i = 0; i < grid_size; ++i) {
+        std::vector<double> shifts = gs;
+        shifts[j] = shift_of(i);
+        if (std::abs(shifts[j] - gs[j]) < 1e-12) continue;
+        const TakeoffState s = run(shifts);
+        if (s.height_m > gs_state.height_m + 1e-12) {
+          gs_state = s;
+          gs = shifts;
+          changed = true;
+        }
+      }
+    }
+    out.gauss_seidel_sweeps = sweep + 1;
+    if (!changed) break;
+  }
+  out.gauss_seidel = MakeRow("optimised coordination (Gauss-Seidel)", gs, gs_state, executed);
+
+  // Exhaustive joint grid, in parallel: each worker its own simulator; the
+  // best is the highest h, ties to the lowest grid index (deterministic).
+  ShiftRow best_row = out.gauss_seidel;
+  if (o.exhaustive) {
+    long total = 1;
+    for (int j = 0; j < n_patterns; ++j) total *= grid_size;
+    const int threads = std::max(
+        1, std::min<int>(
+               o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency()),
+               static_cast<int>(total)));
+    out.threads = threads;
+    std::atomic<long> next{0};
+    std::mutex mutex;
+    // The best few grid points (highest h first; ties to the lowest index).
+    using Candidate = std::pair<double, long>;
+    auto better = [](const Candidate& a, const Candidate& b) {
+      return a.first > b.first || (a.first == b.first && a.second < b.second);
+    };
+    const size_t keep = static_cast<size_t>(o.confirm_best);
+    std::vector<Candidate> best;
+    std::exception_ptr failure;
+    DiverBoardOptions screening = sim_options;
+    screening.relative_tolerance =
+        std::max(sim_options.relative_tolerance, o.grid_relative_tolerance);
+    screening.absolute_tolerance = 1e-2 * screening.relative_tolerance;
+    auto decode = [&](long index, std::vector<double>* shifts) {
+      for (int j = n_patterns - 1; j >= 0; --j) {
+        (*shifts)[j] = shift_of(static_cast<int>(index % grid_size));
+        index /= grid_size;
+      }
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    auto worker = [&]() {
+      try {
+        DiverBoardSimulator local(screening, started);
+        std::vector<Candidate> mine;
+        std::vector<double> shifts(n_patterns);
+        constexpr long kChunk = 64;
+        for (long start = next.fetch_add(kChunk); start < total; start = next.fetch_add(kChunk)) {
+          for (long index = start; index < std::min(total, start + kChunk); ++index) {
+            decode(index, &shifts);
+            const TakeoffState s = local.Run(o.mode, shifts);
+            mine.push_back({s.height_m, index});
+            std::push_heap(mine.begin(), mine.end(), better);  // min-heap on "better"
+            if (mine.size() > keep) {
+              std::pop_heap(mine.begin(), mine.end(), better);
+              mine.pop_back();
+            }
+          }
+        }
+        std::lock_guard<std::mutex> lock(mutex);
+        best.insert(best.end(), mine.begin(), mine.end());
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failure) failure = std::current_exception();
+        next = total;
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
+    for (auto& th : pool) th.join();
+    if (failure) std::rethrow_exception(failure);
+    out.grid_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.grid_simulations = total;
+    out.simulations += total;
+    std::sort(best.begin(), best.end(), better);
+    if (best.size() > keep) best.resize(keep);
+    // Confirm the candidates at the model's tolerance and keep the best.
+    std::vector<double> shifts(n_patterns), best_shifts;
+    TakeoffState best_state;
+    best_state.height_m = -1e300;
+    for (const auto& c : best) {
+      decode(c.second, &shifts);
+      const TakeoffState s = run(shifts);
+      if (s.height_m > best_state.height_m) {
+        best_state = s;
+        best_shifts = shifts;
+      }
+    }
+    out.grid = MakeRow("joint optimum (exhaustive grid)", best_shifts, best_state, executed);
+    best_row = out.grid;
+    // A coordinate search "missed" when the joint optimum is higher by more
+    // than a micrometre of flight height.
+    out.jacobi_missed_joint_optimum =
+        out.grid.state.height_m > out.jacobi_combined.state.height_m + 1e-6;
+    out.gauss_seidel_missed_joint_optimum =
+        out.grid.state.height_m > out.gauss_seidel.state.height_m + 1e-6;
+  }
+
+  // Sub-frame refinement: golden-section on each pattern within one grid step.
+  out.refined = best_row;
+  out.refined.name = "refined (sub-frame)";
+  if (o.refine) {
+    std::vector<double> x = best_row.shifts_s;
+    TakeoffState xs = best_row.state;
+    const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
+    for (int sweep = 0; sweep < 3; ++sweep) {
+      for (int j = 0; j < n_patterns; ++j) {
+        double a = std::max(-o.shift_range_s, x[j] - out.step_s);
+        double b = std::min(o.shift_range_s, x[j] + out.step_s);
+        auto h_at = [&](double v, TakeoffState* st) {
+          std::vector<double> s = x;
+          s[j] = v;
+          *st = run(s);
+          return st->height_m;
+        };
+        TakeoffState sc, sd;
+        double c = b - golden * (b - a), d = a + golden * (b - a);
+        double fc = h_at(c, &sc), fd = h_at(d, &sd);
+        for (int it = 0; it < 12; ++it) {
+          if (fc > fd) {
+            b = d;
+            d = c;
+            fd = fc;
+            sd = sc;
+            c = b - golden * (b - a);
+            fc = h_at(c, &sc);
+          } else {
+            a = c;
+            c = d;
+            fc = fd;
+            sc = sd;
+            d = a + golden * (b - a);
+            fd = h_at(d, &sd);
+          }
+        }
+        const bool c_better = fc > fd;
+        const double cand = c_better ? c : d;
+        const TakeoffState& cs = c_better ? sc : sd;
+        if (cs.height_m > xs.height_m) {
+          x[j] = cand;
+          xs = cs;
+        }
+      }
+    }
+    out.refined = MakeRow("refined (sub-frame)", x, xs, executed);
+  }
+  return out;
+}
+
+}  // namespace divelab::simulate

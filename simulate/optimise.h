@@ -1,0 +1,75 @@
+// Timing optimisation (thesis section 2.5): shift the movement patterns in
+// time to maximise the flight height h = v^2/2g + y at take-off.
+//
+//  * Jacobi (the thesis's first search): each pattern alone over the shift
+//    grid, the others as executed; also the whole sequence shifted together.
+//  * Gauss-Seidel (the second): each pattern in turn at the others' best
+//    shifts, repeated until nothing changes.
+//  * Exhaustive: every combination of whole-frame shifts of all patterns
+//    jointly (21^4 = 194,481 simulations for +-10 frames), on all cores.
+//  * Refinement: sub-frame golden-section searches from the best grid point.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "simulate/diver_board.h"
+
+namespace divelab::simulate {
+
+struct OptimiseOptions {
+  SimulationStart mode = SimulationStart::kTouchdown;
+  /// Shifts range over [-shift_range_s, +shift_range_s] (s).
+  double shift_range_s = 0.10;
+  /// Grid step (s); 0: the recording's frame interval.
+  double step_s = 0.0;
+  bool exhaustive = true;
+  bool refine = true;
+  /// Worker threads for the exhaustive grid; 0: all cores.
+  int threads = 0;
+  int max_sweeps = 20;  // Gauss-Seidel
+  /// The exhaustive grid is screened at this CVODE relative tolerance (the
+  /// take-off height to within ~0.5 mm, 2.5x faster than the model's 1e-7); its best
+  /// `confirm_best` points are then re-simulated at the model's tolerance.
+  double grid_relative_tolerance = 3e-5;
+  int confirm_best = 16;
+  void Check() const;  // key: optimise.*
+};
+
+/// One row of the thesis's Tables 2-3 / 2-4.
+struct ShiftRow {
+  std::string name;  // pattern name, "whole sequence", "as executed", "optimised ..."
+  std::vector<double> shifts_s;
+  TakeoffState state;
+  double y_ratio = 1, vy_ratio = 1, height_ratio = 1;  // relative to the executed performance
+};
+
+struct OptimisationResult {
+  std::string mode;  // "contact" or "hurdle"
+  double start_s = 0;
+  double step_s = 0;
+  int steps_each_way = 0;
+  ShiftRow executed;
+  std::vector<ShiftRow> jacobi;  // one per pattern, then the whole sequence
+  ShiftRow jacobi_combined, gauss_seidel, grid, refined;
+  int gauss_seidel_sweeps = 0;
+  long simulations = 0;
+  long grid_simulations = 0;
+  double grid_seconds = 0;
+  int threads = 1;
+  bool jacobi_missed_joint_optimum = false;
+  bool gauss_seidel_missed_joint_optimum = false;
+};
+
+/// Runs all searches. Throws divelab::Error (key optimise.shift_range_s) when
+/// the shifts would need movement patterns outside the recording.
+OptimisationResult OptimiseTiming(const OptimiseOptions& options,
+                                  const DiverBoardOptions& simulation,
+                                  const Performance& performance);
+
+/// The start time the optimiser simulates from: the observed touchdown, or in
+/// hurdle mode the hurdle start, moved later by the shift range when the
+/// recording starts with the hurdle (so every shift has data).
+double OptimisationStart(const OptimiseOptions& options, const Performance& performance);
+
+}  // namespace divelab::simulate

@@ -1,0 +1,110 @@
+#include "simulate/options.h"
+
+#include <fmt/format.h>
+
+#include "core/data_path.h"
+#include "core/error.h"
+
+namespace divelab::simulate {
+
+namespace {
+
+std::filesystem::path FindBoardFile(const std::string& file, const std::filesystem::path& dir) {
+  const std::filesystem::path p(file);
+  if (p.is_absolute()) return p;
+  for (const auto& candidate : {dir / p, std::filesystem::path(p), DataPath(file)}) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(candidate, ec)) return candidate;
+  }
+  throw Error(fmt::format("board file '{}' not found (looked beside the config, in the current "
+                          "folder and in the divelab data root)",
+                          file),
+              {.key = "board.file"}, "see configs/boards/ for the shipped boards");
+}
+
+}  // namespace
+
+LumpedBoard ResolveBoard(const BoardSelection& s, const std::filesystem::path& config_dir) {
+  if (s.model == BoardModel::kLumped) {
+    s.lumped.Check("board");
+    return s.lumped;
+  }
+  BoardDefinition def;
+  try {
+    def = LoadBoardDefinition(FindBoardFile(s.file, config_dir).string());
+  } catch (Error& e) {
+    if (e.context().key.empty()) e.WithKey("board.file");
+    throw;
+  }
+  const double fulcrum = FulcrumSetting(def, s.fulcrum, "board.fulcrum");
+  LumpedBoard b;
+  if (s.model == BoardModel::kTable) {
+    b = TabulatedBoard(def, s.extrapolate).At(fulcrum, s.contact_m);
+    if (!s.use_damping) b.damping_n_s_per_m = 0;
+  } else {
+    b = BeamBoard(def, s.beam).At(fulcrum, s.contact_m);
+  }
+  b.Check("board");
+  return b;
+}
+
+SimulateConfig ReadSimulateConfig(const ConfigSection& root, const std::filesystem::path& dir) {
+  SimulateConfig c;
+  BoardSelection& s = c.board_selection;
+  const ConfigSection board = root.Section("board");
+  s.file = board.GetString("file", s.file);
+  const std::string model = board.GetEnum("model", "table", {"table", "fe", "lumped"});
+  s.model = model == "table" ? BoardModel::kTable
+            : model == "fe"  ? BoardModel::kFiniteElement
+                             : BoardModel::kLumped;
+  s.fulcrum = board.GetString("fulcrum", s.fulcrum);
+  s.contact_m = board.GetDouble("contact_m", s.contact_m);
+  s.extrapolate = board.GetBool("extrapolate", s.extrapolate);
+  s.use_damping = board.GetBool("use_damping", s.use_damping);
+  s.lumped.stiffness_n_per_m = board.GetDouble("stiffness_n_per_m", s.lumped.stiffness_n_per_m);
+  s.lumped.effective_mass_kg = board.GetDouble("effective_mass_kg", s.lumped.effective_mass_kg);
+  s.lumped.damping_n_s_per_m = board.GetDouble("damping_n_s_per_m", s.lumped.damping_n_s_per_m);
+  const ConfigSection beam = board.Section("beam");
+  s.beam.subdivisions = beam.GetInt("subdivisions", s.beam.subdivisions);
+  s.beam.mass_matrix =
+      beam.GetEnum("mass_matrix", "consistent", {"consistent", "lumped"}) == "consistent"
+          ? MassMatrix::kConsistent
+          : MassMatrix::kLumped;
+  s.beam.total_mass_kg = beam.GetDouble("total_mass_kg", 61.0);
+  s.beam.Check();
+
+  DiverBoardOptions& o = c.simulation;
+  const ConfigSection sim = root.Section("simulate");
+  o.contact_mass_fraction = sim.GetDouble("contact_mass_fraction", o.contact_mass_fraction);
+  o.depart_on_zero_force = sim.GetBool("depart_on_zero_force", o.depart_on_zero_force);
+  o.depart_at_board_rest = sim.GetBool("depart_at_board_rest", o.depart_at_board_rest);
+  o.flight_after_takeoff_s = sim.GetDouble("flight_after_takeoff_s", o.flight_after_takeoff_s);
+  o.output_step_s = sim.GetDouble("output_step_s", o.output_step_s);
+  o.relative_tolerance = sim.GetDouble("relative_tolerance", o.relative_tolerance);
+  o.absolute_tolerance = sim.GetDouble("absolute_tolerance", o.absolute_tolerance);
+  o.max_duration_s = sim.GetDouble("max_duration_s", o.max_duration_s);
+  o.outside_data = sim.GetEnum("outside_data", "error", {"error", "zero"}) == "error"
+                       ? OutsideData::kError
+                       : OutsideData::kZero;
+
+  OptimiseOptions& p = c.optimise;
+  const ConfigSection opt = root.Section("optimise");
+  p.mode = opt.GetEnum("mode", "contact", {"contact", "hurdle"}) == "contact"
+               ? SimulationStart::kTouchdown
+               : SimulationStart::kHurdle;
+  p.shift_range_s = opt.GetDouble("shift_range_s", p.shift_range_s);
+  p.step_s = opt.GetDouble("step_s", p.step_s);
+  p.exhaustive = opt.GetBool("exhaustive", p.exhaustive);
+  p.refine = opt.GetBool("refine", p.refine);
+  p.threads = opt.GetInt("threads", p.threads);
+  p.max_sweeps = opt.GetInt("max_sweeps", p.max_sweeps);
+  p.grid_relative_tolerance = opt.GetDouble("grid_relative_tolerance", p.grid_relative_tolerance);
+  p.confirm_best = opt.GetInt("confirm_best", p.confirm_best);
+  p.Check();
+
+  o.board = ResolveBoard(s, dir);
+  o.Check();
+  return c;
+}
+
+}  // namespace divelab::simulate

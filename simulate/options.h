@@ -1,0 +1,43 @@
+// Reading the simulate stage's config sections: board, simulate, optimise.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "core/config.h"
+#include "simulate/board.h"
+#include "simulate/diver_board.h"
+#include "simulate/optimise.h"
+
+namespace divelab::simulate {
+
+enum class BoardModel { kTable, kFiniteElement, kLumped };
+
+/// Which board, set how, and where the diver lands on it.
+struct BoardSelection {
+  std::string file = "configs/boards/duraflex_model_a.yaml";
+  BoardModel model = BoardModel::kTable;
+  std::string fulcrum = "centered";  // a named setting or metres from the free end
+  double contact_m = 0.2;            // contact point, from the free end
+  bool extrapolate = false;
+  bool use_damping = true;  // the table model's damping (the thesis neglected it)
+  BeamOptions beam;
+  LumpedBoard lumped;  // model: lumped
+};
+
+struct SimulateConfig {
+  BoardSelection board_selection;
+  DiverBoardOptions simulation;  // .board resolved from the selection
+  OptimiseOptions optimise;
+};
+
+/// Reads the sections board, simulate and optimise, loads the board file
+/// (relative paths: from the config file's folder, then the divelab data root)
+/// and resolves the lumped board at the contact point.
+SimulateConfig ReadSimulateConfig(const ConfigSection& root,
+                                  const std::filesystem::path& config_dir);
+
+/// The lumped board of a selection (for sweeps that change one setting).
+LumpedBoard ResolveBoard(const BoardSelection& selection, const std::filesystem::path& config_dir);
+
+}  // namespace divelab::simulate

@@ -1,0 +1,97 @@
+#include "simulate/optimise.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "kinematics/kinematics.h"
+#include "synth/landmark_dive.h"
+
+namespace divelab::simulate {
+namespace {
+
+const Performance& Synthetic() {
+  static const Performance p = [] {
+    const auto dive = synth::MakeLandmarkDive(synth::LandmarkDiveOptions{});
+    return PerformanceFromKinematics(
+        kinematics::ComputeKinematics(kinematics::KinematicsOptions{}, dive.track));
+  }();
+  return p;
+}
+
+DiverBoardOptions Board() {
+  DiverBoardOptions o;
+  o.board = {7000, 13.75, 0.0};
+  return o;
+}
+
+OptimiseOptions Small() {
+  OptimiseOptions o;
+  o.shift_range_s = 0.03;  // 7^4 = 2401 grid simulations: quick enough under sanitizers
+  o.threads = 2;
+  return o;
+}
+
+TEST(TimingOptimisation, JointGridIsAtLeastAsGoodAsTheCoordinateSearches) {
+  const OptimisationResult r = OptimiseTiming(Small(), Board(), Synthetic());
+  EXPECT_EQ(r.grid_simulations, 7 * 7 * 7 * 7);
+  EXPECT_EQ(r.jacobi.size(), 5u);  // four patterns and the whole sequence
+  EXPECT_DOUBLE_EQ(r.executed.height_ratio, 1.0);
+  for (const auto& row : r.jacobi) EXPECT_GE(row.height_ratio, 1.0) << row.name;
+  EXPECT_GE(r.gauss_seidel.state.height_m, r.jacobi_combined.state.height_m - 1e-6);
+  EXPECT_GE(r.grid.state.height_m, r.gauss_seidel.state.height_m - 1e-6);
+  EXPECT_GE(r.grid.state.height_m, r.jacobi_combined.state.height_m - 1e-6);
+  EXPECT_GE(r.refined.state.height_m, r.grid.state.height_m - 1e-9);
+  EXPECT_EQ(r.jacobi_missed_joint_optimum,
+            r.grid.state.height_m > r.jacobi_combined.state.height_m + 1e-6);
+  for (double s : r.refined.shifts_s) EXPECT_LE(std::abs(s), 0.03 + 1e-12);
+  // The ratios are what the thesis tabulates.
+  const auto& arm = r.jacobi[0];
+  EXPECT_NEAR(arm.height_ratio, arm.state.height_m / r.executed.state.height_m, 1e-12);
+}
+
+TEST(TimingOptimisation, SameAnswerWithOneOrTwoThreads) {
+  OptimiseOptions one = Small(), two = Small();
+  one.threads = 1;
+  one.refine = two.refine = false;
+  const OptimisationResult a = OptimiseTiming(one, Board(), Synthetic());
+  const OptimisationResult b = OptimiseTiming(two, Board(), Synthetic());
+  EXPECT_EQ(a.grid.shifts_s, b.grid.shifts_s);
+  EXPECT_EQ(a.grid.state.height_m, b.grid.state.height_m);
+}
+
+TEST(TimingOptimisation, HurdleModeStartsLateEnoughForEveryShift) {
+  OptimiseOptions o = Small();
+  o.mode = SimulationStart::kHurdle;
+  o.exhaustive = false;
+  const OptimisationResult r = OptimiseTiming(o, Board(), Synthetic());
+  EXPECT_NEAR(r.start_s, Synthetic().time_s.front() + 0.03, 1e-12);
+  EXPECT_EQ(r.mode, "hurdle");
+  EXPECT_GE(r.gauss_seidel.height_ratio, 1.0);
+}
+
+TEST(TimingOptimisation, ShiftRangeBeyondTheRecordingIsAnError) {
+  OptimiseOptions o = Small();
+  o.shift_range_s = 0.45;  // touchdown is only 0.4 s into the recording
+  try {
+    OptimiseTiming(o, Board(), Synthetic());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("optimise.shift_range_s"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("the recording covers"), std::string::npos);
+  }
+}
+
+TEST(TimingOptimisation, ScreeningToleranceKeepsTheHeightWithinAMillimetre) {
+  DiverBoardOptions fine = Board(), coarse = Board();
+  coarse.relative_tolerance = OptimiseOptions{}.grid_relative_tolerance;
+  coarse.absolute_tolerance = 1e-2 * coarse.relative_tolerance;
+  DiverBoardSimulator a(fine, Synthetic()), b(coarse, Synthetic());
+  for (double s : {-0.03, 0.0, 0.02}) {
+    const auto x = a.Run(SimulationStart::kTouchdown, {s, -s, s, 0});
+    const auto y = b.Run(SimulationStart::kTouchdown, {s, -s, s, 0});
+    EXPECT_NEAR(x.height_m, y.height_m, 1e-3);
+  }
+}
+
+}  // namespace
+}  // namespace divelab::simulate
