@@ -284,11 +284,44 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
 
   const double t0 =
       start == SimulationStart::kTouchdown ? s.perf.touchdown_s : s.perf.hurdle_start_s;
+  // Initial state. Executing a movement earlier or later means that at the
+  // start the body is correspondingly further along in it: each adjacent
+  // pair's relative position and velocity are the observed ones at t0 - s_j.
+  // (Keeping the observed relative velocities while shifting their derivative
+  // would leave a relative-velocity offset that never decays and feeds straight
+  // into the CG.) The CG keeps its observed velocity; in board-contact mode the
+  // toes start on the board at rest, in hurdle mode the CG keeps its observed height.
   std::vector<double> y(s.size, 0.0);
-  const auto pos = s.perf.PositionsAt(t0), vel = s.perf.VelocitiesAt(t0);
-  for (int i = 0; i < n; ++i) {
-    y[i] = pos[i];
-    y[n + i] = vel[i];
+  {
+    const auto pos0 = s.perf.PositionsAt(t0), vel0 = s.perf.VelocitiesAt(t0);
+    double cg_y = 0, cg_v = 0;
+    for (int i = 0; i < n; ++i) {
+      cg_y += s.perf.masses_kg[i] * pos0[i] / s.mass;
+      cg_v += s.perf.masses_kg[i] * vel0[i] / s.mass;
+    }
+    std::vector<double> dy(n, 0.0), dv(n, 0.0);  // segment i minus the lowest segment
+    for (int j = n - 2; j >= 0; --j) {
+      const double ts = t0 - shifts_s[j];
+      const auto p = s.perf.PositionsAt(ts), v = s.perf.VelocitiesAt(ts);
+      dy[j] = dy[j + 1] + p[j] - p[j + 1];
+      dv[j] = dv[j + 1] + v[j] - v[j + 1];
+    }
+    double my = 0, mv = 0;
+    for (int i = 0; i < n; ++i) {
+      my += s.perf.masses_kg[i] * dy[i] / s.mass;
+      mv += s.perf.masses_kg[i] * dv[i] / s.mass;
+    }
+    double lowest = cg_y - my;
+    if (start == SimulationStart::kTouchdown) {
+      double h, hv, ha;
+      s.FeetOverToes(t0, &h, &hv, &ha);
+      lowest = h;  // toes at the board's rest position (y = 0)
+    }
+    const double lowest_v = cg_v - mv;
+    for (int i = 0; i < n; ++i) {
+      y[i] = lowest + dy[i];
+      y[n + i] = lowest_v + dv[i];
+    }
   }
   TakeoffState out;
   const double t_end = t0 + s.options.max_duration_s;

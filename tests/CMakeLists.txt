@@ -14,6 +14,7 @@ add_executable(divelab_tests
   simulate/optimise_test.cc
   synth/landmark_dive_test.cc
   e2e/kinematics_cli_test.cc
+  e2e/simulate_cli_test.cc
 )
 target_link_libraries(divelab_tests PRIVATE divelab_synth divelab_simulate divelab_kinematics divelab_core
                       nlohmann_json::nlohmann_json

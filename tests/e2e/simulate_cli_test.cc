@@ -1,0 +1,151 @@
+// End-to-end: board, simulate, optimise and experiment from the command line.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int exit_code;
+  std::string output;
+};
+
+Result RunDivelab(const std::string& args) {
+  const std::string cmd = std::string(DIVELAB_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class SimulateCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("divelab_sim_e2e_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+  const std::string src_ = DIVELAB_SOURCE_DIR;
+  std::string Example() const { return src_ + "/examples/forward_jump/landmarks.csv"; }
+};
+
+TEST_F(SimulateCli, BoardPrintsTableE2AtTheDefaultFulcrum) {
+  const Result r = RunDivelab("board --config " + src_ + "/configs/default.yaml --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  ASSERT_EQ(j["points"].size(), 4u);
+  EXPECT_NEAR(j["points"][0]["stiffness_n_per_m"].get<double>(), 7850, 1);
+  EXPECT_NEAR(j["points"][0]["effective_mass_kg"].get<double>(), 8.77, 0.05);
+  EXPECT_NEAR(j["points"][3]["period_s"].get<double>(), 0.22, 0.002);
+  std::ofstream(dir_ / "fe.yaml") << "board:\n  model: fe\n  fulcrum: back\n  file: " << src_
+                                  << "/configs/boards/duraflex_model_a.yaml\n";
+  const Result fe = RunDivelab("board --config " + (dir_ / "fe.yaml").string() + " --at 0.2");
+  ASSERT_EQ(fe.exit_code, 0) << fe.output;
+  EXPECT_NE(fe.output.find("fe model"), std::string::npos);
+}
+
+TEST_F(SimulateCli, SimulateFromALandmarkFileAndFromAKinematicsFolder) {
+  const Result k = RunDivelab("kinematics " + Example() + " --out " + (dir_ / "kin").string());
+  ASSERT_EQ(k.exit_code, 0) << k.output;
+  const Result a =
+      RunDivelab("simulate " + (dir_ / "kin").string() + " --out " + (dir_ / "sim").string());
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const Result b = RunDivelab("simulate " + Example() + " --out " + (dir_ / "sim2").string());
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  const auto ja = nlohmann::json::parse(Slurp(dir_ / "sim" / "takeoff.json"));
+  const auto jb = nlohmann::json::parse(Slurp(dir_ / "sim2" / "takeoff.json"));
+  // The folder carries the kinematics to 9 digits: the same take-off.
+  EXPECT_NEAR(ja["takeoff_cg_vy_m_per_s"].get<double>(), jb["takeoff_cg_vy_m_per_s"].get<double>(),
+              1e-4);
+  EXPECT_NEAR(ja["takeoff_s"].get<double>(), ja["observed_takeoff_s"].get<double>(), 0.03);
+  const std::string csv = Slurp(dir_ / "sim" / "simulation.csv");
+  EXPECT_EQ(csv.rfind("time_s,phase,arms_y_m,arms_vy_m_per_s,arms_ay_m_per_s2", 0), 0u);
+}
+
+TEST_F(SimulateCli, OptimiseWritesTheTableAndTheJointOptimum) {
+  std::ofstream(dir_ / "o.yaml") << "optimise:\n  shift_range_s: 0.02\n  threads: 2\n";
+  const Result r = RunDivelab("optimise " + Example() + " --config " + (dir_ / "o.yaml").string() +
+                              " --out " + (dir_ / "opt").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("arm_swing"), std::string::npos);
+  EXPECT_NE(r.output.find("joint optimum"), std::string::npos);
+  const auto j = nlohmann::json::parse(Slurp(dir_ / "opt" / "optimisation.json"));
+  EXPECT_EQ(j["grid_simulations"].get<long>(), 5 * 5 * 5 * 5);
+  EXPECT_GE(j["refined"]["height_ratio"].get<double>(), 1.0);
+  EXPECT_TRUE(fs::exists(dir_ / "opt" / "shifts.csv"));
+}
+
+TEST_F(SimulateCli, ExperimentSweepsTheFulcrum) {
+  const Result r =
+      RunDivelab("experiment " + src_ + "/configs/experiments/fulcrum_sweep.yaml --out " +
+                 (dir_ / "exp").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string csv = Slurp(dir_ / "exp" / "experiment.csv");
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("board.fulcrum,board_stiffness_n_per_m", 0), 0u);
+  std::vector<double> k, h;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string f;
+    std::vector<std::string> fields;
+    while (std::getline(ls, f, ',')) fields.push_back(f);
+    k.push_back(std::stod(fields[1]));
+    h.push_back(std::stod(fields[9]));
+  }
+  ASSERT_EQ(k.size(), 5u);
+  for (size_t i = 1; i < k.size(); ++i) {
+    EXPECT_LT(k[i], k[i - 1]);  // fulcrum back: a softer board ...
+    EXPECT_GT(h[i], h[i - 1]);  // ... which this diver rides higher
+  }
+}
+
+TEST_F(SimulateCli, NonPhysicalBoardIsAnErrorNamingTheKey) {
+  std::ofstream(dir_ / "bad.yaml") << "board:\n  model: lumped\n  stiffness_n_per_m: -7000\n";
+  const Result r = RunDivelab("simulate " + Example() + " --config " +
+                              (dir_ / "bad.yaml").string() + " --out " + (dir_ / "out").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("board.stiffness_n_per_m"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("bad.yaml:3"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(SimulateCli, BoardFileWithMissingFieldsIsNamed) {
+  std::ofstream(dir_ / "board.yaml")
+      << "name: home board\nlength_m: 4.8\nfulcrum_settings_m: {centered: 2.9}\n";
+  std::ofstream(dir_ / "c.yaml") << "board:\n  file: " << (dir_ / "board.yaml").string() << "\n";
+  const Result r = RunDivelab("board --config " + (dir_ / "c.yaml").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("measurements.static"), std::string::npos) << r.output;
+}
+
+TEST_F(SimulateCli, ShiftRangeBeyondTheDataIsAnError) {
+  std::ofstream(dir_ / "o.yaml") << "optimise:\n  shift_range_s: 0.45\n";
+  const Result r = RunDivelab("optimise " + Example() + " --config " + (dir_ / "o.yaml").string() +
+                              " --out " + (dir_ / "out").string());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("optimise.shift_range_s"), std::string::npos) << r.output;
+}
+
+}  // namespace
