@@ -99,8 +99,11 @@ void Config::CheckNoUnknownKeys() const {
         }
         walk(it->second, key);
       } else if (it->second.IsSequence() && read_keys_.contains(key)) {
-        int i = 0;  // lists of maps: their items' keys are checked too
-        for (const auto& item : it->second) {
+        // Lists of maps: their items' keys are checked too. (A copy: `it->second`
+        // belongs to a temporary proxy that would die before the loop body.)
+        const YAML::Node items = it->second;
+        int i = 0;
+        for (const auto& item : items) {
           if (item.IsMap()) walk(item, fmt::format("{}.{}", key, i));
           ++i;
         }

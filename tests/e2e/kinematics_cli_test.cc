@@ -1,52 +1,21 @@
 // End-to-end: the divelab binary on synthetic landmark files, as a user runs it.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "tests/e2e/cli_support.h"
+
 namespace {
 
 namespace fs = std::filesystem;
+using divelab::testing::RunDivelab;
+using divelab::testing::Slurp;
+using Result = divelab::testing::CliResult;
 
-struct Result {
-  int exit_code;
-  std::string output;
-};
-
-Result RunDivelab(const std::string& args) {
-  const std::string cmd = std::string(DIVELAB_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class KinematicsCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("divelab_e2e_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-  const std::string src_ = DIVELAB_SOURCE_DIR;
-};
+using KinematicsCli = divelab::testing::CliTest;
 
 TEST_F(KinematicsCli, HelpAndUsage) {
   EXPECT_EQ(RunDivelab("--help").exit_code, 0);

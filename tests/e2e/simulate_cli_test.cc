@@ -1,51 +1,22 @@
 // End-to-end: board, simulate, optimise and experiment from the command line.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "tests/e2e/cli_support.h"
+
 namespace {
 
 namespace fs = std::filesystem;
+using divelab::testing::RunDivelab;
+using divelab::testing::Slurp;
+using Result = divelab::testing::CliResult;
 
-struct Result {
-  int exit_code;
-  std::string output;
-};
-
-Result RunDivelab(const std::string& args) {
-  const std::string cmd = std::string(DIVELAB_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class SimulateCli : public ::testing::Test {
+class SimulateCli : public divelab::testing::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("divelab_sim_e2e_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-  const std::string src_ = DIVELAB_SOURCE_DIR;
   std::string Example() const { return src_ + "/examples/forward_jump/landmarks.csv"; }
 };
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <ostream>
 
 #include "core/error.h"
 #include "kinematics/kinematics.h"
@@ -29,6 +30,8 @@ struct PhaseCase {
   uint64_t seed;
   bool butterworth;
 };
+
+void PrintTo(const PhaseCase& c, std::ostream* os) { *os << c.name; }
 
 class PhaseDetection : public ::testing::TestWithParam<PhaseCase> {};
 

@@ -74,15 +74,20 @@ TEST(TabulatedBoard, InterpolatesContinuouslyAndRefusesToExtrapolate) {
   EXPECT_LT(extrapolating.StaticStiffness(2.88, 0.0), table.StaticStiffness(2.88, 0.2));
 }
 
-TEST(BeamBoard, UniformBeamMatchesAppendixD) {
-  // Uniform propped beam: tip stiffness 3 EI / (L a^2), a the overhang (appendix D).
+// A uniform aluminium board of the Duraflex's length, as one geometry element.
+BoardDefinition UniformBoard(double second_moment_m4) {
   BoardDefinition b;
   b.name = "uniform";
   b.length_m = 4.88;
   b.youngs_modulus_pa = 69e9;
   b.density_kg_per_m3 = 2710;
-  b.elements = {{0.0, 4.88, 100e-8, 70e-4}};
-  const BeamBoard beam(b, BeamOptions{});
+  b.elements = {{0.0, 4.88, second_moment_m4, 70e-4}};
+  return b;
+}
+
+TEST(BeamBoard, UniformBeamMatchesAppendixD) {
+  // Uniform propped beam: tip stiffness 3 EI / (L a^2), a the overhang (appendix D).
+  const BeamBoard beam(UniformBoard(100e-8), BeamOptions{});
   for (double fulcrum : {2.59, 2.88, 3.17}) {
     const double ei = 69e9 * 100e-8;
     const double expected = 3 * ei / (4.88 * fulcrum * fulcrum);
@@ -124,12 +129,7 @@ TEST(BeamBoard, EffectiveMassAndPeriodAgreeWithTableE2) {
 TEST(BeamBoard, LumpedAndConsistentMassBracketTheConvergedFrequency) {
   // Thesis Fig. 2-3 on a uniform board: consistent mass converges from above,
   // lumped mass from below, the gap closing as the mesh is refined.
-  BoardDefinition def;
-  def.name = "uniform";
-  def.length_m = 4.88;
-  def.youngs_modulus_pa = 69e9;
-  def.density_kg_per_m3 = 2710;
-  def.elements = {{0.0, 4.88, 120e-8, 70e-4}};
+  const BoardDefinition def = UniformBoard(120e-8);
   BeamOptions fine;
   fine.subdivisions = 64;
   const double converged = BeamBoard(def, fine).NaturalFrequencies(2.88, 1)[0];
