@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "core/config.h"
@@ -35,6 +36,7 @@ std::filesystem::path ConfigDir(const std::string& path) {
 struct AllOptions {
   divelab::kinematics::KinematicsOptions kinematics;
   divelab::simulate::SimulateConfig simulate;
+  divelab::simulate::PatternFileState pattern_file;
 };
 
 AllOptions ReadAll(Config& config, const std::string& path) {
@@ -42,6 +44,7 @@ AllOptions ReadAll(Config& config, const std::string& path) {
     AllOptions a;
     a.kinematics = divelab::kinematics::ReadKinematicsOptions(root);
     a.simulate = divelab::simulate::ReadSimulateConfig(root, ConfigDir(path));
+    a.pattern_file = divelab::simulate::ReadPatternFileState(root);
     return a;
   });
 }
@@ -49,6 +52,17 @@ AllOptions ReadAll(Config& config, const std::string& path) {
 divelab::simulate::Performance LoadPerformanceInput(const std::string& input,
                                                     const AllOptions& options) {
   if (std::filesystem::is_directory(input)) return divelab::simulate::LoadPerformance(input);
+  {
+    // A movement-pattern file (its header names the patterns) needs the
+    // touchdown state from the config; anything else is a landmark CSV.
+    std::ifstream in(input);
+    std::string line;
+    while (std::getline(in, line) && line.rfind("#", 0) == 0) {
+    }
+    if (line.find("arm_swing_m_per_s2") != std::string::npos) {
+      return divelab::simulate::LoadPerformanceFromPatterns(input, options.pattern_file);
+    }
+  }
   // A landmark CSV: run the kinematics stage first.
   const auto track = divelab::kinematics::ReadLandmarkCsv(input);
   return divelab::simulate::PerformanceFromKinematics(
@@ -106,6 +120,7 @@ int RunExperiment(const std::string& config_path, const std::string& out) {
     AllOptions a;
     a.kinematics = divelab::kinematics::ReadKinematicsOptions(root);
     a.simulate = divelab::simulate::ReadSimulateConfig(root, ConfigDir(config_path));
+    a.pattern_file = divelab::simulate::ReadPatternFileState(root);
     return a;
   });
   const auto result = divelab::simulate::RunExperiment(spec, options.kinematics, options.simulate,
@@ -182,7 +197,9 @@ int main(int argc, char** argv) {
       "simulate",
       "simulate the diver on the springboard from a performance (a kinematics output folder or a "
       "landmark CSV) -> simulation.csv, takeoff.json");
-  sim->add_option("INPUT", sim_input, "`divelab kinematics` output folder, or a landmark CSV")
+  sim->add_option("INPUT", sim_input,
+                  "`divelab kinematics` output folder, a landmark CSV, or a movement_patterns.csv "
+                  "(with the touchdown state in the config's performance section)")
       ->required();
   sim->add_option("-c,--config", config_path, "YAML config (sections board, simulate)");
   sim->add_option("-o,--out", out_dir, "output folder")->required();
@@ -192,7 +209,8 @@ int main(int argc, char** argv) {
       "optimise",
       "timing optimisation of the movement patterns for maximum flight height (Jacobi, "
       "Gauss-Seidel, exhaustive grid, sub-frame refinement) -> optimisation.json, shifts.csv");
-  opt->add_option("INPUT", sim_input, "`divelab kinematics` output folder, or a landmark CSV")
+  opt->add_option("INPUT", sim_input,
+                  "`divelab kinematics` output folder, a landmark CSV, or a movement_patterns.csv")
       ->required();
   opt->add_option("-c,--config", config_path, "YAML config (sections board, simulate, optimise)");
   opt->add_option("-o,--out", out_dir, "output folder")->required();

@@ -95,3 +95,10 @@ optimise:
   max_sweeps: 20           # Gauss-Seidel sweeps at most
   grid_relative_tolerance: 3.0e-05  # CVODE tolerance while screening the grid (h to ~0.5 mm)
   confirm_best: 16         # grid points re-simulated at the full tolerance
+
+# --- only for a bare movement-pattern file as the input of simulate / optimise ---
+performance:
+  masses_kg: []            # kg, five values (arms .. feet); empty: from the file's comment line
+  touchdown_y_m: []        # m: the five segments' centre-of-mass heights at touchdown
+  touchdown_vy_m_per_s: [] # m/s: their vertical velocities at touchdown
+  feet_height_m: 0.05      # m: feet centre of mass above the toes on the board

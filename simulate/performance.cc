@@ -163,4 +163,138 @@ Performance LoadPerformance(const std::filesystem::path& dir) {
   return p;
 }
 
+void PatternFileState::Check(size_t n) const {
+  if (touchdown_y_m.size() != n || touchdown_vy_m_per_s.size() != n) {
+    throw Error(fmt::format("a movement-pattern file needs the touchdown state of all {} segments "
+                            "(arms, head_and_torso, upper_legs, lower_legs, feet)",
+                            n),
+                {.key = "performance.touchdown_y_m"},
+                "set performance.touchdown_y_m and performance.touchdown_vy_m_per_s, or give a "
+                "`divelab kinematics` output folder instead");
+  }
+  if (!masses_kg.empty() && masses_kg.size() != n) {
+    throw Error(fmt::format("needs {} masses", n), {.key = "performance.masses_kg"});
+  }
+  for (double m : masses_kg) {
+    if (!(m > 0)) throw Error("masses must be > 0", {.key = "performance.masses_kg"});
+  }
+}
+
+PatternFileState ReadPatternFileState(const ConfigSection& root) {
+  const ConfigSection p = root.Section("performance");
+  PatternFileState s;
+  s.masses_kg = p.GetDoubleList("masses_kg", {});
+  s.touchdown_y_m = p.GetDoubleList("touchdown_y_m", {});
+  s.touchdown_vy_m_per_s = p.GetDoubleList("touchdown_vy_m_per_s", {});
+  s.feet_height_m = p.GetDouble("feet_height_m", s.feet_height_m);
+  return s;
+}
+
+Performance LoadPerformanceFromPatterns(const std::filesystem::path& path,
+                                        const PatternFileState& state) {
+  const CsvTable table = ReadCsv(path);
+  Performance p;
+  p.source = path.string();
+  const auto time_col = table.Column("time_s");
+  const auto phase_col = table.Column("phase");
+  if (!time_col || !phase_col) {
+    throw Error("a movement-pattern file needs columns time_s and phase",
+                {.file = p.source, .line = table.header_line});
+  }
+  std::vector<size_t> cols;
+  for (int j = 0; j < kinematics::kMovementPatternCount; ++j) {
+    const std::string name(
+        kinematics::MovementPatternName(static_cast<kinematics::MovementPattern>(j)));
+    const auto c = table.Column(name + "_m_per_s2");
+    if (!c) {
+      throw Error(fmt::format("missing column '{}_m_per_s2'", name),
+                  {.file = p.source, .line = table.header_line});
+    }
+    cols.push_back(*c);
+    p.pattern_names.push_back(name);
+  }
+  p.patterns.resize(cols.size());
+  int first_contact = -1, last_contact = -1;
+  for (size_t r = 0; r < table.rows.size(); ++r) {
+    const auto t = ParseCsvNumber(table, r, *time_col);
+    if (!t || (!p.time_s.empty() && !(*t > p.time_s.back()))) {
+      throw Error("time_s must be present and increasing",
+                  {.file = p.source, .line = table.line_numbers[r], .key = "time_s"});
+    }
+    p.time_s.push_back(*t);
+    for (size_t j = 0; j < cols.size(); ++j) {
+      const auto v = ParseCsvNumber(table, r, cols[j]);
+      if (!v) {
+        throw Error(
+            "empty cell",
+            {.file = p.source, .line = table.line_numbers[r], .key = table.header[cols[j]]});
+      }
+      p.patterns[j].push_back(*v);
+    }
+    if (table.rows[r][*phase_col] == "contact") {
+      if (first_contact < 0) first_contact = static_cast<int>(r);
+      last_contact = static_cast<int>(r);
+    }
+  }
+  if (first_contact < 0) {
+    throw Error("no row has phase 'contact': touchdown and take-off are unknown",
+                {.file = p.source, .key = "phase"});
+  }
+  p.touchdown_s = p.time_s[first_contact];
+  p.takeoff_s = p.time_s[last_contact];
+  p.hurdle_start_s = p.time_s.front();
+  for (int b = 0; b < kBodySegmentCount; ++b) {
+    p.segment_names.emplace_back(BodySegmentName(static_cast<BodySegment>(b)));
+  }
+  state.Check(p.segment_names.size());
+  p.masses_kg = state.masses_kg;
+  if (p.masses_kg.empty()) {
+    // "# segment masses used (kg): arms=7.0 head_and_torso=40.46 ..."
+    std::ifstream in(path);
+    std::string line;
+    while (std::getline(in, line) && line.rfind("#", 0) == 0) {
+      for (const auto& name : p.segment_names) {
+        const auto at = line.find(" " + name + "=");
+        if (at != std::string::npos)
+          p.masses_kg.push_back(std::stod(line.substr(at + name.size() + 2)));
+      }
+    }
+    if (p.masses_kg.size() != p.segment_names.size()) {
+      throw Error("the file gives no segment masses", {.file = p.source},
+                  "set performance.masses_kg");
+    }
+  }
+  // Relative motion from the patterns, integrated both ways from touchdown.
+  const size_t n = p.segment_names.size(), m = p.time_s.size();
+  p.y_m.assign(n, std::vector<double>(m, 0.0));
+  p.vy_m_per_s.assign(n, std::vector<double>(m, 0.0));
+  for (size_t i = 0; i < n; ++i) {
+    p.y_m[i][first_contact] = state.touchdown_y_m[i];
+    p.vy_m_per_s[i][first_contact] = state.touchdown_vy_m_per_s[i];
+  }
+  auto accel = [&](size_t i, size_t k) {  // segment i relative to the lowest
+    double a = 0;
+    for (size_t j = i; j + 1 < n; ++j) a += p.patterns[j][k];
+    return a;
+  };
+  const double g = kinematics::kGravity_m_per_s2;
+  for (int dir : {+1, -1}) {
+    for (long k = first_contact + dir; k >= 0 && k < static_cast<long>(m); k += dir) {
+      const size_t a = static_cast<size_t>(k - dir), b = static_cast<size_t>(k);
+      const double dt = p.time_s[b] - p.time_s[a];
+      for (size_t i = 0; i < n; ++i) {
+        // The lowest segment falls freely (only the relative motion matters
+        // for the simulator's initial states; the CG state is taken at touchdown).
+        const double aa = (i + 1 < n ? accel(i, a) : 0.0) - g;
+        const double ab = (i + 1 < n ? accel(i, b) : 0.0) - g;
+        p.vy_m_per_s[i][b] = p.vy_m_per_s[i][a] + 0.5 * (aa + ab) * dt;
+        p.y_m[i][b] = p.y_m[i][a] + 0.5 * (p.vy_m_per_s[i][a] + p.vy_m_per_s[i][b]) * dt;
+      }
+    }
+  }
+  p.feet_height_m = state.feet_height_m;
+  p.Check();
+  return p;
+}
+
 }  // namespace divelab::simulate

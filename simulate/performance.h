@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/config.h"
 #include "kinematics/kinematics.h"
 
 namespace divelab::simulate {
@@ -43,5 +44,24 @@ struct Performance {
 Performance PerformanceFromKinematics(const kinematics::Kinematics& k);
 /// From a `divelab kinematics` output folder (kinematics.csv, events.json, parameters.json).
 Performance LoadPerformance(const std::filesystem::path& kinematics_dir);
+
+/// What a bare movement-pattern file lacks: the state at touchdown (config
+/// section `performance`). Masses default to the file's comment line.
+struct PatternFileState {
+  std::vector<double> masses_kg;             // empty: from the file
+  std::vector<double> touchdown_y_m;         // segment centres of mass at touchdown
+  std::vector<double> touchdown_vy_m_per_s;  // and their velocities
+  double feet_height_m = 0.05;               // feet centre of mass above the toes
+  void Check(size_t segments) const;         // key: performance.*
+};
+PatternFileState ReadPatternFileState(const ConfigSection& root);
+
+/// From a movement_patterns.csv (as `divelab kinematics` writes it, or made
+/// elsewhere: time_s, phase, one column per pattern). Touchdown and take-off
+/// are the first and last rows of phase "contact"; the segments' relative
+/// motion before and after touchdown is the patterns integrated from the
+/// touchdown state (trapezoidal rule).
+Performance LoadPerformanceFromPatterns(const std::filesystem::path& csv,
+                                        const PatternFileState& state);
 
 }  // namespace divelab::simulate

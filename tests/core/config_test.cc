@@ -5,6 +5,7 @@
 #include "core/error.h"
 #include "kinematics/kinematics.h"
 #include "simulate/options.h"
+#include "simulate/performance.h"
 
 namespace divelab {
 namespace {
@@ -76,6 +77,7 @@ TEST(Config, TheShippedDefaultFileIsComplete) {
   auto read_all = [&](Config& c) {
     ReadOptions(c, [&](const ConfigSection& root) {
       kinematics::ReadKinematicsOptions(root);
+      simulate::ReadPatternFileState(root);
       return simulate::ReadSimulateConfig(root, dir);
     });
   };

@@ -53,6 +53,53 @@ TEST_F(SimulateCli, SimulateFromALandmarkFileAndFromAKinematicsFolder) {
   EXPECT_EQ(csv.rfind("time_s,phase,arms_y_m,arms_vy_m_per_s,arms_ay_m_per_s2", 0), 0u);
 }
 
+TEST_F(SimulateCli, SimulateFromABareMovementPatternFile) {
+  const Result k = RunDivelab("kinematics " + Example() + " --out " + (dir_ / "kin").string());
+  ASSERT_EQ(k.exit_code, 0) << k.output;
+  const fs::path patterns = dir_ / "kin" / "movement_patterns.csv";
+  // Without the touchdown state: a clear error naming what to set.
+  const Result bad =
+      RunDivelab("simulate " + patterns.string() + " --out " + (dir_ / "x").string());
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.output.find("performance.touchdown_y_m"), std::string::npos) << bad.output;
+  // The touchdown state as the kinematics saw it (touchdown at frame 40, t = 0.40 s).
+  std::vector<std::string> lines;
+  std::istringstream csv(Slurp(dir_ / "kin" / "kinematics.csv"));
+  for (std::string l; std::getline(csv, l);) lines.push_back(l);
+  auto split = [](const std::string& l) {
+    std::vector<std::string> out;
+    std::stringstream ls(l);
+    for (std::string c; std::getline(ls, c, ',');) out.push_back(c);
+    return out;
+  };
+  const auto names = split(lines[0]), cells = split(lines[1 + 40]);
+  auto cell = [&](const std::string& n) {
+    for (size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == n) return cells[i];
+    }
+    return std::string("?");
+  };
+  std::string y = "[", v = "[";
+  for (const char* s : {"arms", "head_and_torso", "upper_legs", "lower_legs", "feet"}) {
+    y += (y.size() > 1 ? ", " : "") + cell(std::string(s) + "_y_m");
+    v += (v.size() > 1 ? ", " : "") + cell(std::string(s) + "_vy_m_per_s");
+  }
+  std::ofstream(dir_ / "p.yaml") << "performance:\n  touchdown_y_m: " << y
+                                 << "]\n  touchdown_vy_m_per_s: " << v << "]\n";
+  const Result r = RunDivelab("simulate " + patterns.string() + " --config " +
+                              (dir_ / "p.yaml").string() + " --out " + (dir_ / "sim").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Result f = RunDivelab("simulate " + (dir_ / "kin").string() + " --out " +
+                              (dir_ / "sim_folder").string());
+  ASSERT_EQ(f.exit_code, 0) << f.output;
+  const auto a = nlohmann::json::parse(Slurp(dir_ / "sim" / "takeoff.json"));
+  const auto b = nlohmann::json::parse(Slurp(dir_ / "sim_folder" / "takeoff.json"));
+  // The pattern file has no feet-over-toes motion (the thesis's model): the
+  // take-off speed is lower by a few percent than with the folder's toes.
+  EXPECT_NEAR(a["takeoff_cg_vy_m_per_s"].get<double>() / b["takeoff_cg_vy_m_per_s"].get<double>(),
+              0.95, 0.06);
+}
+
 TEST_F(SimulateCli, OptimiseWritesTheTableAndTheJointOptimum) {
   std::ofstream(dir_ / "o.yaml") << "optimise:\n  shift_range_s: 0.02\n  threads: 2\n";
   const Result r = RunDivelab("optimise " + Example() + " --config " + (dir_ / "o.yaml").string() +
