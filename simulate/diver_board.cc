@@ -362,7 +362,7 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
   double next_out =
       t0 + (record != nullptr && start == SimulationStart::kHurdle ? 0.0 : s.options.output_step_s);
   double flight_end = t_end;
-  bool max_depression_seen = false;
+  bool max_depression_seen = false, departed = false;
   while (t < t_end) {
     const double target = record != nullptr ? std::min(next_out, flight_end) : t_end;
     if (record != nullptr && next_out <= t + 1e-12) {
@@ -393,6 +393,7 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
       const bool depart =
           found[kZeroForceRoot] != 0 || (found[kBoardRestRoot] != 0 && max_depression_seen);
       if (depart) {
+        departed = true;
         out.takeoff_s = t;
         out.cg_y_m = s.Cg(y.data(), 0);
         out.cg_vy_m_per_s = s.Cg(y.data(), n);
@@ -407,7 +408,7 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
   }
   out.steps = s.cvode->Steps();
   out.solver_statistics = s.cvode->Statistics();
-  if (out.takeoff_s == 0) {
+  if (!departed) {
     throw Error(fmt::format("no take-off within {} s of the start (t = {:.3f} s)",
                             s.options.max_duration_s, t0),
                 {.key = "simulate.max_duration_s"},
