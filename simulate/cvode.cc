@@ -77,8 +77,8 @@ void Cvode::Restart(double t0, const double* y0) {
 }
 
 void Cvode::SetRootDirections(const std::vector<int>& directions) {
-  std::vector<int> d = directions;
-  CVodeSetRootDirection(memory_, d.data());
+  directions_ = directions;
+  CVodeSetRootDirection(memory_, directions_.data());
 }
 
 void Cvode::SetStopTime(double t) { CVodeSetStopTime(memory_, t); }
@@ -90,10 +90,10 @@ bool Cvode::Advance(double tout, double* t, double* y) {
   return flag == CV_ROOT_RETURN;
 }
 
-std::vector<int> Cvode::RootsFound() const {
-  std::vector<int> found(roots_, 0);
-  CVodeGetRootInfo(memory_, found.data());
-  return found;
+const std::vector<int>& Cvode::RootsFound() {
+  found_.assign(roots_, 0);
+  CVodeGetRootInfo(memory_, found_.data());
+  return found_;
 }
 
 long Cvode::Steps() const {

@@ -34,7 +34,7 @@ class Cvode {
   /// into y and the time reached into *t. Returns true when a root stopped it.
   bool Advance(double tout, double* t, double* y);
   /// After Advance returned true: which roots fired (1 = rising, -1 = falling, 0).
-  std::vector<int> RootsFound() const;
+  const std::vector<int>& RootsFound();
   long Steps() const;
   /// rhs evaluations, error-test failures, nonlinear convergence failures, root evaluations.
   std::vector<long> Statistics() const;
@@ -42,6 +42,7 @@ class Cvode {
  private:
   [[noreturn]] void Fail(const char* what, int flag, double t) const;
   int size_, roots_;
+  std::vector<int> found_, directions_;
   SUNContext context_ = nullptr;
   N_Vector y_ = nullptr;
   void* memory_ = nullptr;

@@ -105,6 +105,7 @@ struct DiverBoardSimulator::Impl {
   std::vector<double> shifts;
   std::vector<double> d;     // relative offsets d_i (work space)
   std::vector<double> work;  // accelerations (work space)
+  std::vector<double> pos_work, vel_work, dy_work, dv_work, state;  // per-run work space
   bool outside = false;
   double outside_time = 0;
   int outside_pattern = 0;
@@ -257,6 +258,11 @@ DiverBoardSimulator::DiverBoardSimulator(const DiverBoardOptions& options,
   }
   s.d.resize(s.n);
   s.work.resize(s.n);
+  s.pos_work.resize(s.n);
+  s.vel_work.resize(s.n);
+  s.dy_work.resize(s.n);
+  s.dv_work.resize(s.n);
+  s.state.resize(s.size);
   s.cvode = std::make_unique<Cvode>(s.size, kRootCount, &Impl::Rhs, &Impl::Roots, &s,
                                     options.relative_tolerance, options.absolute_tolerance);
 }
@@ -291,20 +297,24 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
   // would leave a relative-velocity offset that never decays and feeds straight
   // into the CG.) The CG keeps its observed velocity; in board-contact mode the
   // toes start on the board at rest, in hurdle mode the CG keeps its observed height.
-  std::vector<double> y(s.size, 0.0);
+  std::vector<double>& y = s.state;
+  std::fill(y.begin(), y.end(), 0.0);
   {
-    const auto pos0 = s.perf.PositionsAt(t0), vel0 = s.perf.VelocitiesAt(t0);
+    std::vector<double>& pos = s.pos_work;
+    std::vector<double>& vel = s.vel_work;
+    s.perf.StateAt(t0, pos.data(), vel.data());
     double cg_y = 0, cg_v = 0;
     for (int i = 0; i < n; ++i) {
-      cg_y += s.perf.masses_kg[i] * pos0[i] / s.mass;
-      cg_v += s.perf.masses_kg[i] * vel0[i] / s.mass;
+      cg_y += s.perf.masses_kg[i] * pos[i] / s.mass;
+      cg_v += s.perf.masses_kg[i] * vel[i] / s.mass;
     }
-    std::vector<double> dy(n, 0.0), dv(n, 0.0);  // segment i minus the lowest segment
+    std::vector<double>& dy = s.dy_work;  // segment i minus the lowest segment
+    std::vector<double>& dv = s.dv_work;
+    dy[n - 1] = dv[n - 1] = 0.0;
     for (int j = n - 2; j >= 0; --j) {
-      const double ts = t0 - shifts_s[j];
-      const auto p = s.perf.PositionsAt(ts), v = s.perf.VelocitiesAt(ts);
-      dy[j] = dy[j + 1] + p[j] - p[j + 1];
-      dv[j] = dv[j + 1] + v[j] - v[j + 1];
+      s.perf.StateAt(t0 - shifts_s[j], pos.data(), vel.data());
+      dy[j] = dy[j + 1] + pos[j] - pos[j + 1];
+      dv[j] = dv[j + 1] + vel[j] - vel[j + 1];
     }
     double my = 0, mv = 0;
     for (int i = 0; i < n; ++i) {
@@ -407,7 +417,7 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
     }
   }
   out.steps = s.cvode->Steps();
-  out.solver_statistics = s.cvode->Statistics();
+  if (record != nullptr) out.solver_statistics = s.cvode->Statistics();
   if (!departed) {
     throw Error(fmt::format("no take-off within {} s of the start (t = {:.3f} s)",
                             s.options.max_duration_s, t0),

@@ -32,6 +32,23 @@ std::vector<double> Performance::VelocitiesAt(double t) const {
   return out;
 }
 
+void Performance::StateAt(double t, double* positions, double* velocities) const {
+  // One bracket for all series (they share the time grid).
+  size_t k = 0;
+  if (t <= time_s.front()) {
+    k = 0;
+  } else if (t >= time_s.back()) {
+    k = time_s.size() - 2;
+  } else {
+    k = static_cast<size_t>(std::upper_bound(time_s.begin(), time_s.end(), t) - time_s.begin()) - 1;
+  }
+  const double u = std::clamp((t - time_s[k]) / (time_s[k + 1] - time_s[k]), 0.0, 1.0);
+  for (size_t i = 0; i < y_m.size(); ++i) {
+    positions[i] = y_m[i][k] + u * (y_m[i][k + 1] - y_m[i][k]);
+    velocities[i] = vy_m_per_s[i][k] + u * (vy_m_per_s[i][k + 1] - vy_m_per_s[i][k]);
+  }
+}
+
 void Performance::Check() const {
   const size_t n = segments();
   if (n < 2) throw Error("a performance needs at least two segments", {.file = source});

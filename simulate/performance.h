@@ -36,6 +36,8 @@ struct Performance {
   /// Observed position / velocity of every segment at time t (interpolated).
   std::vector<double> PositionsAt(double t) const;
   std::vector<double> VelocitiesAt(double t) const;
+  /// Same, into `out` (no allocation; for the simulator's inner loop).
+  void StateAt(double t, double* positions, double* velocities) const;
   /// Checks sizes and values; throws divelab::Error naming what is wrong.
   void Check() const;
 };

@@ -86,10 +86,15 @@ TEST(TimingOptimisation, ScreeningToleranceKeepsTheHeightWithinAMillimetre) {
   coarse.relative_tolerance = OptimiseOptions{}.grid_relative_tolerance;
   coarse.absolute_tolerance = 1e-2 * coarse.relative_tolerance;
   DiverBoardSimulator a(fine, Synthetic()), b(coarse, Synthetic());
-  for (double s : {-0.03, 0.0, 0.02}) {
-    const auto x = a.Run(SimulationStart::kTouchdown, {s, -s, s, 0});
-    const auto y = b.Run(SimulationStart::kTouchdown, {s, -s, s, 0});
-    EXPECT_NEAR(x.height_m, y.height_m, 1e-3);
+  // Across the default +-0.1 s range, patterns shifted together and apart.
+  for (double s : {-0.1, -0.07, -0.03, 0.0, 0.02, 0.05, 0.1}) {
+    for (const std::vector<double>& shifts :
+         {std::vector<double>{s, -s, s, 0}, std::vector<double>{s, s, s, s},
+          std::vector<double>{0, 0.5 * s, -s, s}}) {
+      const auto x = a.Run(SimulationStart::kTouchdown, shifts);
+      const auto y = b.Run(SimulationStart::kTouchdown, shifts);
+      EXPECT_NEAR(x.height_m, y.height_m, 1e-3) << s;
+    }
   }
 }
 
