@@ -39,14 +39,17 @@ struct AllOptions {
   divelab::simulate::PatternFileState pattern_file;
 };
 
+AllOptions ReadAllSections(const divelab::ConfigSection& root, const std::string& path) {
+  AllOptions a;
+  a.kinematics = divelab::kinematics::ReadKinematicsOptions(root);
+  a.simulate = divelab::simulate::ReadSimulateConfig(root, ConfigDir(path));
+  a.pattern_file = divelab::simulate::ReadPatternFileState(root);
+  return a;
+}
+
 AllOptions ReadAll(Config& config, const std::string& path) {
-  return divelab::ReadOptions(config, [&](const divelab::ConfigSection& root) {
-    AllOptions a;
-    a.kinematics = divelab::kinematics::ReadKinematicsOptions(root);
-    a.simulate = divelab::simulate::ReadSimulateConfig(root, ConfigDir(path));
-    a.pattern_file = divelab::simulate::ReadPatternFileState(root);
-    return a;
-  });
+  return divelab::ReadOptions(
+      config, [&](const divelab::ConfigSection& root) { return ReadAllSections(root, path); });
 }
 
 divelab::simulate::Performance LoadPerformanceInput(const std::string& input,
@@ -117,11 +120,7 @@ int RunExperiment(const std::string& config_path, const std::string& out) {
   divelab::simulate::ExperimentSpec spec;
   const AllOptions options = divelab::ReadOptions(*config, [&](const divelab::ConfigSection& root) {
     spec = divelab::simulate::ReadExperimentSpec(root);
-    AllOptions a;
-    a.kinematics = divelab::kinematics::ReadKinematicsOptions(root);
-    a.simulate = divelab::simulate::ReadSimulateConfig(root, ConfigDir(config_path));
-    a.pattern_file = divelab::simulate::ReadPatternFileState(root);
-    return a;
+    return ReadAllSections(root, config_path);
   });
   const auto result = divelab::simulate::RunExperiment(spec, options.kinematics, options.simulate,
                                                        ConfigDir(config_path));

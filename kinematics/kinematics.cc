@@ -140,6 +140,18 @@ std::string_view MovementPatternName(MovementPattern p) {
   return "";
 }
 
+namespace {
+
+// A movement pattern: the acceleration of one segment minus the one below it.
+std::vector<double> RelativeAcceleration(const std::vector<double>& upper,
+                                         const std::vector<double>& lower) {
+  std::vector<double> r(upper.size());
+  for (size_t k = 0; k < r.size(); ++k) r[k] = upper[k] - lower[k];
+  return r;
+}
+
+}  // namespace
+
 std::vector<std::vector<double>> MovementPatternsFromSegments(
     const SmoothingOptions& smoothing, const std::vector<double>& time_s,
     const std::vector<std::vector<double>>& segment_y_m) {
@@ -147,11 +159,8 @@ std::vector<std::vector<double>> MovementPatternsFromSegments(
   std::vector<std::vector<double>> acc;
   for (const auto& y : segment_y_m) acc.push_back(Smooth(smoothing, time_s, y, w).acceleration);
   std::vector<std::vector<double>> patterns;
-  for (size_t j = 0; j + 1 < acc.size(); ++j) {
-    std::vector<double> r(time_s.size());
-    for (size_t k = 0; k < r.size(); ++k) r[k] = acc[j][k] - acc[j + 1][k];
-    patterns.push_back(r);
-  }
+  for (size_t j = 0; j + 1 < acc.size(); ++j)
+    patterns.push_back(RelativeAcceleration(acc[j], acc[j + 1]));
   return patterns;
 }
 
@@ -320,11 +329,8 @@ Kinematics ComputeKinematics(const KinematicsOptions& o, const LandmarkTrack& tr
   out.raw_cg_y_m = combine(cgw, ry);
 
   for (int p = 0; p < kMovementPatternCount; ++p) {
-    out.movement_patterns[p].resize(n);
-    for (size_t k = 0; k < n; ++k) {
-      out.movement_patterns[p][k] =
-          out.segments[p].ay_m_per_s2[k] - out.segments[p + 1].ay_m_per_s2[k];
-    }
+    out.movement_patterns[p] =
+        RelativeAcceleration(out.segments[p].ay_m_per_s2, out.segments[p + 1].ay_m_per_s2);
   }
 
   out.facing_sign = FacingSign(o.athlete.facing, px);

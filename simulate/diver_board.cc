@@ -135,15 +135,20 @@ struct DiverBoardSimulator::Impl {
     return weighted;
   }
 
-  // Feet centre of mass above the toes (position, velocity, acceleration),
-  // moving with the ankle pattern's shift; held at the ends of the recording.
+  // The feet move over the toes with the ankle pattern's shift, held at the
+  // ends of the recording.
+  double FeetTime(double t) const {
+    return std::clamp(t - shifts[n - 2], perf.time_s.front(), perf.time_s.back());
+  }
+
+  // Feet centre of mass above the toes (position, velocity, acceleration).
   void FeetOverToes(double t, double* h, double* hv, double* ha) const {
     if (!feet_move) {
       *h = perf.feet_height_m;
       *hv = *ha = 0;
       return;
     }
-    const double tau = std::clamp(t - shifts[n - 2], perf.time_s.front(), perf.time_s.back());
+    const double tau = FeetTime(t);
     *h = feet_h(tau);
     *hv = feet_v(tau);
     *ha = feet_a(tau);
@@ -152,9 +157,7 @@ struct DiverBoardSimulator::Impl {
   // Accelerations for the current phase; returns the contact force on the diver.
   double Accelerations(double t, const double* y, double* a, double* board_a) {
     const double weighted = Offsets(t);
-    const double ha =
-        feet_move ? feet_a(std::clamp(t - shifts[n - 2], perf.time_s.front(), perf.time_s.back()))
-                  : 0.0;
+    const double ha = feet_move ? feet_a(FeetTime(t)) : 0.0;  // only the acceleration is needed
     const double yb = y[2 * n], vb = y[2 * n + 1];
     const LumpedBoard& b = options.board;
     const double spring = -b.stiffness_n_per_m * yb - b.damping_n_s_per_m * vb;

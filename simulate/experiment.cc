@@ -41,17 +41,13 @@ ExperimentResult RunExperiment(const ExperimentSpec& spec, const kinematics::Kin
                                const SimulateConfig& base, const std::filesystem::path& dir) {
   ExperimentResult result;
   result.spec = spec;
-  auto resolve = [&](const std::string& path) {
-    const std::filesystem::path p(path);
-    if (p.is_absolute() || std::filesystem::exists(p)) return p;
-    return dir / p;
-  };
   Performance perf;
   if (!spec.landmarks.empty()) {
-    const auto track = kinematics::ReadLandmarkCsv(resolve(spec.landmarks));
+    const auto track = kinematics::ReadLandmarkCsv(
+        FindConfiguredPath(spec.landmarks, dir, "experiment.landmarks"));
     perf = PerformanceFromKinematics(kinematics::ComputeKinematics(ko, track));
   } else {
-    perf = LoadPerformance(resolve(spec.kinematics_dir));
+    perf = LoadPerformance(FindConfiguredPath(spec.kinematics_dir, dir, "experiment.kinematics"));
   }
   result.pattern_names = perf.pattern_names;
   for (double value : spec.values) {

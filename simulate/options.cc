@@ -7,22 +7,19 @@
 
 namespace divelab::simulate {
 
-namespace {
-
-std::filesystem::path FindBoardFile(const std::string& file, const std::filesystem::path& dir) {
-  const std::filesystem::path p(file);
+std::filesystem::path FindConfiguredPath(const std::string& path, const std::filesystem::path& dir,
+                                         const std::string& key) {
+  const std::filesystem::path p(path);
   if (p.is_absolute()) return p;
-  for (const auto& candidate : {dir / p, std::filesystem::path(p), DataPath(file)}) {
+  for (const auto& candidate : {dir / p, std::filesystem::path(p), DataPath(path)}) {
     std::error_code ec;
-    if (std::filesystem::is_regular_file(candidate, ec)) return candidate;
+    if (std::filesystem::exists(candidate, ec)) return candidate;
   }
-  throw Error(fmt::format("board file '{}' not found (looked beside the config, in the current "
-                          "folder and in the divelab data root)",
-                          file),
-              {.key = "board.file"}, "see configs/boards/ for the shipped boards");
+  throw Error(fmt::format("'{}' not found (looked beside the config, in the current folder and "
+                          "in the divelab data root)",
+                          path),
+              {.key = key}, "shipped boards are in configs/boards/, the example in examples/");
 }
-
-}  // namespace
 
 LumpedBoard ResolveBoard(const BoardSelection& s, const std::filesystem::path& config_dir) {
   if (s.model == BoardModel::kLumped) {
@@ -31,7 +28,7 @@ LumpedBoard ResolveBoard(const BoardSelection& s, const std::filesystem::path& c
   }
   BoardDefinition def;
   try {
-    def = LoadBoardDefinition(FindBoardFile(s.file, config_dir).string());
+    def = LoadBoardDefinition(FindConfiguredPath(s.file, config_dir, "board.file").string());
   } catch (Error& e) {
     if (e.context().key.empty()) e.WithKey("board.file");
     throw;

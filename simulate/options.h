@@ -37,6 +37,13 @@ struct SimulateConfig {
 SimulateConfig ReadSimulateConfig(const ConfigSection& root,
                                   const std::filesystem::path& config_dir);
 
+/// A file or folder named in a config: an absolute path, or relative to the
+/// config file's folder, the current folder or the divelab data root, in that
+/// order. Throws divelab::Error naming `key` when none exists.
+std::filesystem::path FindConfiguredPath(const std::string& path,
+                                         const std::filesystem::path& config_dir,
+                                         const std::string& key);
+
 /// The lumped board of a selection (for sweeps that change one setting).
 LumpedBoard ResolveBoard(const BoardSelection& selection, const std::filesystem::path& config_dir);
 

@@ -20,18 +20,6 @@ double Performance::total_mass_kg() const {
   return m;
 }
 
-std::vector<double> Performance::PositionsAt(double t) const {
-  std::vector<double> out;
-  for (const auto& s : y_m) out.push_back(kinematics::InterpolateAt(time_s, s, t));
-  return out;
-}
-
-std::vector<double> Performance::VelocitiesAt(double t) const {
-  std::vector<double> out;
-  for (const auto& s : vy_m_per_s) out.push_back(kinematics::InterpolateAt(time_s, s, t));
-  return out;
-}
-
 void Performance::StateAt(double t, double* positions, double* velocities) const {
   // One bracket for all series (they share the time grid).
   size_t k = 0;

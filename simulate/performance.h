@@ -33,10 +33,8 @@ struct Performance {
 
   size_t segments() const { return masses_kg.size(); }
   double total_mass_kg() const;
-  /// Observed position / velocity of every segment at time t (interpolated).
-  std::vector<double> PositionsAt(double t) const;
-  std::vector<double> VelocitiesAt(double t) const;
-  /// Same, into `out` (no allocation; for the simulator's inner loop).
+  /// Observed position and velocity of every segment at time t (linear
+  /// interpolation), written into the two arrays of segments() values.
   void StateAt(double t, double* positions, double* velocities) const;
   /// Checks sizes and values; throws divelab::Error naming what is wrong.
   void Check() const;
