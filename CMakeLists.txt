@@ -39,6 +39,7 @@ add_subdirectory(core)
 add_subdirectory(kinematics)
 add_subdirectory(simulate)
 add_subdirectory(synth)
+add_subdirectory(advise)
 add_subdirectory(app)
 
 if(DIVELAB_BUILD_TESTS)

@@ -4,12 +4,22 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 
+#include <unistd.h>
+
+#include "advise/consultation.h"
+#include "advise/lint.h"
+#include "advise/options.h"
+#include "core/atomic_file.h"
 #include "core/config.h"
+#include "core/data_path.h"
 #include "core/error.h"
 #include "kinematics/kinematics.h"
 #include "simulate/experiment.h"
@@ -37,6 +47,7 @@ struct AllOptions {
   divelab::kinematics::KinematicsOptions kinematics;
   divelab::simulate::SimulateConfig simulate;
   divelab::simulate::PatternFileState pattern_file;
+  divelab::advise::AdviseOptions advise;
 };
 
 AllOptions ReadAllSections(const divelab::ConfigSection& root, const std::string& path) {
@@ -44,6 +55,7 @@ AllOptions ReadAllSections(const divelab::ConfigSection& root, const std::string
   a.kinematics = divelab::kinematics::ReadKinematicsOptions(root);
   a.simulate = divelab::simulate::ReadSimulateConfig(root, ConfigDir(path));
   a.pattern_file = divelab::simulate::ReadPatternFileState(root);
+  a.advise = divelab::advise::ReadAdviseOptions(root, ConfigDir(path));
   return a;
 }
 
@@ -165,6 +177,103 @@ int RunSynth(const std::string& config_path, const std::string& out_dir) {
   return 0;
 }
 
+divelab::advise::KnowledgeBase LoadCheckedKnowledgeBase(const std::filesystem::path& dir) {
+  auto kb = divelab::advise::KnowledgeBase::Load(dir);
+  const auto findings = divelab::advise::Lint(kb);
+  if (!findings.empty()) {
+    throw Error(fmt::format("the knowledge base has {} problem(s); the first: {}", findings.size(),
+                            findings.front().ToString()),
+                {.file = (dir / "kb.yaml").string()}, "run `divelab kb lint` for the full list");
+  }
+  return kb;
+}
+
+struct AdviseArgs {
+  std::string fault, answers, observations, kb_dir, config, out;
+  bool unknown_ok = false, interactive = false, trace = false;
+};
+
+int RunAdvise(const AdviseArgs& args) {
+  auto config = LoadConfig(args.config);
+  const auto options = ReadAll(*config, args.config).advise;
+  const auto kb = LoadCheckedKnowledgeBase(divelab::advise::KnowledgeBaseDir(options, args.kb_dir));
+  std::optional<divelab::advise::AnswersFile> answers;
+  if (!args.answers.empty()) answers = divelab::advise::AnswersFile::Load(args.answers, kb);
+  std::optional<divelab::advise::JsonObservations> observations;
+  if (!args.observations.empty()) {
+    observations = divelab::advise::JsonObservations::Load(args.observations, kb);
+  }
+  divelab::advise::ConsultOptions consult;
+  consult.first_fault = args.fault;
+  consult.unknown_ok = args.unknown_ok;
+  consult.trace = args.trace;
+  consult.min_observation_confidence = options.min_observation_confidence;
+  const bool interactive = args.interactive || isatty(fileno(stdin)) != 0;
+  divelab::advise::TerminalIo terminal{&std::cin, &std::cout};
+  const auto result = divelab::advise::Consult(kb, consult, answers ? &*answers : nullptr,
+                                               observations ? &*observations : nullptr,
+                                               interactive ? &terminal : nullptr);
+  if (result.status == divelab::advise::ConsultationStatus::kNeedsAnswers) {
+    std::string list;
+    for (const auto& m : result.missing) {
+      const std::string text = kb.FactText(m);
+      list += fmt::format("\n  {}{}", m, text.empty() ? "" : ": " + text);
+    }
+    throw Error(fmt::format("{} answer(s) needed and no terminal to ask:{}", result.missing.size(),
+                            list),
+                {.file = args.answers},
+                "add them to the answers file (`fact: yes|no|unknown`), run on a terminal, or "
+                "pass --unknown-ok to take them as unknown");
+  }
+  divelab::EnsureDirectory(args.out);
+  const std::filesystem::path out(args.out);
+  divelab::WriteFileAtomically(out / "transcript.txt", divelab::advise::RenderTranscript(kb, result));
+  divelab::WriteFileAtomically(out / "advice.json",
+                               divelab::advise::AdviceJson(kb, result).dump(2) + "\n");
+  divelab::WriteFileAtomically(out / "run.yaml", config->EffectiveYaml());
+  if (!interactive) {
+    if (!result.final_conclusion.empty()) {
+      std::cout << "conclusion: " << kb.FactText(result.final_conclusion) << "\n";
+    } else {
+      std::cout << "no final conclusion (" << divelab::advise::StatusName(result.status) << ")\n";
+    }
+  }
+  for (const auto& e : result.events) {
+    if (e.kind == divelab::advise::Event::Kind::kConflict) spdlog::warn("{}: {}", e.fact, e.detail);
+  }
+  std::cout << "outputs in " << std::filesystem::absolute(out).string() << "\n";
+  return 0;
+}
+
+int RunKbLint(const std::string& kb_dir) {
+  const std::filesystem::path dir = kb_dir.empty() ? divelab::DataPath("advise/kb") : std::filesystem::path(kb_dir);
+  const auto kb = divelab::advise::KnowledgeBase::Load(dir);
+  const auto findings = divelab::advise::Lint(kb);
+  for (const auto& f : findings) std::cout << f.ToString() << "\n";
+  std::cout << fmt::format("{}: {} modules, {} rules, {} questions, {} conclusions, {} advice, {} "
+                           "glossary terms; {} problem(s)\n",
+                           dir.string(), kb.modules().size(), kb.rules().size(),
+                           kb.questions().size(), kb.conclusions().size(), kb.advice().size(),
+                           kb.glossary().size(), findings.size());
+  return findings.empty() ? 0 : 1;
+}
+
+int RunKbShow(const std::string& kb_dir, const std::vector<std::string>& words) {
+  const std::filesystem::path dir = kb_dir.empty() ? divelab::DataPath("advise/kb") : std::filesystem::path(kb_dir);
+  const auto kb = divelab::advise::KnowledgeBase::Load(dir);
+  std::string term;
+  for (const auto& w : words) term += (term.empty() ? "" : " ") + w;
+  const auto* entry = kb.LookupTerm(term);
+  if (entry == nullptr) {
+    std::string all;
+    for (const auto& g : kb.glossary()) all += (all.empty() ? "" : ", ") + g.term;
+    throw Error(fmt::format("no glossary entry for `{}`", term), {}, "defined terms: " + all);
+  }
+  std::cout << divelab::advise::FormatDefinition(*entry) << "\n";
+  if (!entry->see.empty()) std::cout << "see also: " << fmt::format("{}", fmt::join(entry->see, ", ")) << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -231,6 +340,33 @@ int main(int argc, char** argv) {
   brd->add_option("--at", points, "contact points, m from the free end (default 0.2 0.4 0.6 0.8)");
   brd->add_flag("--json", json, "machine-readable output");
 
+  AdviseArgs advise_args;
+  auto* adv = app.add_subcommand(
+      "advise",
+      "coaching consultation: goal-driven rules find the cause of a fault and give advice -> "
+      "transcript.txt, advice.json (interactive on a terminal, headless otherwise)");
+  adv->add_option("--fault", advise_args.fault, "first fault: short|long|far|close|aesthetics|twist");
+  adv->add_option("--answers", advise_args.answers, "answers file (YAML: faults, answers)");
+  adv->add_option("--observations", advise_args.observations,
+                  "observations from the video (JSON: fact, value, confidence, evidence)");
+  adv->add_flag("--unknown-ok", advise_args.unknown_ok,
+                "headless: take missing answers as unknown instead of stopping");
+  adv->add_flag("--interactive", advise_args.interactive,
+                "ask at the terminal even when stdin is not a terminal (scripted input)");
+  adv->add_flag("--trace", advise_args.trace, "show each rule as it is tried");
+  adv->add_option("--kb", advise_args.kb_dir, "knowledge base folder (default advise/kb)");
+  adv->add_option("-c,--config", advise_args.config, "YAML config (section advise)");
+  adv->add_option("-o,--out", advise_args.out, "output folder")->required();
+
+  auto* kbc = app.add_subcommand("kb", "the coaching knowledge base: lint, show TERM");
+  kbc->require_subcommand(1);
+  std::string kb_dir;
+  kbc->add_option("--kb", kb_dir, "knowledge base folder (default advise/kb)");
+  auto* lint = kbc->add_subcommand("lint", "check the knowledge base; exit 1 on any problem");
+  std::vector<std::string> term_words;
+  auto* show = kbc->add_subcommand("show", "print a glossary entry");
+  show->add_option("TERM", term_words, "the term, e.g. hurdle or \"press leg\"")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -250,6 +386,9 @@ int main(int argc, char** argv) {
     if (opt->parsed()) return RunOptimise(sim_input, config_path, out_dir);
     if (exp->parsed()) return RunExperiment(experiment_file, out_dir);
     if (brd->parsed()) return RunBoard(config_path, points, json);
+    if (adv->parsed()) return RunAdvise(advise_args);
+    if (lint->parsed()) return RunKbLint(kb_dir);
+    if (show->parsed()) return RunKbShow(kb_dir, term_words);
   } catch (const Error& e) {
     std::cerr << "divelab: error: " << e.what() << "\n";
     return 1;

@@ -1,0 +1,8 @@
+add_library(divelab_advise
+  answers.cc
+  consultation.cc
+  knowledge_base.cc
+  lint.cc
+  options.cc
+)
+target_link_libraries(divelab_advise PUBLIC divelab_core nlohmann_json::nlohmann_json)

@@ -1,0 +1,118 @@
+// The goal-driven inference engine and the consultation around it.
+//
+// A consultation starts with the knowledge base's start module (the dive
+// position), shows the fault menu when a conclusion asks for it, and pursues
+// each chosen module's goals by backward chaining: a conclusion is tried rule
+// by rule in file order, a rule's condition left to right with
+// short-circuiting, and a question is asked only when a rule in progress
+// needs it. Logic is three-valued: an unknown answer makes a condition unknown
+// unless the other parts decide it. Answers are kept for the whole
+// consultation, so a second module reuses the first one's.
+#pragma once
+
+#include <functional>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "advise/answers.h"
+#include "advise/knowledge_base.h"
+
+namespace divelab::advise {
+
+/// Where an answer came from, in the order the sources are consulted.
+enum class AnswerOrigin {
+  kGiven,         // given at the terminal earlier in this consultation (or changed with x)
+  kCommandLine,   // --fault
+  kAnswersFile,   // --answers
+  kObservation,   // --observations (the video)
+  kTerminal,      // asked now
+  kRule,          // settled by a rule's also_false
+  kDefault,       // a control question without an answer takes its default
+  kUnknownOk,     // missing, taken as unknown because of --unknown-ok
+  kMissing,       // missing and no terminal: the run stops and lists it
+};
+const char* AnswerOriginName(AnswerOrigin origin);
+
+/// The options of a consultation (config section `advise` plus the CLI).
+struct ConsultOptions {
+  std::string first_fault;  // --fault: the first menu choice
+  bool unknown_ok = false;  // --unknown-ok
+  bool trace = false;       // --trace (can be toggled with `t`)
+  double min_observation_confidence = 0.5;
+};
+
+/// Validates the options; the error names the config key.
+void CheckConsultOptions(const ConsultOptions& options, const KnowledgeBase& kb);
+
+/// An answer given at the terminal (kept across re-runs after `x`).
+struct GivenAnswer {
+  std::string fact;  // or "fault#N" for the N-th menu choice
+  std::string value; // yes/no/unknown, or a fault key
+};
+
+/// One thing that happened, for the transcript and advice.json.
+struct Event {
+  enum class Kind { kModule, kAnswer, kFault, kConclusion, kNote, kConflict, kTrace };
+  Kind kind = Kind::kNote;
+  std::string module;
+  std::string fact;  // question or conclusion id; the fault key for kFault
+  std::string key;   // the answer's key for `x`: fact id, fact@visit, or fault#N
+  Truth value = Truth::kUnknown;
+  AnswerOrigin origin = AnswerOrigin::kTerminal;
+  std::string detail;  // source detail, rule id, or note text
+  std::optional<Observation> observation;
+  bool final_conclusion = false;
+  std::vector<std::string> advice;  // advice ids shown (kConclusion)
+  std::vector<std::string> show;    // glossary ids shown (kConclusion)
+};
+
+enum class ConsultationStatus {
+  kConcluded,     // a module's final hypothesis was established
+  kNoConclusion,  // the goals could not be established (unknown answers, or none fired)
+  kQuit,          // the coach typed q
+  kNeedsAnswers,  // headless, answers missing: see `missing`
+};
+const char* StatusName(ConsultationStatus status);
+
+struct ConsultationResult {
+  ConsultationStatus status = ConsultationStatus::kNoConclusion;
+  std::vector<Event> events;
+  std::vector<std::string> modules;  // modules visited, in order
+  std::string final_conclusion;      // id, when concluded
+  std::vector<std::string> missing;  // fact ids (or "fault choice") still needed
+  std::vector<std::string> changes;  // answers changed with x, in order
+  nlohmann::json proofs;             // per established conclusion: its proof tree
+  nlohmann::json facts;              // every fact used: value, source, evidence
+};
+
+/// The terminal side of an interactive consultation: reads the coach's keys
+/// from `in` and writes prompts and explanations to `out`.
+struct TerminalIo {
+  std::istream* in = nullptr;
+  std::ostream* out = nullptr;
+};
+
+/// Runs a whole consultation. `terminal` is null for a headless run. Answers
+/// come from, in order: answers given earlier, `answers`, `observations`,
+/// the terminal. `x` (change an answer) re-runs the consultation from the
+/// start with the edited answers; the result is deterministic in the answers.
+ConsultationResult Consult(const KnowledgeBase& kb, const ConsultOptions& options,
+                           const AnswersFile* answers, const ObservationSource* observations,
+                           const TerminalIo* terminal);
+
+/// The transcript a coach reads: questions, answers and their sources,
+/// conclusions and advice, in the order they happened.
+std::string RenderTranscript(const KnowledgeBase& kb, const ConsultationResult& result);
+
+/// advice.json: modules, conclusions with advice and definitions, every fact
+/// used with its source and evidence, the proof trees, conflicts.
+nlohmann::json AdviceJson(const KnowledgeBase& kb, const ConsultationResult& result);
+
+/// A glossary entry as shown to the coach ("HURDLE: ... [illustration: ...]").
+std::string FormatDefinition(const GlossaryEntry& entry);
+
+}  // namespace divelab::advise

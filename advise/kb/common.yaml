@@ -1,0 +1,16 @@
+# Advice used by more than one module.
+advice:
+  - id: approach_consistency
+    text: >
+      Work on a repeatable approach. The diver may have to move the starting
+      mark for the board work; a counted rhythm from the first step to the
+      hurdle helps. Every attempt should start from the same spot, on the same
+      foot, with the same number of steps.
+    show: [approach]
+
+  - id: extension_practice
+    text: >
+      Practise the opening out with firm muscles, both on the deck and in the
+      water. For dives, take the aerial position standing on the board, roll
+      forward and open out to the STRETCH position.
+    show: [stretch]
