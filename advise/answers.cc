@@ -155,6 +155,15 @@ AnswersFile AnswersFile::Load(const std::filesystem::path& path, const Knowledge
   return file;
 }
 
+AnswersFile AnswersFile::FromAnswers(std::vector<FileAnswer> answers, std::vector<FileFault> faults,
+                                     std::string name) {
+  AnswersFile file;
+  file.path_ = std::move(name);
+  file.answers_ = std::move(answers);
+  file.faults_ = std::move(faults);
+  return file;
+}
+
 const FileAnswer* AnswersFile::Find(std::string_view fact) const {
   for (const auto& a : answers_) {
     if (a.fact == fact) return &a;

@@ -86,6 +86,9 @@ class AnswersFile {
   /// known id), conclusions, invalid values and unknown faults are errors
   /// with file and line.
   static AnswersFile Load(const std::filesystem::path& path, const KnowledgeBase& kb);
+  /// An answers file built in memory (tests, programs); ids are not checked.
+  static AnswersFile FromAnswers(std::vector<FileAnswer> answers, std::vector<FileFault> faults,
+                                 std::string name = "(in memory)");
   const FileAnswer* Find(std::string_view fact) const;
   const std::vector<FileFault>& faults() const { return faults_; }
   const std::string& path() const { return path_; }

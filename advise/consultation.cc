@@ -604,20 +604,32 @@ class Engine {
     }
   }
 
+  // The menu keeps the same numbers throughout (as the 1989 menu did); faults
+  // already analysed are marked and refused.
   std::string AskFaultAtTerminal(const std::vector<std::string>& offered) {
+    std::vector<std::string> all;
+    for (const auto& f : kb_.menu_options()) {
+      if (kb_.FindModuleByFault(f) != nullptr) all.push_back(f);
+    }
     while (true) {
       Say(fmt::format("\n{}\n", kb_.menu_prompt()));
-      for (std::size_t i = 0; i < offered.size(); ++i) {
-        Say(fmt::format("  {}. {}\n", i + 1, kb_.FindModuleByFault(offered[i])->menu_label));
+      for (std::size_t i = 0; i < all.size(); ++i) {
+        const bool done = std::find(offered.begin(), offered.end(), all[i]) == offered.end();
+        Say(fmt::format("  {}. {}{}\n", i + 1, kb_.FindModuleByFault(all[i])->menu_label,
+                        done ? "  (already analysed)" : ""));
       }
       Say("Enter a number or a fault name (w=why x=change an answer q=quit)\n> ");
       const std::string reply = ReadLine();
-      for (std::size_t i = 0; i < offered.size(); ++i) {
-        if (reply == std::to_string(i + 1) || reply == offered[i]) return offered[i];
+      std::string chosen;
+      for (std::size_t i = 0; i < all.size(); ++i) {
+        if (reply == std::to_string(i + 1) || reply == all[i]) chosen = all[i];
       }
-      if (reply == "w") {
+      if (!chosen.empty()) {
+        if (std::find(offered.begin(), offered.end(), chosen) != offered.end()) return chosen;
+        Say("That fault was already analysed in this consultation; choose another.\n");
+      } else if (reply == "w") {
         Explain("why", "Each fault has its own module of rules; the one you choose decides which "
-                       "causes are looked for next. Faults already analysed are not offered again.\n");
+                       "causes are looked for next. Answers already given are reused.\n");
       } else if (reply == "x") {
         ChangeAtTerminal();
       } else if (reply == "q") {

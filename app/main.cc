@@ -361,11 +361,12 @@ int main(int argc, char** argv) {
   auto* kbc = app.add_subcommand("kb", "the coaching knowledge base: lint, show TERM");
   kbc->require_subcommand(1);
   std::string kb_dir;
-  kbc->add_option("--kb", kb_dir, "knowledge base folder (default advise/kb)");
   auto* lint = kbc->add_subcommand("lint", "check the knowledge base; exit 1 on any problem");
+  lint->add_option("--kb", kb_dir, "knowledge base folder (default advise/kb)");
   std::vector<std::string> term_words;
   auto* show = kbc->add_subcommand("show", "print a glossary entry");
   show->add_option("TERM", term_words, "the term, e.g. hurdle or \"press leg\"")->required();
+  show->add_option("--kb", kb_dir, "knowledge base folder (default advise/kb)");
 
   try {
     app.parse(argc, argv);

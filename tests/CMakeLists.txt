@@ -13,10 +13,15 @@ add_executable(divelab_tests
   simulate/diver_board_test.cc
   simulate/optimise_test.cc
   synth/landmark_dive_test.cc
+  advise/appendix_j_test.cc
+  advise/consultation_test.cc
+  advise/coverage_test.cc
+  advise/knowledge_base_test.cc
+  e2e/advise_cli_test.cc
   e2e/kinematics_cli_test.cc
   e2e/simulate_cli_test.cc
 )
-target_link_libraries(divelab_tests PRIVATE divelab_synth divelab_simulate divelab_kinematics divelab_core
+target_link_libraries(divelab_tests PRIVATE divelab_advise divelab_synth divelab_simulate divelab_kinematics divelab_core
                       nlohmann_json::nlohmann_json
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(divelab_tests PRIVATE

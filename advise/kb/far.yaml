@@ -98,9 +98,14 @@ rules:
 
   - id: F2.i
     label: approach spoiling the hurdle
+    note: >
+      In the 1989 rule a forward lean at maximum depression always concluded
+      here, and F7 tries the hurdle before the forward lean, so F4 (forward
+      lean with lost height) could never fire. The lean counts here only when
+      the height is not lost; with lost height it is F4's excessive lean.
     if:
       any:
-        - max_depression_forward_lean
+        - {all: [max_depression_forward_lean, {not: lacks_flight_height}]}
         - hurdle_piked
         - final_step_too_short
         - hurdle_too_long

@@ -257,10 +257,17 @@ rules:
 
   - id: S5
     label: poor landing position
+    note: >
+      The 1989 rule did not ask about the approach, so whenever S6 held S5
+      held too and, tried first, always pre-empted it (S6 could never fire).
+      By their meaning S5 is the smooth approach that still lands off the
+      mark (move the mark) and S6 the uneven approach (fix the approach); the
+      smooth approach is added to S5.
     if:
       all:
         - {not: short.backward_lean}
         - {not: short.forward_lean}
+        - approach_smooth
         - {not: hurdle_lands_near_tip}
     then: short.adjust_start
     advice: [approach_consistency]
