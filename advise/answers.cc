@@ -142,12 +142,11 @@ AnswersFile AnswersFile::Load(const std::filesystem::path& path, const Knowledge
       if (kb.FindQuestion(fact) == nullptr) {
         throw UnknownFactError(kb, fact, {.file = file.path_, .line = line});
       }
-      const auto value = kv.second.IsScalar() ? ParseTruth(kv.second.as<std::string>())
-                                              : std::optional<Truth>();
+      const auto value =
+          kv.second.IsScalar() ? ParseTruth(kv.second.as<std::string>()) : std::optional<Truth>();
       if (!value) {
         throw Error(fmt::format("invalid answer for `{}`", fact),
-                    {.file = file.path_, .line = line_of(kv.second)},
-                    "answer yes, no or unknown");
+                    {.file = file.path_, .line = line_of(kv.second)}, "answer yes, no or unknown");
       }
       file.answers_.push_back({fact, *value, line});
     }
@@ -208,10 +207,12 @@ JsonObservations JsonObservations::Load(const std::filesystem::path& path,
     }
     std::optional<Truth> value;
     if (item.contains("value")) {
-      if (item["value"].is_boolean()) value = item["value"].get<bool>() ? Truth::kTrue : Truth::kFalse;
+      if (item["value"].is_boolean())
+        value = item["value"].get<bool>() ? Truth::kTrue : Truth::kFalse;
       if (item["value"].is_string()) value = ParseTruth(item["value"].get<std::string>());
     }
-    if (!value) throw fail(fmt::format("invalid value for `{}`", o.fact), "use true/false or yes/no/unknown");
+    if (!value)
+      throw fail(fmt::format("invalid value for `{}`", o.fact), "use true/false or yes/no/unknown");
     o.value = *value;
     if (item.contains("confidence")) {
       if (!item["confidence"].is_number()) throw fail("`confidence` must be a number", "0 to 1");

@@ -161,9 +161,9 @@ class Engine {
   bool trace_;
 
   std::map<std::string, FactState, std::less<>> known_;
-  std::vector<const Rule*> rule_stack_;   // rules in progress, outermost first
-  std::vector<std::string> goal_stack_;   // conclusions in progress (cycle check)
-  std::string asking_;                    // the question being asked now
+  std::vector<const Rule*> rule_stack_;  // rules in progress, outermost first
+  std::vector<std::string> goal_stack_;  // conclusions in progress (cycle check)
+  std::string asking_;                   // the question being asked now
   std::string module_;
   std::map<std::string, int> visits_;
   std::set<std::string> analysed_faults_;
@@ -203,7 +203,8 @@ class Engine {
     std::string module = kb_.start_module();
     while (true) {
       const Module* m = kb_.FindModule(module);
-      if (m == nullptr) throw Error(fmt::format("module `{}` is not in the knowledge base", module));
+      if (m == nullptr)
+        throw Error(fmt::format("module `{}` is not in the knowledge base", module));
       EnterModule(*m);
       pending_menu_ = false;
       std::string established;
@@ -373,10 +374,10 @@ class Engine {
  public:
   static std::string RenderConclusion(const KnowledgeBase& kb, const Event& e) {
     const Conclusion* c = kb.FindConclusion(e.fact);
-    std::string out = "\n" + Wrap(fmt::format("{} (rule {}): {}",
-                                              e.final_conclusion ? "I conclude" : "I deduce",
-                                              e.detail, c != nullptr ? c->text : e.fact),
-                                  0);
+    std::string out =
+        "\n" + Wrap(fmt::format("{} (rule {}): {}", e.final_conclusion ? "I conclude" : "I deduce",
+                                e.detail, c != nullptr ? c->text : e.fact),
+                    0);
     for (const auto& id : e.advice) {
       if (const Advice* a = kb.FindAdvice(id)) out += Wrap(a->text, 4);
     }
@@ -458,10 +459,11 @@ class Engine {
                       observation->evidence.ToString()));
     } else {
       if (observation) {
-        Note(fmt::format("The video's answer to `{}` ({}) is not used: its confidence {:.2f} is "
-                         "below advise.min_observation_confidence = {:.2f}.",
-                         q.id, TruthName(observation->value), observation->confidence,
-                         options_.min_observation_confidence));
+        Note(
+            fmt::format("The video's answer to `{}` ({}) is not used: its confidence {:.2f} is "
+                        "below advise.min_observation_confidence = {:.2f}.",
+                        q.id, TruthName(observation->value), observation->confidence,
+                        options_.min_observation_confidence));
       }
       if (terminal_ != nullptr) {
         state.value = AskAtTerminal(q);
@@ -532,12 +534,11 @@ class Engine {
       return {};
     }
     if (std::find(offered.begin(), offered.end(), fault) == offered.end()) {
-      throw Error(
-          fmt::format("fault choice {} is `{}`, which {}", n + 1, fault,
-                      kb_.FindModuleByFault(fault) == nullptr
-                          ? "is not on the menu"
-                          : "was already analysed in this consultation"),
-          where, fmt::format("choose one of: {}", fmt::join(offered, ", ")));
+      throw Error(fmt::format("fault choice {} is `{}`, which {}", n + 1, fault,
+                              kb_.FindModuleByFault(fault) == nullptr
+                                  ? "is not on the menu"
+                                  : "was already analysed in this consultation"),
+                  where, fmt::format("choose one of: {}", fmt::join(offered, ", ")));
     }
     Event e;
     e.kind = Event::Kind::kFault;
@@ -628,8 +629,9 @@ class Engine {
         if (std::find(offered.begin(), offered.end(), chosen) != offered.end()) return chosen;
         Say("That fault was already analysed in this consultation; choose another.\n");
       } else if (reply == "w") {
-        Explain("why", "Each fault has its own module of rules; the one you choose decides which "
-                       "causes are looked for next. Answers already given are reused.\n");
+        Explain("why",
+                "Each fault has its own module of rules; the one you choose decides which "
+                "causes are looked for next. Answers already given are reused.\n");
       } else if (reply == "x") {
         ChangeAtTerminal();
       } else if (reply == "q") {
@@ -665,7 +667,8 @@ class Engine {
     }
     std::string listed;
     for (const auto* g : entries) listed += (listed.empty() ? "" : ", ") + g->term;
-    Say(fmt::format("Terms in this question: {}\nWhich term? (Enter for all of them, or type any "
+    Say(
+        fmt::format("Terms in this question: {}\nWhich term? (Enter for all of them, or type any "
                     "term)\n> ",
                     listed.empty() ? "none" : listed));
     const std::string word = ReadLine();
@@ -762,9 +765,9 @@ class Engine {
       Say("Not y, n or u; no answer changed.\n");
       return;
     }
-    throw ChangeRequested{{chosen->key, TruthName(*value)},
-                          fmt::format("{}: {} -> {}", chosen->fact, TruthName(chosen->value),
-                                      TruthName(*value))};
+    throw ChangeRequested{
+        {chosen->key, TruthName(*value)},
+        fmt::format("{}: {} -> {}", chosen->fact, TruthName(chosen->value), TruthName(*value))};
   }
 
   // ---- explanations ---------------------------------------------------------
@@ -780,7 +783,8 @@ class Engine {
     const std::string pad(static_cast<std::size_t>(indent), ' ');
     switch (c.kind) {
       case Condition::Kind::kFact:
-        out += fmt::format("{}[{}] {} ({})\n", pad, LeafStatus(c.fact), kb_.FactText(c.fact), c.fact);
+        out +=
+            fmt::format("{}[{}] {} ({})\n", pad, LeafStatus(c.fact), kb_.FactText(c.fact), c.fact);
         return;
       case Condition::Kind::kNot:
         out += pad + "NOT\n";
@@ -980,7 +984,8 @@ std::string RenderTranscript(const KnowledgeBase& kb, const ConsultationResult& 
                      kb.modules().size(), kb.rules().size(), kb.questions().size(),
                      kb.glossary().size());
   out += fmt::format("Status: {}\n", StatusName(result.status));
-  for (const auto& c : result.changes) out += fmt::format("Answer changed during the consultation: {}\n", c);
+  for (const auto& c : result.changes)
+    out += fmt::format("Answer changed during the consultation: {}\n", c);
   int question = 0;
   for (const auto& e : result.events) {
     switch (e.kind) {
@@ -1054,7 +1059,8 @@ nlohmann::json AdviceJson(const KnowledgeBase& kb, const ConsultationResult& res
   nlohmann::json conflicts = nlohmann::json::array();
   for (const auto& e : result.events) {
     if (e.kind == Event::Kind::kFault) {
-      faults.push_back({{"fault", e.fact}, {"source", AnswerOriginName(e.origin)}, {"detail", e.detail}});
+      faults.push_back(
+          {{"fault", e.fact}, {"source", AnswerOriginName(e.origin)}, {"detail", e.detail}});
     }
     if (e.kind == Event::Kind::kConflict) {
       conflicts.push_back({{"fact", e.fact},

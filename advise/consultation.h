@@ -25,15 +25,15 @@ namespace divelab::advise {
 
 /// Where an answer came from, in the order the sources are consulted.
 enum class AnswerOrigin {
-  kGiven,         // given at the terminal earlier in this consultation (or changed with x)
-  kCommandLine,   // --fault
-  kAnswersFile,   // --answers
-  kObservation,   // --observations (the video)
-  kTerminal,      // asked now
-  kRule,          // settled by a rule's also_false
-  kDefault,       // a control question without an answer takes its default
-  kUnknownOk,     // missing, taken as unknown because of --unknown-ok
-  kMissing,       // missing and no terminal: the run stops and lists it
+  kGiven,        // given at the terminal earlier in this consultation (or changed with x)
+  kCommandLine,  // --fault
+  kAnswersFile,  // --answers
+  kObservation,  // --observations (the video)
+  kTerminal,     // asked now
+  kRule,         // settled by a rule's also_false
+  kDefault,      // a control question without an answer takes its default
+  kUnknownOk,    // missing, taken as unknown because of --unknown-ok
+  kMissing,      // missing and no terminal: the run stops and lists it
 };
 const char* AnswerOriginName(AnswerOrigin origin);
 
@@ -50,8 +50,8 @@ void CheckConsultOptions(const ConsultOptions& options, const KnowledgeBase& kb)
 
 /// An answer given at the terminal (kept across re-runs after `x`).
 struct GivenAnswer {
-  std::string fact;  // or "fault#N" for the N-th menu choice
-  std::string value; // yes/no/unknown, or a fault key
+  std::string fact;   // or "fault#N" for the N-th menu choice
+  std::string value;  // yes/no/unknown, or a fault key
 };
 
 /// One thing that happened, for the transcript and advice.json.

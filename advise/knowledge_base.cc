@@ -227,7 +227,8 @@ class KnowledgeBaseLoader {
     m.title = RequiredString(node, "title", entry);
     m.fault = OptionalString(node, "fault", entry);
     m.menu_label = OptionalString(node, "menu_label", entry);
-    if (!m.fault.empty() && m.menu_label.empty()) Fail(node, "a fault module needs a menu_label", entry);
+    if (!m.fault.empty() && m.menu_label.empty())
+      Fail(node, "a fault module needs a menu_label", entry);
     m.goals = StringList(node, "goals", entry);
     if (m.goals.empty()) Fail(node, "a module needs at least one goal", entry);
     m.where = Where(node);
@@ -383,8 +384,8 @@ KnowledgeBase KnowledgeBase::Load(const std::filesystem::path& dir) {
 
 namespace {
 template <typename T>
-const T* Find(const std::vector<T>& list, const std::map<std::string, std::size_t, std::less<>>& index,
-              std::string_view id) {
+const T* Find(const std::vector<T>& list,
+              const std::map<std::string, std::size_t, std::less<>>& index, std::string_view id) {
   const auto it = index.find(id);
   return it == index.end() ? nullptr : &list[it->second];
 }

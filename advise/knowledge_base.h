@@ -161,8 +161,8 @@ class KnowledgeBase {
   std::vector<std::string> menu_options_;
   SourceLocation index_location_;
   // id -> index; the first definition wins, later ones go to duplicates_.
-  std::map<std::string, std::size_t, std::less<>> question_index_, conclusion_index_,
-      advice_index_, module_index_, glossary_index_, rule_index_;
+  std::map<std::string, std::size_t, std::less<>> question_index_, conclusion_index_, advice_index_,
+      module_index_, glossary_index_, rule_index_;
   std::map<std::string, std::vector<std::size_t>, std::less<>> rules_by_conclusion_;
   std::map<std::string, std::size_t, std::less<>> term_index_;  // normalised term -> glossary
 

@@ -129,7 +129,7 @@ void CollectFacts(const Condition& c, std::vector<std::string>& out) {
 }  // namespace
 
 std::optional<std::map<std::string, bool>> FindAnswersThatFire(const KnowledgeBase& kb,
-                                                                const Rule& rule) {
+                                                               const Rule& rule) {
   PartialEvaluator eval(kb);
   std::map<std::string, bool> answers;
   if (!Search(eval, rule.condition, answers)) return std::nullopt;
@@ -143,8 +143,8 @@ std::vector<LintFinding> Lint(const KnowledgeBase& kb) {
   };
 
   for (const auto& d : kb.duplicates()) {
-    add("duplicate-id", fmt::format("{} `{}` is defined twice (first at {})", d.kind, d.id,
-                                    d.first.ToString()),
+    add("duplicate-id",
+        fmt::format("{} `{}` is defined twice (first at {})", d.kind, d.id, d.first.ToString()),
         d.second);
   }
 
@@ -154,14 +154,16 @@ std::vector<LintFinding> Lint(const KnowledgeBase& kb) {
                             const SourceLocation& where) {
     used_glossary.insert(id);
     if (kb.FindGlossaryEntry(id) == nullptr) {
-      add("undefined-glossary", fmt::format("{} refers to glossary entry `{}`, which is not defined", owner, id), where);
+      add("undefined-glossary",
+          fmt::format("{} refers to glossary entry `{}`, which is not defined", owner, id), where);
     }
   };
   auto check_advice = [&](const std::string& id, const std::string& owner,
                           const SourceLocation& where) {
     used_advice.insert(id);
     if (kb.FindAdvice(id) == nullptr) {
-      add("undefined-advice", fmt::format("{} refers to advice `{}`, which is not defined", owner, id), where);
+      add("undefined-advice",
+          fmt::format("{} refers to advice `{}`, which is not defined", owner, id), where);
     }
   };
   for (const auto& r : kb.rules()) {
@@ -171,7 +173,9 @@ std::vector<LintFinding> Lint(const KnowledgeBase& kb) {
     for (const auto& f : facts) {
       used_facts.insert(f);
       if (!kb.IsFact(f)) {
-        add("undefined-fact", fmt::format("{} uses `{}`, which is neither a question nor a conclusion", owner, f), r.where);
+        add("undefined-fact",
+            fmt::format("{} uses `{}`, which is neither a question nor a conclusion", owner, f),
+            r.where);
       }
     }
     if (kb.FindConclusion(r.concludes) == nullptr) {
@@ -183,7 +187,9 @@ std::vector<LintFinding> Lint(const KnowledgeBase& kb) {
     for (const auto& f : r.also_false) {
       used_facts.insert(f);
       if (kb.FindQuestion(f) == nullptr) {
-        add("undefined-fact", fmt::format("{} settles `{}` (also_false), which is not a question", owner, f), r.where);
+        add("undefined-fact",
+            fmt::format("{} settles `{}` (also_false), which is not a question", owner, f),
+            r.where);
       }
     }
     for (const auto& a : r.advice) check_advice(a, owner, r.where);
@@ -193,7 +199,9 @@ std::vector<LintFinding> Lint(const KnowledgeBase& kb) {
     for (const auto& a : c.advice) check_advice(a, "conclusion " + c.id, c.where);
     for (const auto& g : c.show) check_glossary(g, "conclusion " + c.id, c.where);
     if (!c.suggests.empty() && kb.FindModuleByFault(c.suggests) == nullptr) {
-      add("undefined-fault", fmt::format("conclusion {} suggests fault `{}`, which no module has", c.id, c.suggests), c.where);
+      add("undefined-fault",
+          fmt::format("conclusion {} suggests fault `{}`, which no module has", c.id, c.suggests),
+          c.where);
     }
   }
   for (const auto& a : kb.advice()) {
@@ -211,22 +219,29 @@ std::vector<LintFinding> Lint(const KnowledgeBase& kb) {
       goals.insert(goal);
       const Conclusion* c = kb.FindConclusion(goal);
       if (c == nullptr) {
-        add("undefined-fact", fmt::format("module {} has goal `{}`, which is not a conclusion", m.id, goal), m.where);
+        add("undefined-fact",
+            fmt::format("module {} has goal `{}`, which is not a conclusion", m.id, goal), m.where);
       } else if (!c->hypothesis) {
-        add("goal-not-hypothesis", fmt::format("module {} has goal `{}`, which is not marked `kind: hypothesis`", m.id, goal), c->where);
+        add("goal-not-hypothesis",
+            fmt::format("module {} has goal `{}`, which is not marked `kind: hypothesis`", m.id,
+                        goal),
+            c->where);
       }
     }
-    if (!m.fault.empty() &&
-        std::find(kb.menu_options().begin(), kb.menu_options().end(), m.fault) == kb.menu_options().end()) {
-      add("unreachable-module", fmt::format("module {} (fault `{}`) is not on the menu", m.id, m.fault), m.where);
+    if (!m.fault.empty() && std::find(kb.menu_options().begin(), kb.menu_options().end(),
+                                      m.fault) == kb.menu_options().end()) {
+      add("unreachable-module",
+          fmt::format("module {} (fault `{}`) is not on the menu", m.id, m.fault), m.where);
     }
   }
   if (kb.FindModule(kb.start_module()) == nullptr) {
-    add("undefined-module", fmt::format("start module `{}` is not defined", kb.start_module()), kb.index_location());
+    add("undefined-module", fmt::format("start module `{}` is not defined", kb.start_module()),
+        kb.index_location());
   }
   for (const auto& o : kb.menu_options()) {
     if (kb.FindModuleByFault(o) == nullptr) {
-      add("undefined-fault", fmt::format("menu option `{}` has no module with that fault", o), kb.index_location());
+      add("undefined-fault", fmt::format("menu option `{}` has no module with that fault", o),
+          kb.index_location());
     }
   }
 
@@ -236,10 +251,12 @@ std::vector<LintFinding> Lint(const KnowledgeBase& kb) {
       add("never-concluded", fmt::format("no rule concludes `{}`", c.id), c.where);
     }
     if (used_facts.count(c.id) == 0 && goals.count(c.id) == 0) {
-      add("unused-conclusion", fmt::format("`{}` is concluded but no rule or goal uses it", c.id), c.where);
+      add("unused-conclusion", fmt::format("`{}` is concluded but no rule or goal uses it", c.id),
+          c.where);
     }
     if (c.hypothesis && goals.count(c.id) == 0) {
-      add("unused-conclusion", fmt::format("hypothesis `{}` is not a goal of any module", c.id), c.where);
+      add("unused-conclusion", fmt::format("hypothesis `{}` is not a goal of any module", c.id),
+          c.where);
     }
   }
   for (const auto& q : kb.questions()) {
@@ -249,7 +266,8 @@ std::vector<LintFinding> Lint(const KnowledgeBase& kb) {
   }
   for (const auto& a : kb.advice()) {
     if (used_advice.count(a.id) == 0) {
-      add("unused-advice", fmt::format("advice `{}` is attached to no rule or conclusion", a.id), a.where);
+      add("unused-advice", fmt::format("advice `{}` is attached to no rule or conclusion", a.id),
+          a.where);
     }
   }
 
@@ -297,9 +315,13 @@ std::vector<LintFinding> Lint(const KnowledgeBase& kb) {
   if (reported.empty()) {  // the satisfiability search assumes no cycles
     for (const auto& r : kb.rules()) {
       if (reachable.count(r.concludes) == 0) {
-        add("never-fires", fmt::format("rule {} is never tried: no module goal needs `{}`", r.id, r.concludes), r.where);
+        add("never-fires",
+            fmt::format("rule {} is never tried: no module goal needs `{}`", r.id, r.concludes),
+            r.where);
       } else if (!FindAnswersThatFire(kb, r)) {
-        add("never-fires", fmt::format("rule {} can never fire: no answers make its condition true", r.id), r.where);
+        add("never-fires",
+            fmt::format("rule {} can never fire: no answers make its condition true", r.id),
+            r.where);
       }
     }
   }
@@ -310,23 +332,30 @@ std::vector<LintFinding> Lint(const KnowledgeBase& kb) {
     for (const auto& phrase : UpperCasePhrases(text)) {
       const GlossaryEntry* g = kb.LookupTerm(phrase);
       if (g == nullptr) {
-        add("undefined-term", fmt::format("{} writes `{}` in upper case, but the glossary does not define it", owner, phrase), where);
+        add("undefined-term",
+            fmt::format("{} writes `{}` in upper case, but the glossary does not define it", owner,
+                        phrase),
+            where);
         continue;
       }
       used_glossary.insert(g->id);
       if (listed != nullptr && std::find(listed->begin(), listed->end(), g->id) == listed->end()) {
-        add("term-not-listed", fmt::format("{} uses {} but does not list `{}` in its terms", owner, phrase, g->id), where);
+        add("term-not-listed",
+            fmt::format("{} uses {} but does not list `{}` in its terms", owner, phrase, g->id),
+            where);
       }
     }
   };
   for (const auto& q : kb.questions()) check_text(q.text, "question " + q.id, q.where, &q.terms);
   for (const auto& c : kb.conclusions()) check_text(c.text, "conclusion " + c.id, c.where, nullptr);
   for (const auto& a : kb.advice()) check_text(a.text, "advice " + a.id, a.where, nullptr);
-  for (const auto& g : kb.glossary()) check_text(g.text, "glossary entry " + g.id, g.where, nullptr);
+  for (const auto& g : kb.glossary())
+    check_text(g.text, "glossary entry " + g.id, g.where, nullptr);
   for (const auto& m : kb.modules()) check_text(m.menu_label, "module " + m.id, m.where, nullptr);
   for (const auto& g : kb.glossary()) {
     if (used_glossary.count(g.id) == 0) {
-      add("unused-glossary", fmt::format("glossary entry `{}` is referenced nowhere", g.id), g.where);
+      add("unused-glossary", fmt::format("glossary entry `{}` is referenced nowhere", g.id),
+          g.where);
     }
   }
   return findings;

@@ -29,6 +29,6 @@ std::vector<LintFinding> Lint(const KnowledgeBase& kb);
 /// with every conclusion replaced by the rules that conclude it; nullopt when
 /// no answers can make it hold. Only the questions that matter are set.
 std::optional<std::map<std::string, bool>> FindAnswersThatFire(const KnowledgeBase& kb,
-                                                                const Rule& rule);
+                                                               const Rule& rule);
 
 }  // namespace divelab::advise

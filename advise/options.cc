@@ -7,7 +7,8 @@
 
 namespace divelab::advise {
 
-AdviseOptions ReadAdviseOptions(const ConfigSection& root, const std::filesystem::path& config_dir) {
+AdviseOptions ReadAdviseOptions(const ConfigSection& root,
+                                const std::filesystem::path& config_dir) {
   const ConfigSection s = root.Section("advise");
   AdviseOptions o;
   o.min_observation_confidence = s.GetDouble("min_observation_confidence", 0.5);
@@ -17,8 +18,8 @@ AdviseOptions ReadAdviseOptions(const ConfigSection& root, const std::filesystem
   }
   const std::string kb = s.GetString("knowledge_base", "");
   if (!kb.empty()) {
-    o.knowledge_base = std::filesystem::path(kb).is_absolute() ? std::filesystem::path(kb)
-                                                               : config_dir / kb;
+    o.knowledge_base =
+        std::filesystem::path(kb).is_absolute() ? std::filesystem::path(kb) : config_dir / kb;
     if (!std::filesystem::exists(o.knowledge_base / "kb.yaml")) {
       throw Error(fmt::format("no kb.yaml in `{}`", o.knowledge_base.string()),
                   {.key = s.Path("knowledge_base")},

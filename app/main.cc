@@ -219,15 +219,16 @@ int RunAdvise(const AdviseArgs& args) {
       const std::string text = kb.FactText(m);
       list += fmt::format("\n  {}{}", m, text.empty() ? "" : ": " + text);
     }
-    throw Error(fmt::format("{} answer(s) needed and no terminal to ask:{}", result.missing.size(),
-                            list),
-                {.file = args.answers},
-                "add them to the answers file (`fact: yes|no|unknown`), run on a terminal, or "
-                "pass --unknown-ok to take them as unknown");
+    throw Error(
+        fmt::format("{} answer(s) needed and no terminal to ask:{}", result.missing.size(), list),
+        {.file = args.answers},
+        "add them to the answers file (`fact: yes|no|unknown`), run on a terminal, or "
+        "pass --unknown-ok to take them as unknown");
   }
   divelab::EnsureDirectory(args.out);
   const std::filesystem::path out(args.out);
-  divelab::WriteFileAtomically(out / "transcript.txt", divelab::advise::RenderTranscript(kb, result));
+  divelab::WriteFileAtomically(out / "transcript.txt",
+                               divelab::advise::RenderTranscript(kb, result));
   divelab::WriteFileAtomically(out / "advice.json",
                                divelab::advise::AdviceJson(kb, result).dump(2) + "\n");
   divelab::WriteFileAtomically(out / "run.yaml", config->EffectiveYaml());
@@ -246,20 +247,22 @@ int RunAdvise(const AdviseArgs& args) {
 }
 
 int RunKbLint(const std::string& kb_dir) {
-  const std::filesystem::path dir = kb_dir.empty() ? divelab::DataPath("advise/kb") : std::filesystem::path(kb_dir);
+  const std::filesystem::path dir =
+      kb_dir.empty() ? divelab::DataPath("advise/kb") : std::filesystem::path(kb_dir);
   const auto kb = divelab::advise::KnowledgeBase::Load(dir);
   const auto findings = divelab::advise::Lint(kb);
   for (const auto& f : findings) std::cout << f.ToString() << "\n";
-  std::cout << fmt::format("{}: {} modules, {} rules, {} questions, {} conclusions, {} advice, {} "
-                           "glossary terms; {} problem(s)\n",
-                           dir.string(), kb.modules().size(), kb.rules().size(),
-                           kb.questions().size(), kb.conclusions().size(), kb.advice().size(),
-                           kb.glossary().size(), findings.size());
+  std::cout << fmt::format(
+      "{}: {} modules, {} rules, {} questions, {} conclusions, {} advice, {} "
+      "glossary terms; {} problem(s)\n",
+      dir.string(), kb.modules().size(), kb.rules().size(), kb.questions().size(),
+      kb.conclusions().size(), kb.advice().size(), kb.glossary().size(), findings.size());
   return findings.empty() ? 0 : 1;
 }
 
 int RunKbShow(const std::string& kb_dir, const std::vector<std::string>& words) {
-  const std::filesystem::path dir = kb_dir.empty() ? divelab::DataPath("advise/kb") : std::filesystem::path(kb_dir);
+  const std::filesystem::path dir =
+      kb_dir.empty() ? divelab::DataPath("advise/kb") : std::filesystem::path(kb_dir);
   const auto kb = divelab::advise::KnowledgeBase::Load(dir);
   std::string term;
   for (const auto& w : words) term += (term.empty() ? "" : " ") + w;
@@ -270,7 +273,8 @@ int RunKbShow(const std::string& kb_dir, const std::vector<std::string>& words) 
     throw Error(fmt::format("no glossary entry for `{}`", term), {}, "defined terms: " + all);
   }
   std::cout << divelab::advise::FormatDefinition(*entry) << "\n";
-  if (!entry->see.empty()) std::cout << "see also: " << fmt::format("{}", fmt::join(entry->see, ", ")) << "\n";
+  if (!entry->see.empty())
+    std::cout << "see also: " << fmt::format("{}", fmt::join(entry->see, ", ")) << "\n";
   return 0;
 }
 
@@ -345,7 +349,8 @@ int main(int argc, char** argv) {
       "advise",
       "coaching consultation: goal-driven rules find the cause of a fault and give advice -> "
       "transcript.txt, advice.json (interactive on a terminal, headless otherwise)");
-  adv->add_option("--fault", advise_args.fault, "first fault: short|long|far|close|aesthetics|twist");
+  adv->add_option("--fault", advise_args.fault,
+                  "first fault: short|long|far|close|aesthetics|twist");
   adv->add_option("--answers", advise_args.answers, "answers file (YAML: faults, answers)");
   adv->add_option("--observations", advise_args.observations,
                   "observations from the video (JSON: fact, value, confidence, evidence)");

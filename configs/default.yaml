@@ -102,3 +102,7 @@ performance:
   touchdown_y_m: []        # m: the five segments' centre-of-mass heights at touchdown
   touchdown_vy_m_per_s: [] # m/s: their vertical velocities at touchdown
   feet_height_m: 0.05      # m: feet centre of mass above the toes on the board
+
+advise:
+  min_observation_confidence: 0.5  # 0..1: observations below this are not used as answers
+  knowledge_base: ""       # folder with kb.yaml, relative to this file ("": the shipped advise/kb)

@@ -11,6 +11,8 @@ questions:
   - id: confirm_exit
     text: You want to end this consultation now.
     control: true
+    # Choosing the option is already a wish to stop; without an answer, stop.
+    default: yes
     scope: visit
 
 conclusions:

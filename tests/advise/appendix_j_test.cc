@@ -30,12 +30,12 @@ TEST(AppendixJ, AsksTheSameQuestionsInTheSameOrder) {
   std::string shown;
   const auto r = RunScripted(ShippedKnowledgeBase(), kAppendixJKeys, &shown);
   const std::vector<std::string> expected = {
-      "layout_position",       "pike_position",         "tuck_position",
+      "layout_position",        "pike_position",           "tuck_position",
       "approach_leans_forward", "approach_shoulders_drop", "approach_head_drops",
-      "approach_smooth",       "hurdle_lands_near_tip", "press_leg_extends",
-      "hurdle_knee_low",       "more_after_far",        "takeoff_aligned",
-      "hurdle_lands_centre",   "arm_swing_symmetric",   "aerial_symmetric",
-      "entry_alignment",       "kickout_legs_together", "more_after_twist"};
+      "approach_smooth",        "hurdle_lands_near_tip",   "press_leg_extends",
+      "hurdle_knee_low",        "more_after_far",          "takeoff_aligned",
+      "hurdle_lands_centre",    "arm_swing_symmetric",     "aerial_symmetric",
+      "entry_alignment",        "kickout_legs_together",   "more_after_twist"};
   EXPECT_EQ(AskedFacts(r), expected);
   EXPECT_EQ(r.modules, (std::vector<std::string>{"position", "far", "twist"}));
 }

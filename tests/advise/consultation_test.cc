@@ -31,21 +31,23 @@ TEST(ConsultationOperations, WhyShowsTheRuleTheKnownPartsAndWhatRemains) {
   // The second FAR question (shoulders) is asked by rule F1 for F7's goal.
   const auto why = shown.find("I am trying rule F1 (approach) of module far");
   ASSERT_NE(why, std::string::npos) << shown;
-  EXPECT_NE(shown.find("[no] The diver leans forward during the APPROACH.", why), std::string::npos);
+  EXPECT_NE(shown.find("[no] The diver leans forward during the APPROACH.", why),
+            std::string::npos);
   EXPECT_NE(shown.find("[<- asking now] During the APPROACH the diver's shoulders drop", why),
             std::string::npos);
   EXPECT_NE(shown.find("[not yet known] The diver drops the head forward", why), std::string::npos);
   EXPECT_NE(shown.find("That is needed by rule F7", why), std::string::npos);
   EXPECT_NE(shown.find("The goal of module far is", why), std::string::npos);
   // The explanation is part of the transcript.
-  EXPECT_NE(RenderTranscript(ShippedKnowledgeBase(), r).find("(you asked: why)"), std::string::npos);
+  EXPECT_NE(RenderTranscript(ShippedKnowledgeBase(), r).find("(you asked: why)"),
+            std::string::npos);
 }
 
 TEST(ConsultationOperations, HowGivesTheProofOfAnEstablishedFact) {
   std::string shown;
   // Through the hurdle conclusion, then `h` at "another facet?" for it.
-  RunScripted(ShippedKnowledgeBase(),
-              kToFar + "n\nn\nn\ny\ny\ny\ny\nh\nfar.hurdle_needs_work\nq\n", &shown);
+  RunScripted(ShippedKnowledgeBase(), kToFar + "n\nn\nn\ny\ny\ny\ny\nh\nfar.hurdle_needs_work\nq\n",
+              &shown);
   const auto how = shown.find("\"The hurdle needs work.\" is yes, by rule F2 (hurdle) because:");
   ASSERT_NE(how, std::string::npos) << shown;
   EXPECT_NE(shown.find("[yes] The knee drive into the HURDLE is weak", how), std::string::npos);
@@ -63,7 +65,8 @@ TEST(ConsultationOperations, TraceShowsEachRuleTriedAndCanBeTurnedOff) {
   ASSERT_NE(off, std::string::npos);
   const std::string traced = shown.substr(on, off - on);
   EXPECT_NE(traced.find("[trace] trying rule B2 (pike)"), std::string::npos);
-  EXPECT_NE(traced.find("[trace] rule B1 does not fire (its condition is false)"), std::string::npos);
+  EXPECT_NE(traced.find("[trace] rule B1 does not fire (its condition is false)"),
+            std::string::npos);
   EXPECT_NE(traced.find("[trace] rule B3 fires"), std::string::npos);
   EXPECT_EQ(shown.substr(off).find("[trace]"), std::string::npos);
   // --trace starts with it on.
@@ -77,8 +80,8 @@ TEST(ConsultationOperations, TraceShowsEachRuleTriedAndCanBeTurnedOff) {
 TEST(ConsultationOperations, DefinitionsLookUpTheUpperCaseTerms) {
   std::string shown;
   // At "The PRESS LEG straightens to start the HURDLE": Enter shows both terms.
-  RunScripted(ShippedKnowledgeBase(), kToFar + "n\nn\nn\ny\ny\nd\n\nd\nhurdle knee\nd\nbackflip\nq\n",
-              &shown);
+  RunScripted(ShippedKnowledgeBase(),
+              kToFar + "n\nn\nn\ny\ny\nd\n\nd\nhurdle knee\nd\nbackflip\nq\n", &shown);
   EXPECT_NE(shown.find("Terms in this question: PRESS LEG, HURDLE"), std::string::npos) << shown;
   EXPECT_NE(shown.find("PRESS LEG: The take-off leg of the HURDLE"), std::string::npos);
   EXPECT_NE(shown.find("[illustration: ideal_hurdle]"), std::string::npos);
@@ -140,7 +143,8 @@ TEST(ConsultationOperations, TheMenuKeepsItsNumbersAndRefusesAnalysedFaults) {
   std::string shown;
   // far, then another facet: choosing 3 (far) again is refused.
   RunScripted(ShippedKnowledgeBase(), kToFar + "n\nn\nn\ny\ny\ny\ny\ny\n3\nq\n", &shown);
-  EXPECT_NE(shown.find("3. The entry is FAR from the board.  (already analysed)"), std::string::npos);
+  EXPECT_NE(shown.find("3. The entry is FAR from the board.  (already analysed)"),
+            std::string::npos);
   EXPECT_NE(shown.find("That fault was already analysed"), std::string::npos);
 }
 
@@ -151,7 +155,8 @@ TEST(ConsultationOperations, ExitAsksForConfirmationEachTime) {
   EXPECT_EQ(r.final_conclusion, "exit.ended");
   EXPECT_EQ(r.modules, (std::vector<std::string>{"position", "exit", "exit"}));
   int asked = 0;
-  for (const auto& e : r.events) asked += e.kind == Event::Kind::kAnswer && e.fact == "confirm_exit";
+  for (const auto& e : r.events)
+    asked += e.kind == Event::Kind::kAnswer && e.fact == "confirm_exit";
   EXPECT_EQ(asked, 2);
 }
 
@@ -227,7 +232,8 @@ TEST(AnswersSources, AnswersGivenAtTheTerminalComeFirstAndLowConfidenceObservati
   // With the threshold lowered the observation answers, and x can override it.
   ConsultOptions low;
   low.min_observation_confidence = 0.1;
-  const auto r2 = RunScripted(ShippedKnowledgeBase(), "x\n1\nn\nn\nq\n", &shown, low, nullptr, &video);
+  const auto r2 =
+      RunScripted(ShippedKnowledgeBase(), "x\n1\nn\nn\nq\n", &shown, low, nullptr, &video);
   EXPECT_EQ(FindAnswer(r2, "layout_position")->origin, AnswerOrigin::kGiven);
   EXPECT_EQ(FindAnswer(r2, "layout_position")->value, Truth::kFalse);
 }
@@ -278,24 +284,28 @@ TEST(Headless, AnAlreadyAnalysedFaultInTheAnswersFileIsAnError) {
 }
 
 TEST(Determinism, TheSameAnswersGiveTheSameConsultation) {
-  const auto file = AnswersFile::FromAnswers(
-      {{"pike_position", Truth::kTrue, 1}, {"layout_position", Truth::kFalse, 2},
-       {"semi_closed_pike", Truth::kTrue, 3}, {"slow_rotation", Truth::kTrue, 4}},
-      {{"aesthetics", 1}});
+  const auto file = AnswersFile::FromAnswers({{"pike_position", Truth::kTrue, 1},
+                                              {"layout_position", Truth::kFalse, 2},
+                                              {"semi_closed_pike", Truth::kTrue, 3},
+                                              {"slow_rotation", Truth::kTrue, 4}},
+                                             {{"aesthetics", 1}});
   ConsultOptions options;
   options.unknown_ok = true;
   const auto a = Consult(ShippedKnowledgeBase(), options, &file, nullptr, nullptr);
   const auto b = Consult(ShippedKnowledgeBase(), options, &file, nullptr, nullptr);
-  EXPECT_EQ(AdviceJson(ShippedKnowledgeBase(), a).dump(), AdviceJson(ShippedKnowledgeBase(), b).dump());
-  EXPECT_EQ(RenderTranscript(ShippedKnowledgeBase(), a), RenderTranscript(ShippedKnowledgeBase(), b));
+  EXPECT_EQ(AdviceJson(ShippedKnowledgeBase(), a).dump(),
+            AdviceJson(ShippedKnowledgeBase(), b).dump());
+  EXPECT_EQ(RenderTranscript(ShippedKnowledgeBase(), a),
+            RenderTranscript(ShippedKnowledgeBase(), b));
   EXPECT_EQ(a.final_conclusion, "aesthetics.fundamentals");
 }
 
 TEST(AdviceJsonOutput, HoldsConclusionsAdviceFactsAndProofs) {
-  const auto file = AnswersFile::FromAnswers(
-      {{"layout_position", Truth::kFalse, 1}, {"pike_position", Truth::kFalse, 2},
-       {"tuck_position", Truth::kTrue, 3}, {"approach_leans_forward", Truth::kTrue, 4}},
-      {{"far", 1}});
+  const auto file = AnswersFile::FromAnswers({{"layout_position", Truth::kFalse, 1},
+                                              {"pike_position", Truth::kFalse, 2},
+                                              {"tuck_position", Truth::kTrue, 3},
+                                              {"approach_leans_forward", Truth::kTrue, 4}},
+                                             {{"far", 1}});
   const auto r = Consult(ShippedKnowledgeBase(), {}, &file, nullptr, nullptr);
   const auto j = AdviceJson(ShippedKnowledgeBase(), r);
   EXPECT_EQ(j["status"], "concluded");

@@ -101,9 +101,9 @@ TEST(KnowledgeBaseCoverage, EveryRuleFiresInSomeConsultation) {
                     });
                   }};
     std::map<std::string, bool> answers;
-    EXPECT_TRUE(search.Find(answers)) << "no consultation fires rule " << rule.id << " ("
-                                      << rule.where.ToString() << ") within " << search.budget
-                                      << " runs";
+    EXPECT_TRUE(search.Find(answers))
+        << "no consultation fires rule " << rule.id << " (" << rule.where.ToString() << ") within "
+        << search.budget << " runs";
     total_runs += search.runs;
   }
   RecordProperty("consultations_run", total_runs);

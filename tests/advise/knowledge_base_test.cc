@@ -20,12 +20,39 @@ TEST(ShippedKnowledgeBase, LintsClean) {
 }
 
 TEST(ShippedKnowledgeBase, DefinesEveryTermOfThe1989Dictionary) {
-  for (const char* term :
-       {"approach", "arm swing", "hurdle", "hurdle knee", "press leg", "hurdle leg", "reach",
-        "stretch", "dive entry", "flat hand entry", "layout", "pike", "open pike", "closed pike",
-        "semi-closed pike", "tuck", "kickout", "extension", "pike save", "diving posture",
-        "diving attention", "jump entry", "flat feet", "far", "close", "long", "short",
-        "aesthetics", "twist", "take-off", "rip entry", "dive", "jump"}) {
+  for (const char* term : {"approach",
+                           "arm swing",
+                           "hurdle",
+                           "hurdle knee",
+                           "press leg",
+                           "hurdle leg",
+                           "reach",
+                           "stretch",
+                           "dive entry",
+                           "flat hand entry",
+                           "layout",
+                           "pike",
+                           "open pike",
+                           "closed pike",
+                           "semi-closed pike",
+                           "tuck",
+                           "kickout",
+                           "extension",
+                           "pike save",
+                           "diving posture",
+                           "diving attention",
+                           "jump entry",
+                           "flat feet",
+                           "far",
+                           "close",
+                           "long",
+                           "short",
+                           "aesthetics",
+                           "twist",
+                           "take-off",
+                           "rip entry",
+                           "dive",
+                           "jump"}) {
     EXPECT_NE(ShippedKnowledgeBase().LookupTerm(term), nullptr) << term;
   }
   // The ideal-position illustrations the 1989 program drew.
@@ -37,10 +64,11 @@ TEST(ShippedKnowledgeBase, DefinesEveryTermOfThe1989Dictionary) {
 
 TEST(ShippedKnowledgeBase, MarksWhatWasAddedToTheCutModules) {
   // CLOSE stops after C1, TWIST after T3's heading, AESTHETICS in part.
-  for (const char* id : {"C2", "C3", "C4", "C5", "C6", "C7", "T4", "T5", "T6", "T7", "A1", "A2",
-                         "A3", "A7.iia"}) {
+  for (const char* id :
+       {"C2", "C3", "C4", "C5", "C6", "C7", "T4", "T5", "T6", "T7", "A1", "A2", "A3", "A7.iia"}) {
     const auto& rules = ShippedKnowledgeBase().rules();
-    const auto it = std::find_if(rules.begin(), rules.end(), [&](const Rule& r) { return r.id == id; });
+    const auto it =
+        std::find_if(rules.begin(), rules.end(), [&](const Rule& r) { return r.id == id; });
     ASSERT_NE(it, rules.end()) << id;
     EXPECT_FALSE(it->added.empty()) << id;
   }
@@ -210,7 +238,9 @@ TEST(KnowledgeBaseLint, FindsTermsMissingFromAQuestionsList) {
 
 TEST(AnswersFileLoad, ReadsAnswersAndFaultsWithTheirLines) {
   TempDir dir;
-  const auto path = dir.Write("a.yaml", "faults: [far, twist]\nanswers:\n  tuck_position: yes\n  approach_smooth: No\n  hurdle_knee_low: unknown\n");
+  const auto path = dir.Write("a.yaml",
+                              "faults: [far, twist]\nanswers:\n  tuck_position: yes\n  "
+                              "approach_smooth: No\n  hurdle_knee_low: unknown\n");
   const auto file = AnswersFile::Load(path, ShippedKnowledgeBase());
   ASSERT_EQ(file.faults().size(), 2u);
   EXPECT_EQ(file.faults()[1].fault, "twist");
@@ -273,14 +303,16 @@ TEST(ObservationsLoad, BadEntriesAreErrorsNamingTheEntry) {
     }
     return "";
   };
-  EXPECT_NE(error_of(R"({"observations": [{"fact": "nope", "value": true}]})").find("observations[0]"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(R"({"observations": [{"fact": "nope", "value": true}]})").find("observations[0]"),
+      std::string::npos);
   EXPECT_NE(error_of(R"({"observations": [{"fact": "tuck_position", "value": 3}]})")
                 .find("invalid value"),
             std::string::npos);
-  EXPECT_NE(error_of(R"({"observations": [{"fact": "tuck_position", "value": true, "confidence": 2}]})")
-                .find("outside [0, 1]"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(R"({"observations": [{"fact": "tuck_position", "value": true, "confidence": 2}]})")
+          .find("outside [0, 1]"),
+      std::string::npos);
   const std::string syntax = error_of("{\n\"observations\": [\n{\"fact\": }\n]}");
   EXPECT_NE(syntax.find("JSON syntax error"), std::string::npos) << syntax;
   EXPECT_NE(syntax.find("o.json:3"), std::string::npos) << syntax;

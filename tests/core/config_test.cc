@@ -1,7 +1,9 @@
 #include "core/config.h"
+#include "advise/options.h"
 
 #include <gtest/gtest.h>
 
+#include "advise/options.h"
 #include "core/error.h"
 #include "kinematics/kinematics.h"
 #include "simulate/options.h"
@@ -78,6 +80,7 @@ TEST(Config, TheShippedDefaultFileIsComplete) {
     ReadOptions(c, [&](const ConfigSection& root) {
       kinematics::ReadKinematicsOptions(root);
       simulate::ReadPatternFileState(root);
+      advise::ReadAdviseOptions(root, dir);
       return simulate::ReadSimulateConfig(root, dir);
     });
   };

@@ -9,9 +9,9 @@ namespace {
 using AdviseCli = CliTest;
 
 TEST_F(AdviseCli, HeadlessAppendixJWritesTranscriptAndAdvice) {
-  const auto r = RunDivelab("advise --answers " + src_ +
-                            "/examples/advise/appendix_j_answers.yaml --out " +
-                            (dir_ / "out").string() + " < /dev/null");
+  const auto r =
+      RunDivelab("advise --answers " + src_ + "/examples/advise/appendix_j_answers.yaml --out " +
+                 (dir_ / "out").string() + " < /dev/null");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("conclusion: Make every action of the dive even"), std::string::npos);
   const auto advice = nlohmann::json::parse(Slurp(dir_ / "out" / "advice.json"));
@@ -25,11 +25,13 @@ TEST_F(AdviseCli, HeadlessAppendixJWritesTranscriptAndAdvice) {
 }
 
 TEST_F(AdviseCli, ScriptedInteractiveSessionMatchesTheAnswersFile) {
-  std::ofstream(dir_ / "keys.txt") << "n\nn\ny\n3\nn\nn\nn\ny\ny\ny\ny\ny\n6\ny\ny\ny\ny\nn\nn\nn\n";
+  std::ofstream(dir_ / "keys.txt")
+      << "n\nn\ny\n3\nn\nn\nn\ny\ny\ny\ny\ny\n6\ny\ny\ny\ny\nn\nn\nn\n";
   const auto s = RunDivelab("advise --interactive --out " + (dir_ / "i").string() + " < " +
                             (dir_ / "keys.txt").string());
   ASSERT_EQ(s.exit_code, 0) << s.output;
-  EXPECT_NE(s.output.find("Is this true?  The dive is done in the TUCK position"), std::string::npos);
+  EXPECT_NE(s.output.find("Is this true?  The dive is done in the TUCK position"),
+            std::string::npos);
   EXPECT_NE(s.output.find("I conclude (rule T7)"), std::string::npos);
   RunDivelab("advise --answers " + src_ + "/examples/advise/appendix_j_answers.yaml --out " +
              (dir_ / "h").string() + " < /dev/null");
@@ -43,14 +45,15 @@ TEST_F(AdviseCli, MissingAnswersHeadlessFailListingTheFactsAndWriteNothing) {
   const auto r = RunDivelab("advise --answers " + (dir_ / "a.yaml").string() + " --out " +
                             (dir_ / "out").string() + " < /dev/null");
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("tuck_position: The dive is done in the TUCK position"), std::string::npos)
+  EXPECT_NE(r.output.find("tuck_position: The dive is done in the TUCK position"),
+            std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("--unknown-ok"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir_ / "out"));
   // --unknown-ok finishes the run.
-  const auto ok = RunDivelab("advise --unknown-ok --fault short --answers " +
-                             (dir_ / "a.yaml").string() + " --out " + (dir_ / "out").string() +
-                             " < /dev/null");
+  const auto ok =
+      RunDivelab("advise --unknown-ok --fault short --answers " + (dir_ / "a.yaml").string() +
+                 " --out " + (dir_ / "out").string() + " < /dev/null");
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
 }
 
