@@ -36,6 +36,7 @@ set(DIVELAB_SOURCE_DATA_ROOT "${CMAKE_SOURCE_DIR}")
 include_directories(${CMAKE_SOURCE_DIR})
 
 add_subdirectory(core)
+add_subdirectory(capture)
 add_subdirectory(kinematics)
 add_subdirectory(simulate)
 add_subdirectory(synth)

@@ -1,0 +1,10 @@
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc videoio calib3d)
+find_package(apriltag REQUIRED)
+add_library(divelab_capture
+  apriltag.cc
+  calibration.cc
+  video_source.cc
+)
+target_link_libraries(divelab_capture PUBLIC divelab_core ${OpenCV_LIBS} apriltag::apriltag
+                      nlohmann_json::nlohmann_json)
+target_include_directories(divelab_capture SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -1,0 +1,564 @@
+#include "capture/calibration.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <opencv2/calib3d.hpp>
+#include <set>
+
+#include "core/error.h"
+
+namespace divelab::capture {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+cv::Point2d Apply(const cv::Matx33d& h, const cv::Point2d& p) {
+  const cv::Vec3d v = h * cv::Vec3d(p.x, p.y, 1.0);
+  return {v[0] / v[2], v[1] / v[2]};
+}
+
+cv::Matx33d Translation(double dx, double dy) { return {1, 0, dx, 0, 1, dy, 0, 0, 1}; }
+
+cv::Mat CameraMatrix(const Intrinsics& k) {
+  return (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+}
+
+std::vector<cv::Point2d> Undistort(const std::vector<cv::Point2d>& px, const Intrinsics& k) {
+  if (!k.valid() || px.empty()) return px;
+  std::vector<cv::Point2d> out;
+  const cv::Mat K = CameraMatrix(k);
+  cv::undistortPoints(px, out, K, k.distortion, cv::noArray(), K);
+  return out;
+}
+
+cv::Point2d Distort(const cv::Point2d& p, const Intrinsics& k) {
+  if (!k.valid()) return p;
+  auto d = [&](std::size_t i) { return i < k.distortion.size() ? k.distortion[i] : 0.0; };
+  const double x = (p.x - k.cx) / k.fx, y = (p.y - k.cy) / k.fy;
+  const double r2 = x * x + y * y;
+  const double radial = 1 + d(0) * r2 + d(1) * r2 * r2 + d(4) * r2 * r2 * r2;
+  const double xd = x * radial + 2 * d(2) * x * y + d(3) * (r2 + 2 * x * x);
+  const double yd = y * radial + d(2) * (r2 + 2 * y * y) + 2 * d(3) * x * y;
+  return {xd * k.fx + k.cx, yd * k.fy + k.cy};
+}
+
+// A least-squares homography plane -> pixel; nullopt when degenerate.
+std::optional<cv::Matx33d> FitHomography(const std::vector<cv::Point2d>& plane,
+                                         const std::vector<cv::Point2d>& image, int method,
+                                         double threshold, std::vector<uchar>* mask) {
+  if (plane.size() < 4) return std::nullopt;
+  cv::Mat m = mask != nullptr ? cv::findHomography(plane, image, method, threshold, *mask, 5000, 0.999)
+                              : cv::findHomography(plane, image, method, threshold);
+  if (m.empty()) return std::nullopt;
+  cv::Matx33d h;
+  m.convertTo(cv::Mat(h), CV_64F);
+  return h * (1.0 / h(2, 2));
+}
+
+struct Correspondence {
+  int id;
+  long frame;
+  int corner;
+  cv::Point2d plane;
+  cv::Point2d pixel;  // undistorted
+};
+
+std::string IdList(const std::set<int>& ids) {
+  return ids.empty() ? "none" : fmt::format("{}", fmt::join(ids, ", "));
+}
+
+}  // namespace
+
+std::array<cv::Point2d, 4> TargetCorners(const cv::Point2d& centre_m, double size_m,
+                                         double rotation_deg, bool water_right) {
+  // libapriltag orders corners bottom-left, bottom-right, top-right, top-left
+  // in the tag's upright frame; with the plane's +x to the image's left the
+  // tag's "right" is the plane's -x.
+  const double h = size_m / 2, sx = water_right ? 1.0 : -1.0;
+  const std::array<cv::Point2d, 4> local = {
+      cv::Point2d{-h, -h}, cv::Point2d{h, -h}, cv::Point2d{h, h}, cv::Point2d{-h, h}};
+  const double c = std::cos(rotation_deg * kDeg), s = std::sin(rotation_deg * kDeg);
+  std::array<cv::Point2d, 4> out;
+  for (std::size_t i = 0; i < 4; ++i) {
+    const double x = sx * local[i].x, y = local[i].y;
+    out[i] = {centre_m.x + c * x - s * y, centre_m.y + s * x + c * y};
+  }
+  return out;
+}
+
+void CalibrationOptions::Check() const {
+  if (frame_step < 1) throw Error("must be >= 1", {.key = "calibration.frame_step"});
+  if (!(ransac_threshold_px > 0)) throw Error("must be > 0", {.key = "calibration.ransac_threshold_px"});
+  if (!(max_tag_error_px > 0)) throw Error("must be > 0", {.key = "calibration.max_tag_error_px"});
+  if (!(size_tolerance > 0 && size_tolerance < 0.5)) {
+    throw Error("must be in (0, 0.5)", {.key = "calibration.size_tolerance"});
+  }
+  if (tags.empty()) {
+    throw Error("no calibration targets configured", {.key = "calibration.tags"},
+                "list the tags in the plane of the dive: id, size_m, x_m, y_m");
+  }
+  std::set<int> ids;
+  for (std::size_t i = 0; i < tags.size(); ++i) {
+    const auto key = fmt::format("calibration.tags.{}", i);
+    if (tags[i].id < 0) throw Error("id must be >= 0", {.key = key + ".id"});
+    if (!(tags[i].size_m > 0)) throw Error("must be > 0", {.key = key + ".size_m"});
+    if (!ids.insert(tags[i].id).second) {
+      throw Error(fmt::format("tag id {} is listed twice", tags[i].id), {.key = key + ".id"});
+    }
+  }
+  for (std::size_t i = 0; i < board_tags.size(); ++i) {
+    const auto key = fmt::format("calibration.board_tags.{}", i);
+    if (!(board_tags[i].size_m > 0)) throw Error("must be > 0", {.key = key + ".size_m"});
+    if (!ids.insert(board_tags[i].id).second) {
+      throw Error(fmt::format("tag id {} is listed twice", board_tags[i].id), {.key = key + ".id"});
+    }
+  }
+  if (board_tip_m && board_tip_px) {
+    throw Error("give the board tip in metres or in pixels, not both",
+                {.key = "calibration.board_tip"});
+  }
+  if (intrinsics.valid() && !(intrinsics.fy > 0)) {
+    throw Error("must be > 0", {.key = "calibration.intrinsics.fy"});
+  }
+  const auto n = intrinsics.distortion.size();
+  if (n != 0 && n != 4 && n != 5) {
+    throw Error("needs 4 or 5 values: k1, k2, p1, p2[, k3]", {.key = "calibration.intrinsics.distortion"});
+  }
+  detector.Check();
+}
+
+CalibrationOptions ReadCalibrationOptions(const ConfigSection& root) {
+  const ConfigSection s = root.Section("calibration");
+  CalibrationOptions o;
+  o.family = s.GetString("family", o.family);
+  o.water_right = s.GetEnum("water_side", "right", {"right", "left"}) == "right";
+  o.moving_camera = s.GetEnum("camera", "static", {"static", "moving"}) == "moving";
+  o.frame_step = s.GetInt("frame_step", o.frame_step);
+  o.ransac_threshold_px = s.GetDouble("ransac_threshold_px", o.ransac_threshold_px);
+  o.max_tag_error_px = s.GetDouble("max_tag_error_px", o.max_tag_error_px);
+  o.size_tolerance = s.GetDouble("size_tolerance", o.size_tolerance);
+  for (const auto& t : s.GetMaps("tags")) {
+    TagTarget target;
+    target.id = t.GetInt("id", -1);
+    target.size_m = t.GetDouble("size_m", 0.0);
+    target.centre_m = {t.GetDouble("x_m", 0.0), t.GetDouble("y_m", 0.0)};
+    target.rotation_deg = t.GetDouble("rotation_deg", 0.0);
+    o.tags.push_back(target);
+  }
+  for (const auto& t : s.GetMaps("board_tags")) {
+    BoardTag tag;
+    tag.id = t.GetInt("id", -1);
+    tag.size_m = t.GetDouble("size_m", 0.0);
+    const auto off = t.GetDoubleList("tip_offset_m", {0.0, 0.0});
+    if (off.size() != 2) throw Error("needs [dx, dy]", {.key = t.Path("tip_offset_m")});
+    tag.tip_offset_m = {off[0], off[1]};
+    o.board_tags.push_back(tag);
+  }
+  const ConfigSection tip = s.Section("board_tip");
+  if (tip.Has("x_m") || tip.Has("y_m")) {
+    o.board_tip_m = cv::Point2d{tip.GetDouble("x_m", 0.0), tip.GetDouble("y_m", 0.0)};
+  }
+  if (tip.Has("x_px") || tip.Has("y_px")) {
+    o.board_tip_px = cv::Point2d{tip.GetDouble("x_px", 0.0), tip.GetDouble("y_px", 0.0)};
+  }
+  const ConfigSection k = s.Section("intrinsics");
+  o.intrinsics.fx = k.GetDouble("fx", 0.0);
+  o.intrinsics.fy = k.GetDouble("fy", o.intrinsics.fx);
+  o.intrinsics.cx = k.GetDouble("cx", 0.0);
+  o.intrinsics.cy = k.GetDouble("cy", 0.0);
+  o.intrinsics.distortion = k.GetDoubleList("distortion", {});
+  const ConfigSection d = s.Section("detector");
+  o.detector.quad_decimate = d.GetDouble("quad_decimate", o.detector.quad_decimate);
+  o.detector.quad_sigma = d.GetDouble("quad_sigma", o.detector.quad_sigma);
+  o.detector.threads = d.GetInt("threads", o.detector.threads);
+  o.detector.refine_edges = d.GetBool("refine_edges", o.detector.refine_edges);
+  o.detector.min_decision_margin = d.GetDouble("min_decision_margin", o.detector.min_decision_margin);
+  o.detector.max_hamming = d.GetInt("max_hamming", o.detector.max_hamming);
+  o.Check();
+  return o;
+}
+
+cv::Point2d CalibrationResult::PixelToPlane(const cv::Point2d& px, long frame) const {
+  const cv::Point2d u = Undistort({px}, intrinsics).front();
+  if (!moving_camera) return Apply(pixel_to_plane, u);
+  for (const auto& f : frames) {
+    if (f.frame == frame) {
+      if (!f.calibrated) {
+        throw Error("this frame has too few calibration tags for a homography", {.frame = frame});
+      }
+      return Apply(f.pixel_to_plane, u);
+    }
+  }
+  throw Error("frame not in the calibration", {.frame = frame});
+}
+
+cv::Point2d CalibrationResult::PlaneToPixel(const cv::Point2d& m) const {
+  return Distort(Apply(plane_to_pixel, m), intrinsics);
+}
+
+CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector<FrameTags>& frames,
+                            cv::Size image_size) {
+  options.Check();
+  CalibrationResult r;
+  r.moving_camera = options.moving_camera;
+  r.image_size = image_size;
+  r.intrinsics = options.intrinsics;
+  std::map<int, const TagTarget*> targets;
+  for (const auto& t : options.tags) targets[t.id] = &t;
+  std::map<int, const BoardTag*> board_tags;
+  for (const auto& t : options.board_tags) board_tags[t.id] = &t;
+
+  std::vector<Correspondence> points;
+  std::set<int> seen, unexpected;
+  std::map<int, long> frames_seen;
+  for (const auto& f : frames) {
+    for (const auto& d : f.tags) {
+      seen.insert(d.id);
+      const auto it = targets.find(d.id);
+      if (it == targets.end()) {
+        if (board_tags.count(d.id) == 0) unexpected.insert(d.id);
+        continue;
+      }
+      ++frames_seen[d.id];
+      const auto plane = TargetCorners(it->second->centre_m, it->second->size_m,
+                                       it->second->rotation_deg, options.water_right);
+      const auto pixel = Undistort({d.corners.begin(), d.corners.end()}, options.intrinsics);
+      for (int c = 0; c < 4; ++c) {
+        points.push_back({d.id, f.frame, c, plane[static_cast<std::size_t>(c)],
+                          pixel[static_cast<std::size_t>(c)]});
+      }
+    }
+  }
+  r.unexpected_ids.assign(unexpected.begin(), unexpected.end());
+  std::set<int> expected;
+  for (const auto& t : options.tags) {
+    expected.insert(t.id);
+    if (seen.count(t.id) == 0) r.never_seen.push_back(t.id);
+  }
+  if (points.empty()) {
+    throw Error(fmt::format("no calibration tag found in the {} frames looked at: expected ids {} "
+                            "({}), seen ids {}",
+                            frames.size(), IdList(expected), options.family, IdList(seen)),
+                {.key = "calibration.tags"},
+                "check the tag family and ids in the config, that the tags are in view and lit, "
+                "and calibration.detector (quad_decimate 1 for small tags)");
+  }
+  for (int id : r.unexpected_ids) {
+    r.warnings.push_back(fmt::format("tag {} is seen but not configured (a wrong id in "
+                                     "calibration.tags?)",
+                                     id));
+  }
+  for (int id : r.never_seen) {
+    r.warnings.push_back(fmt::format("configured tag {} is never seen", id));
+  }
+
+  auto split = [](const std::vector<Correspondence>& c) {
+    std::pair<std::vector<cv::Point2d>, std::vector<cv::Point2d>> out;
+    for (const auto& p : c) {
+      out.first.push_back(p.plane);
+      out.second.push_back(p.pixel);
+    }
+    return out;
+  };
+
+  // Fits a homography to `pts`: RANSAC on the points, then least squares over
+  // the tags most of whose corners were inliers. Returns the tags used.
+  auto robust_fit = [&](const std::vector<Correspondence>& pts,
+                        std::set<int>& used) -> std::optional<cv::Matx33d> {
+    const auto [plane, pixel] = split(pts);
+    std::vector<uchar> mask;
+    const auto h0 = FitHomography(plane, pixel, cv::RANSAC, options.ransac_threshold_px, &mask);
+    if (!h0) return std::nullopt;
+    std::map<int, std::pair<int, int>> inliers;  // id -> (inlier corners, corners)
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      auto& c = inliers[pts[i].id];
+      c.first += mask[i] != 0;
+      ++c.second;
+    }
+    used.clear();
+    for (const auto& [id, c] : inliers) {
+      if (c.first * 4 >= c.second * 3) used.insert(id);
+    }
+    std::vector<Correspondence> kept;
+    for (const auto& p : pts) {
+      if (used.count(p.id)) kept.push_back(p);
+    }
+    const auto [kp, kx] = split(kept);
+    return FitHomography(kp, kx, 0, 0, nullptr);
+  };
+
+  std::map<int, std::vector<double>> errors;  // id -> corner errors, px
+  std::set<int> used_ids;
+  if (!options.moving_camera) {
+    if (points.size() < 4) {
+      throw Error("too few tag corners for a homography", {.key = "calibration.tags"},
+                  "at least one tag must be seen in full");
+    }
+    const auto h = robust_fit(points, used_ids);
+    if (!h) {
+      throw Error("the tag corners do not determine a homography (all on one line?)",
+                  {.key = "calibration.tags"}, "place targets off a single line, e.g. two columns");
+    }
+    r.plane_to_pixel = *h;
+    for (const auto& p : points) errors[p.id].push_back(cv::norm(Apply(*h, p.plane) - p.pixel));
+    for (const auto& f : frames) {
+      int n = 0;
+      for (const auto& d : f.tags) n += targets.count(d.id) != 0;
+      r.frames.push_back({f.frame, f.time_s, n, n > 0, cv::Matx33d::eye()});
+    }
+  } else {
+    std::map<long, std::vector<Correspondence>> by_frame;
+    for (const auto& p : points) by_frame[p.frame].push_back(p);
+    for (const auto& f : frames) {
+      const auto& pts = by_frame[f.frame];
+      std::set<int> ids;
+      for (const auto& p : pts) ids.insert(p.id);
+      CalibrationResult::PerFrame pf{f.frame, f.time_s, static_cast<int>(ids.size()), false,
+                                     cv::Matx33d::eye()};
+      std::set<int> used;
+      if (ids.size() >= 2) {
+        if (const auto h = robust_fit(pts, used)) {
+          pf.calibrated = true;
+          pf.pixel_to_plane = h->inv();
+          used_ids.insert(used.begin(), used.end());
+          for (const auto& p : pts) {
+            if (used.count(p.id)) errors[p.id].push_back(cv::norm(Apply(*h, p.plane) - p.pixel));
+          }
+          if (!r.frames.empty() || r.plane_to_pixel == cv::Matx33d::eye()) r.plane_to_pixel = *h;
+        }
+      }
+      r.frames.push_back(pf);
+    }
+    if (std::none_of(r.frames.begin(), r.frames.end(), [](const auto& f) { return f.calibrated; })) {
+      throw Error("too few tags per frame for a moving-camera calibration (2 needed in a frame)",
+                  {.key = "calibration.camera"}, "add targets, or use camera: static");
+    }
+  }
+  r.pixel_to_plane = r.plane_to_pixel.inv();
+
+  // Per-tag reports, with the size and position measured through the
+  // homography of the other tags (leave one out).
+  double sum_sq = 0;
+  for (const auto& t : options.tags) {
+    TagReport rep;
+    rep.id = t.id;
+    rep.frames_seen = frames_seen[t.id];
+    rep.used = used_ids.count(t.id) != 0;
+    const auto& e = errors[t.id];
+    for (double v : e) {
+      rep.rms_error_px += v * v;
+      rep.max_error_px = std::max(rep.max_error_px, v);
+    }
+    if (!e.empty()) rep.rms_error_px = std::sqrt(rep.rms_error_px / static_cast<double>(e.size()));
+    if (rep.used) {
+      for (double v : e) sum_sq += v * v, ++r.points_used, r.max_error_px = std::max(r.max_error_px, v);
+    }
+    if (rep.frames_seen > 0 && !options.moving_camera) {
+      std::vector<Correspondence> others;
+      std::set<int> other_ids;
+      for (const auto& p : points) {
+        if (p.id != t.id && used_ids.count(p.id)) {
+          others.push_back(p);
+          other_ids.insert(p.id);
+        }
+      }
+      if (other_ids.size() >= 2) {
+        const auto [op, ox] = split(others);
+        if (const auto h = FitHomography(op, ox, 0, 0, nullptr)) {
+          const cv::Matx33d inv = h->inv();
+          std::array<cv::Point2d, 4> mean{};
+          std::array<int, 4> count{};
+          for (const auto& p : points) {
+            if (p.id != t.id) continue;
+            mean[static_cast<std::size_t>(p.corner)] += Apply(inv, p.pixel);
+            ++count[static_cast<std::size_t>(p.corner)];
+          }
+          cv::Point2d centre{0, 0};
+          double edges = 0;
+          for (std::size_t c = 0; c < 4; ++c) mean[c] *= 1.0 / std::max(count[c], 1);
+          for (std::size_t c = 0; c < 4; ++c) {
+            edges += cv::norm(mean[(c + 1) % 4] - mean[c]);
+            centre += mean[c] * 0.25;
+          }
+          rep.measured_size_m = edges / 4;
+          rep.position_error_m = cv::norm(centre - t.centre_m);
+        }
+      }
+    }
+    if (rep.frames_seen > 0) {
+      std::vector<std::string> why;
+      if (!rep.used) why.push_back("its corners do not fit the other tags (excluded from the fit)");
+      if (rep.rms_error_px > options.max_tag_error_px) {
+        why.push_back(fmt::format("it reprojects with {:.2f} px RMS", rep.rms_error_px));
+      }
+      if (rep.measured_size_m > 0 &&
+          std::abs(rep.measured_size_m / t.size_m - 1) > options.size_tolerance) {
+        why.push_back(fmt::format("it measures {:.4f} m across but is configured as {:.4f} m",
+                                  rep.measured_size_m, t.size_m));
+      }
+      if (rep.measured_size_m > 0 && rep.position_error_m > t.size_m * options.size_tolerance * 2) {
+        why.push_back(fmt::format("its centre is {:.4f} m from the configured position",
+                                  rep.position_error_m));
+      }
+      if (!why.empty()) {
+        rep.consistent = false;
+        rep.warning = fmt::format("tag {} is inconsistent with the configured geometry: {}; check "
+                                  "its id, size_m and position in calibration.tags",
+                                  t.id, fmt::join(why, "; "));
+        r.warnings.push_back(rep.warning);
+      }
+    }
+    r.tag_reports.push_back(rep);
+  }
+  if (r.points_used > 0) r.rms_error_px = std::sqrt(sum_sq / static_cast<double>(r.points_used));
+  if (used_ids.size() == 1) {
+    r.warnings.push_back("only one tag is used: the calibration cannot be checked against another");
+  }
+
+  // Board tip: the origin of the output frame.
+  cv::Point2d tip{0, 0};
+  r.board_tip_source = "configured tag positions (tip at the origin)";
+  if (options.board_tip_m) {
+    tip = *options.board_tip_m;
+    r.board_tip_source = "calibration.board_tip (m)";
+  } else if (options.board_tip_px) {
+    if (options.moving_camera) {
+      throw Error("a board tip in pixels needs a static camera", {.key = "calibration.board_tip"});
+    }
+    tip = Apply(r.pixel_to_plane, Undistort({*options.board_tip_px}, options.intrinsics).front());
+    r.board_tip_source = "calibration.board_tip (px)";
+  }
+  r.origin_shift_m = tip;
+  const cv::Matx33d shift = Translation(-tip.x, -tip.y);
+  r.pixel_to_plane = shift * r.pixel_to_plane;
+  r.plane_to_pixel = r.pixel_to_plane.inv();
+  for (auto& f : r.frames) {
+    if (options.moving_camera && f.calibrated) f.pixel_to_plane = shift * f.pixel_to_plane;
+  }
+  r.board_tip_px = r.PlaneToPixel({0, 0});
+  // Board tags: the tip track.
+  for (const auto& f : frames) {
+    for (const auto& d : f.tags) {
+      const auto it = board_tags.find(d.id);
+      if (it == board_tags.end()) continue;
+      cv::Point2d c{0, 0};
+      for (const auto& p : d.corners) c += p * 0.25;
+      try {
+        const cv::Point2d centre = r.PixelToPlane(c, f.frame);
+        r.board_tip_track.push_back({f.frame, f.time_s, centre + it->second->tip_offset_m});
+      } catch (const Error&) {
+        // A frame a moving camera could not calibrate has no tip.
+      }
+    }
+  }
+  if (!r.board_tip_track.empty()) {
+    r.board_tip_source += "; tip tracked by board tag";
+    std::vector<double> xs, ys;
+    for (const auto& s : r.board_tip_track) xs.push_back(s.tip_m.x), ys.push_back(s.tip_m.y);
+    std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
+    std::nth_element(ys.begin(), ys.begin() + ys.size() / 2, ys.end());
+    const cv::Point2d median{xs[xs.size() / 2], ys[ys.size() / 2]};
+    if (cv::norm(median) > 0.03) {
+      r.warnings.push_back(fmt::format(
+          "the board tag puts the tip at ({:.3f}, {:.3f}) m most of the time, not at the origin: "
+          "check tip_offset_m in calibration.board_tags and the tags' positions",
+          median.x, median.y));
+    }
+  }
+  // Scale at the image centre.
+  const cv::Point2d centre(image_size.width / 2.0, image_size.height / 2.0);
+  const cv::Point2d a = r.PixelToPlane(centre, r.moving_camera ? -1 : -1);
+  if (!r.moving_camera) {
+    const cv::Point2d bx = r.PixelToPlane(centre + cv::Point2d(1, 0));
+    const cv::Point2d by = r.PixelToPlane(centre + cv::Point2d(0, 1));
+    r.scale_m_per_px = 0.5 * (cv::norm(bx - a) + cv::norm(by - a));
+  }
+  return r;
+}
+
+CalibrationResult CalibrateVideo(const std::filesystem::path& video, const VideoOptions& video_options,
+                                 const CalibrationOptions& options) {
+  options.Check();
+  VideoSource source(video, video_options);
+  const TagFamily family(options.family);
+  const TagDetector detector(family, options.detector);
+  std::vector<FrameTags> frames;
+  long n = 0;
+  while (auto frame = source.Next()) {
+    if (!options.moving_camera && (n++ % options.frame_step) != 0) continue;
+    frames.push_back({frame->index, frame->time_s, detector.Detect(frame->image)});
+  }
+  CalibrationResult r = Calibrate(options, frames, {source.info().width, source.info().height});
+  if (!source.warning().empty()) r.warnings.push_back(source.warning());
+  return r;
+}
+
+nlohmann::json CalibrationJson(const CalibrationResult& r) {
+  auto matrix = [](const cv::Matx33d& m) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (int i = 0; i < 3; ++i) rows.push_back({m(i, 0), m(i, 1), m(i, 2)});
+    return rows;
+  };
+  nlohmann::json tags = nlohmann::json::array();
+  for (const auto& t : r.tag_reports) {
+    tags.push_back({{"id", t.id},
+                    {"frames_seen", t.frames_seen},
+                    {"rms_error_px", t.rms_error_px},
+                    {"max_error_px", t.max_error_px},
+                    {"measured_size_m", t.measured_size_m},
+                    {"position_error_m", t.position_error_m},
+                    {"used", t.used},
+                    {"consistent", t.consistent},
+                    {"warning", t.warning}});
+  }
+  nlohmann::json frames = nlohmann::json::array();
+  long with_tags = 0;
+  for (const auto& f : r.frames) {
+    with_tags += f.tags > 0;
+    nlohmann::json item = {{"frame", f.frame}, {"time_s", f.time_s}, {"tags", f.tags}};
+    if (r.moving_camera) {
+      item["calibrated"] = f.calibrated;
+      if (f.calibrated) item["pixel_to_plane"] = matrix(f.pixel_to_plane);
+    }
+    frames.push_back(item);
+  }
+  nlohmann::json track = nlohmann::json::array();
+  for (const auto& s : r.board_tip_track) {
+    track.push_back({{"frame", s.frame}, {"time_s", s.time_s}, {"x_m", s.tip_m.x}, {"y_m", s.tip_m.y}});
+  }
+  nlohmann::json k = nullptr;
+  if (r.intrinsics.valid()) {
+    k = {{"fx", r.intrinsics.fx}, {"fy", r.intrinsics.fy}, {"cx", r.intrinsics.cx},
+         {"cy", r.intrinsics.cy}, {"distortion", r.intrinsics.distortion}};
+  }
+  return {{"camera", r.moving_camera ? "moving" : "static"},
+          {"image_size", {r.image_size.width, r.image_size.height}},
+          {"intrinsics", k},
+          {"pixel_to_plane", matrix(r.pixel_to_plane)},
+          {"plane_to_pixel", matrix(r.plane_to_pixel)},
+          {"note", "homographies act on undistorted pixels; plane metres: x toward the water, y up, "
+                   "origin at the board tip at rest"},
+          {"scale_m_per_px", r.scale_m_per_px},
+          {"rms_reprojection_error_px", r.rms_error_px},
+          {"max_reprojection_error_px", r.max_error_px},
+          {"points_used", r.points_used},
+          {"tags", tags},
+          {"unexpected_ids", r.unexpected_ids},
+          {"never_seen", r.never_seen},
+          {"frames_looked_at", r.frames.size()},
+          {"frames_with_tags", with_tags},
+          {"frames", frames},
+          {"board_tip", {{"x_px", r.board_tip_px.x}, {"y_px", r.board_tip_px.y},
+                         {"source", r.board_tip_source},
+                         {"origin_shift_m", {r.origin_shift_m.x, r.origin_shift_m.y}},
+                         {"track", track}}},
+          {"warnings", r.warnings}};
+}
+
+}  // namespace divelab::capture

@@ -1,0 +1,147 @@
+// Pixel -> metre calibration from AprilTag targets in the plane of the dive.
+//
+// The config gives each target's id, edge size and position in the plane
+// (x toward the water, y up, origin at the board tip at rest). Every visible
+// tag corner is a point correspondence; a plane homography is fitted with
+// RANSAC (point outliers) and then by least squares over the inlier tags. A
+// static camera gets one homography from all frames, a moving camera one per
+// frame. With lens intrinsics configured, corner points are undistorted first
+// (points, not whole frames).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "capture/apriltag.h"
+#include "capture/video_source.h"
+#include "core/config.h"
+
+namespace divelab::capture {
+
+/// A fixed target: a tag in the plane of the dive.
+struct TagTarget {
+  int id = -1;
+  double size_m = 0;  // edge of the black square
+  cv::Point2d centre_m;
+  double rotation_deg = 0;  // in-plane rotation, counter-clockwise
+};
+
+/// A tag on the board's side: it moves with the board, and the tip is at a
+/// known offset from its centre.
+struct BoardTag {
+  int id = -1;
+  double size_m = 0;
+  cv::Point2d tip_offset_m;  // tip minus tag centre, in the plane
+};
+
+/// Lens model (OpenCV's pinhole with k1, k2, p1, p2, k3). fx == 0: none.
+struct Intrinsics {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  std::vector<double> distortion;  // k1, k2, p1, p2[, k3]
+  bool valid() const { return fx > 0; }
+};
+
+/// Options of the calibration (config section `calibration`).
+struct CalibrationOptions {
+  std::string family = "tag36h11";
+  bool water_right = true;  // the plane's +x points to the image's right
+  bool moving_camera = false;
+  int frame_step = 1;       // a static camera uses every n-th frame
+  double ransac_threshold_px = 2.0;
+  double max_tag_error_px = 1.0;  // a tag reprojecting worse is inconsistent
+  double size_tolerance = 0.02;   // relative: measured vs configured size
+  std::vector<TagTarget> tags;
+  std::vector<BoardTag> board_tags;
+  // The board tip at rest when no board tag is used: in metres (in the tags'
+  // frame) or in pixels. The output frame puts the tip at the origin.
+  std::optional<cv::Point2d> board_tip_m;
+  std::optional<cv::Point2d> board_tip_px;
+  Intrinsics intrinsics;
+  DetectorOptions detector;
+  void Check() const;
+};
+
+/// Reads section `calibration` (and validates it; errors name the key).
+CalibrationOptions ReadCalibrationOptions(const ConfigSection& root);
+
+/// The tags found in one frame.
+struct FrameTags {
+  long frame = 0;
+  double time_s = 0;
+  std::vector<TagDetection> tags;
+};
+
+/// The plane corners of a tag (in libapriltag's corner order).
+std::array<cv::Point2d, 4> TargetCorners(const cv::Point2d& centre_m, double size_m,
+                                         double rotation_deg, bool water_right);
+
+/// What was found about one configured tag.
+struct TagReport {
+  int id = -1;
+  long frames_seen = 0;
+  double rms_error_px = 0, max_error_px = 0;
+  double measured_size_m = 0;       // from the other tags' homography (0: not measurable)
+  double position_error_m = 0;      // measured minus configured centre, length
+  bool used = false;                // in the final fit
+  bool consistent = true;
+  std::string warning;
+};
+
+/// The calibration: a homography (per frame for a moving camera).
+struct CalibrationResult {
+  bool moving_camera = false;
+  cv::Size image_size;
+  Intrinsics intrinsics;
+  cv::Matx33d plane_to_pixel = cv::Matx33d::eye();  // metres -> undistorted pixels
+  cv::Matx33d pixel_to_plane = cv::Matx33d::eye();
+  struct PerFrame {
+    long frame;
+    double time_s;
+    int tags;
+    bool calibrated;
+    cv::Matx33d pixel_to_plane;
+  };
+  std::vector<PerFrame> frames;  // every frame looked at
+  std::vector<TagReport> tag_reports;
+  std::vector<int> unexpected_ids;  // seen but not configured
+  std::vector<int> never_seen;      // configured but never seen
+  double rms_error_px = 0, max_error_px = 0;
+  long points_used = 0;
+  double scale_m_per_px = 0;  // at the image centre
+  cv::Point2d board_tip_m{0, 0};
+  cv::Point2d board_tip_px;
+  std::string board_tip_source;
+  cv::Point2d origin_shift_m{0, 0};  // subtracted from the tags' frame to put the tip at 0
+  struct TipSample {
+    long frame;
+    double time_s;
+    cv::Point2d tip_m;
+  };
+  std::vector<TipSample> board_tip_track;  // from a board tag
+  std::vector<std::string> warnings;
+
+  /// Pixel (as recorded, distorted) -> plane metres, for `frame` (a static
+  /// camera ignores it). Throws for a frame a moving camera could not calibrate.
+  cv::Point2d PixelToPlane(const cv::Point2d& px, long frame = -1) const;
+  /// Plane metres -> recorded pixel (distortion applied), static camera.
+  cv::Point2d PlaneToPixel(const cv::Point2d& m) const;
+};
+
+/// Calibrates from tag detections (all frames looked at, in order).
+CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector<FrameTags>& frames,
+                            cv::Size image_size);
+
+/// Streams a video, detects tags and calibrates. Memory holds detections only.
+CalibrationResult CalibrateVideo(const std::filesystem::path& video, const VideoOptions& video_options,
+                                 const CalibrationOptions& options);
+
+/// calibration.json.
+nlohmann::json CalibrationJson(const CalibrationResult& result);
+
+}  // namespace divelab::capture

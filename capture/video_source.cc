@@ -1,0 +1,116 @@
+#include "capture/video_source.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace divelab::capture {
+
+void VideoOptions::Check() const {
+  if (!(frame_rate_hz >= 0) || !std::isfinite(frame_rate_hz)) {
+    throw Error(fmt::format("must be >= 0 (0: the container's rate), got {}", frame_rate_hz),
+                {.key = "video.frame_rate_hz"});
+  }
+  if (!(start_s >= 0)) throw Error("must be >= 0", {.key = "video.start_s"});
+  if (!(end_s > start_s)) throw Error("must be after video.start_s", {.key = "video.end_s"});
+  if (start_frame < 0) throw Error("must be >= 0", {.key = "video.start_frame"});
+  if (end_frame != -1 && end_frame <= start_frame) {
+    throw Error("must be -1 (to the end) or after video.start_frame", {.key = "video.end_frame"});
+  }
+}
+
+VideoOptions ReadVideoOptions(const ConfigSection& root) {
+  const ConfigSection s = root.Section("video");
+  VideoOptions o;
+  o.frame_rate_hz = s.GetDouble("frame_rate_hz", o.frame_rate_hz);
+  o.start_s = s.GetDouble("start_s", o.start_s);
+  const double end = s.GetDouble("end_s", 0.0);
+  o.end_s = end > 0 ? end : std::numeric_limits<double>::infinity();
+  o.start_frame = s.GetInt("start_frame", 0);
+  o.end_frame = s.GetInt("end_frame", -1);
+  o.Check();
+  return o;
+}
+
+void CheckTimestampOrder(const std::string& path, long frame, double previous_s, double time_s) {
+  if (time_s > previous_s) return;
+  throw Error(fmt::format("timestamps go backwards: frame {} is at {:.6f} s, the frame before at "
+                          "{:.6f} s",
+                          frame, time_s, previous_s),
+              {.file = path, .frame = frame},
+              "re-mux the file with fresh timestamps, e.g. ffmpeg -fflags +genpts -i IN -c copy "
+              "OUT.mkv, or set video.frame_rate_hz to use evenly spaced times");
+}
+
+VideoSource::VideoSource(const std::filesystem::path& path, const VideoOptions& options)
+    : options_(options) {
+  options_.Check();
+  info_.path = path.string();
+  if (!std::filesystem::exists(path)) {
+    throw Error("video file not found", {.file = info_.path}, "check the path");
+  }
+  if (!capture_.open(info_.path, cv::CAP_FFMPEG)) {
+    throw Error("cannot open the file as a video", {.file = info_.path},
+                "is it a video? OpenCV's FFmpeg backend reads MP4, MKV, AVI, MOV; check it with "
+                "`ffprobe`");
+  }
+  info_.width = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_WIDTH));
+  info_.height = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT));
+  info_.container_rate_hz = capture_.get(cv::CAP_PROP_FPS);
+  info_.container_frame_count = static_cast<long>(capture_.get(cv::CAP_PROP_FRAME_COUNT));
+  const int fourcc = static_cast<int>(capture_.get(cv::CAP_PROP_FOURCC));
+  for (int i = 0; i < 4; ++i) {
+    const char c = static_cast<char>((fourcc >> (8 * i)) & 0xff);
+    info_.codec += (c >= 32 && c < 127) ? c : '?';
+  }
+  if (info_.width <= 0 || info_.height <= 0) {
+    throw Error("the file has no video stream", {.file = info_.path}, "check it with `ffprobe`");
+  }
+  info_.rate_hz = options_.frame_rate_hz > 0 ? options_.frame_rate_hz : info_.container_rate_hz;
+}
+
+std::optional<VideoFrame> VideoSource::Next() {
+  while (!ended_) {
+    VideoFrame frame;
+    if (!capture_.read(frame.image) || frame.image.empty()) {
+      ended_ = true;
+      if (next_index_ == 0) {
+        throw Error("the video contains no frames", {.file = info_.path},
+                    "the file may be empty or damaged; check it with `ffprobe`");
+      }
+      if (info_.container_frame_count > 0 && next_index_ < info_.container_frame_count - 1) {
+        warning_ = fmt::format(
+            "the stream ended after {} of the {} frames the container announces (truncated or "
+            "corrupt); the last good frame is {} at {:.3f} s; the frames read are kept",
+            next_index_, info_.container_frame_count, next_index_ - 1, last_good_time_s_);
+      }
+      break;
+    }
+    frame.index = next_index_++;
+    double pts_s = capture_.get(cv::CAP_PROP_POS_MSEC) / 1000.0;
+    if (!std::isfinite(pts_s) || (pts_s <= 0 && frame.index > 0)) {
+      // Some containers give no timestamps; fall back to the nominal rate.
+      pts_s = info_.container_rate_hz > 0 ? frame.index / info_.container_rate_hz : frame.index;
+    }
+    if (options_.frame_rate_hz > 0 && info_.container_rate_hz > 0) {
+      pts_s *= info_.container_rate_hz / options_.frame_rate_hz;
+    }
+    frame.time_s = pts_s;
+    CheckTimestampOrder(info_.path, frame.index, last_time_s_, frame.time_s);
+    last_time_s_ = frame.time_s;
+    last_good_time_s_ = frame.time_s;
+    if (frame.index < options_.start_frame || frame.time_s < options_.start_s) continue;
+    if ((options_.end_frame >= 0 && frame.index >= options_.end_frame) ||
+        frame.time_s > options_.end_s) {
+      ended_ = true;
+      break;
+    }
+    ++returned_;
+    return frame;
+  }
+  return std::nullopt;
+}
+
+}  // namespace divelab::capture
