@@ -17,6 +17,7 @@
 #include "advise/consultation.h"
 #include "advise/lint.h"
 #include "advise/options.h"
+#include "capture/calibration.h"
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/data_path.h"
@@ -26,6 +27,7 @@
 #include "simulate/options.h"
 #include "simulate/outputs.h"
 #include "synth/landmark_dive.h"
+#include "synth/scene.h"
 
 namespace {
 
@@ -48,6 +50,8 @@ struct AllOptions {
   divelab::simulate::SimulateConfig simulate;
   divelab::simulate::PatternFileState pattern_file;
   divelab::advise::AdviseOptions advise;
+  divelab::capture::VideoOptions video;
+  divelab::capture::CalibrationOptions calibration;
 };
 
 AllOptions ReadAllSections(const divelab::ConfigSection& root, const std::string& path) {
@@ -56,6 +60,8 @@ AllOptions ReadAllSections(const divelab::ConfigSection& root, const std::string
   a.simulate = divelab::simulate::ReadSimulateConfig(root, ConfigDir(path));
   a.pattern_file = divelab::simulate::ReadPatternFileState(root);
   a.advise = divelab::advise::ReadAdviseOptions(root, ConfigDir(path));
+  a.video = divelab::capture::ReadVideoOptions(root);
+  a.calibration = divelab::capture::ReadCalibrationOptions(root);
   return a;
 }
 
@@ -167,13 +173,51 @@ int RunKinematics(const std::string& input, const std::string& config_path,
 
 int RunSynth(const std::string& config_path, const std::string& out_dir) {
   auto config = LoadConfig(config_path);
-  const auto options = divelab::ReadOptions(*config, divelab::synth::ReadLandmarkDiveOptions);
-  const auto dive = divelab::synth::MakeLandmarkDive(options);
-  divelab::synth::WriteLandmarkDive(out_dir, dive, config->EffectiveYaml());
+  struct SynthOptions {
+    divelab::synth::LandmarkDiveOptions motion;
+    std::optional<divelab::synth::SceneOptions> scene;
+  };
+  const auto options = divelab::ReadOptions(*config, [](const divelab::ConfigSection& root) {
+    SynthOptions o{divelab::synth::ReadLandmarkDiveOptions(root), std::nullopt};
+    if (root.Has("scene")) o.scene = divelab::synth::ReadSceneOptions(root);
+    return o;
+  });
+  auto dive = divelab::synth::MakeLandmarkDive(options.motion);
+  if (options.scene) {
+    const std::filesystem::path dir(out_dir);
+    const auto video = dir / (options.scene->codec == "h264" ? "video.mp4" : "video.avi");
+    const auto truth = divelab::synth::RenderScene(*options.scene, dive, options.motion, video);
+    divelab::synth::WriteSceneTruth(dir, dive, options.motion, *options.scene, truth,
+                                    config->EffectiveYaml());
+  } else {
+    divelab::synth::WriteLandmarkDive(out_dir, dive, config->EffectiveYaml());
+  }
   std::cout << fmt::format("{} frames; touchdown {:.3f} s, take-off {:.3f} s, apex {:.3f} m\n",
                            dive.track.size(), dive.truth.touchdown_s, dive.truth.takeoff_s,
                            dive.truth.apex_height_m);
   std::cout << "outputs in " << std::filesystem::absolute(out_dir).string() << "\n";
+  return 0;
+}
+
+int RunCalibrate(const std::string& video, const std::string& config_path,
+                 const std::string& out_dir) {
+  auto config = LoadConfig(config_path);
+  const auto options = ReadAll(*config, config_path);
+  const auto result = divelab::capture::CalibrateVideo(video, options.video, options.calibration);
+  divelab::EnsureDirectory(out_dir);
+  const std::filesystem::path out(out_dir);
+  divelab::WriteFileAtomically(out / "calibration.json",
+                               divelab::capture::CalibrationJson(result).dump(2) + "\n");
+  divelab::WriteFileAtomically(out / "run.yaml", config->EffectiveYaml());
+  long used = 0;
+  for (const auto& t : result.tag_reports) used += t.used;
+  std::cout << fmt::format(
+      "{} frames looked at; {} tags used, {} corner points; reprojection RMS {:.3f} px (max "
+      "{:.3f}); scale {:.5f} m/px at the image centre\n",
+      result.frames.size(), used, result.points_used, result.rms_error_px, result.max_error_px,
+      result.scale_m_per_px);
+  for (const auto& w : result.warnings) spdlog::warn("{}", w);
+  std::cout << "outputs in " << std::filesystem::absolute(out).string() << "\n";
   return 0;
 }
 
@@ -344,6 +388,15 @@ int main(int argc, char** argv) {
   brd->add_option("--at", points, "contact points, m from the free end (default 0.2 0.4 0.6 0.8)");
   brd->add_flag("--json", json, "machine-readable output");
 
+  std::string video_input;
+  auto* cal = app.add_subcommand(
+      "calibrate",
+      "AprilTag targets in the plane of the dive -> pixel-to-metre homography, reprojection "
+      "errors, board tip -> calibration.json");
+  cal->add_option("VIDEO", video_input, "the video")->required();
+  cal->add_option("-c,--config", config_path, "YAML config (sections video, calibration)");
+  cal->add_option("-o,--out", out_dir, "output folder")->required();
+
   AdviseArgs advise_args;
   auto* adv = app.add_subcommand(
       "advise",
@@ -393,6 +446,7 @@ int main(int argc, char** argv) {
     if (exp->parsed()) return RunExperiment(experiment_file, out_dir);
     if (brd->parsed()) return RunBoard(config_path, points, json);
     if (adv->parsed()) return RunAdvise(advise_args);
+    if (cal->parsed()) return RunCalibrate(video_input, config_path, out_dir);
     if (lint->parsed()) return RunKbLint(kb_dir);
     if (show->parsed()) return RunKbShow(kb_dir, term_words);
   } catch (const Error& e) {

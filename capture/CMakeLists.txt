@@ -5,6 +5,6 @@ add_library(divelab_capture
   calibration.cc
   video_source.cc
 )
-target_link_libraries(divelab_capture PUBLIC divelab_core ${OpenCV_LIBS} apriltag::apriltag
+target_link_libraries(divelab_capture PUBLIC divelab_core ${OpenCV_LIBS} apriltag::apriltag apriltag::apriltag-utils
                       nlohmann_json::nlohmann_json)
 target_include_directories(divelab_capture SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -30,6 +30,12 @@ constexpr FamilyEntry kFamilies[] = {
 };
 }  // namespace
 
+std::vector<std::string> KnownTagFamilies() {
+  std::vector<std::string> names;
+  for (const auto& f : kFamilies) names.emplace_back(f.name);
+  return names;
+}
+
 TagFamily::TagFamily(const std::string& name) : name_(name) {
   for (const auto& f : kFamilies) {
     if (name == f.name) {
@@ -111,8 +117,12 @@ std::vector<TagDetection> TagDetector::Detect(const cv::Mat& image) const {
     t.id = d->id;
     t.hamming = d->hamming;
     t.decision_margin = d->decision_margin;
-    t.centre = {d->c[0], d->c[1]};
-    for (int k = 0; k < 4; ++k) t.corners[static_cast<std::size_t>(k)] = {d->p[k][0], d->p[k][1]};
+    // libapriltag's coordinates put a pixel's centre at +0.5; OpenCV's (and
+    // ours) at the integer. Measured on rendered tags: the shift is 0.5 px.
+    t.centre = {d->c[0] - 0.5, d->c[1] - 0.5};
+    for (int k = 0; k < 4; ++k) {
+      t.corners[static_cast<std::size_t>(k)] = {d->p[k][0] - 0.5, d->p[k][1] - 0.5};
+    }
     out.push_back(t);
   }
   apriltag_detections_destroy(found);

@@ -13,6 +13,9 @@ struct apriltag_detector;
 
 namespace divelab::capture {
 
+/// The family names TagFamily accepts.
+std::vector<std::string> KnownTagFamilies();
+
 /// A tag family of libapriltag (tag36h11, tag25h9, tag16h5, tagStandard41h12, ...).
 class TagFamily {
  public:

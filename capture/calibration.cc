@@ -33,7 +33,11 @@ std::vector<cv::Point2d> Undistort(const std::vector<cv::Point2d>& px, const Int
   if (!k.valid() || px.empty()) return px;
   std::vector<cv::Point2d> out;
   const cv::Mat K = CameraMatrix(k);
-  cv::undistortPoints(px, out, K, k.distortion, cv::noArray(), K);
+  // OpenCV's default of 5 iterations leaves ~0.1 px at the edges of a
+  // strongly distorting lens; iterate to convergence.
+  cv::undistortPoints(
+      px, out, K, k.distortion, cv::noArray(), K,
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12));
   return out;
 }
 
@@ -53,11 +57,13 @@ std::optional<cv::Matx33d> FitHomography(const std::vector<cv::Point2d>& plane,
                                          const std::vector<cv::Point2d>& image, int method,
                                          double threshold, std::vector<uchar>* mask) {
   if (plane.size() < 4) return std::nullopt;
-  cv::Mat m = mask != nullptr ? cv::findHomography(plane, image, method, threshold, *mask, 5000, 0.999)
-                              : cv::findHomography(plane, image, method, threshold);
+  cv::Mat m = mask != nullptr
+                  ? cv::findHomography(plane, image, method, threshold, *mask, 5000, 0.999)
+                  : cv::findHomography(plane, image, method, threshold);
   if (m.empty()) return std::nullopt;
-  cv::Matx33d h;
-  m.convertTo(cv::Mat(h), CV_64F);
+  cv::Mat d;
+  m.convertTo(d, CV_64F);
+  const cv::Matx33d h(d.ptr<double>());
   return h * (1.0 / h(2, 2));
 }
 
@@ -81,8 +87,8 @@ std::array<cv::Point2d, 4> TargetCorners(const cv::Point2d& centre_m, double siz
   // in the tag's upright frame; with the plane's +x to the image's left the
   // tag's "right" is the plane's -x.
   const double h = size_m / 2, sx = water_right ? 1.0 : -1.0;
-  const std::array<cv::Point2d, 4> local = {
-      cv::Point2d{-h, -h}, cv::Point2d{h, -h}, cv::Point2d{h, h}, cv::Point2d{-h, h}};
+  const std::array<cv::Point2d, 4> local = {cv::Point2d{-h, -h}, cv::Point2d{h, -h},
+                                            cv::Point2d{h, h}, cv::Point2d{-h, h}};
   const double c = std::cos(rotation_deg * kDeg), s = std::sin(rotation_deg * kDeg);
   std::array<cv::Point2d, 4> out;
   for (std::size_t i = 0; i < 4; ++i) {
@@ -93,15 +99,17 @@ std::array<cv::Point2d, 4> TargetCorners(const cv::Point2d& centre_m, double siz
 }
 
 void CalibrationOptions::Check() const {
+  const auto families = KnownTagFamilies();
+  if (std::find(families.begin(), families.end(), family) == families.end()) {
+    throw Error(fmt::format("unknown AprilTag family `{}`", family), {.key = "calibration.family"},
+                fmt::format("use one of: {}", fmt::join(families, ", ")));
+  }
   if (frame_step < 1) throw Error("must be >= 1", {.key = "calibration.frame_step"});
-  if (!(ransac_threshold_px > 0)) throw Error("must be > 0", {.key = "calibration.ransac_threshold_px"});
+  if (!(ransac_threshold_px > 0))
+    throw Error("must be > 0", {.key = "calibration.ransac_threshold_px"});
   if (!(max_tag_error_px > 0)) throw Error("must be > 0", {.key = "calibration.max_tag_error_px"});
   if (!(size_tolerance > 0 && size_tolerance < 0.5)) {
     throw Error("must be in (0, 0.5)", {.key = "calibration.size_tolerance"});
-  }
-  if (tags.empty()) {
-    throw Error("no calibration targets configured", {.key = "calibration.tags"},
-                "list the tags in the plane of the dive: id, size_m, x_m, y_m");
   }
   std::set<int> ids;
   for (std::size_t i = 0; i < tags.size(); ++i) {
@@ -128,7 +136,8 @@ void CalibrationOptions::Check() const {
   }
   const auto n = intrinsics.distortion.size();
   if (n != 0 && n != 4 && n != 5) {
-    throw Error("needs 4 or 5 values: k1, k2, p1, p2[, k3]", {.key = "calibration.intrinsics.distortion"});
+    throw Error("needs 4 or 5 values: k1, k2, p1, p2[, k3]",
+                {.key = "calibration.intrinsics.distortion"});
   }
   detector.Check();
 }
@@ -178,7 +187,8 @@ CalibrationOptions ReadCalibrationOptions(const ConfigSection& root) {
   o.detector.quad_sigma = d.GetDouble("quad_sigma", o.detector.quad_sigma);
   o.detector.threads = d.GetInt("threads", o.detector.threads);
   o.detector.refine_edges = d.GetBool("refine_edges", o.detector.refine_edges);
-  o.detector.min_decision_margin = d.GetDouble("min_decision_margin", o.detector.min_decision_margin);
+  o.detector.min_decision_margin =
+      d.GetDouble("min_decision_margin", o.detector.min_decision_margin);
   o.detector.max_hamming = d.GetInt("max_hamming", o.detector.max_hamming);
   o.Check();
   return o;
@@ -205,6 +215,10 @@ cv::Point2d CalibrationResult::PlaneToPixel(const cv::Point2d& m) const {
 CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector<FrameTags>& frames,
                             cv::Size image_size) {
   options.Check();
+  if (options.tags.empty()) {
+    throw Error("no calibration targets configured", {.key = "calibration.tags"},
+                "list the tags in the plane of the dive: id, size_m, x_m, y_m");
+  }
   CalibrationResult r;
   r.moving_camera = options.moving_camera;
   r.image_size = image_size;
@@ -250,9 +264,10 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
                 "and calibration.detector (quad_decimate 1 for small tags)");
   }
   for (int id : r.unexpected_ids) {
-    r.warnings.push_back(fmt::format("tag {} is seen but not configured (a wrong id in "
-                                     "calibration.tags?)",
-                                     id));
+    r.warnings.push_back(
+        fmt::format("tag {} is seen but not configured (a wrong id in "
+                    "calibration.tags?)",
+                    id));
   }
   for (int id : r.never_seen) {
     r.warnings.push_back(fmt::format("configured tag {} is never seen", id));
@@ -335,7 +350,8 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
       }
       r.frames.push_back(pf);
     }
-    if (std::none_of(r.frames.begin(), r.frames.end(), [](const auto& f) { return f.calibrated; })) {
+    if (std::none_of(r.frames.begin(), r.frames.end(),
+                     [](const auto& f) { return f.calibrated; })) {
       throw Error("too few tags per frame for a moving-camera calibration (2 needed in a frame)",
                   {.key = "calibration.camera"}, "add targets, or use camera: static");
     }
@@ -357,7 +373,8 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
     }
     if (!e.empty()) rep.rms_error_px = std::sqrt(rep.rms_error_px / static_cast<double>(e.size()));
     if (rep.used) {
-      for (double v : e) sum_sq += v * v, ++r.points_used, r.max_error_px = std::max(r.max_error_px, v);
+      for (double v : e)
+        sum_sq += v * v, ++r.points_used, r.max_error_px = std::max(r.max_error_px, v);
     }
     if (rep.frames_seen > 0 && !options.moving_camera) {
       std::vector<Correspondence> others;
@@ -408,9 +425,10 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
       }
       if (!why.empty()) {
         rep.consistent = false;
-        rep.warning = fmt::format("tag {} is inconsistent with the configured geometry: {}; check "
-                                  "its id, size_m and position in calibration.tags",
-                                  t.id, fmt::join(why, "; "));
+        rep.warning = fmt::format(
+            "tag {} is inconsistent with the configured geometry: {}; check "
+            "its id, size_m and position in calibration.tags",
+            t.id, fmt::join(why, "; "));
         r.warnings.push_back(rep.warning);
       }
     }
@@ -447,11 +465,22 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
     for (const auto& d : f.tags) {
       const auto it = board_tags.find(d.id);
       if (it == board_tags.end()) continue;
-      cv::Point2d c{0, 0};
-      for (const auto& p : d.corners) c += p * 0.25;
       try {
-        const cv::Point2d centre = r.PixelToPlane(c, f.frame);
-        r.board_tip_track.push_back({f.frame, f.time_s, centre + it->second->tip_offset_m});
+        // The tag turns with the board: its bottom edge gives the angle by
+        // which the tip offset (measured at rest) turns too.
+        std::array<cv::Point2d, 4> m;
+        cv::Point2d centre{0, 0};
+        for (std::size_t k = 0; k < 4; ++k) {
+          m[k] = r.PixelToPlane(d.corners[k], f.frame);
+          centre += m[k] * 0.25;
+        }
+        const double sx = options.water_right ? 1.0 : -1.0;
+        const cv::Point2d edge = (m[1] - m[0]) * sx;
+        const double a = std::atan2(edge.y, edge.x);
+        const cv::Point2d off = it->second->tip_offset_m;
+        const cv::Point2d tip = centre + cv::Point2d(std::cos(a) * off.x - std::sin(a) * off.y,
+                                                     std::sin(a) * off.x + std::cos(a) * off.y);
+        r.board_tip_track.push_back({f.frame, f.time_s, tip});
       } catch (const Error&) {
         // A frame a moving camera could not calibrate has no tip.
       }
@@ -473,8 +502,8 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
   }
   // Scale at the image centre.
   const cv::Point2d centre(image_size.width / 2.0, image_size.height / 2.0);
-  const cv::Point2d a = r.PixelToPlane(centre, r.moving_camera ? -1 : -1);
   if (!r.moving_camera) {
+    const cv::Point2d a = r.PixelToPlane(centre);
     const cv::Point2d bx = r.PixelToPlane(centre + cv::Point2d(1, 0));
     const cv::Point2d by = r.PixelToPlane(centre + cv::Point2d(0, 1));
     r.scale_m_per_px = 0.5 * (cv::norm(bx - a) + cv::norm(by - a));
@@ -482,7 +511,8 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
   return r;
 }
 
-CalibrationResult CalibrateVideo(const std::filesystem::path& video, const VideoOptions& video_options,
+CalibrationResult CalibrateVideo(const std::filesystem::path& video,
+                                 const VideoOptions& video_options,
                                  const CalibrationOptions& options) {
   options.Check();
   VideoSource source(video, video_options);
@@ -530,20 +560,25 @@ nlohmann::json CalibrationJson(const CalibrationResult& r) {
   }
   nlohmann::json track = nlohmann::json::array();
   for (const auto& s : r.board_tip_track) {
-    track.push_back({{"frame", s.frame}, {"time_s", s.time_s}, {"x_m", s.tip_m.x}, {"y_m", s.tip_m.y}});
+    track.push_back(
+        {{"frame", s.frame}, {"time_s", s.time_s}, {"x_m", s.tip_m.x}, {"y_m", s.tip_m.y}});
   }
   nlohmann::json k = nullptr;
   if (r.intrinsics.valid()) {
-    k = {{"fx", r.intrinsics.fx}, {"fy", r.intrinsics.fy}, {"cx", r.intrinsics.cx},
-         {"cy", r.intrinsics.cy}, {"distortion", r.intrinsics.distortion}};
+    k = {{"fx", r.intrinsics.fx},
+         {"fy", r.intrinsics.fy},
+         {"cx", r.intrinsics.cx},
+         {"cy", r.intrinsics.cy},
+         {"distortion", r.intrinsics.distortion}};
   }
   return {{"camera", r.moving_camera ? "moving" : "static"},
           {"image_size", {r.image_size.width, r.image_size.height}},
           {"intrinsics", k},
           {"pixel_to_plane", matrix(r.pixel_to_plane)},
           {"plane_to_pixel", matrix(r.plane_to_pixel)},
-          {"note", "homographies act on undistorted pixels; plane metres: x toward the water, y up, "
-                   "origin at the board tip at rest"},
+          {"note",
+           "homographies act on undistorted pixels; plane metres: x toward the water, y up, "
+           "origin at the board tip at rest"},
           {"scale_m_per_px", r.scale_m_per_px},
           {"rms_reprojection_error_px", r.rms_error_px},
           {"max_reprojection_error_px", r.max_error_px},
@@ -554,10 +589,12 @@ nlohmann::json CalibrationJson(const CalibrationResult& r) {
           {"frames_looked_at", r.frames.size()},
           {"frames_with_tags", with_tags},
           {"frames", frames},
-          {"board_tip", {{"x_px", r.board_tip_px.x}, {"y_px", r.board_tip_px.y},
-                         {"source", r.board_tip_source},
-                         {"origin_shift_m", {r.origin_shift_m.x, r.origin_shift_m.y}},
-                         {"track", track}}},
+          {"board_tip",
+           {{"x_px", r.board_tip_px.x},
+            {"y_px", r.board_tip_px.y},
+            {"source", r.board_tip_source},
+            {"origin_shift_m", {r.origin_shift_m.x, r.origin_shift_m.y}},
+            {"track", track}}},
           {"warnings", r.warnings}};
 }
 

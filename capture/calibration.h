@@ -52,7 +52,7 @@ struct CalibrationOptions {
   std::string family = "tag36h11";
   bool water_right = true;  // the plane's +x points to the image's right
   bool moving_camera = false;
-  int frame_step = 1;       // a static camera uses every n-th frame
+  int frame_step = 1;  // a static camera uses every n-th frame
   double ransac_threshold_px = 2.0;
   double max_tag_error_px = 1.0;  // a tag reprojecting worse is inconsistent
   double size_tolerance = 0.02;   // relative: measured vs configured size
@@ -86,9 +86,9 @@ struct TagReport {
   int id = -1;
   long frames_seen = 0;
   double rms_error_px = 0, max_error_px = 0;
-  double measured_size_m = 0;       // from the other tags' homography (0: not measurable)
-  double position_error_m = 0;      // measured minus configured centre, length
-  bool used = false;                // in the final fit
+  double measured_size_m = 0;   // from the other tags' homography (0: not measurable)
+  double position_error_m = 0;  // measured minus configured centre, length
+  bool used = false;            // in the final fit
   bool consistent = true;
   std::string warning;
 };
@@ -138,7 +138,8 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
                             cv::Size image_size);
 
 /// Streams a video, detects tags and calibrates. Memory holds detections only.
-CalibrationResult CalibrateVideo(const std::filesystem::path& video, const VideoOptions& video_options,
+CalibrationResult CalibrateVideo(const std::filesystem::path& video,
+                                 const VideoOptions& video_options,
                                  const CalibrationOptions& options);
 
 /// calibration.json.

@@ -90,10 +90,14 @@ std::optional<VideoFrame> VideoSource::Next() {
     }
     frame.index = next_index_++;
     double pts_s = capture_.get(cv::CAP_PROP_POS_MSEC) / 1000.0;
+    const double nominal_step_s = info_.container_rate_hz > 0 ? 1.0 / info_.container_rate_hz : 1.0;
     if (!std::isfinite(pts_s) || (pts_s <= 0 && frame.index > 0)) {
-      // Some containers give no timestamps; fall back to the nominal rate.
-      pts_s = info_.container_rate_hz > 0 ? frame.index / info_.container_rate_hz : frame.index;
+      // No timestamp: OpenCV reports 0 for the frames a decoder with B-frames
+      // flushes at the end of the stream, and some containers have none.
+      // Step on from the previous frame at the nominal rate.
+      pts_s = frame.index == 0 ? 0.0 : last_pts_s_ + nominal_step_s;
     }
+    last_pts_s_ = pts_s;
     if (options_.frame_rate_hz > 0 && info_.container_rate_hz > 0) {
       pts_s *= info_.container_rate_hz / options_.frame_rate_hz;
     }
@@ -101,9 +105,11 @@ std::optional<VideoFrame> VideoSource::Next() {
     CheckTimestampOrder(info_.path, frame.index, last_time_s_, frame.time_s);
     last_time_s_ = frame.time_s;
     last_good_time_s_ = frame.time_s;
-    if (frame.index < options_.start_frame || frame.time_s < options_.start_s) continue;
+    // Times compare with a nanosecond of slack: 35 / 50 is not exactly 0.7.
+    constexpr double kSlack_s = 1e-9;
+    if (frame.index < options_.start_frame || frame.time_s < options_.start_s - kSlack_s) continue;
     if ((options_.end_frame >= 0 && frame.index >= options_.end_frame) ||
-        frame.time_s > options_.end_s) {
+        frame.time_s > options_.end_s + kSlack_s) {
       ended_ = true;
       break;
     }

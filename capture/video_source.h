@@ -47,9 +47,9 @@ struct VideoInfo {
   std::string path;
   int width = 0, height = 0;
   double container_rate_hz = 0;
-  double rate_hz = 0;            // the rate used (override or container)
+  double rate_hz = 0;              // the rate used (override or container)
   long container_frame_count = 0;  // as stored; may be wrong for broken files
-  std::string codec;             // FourCC
+  std::string codec;               // FourCC
 };
 
 /// A video file, read frame by frame.
@@ -80,6 +80,7 @@ class VideoSource {
   long returned_ = 0;
   double last_time_s_ = -std::numeric_limits<double>::infinity();
   double last_good_time_s_ = 0;
+  double last_pts_s_ = 0;  // container clock, before the rate override
   bool ended_ = false;
   std::string warning_;
 };

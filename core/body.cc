@@ -54,4 +54,39 @@ BodySegment BodySegmentOf(Segment s) {
   return BodySegment::kHeadAndTorso;
 }
 
+SegmentEnds SegmentEndpoints(Segment s) {
+  using L = Landmark;
+  switch (s) {
+    case Segment::kHeadNeck:
+      return {L::kShoulderR, L::kEarR};
+    case Segment::kTrunk:
+      return {L::kHipR, L::kShoulderR};
+    case Segment::kUpperArmR:
+      return {L::kShoulderR, L::kElbowR};
+    case Segment::kUpperArmL:
+      return {L::kShoulderL, L::kElbowL};
+    case Segment::kForearmR:
+      return {L::kElbowR, L::kWristR};
+    case Segment::kForearmL:
+      return {L::kElbowL, L::kWristL};
+    case Segment::kHandR:
+      return {L::kWristR, L::kFingertipR};
+    case Segment::kHandL:
+      return {L::kWristL, L::kFingertipL};
+    case Segment::kThighR:
+      return {L::kHipR, L::kKneeR};
+    case Segment::kThighL:
+      return {L::kHipR, L::kKneeL};
+    case Segment::kShankR:
+      return {L::kKneeR, L::kAnkleR};
+    case Segment::kShankL:
+      return {L::kKneeL, L::kAnkleL};
+    case Segment::kFootR:
+      return {L::kAnkleR, L::kToeR};
+    case Segment::kFootL:
+      return {L::kAnkleL, L::kToeL};
+  }
+  return {L::kHipR, L::kHipR};
+}
+
 }  // namespace divelab

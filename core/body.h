@@ -58,6 +58,14 @@ std::optional<Landmark> LandmarkFromName(std::string_view name);
 std::string_view SegmentName(Segment s);
 std::string_view BodySegmentName(BodySegment s);
 
+/// The landmarks at a segment's two ends, proximal first (the head ends at the
+/// ear, the trunk at the right shoulder: in the sagittal plane both shoulders coincide).
+struct SegmentEnds {
+  Landmark proximal;
+  Landmark distal;
+};
+SegmentEnds SegmentEndpoints(Segment s);
+
 /// Which of the five model segments an anatomical segment belongs to.
 BodySegment BodySegmentOf(Segment s);
 

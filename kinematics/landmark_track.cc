@@ -163,6 +163,10 @@ std::string LandmarkCsvText(const LandmarkTrack& track) {
     header.push_back(base + "_x_m");
     header.push_back(base + "_y_m");
     header.push_back(base + "_conf");
+    if (!track.x_px[l].empty()) {
+      header.push_back(base + "_x_px");
+      header.push_back(base + "_y_px");
+    }
   }
   if (track.has_board()) header.push_back("board_tip_y_m");
   CsvWriter w(header);
@@ -173,6 +177,10 @@ std::string LandmarkCsvText(const LandmarkTrack& track) {
       row.push_back(track.x_m[l][k]);
       row.push_back(track.y_m[l][k]);
       row.push_back(present ? track.confidence[l][k] : kNaN);
+      if (!track.x_px[l].empty()) {
+        row.push_back(track.x_px[l][k]);
+        row.push_back(track.y_px[l][k]);
+      }
     }
     if (track.has_board()) row.push_back(track.board_tip_y_m[k]);
     w.AddRow(row);

@@ -30,6 +30,9 @@ struct LandmarkTrack {
   std::array<std::vector<double>, kLandmarkCount> x_m, y_m, confidence;
   /// Empty when the board tip is not tracked; NaN where a sample is missing.
   std::vector<double> board_tip_y_m;
+  /// Image positions (px), when known (written, not read: the kinematics
+  /// stage works in metres). Empty vectors when unknown.
+  std::array<std::vector<double>, kLandmarkCount> x_px, y_px;
 
   size_t size() const { return time_s.size(); }
   bool has_board() const { return !board_tip_y_m.empty(); }
@@ -44,7 +47,7 @@ LandmarkTrack ParseLandmarkCsv(const std::string& text, const std::string& sourc
 /// Minimum number of frames the kinematics stage accepts.
 inline constexpr size_t kMinimumFrames = 10;
 
-/// The CSV text of a track (the format above; px columns omitted).
+/// The CSV text of a track (the format above; px columns when the track has them).
 std::string LandmarkCsvText(const LandmarkTrack& track);
 
 }  // namespace divelab::kinematics

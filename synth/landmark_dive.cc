@@ -7,6 +7,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "core/atomic_file.h"
@@ -140,6 +141,210 @@ struct TrueBody {
   }
 };
 
+// ---- flight: a position, and the rotation that conserves angular momentum ----
+
+// Joint angles (degrees) of the chain used in flight; every segment's
+// direction is the trunk's plus these (see ChainPose).
+struct Joints {
+  double hip = 0, knee = 0, foot = 0, head = 0;
+  double shoulder_r = 0, elbow_r = 0, wrist_r = 0;
+  double shoulder_l = 0, elbow_l = 0, wrist_l = 0;
+};
+
+double AngleOf(const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
+  const Eigen::Vector2d d = to - from;
+  return std::atan2(d.x(), d.y()) / kDeg;  // from vertical-up, clockwise (toward +x) positive
+}
+
+double Wrap(double deg) {
+  while (deg > 180) deg -= 360;
+  while (deg <= -180) deg += 360;
+  return deg;
+}
+
+// The pose for a trunk direction and joint angles, hip at the origin.
+// thigh = trunk + 180 - hip flexion; shank = thigh + knee flexion;
+// foot = shank - foot angle; upper arm = trunk + 180 - shoulder flexion;
+// forearm = upper arm - elbow flexion; hand = forearm - wrist flexion.
+Pose ChainPose(const Lengths& len, double trunk, const Joints& j) {
+  using L = Landmark;
+  Pose p;
+  p[Index(L::kHipR)] = {0, 0};
+  const double thigh = trunk + 180 - j.hip, shank = thigh + j.knee, foot = shank - j.foot;
+  for (auto [knee, ankle, toe] : {std::array<L, 3>{L::kKneeR, L::kAnkleR, L::kToeR},
+                                  std::array<L, 3>{L::kKneeL, L::kAnkleL, L::kToeL}}) {
+    p[Index(knee)] = p[Index(L::kHipR)] + len.thigh * Dir(thigh);
+    p[Index(ankle)] = p[Index(knee)] + len.shank * Dir(shank);
+    p[Index(toe)] = p[Index(ankle)] + len.foot * Dir(foot);
+  }
+  const Eigen::Vector2d shoulder = len.trunk * Dir(trunk);
+  p[Index(L::kShoulderR)] = shoulder;
+  p[Index(L::kShoulderL)] = shoulder;
+  p[Index(L::kEarR)] = shoulder + len.neck * Dir(trunk + j.head);
+  auto arm = [&](L e, L w, L f, double sh, double el, double wr) {
+    const double ua = trunk + 180 - sh, fa = ua - el, hd = fa - wr;
+    p[Index(e)] = shoulder + len.upper_arm * Dir(ua);
+    p[Index(w)] = p[Index(e)] + len.forearm * Dir(fa);
+    p[Index(f)] = p[Index(w)] + len.hand * Dir(hd);
+  };
+  arm(L::kElbowR, L::kWristR, L::kFingertipR, j.shoulder_r, j.elbow_r, j.wrist_r);
+  arm(L::kElbowL, L::kWristL, L::kFingertipL, j.shoulder_l, j.elbow_l, j.wrist_l);
+  return p;
+}
+
+// The joint angles of a pose (the inverse of ChainPose).
+Joints JointsOf(const Pose& p, double* trunk_out) {
+  using L = Landmark;
+  const double trunk = AngleOf(p[Index(L::kHipR)], p[Index(L::kShoulderR)]);
+  const double thigh = AngleOf(p[Index(L::kHipR)], p[Index(L::kKneeR)]);
+  const double shank = AngleOf(p[Index(L::kKneeR)], p[Index(L::kAnkleR)]);
+  const double foot = AngleOf(p[Index(L::kAnkleR)], p[Index(L::kToeR)]);
+  Joints j;
+  j.hip = Wrap(trunk + 180 - thigh);
+  j.knee = Wrap(shank - thigh);
+  j.foot = Wrap(shank - foot);
+  j.head = Wrap(AngleOf(p[Index(L::kShoulderR)], p[Index(L::kEarR)]) - trunk);
+  auto arm = [&](L s, L e, L w, L f, double& sh, double& el, double& wr) {
+    const double ua = AngleOf(p[Index(s)], p[Index(e)]);
+    const double fa = AngleOf(p[Index(e)], p[Index(w)]);
+    const double hd = AngleOf(p[Index(w)], p[Index(f)]);
+    sh = Wrap(trunk + 180 - ua);
+    el = Wrap(ua - fa);
+    wr = Wrap(fa - hd);
+  };
+  arm(L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, j.shoulder_r, j.elbow_r, j.wrist_r);
+  arm(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, j.shoulder_l, j.elbow_l, j.wrist_l);
+  *trunk_out = trunk;
+  return j;
+}
+
+Joints Target(FlightPosition position, bool head_first) {
+  Joints j;
+  j.foot = 10;  // toes pointed
+  auto arms = [&](double sh, double el) {
+    j.shoulder_r = j.shoulder_l = sh;
+    j.elbow_r = j.elbow_l = el;
+  };
+  switch (position) {
+    case FlightPosition::kPike:
+      j.hip = 140;
+      arms(140, 0);  // reaching along the legs
+      break;
+    case FlightPosition::kTuck:
+      j.hip = 130;
+      j.knee = 135;
+      arms(70, 70);  // hands on the shins
+      break;
+    case FlightPosition::kLayout:
+    case FlightPosition::kHold:
+      arms(head_first ? 175 : 0, 0);
+      break;
+  }
+  return j;
+}
+
+Joints Blend(const Joints& a, const Joints& b, double s) {
+  auto mix = [&](double x, double y) { return x + s * Wrap(y - x); };
+  Joints j;
+  j.hip = mix(a.hip, b.hip);
+  j.knee = mix(a.knee, b.knee);
+  j.foot = mix(a.foot, b.foot);
+  j.head = mix(a.head, b.head);
+  j.shoulder_r = mix(a.shoulder_r, b.shoulder_r);
+  j.elbow_r = mix(a.elbow_r, b.elbow_r);
+  j.wrist_r = mix(a.wrist_r, b.wrist_r);
+  j.shoulder_l = mix(a.shoulder_l, b.shoulder_l);
+  j.elbow_l = mix(a.elbow_l, b.elbow_l);
+  j.wrist_l = mix(a.wrist_l, b.wrist_l);
+  return j;
+}
+
+double SmoothStep(double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  return u * u * u * (10 - 15 * u + 6 * u * u);
+}
+
+// The body after take-off: its shape (joint angles) follows smooth profiles
+// from the take-off pose to the flight position and, from kickout_s, to the
+// entry position; its orientation follows from the angular momentum:
+// H = A(shape) * omega + B(shape, shape rate), so omega = (H - B) / A.
+class FlightMotion {
+ public:
+  FlightMotion(const LandmarkDiveOptions& o, const Lengths& len,
+               const kinematics::SegmentModel& model, const Pose& takeoff_pose)
+      : o_(o), len_(len), model_(model) {
+    start_ = JointsOf(takeoff_pose, &trunk0_);
+    target_ = Target(o.flight_position, o.head_first);
+    entry_ = Target(FlightPosition::kLayout, o.head_first);
+    // Integrate the trunk angle on a fine grid (RK4 on omega(tau), which
+    // does not depend on the angle itself).
+    const double end = o.flight_s + 0.05;
+    const int n = static_cast<int>(std::ceil(end / kStep)) + 1;
+    angle_.resize(static_cast<std::size_t>(n));
+    angle_[0] = trunk0_;
+    for (int i = 1; i < n; ++i) {
+      const double t = (i - 1) * kStep;
+      const double w1 = Omega(t), w2 = Omega(t + kStep / 2), w4 = Omega(t + kStep);
+      angle_[static_cast<std::size_t>(i)] =
+          angle_[static_cast<std::size_t>(i - 1)] + kStep / 6 * (w1 + 4 * w2 + w4) / kDeg;
+    }
+  }
+
+  double TrunkAngle(double tau) const {
+    const double u = std::clamp(tau / kStep, 0.0, static_cast<double>(angle_.size() - 1));
+    const auto i = std::min(static_cast<std::size_t>(u), angle_.size() - 2);
+    return angle_[i] + (u - static_cast<double>(i)) * (angle_[i + 1] - angle_[i]);
+  }
+
+  // Landmarks relative to the CG at tau after take-off.
+  Pose Offsets(double tau) const {
+    Pose p = ChainPose(len_, TrunkAngle(tau), JointsAt(tau));
+    const Eigen::Vector2d cg = Cg(p);
+    for (auto& q : p) q -= cg;
+    return p;
+  }
+
+ private:
+  static constexpr double kStep = 1e-3;
+  const LandmarkDiveOptions& o_;
+  const Lengths& len_;
+  const kinematics::SegmentModel& model_;
+  Joints start_, target_, entry_;
+  double trunk0_ = 0;
+  std::vector<double> angle_;
+
+  Joints JointsAt(double tau) const {
+    const Joints in = Blend(start_, target_, SmoothStep(tau / o_.position_reached_s));
+    if (o_.kickout_s <= 0 || tau <= o_.kickout_s) return in;
+    return Blend(in, entry_, SmoothStep((tau - o_.kickout_s) / 0.15));
+  }
+
+  Eigen::Vector2d Cg(const Pose& p) const {
+    Eigen::Vector2d cg(0, 0);
+    for (int l = 0; l < kLandmarkCount; ++l) cg += model_.cg_weights()(l) * p[l];
+    return cg;
+  }
+
+  // The trunk's angular velocity (rad/s, clockwise) that keeps H constant.
+  double Omega(double tau) const {
+    // Shape with the trunk upright; its rate by central differences.
+    const double h = 1e-4;
+    Pose p0 = ChainPose(len_, 0, JointsAt(tau)), pm = ChainPose(len_, 0, JointsAt(tau - h)),
+         pp = ChainPose(len_, 0, JointsAt(tau + h));
+    const Eigen::Vector2d c0 = Cg(p0), cm = Cg(pm), cp = Cg(pp);
+    std::array<Eigen::Vector2d, kLandmarkCount> pos, vel, turn;
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      pos[l] = p0[l] - c0;
+      vel[l] = ((pp[l] - cp) - (pm[l] - cm)) / (2 * h);
+      turn[l] = {pos[l].y(), -pos[l].x()};  // velocity of a unit clockwise rotation
+    }
+    // H(omega) is linear: H = B + A * omega.
+    const double b = AngularMomentum(model_, pos, vel);
+    const double a = AngularMomentum(model_, pos, turn);
+    return (o_.takeoff_angular_momentum_kg_m2_per_s - b) / a;
+  }
+};
+
 // Box-Muller on mt19937_64: the same numbers on every standard library.
 class Noise {
  public:
@@ -159,6 +364,47 @@ class Noise {
 };
 
 }  // namespace
+
+double AngularMomentum(const kinematics::SegmentModel& model,
+                       const std::array<Eigen::Vector2d, kLandmarkCount>& position,
+                       const std::array<Eigen::Vector2d, kLandmarkCount>& velocity) {
+  Eigen::Vector2d cg(0, 0), cg_v(0, 0);
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    cg += model.cg_weights()(l) * position[l];
+    cg_v += model.cg_weights()(l) * velocity[l];
+  }
+  double h = 0;
+  for (int s = 0; s < kSegmentCount; ++s) {
+    Eigen::Vector2d c(0, 0), v(0, 0);
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      c += model.segment_weights()(s, l) * position[l];
+      v += model.segment_weights()(s, l) * velocity[l];
+    }
+    const double m = model.segment_mass_kg()[s];
+    const Eigen::Vector2d r = c - cg, u = v - cg_v;
+    h += m * (r.y() * u.x() - r.x() * u.y());  // clockwise positive
+    const SegmentEnds ends = SegmentEndpoints(static_cast<Segment>(s));
+    const Eigen::Vector2d d = position[Index(ends.distal)] - position[Index(ends.proximal)];
+    const Eigen::Vector2d dv = velocity[Index(ends.distal)] - velocity[Index(ends.proximal)];
+    const double len2 = d.squaredNorm();
+    if (len2 > 1e-12) {
+      // A thin rod about its own centre: I = m L^2 / 12, omega = (d x d') / L^2.
+      h += m / 12.0 * (d.y() * dv.x() - d.x() * dv.y());
+    }
+  }
+  return h;
+}
+
+kinematics::SegmentModel TrueSegmentModel(const LandmarkDiveOptions& o) {
+  kinematics::SegmentParameters params = kinematics::LoadSegmentParameters(
+      kinematics::AnthropometricTable::kDempster, kinematics::Sex::kMale);
+  const auto table5 = kinematics::BodySegmentFractions(params);
+  for (int s = 0; s < kSegmentCount; ++s) {
+    const int b = Index(BodySegmentOf(static_cast<Segment>(s)));
+    params.mass_fraction[s] *= o.mass_fractions[b] / table5[b];
+  }
+  return kinematics::SegmentModel(params, 0.57, o.body_mass_kg);
+}
 
 void LandmarkDiveOptions::Check() const {
   auto positive = [](double v, const char* key) {
@@ -189,6 +435,15 @@ void LandmarkDiveOptions::Check() const {
   if (landmark_noise_sd_m < 0 || board_noise_sd_m < 0) {
     throw Error("noise must be >= 0", {.key = "noise.landmark_sd_m"});
   }
+  if (!(position_reached_s > 0)) throw Error("must be > 0", {.key = "motion.position_reached_s"});
+  if (kickout_s < 0 || (kickout_s > 0 && kickout_s < position_reached_s)) {
+    throw Error("must be 0 (no opening) or after motion.position_reached_s",
+                {.key = "motion.kickout_s"});
+  }
+  if (flight_position == FlightPosition::kHold && takeoff_angular_momentum_kg_m2_per_s != 0) {
+    throw Error("a rotation needs a flight position (layout, pike or tuck)",
+                {.key = "motion.takeoff_angular_momentum_kg_m2_per_s"});
+  }
 }
 
 LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
@@ -208,6 +463,17 @@ LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
   o.touchdown_vy_m_per_s = m.GetDouble("touchdown_vy_m_per_s", o.touchdown_vy_m_per_s);
   o.hurdle_vx_m_per_s = m.GetDouble("hurdle_vx_m_per_s", o.hurdle_vx_m_per_s);
   o.flight_s = m.GetDouble("flight_s", o.flight_s);
+  const std::string position =
+      m.GetEnum("flight_position", "hold", {"hold", "layout", "pike", "tuck"});
+  o.flight_position = position == "layout" ? FlightPosition::kLayout
+                      : position == "pike" ? FlightPosition::kPike
+                      : position == "tuck" ? FlightPosition::kTuck
+                                           : FlightPosition::kHold;
+  o.position_reached_s = m.GetDouble("position_reached_s", o.position_reached_s);
+  o.kickout_s = m.GetDouble("kickout_s", o.kickout_s);
+  o.head_first = m.GetEnum("entry", "feet", {"feet", "head"}) == "head";
+  o.takeoff_angular_momentum_kg_m2_per_s =
+      m.GetDouble("takeoff_angular_momentum_kg_m2_per_s", o.takeoff_angular_momentum_kg_m2_per_s);
   const auto b = root.Section("board");
   o.board_stiffness_n_per_m = b.GetDouble("stiffness_n_per_m", o.board_stiffness_n_per_m);
   o.board_mass_kg = b.GetDouble("effective_mass_kg", o.board_mass_kg);
@@ -227,15 +493,7 @@ LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
 LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   o.Check();
   // The true body: Dempster's table with the five totals rescaled.
-  kinematics::SegmentParameters params = kinematics::LoadSegmentParameters(
-      kinematics::AnthropometricTable::kDempster, kinematics::Sex::kMale);
-  const auto table5 = kinematics::BodySegmentFractions(params);
-  for (int s = 0; s < kSegmentCount; ++s) {
-    const int b = Index(BodySegmentOf(static_cast<Segment>(s)));
-    params.mass_fraction[s] *= o.mass_fractions[b] / table5[b];
-  }
-  const TrueBody body{LengthsFor(o.height_m),
-                      kinematics::SegmentModel(params, 0.57, o.body_mass_kg), o.body_mass_kg};
+  const TrueBody body{LengthsFor(o.height_m), TrueSegmentModel(o), o.body_mass_kg};
   const double M = o.body_mass_kg, mb = o.board_mass_kg, k = o.board_stiffness_n_per_m;
 
   // Board contact: integrate the board (RK4, fine fixed step) from touchdown
@@ -323,6 +581,11 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   truth.min_contact_force_n = min_force;
   truth.segment_mass_kg = body.model.body_segment_mass_kg();
 
+  std::optional<FlightMotion> flight;
+  if (o.flight_position != FlightPosition::kHold) {
+    flight.emplace(o, body.len, body.model, PoseAt(body.len, rel(t_to)));
+  }
+
   Noise noise(o.seed);
   kinematics::LandmarkTrack& track = dive.track;
   track.source = "synthetic";
@@ -369,8 +632,16 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
       toe = cg - off;
       phase = "flight";
     }
+    Pose world;
+    for (int l = 0; l < kLandmarkCount; ++l) world[l] = toe + pose[l];
+    if (flight && t > t_to) {
+      const Pose offsets = flight->Offsets(t - t_to);
+      for (int l = 0; l < kLandmarkCount; ++l) world[l] = cg + offsets[l];
+    }
+    truth.trunk_angle_deg.push_back(
+        AngleOf(world[Index(Landmark::kHipR)], world[Index(Landmark::kShoulderR)]));
     for (int l = 0; l < kLandmarkCount; ++l) {
-      const Eigen::Vector2d p = toe + pose[l];
+      const Eigen::Vector2d p = world[l];
       track.x_m[l][i] = p.x() + noise.Gaussian(o.landmark_noise_sd_m);
       track.y_m[l][i] = p.y() + noise.Gaussian(o.landmark_noise_sd_m);
     }

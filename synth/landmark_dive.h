@@ -16,11 +16,22 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "core/body.h"
 #include "core/config.h"
 #include "kinematics/landmark_track.h"
+#include "kinematics/segment_model.h"
 
 namespace divelab::synth {
+
+/// The body's shape after take-off.
+enum class FlightPosition {
+  kHold,    // the jump's own joint profiles (the bundled example)
+  kLayout,  // straight
+  kPike,    // bent at the hips, legs straight, arms reaching along the legs
+  kTuck,    // knees to the chest, hands on the shins
+};
 
 struct LandmarkDiveOptions {
   double body_mass_kg = 70.0;
@@ -44,6 +55,17 @@ struct LandmarkDiveOptions {
   double board_noise_sd_m = 0.0;
   uint64_t seed = 1;
   bool track_board_tip = true;
+  /// Flight: the position taken after take-off, when it is reached (s after
+  /// take-off), when the opening for the entry starts (s, 0: never), whether
+  /// the entry is head first (arms overhead) or feet first (arms down), and
+  /// the angular momentum about the CG at take-off (kg m^2/s, positive = a
+  /// forward somersault). In flight the body turns so that the angular
+  /// momentum stays constant while its shape changes.
+  FlightPosition flight_position = FlightPosition::kHold;
+  double position_reached_s = 0.18;
+  double kickout_s = 0.0;
+  bool head_first = false;
+  double takeoff_angular_momentum_kg_m2_per_s = 0.0;
   void Check() const;  // keys: athlete.*, motion.*, board.*, camera.*, noise.*
 };
 
@@ -58,12 +80,25 @@ struct LandmarkDiveTruth {
   // Per sample:
   std::vector<double> cg_x_m, cg_y_m, cg_vy_m_per_s, cg_ay_m_per_s2, board_y_m, board_ay_m_per_s2;
   std::vector<std::string> phase;
+  std::vector<double> trunk_angle_deg;  // from vertical, positive leaning toward +x
 };
 
 struct LandmarkDive {
   kinematics::LandmarkTrack track;
   LandmarkDiveTruth truth;
 };
+
+/// Angular momentum about the CG of a planar body given by its landmarks and
+/// their velocities (kg m^2/s, positive = clockwise in the x-right, y-up view,
+/// i.e. a forward somersault toward +x): segment masses at their centres of
+/// mass plus each segment as a thin rod about its own centre (m L^2 / 12).
+double AngularMomentum(const kinematics::SegmentModel& model,
+                       const std::array<Eigen::Vector2d, kLandmarkCount>& position,
+                       const std::array<Eigen::Vector2d, kLandmarkCount>& velocity);
+
+/// The body model with the options' true segment masses (Dempster's
+/// within-segment distribution).
+kinematics::SegmentModel TrueSegmentModel(const LandmarkDiveOptions& options);
 
 /// Generates the dive. Deterministic for given options (seeded noise).
 LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& options);

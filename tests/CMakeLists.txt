@@ -1,5 +1,7 @@
 include(GoogleTest)
 add_executable(divelab_tests
+  capture/calibration_test.cc
+  capture/video_source_test.cc
   core/config_test.cc
   core/csv_test.cc
   kinematics/smoothing_test.cc
@@ -21,7 +23,7 @@ add_executable(divelab_tests
   e2e/kinematics_cli_test.cc
   e2e/simulate_cli_test.cc
 )
-target_link_libraries(divelab_tests PRIVATE divelab_advise divelab_synth divelab_simulate divelab_kinematics divelab_core
+target_link_libraries(divelab_tests PRIVATE divelab_advise divelab_capture divelab_synth divelab_simulate divelab_kinematics divelab_core
                       nlohmann_json::nlohmann_json
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(divelab_tests PRIVATE

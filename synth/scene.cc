@@ -1,0 +1,558 @@
+#include "synth/scene.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "capture/apriltag.h"
+#include "capture/calibration.h"
+#include "core/atomic_file.h"
+#include "core/csv.h"
+#include "core/error.h"
+
+namespace divelab::synth {
+
+namespace {
+
+using Poly = std::vector<cv::Point2d>;  // plane metres
+constexpr double kPi = std::numbers::pi;
+constexpr double kWaterY_m = -1.0;  // a 1 m springboard
+constexpr double kBoardLength_m = 4.88;
+constexpr double kFulcrumFromTip_m = 2.9;
+constexpr double kBoardThickness_m = 0.06;
+
+// The board's top surface: the tip deflection spread over the overhang like
+// a cantilever under an end load; behind the fulcrum it stays put.
+double BoardShape(double x) {
+  if (x <= -kFulcrumFromTip_m) return 0.0;
+  const double u = (x + kFulcrumFromTip_m) / kFulcrumFromTip_m;
+  return u * u * (3 - u) / 2;
+}
+double BoardSlope(double x) {
+  if (x <= -kFulcrumFromTip_m) return 0.0;
+  const double u = (x + kFulcrumFromTip_m) / kFulcrumFromTip_m;
+  return (6 * u - 3 * u * u) / 2 / kFulcrumFromTip_m;
+}
+
+// Splits long edges so that a distorting lens bends them.
+Poly Densify(const Poly& p, double step_m = 0.02) {
+  Poly out;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const cv::Point2d a = p[i], b = p[(i + 1) % p.size()];
+    const int n = std::max(1, static_cast<int>(std::ceil(cv::norm(b - a) / step_m)));
+    for (int k = 0; k < n; ++k) out.push_back(a + (b - a) * (static_cast<double>(k) / n));
+  }
+  return out;
+}
+
+Poly Capsule(const cv::Point2d& p, const cv::Point2d& q, double width) {
+  const double r = width / 2;
+  cv::Point2d d = q - p;
+  const double len = cv::norm(d);
+  const double a = len > 1e-9 ? std::atan2(d.y, d.x) : 0.0;
+  Poly out;
+  for (int k = 0; k <= 10; ++k) {  // around q
+    const double t = a - kPi / 2 + kPi * k / 10;
+    out.emplace_back(q.x + r * std::cos(t), q.y + r * std::sin(t));
+  }
+  for (int k = 0; k <= 10; ++k) {  // around p
+    const double t = a + kPi / 2 + kPi * k / 10;
+    out.emplace_back(p.x + r * std::cos(t), p.y + r * std::sin(t));
+  }
+  return out;
+}
+
+Poly Circle(const cv::Point2d& c, double r, int n = 28) {
+  Poly out;
+  for (int k = 0; k < n; ++k) {
+    out.emplace_back(c.x + r * std::cos(2 * kPi * k / n), c.y + r * std::sin(2 * kPi * k / n));
+  }
+  return out;
+}
+
+Poly Rect(double x0, double y0, double x1, double y1) {
+  return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+}
+
+class Painter {
+ public:
+  Painter(cv::Mat3b& image, const CameraModel& camera) : image_(image), camera_(camera) {}
+
+  void Fill(const Poly& plane, const cv::Scalar& bgr) {
+    std::vector<cv::Point> px;
+    for (const auto& p : Densify(plane)) {
+      const cv::Point2d q = camera_.Project(p);
+      px.emplace_back(cvRound(q.x * 16), cvRound(q.y * 16));
+    }
+    const std::vector<std::vector<cv::Point>> polys = {px};
+    cv::fillPoly(image_, polys, bgr, cv::LINE_AA, 4);
+  }
+
+  // Draws a tag exactly: every pixel is supersampled 4 x 4 through the
+  // inverse of the camera, so edges are anti-aliased and a distorting lens
+  // bends the tag as it bends everything else.
+  void Tag(const cv::Mat& pattern, int width_at_border, const cv::Point2d& centre, double size_m,
+           double rotation_rad, bool water_right) {
+    const double cell = size_m / width_at_border;
+    const double half = pattern.cols * cell / 2;
+    const double sx = water_right ? 1.0 : -1.0;
+    const double c = std::cos(rotation_rad), s = std::sin(rotation_rad);
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+    for (const auto& corner : Poly{{-half, -half}, {half, -half}, {half, half}, {-half, half}}) {
+      const cv::Point2d p =
+          centre + cv::Point2d(c * corner.x - s * corner.y, s * corner.x + c * corner.y);
+      const cv::Point2d q = camera_.Project(p);
+      x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x),
+      y1 = std::max(y1, q.y);
+    }
+    const int ix0 = std::max(0, static_cast<int>(std::floor(x0)) - 2);
+    const int iy0 = std::max(0, static_cast<int>(std::floor(y0)) - 2);
+    const int ix1 = std::min(image_.cols - 1, static_cast<int>(std::ceil(x1)) + 2);
+    const int iy1 = std::min(image_.rows - 1, static_cast<int>(std::ceil(y1)) + 2);
+    if (ix1 < ix0 || iy1 < iy0) return;
+    constexpr int kSub = 4;
+    std::vector<cv::Point2d> samples;
+    for (int y = iy0; y <= iy1; ++y) {
+      for (int x = ix0; x <= ix1; ++x) {
+        for (int j = 0; j < kSub; ++j) {
+          for (int i = 0; i < kSub; ++i) {
+            samples.emplace_back(x + (i + 0.5) / kSub - 0.5, y + (j + 0.5) / kSub - 0.5);
+          }
+        }
+      }
+    }
+    const auto plane = camera_.Unproject(samples);
+    std::size_t k = 0;
+    for (int y = iy0; y <= iy1; ++y) {
+      for (int x = ix0; x <= ix1; ++x) {
+        int covered = 0;
+        double sum = 0;
+        for (int n = 0; n < kSub * kSub; ++n, ++k) {
+          const cv::Point2d d = plane[k] - centre;
+          const double lx = sx * (c * d.x + s * d.y), ly = -(-s * d.x + c * d.y);
+          const int col = static_cast<int>(std::floor((lx + half) / cell));
+          const int row = static_cast<int>(std::floor((ly + half) / cell));
+          if (col < 0 || row < 0 || col >= pattern.cols || row >= pattern.rows) continue;
+          ++covered;
+          sum += pattern.at<uint8_t>(row, col);
+        }
+        if (covered == 0) continue;
+        const double a = static_cast<double>(covered) / (kSub * kSub);
+        const double v = sum / covered;
+        cv::Vec3b& px = image_(y, x);
+        for (int ch = 0; ch < 3; ++ch) {
+          px[ch] = cv::saturate_cast<uint8_t>((1 - a) * px[ch] + a * v);
+        }
+      }
+    }
+  }
+
+ private:
+  cv::Mat3b& image_;
+  const CameraModel& camera_;
+};
+
+// Linear interpolation of the dive's samples at any time (for motion blur).
+struct DiveAt {
+  const LandmarkDive& dive;
+  std::array<cv::Point2d, kLandmarkCount> landmarks;
+  double board_y = 0;
+  void Set(double t) {
+    const auto& ts = dive.track.time_s;
+    std::size_t i =
+        static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
+    i = std::clamp<std::size_t>(i, 1, ts.size() - 1);
+    const double u = std::clamp((t - ts[i - 1]) / (ts[i] - ts[i - 1]), 0.0, 1.0);
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      landmarks[static_cast<std::size_t>(l)] = {
+          dive.track.x_m[l][i - 1] + u * (dive.track.x_m[l][i] - dive.track.x_m[l][i - 1]),
+          dive.track.y_m[l][i - 1] + u * (dive.track.y_m[l][i] - dive.track.y_m[l][i - 1])};
+    }
+    const auto& b = dive.truth.board_y_m;
+    board_y = b[i - 1] + u * (b[i] - b[i - 1]);
+  }
+};
+
+// The plate under the board is rigid: it turns with the board's slope.
+double BoardTagRotation(const SceneOptions& o, double tip_y) {
+  return std::atan(tip_y * BoardSlope(o.board_tag_x_m));
+}
+cv::Point2d BoardTagCentre(const SceneOptions& o, double tip_y) {
+  const double x = o.board_tag_x_m, a = BoardTagRotation(o, tip_y);
+  return {x + std::sin(a) * o.board_tag_drop_m,
+          tip_y * BoardShape(x) - std::cos(a) * o.board_tag_drop_m};
+}
+
+}  // namespace
+
+void SceneOptions::Check() const {
+  camera.Check();
+  if (codec != "h264" && codec != "mjpg")
+    throw Error("must be h264 or mjpg", {.key = "scene.codec"});
+  if (sensor_noise_sd < 0) throw Error("must be >= 0", {.key = "scene.sensor_noise_sd"});
+  if (exposure_s < 0 || exposure_s > 0.05)
+    throw Error("must be in [0, 0.05] s", {.key = "scene.exposure_s"});
+  if (blur_samples < 1 || blur_samples > 16)
+    throw Error("must be 1..16", {.key = "scene.blur_samples"});
+  if (!(brightness > 0 && brightness <= 1.5))
+    throw Error("must be in (0, 1.5]", {.key = "scene.brightness"});
+  for (const auto& t : tags) {
+    if (!(t.size_m > 0)) throw Error("must be > 0", {.key = "scene.tags.size_m"});
+  }
+}
+
+SceneOptions ReadSceneOptions(const ConfigSection& root) {
+  const ConfigSection v = root.Section("scene");
+  SceneOptions o;
+  auto& c = o.camera;
+  c.width = v.GetInt("width", c.width);
+  c.height = v.GetInt("height", c.height);
+  c.focal_px = v.GetDouble("focal_px", c.focal_px);
+  c.distance_m = v.GetDouble("distance_m", c.distance_m);
+  c.aim_x_m = v.GetDouble("aim_x_m", c.aim_x_m);
+  c.aim_y_m = v.GetDouble("aim_y_m", c.aim_y_m);
+  c.tilt_deg = v.GetDouble("tilt_deg", c.tilt_deg);
+  c.pan_deg = v.GetDouble("pan_deg", c.pan_deg);
+  c.roll_deg = v.GetDouble("roll_deg", c.roll_deg);
+  c.distortion = v.GetDoubleList("distortion", {});
+  c.water_right = v.GetEnum("water_side", "right", {"right", "left"}) == "right";
+  o.codec = v.GetEnum("codec", o.codec, {"h264", "mjpg"});
+  o.sensor_noise_sd = v.GetDouble("sensor_noise_sd", o.sensor_noise_sd);
+  o.exposure_s = v.GetDouble("exposure_s", o.exposure_s);
+  o.blur_samples = v.GetInt("blur_samples", o.blur_samples);
+  o.brightness = v.GetDouble("brightness", o.brightness);
+  o.markers = v.GetBool("markers", o.markers);
+  o.bystander = v.GetBool("bystander", o.bystander);
+  o.occluder = v.GetBool("occluder", o.occluder);
+  o.seed = static_cast<uint64_t>(v.GetInt("seed", static_cast<int>(o.seed)));
+  const ConfigSection t = v.Section("tags");
+  o.family = t.GetString("family", o.family);
+  const double pole_x = t.GetDouble("pole_x_m", 1.6);
+  const double size = t.GetDouble("size_m", 0.15);
+  const auto ids = t.GetDoubleList("ids", {0, 1, 2, 3});
+  const auto heights = t.GetDoubleList("heights_m", {-0.5, 0.0, 0.5, 1.0});
+  if (ids.size() != heights.size()) {
+    throw Error("needs as many heights as ids", {.key = "scene.tags.heights_m"});
+  }
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    o.tags.push_back({static_cast<int>(ids[i]), size, pole_x, heights[i]});
+  }
+  const auto extra = t.GetRows("extra", 4);  // [id, size_m, x_m, y_m]
+  for (const auto& row : extra)
+    o.tags.push_back({static_cast<int>(row[0]), row[1], row[2], row[3]});
+  o.board_tag = t.GetBool("board_tag", o.board_tag);
+  o.board_tag_id = t.GetInt("board_tag_id", o.board_tag_id);
+  o.board_tag_size_m = t.GetDouble("board_tag_size_m", o.board_tag_size_m);
+  o.Check();
+  return o;
+}
+
+SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const LandmarkDiveOptions& motion,
+                       const std::filesystem::path& video_path) {
+  o.Check();
+  if (motion.time_jitter_s != 0) {
+    throw Error("a rendered video has evenly spaced frames", {.key = "camera.time_jitter_s"},
+                "set camera.time_jitter_s to 0 for a scene");
+  }
+  const CameraModel camera(o.camera);
+  const capture::TagFamily family(o.family);
+  const int width = o.camera.width, height = o.camera.height;
+  const double fps = motion.sample_rate_hz;
+
+  // The static background, drawn once.
+  cv::Mat3b background(height, width);
+  for (int y = 0; y < height; ++y) {
+    const double u = static_cast<double>(y) / height;
+    background.row(y).setTo(cv::Vec3b(static_cast<uint8_t>(200 - 40 * u),
+                                      static_cast<uint8_t>(195 - 30 * u),
+                                      static_cast<uint8_t>(185 - 25 * u)));
+  }
+  {
+    cv::Mat noise(height, width, CV_8UC3);
+    cv::RNG rng(o.seed);
+    rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(6));
+    cv::GaussianBlur(noise, noise, cv::Size(0, 0), 1.5);
+    cv::Mat3b textured;
+    cv::add(background, noise, textured);
+    background = textured;
+    Painter p(background, camera);
+    p.Fill(Rect(-30, kWaterY_m - 8, 30, kWaterY_m), cv::Scalar(150, 110, 40));  // water
+    for (int k = 0; k < 6; ++k) {
+      const double y = kWaterY_m - 0.15 - 0.35 * k;
+      p.Fill(Rect(-30, y - 0.02, 30, y), cv::Scalar(170, 130, 60));
+    }
+    p.Fill(Rect(-30, kWaterY_m - 0.02, 30, kWaterY_m + 0.02),
+           cv::Scalar(210, 200, 190));  // deck edge
+    p.Fill(Rect(-kBoardLength_m - 1.5, kWaterY_m, -kBoardLength_m + 0.8, -0.35),
+           cv::Scalar(120, 125, 130));  // stand
+    p.Fill({{-kFulcrumFromTip_m - 0.25, kWaterY_m},
+            {-kFulcrumFromTip_m + 0.25, kWaterY_m},
+            {-kFulcrumFromTip_m + 0.05, -kBoardThickness_m},
+            {-kFulcrumFromTip_m - 0.05, -kBoardThickness_m}},
+           cv::Scalar(90, 95, 100));  // fulcrum
+    if (!o.tags.empty()) {
+      const double pole_x = o.tags.front().x_m;
+      p.Fill(Rect(pole_x - 0.03, kWaterY_m, pole_x + 0.03, 2.4), cv::Scalar(60, 60, 60));
+    }
+    for (const auto& t : o.tags) {
+      p.Tag(family.Pattern(t.id), family.width_at_border(), {t.x_m, t.y_m}, t.size_m, 0.0,
+            o.camera.water_right);
+    }
+    if (o.occluder && o.tags.size() > 1) {
+      // A towel hung over the right part of the second tag.
+      const auto& t = o.tags[1];
+      p.Fill(Rect(t.x_m + 0.1 * t.size_m, t.y_m - 0.7 * t.size_m, t.x_m + 0.9 * t.size_m,
+                  t.y_m + 0.75 * t.size_m),
+             cv::Scalar(70, 140, 190));
+    }
+  }
+
+  SceneTruth truth;
+  truth.plane_to_pixel = camera.plane_to_pixel();
+  truth.scale_m_per_px = camera.ScaleAtCentre();
+  for (const auto& t : o.tags) truth.tags.push_back({t.id, {}});
+  if (o.board_tag) truth.tags.push_back({o.board_tag_id, {}});
+
+  const int fourcc = o.codec == "h264" ? cv::VideoWriter::fourcc('a', 'v', 'c', '1')
+                                       : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
+  const auto tmp = video_path.string() + ".tmp" + video_path.extension().string();
+  // A failed render leaves no half-written video behind.
+  struct RemoveOnFailure {
+    std::string path;
+    bool done = false;
+    ~RemoveOnFailure() {
+      if (!done) std::filesystem::remove(path);
+    }
+  } guard{tmp};
+  EnsureDirectory(video_path.parent_path());
+  cv::VideoWriter writer(tmp, cv::CAP_FFMPEG, fourcc, fps, cv::Size(width, height));
+  if (!writer.isOpened()) {
+    throw Error(fmt::format("cannot write a {} video", o.codec), {.file = video_path.string()},
+                "check that OpenCV was built with FFmpeg (libopencv-videoio)");
+  }
+  const cv::Mat board_pattern = o.board_tag ? family.Pattern(o.board_tag_id) : cv::Mat();
+  const cv::Scalar skin(120, 160, 210), skin_far(90, 125, 170), suit(110, 45, 30),
+      suit_far(85, 35, 25);
+  DiveAt at{dive, {}, 0};
+  auto& track = dive.track;
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    track.x_px[l].assign(track.size(), 0.0);
+    track.y_px[l].assign(track.size(), 0.0);
+  }
+  cv::Mat3f accumulator(height, width);
+  cv::Mat3b frame(height, width);
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    const double t = track.time_s[i];
+    accumulator.setTo(cv::Scalar::all(0));
+    const int samples = o.exposure_s > 0 ? o.blur_samples : 1;
+    for (int k = 0; k < samples; ++k) {
+      const double ts = samples == 1 ? t : t + o.exposure_s * ((k + 0.5) / samples - 0.5);
+      at.Set(ts);
+      background.copyTo(frame);
+      Painter p(frame, camera);
+      if (o.bystander) {
+        // Someone walking along the deck behind the board, from the water side.
+        const double bx = 3.5 - 1.3 * (ts - track.time_s.front());
+        const double phase = 2 * kPi * 1.8 * ts;
+        const cv::Point2d hip(bx, kWaterY_m + 0.85), neck(bx, kWaterY_m + 1.45);
+        const cv::Scalar grey(95, 100, 110);
+        for (double side : {-1.0, 1.0}) {
+          const cv::Point2d foot(bx + side * 0.25 * std::sin(phase), kWaterY_m + 0.03);
+          p.Fill(Capsule(hip, foot, 0.13), grey);
+        }
+        p.Fill(Capsule(hip, neck, 0.3), cv::Scalar(60, 90, 140));
+        p.Fill(Circle({bx, kWaterY_m + 1.6}, 0.1), grey);
+      }
+      // The board, deflected, and the plate with its tag under the tip.
+      Poly board;
+      for (int s = 0; s <= 40; ++s) {
+        const double x = -kBoardLength_m + kBoardLength_m * s / 40.0;
+        board.emplace_back(x, at.board_y * BoardShape(x));
+      }
+      for (int s = 40; s >= 0; --s) {
+        const double x = -kBoardLength_m + kBoardLength_m * s / 40.0;
+        board.emplace_back(x, at.board_y * BoardShape(x) - kBoardThickness_m);
+      }
+      p.Fill(board, cv::Scalar(225, 235, 240));
+      if (o.board_tag) {
+        const cv::Point2d c = BoardTagCentre(o, at.board_y);
+        const double rot = BoardTagRotation(o, at.board_y);
+        const double half = o.board_tag_size_m * 0.65;
+        Poly plate = {{-half, -half}, {half, -half}, {half, half + 0.05}, {-half, half + 0.05}};
+        for (auto& q : plate) {
+          q = c + cv::Point2d(std::cos(rot) * q.x - std::sin(rot) * q.y,
+                              std::sin(rot) * q.x + std::cos(rot) * q.y);
+        }
+        p.Fill(plate, cv::Scalar(245, 245, 245));
+        p.Tag(board_pattern, family.width_at_border(), c, o.board_tag_size_m, rot,
+              o.camera.water_right);
+      }
+      // The diver: far limbs, trunk and head, near limbs.
+      using L = Landmark;
+      auto P = [&](L l) { return at.landmarks[static_cast<std::size_t>(Index(l))]; };
+      auto limbs = [&](L hip_or_shoulder, L knee, L ankle, L toe, const cv::Scalar& colour,
+                       std::array<double, 3> widths) {
+        p.Fill(Capsule(P(hip_or_shoulder), P(knee), widths[0]), colour);
+        p.Fill(Capsule(P(knee), P(ankle), widths[1]), colour);
+        p.Fill(Capsule(P(ankle), P(toe), widths[2]), colour);
+      };
+      limbs(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, skin_far, {0.09, 0.075, 0.055});
+      limbs(L::kHipR, L::kKneeL, L::kAnkleL, L::kToeL, skin_far, {0.16, 0.11, 0.07});
+      p.Fill(Capsule(P(L::kHipR), P(L::kKneeL) * 0.3 + P(L::kHipR) * 0.7, 0.17), suit_far);
+      p.Fill(Capsule(P(L::kHipR), P(L::kShoulderR), 0.30), suit);
+      p.Fill(Capsule(P(L::kShoulderR), P(L::kEarR), 0.10), skin);
+      p.Fill(Circle(P(L::kEarR), 0.11), skin);
+      limbs(L::kHipR, L::kKneeR, L::kAnkleR, L::kToeR, skin, {0.16, 0.11, 0.07});
+      p.Fill(Capsule(P(L::kHipR), P(L::kKneeR) * 0.3 + P(L::kHipR) * 0.7, 0.17), suit);
+      limbs(L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, skin, {0.09, 0.075, 0.055});
+      if (o.markers) {
+        for (int l = 0; l < kLandmarkCount; ++l) {
+          cv::Mat hsv(1, 1, CV_8UC3,
+                      cv::Scalar(static_cast<uint8_t>(l * 180 / kLandmarkCount), 255, 255));
+          cv::Mat bgr;
+          cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+          const cv::Vec3b c = bgr.at<cv::Vec3b>(0, 0);
+          p.Fill(Circle(at.landmarks[static_cast<std::size_t>(l)], 0.022, 16),
+                 cv::Scalar(c[0], c[1], c[2]));
+        }
+      }
+      cv::accumulate(frame, accumulator);
+    }
+    cv::Mat3f image = accumulator * (o.brightness / samples);
+    if (o.sensor_noise_sd > 0) {
+      cv::Mat3f noise(height, width);
+      cv::RNG rng(o.seed * 1000003ULL + i);
+      rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(o.sensor_noise_sd));
+      image += noise;
+    }
+    image.convertTo(frame, CV_8UC3);
+    writer.write(frame);
+
+    // Ground truth of this frame.
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const cv::Point2d q = camera.Project({track.x_m[l][i], track.y_m[l][i]});
+      track.x_px[l][i] = q.x;
+      track.y_px[l][i] = q.y;
+    }
+    for (std::size_t k = 0; k < o.tags.size(); ++k) {
+      const auto corners = capture::TargetCorners({o.tags[k].x_m, o.tags[k].y_m}, o.tags[k].size_m,
+                                                  0.0, o.camera.water_right);
+      std::array<cv::Point2d, 4> px;
+      for (std::size_t c = 0; c < 4; ++c) px[c] = camera.Project(corners[c]);
+      truth.tags[k].corners_px.push_back(px);
+    }
+    if (o.board_tag) {
+      const double board_y = dive.truth.board_y_m[i];
+      const cv::Point2d c = BoardTagCentre(o, board_y);
+      truth.board_tag_centre_m.push_back(c);
+      const double rot = BoardTagRotation(o, board_y) * 180 / kPi;
+      const auto corners = capture::TargetCorners(c, o.board_tag_size_m, rot, o.camera.water_right);
+      std::array<cv::Point2d, 4> px;
+      for (std::size_t q = 0; q < 4; ++q) px[q] = camera.Project(corners[q]);
+      truth.tags.back().corners_px.push_back(px);
+    }
+  }
+  writer.release();
+  std::filesystem::rename(tmp, video_path);
+  guard.done = true;
+  return truth;
+}
+
+void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
+                     const LandmarkDiveOptions& motion, const SceneOptions& scene,
+                     const SceneTruth& truth, const std::string& effective_config_yaml) {
+  const CameraModel camera(scene.camera);
+  const kinematics::SegmentModel model = TrueSegmentModel(motion);
+  // The five model segments and the CG per frame.
+  std::vector<std::string> header = {"frame", "time_s", "phase"};
+  for (int b = 0; b < kBodySegmentCount; ++b) {
+    const std::string n(BodySegmentName(static_cast<BodySegment>(b)));
+    for (const char* s : {"_x_m", "_y_m", "_x_px", "_y_px"}) header.push_back(n + s);
+  }
+  for (const char* s :
+       {"cg_x_m", "cg_y_m", "cg_x_px", "cg_y_px", "trunk_angle_deg", "board_tip_y_m"}) {
+    header.push_back(s);
+  }
+  CsvWriter w(header);
+  const auto& track = dive.track;
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    std::vector<std::string> row = {std::to_string(track.frame[i]), FormatNumber(track.time_s[i]),
+                                    dive.truth.phase[i]};
+    auto add_point = [&](const Eigen::Vector2d& m) {
+      const cv::Point2d px = camera.Project({m.x(), m.y()});
+      for (double v : {m.x(), m.y(), px.x, px.y}) row.push_back(FormatNumber(v));
+    };
+    Eigen::Matrix<double, kLandmarkCount, 2> lm;
+    for (int l = 0; l < kLandmarkCount; ++l) lm.row(l) << track.x_m[l][i], track.y_m[l][i];
+    for (int b = 0; b < kBodySegmentCount; ++b)
+      add_point((model.body_segment_weights().row(b) * lm).transpose());
+    add_point((model.cg_weights() * lm).transpose());
+    row.push_back(FormatNumber(dive.truth.trunk_angle_deg[i]));
+    row.push_back(FormatNumber(dive.truth.board_y_m[i]));
+    w.AddCells(row);
+  }
+  nlohmann::ordered_json tags = nlohmann::ordered_json::array();
+  for (const auto& t : scene.tags)
+    tags.push_back({{"id", t.id}, {"size_m", t.size_m}, {"x_m", t.x_m}, {"y_m", t.y_m}});
+  nlohmann::ordered_json h = nlohmann::ordered_json::array();
+  for (int r = 0; r < 3; ++r)
+    h.push_back(
+        {truth.plane_to_pixel(r, 0), truth.plane_to_pixel(r, 1), truth.plane_to_pixel(r, 2)});
+  const auto& dt = dive.truth;
+  nlohmann::ordered_json json = {
+      {"events_s",
+       {{"touchdown", dt.touchdown_s},
+        {"max_depression", dt.max_depression_s},
+        {"takeoff", dt.takeoff_s}}},
+      {"takeoff_cg_y_m", dt.takeoff_cg_y_m},
+      {"takeoff_cg_vy_m_per_s", dt.takeoff_cg_vy_m_per_s},
+      {"apex_height_m", dt.apex_height_m},
+      {"takeoff_angular_momentum_kg_m2_per_s", motion.takeoff_angular_momentum_kg_m2_per_s},
+      {"camera",
+       {{"width", scene.camera.width},
+        {"height", scene.camera.height},
+        {"focal_px", scene.camera.focal_px},
+        {"distortion", scene.camera.distortion},
+        {"plane_to_undistorted_pixel", h},
+        {"scale_m_per_px_at_centre", truth.scale_m_per_px}}},
+      {"tags", tags},
+      {"frame_rate_hz", motion.sample_rate_hz},
+      {"frames", track.size()}};
+  // A calibration section for the drawn tags, ready for `divelab calibrate`.
+  std::string calib = fmt::format(
+      "# calibration for the tags drawn in this scene (divelab synth)\ncalibration:\n  family: "
+      "{}\n  "
+      "water_side: {}\n  tags:\n",
+      scene.family, scene.camera.water_right ? "right" : "left");
+  for (const auto& t : scene.tags) {
+    calib += fmt::format("    - {{id: {}, size_m: {}, x_m: {}, y_m: {}}}\n", t.id, t.size_m, t.x_m,
+                         t.y_m);
+  }
+  if (scene.board_tag) {
+    calib += fmt::format("  board_tags:\n    - {{id: {}, size_m: {}, tip_offset_m: [{}, {}]}}\n",
+                         scene.board_tag_id, scene.board_tag_size_m, -scene.board_tag_x_m,
+                         scene.board_tag_drop_m);
+  }
+  if (!scene.camera.distortion.empty()) {
+    calib +=
+        fmt::format("  intrinsics: {{fx: {}, fy: {}, cx: {}, cy: {}, distortion: [{}]}}\n",
+                    scene.camera.focal_px, scene.camera.focal_px, (scene.camera.width - 1) / 2.0,
+                    (scene.camera.height - 1) / 2.0, fmt::join(scene.camera.distortion, ", "));
+  }
+  EnsureDirectory(dir);
+  WriteFileAtomically(dir / "landmarks.csv",
+                      "# synthetic scene made by `divelab synth` (see README)\n" +
+                          kinematics::LandmarkCsvText(track));
+  WriteFileAtomically(dir / "segments.csv", w.text());
+  WriteFileAtomically(dir / "truth.json", json.dump(2) + "\n");
+  WriteFileAtomically(dir / "calibration.yaml", calib);
+  WriteFileAtomically(dir / "run.yaml",
+                      "# effective configuration of this run\n" + effective_config_yaml);
+}
+
+}  // namespace divelab::synth

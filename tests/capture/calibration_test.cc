@@ -1,0 +1,255 @@
+// AprilTag calibration on rendered scenes with known cameras.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <numeric>
+
+#include "capture/calibration.h"
+#include "core/error.h"
+#include "scene_support.h"
+#include "synth/camera.h"
+
+namespace divelab::capture {
+namespace {
+
+using testing::CalibrationFor;
+using testing::Render;
+using testing::RenderedScene;
+
+class CalibrationOnScenes : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const auto root =
+        std::filesystem::temp_directory_path() / ("divelab_cal_" + std::to_string(::getpid()));
+    plain_ = new RenderedScene(Render(root / "plain"));
+    // Full HD for the lens test: libapriltag fits straight lines to the tag
+    // edges, which the lens bends; at 960 px that biases the corners of the
+    // outer tags by ~0.2 px, about 2 mm at 9 mm per pixel.
+    std::string hd = testing::kSmallScene;
+    hd.replace(hd.find("width: 960"), 10, "width: 1920");
+    hd.replace(hd.find("height: 540"), 11, "height: 1080");
+    hd.replace(hd.find("focal_px: 1100"), 14, "focal_px: 2200");
+    distorted_ = new RenderedScene(
+        Render(root / "distorted", hd, "  distortion: [-0.12, 0.05, 0.0, 0.0]\n"));
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(plain_->video.parent_path().parent_path());
+    delete plain_;
+    delete distorted_;
+  }
+  static RenderedScene* plain_;
+  static RenderedScene* distorted_;
+
+  // How far the calibration puts each tag corner from where it is: the
+  // detected corners mapped to the plane, averaged over the frames, against
+  // the configured corners (metres; the worst corner of all tags).
+  static double MaxTagPositionError_m(const CalibrationResult& r, const RenderedScene& s,
+                                      const CalibrationOptions& o) {
+    const TagFamily family(o.family);
+    const TagDetector detector(family, o.detector);
+    VideoSource video(s.video, {});
+    std::map<int, std::array<cv::Point2d, 4>> sum;
+    std::map<int, int> count;
+    while (auto f = video.Next()) {
+      for (const auto& d : detector.Detect(f->image)) {
+        for (std::size_t c = 0; c < 4; ++c) sum[d.id][c] += r.PixelToPlane(d.corners[c]);
+        ++count[d.id];
+      }
+    }
+    double worst = 0;
+    for (const auto& t : o.tags) {
+      if (count[t.id] == 0) continue;
+      const auto plane = TargetCorners(t.centre_m, t.size_m, 0, true);
+      for (std::size_t c = 0; c < 4; ++c) {
+        worst = std::max(worst, cv::norm(sum[t.id][c] * (1.0 / count[t.id]) - plane[c]));
+      }
+    }
+    return worst;
+  }
+
+  // The largest mapping error at points spread over the picture (metres).
+  static double MaxMappingError_m(const CalibrationResult& r, const RenderedScene& s) {
+    const synth::CameraModel camera(s.scene.camera);
+    double worst = 0;
+    for (const cv::Point2d m : {cv::Point2d(0, 0), cv::Point2d(-3, 2), cv::Point2d(2, -0.8),
+                                cv::Point2d(-3.5, -1.0), cv::Point2d(2.5, 2.8)}) {
+      worst = std::max(worst, cv::norm(r.PixelToPlane(camera.Project(m)) - m));
+    }
+    return worst;
+  }
+};
+RenderedScene* CalibrationOnScenes::plain_ = nullptr;
+RenderedScene* CalibrationOnScenes::distorted_ = nullptr;
+
+TEST_F(CalibrationOnScenes, RecoversScalePositionsAndReprojectsUnderHalfAPixel) {
+  const auto o = CalibrationFor(*plain_);
+  const auto r = CalibrateVideo(plain_->video, {}, o);
+  EXPECT_NEAR(r.scale_m_per_px / plain_->truth.scale_m_per_px - 1, 0.0, 0.003);
+  EXPECT_LT(r.rms_error_px, 0.5);
+  EXPECT_LT(MaxTagPositionError_m(r, *plain_, o), 0.002);
+  for (const auto& t : r.tag_reports) {
+    EXPECT_TRUE(t.consistent) << t.warning;
+    EXPECT_EQ(t.frames_seen, static_cast<long>(plain_->dive.track.size())) << t.id;
+  }
+  EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+  // The mapping agrees with the true camera over the whole picture (a few
+  // millimetres at 9 mm per pixel, far from the tags).
+  EXPECT_LT(MaxMappingError_m(r, *plain_), 0.006);
+}
+
+TEST_F(CalibrationOnScenes, DetectedCornersSitOnTheTrueCorners) {
+  // Pixel conventions agree: the detector's corners match the projected
+  // corners of the rendered tags (OpenCV convention, centres at integers).
+  const TagFamily family("tag36h11");
+  const TagDetector detector(family, {});
+  VideoSource video(plain_->video, {});
+  const auto frame = video.Next();
+  ASSERT_TRUE(frame);
+  cv::Point2d mean(0, 0);
+  int n = 0;
+  for (const auto& d : detector.Detect(frame->image)) {
+    for (const auto& t : plain_->truth.tags) {
+      if (t.id != d.id) continue;
+      for (std::size_t c = 0; c < 4; ++c) {
+        const cv::Point2d e = d.corners[c] - t.corners_px[0][c];
+        EXPECT_LT(cv::norm(e), 0.35) << "tag " << t.id << " corner " << c;
+        mean += e;
+        ++n;
+      }
+    }
+  }
+  ASSERT_GE(n, 20);
+  mean *= 1.0 / n;
+  EXPECT_LT(std::abs(mean.x), 0.1);
+  EXPECT_LT(std::abs(mean.y), 0.1);
+}
+
+TEST_F(CalibrationOnScenes, WithLensDistortionTheSameAfterUndistortion) {
+  const auto with = CalibrateVideo(distorted_->video, {}, CalibrationFor(*distorted_, true));
+  EXPECT_NEAR(with.scale_m_per_px / distorted_->truth.scale_m_per_px - 1, 0.0, 0.003);
+  EXPECT_LT(with.rms_error_px, 0.5);
+  EXPECT_LT(MaxTagPositionError_m(with, *distorted_, CalibrationFor(*distorted_, true)), 0.002);
+  EXPECT_LT(MaxMappingError_m(with, *distorted_), 0.006);
+  // Without the lens model the homography absorbs some of the distortion
+  // near the tags, but the mapping away from them is centimetres off.
+  const auto without = CalibrateVideo(distorted_->video, {}, CalibrationFor(*distorted_, false));
+  EXPECT_GT(without.rms_error_px, with.rms_error_px);
+  EXPECT_GT(MaxMappingError_m(without, *distorted_), 4 * MaxMappingError_m(with, *distorted_));
+}
+
+TEST_F(CalibrationOnScenes, TracksTheBoardTipFromTheBoardTag) {
+  const auto r = CalibrateVideo(plain_->video, {}, CalibrationFor(*plain_));
+  ASSERT_GT(r.board_tip_track.size(), plain_->dive.track.size() / 2);
+  double worst = 0;
+  for (const auto& s : r.board_tip_track) {
+    const double truth = plain_->dive.truth.board_y_m[static_cast<std::size_t>(s.frame)];
+    worst = std::max(worst, std::abs(s.tip_m.y - truth));
+    EXPECT_LT(std::abs(s.tip_m.x), 0.01) << s.frame;
+  }
+  EXPECT_LT(worst, 0.004);  // the board moves up to half a metre
+}
+
+TEST_F(CalibrationOnScenes, FramesWithoutTagsDoNotBreakAStaticCalibration) {
+  const auto o = CalibrationFor(*plain_);
+  const TagFamily family(o.family);
+  const TagDetector detector(family, o.detector);
+  std::vector<FrameTags> frames;
+  VideoSource video(plain_->video, {});
+  while (auto f = video.Next()) {
+    frames.push_back({f->index, f->time_s, detector.Detect(f->image)});
+    frames.push_back({f->index + 1000, f->time_s, {}});  // e.g. a splash or a bystander
+  }
+  const auto r = Calibrate(o, frames, {960, 540});
+  EXPECT_NEAR(r.scale_m_per_px / plain_->truth.scale_m_per_px - 1, 0.0, 0.003);
+  EXPECT_LT(r.rms_error_px, 0.5);
+  const long without_tags =
+      std::count_if(r.frames.begin(), r.frames.end(), [](const auto& f) { return f.tags == 0; });
+  EXPECT_EQ(without_tags, static_cast<long>(plain_->dive.track.size()));
+}
+
+TEST_F(CalibrationOnScenes, AWrongTagSizeIsReportedAsInconsistent) {
+  auto o = CalibrationFor(*plain_);
+  o.tags[2].size_m = 0.25;  // printed at 0.30 m
+  const auto r = CalibrateVideo(plain_->video, {}, o);
+  const auto& rep = r.tag_reports[2];
+  EXPECT_FALSE(rep.consistent);
+  EXPECT_FALSE(rep.used);
+  EXPECT_NEAR(rep.measured_size_m, 0.30, 0.003);
+  EXPECT_NE(rep.warning.find("configured as 0.2500 m"), std::string::npos) << rep.warning;
+  // The other tags still calibrate the camera.
+  EXPECT_NEAR(r.scale_m_per_px / plain_->truth.scale_m_per_px - 1, 0.0, 0.003);
+  for (std::size_t i = 0; i < r.tag_reports.size(); ++i) {
+    if (i != 2) {
+      EXPECT_TRUE(r.tag_reports[i].consistent) << r.tag_reports[i].warning;
+    }
+  }
+}
+
+TEST_F(CalibrationOnScenes, AWrongIdIsReported) {
+  auto o = CalibrationFor(*plain_);
+  o.tags[1].id = 9;  // tag 1 is what is on the pole
+  const auto r = CalibrateVideo(plain_->video, {}, o);
+  EXPECT_EQ(r.unexpected_ids, std::vector<int>{1});
+  EXPECT_EQ(r.never_seen, std::vector<int>{9});
+  const std::string all = std::accumulate(r.warnings.begin(), r.warnings.end(), std::string());
+  EXPECT_NE(all.find("tag 1 is seen but not configured"), std::string::npos) << all;
+}
+
+TEST_F(CalibrationOnScenes, NoTagFoundNamesTheExpectedAndSeenIds) {
+  auto o = CalibrationFor(*plain_);
+  for (auto& t : o.tags) t.id += 100;
+  try {
+    CalibrateVideo(plain_->video, {}, o);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("expected ids 100, 101, 102, 103, 105"), std::string::npos) << m;
+    EXPECT_NE(m.find("seen ids 0, 1, 2, 3, 5"), std::string::npos) << m;
+  }
+}
+
+TEST_F(CalibrationOnScenes, AMovingCameraNeedsTwoTagsPerFrame) {
+  auto o = CalibrationFor(*plain_);
+  o.moving_camera = true;
+  const auto r = CalibrateVideo(plain_->video, {}, o);
+  ASSERT_FALSE(r.frames.empty());
+  for (const auto& f : r.frames) {
+    ASSERT_TRUE(f.calibrated) << f.frame;
+    const cv::Point2d px = r.PlaneToPixel({0.5, 0.5});
+    EXPECT_LT(cv::norm(r.PixelToPlane(px, f.frame) - cv::Point2d(0.5, 0.5)), 0.005);
+  }
+  o.tags.resize(1);
+  try {
+    CalibrateVideo(plain_->video, {}, o);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("2 needed"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CalibrationOptionsRead, BadValuesNameTheirKey) {
+  auto read = [](const std::string& yaml) -> std::string {
+    auto c = Config::FromString(yaml, "c.yaml");
+    try {
+      ReadOptions(*c, [](const ConfigSection& root) { return ReadCalibrationOptions(root); });
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(read("calibration:\n  family: tag99\n").find("unknown AprilTag family"),
+            std::string::npos);
+  EXPECT_NE(
+      read("calibration:\n  tags:\n    - {id: 1, size_m: 0}\n").find("calibration.tags.0.size_m"),
+      std::string::npos);
+  EXPECT_NE(read("calibration:\n  tags:\n    - {id: 1, size_m: 0.1}\n    - {id: 1, size_m: 0.1}\n")
+                .find("listed twice"),
+            std::string::npos);
+  EXPECT_NE(
+      read("calibration:\n  intrinsics: {fx: 900, distortion: [0.1]}\n").find("4 or 5 values"),
+      std::string::npos);
+}
+
+}  // namespace
+}  // namespace divelab::capture
