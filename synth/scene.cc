@@ -295,6 +295,12 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
             {-kFulcrumFromTip_m + 0.05, -kBoardThickness_m},
             {-kFulcrumFromTip_m - 0.05, -kBoardThickness_m}},
            cv::Scalar(90, 95, 100));  // fulcrum
+  }
+  // The pole, its tags and the towel stand in the plane of the dive, in front
+  // of anyone walking behind: drawn once into a layer laid over each frame.
+  cv::Mat3b foreground = background.clone();
+  {
+    Painter p(foreground, camera);
     if (!o.tags.empty()) {
       const double pole_x = o.tags.front().x_m;
       p.Fill(Rect(pole_x - 0.03, kWaterY_m, pole_x + 0.03, 2.4), cv::Scalar(60, 60, 60));
@@ -310,6 +316,13 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
                   t.y_m + 0.75 * t.size_m),
              cv::Scalar(70, 140, 190));
     }
+  }
+  cv::Mat foreground_mask;
+  {
+    cv::Mat diff;
+    cv::absdiff(foreground, background, diff);
+    cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+    foreground_mask = diff > 0;
   }
 
   SceneTruth truth;
@@ -368,6 +381,7 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
         p.Fill(Capsule(hip, neck, 0.3), cv::Scalar(60, 90, 140));
         p.Fill(Circle({bx, kWaterY_m + 1.6}, 0.1), grey);
       }
+      foreground.copyTo(frame, foreground_mask);
       // The board, deflected, and the plate with its tag under the tip.
       Poly board;
       for (int s = 0; s <= 40; ++s) {

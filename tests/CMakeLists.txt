@@ -15,11 +15,13 @@ add_executable(divelab_tests
   simulate/diver_board_test.cc
   simulate/optimise_test.cc
   synth/landmark_dive_test.cc
+  synth/scene_test.cc
   advise/appendix_j_test.cc
   advise/consultation_test.cc
   advise/coverage_test.cc
   advise/knowledge_base_test.cc
   e2e/advise_cli_test.cc
+  e2e/capture_cli_test.cc
   e2e/kinematics_cli_test.cc
   e2e/simulate_cli_test.cc
 )

@@ -51,7 +51,7 @@ inline RenderedScene Render(const std::filesystem::path& dir, const std::string&
   });
   r.dive = synth::MakeLandmarkDive(r.motion);
   std::filesystem::create_directories(dir);
-  r.video = dir / "video.mp4";
+  r.video = dir / (r.scene.codec == "h264" ? "video.mp4" : "video.avi");
   r.truth = synth::RenderScene(r.scene, r.dive, r.motion, r.video);
   return r;
 }

@@ -1,0 +1,101 @@
+// Frames per second of video decoding alone and of decoding plus AprilTag
+// detection, at 1280x720 and 1920x1080 (rendered synthetic dives, H.264).
+//   build/bench/capture_bench --benchmark_repetitions=3
+#include <benchmark/benchmark.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <map>
+
+#include "capture/apriltag.h"
+#include "capture/video_source.h"
+#include "core/config.h"
+#include "synth/landmark_dive.h"
+#include "synth/scene.h"
+
+namespace {
+
+using namespace divelab;
+
+// One rendered video per resolution, made on first use and kept for the run.
+const std::filesystem::path& Video(int height) {
+  static std::map<int, std::filesystem::path> videos;
+  auto it = videos.find(height);
+  if (it != videos.end()) return it->second;
+  const int width = height * 16 / 9;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("divelab_bench_" + std::to_string(::getpid()) + "_" + std::to_string(height));
+  std::filesystem::create_directories(dir);
+  const std::string yaml =
+      "motion: {flight_s: 0.9, flight_position: pike, entry: head, kickout_s: 0.55,\n"
+      "         takeoff_angular_momentum_kg_m2_per_s: 30}\n"
+      "scene:\n  width: " +
+      std::to_string(width) + "\n  height: " + std::to_string(height) +
+      "\n  focal_px: " + std::to_string(1400 * height / 720) +
+      "\n  distance_m: 10\n  aim_x_m: 0.0\n  aim_y_m: 1.0\n"
+      "  tags: {pole_x_m: 1.8, ids: [0, 1, 2, 3, 4], heights_m: [-0.6, 0.0, 0.6, 1.2, 1.8],\n"
+      "         size_m: 0.2, extra: [[5, 0.2, -3.6, 0.5], [6, 0.2, -3.6, 1.1]]}\n";
+  auto config = Config::FromString(yaml, "bench.yaml");
+  synth::LandmarkDiveOptions motion;
+  synth::SceneOptions scene;
+  ReadOptions(*config, [&](const ConfigSection& root) {
+    motion = synth::ReadLandmarkDiveOptions(root);
+    scene = synth::ReadSceneOptions(root);
+    return 0;
+  });
+  auto dive = synth::MakeLandmarkDive(motion);
+  const auto path = dir / "video.mp4";
+  synth::RenderScene(scene, dive, motion, path);
+  return videos.emplace(height, path).first->second;
+}
+
+void BM_Decode(benchmark::State& state) {
+  const auto& path = Video(static_cast<int>(state.range(0)));
+  long frames = 0;
+  for (auto _ : state) {
+    capture::VideoSource video(path, {});
+    while (auto f = video.Next()) {
+      benchmark::DoNotOptimize(f->image.data);
+      ++frames;
+    }
+  }
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
+}
+
+void BM_DecodeAndDetect(benchmark::State& state) {
+  const auto& path = Video(static_cast<int>(state.range(0)));
+  const capture::TagFamily family("tag36h11");
+  capture::DetectorOptions o;
+  o.quad_decimate = static_cast<double>(state.range(1));
+  o.threads = static_cast<int>(state.range(2));
+  const capture::TagDetector detector(family, o);
+  long frames = 0, tags = 0;
+  for (auto _ : state) {
+    capture::VideoSource video(path, {});
+    while (auto f = video.Next()) {
+      tags += static_cast<long>(detector.Detect(f->image).size());
+      ++frames;
+    }
+  }
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
+  state.counters["tags_per_frame"] =
+      static_cast<double>(tags) / static_cast<double>(std::max(frames, 1L));
+}
+
+BENCHMARK(BM_Decode)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Args: height, quad_decimate, threads.
+BENCHMARK(BM_DecodeAndDetect)
+    ->Args({720, 1, 1})
+    ->Args({720, 1, 2})
+    ->Args({720, 2, 2})
+    ->Args({1080, 1, 1})
+    ->Args({1080, 1, 2})
+    ->Args({1080, 2, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
