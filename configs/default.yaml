@@ -106,3 +106,39 @@ performance:
 advise:
   min_observation_confidence: 0.5  # 0..1: observations below this are not used as answers
   knowledge_base: ""       # folder with kb.yaml, relative to this file ("": the shipped advise/kb)
+
+# --- video input and calibration (divelab calibrate) ---
+video:
+  frame_rate_hz: 0         # Hz: the true frame rate when the container's is wrong (0: trust the container)
+  start_s: 0               # s: ignore frames before this time
+  end_s: 0                 # s: ... and after this time (0: to the end)
+  start_frame: 0           # first frame used
+  end_frame: -1            # frame after the last used (-1: to the end)
+
+calibration:
+  family: tag36h11         # AprilTag family: tag36h11 | tag25h9 | tag16h5 | tagStandard41h12 | tagCircle21h7
+  water_side: right        # right | left: where the plane's +x (toward the water) points in the image
+  camera: static           # static (one homography from all frames) | moving (one per frame)
+  frame_step: 1            # a static camera uses every n-th frame
+  ransac_threshold_px: 2.0 # px: corner outlier threshold of the robust fit
+  max_tag_error_px: 1.0    # px: a tag reprojecting worse is reported inconsistent
+  size_tolerance: 0.02     # relative: measured vs configured tag size before a warning
+  # tags:                   # the targets in the plane of the dive (required by divelab calibrate):
+  #   - {id: 0, size_m: 0.2, x_m: 1.8, y_m: 0.0, rotation_deg: 0}   # size_m: the black square's edge
+  # board_tags:             # tags on the board; the tip is tip_offset_m from the tag centre, at rest:
+  #   - {id: 20, size_m: 0.16, tip_offset_m: [0.2, 0.12]}
+  # board_tip: {x_m: 0, y_m: 0}  # the tip at rest when no board tag, in the tags' frame (or x_px, y_px);
+  #                               by default the tags' positions are measured from the tip
+  intrinsics:              # lens model for undistorting points (fx 0: none)
+    fx: 0                  # px
+    fy: 0                  # px (0: = fx)
+    cx: 0                  # px
+    cy: 0                  # px
+    distortion: []         # OpenCV k1, k2, p1, p2[, k3]
+  detector:
+    quad_decimate: 1.0     # >= 1: larger is faster but misses small tags
+    quad_sigma: 0.0        # Gaussian blur before quad detection (noisy video: 0.8)
+    threads: 1             # libapriltag worker threads
+    refine_edges: true     # sub-pixel edge refinement
+    min_decision_margin: 20  # weaker detections are dropped
+    max_hamming: 1         # bit errors corrected

@@ -1,9 +1,13 @@
 #include "core/config.h"
 #include "advise/options.h"
+#include "capture/calibration.h"
+#include "capture/video_source.h"
 
 #include <gtest/gtest.h>
 
 #include "advise/options.h"
+#include "capture/calibration.h"
+#include "capture/video_source.h"
 #include "core/error.h"
 #include "kinematics/kinematics.h"
 #include "simulate/options.h"
@@ -81,6 +85,8 @@ TEST(Config, TheShippedDefaultFileIsComplete) {
       kinematics::ReadKinematicsOptions(root);
       simulate::ReadPatternFileState(root);
       advise::ReadAdviseOptions(root, dir);
+      capture::ReadVideoOptions(root);
+      capture::ReadCalibrationOptions(root);
       return simulate::ReadSimulateConfig(root, dir);
     });
   };
