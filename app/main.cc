@@ -326,8 +326,9 @@ int RunKbShow(const std::string& kb_dir, const std::vector<std::string>& words) 
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "divelab: springboard dive analysis — landmarks to centre of mass, phases and movement "
-      "patterns; the diver on the springboard; timing optimisation.\nRun 'divelab SUBCOMMAND "
+      "divelab: springboard dive analysis — video calibration from AprilTags; landmarks to "
+      "centre of mass, phases and movement patterns; the diver on the springboard; timing "
+      "optimisation; rule-based coaching advice; synthetic test dives.\nRun 'divelab SUBCOMMAND "
       "--help' for each stage."};
   app.require_subcommand(1);
   bool verbose = false;

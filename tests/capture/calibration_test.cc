@@ -19,27 +19,29 @@ using testing::RenderedScene;
 
 class CalibrationOnScenes : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    const auto root =
-        std::filesystem::temp_directory_path() / ("divelab_cal_" + std::to_string(::getpid()));
-    plain_ = new RenderedScene(Render(root / "plain"));
+  // Rendered on first use: ctest runs each test in its own process, and most
+  // need only the plain scene.
+  static const RenderedScene& Plain() {
+    static const RenderedScene scene = Render(Root() / "plain");
+    return scene;
+  }
+  static const RenderedScene& Distorted() {
     // Full HD for the lens test: libapriltag fits straight lines to the tag
     // edges, which the lens bends; at 960 px that biases the corners of the
     // outer tags by ~0.2 px, about 2 mm at 9 mm per pixel.
-    std::string hd = testing::kSmallScene;
-    hd.replace(hd.find("width: 960"), 10, "width: 1920");
-    hd.replace(hd.find("height: 540"), 11, "height: 1080");
-    hd.replace(hd.find("focal_px: 1100"), 14, "focal_px: 2200");
-    distorted_ = new RenderedScene(
-        Render(root / "distorted", hd, "  distortion: [-0.12, 0.05, 0.0, 0.0]\n"));
+    static const RenderedScene scene = [] {
+      std::string hd = testing::kSmallScene;
+      hd.replace(hd.find("width: 960"), 10, "width: 1920");
+      hd.replace(hd.find("height: 540"), 11, "height: 1080");
+      hd.replace(hd.find("focal_px: 1100"), 14, "focal_px: 2200");
+      return Render(Root() / "distorted", hd, "  distortion: [-0.12, 0.05, 0.0, 0.0]\n");
+    }();
+    return scene;
   }
-  static void TearDownTestSuite() {
-    std::filesystem::remove_all(plain_->video.parent_path().parent_path());
-    delete plain_;
-    delete distorted_;
+  static std::filesystem::path Root() {
+    return std::filesystem::temp_directory_path() / ("divelab_cal_" + std::to_string(::getpid()));
   }
-  static RenderedScene* plain_;
-  static RenderedScene* distorted_;
+  static void TearDownTestSuite() { std::filesystem::remove_all(Root()); }
 
   // How far the calibration puts each tag corner from where it is: the
   // detected corners mapped to the plane, averaged over the frames, against
@@ -79,23 +81,21 @@ class CalibrationOnScenes : public ::testing::Test {
     return worst;
   }
 };
-RenderedScene* CalibrationOnScenes::plain_ = nullptr;
-RenderedScene* CalibrationOnScenes::distorted_ = nullptr;
 
 TEST_F(CalibrationOnScenes, RecoversScalePositionsAndReprojectsUnderHalfAPixel) {
-  const auto o = CalibrationFor(*plain_);
-  const auto r = CalibrateVideo(plain_->video, {}, o);
-  EXPECT_NEAR(r.scale_m_per_px / plain_->truth.scale_m_per_px - 1, 0.0, 0.003);
+  const auto o = CalibrationFor(Plain());
+  const auto r = CalibrateVideo(Plain().video, {}, o);
+  EXPECT_NEAR(r.scale_m_per_px / Plain().truth.scale_m_per_px - 1, 0.0, 0.003);
   EXPECT_LT(r.rms_error_px, 0.5);
-  EXPECT_LT(MaxTagPositionError_m(r, *plain_, o), 0.002);
+  EXPECT_LT(MaxTagPositionError_m(r, Plain(), o), 0.002);
   for (const auto& t : r.tag_reports) {
     EXPECT_TRUE(t.consistent) << t.warning;
-    EXPECT_EQ(t.frames_seen, static_cast<long>(plain_->dive.track.size())) << t.id;
+    EXPECT_EQ(t.frames_seen, static_cast<long>(Plain().dive.track.size())) << t.id;
   }
   EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
   // The mapping agrees with the true camera over the whole picture (a few
   // millimetres at 9 mm per pixel, far from the tags).
-  EXPECT_LT(MaxMappingError_m(r, *plain_), 0.006);
+  EXPECT_LT(MaxMappingError_m(r, Plain()), 0.006);
 }
 
 TEST_F(CalibrationOnScenes, DetectedCornersSitOnTheTrueCorners) {
@@ -103,13 +103,13 @@ TEST_F(CalibrationOnScenes, DetectedCornersSitOnTheTrueCorners) {
   // corners of the rendered tags (OpenCV convention, centres at integers).
   const TagFamily family("tag36h11");
   const TagDetector detector(family, {});
-  VideoSource video(plain_->video, {});
+  VideoSource video(Plain().video, {});
   const auto frame = video.Next();
   ASSERT_TRUE(frame);
   cv::Point2d mean(0, 0);
   int n = 0;
   for (const auto& d : detector.Detect(frame->image)) {
-    for (const auto& t : plain_->truth.tags) {
+    for (const auto& t : Plain().truth.tags) {
       if (t.id != d.id) continue;
       for (std::size_t c = 0; c < 4; ++c) {
         const cv::Point2d e = d.corners[c] - t.corners_px[0][c];
@@ -126,24 +126,24 @@ TEST_F(CalibrationOnScenes, DetectedCornersSitOnTheTrueCorners) {
 }
 
 TEST_F(CalibrationOnScenes, WithLensDistortionTheSameAfterUndistortion) {
-  const auto with = CalibrateVideo(distorted_->video, {}, CalibrationFor(*distorted_, true));
-  EXPECT_NEAR(with.scale_m_per_px / distorted_->truth.scale_m_per_px - 1, 0.0, 0.003);
+  const auto with = CalibrateVideo(Distorted().video, {}, CalibrationFor(Distorted(), true));
+  EXPECT_NEAR(with.scale_m_per_px / Distorted().truth.scale_m_per_px - 1, 0.0, 0.003);
   EXPECT_LT(with.rms_error_px, 0.5);
-  EXPECT_LT(MaxTagPositionError_m(with, *distorted_, CalibrationFor(*distorted_, true)), 0.002);
-  EXPECT_LT(MaxMappingError_m(with, *distorted_), 0.006);
+  EXPECT_LT(MaxTagPositionError_m(with, Distorted(), CalibrationFor(Distorted(), true)), 0.002);
+  EXPECT_LT(MaxMappingError_m(with, Distorted()), 0.006);
   // Without the lens model the homography absorbs some of the distortion
   // near the tags, but the mapping away from them is centimetres off.
-  const auto without = CalibrateVideo(distorted_->video, {}, CalibrationFor(*distorted_, false));
+  const auto without = CalibrateVideo(Distorted().video, {}, CalibrationFor(Distorted(), false));
   EXPECT_GT(without.rms_error_px, with.rms_error_px);
-  EXPECT_GT(MaxMappingError_m(without, *distorted_), 4 * MaxMappingError_m(with, *distorted_));
+  EXPECT_GT(MaxMappingError_m(without, Distorted()), 4 * MaxMappingError_m(with, Distorted()));
 }
 
 TEST_F(CalibrationOnScenes, TracksTheBoardTipFromTheBoardTag) {
-  const auto r = CalibrateVideo(plain_->video, {}, CalibrationFor(*plain_));
-  ASSERT_GT(r.board_tip_track.size(), plain_->dive.track.size() / 2);
+  const auto r = CalibrateVideo(Plain().video, {}, CalibrationFor(Plain()));
+  ASSERT_GT(r.board_tip_track.size(), Plain().dive.track.size() / 2);
   double worst = 0;
   for (const auto& s : r.board_tip_track) {
-    const double truth = plain_->dive.truth.board_y_m[static_cast<std::size_t>(s.frame)];
+    const double truth = Plain().dive.truth.board_y_m[static_cast<std::size_t>(s.frame)];
     worst = std::max(worst, std::abs(s.tip_m.y - truth));
     EXPECT_LT(std::abs(s.tip_m.x), 0.01) << s.frame;
   }
@@ -151,34 +151,34 @@ TEST_F(CalibrationOnScenes, TracksTheBoardTipFromTheBoardTag) {
 }
 
 TEST_F(CalibrationOnScenes, FramesWithoutTagsDoNotBreakAStaticCalibration) {
-  const auto o = CalibrationFor(*plain_);
+  const auto o = CalibrationFor(Plain());
   const TagFamily family(o.family);
   const TagDetector detector(family, o.detector);
   std::vector<FrameTags> frames;
-  VideoSource video(plain_->video, {});
+  VideoSource video(Plain().video, {});
   while (auto f = video.Next()) {
     frames.push_back({f->index, f->time_s, detector.Detect(f->image)});
     frames.push_back({f->index + 1000, f->time_s, {}});  // e.g. a splash or a bystander
   }
   const auto r = Calibrate(o, frames, {960, 540});
-  EXPECT_NEAR(r.scale_m_per_px / plain_->truth.scale_m_per_px - 1, 0.0, 0.003);
+  EXPECT_NEAR(r.scale_m_per_px / Plain().truth.scale_m_per_px - 1, 0.0, 0.003);
   EXPECT_LT(r.rms_error_px, 0.5);
   const long without_tags =
       std::count_if(r.frames.begin(), r.frames.end(), [](const auto& f) { return f.tags == 0; });
-  EXPECT_EQ(without_tags, static_cast<long>(plain_->dive.track.size()));
+  EXPECT_EQ(without_tags, static_cast<long>(Plain().dive.track.size()));
 }
 
 TEST_F(CalibrationOnScenes, AWrongTagSizeIsReportedAsInconsistent) {
-  auto o = CalibrationFor(*plain_);
+  auto o = CalibrationFor(Plain());
   o.tags[2].size_m = 0.25;  // printed at 0.30 m
-  const auto r = CalibrateVideo(plain_->video, {}, o);
+  const auto r = CalibrateVideo(Plain().video, {}, o);
   const auto& rep = r.tag_reports[2];
   EXPECT_FALSE(rep.consistent);
   EXPECT_FALSE(rep.used);
   EXPECT_NEAR(rep.measured_size_m, 0.30, 0.003);
   EXPECT_NE(rep.warning.find("configured as 0.2500 m"), std::string::npos) << rep.warning;
   // The other tags still calibrate the camera.
-  EXPECT_NEAR(r.scale_m_per_px / plain_->truth.scale_m_per_px - 1, 0.0, 0.003);
+  EXPECT_NEAR(r.scale_m_per_px / Plain().truth.scale_m_per_px - 1, 0.0, 0.003);
   for (std::size_t i = 0; i < r.tag_reports.size(); ++i) {
     if (i != 2) {
       EXPECT_TRUE(r.tag_reports[i].consistent) << r.tag_reports[i].warning;
@@ -187,9 +187,9 @@ TEST_F(CalibrationOnScenes, AWrongTagSizeIsReportedAsInconsistent) {
 }
 
 TEST_F(CalibrationOnScenes, AWrongIdIsReported) {
-  auto o = CalibrationFor(*plain_);
+  auto o = CalibrationFor(Plain());
   o.tags[1].id = 9;  // tag 1 is what is on the pole
-  const auto r = CalibrateVideo(plain_->video, {}, o);
+  const auto r = CalibrateVideo(Plain().video, {}, o);
   EXPECT_EQ(r.unexpected_ids, std::vector<int>{1});
   EXPECT_EQ(r.never_seen, std::vector<int>{9});
   const std::string all = std::accumulate(r.warnings.begin(), r.warnings.end(), std::string());
@@ -197,10 +197,10 @@ TEST_F(CalibrationOnScenes, AWrongIdIsReported) {
 }
 
 TEST_F(CalibrationOnScenes, NoTagFoundNamesTheExpectedAndSeenIds) {
-  auto o = CalibrationFor(*plain_);
+  auto o = CalibrationFor(Plain());
   for (auto& t : o.tags) t.id += 100;
   try {
-    CalibrateVideo(plain_->video, {}, o);
+    CalibrateVideo(Plain().video, {}, o);
     FAIL() << "expected an error";
   } catch (const Error& e) {
     const std::string m = e.what();
@@ -210,9 +210,9 @@ TEST_F(CalibrationOnScenes, NoTagFoundNamesTheExpectedAndSeenIds) {
 }
 
 TEST_F(CalibrationOnScenes, AMovingCameraNeedsTwoTagsPerFrame) {
-  auto o = CalibrationFor(*plain_);
+  auto o = CalibrationFor(Plain());
   o.moving_camera = true;
-  const auto r = CalibrateVideo(plain_->video, {}, o);
+  const auto r = CalibrateVideo(Plain().video, {}, o);
   ASSERT_FALSE(r.frames.empty());
   for (const auto& f : r.frames) {
     ASSERT_TRUE(f.calibrated) << f.frame;
@@ -221,7 +221,7 @@ TEST_F(CalibrationOnScenes, AMovingCameraNeedsTwoTagsPerFrame) {
   }
   o.tags.resize(1);
   try {
-    CalibrateVideo(plain_->video, {}, o);
+    CalibrateVideo(Plain().video, {}, o);
     FAIL() << "expected an error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("2 needed"), std::string::npos) << e.what();
