@@ -37,6 +37,7 @@ include_directories(${CMAKE_SOURCE_DIR})
 
 add_subdirectory(core)
 add_subdirectory(capture)
+add_subdirectory(digitize)
 add_subdirectory(kinematics)
 add_subdirectory(simulate)
 add_subdirectory(synth)

@@ -22,6 +22,9 @@
 #include "core/config.h"
 #include "core/data_path.h"
 #include "core/error.h"
+#include "digitize/import.h"
+#include "digitize/markers.h"
+#include "digitize/tracking.h"
 #include "kinematics/kinematics.h"
 #include "simulate/experiment.h"
 #include "simulate/options.h"
@@ -52,6 +55,10 @@ struct AllOptions {
   divelab::advise::AdviseOptions advise;
   divelab::capture::VideoOptions video;
   divelab::capture::CalibrationOptions calibration;
+  divelab::digitize::ImportOptions import;
+  divelab::digitize::TrackingOptions tracking;
+  divelab::digitize::MarkerOptions markers;
+  std::string digitize_backend;
 };
 
 AllOptions ReadAllSections(const divelab::ConfigSection& root, const std::string& path) {
@@ -62,6 +69,11 @@ AllOptions ReadAllSections(const divelab::ConfigSection& root, const std::string
   a.advise = divelab::advise::ReadAdviseOptions(root, ConfigDir(path));
   a.video = divelab::capture::ReadVideoOptions(root);
   a.calibration = divelab::capture::ReadCalibrationOptions(root);
+  a.import = divelab::digitize::ReadImportOptions(root);
+  a.tracking = divelab::digitize::ReadTrackingOptions(root);
+  a.markers = divelab::digitize::ReadMarkerOptions(root);
+  a.digitize_backend =
+      root.Section("digitize").GetEnum("backend", "markers", {"markers", "blazepose"});
   return a;
 }
 
@@ -218,6 +230,61 @@ int RunCalibrate(const std::string& video, const std::string& config_path,
       result.scale_m_per_px);
   for (const auto& w : result.warnings) spdlog::warn("{}", w);
   std::cout << "outputs in " << std::filesystem::absolute(out).string() << "\n";
+  return 0;
+}
+
+void WriteTrack(const std::filesystem::path& out, const divelab::LandmarkTrack& track,
+                const divelab::digitize::TrackingReport& report, const std::string& effective) {
+  divelab::EnsureDirectory(out);
+  divelab::WriteFileAtomically(
+      out / "landmarks.csv",
+      "# landmarks made by divelab (see README, Landmark CSV)\n" + divelab::LandmarkCsvText(track));
+  divelab::WriteFileAtomically(out / "run.yaml", effective);
+  for (const auto& w : report.warnings) spdlog::warn("{}", w);
+  std::cout << fmt::format("{} frames; {} samples filled, {} frames with left/right exchanged\n",
+                           track.size(), report.filled_samples, report.swapped_frames.size());
+  std::cout << "outputs in " << std::filesystem::absolute(out).string() << "\n";
+}
+
+int RunImport(const std::string& file, const std::string& format, const std::string& mapping,
+              const std::string& calibration_path, const std::string& config_path,
+              const std::string& out_dir) {
+  auto config = LoadConfig(config_path);
+  const auto options = ReadAll(*config, config_path);
+  std::optional<divelab::capture::CalibrationResult> calibration;
+  if (!calibration_path.empty())
+    calibration = divelab::capture::LoadCalibrationJson(calibration_path);
+  const auto fmt_kind = divelab::digitize::ParseImportFormat(format);
+  if (fmt_kind != divelab::digitize::ImportFormat::kCsv && mapping.empty()) {
+    throw Error("--mapping is needed for this format", {.key = "--mapping"},
+                "the shipped mappings are in configs/mappings/");
+  }
+  auto track = divelab::digitize::ImportLandmarks(file, fmt_kind, mapping, options.import,
+                                                  calibration ? &*calibration : nullptr);
+  const auto report = divelab::digitize::CleanTrack(track, options.tracking);
+  WriteTrack(out_dir, track, report, config->EffectiveYaml());
+  return 0;
+}
+
+int RunDigitize(const std::string& video, const std::string& calibration_path,
+                const std::string& config_path, const std::string& out_dir) {
+  auto config = LoadConfig(config_path);
+  const auto options = ReadAll(*config, config_path);
+  if (options.digitize_backend == "blazepose") {
+    throw Error("the BlazePose backend is not built yet", {.key = "digitize.backend"},
+                "use digitize.backend: markers, or import landmarks with `divelab import`");
+  }
+  const auto calibration =
+      calibration_path.empty()
+          ? divelab::capture::CalibrateVideo(video, options.video, options.calibration)
+          : divelab::capture::LoadCalibrationJson(calibration_path);
+  auto track =
+      divelab::digitize::DigitizeMarkers(video, options.video, options.markers, calibration);
+  const auto report = divelab::digitize::CleanTrack(track, options.tracking);
+  const std::filesystem::path out(out_dir);
+  divelab::EnsureDirectory(out);
+  divelab::digitize::WriteOverlay(video, options.video, track, out / "overlay.mp4");
+  WriteTrack(out, track, report, config->EffectiveYaml());
   return 0;
 }
 
@@ -398,6 +465,28 @@ int main(int argc, char** argv) {
   cal->add_option("-c,--config", config_path, "YAML config (sections video, calibration)");
   cal->add_option("-o,--out", out_dir, "output folder")->required();
 
+  std::string import_format, mapping_path, calibration_json;
+  auto* imp = app.add_subcommand(
+      "import",
+      "landmarks digitised elsewhere (TRC, DeepLabCut, Kinovea, our CSV) -> landmarks.csv");
+  imp->add_option("FILE", input, "the file to import")->required();
+  imp->add_option("--format", import_format, "trc | dlc | kinovea | csv")->required();
+  imp->add_option("--mapping", mapping_path, "point names -> our 16 landmarks (configs/mappings/)");
+  imp->add_option("--calibration", calibration_json, "calibration.json, for files in pixels");
+  imp->add_option("-c,--config", config_path, "YAML config (sections import, digitize)");
+  imp->add_option("-o,--out", out_dir, "output folder")->required();
+
+  auto* dig = app.add_subcommand(
+      "digitize",
+      "16 landmarks per frame from a video (marker backend) -> landmarks.csv, overlay.mp4");
+  dig->add_option("VIDEO", video_input, "the video")->required();
+  dig->add_option(
+      "--calibration", calibration_json,
+      "calibration.json (default: calibrate this video with the config's calibration section)");
+  dig->add_option("-c,--config", config_path,
+                  "YAML config (sections video, calibration, digitize)");
+  dig->add_option("-o,--out", out_dir, "output folder")->required();
+
   AdviseArgs advise_args;
   auto* adv = app.add_subcommand(
       "advise",
@@ -448,6 +537,10 @@ int main(int argc, char** argv) {
     if (brd->parsed()) return RunBoard(config_path, points, json);
     if (adv->parsed()) return RunAdvise(advise_args);
     if (cal->parsed()) return RunCalibrate(video_input, config_path, out_dir);
+    if (imp->parsed()) {
+      return RunImport(input, import_format, mapping_path, calibration_json, config_path, out_dir);
+    }
+    if (dig->parsed()) return RunDigitize(video_input, calibration_json, config_path, out_dir);
     if (lint->parsed()) return RunKbLint(kb_dir);
     if (show->parsed()) return RunKbShow(kb_dir, term_words);
   } catch (const Error& e) {

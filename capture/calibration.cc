@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <numbers>
 #include <opencv2/calib3d.hpp>
@@ -596,6 +597,57 @@ nlohmann::json CalibrationJson(const CalibrationResult& r) {
             {"origin_shift_m", {r.origin_shift_m.x, r.origin_shift_m.y}},
             {"track", track}}},
           {"warnings", r.warnings}};
+}
+
+CalibrationResult LoadCalibrationJson(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::ifstream in(path);
+  if (!in)
+    throw Error("calibration file not found", {.file = file}, "run `divelab calibrate` first");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("not a calibration.json: {}", e.what()), {.file = file});
+  }
+  auto matrix = [&](const nlohmann::json& m, const char* what) {
+    if (!m.is_array() || m.size() != 3)
+      throw Error(fmt::format("`{}` must be a 3x3 matrix", what), {.file = file});
+    cv::Matx33d h;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c)
+        h(r, c) = m.at(static_cast<std::size_t>(r)).at(static_cast<std::size_t>(c)).get<double>();
+    }
+    return h;
+  };
+  CalibrationResult r;
+  try {
+    r.moving_camera = j.at("camera").get<std::string>() == "moving";
+    r.image_size = {j.at("image_size").at(0).get<int>(), j.at("image_size").at(1).get<int>()};
+    r.pixel_to_plane = matrix(j.at("pixel_to_plane"), "pixel_to_plane");
+    r.plane_to_pixel = matrix(j.at("plane_to_pixel"), "plane_to_pixel");
+    if (!j.at("intrinsics").is_null()) {
+      const auto& k = j.at("intrinsics");
+      r.intrinsics = {k.at("fx").get<double>(), k.at("fy").get<double>(), k.at("cx").get<double>(),
+                      k.at("cy").get<double>(), k.at("distortion").get<std::vector<double>>()};
+    }
+    r.scale_m_per_px = j.value("scale_m_per_px", 0.0);
+    r.rms_error_px = j.value("rms_reprojection_error_px", 0.0);
+    for (const auto& f : j.at("frames")) {
+      CalibrationResult::PerFrame pf{f.at("frame").get<long>(), f.at("time_s").get<double>(),
+                                     f.at("tags").get<int>(), true, r.pixel_to_plane};
+      if (r.moving_camera) {
+        pf.calibrated = f.value("calibrated", false);
+        if (pf.calibrated)
+          pf.pixel_to_plane = matrix(f.at("pixel_to_plane"), "frames[].pixel_to_plane");
+      }
+      r.frames.push_back(pf);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("malformed calibration.json: {}", e.what()), {.file = file},
+                "use the file `divelab calibrate` wrote");
+  }
+  return r;
 }
 
 }  // namespace divelab::capture

@@ -145,4 +145,8 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
 /// calibration.json.
 nlohmann::json CalibrationJson(const CalibrationResult& result);
 
+/// Reads a calibration.json written by `divelab calibrate` (the homographies,
+/// the lens model and the frames); errors name the file and the field.
+CalibrationResult LoadCalibrationJson(const std::filesystem::path& path);
+
 }  // namespace divelab::capture

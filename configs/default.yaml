@@ -142,3 +142,28 @@ calibration:
     refine_edges: true     # sub-pixel edge refinement
     min_decision_margin: 20  # weaker detections are dropped
     max_hamming: 1         # bit errors corrected
+
+# --- landmarks from video or from other tools (divelab digitize, divelab import) ---
+import:
+  plane:                   # the plane of the dive in a 3-D (TRC) file's coordinates and units
+    origin: [0, 0, 0]      # the board tip at rest
+    forward: [1, 0, 0]     # toward the water
+    up: [0, 1, 0]          # vertical
+  frame_rate_hz: 0         # Hz, for files without times (DeepLabCut)
+  min_confidence: 0.2      # 0..1: DeepLabCut likelihoods below this count as missing
+
+digitize:
+  backend: markers         # markers (coloured markers) | blazepose (not built yet)
+  tracking:
+    max_gap_s: 0.1         # s: longer gaps are left as gaps (with a warning naming the frames)
+    fix_swaps: true        # exchange left and right limbs where that is far more continuous
+    swap_ratio: 0.5        # 0..1: swap when the swapped cost is below this fraction of the kept one
+  markers:
+    hues: [0, 11.25, 22.5, 33.75, 45, 56.25, 67.5, 78.75, 90, 101.25, 112.5, 123.75, 135, 146.25, 157.5, 168.75]  # OpenCV hue per landmark (file order)
+    hue_tolerance: 4       # hue units
+    min_saturation: 150    # 0..255
+    min_value: 60          # 0..255
+    min_area_px: 8         # px^2
+    max_area_px: 400       # px^2
+    max_jump_px: 80        # px per frame
+    max_length_change: 0.35  # a blob at the wrong distance from every chain neighbour is dropped

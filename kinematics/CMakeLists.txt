@@ -3,7 +3,6 @@ add_library(divelab_kinematics
   estimation.cc
   flight.cc
   kinematics.cc
-  landmark_track.cc
   phases.cc
   segment_model.cc
   smoothing.cc

@@ -415,26 +415,32 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
         p.Fill(Capsule(P(knee), P(ankle), widths[1]), colour);
         p.Fill(Capsule(P(ankle), P(toe), widths[2]), colour);
       };
+      // Markers sit on the skin of their own side: the far (left) side's are
+      // drawn with it and hidden where the near side covers them.
+      auto markers = [&](std::initializer_list<L> which) {
+        if (!o.markers) return;
+        for (L l : which) {
+          cv::Mat hsv(1, 1, CV_8UC3,
+                      cv::Scalar(static_cast<uint8_t>(Index(l) * 180 / kLandmarkCount), 255, 255));
+          cv::Mat bgr;
+          cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+          const cv::Vec3b c = bgr.at<cv::Vec3b>(0, 0);
+          p.Fill(Circle(P(l), 0.025, 16), cv::Scalar(c[0], c[1], c[2]));
+        }
+      };
       limbs(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, skin_far, {0.09, 0.075, 0.055});
       limbs(L::kHipR, L::kKneeL, L::kAnkleL, L::kToeL, skin_far, {0.16, 0.11, 0.07});
       p.Fill(Capsule(P(L::kHipR), P(L::kKneeL) * 0.3 + P(L::kHipR) * 0.7, 0.17), suit_far);
+      markers(
+          {L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, L::kKneeL, L::kAnkleL, L::kToeL});
       p.Fill(Capsule(P(L::kHipR), P(L::kShoulderR), 0.30), suit);
       p.Fill(Capsule(P(L::kShoulderR), P(L::kEarR), 0.10), skin);
       p.Fill(Circle(P(L::kEarR), 0.11), skin);
       limbs(L::kHipR, L::kKneeR, L::kAnkleR, L::kToeR, skin, {0.16, 0.11, 0.07});
       p.Fill(Capsule(P(L::kHipR), P(L::kKneeR) * 0.3 + P(L::kHipR) * 0.7, 0.17), suit);
       limbs(L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, skin, {0.09, 0.075, 0.055});
-      if (o.markers) {
-        for (int l = 0; l < kLandmarkCount; ++l) {
-          cv::Mat hsv(1, 1, CV_8UC3,
-                      cv::Scalar(static_cast<uint8_t>(l * 180 / kLandmarkCount), 255, 255));
-          cv::Mat bgr;
-          cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
-          const cv::Vec3b c = bgr.at<cv::Vec3b>(0, 0);
-          p.Fill(Circle(at.landmarks[static_cast<std::size_t>(l)], 0.022, 16),
-                 cv::Scalar(c[0], c[1], c[2]));
-        }
-      }
+      markers({L::kEarR, L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, L::kHipR, L::kKneeR,
+               L::kAnkleR, L::kToeR});
       cv::accumulate(frame, accumulator);
     }
     cv::Mat3f image = accumulator * (o.brightness / samples);

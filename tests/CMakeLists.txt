@@ -3,6 +3,9 @@ add_executable(divelab_tests
   capture/calibration_test.cc
   capture/video_source_test.cc
   core/config_test.cc
+  digitize/import_test.cc
+  digitize/markers_test.cc
+  digitize/tracking_test.cc
   core/csv_test.cc
   kinematics/smoothing_test.cc
   kinematics/segment_model_test.cc
@@ -22,10 +25,11 @@ add_executable(divelab_tests
   advise/knowledge_base_test.cc
   e2e/advise_cli_test.cc
   e2e/capture_cli_test.cc
+  e2e/digitize_cli_test.cc
   e2e/kinematics_cli_test.cc
   e2e/simulate_cli_test.cc
 )
-target_link_libraries(divelab_tests PRIVATE divelab_advise divelab_capture divelab_synth divelab_simulate divelab_kinematics divelab_core
+target_link_libraries(divelab_tests PRIVATE divelab_advise divelab_digitize divelab_capture divelab_synth divelab_simulate divelab_kinematics divelab_core
                       nlohmann_json::nlohmann_json
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(divelab_tests PRIVATE

@@ -2,6 +2,9 @@
 #include "advise/options.h"
 #include "capture/calibration.h"
 #include "capture/video_source.h"
+#include "digitize/import.h"
+#include "digitize/markers.h"
+#include "digitize/tracking.h"
 
 #include <gtest/gtest.h>
 
@@ -9,6 +12,9 @@
 #include "capture/calibration.h"
 #include "capture/video_source.h"
 #include "core/error.h"
+#include "digitize/import.h"
+#include "digitize/markers.h"
+#include "digitize/tracking.h"
 #include "kinematics/kinematics.h"
 #include "simulate/options.h"
 #include "simulate/performance.h"
@@ -87,6 +93,10 @@ TEST(Config, TheShippedDefaultFileIsComplete) {
       advise::ReadAdviseOptions(root, dir);
       capture::ReadVideoOptions(root);
       capture::ReadCalibrationOptions(root);
+      digitize::ReadImportOptions(root);
+      digitize::ReadTrackingOptions(root);
+      digitize::ReadMarkerOptions(root);
+      root.Section("digitize").GetEnum("backend", "markers", {"markers", "blazepose"});
       return simulate::ReadSimulateConfig(root, dir);
     });
   };

@@ -1,4 +1,4 @@
-#include "kinematics/landmark_track.h"
+#include "core/landmark_track.h"
 
 #include <fmt/format.h>
 
@@ -8,7 +8,7 @@
 #include "core/csv.h"
 #include "core/error.h"
 
-namespace divelab::kinematics {
+namespace divelab {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -167,6 +167,7 @@ std::string LandmarkCsvText(const LandmarkTrack& track) {
       header.push_back(base + "_x_px");
       header.push_back(base + "_y_px");
     }
+    if (!track.filled[l].empty()) header.push_back(base + "_filled");
   }
   if (track.has_board()) header.push_back("board_tip_y_m");
   CsvWriter w(header);
@@ -181,6 +182,7 @@ std::string LandmarkCsvText(const LandmarkTrack& track) {
         row.push_back(track.x_px[l][k]);
         row.push_back(track.y_px[l][k]);
       }
+      if (!track.filled[l].empty()) row.push_back(track.filled[l][k]);
     }
     if (track.has_board()) row.push_back(track.board_tip_y_m[k]);
     w.AddRow(row);
@@ -188,4 +190,4 @@ std::string LandmarkCsvText(const LandmarkTrack& track) {
   return w.text();
 }
 
-}  // namespace divelab::kinematics
+}  // namespace divelab

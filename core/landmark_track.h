@@ -1,0 +1,57 @@
+// The landmark track: 16 sagittal landmarks per frame, in metres in the plane
+// of the dive (x toward the water, y up, origin at the board tip at rest).
+//
+// CSV format (one header row, '#' comment lines allowed):
+//   frame            optional; frame index in the video (default: row number)
+//   time_s           required; seconds from the first video frame, strictly increasing
+//   <landmark>_x_m   required for each of the 16 landmarks (names in core/body.h)
+//   <landmark>_y_m   required
+//   <landmark>_conf  optional; confidence in [0, 1] (default 1)
+//   <landmark>_x_px, <landmark>_y_px, <landmark>_filled   optional, carried by digitize; ignored
+//   board_tip_y_m    optional; the tracked board tip (m), enables board-based phases
+//                    and the board parameter estimate
+// An empty cell is a missing sample. Anything else that is not a number is an error.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/body.h"
+
+namespace divelab {
+
+struct LandmarkTrack {
+  std::string source;
+  std::vector<double> time_s;
+  std::vector<long> frame;
+  /// [landmark][sample]; NaN where the sample is missing.
+  std::array<std::vector<double>, kLandmarkCount> x_m, y_m, confidence;
+  /// Empty when the board tip is not tracked; NaN where a sample is missing.
+  std::vector<double> board_tip_y_m;
+  /// Image positions (px), when known (written, not read: the kinematics
+  /// stage works in metres). Empty vectors when unknown.
+  std::array<std::vector<double>, kLandmarkCount> x_px, y_px;
+  /// 1 where a sample was filled (interpolated over a gap) rather than seen;
+  /// empty when the producer does not say.
+  std::array<std::vector<uint8_t>, kLandmarkCount> filled;
+
+  size_t size() const { return time_s.size(); }
+  bool has_board() const { return !board_tip_y_m.empty(); }
+};
+
+/// Reads and validates a landmark CSV; throws divelab::Error naming file, line
+/// and column for: a missing column, an unknown landmark or column, a value that
+/// is not a number (NaN included), time not increasing, too few frames.
+LandmarkTrack ReadLandmarkCsv(const std::filesystem::path& path);
+LandmarkTrack ParseLandmarkCsv(const std::string& text, const std::string& source);
+
+/// Minimum number of frames the kinematics stage accepts.
+inline constexpr size_t kMinimumFrames = 10;
+
+/// The CSV text of a track (the format above; px columns when the track has them).
+std::string LandmarkCsvText(const LandmarkTrack& track);
+
+}  // namespace divelab
