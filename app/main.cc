@@ -72,8 +72,7 @@ AllOptions ReadAllSections(const divelab::ConfigSection& root, const std::string
   a.import = divelab::digitize::ReadImportOptions(root);
   a.tracking = divelab::digitize::ReadTrackingOptions(root);
   a.markers = divelab::digitize::ReadMarkerOptions(root);
-  a.digitize_backend =
-      root.Section("digitize").GetEnum("backend", "markers", {"markers", "blazepose"});
+  a.digitize_backend = divelab::digitize::ReadDigitizeBackend(root);
   return a;
 }
 

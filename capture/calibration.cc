@@ -30,29 +30,6 @@ cv::Mat CameraMatrix(const Intrinsics& k) {
   return (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
 }
 
-std::vector<cv::Point2d> Undistort(const std::vector<cv::Point2d>& px, const Intrinsics& k) {
-  if (!k.valid() || px.empty()) return px;
-  std::vector<cv::Point2d> out;
-  const cv::Mat K = CameraMatrix(k);
-  // OpenCV's default of 5 iterations leaves ~0.1 px at the edges of a
-  // strongly distorting lens; iterate to convergence.
-  cv::undistortPoints(
-      px, out, K, k.distortion, cv::noArray(), K,
-      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12));
-  return out;
-}
-
-cv::Point2d Distort(const cv::Point2d& p, const Intrinsics& k) {
-  if (!k.valid()) return p;
-  auto d = [&](std::size_t i) { return i < k.distortion.size() ? k.distortion[i] : 0.0; };
-  const double x = (p.x - k.cx) / k.fx, y = (p.y - k.cy) / k.fy;
-  const double r2 = x * x + y * y;
-  const double radial = 1 + d(0) * r2 + d(1) * r2 * r2 + d(4) * r2 * r2 * r2;
-  const double xd = x * radial + 2 * d(2) * x * y + d(3) * (r2 + 2 * x * x);
-  const double yd = y * radial + d(2) * (r2 + 2 * y * y) + 2 * d(3) * x * y;
-  return {xd * k.fx + k.cx, yd * k.fy + k.cy};
-}
-
 // A least-squares homography plane -> pixel; nullopt when degenerate.
 std::optional<cv::Matx33d> FitHomography(const std::vector<cv::Point2d>& plane,
                                          const std::vector<cv::Point2d>& image, int method,
@@ -81,6 +58,29 @@ std::string IdList(const std::set<int>& ids) {
 }
 
 }  // namespace
+
+std::vector<cv::Point2d> UndistortPoints(const Intrinsics& k, const std::vector<cv::Point2d>& px) {
+  if (!k.valid() || k.distortion.empty() || px.empty()) return px;
+  std::vector<cv::Point2d> out;
+  const cv::Mat K = CameraMatrix(k);
+  // OpenCV's default of 5 iterations leaves ~0.1 px at the edges of a
+  // strongly distorting lens; iterate to convergence.
+  cv::undistortPoints(
+      px, out, K, k.distortion, cv::noArray(), K,
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12));
+  return out;
+}
+
+cv::Point2d DistortPoint(const Intrinsics& k, const cv::Point2d& p) {
+  if (!k.valid() || k.distortion.empty()) return p;
+  auto d = [&](std::size_t i) { return i < k.distortion.size() ? k.distortion[i] : 0.0; };
+  const double x = (p.x - k.cx) / k.fx, y = (p.y - k.cy) / k.fy;
+  const double r2 = x * x + y * y;
+  const double radial = 1 + d(0) * r2 + d(1) * r2 * r2 + d(4) * r2 * r2 * r2;
+  const double xd = x * radial + 2 * d(2) * x * y + d(3) * (r2 + 2 * x * x);
+  const double yd = y * radial + d(2) * (r2 + 2 * y * y) + 2 * d(3) * x * y;
+  return {xd * k.fx + k.cx, yd * k.fy + k.cy};
+}
 
 std::array<cv::Point2d, 4> TargetCorners(const cv::Point2d& centre_m, double size_m,
                                          double rotation_deg, bool water_right) {
@@ -196,7 +196,7 @@ CalibrationOptions ReadCalibrationOptions(const ConfigSection& root) {
 }
 
 cv::Point2d CalibrationResult::PixelToPlane(const cv::Point2d& px, long frame) const {
-  const cv::Point2d u = Undistort({px}, intrinsics).front();
+  const cv::Point2d u = UndistortPoints(intrinsics, {px}).front();
   if (!moving_camera) return Apply(pixel_to_plane, u);
   for (const auto& f : frames) {
     if (f.frame == frame) {
@@ -210,7 +210,7 @@ cv::Point2d CalibrationResult::PixelToPlane(const cv::Point2d& px, long frame) c
 }
 
 cv::Point2d CalibrationResult::PlaneToPixel(const cv::Point2d& m) const {
-  return Distort(Apply(plane_to_pixel, m), intrinsics);
+  return DistortPoint(intrinsics, Apply(plane_to_pixel, m));
 }
 
 CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector<FrameTags>& frames,
@@ -243,7 +243,7 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
       ++frames_seen[d.id];
       const auto plane = TargetCorners(it->second->centre_m, it->second->size_m,
                                        it->second->rotation_deg, options.water_right);
-      const auto pixel = Undistort({d.corners.begin(), d.corners.end()}, options.intrinsics);
+      const auto pixel = UndistortPoints(options.intrinsics, {d.corners.begin(), d.corners.end()});
       for (int c = 0; c < 4; ++c) {
         points.push_back({d.id, f.frame, c, plane[static_cast<std::size_t>(c)],
                           pixel[static_cast<std::size_t>(c)]});
@@ -346,7 +346,7 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
           for (const auto& p : pts) {
             if (used.count(p.id)) errors[p.id].push_back(cv::norm(Apply(*h, p.plane) - p.pixel));
           }
-          if (!r.frames.empty() || r.plane_to_pixel == cv::Matx33d::eye()) r.plane_to_pixel = *h;
+          r.plane_to_pixel = *h;  // the last calibrated frame's, for PlaneToPixel
         }
       }
       r.frames.push_back(pf);
@@ -450,7 +450,8 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
     if (options.moving_camera) {
       throw Error("a board tip in pixels needs a static camera", {.key = "calibration.board_tip"});
     }
-    tip = Apply(r.pixel_to_plane, Undistort({*options.board_tip_px}, options.intrinsics).front());
+    tip = Apply(r.pixel_to_plane,
+                UndistortPoints(options.intrinsics, {*options.board_tip_px}).front());
     r.board_tip_source = "calibration.board_tip (px)";
   }
   r.origin_shift_m = tip;

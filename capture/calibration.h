@@ -47,6 +47,12 @@ struct Intrinsics {
   bool valid() const { return fx > 0; }
 };
 
+/// Applies the lens model to an ideal (undistorted) pixel; identity without one.
+cv::Point2d DistortPoint(const Intrinsics& lens, const cv::Point2d& undistorted_px);
+/// Removes the lens model from recorded pixels; identity without one.
+std::vector<cv::Point2d> UndistortPoints(const Intrinsics& lens,
+                                         const std::vector<cv::Point2d>& px);
+
 /// Options of the calibration (config section `calibration`).
 struct CalibrationOptions {
   std::string family = "tag36h11";

@@ -84,7 +84,7 @@ std::optional<VideoFrame> VideoSource::Next() {
         warning_ = fmt::format(
             "the stream ended after {} of the {} frames the container announces (truncated or "
             "corrupt); the last good frame is {} at {:.3f} s; the frames read are kept",
-            next_index_, info_.container_frame_count, next_index_ - 1, last_good_time_s_);
+            next_index_, info_.container_frame_count, next_index_ - 1, last_time_s_);
       }
       break;
     }
@@ -104,7 +104,6 @@ std::optional<VideoFrame> VideoSource::Next() {
     frame.time_s = pts_s;
     CheckTimestampOrder(info_.path, frame.index, last_time_s_, frame.time_s);
     last_time_s_ = frame.time_s;
-    last_good_time_s_ = frame.time_s;
     // Times compare with a nanosecond of slack: 35 / 50 is not exactly 0.7.
     constexpr double kSlack_s = 1e-9;
     if (frame.index < options_.start_frame || frame.time_s < options_.start_s - kSlack_s) continue;

@@ -79,7 +79,6 @@ class VideoSource {
   long next_index_ = 0;
   long returned_ = 0;
   double last_time_s_ = -std::numeric_limits<double>::infinity();
-  double last_good_time_s_ = 0;
   double last_pts_s_ = 0;  // container clock, before the rate override
   bool ended_ = false;
   std::string warning_;

@@ -33,6 +33,10 @@ void MarkerOptions::Check() const {
   }
 }
 
+std::string ReadDigitizeBackend(const ConfigSection& root) {
+  return root.Section("digitize").GetEnum("backend", "markers", {"markers", "blazepose"});
+}
+
 MarkerOptions ReadMarkerOptions(const ConfigSection& root) {
   const ConfigSection s = root.Section("digitize").Section("markers");
   MarkerOptions o;

@@ -13,6 +13,7 @@
 #include <array>
 #include <filesystem>
 #include <optional>
+#include <string>
 
 #include "capture/calibration.h"
 #include "capture/video_source.h"
@@ -34,6 +35,9 @@ struct MarkerOptions {
   double max_length_change = 0.35;
   void Check() const;
 };
+/// `digitize.backend`: "markers" or "blazepose" (the latter not built yet).
+std::string ReadDigitizeBackend(const ConfigSection& root);
+
 /// Reads `digitize.markers` (hues default to the synth convention).
 MarkerOptions ReadMarkerOptions(const ConfigSection& root);
 

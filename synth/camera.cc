@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <numbers>
-#include <opencv2/calib3d.hpp>
 
 #include "core/error.h"
 
@@ -65,30 +64,17 @@ cv::Point2d CameraModel::ProjectUndistorted(const cv::Point2d& m) const {
   return {v[0] / v[2], v[1] / v[2]};
 }
 
-cv::Point2d CameraModel::Distort(const cv::Point2d& p) const {
-  if (o_.distortion.empty()) return p;
-  auto d = [&](std::size_t i) { return i < o_.distortion.size() ? o_.distortion[i] : 0.0; };
-  const double cx = (o_.width - 1) / 2.0, cy = (o_.height - 1) / 2.0, f = o_.focal_px;
-  const double x = (p.x - cx) / f, y = (p.y - cy) / f;
-  const double r2 = x * x + y * y;
-  const double radial = 1 + d(0) * r2 + d(1) * r2 * r2 + d(4) * r2 * r2 * r2;
-  const double xd = x * radial + 2 * d(2) * x * y + d(3) * (r2 + 2 * x * x);
-  const double yd = y * radial + d(2) * (r2 + 2 * y * y) + 2 * d(3) * x * y;
-  return {xd * f + cx, yd * f + cy};
+capture::Intrinsics CameraModel::Lens() const {
+  if (o_.distortion.empty()) return {};
+  return {o_.focal_px, o_.focal_px, (o_.width - 1) / 2.0, (o_.height - 1) / 2.0, o_.distortion};
 }
 
 cv::Point2d CameraModel::Project(const cv::Point2d& m) const {
-  return Distort(ProjectUndistorted(m));
+  return capture::DistortPoint(Lens(), ProjectUndistorted(m));
 }
 
 std::vector<cv::Point2d> CameraModel::Unproject(const std::vector<cv::Point2d>& pixels) const {
-  std::vector<cv::Point2d> undistorted = pixels;
-  if (!o_.distortion.empty() && !pixels.empty()) {
-    const cv::Mat k(CameraMatrix());
-    cv::undistortPoints(
-        pixels, undistorted, k, o_.distortion, cv::noArray(), k,
-        cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12));
-  }
+  const std::vector<cv::Point2d> undistorted = capture::UndistortPoints(Lens(), pixels);
   std::vector<cv::Point2d> out;
   out.reserve(undistorted.size());
   for (const auto& p : undistorted) {

@@ -5,6 +5,8 @@
 
 #include <vector>
 
+#include "capture/calibration.h"
+
 namespace divelab::synth {
 
 /// Camera settings (config section `scene` of a scene).
@@ -33,6 +35,8 @@ class CameraModel {
   /// Recorded pixels -> plane metres (undistorts, then the inverse homography).
   std::vector<cv::Point2d> Unproject(const std::vector<cv::Point2d>& pixels) const;
   cv::Matx33d CameraMatrix() const;
+  /// The lens as the calibration describes it (fx 0 when undistorted).
+  capture::Intrinsics Lens() const;
   const CameraOptions& options() const { return o_; }
   /// Metres per pixel at the image centre (undistorted).
   double ScaleAtCentre() const;
@@ -41,7 +45,6 @@ class CameraModel {
   CameraOptions o_;
   cv::Matx33d h_;
   cv::Matx33d h_inv_;
-  cv::Point2d Distort(const cv::Point2d& undistorted_px) const;
 };
 
 }  // namespace divelab::synth

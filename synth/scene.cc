@@ -558,11 +558,9 @@ void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
                          scene.board_tag_id, scene.board_tag_size_m, -scene.board_tag_x_m,
                          scene.board_tag_drop_m);
   }
-  if (!scene.camera.distortion.empty()) {
-    calib +=
-        fmt::format("  intrinsics: {{fx: {}, fy: {}, cx: {}, cy: {}, distortion: [{}]}}\n",
-                    scene.camera.focal_px, scene.camera.focal_px, (scene.camera.width - 1) / 2.0,
-                    (scene.camera.height - 1) / 2.0, fmt::join(scene.camera.distortion, ", "));
+  if (const capture::Intrinsics lens = camera.Lens(); lens.valid()) {
+    calib += fmt::format("  intrinsics: {{fx: {}, fy: {}, cx: {}, cy: {}, distortion: [{}]}}\n",
+                         lens.fx, lens.fy, lens.cx, lens.cy, fmt::join(lens.distortion, ", "));
   }
   EnsureDirectory(dir);
   WriteFileAtomically(dir / "landmarks.csv",

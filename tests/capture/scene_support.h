@@ -6,6 +6,7 @@
 
 #include "capture/calibration.h"
 #include "core/config.h"
+#include "synth/camera.h"
 #include "synth/landmark_dive.h"
 #include "synth/scene.h"
 
@@ -66,11 +67,7 @@ inline capture::CalibrationOptions CalibrationFor(const RenderedScene& s,
                             s.scene.board_tag_size_m,
                             {-s.scene.board_tag_x_m, s.scene.board_tag_drop_m}});
   }
-  if (with_intrinsics && !s.scene.camera.distortion.empty()) {
-    o.intrinsics = {s.scene.camera.focal_px, s.scene.camera.focal_px,
-                    (s.scene.camera.width - 1) / 2.0, (s.scene.camera.height - 1) / 2.0,
-                    s.scene.camera.distortion};
-  }
+  if (with_intrinsics) o.intrinsics = synth::CameraModel(s.scene.camera).Lens();
   return o;
 }
 

@@ -96,7 +96,7 @@ TEST(Config, TheShippedDefaultFileIsComplete) {
       digitize::ReadImportOptions(root);
       digitize::ReadTrackingOptions(root);
       digitize::ReadMarkerOptions(root);
-      root.Section("digitize").GetEnum("backend", "markers", {"markers", "blazepose"});
+      digitize::ReadDigitizeBackend(root);
       return simulate::ReadSimulateConfig(root, dir);
     });
   };
