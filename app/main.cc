@@ -24,6 +24,7 @@
 #include "core/error.h"
 #include "digitize/import.h"
 #include "digitize/markers.h"
+#include "digitize/pose.h"
 #include "digitize/tracking.h"
 #include "kinematics/kinematics.h"
 #include "simulate/experiment.h"
@@ -58,6 +59,7 @@ struct AllOptions {
   divelab::digitize::ImportOptions import;
   divelab::digitize::TrackingOptions tracking;
   divelab::digitize::MarkerOptions markers;
+  divelab::digitize::PoseOptions pose;
   std::string digitize_backend;
 };
 
@@ -72,6 +74,7 @@ AllOptions ReadAllSections(const divelab::ConfigSection& root, const std::string
   a.import = divelab::digitize::ReadImportOptions(root);
   a.tracking = divelab::digitize::ReadTrackingOptions(root);
   a.markers = divelab::digitize::ReadMarkerOptions(root);
+  a.pose = divelab::digitize::ReadPoseOptions(root);
   a.digitize_backend = divelab::digitize::ReadDigitizeBackend(root);
   return a;
 }
@@ -265,20 +268,30 @@ int RunImport(const std::string& file, const std::string& format, const std::str
   return 0;
 }
 
-int RunDigitize(const std::string& video, const std::string& calibration_path,
+int RunDigitize(const std::string& video, const std::string& calibration_path, bool pixels_only,
                 const std::string& config_path, const std::string& out_dir) {
   auto config = LoadConfig(config_path);
   const auto options = ReadAll(*config, config_path);
-  if (options.digitize_backend == "blazepose") {
-    throw Error("the BlazePose backend is not built yet", {.key = "digitize.backend"},
-                "use digitize.backend: markers, or import landmarks with `divelab import`");
+  if (pixels_only && !calibration_path.empty()) {
+    throw Error("--pixels-only and --calibration exclude each other", {.key = "--pixels-only"});
   }
-  const auto calibration =
-      calibration_path.empty()
-          ? divelab::capture::CalibrateVideo(video, options.video, options.calibration)
-          : divelab::capture::LoadCalibrationJson(calibration_path);
-  auto track =
-      divelab::digitize::DigitizeMarkers(video, options.video, options.markers, calibration);
+  std::optional<divelab::capture::CalibrationResult> calibration;
+  if (!calibration_path.empty()) {
+    calibration = divelab::capture::LoadCalibrationJson(calibration_path);
+  } else if (!pixels_only) {
+    calibration = divelab::capture::CalibrateVideo(video, options.video, options.calibration);
+  }
+  divelab::LandmarkTrack track;
+  if (options.digitize_backend == "blazepose") {
+    track = divelab::digitize::DigitizePose(video, options.video, options.pose,
+                                            calibration ? &*calibration : nullptr);
+  } else {
+    if (!calibration) {
+      throw Error("the marker backend needs a calibration", {.key = "--pixels-only"},
+                  "drop --pixels-only, or pass --calibration calibration.json");
+    }
+    track = divelab::digitize::DigitizeMarkers(video, options.video, options.markers, *calibration);
+  }
   const auto report = divelab::digitize::CleanTrack(track, options.tracking);
   const std::filesystem::path out(out_dir);
   divelab::EnsureDirectory(out);
@@ -465,6 +478,7 @@ int main(int argc, char** argv) {
   cal->add_option("-o,--out", out_dir, "output folder")->required();
 
   std::string import_format, mapping_path, calibration_json;
+  bool pixels_only = false;
   auto* imp = app.add_subcommand(
       "import",
       "landmarks digitised elsewhere (TRC, DeepLabCut, Kinovea, our CSV) -> landmarks.csv");
@@ -477,11 +491,14 @@ int main(int argc, char** argv) {
 
   auto* dig = app.add_subcommand(
       "digitize",
-      "16 landmarks per frame from a video (marker backend) -> landmarks.csv, overlay.mp4");
+      "16 landmarks per frame from a video (BlazePose or marker backend) -> landmarks.csv, "
+      "overlay.mp4");
   dig->add_option("VIDEO", video_input, "the video")->required();
   dig->add_option(
       "--calibration", calibration_json,
       "calibration.json (default: calibrate this video with the config's calibration section)");
+  dig->add_flag("--pixels-only", pixels_only,
+                "no calibration: landmarks in pixels only (metre columns empty; BlazePose backend)");
   dig->add_option("-c,--config", config_path,
                   "YAML config (sections video, calibration, digitize)");
   dig->add_option("-o,--out", out_dir, "output folder")->required();
@@ -539,7 +556,8 @@ int main(int argc, char** argv) {
     if (imp->parsed()) {
       return RunImport(input, import_format, mapping_path, calibration_json, config_path, out_dir);
     }
-    if (dig->parsed()) return RunDigitize(video_input, calibration_json, config_path, out_dir);
+    if (dig->parsed())
+      return RunDigitize(video_input, calibration_json, pixels_only, config_path, out_dir);
     if (lint->parsed()) return RunKbLint(kb_dir);
     if (show->parsed()) return RunKbShow(kb_dir, term_words);
   } catch (const Error& e) {

@@ -153,7 +153,7 @@ import:
   min_confidence: 0.2      # 0..1: DeepLabCut likelihoods below this count as missing
 
 digitize:
-  backend: markers         # markers (coloured markers) | blazepose (not built yet)
+  backend: markers         # markers (coloured markers on the body) | blazepose (markerless, MediaPipe's BlazePose)
   tracking:
     max_gap_s: 0.1         # s: longer gaps are left as gaps (with a warning naming the frames)
     fix_swaps: true        # exchange left and right limbs where that is far more continuous
@@ -167,3 +167,15 @@ digitize:
     max_area_px: 400       # px^2
     max_jump_px: 80        # px per frame
     max_length_change: 0.35  # a blob at the wrong distance from every chain neighbour is dropped
+  pose:                    # the BlazePose backend (models fetched by scripts/setup into models/)
+    model: full            # lite | full | heavy: faster against more accurate
+    model_dir: ""          # folder of pose_landmark_<model>.tflite; "" = <divelab>/models
+    threads: 0             # OpenCV worker threads; 0 = all cores
+    min_presence: 0.5      # 0..1: the model's person score below this = person lost, searched for afresh
+    min_detection_score: 0.9  # min_presence..1: score a fresh detection needs (moving objects can fool one pass)
+    crop_scale: 1.25       # 1..3: model crop side / body size
+    refine_with_heatmap: true  # refine positions from the model's 64x64 heatmaps
+    near_side: right       # right | left | auto: the body side facing the camera (our *_r landmarks)
+    min_person_area: 0.002 # 0..1: fraction of the frame a moving region must cover to be a person
+    foreground_threshold: 30  # 0..255: colour difference from the median background that counts as motion
+    background_frames: 31  # >= 3: frames sampled over the video for the median background

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -67,6 +68,12 @@ TrackingReport CleanTrack(LandmarkTrack& track, const TrackingOptions& options) 
   options.Check();
   TrackingReport report;
   const std::size_t n = track.size();
+  // A track without a calibration (pixels only) is cleaned in pixels.
+  bool metric = false;
+  for (int l = 0; l < kLandmarkCount && !metric; ++l)
+    metric = std::any_of(track.x_m[l].begin(), track.x_m[l].end(), [](double v) { return std::isfinite(v); });
+  auto& xs = metric || track.x_px[0].empty() ? track.x_m : track.x_px;
+  auto& ys = metric || track.x_px[0].empty() ? track.y_m : track.y_px;
   if (options.fix_swaps) {
     for (std::size_t i = 1; i < n; ++i) {
       bool swapped = false;
@@ -76,8 +83,7 @@ TrackingReport CleanTrack(LandmarkTrack& track, const TrackingOptions& options) 
         for (const auto& [r, l] : limb) {
           const int ri = Index(r), li = Index(l);
           auto d = [&](int a, int b) {
-            return std::hypot(track.x_m[a][i] - track.x_m[b][i - 1],
-                              track.y_m[a][i] - track.y_m[b][i - 1]);
+            return std::hypot(xs[a][i] - xs[b][i - 1], ys[a][i] - ys[b][i - 1]);
           };
           const double kr = d(ri, ri), kl = d(li, li), sr = d(ri, li), sl = d(li, ri);
           if (!std::isfinite(kr + kl + sr + sl)) continue;
@@ -97,19 +103,21 @@ TrackingReport CleanTrack(LandmarkTrack& track, const TrackingOptions& options) 
     filled.assign(n, 0);
     std::size_t i = 0;
     while (i < n) {
-      if (std::isfinite(track.x_m[l][i])) {
+      if (std::isfinite(xs[l][i])) {
         ++i;
         continue;
       }
       std::size_t j = i;
-      while (j < n && !std::isfinite(track.x_m[l][j])) ++j;
+      while (j < n && !std::isfinite(xs[l][j])) ++j;
       const std::string name(LandmarkName(static_cast<Landmark>(l)));
       if (i == 0 || j == n) {
         report.warnings.push_back(
             fmt::format("{} is missing in frames {}-{} at the {} of the recording: left as a gap",
                         name, track.frame[i], track.frame[j - 1], i == 0 ? "start" : "end"));
       } else if (track.time_s[j] - track.time_s[i - 1] <= options.max_gap_s + 1e-12) {
-        for (auto* v : {&track.x_m[l], &track.y_m[l]}) FillSeries(*v, track.time_s, i - 1, j);
+        if (metric) {
+          for (auto* v : {&track.x_m[l], &track.y_m[l]}) FillSeries(*v, track.time_s, i - 1, j);
+        }
         if (!track.x_px[l].empty()) {
           for (auto* v : {&track.x_px[l], &track.y_px[l]}) FillSeries(*v, track.time_s, i - 1, j);
         }

@@ -5,6 +5,8 @@ add_executable(divelab_tests
   core/config_test.cc
   digitize/import_test.cc
   digitize/markers_test.cc
+  digitize/pose_test.cc
+  digitize/tflite_model_test.cc
   digitize/tracking_test.cc
   core/csv_test.cc
   kinematics/smoothing_test.cc

@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "digitize/import.h"
 #include "digitize/markers.h"
+#include "digitize/pose.h"
 #include "digitize/tracking.h"
 #include "kinematics/kinematics.h"
 #include "simulate/options.h"
@@ -96,6 +97,7 @@ TEST(Config, TheShippedDefaultFileIsComplete) {
       digitize::ReadImportOptions(root);
       digitize::ReadTrackingOptions(root);
       digitize::ReadMarkerOptions(root);
+      digitize::ReadPoseOptions(root);
       digitize::ReadDigitizeBackend(root);
       return simulate::ReadSimulateConfig(root, dir);
     });

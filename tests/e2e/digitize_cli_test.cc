@@ -1,4 +1,5 @@
 // `divelab import` and `divelab digitize` from the command line.
+#include <algorithm>
 #include <opencv2/videoio.hpp>
 
 #include "cli_support.h"
@@ -64,13 +65,33 @@ scene:
   EXPECT_EQ(static_cast<int>(overlay.get(cv::CAP_PROP_FRAME_COUNT)),
             static_cast<int>(cv::VideoCapture((dir_ / "s" / "video.mp4").string(), cv::CAP_FFMPEG)
                                  .get(cv::CAP_PROP_FRAME_COUNT)));
-  // The BlazePose backend is not built yet: a clear error.
-  std::ofstream(dir_ / "bp.yaml") << Slurp(dir_ / "s" / "calibration.yaml")
-                                  << "digitize:\n  backend: blazepose\n";
-  r = RunDivelab("digitize " + (dir_ / "s" / "video.mp4").string() + " --config " +
-                 (dir_ / "bp.yaml").string() + " --out " + (dir_ / "b").string());
+}
+
+// The markerless backend through the CLI, on real footage without tags.
+TEST(DigitizeCliBlazePose, RealVideoGivesPixelLandmarksAndOverlay) {
+  const auto dir = std::filesystem::temp_directory_path() / "divelab_digitize_blazepose";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "bp.yaml") << "digitize:\n  backend: blazepose\n  pose:\n    model: lite\n";
+  const std::string video = std::string(DIVELAB_SOURCE_DIR) + "/tests/data/pose2sim_balancing/videos/cam04.mp4";
+  auto r = RunDivelab("digitize " + video + " --pixels-only --config " + (dir / "bp.yaml").string() + " --out " +
+                      (dir / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string csv = Slurp(dir / "out" / "landmarks.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 1 + 100);  // comment, header, 100 frames
+  EXPECT_NE(csv.find("toe_l_x_px"), std::string::npos);
+  cv::VideoCapture overlay((dir / "out" / "overlay.mp4").string(), cv::CAP_FFMPEG);
+  ASSERT_TRUE(overlay.isOpened());
+  EXPECT_EQ(static_cast<int>(overlay.get(cv::CAP_PROP_FRAME_COUNT)), 100);
+
+  // A missing model: the message says what to run; nothing is written.
+  std::ofstream(dir / "missing.yaml") << "digitize:\n  backend: blazepose\n  pose:\n    model_dir: "
+                                      << (dir / "nowhere").string() << "\n";
+  r = RunDivelab("digitize " + video + " --pixels-only --config " + (dir / "missing.yaml").string() + " --out " +
+                 (dir / "missing").string());
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.output.find("BlazePose backend is not built yet"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("run scripts/setup"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "missing" / "landmarks.csv"));
 }
 
 }  // namespace

@@ -1,0 +1,409 @@
+#include "digitize/pose.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/dnn.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/data_path.h"
+#include "core/error.h"
+
+namespace divelab::digitize {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Output tensors of the BlazePose landmark models that the backend reads: 39
+// landmarks x (x, y, z, visibility logit, presence logit) in crop pixels, the
+// person score, and 64x64 heatmaps (one per landmark, logits).
+constexpr const char* kLandmarksOutput = "Identity";
+constexpr const char* kScoreOutput = "Identity_1";
+constexpr const char* kHeatmapOutput = "Identity_3";
+constexpr int kModelLandmarks = 39;
+// The two extra points the model predicts for the next crop: the hip centre
+// and a point whose distance from it gives the body's size and axis.
+constexpr int kHipCentre = 33;
+constexpr int kBodyAxisPoint = 34;
+constexpr int kHeatmapRadius = 3;  // 7x7 window, as MediaPipe refines
+constexpr double kRefineMinConfidence = 0.5;
+
+double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+
+TfliteModel LoadPoseModel(const PoseOptions& options) {
+  const std::filesystem::path path = PoseModelPath(options);
+  if (!std::filesystem::exists(path)) {
+    throw Error(fmt::format("the BlazePose {} model is missing: {} does not exist", options.model, path.string()),
+                {.file = path.string(), .key = "digitize.pose.model"},
+                "run scripts/setup, which fetches the npm package @mediapipe/pose into models/ and checks "
+                "its SHA-256 (or set digitize.pose.model_dir)");
+  }
+  TfliteModel model = TfliteModel::Load(path, {kLandmarksOutput, kScoreOutput, kHeatmapOutput});
+  const auto& in = model.input().shape;
+  if (in != std::vector<int>{1, 256, 256, 3} || model.outputs().size() != 3 ||
+      model.outputs()[0].shape != std::vector<int>{1, kModelLandmarks * 5} ||
+      model.outputs()[2].shape != std::vector<int>{1, 64, 64, kModelLandmarks})
+    throw Error(fmt::format("{} is not a BlazePose landmark model (input [{}])", path.string(),
+                            fmt::format("{}", fmt::join(in, ","))),
+                {.file = path.string()}, "use pose_landmark_lite/full/heavy.tflite from @mediapipe/pose");
+  return model;
+}
+
+// Keeps OpenCV's worker count for the duration of a run.
+class ThreadCount {
+ public:
+  explicit ThreadCount(int threads) : previous_(cv::getNumThreads()) {
+    if (threads > 0) cv::setNumThreads(threads);
+  }
+  ~ThreadCount() { cv::setNumThreads(previous_); }
+  ThreadCount(const ThreadCount&) = delete;
+  ThreadCount& operator=(const ThreadCount&) = delete;
+
+ private:
+  int previous_;
+};
+
+// Moving regions against a median background of frames sampled over the
+// whole video (a median ignores a diver who passes through).
+class PersonFinder {
+ public:
+  PersonFinder(const std::filesystem::path& video, const capture::VideoOptions& video_options,
+               const PoseOptions& options)
+      : options_(options) {
+    capture::VideoSource source(video, video_options);
+    const long count = std::max<long>(source.info().container_frame_count, 1);
+    const long step = std::max<long>(count / std::max(options.background_frames, 1), 1);
+    std::vector<cv::Mat> samples;
+    long i = 0;
+    while (auto frame = source.Next()) {
+      if (i++ % step != 0 || static_cast<int>(samples.size()) >= options.background_frames) continue;
+      samples.push_back(Small(frame->image));
+    }
+    if (samples.size() < 3) return;  // too few frames to tell motion from background
+    background_ = cv::Mat(samples[0].size(), CV_8UC3);
+    std::vector<unsigned char> values(samples.size());
+    const int n = samples[0].rows * samples[0].cols * 3;
+    for (int k = 0; k < n; ++k) {
+      for (std::size_t s = 0; s < samples.size(); ++s) values[s] = samples[s].data[k];
+      std::nth_element(values.begin(), values.begin() + static_cast<long>(values.size() / 2), values.end());
+      background_.data[k] = values[values.size() / 2];
+    }
+  }
+
+  // Bounding boxes (full-resolution pixels) of moving regions, largest first.
+  std::vector<cv::Rect2d> Candidates(const cv::Mat& bgr) const {
+    std::vector<cv::Rect2d> boxes;
+    if (background_.empty()) return boxes;
+    cv::Mat small = Small(bgr), diff, mask;
+    cv::absdiff(small, background_, diff);
+    std::vector<cv::Mat> channels;
+    cv::split(diff, channels);
+    cv::max(channels[0], channels[1], mask);
+    cv::max(mask, channels[2], mask);
+    cv::threshold(mask, mask, options_.foreground_threshold, 255, cv::THRESH_BINARY);
+    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3});
+    cv::morphologyEx(mask, mask, cv::MORPH_OPEN, kernel);
+    // Join the pieces of one body (limbs separated by thin gaps).
+    cv::dilate(mask, mask, kernel, {-1, -1}, 3);
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8);
+    const double min_area = options_.min_person_area * small.rows * small.cols;
+    std::vector<std::pair<int, cv::Rect2d>> found;
+    for (int k = 1; k < n; ++k) {
+      const int area = stats.at<int>(k, cv::CC_STAT_AREA);
+      if (area < min_area) continue;
+      const double f = 1.0 / scale_;
+      found.push_back({area, cv::Rect2d(stats.at<int>(k, cv::CC_STAT_LEFT) * f, stats.at<int>(k, cv::CC_STAT_TOP) * f,
+                                        stats.at<int>(k, cv::CC_STAT_WIDTH) * f,
+                                        stats.at<int>(k, cv::CC_STAT_HEIGHT) * f)});
+    }
+    std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (const auto& [area, box] : found) boxes.push_back(box);
+    return boxes;
+  }
+
+ private:
+  cv::Mat Small(const cv::Mat& bgr) const {
+    scale_ = std::min(1.0, 320.0 / std::max(bgr.cols, bgr.rows));
+    cv::Mat small;
+    cv::resize(bgr, small, {}, scale_, scale_, cv::INTER_AREA);
+    return small;
+  }
+
+  PoseOptions options_;
+  cv::Mat background_;
+  mutable double scale_ = 1.0;
+};
+
+bool Usable(const RegionOfInterest& roi) {
+  return std::isfinite(roi.centre_px.x) && std::isfinite(roi.centre_px.y) && std::isfinite(roi.rotation_rad) &&
+         roi.side_px >= 16;
+}
+
+}  // namespace
+
+void PoseOptions::Check() const {
+  if (model != "lite" && model != "full" && model != "heavy")
+    throw Error(fmt::format("'{}' is not a model; use lite, full or heavy", model), {.key = "digitize.pose.model"});
+  if (threads < 0) throw Error("must be >= 0 (0 = all cores)", {.key = "digitize.pose.threads"});
+  if (!(min_presence > 0 && min_presence < 1)) throw Error("must be in (0, 1)", {.key = "digitize.pose.min_presence"});
+  if (!(min_detection_score >= min_presence && min_detection_score < 1))
+    throw Error("must be in [min_presence, 1)", {.key = "digitize.pose.min_detection_score"});
+  if (!(crop_scale >= 1 && crop_scale <= 3)) throw Error("must be in [1, 3]", {.key = "digitize.pose.crop_scale"});
+  if (near_side != "right" && near_side != "left" && near_side != "auto")
+    throw Error("must be right, left or auto", {.key = "digitize.pose.near_side"});
+  if (!(min_person_area > 0 && min_person_area < 1))
+    throw Error("must be in (0, 1)", {.key = "digitize.pose.min_person_area"});
+  if (!(foreground_threshold > 0 && foreground_threshold < 255))
+    throw Error("must be in (0, 255)", {.key = "digitize.pose.foreground_threshold"});
+  if (background_frames < 3) throw Error("must be >= 3", {.key = "digitize.pose.background_frames"});
+}
+
+PoseOptions ReadPoseOptions(const ConfigSection& root) {
+  const ConfigSection s = root.Section("digitize").Section("pose");
+  PoseOptions o;
+  o.model = s.GetEnum("model", o.model, {"lite", "full", "heavy"});
+  o.model_dir = s.GetString("model_dir", "");
+  o.threads = s.GetInt("threads", o.threads);
+  o.min_presence = s.GetDouble("min_presence", o.min_presence);
+  o.min_detection_score = s.GetDouble("min_detection_score", o.min_detection_score);
+  o.crop_scale = s.GetDouble("crop_scale", o.crop_scale);
+  o.refine_with_heatmap = s.GetBool("refine_with_heatmap", o.refine_with_heatmap);
+  o.near_side = s.GetEnum("near_side", o.near_side, {"right", "left", "auto"});
+  o.min_person_area = s.GetDouble("min_person_area", o.min_person_area);
+  o.foreground_threshold = s.GetDouble("foreground_threshold", o.foreground_threshold);
+  o.background_frames = s.GetInt("background_frames", o.background_frames);
+  o.Check();
+  return o;
+}
+
+std::filesystem::path PoseModelPath(const PoseOptions& options) {
+  const std::filesystem::path dir = options.model_dir.empty() ? DataPath("models") : options.model_dir;
+  return dir / fmt::format("pose_landmark_{}.tflite", options.model);
+}
+
+PoseEstimator::PoseEstimator(const PoseOptions& options) : options_(options), model_(LoadPoseModel(options)) {
+  options_.Check();
+}
+
+// The affine map from crop pixels to image pixels: crop pixel (u, v) has its
+// centre at u + 0.5 in the crop's continuous coordinates, and those scale by
+// side / N and turn by the rotation about the crop's centre.
+static cv::Matx23d CropToImage(const RegionOfInterest& roi, int n) {
+  const double s = roi.side_px / n, c = std::cos(roi.rotation_rad), sn = std::sin(roi.rotation_rad);
+  // Image up (0, -1) of the crop goes to (sin, -cos): the rotation turns the
+  // crop's up toward +x for positive angles.
+  const cv::Matx22d a(s * c, -s * sn, s * sn, s * c);
+  const cv::Vec2d offset = a * cv::Vec2d(-n / 2.0, -n / 2.0);
+  return {a(0, 0), a(0, 1), roi.centre_px.x + offset[0], a(1, 0), a(1, 1), roi.centre_px.y + offset[1]};
+}
+
+cv::Mat PoseEstimator::Crop(const cv::Mat& bgr, const RegionOfInterest& roi) const {
+  // Continuous crop coordinate q maps to image pixel centre convention, so
+  // the pixel (u, v) samples the image at CropToImage((u + 0.5, v + 0.5)).
+  cv::Matx23d m = CropToImage(roi, input_size_);
+  m(0, 2) += 0.5 * (m(0, 0) + m(0, 1));
+  m(1, 2) += 0.5 * (m(1, 0) + m(1, 1));
+  cv::Mat crop;
+  cv::warpAffine(bgr, crop, m, {input_size_, input_size_}, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                 cv::BORDER_CONSTANT, cv::Scalar::all(0));
+  return crop;
+}
+
+BlazePoseLandmarks PoseEstimator::Estimate(const cv::Mat& bgr, const RegionOfInterest& roi) {
+  const cv::Mat crop = Crop(bgr, roi);
+  const cv::Mat blob = cv::dnn::blobFromImage(crop, 1.0 / 255.0, {}, {}, /*swapRB=*/true, false, CV_32F);
+  const std::vector<Tensor> out = model_.RunBlob(blob);
+  const std::vector<float>& raw = out[0].values;
+  const std::vector<float>& heat = out[2].values;
+  const cv::Matx23d to_image = CropToImage(roi, input_size_);
+  const int n = input_size_, hn = 64;
+
+  BlazePoseLandmarks result;
+  result.person_score = out[1].values[0];
+  std::array<cv::Point2d, kModelLandmarks> crop_px;
+  for (int j = 0; j < kModelLandmarks; ++j) {
+    double x = raw[j * 5], y = raw[j * 5 + 1];
+    if (options_.refine_with_heatmap && j < BlazePoseLandmarks::kCount) {
+      // A weighted mean of heatmap cells around the regressed position; the
+      // heatmap resolves joint centres better than the regression alone.
+      const int cx = static_cast<int>(std::floor(x / n * hn)), cy = static_cast<int>(std::floor(y / n * hn));
+      double sw = 0, sx = 0, sy = 0, best = 0;
+      for (int r = std::max(cy - kHeatmapRadius, 0); r <= std::min(cy + kHeatmapRadius, hn - 1); ++r)
+        for (int c = std::max(cx - kHeatmapRadius, 0); c <= std::min(cx + kHeatmapRadius, hn - 1); ++c) {
+          const double w = Sigmoid(heat[(static_cast<std::size_t>(r) * hn + c) * kModelLandmarks + j]);
+          // Cell (c, r) stands for crop position (c, r) * N / 64, as in
+          // MediaPipe's refinement (the models were trained with it).
+          sw += w, sx += w * c, sy += w * r, best = std::max(best, w);
+        }
+      if (best >= kRefineMinConfidence && sw > 0) x = sx / sw * n / hn, y = sy / sw * n / hn;
+    }
+    crop_px[j] = {x, y};
+  }
+  auto image = [&](const cv::Point2d& q) {
+    return cv::Point2d(to_image(0, 0) * q.x + to_image(0, 1) * q.y + to_image(0, 2),
+                       to_image(1, 0) * q.x + to_image(1, 1) * q.y + to_image(1, 2));
+  };
+  for (int j = 0; j < BlazePoseLandmarks::kCount; ++j) {
+    result.position_px[j] = image(crop_px[j]);
+    result.visibility[j] = Sigmoid(raw[j * 5 + 3]);
+    result.presence[j] = Sigmoid(raw[j * 5 + 4]);
+  }
+  const cv::Point2d hip = image(crop_px[kHipCentre]), axis = image(crop_px[kBodyAxisPoint]);
+  const cv::Point2d d = axis - hip;
+  result.next_roi = {hip, 2.0 * std::hypot(d.x, d.y) * options_.crop_scale, std::atan2(d.x, -d.y)};
+  return result;
+}
+
+std::array<int, kLandmarkCount> BlazePoseIndices(const std::string& near_side) {
+  // BlazePose: 7/8 ears, 11/12 shoulders, 13/14 elbows, 15/16 wrists, 19/20
+  // index finger tips, 23/24 hips, 25/26 knees, 27/28 ankles, 31/32 foot
+  // index (toe tips); odd = left, even = right.
+  const bool right = near_side != "left";
+  auto near = [&](int left_index) { return right ? left_index + 1 : left_index; };
+  auto far = [&](int left_index) { return right ? left_index : left_index + 1; };
+  std::array<int, kLandmarkCount> idx{};
+  idx[Index(Landmark::kEarR)] = near(7);
+  idx[Index(Landmark::kShoulderR)] = near(11);
+  idx[Index(Landmark::kElbowR)] = near(13);
+  idx[Index(Landmark::kWristR)] = near(15);
+  idx[Index(Landmark::kFingertipR)] = near(19);
+  idx[Index(Landmark::kShoulderL)] = far(11);
+  idx[Index(Landmark::kElbowL)] = far(13);
+  idx[Index(Landmark::kWristL)] = far(15);
+  idx[Index(Landmark::kFingertipL)] = far(19);
+  idx[Index(Landmark::kHipR)] = near(23);
+  idx[Index(Landmark::kKneeR)] = near(25);
+  idx[Index(Landmark::kAnkleR)] = near(27);
+  idx[Index(Landmark::kToeR)] = near(31);
+  idx[Index(Landmark::kKneeL)] = far(25);
+  idx[Index(Landmark::kAnkleL)] = far(27);
+  idx[Index(Landmark::kToeL)] = far(31);
+  return idx;
+}
+
+std::string FrameRanges(const std::vector<long>& frames) {
+  std::string out;
+  for (std::size_t i = 0; i < frames.size();) {
+    std::size_t j = i;
+    while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+    if (!out.empty()) out += ", ";
+    out += j == i ? fmt::format("{}", frames[i]) : fmt::format("{}-{}", frames[i], frames[j]);
+    i = j + 1;
+  }
+  return out;
+}
+
+LandmarkTrack DigitizePose(const std::filesystem::path& video, const capture::VideoOptions& video_options,
+                           const PoseOptions& options, const capture::CalibrationResult* calibration,
+                           PoseReport* report_out) {
+  options.Check();
+  ThreadCount threads(options.threads);
+  PoseEstimator estimator(options);
+  const PersonFinder finder(video, video_options, options);
+  capture::VideoSource source(video, video_options);
+  PoseReport report;
+
+  // Looks for the person afresh: the moving regions, largest first, then the
+  // whole frame. A hit is run once more on the crop its own landmarks give,
+  // which also sets the crop's rotation.
+  auto detect = [&](const cv::Mat& image) -> std::optional<BlazePoseLandmarks> {
+    ++report.redetections;
+    std::vector<RegionOfInterest> tries;
+    for (const cv::Rect2d& box : finder.Candidates(image)) {
+      if (tries.size() >= 2) break;
+      tries.push_back({{box.x + box.width / 2, box.y + box.height / 2},
+                       std::max(box.width, box.height) * options.crop_scale, 0.0});
+    }
+    tries.push_back({{(image.cols - 1) / 2.0, (image.rows - 1) / 2.0}, 1.0 * std::max(image.cols, image.rows), 0.0});
+    for (const RegionOfInterest& roi : tries) {
+      BlazePoseLandmarks first = estimator.Estimate(image, roi);
+      if (first.person_score < options.min_detection_score || !Usable(first.next_roi)) continue;
+      BlazePoseLandmarks second = estimator.Estimate(image, first.next_roi);
+      if (second.person_score >= options.min_detection_score) return second;
+    }
+    return std::nullopt;
+  };
+
+  std::vector<std::optional<BlazePoseLandmarks>> per_frame;  // 33 points per frame: ~1 kB
+  std::vector<long> lost_frames;
+  LandmarkTrack track;
+  track.source = video.string();
+  int width = 0, height = 0;
+  std::optional<RegionOfInterest> roi;
+  while (auto frame = source.Next()) {
+    width = frame->image.cols, height = frame->image.rows;
+    std::optional<BlazePoseLandmarks> found;
+    if (roi) {
+      BlazePoseLandmarks tracked = estimator.Estimate(frame->image, *roi);
+      if (tracked.person_score >= options.min_presence) found = tracked;
+    }
+    if (!found) found = detect(frame->image);
+    roi.reset();
+    if (found && Usable(found->next_roi)) roi = found->next_roi;
+    if (!found) lost_frames.push_back(frame->index);
+    per_frame.push_back(found);
+    track.time_s.push_back(frame->time_s);
+    track.frame.push_back(frame->index);
+  }
+  report.frames = static_cast<long>(per_frame.size());
+  report.frames_with_person = report.frames - static_cast<long>(lost_frames.size());
+  if (report.frames_with_person == 0) {
+    throw Error(fmt::format("no person found in any of the {} frames", report.frames), {.file = video.string()},
+                "the person must be in view and large enough (digitize.pose.min_person_area); check the video, "
+                "or lower digitize.pose.min_presence");
+  }
+  if (!lost_frames.empty())
+    report.warnings.push_back(
+        fmt::format("{}: no person found in frames {}", video.string(), FrameRanges(lost_frames)));
+
+  std::string side = options.near_side;
+  if (side == "auto") {
+    // The side facing the camera is the one the model sees better.
+    double left = 0, right = 0;
+    for (const auto& f : per_frame)
+      if (f)
+        for (int j : {11, 13, 23, 25, 27}) left += f->visibility[j], right += f->visibility[j + 1];
+    side = right >= left ? "right" : "left";
+  }
+  const auto indices = BlazePoseIndices(side);
+  std::array<std::vector<long>, kLandmarkCount> outside;
+  for (std::size_t i = 0; i < per_frame.size(); ++i) {
+    const auto& f = per_frame[i];
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const int j = indices[static_cast<std::size_t>(l)];
+      double x = kNaN, y = kNaN, conf = 0;
+      if (f) {
+        const cv::Point2d p = f->position_px[j];
+        // A landmark outside the picture is the model's guess, not a
+        // measurement: it is left out (and reported).
+        if (p.x >= 0 && p.y >= 0 && p.x <= width - 1 && p.y <= height - 1) {
+          x = p.x, y = p.y;
+          conf = f->visibility[j] * f->presence[j];
+        } else {
+          outside[static_cast<std::size_t>(l)].push_back(track.frame[i]);
+        }
+      }
+      track.x_px[l].push_back(x);
+      track.y_px[l].push_back(y);
+      cv::Point2d m(kNaN, kNaN);
+      if (calibration != nullptr && std::isfinite(x)) m = calibration->PixelToPlane({x, y}, track.frame[i]);
+      track.x_m[l].push_back(m.x);
+      track.y_m[l].push_back(m.y);
+      track.confidence[l].push_back(conf);
+    }
+  }
+  for (int l = 0; l < kLandmarkCount; ++l)
+    if (!outside[static_cast<std::size_t>(l)].empty())
+      report.warnings.push_back(fmt::format("{}: the person is partly out of frame: {} outside the picture in frames {}",
+                                            video.string(), LandmarkName(static_cast<Landmark>(l)),
+                                            FrameRanges(outside[static_cast<std::size_t>(l)])));
+  for (const auto& w : report.warnings) spdlog::warn("{}", w);
+  if (report_out != nullptr) *report_out = report;
+  return track;
+}
+
+}  // namespace divelab::digitize

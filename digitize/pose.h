@@ -1,0 +1,114 @@
+// The markerless backend: MediaPipe's BlazePose landmark models (lite, full,
+// heavy; from the npm package @mediapipe/pose, fetched by scripts/setup) run
+// through divelab's TFLite loader.
+//
+// Per frame: a 256x256 crop around the person, rotated so that the body axis
+// points up (a diver inverts and tucks; the model was trained upright), then
+// the model's 33 landmarks mapped back to the image and to our 16. The crop
+// follows the previous frame's landmarks as MediaPipe does (hip centre and
+// the model's body-size point); when the person is lost, or at the start, the
+// person is found by background subtraction against the median of frames
+// sampled over the video (the diver is the largest moving region), and the
+// whole frame is tried when nothing moves.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "capture/calibration.h"
+#include "capture/video_source.h"
+#include "core/config.h"
+#include "core/landmark_track.h"
+#include "digitize/tflite_model.h"
+
+namespace divelab::digitize {
+
+/// Options of the BlazePose backend (config section `digitize.pose`).
+struct PoseOptions {
+  std::string model = "full";         // lite | full | heavy: speed against accuracy
+  std::filesystem::path model_dir;    // empty: <divelab>/models (where scripts/setup puts them)
+  int threads = 0;                    // OpenCV worker threads; 0 = all cores
+  double min_presence = 0.5;          // 0..1: the model's person score below this = person lost
+  // 0..1: a fresh detection (no previous frame to follow) needs this score on
+  // both of its passes; stricter, because moving objects can score ~0.6 once.
+  double min_detection_score = 0.9;
+  double crop_scale = 1.25;           // crop side / body size (MediaPipe's margin)
+  bool refine_with_heatmap = true;    // refine positions from the model's heatmaps
+  std::string near_side = "right";    // right | left | auto: the side facing the camera (our *_r landmarks)
+  double min_person_area = 0.002;     // fraction of the frame a moving region must cover to be a person
+  double foreground_threshold = 30;   // 0..255: colour difference from the background that counts as motion
+  int background_frames = 31;         // frames sampled over the video for the median background
+  void Check() const;                 // error keys: digitize.pose.*
+};
+PoseOptions ReadPoseOptions(const ConfigSection& root);
+
+/// The model file for `options` (model_dir / pose_landmark_<model>.tflite).
+std::filesystem::path PoseModelPath(const PoseOptions& options);
+
+/// A square crop of the image, rotated: centre and side in pixels
+/// (continuous coordinates, OpenCV convention: pixel centres at integers),
+/// rotation in radians (0 = upright; positive turns the crop's up toward +x).
+struct RegionOfInterest {
+  cv::Point2d centre_px;
+  double side_px = 0;
+  double rotation_rad = 0;
+};
+
+/// BlazePose's 33 landmarks in image pixels with visibility and presence (0..1).
+struct BlazePoseLandmarks {
+  static constexpr int kCount = 33;
+  std::array<cv::Point2d, kCount> position_px{};
+  std::array<double, kCount> visibility{}, presence{};
+  double person_score = 0;      // the model's "pose present" output
+  RegionOfInterest next_roi;    // the crop the next frame should use
+};
+
+/// One model, ready to run on frames.
+class PoseEstimator {
+ public:
+  /// Loads the model named by `options` (errors: missing file → run
+  /// scripts/setup; corrupt or truncated file).
+  explicit PoseEstimator(const PoseOptions& options);
+
+  /// Runs the model on the crop `roi` of `bgr`.
+  BlazePoseLandmarks Estimate(const cv::Mat& bgr, const RegionOfInterest& roi);
+
+  /// The crop that Estimate feeds the model (RGB float 0..1, 256x256), for tests.
+  cv::Mat Crop(const cv::Mat& bgr, const RegionOfInterest& roi) const;
+
+  TfliteModel& model() { return model_; }
+
+ private:
+  PoseOptions options_;
+  TfliteModel model_;
+  int input_size_ = 256;
+};
+
+/// What the backend saw, beyond the track.
+struct PoseReport {
+  long frames = 0;
+  long frames_with_person = 0;
+  long redetections = 0;                 // times the person was searched for afresh
+  std::vector<std::string> warnings;     // person partly out of frame, lost, ...
+};
+
+/// Runs the backend over a video. Pixels for every frame; metres through
+/// `calibration` when given (NaN otherwise). Throws when no person is found in
+/// any frame.
+LandmarkTrack DigitizePose(const std::filesystem::path& video, const capture::VideoOptions& video_options,
+                           const PoseOptions& options, const capture::CalibrationResult* calibration,
+                           PoseReport* report = nullptr);
+
+/// BlazePose index for each of our 16 landmarks, for the near side given
+/// ("right": our *_r landmarks are the body's right side).
+std::array<int, kLandmarkCount> BlazePoseIndices(const std::string& near_side);
+
+/// Frame ranges as text: {3,4,5,9} -> "3-5, 9".
+std::string FrameRanges(const std::vector<long>& frames);
+
+}  // namespace divelab::digitize

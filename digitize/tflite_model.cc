@@ -1,0 +1,909 @@
+#include "digitize/tflite_model.h"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <numeric>
+#include <map>
+#include <mutex>
+#include <optional>
+
+#include "core/error.h"
+#include "tflite_subset_generated.h"
+
+namespace divelab::digitize {
+namespace {
+
+namespace tfl = divelab::tflite;
+
+constexpr const char* kModelHint =
+    "run scripts/setup to fetch the BlazePose models again (it checks their SHA-256)";
+
+// One TFLite tensor while the graph is converted: either a constant (folded
+// into the layers that use it) or the output of an OpenCV layer.
+struct Value {
+  std::vector<int> shape;  // TFLite (NHWC) shape
+  std::optional<std::vector<float>> constant;
+  int layer = -1;  // producing OpenCV layer; 0 is the network input
+  bool defined = false;
+};
+
+long ElementCount(const std::vector<int>& shape) {
+  long n = 1;
+  for (int d : shape) n *= d;
+  return n;
+}
+
+std::vector<int> ToNchw(const std::vector<int>& nhwc) {
+  if (nhwc.size() != 4) return nhwc;
+  return {nhwc[0], nhwc[3], nhwc[1], nhwc[2]};
+}
+
+std::string OperatorName(int code) {
+  if (code >= static_cast<int>(tfl::BuiltinOperator::MIN) &&
+      code <= static_cast<int>(tfl::BuiltinOperator::MAX)) {
+    const char* name = tfl::EnumNameBuiltinOperator(static_cast<tfl::BuiltinOperator>(code));
+    if (name != nullptr && name[0] != '\0') return name;
+  }
+  return fmt::format("builtin operator {}", code);
+}
+
+// TensorFlow's SAME padding: the output covers ceil(in / stride) positions and
+// any odd padding goes after (bottom/right), unlike Caffe-style symmetric pads.
+std::pair<int, int> SamePadding(int in, int kernel, int stride, int dilation) {
+  const int out = (in + stride - 1) / stride;
+  const int effective = (kernel - 1) * dilation + 1;
+  const int total = std::max((out - 1) * stride + effective - in, 0);
+  return {total / 2, total - total / 2};
+}
+
+// Depthwise convolution as a custom OpenCV DNN layer. OpenCV 4.6's grouped
+// convolution runs the BlazePose models' 5x5 depthwise layers on small, deep
+// feature maps at about 1.5 GMAC/s (measured with LastRunMsByLayerType), a
+// third of the whole model's time; this plane-by-plane kernel vectorises
+// along image rows and fuses bias, padding and the clamp of the activation.
+class DepthwiseConvolution final : public cv::dnn::Layer {
+ public:
+  explicit DepthwiseConvolution(const cv::dnn::LayerParams& params) : cv::dnn::Layer(params) {
+    kernel_h_ = params.get<int>("kernel_h");
+    kernel_w_ = params.get<int>("kernel_w");
+    stride_h_ = params.get<int>("stride_h");
+    stride_w_ = params.get<int>("stride_w");
+    dilation_h_ = params.get<int>("dilation_h");
+    dilation_w_ = params.get<int>("dilation_w");
+    pad_t_ = params.get<int>("pad_t"), pad_b_ = params.get<int>("pad_b");
+    pad_l_ = params.get<int>("pad_l"), pad_r_ = params.get<int>("pad_r");
+    multiplier_ = params.get<int>("multiplier");
+    low_ = params.get<float>("activation_min");
+    high_ = params.get<float>("activation_max");
+  }
+
+  static cv::Ptr<cv::dnn::Layer> Create(cv::dnn::LayerParams& params) {
+    return cv::makePtr<DepthwiseConvolution>(params);
+  }
+
+  bool getMemoryShapes(const std::vector<cv::dnn::MatShape>& inputs, int, std::vector<cv::dnn::MatShape>& outputs,
+                       std::vector<cv::dnn::MatShape>&) const override {
+    const cv::dnn::MatShape& in = inputs.at(0);
+    outputs.assign(1, {in[0], in[1] * multiplier_, OutH(in[2]), OutW(in[3])});
+    return false;
+  }
+
+  void forward(cv::InputArrayOfArrays inputs_arr, cv::OutputArrayOfArrays outputs_arr,
+               cv::OutputArrayOfArrays) override {
+    std::vector<cv::Mat> inputs, outputs;
+    inputs_arr.getMatVector(inputs);
+    outputs_arr.getMatVector(outputs);
+    const cv::Mat& in = inputs[0];
+    cv::Mat& out = outputs[0];
+    const int n = in.size[0], c = in.size[1], h = in.size[2], w = in.size[3];
+    const int ho = out.size[2], wo = out.size[3];
+    const int hp = h + pad_t_ + pad_b_, wp = w + pad_l_ + pad_r_;
+    const float* weights = blobs[0].ptr<float>();
+    const float* bias = blobs.size() > 1 ? blobs[1].ptr<float>() : nullptr;
+    const int taps = kernel_h_ * kernel_w_;
+    if (multiplier_ == 1 && h * w <= kSmallPlane) {
+      // Blocks of kBlock channels, interleaved so that each tap is one vector
+      // multiply-add across channels: the models' deep layers have small
+      // planes (8x8, 16x16) where vectorising along a row would not fill a vector.
+      const int blocks = (c + kBlock - 1) / kBlock;
+      cv::parallel_for_(cv::Range(0, n * blocks), [&](const cv::Range& range) {
+        std::vector<float> padded(static_cast<std::size_t>(hp) * wp * kBlock);
+        std::vector<float> result(static_cast<std::size_t>(ho) * wo * kBlock);
+        std::array<float, kBlock> b{}, lo{}, hi{};
+        std::vector<float> k(static_cast<std::size_t>(taps) * kBlock);
+        for (int job = range.start; job < range.end; ++job) {
+          const int image = job / blocks, c0 = (job % blocks) * kBlock, count = std::min(kBlock, c - c0);
+          std::fill(padded.begin(), padded.end(), 0.0f);
+          std::fill(k.begin(), k.end(), 0.0f);
+          for (int j = 0; j < count; ++j) {
+            const float* src = in.ptr<float>() + (static_cast<std::size_t>(image) * c + c0 + j) * h * w;
+            for (int y = 0; y < h; ++y)
+              for (int x = 0; x < w; ++x)
+                padded[(static_cast<std::size_t>(y + pad_t_) * wp + x + pad_l_) * kBlock + j] = src[y * w + x];
+            for (int t = 0; t < taps; ++t) k[t * kBlock + j] = weights[static_cast<std::size_t>(c0 + j) * taps + t];
+            b[j] = bias != nullptr ? bias[c0 + j] : 0.0f;
+          }
+          lo.fill(low_), hi.fill(high_);
+          DepthwiseBlock(padded.data(), wp, k.data(), kernel_h_, kernel_w_, stride_h_, stride_w_, dilation_h_,
+                         dilation_w_, b.data(), lo.data(), hi.data(), result.data(), ho, wo);
+          for (int j = 0; j < count; ++j) {
+            float* dst = out.ptr<float>() + (static_cast<std::size_t>(image) * c + c0 + j) * ho * wo;
+            for (int i = 0; i < ho * wo; ++i) dst[i] = result[static_cast<std::size_t>(i) * kBlock + j];
+          }
+        }
+      });
+      return;
+    }
+    cv::parallel_for_(cv::Range(0, n * c), [&](const cv::Range& range) {
+      std::vector<float> padded(static_cast<std::size_t>(hp) * wp, 0.0f);
+      for (int plane = range.start; plane < range.end; ++plane) {
+        const float* src = in.ptr<float>() + static_cast<std::size_t>(plane) * h * w;
+        for (int y = 0; y < h; ++y)
+          std::copy(src + y * w, src + (y + 1) * w, padded.data() + (y + pad_t_) * wp + pad_l_);
+        const int channel = plane % c, image = plane / c;
+        for (int m = 0; m < multiplier_; ++m) {
+          const int oc = channel * multiplier_ + m;
+          float* dst = out.ptr<float>() + (static_cast<std::size_t>(image) * c * multiplier_ + oc) * ho * wo;
+          DepthwisePlane(padded.data(), wp, weights + static_cast<std::size_t>(oc) * taps, kernel_h_, kernel_w_,
+                         stride_h_, stride_w_, dilation_h_, dilation_w_, bias != nullptr ? bias[oc] : 0.0f, low_,
+                         high_, dst, ho, wo);
+        }
+      }
+    });
+  }
+
+ private:
+  static constexpr int kBlock = 16;
+  // Up to this many pixels per plane the interleaved blocks stay in cache and
+  // win; larger planes fill vectors along their rows.
+  static constexpr int kSmallPlane = 32 * 32;
+
+  // kBlock interleaved channels: every tap is a multiply-add of kBlock lanes.
+  __attribute__((target_clones("avx512f", "avx2", "default"))) static void DepthwiseBlock(
+      const float* __restrict padded, int wp, const float* __restrict kernel, int kh, int kw, int sh, int sw, int dh,
+      int dw, const float* __restrict bias, const float* __restrict low, const float* __restrict high,
+      float* __restrict out, int ho, int wo) {
+    for (int y = 0; y < ho; ++y) {
+      for (int x = 0; x < wo; ++x) {
+        float acc[kBlock];
+        for (int j = 0; j < kBlock; ++j) acc[j] = bias[j];
+        for (int ky = 0; ky < kh; ++ky) {
+          const float* line = padded + (static_cast<std::size_t>(y * sh + ky * dh) * wp + x * sw) * kBlock;
+          for (int kx = 0; kx < kw; ++kx) {
+            const float* s = line + kx * dw * kBlock;
+            const float* k = kernel + (ky * kw + kx) * kBlock;
+            for (int j = 0; j < kBlock; ++j) acc[j] += k[j] * s[j];
+          }
+        }
+        float* o = out + (static_cast<std::size_t>(y) * wo + x) * kBlock;
+        for (int j = 0; j < kBlock; ++j) o[j] = std::min(std::max(acc[j], low[j]), high[j]);
+      }
+    }
+  }
+
+  int OutH(int h) const { return (h + pad_t_ + pad_b_ - ((kernel_h_ - 1) * dilation_h_ + 1)) / stride_h_ + 1; }
+  int OutW(int w) const { return (w + pad_l_ + pad_r_ - ((kernel_w_ - 1) * dilation_w_ + 1)) / stride_w_ + 1; }
+
+  // One output plane from one zero-padded input plane. Compiled for AVX-512,
+  // AVX2 and the baseline, chosen at load time, because Debian builds for
+  // plain x86-64 and this loop is where the vector width pays.
+  __attribute__((target_clones("avx512f", "avx2", "default"))) static void DepthwisePlane(
+      const float* __restrict padded, int wp, const float* __restrict kernel, int kh, int kw, int sh, int sw, int dh,
+      int dw, float bias, float low, float high, float* __restrict out, int ho, int wo) {
+    for (int y = 0; y < ho; ++y) {
+      float* __restrict row = out + static_cast<std::size_t>(y) * wo;
+      for (int x = 0; x < wo; ++x) row[x] = bias;
+      for (int ky = 0; ky < kh; ++ky) {
+        const float* line = padded + static_cast<std::size_t>(y * sh + ky * dh) * wp;
+        for (int kx = 0; kx < kw; ++kx) {
+          const float k = kernel[ky * kw + kx];
+          const float* __restrict s = line + kx * dw;
+          if (sw == 1) {
+            for (int x = 0; x < wo; ++x) row[x] += k * s[x];
+          } else {
+            for (int x = 0; x < wo; ++x) row[x] += k * s[x * sw];
+          }
+        }
+      }
+      for (int x = 0; x < wo; ++x) row[x] = std::min(std::max(row[x], low), high);
+    }
+  }
+
+  int kernel_h_, kernel_w_, stride_h_, stride_w_, dilation_h_, dilation_w_;
+  int pad_t_, pad_b_, pad_l_, pad_r_, multiplier_;
+  float low_, high_;
+};
+
+constexpr const char* kDepthwiseLayer = "DivelabDepthwiseConvolution";
+
+// OpenCV finds layer types in a process-wide factory; registering ours once
+// is the only way to use a custom layer, and it never changes afterwards.
+void RegisterLayers() {
+  static std::once_flag once;
+  std::call_once(once, [] { cv::dnn::LayerFactory::registerLayer(kDepthwiseLayer, DepthwiseConvolution::Create); });
+}
+
+// The clamp a fused activation applies, or nullopt where it is not a clamp.
+std::optional<std::pair<float, float>> ActivationBounds(tfl::ActivationFunctionType activation) {
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  switch (activation) {
+    case tfl::ActivationFunctionType::NONE: return std::pair{-inf, inf};
+    case tfl::ActivationFunctionType::RELU: return std::pair{0.0f, inf};
+    case tfl::ActivationFunctionType::RELU6: return std::pair{0.0f, 6.0f};
+    case tfl::ActivationFunctionType::RELU_N1_TO_1: return std::pair{-1.0f, 1.0f};
+    default: return std::nullopt;
+  }
+}
+
+class Converter {
+ public:
+  Converter(const tfl::Model& model, std::string source, cv::dnn::Net& net)
+      : model_(model), source_(std::move(source)), net_(net) {}
+
+  void Convert(const std::vector<std::string>& wanted, TensorInfo& input, std::vector<TensorInfo>& outputs,
+               std::vector<std::string>& output_layers, ModelSummary& summary) {
+    if (model_.subgraphs() == nullptr || model_.subgraphs()->size() == 0) Fail("it has no subgraph");
+    graph_ = model_.subgraphs()->Get(0);
+    if (graph_->tensors() == nullptr || graph_->operators() == nullptr || graph_->inputs() == nullptr ||
+        graph_->outputs() == nullptr)
+      Fail("its main subgraph lacks tensors, operators, inputs or outputs");
+    values_.resize(graph_->tensors()->size());
+    for (flatbuffers::uoffset_t i = 0; i < graph_->tensors()->size(); ++i) values_[i].shape = Shape(i);
+    if (model_.description() != nullptr) summary.description = model_.description()->str();
+
+    if (graph_->inputs()->size() != 1)
+      Fail(fmt::format("it has {} inputs; only single-input models are supported", graph_->inputs()->size()));
+    const int in = CheckIndex(graph_->inputs()->Get(0), "subgraph input");
+    if (TensorType(in) != tfl::TensorType::FLOAT32 || values_[in].shape.size() != 4)
+      Fail("its input is not a 4-D float32 tensor");
+    input = {TensorName(in), values_[in].shape};
+    net_.setInputsNames({"input"});
+    values_[in].layer = 0;
+    values_[in].defined = true;
+
+    std::vector<int> kept;
+    for (flatbuffers::uoffset_t k = 0; k < graph_->outputs()->size(); ++k) {
+      const int t = CheckIndex(graph_->outputs()->Get(k), "subgraph output");
+      if (wanted.empty() || std::find(wanted.begin(), wanted.end(), TensorName(t)) != wanted.end())
+        kept.push_back(t);
+    }
+    for (const std::string& name : wanted) {
+      bool found = false;
+      for (int t : kept) found = found || TensorName(t) == name;
+      if (!found) Fail(fmt::format("it has no output named '{}'", name));
+    }
+    const std::vector<bool> needed = NeededOperators(kept);
+    for (flatbuffers::uoffset_t k = 0; k < graph_->operators()->size(); ++k) {
+      op_index_ = static_cast<int>(k);
+      if (needed[k]) ConvertOperator(*graph_->operators()->Get(k));
+    }
+    op_index_ = -1;
+    summary.operator_count = static_cast<int>(graph_->operators()->size());
+
+    for (int t : kept) {
+      const Value& v = values_[t];
+      if (!v.defined || v.constant || v.layer <= 0)
+        Fail(fmt::format("output '{}' is not computed from the input", TensorName(t)));
+      outputs.push_back({TensorName(t), v.shape});
+      output_layers.push_back(layer_names_.at(v.layer));
+    }
+    summary.layer_count = static_cast<int>(layer_names_.size());
+    summary.parameter_count = parameters_;
+  }
+
+ private:
+  // The operators the kept outputs depend on (walking back from them).
+  std::vector<bool> NeededOperators(const std::vector<int>& outputs) const {
+    const auto& ops = *graph_->operators();
+    std::vector<int> producer(values_.size(), -1);
+    for (flatbuffers::uoffset_t k = 0; k < ops.size(); ++k)
+      if (ops.Get(k)->outputs() != nullptr)
+        for (int t : *ops.Get(k)->outputs())
+          if (t >= 0 && t < static_cast<int>(values_.size())) producer[t] = static_cast<int>(k);
+    std::vector<bool> needed(ops.size(), false);
+    std::vector<int> stack;
+    for (int t : outputs)
+      if (producer[t] >= 0) stack.push_back(producer[t]);
+    while (!stack.empty()) {
+      const int k = stack.back();
+      stack.pop_back();
+      if (needed[k]) continue;
+      needed[k] = true;
+      if (ops.Get(k)->inputs() != nullptr)
+        for (int t : *ops.Get(k)->inputs())
+          if (t >= 0 && t < static_cast<int>(values_.size()) && producer[t] >= 0) stack.push_back(producer[t]);
+    }
+    return needed;
+  }
+
+  [[noreturn]] void Fail(const std::string& what) const {
+    std::string where = op_index_ >= 0 ? fmt::format(" (operator {})", op_index_) : "";
+    throw Error(fmt::format("model {} cannot be used: {}{}", source_, what, where), {.file = source_},
+                kModelHint);
+  }
+
+  int CheckIndex(int t, const char* role) const {
+    if (t < 0 || t >= static_cast<int>(values_.size()))
+      Fail(fmt::format("{} refers to tensor {}, which does not exist", role, t));
+    return t;
+  }
+
+  const tfl::Tensor& TensorAt(int t) const { return *graph_->tensors()->Get(static_cast<flatbuffers::uoffset_t>(t)); }
+  tfl::TensorType TensorType(int t) const { return TensorAt(t).type(); }
+  std::string TensorName(int t) const {
+    return TensorAt(t).name() != nullptr ? TensorAt(t).name()->str() : fmt::format("tensor {}", t);
+  }
+
+  std::vector<int> Shape(flatbuffers::uoffset_t t) const {
+    std::vector<int> shape;
+    const auto* s = graph_->tensors()->Get(t)->shape();
+    if (s != nullptr) shape.assign(s->begin(), s->end());
+    long n = 1;
+    for (int d : shape) {
+      if (d <= 0 || d > (1 << 20)) Fail(fmt::format("tensor {} has dimension {}", t, d));
+      n *= d;
+      if (n > (1L << 31)) Fail(fmt::format("tensor {} is too large", t));
+    }
+    return shape;
+  }
+
+  // The bytes of a constant tensor, checked against its shape.
+  const flatbuffers::Vector<std::uint8_t>* Data(int t, std::size_t element_size) const {
+    const std::uint32_t b = TensorAt(t).buffer();
+    if (model_.buffers() == nullptr || b >= model_.buffers()->size())
+      Fail(fmt::format("tensor '{}' refers to buffer {}, which does not exist", TensorName(t), b));
+    const tfl::Buffer* buffer = model_.buffers()->Get(b);
+    if (buffer->offset() != 0 || buffer->size() != 0)
+      Fail("it keeps weights outside the flatbuffer (models over 2 GB are not supported)");
+    const auto* data = buffer->data();
+    if (data == nullptr || data->size() == 0) return nullptr;
+    const std::size_t expected = static_cast<std::size_t>(ElementCount(values_[t].shape)) * element_size;
+    if (data->size() != expected)
+      Fail(fmt::format("tensor '{}' holds {} bytes but its shape needs {}", TensorName(t), data->size(),
+                       expected));
+    return data;
+  }
+
+  // A tensor stored in the file as float32 / float16 / int32 values, as floats.
+  std::optional<std::vector<float>> StoredConstant(int t) const {
+    const tfl::TensorType type = TensorType(t);
+    std::size_t size = 0;
+    switch (type) {
+      case tfl::TensorType::FLOAT32:
+      case tfl::TensorType::INT32: size = 4; break;
+      case tfl::TensorType::FLOAT16: size = 2; break;
+      case tfl::TensorType::INT8:
+      case tfl::TensorType::UINT8: size = 1; break;
+      default: return std::nullopt;
+    }
+    const auto* data = Data(t, size);
+    if (data == nullptr) return std::nullopt;
+    const long n = ElementCount(values_[t].shape);
+    std::vector<float> out(static_cast<std::size_t>(n));
+    const std::uint8_t* p = data->data();
+    if (type == tfl::TensorType::FLOAT32) {
+      std::memcpy(out.data(), p, out.size() * 4);
+    } else if (type == tfl::TensorType::INT32) {
+      for (long i = 0; i < n; ++i) {
+        std::int32_t v;
+        std::memcpy(&v, p + 4 * i, 4);
+        out[i] = static_cast<float>(v);
+      }
+    } else if (type == tfl::TensorType::FLOAT16) {
+      cv::Mat half(1, static_cast<int>(n), CV_16F);
+      std::memcpy(half.data, p, out.size() * 2);
+      cv::Mat full(1, static_cast<int>(n), CV_32F, out.data());
+      half.convertTo(full, CV_32F);
+    } else {
+      // int8 / uint8 need their quantization (DEQUANTIZE); raw values here.
+      for (long i = 0; i < n; ++i)
+        out[i] = type == tfl::TensorType::INT8 ? static_cast<float>(static_cast<std::int8_t>(p[i]))
+                                               : static_cast<float>(p[i]);
+    }
+    return out;
+  }
+
+  // An operator's input: a constant (read on first use) or a layer output.
+  Value& Input(const tfl::Operator& op, int i, bool optional = false) {
+    if (op.inputs() == nullptr || static_cast<int>(op.inputs()->size()) <= i || op.inputs()->Get(i) < 0) {
+      if (optional) return empty_;
+      Fail(fmt::format("input {} is missing", i));
+    }
+    const int t = CheckIndex(op.inputs()->Get(i), "an operator input");
+    Value& v = values_[t];
+    if (!v.defined) {
+      v.constant = StoredConstant(t);
+      if (!v.constant) Fail(fmt::format("tensor '{}' is used before it is computed", TensorName(t)));
+      v.defined = true;
+    }
+    return v;
+  }
+
+  const std::vector<float>& ConstantInput(const tfl::Operator& op, int i, const char* what) {
+    Value& v = Input(op, i);
+    if (!v.constant) Fail(fmt::format("its {} is not a constant", what));
+    return *v.constant;
+  }
+
+  Value& Output(const tfl::Operator& op, int i = 0) {
+    if (op.outputs() == nullptr || static_cast<int>(op.outputs()->size()) <= i) Fail("an output is missing");
+    const int t = CheckIndex(op.outputs()->Get(i), "an operator output");
+    Value& v = values_[t];
+    if (v.defined) Fail(fmt::format("tensor '{}' is written twice", TensorName(t)));
+    if (TensorType(t) != tfl::TensorType::FLOAT32)
+      Fail(fmt::format("tensor '{}' is {}: only float models are supported (not quantized ones)",
+                       TensorName(t), tfl::EnumNameTensorType(TensorType(t))));
+    v.defined = true;
+    return v;
+  }
+
+  int AddLayer(const std::string& type, cv::dnn::LayerParams& params, const std::vector<const Value*>& inputs) {
+    const std::string name = fmt::format("op{}_{}_{}", op_index_, type, layer_names_.size());
+    params.name = name;
+    params.type = type;
+    const int id = net_.addLayer(name, type, params);
+    for (std::size_t i = 0; i < inputs.size(); ++i) net_.connect(inputs[i]->layer, 0, id, static_cast<int>(i));
+    layer_names_[id] = name;
+    for (const auto& blob : params.blobs) parameters_ += static_cast<long>(blob.total());
+    return id;
+  }
+
+  // Appends the fused activation to a layer and records the output.
+  void Finish(Value& out, int layer, tfl::ActivationFunctionType activation) {
+    Value produced;
+    produced.layer = layer;
+    cv::dnn::LayerParams p;
+    switch (activation) {
+      case tfl::ActivationFunctionType::NONE: break;
+      case tfl::ActivationFunctionType::RELU: layer = AddLayer("ReLU", p, {&produced}); break;
+      case tfl::ActivationFunctionType::RELU6:
+      case tfl::ActivationFunctionType::RELU_N1_TO_1: {
+        const bool six = activation == tfl::ActivationFunctionType::RELU6;
+        p.set("min_value", six ? 0.0f : -1.0f);
+        p.set("max_value", six ? 6.0f : 1.0f);
+        layer = AddLayer("ReLU6", p, {&produced});
+        break;
+      }
+      case tfl::ActivationFunctionType::TANH: layer = AddLayer("TanH", p, {&produced}); break;
+      default: Fail(fmt::format("fused activation {} is not supported", static_cast<int>(activation)));
+    }
+    out.layer = layer;
+  }
+
+  void CheckShape(const Value& out, const std::vector<int>& computed, const char* op) const {
+    if (out.shape != computed)
+      Fail(fmt::format("{} gives shape [{}] but the model says [{}]", op, fmt::join(computed, ","),
+                       fmt::join(out.shape, ",")));
+  }
+
+  void Convolution(const tfl::Operator& op, bool depthwise) {
+    int stride_w = 1, stride_h = 1, dilation_w = 1, dilation_h = 1, multiplier = 1;
+    tfl::Padding padding;
+    tfl::ActivationFunctionType activation;
+    if (depthwise) {
+      const auto* o = op.builtin_options_as_DepthwiseConv2DOptions();
+      if (o == nullptr) Fail("DEPTHWISE_CONV_2D has no options");
+      padding = o->padding();
+      stride_w = o->stride_w(), stride_h = o->stride_h();
+      dilation_w = o->dilation_w_factor(), dilation_h = o->dilation_h_factor();
+      multiplier = o->depth_multiplier();
+      activation = o->fused_activation_function();
+    } else {
+      const auto* o = op.builtin_options_as_Conv2DOptions();
+      if (o == nullptr) Fail("CONV_2D has no options");
+      padding = o->padding();
+      stride_w = o->stride_w(), stride_h = o->stride_h();
+      dilation_w = o->dilation_w_factor(), dilation_h = o->dilation_h_factor();
+      activation = o->fused_activation_function();
+    }
+    if (stride_w < 1 || stride_h < 1 || dilation_w < 1 || dilation_h < 1)
+      Fail("a convolution has a stride or dilation below 1");
+    Value x = Input(op, 0);  // a copy: padding may put a layer in front
+    if (x.constant || x.shape.size() != 4) Fail("a convolution's input is not a 4-D activation");
+    const Value& wv = Input(op, 1);
+    if (!wv.constant || wv.shape.size() != 4) Fail("a convolution's filter is not a 4-D constant");
+    const std::vector<float>& w = *wv.constant;
+    const int in_c = x.shape[3];
+    const int kh = wv.shape[1], kw = wv.shape[2];
+    const int out_c = depthwise ? wv.shape[3] : wv.shape[0];
+    if (depthwise ? (wv.shape[0] != 1 || out_c != in_c * std::max(multiplier, 1))
+                  : wv.shape[3] != in_c)
+      Fail(fmt::format("filter shape [{}] does not fit input [{}]", fmt::join(wv.shape, ","),
+                       fmt::join(x.shape, ",")));
+
+    // TFLite filters are [O, KH, KW, I] (depthwise: [1, KH, KW, C*M]); OpenCV
+    // wants [O, I / group, KH, KW]. Depthwise output channel c*M + m reads
+    // input channel c, which is OpenCV's grouping with group = C.
+    const int per_group = depthwise ? 1 : in_c;
+    cv::Mat weights(std::vector<int>{out_c, per_group, kh, kw}, CV_32F);
+    float* dst = weights.ptr<float>();
+    for (int o = 0; o < out_c; ++o)
+      for (int i = 0; i < per_group; ++i)
+        for (int r = 0; r < kh; ++r)
+          for (int c = 0; c < kw; ++c)
+            dst[((o * per_group + i) * kh + r) * kw + c] =
+                depthwise ? w[(r * kw + c) * out_c + o] : w[((o * kh + r) * kw + c) * in_c + i];
+
+    cv::dnn::LayerParams p;
+    p.set("kernel_h", kh), p.set("kernel_w", kw);
+    p.set("stride_h", stride_h), p.set("stride_w", stride_w);
+    p.set("dilation_h", dilation_h), p.set("dilation_w", dilation_w);
+    const auto bounds = ActivationBounds(activation);
+    const bool own_kernel = depthwise && bounds.has_value();
+    if (own_kernel) {  // pads of any symmetry, and the clamp, inside the layer
+      std::pair<int, int> ph{0, 0}, pw{0, 0};
+      if (padding == tfl::Padding::SAME) {
+        ph = SamePadding(x.shape[1], kh, stride_h, dilation_h);
+        pw = SamePadding(x.shape[2], kw, stride_w, dilation_w);
+      }
+      p.set("pad_t", ph.first), p.set("pad_b", ph.second);
+      p.set("pad_l", pw.first), p.set("pad_r", pw.second);
+      p.set("multiplier", out_c / in_c);
+      p.set("activation_min", bounds->first);
+      p.set("activation_max", bounds->second);
+    } else {
+      SetPads(p, padding, x, kh, kw, stride_h, stride_w, dilation_h, dilation_w, 0.0f);
+    }
+    p.set("num_output", out_c);
+    p.set("group", depthwise ? in_c : 1);
+    p.blobs.push_back(weights);
+    const Value& b = Input(op, 2, /*optional=*/true);
+    p.set("bias_term", b.defined);
+    if (b.defined) {
+      if (!b.constant || static_cast<int>(b.constant->size()) != out_c) Fail("a convolution's bias does not fit");
+      p.blobs.push_back(cv::Mat(1, out_c, CV_32F, const_cast<float*>(b.constant->data())).clone());
+    }
+    Value& out = Output(op);
+    CheckShape(out, {x.shape[0], OutSize(padding, x.shape[1], kh, stride_h, dilation_h),
+                     OutSize(padding, x.shape[2], kw, stride_w, dilation_w), out_c},
+               depthwise ? "DEPTHWISE_CONV_2D" : "CONV_2D");
+    if (own_kernel) {
+      out.layer = AddLayer(kDepthwiseLayer, p, {&x});
+    } else {
+      Finish(out, AddLayer("Convolution", p, {&x}), activation);
+    }
+  }
+
+  static int OutSize(tfl::Padding padding, int in, int kernel, int stride, int dilation) {
+    if (padding == tfl::Padding::SAME) return (in + stride - 1) / stride;
+    return (in - ((kernel - 1) * dilation + 1)) / stride + 1;
+  }
+
+  // Sets the layer's padding. OpenCV's convolution takes only symmetric pads,
+  // so an asymmetric SAME padding (even input, stride 2) becomes a Padding
+  // layer in front; `x` is then replaced by that layer's output. `fill` is
+  // what the padded border holds (0, or the lowest float for max pooling).
+  void SetPads(cv::dnn::LayerParams& p, tfl::Padding padding, Value& x, int kh, int kw, int sh, int sw, int dh,
+               int dw, float fill) {
+    std::pair<int, int> ph{0, 0}, pw{0, 0};
+    if (padding == tfl::Padding::SAME) {
+      ph = SamePadding(x.shape[1], kh, sh, dh);
+      pw = SamePadding(x.shape[2], kw, sw, dw);
+    } else if (padding != tfl::Padding::VALID) {
+      Fail("unknown padding type");
+    }
+    if (ph.first != ph.second || pw.first != pw.second) {
+      const int amounts[] = {0, 0, 0, 0, ph.first, ph.second, pw.first, pw.second};
+      cv::dnn::LayerParams pad;
+      pad.set("paddings", cv::dnn::DictValue::arrayInt(amounts, 8));
+      pad.set("value", fill);
+      const Value input = x;
+      x.layer = AddLayer("Padding", pad, {&input});
+      ph = pw = {0, 0};
+    }
+    p.set("pad_t", ph.first), p.set("pad_b", ph.second);
+    p.set("pad_l", pw.first), p.set("pad_r", pw.second);
+  }
+
+  void Add(const tfl::Operator& op) {
+    const auto* o = op.builtin_options_as_AddOptions();
+    const Value& a = Input(op, 0);
+    const Value& b = Input(op, 1);
+    Value& out = Output(op);
+    if (a.shape != b.shape)
+      Fail(fmt::format("ADD of shapes [{}] and [{}] (broadcasting is not supported)", fmt::join(a.shape, ","),
+                       fmt::join(b.shape, ",")));
+    std::vector<const Value*> inputs;
+    Value constant_layer;
+    for (const Value* v : {&a, &b}) {
+      if (!v->constant) {
+        inputs.push_back(v);
+        continue;
+      }
+      // A constant operand becomes a Const layer holding it in NCHW.
+      cv::dnn::LayerParams cp;
+      cp.blobs.push_back(NchwBlob(*v->constant, v->shape));
+      constant_layer.layer = AddLayer("Const", cp, {});
+      inputs.push_back(&constant_layer);
+      if (a.constant && b.constant) Fail("ADD of two constants");
+    }
+    cv::dnn::LayerParams p;
+    p.set("operation", "sum");
+    Finish(out, AddLayer("Eltwise", p, inputs),
+           o != nullptr ? o->fused_activation_function() : tfl::ActivationFunctionType::NONE);
+  }
+
+  static cv::Mat NchwBlob(const std::vector<float>& nhwc, const std::vector<int>& shape) {
+    std::vector<int> dims = ToNchw(shape);
+    cv::Mat blob(dims, CV_32F);
+    float* dst = blob.ptr<float>();
+    if (shape.size() != 4) {
+      std::copy(nhwc.begin(), nhwc.end(), dst);
+      return blob;
+    }
+    const int n = shape[0], h = shape[1], w = shape[2], c = shape[3];
+    for (int i = 0; i < n; ++i)
+      for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+          for (int k = 0; k < c; ++k) dst[((i * c + k) * h + y) * w + x] = nhwc[((i * h + y) * w + x) * c + k];
+    return blob;
+  }
+
+  void Pad(const tfl::Operator& op) {
+    const Value& x = Input(op, 0);
+    if (x.constant) Fail("PAD of a constant");
+    const std::vector<float>& pads = ConstantInput(op, 1, "padding amounts");
+    const std::size_t rank = x.shape.size();
+    if (pads.size() != 2 * rank) Fail("PAD's amounts do not fit its input");
+    std::vector<int> amounts(pads.begin(), pads.end());
+    if (std::any_of(amounts.begin(), amounts.end(), [](int a) { return a < 0; })) Fail("negative padding");
+    std::vector<int> shape = x.shape;
+    for (std::size_t d = 0; d < rank; ++d) shape[d] += amounts[2 * d] + amounts[2 * d + 1];
+    if (rank == 4) {  // NHWC pairs -> NCHW pairs
+      amounts = {amounts[0], amounts[1], amounts[6], amounts[7], amounts[2], amounts[3], amounts[4], amounts[5]};
+    }
+    Value& out = Output(op);
+    CheckShape(out, shape, "PAD");
+    cv::dnn::LayerParams p;
+    p.set("paddings", cv::dnn::DictValue::arrayInt(amounts.data(), static_cast<int>(amounts.size())));
+    p.set("value", 0.0f);
+    Finish(out, AddLayer("Padding", p, {&x}), tfl::ActivationFunctionType::NONE);
+  }
+
+  void ResizeBilinear(const tfl::Operator& op) {
+    const auto* o = op.builtin_options_as_ResizeBilinearOptions();
+    const Value& x = Input(op, 0);
+    if (x.constant || x.shape.size() != 4) Fail("RESIZE_BILINEAR's input is not a 4-D activation");
+    const std::vector<float>& size = ConstantInput(op, 1, "output size");
+    if (size.size() != 2 || size[0] < 1 || size[1] < 1) Fail("RESIZE_BILINEAR's size is not two positive numbers");
+    const bool align_corners = o != nullptr && o->align_corners();
+    const bool half_pixel = o != nullptr && o->half_pixel_centers();
+    if (align_corners && half_pixel) Fail("RESIZE_BILINEAR with both align_corners and half_pixel_centers");
+    Value& out = Output(op);
+    CheckShape(out, {x.shape[0], static_cast<int>(size[0]), static_cast<int>(size[1]), x.shape[3]},
+               "RESIZE_BILINEAR");
+    cv::dnn::LayerParams p;
+    p.set("interpolation", "bilinear");
+    p.set("height", static_cast<int>(size[0]));
+    p.set("width", static_cast<int>(size[1]));
+    p.set("align_corners", align_corners);
+    p.set("half_pixel_centers", half_pixel);
+    Finish(out, AddLayer("Resize", p, {&x}), tfl::ActivationFunctionType::NONE);
+  }
+
+  void MaxPool(const tfl::Operator& op) {
+    const auto* o = op.builtin_options_as_Pool2DOptions();
+    if (o == nullptr) Fail("MAX_POOL_2D has no options");
+    Value x = Input(op, 0);
+    if (x.constant || x.shape.size() != 4) Fail("MAX_POOL_2D's input is not a 4-D activation");
+    const int kh = o->filter_height(), kw = o->filter_width(), sh = o->stride_h(), sw = o->stride_w();
+    if (kh < 1 || kw < 1 || sh < 1 || sw < 1) Fail("MAX_POOL_2D has a filter or stride below 1");
+    Value& out = Output(op);
+    CheckShape(out, {x.shape[0], OutSize(o->padding(), x.shape[1], kh, sh, 1),
+                     OutSize(o->padding(), x.shape[2], kw, sw, 1), x.shape[3]},
+               "MAX_POOL_2D");
+    cv::dnn::LayerParams p;
+    p.set("pool", "max");
+    p.set("kernel_h", kh), p.set("kernel_w", kw);
+    p.set("stride_h", sh), p.set("stride_w", sw);
+    SetPads(p, o->padding(), x, kh, kw, sh, sw, 1, 1, std::numeric_limits<float>::lowest());
+    p.set("ceil_mode", false);  // TensorFlow rounds the output size down
+    Finish(out, AddLayer("Pooling", p, {&x}), o->fused_activation_function());
+  }
+
+  void Logistic(const tfl::Operator& op) {
+    const Value& x = Input(op, 0);
+    if (x.constant) Fail("LOGISTIC of a constant");
+    Value& out = Output(op);
+    CheckShape(out, x.shape, "LOGISTIC");
+    cv::dnn::LayerParams p;
+    Finish(out, AddLayer("Sigmoid", p, {&x}), tfl::ActivationFunctionType::NONE);
+  }
+
+  void Reshape(const tfl::Operator& op) {
+    const Value& x = Input(op, 0);
+    if (x.constant) Fail("RESHAPE of a constant");
+    Value& out = Output(op);  // the model states the target shape
+    if (ElementCount(out.shape) != ElementCount(x.shape)) Fail("RESHAPE changes the number of elements");
+    // The network holds 4-D tensors as NCHW. Where channels and positions
+    // both vary, TFLite's row-major NHWC order differs from OpenCV's, so go
+    // through NHWC with a permutation on either side.
+    auto mixes = [](const std::vector<int>& s) { return s.size() == 4 && s[1] * s[2] > 1 && s[3] > 1; };
+    Value current = x;
+    cv::dnn::LayerParams p;
+    if (mixes(x.shape)) {
+      const int order[] = {0, 2, 3, 1};
+      p.set("order", cv::dnn::DictValue::arrayInt(order, 4));
+      current.layer = AddLayer("Permute", p, {&x});
+    }
+    const bool back = mixes(out.shape);
+    std::vector<int> dims = back ? out.shape : ToNchw(out.shape);
+    cv::dnn::LayerParams r;
+    r.set("dim", cv::dnn::DictValue::arrayInt(dims.data(), static_cast<int>(dims.size())));
+    int layer = AddLayer("Reshape", r, {&current});
+    if (back) {
+      Value reshaped;
+      reshaped.layer = layer;
+      const int order[] = {0, 3, 1, 2};
+      cv::dnn::LayerParams q;
+      q.set("order", cv::dnn::DictValue::arrayInt(order, 4));
+      layer = AddLayer("Permute", q, {&reshaped});
+    }
+    Finish(out, layer, tfl::ActivationFunctionType::NONE);
+  }
+
+  void Dequantize(const tfl::Operator& op) {
+    const int t = CheckIndex(op.inputs() != nullptr && op.inputs()->size() > 0 ? op.inputs()->Get(0) : -1,
+                             "DEQUANTIZE's input");
+    Value& x = Input(op, 0);
+    if (!x.constant) Fail("DEQUANTIZE of a computed tensor (only constant weights are supported)");
+    std::vector<float> values = *x.constant;
+    const tfl::TensorType type = TensorType(t);
+    if (type == tfl::TensorType::INT8 || type == tfl::TensorType::UINT8) {
+      const auto* q = TensorAt(t).quantization();
+      if (q == nullptr || q->scale() == nullptr || q->scale()->size() != 1)
+        Fail("DEQUANTIZE of an int8 tensor without a single scale (per-channel scales are not supported)");
+      const float scale = q->scale()->Get(0);
+      const float zero = q->zero_point() != nullptr && q->zero_point()->size() == 1
+                             ? static_cast<float>(q->zero_point()->Get(0))
+                             : 0.0f;
+      for (float& v : values) v = scale * (v - zero);
+    } else if (type != tfl::TensorType::FLOAT16 && type != tfl::TensorType::FLOAT32) {
+      Fail(fmt::format("DEQUANTIZE of a {} tensor", tfl::EnumNameTensorType(type)));
+    }
+    Value& out = Output(op);
+    CheckShape(out, x.shape, "DEQUANTIZE");
+    out.constant = std::move(values);
+  }
+
+  void ConvertOperator(const tfl::Operator& op) {
+    if (model_.operator_codes() == nullptr || op.opcode_index() >= model_.operator_codes()->size())
+      Fail(fmt::format("operator code {} does not exist", op.opcode_index()));
+    const tfl::OperatorCode& code = *model_.operator_codes()->Get(op.opcode_index());
+    const int builtin = std::max(static_cast<int>(code.deprecated_builtin_code()), static_cast<int>(code.builtin_code()));
+    switch (static_cast<tfl::BuiltinOperator>(builtin)) {
+      case tfl::BuiltinOperator::CONV_2D: return Convolution(op, false);
+      case tfl::BuiltinOperator::DEPTHWISE_CONV_2D: return Convolution(op, true);
+      case tfl::BuiltinOperator::ADD: return Add(op);
+      case tfl::BuiltinOperator::PAD: return Pad(op);
+      case tfl::BuiltinOperator::RESIZE_BILINEAR: return ResizeBilinear(op);
+      case tfl::BuiltinOperator::RESHAPE: return Reshape(op);
+      case tfl::BuiltinOperator::MAX_POOL_2D: return MaxPool(op);
+      case tfl::BuiltinOperator::LOGISTIC: return Logistic(op);
+      case tfl::BuiltinOperator::DEQUANTIZE: return Dequantize(op);
+      default: break;
+    }
+    std::string name = OperatorName(builtin);
+    if (builtin == static_cast<int>(tfl::BuiltinOperator::CUSTOM) && code.custom_code() != nullptr)
+      name += " '" + code.custom_code()->str() + "'";
+    Fail(fmt::format("operator {} is not supported (divelab runs CONV_2D, DEPTHWISE_CONV_2D, ADD, PAD, "
+                     "RESIZE_BILINEAR, RESHAPE, MAX_POOL_2D, LOGISTIC and DEQUANTIZE)",
+                     name));
+  }
+
+  const tfl::Model& model_;
+  std::string source_;
+  cv::dnn::Net& net_;
+  const tfl::SubGraph* graph_ = nullptr;
+  std::vector<Value> values_;
+  Value empty_;
+  std::map<int, std::string> layer_names_;
+  long parameters_ = 0;
+  int op_index_ = -1;
+};
+
+}  // namespace
+
+TfliteModel TfliteModel::FromBytes(const std::vector<std::uint8_t>& bytes, const std::string& source,
+                                   const std::vector<std::string>& outputs) {
+  if (bytes.size() < 8 || !tfl::ModelBufferHasIdentifier(bytes.data()))
+    throw Error(fmt::format("{} is not a TensorFlow Lite model ({} bytes, no 'TFL3' identifier)", source,
+                            bytes.size()),
+                {.file = source}, kModelHint);
+  // The verifier checks every offset and length before anything is read, so a
+  // truncated or tampered file is rejected instead of read out of bounds.
+  flatbuffers::Verifier verifier(bytes.data(), bytes.size(), /*max_depth=*/64, /*max_tables=*/10'000'000);
+  if (!tfl::VerifyModelBuffer(verifier))
+    throw Error(fmt::format("{} is corrupt or truncated ({} bytes): the flatbuffer does not verify", source,
+                            bytes.size()),
+                {.file = source}, kModelHint);
+  RegisterLayers();
+  TfliteModel model;
+  Converter converter(*tfl::GetModel(bytes.data()), source, model.net_);
+  converter.Convert(outputs, model.input_, model.outputs_, model.output_layers_, model.summary_);
+  model.net_.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  model.net_.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  return model;
+}
+
+TfliteModel TfliteModel::Load(const std::filesystem::path& file, const std::vector<std::string>& outputs) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    throw Error(fmt::format("model file {} not found", file.string()), {.file = file.string()},
+                "run scripts/setup, which fetches the BlazePose models (npm package @mediapipe/pose) into models/");
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return FromBytes(bytes, file.string(), outputs);
+}
+
+std::vector<Tensor> TfliteModel::Run(const Tensor& input) {
+  if (input.shape != input_.shape || static_cast<long>(input.values.size()) != ElementCount(input.shape))
+    throw Error(fmt::format("model input must have shape [{}], got [{}]", fmt::join(input_.shape, ","),
+                            fmt::join(input.shape, ",")));
+  const int n = input.shape[0], h = input.shape[1], w = input.shape[2], c = input.shape[3];
+  cv::Mat blob(std::vector<int>{n, c, h, w}, CV_32F);
+  float* dst = blob.ptr<float>();
+  for (int i = 0; i < n; ++i)
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        for (int k = 0; k < c; ++k) dst[((i * c + k) * h + y) * w + x] = input.values[((i * h + y) * w + x) * c + k];
+  return RunBlob(blob);
+}
+
+std::vector<Tensor> TfliteModel::RunBlob(const cv::Mat& nchw_input) {
+  const std::vector<int> expected = ToNchw(input_.shape);
+  if (nchw_input.dims != 4 || !std::equal(expected.begin(), expected.end(), nchw_input.size.p) ||
+      nchw_input.type() != CV_32F)
+    throw Error(fmt::format("model input blob must be float NCHW [{}]", fmt::join(expected, ",")));
+  net_.setInput(nchw_input, "input");
+  std::vector<cv::Mat> blobs;
+  net_.forward(blobs, output_layers_);
+  std::vector<Tensor> result;
+  for (std::size_t k = 0; k < blobs.size(); ++k) {
+    const std::vector<int>& shape = outputs_[k].shape;
+    Tensor t{shape, std::vector<float>(static_cast<std::size_t>(ElementCount(shape)))};
+    cv::Mat b = blobs[k].isContinuous() ? blobs[k] : blobs[k].clone();
+    if (static_cast<long>(b.total()) != ElementCount(shape))
+      throw Error(fmt::format("model output '{}' has {} values, expected {}", outputs_[k].name, b.total(),
+                              ElementCount(shape)));
+    const float* src = b.ptr<float>();
+    if (shape.size() == 4) {
+      const int h = shape[1], w = shape[2], c = shape[3];
+      for (int i = 0; i < shape[0]; ++i)
+        for (int y = 0; y < h; ++y)
+          for (int x = 0; x < w; ++x)
+            for (int k2 = 0; k2 < c; ++k2) t.values[((i * h + y) * w + x) * c + k2] = src[((i * c + k2) * h + y) * w + x];
+    } else {
+      std::copy(src, src + t.values.size(), t.values.begin());
+    }
+    result.push_back(std::move(t));
+  }
+  return result;
+}
+
+}  // namespace divelab::digitize
+
+namespace divelab::digitize {
+
+std::map<std::string, double> TfliteModel::LastRunMsByLayerType() {
+  std::vector<double> timings;
+  const double ticks = static_cast<double>(net_.getPerfProfile(timings));
+  (void)ticks;
+  std::map<std::string, double> by_type;
+  const std::vector<std::string> names = net_.getLayerNames();
+  for (std::size_t i = 0; i < names.size() && i < timings.size(); ++i) {
+    const auto layer = net_.getLayer(names[i]);
+    by_type[layer->type] += timings[i] * 1000.0 / cv::getTickFrequency();
+    if (std::getenv("DIVELAB_LAYER_PROFILE") != nullptr)
+      fmt::print("{} {:.3f}\n", names[i], timings[i] * 1000.0 / cv::getTickFrequency());
+  }
+  return by_type;
+}
+
+}  // namespace divelab::digitize

@@ -1,0 +1,197 @@
+// The BlazePose backend on real footage (Pose2Sim's balancing trial, with
+// reference keypoints) and on bad input.
+#include "digitize/pose.h"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <functional>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace divelab::digitize {
+namespace {
+
+const std::filesystem::path kData = std::filesystem::path(DIVELAB_SOURCE_DIR) / "tests/data/pose2sim_balancing";
+
+// reference[frame][keypoint] = pixel position
+using Reference = std::map<int, std::map<std::string, cv::Point2d>>;
+
+Reference ReadReference(const std::string& camera) {
+  std::ifstream in(kData / "reference_keypoints_2d.csv");
+  EXPECT_TRUE(in.good());
+  std::string line;
+  std::getline(in, line);
+  Reference ref;
+  while (std::getline(in, line)) {
+    std::stringstream s(line);
+    std::string cam, frame, time, keypoint, x, y, in_image;
+    std::getline(s, cam, ','), std::getline(s, frame, ','), std::getline(s, time, ',');
+    std::getline(s, keypoint, ','), std::getline(s, x, ','), std::getline(s, y, ','), std::getline(s, in_image, ',');
+    if (cam != camera || in_image != "1") continue;
+    ref[std::stoi(frame)][keypoint] = {std::stod(x), std::stod(y)};
+  }
+  return ref;
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? NAN : v[v.size() / 2];
+}
+
+PoseOptions FullModel() {
+  PoseOptions o;
+  o.model = "full";
+  return o;
+}
+
+// The landmarks both sets have (the reference has no ear or fingertip).
+const std::map<std::string, Landmark> kShared = {
+    {"RShoulder", Landmark::kShoulderR}, {"RElbow", Landmark::kElbowR}, {"RWrist", Landmark::kWristR},
+    {"LShoulder", Landmark::kShoulderL}, {"LElbow", Landmark::kElbowL}, {"LWrist", Landmark::kWristL},
+    {"RHip", Landmark::kHipR},           {"RKnee", Landmark::kKneeR},   {"RAnkle", Landmark::kAnkleR},
+    {"RBigToe", Landmark::kToeR},        {"LKnee", Landmark::kKneeL},   {"LAnkle", Landmark::kAnkleL},
+    {"LBigToe", Landmark::kToeL}};
+
+class RealVideo : public testing::TestWithParam<std::string> {};
+
+// The criterion: on frames with the person fully in view, the median
+// error over the shared landmarks is below 3 % of the person's height in the
+// picture (the reference itself is good to 5-15 px of a ~900 px person).
+TEST_P(RealVideo, FullModelIsWithinThreePercentOfBodyHeight) {
+  const std::string camera = GetParam();
+  const Reference ref = ReadReference(camera);
+  ASSERT_EQ(ref.size(), 100u);
+  PoseReport report;
+  const LandmarkTrack track =
+      DigitizePose(kData / "videos" / (camera + ".mp4"), {}, FullModel(), nullptr, &report);
+  ASSERT_EQ(track.size(), 100u);
+  EXPECT_EQ(report.frames_with_person, 100);
+
+  std::vector<double> heights, all;
+  std::map<std::string, std::vector<double>> by_landmark;
+  for (const auto& [frame, points] : ref) {
+    double top = INFINITY, bottom = -INFINITY;
+    for (const auto& [name, p] : points) top = std::min(top, p.y), bottom = std::max(bottom, p.y);
+    heights.push_back(bottom - top);  // top of the head to the lowest point of the feet
+    for (const auto& [name, landmark] : kShared) {
+      const cv::Point2d want = points.at(name);
+      const int l = Index(landmark);
+      const double d = std::hypot(track.x_px[l][frame] - want.x, track.y_px[l][frame] - want.y);
+      const double e = std::isfinite(d) ? d : 1e9;  // a missed landmark counts as a large error
+      by_landmark[name].push_back(e);
+      all.push_back(e);
+    }
+  }
+  const double height = Median(heights);
+  std::string table;
+  for (const auto& [name, errors] : by_landmark)
+    table += fmt::format("  {:10s} median {:6.1f} px  ({:.1f} %)\n", name, Median(errors), 100 * Median(errors) / height);
+  const double median = Median(all);
+  std::printf("%s: person height %.0f px; median error %.1f px = %.2f %% of height\n%s", camera.c_str(), height,
+              median, 100 * median / height, table.c_str());
+  EXPECT_LT(median, 0.03 * height) << table;
+}
+
+INSTANTIATE_TEST_SUITE_P(Pose2Sim, RealVideo, testing::Values("cam01", "cam02", "cam04"));
+
+std::filesystem::path TempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("divelab_pose_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PoseBadInput, MissingModelSaysToRunSetup) {
+  PoseOptions o = FullModel();
+  o.model_dir = TempDir("no_models");
+  const std::string message = ErrorOf([&] { PoseEstimator estimator(o); });
+  EXPECT_NE(message.find("scripts/setup"), std::string::npos) << message;
+  EXPECT_NE(message.find("pose_landmark_full.tflite"), std::string::npos) << message;
+}
+
+TEST(PoseBadInput, TruncatedModelFileIsRejected) {
+  const auto dir = TempDir("truncated");
+  {
+    std::ifstream in(PoseModelPath(FullModel()), std::ios::binary);
+    ASSERT_TRUE(in.good()) << "run scripts/setup: the BlazePose models are missing";
+    std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream out(dir / "pose_landmark_full.tflite", std::ios::binary);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size() / 3));
+  }
+  PoseOptions o = FullModel();
+  o.model_dir = dir;
+  const std::string message = ErrorOf([&] { PoseEstimator estimator(o); });
+  EXPECT_NE(message.find("corrupt or truncated"), std::string::npos) << message;
+}
+
+// Writes frames through `make` to an MJPG video (lossless enough, deterministic).
+std::filesystem::path WriteVideo(const std::filesystem::path& path, int frames, cv::Size size,
+                                 const std::function<cv::Mat(int)>& make) {
+  cv::VideoWriter writer(path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30, size);
+  EXPECT_TRUE(writer.isOpened());
+  for (int i = 0; i < frames; ++i) writer.write(make(i));
+  return path;
+}
+
+TEST(PoseBadInput, NoPersonInAnyFrameIsAnError) {
+  const auto video = WriteVideo(TempDir("empty") / "empty.avi", 12, {320, 240}, [](int i) {
+    cv::Mat m(240, 320, CV_8UC3, cv::Scalar(90, 120, 140));
+    cv::rectangle(m, {10 + 5 * i, 150}, {60 + 5 * i, 200}, cv::Scalar(30, 200, 30), cv::FILLED);  // a moving box
+    return m;
+  });
+  const std::string message = ErrorOf([&] { DigitizePose(video, {}, FullModel(), nullptr); });
+  EXPECT_NE(message.find("no person found in any of the 12 frames"), std::string::npos) << message;
+}
+
+TEST(PoseBadInput, PersonPartlyOutOfFrameIsReportedWithTheFrames) {
+  // cam02 with the picture cut above the knees: the legs leave the frame.
+  cv::VideoCapture in((kData / "videos/cam02.mp4").string());
+  ASSERT_TRUE(in.isOpened());
+  const auto video = WriteVideo(TempDir("cut") / "cut.avi", 20, {1080, 820}, [&](int) {
+    cv::Mat frame;
+    in >> frame;
+    return frame(cv::Rect(0, 0, 1080, 820)).clone();
+  });
+  PoseReport report;
+  const LandmarkTrack track = DigitizePose(video, {}, FullModel(), nullptr, &report);
+  // A fresh detection of half a person may need a frame or two.
+  EXPECT_GE(report.frames_with_person, 18);
+  bool ankle = false;
+  for (const auto& w : report.warnings)
+    ankle = ankle || (w.find("partly out of frame") != std::string::npos && w.find("ankle_r") != std::string::npos &&
+                      w.find("-19") != std::string::npos);
+  EXPECT_TRUE(ankle) << (report.warnings.empty() ? "no warning" : report.warnings.front());
+  // Out-of-picture landmarks are gaps; the upper body is still measured.
+  EXPECT_TRUE(std::isnan(track.x_px[Index(Landmark::kAnkleR)][5]));
+  EXPECT_TRUE(std::isfinite(track.x_px[Index(Landmark::kShoulderR)][5]));
+}
+
+TEST(PoseMapping, NearSideChoosesWhichBodySideIsOursRight) {
+  const auto right = BlazePoseIndices("right"), left = BlazePoseIndices("left");
+  EXPECT_EQ(right[Index(Landmark::kFingertipR)], 20);  // right index finger tip
+  EXPECT_EQ(right[Index(Landmark::kToeR)], 32);        // right foot index
+  EXPECT_EQ(right[Index(Landmark::kShoulderL)], 11);
+  EXPECT_EQ(left[Index(Landmark::kHipR)], 23);
+  EXPECT_EQ(left[Index(Landmark::kEarR)], 7);
+  EXPECT_EQ(FrameRanges({0, 1, 2, 5, 7, 8}), "0-2, 5, 7-8");
+}
+
+}  // namespace
+}  // namespace divelab::digitize
