@@ -497,8 +497,9 @@ int main(int argc, char** argv) {
   dig->add_option(
       "--calibration", calibration_json,
       "calibration.json (default: calibrate this video with the config's calibration section)");
-  dig->add_flag("--pixels-only", pixels_only,
-                "no calibration: landmarks in pixels only (metre columns empty; BlazePose backend)");
+  dig->add_flag(
+      "--pixels-only", pixels_only,
+      "no calibration: landmarks in pixels only (metre columns empty; BlazePose backend)");
   dig->add_option("-c,--config", config_path,
                   "YAML config (sections video, calibration, digitize)");
   dig->add_option("-o,--out", out_dir, "output folder")->required();

@@ -71,10 +71,12 @@ VideoSource::VideoSource(const std::filesystem::path& path, const VideoOptions& 
   info_.rate_hz = options_.frame_rate_hz > 0 ? options_.frame_rate_hz : info_.container_rate_hz;
 }
 
-std::optional<VideoFrame> VideoSource::Next() {
+std::optional<VideoFrame> VideoSource::Next(bool with_image) {
   while (!ended_) {
     VideoFrame frame;
-    if (!capture_.read(frame.image) || frame.image.empty()) {
+    const bool ok =
+        with_image ? capture_.read(frame.image) && !frame.image.empty() : capture_.grab();
+    if (!ok) {
       ended_ = true;
       if (next_index_ == 0) {
         throw Error("the video contains no frames", {.file = info_.path},

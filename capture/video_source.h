@@ -65,7 +65,9 @@ class VideoSource {
   /// stream that ends early (truncated or corrupt) ends here with a warning
   /// in `warning()`; frames read before stay valid. Timestamps that go
   /// backwards are an error naming the frame.
-  std::optional<VideoFrame> Next();
+  /// `with_image = false` skips the colour conversion and copy (the image
+  /// stays empty), for passes that need only some frames' pictures.
+  std::optional<VideoFrame> Next(bool with_image = true);
 
   /// Frames returned so far.
   long frames_read() const { return returned_; }

@@ -173,6 +173,7 @@ digitize:
     threads: 0             # OpenCV worker threads; 0 = all cores
     min_presence: 0.5      # 0..1: the model's person score below this = person lost, searched for afresh
     min_detection_score: 0.9  # min_presence..1: score a fresh detection needs (moving objects can fool one pass)
+    min_detection_visibility: 0.5  # 0..1: and the mean visibility x presence of its 33 landmarks it needs
     crop_scale: 1.25       # 1..3: model crop side / body size
     refine_with_heatmap: true  # refine positions from the model's 64x64 heatmaps
     near_side: right       # right | left | auto: the body side facing the camera (our *_r landmarks)

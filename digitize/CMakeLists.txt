@@ -11,11 +11,10 @@ add_custom_command(
 add_custom_target(divelab_tflite_schema DEPENDS ${TFLITE_GENERATED})
 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc dnn video)
-add_library(divelab_digitize import.cc markers.cc pose.cc tracking.cc tflite_model.cc)
+add_library(divelab_digitize depthwise_layer.cc import.cc markers.cc pose.cc tracking.cc tflite_model.cc)
 add_dependencies(divelab_digitize divelab_tflite_schema)
 target_include_directories(divelab_digitize SYSTEM PUBLIC ${TFLITE_GENERATED_DIR})
 target_link_libraries(divelab_digitize PUBLIC divelab_capture divelab_core Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE fmt::fmt spdlog::spdlog)
-# The depthwise kernel in tflite_model.cc relies on loop vectorisation, which
-# GCC 12 does only at -O3.
-set_source_files_properties(tflite_model.cc PROPERTIES COMPILE_OPTIONS "-O3")
+# The depthwise kernel relies on loop vectorisation, which GCC 12 does only at -O3.
+set_source_files_properties(depthwise_layer.cc PROPERTIES COMPILE_OPTIONS "-O3")

@@ -5,8 +5,11 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <future>
 #include <limits>
+#include <memory>
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -36,10 +39,12 @@ double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 TfliteModel LoadPoseModel(const PoseOptions& options) {
   const std::filesystem::path path = PoseModelPath(options);
   if (!std::filesystem::exists(path)) {
-    throw Error(fmt::format("the BlazePose {} model is missing: {} does not exist", options.model, path.string()),
-                {.file = path.string(), .key = "digitize.pose.model"},
-                "run scripts/setup, which fetches the npm package @mediapipe/pose into models/ and checks "
-                "its SHA-256 (or set digitize.pose.model_dir)");
+    throw Error(
+        fmt::format("the BlazePose {} model is missing: {} does not exist", options.model,
+                    path.string()),
+        {.file = path.string(), .key = "digitize.pose.model"},
+        "run scripts/setup, which fetches the npm package @mediapipe/pose into models/ and checks "
+        "its SHA-256 (or set digitize.pose.model_dir)");
   }
   TfliteModel model = TfliteModel::Load(path, {kLandmarksOutput, kScoreOutput, kHeatmapOutput});
   const auto& in = model.input().shape;
@@ -48,7 +53,8 @@ TfliteModel LoadPoseModel(const PoseOptions& options) {
       model.outputs()[2].shape != std::vector<int>{1, 64, 64, kModelLandmarks})
     throw Error(fmt::format("{} is not a BlazePose landmark model (input [{}])", path.string(),
                             fmt::format("{}", fmt::join(in, ","))),
-                {.file = path.string()}, "use pose_landmark_lite/full/heavy.tflite from @mediapipe/pose");
+                {.file = path.string()},
+                "use pose_landmark_lite/full/heavy.tflite from @mediapipe/pose");
   return model;
 }
 
@@ -78,9 +84,12 @@ class PersonFinder {
     const long step = std::max<long>(count / std::max(options.background_frames, 1), 1);
     std::vector<cv::Mat> samples;
     long i = 0;
-    while (auto frame = source.Next()) {
-      if (i++ % step != 0 || static_cast<int>(samples.size()) >= options.background_frames) continue;
-      samples.push_back(Small(frame->image));
+    for (;;) {
+      const bool wanted =
+          i++ % step == 0 && static_cast<int>(samples.size()) < options.background_frames;
+      auto frame = source.Next(wanted);
+      if (!frame) break;
+      if (wanted) samples.push_back(Small(frame->image));
     }
     if (samples.size() < 3) return;  // too few frames to tell motion from background
     background_ = cv::Mat(samples[0].size(), CV_8UC3);
@@ -88,7 +97,8 @@ class PersonFinder {
     const int n = samples[0].rows * samples[0].cols * 3;
     for (int k = 0; k < n; ++k) {
       for (std::size_t s = 0; s < samples.size(); ++s) values[s] = samples[s].data[k];
-      std::nth_element(values.begin(), values.begin() + static_cast<long>(values.size() / 2), values.end());
+      std::nth_element(values.begin(), values.begin() + static_cast<long>(values.size() / 2),
+                       values.end());
       background_.data[k] = values[values.size() / 2];
     }
   }
@@ -115,51 +125,65 @@ class PersonFinder {
     for (int k = 1; k < n; ++k) {
       const int area = stats.at<int>(k, cv::CC_STAT_AREA);
       if (area < min_area) continue;
-      const double f = 1.0 / scale_;
-      found.push_back({area, cv::Rect2d(stats.at<int>(k, cv::CC_STAT_LEFT) * f, stats.at<int>(k, cv::CC_STAT_TOP) * f,
+      const double f = 1.0 / Scale(bgr);
+      found.push_back({area, cv::Rect2d(stats.at<int>(k, cv::CC_STAT_LEFT) * f,
+                                        stats.at<int>(k, cv::CC_STAT_TOP) * f,
                                         stats.at<int>(k, cv::CC_STAT_WIDTH) * f,
                                         stats.at<int>(k, cv::CC_STAT_HEIGHT) * f)});
     }
-    std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::sort(found.begin(), found.end(),
+              [](const auto& a, const auto& b) { return a.first > b.first; });
     for (const auto& [area, box] : found) boxes.push_back(box);
     return boxes;
   }
 
  private:
-  cv::Mat Small(const cv::Mat& bgr) const {
-    scale_ = std::min(1.0, 320.0 / std::max(bgr.cols, bgr.rows));
+  static double Scale(const cv::Mat& bgr) {
+    return std::min(1.0, 320.0 / std::max(bgr.cols, bgr.rows));
+  }
+  static cv::Mat Small(const cv::Mat& bgr) {
     cv::Mat small;
-    cv::resize(bgr, small, {}, scale_, scale_, cv::INTER_AREA);
+    cv::resize(bgr, small, {}, Scale(bgr), Scale(bgr), cv::INTER_AREA);
     return small;
   }
 
   PoseOptions options_;
   cv::Mat background_;
-  mutable double scale_ = 1.0;
+};
+
+struct VideoFrameRef {
+  long index;
+  double time_s;
 };
 
 bool Usable(const RegionOfInterest& roi) {
-  return std::isfinite(roi.centre_px.x) && std::isfinite(roi.centre_px.y) && std::isfinite(roi.rotation_rad) &&
-         roi.side_px >= 16;
+  return std::isfinite(roi.centre_px.x) && std::isfinite(roi.centre_px.y) &&
+         std::isfinite(roi.rotation_rad) && roi.side_px >= 16;
 }
 
 }  // namespace
 
 void PoseOptions::Check() const {
   if (model != "lite" && model != "full" && model != "heavy")
-    throw Error(fmt::format("'{}' is not a model; use lite, full or heavy", model), {.key = "digitize.pose.model"});
+    throw Error(fmt::format("'{}' is not a model; use lite, full or heavy", model),
+                {.key = "digitize.pose.model"});
   if (threads < 0) throw Error("must be >= 0 (0 = all cores)", {.key = "digitize.pose.threads"});
-  if (!(min_presence > 0 && min_presence < 1)) throw Error("must be in (0, 1)", {.key = "digitize.pose.min_presence"});
+  if (!(min_presence > 0 && min_presence < 1))
+    throw Error("must be in (0, 1)", {.key = "digitize.pose.min_presence"});
   if (!(min_detection_score >= min_presence && min_detection_score < 1))
     throw Error("must be in [min_presence, 1)", {.key = "digitize.pose.min_detection_score"});
-  if (!(crop_scale >= 1 && crop_scale <= 3)) throw Error("must be in [1, 3]", {.key = "digitize.pose.crop_scale"});
+  if (!(min_detection_visibility >= 0 && min_detection_visibility < 1))
+    throw Error("must be in [0, 1)", {.key = "digitize.pose.min_detection_visibility"});
+  if (!(crop_scale >= 1 && crop_scale <= 3))
+    throw Error("must be in [1, 3]", {.key = "digitize.pose.crop_scale"});
   if (near_side != "right" && near_side != "left" && near_side != "auto")
     throw Error("must be right, left or auto", {.key = "digitize.pose.near_side"});
   if (!(min_person_area > 0 && min_person_area < 1))
     throw Error("must be in (0, 1)", {.key = "digitize.pose.min_person_area"});
   if (!(foreground_threshold > 0 && foreground_threshold < 255))
     throw Error("must be in (0, 255)", {.key = "digitize.pose.foreground_threshold"});
-  if (background_frames < 3) throw Error("must be >= 3", {.key = "digitize.pose.background_frames"});
+  if (background_frames < 3)
+    throw Error("must be >= 3", {.key = "digitize.pose.background_frames"});
 }
 
 PoseOptions ReadPoseOptions(const ConfigSection& root) {
@@ -170,6 +194,7 @@ PoseOptions ReadPoseOptions(const ConfigSection& root) {
   o.threads = s.GetInt("threads", o.threads);
   o.min_presence = s.GetDouble("min_presence", o.min_presence);
   o.min_detection_score = s.GetDouble("min_detection_score", o.min_detection_score);
+  o.min_detection_visibility = s.GetDouble("min_detection_visibility", o.min_detection_visibility);
   o.crop_scale = s.GetDouble("crop_scale", o.crop_scale);
   o.refine_with_heatmap = s.GetBool("refine_with_heatmap", o.refine_with_heatmap);
   o.near_side = s.GetEnum("near_side", o.near_side, {"right", "left", "auto"});
@@ -181,11 +206,13 @@ PoseOptions ReadPoseOptions(const ConfigSection& root) {
 }
 
 std::filesystem::path PoseModelPath(const PoseOptions& options) {
-  const std::filesystem::path dir = options.model_dir.empty() ? DataPath("models") : options.model_dir;
+  const std::filesystem::path dir =
+      options.model_dir.empty() ? DataPath("models") : options.model_dir;
   return dir / fmt::format("pose_landmark_{}.tflite", options.model);
 }
 
-PoseEstimator::PoseEstimator(const PoseOptions& options) : options_(options), model_(LoadPoseModel(options)) {
+PoseEstimator::PoseEstimator(const PoseOptions& options)
+    : options_(options), model_(LoadPoseModel(options)) {
   options_.Check();
 }
 
@@ -198,7 +225,8 @@ static cv::Matx23d CropToImage(const RegionOfInterest& roi, int n) {
   // crop's up toward +x for positive angles.
   const cv::Matx22d a(s * c, -s * sn, s * sn, s * c);
   const cv::Vec2d offset = a * cv::Vec2d(-n / 2.0, -n / 2.0);
-  return {a(0, 0), a(0, 1), roi.centre_px.x + offset[0], a(1, 0), a(1, 1), roi.centre_px.y + offset[1]};
+  return {a(0, 0), a(0, 1), roi.centre_px.x + offset[0],
+          a(1, 0), a(1, 1), roi.centre_px.y + offset[1]};
 }
 
 cv::Mat PoseEstimator::Crop(const cv::Mat& bgr, const RegionOfInterest& roi) const {
@@ -215,7 +243,8 @@ cv::Mat PoseEstimator::Crop(const cv::Mat& bgr, const RegionOfInterest& roi) con
 
 BlazePoseLandmarks PoseEstimator::Estimate(const cv::Mat& bgr, const RegionOfInterest& roi) {
   const cv::Mat crop = Crop(bgr, roi);
-  const cv::Mat blob = cv::dnn::blobFromImage(crop, 1.0 / 255.0, {}, {}, /*swapRB=*/true, false, CV_32F);
+  const cv::Mat blob =
+      cv::dnn::blobFromImage(crop, 1.0 / 255.0, {}, {}, /*swapRB=*/true, false, CV_32F);
   const std::vector<Tensor> out = model_.RunBlob(blob);
   const std::vector<float>& raw = out[0].values;
   const std::vector<float>& heat = out[2].values;
@@ -227,14 +256,19 @@ BlazePoseLandmarks PoseEstimator::Estimate(const cv::Mat& bgr, const RegionOfInt
   std::array<cv::Point2d, kModelLandmarks> crop_px;
   for (int j = 0; j < kModelLandmarks; ++j) {
     double x = raw[j * 5], y = raw[j * 5 + 1];
-    if (options_.refine_with_heatmap && j < BlazePoseLandmarks::kCount) {
+    if (options_.refine_with_heatmap && j < BlazePoseLandmarks::kCount && std::isfinite(x) &&
+        std::isfinite(y) && std::abs(x) < 1e6 && std::abs(y) < 1e6) {
       // A weighted mean of heatmap cells around the regressed position; the
       // heatmap resolves joint centres better than the regression alone.
-      const int cx = static_cast<int>(std::floor(x / n * hn)), cy = static_cast<int>(std::floor(y / n * hn));
+      const int cx = static_cast<int>(std::floor(x / n * hn)),
+                cy = static_cast<int>(std::floor(y / n * hn));
       double sw = 0, sx = 0, sy = 0, best = 0;
-      for (int r = std::max(cy - kHeatmapRadius, 0); r <= std::min(cy + kHeatmapRadius, hn - 1); ++r)
-        for (int c = std::max(cx - kHeatmapRadius, 0); c <= std::min(cx + kHeatmapRadius, hn - 1); ++c) {
-          const double w = Sigmoid(heat[(static_cast<std::size_t>(r) * hn + c) * kModelLandmarks + j]);
+      for (int r = std::max(cy - kHeatmapRadius, 0); r <= std::min(cy + kHeatmapRadius, hn - 1);
+           ++r)
+        for (int c = std::max(cx - kHeatmapRadius, 0); c <= std::min(cx + kHeatmapRadius, hn - 1);
+             ++c) {
+          const double w =
+              Sigmoid(heat[(static_cast<std::size_t>(r) * hn + c) * kModelLandmarks + j]);
           // Cell (c, r) stands for crop position (c, r) * N / 64, as in
           // MediaPipe's refinement (the models were trained with it).
           sw += w, sx += w * c, sy += w * r, best = std::max(best, w);
@@ -251,6 +285,8 @@ BlazePoseLandmarks PoseEstimator::Estimate(const cv::Mat& bgr, const RegionOfInt
     result.position_px[j] = image(crop_px[j]);
     result.visibility[j] = Sigmoid(raw[j * 5 + 3]);
     result.presence[j] = Sigmoid(raw[j * 5 + 4]);
+    result.mean_visibility +=
+        result.visibility[j] * result.presence[j] / BlazePoseLandmarks::kCount;
   }
   const cv::Point2d hip = image(crop_px[kHipCentre]), axis = image(crop_px[kBodyAxisPoint]);
   const cv::Point2d d = axis - hip;
@@ -297,36 +333,67 @@ std::string FrameRanges(const std::vector<long>& frames) {
   return out;
 }
 
-LandmarkTrack DigitizePose(const std::filesystem::path& video, const capture::VideoOptions& video_options,
-                           const PoseOptions& options, const capture::CalibrationResult* calibration,
-                           PoseReport* report_out) {
-  options.Check();
-  ThreadCount threads(options.threads);
-  PoseEstimator estimator(options);
-  const PersonFinder finder(video, video_options, options);
-  capture::VideoSource source(video, video_options);
-  PoseReport report;
-
-  // Looks for the person afresh: the moving regions, largest first, then the
-  // whole frame. A hit is run once more on the crop its own landmarks give,
-  // which also sets the crop's rotation.
-  auto detect = [&](const cv::Mat& image) -> std::optional<BlazePoseLandmarks> {
-    ++report.redetections;
-    std::vector<RegionOfInterest> tries;
-    for (const cv::Rect2d& box : finder.Candidates(image)) {
-      if (tries.size() >= 2) break;
+// One frame: follow the crop from an earlier frame, or look for the person
+// afresh (the moving regions, largest first, then the whole frame; a hit is
+// run once more on the crop its own landmarks give, which also sets the
+// crop's rotation).
+static std::optional<BlazePoseLandmarks> ProcessFrame(
+    PoseEstimator& estimator, const PersonFinder& finder, const PoseOptions& options,
+    const cv::Mat& image, const std::optional<RegionOfInterest>& roi, long* redetections) {
+  if (roi) {
+    BlazePoseLandmarks tracked = estimator.Estimate(image, *roi);
+    if (tracked.person_score >= options.min_presence) return tracked;
+  }
+  ++*redetections;
+  // A diver found afresh may be upside down or horizontal: each moving
+  // region is tried upright and turned by quarter turns (the model's own
+  // body axis then sets the exact rotation).
+  std::vector<RegionOfInterest> tries;
+  int regions = 0;
+  for (const cv::Rect2d& box : finder.Candidates(image)) {
+    if (++regions > 2) break;
+    for (double turn : {0.0, 0.5, 1.0, 1.5})
       tries.push_back({{box.x + box.width / 2, box.y + box.height / 2},
-                       std::max(box.width, box.height) * options.crop_scale, 0.0});
-    }
-    tries.push_back({{(image.cols - 1) / 2.0, (image.rows - 1) / 2.0}, 1.0 * std::max(image.cols, image.rows), 0.0});
-    for (const RegionOfInterest& roi : tries) {
-      BlazePoseLandmarks first = estimator.Estimate(image, roi);
-      if (first.person_score < options.min_detection_score || !Usable(first.next_roi)) continue;
-      BlazePoseLandmarks second = estimator.Estimate(image, first.next_roi);
-      if (second.person_score >= options.min_detection_score) return second;
-    }
-    return std::nullopt;
+                       std::max(box.width, box.height) * options.crop_scale,
+                       turn * CV_PI});
+  }
+  tries.push_back({{(image.cols - 1) / 2.0, (image.rows - 1) / 2.0},
+                   1.0 * std::max(image.cols, image.rows),
+                   0.0});
+  for (const RegionOfInterest& r : tries) {
+    BlazePoseLandmarks first = estimator.Estimate(image, r);
+    if (first.person_score < options.min_detection_score || !Usable(first.next_roi)) continue;
+    BlazePoseLandmarks second = estimator.Estimate(image, first.next_roi);
+    if (second.person_score >= options.min_detection_score &&
+        second.mean_visibility >= options.min_detection_visibility)
+      return second;
+  }
+  return std::nullopt;
+}
+
+LandmarkTrack DigitizePose(const std::filesystem::path& video,
+                           const capture::VideoOptions& video_options, const PoseOptions& options,
+                           const capture::CalibrationResult* calibration, PoseReport* report_out) {
+  options.Check();
+  // Frames go in pairs, both cropped from the last frame before the pair, so
+  // that two frames can be in flight on two cores: OpenCV's layers are too
+  // small to keep two threads busy within one frame (measured in
+  // bench/pose_bench). The pairing is the same for any thread count, so
+  // the numbers do not depend on it.
+  const int cores = options.threads > 0 ? options.threads : std::max(1, cv::getNumberOfCPUs());
+  const int workers = std::min(cores, 2);
+  ThreadCount threads(std::max(1, cores / workers));
+  std::vector<std::unique_ptr<PoseEstimator>> estimators;
+  for (int w = 0; w < workers; ++w) estimators.push_back(std::make_unique<PoseEstimator>(options));
+  PoseReport report;
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point since) {
+    return std::chrono::duration<double>(Clock::now() - since).count();
   };
+  auto started = Clock::now();
+  const PersonFinder finder(video, video_options, options);
+  report.background_s = seconds(started);
+  capture::VideoSource source(video, video_options);
 
   std::vector<std::optional<BlazePoseLandmarks>> per_frame;  // 33 points per frame: ~1 kB
   std::vector<long> lost_frames;
@@ -334,26 +401,52 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video, const capture::Vi
   track.source = video.string();
   int width = 0, height = 0;
   std::optional<RegionOfInterest> roi;
-  while (auto frame = source.Next()) {
-    width = frame->image.cols, height = frame->image.rows;
-    std::optional<BlazePoseLandmarks> found;
-    if (roi) {
-      BlazePoseLandmarks tracked = estimator.Estimate(frame->image, *roi);
-      if (tracked.person_score >= options.min_presence) found = tracked;
+  for (;;) {
+    std::vector<capture::VideoFrame> pair;
+    started = Clock::now();
+    while (pair.size() < 2) {
+      auto frame = source.Next();
+      if (!frame) break;
+      pair.push_back(std::move(*frame));
     }
-    if (!found) found = detect(frame->image);
-    roi.reset();
-    if (found && Usable(found->next_roi)) roi = found->next_roi;
-    if (!found) lost_frames.push_back(frame->index);
-    per_frame.push_back(found);
-    track.time_s.push_back(frame->time_s);
-    track.frame.push_back(frame->index);
+    report.decode_s += seconds(started);
+    if (pair.empty()) break;
+    started = Clock::now();
+    std::array<std::optional<BlazePoseLandmarks>, 2> found;
+    std::array<long, 2> redetections{0, 0};
+    if (pair.size() == 2 && workers == 2) {
+      auto second = std::async(std::launch::async, [&] {
+        return ProcessFrame(*estimators[1], finder, options, pair[1].image, roi, &redetections[1]);
+      });
+      found[0] =
+          ProcessFrame(*estimators[0], finder, options, pair[0].image, roi, &redetections[0]);
+      found[1] = second.get();
+    } else {
+      for (std::size_t k = 0; k < pair.size(); ++k)
+        found[k] =
+            ProcessFrame(*estimators[0], finder, options, pair[k].image, roi, &redetections[k]);
+    }
+    report.estimate_s += seconds(started);
+    report.redetections += redetections[0] + redetections[1];
+    std::optional<RegionOfInterest> next;
+    for (std::size_t k = 0; k < pair.size(); ++k) {
+      const VideoFrameRef f{pair[k].index, pair[k].time_s};
+      width = pair[k].image.cols, height = pair[k].image.rows;
+      if (found[k] && Usable(found[k]->next_roi)) next = found[k]->next_roi;
+      if (!found[k]) lost_frames.push_back(f.index);
+      per_frame.push_back(found[k]);
+      track.time_s.push_back(f.time_s);
+      track.frame.push_back(f.index);
+    }
+    roi = next;
   }
   report.frames = static_cast<long>(per_frame.size());
   report.frames_with_person = report.frames - static_cast<long>(lost_frames.size());
   if (report.frames_with_person == 0) {
-    throw Error(fmt::format("no person found in any of the {} frames", report.frames), {.file = video.string()},
-                "the person must be in view and large enough (digitize.pose.min_person_area); check the video, "
+    throw Error(fmt::format("no person found in any of the {} frames", report.frames),
+                {.file = video.string()},
+                "the person must be in view and large enough (digitize.pose.min_person_area); "
+                "check the video, "
                 "or lower digitize.pose.min_presence");
   }
   if (!lost_frames.empty())
@@ -390,7 +483,8 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video, const capture::Vi
       track.x_px[l].push_back(x);
       track.y_px[l].push_back(y);
       cv::Point2d m(kNaN, kNaN);
-      if (calibration != nullptr && std::isfinite(x)) m = calibration->PixelToPlane({x, y}, track.frame[i]);
+      if (calibration != nullptr && std::isfinite(x))
+        m = calibration->PixelToPlane({x, y}, track.frame[i]);
       track.x_m[l].push_back(m.x);
       track.y_m[l].push_back(m.y);
       track.confidence[l].push_back(conf);
@@ -398,9 +492,10 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video, const capture::Vi
   }
   for (int l = 0; l < kLandmarkCount; ++l)
     if (!outside[static_cast<std::size_t>(l)].empty())
-      report.warnings.push_back(fmt::format("{}: the person is partly out of frame: {} outside the picture in frames {}",
-                                            video.string(), LandmarkName(static_cast<Landmark>(l)),
-                                            FrameRanges(outside[static_cast<std::size_t>(l)])));
+      report.warnings.push_back(
+          fmt::format("{}: the person is partly out of frame: {} outside the picture in frames {}",
+                      video.string(), LandmarkName(static_cast<Landmark>(l)),
+                      FrameRanges(outside[static_cast<std::size_t>(l)])));
   for (const auto& w : report.warnings) spdlog::warn("{}", w);
   if (report_out != nullptr) *report_out = report;
   return track;

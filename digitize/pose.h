@@ -30,20 +30,26 @@ namespace divelab::digitize {
 
 /// Options of the BlazePose backend (config section `digitize.pose`).
 struct PoseOptions {
-  std::string model = "full";         // lite | full | heavy: speed against accuracy
-  std::filesystem::path model_dir;    // empty: <divelab>/models (where scripts/setup puts them)
-  int threads = 0;                    // OpenCV worker threads; 0 = all cores
-  double min_presence = 0.5;          // 0..1: the model's person score below this = person lost
+  std::string model = "full";       // lite | full | heavy: speed against accuracy
+  std::filesystem::path model_dir;  // empty: <divelab>/models (where scripts/setup puts them)
+  int threads = 0;                  // OpenCV worker threads; 0 = all cores
+  double min_presence = 0.5;        // 0..1: the model's person score below this = person lost
   // 0..1: a fresh detection (no previous frame to follow) needs this score on
   // both of its passes; stricter, because moving objects can score ~0.6 once.
   double min_detection_score = 0.9;
-  double crop_scale = 1.25;           // crop side / body size (MediaPipe's margin)
-  bool refine_with_heatmap = true;    // refine positions from the model's heatmaps
-  std::string near_side = "right";    // right | left | auto: the side facing the camera (our *_r landmarks)
-  double min_person_area = 0.002;     // fraction of the frame a moving region must cover to be a person
-  double foreground_threshold = 30;   // 0..255: colour difference from the background that counts as motion
-  int background_frames = 31;         // frames sampled over the video for the median background
-  void Check() const;                 // error keys: digitize.pose.*
+  // 0..1: and the mean visibility x presence of its 33 landmarks (people:
+  // 0.86-0.98, divelab's synthetic divers 0.45-0.9, a moving box ~0.3).
+  double min_detection_visibility = 0.5;
+  double crop_scale = 1.25;         // crop side / body size (MediaPipe's margin)
+  bool refine_with_heatmap = true;  // refine positions from the model's heatmaps
+  std::string near_side =
+      "right";  // right | left | auto: the side facing the camera (our *_r landmarks)
+  double min_person_area =
+      0.002;  // fraction of the frame a moving region must cover to be a person
+  double foreground_threshold =
+      30;  // 0..255: colour difference from the background that counts as motion
+  int background_frames = 31;  // frames sampled over the video for the median background
+  void Check() const;          // error keys: digitize.pose.*
 };
 PoseOptions ReadPoseOptions(const ConfigSection& root);
 
@@ -64,8 +70,9 @@ struct BlazePoseLandmarks {
   static constexpr int kCount = 33;
   std::array<cv::Point2d, kCount> position_px{};
   std::array<double, kCount> visibility{}, presence{};
-  double person_score = 0;      // the model's "pose present" output
-  RegionOfInterest next_roi;    // the crop the next frame should use
+  double person_score = 0;     // the model's "pose present" output
+  double mean_visibility = 0;  // mean visibility x presence of the 33 landmarks
+  RegionOfInterest next_roi;   // the crop the next frame should use
 };
 
 /// One model, ready to run on frames.
@@ -93,15 +100,20 @@ class PoseEstimator {
 struct PoseReport {
   long frames = 0;
   long frames_with_person = 0;
-  long redetections = 0;                 // times the person was searched for afresh
-  std::vector<std::string> warnings;     // person partly out of frame, lost, ...
+  long redetections = 0;  // times the person was searched for afresh
+  // Wall-clock seconds, where the time went: the median background (a pass
+  // over the video), decoding, and the frames' crops + model runs (two frames
+  // at a time on two cores).
+  double background_s = 0, decode_s = 0, estimate_s = 0;
+  std::vector<std::string> warnings;  // person partly out of frame, lost, ...
 };
 
 /// Runs the backend over a video. Pixels for every frame; metres through
 /// `calibration` when given (NaN otherwise). Throws when no person is found in
 /// any frame.
-LandmarkTrack DigitizePose(const std::filesystem::path& video, const capture::VideoOptions& video_options,
-                           const PoseOptions& options, const capture::CalibrationResult* calibration,
+LandmarkTrack DigitizePose(const std::filesystem::path& video,
+                           const capture::VideoOptions& video_options, const PoseOptions& options,
+                           const capture::CalibrationResult* calibration,
                            PoseReport* report = nullptr);
 
 /// BlazePose index for each of our 16 landmarks, for the near side given

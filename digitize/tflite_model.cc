@@ -9,12 +9,12 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
-#include <numeric>
 #include <map>
-#include <mutex>
+#include <numeric>
 #include <optional>
 
 #include "core/error.h"
+#include "digitize/depthwise_layer.h"
 #include "tflite_subset_generated.h"
 
 namespace divelab::digitize {
@@ -63,182 +63,20 @@ std::pair<int, int> SamePadding(int in, int kernel, int stride, int dilation) {
   return {total / 2, total - total / 2};
 }
 
-// Depthwise convolution as a custom OpenCV DNN layer. OpenCV 4.6's grouped
-// convolution runs the BlazePose models' 5x5 depthwise layers on small, deep
-// feature maps at about 1.5 GMAC/s (measured with LastRunMsByLayerType), a
-// third of the whole model's time; this plane-by-plane kernel vectorises
-// along image rows and fuses bias, padding and the clamp of the activation.
-class DepthwiseConvolution final : public cv::dnn::Layer {
- public:
-  explicit DepthwiseConvolution(const cv::dnn::LayerParams& params) : cv::dnn::Layer(params) {
-    kernel_h_ = params.get<int>("kernel_h");
-    kernel_w_ = params.get<int>("kernel_w");
-    stride_h_ = params.get<int>("stride_h");
-    stride_w_ = params.get<int>("stride_w");
-    dilation_h_ = params.get<int>("dilation_h");
-    dilation_w_ = params.get<int>("dilation_w");
-    pad_t_ = params.get<int>("pad_t"), pad_b_ = params.get<int>("pad_b");
-    pad_l_ = params.get<int>("pad_l"), pad_r_ = params.get<int>("pad_r");
-    multiplier_ = params.get<int>("multiplier");
-    low_ = params.get<float>("activation_min");
-    high_ = params.get<float>("activation_max");
-  }
-
-  static cv::Ptr<cv::dnn::Layer> Create(cv::dnn::LayerParams& params) {
-    return cv::makePtr<DepthwiseConvolution>(params);
-  }
-
-  bool getMemoryShapes(const std::vector<cv::dnn::MatShape>& inputs, int, std::vector<cv::dnn::MatShape>& outputs,
-                       std::vector<cv::dnn::MatShape>&) const override {
-    const cv::dnn::MatShape& in = inputs.at(0);
-    outputs.assign(1, {in[0], in[1] * multiplier_, OutH(in[2]), OutW(in[3])});
-    return false;
-  }
-
-  void forward(cv::InputArrayOfArrays inputs_arr, cv::OutputArrayOfArrays outputs_arr,
-               cv::OutputArrayOfArrays) override {
-    std::vector<cv::Mat> inputs, outputs;
-    inputs_arr.getMatVector(inputs);
-    outputs_arr.getMatVector(outputs);
-    const cv::Mat& in = inputs[0];
-    cv::Mat& out = outputs[0];
-    const int n = in.size[0], c = in.size[1], h = in.size[2], w = in.size[3];
-    const int ho = out.size[2], wo = out.size[3];
-    const int hp = h + pad_t_ + pad_b_, wp = w + pad_l_ + pad_r_;
-    const float* weights = blobs[0].ptr<float>();
-    const float* bias = blobs.size() > 1 ? blobs[1].ptr<float>() : nullptr;
-    const int taps = kernel_h_ * kernel_w_;
-    if (multiplier_ == 1 && h * w <= kSmallPlane) {
-      // Blocks of kBlock channels, interleaved so that each tap is one vector
-      // multiply-add across channels: the models' deep layers have small
-      // planes (8x8, 16x16) where vectorising along a row would not fill a vector.
-      const int blocks = (c + kBlock - 1) / kBlock;
-      cv::parallel_for_(cv::Range(0, n * blocks), [&](const cv::Range& range) {
-        std::vector<float> padded(static_cast<std::size_t>(hp) * wp * kBlock);
-        std::vector<float> result(static_cast<std::size_t>(ho) * wo * kBlock);
-        std::array<float, kBlock> b{}, lo{}, hi{};
-        std::vector<float> k(static_cast<std::size_t>(taps) * kBlock);
-        for (int job = range.start; job < range.end; ++job) {
-          const int image = job / blocks, c0 = (job % blocks) * kBlock, count = std::min(kBlock, c - c0);
-          std::fill(padded.begin(), padded.end(), 0.0f);
-          std::fill(k.begin(), k.end(), 0.0f);
-          for (int j = 0; j < count; ++j) {
-            const float* src = in.ptr<float>() + (static_cast<std::size_t>(image) * c + c0 + j) * h * w;
-            for (int y = 0; y < h; ++y)
-              for (int x = 0; x < w; ++x)
-                padded[(static_cast<std::size_t>(y + pad_t_) * wp + x + pad_l_) * kBlock + j] = src[y * w + x];
-            for (int t = 0; t < taps; ++t) k[t * kBlock + j] = weights[static_cast<std::size_t>(c0 + j) * taps + t];
-            b[j] = bias != nullptr ? bias[c0 + j] : 0.0f;
-          }
-          lo.fill(low_), hi.fill(high_);
-          DepthwiseBlock(padded.data(), wp, k.data(), kernel_h_, kernel_w_, stride_h_, stride_w_, dilation_h_,
-                         dilation_w_, b.data(), lo.data(), hi.data(), result.data(), ho, wo);
-          for (int j = 0; j < count; ++j) {
-            float* dst = out.ptr<float>() + (static_cast<std::size_t>(image) * c + c0 + j) * ho * wo;
-            for (int i = 0; i < ho * wo; ++i) dst[i] = result[static_cast<std::size_t>(i) * kBlock + j];
-          }
-        }
-      });
-      return;
-    }
-    cv::parallel_for_(cv::Range(0, n * c), [&](const cv::Range& range) {
-      std::vector<float> padded(static_cast<std::size_t>(hp) * wp, 0.0f);
-      for (int plane = range.start; plane < range.end; ++plane) {
-        const float* src = in.ptr<float>() + static_cast<std::size_t>(plane) * h * w;
-        for (int y = 0; y < h; ++y)
-          std::copy(src + y * w, src + (y + 1) * w, padded.data() + (y + pad_t_) * wp + pad_l_);
-        const int channel = plane % c, image = plane / c;
-        for (int m = 0; m < multiplier_; ++m) {
-          const int oc = channel * multiplier_ + m;
-          float* dst = out.ptr<float>() + (static_cast<std::size_t>(image) * c * multiplier_ + oc) * ho * wo;
-          DepthwisePlane(padded.data(), wp, weights + static_cast<std::size_t>(oc) * taps, kernel_h_, kernel_w_,
-                         stride_h_, stride_w_, dilation_h_, dilation_w_, bias != nullptr ? bias[oc] : 0.0f, low_,
-                         high_, dst, ho, wo);
-        }
-      }
-    });
-  }
-
- private:
-  static constexpr int kBlock = 16;
-  // Up to this many pixels per plane the interleaved blocks stay in cache and
-  // win; larger planes fill vectors along their rows.
-  static constexpr int kSmallPlane = 32 * 32;
-
-  // kBlock interleaved channels: every tap is a multiply-add of kBlock lanes.
-  __attribute__((target_clones("avx512f", "avx2", "default"))) static void DepthwiseBlock(
-      const float* __restrict padded, int wp, const float* __restrict kernel, int kh, int kw, int sh, int sw, int dh,
-      int dw, const float* __restrict bias, const float* __restrict low, const float* __restrict high,
-      float* __restrict out, int ho, int wo) {
-    for (int y = 0; y < ho; ++y) {
-      for (int x = 0; x < wo; ++x) {
-        float acc[kBlock];
-        for (int j = 0; j < kBlock; ++j) acc[j] = bias[j];
-        for (int ky = 0; ky < kh; ++ky) {
-          const float* line = padded + (static_cast<std::size_t>(y * sh + ky * dh) * wp + x * sw) * kBlock;
-          for (int kx = 0; kx < kw; ++kx) {
-            const float* s = line + kx * dw * kBlock;
-            const float* k = kernel + (ky * kw + kx) * kBlock;
-            for (int j = 0; j < kBlock; ++j) acc[j] += k[j] * s[j];
-          }
-        }
-        float* o = out + (static_cast<std::size_t>(y) * wo + x) * kBlock;
-        for (int j = 0; j < kBlock; ++j) o[j] = std::min(std::max(acc[j], low[j]), high[j]);
-      }
-    }
-  }
-
-  int OutH(int h) const { return (h + pad_t_ + pad_b_ - ((kernel_h_ - 1) * dilation_h_ + 1)) / stride_h_ + 1; }
-  int OutW(int w) const { return (w + pad_l_ + pad_r_ - ((kernel_w_ - 1) * dilation_w_ + 1)) / stride_w_ + 1; }
-
-  // One output plane from one zero-padded input plane. Compiled for AVX-512,
-  // AVX2 and the baseline, chosen at load time, because Debian builds for
-  // plain x86-64 and this loop is where the vector width pays.
-  __attribute__((target_clones("avx512f", "avx2", "default"))) static void DepthwisePlane(
-      const float* __restrict padded, int wp, const float* __restrict kernel, int kh, int kw, int sh, int sw, int dh,
-      int dw, float bias, float low, float high, float* __restrict out, int ho, int wo) {
-    for (int y = 0; y < ho; ++y) {
-      float* __restrict row = out + static_cast<std::size_t>(y) * wo;
-      for (int x = 0; x < wo; ++x) row[x] = bias;
-      for (int ky = 0; ky < kh; ++ky) {
-        const float* line = padded + static_cast<std::size_t>(y * sh + ky * dh) * wp;
-        for (int kx = 0; kx < kw; ++kx) {
-          const float k = kernel[ky * kw + kx];
-          const float* __restrict s = line + kx * dw;
-          if (sw == 1) {
-            for (int x = 0; x < wo; ++x) row[x] += k * s[x];
-          } else {
-            for (int x = 0; x < wo; ++x) row[x] += k * s[x * sw];
-          }
-        }
-      }
-      for (int x = 0; x < wo; ++x) row[x] = std::min(std::max(row[x], low), high);
-    }
-  }
-
-  int kernel_h_, kernel_w_, stride_h_, stride_w_, dilation_h_, dilation_w_;
-  int pad_t_, pad_b_, pad_l_, pad_r_, multiplier_;
-  float low_, high_;
-};
-
-constexpr const char* kDepthwiseLayer = "DivelabDepthwiseConvolution";
-
-// OpenCV finds layer types in a process-wide factory; registering ours once
-// is the only way to use a custom layer, and it never changes afterwards.
-void RegisterLayers() {
-  static std::once_flag once;
-  std::call_once(once, [] { cv::dnn::LayerFactory::registerLayer(kDepthwiseLayer, DepthwiseConvolution::Create); });
-}
-
 // The clamp a fused activation applies, or nullopt where it is not a clamp.
 std::optional<std::pair<float, float>> ActivationBounds(tfl::ActivationFunctionType activation) {
   constexpr float inf = std::numeric_limits<float>::infinity();
   switch (activation) {
-    case tfl::ActivationFunctionType::NONE: return std::pair{-inf, inf};
-    case tfl::ActivationFunctionType::RELU: return std::pair{0.0f, inf};
-    case tfl::ActivationFunctionType::RELU6: return std::pair{0.0f, 6.0f};
-    case tfl::ActivationFunctionType::RELU_N1_TO_1: return std::pair{-1.0f, 1.0f};
-    default: return std::nullopt;
+    case tfl::ActivationFunctionType::NONE:
+      return std::pair{-inf, inf};
+    case tfl::ActivationFunctionType::RELU:
+      return std::pair{0.0f, inf};
+    case tfl::ActivationFunctionType::RELU6:
+      return std::pair{0.0f, 6.0f};
+    case tfl::ActivationFunctionType::RELU_N1_TO_1:
+      return std::pair{-1.0f, 1.0f};
+    default:
+      return std::nullopt;
   }
 }
 
@@ -247,19 +85,23 @@ class Converter {
   Converter(const tfl::Model& model, std::string source, cv::dnn::Net& net)
       : model_(model), source_(std::move(source)), net_(net) {}
 
-  void Convert(const std::vector<std::string>& wanted, TensorInfo& input, std::vector<TensorInfo>& outputs,
-               std::vector<std::string>& output_layers, ModelSummary& summary) {
-    if (model_.subgraphs() == nullptr || model_.subgraphs()->size() == 0) Fail("it has no subgraph");
+  void Convert(const std::vector<std::string>& wanted, TensorInfo& input,
+               std::vector<TensorInfo>& outputs, std::vector<std::string>& output_layers,
+               ModelSummary& summary) {
+    if (model_.subgraphs() == nullptr || model_.subgraphs()->size() == 0)
+      Fail("it has no subgraph");
     graph_ = model_.subgraphs()->Get(0);
-    if (graph_->tensors() == nullptr || graph_->operators() == nullptr || graph_->inputs() == nullptr ||
-        graph_->outputs() == nullptr)
+    if (graph_->tensors() == nullptr || graph_->operators() == nullptr ||
+        graph_->inputs() == nullptr || graph_->outputs() == nullptr)
       Fail("its main subgraph lacks tensors, operators, inputs or outputs");
     values_.resize(graph_->tensors()->size());
-    for (flatbuffers::uoffset_t i = 0; i < graph_->tensors()->size(); ++i) values_[i].shape = Shape(i);
+    for (flatbuffers::uoffset_t i = 0; i < graph_->tensors()->size(); ++i)
+      values_[i].shape = Shape(i);
     if (model_.description() != nullptr) summary.description = model_.description()->str();
 
     if (graph_->inputs()->size() != 1)
-      Fail(fmt::format("it has {} inputs; only single-input models are supported", graph_->inputs()->size()));
+      Fail(fmt::format("it has {} inputs; only single-input models are supported",
+                       graph_->inputs()->size()));
     const int in = CheckIndex(graph_->inputs()->Get(0), "subgraph input");
     if (TensorType(in) != tfl::TensorType::FLOAT32 || values_[in].shape.size() != 4)
       Fail("its input is not a 4-D float32 tensor");
@@ -318,15 +160,16 @@ class Converter {
       needed[k] = true;
       if (ops.Get(k)->inputs() != nullptr)
         for (int t : *ops.Get(k)->inputs())
-          if (t >= 0 && t < static_cast<int>(values_.size()) && producer[t] >= 0) stack.push_back(producer[t]);
+          if (t >= 0 && t < static_cast<int>(values_.size()) && producer[t] >= 0)
+            stack.push_back(producer[t]);
     }
     return needed;
   }
 
   [[noreturn]] void Fail(const std::string& what) const {
     std::string where = op_index_ >= 0 ? fmt::format(" (operator {})", op_index_) : "";
-    throw Error(fmt::format("model {} cannot be used: {}{}", source_, what, where), {.file = source_},
-                kModelHint);
+    throw Error(fmt::format("model {} cannot be used: {}{}", source_, what, where),
+                {.file = source_}, kModelHint);
   }
 
   int CheckIndex(int t, const char* role) const {
@@ -335,7 +178,9 @@ class Converter {
     return t;
   }
 
-  const tfl::Tensor& TensorAt(int t) const { return *graph_->tensors()->Get(static_cast<flatbuffers::uoffset_t>(t)); }
+  const tfl::Tensor& TensorAt(int t) const {
+    return *graph_->tensors()->Get(static_cast<flatbuffers::uoffset_t>(t));
+  }
   tfl::TensorType TensorType(int t) const { return TensorAt(t).type(); }
   std::string TensorName(int t) const {
     return TensorAt(t).name() != nullptr ? TensorAt(t).name()->str() : fmt::format("tensor {}", t);
@@ -364,10 +209,11 @@ class Converter {
       Fail("it keeps weights outside the flatbuffer (models over 2 GB are not supported)");
     const auto* data = buffer->data();
     if (data == nullptr || data->size() == 0) return nullptr;
-    const std::size_t expected = static_cast<std::size_t>(ElementCount(values_[t].shape)) * element_size;
+    const std::size_t expected =
+        static_cast<std::size_t>(ElementCount(values_[t].shape)) * element_size;
     if (data->size() != expected)
-      Fail(fmt::format("tensor '{}' holds {} bytes but its shape needs {}", TensorName(t), data->size(),
-                       expected));
+      Fail(fmt::format("tensor '{}' holds {} bytes but its shape needs {}", TensorName(t),
+                       data->size(), expected));
     return data;
   }
 
@@ -377,11 +223,18 @@ class Converter {
     std::size_t size = 0;
     switch (type) {
       case tfl::TensorType::FLOAT32:
-      case tfl::TensorType::INT32: size = 4; break;
-      case tfl::TensorType::FLOAT16: size = 2; break;
+      case tfl::TensorType::INT32:
+        size = 4;
+        break;
+      case tfl::TensorType::FLOAT16:
+        size = 2;
+        break;
       case tfl::TensorType::INT8:
-      case tfl::TensorType::UINT8: size = 1; break;
-      default: return std::nullopt;
+      case tfl::TensorType::UINT8:
+        size = 1;
+        break;
+      default:
+        return std::nullopt;
     }
     const auto* data = Data(t, size);
     if (data == nullptr) return std::nullopt;
@@ -412,7 +265,8 @@ class Converter {
 
   // An operator's input: a constant (read on first use) or a layer output.
   Value& Input(const tfl::Operator& op, int i, bool optional = false) {
-    if (op.inputs() == nullptr || static_cast<int>(op.inputs()->size()) <= i || op.inputs()->Get(i) < 0) {
+    if (op.inputs() == nullptr || static_cast<int>(op.inputs()->size()) <= i ||
+        op.inputs()->Get(i) < 0) {
       if (optional) return empty_;
       Fail(fmt::format("input {} is missing", i));
     }
@@ -420,7 +274,8 @@ class Converter {
     Value& v = values_[t];
     if (!v.defined) {
       v.constant = StoredConstant(t);
-      if (!v.constant) Fail(fmt::format("tensor '{}' is used before it is computed", TensorName(t)));
+      if (!v.constant)
+        Fail(fmt::format("tensor '{}' is used before it is computed", TensorName(t)));
       v.defined = true;
     }
     return v;
@@ -432,8 +287,21 @@ class Converter {
     return *v.constant;
   }
 
+  // Sizes and amounts stored as numbers: whole and of sane size, checked
+  // before conversion (a float beyond int's range would not convert).
+  std::vector<int> ConstantInts(const tfl::Operator& op, int i, const char* what) {
+    std::vector<int> out;
+    for (float v : ConstantInput(op, i, what)) {
+      if (!(std::abs(v) <= (1 << 20)) || v != std::floor(v))
+        Fail(fmt::format("its {} hold {}", what, v));
+      out.push_back(static_cast<int>(v));
+    }
+    return out;
+  }
+
   Value& Output(const tfl::Operator& op, int i = 0) {
-    if (op.outputs() == nullptr || static_cast<int>(op.outputs()->size()) <= i) Fail("an output is missing");
+    if (op.outputs() == nullptr || static_cast<int>(op.outputs()->size()) <= i)
+      Fail("an output is missing");
     const int t = CheckIndex(op.outputs()->Get(i), "an operator output");
     Value& v = values_[t];
     if (v.defined) Fail(fmt::format("tensor '{}' is written twice", TensorName(t)));
@@ -444,12 +312,14 @@ class Converter {
     return v;
   }
 
-  int AddLayer(const std::string& type, cv::dnn::LayerParams& params, const std::vector<const Value*>& inputs) {
+  int AddLayer(const std::string& type, cv::dnn::LayerParams& params,
+               const std::vector<const Value*>& inputs) {
     const std::string name = fmt::format("op{}_{}_{}", op_index_, type, layer_names_.size());
     params.name = name;
     params.type = type;
     const int id = net_.addLayer(name, type, params);
-    for (std::size_t i = 0; i < inputs.size(); ++i) net_.connect(inputs[i]->layer, 0, id, static_cast<int>(i));
+    for (std::size_t i = 0; i < inputs.size(); ++i)
+      net_.connect(inputs[i]->layer, 0, id, static_cast<int>(i));
     layer_names_[id] = name;
     for (const auto& blob : params.blobs) parameters_ += static_cast<long>(blob.total());
     return id;
@@ -461,8 +331,11 @@ class Converter {
     produced.layer = layer;
     cv::dnn::LayerParams p;
     switch (activation) {
-      case tfl::ActivationFunctionType::NONE: break;
-      case tfl::ActivationFunctionType::RELU: layer = AddLayer("ReLU", p, {&produced}); break;
+      case tfl::ActivationFunctionType::NONE:
+        break;
+      case tfl::ActivationFunctionType::RELU:
+        layer = AddLayer("ReLU", p, {&produced});
+        break;
       case tfl::ActivationFunctionType::RELU6:
       case tfl::ActivationFunctionType::RELU_N1_TO_1: {
         const bool six = activation == tfl::ActivationFunctionType::RELU6;
@@ -471,8 +344,11 @@ class Converter {
         layer = AddLayer("ReLU6", p, {&produced});
         break;
       }
-      case tfl::ActivationFunctionType::TANH: layer = AddLayer("TanH", p, {&produced}); break;
-      default: Fail(fmt::format("fused activation {} is not supported", static_cast<int>(activation)));
+      case tfl::ActivationFunctionType::TANH:
+        layer = AddLayer("TanH", p, {&produced});
+        break;
+      default:
+        Fail(fmt::format("fused activation {} is not supported", static_cast<int>(activation)));
     }
     out.layer = layer;
   }
@@ -557,12 +433,14 @@ class Converter {
     const Value& b = Input(op, 2, /*optional=*/true);
     p.set("bias_term", b.defined);
     if (b.defined) {
-      if (!b.constant || static_cast<int>(b.constant->size()) != out_c) Fail("a convolution's bias does not fit");
+      if (!b.constant || static_cast<int>(b.constant->size()) != out_c)
+        Fail("a convolution's bias does not fit");
       p.blobs.push_back(cv::Mat(1, out_c, CV_32F, const_cast<float*>(b.constant->data())).clone());
     }
     Value& out = Output(op);
-    CheckShape(out, {x.shape[0], OutSize(padding, x.shape[1], kh, stride_h, dilation_h),
-                     OutSize(padding, x.shape[2], kw, stride_w, dilation_w), out_c},
+    CheckShape(out,
+               {x.shape[0], OutSize(padding, x.shape[1], kh, stride_h, dilation_h),
+                OutSize(padding, x.shape[2], kw, stride_w, dilation_w), out_c},
                depthwise ? "DEPTHWISE_CONV_2D" : "CONV_2D");
     if (own_kernel) {
       out.layer = AddLayer(kDepthwiseLayer, p, {&x});
@@ -580,8 +458,8 @@ class Converter {
   // so an asymmetric SAME padding (even input, stride 2) becomes a Padding
   // layer in front; `x` is then replaced by that layer's output. `fill` is
   // what the padded border holds (0, or the lowest float for max pooling).
-  void SetPads(cv::dnn::LayerParams& p, tfl::Padding padding, Value& x, int kh, int kw, int sh, int sw, int dh,
-               int dw, float fill) {
+  void SetPads(cv::dnn::LayerParams& p, tfl::Padding padding, Value& x, int kh, int kw, int sh,
+               int sw, int dh, int dw, float fill) {
     std::pair<int, int> ph{0, 0}, pw{0, 0};
     if (padding == tfl::Padding::SAME) {
       ph = SamePadding(x.shape[1], kh, sh, dh);
@@ -608,8 +486,8 @@ class Converter {
     const Value& b = Input(op, 1);
     Value& out = Output(op);
     if (a.shape != b.shape)
-      Fail(fmt::format("ADD of shapes [{}] and [{}] (broadcasting is not supported)", fmt::join(a.shape, ","),
-                       fmt::join(b.shape, ",")));
+      Fail(fmt::format("ADD of shapes [{}] and [{}] (broadcasting is not supported)",
+                       fmt::join(a.shape, ","), fmt::join(b.shape, ",")));
     std::vector<const Value*> inputs;
     Value constant_layer;
     for (const Value* v : {&a, &b}) {
@@ -642,27 +520,30 @@ class Converter {
     for (int i = 0; i < n; ++i)
       for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-          for (int k = 0; k < c; ++k) dst[((i * c + k) * h + y) * w + x] = nhwc[((i * h + y) * w + x) * c + k];
+          for (int k = 0; k < c; ++k)
+            dst[((i * c + k) * h + y) * w + x] = nhwc[((i * h + y) * w + x) * c + k];
     return blob;
   }
 
   void Pad(const tfl::Operator& op) {
     const Value& x = Input(op, 0);
     if (x.constant) Fail("PAD of a constant");
-    const std::vector<float>& pads = ConstantInput(op, 1, "padding amounts");
+    std::vector<int> amounts = ConstantInts(op, 1, "padding amounts");
     const std::size_t rank = x.shape.size();
-    if (pads.size() != 2 * rank) Fail("PAD's amounts do not fit its input");
-    std::vector<int> amounts(pads.begin(), pads.end());
-    if (std::any_of(amounts.begin(), amounts.end(), [](int a) { return a < 0; })) Fail("negative padding");
+    if (amounts.size() != 2 * rank) Fail("PAD's amounts do not fit its input");
+    if (std::any_of(amounts.begin(), amounts.end(), [](int a) { return a < 0; }))
+      Fail("negative padding");
     std::vector<int> shape = x.shape;
     for (std::size_t d = 0; d < rank; ++d) shape[d] += amounts[2 * d] + amounts[2 * d + 1];
     if (rank == 4) {  // NHWC pairs -> NCHW pairs
-      amounts = {amounts[0], amounts[1], amounts[6], amounts[7], amounts[2], amounts[3], amounts[4], amounts[5]};
+      amounts = {amounts[0], amounts[1], amounts[6], amounts[7],
+                 amounts[2], amounts[3], amounts[4], amounts[5]};
     }
     Value& out = Output(op);
     CheckShape(out, shape, "PAD");
     cv::dnn::LayerParams p;
-    p.set("paddings", cv::dnn::DictValue::arrayInt(amounts.data(), static_cast<int>(amounts.size())));
+    p.set("paddings",
+          cv::dnn::DictValue::arrayInt(amounts.data(), static_cast<int>(amounts.size())));
     p.set("value", 0.0f);
     Finish(out, AddLayer("Padding", p, {&x}), tfl::ActivationFunctionType::NONE);
   }
@@ -671,18 +552,19 @@ class Converter {
     const auto* o = op.builtin_options_as_ResizeBilinearOptions();
     const Value& x = Input(op, 0);
     if (x.constant || x.shape.size() != 4) Fail("RESIZE_BILINEAR's input is not a 4-D activation");
-    const std::vector<float>& size = ConstantInput(op, 1, "output size");
-    if (size.size() != 2 || size[0] < 1 || size[1] < 1) Fail("RESIZE_BILINEAR's size is not two positive numbers");
+    const std::vector<int> size = ConstantInts(op, 1, "output size");
+    if (size.size() != 2 || size[0] < 1 || size[1] < 1)
+      Fail("RESIZE_BILINEAR's size is not two positive numbers");
     const bool align_corners = o != nullptr && o->align_corners();
     const bool half_pixel = o != nullptr && o->half_pixel_centers();
-    if (align_corners && half_pixel) Fail("RESIZE_BILINEAR with both align_corners and half_pixel_centers");
+    if (align_corners && half_pixel)
+      Fail("RESIZE_BILINEAR with both align_corners and half_pixel_centers");
     Value& out = Output(op);
-    CheckShape(out, {x.shape[0], static_cast<int>(size[0]), static_cast<int>(size[1]), x.shape[3]},
-               "RESIZE_BILINEAR");
+    CheckShape(out, {x.shape[0], size[0], size[1], x.shape[3]}, "RESIZE_BILINEAR");
     cv::dnn::LayerParams p;
     p.set("interpolation", "bilinear");
-    p.set("height", static_cast<int>(size[0]));
-    p.set("width", static_cast<int>(size[1]));
+    p.set("height", size[0]);
+    p.set("width", size[1]);
     p.set("align_corners", align_corners);
     p.set("half_pixel_centers", half_pixel);
     Finish(out, AddLayer("Resize", p, {&x}), tfl::ActivationFunctionType::NONE);
@@ -693,11 +575,13 @@ class Converter {
     if (o == nullptr) Fail("MAX_POOL_2D has no options");
     Value x = Input(op, 0);
     if (x.constant || x.shape.size() != 4) Fail("MAX_POOL_2D's input is not a 4-D activation");
-    const int kh = o->filter_height(), kw = o->filter_width(), sh = o->stride_h(), sw = o->stride_w();
+    const int kh = o->filter_height(), kw = o->filter_width(), sh = o->stride_h(),
+              sw = o->stride_w();
     if (kh < 1 || kw < 1 || sh < 1 || sw < 1) Fail("MAX_POOL_2D has a filter or stride below 1");
     Value& out = Output(op);
-    CheckShape(out, {x.shape[0], OutSize(o->padding(), x.shape[1], kh, sh, 1),
-                     OutSize(o->padding(), x.shape[2], kw, sw, 1), x.shape[3]},
+    CheckShape(out,
+               {x.shape[0], OutSize(o->padding(), x.shape[1], kh, sh, 1),
+                OutSize(o->padding(), x.shape[2], kw, sw, 1), x.shape[3]},
                "MAX_POOL_2D");
     cv::dnn::LayerParams p;
     p.set("pool", "max");
@@ -721,11 +605,14 @@ class Converter {
     const Value& x = Input(op, 0);
     if (x.constant) Fail("RESHAPE of a constant");
     Value& out = Output(op);  // the model states the target shape
-    if (ElementCount(out.shape) != ElementCount(x.shape)) Fail("RESHAPE changes the number of elements");
+    if (ElementCount(out.shape) != ElementCount(x.shape))
+      Fail("RESHAPE changes the number of elements");
     // The network holds 4-D tensors as NCHW. Where channels and positions
     // both vary, TFLite's row-major NHWC order differs from OpenCV's, so go
     // through NHWC with a permutation on either side.
-    auto mixes = [](const std::vector<int>& s) { return s.size() == 4 && s[1] * s[2] > 1 && s[3] > 1; };
+    auto mixes = [](const std::vector<int>& s) {
+      return s.size() == 4 && s[1] * s[2] > 1 && s[3] > 1;
+    };
     Value current = x;
     cv::dnn::LayerParams p;
     if (mixes(x.shape)) {
@@ -750,8 +637,9 @@ class Converter {
   }
 
   void Dequantize(const tfl::Operator& op) {
-    const int t = CheckIndex(op.inputs() != nullptr && op.inputs()->size() > 0 ? op.inputs()->Get(0) : -1,
-                             "DEQUANTIZE's input");
+    const int t =
+        CheckIndex(op.inputs() != nullptr && op.inputs()->size() > 0 ? op.inputs()->Get(0) : -1,
+                   "DEQUANTIZE's input");
     Value& x = Input(op, 0);
     if (!x.constant) Fail("DEQUANTIZE of a computed tensor (only constant weights are supported)");
     std::vector<float> values = *x.constant;
@@ -759,7 +647,9 @@ class Converter {
     if (type == tfl::TensorType::INT8 || type == tfl::TensorType::UINT8) {
       const auto* q = TensorAt(t).quantization();
       if (q == nullptr || q->scale() == nullptr || q->scale()->size() != 1)
-        Fail("DEQUANTIZE of an int8 tensor without a single scale (per-channel scales are not supported)");
+        Fail(
+            "DEQUANTIZE of an int8 tensor without a single scale (per-channel scales are not "
+            "supported)");
       const float scale = q->scale()->Get(0);
       const float zero = q->zero_point() != nullptr && q->zero_point()->size() == 1
                              ? static_cast<float>(q->zero_point()->Get(0))
@@ -777,25 +667,37 @@ class Converter {
     if (model_.operator_codes() == nullptr || op.opcode_index() >= model_.operator_codes()->size())
       Fail(fmt::format("operator code {} does not exist", op.opcode_index()));
     const tfl::OperatorCode& code = *model_.operator_codes()->Get(op.opcode_index());
-    const int builtin = std::max(static_cast<int>(code.deprecated_builtin_code()), static_cast<int>(code.builtin_code()));
+    const int builtin = std::max(static_cast<int>(code.deprecated_builtin_code()),
+                                 static_cast<int>(code.builtin_code()));
     switch (static_cast<tfl::BuiltinOperator>(builtin)) {
-      case tfl::BuiltinOperator::CONV_2D: return Convolution(op, false);
-      case tfl::BuiltinOperator::DEPTHWISE_CONV_2D: return Convolution(op, true);
-      case tfl::BuiltinOperator::ADD: return Add(op);
-      case tfl::BuiltinOperator::PAD: return Pad(op);
-      case tfl::BuiltinOperator::RESIZE_BILINEAR: return ResizeBilinear(op);
-      case tfl::BuiltinOperator::RESHAPE: return Reshape(op);
-      case tfl::BuiltinOperator::MAX_POOL_2D: return MaxPool(op);
-      case tfl::BuiltinOperator::LOGISTIC: return Logistic(op);
-      case tfl::BuiltinOperator::DEQUANTIZE: return Dequantize(op);
-      default: break;
+      case tfl::BuiltinOperator::CONV_2D:
+        return Convolution(op, false);
+      case tfl::BuiltinOperator::DEPTHWISE_CONV_2D:
+        return Convolution(op, true);
+      case tfl::BuiltinOperator::ADD:
+        return Add(op);
+      case tfl::BuiltinOperator::PAD:
+        return Pad(op);
+      case tfl::BuiltinOperator::RESIZE_BILINEAR:
+        return ResizeBilinear(op);
+      case tfl::BuiltinOperator::RESHAPE:
+        return Reshape(op);
+      case tfl::BuiltinOperator::MAX_POOL_2D:
+        return MaxPool(op);
+      case tfl::BuiltinOperator::LOGISTIC:
+        return Logistic(op);
+      case tfl::BuiltinOperator::DEQUANTIZE:
+        return Dequantize(op);
+      default:
+        break;
     }
     std::string name = OperatorName(builtin);
     if (builtin == static_cast<int>(tfl::BuiltinOperator::CUSTOM) && code.custom_code() != nullptr)
       name += " '" + code.custom_code()->str() + "'";
-    Fail(fmt::format("operator {} is not supported (divelab runs CONV_2D, DEPTHWISE_CONV_2D, ADD, PAD, "
-                     "RESIZE_BILINEAR, RESHAPE, MAX_POOL_2D, LOGISTIC and DEQUANTIZE)",
-                     name));
+    Fail(fmt::format(
+        "operator {} is not supported (divelab runs CONV_2D, DEPTHWISE_CONV_2D, ADD, PAD, "
+        "RESIZE_BILINEAR, RESHAPE, MAX_POOL_2D, LOGISTIC and DEQUANTIZE)",
+        name));
   }
 
   const tfl::Model& model_;
@@ -811,20 +713,22 @@ class Converter {
 
 }  // namespace
 
-TfliteModel TfliteModel::FromBytes(const std::vector<std::uint8_t>& bytes, const std::string& source,
+TfliteModel TfliteModel::FromBytes(const std::vector<std::uint8_t>& bytes,
+                                   const std::string& source,
                                    const std::vector<std::string>& outputs) {
   if (bytes.size() < 8 || !tfl::ModelBufferHasIdentifier(bytes.data()))
-    throw Error(fmt::format("{} is not a TensorFlow Lite model ({} bytes, no 'TFL3' identifier)", source,
-                            bytes.size()),
+    throw Error(fmt::format("{} is not a TensorFlow Lite model ({} bytes, no 'TFL3' identifier)",
+                            source, bytes.size()),
                 {.file = source}, kModelHint);
   // The verifier checks every offset and length before anything is read, so a
   // truncated or tampered file is rejected instead of read out of bounds.
-  flatbuffers::Verifier verifier(bytes.data(), bytes.size(), /*max_depth=*/64, /*max_tables=*/10'000'000);
+  flatbuffers::Verifier verifier(bytes.data(), bytes.size(), /*max_depth=*/64,
+                                 /*max_tables=*/10'000'000);
   if (!tfl::VerifyModelBuffer(verifier))
-    throw Error(fmt::format("{} is corrupt or truncated ({} bytes): the flatbuffer does not verify", source,
-                            bytes.size()),
+    throw Error(fmt::format("{} is corrupt or truncated ({} bytes): the flatbuffer does not verify",
+                            source, bytes.size()),
                 {.file = source}, kModelHint);
-  RegisterLayers();
+  RegisterDepthwiseLayer();
   TfliteModel model;
   Converter converter(*tfl::GetModel(bytes.data()), source, model.net_);
   converter.Convert(outputs, model.input_, model.outputs_, model.output_layers_, model.summary_);
@@ -833,26 +737,31 @@ TfliteModel TfliteModel::FromBytes(const std::vector<std::uint8_t>& bytes, const
   return model;
 }
 
-TfliteModel TfliteModel::Load(const std::filesystem::path& file, const std::vector<std::string>& outputs) {
+TfliteModel TfliteModel::Load(const std::filesystem::path& file,
+                              const std::vector<std::string>& outputs) {
   std::ifstream in(file, std::ios::binary);
   if (!in)
     throw Error(fmt::format("model file {} not found", file.string()), {.file = file.string()},
-                "run scripts/setup, which fetches the BlazePose models (npm package @mediapipe/pose) into models/");
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+                "run scripts/setup, which fetches the BlazePose models (npm package "
+                "@mediapipe/pose) into models/");
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                  std::istreambuf_iterator<char>());
   return FromBytes(bytes, file.string(), outputs);
 }
 
 std::vector<Tensor> TfliteModel::Run(const Tensor& input) {
-  if (input.shape != input_.shape || static_cast<long>(input.values.size()) != ElementCount(input.shape))
-    throw Error(fmt::format("model input must have shape [{}], got [{}]", fmt::join(input_.shape, ","),
-                            fmt::join(input.shape, ",")));
+  if (input.shape != input_.shape ||
+      static_cast<long>(input.values.size()) != ElementCount(input.shape))
+    throw Error(fmt::format("model input must have shape [{}], got [{}]",
+                            fmt::join(input_.shape, ","), fmt::join(input.shape, ",")));
   const int n = input.shape[0], h = input.shape[1], w = input.shape[2], c = input.shape[3];
   cv::Mat blob(std::vector<int>{n, c, h, w}, CV_32F);
   float* dst = blob.ptr<float>();
   for (int i = 0; i < n; ++i)
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x)
-        for (int k = 0; k < c; ++k) dst[((i * c + k) * h + y) * w + x] = input.values[((i * h + y) * w + x) * c + k];
+        for (int k = 0; k < c; ++k)
+          dst[((i * c + k) * h + y) * w + x] = input.values[((i * h + y) * w + x) * c + k];
   return RunBlob(blob);
 }
 
@@ -870,15 +779,16 @@ std::vector<Tensor> TfliteModel::RunBlob(const cv::Mat& nchw_input) {
     Tensor t{shape, std::vector<float>(static_cast<std::size_t>(ElementCount(shape)))};
     cv::Mat b = blobs[k].isContinuous() ? blobs[k] : blobs[k].clone();
     if (static_cast<long>(b.total()) != ElementCount(shape))
-      throw Error(fmt::format("model output '{}' has {} values, expected {}", outputs_[k].name, b.total(),
-                              ElementCount(shape)));
+      throw Error(fmt::format("model output '{}' has {} values, expected {}", outputs_[k].name,
+                              b.total(), ElementCount(shape)));
     const float* src = b.ptr<float>();
     if (shape.size() == 4) {
       const int h = shape[1], w = shape[2], c = shape[3];
       for (int i = 0; i < shape[0]; ++i)
         for (int y = 0; y < h; ++y)
           for (int x = 0; x < w; ++x)
-            for (int k2 = 0; k2 < c; ++k2) t.values[((i * h + y) * w + x) * c + k2] = src[((i * c + k2) * h + y) * w + x];
+            for (int k2 = 0; k2 < c; ++k2)
+              t.values[((i * h + y) * w + x) * c + k2] = src[((i * c + k2) * h + y) * w + x];
     } else {
       std::copy(src, src + t.values.size(), t.values.begin());
     }
@@ -893,15 +803,12 @@ namespace divelab::digitize {
 
 std::map<std::string, double> TfliteModel::LastRunMsByLayerType() {
   std::vector<double> timings;
-  const double ticks = static_cast<double>(net_.getPerfProfile(timings));
-  (void)ticks;
+  net_.getPerfProfile(timings);
   std::map<std::string, double> by_type;
   const std::vector<std::string> names = net_.getLayerNames();
   for (std::size_t i = 0; i < names.size() && i < timings.size(); ++i) {
     const auto layer = net_.getLayer(names[i]);
     by_type[layer->type] += timings[i] * 1000.0 / cv::getTickFrequency();
-    if (std::getenv("DIVELAB_LAYER_PROFILE") != nullptr)
-      fmt::print("{} {:.3f}\n", names[i], timings[i] * 1000.0 / cv::getTickFrequency());
   }
   return by_type;
 }

@@ -40,8 +40,8 @@ struct TensorInfo {
 struct ModelSummary {
   std::string description;
   int operator_count = 0;
-  int layer_count = 0;      // OpenCV layers built (constants folded away)
-  long parameter_count = 0; // weights and biases
+  int layer_count = 0;       // OpenCV layers built (constants folded away)
+  long parameter_count = 0;  // weights and biases
 };
 
 /// A TFLite model converted to an OpenCV DNN network (single input).
@@ -51,7 +51,8 @@ class TfliteModel {
   /// for a missing, truncated or corrupt file and for unsupported content.
   /// `outputs` picks model outputs by name (empty: all of them); operators
   /// that only feed other outputs are left out of the network.
-  static TfliteModel Load(const std::filesystem::path& file, const std::vector<std::string>& outputs = {});
+  static TfliteModel Load(const std::filesystem::path& file,
+                          const std::vector<std::string>& outputs = {});
   /// The same from bytes in memory; `source` names them in errors.
   static TfliteModel FromBytes(const std::vector<std::uint8_t>& bytes, const std::string& source,
                                const std::vector<std::string>& outputs = {});

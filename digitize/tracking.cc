@@ -71,7 +71,8 @@ TrackingReport CleanTrack(LandmarkTrack& track, const TrackingOptions& options) 
   // A track without a calibration (pixels only) is cleaned in pixels.
   bool metric = false;
   for (int l = 0; l < kLandmarkCount && !metric; ++l)
-    metric = std::any_of(track.x_m[l].begin(), track.x_m[l].end(), [](double v) { return std::isfinite(v); });
+    metric = std::any_of(track.x_m[l].begin(), track.x_m[l].end(),
+                         [](double v) { return std::isfinite(v); });
   auto& xs = metric || track.x_px[0].empty() ? track.x_m : track.x_px;
   auto& ys = metric || track.x_px[0].empty() ? track.y_m : track.y_px;
   if (options.fix_swaps) {

@@ -10,6 +10,7 @@
 #include "capture/video_source.h"
 
 #include "core/error.h"
+#include "tests/support/error_of.h"
 
 namespace divelab::capture {
 namespace {
@@ -43,14 +44,7 @@ class VideoFiles : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using divelab::testing_support::ErrorOf;
 
 TEST_F(VideoFiles, ReadsEveryFrameWithItsTimestamp) {
   const auto path = Write("a.avi", 40, 100.0);

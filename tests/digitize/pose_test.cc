@@ -8,18 +8,20 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
-#include <functional>
 #include <sstream>
 
 #include "core/error.h"
+#include "tests/support/error_of.h"
 
 namespace divelab::digitize {
 namespace {
 
-const std::filesystem::path kData = std::filesystem::path(DIVELAB_SOURCE_DIR) / "tests/data/pose2sim_balancing";
+const std::filesystem::path kData =
+    std::filesystem::path(DIVELAB_SOURCE_DIR) / "tests/data/pose2sim_balancing";
 
 // reference[frame][keypoint] = pixel position
 using Reference = std::map<int, std::map<std::string, cv::Point2d>>;
@@ -34,7 +36,8 @@ Reference ReadReference(const std::string& camera) {
     std::stringstream s(line);
     std::string cam, frame, time, keypoint, x, y, in_image;
     std::getline(s, cam, ','), std::getline(s, frame, ','), std::getline(s, time, ',');
-    std::getline(s, keypoint, ','), std::getline(s, x, ','), std::getline(s, y, ','), std::getline(s, in_image, ',');
+    std::getline(s, keypoint, ','), std::getline(s, x, ','), std::getline(s, y, ','),
+        std::getline(s, in_image, ',');
     if (cam != camera || in_image != "1") continue;
     ref[std::stoi(frame)][keypoint] = {std::stod(x), std::stod(y)};
   }
@@ -54,10 +57,12 @@ PoseOptions FullModel() {
 
 // The landmarks both sets have (the reference has no ear or fingertip).
 const std::map<std::string, Landmark> kShared = {
-    {"RShoulder", Landmark::kShoulderR}, {"RElbow", Landmark::kElbowR}, {"RWrist", Landmark::kWristR},
-    {"LShoulder", Landmark::kShoulderL}, {"LElbow", Landmark::kElbowL}, {"LWrist", Landmark::kWristL},
-    {"RHip", Landmark::kHipR},           {"RKnee", Landmark::kKneeR},   {"RAnkle", Landmark::kAnkleR},
-    {"RBigToe", Landmark::kToeR},        {"LKnee", Landmark::kKneeL},   {"LAnkle", Landmark::kAnkleL},
+    {"RShoulder", Landmark::kShoulderR}, {"RElbow", Landmark::kElbowR},
+    {"RWrist", Landmark::kWristR},       {"LShoulder", Landmark::kShoulderL},
+    {"LElbow", Landmark::kElbowL},       {"LWrist", Landmark::kWristL},
+    {"RHip", Landmark::kHipR},           {"RKnee", Landmark::kKneeR},
+    {"RAnkle", Landmark::kAnkleR},       {"RBigToe", Landmark::kToeR},
+    {"LKnee", Landmark::kKneeL},         {"LAnkle", Landmark::kAnkleL},
     {"LBigToe", Landmark::kToeL}};
 
 class RealVideo : public testing::TestWithParam<std::string> {};
@@ -93,10 +98,11 @@ TEST_P(RealVideo, FullModelIsWithinThreePercentOfBodyHeight) {
   const double height = Median(heights);
   std::string table;
   for (const auto& [name, errors] : by_landmark)
-    table += fmt::format("  {:10s} median {:6.1f} px  ({:.1f} %)\n", name, Median(errors), 100 * Median(errors) / height);
+    table += fmt::format("  {:10s} median {:6.1f} px  ({:.1f} %)\n", name, Median(errors),
+                         100 * Median(errors) / height);
   const double median = Median(all);
-  std::printf("%s: person height %.0f px; median error %.1f px = %.2f %% of height\n%s", camera.c_str(), height,
-              median, 100 * median / height, table.c_str());
+  std::printf("%s: person height %.0f px; median error %.1f px = %.2f %% of height\n%s",
+              camera.c_str(), height, median, 100 * median / height, table.c_str());
   EXPECT_LT(median, 0.03 * height) << table;
 }
 
@@ -109,14 +115,7 @@ std::filesystem::path TempDir(const std::string& name) {
   return dir;
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using divelab::testing_support::ErrorOf;
 
 TEST(PoseBadInput, MissingModelSaysToRunSetup) {
   PoseOptions o = FullModel();
@@ -153,7 +152,8 @@ std::filesystem::path WriteVideo(const std::filesystem::path& path, int frames, 
 TEST(PoseBadInput, NoPersonInAnyFrameIsAnError) {
   const auto video = WriteVideo(TempDir("empty") / "empty.avi", 12, {320, 240}, [](int i) {
     cv::Mat m(240, 320, CV_8UC3, cv::Scalar(90, 120, 140));
-    cv::rectangle(m, {10 + 5 * i, 150}, {60 + 5 * i, 200}, cv::Scalar(30, 200, 30), cv::FILLED);  // a moving box
+    cv::rectangle(m, {10 + 5 * i, 150}, {60 + 5 * i, 200}, cv::Scalar(30, 200, 30),
+                  cv::FILLED);  // a moving box
     return m;
   });
   const std::string message = ErrorOf([&] { DigitizePose(video, {}, FullModel(), nullptr); });
@@ -175,8 +175,8 @@ TEST(PoseBadInput, PersonPartlyOutOfFrameIsReportedWithTheFrames) {
   EXPECT_GE(report.frames_with_person, 18);
   bool ankle = false;
   for (const auto& w : report.warnings)
-    ankle = ankle || (w.find("partly out of frame") != std::string::npos && w.find("ankle_r") != std::string::npos &&
-                      w.find("-19") != std::string::npos);
+    ankle = ankle || (w.find("partly out of frame") != std::string::npos &&
+                      w.find("ankle_r") != std::string::npos && w.find("-19") != std::string::npos);
   EXPECT_TRUE(ankle) << (report.warnings.empty() ? "no warning" : report.warnings.front());
   // Out-of-picture landmarks are gaps; the upper body is still measured.
   EXPECT_TRUE(std::isnan(track.x_px[Index(Landmark::kAnkleR)][5]));

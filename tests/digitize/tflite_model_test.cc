@@ -36,14 +36,16 @@ class ModelBuilder {
     return AddTensor(shape, tfl::TensorType::INT32, AddBuffer(bytes));
   }
   int ConstantHalf(const std::vector<int>& shape, const std::vector<float>& values) {
-    cv::Mat full(1, static_cast<int>(values.size()), CV_32F, const_cast<float*>(values.data())), half;
+    cv::Mat full(1, static_cast<int>(values.size()), CV_32F, const_cast<float*>(values.data())),
+        half;
     full.convertTo(half, CV_16F);
     std::vector<std::uint8_t> bytes(half.data, half.data + values.size() * 2);
     return AddTensor(shape, tfl::TensorType::FLOAT16, AddBuffer(bytes));
   }
 
   void Op(tfl::BuiltinOperator code, const std::vector<int>& in, const std::vector<int>& out,
-          tfl::BuiltinOptions type = tfl::BuiltinOptions::NONE, flatbuffers::Offset<void> options = 0) {
+          tfl::BuiltinOptions type = tfl::BuiltinOptions::NONE,
+          flatbuffers::Offset<void> options = 0) {
     int index = -1;
     for (std::size_t i = 0; i < codes_.size(); ++i)
       if (codes_[i] == code) index = static_cast<int>(i);
@@ -51,9 +53,11 @@ class ModelBuilder {
       index = static_cast<int>(codes_.size());
       codes_.push_back(code);
       const int c = static_cast<int>(code);
-      opcodes_.push_back(tfl::CreateOperatorCode(fbb_, static_cast<std::int8_t>(std::min(c, 127)), 0, 1, code));
+      opcodes_.push_back(
+          tfl::CreateOperatorCode(fbb_, static_cast<std::int8_t>(std::min(c, 127)), 0, 1, code));
     }
-    ops_.push_back(tfl::CreateOperatorDirect(fbb_, static_cast<std::uint32_t>(index), &in, &out, type, options));
+    ops_.push_back(tfl::CreateOperatorDirect(fbb_, static_cast<std::uint32_t>(index), &in, &out,
+                                             type, options));
   }
 
   flatbuffers::FlatBufferBuilder& fbb() { return fbb_; }
@@ -62,7 +66,8 @@ class ModelBuilder {
     const std::vector<int> inputs{0};
     std::vector<flatbuffers::Offset<tfl::SubGraph>> graphs{
         tfl::CreateSubGraphDirect(fbb_, &tensors_, &inputs, &outputs, &ops_, "main")};
-    tfl::FinishModelBuffer(fbb_, tfl::CreateModelDirect(fbb_, 3, &opcodes_, &graphs, "test", &buffers_));
+    tfl::FinishModelBuffer(fbb_,
+                           tfl::CreateModelDirect(fbb_, 3, &opcodes_, &graphs, "test", &buffers_));
     return {fbb_.GetBufferPointer(), fbb_.GetBufferPointer() + fbb_.GetSize()};
   }
 
@@ -73,7 +78,8 @@ class ModelBuilder {
   }
   int AddTensor(const std::vector<int>& shape, tfl::TensorType type, int buffer) {
     const std::string name = "t" + std::to_string(tensors_.size());
-    tensors_.push_back(tfl::CreateTensorDirect(fbb_, &shape, type, static_cast<std::uint32_t>(buffer), name.c_str()));
+    tensors_.push_back(tfl::CreateTensorDirect(fbb_, &shape, type,
+                                               static_cast<std::uint32_t>(buffer), name.c_str()));
     return static_cast<int>(tensors_.size()) - 1;
   }
 
@@ -110,12 +116,15 @@ int PadBefore(int in, int kernel, int stride, int dilation) {
 }
 
 // TensorFlow's conv2d / depthwise_conv2d by definition.
-std::vector<float> ReferenceConvolution(const std::vector<float>& in, int h, int w, int c, const std::vector<float>& filter,
-                                        int kh, int kw, int out_c, const std::vector<float>& bias, bool same, int stride,
-                                        int dilation, bool depthwise, float low, float high, int* oh, int* ow) {
+std::vector<float> ReferenceConvolution(const std::vector<float>& in, int h, int w, int c,
+                                        const std::vector<float>& filter, int kh, int kw, int out_c,
+                                        const std::vector<float>& bias, bool same, int stride,
+                                        int dilation, bool depthwise, float low, float high,
+                                        int* oh, int* ow) {
   *oh = same ? SameOut(h, stride) : (h - ((kh - 1) * dilation + 1)) / stride + 1;
   *ow = same ? SameOut(w, stride) : (w - ((kw - 1) * dilation + 1)) / stride + 1;
-  const int pt = same ? PadBefore(h, kh, stride, dilation) : 0, pl = same ? PadBefore(w, kw, stride, dilation) : 0;
+  const int pt = same ? PadBefore(h, kh, stride, dilation) : 0,
+            pl = same ? PadBefore(w, kw, stride, dilation) : 0;
   const Nhwc x{in, h, w, c};
   std::vector<float> out(static_cast<std::size_t>(*oh) * *ow * out_c);
   const int multiplier = depthwise ? out_c / c : 1;
@@ -129,7 +138,8 @@ std::vector<float> ReferenceConvolution(const std::vector<float>& in, int h, int
             if (depthwise) {
               acc += x.at(iy, ix, o / multiplier) * filter[(r * kw + s) * out_c + o];
             } else {
-              for (int i = 0; i < c; ++i) acc += x.at(iy, ix, i) * filter[((o * kh + r) * kw + s) * c + i];
+              for (int i = 0; i < c; ++i)
+                acc += x.at(iy, ix, i) * filter[((o * kh + r) * kw + s) * c + i];
             }
           }
         out[(static_cast<std::size_t>(y) * *ow + xo) * out_c + o] =
@@ -164,8 +174,9 @@ TEST_P(Convolution, MatchesTheDefinition) {
   const float low = p.activation == tfl::ActivationFunctionType::NONE ? -INFINITY : 0.0f;
   const float high = p.activation == tfl::ActivationFunctionType::RELU6 ? 6.0f : INFINITY;
   int oh = 0, ow = 0;
-  const std::vector<float> want = ReferenceConvolution(input, p.h, p.w, p.c, filter, p.kernel, p.kernel, out_c, bias,
-                                                       p.same, p.stride, p.dilation, p.depthwise, low, high, &oh, &ow);
+  const std::vector<float> want =
+      ReferenceConvolution(input, p.h, p.w, p.c, filter, p.kernel, p.kernel, out_c, bias, p.same,
+                           p.stride, p.dilation, p.depthwise, low, high, &oh, &ow);
   ModelBuilder b;
   const int x = b.Activation({1, p.h, p.w, p.c});
   const int f = p.depthwise ? b.Constant({1, p.kernel, p.kernel, out_c}, filter)
@@ -174,13 +185,15 @@ TEST_P(Convolution, MatchesTheDefinition) {
   const int y = b.Activation({1, oh, ow, out_c});
   const auto padding = p.same ? tfl::Padding::SAME : tfl::Padding::VALID;
   if (p.depthwise) {
-    auto o = tfl::CreateDepthwiseConv2DOptions(b.fbb(), padding, p.stride, p.stride, out_c / p.c, p.activation,
-                                               p.dilation, p.dilation);
-    b.Op(tfl::BuiltinOperator::DEPTHWISE_CONV_2D, {x, f, bb}, {y}, tfl::BuiltinOptions::DepthwiseConv2DOptions,
-         o.Union());
+    auto o = tfl::CreateDepthwiseConv2DOptions(b.fbb(), padding, p.stride, p.stride, out_c / p.c,
+                                               p.activation, p.dilation, p.dilation);
+    b.Op(tfl::BuiltinOperator::DEPTHWISE_CONV_2D, {x, f, bb}, {y},
+         tfl::BuiltinOptions::DepthwiseConv2DOptions, o.Union());
   } else {
-    auto o = tfl::CreateConv2DOptions(b.fbb(), padding, p.stride, p.stride, p.activation, p.dilation, p.dilation);
-    b.Op(tfl::BuiltinOperator::CONV_2D, {x, f, bb}, {y}, tfl::BuiltinOptions::Conv2DOptions, o.Union());
+    auto o = tfl::CreateConv2DOptions(b.fbb(), padding, p.stride, p.stride, p.activation,
+                                      p.dilation, p.dilation);
+    b.Op(tfl::BuiltinOperator::CONV_2D, {x, f, bb}, {y}, tfl::BuiltinOptions::Conv2DOptions,
+         o.Union());
   }
   TfliteModel model = TfliteModel::FromBytes(b.Finish({y}), "conv.tflite");
   const auto out = model.Run({{1, p.h, p.w, p.c}, input});
@@ -192,44 +205,59 @@ TEST_P(Convolution, MatchesTheDefinition) {
 
 INSTANTIATE_TEST_SUITE_P(
     Loader, Convolution,
-    testing::Values(
-        ConvCase{"SameStride1", 7, 6, 3, 3, 4, 1, 1, true, false, tfl::ActivationFunctionType::NONE},
-        // even input, stride 2: TensorFlow puts the odd padding row/column after
-        ConvCase{"SameStride2EvenInput", 8, 8, 3, 3, 5, 2, 1, true, false, tfl::ActivationFunctionType::RELU6},
-        ConvCase{"SameStride2OddInput", 9, 7, 2, 3, 3, 2, 1, true, false, tfl::ActivationFunctionType::RELU},
-        ConvCase{"ValidDilated", 9, 9, 2, 3, 3, 1, 2, false, false, tfl::ActivationFunctionType::NONE},
-        ConvCase{"Pointwise", 5, 4, 8, 1, 6, 1, 1, true, false, tfl::ActivationFunctionType::RELU6},
-        ConvCase{"TwoByTwoValid", 4, 4, 3, 2, 2, 1, 1, false, false, tfl::ActivationFunctionType::NONE},
-        // small deep planes: the channel-blocked kernel, 20 = 16 + a partial block
-        ConvCase{"Depthwise5x5Small", 8, 8, 20, 5, 20, 1, 1, true, true, tfl::ActivationFunctionType::RELU6},
-        // larger planes: the row-vectorised kernel
-        ConvCase{"Depthwise3x3Large", 40, 36, 3, 3, 3, 1, 1, true, true, tfl::ActivationFunctionType::NONE},
-        ConvCase{"DepthwiseStride2EvenInput", 16, 16, 17, 3, 17, 2, 1, true, true, tfl::ActivationFunctionType::RELU6},
-        ConvCase{"DepthwiseValidStride2", 33, 34, 2, 3, 2, 2, 1, false, true, tfl::ActivationFunctionType::RELU6},
-        ConvCase{"DepthwiseMultiplier2", 6, 6, 3, 3, 6, 1, 1, true, true, tfl::ActivationFunctionType::NONE},
-        ConvCase{"DepthwiseDilated", 12, 12, 18, 3, 18, 1, 2, true, true, tfl::ActivationFunctionType::NONE}),
+    testing::Values(ConvCase{"SameStride1", 7, 6, 3, 3, 4, 1, 1, true, false,
+                             tfl::ActivationFunctionType::NONE},
+                    // even input, stride 2: TensorFlow puts the odd padding row/column after
+                    ConvCase{"SameStride2EvenInput", 8, 8, 3, 3, 5, 2, 1, true, false,
+                             tfl::ActivationFunctionType::RELU6},
+                    ConvCase{"SameStride2OddInput", 9, 7, 2, 3, 3, 2, 1, true, false,
+                             tfl::ActivationFunctionType::RELU},
+                    ConvCase{"ValidDilated", 9, 9, 2, 3, 3, 1, 2, false, false,
+                             tfl::ActivationFunctionType::NONE},
+                    ConvCase{"Pointwise", 5, 4, 8, 1, 6, 1, 1, true, false,
+                             tfl::ActivationFunctionType::RELU6},
+                    ConvCase{"TwoByTwoValid", 4, 4, 3, 2, 2, 1, 1, false, false,
+                             tfl::ActivationFunctionType::NONE},
+                    // small deep planes: the channel-blocked kernel, 20 = 16 + a partial block
+                    ConvCase{"Depthwise5x5Small", 8, 8, 20, 5, 20, 1, 1, true, true,
+                             tfl::ActivationFunctionType::RELU6},
+                    // larger planes: the row-vectorised kernel
+                    ConvCase{"Depthwise3x3Large", 40, 36, 3, 3, 3, 1, 1, true, true,
+                             tfl::ActivationFunctionType::NONE},
+                    ConvCase{"DepthwiseStride2EvenInput", 16, 16, 17, 3, 17, 2, 1, true, true,
+                             tfl::ActivationFunctionType::RELU6},
+                    ConvCase{"DepthwiseValidStride2", 33, 34, 2, 3, 2, 2, 1, false, true,
+                             tfl::ActivationFunctionType::RELU6},
+                    ConvCase{"DepthwiseMultiplier2", 6, 6, 3, 3, 6, 1, 1, true, true,
+                             tfl::ActivationFunctionType::NONE},
+                    ConvCase{"DepthwiseDilated", 12, 12, 18, 3, 18, 1, 2, true, true,
+                             tfl::ActivationFunctionType::NONE}),
     [](const testing::TestParamInfo<ConvCase>& info) { return std::string(info.param.name); });
 
 // TensorFlow's resize_bilinear: the three ways of placing the source samples.
-std::vector<float> ReferenceResize(const std::vector<float>& in, int h, int w, int c, int oh, int ow, bool align,
-                                   bool half) {
+std::vector<float> ReferenceResize(const std::vector<float>& in, int h, int w, int c, int oh,
+                                   int ow, bool align, bool half) {
   const Nhwc x{in, h, w, c};
   std::vector<float> out(static_cast<std::size_t>(oh) * ow * c);
   auto source = [&](int o, int in_size, int out_size) {
-    const double scale = align && out_size > 1 ? (in_size - 1.0) / (out_size - 1.0) : double(in_size) / out_size;
+    const double scale =
+        align && out_size > 1 ? (in_size - 1.0) / (out_size - 1.0) : double(in_size) / out_size;
     return half ? (o + 0.5) * scale - 0.5 : o * scale;
   };
   for (int y = 0; y < oh; ++y)
     for (int xo = 0; xo < ow; ++xo) {
       const double sy = source(y, h, oh), sx = source(xo, w, ow);
-      const int y0 = std::clamp(static_cast<int>(std::floor(sy)), 0, h - 1), y1 = std::min(y0 + 1, h - 1);
-      const int x0 = std::clamp(static_cast<int>(std::floor(sx)), 0, w - 1), x1 = std::min(x0 + 1, w - 1);
-      const double fy = std::clamp(sy - std::floor(sy), 0.0, 1.0) * (sy >= 0), fx =
-                                                                                 std::clamp(sx - std::floor(sx), 0.0, 1.0) * (sx >= 0);
+      const int y0 = std::clamp(static_cast<int>(std::floor(sy)), 0, h - 1),
+                y1 = std::min(y0 + 1, h - 1);
+      const int x0 = std::clamp(static_cast<int>(std::floor(sx)), 0, w - 1),
+                x1 = std::min(x0 + 1, w - 1);
+      const double fy = std::clamp(sy - std::floor(sy), 0.0, 1.0) * (sy >= 0),
+                   fx = std::clamp(sx - std::floor(sx), 0.0, 1.0) * (sx >= 0);
       for (int k = 0; k < c; ++k) {
         const double top = x.at(y0, x0, k) * (1 - fx) + x.at(y0, x1, k) * fx;
         const double bottom = x.at(y1, x0, k) * (1 - fx) + x.at(y1, x1, k) * fx;
-        out[(static_cast<std::size_t>(y) * ow + xo) * c + k] = static_cast<float>(top * (1 - fy) + bottom * fy);
+        out[(static_cast<std::size_t>(y) * ow + xo) * c + k] =
+            static_cast<float>(top * (1 - fy) + bottom * fy);
       }
     }
   return out;
@@ -246,17 +274,21 @@ TEST_P(ResizeBilinear, MatchesTheDefinition) {
   const int size = b.ConstantInt({2}, {oh, ow});
   const int y = b.Activation({1, oh, ow, c});
   auto o = tfl::CreateResizeBilinearOptions(b.fbb(), align, half);
-  b.Op(tfl::BuiltinOperator::RESIZE_BILINEAR, {x, size}, {y}, tfl::BuiltinOptions::ResizeBilinearOptions, o.Union());
+  b.Op(tfl::BuiltinOperator::RESIZE_BILINEAR, {x, size}, {y},
+       tfl::BuiltinOptions::ResizeBilinearOptions, o.Union());
   TfliteModel model = TfliteModel::FromBytes(b.Finish({y}), "resize.tflite");
-  ExpectNear(model.Run({{1, h, w, c}, input})[0].values, ReferenceResize(input, h, w, c, oh, ow, align, half), 1e-5f);
+  ExpectNear(model.Run({{1, h, w, c}, input})[0].values,
+             ReferenceResize(input, h, w, c, oh, ow, align, half), 1e-5f);
 }
 
 // (align_corners, half_pixel_centers): the BlazePose models use (false, true).
 INSTANTIATE_TEST_SUITE_P(Loader, ResizeBilinear,
-                         testing::Values(std::pair{false, true}, std::pair{true, false}, std::pair{false, false}),
+                         testing::Values(std::pair{false, true}, std::pair{true, false},
+                                         std::pair{false, false}),
                          [](const auto& info) {
-                           return std::string(info.param.first ? "AlignCorners"
-                                                                : info.param.second ? "HalfPixelCentres" : "Plain");
+                           return std::string(info.param.first    ? "AlignCorners"
+                                              : info.param.second ? "HalfPixelCentres"
+                                                                  : "Plain");
                          });
 
 TEST(Loader, PadAddsZerosOnEverySideAndChannel) {
@@ -274,13 +306,15 @@ TEST(Loader, PadAddsZerosOnEverySideAndChannel) {
   std::vector<float> want(static_cast<std::size_t>(h + 3) * (w + 1) * (c + 3), 0.0f);
   for (int yy = 0; yy < h; ++yy)
     for (int xx = 0; xx < w; ++xx)
-      for (int k = 0; k < c; ++k) want[((yy + 1) * (w + 1) + xx) * (c + 3) + k] = input[(yy * w + xx) * c + k];
+      for (int k = 0; k < c; ++k)
+        want[((yy + 1) * (w + 1) + xx) * (c + 3) + k] = input[(yy * w + xx) * c + k];
   ExpectNear(out.values, want, 0.0f);
 }
 
 TEST(Loader, MaxPoolRoundsTheOutputSizeDown) {
   const int h = 5, w = 7, c = 3;
-  const std::vector<float> input = Random(static_cast<std::size_t>(h) * w * c, 6, -3, -1);  // all negative
+  const std::vector<float> input =
+      Random(static_cast<std::size_t>(h) * w * c, 6, -3, -1);  // all negative
   ModelBuilder b;
   const int x = b.Activation({1, h, w, c});
   const int y = b.Activation({1, 2, 3, c});  // VALID, 2x2, stride 2: floor((5-2)/2)+1 = 2, 3
@@ -300,14 +334,16 @@ TEST(Loader, MaxPoolRoundsTheOutputSizeDown) {
           for (int i = 0; i < k; ++i)
             for (int j = 0; j < k; ++j) {
               const int iy = yy * s + i - pt, ix = xx * s + j - pl;
-              if (iy >= 0 && ix >= 0 && iy < h && ix < w) m = std::max(m, input[(iy * w + ix) * c + ch]);
+              if (iy >= 0 && ix >= 0 && iy < h && ix < w)
+                m = std::max(m, input[(iy * w + ix) * c + ch]);
             }
           r.push_back(m);
         }
     return r;
   };
   ExpectNear(out[0].values, reference(2, 2, 0, 0, 2, 3), 0.0f);
-  ExpectNear(out[1].values, reference(3, 2, PadBefore(h, 3, 2, 1), PadBefore(w, 3, 2, 1), 3, 4), 0.0f);
+  ExpectNear(out[1].values, reference(3, 2, PadBefore(h, 3, 2, 1), PadBefore(w, 3, 2, 1), 3, 4),
+             0.0f);
 }
 
 TEST(Loader, AddLogisticAndReshapeKeepTfliteLayout) {
@@ -346,7 +382,8 @@ TEST(Loader, HalfPrecisionWeightsAreDequantizedAtLoad) {
   const std::vector<float> input = Random(static_cast<std::size_t>(h) * w * c, 9);
   const std::vector<float> filter = Random(static_cast<std::size_t>(o) * c, 10);
   // the reference uses the weights as fp16 stores them
-  cv::Mat f32(1, static_cast<int>(filter.size()), CV_32F, const_cast<float*>(filter.data())), f16, back;
+  cv::Mat f32(1, static_cast<int>(filter.size()), CV_32F, const_cast<float*>(filter.data())), f16,
+      back;
   f32.convertTo(f16, CV_16F);
   f16.convertTo(back, CV_32F);
   const std::vector<float> rounded(back.begin<float>(), back.end<float>());
@@ -360,8 +397,8 @@ TEST(Loader, HalfPrecisionWeightsAreDequantizedAtLoad) {
        tfl::CreateConv2DOptions(b.fbb(), tfl::Padding::VALID, 1, 1).Union());
   TfliteModel model = TfliteModel::FromBytes(b.Finish({y}), "fp16.tflite");
   int oh, ow;
-  const auto want = ReferenceConvolution(input, h, w, c, rounded, 1, 1, o, {}, false, 1, 1, false, -INFINITY,
-                                         INFINITY, &oh, &ow);
+  const auto want = ReferenceConvolution(input, h, w, c, rounded, 1, 1, o, {}, false, 1, 1, false,
+                                         -INFINITY, INFINITY, &oh, &ow);
   ExpectNear(model.Run({{1, h, w, c}, input})[0].values, want, 1e-6f);
   EXPECT_EQ(model.summary().parameter_count, o * c);
 }
@@ -399,7 +436,8 @@ TEST(Loader, WrongOutputShapeInTheFileIsAnError) {
   const int y = b.Activation({1, 3, 3, 1});  // 2x2 stride 2 VALID gives 2x2
   b.Op(tfl::BuiltinOperator::MAX_POOL_2D, {x}, {y}, tfl::BuiltinOptions::Pool2DOptions,
        tfl::CreatePool2DOptions(b.fbb(), tfl::Padding::VALID, 2, 2, 2, 2).Union());
-  EXPECT_NE(LoadError(b.Finish({y})).find("gives shape [1,2,2,1] but the model says [1,3,3,1]"), std::string::npos);
+  EXPECT_NE(LoadError(b.Finish({y})).find("gives shape [1,2,2,1] but the model says [1,3,3,1]"),
+            std::string::npos);
 }
 
 TEST(Loader, TruncatedOrCorruptFilesAreRejectedWithTheSetupHint) {
@@ -427,7 +465,8 @@ TEST(Loader, TruncatedOrCorruptFilesAreRejectedWithTheSetupHint) {
     } catch (const Error&) {
     }
   }
-  EXPECT_NE(LoadError({'n', 'o', 't', ' ', 'a', ' ', 'm', 'o', 'd', 'e', 'l', '!'}).find("no 'TFL3' identifier"),
+  EXPECT_NE(LoadError({'n', 'o', 't', ' ', 'a', ' ', 'm', 'o', 'd', 'e', 'l', '!'})
+                .find("no 'TFL3' identifier"),
             std::string::npos);
 }
 

@@ -73,9 +73,10 @@ TEST(DigitizeCliBlazePose, RealVideoGivesPixelLandmarksAndOverlay) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "bp.yaml") << "digitize:\n  backend: blazepose\n  pose:\n    model: lite\n";
-  const std::string video = std::string(DIVELAB_SOURCE_DIR) + "/tests/data/pose2sim_balancing/videos/cam04.mp4";
-  auto r = RunDivelab("digitize " + video + " --pixels-only --config " + (dir / "bp.yaml").string() + " --out " +
-                      (dir / "out").string());
+  const std::string video =
+      std::string(DIVELAB_SOURCE_DIR) + "/tests/data/pose2sim_balancing/videos/cam04.mp4";
+  auto r = RunDivelab("digitize " + video + " --pixels-only --config " +
+                      (dir / "bp.yaml").string() + " --out " + (dir / "out").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string csv = Slurp(dir / "out" / "landmarks.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 1 + 100);  // comment, header, 100 frames
@@ -85,10 +86,11 @@ TEST(DigitizeCliBlazePose, RealVideoGivesPixelLandmarksAndOverlay) {
   EXPECT_EQ(static_cast<int>(overlay.get(cv::CAP_PROP_FRAME_COUNT)), 100);
 
   // A missing model: the message says what to run; nothing is written.
-  std::ofstream(dir / "missing.yaml") << "digitize:\n  backend: blazepose\n  pose:\n    model_dir: "
-                                      << (dir / "nowhere").string() << "\n";
-  r = RunDivelab("digitize " + video + " --pixels-only --config " + (dir / "missing.yaml").string() + " --out " +
-                 (dir / "missing").string());
+  std::ofstream(dir / "missing.yaml")
+      << "digitize:\n  backend: blazepose\n  pose:\n    model_dir: " << (dir / "nowhere").string()
+      << "\n";
+  r = RunDivelab("digitize " + video + " --pixels-only --config " +
+                 (dir / "missing.yaml").string() + " --out " + (dir / "missing").string());
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("run scripts/setup"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "missing" / "landmarks.csv"));
