@@ -179,4 +179,5 @@ digitize:
     near_side: right       # right | left | auto: the body side facing the camera (our *_r landmarks)
     min_person_area: 0.002 # 0..1: fraction of the frame a moving region must cover to be a person
     foreground_threshold: 30  # 0..255: colour difference from the median background that counts as motion
+    search_every_frames: 4  # >= 1: while nobody is found, search afresh on every n-th frame only (a search: up to 24 model runs)
     background_frames: 31  # >= 3: frames sampled over the video for the median background

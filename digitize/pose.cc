@@ -151,11 +151,6 @@ class PersonFinder {
   cv::Mat background_;
 };
 
-struct VideoFrameRef {
-  long index;
-  double time_s;
-};
-
 bool Usable(const RegionOfInterest& roi) {
   return std::isfinite(roi.centre_px.x) && std::isfinite(roi.centre_px.y) &&
          std::isfinite(roi.rotation_rad) && roi.side_px >= 16;
@@ -184,6 +179,8 @@ void PoseOptions::Check() const {
     throw Error("must be in (0, 255)", {.key = "digitize.pose.foreground_threshold"});
   if (background_frames < 3)
     throw Error("must be >= 3", {.key = "digitize.pose.background_frames"});
+  if (search_every_frames < 1)
+    throw Error("must be >= 1", {.key = "digitize.pose.search_every_frames"});
 }
 
 PoseOptions ReadPoseOptions(const ConfigSection& root) {
@@ -201,6 +198,7 @@ PoseOptions ReadPoseOptions(const ConfigSection& root) {
   o.min_person_area = s.GetDouble("min_person_area", o.min_person_area);
   o.foreground_threshold = s.GetDouble("foreground_threshold", o.foreground_threshold);
   o.background_frames = s.GetInt("background_frames", o.background_frames);
+  o.search_every_frames = s.GetInt("search_every_frames", o.search_every_frames);
   o.Check();
   return o;
 }
@@ -339,34 +337,47 @@ std::string FrameRanges(const std::vector<long>& frames) {
 // crop's rotation).
 static std::optional<BlazePoseLandmarks> ProcessFrame(
     PoseEstimator& estimator, const PersonFinder& finder, const PoseOptions& options,
-    const cv::Mat& image, const std::optional<RegionOfInterest>& roi, long* redetections) {
+    const cv::Mat& image, const std::optional<RegionOfInterest>& roi, double prior_rotation_rad,
+    long* redetections) {
   if (roi) {
     BlazePoseLandmarks tracked = estimator.Estimate(image, *roi);
     if (tracked.person_score >= options.min_presence) return tracked;
   }
   ++*redetections;
-  // A diver found afresh may be upside down or horizontal: each moving
-  // region is tried upright and turned by quarter turns (the model's own
-  // body axis then sets the exact rotation).
-  std::vector<RegionOfInterest> tries;
-  int regions = 0;
+  // A diver found afresh may be upside down or sideways, and the landmark
+  // model alone cannot tell which way a body points: its score is as high
+  // for some wrong turns as for the right one (measured on real footage cut
+  // off at the knees: 0.9993 upside down against 0.9948 upright). So the
+  // crop is tried at quarter turns in order of distance from the last known
+  // body axis (upright at the start, as a diver stands on the board), each
+  // try run once more on the crop its own landmarks give, and the first turn
+  // that passes wins; among the regions of one turn, the moving ones first,
+  // then the whole frame.
+  std::vector<RegionOfInterest> regions;
   for (const cv::Rect2d& box : finder.Candidates(image)) {
-    if (++regions > 2) break;
-    for (double turn : {0.0, 0.5, 1.0, 1.5})
-      tries.push_back({{box.x + box.width / 2, box.y + box.height / 2},
+    if (regions.size() >= 2) break;
+    regions.push_back({{box.x + box.width / 2, box.y + box.height / 2},
                        std::max(box.width, box.height) * options.crop_scale,
-                       turn * CV_PI});
+                       0});
   }
-  tries.push_back({{(image.cols - 1) / 2.0, (image.rows - 1) / 2.0},
-                   1.0 * std::max(image.cols, image.rows),
-                   0.0});
-  for (const RegionOfInterest& r : tries) {
-    BlazePoseLandmarks first = estimator.Estimate(image, r);
-    if (first.person_score < options.min_detection_score || !Usable(first.next_roi)) continue;
-    BlazePoseLandmarks second = estimator.Estimate(image, first.next_roi);
-    if (second.person_score >= options.min_detection_score &&
-        second.mean_visibility >= options.min_detection_visibility)
-      return second;
+  regions.push_back({{(image.cols - 1) / 2.0, (image.rows - 1) / 2.0},
+                     1.0 * std::max(image.cols, image.rows),
+                     0});
+  const double quarter = CV_PI / 2;
+  const double prior = quarter * std::round(prior_rotation_rad / quarter);
+  for (double turn : {prior, prior + quarter, prior - quarter, prior + 2 * quarter}) {
+    std::optional<BlazePoseLandmarks> best;
+    for (RegionOfInterest r : regions) {
+      r.rotation_rad = turn;
+      BlazePoseLandmarks first = estimator.Estimate(image, r);
+      if (first.person_score < options.min_presence || !Usable(first.next_roi)) continue;
+      BlazePoseLandmarks second = estimator.Estimate(image, first.next_roi);
+      if (second.person_score >= options.min_detection_score &&
+          second.mean_visibility >= options.min_detection_visibility &&
+          (!best || second.person_score > best->person_score))
+        best = second;
+    }
+    if (best) return best;
   }
   return std::nullopt;
 }
@@ -375,8 +386,8 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
                            const capture::VideoOptions& video_options, const PoseOptions& options,
                            const capture::CalibrationResult* calibration, PoseReport* report_out) {
   options.Check();
-  // Frames go in pairs, both cropped from the last frame before the pair, so
-  // that two frames can be in flight on two cores: OpenCV's layers are too
+  // Frames go in pairs, both cropped from the last frame before the pair
+  // (when there is one), so that two frames can be in flight on two cores: OpenCV's layers are too
   // small to keep two threads busy within one frame (measured in
   // bench/pose_bench). The pairing is the same for any thread count, so
   // the numbers do not depend on it.
@@ -400,7 +411,42 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
   LandmarkTrack track;
   track.source = video.string();
   int width = 0, height = 0;
-  std::optional<RegionOfInterest> roi;
+  // The crops of the last two frames with a person; a frame's crop is
+  // extrapolated from them at constant speed (centre, size and rotation), so
+  // that a somersault, up to two frames ahead, stays inside its crop.
+  struct Seen {
+    long frame;
+    RegionOfInterest roi;
+  };
+  std::vector<Seen> history;
+  double last_rotation = 0;  // the body axis last seen (upright before anyone is found)
+  long last_search = std::numeric_limits<long>::min() / 2;  // frame of the last fresh search
+  auto predict = [&](long frame) -> std::optional<RegionOfInterest> {
+    if (history.empty()) return std::nullopt;
+    RegionOfInterest r = history.back().roi;
+    if (history.size() == 2) {
+      const Seen& a = history[0];
+      const Seen& b = history[1];
+      const double steps =
+          static_cast<double>(frame - b.frame) / static_cast<double>(b.frame - a.frame);
+      if (steps > 0 && steps <= 3) {
+        const double turn = std::remainder(b.roi.rotation_rad - a.roi.rotation_rad, 2 * CV_PI);
+        r.centre_px += steps * (b.roi.centre_px - a.roi.centre_px);
+        r.side_px += steps * (b.roi.side_px - a.roi.side_px);
+        r.rotation_rad += steps * std::clamp(turn, -CV_PI / 4, CV_PI / 4);
+      }
+    }
+    return Usable(r) ? std::optional(r) : history.back().roi;
+  };
+  auto remember = [&](long frame, const std::optional<BlazePoseLandmarks>& found) {
+    if (!found || !Usable(found->next_roi)) {
+      history.clear();
+      return;
+    }
+    history.push_back({frame, found->next_roi});
+    if (history.size() > 2) history.erase(history.begin());
+    last_rotation = found->next_roi.rotation_rad;
+  };
   for (;;) {
     std::vector<capture::VideoFrame> pair;
     started = Clock::now();
@@ -414,31 +460,51 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
     started = Clock::now();
     std::array<std::optional<BlazePoseLandmarks>, 2> found;
     std::array<long, 2> redetections{0, 0};
-    if (pair.size() == 2 && workers == 2) {
-      auto second = std::async(std::launch::async, [&] {
-        return ProcessFrame(*estimators[1], finder, options, pair[1].image, roi, &redetections[1]);
-      });
-      found[0] =
-          ProcessFrame(*estimators[0], finder, options, pair[0].image, roi, &redetections[0]);
-      found[1] = second.get();
+    if (history.empty()) {
+      // Nobody to follow: one fresh search, on the first frame, and the
+      // second frame follows it (two independent searches could settle on
+      // different readings of an unusual pose; one reading is then kept).
+      for (std::size_t k = 0; k < pair.size(); ++k) {
+        if (!history.empty()) {
+          found[k] = ProcessFrame(*estimators[0], finder, options, pair[k].image,
+                                  predict(pair[k].index), last_rotation, &redetections[k]);
+        } else if (pair[k].index - last_search >= options.search_every_frames) {
+          last_search = pair[k].index;
+          found[k] = ProcessFrame(*estimators[0], finder, options, pair[k].image, std::nullopt,
+                                  last_rotation, &redetections[k]);
+        }
+        if (k == 0) remember(pair[0].index, found[0]);
+      }
     } else {
-      for (std::size_t k = 0; k < pair.size(); ++k)
-        found[k] =
-            ProcessFrame(*estimators[0], finder, options, pair[k].image, roi, &redetections[k]);
+      const auto roi0 = predict(pair[0].index);
+      const auto roi1 = pair.size() == 2 ? predict(pair[1].index) : std::nullopt;
+      if (pair.size() == 2 && workers == 2) {
+        auto second = std::async(std::launch::async, [&] {
+          return ProcessFrame(*estimators[1], finder, options, pair[1].image, roi1, last_rotation,
+                              &redetections[1]);
+        });
+        found[0] = ProcessFrame(*estimators[0], finder, options, pair[0].image, roi0, last_rotation,
+                                &redetections[0]);
+        found[1] = second.get();
+      } else {
+        found[0] = ProcessFrame(*estimators[0], finder, options, pair[0].image, roi0, last_rotation,
+                                &redetections[0]);
+        if (pair.size() == 2)
+          found[1] = ProcessFrame(*estimators[0], finder, options, pair[1].image, roi1,
+                                  last_rotation, &redetections[1]);
+      }
+      remember(pair[0].index, found[0]);
     }
+    if (pair.size() == 2) remember(pair[1].index, found[1]);
     report.estimate_s += seconds(started);
     report.redetections += redetections[0] + redetections[1];
-    std::optional<RegionOfInterest> next;
     for (std::size_t k = 0; k < pair.size(); ++k) {
-      const VideoFrameRef f{pair[k].index, pair[k].time_s};
       width = pair[k].image.cols, height = pair[k].image.rows;
-      if (found[k] && Usable(found[k]->next_roi)) next = found[k]->next_roi;
-      if (!found[k]) lost_frames.push_back(f.index);
+      if (!found[k]) lost_frames.push_back(pair[k].index);
       per_frame.push_back(found[k]);
-      track.time_s.push_back(f.time_s);
-      track.frame.push_back(f.index);
+      track.time_s.push_back(pair[k].time_s);
+      track.frame.push_back(pair[k].index);
     }
-    roi = next;
   }
   report.frames = static_cast<long>(per_frame.size());
   report.frames_with_person = report.frames - static_cast<long>(lost_frames.size());

@@ -48,6 +48,10 @@ struct PoseOptions {
       0.002;  // fraction of the frame a moving region must cover to be a person
   double foreground_threshold =
       30;  // 0..255: colour difference from the background that counts as motion
+  // >= 1: while nobody is found, a fresh search (up to 24 model runs) runs on
+  // every n-th frame only, so that footage without the person (the diver
+  // under water) stays fast.
+  int search_every_frames = 4;
   int background_frames = 31;  // frames sampled over the video for the median background
   void Check() const;          // error keys: digitize.pose.*
 };

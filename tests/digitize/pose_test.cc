@@ -65,6 +65,24 @@ const std::map<std::string, Landmark> kShared = {
     {"LKnee", Landmark::kKneeL},         {"LAnkle", Landmark::kAnkleL},
     {"LBigToe", Landmark::kToeL}};
 
+std::filesystem::path TempDir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("divelab_pose_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+using divelab::testing_support::ErrorOf;
+
+// Writes frames through `make` to an MJPG video (lossless enough, deterministic).
+std::filesystem::path WriteVideo(const std::filesystem::path& path, int frames, cv::Size size,
+                                 const std::function<cv::Mat(int)>& make) {
+  cv::VideoWriter writer(path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30, size);
+  EXPECT_TRUE(writer.isOpened());
+  for (int i = 0; i < frames; ++i) writer.write(make(i));
+  return path;
+}
+
 class RealVideo : public testing::TestWithParam<std::string> {};
 
 // The criterion: on frames with the person fully in view, the median
@@ -108,14 +126,57 @@ TEST_P(RealVideo, FullModelIsWithinThreePercentOfBodyHeight) {
 
 INSTANTIATE_TEST_SUITE_P(Pose2Sim, RealVideo, testing::Values("cam01", "cam02", "cam04"));
 
-std::filesystem::path TempDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("divelab_pose_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
+// A diver turns head over heels: the real person turned a little more every
+// frame (9 degrees, a full turn in 40 frames: a somersault at 1.5 turns per
+// second filmed at 60 fps) must be followed by the body's axis, with about
+// the accuracy of the upright footage.
+TEST(TurningVideo, FullModelFollowsTheBodyAxisThroughAWholeTurn) {
+  const Reference ref = ReadReference("cam04");
+  cv::VideoCapture in((kData / "videos/cam04.mp4").string());
+  ASSERT_TRUE(in.isOpened());
+  const double w = in.get(cv::CAP_PROP_FRAME_WIDTH), h = in.get(cv::CAP_PROP_FRAME_HEIGHT);
+  const int side = static_cast<int>(std::ceil(std::hypot(w, h)));
+  const int frames = 40;
+  auto turn = [&](int frame) {  // source pixel -> canvas pixel; OpenCV's angle is anticlockwise
+    cv::Mat m = cv::getRotationMatrix2D(
+        cv::Point2f(static_cast<float>((w - 1) / 2), static_cast<float>((h - 1) / 2)), -9.0 * frame,
+        1.0);
+    m.at<double>(0, 2) += (side - w) / 2, m.at<double>(1, 2) += (side - h) / 2;
+    return m;
+  };
+  const auto video =
+      WriteVideo(TempDir("turning") / "turning.avi", frames, {side, side}, [&](int f) {
+        cv::Mat frame, turned;
+        in >> frame;
+        cv::warpAffine(frame, turned, turn(f), {side, side}, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                       cv::Scalar(60, 70, 80));
+        return turned;
+      });
+  PoseReport report;
+  const LandmarkTrack track = DigitizePose(video, {}, FullModel(), nullptr, &report);
+  EXPECT_EQ(report.frames_with_person, frames);
+  std::vector<double> errors, heights;
+  for (int f = 0; f < frames; ++f) {
+    const cv::Mat m = turn(f);
+    double top = INFINITY, bottom = -INFINITY;
+    for (const auto& [name, p] : ref.at(f))
+      top = std::min(top, p.y), bottom = std::max(bottom, p.y);
+    heights.push_back(bottom - top);
+    for (const auto& [name, landmark] : kShared) {
+      const cv::Point2d p = ref.at(f).at(name);
+      const cv::Point2d want(
+          m.at<double>(0, 0) * p.x + m.at<double>(0, 1) * p.y + m.at<double>(0, 2),
+          m.at<double>(1, 0) * p.x + m.at<double>(1, 1) * p.y + m.at<double>(1, 2));
+      const int l = Index(landmark);
+      const double d = std::hypot(track.x_px[l][f] - want.x, track.y_px[l][f] - want.y);
+      errors.push_back(std::isfinite(d) ? d : 1e9);
+    }
+  }
+  const double median = Median(errors), height = Median(heights);
+  std::printf("cam04 turning 9 degrees a frame: median error %.1f px = %.2f %% of height\n", median,
+              100 * median / height);
+  EXPECT_LT(median, 0.03 * height);
 }
-
-using divelab::testing_support::ErrorOf;
 
 TEST(PoseBadInput, MissingModelSaysToRunSetup) {
   PoseOptions o = FullModel();
@@ -138,15 +199,6 @@ TEST(PoseBadInput, TruncatedModelFileIsRejected) {
   o.model_dir = dir;
   const std::string message = ErrorOf([&] { PoseEstimator estimator(o); });
   EXPECT_NE(message.find("corrupt or truncated"), std::string::npos) << message;
-}
-
-// Writes frames through `make` to an MJPG video (lossless enough, deterministic).
-std::filesystem::path WriteVideo(const std::filesystem::path& path, int frames, cv::Size size,
-                                 const std::function<cv::Mat(int)>& make) {
-  cv::VideoWriter writer(path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30, size);
-  EXPECT_TRUE(writer.isOpened());
-  for (int i = 0; i < frames; ++i) writer.write(make(i));
-  return path;
 }
 
 TEST(PoseBadInput, NoPersonInAnyFrameIsAnError) {
@@ -181,6 +233,29 @@ TEST(PoseBadInput, PersonPartlyOutOfFrameIsReportedWithTheFrames) {
   // Out-of-picture landmarks are gaps; the upper body is still measured.
   EXPECT_TRUE(std::isnan(track.x_px[Index(Landmark::kAnkleR)][5]));
   EXPECT_TRUE(std::isfinite(track.x_px[Index(Landmark::kShoulderR)][5]));
+}
+
+// Frames run two at a time on two cores; the pairing is fixed, so one and
+// two threads give the same numbers, bit for bit.
+TEST(PoseDeterminism, OneAndTwoThreadsGiveTheSameTrack) {
+  capture::VideoOptions first_frames;
+  first_frames.end_frame = 24;
+  PoseOptions one = FullModel(), two = FullModel();
+  one.threads = 1, two.threads = 2;
+  const auto video = kData / "videos/cam02.mp4";
+  const LandmarkTrack a = DigitizePose(video, first_frames, one, nullptr);
+  const LandmarkTrack b = DigitizePose(video, first_frames, two, nullptr);
+  ASSERT_EQ(a.size(), 24u);
+  ASSERT_EQ(b.size(), a.size());
+  for (int l = 0; l < kLandmarkCount; ++l)
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(std::isnan(a.x_px[l][i]), std::isnan(b.x_px[l][i]));
+      if (!std::isnan(a.x_px[l][i])) {
+        EXPECT_EQ(a.x_px[l][i], b.x_px[l][i]);
+        EXPECT_EQ(a.y_px[l][i], b.y_px[l][i]);
+        EXPECT_EQ(a.confidence[l][i], b.confidence[l][i]);
+      }
+    }
 }
 
 TEST(PoseMapping, NearSideChoosesWhichBodySideIsOursRight) {
