@@ -37,6 +37,7 @@ constexpr double kRefineMinConfidence = 0.5;
 double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 
 TfliteModel LoadPoseModel(const PoseOptions& options) {
+  options.Check();  // before the file: a bad model name is a config error, not a missing file
   const std::filesystem::path path = PoseModelPath(options);
   if (!std::filesystem::exists(path)) {
     throw Error(
@@ -210,9 +211,7 @@ std::filesystem::path PoseModelPath(const PoseOptions& options) {
 }
 
 PoseEstimator::PoseEstimator(const PoseOptions& options)
-    : options_(options), model_(LoadPoseModel(options)) {
-  options_.Check();
-}
+    : options_(options), model_(LoadPoseModel(options)) {}
 
 // The affine map from crop pixels to image pixels: crop pixel (u, v) has its
 // centre at u + 0.5 in the crop's continuous coordinates, and those scale by
@@ -331,10 +330,8 @@ std::string FrameRanges(const std::vector<long>& frames) {
   return out;
 }
 
-// One frame: follow the crop from an earlier frame, or look for the person
-// afresh (the moving regions, largest first, then the whole frame; a hit is
-// run once more on the crop its own landmarks give, which also sets the
-// crop's rotation).
+// One frame: follow the crop predicted from earlier frames, or look for the
+// person afresh.
 static std::optional<BlazePoseLandmarks> ProcessFrame(
     PoseEstimator& estimator, const PersonFinder& finder, const PoseOptions& options,
     const cv::Mat& image, const std::optional<RegionOfInterest>& roi, double prior_rotation_rad,
@@ -351,8 +348,8 @@ static std::optional<BlazePoseLandmarks> ProcessFrame(
   // crop is tried at quarter turns in order of distance from the last known
   // body axis (upright at the start, as a diver stands on the board), each
   // try run once more on the crop its own landmarks give, and the first turn
-  // that passes wins; among the regions of one turn, the moving ones first,
-  // then the whole frame.
+  // that passes wins; within a turn, the regions (the largest moving ones,
+  // then the whole frame) compete by the person score of their second run.
   std::vector<RegionOfInterest> regions;
   for (const cv::Rect2d& box : finder.Candidates(image)) {
     if (regions.size() >= 2) break;
@@ -460,18 +457,20 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
     started = Clock::now();
     std::array<std::optional<BlazePoseLandmarks>, 2> found;
     std::array<long, 2> redetections{0, 0};
+    auto run = [&](int worker, std::size_t k, const std::optional<RegionOfInterest>& crop) {
+      return ProcessFrame(*estimators[static_cast<std::size_t>(worker)], finder, options,
+                          pair[k].image, crop, last_rotation, &redetections[k]);
+    };
     if (history.empty()) {
       // Nobody to follow: one fresh search, on the first frame, and the
       // second frame follows it (two independent searches could settle on
       // different readings of an unusual pose; one reading is then kept).
       for (std::size_t k = 0; k < pair.size(); ++k) {
         if (!history.empty()) {
-          found[k] = ProcessFrame(*estimators[0], finder, options, pair[k].image,
-                                  predict(pair[k].index), last_rotation, &redetections[k]);
+          found[k] = run(0, k, predict(pair[k].index));
         } else if (pair[k].index - last_search >= options.search_every_frames) {
           last_search = pair[k].index;
-          found[k] = ProcessFrame(*estimators[0], finder, options, pair[k].image, std::nullopt,
-                                  last_rotation, &redetections[k]);
+          found[k] = run(0, k, std::nullopt);
         }
         if (k == 0) remember(pair[0].index, found[0]);
       }
@@ -479,19 +478,12 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
       const auto roi0 = predict(pair[0].index);
       const auto roi1 = pair.size() == 2 ? predict(pair[1].index) : std::nullopt;
       if (pair.size() == 2 && workers == 2) {
-        auto second = std::async(std::launch::async, [&] {
-          return ProcessFrame(*estimators[1], finder, options, pair[1].image, roi1, last_rotation,
-                              &redetections[1]);
-        });
-        found[0] = ProcessFrame(*estimators[0], finder, options, pair[0].image, roi0, last_rotation,
-                                &redetections[0]);
+        auto second = std::async(std::launch::async, [&] { return run(1, 1, roi1); });
+        found[0] = run(0, 0, roi0);
         found[1] = second.get();
       } else {
-        found[0] = ProcessFrame(*estimators[0], finder, options, pair[0].image, roi0, last_rotation,
-                                &redetections[0]);
-        if (pair.size() == 2)
-          found[1] = ProcessFrame(*estimators[0], finder, options, pair[1].image, roi1,
-                                  last_rotation, &redetections[1]);
+        found[0] = run(0, 0, roi0);
+        if (pair.size() == 2) found[1] = run(0, 1, roi1);
       }
       remember(pair[0].index, found[0]);
     }
@@ -512,8 +504,7 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
     throw Error(fmt::format("no person found in any of the {} frames", report.frames),
                 {.file = video.string()},
                 "the person must be in view and large enough (digitize.pose.min_person_area); "
-                "check the video, "
-                "or lower digitize.pose.min_presence");
+                "check the video, or lower digitize.pose.min_presence");
   }
   if (!lost_frames.empty())
     report.warnings.push_back(

@@ -45,6 +45,27 @@ std::vector<int> ToNchw(const std::vector<int>& nhwc) {
   return {nhwc[0], nhwc[3], nhwc[1], nhwc[2]};
 }
 
+// Copies a tensor of TFLite shape `nhwc` between TFLite's NHWC order and
+// OpenCV's NCHW order (either way); other ranks are the same in both.
+void Relayout(const float* src, float* dst, const std::vector<int>& nhwc, bool to_nchw) {
+  if (nhwc.size() != 4) {
+    std::copy(src, src + ElementCount(nhwc), dst);
+    return;
+  }
+  const int n = nhwc[0], h = nhwc[1], w = nhwc[2], c = nhwc[3];
+  for (int i = 0; i < n; ++i)
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        for (int k = 0; k < c; ++k) {
+          const long a = ((static_cast<long>(i) * h + y) * w + x) * c + k;  // NHWC
+          const long b = ((static_cast<long>(i) * c + k) * h + y) * w + x;  // NCHW
+          if (to_nchw)
+            dst[b] = src[a];
+          else
+            dst[a] = src[b];
+        }
+}
+
 std::string OperatorName(int code) {
   if (code >= static_cast<int>(tfl::BuiltinOperator::MIN) &&
       code <= static_cast<int>(tfl::BuiltinOperator::MAX)) {
@@ -509,19 +530,8 @@ class Converter {
   }
 
   static cv::Mat NchwBlob(const std::vector<float>& nhwc, const std::vector<int>& shape) {
-    std::vector<int> dims = ToNchw(shape);
-    cv::Mat blob(dims, CV_32F);
-    float* dst = blob.ptr<float>();
-    if (shape.size() != 4) {
-      std::copy(nhwc.begin(), nhwc.end(), dst);
-      return blob;
-    }
-    const int n = shape[0], h = shape[1], w = shape[2], c = shape[3];
-    for (int i = 0; i < n; ++i)
-      for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x)
-          for (int k = 0; k < c; ++k)
-            dst[((i * c + k) * h + y) * w + x] = nhwc[((i * h + y) * w + x) * c + k];
+    cv::Mat blob(ToNchw(shape), CV_32F);
+    Relayout(nhwc.data(), blob.ptr<float>(), shape, /*to_nchw=*/true);
     return blob;
   }
 
@@ -754,14 +764,8 @@ std::vector<Tensor> TfliteModel::Run(const Tensor& input) {
       static_cast<long>(input.values.size()) != ElementCount(input.shape))
     throw Error(fmt::format("model input must have shape [{}], got [{}]",
                             fmt::join(input_.shape, ","), fmt::join(input.shape, ",")));
-  const int n = input.shape[0], h = input.shape[1], w = input.shape[2], c = input.shape[3];
-  cv::Mat blob(std::vector<int>{n, c, h, w}, CV_32F);
-  float* dst = blob.ptr<float>();
-  for (int i = 0; i < n; ++i)
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x)
-        for (int k = 0; k < c; ++k)
-          dst[((i * c + k) * h + y) * w + x] = input.values[((i * h + y) * w + x) * c + k];
+  cv::Mat blob(ToNchw(input.shape), CV_32F);
+  Relayout(input.values.data(), blob.ptr<float>(), input.shape, /*to_nchw=*/true);
   return RunBlob(blob);
 }
 
@@ -781,25 +785,11 @@ std::vector<Tensor> TfliteModel::RunBlob(const cv::Mat& nchw_input) {
     if (static_cast<long>(b.total()) != ElementCount(shape))
       throw Error(fmt::format("model output '{}' has {} values, expected {}", outputs_[k].name,
                               b.total(), ElementCount(shape)));
-    const float* src = b.ptr<float>();
-    if (shape.size() == 4) {
-      const int h = shape[1], w = shape[2], c = shape[3];
-      for (int i = 0; i < shape[0]; ++i)
-        for (int y = 0; y < h; ++y)
-          for (int x = 0; x < w; ++x)
-            for (int k2 = 0; k2 < c; ++k2)
-              t.values[((i * h + y) * w + x) * c + k2] = src[((i * c + k2) * h + y) * w + x];
-    } else {
-      std::copy(src, src + t.values.size(), t.values.begin());
-    }
+    Relayout(b.ptr<float>(), t.values.data(), shape, /*to_nchw=*/false);
     result.push_back(std::move(t));
   }
   return result;
 }
-
-}  // namespace divelab::digitize
-
-namespace divelab::digitize {
 
 std::map<std::string, double> TfliteModel::LastRunMsByLayerType() {
   std::vector<double> timings;

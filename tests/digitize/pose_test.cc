@@ -83,6 +83,38 @@ std::filesystem::path WriteVideo(const std::filesystem::path& path, int frames, 
   return path;
 }
 
+// The track against the reference on frames 0 .. frames-1, over the shared
+// landmarks, with reference points mapped into the video by `to_video`. A
+// missed landmark counts as a large error. The person's height is the median
+// extent of the reference points, top of the head to the lowest foot point.
+struct Comparison {
+  std::map<std::string, std::vector<double>> by_landmark;  // px
+  std::vector<double> all;                                 // px
+  double height_px = 0;
+};
+
+Comparison Compare(const Reference& ref, const LandmarkTrack& track, int frames,
+                   const std::function<cv::Point2d(int, cv::Point2d)>& to_video) {
+  Comparison c;
+  std::vector<double> heights;
+  for (int frame = 0; frame < frames; ++frame) {
+    const auto& points = ref.at(frame);
+    double top = INFINITY, bottom = -INFINITY;
+    for (const auto& [name, p] : points) top = std::min(top, p.y), bottom = std::max(bottom, p.y);
+    heights.push_back(bottom - top);
+    for (const auto& [name, landmark] : kShared) {
+      const cv::Point2d want = to_video(frame, points.at(name));
+      const int l = Index(landmark);
+      const double d = std::hypot(track.x_px[l][frame] - want.x, track.y_px[l][frame] - want.y);
+      const double e = std::isfinite(d) ? d : 1e9;
+      c.by_landmark[name].push_back(e);
+      c.all.push_back(e);
+    }
+  }
+  c.height_px = Median(heights);
+  return c;
+}
+
 class RealVideo : public testing::TestWithParam<std::string> {};
 
 // The criterion: on frames with the person fully in view, the median
@@ -98,27 +130,14 @@ TEST_P(RealVideo, FullModelIsWithinThreePercentOfBodyHeight) {
   ASSERT_EQ(track.size(), 100u);
   EXPECT_EQ(report.frames_with_person, 100);
 
-  std::vector<double> heights, all;
-  std::map<std::string, std::vector<double>> by_landmark;
-  for (const auto& [frame, points] : ref) {
-    double top = INFINITY, bottom = -INFINITY;
-    for (const auto& [name, p] : points) top = std::min(top, p.y), bottom = std::max(bottom, p.y);
-    heights.push_back(bottom - top);  // top of the head to the lowest point of the feet
-    for (const auto& [name, landmark] : kShared) {
-      const cv::Point2d want = points.at(name);
-      const int l = Index(landmark);
-      const double d = std::hypot(track.x_px[l][frame] - want.x, track.y_px[l][frame] - want.y);
-      const double e = std::isfinite(d) ? d : 1e9;  // a missed landmark counts as a large error
-      by_landmark[name].push_back(e);
-      all.push_back(e);
-    }
-  }
-  const double height = Median(heights);
+  const Comparison c =
+      Compare(ref, track, static_cast<int>(ref.size()), [](int, cv::Point2d p) { return p; });
+  const double height = c.height_px;
   std::string table;
-  for (const auto& [name, errors] : by_landmark)
+  for (const auto& [name, errors] : c.by_landmark)
     table += fmt::format("  {:10s} median {:6.1f} px  ({:.1f} %)\n", name, Median(errors),
                          100 * Median(errors) / height);
-  const double median = Median(all);
+  const double median = Median(c.all);
   std::printf("%s: person height %.0f px; median error %.1f px = %.2f %% of height\n%s",
               camera.c_str(), height, median, 100 * median / height, table.c_str());
   EXPECT_LT(median, 0.03 * height) << table;
@@ -155,24 +174,12 @@ TEST(TurningVideo, FullModelFollowsTheBodyAxisThroughAWholeTurn) {
   PoseReport report;
   const LandmarkTrack track = DigitizePose(video, {}, FullModel(), nullptr, &report);
   EXPECT_EQ(report.frames_with_person, frames);
-  std::vector<double> errors, heights;
-  for (int f = 0; f < frames; ++f) {
+  const Comparison c = Compare(ref, track, frames, [&](int f, cv::Point2d p) {
     const cv::Mat m = turn(f);
-    double top = INFINITY, bottom = -INFINITY;
-    for (const auto& [name, p] : ref.at(f))
-      top = std::min(top, p.y), bottom = std::max(bottom, p.y);
-    heights.push_back(bottom - top);
-    for (const auto& [name, landmark] : kShared) {
-      const cv::Point2d p = ref.at(f).at(name);
-      const cv::Point2d want(
-          m.at<double>(0, 0) * p.x + m.at<double>(0, 1) * p.y + m.at<double>(0, 2),
-          m.at<double>(1, 0) * p.x + m.at<double>(1, 1) * p.y + m.at<double>(1, 2));
-      const int l = Index(landmark);
-      const double d = std::hypot(track.x_px[l][f] - want.x, track.y_px[l][f] - want.y);
-      errors.push_back(std::isfinite(d) ? d : 1e9);
-    }
-  }
-  const double median = Median(errors), height = Median(heights);
+    return cv::Point2d(m.at<double>(0, 0) * p.x + m.at<double>(0, 1) * p.y + m.at<double>(0, 2),
+                       m.at<double>(1, 0) * p.x + m.at<double>(1, 1) * p.y + m.at<double>(1, 2));
+  });
+  const double median = Median(c.all), height = c.height_px;
   std::printf("cam04 turning 9 degrees a frame: median error %.1f px = %.2f %% of height\n", median,
               100 * median / height);
   EXPECT_LT(median, 0.03 * height);
