@@ -28,6 +28,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenSSL REQUIRED)
 
 # Data tables (anthropometrics, ...) are read from the source tree at run time;
 # the location is compiled in and can be overridden with DIVELAB_DATA_DIR.

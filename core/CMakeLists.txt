@@ -5,7 +5,9 @@ add_library(divelab_core
   csv.cc
   data_path.cc
   error.cc
+  hash.cc
+  dive_code.cc
   landmark_track.cc
 )
 target_compile_definitions(divelab_core PRIVATE DIVELAB_SOURCE_DATA_ROOT="${DIVELAB_SOURCE_DATA_ROOT}")
-target_link_libraries(divelab_core PUBLIC yaml-cpp fmt::fmt Eigen3::Eigen)
+target_link_libraries(divelab_core PUBLIC yaml-cpp fmt::fmt Eigen3::Eigen PRIVATE OpenSSL::Crypto)

@@ -16,7 +16,7 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view con
       path.string() + ".tmp-" + std::to_string(static_cast<long>(::getpid()));
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr) {
-    throw Error(std::string("cannot create output file: ") + std::strerror(errno),
+    throw ResourceError(std::string("cannot create output file: ") + std::strerror(errno),
                 {.file = path.string()}, "check that the output folder exists and is writable");
   }
   const size_t written = std::fwrite(content.data(), 1, content.size(), f);
@@ -25,14 +25,14 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view con
   if (written != content.size() || !flushed || !closed) {
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
-    throw Error("could not write the whole file (disk full?)", {.file = path.string()},
+    throw ResourceError("could not write the whole file (disk full?)", {.file = path.string()},
                 "free some space or choose another --out folder");
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::filesystem::remove(tmp, ec);
-    throw Error("cannot move the finished file into place: " + ec.message(),
+    throw ResourceError("cannot move the finished file into place: " + ec.message(),
                 {.file = path.string()});
   }
 }
@@ -42,7 +42,7 @@ void EnsureDirectory(const std::filesystem::path& dir) {
   if (std::filesystem::is_directory(dir, ec)) return;
   std::filesystem::create_directories(dir, ec);
   if (ec) {
-    throw Error("cannot create the output folder: " + ec.message(), {.file = dir.string()},
+    throw ResourceError("cannot create the output folder: " + ec.message(), {.file = dir.string()},
                 "choose a writable --out folder");
   }
 }

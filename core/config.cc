@@ -27,18 +27,18 @@ std::string ScalarText(const YAML::Node& node) {
 std::unique_ptr<Config> Config::Load(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
-    throw Error("config file not found", {.file = path.string()},
+    throw ConfigError("config file not found", {.file = path.string()},
                 "give an existing YAML file with --config (see configs/default.yaml)");
   }
   try {
     YAML::Node root = YAML::LoadFile(path.string());
     if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
     if (!root.IsMap()) {
-      throw Error("a config file must be a YAML map of sections", {.file = path.string()});
+      throw ConfigError("a config file must be a YAML map of sections", {.file = path.string()});
     }
     return std::unique_ptr<Config>(new Config(root, path.string()));
   } catch (const YAML::Exception& e) {
-    throw Error("YAML syntax error: " + e.msg, {.file = path.string(), .line = e.mark.line + 1},
+    throw ConfigError("YAML syntax error: " + e.msg, {.file = path.string(), .line = e.mark.line + 1},
                 "fix the YAML at that line");
   }
 }
@@ -52,10 +52,10 @@ std::unique_ptr<Config> Config::FromString(const std::string& text,
   try {
     YAML::Node root = YAML::Load(text);
     if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-    if (!root.IsMap()) throw Error("a config must be a YAML map", {.file = source_name});
+    if (!root.IsMap()) throw ConfigError("a config must be a YAML map", {.file = source_name});
     return std::unique_ptr<Config>(new Config(root, source_name));
   } catch (const YAML::Exception& e) {
-    throw Error("YAML syntax error: " + e.msg, {.file = source_name, .line = e.mark.line + 1});
+    throw ConfigError("YAML syntax error: " + e.msg, {.file = source_name, .line = e.mark.line + 1});
   }
 }
 
@@ -77,7 +77,7 @@ void Config::Record(const std::string& dotted_key, const YAML::Node& value) {
 
 void Config::Fail(const std::string& dotted_key, const YAML::Node& at,
                   const std::string& message) const {
-  throw Error(message, {.file = source_name_, .line = at.Mark().line + 1, .key = dotted_key},
+  throw ConfigError(message, {.file = source_name_, .line = at.Mark().line + 1, .key = dotted_key},
               "see configs/default.yaml for the keys, their units and ranges");
 }
 
@@ -93,7 +93,7 @@ void Config::CheckNoUnknownKeys() const {
           if (k.starts_with(key + ".")) any_below = true;
         }
         if (!any_below) {
-          throw Error("unknown config section",
+          throw ConfigError("unknown config section",
                       {.file = source_name_, .line = it->first.Mark().line + 1, .key = key},
                       "check the spelling against configs/default.yaml");
         }
@@ -108,7 +108,7 @@ void Config::CheckNoUnknownKeys() const {
           ++i;
         }
       } else if (!read_keys_.contains(key)) {
-        throw Error("unknown config key",
+        throw ConfigError("unknown config key",
                     {.file = source_name_, .line = it->first.Mark().line + 1, .key = key},
                     "check the spelling against configs/default.yaml");
       }
@@ -294,6 +294,9 @@ std::vector<double> ConfigSection::GetDoubleList(const std::string& key,
 
 void RethrowWithConfigLocation(const Error& error, const Config& config) {
   Error e = error;
+  // Whatever an options reader or Check() rejects is a fault of the config
+  // (a model, resource or internal error keeps its kind).
+  if (e.kind() == ErrorKind::kInput) e.WithKind(ErrorKind::kConfig);
   if (!error.context().key.empty() && error.context().file.empty()) {
     e.WithFile(config.source_name());
     const int line = config.LineOf(error.context().key);

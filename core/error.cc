@@ -4,12 +4,50 @@
 
 namespace divelab {
 
-Error::Error(std::string message, ErrorContext context, std::string hint)
+const char* ErrorKindName(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::kInput:
+      return "input";
+    case ErrorKind::kConfig:
+      return "config";
+    case ErrorKind::kModel:
+      return "model";
+    case ErrorKind::kResource:
+      return "resource";
+    case ErrorKind::kInternal:
+      return "internal";
+  }
+  return "internal";
+}
+
+int ExitCode(ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::kInput:
+      return 3;
+    case ErrorKind::kConfig:
+      return 4;
+    case ErrorKind::kModel:
+      return 5;
+    case ErrorKind::kResource:
+      return 6;
+    case ErrorKind::kInternal:
+      return 70;
+  }
+  return 70;
+}
+
+Error::Error(std::string message, ErrorContext context, std::string hint, ErrorKind kind)
     : std::runtime_error(message),
       message_(std::move(message)),
       context_(std::move(context)),
-      hint_(std::move(hint)) {
+      hint_(std::move(hint)),
+      kind_(kind) {
   Rebuild();
+}
+
+Error& Error::WithKind(ErrorKind kind) {
+  kind_ = kind;
+  return *this;
 }
 
 Error& Error::WithFile(std::string file) {

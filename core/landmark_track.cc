@@ -15,6 +15,22 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 const std::array<std::string, 6> kSuffixes = {"_x_m", "_y_m", "_conf", "_x_px", "_y_px", "_filled"};
 
+}  // namespace
+
+const char* PoseStatusName(PoseStatus status) {
+  switch (status) {
+    case PoseStatus::kSeen:
+      return "seen";
+    case PoseStatus::kPredicted:
+      return "predicted";
+    case PoseStatus::kLost:
+      return "lost";
+  }
+  return "seen";
+}
+
+namespace {
+
 LandmarkTrack FromTable(const CsvTable& table) {
   LandmarkTrack track;
   track.source = table.source;
@@ -25,11 +41,14 @@ LandmarkTrack FromTable(const CsvTable& table) {
   }
   const auto frame_col = table.Column("frame");
   const auto board_col = table.Column("board_tip_y_m");
+  const auto board_x_col = table.Column("board_tip_x_m");
+  const auto pose_col = table.Column("pose");
 
   // Every other column must be <landmark><suffix>.
   for (size_t c = 0; c < table.header.size(); ++c) {
     const std::string& name = table.header[c];
-    if (name == "time_s" || name == "frame" || name == "board_tip_y_m" || name == "board_tip_x_m") {
+    if (name == "time_s" || name == "frame" || name == "board_tip_y_m" || name == "board_tip_x_m" ||
+        name == "pose") {
       continue;
     }
     bool ok = false;
@@ -50,13 +69,14 @@ LandmarkTrack FromTable(const CsvTable& table) {
     if (!ok) {
       throw Error(fmt::format("unknown column '{}'", name),
                   {.file = table.source, .line = table.header_line},
-                  "columns are time_s, frame, <landmark>_x_m, <landmark>_y_m, <landmark>_conf "
-                  "and board_tip_y_m");
+                  "columns are time_s, frame, pose, <landmark>_x_m, <landmark>_y_m, "
+                  "<landmark>_conf, <landmark>_x_px, <landmark>_y_px, <landmark>_filled, "
+                  "board_tip_x_m and board_tip_y_m");
     }
   }
 
   std::array<size_t, kLandmarkCount> xc{}, yc{};
-  std::array<std::optional<size_t>, kLandmarkCount> cc{};
+  std::array<std::optional<size_t>, kLandmarkCount> cc{}, pxc{}, pyc{}, fc{};
   for (int l = 0; l < kLandmarkCount; ++l) {
     const std::string base(LandmarkName(static_cast<Landmark>(l)));
     const auto x = table.Column(base + "_x_m");
@@ -69,6 +89,15 @@ LandmarkTrack FromTable(const CsvTable& table) {
     xc[l] = *x;
     yc[l] = *y;
     cc[l] = table.Column(base + "_conf");
+    pxc[l] = table.Column(base + "_x_px");
+    pyc[l] = table.Column(base + "_y_px");
+    fc[l] = table.Column(base + "_filled");
+    if (pxc[l].has_value() != pyc[l].has_value()) {
+      throw Error(fmt::format("'{}' needs its partner column '{}'",
+                              table.header[pxc[l] ? *pxc[l] : *pyc[l]],
+                              base + (pxc[l] ? "_y_px" : "_x_px")),
+                  {.file = table.source, .line = table.header_line});
+    }
   }
 
   const size_t n = table.rows.size();
@@ -83,8 +112,15 @@ LandmarkTrack FromTable(const CsvTable& table) {
     track.x_m[l].assign(n, kNaN);
     track.y_m[l].assign(n, kNaN);
     track.confidence[l].assign(n, 0.0);
+    if (pxc[l]) {
+      track.x_px[l].assign(n, kNaN);
+      track.y_px[l].assign(n, kNaN);
+    }
+    if (fc[l]) track.filled[l].assign(n, 0);
   }
   if (board_col) track.board_tip_y_m.assign(n, kNaN);
+  if (board_x_col) track.board_tip_x_m.assign(n, kNaN);
+  if (pose_col) track.pose.assign(n, PoseStatus::kSeen);
 
   for (size_t r = 0; r < n; ++r) {
     const int line = table.line_numbers[r];
@@ -137,6 +173,39 @@ LandmarkTrack FromTable(const CsvTable& table) {
         track.y_m[l][r] = *y;
         track.confidence[l][r] = conf;
       }
+      if (pxc[l]) {
+        const auto u = ParseCsvNumber(table, r, *pxc[l]);
+        const auto v = ParseCsvNumber(table, r, *pyc[l]);
+        if (u && v) {
+          track.x_px[l][r] = *u;
+          track.y_px[l][r] = *v;
+        }
+      }
+      if (fc[l]) {
+        const auto f = ParseCsvNumber(table, r, *fc[l]);
+        if (f && *f != 0 && *f != 1) {
+          throw Error("a _filled flag must be 0 or 1",
+                      {.file = table.source, .line = line, .key = table.header[*fc[l]]});
+        }
+        track.filled[l][r] = f && *f == 1 ? 1 : 0;
+      }
+    }
+    if (pose_col) {
+      const std::string& cell = table.rows[r][*pose_col];
+      if (cell == "seen" || cell.empty()) {
+        track.pose[r] = PoseStatus::kSeen;
+      } else if (cell == "predicted") {
+        track.pose[r] = PoseStatus::kPredicted;
+      } else if (cell == "lost") {
+        track.pose[r] = PoseStatus::kLost;
+      } else {
+        throw Error(fmt::format("pose '{}' is not seen, predicted or lost", cell),
+                    {.file = table.source, .line = line, .key = "pose"});
+      }
+    }
+    if (board_x_col) {
+      const auto b = ParseCsvNumber(table, r, *board_x_col);
+      if (b) track.board_tip_x_m[r] = *b;
     }
     if (board_col) {
       const auto b = ParseCsvNumber(table, r, *board_col);
@@ -158,6 +227,7 @@ LandmarkTrack ParseLandmarkCsv(const std::string& text, const std::string& sourc
 
 std::string LandmarkCsvText(const LandmarkTrack& track) {
   std::vector<std::string> header = {"frame", "time_s"};
+  if (!track.pose.empty()) header.push_back("pose");
   for (int l = 0; l < kLandmarkCount; ++l) {
     const std::string base(LandmarkName(static_cast<Landmark>(l)));
     header.push_back(base + "_x_m");
@@ -169,23 +239,28 @@ std::string LandmarkCsvText(const LandmarkTrack& track) {
     }
     if (!track.filled[l].empty()) header.push_back(base + "_filled");
   }
+  if (!track.board_tip_x_m.empty()) header.push_back("board_tip_x_m");
   if (track.has_board()) header.push_back("board_tip_y_m");
   CsvWriter w(header);
   for (size_t k = 0; k < track.size(); ++k) {
-    std::vector<double> row = {static_cast<double>(track.frame[k]), track.time_s[k]};
+    std::vector<std::string> row = {std::to_string(track.frame[k]), FormatNumber(track.time_s[k])};
+    if (!track.pose.empty()) row.push_back(PoseStatusName(track.pose[k]));
+    auto add = [&](double v) { row.push_back(FormatNumber(v)); };
     for (int l = 0; l < kLandmarkCount; ++l) {
-      const bool present = std::isfinite(track.x_m[l][k]);
-      row.push_back(track.x_m[l][k]);
-      row.push_back(track.y_m[l][k]);
-      row.push_back(present ? track.confidence[l][k] : kNaN);
+      const bool present = std::isfinite(track.x_m[l][k]) ||
+                           (!track.x_px[l].empty() && std::isfinite(track.x_px[l][k]));
+      add(track.x_m[l][k]);
+      add(track.y_m[l][k]);
+      add(present ? track.confidence[l][k] : kNaN);
       if (!track.x_px[l].empty()) {
-        row.push_back(track.x_px[l][k]);
-        row.push_back(track.y_px[l][k]);
+        add(track.x_px[l][k]);
+        add(track.y_px[l][k]);
       }
-      if (!track.filled[l].empty()) row.push_back(track.filled[l][k]);
+      if (!track.filled[l].empty()) add(track.filled[l][k]);
     }
-    if (track.has_board()) row.push_back(track.board_tip_y_m[k]);
-    w.AddRow(row);
+    if (!track.board_tip_x_m.empty()) add(track.board_tip_x_m[k]);
+    if (track.has_board()) add(track.board_tip_y_m[k]);
+    w.AddCells(row);
   }
   return w.text();
 }

@@ -10,6 +10,10 @@
 //   <landmark>_x_px, <landmark>_y_px, <landmark>_filled   optional, carried by digitize; ignored
 //   board_tip_y_m    optional; the tracked board tip (m), enables board-based phases
 //                    and the board parameter estimate
+//   board_tip_x_m    optional; its horizontal position (m)
+//   pose             optional; per frame "seen", "predicted" or "lost": whether the
+//                    digitiser found the person in this frame (lost frames carry no
+//                    landmarks and are not gaps of any one landmark)
 // An empty cell is a missing sample. Anything else that is not a number is an error.
 #pragma once
 
@@ -23,6 +27,14 @@
 
 namespace divelab {
 
+/// Whether the digitiser found the person in a frame.
+enum class PoseStatus : uint8_t {
+  kSeen,       // measured in this frame
+  kPredicted,  // the position comes from a prediction (tracking), not a measurement
+  kLost,       // no person in this frame (the whole pose is missing)
+};
+const char* PoseStatusName(PoseStatus status);
+
 struct LandmarkTrack {
   std::string source;
   std::vector<double> time_s;
@@ -31,6 +43,10 @@ struct LandmarkTrack {
   std::array<std::vector<double>, kLandmarkCount> x_m, y_m, confidence;
   /// Empty when the board tip is not tracked; NaN where a sample is missing.
   std::vector<double> board_tip_y_m;
+  /// The tip's horizontal position; empty when not tracked.
+  std::vector<double> board_tip_x_m;
+  /// Per frame; empty when the producer does not say (every frame seen).
+  std::vector<PoseStatus> pose;
   /// Image positions (px), when known (written, not read: the kinematics
   /// stage works in metres). Empty vectors when unknown.
   std::array<std::vector<double>, kLandmarkCount> x_px, y_px;
@@ -40,6 +56,7 @@ struct LandmarkTrack {
 
   size_t size() const { return time_s.size(); }
   bool has_board() const { return !board_tip_y_m.empty(); }
+  bool lost(size_t k) const { return !pose.empty() && pose[k] == PoseStatus::kLost; }
 };
 
 /// Reads and validates a landmark CSV; throws divelab::Error naming file, line

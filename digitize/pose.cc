@@ -40,7 +40,7 @@ TfliteModel LoadPoseModel(const PoseOptions& options) {
   options.Check();  // before the file: a bad model name is a config error, not a missing file
   const std::filesystem::path path = PoseModelPath(options);
   if (!std::filesystem::exists(path)) {
-    throw Error(
+    throw ModelError(
         fmt::format("the BlazePose {} model is missing: {} does not exist", options.model,
                     path.string()),
         {.file = path.string(), .key = "digitize.pose.model"},
@@ -52,7 +52,7 @@ TfliteModel LoadPoseModel(const PoseOptions& options) {
   if (in != std::vector<int>{1, 256, 256, 3} || model.outputs().size() != 3 ||
       model.outputs()[0].shape != std::vector<int>{1, kModelLandmarks * 5} ||
       model.outputs()[2].shape != std::vector<int>{1, 64, 64, kModelLandmarks})
-    throw Error(fmt::format("{} is not a BlazePose landmark model (input [{}])", path.string(),
+    throw ModelError(fmt::format("{} is not a BlazePose landmark model (input [{}])", path.string(),
                             fmt::format("{}", fmt::join(in, ","))),
                 {.file = path.string()},
                 "use pose_landmark_lite/full/heavy.tflite from @mediapipe/pose");

@@ -3,6 +3,9 @@ add_library(divelab_kinematics
   estimation.cc
   flight.cc
   kinematics.cc
+  landmark_quality.cc
+  outputs.cc
+  rotation.cc
   phases.cc
   segment_model.cc
   smoothing.cc

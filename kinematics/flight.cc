@@ -11,14 +11,31 @@
 namespace divelab::kinematics {
 
 void FlightOptions::Check() const {
-  if (min_frames < 3) {
-    throw Error(fmt::format("must be >= 3, got {}", min_frames), {.key = "flight.min_frames"});
+  if (min_frames < 3 || min_frames > 10000) {
+    throw Error(fmt::format("must be in [3, 10000], got {}", min_frames),
+                {.key = "flight.min_frames"});
   }
   if (skip_frames < 0 || skip_frames > 20) {
     throw Error(fmt::format("must be in [0, 20], got {}", skip_frames),
                 {.key = "flight.skip_frames"});
   }
+  if (!(min_cg_confidence >= 0 && min_cg_confidence <= 1)) {
+    throw Error(fmt::format("must be in [0, 1], got {}", min_cg_confidence),
+                {.key = "flight.min_cg_confidence"});
+  }
+  if (!(robust_cutoff_sd == 0 || (robust_cutoff_sd >= 2 && robust_cutoff_sd <= 20))) {
+    throw Error(fmt::format("must be 0 (plain least squares) or in [2, 20], got {}",
+                            robust_cutoff_sd),
+                {.key = "flight.robust_cutoff_sd"});
+  }
 }
+
+double FlightFit::CgY(double t) const {
+  const double tau = t - takeoff_time_s;
+  return y0_m + vy0_m_per_s * tau - 0.5 * kGravity_m_per_s2 * tau * tau;
+}
+
+double FlightFit::CgX(double t) const { return x0_m + vx0_m_per_s * (t - takeoff_time_s); }
 
 double InterpolateAt(const std::vector<double>& t, const std::vector<double>& v, double x) {
   if (x <= t.front()) return v.front();
@@ -29,44 +46,132 @@ double InterpolateAt(const std::vector<double>& t, const std::vector<double>& v,
   return v[k - 1] + u * (v[k] - v[k - 1]);
 }
 
-FlightFit FitFlight(const FlightOptions& options, const std::vector<double>& t,
-                    const std::vector<double>& cg_x, const std::vector<double>& cg_y,
-                    int takeoff_index, double t0, int last_index,
-                    const std::vector<double>& smoothed_y, const std::vector<double>& smoothed_vy) {
+namespace {
+
+double MedianOf(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m), v.end());
+  return v[m];
+}
+
+}  // namespace
+
+FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeoff_index, double t0,
+                    int last_index) {
   options.Check();
+  const auto& t = *d.time_s;
+  const auto& cx = *d.cg_x_m;
+  const auto& cy = *d.cg_y_m;
   FlightFit fit;
   fit.takeoff_time_s = t0;
   fit.first_index = takeoff_index + 1 + options.skip_frames;
   fit.last_index = last_index;
   std::vector<int> use;
+  std::vector<double> confidence;
   for (int k = fit.first_index; k <= last_index && k < static_cast<int>(t.size()); ++k) {
-    if (std::isfinite(cg_y[k]) && std::isfinite(cg_x[k])) use.push_back(k);
+    ++fit.candidate_samples;
+    const double c = d.cg_confidence != nullptr ? (*d.cg_confidence)[static_cast<size_t>(k)] : 1.0;
+    if (std::isfinite(cy[static_cast<size_t>(k)]) && std::isfinite(cx[static_cast<size_t>(k)]) &&
+        c >= options.min_cg_confidence && c > 0) {
+      use.push_back(k);
+      confidence.push_back(c);
+    } else {
+      ++fit.skipped_samples;
+    }
   }
   fit.samples = static_cast<int>(use.size());
-  fit.criterion_y_m = InterpolateAt(t, smoothed_y, t0);
-  fit.criterion_vy_m_per_s = InterpolateAt(t, smoothed_vy, t0);
+  fit.criterion_y_m = InterpolateAt(t, *d.smoothed_y_m, t0);
+  fit.criterion_vy_m_per_s = InterpolateAt(t, *d.smoothed_vy_m_per_s, t0);
   fit.criterion_height_m = fit.criterion_y_m + fit.criterion_vy_m_per_s * fit.criterion_vy_m_per_s /
                                                    (2 * kGravity_m_per_s2);
   if (fit.samples < options.min_frames) return fit;
 
   const double g = kGravity_m_per_s2;
-  Eigen::MatrixXd a(fit.samples, 2);
-  Eigen::VectorXd by(fit.samples), bx(fit.samples);
-  for (int i = 0; i < fit.samples; ++i) {
-    const double tau = t[use[i]] - t0;
+  const Eigen::Index m = fit.samples;
+  Eigen::MatrixXd a(m, 2);
+  Eigen::VectorXd by(m), bx(m), w0(m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const size_t k = static_cast<size_t>(use[static_cast<size_t>(i)]);
+    const double tau = t[k] - t0;
     a(i, 0) = 1.0;
     a(i, 1) = tau;
-    by(i) = cg_y[use[i]] + 0.5 * g * tau * tau;
-    bx(i) = cg_x[use[i]];
+    by(i) = cy[k] + 0.5 * g * tau * tau;
+    bx(i) = cx[k];
+    w0(i) = confidence[static_cast<size_t>(i)];
   }
-  const auto qr = a.colPivHouseholderQr();
-  const Eigen::Vector2d py = qr.solve(by);
-  const Eigen::Vector2d px = qr.solve(bx);
+  Eigen::VectorXd w = w0;
+  Eigen::Vector2d py, px;
+  auto solve = [&] {
+    const Eigen::VectorXd sw = w.cwiseSqrt();
+    const Eigen::MatrixXd aw = sw.asDiagonal() * a;
+    const auto qr = aw.colPivHouseholderQr();
+    py = qr.solve(sw.asDiagonal() * by);
+    px = qr.solve(sw.asDiagonal() * bx);
+  };
+  solve();
+  if (options.robust_cutoff_sd > 0) {
+    // Tukey's biweight by iteratively reweighted least squares: a pose model's
+    // misread frames (a limb thrown across the body) move the CG by decimetres
+    // and would otherwise pull the parabola.
+    for (int iteration = 0; iteration < 10; ++iteration) {
+      std::vector<double> r(static_cast<size_t>(m));
+      for (Eigen::Index i = 0; i < m; ++i) {
+        r[static_cast<size_t>(i)] = std::hypot(a.row(i).dot(py) - by(i), a.row(i).dot(px) - bx(i));
+      }
+      // The scale has a floor of 3 mm: a noise-free track must not reject
+      // samples for residuals of a micrometre.
+      const double scale = std::max(1.4826 * MedianOf(r), 0.003);
+      const double c = options.robust_cutoff_sd * scale;
+      Eigen::VectorXd next(m);
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const double u = r[static_cast<size_t>(i)] / c;
+        next(i) = u >= 1 ? 0.0 : w0(i) * (1 - u * u) * (1 - u * u);
+      }
+      if ((next.array() > 0).count() < options.min_frames) break;
+      const bool same = (next - w).cwiseAbs().maxCoeff() < 1e-6;
+      w = next;
+      solve();
+      if (same) break;
+    }
+    fit.rejected_samples = static_cast<int>((w.array() == 0).count());
+  }
+  fit.samples -= fit.rejected_samples;
   fit.y0_m = py(0);
   fit.vy0_m_per_s = py(1);
   fit.x0_m = px(0);
   fit.vx0_m_per_s = px(1);
-  fit.rms_residual_m = std::sqrt((a * py - by).squaredNorm() / fit.samples);
+
+  // Uncertainty: the weighted least-squares covariance sigma^2 (A' W A)^-1,
+  // sigma^2 from the weighted residuals with two parameters spent.
+  const Eigen::MatrixXd ata = a.transpose() * w.asDiagonal() * a;
+  const Eigen::Matrix2d cov = ata.inverse();
+  double wy = 0, wx = 0, wsum = 0, wrss = 0;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const double ry = a.row(i).dot(py) - by(i), rx = a.row(i).dot(px) - bx(i);
+    wy += w(i) * ry * ry;
+    wx += w(i) * rx * rx;
+    wsum += w(i);
+    if (w(i) > 0) wrss += ry * ry;
+  }
+  const double dof = std::max(1.0, static_cast<double>(fit.samples) - 2.0);
+  // Residual variances per unit weight (the weights are relative).
+  const double s2y = wy / wsum * static_cast<double>(fit.samples) / dof;
+  const double s2x = wx / wsum * static_cast<double>(fit.samples) / dof;
+  const double scale = wsum / std::max(1, fit.samples);  // mean weight
+  fit.rms_residual_m = std::sqrt(wrss / std::max(1, fit.samples));
+  fit.y0_sd_m = std::sqrt(s2y * scale * cov(0, 0));
+  const double vy_fit_var = s2y * scale * cov(1, 1);
+  // The take-off time is known to a frame: velocity at t0 moves by g dt.
+  const double dt = t.size() > 1 ? (t.back() - t.front()) / static_cast<double>(t.size() - 1) : 0;
+  const double t0_sd = dt / std::sqrt(12.0);
+  fit.vy0_sd_m_per_s = std::sqrt(vy_fit_var + g * g * t0_sd * t0_sd);
+  fit.x0_sd_m = std::sqrt(s2x * scale * cov(0, 0));
+  fit.vx0_sd_m_per_s = std::sqrt(s2x * scale * cov(1, 1));
+  const double q = fit.vy0_m_per_s / g;
+  fit.apex_height_sd_m = std::sqrt(std::max(
+      0.0, s2y * scale * (cov(0, 0) + q * q * cov(1, 1) + 2 * q * cov(0, 1))));
+
   fit.apex_time_s = t0 + fit.vy0_m_per_s / g;
   fit.apex_height_m = fit.y0_m + fit.vy0_m_per_s * fit.vy0_m_per_s / (2 * g);
   if (fit.vy0_m_per_s < 0) {  // already falling at take-off: the apex is the take-off point

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
@@ -27,13 +28,13 @@ void AthleteOptions::Check() const {
   }
 }
 
-void InputOptions::Check() const {
-  if (!(min_confidence >= 0 && min_confidence < 1)) {
-    throw Error(fmt::format("must be in [0, 1), got {}", min_confidence),
-                {.key = "input.min_confidence"});
-  }
-  if (!(max_gap_s >= 0 && max_gap_s <= 1)) {
-    throw Error(fmt::format("must be in [0, 1] s, got {}", max_gap_s), {.key = "input.max_gap_s"});
+void EntryOptions::Check() const {
+  if (!std::isnan(board_height_above_water_m) &&
+      !(board_height_above_water_m >= 0.2 && board_height_above_water_m <= 10.5)) {
+    throw Error(fmt::format("must be in [0.2, 10.5] m (springboards are 1 or 3 m; platforms up "
+                            "to 10 m), got {}",
+                            board_height_above_water_m),
+                {.key = "board.height_above_water_m"});
   }
 }
 
@@ -45,6 +46,8 @@ void KinematicsOptions::Check() const {
   phases.Check();
   flight.Check();
   estimation.Check();
+  rotation.Check();
+  entry.Check();
 }
 
 KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
@@ -70,6 +73,21 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   const ConfigSection input = root.Section("input");
   o.input.min_confidence = input.GetDouble("min_confidence", o.input.min_confidence);
   o.input.max_gap_s = input.GetDouble("max_gap_s", o.input.max_gap_s);
+  const std::string near = input.GetEnum("near_side", "right", {"auto", "right", "left"});
+  o.input.near_side = near == "auto"    ? NearSide::kAuto
+                      : near == "right" ? NearSide::kRight
+                                        : NearSide::kLeft;
+  o.input.far_side = input.GetEnum("far_side", "substitute", {"substitute", "error"}) == "error"
+                         ? FarSidePolicy::kError
+                         : FarSidePolicy::kSubstitute;
+  o.input.reject_outliers = input.GetBool("reject_outliers", o.input.reject_outliers);
+  o.input.max_segment_stretch =
+      input.GetDouble("max_segment_stretch", o.input.max_segment_stretch);
+  o.input.min_segment_fraction =
+      input.GetDouble("min_segment_fraction", o.input.min_segment_fraction);
+  o.input.max_jump_m = input.GetDouble("max_jump_m", o.input.max_jump_m);
+  o.input.min_landmarks_for_pose =
+      input.GetInt("min_landmarks_for_pose", o.input.min_landmarks_for_pose);
 
   const ConfigSection smoothing = root.Section("smoothing");
   o.smoothing.method = smoothing.GetEnum("method", "spline", {"spline", "butterworth"}) == "spline"
@@ -108,10 +126,27 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   o.phases.takeoff_acceleration_tolerance_m_per_s2 = phases.GetDouble(
       "takeoff_acceleration_tolerance_m_per_s2", o.phases.takeoff_acceleration_tolerance_m_per_s2);
   o.phases.min_contact_frames = phases.GetInt("min_contact_frames", o.phases.min_contact_frames);
+  o.phases.min_board_depression_m =
+      phases.GetDouble("min_board_depression_m", o.phases.min_board_depression_m);
+  o.phases.board_rest_tolerance_m =
+      phases.GetDouble("board_rest_tolerance_m", o.phases.board_rest_tolerance_m);
+  o.phases.board_takeoff_lift_m =
+      phases.GetDouble("board_takeoff_lift_m", o.phases.board_takeoff_lift_m);
+  o.phases.max_toe_beyond_tip_m =
+      phases.GetDouble("max_toe_beyond_tip_m", o.phases.max_toe_beyond_tip_m);
+  o.phases.max_board_depression_m =
+      phases.GetDouble("max_board_depression_m", o.phases.max_board_depression_m);
+  const std::string approach =
+      phases.GetEnum("approach", "auto", {"auto", "hurdle", "standing"});
+  o.phases.approach = approach == "hurdle"     ? Approach::kHurdle
+                      : approach == "standing" ? Approach::kStanding
+                                               : Approach::kAuto;
 
   const ConfigSection flight = root.Section("flight");
   o.flight.min_frames = flight.GetInt("min_frames", o.flight.min_frames);
   o.flight.skip_frames = flight.GetInt("skip_frames", o.flight.skip_frames);
+  o.flight.min_cg_confidence = flight.GetDouble("min_cg_confidence", o.flight.min_cg_confidence);
+  o.flight.robust_cutoff_sd = flight.GetDouble("robust_cutoff_sd", o.flight.robust_cutoff_sd);
 
   const ConfigSection est = root.Section("estimation");
   o.estimation.segment_masses = est.GetBool("segment_masses", o.estimation.segment_masses);
@@ -122,6 +157,20 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
       est.GetBool("apply_segment_masses", o.estimation.apply_segment_masses);
   o.estimation.board = est.GetBool("board", o.estimation.board);
   o.estimation.board_edge_frames = est.GetInt("board_edge_frames", o.estimation.board_edge_frames);
+
+  o.rotation.inertia =
+      root.Section("rotation").GetEnum("inertia", "table", {"table", "rods"}) == "rods"
+          ? InertiaModel::kRods
+          : InertiaModel::kTable;
+  // The board section belongs to the simulator; the kinematics needs only the
+  // height above the water (one key, one reader: the pipeline's).
+  const ConfigSection board = root.Section("board");
+  if (board.Has("height_above_water_m")) {
+    o.entry.board_height_above_water_m = board.GetDouble("height_above_water_m", 1.0);
+  }
+  const ConfigSection dive = root.Section("dive");
+  const std::string code = dive.GetString("code", "");
+  if (!code.empty()) o.dive = ParseDiveCode(code, dive.Path("code"));
   o.Check();
   return o;
 }
@@ -164,71 +213,243 @@ std::vector<std::vector<double>> MovementPatternsFromSegments(
   return patterns;
 }
 
+
 namespace {
 
-// Samples below the confidence threshold are missing; runs of missing samples
-// longer than max_gap_s cannot be bridged honestly and are an error.
-std::vector<double> Weights(const KinematicsOptions& o, const LandmarkTrack& track, int l) {
-  const size_t n = track.size();
-  std::vector<double> w(n, 0.0);
-  for (size_t k = 0; k < n; ++k) {
-    const double c = track.confidence[l][k];
-    if (std::isfinite(track.x_m[l][k]) && c >= o.input.min_confidence) w[k] = std::max(c, 1e-3);
-  }
-  const std::string name(LandmarkName(static_cast<Landmark>(l)));
+// Smooths one coordinate piecewise: lost runs longer than max_gap_s split the
+// recording into pieces smoothed on their own (a spline bridging half a second
+// of somersault would invent the motion); samples outside every piece, or in
+// a piece too short to smooth, are NaN.
+SmoothedSignal SmoothPieces(const SmoothingOptions& smoothing, const std::vector<double>& t,
+                            const std::vector<double>& y, const std::vector<double>& w,
+                            const std::vector<uint8_t>& lost, double max_gap_s) {
+  const size_t n = t.size();
+  SmoothedSignal out;
+  out.position.assign(n, kNaN);
+  out.velocity.assign(n, kNaN);
+  out.acceleration.assign(n, kNaN);
+  // Pieces: maximal runs between lost runs that are too long to bridge.
+  std::vector<std::pair<size_t, size_t>> pieces;
+  size_t start = 0;
   size_t k = 0;
   while (k < n) {
-    if (w[k] > 0) {
+    if (!lost[k]) {
       ++k;
       continue;
     }
     size_t j = k;
-    while (j < n && w[j] == 0) ++j;
-    const double from = k == 0 ? track.time_s[0] : track.time_s[k - 1];
-    const double to = j == n ? track.time_s[n - 1] : track.time_s[j];
-    const double span = to - from;
-    if (k == 0 && j == n) {
-      throw Error(fmt::format("landmark {} is never present", name), {.file = track.source},
-                  "every landmark must be digitised in most frames");
-    }
-    if (span > o.input.max_gap_s + 1e-9) {
-      throw Error(fmt::format("landmark {} is missing for {:.3f} s (frames {} to {}), more than "
-                              "input.max_gap_s = {} s",
-                              name, span, track.frame[k], track.frame[j - 1], o.input.max_gap_s),
-                  {.file = track.source, .frame = track.frame[k]},
-                  "digitise the missing frames, trim the recording, or raise input.max_gap_s");
+    while (j < n && lost[j]) ++j;
+    const double from = k == 0 ? t[0] : t[k - 1];
+    const double to = j == n ? t[n - 1] : t[j];
+    if (to - from > max_gap_s + 1e-9 || k == 0 || j == n) {
+      if (k > start) pieces.emplace_back(start, k);
+      start = j;
     }
     k = j;
   }
-  return w;
+  if (start < n) pieces.emplace_back(start, n);
+  bool first = true;
+  for (const auto& [a, b] : pieces) {
+    std::vector<double> pt(t.begin() + static_cast<long>(a), t.begin() + static_cast<long>(b));
+    std::vector<double> py(b - a), pw(b - a);
+    int positive = 0;
+    for (size_t i = a; i < b; ++i) {
+      const bool use = w[i] > 0 && std::isfinite(y[i]);
+      py[i - a] = use ? y[i] : 0.0;
+      pw[i - a] = use ? w[i] : 0.0;
+      positive += use;
+    }
+    if (positive < 6 || pt.size() < 6) continue;
+    const SmoothedSignal s = Smooth(smoothing, pt, py, pw);
+    for (size_t i = a; i < b; ++i) {
+      out.position[i] = s.position[i - a];
+      out.velocity[i] = s.velocity[i - a];
+      out.acceleration[i] = s.acceleration[i - a];
+    }
+    // The cut-off of the longest piece (the first one holds the approach and contact).
+    if (first) {
+      out.cutoff_hz = s.cutoff_hz;
+      out.lambda_s5 = s.lambda_s5;
+      first = false;
+    }
+  }
+  if (first) {
+    throw Error("too few samples to smooth", {}, "the landmark is present in fewer than 6 frames");
+  }
+  return out;
+}
+
+std::string ClassifyAerial(const AerialPosition& a) {
+  if (a.samples == 0) return "unclear";
+  if (a.min_knee_deg < 100 && a.min_hip_deg < 110) return "tuck";
+  if (a.min_hip_deg < 125 && a.knee_at_min_hip_deg >= 150) return "pike";
+  if (a.min_hip_deg >= 155 && a.min_knee_deg >= 155) return "straight";
+  return "unclear";
+}
+
+double TrunkAngleDeg(const Kinematics& k, size_t i) {
+  const double sx = 0.5 * (k.landmark_x_m[Index(Landmark::kShoulderR)][i] +
+                           k.landmark_x_m[Index(Landmark::kShoulderL)][i]);
+  const double sy = 0.5 * (k.landmark_y_m[Index(Landmark::kShoulderR)][i] +
+                           k.landmark_y_m[Index(Landmark::kShoulderL)][i]);
+  return std::atan2(sx - k.landmark_x_m[Index(Landmark::kHipR)][i],
+                    sy - k.landmark_y_m[Index(Landmark::kHipR)][i]) *
+         180.0 / std::numbers::pi;
+}
+
+// Water contact: the first landmark to cross the water level, measured where
+// the body is seen going in; otherwise the last seen pose carried along the
+// fitted parabola, turning at its last somersault rate.
+void FindEntry(const KinematicsOptions& o, Kinematics& out) {
+  const double water = -o.entry.board_height_above_water_m;
+  const int n = static_cast<int>(out.time_s.size());
+  const auto& t = out.time_s;
+  const FlightFit& f = out.flight;
+  auto lowest = [&](int k, int* which) {
+    double low = kNaN;
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const double y = out.landmark_y_m[l][static_cast<size_t>(k)];
+      if (std::isfinite(y) && !(y >= low)) {
+        low = y;
+        *which = l;
+      }
+    }
+    return low;
+  };
+  const int from = out.phases.takeoff.index + 1;
+  int last_seen = -1;
+  for (int k = from; k <= out.phases.flight_end.index && k < n; ++k) {
+    if (out.pose_lost[static_cast<size_t>(k)]) continue;
+    int which = -1;
+    const double low = lowest(k, &which);
+    if (!std::isfinite(low)) continue;
+    if (low <= water && t[static_cast<size_t>(k)] > f.apex_time_s) {
+      if (last_seen == k - 1) {
+        const double y0 = out.landmark_y_m[which][static_cast<size_t>(k - 1)];
+        const double y1 = out.landmark_y_m[which][static_cast<size_t>(k)];
+        const double u = y0 != y1 ? std::clamp((y0 - water) / (y0 - y1), 0.0, 1.0) : 1.0;
+        const auto ku = static_cast<size_t>(k);
+        out.entry.valid = true;
+        out.entry.predicted = false;
+        out.entry.time_s = t[ku - 1] + u * (t[ku] - t[ku - 1]);
+        out.entry.distance_m = out.landmark_x_m[which][ku - 1] +
+                               u * (out.landmark_x_m[which][ku] - out.landmark_x_m[which][ku - 1]);
+        out.entry.point = std::string(LandmarkName(static_cast<Landmark>(which)));
+      }
+      break;
+    }
+    last_seen = k;
+  }
+  if (!out.entry.valid && last_seen > from + 2) {
+    const auto kl = static_cast<size_t>(last_seen);
+    const double wrapped = std::remainder(TrunkAngleDeg(out, kl) - TrunkAngleDeg(out, kl - 3), 360.0);
+    const double omega = wrapped / (t[kl] - t[kl - 3]) * std::numbers::pi / 180.0;
+    std::array<Eigen::Vector2d, kLandmarkCount> offset;
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      offset[l] = {out.landmark_x_m[l][kl] - out.cg_x_m[kl], out.landmark_y_m[l][kl] - out.cg_y.y_m[kl]};
+    }
+    for (double time = t[kl]; time < t[kl] + 3.0; time += 0.001) {
+      const double a = omega * (time - t[kl]);
+      const double c = std::cos(a), s = std::sin(a);
+      double low = 1e9, low_x = 0;
+      int which = 0;
+      for (int l = 0; l < kLandmarkCount; ++l) {
+        if (!offset[l].allFinite()) continue;
+        // Clockwise by a: (x, y) -> (x c + y s, -x s + y c).
+        const double ox = offset[l].x() * c + offset[l].y() * s;
+        const double oy = -offset[l].x() * s + offset[l].y() * c;
+        if (f.CgY(time) + oy < low) {
+          low = f.CgY(time) + oy;
+          low_x = f.CgX(time) + ox;
+          which = l;
+        }
+      }
+      if (low <= water && time > f.apex_time_s) {
+        out.entry.valid = true;
+        out.entry.predicted = true;
+        out.entry.time_s = time;
+        out.entry.distance_m = low_x;
+        out.entry.point = std::string(LandmarkName(static_cast<Landmark>(which)));
+        break;
+      }
+    }
+  }
+  if (!out.entry.valid) {
+    out.warnings.push_back("no entry found: the flight was not seen long enough to predict it");
+    return;
+  }
+  out.entry.cg_vx_m_per_s = f.vx0_m_per_s;
+  out.entry.cg_vy_m_per_s = f.vy0_m_per_s - kGravity_m_per_s2 * (out.entry.time_s - f.takeoff_time_s);
+  Event e;
+  e.time_s = out.entry.time_s;
+  e.observed = !out.entry.predicted;
+  e.index = -1;
+  for (int k = 0; k < n; ++k) {
+    if (t[static_cast<size_t>(k)] >= e.time_s - 1e-12) {
+      e.index = k;
+      e.frame = out.frame[static_cast<size_t>(k)];
+      break;
+    }
+  }
+  out.phases.entry = e;
+  out.phases.entry_predicted = out.entry.predicted;
+  if (out.entry.predicted) {
+    out.warnings.push_back(fmt::format(
+        "the entry is predicted, not seen: {} reaches the water at {:.3f} s, {:.2f} m from the "
+        "tip (the body was last seen at {:.3f} s)",
+        out.entry.point, out.entry.time_s, out.entry.distance_m,
+        out.time_s[static_cast<size_t>(last_seen)]));
+  }
 }
 
 }  // namespace
 
-Kinematics ComputeKinematics(const KinematicsOptions& o, const LandmarkTrack& track) {
-  o.Check();
+Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTrack& track) {
+  options.Check();
   const size_t n = track.size();
   if (n < kMinimumFrames) {
     throw Error(fmt::format("only {} frames; at least {} are needed", n, kMinimumFrames),
                 {.file = track.source});
   }
+  KinematicsOptions o = options;
+  if (o.dive && o.phases.approach == Approach::kAuto) {
+    // Back and inward dives start from a standing press; forward and reverse
+    // dives may be either, so the recording decides.
+    if (o.dive->standing_takeoff()) o.phases.approach = Approach::kStanding;
+  }
   Kinematics out;
   out.source = track.source;
   out.time_s = track.time_s;
   out.frame = track.frame;
+  out.dive = o.dive;
 
   const SegmentParameters params = LoadSegmentParameters(o.anthropometrics.table, o.athlete.sex);
   out.anthropometric_table = params.source_file;
   SegmentModel model(params, o.anthropometrics.hand_knuckle_fraction, o.athlete.body_mass_kg);
 
+  PreparedLandmarks prepared;
+  try {
+    prepared = PrepareLandmarks(o.input, track);
+  } catch (Error& e) {
+    if (e.context().file.empty()) e.WithFile(track.source);
+    throw;
+  }
+  for (const auto& w : prepared.warnings) out.warnings.push_back(w);
+  out.substituted_samples = prepared.substituted_samples;
+  out.outlier_samples = prepared.outlier_samples;
+  out.lost_frames = prepared.lost_frames;
+  out.pose_lost = prepared.lost;
+  out.near_right = prepared.near_right;
+
   // Smooth every landmark coordinate; all centres of mass are linear in them.
-  std::array<std::vector<double>, kLandmarkCount> px, py, vx, vy, ax, ay, rx, ry;
+  std::array<std::vector<double>, kLandmarkCount> px, py, vx, vy, ax, ay;
   std::vector<double> cutoffs;
   for (int l = 0; l < kLandmarkCount; ++l) {
-    const std::vector<double> w = Weights(o, track, l);
     try {
-      const SmoothedSignal sx = Smooth(o.smoothing, track.time_s, track.x_m[l], w);
-      const SmoothedSignal sy = Smooth(o.smoothing, track.time_s, track.y_m[l], w);
+      const SmoothedSignal sx = SmoothPieces(o.smoothing, track.time_s, prepared.x_m[l],
+                                             prepared.weight[l], prepared.lost, o.input.max_gap_s);
+      const SmoothedSignal sy = SmoothPieces(o.smoothing, track.time_s, prepared.y_m[l],
+                                             prepared.weight[l], prepared.lost, o.input.max_gap_s);
       px[l] = sx.position;
       vx[l] = sx.velocity;
       ax[l] = sx.acceleration;
@@ -242,17 +463,13 @@ Kinematics ComputeKinematics(const KinematicsOptions& o, const LandmarkTrack& tr
       e.WithKey(std::string(LandmarkName(static_cast<Landmark>(l))));
       throw;
     }
-    rx[l].resize(n);
-    ry[l].resize(n);
-    for (size_t k = 0; k < n; ++k) {
-      rx[l][k] = w[k] > 0 ? track.x_m[l][k] : kNaN;
-      ry[l][k] = w[k] > 0 ? track.y_m[l][k] : kNaN;
-    }
   }
   std::sort(cutoffs.begin(), cutoffs.end());
   out.cutoff_min_hz = cutoffs.front();
   out.cutoff_max_hz = cutoffs.back();
   out.cutoff_median_hz = cutoffs[cutoffs.size() / 2];
+  out.landmark_x_m = px;
+  out.landmark_y_m = py;
 
   auto combine = [&](const LandmarkRow& weights,
                      const std::array<std::vector<double>, kLandmarkCount>& s) {
@@ -264,28 +481,78 @@ Kinematics ComputeKinematics(const KinematicsOptions& o, const LandmarkTrack& tr
     return v;
   };
 
+  // The measured landmarks, with the smoothed value inside short gaps (the
+  // spline bridges them) and a confidence per sample for the CG's.
+  std::array<std::vector<double>, kLandmarkCount> rx, ry, rc;
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    rx[l].assign(n, kNaN);
+    ry[l].assign(n, kNaN);
+    rc[l].assign(n, 0.0);
+    for (size_t k = 0; k < n; ++k) {
+      if (prepared.weight[l][k] > 0) {
+        rx[l][k] = prepared.x_m[l][k];
+        ry[l][k] = prepared.y_m[l][k];
+        // A sample from the other side is a stand-in, not a measurement.
+        rc[l][k] = std::min(1.0, prepared.weight[l][k]) * (prepared.substituted[l][k] ? 0.8 : 1.0);
+      } else if (!prepared.lost[k] && std::isfinite(px[l][k])) {
+        rx[l][k] = px[l][k];
+        ry[l][k] = py[l][k];
+        rc[l][k] = 0.5;
+      }
+    }
+  }
+
   // Board tip (smoothed over the whole recording, for the phases).
   std::vector<double> board_w;
   if (track.has_board()) {
     board_w.assign(n, 0.0);
-    for (size_t k = 0; k < n; ++k) board_w[k] = std::isfinite(track.board_tip_y_m[k]) ? 1.0 : 0.0;
-    out.board_tip_y_m = Smooth(o.smoothing, track.time_s, track.board_tip_y_m, board_w).position;
+    std::vector<double> board_y(n, 0.0);
+    int present = 0;
+    for (size_t k = 0; k < n; ++k) {
+      if (std::isfinite(track.board_tip_y_m[k])) {
+        board_w[k] = 1.0;
+        board_y[k] = track.board_tip_y_m[k];
+        ++present;
+      }
+    }
+    if (present >= 6) {
+      out.board_tip_y_m = Smooth(o.smoothing, track.time_s, board_y, board_w).position;
+    } else {
+      out.warnings.push_back("the board tip is tracked in fewer than 6 frames: not used");
+    }
   }
 
-  // Phases from the lower toe.
-  std::vector<double> toe(n);
+  // Phases.
+  const std::vector<double> table_cg_y = combine(model.cg_weights(), py);
+  const std::vector<double> table_cg_vy = combine(model.cg_weights(), vy);
+  const std::vector<double> table_cg_ay = combine(model.cg_weights(), ay);
+  PhaseInputs pin;
+  pin.time_s = out.time_s;
+  pin.frame = out.frame;
+  pin.toe_y_m.resize(n);
+  pin.toe_x_m.resize(n);
   for (size_t k = 0; k < n; ++k) {
-    toe[k] = std::min(py[Index(Landmark::kToeR)][k], py[Index(Landmark::kToeL)][k]);
+    const double r = py[Index(Landmark::kToeR)][k], l = py[Index(Landmark::kToeL)][k];
+    const bool right_lower = !(l < r);
+    pin.toe_y_m[k] = right_lower ? r : l;
+    pin.toe_x_m[k] = right_lower ? px[Index(Landmark::kToeR)][k] : px[Index(Landmark::kToeL)][k];
   }
+  if (!out.board_tip_y_m.empty()) {
+    pin.board_y_m = out.board_tip_y_m;
+    pin.board_raw_y_m = track.board_tip_y_m;
+  }
+  // The CG with the table's masses: the phases come before any estimate.
+  pin.cg_y_m = table_cg_y;
+  pin.cg_vy_m_per_s = table_cg_vy;
+  pin.cg_ay_m_per_s2 = table_cg_ay;
   try {
-    // The CG with the table's masses: the phases come before any estimate.
-    const std::vector<double> table_cg_ay = combine(model.cg_weights(), ay);
-    out.phases = DetectPhases(o.phases, out.time_s, out.frame, toe, out.board_tip_y_m, table_cg_ay);
+    out.phases = DetectPhases(o.phases, pin);
   } catch (Error& e) {
     e.WithFile(track.source);
     throw;
   }
   for (const auto& w : out.phases.warnings) out.warnings.push_back(w);
+  const int contact_start = out.phases.contact_start().index;
 
   // Segment masses from the flight phase.
   std::array<std::vector<double>, kBodySegmentCount> seg_raw_y, seg_raw_x;
@@ -293,10 +560,11 @@ Kinematics ComputeKinematics(const KinematicsOptions& o, const LandmarkTrack& tr
     seg_raw_y[b] = combine(model.body_segment_weights().row(b), ry);
     seg_raw_x[b] = combine(model.body_segment_weights().row(b), rx);
   }
+  const int flight_last_guess = out.phases.flight_end.index;
   if (o.estimation.segment_masses && out.phases.takeoff.observed) {
     out.segment_masses = EstimateSegmentMasses(
         o.estimation, model.body_segment_mass_kg(), out.time_s, seg_raw_y, seg_raw_x,
-        out.phases.takeoff.index + 1 + o.flight.skip_frames, out.phases.flight_end.index);
+        out.phases.takeoff.index + 1 + o.flight.skip_frames, flight_last_guess);
     if (!out.segment_masses.valid) {
       out.warnings.push_back("segment masses not estimated: " + out.segment_masses.message);
     } else if (o.estimation.apply_segment_masses) {
@@ -327,6 +595,16 @@ Kinematics ComputeKinematics(const KinematicsOptions& o, const LandmarkTrack& tr
   }
   out.raw_cg_x_m = combine(cgw, rx);
   out.raw_cg_y_m = combine(cgw, ry);
+  out.cg_confidence.assign(n, 0.0);
+  {
+    double total = 0;
+    for (int l = 0; l < kLandmarkCount; ++l) total += std::abs(cgw(l));
+    for (size_t k = 0; k < n; ++k) {
+      double c = 0;
+      for (int l = 0; l < kLandmarkCount; ++l) c += std::abs(cgw(l)) * rc[l][k];
+      out.cg_confidence[k] = std::isfinite(out.raw_cg_y_m[k]) ? c / total : 0.0;
+    }
+  }
 
   for (int p = 0; p < kMovementPatternCount; ++p) {
     out.movement_patterns[p] =
@@ -336,27 +614,50 @@ Kinematics ComputeKinematics(const KinematicsOptions& o, const LandmarkTrack& tr
   out.facing_sign = FacingSign(o.athlete.facing, px);
   out.angles = ComputeJointAngles(out.facing_sign, px, py);
 
+  // Flight: the fit, then the entry, then the fit again without the frames
+  // after the entry (the body goes under the water).
+  const FlightData flight_data{&out.time_s,      &out.raw_cg_x_m, &out.raw_cg_y_m,
+                               &out.cg_confidence, &out.cg_y.y_m, &out.cg_y.vy_m_per_s};
   if (out.phases.takeoff.observed) {
-    out.flight = FitFlight(o.flight, out.time_s, out.raw_cg_x_m, out.raw_cg_y_m,
-                           out.phases.takeoff.index, out.phases.takeoff.time_s,
-                           out.phases.flight_end.index, out.cg_y.y_m, out.cg_y.vy_m_per_s);
+    out.flight = FitFlight(o.flight, flight_data, out.phases.takeoff.index,
+                           out.phases.takeoff.time_s, out.phases.flight_end.index);
+    if (out.flight.valid && !std::isnan(o.entry.board_height_above_water_m)) {
+      FindEntry(o, out);
+      if (out.entry.valid && !out.entry.predicted && out.phases.entry.index > 0) {
+        out.flight = FitFlight(o.flight, flight_data, out.phases.takeoff.index,
+                               out.phases.takeoff.time_s, out.phases.entry.index - 1);
+      }
+    }
     if (!out.flight.valid) {
-      out.warnings.push_back(
-          fmt::format("flight too short to fit: {} samples", out.flight.samples));
+      out.warnings.push_back(fmt::format(
+          "flight too short to fit: {} usable samples of {} (the pose was lost or uncertain in "
+          "{})",
+          out.flight.samples, out.flight.candidate_samples, out.flight.skipped_samples));
+    } else if (out.flight.skipped_samples + out.flight.rejected_samples > 0) {
+      out.warnings.push_back(fmt::format(
+          "the flight fit uses {} of {} flight frames ({} without a confident pose, {} rejected "
+          "as outliers)",
+          out.flight.samples, out.flight.candidate_samples, out.flight.skipped_samples,
+          out.flight.rejected_samples));
     }
   } else {
     out.warnings.push_back("no take-off in the recording: no flight fit");
   }
+  const int flight_to = out.entry.valid && !out.entry.predicted && out.phases.entry.index > 0
+                            ? out.phases.entry.index - 1
+                            : out.phases.flight_end.index;
 
   // A sanity check that the CG falls freely where the diver is airborne.
   if (out.flight.valid) {
     double mean = 0;
     int m = 0;
-    for (int k = out.flight.first_index; k <= out.flight.last_index; ++k, ++m) {
-      mean += out.cg_y.ay_m_per_s2[k];
+    for (int k = out.flight.first_index; k <= flight_to; ++k) {
+      if (!std::isfinite(out.cg_y.ay_m_per_s2[static_cast<size_t>(k)])) continue;
+      mean += out.cg_y.ay_m_per_s2[static_cast<size_t>(k)];
+      ++m;
     }
     mean /= std::max(m, 1);
-    if (std::abs(mean + kGravity_m_per_s2) > 2.0) {
+    if (m > 0 && std::abs(mean + kGravity_m_per_s2) > 2.0) {
       out.warnings.push_back(fmt::format(
           "mean CG acceleration in flight is {:.2f} m/s^2, far from -9.81: check the scale "
           "(metres), the sampling times and athlete.body_mass_kg / the anthropometric table",
@@ -364,20 +665,67 @@ Kinematics ComputeKinematics(const KinematicsOptions& o, const LandmarkTrack& tr
     }
   }
 
+  // Rotation and the position in the air.
+  if (out.phases.takeoff.observed) {
+    out.rotation = ComputeRotation(o.rotation, model, params, out.time_s, px, py, vx, vy,
+                                   out.phases.takeoff.index + 1 + o.flight.skip_frames, flight_to);
+    AerialPosition& a = out.aerial;
+    const auto& names = out.angles.names;
+    auto column = [&](const std::string& name) -> const std::vector<double>& {
+      return out.angles.values[static_cast<size_t>(
+          std::find(names.begin(), names.end(), name) - names.begin())];
+    };
+    const auto &hip_r = column("hip_r_deg"), &hip_l = column("hip_l_deg");
+    const auto &knee_r = column("knee_r_deg"), &knee_l = column("knee_l_deg");
+    a.min_hip_deg = a.min_knee_deg = 1e9;
+    // From 0.1 s after take-off (the body is still opening from the reach)
+    // to the end of the flight.
+    for (int k = out.phases.takeoff.index + 1; k <= flight_to; ++k) {
+      const auto ku = static_cast<size_t>(k);
+      if (out.time_s[ku] < out.phases.takeoff.time_s + 0.1 || out.pose_lost[ku]) continue;
+      const double hip = 0.5 * (hip_r[ku] + hip_l[ku]), knee = 0.5 * (knee_r[ku] + knee_l[ku]);
+      if (!std::isfinite(hip) || !std::isfinite(knee)) continue;
+      ++a.samples;
+      if (hip < a.min_hip_deg) {
+        a.min_hip_deg = hip;
+        a.knee_at_min_hip_deg = knee;
+      }
+      a.min_knee_deg = std::min(a.min_knee_deg, knee);
+    }
+    if (a.samples == 0) a.min_hip_deg = a.min_knee_deg = a.knee_at_min_hip_deg = kNaN;
+    a.name = ClassifyAerial(a);
+    if (out.entry.valid) {
+      // The somersault angle at the entry: measured, or carried on at the last rate.
+      int last = -1;
+      for (int k = 0; k < static_cast<int>(n) && out.time_s[static_cast<size_t>(k)] <= out.entry.time_s; ++k) {
+        if (std::isfinite(out.rotation.somersault_deg[static_cast<size_t>(k)])) last = k;
+      }
+      if (last >= 0) {
+        const auto lu = static_cast<size_t>(last);
+        const double rate = out.rotation.somersault_rate_deg_per_s[lu];
+        out.entry.body_angle_deg = out.rotation.somersault_deg[lu] +
+                                   (std::isfinite(rate) ? rate : 0.0) * (out.entry.time_s - out.time_s[lu]);
+      }
+    }
+  }
+
   // Board stiffness and effective mass from the contact phase.
-  if (o.estimation.board && track.has_board() && out.phases.touchdown.observed &&
-      out.phases.takeoff.observed) {
-    const int td = out.phases.touchdown.index, to = out.phases.takeoff.index;
+  if (o.estimation.board && track.has_board() && !out.board_tip_y_m.empty() &&
+      out.phases.contact_start().observed && out.phases.takeoff.observed) {
+    const int td = contact_start, to = out.phases.takeoff.index;
     std::vector<double> t(out.time_s.begin() + td, out.time_s.begin() + to + 1);
-    std::vector<double> yb(track.board_tip_y_m.begin() + td, track.board_tip_y_m.begin() + to + 1);
-    std::vector<double> wb(board_w.begin() + td, board_w.begin() + to + 1);
+    std::vector<double> yb(to - td + 1), wb(board_w.begin() + td, board_w.begin() + to + 1);
+    for (int k = td; k <= to; ++k) {
+      const double v = track.board_tip_y_m[static_cast<size_t>(k)];
+      yb[static_cast<size_t>(k - td)] = std::isfinite(v) ? v : 0.0;
+    }
     if (t.size() >= 8) {
       // Smoothed over the contact only: the board's velocity jumps at touchdown.
       const SmoothedSignal sb = Smooth(o.smoothing, t, yb, wb);
       std::vector<double> board_y(n, kNaN), board_ay(n, kNaN);
       for (size_t i = 0; i < t.size(); ++i) {
-        board_y[td + i] = sb.position[i];
-        board_ay[td + i] = sb.acceleration[i];
+        board_y[static_cast<size_t>(td) + i] = sb.position[i];
+        board_ay[static_cast<size_t>(td) + i] = sb.acceleration[i];
       }
       std::array<std::vector<double>, kBodySegmentCount> seg_ay;
       for (int b = 0; b < kBodySegmentCount; ++b) seg_ay[b] = out.segments[b].ay_m_per_s2;
@@ -390,158 +738,6 @@ Kinematics ComputeKinematics(const KinematicsOptions& o, const LandmarkTrack& tr
     if (!out.board.valid) out.warnings.push_back("board not estimated: " + out.board.message);
   }
   return out;
-}
-
-namespace {
-
-Json EventJson(const Event& e) {
-  return Json{{"time_s", e.time_s}, {"frame", e.frame}, {"observed", e.observed}};
-}
-
-std::string Dump(const Json& j) { return j.dump(2) + "\n"; }
-
-}  // namespace
-
-void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& r,
-                            const std::string& effective_config_yaml) {
-  const size_t n = r.time_s.size();
-  // kinematics.csv
-  std::vector<std::string> header = {"frame", "time_s", "phase"};
-  for (int b = 0; b < kBodySegmentCount; ++b) {
-    const std::string s(BodySegmentName(static_cast<BodySegment>(b)));
-    header.push_back(s + "_y_m");
-    header.push_back(s + "_vy_m_per_s");
-    header.push_back(s + "_ay_m_per_s2");
-  }
-  for (const char* c : {"cg_x_m", "cg_y_m", "cg_vx_m_per_s", "cg_vy_m_per_s", "cg_ax_m_per_s2",
-                        "cg_ay_m_per_s2", "toe_y_m", "toe_vy_m_per_s", "toe_ay_m_per_s2"}) {
-    header.push_back(c);
-  }
-  for (const auto& a : r.angles.names) header.push_back(a);
-  for (int p = 0; p < kMovementPatternCount; ++p) {
-    header.push_back(std::string(MovementPatternName(static_cast<MovementPattern>(p))) +
-                     "_rel_ay_m_per_s2");
-  }
-  const bool board = !r.board_tip_y_m.empty();
-  if (board) header.push_back("board_tip_y_m");
-  CsvWriter kin(header);
-  for (size_t k = 0; k < n; ++k) {
-    std::vector<std::string> c = {std::to_string(r.frame[k]), FormatNumber(r.time_s[k]),
-                                  PhaseAt(r.phases, static_cast<int>(k))};
-    for (int b = 0; b < kBodySegmentCount; ++b) {
-      c.push_back(FormatNumber(r.segments[b].y_m[k]));
-      c.push_back(FormatNumber(r.segments[b].vy_m_per_s[k]));
-      c.push_back(FormatNumber(r.segments[b].ay_m_per_s2[k]));
-    }
-    for (double v :
-         {r.cg_x_m[k], r.cg_y.y_m[k], r.cg_vx_m_per_s[k], r.cg_y.vy_m_per_s[k], r.cg_ax_m_per_s2[k],
-          r.cg_y.ay_m_per_s2[k], r.toe_y.y_m[k], r.toe_y.vy_m_per_s[k], r.toe_y.ay_m_per_s2[k]}) {
-      c.push_back(FormatNumber(v));
-    }
-    for (const auto& a : r.angles.values) c.push_back(FormatNumber(a[k]));
-    for (const auto& p : r.movement_patterns) c.push_back(FormatNumber(p[k]));
-    if (board) c.push_back(FormatNumber(r.board_tip_y_m[k]));
-    kin.AddCells(c);
-  }
-
-  // movement_patterns.csv: what the simulator reads.
-  std::vector<std::string> mp_header = {"frame", "time_s", "phase"};
-  for (int p = 0; p < kMovementPatternCount; ++p) {
-    mp_header.push_back(std::string(MovementPatternName(static_cast<MovementPattern>(p))) +
-                        "_m_per_s2");
-  }
-  CsvWriter mp(mp_header);
-  for (size_t k = 0; k < n; ++k) {
-    std::vector<std::string> c = {std::to_string(r.frame[k]), FormatNumber(r.time_s[k]),
-                                  PhaseAt(r.phases, static_cast<int>(k))};
-    for (const auto& p : r.movement_patterns) c.push_back(FormatNumber(p[k]));
-    mp.AddCells(c);
-  }
-  std::string mp_text = "# relative accelerations between adjacent segments (thesis appendix F)\n";
-  mp_text += "# segment masses used (kg):";
-  for (int b = 0; b < kBodySegmentCount; ++b) {
-    mp_text += fmt::format(" {}={:.4f}", BodySegmentName(static_cast<BodySegment>(b)),
-                           r.masses_used_kg[b]);
-  }
-  mp_text += "\n" + mp.text();
-
-  Json events{{"method", r.phases.method},
-              {"hurdle_start", EventJson(r.phases.hurdle_start)},
-              {"touchdown", EventJson(r.phases.touchdown)},
-              {"max_depression", EventJson(r.phases.max_depression)},
-              {"takeoff", EventJson(r.phases.takeoff)},
-              {"flight_end", EventJson(r.phases.flight_end)},
-              {"hurdle_flight_s", r.phases.touchdown.time_s - r.phases.hurdle_start.time_s},
-              {"board_contact_s", r.phases.takeoff.time_s - r.phases.touchdown.time_s},
-              {"depression_s", r.phases.max_depression.time_s - r.phases.touchdown.time_s},
-              {"recoil_s", r.phases.takeoff.time_s - r.phases.max_depression.time_s},
-              {"warnings", r.warnings}};
-
-  const FlightFit& f = r.flight;
-  Json flight{
-      {"valid", f.valid},
-      {"takeoff_time_s", f.takeoff_time_s},
-      {"samples", f.samples},
-      {"first_frame", f.first_index >= 0 && f.first_index < (int)n ? r.frame[f.first_index] : -1},
-      {"last_frame", f.last_index >= 0 && f.last_index < (int)n ? r.frame[f.last_index] : -1},
-      {"gravity_m_per_s2", kGravity_m_per_s2},
-      {"fit",
-       {{"takeoff_y_m", f.y0_m},
-        {"takeoff_vy_m_per_s", f.vy0_m_per_s},
-        {"takeoff_x_m", f.x0_m},
-        {"takeoff_vx_m_per_s", f.vx0_m_per_s},
-        {"apex_height_m", f.apex_height_m},
-        {"apex_time_s", f.apex_time_s},
-        {"rms_residual_m", f.rms_residual_m}}},
-      {"criterion",
-       {{"description", "h = v^2 / 2g + y of the smoothed CG at take-off (thesis eq. 2.5.1)"},
-        {"takeoff_y_m", f.criterion_y_m},
-        {"takeoff_vy_m_per_s", f.criterion_vy_m_per_s},
-        {"height_m", f.criterion_height_m}}},
-      {"criterion_minus_apex_m", f.difference_m}};
-
-  Json masses = Json::object();
-  for (int b = 0; b < kBodySegmentCount; ++b) {
-    const std::string s(BodySegmentName(static_cast<BodySegment>(b)));
-    Json m{{"used_kg", r.masses_used_kg[b]}};
-    if (r.segment_masses.valid) {
-      m["table_kg"] = r.segment_masses.table_kg[b];
-      m["estimated_kg"] = r.segment_masses.estimated_kg[b];
-      m["bounds_kg"] = {r.segment_masses.lower_kg[b], r.segment_masses.upper_kg[b]};
-      m["at_bound"] = r.segment_masses.at_bound[b];
-    }
-    masses[s] = m;
-  }
-  Json params{
-      {"anthropometric_table", r.anthropometric_table},
-      {"facing", r.facing_sign > 0 ? "positive_x" : "negative_x"},
-      {"smoothing_cutoff_hz",
-       {{"min", r.cutoff_min_hz}, {"median", r.cutoff_median_hz}, {"max", r.cutoff_max_hz}}},
-      {"segment_masses", masses},
-      {"segment_mass_estimate",
-       {{"valid", r.segment_masses.valid},
-        {"message", r.segment_masses.message},
-        {"samples", r.segment_masses.samples},
-        {"rms_free_fall_misfit_table_m", r.segment_masses.rms_table_m},
-        {"rms_free_fall_misfit_estimated_m", r.segment_masses.rms_estimated_m}}},
-      {"board_estimate",
-       {{"valid", r.board.valid},
-        {"message", r.board.message},
-        {"samples", r.board.samples},
-        {"stiffness_n_per_m", r.board.stiffness_n_per_m},
-        {"effective_mass_kg", r.board.effective_mass_kg},
-        {"rms_force_residual_n", r.board.rms_force_residual_n}}}};
-
-  // Everything is computed before anything is written.
-  EnsureDirectory(dir);
-  WriteFileAtomically(dir / "kinematics.csv", kin.text());
-  WriteFileAtomically(dir / "movement_patterns.csv", mp_text);
-  WriteFileAtomically(dir / "events.json", Dump(events));
-  WriteFileAtomically(dir / "flight.json", Dump(flight));
-  WriteFileAtomically(dir / "parameters.json", Dump(params));
-  WriteFileAtomically(dir / "run.yaml",
-                      "# effective configuration of this run (defaults included)\n# input: " +
-                          r.source + "\n" + effective_config_yaml);
 }
 
 }  // namespace divelab::kinematics

@@ -4,16 +4,21 @@
 
 #include <array>
 #include <filesystem>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/body.h"
 #include "core/config.h"
+#include "core/dive_code.h"
 #include "kinematics/angles.h"
 #include "kinematics/estimation.h"
 #include "kinematics/flight.h"
+#include "kinematics/landmark_quality.h"
 #include "kinematics/landmark_track.h"
 #include "kinematics/phases.h"
+#include "kinematics/rotation.h"
 #include "kinematics/segment_model.h"
 #include "kinematics/smoothing.h"
 
@@ -26,12 +31,13 @@ struct AthleteOptions {
   void Check() const;  // key: athlete.*
 };
 
-struct InputOptions {
-  /// Samples below this confidence are treated as missing.
-  double min_confidence = 0.2;
-  /// Longest run of missing samples of one landmark that may be bridged (s).
-  double max_gap_s = 0.10;
-  void Check() const;  // key: input.*
+/// The water and the dive, for the entry and the expected rotation.
+struct EntryOptions {
+  /// Height of the board's top surface at rest above the water (m; 1 or 3 for
+  /// springboards; config key board.height_above_water_m). NaN = unknown: the
+  /// flight then ends with the recording or a landing on the board.
+  double board_height_above_water_m = std::numeric_limits<double>::quiet_NaN();
+  void Check() const;  // key: board.height_above_water_m
 };
 
 struct KinematicsOptions {
@@ -42,11 +48,18 @@ struct KinematicsOptions {
   PhaseOptions phases;
   FlightOptions flight;
   EstimationOptions estimation;
+  RotationOptions rotation;
+  EntryOptions entry;
+  /// The dive performed (--dive or dive.code), when known: its group sets the
+  /// approach (back and inward dives start standing) unless phases.approach
+  /// says otherwise, and the head-first or feet-first entry.
+  std::optional<DiveCode> dive;
   void Check() const;
 };
 
 /// Reads the options from the config sections athlete, anthropometrics, input,
-/// smoothing, phases, flight and estimation, and validates them.
+/// smoothing, phases, flight, estimation, rotation, board.height_above_water_m
+/// and dive, and validates them.
 KinematicsOptions ReadKinematicsOptions(const ConfigSection& root);
 
 /// The four movement patterns: relative accelerations between adjacent model
@@ -59,10 +72,37 @@ struct VerticalKinematics {
   std::vector<double> y_m, vy_m_per_s, ay_m_per_s2;
 };
 
+/// The body's shape in the air, from its joint angles.
+struct AerialPosition {
+  std::string name;  // "straight", "pike", "tuck" or "unclear"
+  double min_hip_deg = 0, knee_at_min_hip_deg = 0, min_knee_deg = 0;
+  int samples = 0;
+};
+
+/// Where the body first reached the water.
+struct Entry {
+  bool valid = false;
+  bool predicted = false;   // extrapolated from the flight (the water line or the body not in view)
+  double time_s = 0;
+  double distance_m = 0;    // x of the first body point in the water (0 = the tip at rest)
+  std::string point;        // the landmark that reached the water first
+  double body_angle_deg = 0;  // somersault angle at that moment
+  double cg_vx_m_per_s = 0, cg_vy_m_per_s = 0;
+};
+
 struct Kinematics {
   std::string source;
   std::vector<double> time_s;
   std::vector<long> frame;
+  /// Smoothed landmark positions (m; NaN in lost frames), for the observations and reports.
+  std::array<std::vector<double>, kLandmarkCount> landmark_x_m, landmark_y_m;
+  /// Per sample: the CG's confidence (0..1) and whether the pose was lost.
+  std::vector<double> cg_confidence;
+  std::vector<uint8_t> pose_lost;
+  /// Per landmark: samples taken from the other side, and outliers removed.
+  std::array<long, kLandmarkCount> substituted_samples{}, outlier_samples{};
+  long lost_frames = 0;
+  bool near_right = true;
   std::array<VerticalKinematics, kBodySegmentCount> segments;
   VerticalKinematics cg_y;
   std::vector<double> cg_x_m, cg_vx_m_per_s, cg_ax_m_per_s2;
@@ -77,6 +117,10 @@ struct Kinematics {
   std::vector<double> board_tip_y_m;
   DivePhases phases;
   FlightFit flight;
+  Entry entry;
+  RotationResult rotation;
+  AerialPosition aerial;
+  std::optional<DiveCode> dive;
   SegmentMassEstimate segment_masses;
   BoardEstimate board;
   std::array<double, kBodySegmentCount> masses_used_kg{};
@@ -99,8 +143,12 @@ std::vector<std::vector<double>> MovementPatternsFromSegments(
 Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTrack& track);
 
 /// Writes kinematics.csv, movement_patterns.csv, events.json, flight.json,
-/// parameters.json and run.yaml into `dir`, each atomically.
+/// rotation.json, parameters.json and run.yaml into `dir`, each atomically.
 void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& result,
                             const std::string& effective_config_yaml);
+
+/// Reads what WriteKinematicsOutputs wrote (numbers to their 9 significant
+/// digits); errors name the file and the field.
+Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir);
 
 }  // namespace divelab::kinematics

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 
@@ -9,191 +10,479 @@
 
 namespace divelab::kinematics {
 
+const char* ApproachName(Approach approach) {
+  switch (approach) {
+    case Approach::kAuto:
+      return "auto";
+    case Approach::kHurdle:
+      return "hurdle";
+    case Approach::kStanding:
+      return "standing";
+  }
+  return "auto";
+}
+
 void PhaseOptions::Check() const {
   if (!(toe_height_on_board_m >= 0 && toe_height_on_board_m < 0.1)) {
     throw Error(fmt::format("must be in [0, 0.1) m, got {}", toe_height_on_board_m),
                 {.key = "phases.toe_height_on_board_m"});
   }
-  if (!(takeoff_acceleration_tolerance_m_per_s2 > 0)) {
-    throw Error(fmt::format("must be > 0, got {}", takeoff_acceleration_tolerance_m_per_s2),
+  if (!(takeoff_acceleration_tolerance_m_per_s2 > 0 &&
+        takeoff_acceleration_tolerance_m_per_s2 <= 20)) {
+    throw Error(fmt::format("must be in (0, 20] m/s^2, got {}",
+                            takeoff_acceleration_tolerance_m_per_s2),
                 {.key = "phases.takeoff_acceleration_tolerance_m_per_s2"});
   }
   if (!(toe_contact_height_m > 0 && toe_contact_height_m < 0.3)) {
     throw Error(fmt::format("must be in (0, 0.3) m, got {}", toe_contact_height_m),
                 {.key = "phases.toe_contact_height_m"});
   }
-  if (min_contact_frames < 2) {
-    throw Error(fmt::format("must be >= 2, got {}", min_contact_frames),
+  if (min_contact_frames < 2 || min_contact_frames > 1000) {
+    throw Error(fmt::format("must be in [2, 1000], got {}", min_contact_frames),
                 {.key = "phases.min_contact_frames"});
+  }
+  if (!(min_board_depression_m > 0 && min_board_depression_m <= 0.5)) {
+    throw Error(fmt::format("must be in (0, 0.5] m, got {}", min_board_depression_m),
+                {.key = "phases.min_board_depression_m"});
+  }
+  if (!(board_rest_tolerance_m > 0 && board_rest_tolerance_m < min_board_depression_m)) {
+    throw Error(fmt::format("must be in (0, phases.min_board_depression_m) m, got {}",
+                            board_rest_tolerance_m),
+                {.key = "phases.board_rest_tolerance_m"});
+  }
+  if (!(board_takeoff_lift_m >= 0 && board_takeoff_lift_m <= 0.1)) {
+    throw Error(fmt::format("must be in [0, 0.1] m, got {}", board_takeoff_lift_m),
+                {.key = "phases.board_takeoff_lift_m"});
+  }
+  if (!(max_toe_beyond_tip_m >= 0 && max_toe_beyond_tip_m <= 2)) {
+    throw Error(fmt::format("must be in [0, 2] m, got {}", max_toe_beyond_tip_m),
+                {.key = "phases.max_toe_beyond_tip_m"});
+  }
+  if (!(max_board_depression_m > toe_contact_height_m && max_board_depression_m <= 2)) {
+    throw Error(fmt::format("must be in (phases.toe_contact_height_m, 2] m, got {}",
+                            max_board_depression_m),
+                {.key = "phases.max_board_depression_m"});
   }
 }
 
-DivePhases DetectPhases(const PhaseOptions& options, const std::vector<double>& t,
-                        const std::vector<long>& frame, const std::vector<double>& toe_y,
-                        const std::vector<double>& board_y, const std::vector<double>& cg_ay) {
-  options.Check();
-  const int n = static_cast<int>(t.size());
-  DivePhases phases;
-  const bool board = !board_y.empty();
-  const bool cg = !cg_ay.empty();
-  phases.method = std::string(board ? "board" : "toes") + (cg ? "+cg" : "");
-  // Height of the lower toe above its on-board height (the tip at rest is y = 0).
-  std::vector<double> gap(n);
-  for (int k = 0; k < n; ++k) {
-    gap[k] = toe_y[k] - (board ? board_y[k] : 0.0) - options.toe_height_on_board_m;
-  }
-  const double h = options.toe_contact_height_m;
+namespace {
 
-  // Board contact = the longest run of frames with the toes on the board.
-  int best_start = -1, best_len = 0;
-  for (int k = 0; k < n;) {
-    if (gap[k] <= h) {
-      int j = k;
-      while (j < n && gap[j] <= h) ++j;
-      if (j - k > best_len) {
-        best_len = j - k;
-        best_start = k;
-      }
-      k = j;
-    } else {
-      ++k;
+class Detector {
+ public:
+  Detector(const PhaseOptions& o, const PhaseInputs& in)
+      : o_(o), in_(in), n_(static_cast<int>(in.time_s.size())) {}
+
+  DivePhases Run() {
+    if (static_cast<int>(in_.frame.size()) != n_ || static_cast<int>(in_.toe_y_m.size()) != n_) {
+      throw InternalError("DetectPhases: inputs of different lengths");
     }
+    const bool cg = static_cast<int>(in_.cg_ay_m_per_s2.size()) == n_;
+    if (BoardUsable()) {
+      p_.method = cg ? "board+cg" : "board";
+      FromBoard(cg);
+    } else {
+      p_.method = cg ? "toes+cg" : "toes";
+      FromToes(cg);
+    }
+    return std::move(p_);
   }
-  if (best_len < options.min_contact_frames) {
-    throw Error(fmt::format("no board contact found: the toes are never within {} m of the "
-                            "board surface for {} frames",
-                            h, options.min_contact_frames),
-                {.file = "", .key = "phases.toe_contact_height_m"},
-                "check that y is in metres with the origin at the board tip (y up), or raise "
-                "phases.toe_contact_height_m");
-  }
-  const int td = best_start;
-  int to = best_start + best_len - 1;
 
-  auto make = [&](int k, bool observed) {
+ private:
+  const PhaseOptions& o_;
+  const PhaseInputs& in_;
+  const int n_;
+  DivePhases p_;
+
+  double t(int k) const { return in_.time_s[static_cast<size_t>(k)]; }
+
+  Event Make(int k, bool observed) const {
     Event e;
     e.index = k;
-    e.frame = frame[k];
-    e.time_s = t[k];
+    e.frame = in_.frame[static_cast<size_t>(k)];
+    e.time_s = t(k);
     e.observed = observed;
     return e;
-  };
-  // Time between samples a and b where the toe is at its on-board height.
-  auto crossing = [&](int a, int b) {
-    const double ga = gap[a], gb = gap[b];
-    if (ga == gb) return t[b];
-    const double u = std::clamp(ga / (ga - gb), 0.0, 1.0);
-    return t[a] + u * (t[b] - t[a]);
-  };
-
-  phases.touchdown = make(td, td > 0);
-  if (td > 1 && gap[td - 1] > gap[td - 2] - 1e-12) {
-    phases.touchdown.time_s = crossing(td - 1, td);
-  } else if (td > 1) {
-    // Extrapolate the toes' approach (the last two airborne samples) to the
-    // on-board height: the impact time, even when noise put the sample just
-    // before impact into the contact run.
-    const double v = (gap[td - 1] - gap[td - 2]) / (t[td - 1] - t[td - 2]);
-    const double time =
-        std::clamp(t[td - 1] - gap[td - 1] / v, t[td - 1], t[std::min(n - 1, td + 1)]);
-    phases.touchdown.time_s = time;
-    int k = td - 1;
-    while (k < n - 1 && t[k] < time - 1e-12) ++k;
-    phases.touchdown.index = k;
-    phases.touchdown.frame = frame[k];
+  }
+  // The event at `time`, indexed by the first sample at or after it.
+  Event MakeAt(double time, bool observed) const {
+    int k = 0;
+    while (k < n_ - 1 && t(k) < time - 1e-12) ++k;
+    Event e = Make(k, observed);
+    e.time_s = time;
+    return e;
+  }
+  // Where v crosses `level` between samples a and b (linear).
+  double Crossing(const std::vector<double>& v, int a, int b, double level) const {
+    const double va = v[static_cast<size_t>(a)] - level, vb = v[static_cast<size_t>(b)] - level;
+    if (va == vb) return t(b);
+    const double u = std::clamp(va / (va - vb), 0.0, 1.0);
+    return t(a) + u * (t(b) - t(a));
   }
 
-  // Maximum depression: lowest board tip (or lowest toe) during contact,
-  // refined by a parabola through the lowest sample and its neighbours.
-  const std::vector<double>& depth = board ? board_y : toe_y;
-  int lowest = td;
-  for (int k = td; k <= to; ++k) {
-    if (depth[k] < depth[lowest]) lowest = k;
+  bool BoardUsable() const {
+    if (static_cast<int>(in_.board_y_m.size()) != n_) return false;
+    double lowest = 0;
+    for (double y : in_.board_y_m)
+      if (std::isfinite(y)) lowest = std::min(lowest, y);
+    return lowest < -o_.min_board_depression_m;
   }
 
-  // Take-off: the earliest of three signs that the board no longer carries the diver.
-  const int gap_end = to;
-  phases.takeoff = make(to, to < n - 1);
-  if (to < n - 1) phases.takeoff.time_s = crossing(to, to + 1);
-  auto take_earlier = [&](int k, double time) {
-    if (time < phases.takeoff.time_s) {
-      to = k;
-      phases.takeoff = make(k, true);
-      phases.takeoff.time_s = time;
+  // Maximum depression refined by a parabola through the lowest sample and its neighbours.
+  void SetMaxDepression(const std::vector<double>& depth, int lowest, int from, int to) {
+    p_.max_depression = Make(lowest, lowest > from && lowest < to);
+    if (lowest > 0 && lowest < n_ - 1) {
+      const double y0 = depth[static_cast<size_t>(lowest - 1)];
+      const double y1 = depth[static_cast<size_t>(lowest)];
+      const double y2 = depth[static_cast<size_t>(lowest + 1)];
+      const double denom = y0 - 2 * y1 + y2;
+      if (std::isfinite(denom) && denom > 0) {
+        const double u = std::clamp(0.5 * (y0 - y2) / denom, -0.5, 0.5);
+        const double dt = u >= 0 ? t(lowest + 1) - t(lowest) : t(lowest) - t(lowest - 1);
+        p_.max_depression.time_s = t(lowest) + u * dt;
+      }
     }
-  };
-  if (board && to < n - 1) {
-    // (1) The toes rise through the board's rest level: a board can only push
-    // the diver up to its equilibrium (the thesis's second criterion); past it
-    // the tip may still rise with the feet, so the toe-board gap opens late.
-    for (int k = lowest + 1; k <= gap_end; ++k) {
-      const double above_rest = toe_y[k] - options.toe_height_on_board_m;
-      if (above_rest > h) {
-        const double a = toe_y[k - 1] - options.toe_height_on_board_m;
-        const double u = a == above_rest ? 1.0 : std::clamp(a / (a - above_rest), 0.0, 1.0);
-        const double time = t[k - 1] + u * (t[k] - t[k - 1]);
-        take_earlier(t[k] <= time ? k : k - 1, time);
+  }
+
+  // The time the contact force reaches zero, seen as the CG acceleration
+  // coming down to the free-fall value measured just after `after` (which
+  // absorbs a bias of the anthropometric table); NaN when the recoil shows no
+  // clear excess acceleration.
+  double CgTakeoff(int lowest, int after) const {
+    const auto& a = in_.cg_ay_m_per_s2;
+    if (after >= n_ - 1) return std::nan("");
+    const int w0 = after + 1, w1 = std::min(n_ - 1, after + 10);
+    double mean = 0, sq = 0;
+    int m = 0;
+    for (int k = w0; k <= w1; ++k) {
+      if (std::isfinite(a[static_cast<size_t>(k)])) mean += a[static_cast<size_t>(k)], ++m;
+    }
+    if (m < 3) return std::nan("");
+    mean /= m;
+    for (int k = w0; k <= w1; ++k) {
+      if (std::isfinite(a[static_cast<size_t>(k)]))
+        sq += (a[static_cast<size_t>(k)] - mean) * (a[static_cast<size_t>(k)] - mean) / m;
+    }
+    const double tol = std::max(o_.takeoff_acceleration_tolerance_m_per_s2, 3.0 * std::sqrt(sq));
+    int k = after;
+    while (k > lowest && std::isfinite(a[static_cast<size_t>(k)]) &&
+           a[static_cast<size_t>(k)] - mean <= tol) {
+      --k;
+    }
+    if (!(k < after && k > lowest) || !std::isfinite(a[static_cast<size_t>(k)])) {
+      return std::nan("");
+    }
+    const double e0 = a[static_cast<size_t>(k)] - mean, e1 = a[static_cast<size_t>(k + 1)] - mean;
+    const double u = e0 > e1 ? std::clamp(e0 / (e0 - e1), 0.0, 1.0) : 1.0;
+    return t(k) + u * (t(k + 1) - t(k));
+  }
+
+  double FrameStep() const { return n_ > 1 ? (t(n_ - 1) - t(0)) / (n_ - 1) : 0.01; }
+
+  // ---- board ---------------------------------------------------------------
+
+  void FromBoard(bool cg) {
+    const auto& b = in_.board_y_m;
+    const double tol = o_.board_rest_tolerance_m;
+    int lowest = -1;
+    for (int k = 0; k < n_; ++k) {
+      if (std::isfinite(b[static_cast<size_t>(k)]) &&
+          (lowest < 0 || b[static_cast<size_t>(k)] < b[static_cast<size_t>(lowest)])) {
+        lowest = k;
+      }
+    }
+    // The loaded run that holds the lowest point; an unloaded sample before it
+    // means the diver landed from the air (a hurdle).
+    int first_loaded = lowest;
+    while (first_loaded > 0 && !(b[static_cast<size_t>(first_loaded - 1)] >= -tol)) --first_loaded;
+    const bool unloaded_before = first_loaded > 0;
+    p_.approach = o_.approach != Approach::kAuto ? o_.approach
+                  : unloaded_before             ? Approach::kHurdle
+                                                : Approach::kStanding;
+
+    // Take-off: the tip rises through its rest level (plus the lift).
+    int after = -1;
+    for (int k = lowest + 1; k < n_; ++k) {
+      if (std::isfinite(b[static_cast<size_t>(k)]) &&
+          b[static_cast<size_t>(k)] >= o_.board_takeoff_lift_m) {
+        after = k;
+        break;
+      }
+    }
+    if (after < 0) {
+      p_.takeoff = Make(n_ - 1, false);
+      p_.warnings.push_back("the recording ends before the take-off");
+    } else {
+      double time = Crossing(b, after - 1, after, o_.board_takeoff_lift_m);
+      if (cg) {
+        // An early departure (the feet leaving before the board is back)
+        // shows as the CG returning to free fall up to two frames earlier.
+        // A later CG time is the smoothing's lag at the kink, not a
+        // departure: the board cannot carry the diver past its rest level.
+        const double dt = FrameStep();
+        const double t_cg = CgTakeoff(lowest, after);
+        if (std::isfinite(t_cg) && t_cg >= time - 2 * dt && t_cg < time) time = t_cg;
+      }
+      p_.takeoff = MakeAt(time, true);
+      // The take-off sample is the last one on the board.
+      if (p_.takeoff.index > 0 && t(p_.takeoff.index) > time + 1e-12) {
+        p_.takeoff = Make(p_.takeoff.index - 1, true);
+        p_.takeoff.time_s = time;
+      }
+    }
+
+    if (p_.approach == Approach::kHurdle) {
+      if (!unloaded_before) {
+        p_.touchdown = Make(0, false);
+        p_.warnings.push_back("the recording starts with the feet on the board");
+      } else {
+        p_.touchdown = MakeAt(BoardTouchdown(first_loaded), true);
+      }
+      p_.press_start = p_.touchdown;
+      // The hurdle flight: back to where the board was last loaded before it
+      // (the press-off of the hurdle), else the start of the recording.
+      int hs = first_loaded - 1;
+      while (hs > 0 && b[static_cast<size_t>(hs - 1)] >= -tol) --hs;
+      p_.hurdle_start = Make(hs, hs > 0);
+      if (hs > 0) p_.hurdle_start.time_s = Crossing(b, hs - 1, hs, -tol);
+      if (hs == 0 && unloaded_before)
+        p_.warnings.push_back("the hurdle flight starts before the first frame");
+    } else {
+      // The final press starts at the last top of the board before its lowest point.
+      int start = lowest;
+      while (start > 0 && std::isfinite(b[static_cast<size_t>(start - 1)]) &&
+             b[static_cast<size_t>(start - 1)] >= b[static_cast<size_t>(start)]) {
+        --start;
+      }
+      p_.press_start = Make(start, start > 0);
+      p_.touchdown = Make(0, false);
+      p_.hurdle_start = Make(0, false);
+    }
+    SetMaxDepression(b, lowest, p_.contact_start().index, p_.takeoff.index);
+    p_.flight_end = Make(n_ - 1, false);
+    if (after >= 0) FindLanding(p_.takeoff.index);
+  }
+
+  // Touchdown: a quadratic through the first three loaded samples (as measured;
+  // more would reach into the depression, whose jerk the quadratic cannot follow),
+  // followed back to the unloaded level.
+  double BoardTouchdown(int first_loaded) const {
+    const auto& raw = static_cast<int>(in_.board_raw_y_m.size()) == n_ ? in_.board_raw_y_m
+                                                                        : in_.board_y_m;
+    const double tol = o_.board_rest_tolerance_m;
+    double rest = 0;
+    int m = 0;
+    for (int k = first_loaded - 1; k >= 0 && k >= first_loaded - 10; --k) {
+      const double y = raw[static_cast<size_t>(k)];
+      if (std::isfinite(y) && std::abs(y) <= tol) rest += y, ++m;
+    }
+    rest = m > 0 ? rest / m : 0.0;
+    std::vector<int> use;
+    for (int k = first_loaded; k < n_ && use.size() < 3; ++k) {
+      if (std::isfinite(raw[static_cast<size_t>(k)])) use.push_back(k);
+    }
+    const double fallback = Crossing(in_.board_y_m, first_loaded - 1, first_loaded, rest - tol);
+    if (use.size() < 3) return fallback;
+    const double t0 = t(first_loaded);
+    Eigen::MatrixXd a(static_cast<Eigen::Index>(use.size()), 3);
+    Eigen::VectorXd y(static_cast<Eigen::Index>(use.size()));
+    for (size_t i = 0; i < use.size(); ++i) {
+      const double tau = t(use[i]) - t0;
+      a(static_cast<Eigen::Index>(i), 0) = 1;
+      a(static_cast<Eigen::Index>(i), 1) = tau;
+      a(static_cast<Eigen::Index>(i), 2) = tau * tau;
+      y(static_cast<Eigen::Index>(i)) = raw[static_cast<size_t>(use[i])] - rest;
+    }
+    const Eigen::Vector3d c = a.colPivHouseholderQr().solve(y);
+    // The root of c0 + c1 tau + c2 tau^2 = 0 just before the first loaded sample.
+    const double lo = t(first_loaded - 1) - t0 - 1e-9;
+    double root = std::nan("");
+    if (std::abs(c(2)) < 1e-12) {
+      if (c(1) != 0) root = -c(0) / c(1);
+    } else {
+      const double disc = c(1) * c(1) - 4 * c(2) * c(0);
+      if (disc >= 0) {
+        const double s = std::sqrt(disc);
+        for (double r : {(-c(1) - s) / (2 * c(2)), (-c(1) + s) / (2 * c(2))}) {
+          if (r >= lo && r <= 1e-9 && (!std::isfinite(root) || r > root)) root = r;
+        }
+      }
+    }
+    if (!std::isfinite(root) || root < lo || root > 1e-9) return fallback;
+    return t0 + root;
+  }
+
+  // A jump series: the toes come down onto the board again after the flight.
+  void FindLanding(int takeoff) {
+    const double h = o_.toe_contact_height_m;
+    bool airborne = false;
+    for (int k = takeoff + 1; k < n_; ++k) {
+      const double gap = Gap(k);
+      if (!std::isfinite(gap)) continue;
+      if (gap > 3 * h) airborne = true;
+      if (airborne && gap <= h && gap >= -o_.max_board_depression_m && OverBoard(k)) {
+        p_.flight_end = Make(k - 1, true);
+        return;
+      }
+    }
+  }
+
+  // ---- toes ----------------------------------------------------------------
+
+  double Gap(int k) const {
+    const bool board = static_cast<int>(in_.board_y_m.size()) == n_;
+    const double board_y = board && std::isfinite(in_.board_y_m[static_cast<size_t>(k)])
+                               ? in_.board_y_m[static_cast<size_t>(k)]
+                               : 0.0;
+    return in_.toe_y_m[static_cast<size_t>(k)] - board_y - o_.toe_height_on_board_m;
+  }
+  bool OverBoard(int k) const {
+    if (o_.max_toe_beyond_tip_m <= 0 || static_cast<int>(in_.toe_x_m.size()) != n_) return true;
+    const double x = in_.toe_x_m[static_cast<size_t>(k)];
+    return !std::isfinite(x) || x <= o_.max_toe_beyond_tip_m;
+  }
+  bool OnBoard(int k) const {
+    const double g = Gap(k);
+    return std::isfinite(g) && g <= o_.toe_contact_height_m && g >= -o_.max_board_depression_m &&
+           OverBoard(k);
+  }
+
+  void FromToes(bool cg) {
+    const double h = o_.toe_contact_height_m;
+    std::vector<double> gap(static_cast<size_t>(n_));
+    for (int k = 0; k < n_; ++k) gap[static_cast<size_t>(k)] = Gap(k);
+    // Board contact = the longest run of frames with the toes on the board.
+    int best_start = -1, best_len = 0;
+    for (int k = 0; k < n_;) {
+      if (OnBoard(k)) {
+        int j = k;
+        while (j < n_ && OnBoard(j)) ++j;
+        if (j - k > best_len) {
+          best_len = j - k;
+          best_start = k;
+        }
+        k = j;
+      } else {
+        ++k;
+      }
+    }
+    if (best_len < o_.min_contact_frames) {
+      throw Error(fmt::format("no board contact found: the toes are never within {} m of the "
+                              "board surface for {} frames",
+                              h, o_.min_contact_frames),
+                  {.key = "phases.toe_contact_height_m"},
+                  "check that y is in metres with the origin at the board tip (y up), or raise "
+                  "phases.toe_contact_height_m");
+    }
+    const int td = best_start;
+    int to = best_start + best_len - 1;
+    const int gap_end = to;
+
+    // Maximum depression: lowest toe during contact.
+    const auto& depth = in_.toe_y_m;
+    int lowest = td;
+    for (int k = td; k <= to; ++k) {
+      if (depth[static_cast<size_t>(k)] < depth[static_cast<size_t>(lowest)]) lowest = k;
+    }
+
+    // Standing or hurdle: the contact run starting with the recording and a CG
+    // at rest at the start means the diver was standing.
+    Approach approach = o_.approach;
+    if (approach == Approach::kAuto) {
+      approach = Approach::kHurdle;
+      if (td == 0 && static_cast<int>(in_.cg_vy_m_per_s.size()) == n_) {
+        double speed = 0;
+        const int m = std::min(lowest, 10);
+        for (int k = 0; k < std::max(m, 1); ++k)
+          speed = std::max(speed, std::abs(in_.cg_vy_m_per_s[static_cast<size_t>(k)]));
+        if (m >= 3 && speed < 0.3) approach = Approach::kStanding;
+      }
+    }
+    p_.approach = approach;
+
+    p_.takeoff = Make(to, to < n_ - 1);
+    if (to < n_ - 1) p_.takeoff.time_s = Crossing(gap, to, to + 1, 0.0);
+    if (cg && gap_end < n_ - 1) {
+      const double time = CgTakeoff(lowest, gap_end);
+      if (std::isfinite(time) && time < p_.takeoff.time_s) {
+        p_.takeoff = MakeAt(time, true);
+        if (p_.takeoff.index > 0 && t(p_.takeoff.index) > time + 1e-12) {
+          p_.takeoff = Make(p_.takeoff.index - 1, true);
+          p_.takeoff.time_s = time;
+        }
+        to = p_.takeoff.index;
+      }
+    }
+    if (gap_end == n_ - 1) p_.warnings.push_back("the recording ends before the take-off");
+
+    if (approach == Approach::kStanding) {
+      const auto& y = static_cast<int>(in_.cg_y_m.size()) == n_ ? in_.cg_y_m : in_.toe_y_m;
+      int low_cg = td;
+      for (int k = td; k <= lowest; ++k)
+        if (y[static_cast<size_t>(k)] < y[static_cast<size_t>(low_cg)]) low_cg = k;
+      int start = low_cg;
+      while (start > td && y[static_cast<size_t>(start - 1)] >= y[static_cast<size_t>(start)]) {
+        --start;
+      }
+      p_.press_start = Make(start, start > 0);
+      p_.touchdown = Make(td, false);
+      p_.hurdle_start = Make(td, false);
+    } else {
+      p_.touchdown = Make(td, td > 0);
+      if (td > 1 && gap[static_cast<size_t>(td - 1)] > gap[static_cast<size_t>(td - 2)] - 1e-12) {
+        p_.touchdown.time_s = Crossing(gap, td - 1, td, 0.0);
+      } else if (td > 1) {
+        // Extrapolate the toes' approach (the last two airborne samples) to the
+        // on-board height: the impact time, even when noise put the sample just
+        // before impact into the contact run.
+        const double v = (gap[static_cast<size_t>(td - 1)] - gap[static_cast<size_t>(td - 2)]) /
+                         (t(td - 1) - t(td - 2));
+        const double time = std::clamp(t(td - 1) - gap[static_cast<size_t>(td - 1)] / v, t(td - 1),
+                                       t(std::min(n_ - 1, td + 1)));
+        p_.touchdown = MakeAt(time, true);
+      }
+      if (td == 0) p_.warnings.push_back("the recording starts with the feet on the board");
+      p_.press_start = p_.touchdown;
+      // Hurdle flight: the airborne run just before touchdown.
+      int hs = td;
+      while (hs > 0 && gap[static_cast<size_t>(hs - 1)] > h) --hs;
+      if (hs == td) {
+        p_.hurdle_start = Make(td, false);
+      } else {
+        p_.hurdle_start = Make(hs, hs > 0);
+        if (hs > 0) p_.hurdle_start.time_s = Crossing(gap, hs - 1, hs, h);
+        if (hs == 0) p_.warnings.push_back("the hurdle flight starts before the first frame");
+      }
+    }
+    SetMaxDepression(depth, lowest, p_.contact_start().index, to);
+    p_.flight_end = Make(n_ - 1, false);
+    for (int k = gap_end + 1; k < n_; ++k) {
+      if (OnBoard(k)) {  // landed on the board again (a jump series)
+        p_.flight_end = Make(k - 1, true);
         break;
       }
     }
   }
-  if (cg && gap_end < n - 1) {
-    // (2) The contact force reaches zero (the first criterion): the CG
-    // acceleration comes down to the free-fall value measured just after the
-    // toes are clear (which absorbs a bias from the anthropometric table).
-    const int w0 = gap_end + 1, w1 = std::min(n - 1, gap_end + 10);
-    double mean = 0, sq = 0;
-    for (int k = w0; k <= w1; ++k) mean += cg_ay[k] / (w1 - w0 + 1);
-    for (int k = w0; k <= w1; ++k) sq += (cg_ay[k] - mean) * (cg_ay[k] - mean) / (w1 - w0 + 1);
-    const double tol =
-        std::max(options.takeoff_acceleration_tolerance_m_per_s2, 3.0 * std::sqrt(sq));
-    int k = gap_end;
-    while (k > lowest && cg_ay[k] - mean <= tol) --k;
-    if (k < gap_end && k > lowest) {
-      // Zero of the excess acceleration between k and k + 1 (linear).
-      const double e0 = cg_ay[k] - mean, e1 = cg_ay[k + 1] - mean;
-      const double u = e0 > e1 ? std::clamp(e0 / (e0 - e1), 0.0, 1.0) : 1.0;
-      const double time = t[k] + u * (t[k + 1] - t[k]);
-      take_earlier(u < 1.0 ? k : k + 1, time);
-    }
-  }
-  if (td == 0) phases.warnings.push_back("the recording starts with the feet on the board");
-  if (gap_end == n - 1) phases.warnings.push_back("the recording ends before the take-off");
-  phases.max_depression = make(lowest, lowest > td && lowest < to);
-  if (lowest > 0 && lowest < n - 1) {
-    const double y0 = depth[lowest - 1], y1 = depth[lowest], y2 = depth[lowest + 1];
-    const double denom = y0 - 2 * y1 + y2;
-    if (denom > 0) {
-      const double u = std::clamp(0.5 * (y0 - y2) / denom, -0.5, 0.5);
-      const double dt = u >= 0 ? t[lowest + 1] - t[lowest] : t[lowest] - t[lowest - 1];
-      phases.max_depression.time_s = t[lowest] + u * dt;
-    }
-  }
+};
 
-  // Hurdle flight: the airborne run just before touchdown.
-  int hs = td;
-  while (hs > 0 && gap[hs - 1] > h) --hs;
-  if (hs == td) {
-    phases.hurdle_start = make(td, false);
-  } else {
-    phases.hurdle_start = make(hs, hs > 0);
-    if (hs > 0) phases.hurdle_start.time_s = crossing(hs - 1, hs);
-    if (hs == 0) phases.warnings.push_back("the hurdle flight starts before the first frame");
-  }
-  phases.flight_end = make(n - 1, false);
-  for (int k = gap_end + 1; k < n; ++k) {
-    if (gap[k] <= h) {  // landed on the board again (a jump series) or data ends
-      phases.flight_end = make(k - 1, true);
-      break;
-    }
-  }
-  return phases;
+}  // namespace
+
+DivePhases DetectPhases(const PhaseOptions& options, const PhaseInputs& inputs) {
+  options.Check();
+  if (inputs.time_s.size() < 3) throw Error("too few samples to find the dive phases");
+  return Detector(options, inputs).Run();
 }
 
 std::string PhaseAt(const DivePhases& p, int k) {
-  if (k < p.hurdle_start.index) return "before";
-  if (k < p.touchdown.index) return "hurdle";
+  // A predicted entry after the recording has index -1.
+  const bool entered = p.entry.index >= 0;
+  if (p.approach == Approach::kStanding) {
+    if (k < p.press_start.index) return "standing";
+  } else {
+    if (k < p.hurdle_start.index) return "before";
+    if (k < p.touchdown.index) return "hurdle";
+  }
   if (k <= p.takeoff.index) return "contact";
+  if (entered && k >= p.entry.index) return "after";
   if (k <= p.flight_end.index) return "flight";
   return "after";
 }

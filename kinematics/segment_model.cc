@@ -46,8 +46,10 @@ SegmentParameters LoadSegmentParametersFile(const std::string& path) {
     throw Error("an anthropometric table needs columns segment, mass_fraction, com_fraction",
                 {.file = path});
   }
+  const auto gyration_col = table.Column("radius_of_gyration_fraction");
   SegmentParameters params;
   params.source_file = path;
+  params.radius_of_gyration_fraction.fill(std::nan(""));
   std::array<bool, kTableRows.size()> seen{};
   for (size_t r = 0; r < table.rows.size(); ++r) {
     const std::string& name = table.rows[r][*name_col];
@@ -65,10 +67,19 @@ SegmentParameters LoadSegmentParametersFile(const std::string& path) {
       throw Error("mass_fraction must be in (0, 1) and com_fraction in [0, 1]",
                   {.file = path, .line = table.line_numbers[r]});
     }
+    std::optional<double> gyration;
+    if (gyration_col) {
+      gyration = ParseCsvNumber(table, r, *gyration_col);
+      if (gyration && !(*gyration > 0 && *gyration < 1)) {
+        throw Error("radius_of_gyration_fraction must be in (0, 1)",
+                    {.file = path, .line = table.line_numbers[r]});
+      }
+    }
     seen[which] = true;
     for (int k = 0; k < kTableRows[which].count; ++k) {
       params.mass_fraction[Index(kTableRows[which].segments[k])] = *mass;
       params.com_fraction[Index(kTableRows[which].segments[k])] = *com;
+      if (gyration) params.radius_of_gyration_fraction[Index(kTableRows[which].segments[k])] = *gyration;
     }
   }
   for (size_t i = 0; i < kTableRows.size(); ++i) {

@@ -27,6 +27,9 @@ struct SegmentParameters {
   std::array<double, kSegmentCount> mass_fraction{};
   /// Centre of mass from the proximal divelab endpoint (hand: along wrist -> knuckle).
   std::array<double, kSegmentCount> com_fraction{};
+  /// Radius of gyration about the segment's centre of mass / its length
+  /// (rotation in the plane of the dive); NaN when the table has none.
+  std::array<double, kSegmentCount> radius_of_gyration_fraction{};
   std::string source_file;
 };
 

@@ -29,7 +29,7 @@ struct OptimiseOptions {
   int threads = 0;
   int max_sweeps = 20;  // Gauss-Seidel
   /// The exhaustive grid is screened at this CVODE relative tolerance (the
-  /// take-off height to within ~0.5 mm, 2.5x faster than the model's 1e-7); its best
+  /// take-off height to within ~1.5 mm, 2.5x faster than the model's 1e-7); its best
   /// `confirm_best` points are then re-simulated at the model's tolerance.
   double grid_relative_tolerance = 3e-5;
   int confirm_best = 16;

@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "kinematics/rotation.h"
 #include "kinematics/segment_model.h"
 
 namespace divelab::synth {
@@ -368,31 +369,9 @@ class Noise {
 double AngularMomentum(const kinematics::SegmentModel& model,
                        const std::array<Eigen::Vector2d, kLandmarkCount>& position,
                        const std::array<Eigen::Vector2d, kLandmarkCount>& velocity) {
-  Eigen::Vector2d cg(0, 0), cg_v(0, 0);
-  for (int l = 0; l < kLandmarkCount; ++l) {
-    cg += model.cg_weights()(l) * position[l];
-    cg_v += model.cg_weights()(l) * velocity[l];
-  }
-  double h = 0;
-  for (int s = 0; s < kSegmentCount; ++s) {
-    Eigen::Vector2d c(0, 0), v(0, 0);
-    for (int l = 0; l < kLandmarkCount; ++l) {
-      c += model.segment_weights()(s, l) * position[l];
-      v += model.segment_weights()(s, l) * velocity[l];
-    }
-    const double m = model.segment_mass_kg()[s];
-    const Eigen::Vector2d r = c - cg, u = v - cg_v;
-    h += m * (r.y() * u.x() - r.x() * u.y());  // clockwise positive
-    const SegmentEnds ends = SegmentEndpoints(static_cast<Segment>(s));
-    const Eigen::Vector2d d = position[Index(ends.distal)] - position[Index(ends.proximal)];
-    const Eigen::Vector2d dv = velocity[Index(ends.distal)] - velocity[Index(ends.proximal)];
-    const double len2 = d.squaredNorm();
-    if (len2 > 1e-12) {
-      // A thin rod about its own centre: I = m L^2 / 12, omega = (d x d') / L^2.
-      h += m / 12.0 * (d.y() * dv.x() - d.x() * dv.y());
-    }
-  }
-  return h;
+  std::array<double, kSegmentCount> rods{};
+  rods.fill(1.0 / std::sqrt(12.0));
+  return kinematics::AngularMomentum(model, rods, position, velocity);
 }
 
 kinematics::SegmentModel TrueSegmentModel(const LandmarkDiveOptions& o) {

@@ -51,7 +51,7 @@ TEST_F(KinematicsCli, SynthThenKinematicsWritesEveryOutput) {
               0.01);
   // Units are in the column names.
   const std::string csv = Slurp(dir_ / "kin" / "kinematics.csv");
-  EXPECT_EQ(csv.rfind("frame,time_s,phase,arms_y_m,arms_vy_m_per_s,arms_ay_m_per_s2", 0), 0u);
+  EXPECT_EQ(csv.rfind("frame,time_s,phase,pose,arms_y_m,arms_vy_m_per_s,arms_ay_m_per_s2", 0), 0u);
   // The same input and config give the same numbers.
   const Result again =
       RunDivelab("kinematics " + (dir_ / "synth" / "landmarks.csv").string() + " --config " + src_ +

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "kinematics/smoothing.h"
@@ -9,43 +10,104 @@
 namespace divelab::kinematics {
 namespace {
 
-TEST(FlightFit, FreeFallWithTwoMillimetreNoise) {
-  // A CG in free fall sampled at 100 Hz with 2 mm Gaussian noise.
-  const double g = kGravity_m_per_s2, y0 = 1.2, v0 = 4.1, t0 = 0.0;
-  std::mt19937 rng(42);
-  std::normal_distribution<double> noise(0.0, 0.002);
-  std::vector<double> t, y, x, w;
-  for (int k = 0; k <= 80; ++k) {
-    const double tau = k / 100.0;
-    t.push_back(t0 + tau);
-    y.push_back(y0 + v0 * tau - 0.5 * g * tau * tau + noise(rng));
-    x.push_back(0.1 + 0.8 * tau + noise(rng));
-    w.push_back(1.0);
+// A CG in free fall sampled at 100 Hz with Gaussian noise.
+struct FreeFall {
+  std::vector<double> t, y, x, w, smoothed_y, smoothed_vy;
+  double y0 = 1.2, v0 = 4.1;
+  FreeFall(double noise_sd, unsigned seed, int samples = 81) {
+    const double g = kGravity_m_per_s2;
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0.0, noise_sd);
+    for (int k = 0; k < samples; ++k) {
+      const double tau = k / 100.0;
+      t.push_back(tau);
+      y.push_back(y0 + v0 * tau - 0.5 * g * tau * tau + noise(rng));
+      x.push_back(0.1 + 0.8 * tau + noise(rng));
+      w.push_back(1.0);
+    }
+    const SmoothedSignal s = Smooth(SmoothingOptions{}, t, y, w);
+    smoothed_y = s.position;
+    smoothed_vy = s.velocity;
   }
-  // Mean acceleration from the GCV spline over the flight.
-  const SmoothedSignal s = Smooth(SmoothingOptions{}, t, y, w);
+  FlightData Data() const { return {&t, &x, &y, &w, &smoothed_y, &smoothed_vy}; }
+  double Apex() const { return y0 + v0 * v0 / (2 * kGravity_m_per_s2); }
+};
+
+TEST(FlightFit, FreeFallWithTwoMillimetreNoise) {
+  const FreeFall f(0.002, 42);
+  const SmoothedSignal s = Smooth(SmoothingOptions{}, f.t, f.y, f.w);
   double mean = 0;
-  for (double a : s.acceleration) mean += a / s.acceleration.size();
+  for (double a : s.acceleration) mean += a / static_cast<double>(s.acceleration.size());
   EXPECT_NEAR(mean, -9.81, 0.3);
 
-  const FlightFit fit = FitFlight(FlightOptions{.min_frames = 5, .skip_frames = 0}, t, x, y,
-                                  /*takeoff_index=*/-1, t0, 80, s.position, s.velocity);
+  const FlightFit fit = FitFlight(FlightOptions{.min_frames = 5, .skip_frames = 0}, f.Data(),
+                                  /*takeoff_index=*/-1, 0.0, 80);
   ASSERT_TRUE(fit.valid);
-  const double apex = y0 + v0 * v0 / (2 * g);
-  EXPECT_NEAR(fit.apex_height_m, apex, 0.01);
-  EXPECT_NEAR(fit.vy0_m_per_s, v0, 0.05);
+  EXPECT_NEAR(fit.apex_height_m, f.Apex(), 0.01);
+  EXPECT_NEAR(fit.vy0_m_per_s, f.v0, 0.05);
   EXPECT_NEAR(fit.vx0_m_per_s, 0.8, 0.05);
-  EXPECT_NEAR(fit.apex_time_s, t0 + v0 / g, 0.01);
-  // Residual RMS is the noise level.
-  EXPECT_NEAR(fit.rms_residual_m, 0.002, 0.0006);
-  // The thesis criterion from the smoothed CG agrees with the fitted apex.
-  EXPECT_NEAR(fit.criterion_height_m, apex, 0.02);
+  EXPECT_NEAR(fit.apex_time_s, f.v0 / kGravity_m_per_s2, 0.01);
+  EXPECT_NEAR(fit.rms_residual_m, 0.002, 0.0006);  // the noise level
+  EXPECT_NEAR(fit.criterion_height_m, f.Apex(), 0.02);
   EXPECT_NEAR(fit.difference_m, fit.criterion_height_m - fit.apex_height_m, 1e-12);
+  EXPECT_EQ(fit.samples, 81);
+  EXPECT_EQ(fit.rejected_samples, 0);
+}
+
+// The reported standard deviations describe the actual scatter of the
+// estimates over repeated noisy flights (within the sampling error of 200 runs).
+TEST(FlightFit, ReportedUncertaintyMatchesTheScatter) {
+  const FlightOptions o{.min_frames = 5, .skip_frames = 0, .robust_cutoff_sd = 0};
+  double sum_apex = 0, sum_sq_apex = 0, reported_apex = 0, reported_y0 = 0, sum_sq_y0 = 0;
+  const int runs = 200;
+  for (int r = 0; r < runs; ++r) {
+    const FreeFall f(0.01, 1000 + r, 41);
+    const FlightFit fit = FitFlight(o, f.Data(), -1, 0.0, 40);
+    ASSERT_TRUE(fit.valid);
+    sum_apex += fit.apex_height_m - f.Apex();
+    sum_sq_apex += (fit.apex_height_m - f.Apex()) * (fit.apex_height_m - f.Apex());
+    sum_sq_y0 += (fit.y0_m - f.y0) * (fit.y0_m - f.y0);
+    reported_apex += fit.apex_height_sd_m / runs;
+    reported_y0 += fit.y0_sd_m / runs;
+  }
+  const double sd_apex = std::sqrt(sum_sq_apex / runs), sd_y0 = std::sqrt(sum_sq_y0 / runs);
+  EXPECT_NEAR(sum_apex / runs, 0.0, 3 * sd_apex / std::sqrt(runs));  // unbiased
+  EXPECT_NEAR(reported_apex / sd_apex, 1.0, 0.15);
+  EXPECT_NEAR(reported_y0 / sd_y0, 1.0, 0.15);
+}
+
+// A pose model's misread frames (the CG thrown 0.3 m off in one frame in ten)
+// get no weight in the robust fit; plain least squares is pulled by them.
+TEST(FlightFit, RobustFitIgnoresMisreadFrames) {
+  FreeFall f(0.003, 7);
+  for (size_t k = 3; k < f.y.size(); k += 10) f.y[k] += 0.3;
+  const FlightFit robust = FitFlight(FlightOptions{.skip_frames = 0}, f.Data(), -1, 0.0, 80);
+  const FlightFit plain =
+      FitFlight(FlightOptions{.skip_frames = 0, .robust_cutoff_sd = 0}, f.Data(), -1, 0.0, 80);
+  ASSERT_TRUE(robust.valid && plain.valid);
+  EXPECT_NEAR(robust.apex_height_m, f.Apex(), 0.005);
+  EXPECT_NEAR(robust.vy0_m_per_s, f.v0, 0.03);
+  EXPECT_EQ(robust.rejected_samples, 8);
+  EXPECT_GT(std::abs(plain.apex_height_m - f.Apex()), 0.02);
+}
+
+// Frames whose CG is uncertain (the pose lost) are skipped and counted.
+TEST(FlightFit, LowConfidenceFramesAreSkipped) {
+  FreeFall f(0.002, 9);
+  for (size_t k = 20; k < 50; ++k) {
+    f.w[k] = 0.1;
+    f.y[k] = std::nan("");
+  }
+  const FlightFit fit = FitFlight(FlightOptions{.skip_frames = 0}, f.Data(), -1, 0.0, 80);
+  ASSERT_TRUE(fit.valid);
+  EXPECT_EQ(fit.skipped_samples, 30);
+  EXPECT_EQ(fit.samples, 51);
+  EXPECT_NEAR(fit.apex_height_m, f.Apex(), 0.01);
 }
 
 TEST(FlightFit, TooFewSamplesIsNotValid) {
   std::vector<double> t = {0, 0.01, 0.02}, v = {1, 1.01, 1.02};
-  const FlightFit fit = FitFlight(FlightOptions{}, t, v, v, -1, 0.0, 2, v, v);
+  const FlightFit fit = FitFlight(FlightOptions{}, {&t, &v, &v, nullptr, &v, &v}, -1, 0.0, 2);
   EXPECT_FALSE(fit.valid);
 }
 

@@ -48,6 +48,7 @@ TEST_P(PhaseDetection, EventsWithinOneFrameOfTheTruth) {
   const Kinematics k = ComputeKinematics(ko, dive.track);
   const auto& t = dive.track.time_s;
   EXPECT_EQ(k.phases.method, c.board ? "board+cg" : "toes+cg");
+  EXPECT_EQ(k.phases.approach, Approach::kHurdle);
   EXPECT_NEAR(k.phases.touchdown.index, FirstAtOrAfter(t, dive.truth.touchdown_s), 1);
   EXPECT_NEAR(k.phases.takeoff.index, LastAtOrBefore(t, dive.truth.takeoff_s), 1);
   EXPECT_NEAR(k.phases.max_depression.time_s, dive.truth.max_depression_s, 0.0101);
@@ -74,7 +75,7 @@ TEST(PhaseDetection, NoContactIsAClearError) {
   const std::vector<long> f = {0, 1, 2, 3, 4, 5};
   const std::vector<double> toe = {1.0, 0.9, 0.8, 0.7, 0.6, 0.5};
   try {
-    DetectPhases(PhaseOptions{}, t, f, toe, {});
+    DetectPhases(PhaseOptions{}, {.time_s = t, .frame = f, .toe_y_m = toe});
     FAIL() << "expected an error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no board contact"), std::string::npos);
@@ -85,7 +86,7 @@ TEST(PhaseDetection, PhaseNamesFollowTheEvents) {
   const std::vector<double> t = {0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07, 0.08};
   const std::vector<long> f = {0, 1, 2, 3, 4, 5, 6, 7, 8};
   const std::vector<double> toe = {0.2, 0.1, 0.0, -0.1, -0.15, -0.1, 0.0, 0.1, 0.2};
-  const DivePhases p = DetectPhases(PhaseOptions{}, t, f, toe, {});
+  const DivePhases p = DetectPhases(PhaseOptions{}, {.time_s = t, .frame = f, .toe_y_m = toe});
   EXPECT_EQ(p.touchdown.index, 2);
   EXPECT_EQ(p.takeoff.index, 6);
   EXPECT_EQ(p.max_depression.index, 4);

@@ -1,0 +1,350 @@
+#include "kinematics/landmark_quality.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+
+namespace divelab::kinematics {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using L = Landmark;
+
+// The segments whose image length is checked: both arms and legs, the trunk
+// to either shoulder and the neck.
+struct Bone {
+  L a, b;
+};
+constexpr std::array<Bone, 16> kBones = {{
+    {L::kShoulderR, L::kElbowR},
+    {L::kElbowR, L::kWristR},
+    {L::kWristR, L::kFingertipR},
+    {L::kShoulderL, L::kElbowL},
+    {L::kElbowL, L::kWristL},
+    {L::kWristL, L::kFingertipL},
+    {L::kHipR, L::kKneeR},
+    {L::kKneeR, L::kAnkleR},
+    {L::kAnkleR, L::kToeR},
+    {L::kHipR, L::kKneeL},
+    {L::kKneeL, L::kAnkleL},
+    {L::kAnkleL, L::kToeL},
+    {L::kHipR, L::kShoulderR},
+    {L::kHipR, L::kShoulderL},
+    {L::kShoulderR, L::kEarR},
+    {L::kShoulderL, L::kEarR},
+}};
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m), v.end());
+  return v[m];
+}
+
+std::string FrameList(const std::vector<long>& frames) {
+  std::string out;
+  size_t i = 0;
+  while (i < frames.size()) {
+    size_t j = i;
+    while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+    if (!out.empty()) out += ", ";
+    out += j == i ? std::to_string(frames[i])
+                  : fmt::format("{}-{}", frames[i], frames[j]);
+    i = j + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+void InputOptions::Check() const {
+  if (!(min_confidence >= 0 && min_confidence < 1)) {
+    throw Error(fmt::format("must be in [0, 1), got {}", min_confidence),
+                {.key = "input.min_confidence"});
+  }
+  if (!(max_gap_s >= 0 && max_gap_s <= 1)) {
+    throw Error(fmt::format("must be in [0, 1] s, got {}", max_gap_s), {.key = "input.max_gap_s"});
+  }
+  if (!(max_segment_stretch > 0 && max_segment_stretch <= 2)) {
+    throw Error(fmt::format("must be in (0, 2], got {}", max_segment_stretch),
+                {.key = "input.max_segment_stretch"});
+  }
+  if (!(min_segment_fraction >= 0 && min_segment_fraction < 1)) {
+    throw Error(fmt::format("must be in [0, 1), got {}", min_segment_fraction),
+                {.key = "input.min_segment_fraction"});
+  }
+  if (!(max_jump_m > 0 && max_jump_m <= 5)) {
+    throw Error(fmt::format("must be in (0, 5] m, got {}", max_jump_m), {.key = "input.max_jump_m"});
+  }
+  if (min_landmarks_for_pose < 1 || min_landmarks_for_pose > kLandmarkCount) {
+    throw Error(fmt::format("must be in [1, {}], got {}", kLandmarkCount, min_landmarks_for_pose),
+                {.key = "input.min_landmarks_for_pose"});
+  }
+}
+
+Landmark Counterpart(Landmark l) {
+  switch (l) {
+    case L::kShoulderR:
+      return L::kShoulderL;
+    case L::kElbowR:
+      return L::kElbowL;
+    case L::kWristR:
+      return L::kWristL;
+    case L::kFingertipR:
+      return L::kFingertipL;
+    case L::kShoulderL:
+      return L::kShoulderR;
+    case L::kElbowL:
+      return L::kElbowR;
+    case L::kWristL:
+      return L::kWristR;
+    case L::kFingertipL:
+      return L::kFingertipR;
+    case L::kKneeR:
+      return L::kKneeL;
+    case L::kAnkleR:
+      return L::kAnkleL;
+    case L::kToeR:
+      return L::kToeL;
+    case L::kKneeL:
+      return L::kKneeR;
+    case L::kAnkleL:
+      return L::kAnkleR;
+    case L::kToeL:
+      return L::kToeR;
+    default:
+      return l;
+  }
+}
+
+bool IsFarSide(Landmark l, bool near_right) {
+  if (Counterpart(l) == l) return false;
+  const bool right = LandmarkName(l).ends_with("_r");
+  return right != near_right;
+}
+
+PreparedLandmarks PrepareLandmarks(const InputOptions& o, const LandmarkTrack& track) {
+  o.Check();
+  const size_t n = track.size();
+  PreparedLandmarks p;
+  std::array<std::vector<uint8_t>, kLandmarkCount> valid;
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    valid[l].assign(n, 0);
+    for (size_t k = 0; k < n; ++k) {
+      valid[l][k] = std::isfinite(track.x_m[l][k]) && std::isfinite(track.y_m[l][k]) &&
+                    track.confidence[l][k] >= o.min_confidence && !track.lost(k);
+    }
+  }
+  auto pos = [&](L l, size_t k) {
+    return std::pair{track.x_m[Index(l)][k], track.y_m[Index(l)][k]};
+  };
+  auto length = [&](const Bone& b, size_t k) {
+    const auto [ax, ay] = pos(b.a, k);
+    const auto [bx, by] = pos(b.b, k);
+    return std::hypot(bx - ax, by - ay);
+  };
+
+  if (o.reject_outliers) {
+    // Segment lengths: a sample whose every checked segment is impossible goes.
+    std::array<double, kBones.size()> median{};
+    for (size_t s = 0; s < kBones.size(); ++s) {
+      std::vector<double> lengths;
+      for (size_t k = 0; k < n; ++k) {
+        if (valid[Index(kBones[s].a)][k] && valid[Index(kBones[s].b)][k])
+          lengths.push_back(length(kBones[s], k));
+      }
+      median[s] = lengths.size() >= 5 ? Median(lengths) : kNaN;
+    }
+    for (size_t k = 0; k < n; ++k) {
+      for (int round = 0; round < kLandmarkCount; ++round) {
+        std::array<int, kLandmarkCount> bad{}, good{};
+        for (size_t s = 0; s < kBones.size(); ++s) {
+          const int a = Index(kBones[s].a), b = Index(kBones[s].b);
+          if (!std::isfinite(median[s]) || !valid[a][k] || !valid[b][k]) continue;
+          const double len = length(kBones[s], k);
+          const bool wrong = len > (1 + o.max_segment_stretch) * median[s] ||
+                             len < o.min_segment_fraction * median[s];
+          (wrong ? bad : good)[a]++;
+          (wrong ? bad : good)[b]++;
+        }
+        // Blame the landmark with the most impossible segments, and the fewest
+        // possible ones (the shared end of two bad segments, not their far ends).
+        int worst = -1;
+        for (int l = 0; l < kLandmarkCount; ++l) {
+          if (bad[l] == 0 || !valid[l][k]) continue;
+          if (worst < 0 || bad[l] > bad[worst] ||
+              (bad[l] == bad[worst] &&
+               (good[l] < good[worst] ||
+                (good[l] == good[worst] && track.confidence[l][k] < track.confidence[worst][k])))) {
+            worst = l;
+          }
+        }
+        if (worst < 0) break;
+        valid[worst][k] = 0;
+        ++p.outlier_samples[worst];
+      }
+    }
+    // Continuity: far from the median of its neighbours in time.
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      std::vector<uint8_t> keep = valid[l];
+      for (size_t k = 0; k < n; ++k) {
+        if (!valid[l][k]) continue;
+        std::vector<double> xs, ys;
+        for (int d : {-2, -1, 1, 2}) {
+          const long j = static_cast<long>(k) + d;
+          if (j < 0 || j >= static_cast<long>(n) || !valid[l][static_cast<size_t>(j)]) continue;
+          xs.push_back(track.x_m[l][static_cast<size_t>(j)]);
+          ys.push_back(track.y_m[l][static_cast<size_t>(j)]);
+        }
+        if (xs.size() < 3) continue;
+        if (std::hypot(track.x_m[l][k] - Median(xs), track.y_m[l][k] - Median(ys)) > o.max_jump_m) {
+          keep[k] = 0;
+          ++p.outlier_samples[l];
+        }
+      }
+      valid[l] = keep;
+    }
+  }
+
+  // Lost frames.
+  p.lost.assign(n, 0);
+  std::vector<long> lost_frames;
+  for (size_t k = 0; k < n; ++k) {
+    int count = 0;
+    for (int l = 0; l < kLandmarkCount; ++l) count += valid[l][k];
+    if (track.lost(k) || count < o.min_landmarks_for_pose) {
+      p.lost[k] = 1;
+      lost_frames.push_back(track.frame[k]);
+      for (int l = 0; l < kLandmarkCount; ++l) valid[l][k] = 0;
+    }
+  }
+  p.lost_frames = static_cast<long>(lost_frames.size());
+  if (!lost_frames.empty()) {
+    p.warnings.push_back(fmt::format("the person was not seen in {} frame(s): {}",
+                                     lost_frames.size(), FrameList(lost_frames)));
+  }
+  if (p.lost_frames == static_cast<long>(n)) {
+    throw Error("no frame has enough trusted landmarks", {.file = track.source},
+                fmt::format("each frame needs {} landmarks with confidence >= input.min_confidence "
+                            "= {}; check the landmark file",
+                            o.min_landmarks_for_pose, o.min_confidence));
+  }
+
+  // The near side.
+  if (o.near_side == NearSide::kAuto) {
+    double right = 0, left = 0;
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const L c = Counterpart(static_cast<L>(l));
+      if (c == static_cast<L>(l)) continue;
+      double sum = 0;
+      for (size_t k = 0; k < n; ++k)
+        if (valid[l][k]) sum += track.confidence[l][k];
+      (LandmarkName(static_cast<L>(l)).ends_with("_r") ? right : left) += sum;
+    }
+    p.near_right = right >= left;
+  } else {
+    p.near_right = o.near_side == NearSide::kRight;
+  }
+
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    p.x_m[l].assign(n, kNaN);
+    p.y_m[l].assign(n, kNaN);
+    p.weight[l].assign(n, 0.0);
+    p.substituted[l].assign(n, 0);
+    for (size_t k = 0; k < n; ++k) {
+      if (!valid[l][k]) continue;
+      p.x_m[l][k] = track.x_m[l][k];
+      p.y_m[l][k] = track.y_m[l][k];
+      p.weight[l][k] = std::max(track.confidence[l][k], 1e-3);
+    }
+  }
+
+  // Gaps: runs of missing samples in frames where the person was seen.
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    const L lm = static_cast<L>(l);
+    const int c = Index(Counterpart(lm));
+    const bool far = IsFarSide(lm, p.near_right);
+    const std::string name(LandmarkName(lm));
+    size_t k = 0;
+    bool any = false;
+    for (size_t j = 0; j < n; ++j) any |= valid[l][j] != 0;
+    std::vector<long> substituted_frames;
+    while (k < n) {
+      if (valid[l][k] || p.lost[k]) {
+        ++k;
+        continue;
+      }
+      size_t j = k;
+      while (j < n && !valid[l][j] && !p.lost[j]) ++j;
+      const double from = k == 0 ? track.time_s[0] : track.time_s[k - 1];
+      const double to = j == n ? track.time_s[n - 1] : track.time_s[j];
+      const bool long_gap = to - from > o.max_gap_s + 1e-9 || !any;
+      if (long_gap) {
+        if (far && o.far_side == FarSidePolicy::kSubstitute) {
+          for (size_t i = k; i < j; ++i) {
+            if (!valid[c][i]) continue;
+            p.x_m[l][i] = p.x_m[c][i];
+            p.y_m[l][i] = p.y_m[c][i];
+            p.weight[l][i] = p.weight[c][i];
+            p.substituted[l][i] = 1;
+            ++p.substituted_samples[l];
+            substituted_frames.push_back(track.frame[i]);
+          }
+        } else {
+          const bool has_counterpart = c != l;
+          throw Error(
+              fmt::format("landmark {} is missing for {:.3f} s (frames {} to {}), more than "
+                          "input.max_gap_s = {} s{}",
+                          name, to - from, track.frame[k], track.frame[j - 1], o.max_gap_s,
+                          far ? " (far side; input.far_side is error)"
+                          : has_counterpart
+                              ? " on the side facing the camera"
+                              : ""),
+              {.file = track.source, .frame = track.frame[k]},
+              far ? "set input.far_side: substitute, or digitise the missing frames"
+                  : "digitise the missing frames, trim the recording, raise input.max_gap_s, or "
+                    "check input.near_side");
+        }
+      }
+      k = j;
+    }
+    if (!substituted_frames.empty()) {
+      p.warnings.push_back(fmt::format(
+          "{} (far side) hidden for more than input.max_gap_s: taken from {} in {} frame(s): {}",
+          name, LandmarkName(Counterpart(lm)), substituted_frames.size(),
+          FrameList(substituted_frames)));
+    }
+  }
+  // A far-side gap the near side could not fill either is a gap of the segment model.
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    const L lm = static_cast<L>(l);
+    if (!IsFarSide(lm, p.near_right)) continue;
+    size_t k = 0;
+    while (k < n) {
+      if (p.weight[l][k] > 0 || p.lost[k]) {
+        ++k;
+        continue;
+      }
+      size_t j = k;
+      while (j < n && p.weight[l][j] == 0 && !p.lost[j]) ++j;
+      const double from = k == 0 ? track.time_s[0] : track.time_s[k - 1];
+      const double to = j == n ? track.time_s[n - 1] : track.time_s[j];
+      if (to - from > o.max_gap_s + 1e-9) {
+        throw Error(fmt::format("landmarks {} and {} are both missing for {:.3f} s (frames {} to "
+                                "{}), more than input.max_gap_s = {} s",
+                                LandmarkName(lm), LandmarkName(Counterpart(lm)), to - from,
+                                track.frame[k], track.frame[j - 1], o.max_gap_s),
+                    {.file = track.source, .frame = track.frame[k]},
+                    "digitise the missing frames, trim the recording, or raise input.max_gap_s");
+      }
+      k = j;
+    }
+  }
+  return p;
+}
+
+}  // namespace divelab::kinematics

@@ -1,0 +1,158 @@
+#include "kinematics/rotation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace divelab::kinematics {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+// The trunk line of the segment model (hip -> mid-shoulder).
+Eigen::Vector2d MidShoulder(const std::array<Eigen::Vector2d, kLandmarkCount>& p) {
+  return 0.5 * (p[Index(Landmark::kShoulderR)] + p[Index(Landmark::kShoulderL)]);
+}
+
+}  // namespace
+
+std::array<double, kSegmentCount> RadiiOfGyration(InertiaModel model,
+                                                  const SegmentParameters& params) {
+  std::array<double, kSegmentCount> rho{};
+  for (int s = 0; s < kSegmentCount; ++s) {
+    const double table = params.radius_of_gyration_fraction[s];
+    rho[s] = model == InertiaModel::kTable && std::isfinite(table) ? table : 1.0 / std::sqrt(12.0);
+  }
+  return rho;
+}
+
+double AngularMomentum(const SegmentModel& model, const std::array<double, kSegmentCount>& rho,
+                       const std::array<Eigen::Vector2d, kLandmarkCount>& position,
+                       const std::array<Eigen::Vector2d, kLandmarkCount>& velocity) {
+  Eigen::Vector2d cg(0, 0), cg_v(0, 0);
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    cg += model.cg_weights()(l) * position[l];
+    cg_v += model.cg_weights()(l) * velocity[l];
+  }
+  double h = 0;
+  for (int s = 0; s < kSegmentCount; ++s) {
+    Eigen::Vector2d c(0, 0), v(0, 0);
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      c += model.segment_weights()(s, l) * position[l];
+      v += model.segment_weights()(s, l) * velocity[l];
+    }
+    const double m = model.segment_mass_kg()[s];
+    const Eigen::Vector2d r = c - cg, u = v - cg_v;
+    h += m * (r.y() * u.x() - r.x() * u.y());  // clockwise positive
+    const SegmentEnds ends = SegmentEndpoints(static_cast<Segment>(s));
+    const Eigen::Vector2d d = position[Index(ends.distal)] - position[Index(ends.proximal)];
+    const Eigen::Vector2d dv = velocity[Index(ends.distal)] - velocity[Index(ends.proximal)];
+    // I omega = m (rho L)^2 (d x d') / L^2 = m rho^2 (d x d').
+    h += m * rho[s] * rho[s] * (d.y() * dv.x() - d.x() * dv.y());
+  }
+  return h;
+}
+
+RotationResult ComputeRotation(const RotationOptions& options, const SegmentModel& model,
+                               const SegmentParameters& params, const std::vector<double>& time_s,
+                               const std::array<std::vector<double>, kLandmarkCount>& x,
+                               const std::array<std::vector<double>, kLandmarkCount>& y,
+                               const std::array<std::vector<double>, kLandmarkCount>& vx,
+                               const std::array<std::vector<double>, kLandmarkCount>& vy,
+                               int flight_from, int flight_to) {
+  const size_t n = time_s.size();
+  const auto rho = RadiiOfGyration(options.inertia, params);
+  RotationResult r;
+  r.inertia_model = options.inertia == InertiaModel::kTable ? "table" : "rods";
+  r.somersault_deg.assign(n, kNaN);
+  r.somersault_rate_deg_per_s.assign(n, kNaN);
+  r.angular_momentum_kg_m2_per_s.assign(n, kNaN);
+  r.inertia_kg_m2.assign(n, kNaN);
+  for (auto& s : r.segment_rate_deg_per_s) s.assign(n, kNaN);
+
+  double previous = kNaN, previous_rate = kNaN, previous_t = kNaN;
+  for (size_t k = 0; k < n; ++k) {
+    std::array<Eigen::Vector2d, kLandmarkCount> p, v;
+    bool known = true;
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      p[l] = {x[l][k], y[l][k]};
+      v[l] = {vx[l][k], vy[l][k]};
+      known &= p[l].allFinite() && v[l].allFinite();
+    }
+    if (!known) continue;
+    for (int s = 0; s < kSegmentCount; ++s) {
+      const SegmentEnds ends = SegmentEndpoints(static_cast<Segment>(s));
+      const Eigen::Vector2d d = p[Index(ends.distal)] - p[Index(ends.proximal)];
+      const Eigen::Vector2d dv = v[Index(ends.distal)] - v[Index(ends.proximal)];
+      const double len2 = d.squaredNorm();
+      if (len2 > 1e-8) r.segment_rate_deg_per_s[s][k] = (d.y() * dv.x() - d.x() * dv.y()) / len2 * kDeg;
+    }
+    const Eigen::Vector2d hip = p[Index(Landmark::kHipR)], shoulder = MidShoulder(p);
+    const Eigen::Vector2d d = shoulder - hip;
+    const Eigen::Vector2d dv =
+        0.5 * (v[Index(Landmark::kShoulderR)] + v[Index(Landmark::kShoulderL)]) -
+        v[Index(Landmark::kHipR)];
+    double angle = std::atan2(d.x(), d.y()) * kDeg;
+    if (std::isfinite(previous)) {
+      // Unwrap; across lost frames the body may have turned far: expect the
+      // last rate to have continued, and take the branch nearest to that.
+      const double expected =
+          previous + (std::isfinite(previous_rate) ? previous_rate * (time_s[k] - previous_t) : 0);
+      angle += 360.0 * std::round((expected - angle) / 360.0);
+    }
+    r.somersault_deg[k] = angle;
+    const double len2 = d.squaredNorm();
+    if (len2 > 1e-8) r.somersault_rate_deg_per_s[k] = (d.y() * dv.x() - d.x() * dv.y()) / len2 * kDeg;
+    previous = angle;
+    previous_rate = r.somersault_rate_deg_per_s[k];
+    previous_t = time_s[k];
+
+    r.angular_momentum_kg_m2_per_s[k] = AngularMomentum(model, rho, p, v);
+    // The moment of inertia about the CG: the momentum of a unit rigid spin.
+    std::array<Eigen::Vector2d, kLandmarkCount> spin;
+    Eigen::Vector2d cg(0, 0);
+    for (int l = 0; l < kLandmarkCount; ++l) cg += model.cg_weights()(l) * p[l];
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const Eigen::Vector2d q = p[l] - cg;
+      spin[l] = {q.y(), -q.x()};  // velocity of a unit clockwise rotation about the CG
+    }
+    r.inertia_kg_m2[k] = AngularMomentum(model, rho, p, spin);
+  }
+
+  // Flight statistics.
+  std::vector<double> h;
+  double first_angle = kNaN, last_angle = kNaN, first_t = kNaN, last_t = kNaN;
+  for (int k = std::max(0, flight_from); k <= flight_to && k < static_cast<int>(n); ++k) {
+    const double hk = r.angular_momentum_kg_m2_per_s[static_cast<size_t>(k)];
+    if (!std::isfinite(hk)) continue;
+    h.push_back(hk);
+    if (!std::isfinite(first_angle)) {
+      first_angle = r.somersault_deg[static_cast<size_t>(k)];
+      first_t = time_s[static_cast<size_t>(k)];
+    }
+    last_angle = r.somersault_deg[static_cast<size_t>(k)];
+    last_t = time_s[static_cast<size_t>(k)];
+  }
+  r.flight_samples = static_cast<int>(h.size());
+  if (!h.empty()) {
+    double mean = 0;
+    for (double v : h) mean += v;
+    mean /= static_cast<double>(h.size());
+    double sq = 0;
+    for (double v : h) sq += (v - mean) * (v - mean);
+    r.flight_mean_kg_m2_per_s = mean;
+    r.flight_sd_kg_m2_per_s = h.size() > 1 ? std::sqrt(sq / static_cast<double>(h.size() - 1)) : 0;
+    r.flight_spread = std::abs(mean) > 1e-9 ? r.flight_sd_kg_m2_per_s / std::abs(mean) : 0;
+    const size_t m = std::min<size_t>(3, h.size());
+    double first = 0;
+    for (size_t i = 0; i < m; ++i) first += h[i] / static_cast<double>(m);
+    r.takeoff_kg_m2_per_s = first;
+    r.flight_rotation_deg = last_angle - first_angle;
+    if (last_t > first_t) r.mean_flight_rate_deg_per_s = r.flight_rotation_deg / (last_t - first_t);
+  }
+  return r;
+}
+
+}  // namespace divelab::kinematics
