@@ -11,7 +11,8 @@ AdviseOptions ReadAdviseOptions(const ConfigSection& root,
                                 const std::filesystem::path& config_dir) {
   const ConfigSection s = root.Section("advise");
   AdviseOptions o;
-  o.min_observation_confidence = s.GetDouble("min_observation_confidence", 0.5);
+  o.min_observation_confidence =
+      s.GetDouble("min_observation_confidence", o.min_observation_confidence);
   if (!(o.min_observation_confidence >= 0.0 && o.min_observation_confidence <= 1.0)) {
     throw Error(fmt::format("must be between 0 and 1, not {}", o.min_observation_confidence),
                 {.key = s.Path("min_observation_confidence")});

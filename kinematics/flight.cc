@@ -172,6 +172,25 @@ FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeo
   fit.apex_height_sd_m = std::sqrt(std::max(
       0.0, s2y * scale * (cov(0, 0) + q * q * cov(1, 1) + 2 * q * cov(0, 1))));
 
+  if (fit.samples >= 4) {
+    Eigen::MatrixXd a3(m, 3);
+    Eigen::VectorXd y3(m);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      a3(i, 0) = 1.0;
+      a3(i, 1) = a(i, 1);
+      a3(i, 2) = a(i, 1) * a(i, 1);
+      y3(i) = by(i) - 0.5 * g * a(i, 1) * a(i, 1);  // the CG as measured
+    }
+    const Eigen::VectorXd sw = w.cwiseSqrt();
+    const Eigen::MatrixXd aw = sw.asDiagonal() * a3;
+    const Eigen::Vector3d c = aw.colPivHouseholderQr().solve(sw.asDiagonal() * y3);
+    double rss = 0;
+    for (Eigen::Index i = 0; i < m; ++i) rss += w(i) * std::pow(a3.row(i).dot(c) - y3(i), 2);
+    const Eigen::Matrix3d cov3 = (a3.transpose() * w.asDiagonal() * a3).inverse();
+    const double s2 = rss / std::max(1.0, static_cast<double>(fit.samples) - 3.0);
+    fit.fitted_gravity_m_per_s2 = -2.0 * c(2);
+    fit.fitted_gravity_sd_m_per_s2 = 2.0 * std::sqrt(std::max(0.0, s2 * cov3(2, 2)));
+  }
   fit.apex_time_s = t0 + fit.vy0_m_per_s / g;
   fit.apex_height_m = fit.y0_m + fit.vy0_m_per_s * fit.vy0_m_per_s / (2 * g);
   if (fit.vy0_m_per_s < 0) {  // already falling at take-off: the apex is the take-off point

@@ -39,6 +39,9 @@ struct FlightFit {
   /// One standard deviation: from the fit's residuals and, for the take-off
   /// velocity, the take-off time's uncertainty (a uniform frame).
   double y0_sd_m = 0, vy0_sd_m_per_s = 0, x0_sd_m = 0, vx0_sd_m_per_s = 0, apex_height_sd_m = 0;
+  /// g from a free parabola through the same samples and weights, and its sd:
+  /// a check of the scale (metres), the clock and the digitising.
+  double fitted_gravity_m_per_s2 = 0, fitted_gravity_sd_m_per_s2 = 0;
   // The thesis's criterion h = v^2 / 2g + y from the smoothed CG at take-off.
   double criterion_y_m = 0, criterion_vy_m_per_s = 0, criterion_height_m = 0;
   /// criterion_height_m - apex_height_m.

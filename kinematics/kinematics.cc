@@ -279,11 +279,14 @@ SmoothedSignal SmoothPieces(const SmoothingOptions& smoothing, const std::vector
   return out;
 }
 
+// FINA's positions in joint angles: tuck, knees and hips bent; pike, hips
+// bent with the legs straight; straight, neither bent. The cut-offs are
+// coaching estimates with room for the landmarks' +-5-8 degrees.
 std::string ClassifyAerial(const AerialPosition& a) {
   if (a.samples == 0) return "unclear";
-  if (a.min_knee_deg < 100 && a.min_hip_deg < 110) return "tuck";
-  if (a.min_hip_deg < 125 && a.knee_at_min_hip_deg >= 150) return "pike";
-  if (a.min_hip_deg >= 155 && a.min_knee_deg >= 155) return "straight";
+  if (a.knee_at_min_hip_deg < 115 && a.min_hip_deg < 110) return "tuck";
+  if (a.min_hip_deg < 130 && a.knee_at_min_hip_deg >= 140) return "pike";
+  if (a.min_hip_deg >= 150 && a.knee_at_min_hip_deg >= 150) return "straight";
   return "unclear";
 }
 
@@ -647,21 +650,17 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
                             ? out.phases.entry.index - 1
                             : out.phases.flight_end.index;
 
-  // A sanity check that the CG falls freely where the diver is airborne.
-  if (out.flight.valid) {
-    double mean = 0;
-    int m = 0;
-    for (int k = out.flight.first_index; k <= flight_to; ++k) {
-      if (!std::isfinite(out.cg_y.ay_m_per_s2[static_cast<size_t>(k)])) continue;
-      mean += out.cg_y.ay_m_per_s2[static_cast<size_t>(k)];
-      ++m;
-    }
-    mean /= std::max(m, 1);
-    if (m > 0 && std::abs(mean + kGravity_m_per_s2) > 2.0) {
+  // A check that the CG falls freely where the diver is airborne: g from a
+  // free parabola far from 9.81 means a wrong scale, clock or body model.
+  if (out.flight.valid && out.flight.samples >= 8) {
+    const double gf = out.flight.fitted_gravity_m_per_s2;
+    const double tol = std::max(1.5, 3 * out.flight.fitted_gravity_sd_m_per_s2);
+    if (std::abs(gf - kGravity_m_per_s2) > tol) {
       out.warnings.push_back(fmt::format(
-          "mean CG acceleration in flight is {:.2f} m/s^2, far from -9.81: check the scale "
-          "(metres), the sampling times and athlete.body_mass_kg / the anthropometric table",
-          mean));
+          "the CG falls at {:.2f} +- {:.2f} m/s^2 in flight, far from 9.81: check the scale "
+          "(metres), the sampling times (video.frame_rate_hz) and athlete.body_mass_kg / the "
+          "anthropometric table",
+          gf, out.flight.fitted_gravity_sd_m_per_s2));
     }
   }
 
@@ -677,22 +676,37 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
     };
     const auto &hip_r = column("hip_r_deg"), &hip_l = column("hip_l_deg");
     const auto &knee_r = column("knee_r_deg"), &knee_l = column("knee_l_deg");
-    a.min_hip_deg = a.min_knee_deg = 1e9;
-    // From 0.1 s after take-off (the body is still opening from the reach)
-    // to the end of the flight.
+    // The position held: the fifth of the flight frames (from 0.1 s after
+    // take-off, when the body has left the reach) with the most bent hips;
+    // medians over them, so that a few misread frames do not decide.
+    std::vector<std::pair<double, double>> hip_knee;
     for (int k = out.phases.takeoff.index + 1; k <= flight_to; ++k) {
       const auto ku = static_cast<size_t>(k);
       if (out.time_s[ku] < out.phases.takeoff.time_s + 0.1 || out.pose_lost[ku]) continue;
       const double hip = 0.5 * (hip_r[ku] + hip_l[ku]), knee = 0.5 * (knee_r[ku] + knee_l[ku]);
-      if (!std::isfinite(hip) || !std::isfinite(knee)) continue;
-      ++a.samples;
-      if (hip < a.min_hip_deg) {
-        a.min_hip_deg = hip;
-        a.knee_at_min_hip_deg = knee;
-      }
-      a.min_knee_deg = std::min(a.min_knee_deg, knee);
+      if (std::isfinite(hip) && std::isfinite(knee)) hip_knee.emplace_back(hip, knee);
     }
-    if (a.samples == 0) a.min_hip_deg = a.min_knee_deg = a.knee_at_min_hip_deg = kNaN;
+    a.samples = static_cast<int>(hip_knee.size());
+    if (a.samples == 0) {
+      a.min_hip_deg = a.min_knee_deg = a.knee_at_min_hip_deg = kNaN;
+    } else {
+      std::sort(hip_knee.begin(), hip_knee.end());
+      const size_t hold = std::max<size_t>(1, hip_knee.size() / 5);
+      std::vector<double> hips, knees, all_knees;
+      for (size_t i = 0; i < hold; ++i) {
+        hips.push_back(hip_knee[i].first);
+        knees.push_back(hip_knee[i].second);
+      }
+      for (const auto& hk : hip_knee) all_knees.push_back(hk.second);
+      std::sort(all_knees.begin(), all_knees.end());
+      auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v[v.size() / 2];
+      };
+      a.min_hip_deg = median(hips);
+      a.knee_at_min_hip_deg = median(knees);
+      a.min_knee_deg = all_knees[std::min(all_knees.size() - 1, all_knees.size() / 10)];
+    }
     a.name = ClassifyAerial(a);
     if (out.entry.valid) {
       // The somersault angle at the entry: measured, or carried on at the last rate.

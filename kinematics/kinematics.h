@@ -75,6 +75,8 @@ struct VerticalKinematics {
 /// The body's shape in the air, from its joint angles.
 struct AerialPosition {
   std::string name;  // "straight", "pike", "tuck" or "unclear"
+  /// Medians over the fifth of the flight frames with the most bent hips
+  /// (the position held), and the 10th percentile of the knee angle in flight.
   double min_hip_deg = 0, knee_at_min_hip_deg = 0, min_knee_deg = 0;
   int samples = 0;
 };

@@ -186,7 +186,9 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
         {"apex_height_m", f.apex_height_m},
         {"apex_height_m_sd", f.apex_height_sd_m},
         {"apex_time_s", f.apex_time_s},
-        {"rms_residual_m", f.rms_residual_m}}},
+        {"rms_residual_m", f.rms_residual_m},
+        {"fitted_gravity_m_per_s2", f.fitted_gravity_m_per_s2},
+        {"fitted_gravity_m_per_s2_sd", f.fitted_gravity_sd_m_per_s2}}},
       {"criterion",
        {{"description", "h = v^2 / 2g + y of the smoothed CG at take-off (thesis eq. 2.5.1)"},
         {"takeoff_y_m", f.criterion_y_m},
@@ -220,6 +222,11 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
       {"flight_angular_momentum_mean_kg_m2_per_s", ro.flight_mean_kg_m2_per_s},
       {"flight_angular_momentum_sd_kg_m2_per_s", ro.flight_sd_kg_m2_per_s},
       {"flight_angular_momentum_spread", ro.flight_spread},
+      {"flight_angular_momentum_max_deviation", ro.flight_max_deviation},
+      {"angular_momentum_kg_m2_per_s", ro.flight_median_kg_m2_per_s},
+      {"angular_momentum_kg_m2_per_s_sd", ro.median_sd_kg_m2_per_s},
+      {"flight_angular_momentum_robust_sd_kg_m2_per_s", ro.flight_robust_sd_kg_m2_per_s},
+      {"flight_angular_momentum_robust_spread", ro.flight_robust_spread},
       {"flight_rotation_deg", ro.flight_rotation_deg},
       {"mean_flight_rate_deg_per_s", ro.mean_flight_rate_deg_per_s}};
 
@@ -450,6 +457,8 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     f.apex_height_sd_m = fit.at("apex_height_m_sd").get<double>();
     f.apex_time_s = fit.at("apex_time_s").get<double>();
     f.rms_residual_m = fit.at("rms_residual_m").get<double>();
+    f.fitted_gravity_m_per_s2 = fit.at("fitted_gravity_m_per_s2").get<double>();
+    f.fitted_gravity_sd_m_per_s2 = fit.at("fitted_gravity_m_per_s2_sd").get<double>();
     const Json& crit = flight.at("criterion");
     f.criterion_y_m = crit.at("takeoff_y_m").get<double>();
     f.criterion_vy_m_per_s = crit.at("takeoff_vy_m_per_s").get<double>();
@@ -479,6 +488,12 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
         rotation.at("flight_angular_momentum_mean_kg_m2_per_s").get<double>();
     ro.flight_sd_kg_m2_per_s = rotation.at("flight_angular_momentum_sd_kg_m2_per_s").get<double>();
     ro.flight_spread = rotation.at("flight_angular_momentum_spread").get<double>();
+    ro.flight_max_deviation = rotation.at("flight_angular_momentum_max_deviation").get<double>();
+    ro.flight_median_kg_m2_per_s = rotation.at("angular_momentum_kg_m2_per_s").get<double>();
+    ro.median_sd_kg_m2_per_s = rotation.at("angular_momentum_kg_m2_per_s_sd").get<double>();
+    ro.flight_robust_sd_kg_m2_per_s =
+        rotation.at("flight_angular_momentum_robust_sd_kg_m2_per_s").get<double>();
+    ro.flight_robust_spread = rotation.at("flight_angular_momentum_robust_spread").get<double>();
     ro.flight_rotation_deg = rotation.at("flight_rotation_deg").get<double>();
     ro.mean_flight_rate_deg_per_s = rotation.at("mean_flight_rate_deg_per_s").get<double>();
 

@@ -145,6 +145,22 @@ RotationResult ComputeRotation(const RotationOptions& options, const SegmentMode
     r.flight_mean_kg_m2_per_s = mean;
     r.flight_sd_kg_m2_per_s = h.size() > 1 ? std::sqrt(sq / static_cast<double>(h.size() - 1)) : 0;
     r.flight_spread = std::abs(mean) > 1e-9 ? r.flight_sd_kg_m2_per_s / std::abs(mean) : 0;
+    std::vector<double> sorted = h;
+    std::sort(sorted.begin(), sorted.end());
+    const double median = sorted[sorted.size() / 2];
+    std::vector<double> deviation;
+    for (double v : h) deviation.push_back(std::abs(v - median));
+    std::sort(deviation.begin(), deviation.end());
+    r.flight_median_kg_m2_per_s = median;
+    r.flight_robust_sd_kg_m2_per_s = 1.4826 * deviation[deviation.size() / 2];
+    r.flight_robust_spread =
+        std::abs(median) > 1e-9 ? r.flight_robust_sd_kg_m2_per_s / std::abs(median) : 0;
+    r.median_sd_kg_m2_per_s =
+        1.2533 * r.flight_robust_sd_kg_m2_per_s / std::sqrt(static_cast<double>(h.size()));
+    for (double v : h) {
+      if (std::abs(mean) > 1e-9)
+        r.flight_max_deviation = std::max(r.flight_max_deviation, std::abs(v - mean) / std::abs(mean));
+    }
     const size_t m = std::min<size_t>(3, h.size());
     double first = 0;
     for (size_t i = 0; i < m; ++i) first += h[i] / static_cast<double>(m);

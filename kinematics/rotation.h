@@ -48,6 +48,13 @@ struct RotationResult {
   /// sd / |mean|, and the angular momentum at take-off (the first flight frames).
   int flight_samples = 0;
   double flight_mean_kg_m2_per_s = 0, flight_sd_kg_m2_per_s = 0, flight_spread = 0;
+  /// The robust versions: median, 1.4826 x the median absolute deviation, and
+  /// their ratio; the angular momentum of the dive is the median, its
+  /// uncertainty the robust sd over the square root of the samples.
+  double flight_median_kg_m2_per_s = 0, flight_robust_sd_kg_m2_per_s = 0;
+  double flight_robust_spread = 0, median_sd_kg_m2_per_s = 0;
+  /// The largest deviation from the mean in flight, relative to |mean|.
+  double flight_max_deviation = 0;
   double takeoff_kg_m2_per_s = 0;
   /// Somersault angle turned between take-off and the end of the flight, and
   /// the mean rate over the flight.

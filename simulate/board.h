@@ -95,8 +95,9 @@ struct BeamOptions {
   /// Each element of the geometry is split into this many finite elements.
   int subdivisions = 4;
   MassMatrix mass_matrix = MassMatrix::kConsistent;
-  /// Scale the section masses so the board weighs this much (0: density x area).
-  double total_mass_kg = 0;
+  /// Scale the section masses so the board weighs this much (0: density x
+  /// area). 61 kg: a Duraflex Maxiflex Model B board (the thesis's board family).
+  double total_mass_kg = 61.0;
   void Check() const;  // key: board.beam.*
 };
 

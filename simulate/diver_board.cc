@@ -275,6 +275,17 @@ DiverBoardSimulator::~DiverBoardSimulator() = default;
 const Performance& DiverBoardSimulator::performance() const { return impl_->perf; }
 const DiverBoardOptions& DiverBoardSimulator::options() const { return impl_->options; }
 
+namespace {
+
+// The board under a standing diver at the start of the press: as tracked, or
+// the static deflection M g / k below rest.
+double StandingBoardY(const DiverBoardSimulator::Impl& s) {
+  if (std::isfinite(s.perf.board_y_at_start_m)) return s.perf.board_y_at_start_m;
+  return -s.mass * kG / s.options.board.stiffness_n_per_m;
+}
+
+}  // namespace
+
 TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<double>& shifts_s,
                                       Trajectory* record) {
   Impl& s = *impl_;
@@ -291,6 +302,10 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
     record->ay_m_per_s2.resize(n);
   }
 
+  if (start == SimulationStart::kHurdle && s.perf.standing) {
+    throw Error("a standing take-off has no hurdle flight to start from", {.key = "optimise.mode"},
+                "simulate from the board contact (optimise.mode: contact; no --hurdle)");
+  }
   const double t0 =
       start == SimulationStart::kTouchdown ? s.perf.touchdown_s : s.perf.hurdle_start_s;
   // Initial state. Executing a movement earlier or later means that at the
@@ -329,6 +344,7 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
       double h, hv, ha;
       s.FeetOverToes(t0, &h, &hv, &ha);
       lowest = h;  // toes at the board's rest position (y = 0)
+      if (s.perf.standing) lowest += StandingBoardY(s);  // ... or on the loaded board
     }
     const double lowest_v = cg_v - mv;
     for (int i = 0; i < n; ++i) {
@@ -359,7 +375,18 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
   };
 
   double t = t0;
-  if (start == SimulationStart::kTouchdown) {
+  if (start == SimulationStart::kTouchdown && s.perf.standing) {
+    // A standing press: the feet are on the loaded board from the start and
+    // move with it; no impact.
+    double h, hv, ha;
+    s.FeetOverToes(t, &h, &hv, &ha);
+    y[2 * n] = StandingBoardY(s);
+    y[2 * n + 1] = y[2 * n - 1] - hv;
+    out.touchdown_s = t;
+    s.phase = Phase::kContact;
+    s.cvode->Restart(t, y.data());
+    if (record != nullptr) s.Sample(t, y.data(), record);
+  } else if (start == SimulationStart::kTouchdown) {
     if (record != nullptr) {
       s.phase = Phase::kAirborneBeforeContact;
       s.Sample(t, y.data(), record);

@@ -97,8 +97,9 @@ class DiverBoardSimulator {
   const Performance& performance() const;
   const DiverBoardOptions& options() const;
 
- private:
   struct Impl;
+
+ private:
   std::unique_ptr<Impl> impl_;
 };
 

@@ -67,7 +67,7 @@ SimulateConfig ReadSimulateConfig(const ConfigSection& root, const std::filesyst
       beam.GetEnum("mass_matrix", "consistent", {"consistent", "lumped"}) == "consistent"
           ? MassMatrix::kConsistent
           : MassMatrix::kLumped;
-  s.beam.total_mass_kg = beam.GetDouble("total_mass_kg", 61.0);
+  s.beam.total_mass_kg = beam.GetDouble("total_mass_kg", s.beam.total_mass_kg);
   s.beam.Check();
 
   DiverBoardOptions& o = c.simulation;

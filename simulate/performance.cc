@@ -72,30 +72,63 @@ void Performance::Check() const {
 }
 
 Performance PerformanceFromKinematics(const kinematics::Kinematics& k) {
+  const size_t n = k.time_s.size();
+  const auto& feet = k.segments[kBodySegmentCount - 1];
+  // The stretch around the contact where every series the simulator uses is known.
+  auto known = [&](size_t i) {
+    bool ok = std::isfinite(k.toe_y.y_m[i]) && std::isfinite(k.toe_y.vy_m_per_s[i]) &&
+              std::isfinite(k.toe_y.ay_m_per_s2[i]);
+    for (int b = 0; b < kBodySegmentCount; ++b) {
+      ok = ok && std::isfinite(k.segments[b].y_m[i]) && std::isfinite(k.segments[b].vy_m_per_s[i]) &&
+           std::isfinite(k.segments[b].ay_m_per_s2[i]);
+    }
+    for (const auto& pattern : k.movement_patterns) ok = ok && std::isfinite(pattern[i]);
+    return ok;
+  };
+  const int start = std::max(0, k.phases.contact_start().index);
+  const int end = std::max(start, k.phases.takeoff.index);
+  for (int i = start; i <= end && i < static_cast<int>(n); ++i) {
+    if (!known(static_cast<size_t>(i))) {
+      throw Error(fmt::format("the body is not known at {:.3f} s (frame {}), during the board "
+                              "contact: the simulation needs the whole contact",
+                              k.time_s[static_cast<size_t>(i)], k.frame[static_cast<size_t>(i)]),
+                  {.file = k.source, .frame = k.frame[static_cast<size_t>(i)]},
+                  "the pose was lost on the board; check the digitising of those frames");
+    }
+  }
+  size_t a = static_cast<size_t>(start), b = static_cast<size_t>(end);
+  while (a > 0 && known(a - 1)) --a;
+  while (b + 1 < n && known(b + 1)) ++b;
   Performance p;
   p.source = k.source;
-  for (int b = 0; b < kBodySegmentCount; ++b) {
-    p.segment_names.emplace_back(BodySegmentName(static_cast<BodySegment>(b)));
-    p.masses_kg.push_back(k.masses_used_kg[b]);
-    p.y_m.push_back(k.segments[b].y_m);
-    p.vy_m_per_s.push_back(k.segments[b].vy_m_per_s);
+  auto slice = [&](const std::vector<double>& v) {
+    return std::vector<double>(v.begin() + static_cast<long>(a), v.begin() + static_cast<long>(b) + 1);
+  };
+  for (int s = 0; s < kBodySegmentCount; ++s) {
+    p.segment_names.emplace_back(BodySegmentName(static_cast<BodySegment>(s)));
+    p.masses_kg.push_back(k.masses_used_kg[s]);
+    p.y_m.push_back(slice(k.segments[s].y_m));
+    p.vy_m_per_s.push_back(slice(k.segments[s].vy_m_per_s));
   }
   for (int j = 0; j < kinematics::kMovementPatternCount; ++j) {
     p.pattern_names.emplace_back(
         kinematics::MovementPatternName(static_cast<kinematics::MovementPattern>(j)));
-    p.patterns.push_back(k.movement_patterns[j]);
+    p.patterns.push_back(slice(k.movement_patterns[j]));
   }
-  p.time_s = k.time_s;
-  p.hurdle_start_s = k.phases.hurdle_start.time_s;
-  p.touchdown_s = k.phases.touchdown.time_s;
+  p.time_s = slice(k.time_s);
+  p.standing = k.phases.approach == kinematics::Approach::kStanding;
+  p.hurdle_start_s = std::max(k.phases.hurdle_start.time_s, p.time_s.front());
+  p.touchdown_s = k.phases.contact_start().time_s;
   p.takeoff_s = k.phases.takeoff.time_s;
-  const auto& feet = k.segments[kBodySegmentCount - 1];
-  for (size_t i = 0; i < k.time_s.size(); ++i) {
+  for (size_t i = a; i <= b; ++i) {
     p.feet_over_toes_m.push_back(feet.y_m[i] - k.toe_y.y_m[i]);
     p.feet_over_toes_vy_m_per_s.push_back(feet.vy_m_per_s[i] - k.toe_y.vy_m_per_s[i]);
     p.feet_over_toes_ay_m_per_s2.push_back(feet.ay_m_per_s2[i] - k.toe_y.ay_m_per_s2[i]);
   }
-  p.feet_height_m = kinematics::InterpolateAt(k.time_s, p.feet_over_toes_m, p.touchdown_s);
+  if (p.standing && !k.board_tip_y_m.empty()) {
+    p.board_y_at_start_m = kinematics::InterpolateAt(k.time_s, k.board_tip_y_m, p.touchdown_s);
+  }
+  p.feet_height_m = kinematics::InterpolateAt(p.time_s, p.feet_over_toes_m, p.touchdown_s);
   p.Check();
   return p;
 }
@@ -150,7 +183,8 @@ Performance LoadPerformance(const std::filesystem::path& dir) {
       p.patterns.push_back(column(name + "_rel_ay_m_per_s2"));
     }
     p.hurdle_start_s = events.at("hurdle_start").at("time_s").get<double>();
-    p.touchdown_s = events.at("touchdown").at("time_s").get<double>();
+    p.standing = events.contains("approach") && events.at("approach").get<std::string>() == "standing";
+    p.touchdown_s = events.at(p.standing ? "press_start" : "touchdown").at("time_s").get<double>();
     p.takeoff_s = events.at("takeoff").at("time_s").get<double>();
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("events.json / parameters.json lack a field: ") + e.what(),

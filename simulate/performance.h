@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,12 @@ struct Performance {
   /// [pattern][sample]: relative acceleration segment j minus segment j+1 (m/s^2).
   std::vector<std::vector<double>> patterns;
   double hurdle_start_s = 0, touchdown_s = 0, takeoff_s = 0;
+  /// A standing take-off (back and inward dives): no hurdle and no touchdown;
+  /// `touchdown_s` is then the start of the final press, where the simulation
+  /// starts on the loaded board at `board_y_at_start_m` (NaN: the static
+  /// deflection under the diver) moving with the feet.
+  bool standing = false;
+  double board_y_at_start_m = std::numeric_limits<double>::quiet_NaN();
   /// Height of the lowest segment's centre of mass above the contact point
   /// (the toes) while on the board. The thesis keeps it constant (the observed
   /// value at touchdown, `feet_height_m`); when the toes are tracked it is the
@@ -40,7 +47,10 @@ struct Performance {
   void Check() const;
 };
 
-/// From the kinematics stage's result in memory.
+/// From the kinematics stage's result in memory. Only the stretch around the
+/// board contact where every series is known is kept (a pose lost in the
+/// somersault leaves gaps the simulator does not need); a gap inside the
+/// contact is an error.
 Performance PerformanceFromKinematics(const kinematics::Kinematics& k);
 /// From a `divelab kinematics` output folder (kinematics.csv, events.json, parameters.json).
 Performance LoadPerformance(const std::filesystem::path& kinematics_dir);

@@ -115,7 +115,11 @@ TEST(BeamBoard, EffectiveMassAndPeriodAgreeWithTableE2) {
   BeamOptions o;
   o.total_mass_kg = 61.0;  // the nominal board; the sections integrate to ~95.6 kg
   const BeamBoard beam(LoadBoardDefinition(kBoard), o);
-  EXPECT_NEAR(BeamBoard(LoadBoardDefinition(kBoard), BeamOptions{}).total_mass_kg(), 95.6, 0.3);
+  BeamOptions from_sections;
+  from_sections.total_mass_kg = 0;  // density x areas
+  EXPECT_NEAR(BeamBoard(LoadBoardDefinition(kBoard), from_sections).total_mass_kg(), 95.6, 0.3);
+  // One source of truth: the library's default is the config's.
+  EXPECT_DOUBLE_EQ(BeamOptions{}.total_mass_kg, 61.0);
   for (int f = 0; f < 3; ++f) {
     const double period = 1.0 / beam.NaturalFrequencies(kFulcrum[f], 1)[0];
     for (int x = 0; x < 4; ++x) {
