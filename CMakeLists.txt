@@ -43,6 +43,7 @@ add_subdirectory(kinematics)
 add_subdirectory(simulate)
 add_subdirectory(synth)
 add_subdirectory(advise)
+add_subdirectory(pipeline)
 add_subdirectory(app)
 
 if(DIVELAB_BUILD_TESTS)

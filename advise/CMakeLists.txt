@@ -3,6 +3,7 @@ add_library(divelab_advise
   consultation.cc
   knowledge_base.cc
   lint.cc
+  observations.cc
   options.cc
 )
-target_link_libraries(divelab_advise PUBLIC divelab_core nlohmann_json::nlohmann_json)
+target_link_libraries(divelab_advise PUBLIC divelab_kinematics divelab_core nlohmann_json::nlohmann_json)

@@ -54,15 +54,15 @@ const char* StatusName(ConsultationStatus status) {
 
 void CheckConsultOptions(const ConsultOptions& options, const KnowledgeBase& kb) {
   if (!(options.min_observation_confidence >= 0.0 && options.min_observation_confidence <= 1.0)) {
-    throw Error(fmt::format("min_observation_confidence {} is outside [0, 1]",
-                            options.min_observation_confidence),
-                {.key = "advise.min_observation_confidence"});
+    throw ConfigError(fmt::format("min_observation_confidence {} is outside [0, 1]",
+                                  options.min_observation_confidence),
+                      {.key = "advise.min_observation_confidence"});
   }
   if (!options.first_fault.empty() && kb.FindModuleByFault(options.first_fault) == nullptr) {
     std::string valid;
     for (const auto& o : kb.menu_options()) valid += (valid.empty() ? "" : ", ") + o;
-    throw Error(fmt::format("--fault `{}` is not on the fault menu", options.first_fault), {},
-                "use one of: " + valid);
+    throw ConfigError(fmt::format("--fault `{}` is not on the fault menu", options.first_fault),
+                      {.key = "--fault"}, "use one of: " + valid);
   }
 }
 
@@ -522,6 +522,8 @@ class Engine {
       origin = AnswerOrigin::kAnswersFile;
       detail = fmt::format("{}:{}", answers_->path(), f.line);
       where = {.file = answers_->path(), .line = f.line};
+    } else if (NextAutomaticFault(offered, &fault, &detail)) {
+      origin = AnswerOrigin::kObservation;
     } else if (terminal_ != nullptr) {
       fault = AskFaultAtTerminal(offered);
       given_.push_back({key, fault});
@@ -550,6 +552,20 @@ class Engine {
     result_.events.push_back(std::move(e));
     return fault;
   }
+
+  // The next fault the video suggests that is still on offer.
+  bool NextAutomaticFault(const std::vector<std::string>& offered, std::string* fault,
+                          std::string* detail) {
+    while (automatic_used_ < options_.automatic_faults.size()) {
+      const auto& [key, why] = options_.automatic_faults[automatic_used_++];
+      if (std::find(offered.begin(), offered.end(), key) == offered.end()) continue;
+      *fault = key;
+      *detail = "the video: " + why;
+      return true;
+    }
+    return false;
+  }
+  std::size_t automatic_used_ = 0;
 
   // ---- the terminal ---------------------------------------------------------
 

@@ -43,6 +43,10 @@ struct ConsultOptions {
   bool unknown_ok = false;  // --unknown-ok
   bool trace = false;       // --trace (can be toggled with `t`)
   double min_observation_confidence = 0.5;
+  /// Fault choices the video suggests (an entry far from the board, short of
+  /// its rotation, ...), used in order when neither --fault nor the answers
+  /// file makes the choice: the fault key and why it was chosen.
+  std::vector<std::pair<std::string, std::string>> automatic_faults;
 };
 
 /// Validates the options; the error names the config key.

@@ -1,6 +1,8 @@
-// The divelab command line. Every stage is a subcommand that reads and writes
-// artifact files. Errors are caught here, once, and printed as one line.
-// Exit codes: 0 success, 1 bad input or failure, 2 usage error.
+// The divelab command line. `divelab analyze` runs the whole pipeline; every
+// stage is also a subcommand that reads and writes the same artifact files
+// through the same functions (pipeline/stages.h). Errors are caught here,
+// once, printed as one line, and mapped to an exit code by their kind:
+// 0 success, 2 usage, 3 input, 4 config, 5 model, 6 resource, 70 internal.
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -11,82 +13,75 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <opencv2/core.hpp>
 
 #include <unistd.h>
 
 #include "advise/consultation.h"
 #include "advise/lint.h"
-#include "advise/options.h"
+#include "app/progress.h"
 #include "capture/calibration.h"
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/data_path.h"
+#include "core/dive_code.h"
 #include "core/error.h"
+#include "core/hash.h"
 #include "digitize/import.h"
-#include "digitize/markers.h"
-#include "digitize/pose.h"
-#include "digitize/tracking.h"
-#include "kinematics/kinematics.h"
+#include "pipeline/analyze.h"
+#include "pipeline/options.h"
+#include "pipeline/stages.h"
 #include "simulate/experiment.h"
-#include "simulate/options.h"
 #include "simulate/outputs.h"
 #include "synth/landmark_dive.h"
 #include "synth/scene.h"
 
 namespace {
 
+namespace fs = std::filesystem;
 using divelab::Config;
 using divelab::Error;
+using divelab::pipeline::PipelineOptions;
 
-std::unique_ptr<Config> LoadConfig(const std::string& path) {
-  return path.empty() ? Config::Empty() : Config::Load(path);
-}
-
-std::filesystem::path ConfigDir(const std::string& path) {
-  return path.empty() ? std::filesystem::current_path()
-                      : std::filesystem::absolute(path).parent_path();
-}
-
-// Every subcommand accepts the whole configuration (configs/default.yaml) and
-// validates all of it; each uses the sections it needs.
-struct AllOptions {
-  divelab::kinematics::KinematicsOptions kinematics;
-  divelab::simulate::SimulateConfig simulate;
-  divelab::simulate::PatternFileState pattern_file;
-  divelab::advise::AdviseOptions advise;
-  divelab::capture::VideoOptions video;
-  divelab::capture::CalibrationOptions calibration;
-  divelab::digitize::ImportOptions import;
-  divelab::digitize::TrackingOptions tracking;
-  divelab::digitize::MarkerOptions markers;
-  divelab::digitize::PoseOptions pose;
-  std::string digitize_backend;
+// The options of every stage from one file, read by the one reader.
+struct Loaded {
+  std::unique_ptr<Config> config;
+  PipelineOptions options;
+  std::string config_sha256;
 };
 
-AllOptions ReadAllSections(const divelab::ConfigSection& root, const std::string& path) {
-  AllOptions a;
-  a.kinematics = divelab::kinematics::ReadKinematicsOptions(root);
-  a.simulate = divelab::simulate::ReadSimulateConfig(root, ConfigDir(path));
-  a.pattern_file = divelab::simulate::ReadPatternFileState(root);
-  a.advise = divelab::advise::ReadAdviseOptions(root, ConfigDir(path));
-  a.video = divelab::capture::ReadVideoOptions(root);
-  a.calibration = divelab::capture::ReadCalibrationOptions(root);
-  a.import = divelab::digitize::ReadImportOptions(root);
-  a.tracking = divelab::digitize::ReadTrackingOptions(root);
-  a.markers = divelab::digitize::ReadMarkerOptions(root);
-  a.pose = divelab::digitize::ReadPoseOptions(root);
-  a.digitize_backend = divelab::digitize::ReadDigitizeBackend(root);
-  return a;
+Loaded Load(const std::string& path) {
+  Loaded l;
+  l.options = divelab::pipeline::LoadPipelineOptions(path, &l.config);
+  l.config_sha256 = divelab::Sha256OfText(l.config->EffectiveYaml());
+  return l;
 }
 
-AllOptions ReadAll(Config& config, const std::string& path) {
-  return divelab::ReadOptions(
-      config, [&](const divelab::ConfigSection& root) { return ReadAllSections(root, path); });
+std::string RunYaml(const Loaded& l, const std::string& input) {
+  return "# effective configuration of this run (defaults included)\n# input: " + input + "\n" +
+         l.config->EffectiveYaml();
+}
+
+divelab::pipeline::ManifestInputs Inputs(const Loaded& l, const std::string& role,
+                                         const fs::path& file) {
+  divelab::pipeline::ManifestInputs m{{"config", l.config_sha256}};
+  if (!file.empty()) m[role] = divelab::Sha256OfFile(file);
+  return m;
+}
+
+void PrintWarnings(const std::vector<std::string>& warnings) {
+  for (const auto& w : warnings) spdlog::warn("{}", w);
+}
+
+// OpenCV's worker threads are process-wide: set once, here, so the pose
+// backend's frames in flight share the cores.
+void ConfigureThreads(const PipelineOptions& o) {
+  cv::setNumThreads(divelab::digitize::PoseThreadsPerFrame(o.digitize.pose));
 }
 
 divelab::simulate::Performance LoadPerformanceInput(const std::string& input,
-                                                    const AllOptions& options) {
-  if (std::filesystem::is_directory(input)) return divelab::simulate::LoadPerformance(input);
+                                                    const PipelineOptions& options) {
+  if (fs::is_directory(input)) return divelab::simulate::LoadPerformance(input);
   {
     // A movement-pattern file (its header names the patterns) needs the
     // touchdown state from the config; anything else is a landmark CSV.
@@ -98,95 +93,178 @@ divelab::simulate::Performance LoadPerformanceInput(const std::string& input,
       return divelab::simulate::LoadPerformanceFromPatterns(input, options.pattern_file);
     }
   }
-  // A landmark CSV: run the kinematics stage first.
-  const auto track = divelab::kinematics::ReadLandmarkCsv(input);
+  const auto track = divelab::ReadLandmarkCsv(input);
   return divelab::simulate::PerformanceFromKinematics(
       divelab::kinematics::ComputeKinematics(options.kinematics, track));
 }
 
+void PrintOutputs(const fs::path& out) {
+  std::cout << "outputs in " << fs::absolute(out).string() << "\n";
+}
+
+// ---- analyze ---------------------------------------------------------------
+
+struct AnalyzeArgs {
+  std::string video, config, calibration, answers, dive, from = "calibrate", until = "advise",
+                                                         fault, out;
+  bool pixels_only = false, no_optimise = false, interactive = false;
+};
+
+std::string Value(const nlohmann::ordered_json& s, const char* key, const char* unit,
+                  int digits = 3) {
+  if (!s.contains(key) || s[key].is_null()) return "-";
+  std::string text = fmt::format("{:.{}f}", s[key].get<double>(), digits);
+  const std::string sd = std::string(key) + "_sd";
+  if (s.contains(sd) && !s[sd].is_null())
+    text += fmt::format(" +- {:.{}f}", s[sd].get<double>(), digits);
+  return text + " " + unit;
+}
+
+int RunAnalyze(const AnalyzeArgs& args) {
+  if (args.pixels_only && !args.calibration.empty()) {
+    throw divelab::ConfigError("--pixels-only and --calibration exclude each other",
+                               {.key = "--pixels-only"});
+  }
+  Loaded l = Load(args.config);
+  if (!args.dive.empty()) l.options.kinematics.dive = divelab::ParseDiveCode(args.dive, "--dive");
+  ConfigureThreads(l.options);
+  divelab::pipeline::AnalysisInputs in;
+  in.video = args.video;
+  if (!args.calibration.empty()) in.calibration_json = args.calibration;
+  in.pixels_only = args.pixels_only;
+  if (!args.answers.empty()) in.answers = args.answers;
+  in.out_dir = args.out;
+  in.effective_config_yaml = l.config->EffectiveYaml();
+  if (!args.dive.empty()) in.effective_config_yaml += "# --dive " + args.dive + "\n";
+  divelab::pipeline::AnalysisControl control;
+  control.from = divelab::pipeline::ParseStage(args.from, "--from");
+  control.until = divelab::pipeline::ParseStage(args.until, "--until");
+  control.optimise = !args.no_optimise;
+  control.first_fault = args.fault;
+  divelab::advise::TerminalIo terminal{&std::cin, &std::cout};
+  if (args.interactive) control.terminal = &terminal;
+  auto progress = divelab::app::StderrProgress();
+  const auto a = divelab::pipeline::Analyze(l.options, in, control, *progress);
+  const auto& s = a.summary;
+  std::cout << "\n";
+  if (s.contains("dive") && s["dive"].contains("code") && !s["dive"]["code"].is_null())
+    std::cout << fmt::format("dive              {} ({})\n", s["dive"]["code"].get<std::string>(),
+                             s["dive"]["name"].get<std::string>());
+  if (s.contains("dive") && s["dive"].contains("approach"))
+    std::cout << fmt::format("take-off          {}; position in the air: {}\n",
+                             s["dive"]["approach"].get<std::string>(),
+                             s["dive"]["aerial_position"].get<std::string>());
+  std::cout << fmt::format("take-off velocity {}\n", Value(s, "takeoff_vy_m_per_s", "m/s"));
+  std::cout << fmt::format("flight apex       {} (CG above the board)\n",
+                           Value(s, "apex_height_m", "m"));
+  std::cout << fmt::format("touchdown speed   {}\n", Value(s, "touchdown_vy_m_per_s", "m/s"));
+  std::cout << fmt::format("board depression  {}\n", Value(s, "board_depression_m", "m"));
+  std::cout << fmt::format("contact time      {}\n", Value(s, "contact_time_s", "s"));
+  std::cout << fmt::format("entry distance    {}{}\n", Value(s, "entry_distance_m", "m"),
+                           s.value("entry_predicted", false) ? " (predicted)" : "");
+  std::cout << fmt::format("angular momentum  {}\n",
+                           Value(s, "angular_momentum_kg_m2_per_s", "kg m^2/s", 1));
+  if (s.contains("optimisation"))
+    std::cout << fmt::format("better timing     {:+.1f} cm of height\n",
+                             100 * s["optimisation"]["height_gain_m"].get<double>());
+  if (s.contains("advice")) {
+    const auto& adv = s["advice"];
+    if (!adv["final_conclusion_text"].is_null())
+      std::cout << "advice            " << adv["final_conclusion_text"].get<std::string>() << "\n";
+    std::cout << fmt::format("questions         {} answered from the video, {} open\n",
+                             adv["answers_from_video"].get<int>(), adv["open_questions"].size());
+  }
+  std::cout << "summary in " << (fs::absolute(args.out) / "summary.json").string() << "\n";
+  return 0;
+}
+
+// ---- the stage subcommands ----------------------------------------------------
+
 int RunBoard(const std::string& config_path, const std::vector<double>& points, bool json) {
-  auto config = LoadConfig(config_path);
-  const AllOptions options = ReadAll(*config, config_path);
-  std::cout << divelab::simulate::BoardReport(options.simulate.board_selection, points,
-                                              ConfigDir(config_path), json);
+  const Loaded l = Load(config_path);
+  std::cout << divelab::simulate::BoardReport(l.options.simulate.board_selection, points,
+                                              l.options.config_dir, json);
   return 0;
 }
 
 int RunSimulate(const std::string& input, const std::string& config_path, const std::string& out,
                 bool hurdle) {
-  auto config = LoadConfig(config_path);
-  const AllOptions options = ReadAll(*config, config_path);
-  const auto perf = LoadPerformanceInput(input, options);
-  divelab::simulate::DiverBoardSimulator sim(options.simulate.simulation, perf);
-  divelab::simulate::Trajectory tr;
-  const auto start = hurdle ? divelab::simulate::SimulationStart::kHurdle
-                            : divelab::simulate::SimulationStart::kTouchdown;
-  const auto state = sim.Run(start, std::vector<double>(perf.segments() - 1, 0.0), &tr);
-  divelab::simulate::WriteSimulationOutputs(out, perf, options.simulate.simulation, state, tr,
-                                            config->EffectiveYaml());
+  const Loaded l = Load(config_path);
+  const auto perf = LoadPerformanceInput(input, l.options);
+  const auto r = divelab::pipeline::RunSimulation(l.options, perf, hurdle);
+  divelab::pipeline::WriteSimulationFolder(
+      out, r, l.options, l.config->EffectiveYaml(),
+      Inputs(l, "input", fs::is_directory(input) ? "" : input));
+  const auto& state = r.state;
   std::cout << fmt::format(
       "board k = {:.0f} N/m, m = {:.2f} kg; touchdown {:.3f} s, max depression {:.3f} s "
       "({:.3f} m), take-off {:.3f} s\ntake-off CG y = {:.3f} m, vy = {:.3f} m/s, h = {:.3f} m "
-      "(observed take-off {:.3f} s)\noutputs in {}\n",
-      options.simulate.simulation.board.stiffness_n_per_m,
-      options.simulate.simulation.board.effective_mass_kg, state.touchdown_s,
+      "(observed take-off {:.3f} s)\n",
+      l.options.simulate.simulation.board.stiffness_n_per_m,
+      l.options.simulate.simulation.board.effective_mass_kg, state.touchdown_s,
       state.max_depression_s, state.max_depression_m, state.takeoff_s, state.cg_y_m,
-      state.cg_vy_m_per_s, state.height_m, perf.takeoff_s, std::filesystem::absolute(out).string());
+      state.cg_vy_m_per_s, state.height_m, perf.takeoff_s);
+  PrintOutputs(out);
   return 0;
 }
 
 int RunOptimise(const std::string& input, const std::string& config_path, const std::string& out) {
-  auto config = LoadConfig(config_path);
-  const AllOptions options = ReadAll(*config, config_path);
-  const auto perf = LoadPerformanceInput(input, options);
-  const auto result = divelab::simulate::OptimiseTiming(options.simulate.optimise,
-                                                        options.simulate.simulation, perf);
-  divelab::simulate::WriteOptimisationOutputs(out, result, perf, config->EffectiveYaml());
+  const Loaded l = Load(config_path);
+  const auto perf = LoadPerformanceInput(input, l.options);
+  const auto result = divelab::simulate::OptimiseTiming(l.options.simulate.optimise,
+                                                        l.options.simulate.simulation, perf);
+  divelab::pipeline::WriteOptimisationFolder(
+      out, result, perf, l.config->EffectiveYaml(),
+      Inputs(l, "input", fs::is_directory(input) ? "" : input));
   std::cout << divelab::simulate::OptimisationTable(result, perf);
-  std::cout << "outputs in " << std::filesystem::absolute(out).string() << "\n";
+  PrintOutputs(out);
   return 0;
 }
 
 int RunExperiment(const std::string& config_path, const std::string& out) {
-  auto config = LoadConfig(config_path);
+  std::unique_ptr<Config> config = Config::Load(config_path);
   divelab::simulate::ExperimentSpec spec;
-  const AllOptions options = divelab::ReadOptions(*config, [&](const divelab::ConfigSection& root) {
-    spec = divelab::simulate::ReadExperimentSpec(root);
-    return ReadAllSections(root, config_path);
-  });
-  const auto result = divelab::simulate::RunExperiment(spec, options.kinematics, options.simulate,
-                                                       ConfigDir(config_path));
+  const fs::path dir = fs::absolute(config_path).parent_path();
+  const PipelineOptions options =
+      divelab::ReadOptions(*config, [&](const divelab::ConfigSection& root) {
+        spec = divelab::simulate::ReadExperimentSpec(root);
+        return divelab::pipeline::ReadPipelineOptions(root, dir);
+      });
+  const auto result =
+      divelab::simulate::RunExperiment(spec, options.kinematics, options.simulate, dir);
   divelab::simulate::WriteExperimentOutputs(out, result, config->EffectiveYaml());
   std::cout << result.Summary();
-  std::cout << "outputs in " << std::filesystem::absolute(out).string() << "\n";
+  PrintOutputs(out);
   return 0;
 }
 
 int RunKinematics(const std::string& input, const std::string& config_path,
                   const std::string& out_dir) {
-  auto config = LoadConfig(config_path);
-  const auto options = ReadAll(*config, config_path).kinematics;
-  const auto track = divelab::kinematics::ReadLandmarkCsv(input);
+  const Loaded l = Load(config_path);
+  const auto track = divelab::ReadLandmarkCsv(input);
   spdlog::info("read {} frames from {}", track.size(), input);
-  const auto result = divelab::kinematics::ComputeKinematics(options, track);
-  divelab::kinematics::WriteKinematicsOutputs(out_dir, result, config->EffectiveYaml());
-  for (const auto& w : result.warnings) spdlog::warn("{}", w);
+  const auto result = divelab::kinematics::ComputeKinematics(l.options.kinematics, track);
+  divelab::pipeline::WriteKinematicsFolder(out_dir, result, l.config->EffectiveYaml(),
+                                           Inputs(l, "landmarks.csv", input));
+  PrintWarnings(result.warnings);
   const auto& p = result.phases;
+  const auto& start = p.contact_start();
   std::cout << fmt::format(
-      "touchdown {:.3f} s (frame {}), max depression {:.3f} s, take-off {:.3f} s (frame {})\n",
-      p.touchdown.time_s, p.touchdown.frame, p.max_depression.time_s, p.takeoff.time_s,
-      p.takeoff.frame);
+      "{} {:.3f} s (frame {}), max depression {:.3f} s, take-off {:.3f} s (frame {})\n",
+      p.approach == divelab::kinematics::Approach::kStanding ? "press start" : "touchdown",
+      start.time_s, start.frame, p.max_depression.time_s, p.takeoff.time_s, p.takeoff.frame);
   if (result.flight.valid) {
     std::cout << fmt::format(
         "take-off CG velocity {:.3f} m/s; apex {:.3f} m (fit), h = v^2/2g + y = {:.3f} m\n",
         result.flight.vy0_m_per_s, result.flight.apex_height_m, result.flight.criterion_height_m);
   }
-  std::cout << "outputs in " << std::filesystem::absolute(out_dir).string() << "\n";
+  PrintOutputs(out_dir);
   return 0;
 }
 
 int RunSynth(const std::string& config_path, const std::string& out_dir) {
-  auto config = LoadConfig(config_path);
+  std::unique_ptr<Config> config =
+      config_path.empty() ? Config::Empty() : Config::Load(config_path);
   struct SynthOptions {
     divelab::synth::LandmarkDiveOptions motion;
     std::optional<divelab::synth::SceneOptions> scene;
@@ -198,7 +276,7 @@ int RunSynth(const std::string& config_path, const std::string& out_dir) {
   });
   auto dive = divelab::synth::MakeLandmarkDive(options.motion);
   if (options.scene) {
-    const std::filesystem::path dir(out_dir);
+    const fs::path dir(out_dir);
     const auto video = dir / (options.scene->codec == "h264" ? "video.mp4" : "video.avi");
     const auto truth = divelab::synth::RenderScene(*options.scene, dive, options.motion, video);
     divelab::synth::WriteSceneTruth(dir, dive, options.motion, *options.scene, truth,
@@ -206,23 +284,19 @@ int RunSynth(const std::string& config_path, const std::string& out_dir) {
   } else {
     divelab::synth::WriteLandmarkDive(out_dir, dive, config->EffectiveYaml());
   }
-  std::cout << fmt::format("{} frames; touchdown {:.3f} s, take-off {:.3f} s, apex {:.3f} m\n",
-                           dive.track.size(), dive.truth.touchdown_s, dive.truth.takeoff_s,
-                           dive.truth.apex_height_m);
-  std::cout << "outputs in " << std::filesystem::absolute(out_dir).string() << "\n";
+  std::cout << fmt::format("{} frames; {} {:.3f} s, take-off {:.3f} s, apex {:.3f} m\n",
+                           dive.track.size(), options.motion.standing ? "press start" : "touchdown",
+                           dive.truth.touchdown_s, dive.truth.takeoff_s, dive.truth.apex_height_m);
+  PrintOutputs(out_dir);
   return 0;
 }
 
 int RunCalibrate(const std::string& video, const std::string& config_path,
                  const std::string& out_dir) {
-  auto config = LoadConfig(config_path);
-  const auto options = ReadAll(*config, config_path);
-  const auto result = divelab::capture::CalibrateVideo(video, options.video, options.calibration);
-  divelab::EnsureDirectory(out_dir);
-  const std::filesystem::path out(out_dir);
-  divelab::WriteFileAtomically(out / "calibration.json",
-                               divelab::capture::CalibrationJson(result).dump(2) + "\n");
-  divelab::WriteFileAtomically(out / "run.yaml", config->EffectiveYaml());
+  const Loaded l = Load(config_path);
+  const auto result = divelab::pipeline::RunCalibration(l.options, video, std::nullopt);
+  divelab::pipeline::WriteCalibrationFolder(out_dir, result, std::nullopt, RunYaml(l, video),
+                                            Inputs(l, "video", video));
   long used = 0;
   for (const auto& t : result.tag_reports) used += t.used;
   std::cout << fmt::format(
@@ -230,85 +304,69 @@ int RunCalibrate(const std::string& video, const std::string& config_path,
       "{:.3f}); scale {:.5f} m/px at the image centre\n",
       result.frames.size(), used, result.points_used, result.rms_error_px, result.max_error_px,
       result.scale_m_per_px);
-  for (const auto& w : result.warnings) spdlog::warn("{}", w);
-  std::cout << "outputs in " << std::filesystem::absolute(out).string() << "\n";
+  PrintWarnings(result.warnings);
+  PrintOutputs(out_dir);
   return 0;
 }
 
-void WriteTrack(const std::filesystem::path& out, const divelab::LandmarkTrack& track,
-                const divelab::digitize::TrackingReport& report, const std::string& effective) {
-  divelab::EnsureDirectory(out);
-  divelab::WriteFileAtomically(
-      out / "landmarks.csv",
-      "# landmarks made by divelab (see README, Landmark CSV)\n" + divelab::LandmarkCsvText(track));
-  divelab::WriteFileAtomically(out / "run.yaml", effective);
-  for (const auto& w : report.warnings) spdlog::warn("{}", w);
+void PrintTrack(const divelab::pipeline::DigitizeResult& r) {
+  PrintWarnings(r.warnings);
   std::cout << fmt::format("{} frames; {} samples filled, {} frames with left/right exchanged\n",
-                           track.size(), report.filled_samples, report.swapped_frames.size());
-  std::cout << "outputs in " << std::filesystem::absolute(out).string() << "\n";
+                           r.track.size(), r.tracking.filled_samples,
+                           r.tracking.swapped_frames.size());
 }
 
 int RunImport(const std::string& file, const std::string& format, const std::string& mapping,
               const std::string& calibration_path, const std::string& config_path,
               const std::string& out_dir) {
-  auto config = LoadConfig(config_path);
-  const auto options = ReadAll(*config, config_path);
+  Loaded l = Load(config_path);
   std::optional<divelab::capture::CalibrationResult> calibration;
   if (!calibration_path.empty())
     calibration = divelab::capture::LoadCalibrationJson(calibration_path);
   const auto fmt_kind = divelab::digitize::ParseImportFormat(format);
   if (fmt_kind != divelab::digitize::ImportFormat::kCsv && mapping.empty()) {
-    throw Error("--mapping is needed for this format", {.key = "--mapping"},
-                "the shipped mappings are in configs/mappings/");
+    throw divelab::ConfigError("--mapping is needed for this format", {.key = "--mapping"},
+                               "the shipped mappings are in configs/mappings/");
   }
-  auto track = divelab::digitize::ImportLandmarks(file, fmt_kind, mapping, options.import,
-                                                  calibration ? &*calibration : nullptr);
-  const auto report = divelab::digitize::CleanTrack(track, options.tracking);
-  WriteTrack(out_dir, track, report, config->EffectiveYaml());
+  divelab::pipeline::DigitizeResult r;
+  r.track = divelab::digitize::ImportLandmarks(file, fmt_kind, mapping, l.options.import,
+                                               calibration ? &*calibration : nullptr);
+  r.tracking = divelab::digitize::CleanTrack(r.track, l.options.digitize.tracking);
+  r.warnings = r.tracking.warnings;
+  PipelineOptions written = l.options;
+  written.digitize.backend = "import " + format;
+  written.digitize.overlay = false;
+  divelab::pipeline::WriteLandmarksFolder(out_dir, r, written, file, RunYaml(l, file),
+                                          Inputs(l, "input", file));
+  PrintTrack(r);
+  PrintOutputs(out_dir);
   return 0;
 }
 
 int RunDigitize(const std::string& video, const std::string& calibration_path, bool pixels_only,
                 const std::string& config_path, const std::string& out_dir) {
-  auto config = LoadConfig(config_path);
-  const auto options = ReadAll(*config, config_path);
+  const Loaded l = Load(config_path);
+  ConfigureThreads(l.options);
   if (pixels_only && !calibration_path.empty()) {
-    throw Error("--pixels-only and --calibration exclude each other", {.key = "--pixels-only"});
+    throw divelab::ConfigError("--pixels-only and --calibration exclude each other",
+                               {.key = "--pixels-only"});
   }
   std::optional<divelab::capture::CalibrationResult> calibration;
-  if (!calibration_path.empty()) {
-    calibration = divelab::capture::LoadCalibrationJson(calibration_path);
-  } else if (!pixels_only) {
-    calibration = divelab::capture::CalibrateVideo(video, options.video, options.calibration);
+  if (!pixels_only) {
+    calibration = divelab::pipeline::RunCalibration(
+        l.options, video,
+        calibration_path.empty() ? std::nullopt : std::optional<fs::path>(calibration_path));
   }
-  divelab::LandmarkTrack track;
-  if (options.digitize_backend == "blazepose") {
-    track = divelab::digitize::DigitizePose(video, options.video, options.pose,
-                                            calibration ? &*calibration : nullptr);
-  } else {
-    if (!calibration) {
-      throw Error("the marker backend needs a calibration", {.key = "--pixels-only"},
-                  "drop --pixels-only, or pass --calibration calibration.json");
-    }
-    track = divelab::digitize::DigitizeMarkers(video, options.video, options.markers, *calibration);
-  }
-  const auto report = divelab::digitize::CleanTrack(track, options.tracking);
-  const std::filesystem::path out(out_dir);
-  divelab::EnsureDirectory(out);
-  divelab::digitize::WriteOverlay(video, options.video, track, out / "overlay.mp4");
-  WriteTrack(out, track, report, config->EffectiveYaml());
+  auto progress = divelab::app::StderrProgress(true);
+  const auto r = divelab::pipeline::RunDigitize(l.options, video,
+                                                calibration ? &*calibration : nullptr, &*progress);
+  auto inputs = Inputs(l, "video", video);
+  if (!calibration_path.empty())
+    inputs["calibration.json"] = divelab::Sha256OfFile(calibration_path);
+  divelab::pipeline::WriteLandmarksFolder(out_dir, r, l.options, video, RunYaml(l, video), inputs);
+  PrintTrack(r);
+  PrintOutputs(out_dir);
   return 0;
-}
-
-divelab::advise::KnowledgeBase LoadCheckedKnowledgeBase(const std::filesystem::path& dir) {
-  auto kb = divelab::advise::KnowledgeBase::Load(dir);
-  const auto findings = divelab::advise::Lint(kb);
-  if (!findings.empty()) {
-    throw Error(fmt::format("the knowledge base has {} problem(s); the first: {}", findings.size(),
-                            findings.front().ToString()),
-                {.file = (dir / "kb.yaml").string()}, "run `divelab kb lint` for the full list");
-  }
-  return kb;
 }
 
 struct AdviseArgs {
@@ -317,29 +375,23 @@ struct AdviseArgs {
 };
 
 int RunAdvise(const AdviseArgs& args) {
-  auto config = LoadConfig(args.config);
-  const auto options = ReadAll(*config, args.config).advise;
-  const auto kb = LoadCheckedKnowledgeBase(divelab::advise::KnowledgeBaseDir(options, args.kb_dir));
-  std::optional<divelab::advise::AnswersFile> answers;
-  if (!args.answers.empty()) answers = divelab::advise::AnswersFile::Load(args.answers, kb);
-  std::optional<divelab::advise::JsonObservations> observations;
-  if (!args.observations.empty()) {
-    observations = divelab::advise::JsonObservations::Load(args.observations, kb);
-  }
-  divelab::advise::ConsultOptions consult;
-  consult.first_fault = args.fault;
-  consult.unknown_ok = args.unknown_ok;
-  consult.trace = args.trace;
-  consult.min_observation_confidence = options.min_observation_confidence;
+  const Loaded l = Load(args.config);
   const bool interactive = args.interactive || isatty(fileno(stdin)) != 0;
   divelab::advise::TerminalIo terminal{&std::cin, &std::cout};
-  const auto result = divelab::advise::Consult(kb, consult, answers ? &*answers : nullptr,
-                                               observations ? &*observations : nullptr,
-                                               interactive ? &terminal : nullptr);
+  divelab::pipeline::AdviceInputs in;
+  if (!args.answers.empty()) in.answers = args.answers;
+  if (!args.observations.empty()) in.observations_file = args.observations;
+  if (!args.kb_dir.empty()) in.knowledge_base = args.kb_dir;
+  in.terminal = interactive ? &terminal : nullptr;
+  in.first_fault = args.fault;
+  in.unknown_ok = args.unknown_ok;
+  in.trace = args.trace;
+  const auto r = divelab::pipeline::RunAdvice(l.options, in);
+  const auto& result = r.consultation;
   if (result.status == divelab::advise::ConsultationStatus::kNeedsAnswers) {
     std::string list;
     for (const auto& m : result.missing) {
-      const std::string text = kb.FactText(m);
+      const std::string text = r.kb.FactText(m);
       list += fmt::format("\n  {}{}", m, text.empty() ? "" : ": " + text);
     }
     throw Error(
@@ -348,16 +400,12 @@ int RunAdvise(const AdviseArgs& args) {
         "add them to the answers file (`fact: yes|no|unknown`), run on a terminal, or "
         "pass --unknown-ok to take them as unknown");
   }
-  divelab::EnsureDirectory(args.out);
-  const std::filesystem::path out(args.out);
-  divelab::WriteFileAtomically(out / "transcript.txt",
-                               divelab::advise::RenderTranscript(kb, result));
-  divelab::WriteFileAtomically(out / "advice.json",
-                               divelab::advise::AdviceJson(kb, result).dump(2) + "\n");
-  divelab::WriteFileAtomically(out / "run.yaml", config->EffectiveYaml());
+  auto inputs = Inputs(l, "answers", args.answers);
+  if (!args.observations.empty()) inputs["observations"] = divelab::Sha256OfFile(args.observations);
+  divelab::pipeline::WriteAdviceFolder(args.out, r, RunYaml(l, args.answers), inputs);
   if (!interactive) {
     if (!result.final_conclusion.empty()) {
-      std::cout << "conclusion: " << kb.FactText(result.final_conclusion) << "\n";
+      std::cout << "conclusion: " << r.kb.FactText(result.final_conclusion) << "\n";
     } else {
       std::cout << "no final conclusion (" << divelab::advise::StatusName(result.status) << ")\n";
     }
@@ -365,13 +413,12 @@ int RunAdvise(const AdviseArgs& args) {
   for (const auto& e : result.events) {
     if (e.kind == divelab::advise::Event::Kind::kConflict) spdlog::warn("{}: {}", e.fact, e.detail);
   }
-  std::cout << "outputs in " << std::filesystem::absolute(out).string() << "\n";
+  PrintOutputs(args.out);
   return 0;
 }
 
 int RunKbLint(const std::string& kb_dir) {
-  const std::filesystem::path dir =
-      kb_dir.empty() ? divelab::DataPath("advise/kb") : std::filesystem::path(kb_dir);
+  const fs::path dir = kb_dir.empty() ? divelab::DataPath("advise/kb") : fs::path(kb_dir);
   const auto kb = divelab::advise::KnowledgeBase::Load(dir);
   const auto findings = divelab::advise::Lint(kb);
   for (const auto& f : findings) std::cout << f.ToString() << "\n";
@@ -384,8 +431,7 @@ int RunKbLint(const std::string& kb_dir) {
 }
 
 int RunKbShow(const std::string& kb_dir, const std::vector<std::string>& words) {
-  const std::filesystem::path dir =
-      kb_dir.empty() ? divelab::DataPath("advise/kb") : std::filesystem::path(kb_dir);
+  const fs::path dir = kb_dir.empty() ? divelab::DataPath("advise/kb") : fs::path(kb_dir);
   const auto kb = divelab::advise::KnowledgeBase::Load(dir);
   std::string term;
   for (const auto& w : words) term += (term.empty() ? "" : " ") + w;
@@ -401,29 +447,85 @@ int RunKbShow(const std::string& kb_dir, const std::vector<std::string>& words) 
   return 0;
 }
 
+// A mistyped subcommand is an error that names it (CLI11 alone would print
+// the general help, or with --help exit 0, and a script would go on).
+int CheckSubcommand(int argc, char** argv, const std::vector<std::string>& known) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.empty() || a[0] == '-') continue;
+    if (std::find(known.begin(), known.end(), a) != known.end()) return 0;
+    std::string best;
+    size_t best_d = std::string::npos;
+    for (const auto& k : known) {
+      std::vector<size_t> prev(k.size() + 1), cur(k.size() + 1);
+      for (size_t j = 0; j <= k.size(); ++j) prev[j] = j;
+      for (size_t p = 1; p <= a.size(); ++p) {
+        cur[0] = p;
+        for (size_t j = 1; j <= k.size(); ++j)
+          cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[p - 1] != k[j - 1])});
+        std::swap(prev, cur);
+      }
+      if (prev[k.size()] < best_d) best_d = prev[k.size()], best = k;
+    }
+    std::cerr << "divelab: unknown subcommand '" << a << "'"
+              << (best_d <= 3 ? " — did you mean '" + best + "'?" : "")
+              << "\nRun 'divelab --help' for the list.\n";
+    return 2;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "divelab: springboard dive analysis — video calibration from AprilTags; landmarks to "
-      "centre of mass, phases and movement patterns; the diver on the springboard; timing "
-      "optimisation; rule-based coaching advice; synthetic test dives.\nRun 'divelab SUBCOMMAND "
-      "--help' for each stage."};
+      "divelab: springboard dive analysis. `divelab analyze VIDEO` turns a side-view video into "
+      "the dive's numbers (take-off, flight, entry, rotation), the diver simulated on the board, "
+      "the timing that would give more height, and coaching advice. Every stage is also a "
+      "subcommand.\nRun 'divelab SUBCOMMAND --help' for each."};
   app.require_subcommand(1);
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "print progress and details on stderr");
+
+  AnalyzeArgs an;
+  auto* ana = app.add_subcommand(
+      "analyze",
+      "the whole analysis of one dive video -> calibration/, landmarks/, kinematics/, "
+      "simulation/, optimisation/, advice/, summary.json");
+  ana->add_option("VIDEO", an.video, "the dive, filmed from the side")->required();
+  ana->add_option("-c,--config", an.config, "YAML config (keys: configs/default.yaml)");
+  ana->add_option("--calibration", an.calibration,
+                  "calibration.json from `divelab calibrate` (default: calibrate this video from "
+                  "the config's calibration targets)");
+  ana->add_flag("--pixels-only", an.pixels_only,
+                "no calibration: landmarks in pixels only; the stages after digitize are not run");
+  ana->add_option("--dive", an.dive,
+                  "FINA dive number, e.g. 105B, 201A, 5337D (config: dive.code)");
+  ana->add_option("--answers", an.answers,
+                  "answers file for the questions the video cannot answer (YAML)");
+  ana->add_flag("--no-optimise", an.no_optimise, "leave out the timing optimisation");
+  ana->add_option("--from", an.from,
+                  "reuse the stages before this one from DIR: calibrate, digitize, kinematics, "
+                  "simulate, optimise, advise");
+  ana->add_option("--until", an.until, "stop after this stage");
+  ana->add_option("--fault", an.fault, "first fault module (default: the faults the video shows)");
+  ana->add_flag("--interactive", an.interactive,
+                "ask the questions the video cannot answer at the terminal");
+  ana->add_option("-o,--out", an.out, "the analysis folder")->required();
 
   std::string input, config_path, out_dir;
   auto* kin = app.add_subcommand(
       "kinematics",
       "landmark CSV -> smoothed segment and CG kinematics, joint angles, dive phases, flight "
-      "fit, movement patterns, segment-mass and board estimates");
+      "fit, rotation, movement patterns, segment-mass and board estimates");
   kin->add_option("LANDMARKS", input, "landmark CSV (format: README, 'Landmark CSV')")->required();
   kin->add_option("-c,--config", config_path, "YAML config (keys: configs/default.yaml)");
   kin->add_option("-o,--out", out_dir, "output folder")->required();
 
   auto* syn = app.add_subcommand(
-      "synth", "synthetic springboard jump with known ground truth -> landmarks.csv, truth.json");
+      "synth",
+      "synthetic springboard dive with known ground truth -> landmarks.csv, truth.json "
+      "(and video.mp4 with a scene section)");
   syn->add_option("-c,--config", config_path, "YAML config (e.g. configs/synth/forward_jump.yaml)");
   syn->add_option("-o,--out", out_dir, "output folder")->required();
 
@@ -533,6 +635,10 @@ int main(int argc, char** argv) {
   show->add_option("TERM", term_words, "the term, e.g. hurdle or \"press leg\"")->required();
   show->add_option("--kb", kb_dir, "knowledge base folder (default advise/kb)");
 
+  std::vector<std::string> known;
+  for (const auto* sub : app.get_subcommands({})) known.push_back(sub->get_name());
+  if (const int code = CheckSubcommand(argc, argv, known); code != 0) return code;
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -546,6 +652,7 @@ int main(int argc, char** argv) {
   spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::warn);
 
   try {
+    if (ana->parsed()) return RunAnalyze(an);
     if (kin->parsed()) return RunKinematics(input, config_path, out_dir);
     if (syn->parsed()) return RunSynth(config_path, out_dir);
     if (sim->parsed()) return RunSimulate(sim_input, config_path, out_dir, hurdle);
@@ -562,12 +669,12 @@ int main(int argc, char** argv) {
     if (lint->parsed()) return RunKbLint(kb_dir);
     if (show->parsed()) return RunKbShow(kb_dir, term_words);
   } catch (const Error& e) {
-    std::cerr << "divelab: error: " << e.what() << "\n";
-    return 1;
+    std::cerr << "divelab: " << divelab::ErrorKindName(e.kind()) << " error: " << e.what() << "\n";
+    return divelab::ExitCode(e.kind());
   } catch (const std::exception& e) {
     std::cerr << "divelab: internal error: " << e.what()
               << " — please report this with the input that caused it\n";
-    return 1;
+    return divelab::ExitCode(divelab::ErrorKind::kInternal);
   }
   return 2;
 }

@@ -521,10 +521,45 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
   const TagFamily family(options.family);
   const TagDetector detector(family, options.detector);
   std::vector<FrameTags> frames;
+  std::set<int> board_ids;
+  for (const auto& b : options.board_tags) board_ids.insert(b.id);
+  // Where the board tags were last seen: between the frames searched whole,
+  // a board tag is looked for in a window around it only (the whole frame
+  // costs ~20 ms at 720p, the window well under one).
+  cv::Rect board_window;
+  bool have_window = false;
   long n = 0;
   while (auto frame = source.Next()) {
-    if (!options.moving_camera && (n++ % options.frame_step) != 0) continue;
-    frames.push_back({frame->index, frame->time_s, detector.Detect(frame->image)});
+    const bool whole = options.moving_camera || (n++ % options.frame_step) == 0;
+    std::vector<TagDetection> tags;
+    if (whole || !have_window) {
+      // Without a board tag to follow, only the frames searched whole count;
+      // with one lost, the whole frame is searched until it is found again.
+      if (!whole && board_ids.empty()) continue;
+      tags = detector.Detect(frame->image);
+    } else {
+      const cv::Rect roi = board_window & cv::Rect(0, 0, frame->image.cols, frame->image.rows);
+      for (TagDetection d : detector.Detect(frame->image(roi))) {
+        if (board_ids.count(d.id) == 0) continue;
+        for (auto& c : d.corners) c += cv::Point2d(roi.x, roi.y);
+        d.centre += cv::Point2d(roi.x, roi.y);
+        tags.push_back(d);
+      }
+      // Lost in its window (it moved fast, or was hidden): the whole frame.
+      if (tags.empty()) tags = detector.Detect(frame->image);
+    }
+    have_window = false;
+    for (const auto& d : tags) {
+      if (board_ids.count(d.id) == 0) continue;
+      cv::Rect2d box(d.corners[0], d.corners[0]);
+      for (const auto& c : d.corners) box |= cv::Rect2d(c, c);
+      const double margin = 1.5 * std::max(box.width, box.height) + 40;
+      have_window = true;
+      board_window = cv::Rect(static_cast<int>(box.x - margin), static_cast<int>(box.y - margin),
+                              static_cast<int>(box.width + 2 * margin),
+                              static_cast<int>(box.height + 2 * margin));
+    }
+    frames.push_back({frame->index, frame->time_s, std::move(tags)});
   }
   CalibrationResult r = Calibrate(options, frames, {source.info().width, source.info().height});
   if (!source.warning().empty()) r.warnings.push_back(source.warning());

@@ -58,7 +58,9 @@ struct CalibrationOptions {
   std::string family = "tag36h11";
   bool water_right = true;  // the plane's +x points to the image's right
   bool moving_camera = false;
-  int frame_step = 1;  // a static camera uses every n-th frame
+  // A static camera looks for its fixed tags in every n-th frame; board tags
+  // are followed in every frame (in a window around their last position).
+  int frame_step = 5;
   double ransac_threshold_px = 2.0;
   double max_tag_error_px = 1.0;  // a tag reprojecting worse is inconsistent
   double size_tolerance = 0.02;   // relative: measured vs configured size

@@ -33,10 +33,6 @@ void MarkerOptions::Check() const {
   }
 }
 
-std::string ReadDigitizeBackend(const ConfigSection& root) {
-  return root.Section("digitize").GetEnum("backend", "markers", {"markers", "blazepose"});
-}
-
 MarkerOptions ReadMarkerOptions(const ConfigSection& root) {
   const ConfigSection s = root.Section("digitize").Section("markers");
   MarkerOptions o;
@@ -60,24 +56,64 @@ MarkerOptions ReadMarkerOptions(const ConfigSection& root) {
 std::array<std::optional<cv::Point2d>, kLandmarkCount> FindMarkers(
     const cv::Mat& bgr, const MarkerOptions& o,
     const std::array<std::optional<cv::Point2d>, kLandmarkCount>& previous) {
+  // With the body found in the last frame, only the region around it can hold
+  // this frame's markers: the colour conversion (most of the time) stays there.
+  cv::Rect body(0, 0, bgr.cols, bgr.rows);
+  {
+    int known = 0;
+    double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
+    for (const auto& p : previous) {
+      if (!p) continue;
+      ++known;
+      x0 = std::min(x0, p->x), y0 = std::min(y0, p->y), x1 = std::max(x1, p->x),
+      y1 = std::max(y1, p->y);
+    }
+    if (known >= 4) {
+      const double margin = o.max_jump_px + 40;
+      body = cv::Rect(cv::Point(static_cast<int>(x0 - margin), static_cast<int>(y0 - margin)),
+                      cv::Point(static_cast<int>(x1 + margin), static_cast<int>(y1 + margin))) &
+             body;
+    }
+  }
   cv::Mat hsv;
-  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  cv::cvtColor(bgr(body), hsv, cv::COLOR_BGR2HSV);
   std::vector<cv::Mat> ch;
   cv::split(hsv, ch);
   const cv::Mat saturated = (ch[1] >= o.min_saturation) & (ch[2] >= o.min_value);
-  std::array<std::optional<cv::Point2d>, kLandmarkCount> found;
-  for (int l = 0; l < kLandmarkCount; ++l) {
-    // Pixels of this marker's hue (the hue circle wraps at 180).
-    cv::Mat close(hsv.size(), CV_8U);
-    const double h0 = o.hue[static_cast<std::size_t>(l)];
-    for (int y = 0; y < hsv.rows; ++y) {
-      const uint8_t* hp = ch[0].ptr<uint8_t>(y);
-      const uint8_t* sp = saturated.ptr<uint8_t>(y);
-      uint8_t* out = close.ptr<uint8_t>(y);
-      for (int x = 0; x < hsv.cols; ++x) {
-        out[x] = (sp[x] && HueDistance(hp[x], h0) <= o.hue_tolerance) ? 255 : 0;
+  // One pass: each saturated pixel labelled with the landmark whose hue is
+  // nearest (within the tolerance); 255 for none. Each landmark's blobs are
+  // then searched near its previous position only (one full-frame pass of
+  // 16 hue tests and labellings cost ~150 ms a frame at 720p).
+  std::array<uint8_t, 256> lut;
+  lut.fill(255);
+  for (int h = 0; h < 256; ++h) {
+    double best = o.hue_tolerance + 1e-9;
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const double d = HueDistance(static_cast<uint8_t>(h), o.hue[static_cast<std::size_t>(l)]);
+      if (d <= best) {
+        best = d;
+        lut[static_cast<std::size_t>(h)] = static_cast<uint8_t>(l);
       }
     }
+  }
+  cv::Mat label(hsv.size(), CV_8U);
+  for (int y = 0; y < hsv.rows; ++y) {
+    const uint8_t* hp = ch[0].ptr<uint8_t>(y);
+    const uint8_t* sp = saturated.ptr<uint8_t>(y);
+    uint8_t* out = label.ptr<uint8_t>(y);
+    for (int x = 0; x < hsv.cols; ++x) out[x] = sp[x] ? lut[hp[x]] : 255;
+  }
+  std::array<std::optional<cv::Point2d>, kLandmarkCount> found;
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    const double h0 = o.hue[static_cast<std::size_t>(l)];
+    cv::Rect roi(0, 0, hsv.cols, hsv.rows);
+    if (previous[static_cast<std::size_t>(l)]) {
+      const cv::Point2d p = *previous[static_cast<std::size_t>(l)] - cv::Point2d(body.x, body.y);
+      const int r = static_cast<int>(std::ceil(o.max_jump_px)) + 16;
+      roi = cv::Rect(static_cast<int>(p.x) - r, static_cast<int>(p.y) - r, 2 * r, 2 * r) & roi;
+      if (roi.area() == 0) continue;
+    }
+    cv::Mat close = label(roi) == l;
     cv::Mat labels, stats, centroids;
     const int n = cv::connectedComponentsWithStats(close, labels, stats, centroids, 8, CV_32S);
     int best = -1;
@@ -89,10 +125,12 @@ std::array<std::optional<cv::Point2d>, kLandmarkCount> FindMarkers(
       // edge between two other colours are not.
       const int w = stats.at<int>(c, cv::CC_STAT_WIDTH), h = stats.at<int>(c, cv::CC_STAT_HEIGHT);
       if (area < 0.45 * w * h || std::max(w, h) > 2.5 * std::min(w, h)) continue;
-      const cv::Point2d centre(centroids.at<double>(c, 0), centroids.at<double>(c, 1));
+      const cv::Point2d centre(centroids.at<double>(c, 0) + roi.x,
+                               centroids.at<double>(c, 1) + roi.y);
       double score = -area;  // without a previous position: the largest blob
       if (previous[static_cast<std::size_t>(l)]) {
-        const double jump = cv::norm(centre - *previous[static_cast<std::size_t>(l)]);
+        const double jump =
+            cv::norm(centre + cv::Point2d(body.x, body.y) - *previous[static_cast<std::size_t>(l)]);
         if (jump > o.max_jump_px) continue;
         score = jump;
       }
@@ -104,9 +142,10 @@ std::array<std::optional<cv::Point2d>, kLandmarkCount> FindMarkers(
     if (best < 0) continue;
     // Sub-pixel centre: weight the pixels around the blob by how close their
     // hue is and how saturated they are, so anti-aliased edges count in part.
-    const cv::Rect box(
-        stats.at<int>(best, cv::CC_STAT_LEFT) - 2, stats.at<int>(best, cv::CC_STAT_TOP) - 2,
-        stats.at<int>(best, cv::CC_STAT_WIDTH) + 4, stats.at<int>(best, cv::CC_STAT_HEIGHT) + 4);
+    const cv::Rect box(stats.at<int>(best, cv::CC_STAT_LEFT) + roi.x - 2,
+                       stats.at<int>(best, cv::CC_STAT_TOP) + roi.y - 2,
+                       stats.at<int>(best, cv::CC_STAT_WIDTH) + 4,
+                       stats.at<int>(best, cv::CC_STAT_HEIGHT) + 4);
     const cv::Rect r = box & cv::Rect(0, 0, hsv.cols, hsv.rows);
     double sw = 0, sx = 0, sy = 0;
     for (int y = r.y; y < r.y + r.height; ++y) {
@@ -120,7 +159,8 @@ std::array<std::optional<cv::Point2d>, kLandmarkCount> FindMarkers(
         sy += w * y;
       }
     }
-    if (sw > 0) found[static_cast<std::size_t>(l)] = cv::Point2d(sx / sw, sy / sw);
+    if (sw > 0)
+      found[static_cast<std::size_t>(l)] = cv::Point2d(sx / sw + body.x, sy / sw + body.y);
   }
   return found;
 }
@@ -128,14 +168,17 @@ std::array<std::optional<cv::Point2d>, kLandmarkCount> FindMarkers(
 LandmarkTrack DigitizeMarkers(const std::filesystem::path& video,
                               const capture::VideoOptions& video_options,
                               const MarkerOptions& options,
-                              const capture::CalibrationResult& calibration) {
+                              const capture::CalibrationResult& calibration,
+                              ProgressSink* progress) {
   options.Check();
   capture::VideoSource source(video, video_options);
   LandmarkTrack track;
   track.source = video.string();
   std::array<std::optional<cv::Point2d>, kLandmarkCount> previous;
   long frames_with_markers = 0;
+  const long total = source.info().container_frame_count;
   while (auto frame = source.Next()) {
+    if (progress != nullptr) progress->StageProgress("digitize", source.frames_read(), total);
     const auto found = FindMarkers(frame->image, options, previous);
     track.time_s.push_back(frame->time_s);
     track.frame.push_back(frame->index);

@@ -19,6 +19,7 @@
 #include "capture/video_source.h"
 #include "core/config.h"
 #include "core/landmark_track.h"
+#include "core/progress.h"
 
 namespace divelab::digitize {
 
@@ -35,8 +36,6 @@ struct MarkerOptions {
   double max_length_change = 0.35;
   void Check() const;
 };
-/// `digitize.backend`: "markers" or "blazepose" (the latter not built yet).
-std::string ReadDigitizeBackend(const ConfigSection& root);
 
 /// Reads `digitize.markers` (hues default to the synth convention).
 MarkerOptions ReadMarkerOptions(const ConfigSection& root);
@@ -52,7 +51,8 @@ std::array<std::optional<cv::Point2d>, kLandmarkCount> FindMarkers(
 LandmarkTrack DigitizeMarkers(const std::filesystem::path& video,
                               const capture::VideoOptions& video_options,
                               const MarkerOptions& options,
-                              const capture::CalibrationResult& calibration);
+                              const capture::CalibrationResult& calibration,
+                              ProgressSink* progress = nullptr);
 
 /// Writes the video with the skeleton and the landmarks drawn, each coloured
 /// by its confidence (green seen, orange filled, red low), for checking by eye.

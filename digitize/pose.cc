@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
-#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <chrono>
@@ -53,25 +52,11 @@ TfliteModel LoadPoseModel(const PoseOptions& options) {
       model.outputs()[0].shape != std::vector<int>{1, kModelLandmarks * 5} ||
       model.outputs()[2].shape != std::vector<int>{1, 64, 64, kModelLandmarks})
     throw ModelError(fmt::format("{} is not a BlazePose landmark model (input [{}])", path.string(),
-                            fmt::format("{}", fmt::join(in, ","))),
-                {.file = path.string()},
-                "use pose_landmark_lite/full/heavy.tflite from @mediapipe/pose");
+                                 fmt::format("{}", fmt::join(in, ","))),
+                     {.file = path.string()},
+                     "use pose_landmark_lite/full/heavy.tflite from @mediapipe/pose");
   return model;
 }
-
-// Keeps OpenCV's worker count for the duration of a run.
-class ThreadCount {
- public:
-  explicit ThreadCount(int threads) : previous_(cv::getNumThreads()) {
-    if (threads > 0) cv::setNumThreads(threads);
-  }
-  ~ThreadCount() { cv::setNumThreads(previous_); }
-  ThreadCount(const ThreadCount&) = delete;
-  ThreadCount& operator=(const ThreadCount&) = delete;
-
- private:
-  int previous_;
-};
 
 // Moving regions against a median background of frames sampled over the
 // whole video (a median ignores a diver who passes through).
@@ -381,7 +366,8 @@ static std::optional<BlazePoseLandmarks> ProcessFrame(
 
 LandmarkTrack DigitizePose(const std::filesystem::path& video,
                            const capture::VideoOptions& video_options, const PoseOptions& options,
-                           const capture::CalibrationResult* calibration, PoseReport* report_out) {
+                           const capture::CalibrationResult* calibration, PoseReport* report_out,
+                           ProgressSink* progress) {
   options.Check();
   // Frames go in pairs, both cropped from the last frame before the pair
   // (when there is one), so that two frames can be in flight on two cores: OpenCV's layers are too
@@ -390,7 +376,6 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
   // the numbers do not depend on it.
   const int cores = options.threads > 0 ? options.threads : std::max(1, cv::getNumberOfCPUs());
   const int workers = std::min(cores, 2);
-  ThreadCount threads(std::max(1, cores / workers));
   std::vector<std::unique_ptr<PoseEstimator>> estimators;
   for (int w = 0; w < workers; ++w) estimators.push_back(std::make_unique<PoseEstimator>(options));
   PoseReport report;
@@ -402,6 +387,7 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
   const PersonFinder finder(video, video_options, options);
   report.background_s = seconds(started);
   capture::VideoSource source(video, video_options);
+  const long total_frames = source.info().container_frame_count;
 
   std::vector<std::optional<BlazePoseLandmarks>> per_frame;  // 33 points per frame: ~1 kB
   std::vector<long> lost_frames;
@@ -489,11 +475,14 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
     }
     if (pair.size() == 2) remember(pair[1].index, found[1]);
     report.estimate_s += seconds(started);
+    if (progress != nullptr)
+      progress->StageProgress("digitize", source.frames_read(), total_frames);
     report.redetections += redetections[0] + redetections[1];
     for (std::size_t k = 0; k < pair.size(); ++k) {
       width = pair[k].image.cols, height = pair[k].image.rows;
       if (!found[k]) lost_frames.push_back(pair[k].index);
       per_frame.push_back(found[k]);
+      track.pose.push_back(found[k] ? PoseStatus::kSeen : PoseStatus::kLost);
       track.time_s.push_back(pair[k].time_s);
       track.frame.push_back(pair[k].index);
     }
@@ -553,9 +542,13 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
           fmt::format("{}: the person is partly out of frame: {} outside the picture in frames {}",
                       video.string(), LandmarkName(static_cast<Landmark>(l)),
                       FrameRanges(outside[static_cast<std::size_t>(l)])));
-  for (const auto& w : report.warnings) spdlog::warn("{}", w);
   if (report_out != nullptr) *report_out = report;
   return track;
+}
+
+int PoseThreadsPerFrame(const PoseOptions& options) {
+  const int cores = options.threads > 0 ? options.threads : std::max(1, cv::getNumberOfCPUs());
+  return std::max(1, cores / std::min(cores, 2));
 }
 
 }  // namespace divelab::digitize

@@ -24,6 +24,7 @@
 #include "capture/video_source.h"
 #include "core/config.h"
 #include "core/landmark_track.h"
+#include "core/progress.h"
 #include "digitize/tflite_model.h"
 
 namespace divelab::digitize {
@@ -115,10 +116,20 @@ struct PoseReport {
 /// Runs the backend over a video. Pixels for every frame; metres through
 /// `calibration` when given (NaN otherwise). Throws when no person is found in
 /// any frame.
+///
+/// Frames of the person found are "seen" in track.pose, the others "lost".
+/// Uses up to two frames in flight on two threads (digitize.pose.threads);
+/// the OpenCV thread count inside each is the caller's (process-wide) setting
+/// (see PoseThreadsPerFrame). Warnings go into the report, not to a log.
 LandmarkTrack DigitizePose(const std::filesystem::path& video,
                            const capture::VideoOptions& video_options, const PoseOptions& options,
                            const capture::CalibrationResult* calibration,
-                           PoseReport* report = nullptr);
+                           PoseReport* report = nullptr, ProgressSink* progress = nullptr);
+
+/// The OpenCV worker threads each frame of DigitizePose should get so that
+/// its frames in flight share the cores (for cv::setNumThreads, which the
+/// program sets once: it is process-wide).
+int PoseThreadsPerFrame(const PoseOptions& options);
 
 /// BlazePose index for each of our 16 landmarks, for the near side given
 /// ("right": our *_r landmarks are the body's right side).

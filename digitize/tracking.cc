@@ -111,6 +111,14 @@ TrackingReport CleanTrack(LandmarkTrack& track, const TrackingOptions& options) 
       std::size_t j = i;
       while (j < n && !std::isfinite(xs[l][j])) ++j;
       const std::string name(LandmarkName(static_cast<Landmark>(l)));
+      // Frames where the digitiser did not find the person are not a gap of
+      // this landmark (they are reported once, as lost frames).
+      bool lost = false;
+      for (std::size_t k = i; k < j; ++k) lost |= track.lost(k);
+      if (lost) {
+        i = j;
+        continue;
+      }
       if (i == 0 || j == n) {
         report.warnings.push_back(
             fmt::format("{} is missing in frames {}-{} at the {} of the recording: left as a gap",

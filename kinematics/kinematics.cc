@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "core/atomic_file.h"
 #include "core/csv.h"
@@ -16,8 +16,6 @@ namespace divelab::kinematics {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-using Json = nlohmann::ordered_json;
 
 }  // namespace
 
@@ -81,8 +79,7 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
                          ? FarSidePolicy::kError
                          : FarSidePolicy::kSubstitute;
   o.input.reject_outliers = input.GetBool("reject_outliers", o.input.reject_outliers);
-  o.input.max_segment_stretch =
-      input.GetDouble("max_segment_stretch", o.input.max_segment_stretch);
+  o.input.max_segment_stretch = input.GetDouble("max_segment_stretch", o.input.max_segment_stretch);
   o.input.min_segment_fraction =
       input.GetDouble("min_segment_fraction", o.input.min_segment_fraction);
   o.input.max_jump_m = input.GetDouble("max_jump_m", o.input.max_jump_m);
@@ -136,8 +133,7 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
       phases.GetDouble("max_toe_beyond_tip_m", o.phases.max_toe_beyond_tip_m);
   o.phases.max_board_depression_m =
       phases.GetDouble("max_board_depression_m", o.phases.max_board_depression_m);
-  const std::string approach =
-      phases.GetEnum("approach", "auto", {"auto", "hurdle", "standing"});
+  const std::string approach = phases.GetEnum("approach", "auto", {"auto", "hurdle", "standing"});
   o.phases.approach = approach == "hurdle"     ? Approach::kHurdle
                       : approach == "standing" ? Approach::kStanding
                                                : Approach::kAuto;
@@ -165,9 +161,8 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   // The board section belongs to the simulator; the kinematics needs only the
   // height above the water (one key, one reader: the pipeline's).
   const ConfigSection board = root.Section("board");
-  if (board.Has("height_above_water_m")) {
-    o.entry.board_height_above_water_m = board.GetDouble("height_above_water_m", 1.0);
-  }
+  const double height = board.GetDouble("height_above_water_m", 0.0);
+  o.entry.board_height_above_water_m = height == 0.0 ? kNaN : height;
   const ConfigSection dive = root.Section("dive");
   const std::string code = dive.GetString("code", "");
   if (!code.empty()) o.dive = ParseDiveCode(code, dive.Path("code"));
@@ -212,7 +207,6 @@ std::vector<std::vector<double>> MovementPatternsFromSegments(
     patterns.push_back(RelativeAcceleration(acc[j], acc[j + 1]));
   return patterns;
 }
-
 
 namespace {
 
@@ -344,21 +338,65 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
     last_seen = k;
   }
   if (!out.entry.valid && last_seen > from + 2) {
+    // The body as last seen, in its own frame (turned with the trunk): the
+    // median over the last seen flight frames of each landmark's offset from
+    // the CG, so that one misread frame does not decide; carried along the
+    // fitted parabola, turning at the median somersault rate of those frames.
+    std::vector<size_t> seen;
+    for (int k = last_seen; k >= from && seen.size() < 10; --k) {
+      const auto ku = static_cast<size_t>(k);
+      if (!out.pose_lost[ku] && std::isfinite(TrunkAngleDeg(out, ku)) &&
+          std::isfinite(out.cg_x_m[ku]))
+        seen.push_back(ku);
+    }
+    std::vector<double> rates;
+    for (size_t i = 0; i + 1 < seen.size(); ++i) {
+      const size_t k1 = seen[i], k0 = seen[i + 1];
+      rates.push_back(std::remainder(TrunkAngleDeg(out, k1) - TrunkAngleDeg(out, k0), 360.0) /
+                      (t[k1] - t[k0]));
+    }
+    auto median = [](std::vector<double> v) {
+      if (v.empty()) return kNaN;
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    const double omega = median(rates) * std::numbers::pi / 180.0;
     const auto kl = static_cast<size_t>(last_seen);
-    const double wrapped = std::remainder(TrunkAngleDeg(out, kl) - TrunkAngleDeg(out, kl - 3), 360.0);
-    const double omega = wrapped / (t[kl] - t[kl - 3]) * std::numbers::pi / 180.0;
     std::array<Eigen::Vector2d, kLandmarkCount> offset;
     for (int l = 0; l < kLandmarkCount; ++l) {
-      offset[l] = {out.landmark_x_m[l][kl] - out.cg_x_m[kl], out.landmark_y_m[l][kl] - out.cg_y.y_m[kl]};
+      std::vector<double> bx, by;
+      for (size_t k : seen) {
+        const double th = TrunkAngleDeg(out, k) * std::numbers::pi / 180.0;
+        const double dx = out.landmark_x_m[l][k] - out.cg_x_m[k];
+        const double dy = out.landmark_y_m[l][k] - out.cg_y.y_m[k];
+        if (!std::isfinite(dx) || !std::isfinite(dy)) continue;
+        // Into the body frame: turn back (anticlockwise) by the trunk angle.
+        bx.push_back(dx * std::cos(th) - dy * std::sin(th));
+        by.push_back(dx * std::sin(th) + dy * std::cos(th));
+      }
+      offset[l] = {median(bx), median(by)};
     }
-    for (double time = t[kl]; time < t[kl] + 3.0; time += 0.001) {
-      const double a = omega * (time - t[kl]);
+    // A known dive enters hands first (odd half somersaults) or feet first.
+    if (o.dive) {
+      using L = Landmark;
+      const std::vector<L> hands = {L::kFingertipR, L::kFingertipL, L::kWristR, L::kWristL,
+                                    L::kEarR};
+      const std::vector<L> feet = {L::kToeR, L::kToeL, L::kAnkleR, L::kAnkleL};
+      const auto& keep = o.dive->head_first() ? hands : feet;
+      for (int l = 0; l < kLandmarkCount; ++l) {
+        if (std::find(keep.begin(), keep.end(), static_cast<L>(l)) == keep.end())
+          offset[l] = {kNaN, kNaN};
+      }
+    }
+    const double theta_last = TrunkAngleDeg(out, kl) * std::numbers::pi / 180.0;
+    for (double time = t[kl]; std::isfinite(omega) && time < t[kl] + 3.0; time += 0.001) {
+      const double a = theta_last + omega * (time - t[kl]);
       const double c = std::cos(a), s = std::sin(a);
       double low = 1e9, low_x = 0;
       int which = 0;
       for (int l = 0; l < kLandmarkCount; ++l) {
         if (!offset[l].allFinite()) continue;
-        // Clockwise by a: (x, y) -> (x c + y s, -x s + y c).
+        // Back to the plane, clockwise by a: (x, y) -> (x c + y s, -x s + y c).
         const double ox = offset[l].x() * c + offset[l].y() * s;
         const double oy = -offset[l].x() * s + offset[l].y() * c;
         if (f.CgY(time) + oy < low) {
@@ -381,8 +419,10 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
     out.warnings.push_back("no entry found: the flight was not seen long enough to predict it");
     return;
   }
+  out.entry.water_y_m = water;
   out.entry.cg_vx_m_per_s = f.vx0_m_per_s;
-  out.entry.cg_vy_m_per_s = f.vy0_m_per_s - kGravity_m_per_s2 * (out.entry.time_s - f.takeoff_time_s);
+  out.entry.cg_vy_m_per_s =
+      f.vy0_m_per_s - kGravity_m_per_s2 * (out.entry.time_s - f.takeoff_time_s);
   Event e;
   e.time_s = out.entry.time_s;
   e.observed = !out.entry.predicted;
@@ -619,8 +659,8 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
 
   // Flight: the fit, then the entry, then the fit again without the frames
   // after the entry (the body goes under the water).
-  const FlightData flight_data{&out.time_s,      &out.raw_cg_x_m, &out.raw_cg_y_m,
-                               &out.cg_confidence, &out.cg_y.y_m, &out.cg_y.vy_m_per_s};
+  const FlightData flight_data{&out.time_s,        &out.raw_cg_x_m, &out.raw_cg_y_m,
+                               &out.cg_confidence, &out.cg_y.y_m,   &out.cg_y.vy_m_per_s};
   if (out.phases.takeoff.observed) {
     out.flight = FitFlight(o.flight, flight_data, out.phases.takeoff.index,
                            out.phases.takeoff.time_s, out.phases.flight_end.index);
@@ -645,6 +685,19 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
     }
   } else {
     out.warnings.push_back("no take-off in the recording: no flight fit");
+  }
+  // The hurdle flight: the CG's free fall into the touchdown (its velocity
+  // there is what the board has to take).
+  if (out.phases.approach == Approach::kHurdle && out.phases.touchdown.observed &&
+      out.phases.touchdown.index - out.phases.hurdle_start.index >= 6) {
+    FlightOptions hurdle = o.flight;
+    hurdle.skip_frames = 0;
+    out.hurdle = FitFlight(hurdle, flight_data, out.phases.hurdle_start.index,
+                           out.phases.touchdown.time_s, out.phases.touchdown.index - 1);
+    // The top of the hurdle lies before the touchdown the fit is referred to.
+    out.hurdle.apex_time_s = out.hurdle.takeoff_time_s + out.hurdle.vy0_m_per_s / kGravity_m_per_s2;
+    out.hurdle.apex_height_m =
+        out.hurdle.y0_m + out.hurdle.vy0_m_per_s * out.hurdle.vy0_m_per_s / (2 * kGravity_m_per_s2);
   }
   const int flight_to = out.entry.valid && !out.entry.predicted && out.phases.entry.index > 0
                             ? out.phases.entry.index - 1
@@ -671,8 +724,8 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
     AerialPosition& a = out.aerial;
     const auto& names = out.angles.names;
     auto column = [&](const std::string& name) -> const std::vector<double>& {
-      return out.angles.values[static_cast<size_t>(
-          std::find(names.begin(), names.end(), name) - names.begin())];
+      return out.angles
+          .values[static_cast<size_t>(std::find(names.begin(), names.end(), name) - names.begin())];
     };
     const auto &hip_r = column("hip_r_deg"), &hip_l = column("hip_l_deg");
     const auto &knee_r = column("knee_r_deg"), &knee_l = column("knee_l_deg");
@@ -711,14 +764,16 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
     if (out.entry.valid) {
       // The somersault angle at the entry: measured, or carried on at the last rate.
       int last = -1;
-      for (int k = 0; k < static_cast<int>(n) && out.time_s[static_cast<size_t>(k)] <= out.entry.time_s; ++k) {
+      for (int k = 0;
+           k < static_cast<int>(n) && out.time_s[static_cast<size_t>(k)] <= out.entry.time_s; ++k) {
         if (std::isfinite(out.rotation.somersault_deg[static_cast<size_t>(k)])) last = k;
       }
       if (last >= 0) {
         const auto lu = static_cast<size_t>(last);
         const double rate = out.rotation.somersault_rate_deg_per_s[lu];
-        out.entry.body_angle_deg = out.rotation.somersault_deg[lu] +
-                                   (std::isfinite(rate) ? rate : 0.0) * (out.entry.time_s - out.time_s[lu]);
+        out.entry.body_angle_deg =
+            out.rotation.somersault_deg[lu] +
+            (std::isfinite(rate) ? rate : 0.0) * (out.entry.time_s - out.time_s[lu]);
       }
     }
   }

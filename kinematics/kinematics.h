@@ -34,8 +34,8 @@ struct AthleteOptions {
 /// The water and the dive, for the entry and the expected rotation.
 struct EntryOptions {
   /// Height of the board's top surface at rest above the water (m; 1 or 3 for
-  /// springboards; config key board.height_above_water_m). NaN = unknown: the
-  /// flight then ends with the recording or a landing on the board.
+  /// springboards; config key board.height_above_water_m, 0 there). NaN =
+  /// unknown: the flight then ends with the recording or a landing on the board.
   double board_height_above_water_m = std::numeric_limits<double>::quiet_NaN();
   void Check() const;  // key: board.height_above_water_m
 };
@@ -84,10 +84,11 @@ struct AerialPosition {
 /// Where the body first reached the water.
 struct Entry {
   bool valid = false;
-  bool predicted = false;   // extrapolated from the flight (the water line or the body not in view)
+  bool predicted = false;  // extrapolated from the flight (the water line or the body not in view)
   double time_s = 0;
-  double distance_m = 0;    // x of the first body point in the water (0 = the tip at rest)
-  std::string point;        // the landmark that reached the water first
+  double distance_m = 0;      // x of the first body point in the water (0 = the tip at rest)
+  std::string point;          // the landmark that reached the water first
+  double water_y_m = 0;       // the water surface (m; -board.height_above_water_m)
   double body_angle_deg = 0;  // somersault angle at that moment
   double cg_vx_m_per_s = 0, cg_vy_m_per_s = 0;
 };
@@ -119,6 +120,9 @@ struct Kinematics {
   std::vector<double> board_tip_y_m;
   DivePhases phases;
   FlightFit flight;
+  /// The hurdle flight's parabola, evaluated at touchdown (y0, vy0 are the
+  /// CG's height and vertical velocity at touchdown); invalid without a hurdle in view.
+  FlightFit hurdle;
   Entry entry;
   RotationResult rotation;
   AerialPosition aerial;

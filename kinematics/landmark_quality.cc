@@ -52,8 +52,7 @@ std::string FrameList(const std::vector<long>& frames) {
     size_t j = i;
     while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
     if (!out.empty()) out += ", ";
-    out += j == i ? std::to_string(frames[i])
-                  : fmt::format("{}-{}", frames[i], frames[j]);
+    out += j == i ? std::to_string(frames[i]) : fmt::format("{}-{}", frames[i], frames[j]);
     i = j + 1;
   }
   return out;
@@ -78,7 +77,8 @@ void InputOptions::Check() const {
                 {.key = "input.min_segment_fraction"});
   }
   if (!(max_jump_m > 0 && max_jump_m <= 5)) {
-    throw Error(fmt::format("must be in (0, 5] m, got {}", max_jump_m), {.key = "input.max_jump_m"});
+    throw Error(fmt::format("must be in (0, 5] m, got {}", max_jump_m),
+                {.key = "input.max_jump_m"});
   }
   if (min_landmarks_for_pose < 1 || min_landmarks_for_pose > kLandmarkCount) {
     throw Error(fmt::format("must be in [1, {}], got {}", kLandmarkCount, min_landmarks_for_pose),
@@ -263,86 +263,97 @@ PreparedLandmarks PrepareLandmarks(const InputOptions& o, const LandmarkTrack& t
     }
   }
 
-  // Gaps: runs of missing samples in frames where the person was seen.
-  for (int l = 0; l < kLandmarkCount; ++l) {
-    const L lm = static_cast<L>(l);
-    const int c = Index(Counterpart(lm));
-    const bool far = IsFarSide(lm, p.near_right);
-    const std::string name(LandmarkName(lm));
-    size_t k = 0;
-    bool any = false;
-    for (size_t j = 0; j < n; ++j) any |= valid[l][j] != 0;
-    std::vector<long> substituted_frames;
-    while (k < n) {
-      if (valid[l][k] || p.lost[k]) {
-        ++k;
-        continue;
-      }
-      size_t j = k;
-      while (j < n && !valid[l][j] && !p.lost[j]) ++j;
-      const double from = k == 0 ? track.time_s[0] : track.time_s[k - 1];
-      const double to = j == n ? track.time_s[n - 1] : track.time_s[j];
-      const bool long_gap = to - from > o.max_gap_s + 1e-9 || !any;
-      if (long_gap) {
-        if (far && o.far_side == FarSidePolicy::kSubstitute) {
+  // Gaps: runs of missing samples in frames where the person was seen. A
+  // pose model's track (it says which frames it saw) may lose a near-side
+  // landmark too: the counterpart stands in, and frames with neither lose
+  // their pose.
+  const bool pose_model = !track.pose.empty();
+  std::vector<uint8_t> newly_lost(n, 0);
+  for (int pass = 0; pass < 2; ++pass) {
+    // Pass 0: far-side (and, for a pose model, near-side) substitution; pass
+    // 1: what remains unbridgeable.
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const L lm = static_cast<L>(l);
+      const int c = Index(Counterpart(lm));
+      const bool far = IsFarSide(lm, p.near_right);
+      const std::string name(LandmarkName(lm));
+      bool any = false;
+      for (size_t j = 0; j < n; ++j) any |= p.weight[l][j] > 0;
+      std::vector<long> substituted_frames;
+      size_t k = 0;
+      while (k < n) {
+        if (p.weight[l][k] > 0 || p.lost[k]) {
+          ++k;
+          continue;
+        }
+        size_t j = k;
+        while (j < n && p.weight[l][j] == 0 && !p.lost[j]) ++j;
+        const double from = k == 0 ? track.time_s[0] : track.time_s[k - 1];
+        const double to = j == n ? track.time_s[n - 1] : track.time_s[j];
+        const bool long_gap = to - from > o.max_gap_s + 1e-9 || !any;
+        if (long_gap && pass == 0 && c != l &&
+            ((far && o.far_side == FarSidePolicy::kSubstitute) || (!far && pose_model))) {
           for (size_t i = k; i < j; ++i) {
             if (!valid[c][i]) continue;
-            p.x_m[l][i] = p.x_m[c][i];
-            p.y_m[l][i] = p.y_m[c][i];
-            p.weight[l][i] = p.weight[c][i];
+            p.x_m[l][i] = track.x_m[c][i];
+            p.y_m[l][i] = track.y_m[c][i];
+            p.weight[l][i] = std::max(track.confidence[c][i], 1e-3);
             p.substituted[l][i] = 1;
             ++p.substituted_samples[l];
             substituted_frames.push_back(track.frame[i]);
           }
-        } else {
-          const bool has_counterpart = c != l;
-          throw Error(
-              fmt::format("landmark {} is missing for {:.3f} s (frames {} to {}), more than "
-                          "input.max_gap_s = {} s{}",
-                          name, to - from, track.frame[k], track.frame[j - 1], o.max_gap_s,
-                          far ? " (far side; input.far_side is error)"
-                          : has_counterpart
-                              ? " on the side facing the camera"
-                              : ""),
-              {.file = track.source, .frame = track.frame[k]},
-              far ? "set input.far_side: substitute, or digitise the missing frames"
-                  : "digitise the missing frames, trim the recording, raise input.max_gap_s, or "
-                    "check input.near_side");
+        } else if (long_gap && pass == 1) {
+          if (pose_model) {
+            for (size_t i = k; i < j; ++i) newly_lost[i] = 1;
+          } else if (far && c != l) {
+            throw Error(fmt::format("landmarks {} and {} are both missing for {:.3f} s (frames {} "
+                                    "to {}), more than input.max_gap_s = {} s",
+                                    name, LandmarkName(Counterpart(lm)), to - from, track.frame[k],
+                                    track.frame[j - 1], o.max_gap_s),
+                        {.file = track.source, .frame = track.frame[k]},
+                        "digitise the missing frames, trim the recording, or raise "
+                        "input.max_gap_s");
+          } else {
+            throw Error(
+                fmt::format("landmark {} is missing for {:.3f} s (frames {} to {}), more than "
+                            "input.max_gap_s = {} s{}",
+                            name, to - from, track.frame[k], track.frame[j - 1], o.max_gap_s,
+                            far      ? " (far side; input.far_side is error)"
+                            : c != l ? " on the side facing the camera"
+                                     : ""),
+                {.file = track.source, .frame = track.frame[k]},
+                far ? "set input.far_side: substitute, or digitise the missing frames"
+                    : "digitise the missing frames, trim the recording, raise input.max_gap_s, "
+                      "or check input.near_side");
+          }
         }
+        k = j;
       }
-      k = j;
-    }
-    if (!substituted_frames.empty()) {
-      p.warnings.push_back(fmt::format(
-          "{} (far side) hidden for more than input.max_gap_s: taken from {} in {} frame(s): {}",
-          name, LandmarkName(Counterpart(lm)), substituted_frames.size(),
-          FrameList(substituted_frames)));
+      if (!substituted_frames.empty()) {
+        p.warnings.push_back(fmt::format(
+            "{} ({} side) missing for more than input.max_gap_s: taken from {} in {} frame(s): {}",
+            name, far ? "far" : "near", LandmarkName(Counterpart(lm)), substituted_frames.size(),
+            FrameList(substituted_frames)));
+      }
     }
   }
-  // A far-side gap the near side could not fill either is a gap of the segment model.
-  for (int l = 0; l < kLandmarkCount; ++l) {
-    const L lm = static_cast<L>(l);
-    if (!IsFarSide(lm, p.near_right)) continue;
-    size_t k = 0;
-    while (k < n) {
-      if (p.weight[l][k] > 0 || p.lost[k]) {
-        ++k;
-        continue;
-      }
-      size_t j = k;
-      while (j < n && p.weight[l][j] == 0 && !p.lost[j]) ++j;
-      const double from = k == 0 ? track.time_s[0] : track.time_s[k - 1];
-      const double to = j == n ? track.time_s[n - 1] : track.time_s[j];
-      if (to - from > o.max_gap_s + 1e-9) {
-        throw Error(fmt::format("landmarks {} and {} are both missing for {:.3f} s (frames {} to "
-                                "{}), more than input.max_gap_s = {} s",
-                                LandmarkName(lm), LandmarkName(Counterpart(lm)), to - from,
-                                track.frame[k], track.frame[j - 1], o.max_gap_s),
-                    {.file = track.source, .frame = track.frame[k]},
-                    "digitise the missing frames, trim the recording, or raise input.max_gap_s");
-      }
-      k = j;
+  std::vector<long> pose_lost_frames;
+  for (size_t k = 0; k < n; ++k) {
+    if (!newly_lost[k]) continue;
+    p.lost[k] = 1;
+    ++p.lost_frames;
+    pose_lost_frames.push_back(track.frame[k]);
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      p.x_m[l][k] = p.y_m[l][k] = kNaN;
+      p.weight[l][k] = 0;
+      p.substituted[l][k] = 0;
     }
+  }
+  if (!pose_lost_frames.empty()) {
+    p.warnings.push_back(fmt::format(
+        "a landmark with no stand-in was missing for more than input.max_gap_s: {} frame(s) "
+        "count as without a pose: {}",
+        pose_lost_frames.size(), FrameList(pose_lost_frames)));
   }
   return p;
 }

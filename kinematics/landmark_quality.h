@@ -18,7 +18,10 @@
 //    and flagged; shorter gaps are bridged by the smoothing spline;
 //  * a near-side landmark (or one without a counterpart: ear, hip) missing for
 //    longer than input.max_gap_s in frames where the person was seen is an
-//    error naming it.
+//    error naming it, for landmarks digitised by hand or imported; a pose
+//    model's track (one that says per frame whether the person was seen) may
+//    lose a landmark in a tight position: the counterpart stands in where it
+//    was seen, and frames with neither count as frames without a pose.
 #pragma once
 
 #include <array>

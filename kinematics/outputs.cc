@@ -42,9 +42,9 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
     header.push_back(s + "_vy_m_per_s");
     header.push_back(s + "_ay_m_per_s2");
   }
-  for (const char* c : {"cg_x_m", "cg_y_m", "cg_vx_m_per_s", "cg_vy_m_per_s", "cg_ax_m_per_s2",
-                        "cg_ay_m_per_s2", "cg_confidence", "toe_y_m", "toe_vy_m_per_s",
-                        "toe_ay_m_per_s2"}) {
+  for (const char* c :
+       {"cg_x_m", "cg_y_m", "cg_vx_m_per_s", "cg_vy_m_per_s", "cg_ax_m_per_s2", "cg_ay_m_per_s2",
+        "cg_confidence", "toe_y_m", "toe_vy_m_per_s", "toe_ay_m_per_s2"}) {
     header.push_back(c);
   }
   for (const auto& a : r.angles.names) header.push_back(a);
@@ -71,10 +71,10 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
       c.push_back(FormatNumber(r.segments[b].vy_m_per_s[k]));
       c.push_back(FormatNumber(r.segments[b].ay_m_per_s2[k]));
     }
-    for (double v : {r.cg_x_m[k], r.cg_y.y_m[k], r.cg_vx_m_per_s[k], r.cg_y.vy_m_per_s[k],
-                     r.cg_ax_m_per_s2[k], r.cg_y.ay_m_per_s2[k],
-                     r.cg_confidence.empty() ? 1.0 : r.cg_confidence[k], r.toe_y.y_m[k],
-                     r.toe_y.vy_m_per_s[k], r.toe_y.ay_m_per_s2[k]}) {
+    for (double v :
+         {r.cg_x_m[k], r.cg_y.y_m[k], r.cg_vx_m_per_s[k], r.cg_y.vy_m_per_s[k], r.cg_ax_m_per_s2[k],
+          r.cg_y.ay_m_per_s2[k], r.cg_confidence.empty() ? 1.0 : r.cg_confidence[k], r.toe_y.y_m[k],
+          r.toe_y.vy_m_per_s[k], r.toe_y.ay_m_per_s2[k]}) {
       c.push_back(FormatNumber(v));
     }
     for (const auto& a : r.angles.values) c.push_back(FormatNumber(a[k]));
@@ -195,6 +195,15 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
         {"takeoff_vy_m_per_s", f.criterion_vy_m_per_s},
         {"height_m", f.criterion_height_m}}},
       {"criterion_minus_apex_m", f.difference_m},
+      {"hurdle",
+       {{"valid", r.hurdle.valid},
+        {"samples", r.hurdle.samples},
+        {"touchdown_y_m", r.hurdle.y0_m},
+        {"touchdown_vy_m_per_s", r.hurdle.vy0_m_per_s},
+        {"touchdown_vy_m_per_s_sd", r.hurdle.vy0_sd_m_per_s},
+        {"touchdown_vx_m_per_s", r.hurdle.vx0_m_per_s},
+        {"apex_height_m", r.hurdle.apex_height_m},
+        {"apex_height_m_sd", r.hurdle.apex_height_sd_m}}},
       {"aerial_position",
        {{"name", r.aerial.name},
         {"min_hip_deg", Number(r.aerial.min_hip_deg)},
@@ -207,6 +216,7 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
         {"time_s", Number(r.entry.valid ? r.entry.time_s : kNaN)},
         {"distance_m", Number(r.entry.valid ? r.entry.distance_m : kNaN)},
         {"point", r.entry.point},
+        {"water_y_m", Number(r.entry.valid ? r.entry.water_y_m : kNaN)},
         {"body_angle_deg", Number(r.entry.valid ? r.entry.body_angle_deg : kNaN)},
         {"cg_vx_m_per_s", Number(r.entry.valid ? r.entry.cg_vx_m_per_s : kNaN)},
         {"cg_vy_m_per_s", Number(r.entry.valid ? r.entry.cg_vy_m_per_s : kNaN)}}}};
@@ -320,7 +330,8 @@ class Reader {
     for (size_t r = 0; r < table.rows.size(); ++r) {
       const auto x = ParseCsvNumber(table, r, *c);
       if (!x && !allow_empty) {
-        throw Error("empty cell", {.file = table.source, .line = table.line_numbers[r], .key = name});
+        throw Error("empty cell",
+                    {.file = table.source, .line = table.line_numbers[r], .key = name});
       }
       v.push_back(x.value_or(kNaN));
     }
@@ -434,7 +445,8 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     ph.entry = event("entry");
     ph.entry_predicted = events.at("entry_predicted").get<bool>();
     for (const auto& w : events.at("warnings")) k.warnings.push_back(w.get<std::string>());
-    if (events.contains("dive")) k.dive = ParseDiveCode(events.at("dive").at("code").get<std::string>());
+    if (events.contains("dive"))
+      k.dive = ParseDiveCode(events.at("dive").at("code").get<std::string>());
     (void)phase_col;
 
     FlightFit& f = k.flight;
@@ -464,6 +476,16 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     f.criterion_vy_m_per_s = crit.at("takeoff_vy_m_per_s").get<double>();
     f.criterion_height_m = crit.at("height_m").get<double>();
     f.difference_m = flight.at("criterion_minus_apex_m").get<double>();
+    const Json& hurdle = flight.at("hurdle");
+    k.hurdle.valid = hurdle.at("valid").get<bool>();
+    k.hurdle.samples = hurdle.at("samples").get<int>();
+    k.hurdle.y0_m = hurdle.at("touchdown_y_m").get<double>();
+    k.hurdle.vy0_m_per_s = hurdle.at("touchdown_vy_m_per_s").get<double>();
+    k.hurdle.vy0_sd_m_per_s = hurdle.at("touchdown_vy_m_per_s_sd").get<double>();
+    k.hurdle.vx0_m_per_s = hurdle.at("touchdown_vx_m_per_s").get<double>();
+    k.hurdle.apex_height_m = hurdle.at("apex_height_m").get<double>();
+    k.hurdle.apex_height_sd_m = hurdle.at("apex_height_m_sd").get<double>();
+    k.hurdle.takeoff_time_s = k.phases.touchdown.time_s;
     const Json& aerial = flight.at("aerial_position");
     k.aerial.name = aerial.at("name").get<std::string>();
     k.aerial.min_hip_deg = Num(aerial.at("min_hip_deg"));
@@ -476,6 +498,7 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     k.entry.time_s = Num(entry.at("time_s"));
     k.entry.distance_m = Num(entry.at("distance_m"));
     k.entry.point = entry.at("point").get<std::string>();
+    k.entry.water_y_m = Num(entry.at("water_y_m"));
     k.entry.body_angle_deg = Num(entry.at("body_angle_deg"));
     k.entry.cg_vx_m_per_s = Num(entry.at("cg_vx_m_per_s"));
     k.entry.cg_vy_m_per_s = Num(entry.at("cg_vy_m_per_s"));

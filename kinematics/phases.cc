@@ -29,9 +29,9 @@ void PhaseOptions::Check() const {
   }
   if (!(takeoff_acceleration_tolerance_m_per_s2 > 0 &&
         takeoff_acceleration_tolerance_m_per_s2 <= 20)) {
-    throw Error(fmt::format("must be in (0, 20] m/s^2, got {}",
-                            takeoff_acceleration_tolerance_m_per_s2),
-                {.key = "phases.takeoff_acceleration_tolerance_m_per_s2"});
+    throw Error(
+        fmt::format("must be in (0, 20] m/s^2, got {}", takeoff_acceleration_tolerance_m_per_s2),
+        {.key = "phases.takeoff_acceleration_tolerance_m_per_s2"});
   }
   if (!(toe_contact_height_m > 0 && toe_contact_height_m < 0.3)) {
     throw Error(fmt::format("must be in (0, 0.3) m, got {}", toe_contact_height_m),
@@ -50,9 +50,11 @@ void PhaseOptions::Check() const {
                             board_rest_tolerance_m),
                 {.key = "phases.board_rest_tolerance_m"});
   }
-  if (!(board_takeoff_lift_m >= 0 && board_takeoff_lift_m <= 0.1)) {
-    throw Error(fmt::format("must be in [0, 0.1] m, got {}", board_takeoff_lift_m),
-                {.key = "phases.board_takeoff_lift_m"});
+  if (!(board_takeoff_lift_m == -1.0 ||
+        (board_takeoff_lift_m >= 0 && board_takeoff_lift_m <= 0.1))) {
+    throw Error(
+        fmt::format("must be -1 (from the board) or in [0, 0.1] m, got {}", board_takeoff_lift_m),
+        {.key = "phases.board_takeoff_lift_m"});
   }
   if (!(max_toe_beyond_tip_m >= 0 && max_toe_beyond_tip_m <= 2)) {
     throw Error(fmt::format("must be in [0, 2] m, got {}", max_toe_beyond_tip_m),
@@ -94,6 +96,7 @@ class Detector {
   DivePhases p_;
 
   double t(int k) const { return in_.time_s[static_cast<size_t>(k)]; }
+  double Lift() const { return std::max(0.0, o_.board_takeoff_lift_m); }
 
   Event Make(int k, bool observed) const {
     Event e;
@@ -196,14 +199,13 @@ class Detector {
     while (first_loaded > 0 && !(b[static_cast<size_t>(first_loaded - 1)] >= -tol)) --first_loaded;
     const bool unloaded_before = first_loaded > 0;
     p_.approach = o_.approach != Approach::kAuto ? o_.approach
-                  : unloaded_before             ? Approach::kHurdle
-                                                : Approach::kStanding;
+                  : unloaded_before              ? Approach::kHurdle
+                                                 : Approach::kStanding;
 
     // Take-off: the tip rises through its rest level (plus the lift).
     int after = -1;
     for (int k = lowest + 1; k < n_; ++k) {
-      if (std::isfinite(b[static_cast<size_t>(k)]) &&
-          b[static_cast<size_t>(k)] >= o_.board_takeoff_lift_m) {
+      if (std::isfinite(b[static_cast<size_t>(k)]) && b[static_cast<size_t>(k)] >= Lift()) {
         after = k;
         break;
       }
@@ -212,7 +214,7 @@ class Detector {
       p_.takeoff = Make(n_ - 1, false);
       p_.warnings.push_back("the recording ends before the take-off");
     } else {
-      double time = Crossing(b, after - 1, after, o_.board_takeoff_lift_m);
+      double time = Crossing(b, after - 1, after, Lift());
       if (cg) {
         // An early departure (the feet leaving before the board is back)
         // shows as the CG returning to free fall up to two frames earlier.
@@ -266,8 +268,8 @@ class Detector {
   // more would reach into the depression, whose jerk the quadratic cannot follow),
   // followed back to the unloaded level.
   double BoardTouchdown(int first_loaded) const {
-    const auto& raw = static_cast<int>(in_.board_raw_y_m.size()) == n_ ? in_.board_raw_y_m
-                                                                        : in_.board_y_m;
+    const auto& raw =
+        static_cast<int>(in_.board_raw_y_m.size()) == n_ ? in_.board_raw_y_m : in_.board_y_m;
     const double tol = o_.board_rest_tolerance_m;
     double rest = 0;
     int m = 0;

@@ -55,8 +55,9 @@ struct PhaseOptions {
   /// its rest level plus this (m). A board of effective mass m_b and stiffness
   /// k can no longer keep up with a diver in free fall above m_b g / k (about
   /// 2 cm for the thesis's board); 0 takes the rest level itself (the
-  /// thesis's second separation criterion).
-  double board_takeoff_lift_m = 0.0;
+  /// thesis's second separation criterion). Negative: from the board model
+  /// (the pipeline sets m_b g / k of the configured board; alone, 0).
+  double board_takeoff_lift_m = -1.0;
   /// Without a tracked tip: toes more than this far beyond the tip (m, along
   /// x toward the water) are not on the board. 0 disables the check.
   double max_toe_beyond_tip_m = 0.25;
@@ -95,8 +96,8 @@ struct DivePhases {
 struct PhaseInputs {
   std::vector<double> time_s;
   std::vector<long> frame;
-  std::vector<double> toe_y_m;  // the lower of the two toes, smoothed
-  std::vector<double> toe_x_m;  // its horizontal position (optional)
+  std::vector<double> toe_y_m;        // the lower of the two toes, smoothed
+  std::vector<double> toe_x_m;        // its horizontal position (optional)
   std::vector<double> board_y_m;      // the smoothed board tip (optional)
   std::vector<double> board_raw_y_m;  // the tip as measured (optional; refines touchdown)
   std::vector<double> cg_y_m, cg_vy_m_per_s, cg_ay_m_per_s2;  // smoothed CG (optional)

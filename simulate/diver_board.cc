@@ -430,8 +430,12 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
         out.max_depression_s = t;
         out.max_depression_m = y[2 * n];
       }
+      // Departure only in the recoil: a contact force brushing zero while the
+      // board still goes down (the legs flexing fast just after touchdown) is
+      // a momentary unloading the lumped model cannot separate on, not a
+      // take-off 10 ms after landing.
       const bool depart =
-          found[kZeroForceRoot] != 0 || (found[kBoardRestRoot] != 0 && max_depression_seen);
+          max_depression_seen && (found[kZeroForceRoot] != 0 || found[kBoardRestRoot] != 0);
       if (depart) {
         departed = true;
         out.takeoff_s = t;

@@ -32,8 +32,9 @@ struct DiverBoardOptions {
   /// At touchdown the feet exchange momentum with this fraction of the board's
   /// effective mass (thesis: the participating mass starts near zero; 1e-5).
   double contact_mass_fraction = 1e-5;
-  /// Take-off criteria (thesis): the feet accelerate away faster than the
-  /// unloaded board (the contact force reaches zero) ...
+  /// Take-off criteria (thesis), in the recoil (after the maximum depression):
+  /// the feet accelerate away faster than the unloaded board (the contact
+  /// force reaches zero) ...
   bool depart_on_zero_force = true;
   /// ... or the board is back at its rest position, moving up.
   bool depart_at_board_rest = true;

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
@@ -192,6 +193,85 @@ void WriteOptimisationOutputs(const std::filesystem::path& dir, const Optimisati
   WriteFileAtomically(dir / "optimisation.json", j.dump(2) + "\n");
   WriteFileAtomically(dir / "shifts.csv", w.text());
   WriteRunYaml(dir, yaml);
+}
+
+namespace {
+
+Json ReadJsonFile(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("missing file", {.file = path.string()}, "re-run the stage that writes it");
+  try {
+    return Json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("not valid JSON: ") + e.what(), {.file = path.string()});
+  }
+}
+
+TakeoffState StateFromJson(const Json& j) {
+  TakeoffState s;
+  s.touchdown_s = j.at("touchdown_s").get<double>();
+  s.max_depression_s = j.at("max_depression_s").get<double>();
+  s.max_depression_m = j.at("max_depression_m").get<double>();
+  s.takeoff_s = j.at("takeoff_s").get<double>();
+  s.cg_y_m = j.at("takeoff_cg_y_m").get<double>();
+  s.cg_vy_m_per_s = j.at("takeoff_cg_vy_m_per_s").get<double>();
+  s.height_m = j.at("height_m").get<double>();
+  return s;
+}
+
+ShiftRow RowFromJson(const Json& j, std::vector<std::string>* names) {
+  ShiftRow r;
+  r.name = j.at("name").get<std::string>();
+  std::vector<std::string> order;
+  for (const auto& [k, v] : j.at("shifts_s").items()) {
+    order.push_back(k);
+    r.shifts_s.push_back(v.get<double>());
+  }
+  if (names != nullptr && names->empty()) *names = order;
+  r.state = StateFromJson(j.at("takeoff"));
+  r.y_ratio = j.at("y_ratio").get<double>();
+  r.vy_ratio = j.at("vy_ratio").get<double>();
+  r.height_ratio = j.at("height_ratio").get<double>();
+  return r;
+}
+
+}  // namespace
+
+TakeoffState ReadTakeoffJson(const std::filesystem::path& path) {
+  const Json j = ReadJsonFile(path);
+  try {
+    return StateFromJson(j);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("lacks a field: ") + e.what(), {.file = path.string()});
+  }
+}
+
+OptimisationResult ReadOptimisationJson(const std::filesystem::path& path,
+                                        std::vector<std::string>* pattern_names) {
+  const Json j = ReadJsonFile(path);
+  OptimisationResult r;
+  try {
+    r.mode = j.at("mode").get<std::string>();
+    r.start_s = j.at("start_s").get<double>();
+    r.step_s = j.at("step_s").get<double>();
+    r.steps_each_way = j.at("steps_each_way").get<int>();
+    r.executed = RowFromJson(j.at("executed"), pattern_names);
+    for (const auto& row : j.at("jacobi")) r.jacobi.push_back(RowFromJson(row, nullptr));
+    r.jacobi_combined = RowFromJson(j.at("jacobi_combined"), nullptr);
+    r.gauss_seidel = RowFromJson(j.at("gauss_seidel"), nullptr);
+    r.gauss_seidel_sweeps = j.at("gauss_seidel_sweeps").get<int>();
+    r.grid_simulations = j.at("grid_simulations").get<long>();
+    if (r.grid_simulations > 0) r.grid = RowFromJson(j.at("grid"), nullptr);
+    r.grid_seconds = j.at("grid_seconds").get<double>();
+    r.threads = j.at("threads").get<int>();
+    r.refined = RowFromJson(j.at("refined"), nullptr);
+    r.jacobi_missed_joint_optimum = j.at("jacobi_missed_joint_optimum").get<bool>();
+    r.gauss_seidel_missed_joint_optimum = j.at("gauss_seidel_missed_joint_optimum").get<bool>();
+    r.simulations = j.at("simulations").get<long>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("lacks a field: ") + e.what(), {.file = path.string()});
+  }
+  return r;
 }
 
 void WriteExperimentOutputs(const std::filesystem::path& dir, const ExperimentResult& r,

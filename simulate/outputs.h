@@ -28,6 +28,14 @@ std::string OptimisationTable(const OptimisationResult& result, const Performanc
 void WriteOptimisationOutputs(const std::filesystem::path& dir, const OptimisationResult& result,
                               const Performance& perf, const std::string& effective_yaml);
 
+/// Reads takeoff.json back (a resumed analysis); errors name the file and field.
+TakeoffState ReadTakeoffJson(const std::filesystem::path& path);
+
+/// Reads optimisation.json back: the executed, Jacobi, Gauss-Seidel, grid and
+/// refined rows (their shifts and take-off states), with the pattern names.
+OptimisationResult ReadOptimisationJson(const std::filesystem::path& path,
+                                        std::vector<std::string>* pattern_names);
+
 /// experiment.csv, summary.txt and run.yaml.
 void WriteExperimentOutputs(const std::filesystem::path& dir, const ExperimentResult& result,
                             const std::string& effective_yaml);

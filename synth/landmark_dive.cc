@@ -77,6 +77,31 @@ const Profile kWristBend{{{-0.40, 0}, {0.20, 15}, {0.52, 0}, {0.90, 10}}};
 
 constexpr double kLeftArmLag_s = 0.02;
 
+// A standing press (back and inward dives), time from the start of the press:
+// the knees dip as the arms swing down and back, then the legs drive and the
+// arms swing forward and up to overhead as the board recoils. Held still
+// before 0.
+const Profile kStandFoot{{{0.0, 112}, {0.35, 106}, {0.68, 152}}};
+const Profile kStandShank{{{0.0, 0}, {0.35, 22}, {0.66, 0}}};
+const Profile kStandThigh{{{0.0, 0}, {0.35, -32}, {0.66, 0}}};
+const Profile kStandTrunk{{{0.0, 0}, {0.35, 14}, {0.66, -6}}};
+const Profile kStandHeadRel{{{0.0, 0}, {0.66, -8}}};
+const Profile kStandUpperArm{{{0.0, 180}, {0.35, 215}, {0.70, 15}}};
+const Profile kStandElbowBend{{{0.0, 5}, {0.35, 10}, {0.70, 5}}};
+const Profile kStandWristBend{{{0.0, 0}, {0.35, 10}, {0.70, 0}}};
+
+struct Profiles {
+  const Profile &foot, &shank, &thigh, &trunk, &head, &upper_arm, &elbow, &wrist;
+  // The recoil, over which the whole body may lean about the toes
+  // (motion.takeoff_lean_deg), which sends the diver out toward the water.
+  double lean_from, lean_to;
+};
+const Profiles kHurdleProfiles{kFoot,     kShank,     kThigh,     kTrunk, kHeadRel,
+                               kUpperArm, kElbowBend, kWristBend, 0.30,   0.46};
+const Profiles kStandingProfiles{
+    kStandFoot,     kStandShank,     kStandThigh,     kStandTrunk, kStandHeadRel,
+    kStandUpperArm, kStandElbowBend, kStandWristBend, 0.35,        0.66};
+
 struct Lengths {
   double foot, shank, thigh, trunk, neck, upper_arm, forearm, hand;
 };
@@ -90,32 +115,42 @@ using Pose = std::array<Eigen::Vector2d, kLandmarkCount>;
 
 Eigen::Vector2d Dir(double deg) { return {std::sin(deg * kDeg), std::cos(deg * kDeg)}; }
 
-// Landmarks relative to the right toe at time t from touchdown.
-Pose PoseAt(const Lengths& len, double t) {
+// Landmarks relative to the right toe at time t from touchdown (or from the
+// start of a standing press).
+double SmoothStep(double u);
+
+Pose PoseAt(const Lengths& len, double t, const Profiles& pr = kHurdleProfiles,
+            double lean_deg = 0.0) {
   Pose p;
   using L = Landmark;
   auto leg = [&](L toe, L ankle, L knee) {
     p[Index(toe)] = {0, 0};
-    p[Index(ankle)] = p[Index(toe)] - len.foot * Dir(kFoot(t));
-    p[Index(knee)] = p[Index(ankle)] + len.shank * Dir(kShank(t));
+    p[Index(ankle)] = p[Index(toe)] - len.foot * Dir(pr.foot(t));
+    p[Index(knee)] = p[Index(ankle)] + len.shank * Dir(pr.shank(t));
   };
   leg(L::kToeR, L::kAnkleR, L::kKneeR);
   leg(L::kToeL, L::kAnkleL, L::kKneeL);
-  p[Index(L::kHipR)] = p[Index(L::kKneeR)] + len.thigh * Dir(kThigh(t));
-  const Eigen::Vector2d shoulder = p[Index(L::kHipR)] + len.trunk * Dir(kTrunk(t));
+  p[Index(L::kHipR)] = p[Index(L::kKneeR)] + len.thigh * Dir(pr.thigh(t));
+  const Eigen::Vector2d shoulder = p[Index(L::kHipR)] + len.trunk * Dir(pr.trunk(t));
   p[Index(L::kShoulderR)] = shoulder;
   p[Index(L::kShoulderL)] = shoulder;
-  p[Index(L::kEarR)] = shoulder + len.neck * Dir(kTrunk(t) + kHeadRel(t));
+  p[Index(L::kEarR)] = shoulder + len.neck * Dir(pr.trunk(t) + pr.head(t));
   auto arm = [&](L s, L e, L w, L f, double ta) {
-    const double ua = kUpperArm(ta);
-    const double fa = ua - kElbowBend(ta);
-    const double hd = fa - kWristBend(ta);
+    const double ua = pr.upper_arm(ta);
+    const double fa = ua - pr.elbow(ta);
+    const double hd = fa - pr.wrist(ta);
     p[Index(e)] = p[Index(s)] + len.upper_arm * Dir(ua);
     p[Index(w)] = p[Index(e)] + len.forearm * Dir(fa);
     p[Index(f)] = p[Index(w)] + len.hand * Dir(hd);
   };
   arm(L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, t);
   arm(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, t - kLeftArmLag_s);
+  if (lean_deg != 0) {
+    // Clockwise about the toes (toward +x, the way the diver faces).
+    const double a = lean_deg * kDeg * SmoothStep((t - pr.lean_from) / (pr.lean_to - pr.lean_from));
+    const double c = std::cos(a), s = std::sin(a);
+    for (auto& q : p) q = Eigen::Vector2d(q.x() * c + q.y() * s, -q.x() * s + q.y() * c);
+  }
   return p;
 }
 
@@ -125,9 +160,12 @@ struct TrueBody {
   Lengths len;
   kinematics::SegmentModel model;
   double mass;
+  const Profiles& profiles;
+  double lean_deg = 0;
+  Pose PoseAt(double t) const { return synth::PoseAt(len, t, profiles, lean_deg); }
   // CG relative to the right toe.
   Eigen::Vector2d Offset(double t) const {
-    const Pose p = PoseAt(len, t);
+    const Pose p = PoseAt(t);
     Eigen::Vector2d cg(0, 0);
     for (int l = 0; l < kLandmarkCount; ++l) cg += model.cg_weights()(l) * p[l];
     return cg;
@@ -342,7 +380,11 @@ class FlightMotion {
     // H(omega) is linear: H = B + A * omega.
     const double b = AngularMomentum(model_, pos, vel);
     const double a = AngularMomentum(model_, pos, turn);
-    return (o_.takeoff_angular_momentum_kg_m2_per_s - b) / a;
+    // The option is in the plane's convention (positive: the top toward the
+    // water); the motion is made facing +x, so a diver facing the board
+    // turns the other way in it.
+    const double momentum = (o_.faces_board ? -1.0 : 1.0) * o_.takeoff_angular_momentum_kg_m2_per_s;
+    return (momentum - b) / a;
   }
 };
 
@@ -419,6 +461,15 @@ void LandmarkDiveOptions::Check() const {
     throw Error("must be 0 (no opening) or after motion.position_reached_s",
                 {.key = "motion.kickout_s"});
   }
+  if (standing && !(stand_s >= 0 && stand_s <= 5)) {
+    throw Error("must be in [0, 5] s", {.key = "motion.stand_s"});
+  }
+  if (!(takeoff_lean_deg >= -20 && takeoff_lean_deg <= 30)) {
+    throw Error("must be in [-20, 30] deg", {.key = "motion.takeoff_lean_deg"});
+  }
+  if (!(contact_x_m >= -1.0 && contact_x_m <= 0.2)) {
+    throw Error("must be in [-1, 0.2] m (negative: on the board)", {.key = "motion.contact_x_m"});
+  }
   if (flight_position == FlightPosition::kHold && takeoff_angular_momentum_kg_m2_per_s != 0) {
     throw Error("a rotation needs a flight position (layout, pike or tuck)",
                 {.key = "motion.takeoff_angular_momentum_kg_m2_per_s"});
@@ -451,6 +502,11 @@ LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
   o.position_reached_s = m.GetDouble("position_reached_s", o.position_reached_s);
   o.kickout_s = m.GetDouble("kickout_s", o.kickout_s);
   o.head_first = m.GetEnum("entry", "feet", {"feet", "head"}) == "head";
+  o.standing = m.GetEnum("takeoff", "hurdle", {"hurdle", "standing"}) == "standing";
+  o.stand_s = m.GetDouble("stand_s", o.stand_s);
+  o.faces_board = m.GetEnum("facing", "water", {"water", "board"}) == "board";
+  o.contact_x_m = m.GetDouble("contact_x_m", o.contact_x_m);
+  o.takeoff_lean_deg = m.GetDouble("takeoff_lean_deg", o.takeoff_lean_deg);
   o.takeoff_angular_momentum_kg_m2_per_s =
       m.GetDouble("takeoff_angular_momentum_kg_m2_per_s", o.takeoff_angular_momentum_kg_m2_per_s);
   const auto b = root.Section("board");
@@ -472,12 +528,15 @@ LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
 LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   o.Check();
   // The true body: Dempster's table with the five totals rescaled.
-  const TrueBody body{LengthsFor(o.height_m), TrueSegmentModel(o), o.body_mass_kg};
+  const TrueBody body{LengthsFor(o.height_m), TrueSegmentModel(o), o.body_mass_kg,
+                      o.standing ? kStandingProfiles : kHurdleProfiles, o.takeoff_lean_deg};
   const double M = o.body_mass_kg, mb = o.board_mass_kg, k = o.board_stiffness_n_per_m;
 
   // Board contact: integrate the board (RK4, fine fixed step) from touchdown
   // until the contact force vanishes during the recoil.
-  const double t_td = o.start_time_s + o.hurdle_s;  // absolute time of touchdown
+  // Absolute time of touchdown, or of the start of a standing press (the
+  // diver stands still on the loaded board before it).
+  const double t_td = o.start_time_s + (o.standing ? o.stand_s : o.hurdle_s);
   auto rel = [&](double t) { return t - t_td; };
   const Eigen::Vector2d cg_td = body.Offset(0.0);  // toe at the origin at touchdown
   const double toe_v_td = o.touchdown_vy_m_per_s - body.OffsetDot(0.0).y();
@@ -492,7 +551,10 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   };
   std::vector<BoardState> contact;
   const double dt = 1e-4;
-  BoardState s{t_td, 0.0, toe_v_td};
+  // Standing: the board starts at its static deflection under the diver, at
+  // rest, from the start of the recording.
+  BoardState s =
+      o.standing ? BoardState{o.start_time_s, -M * kG / k, 0.0} : BoardState{t_td, 0.0, toe_v_td};
   contact.push_back(s);
   double t_low = t_td, y_low = 0, peak_force = 0, min_force = 1e300;
   double t_to = -1;
@@ -533,14 +595,16 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   const double board_w = std::sqrt(k / mb);
 
   auto board_at = [&](double t) -> std::array<double, 3> {  // y, v, a
-    if (t <= t_td) return {0, 0, 0};
+    if (!o.standing && t <= t_td) return {0, 0, 0};
+    const double t_contact = o.standing ? o.start_time_s : t_td;
     if (t >= t_to) {  // free vibration of the unloaded board
       const double tau = t - t_to;
       const double y = dep.y * std::cos(board_w * tau) + dep.v / board_w * std::sin(board_w * tau);
       const double v = -dep.y * board_w * std::sin(board_w * tau) + dep.v * std::cos(board_w * tau);
       return {y, v, -board_w * board_w * y};
     }
-    const size_t i = std::min<size_t>(static_cast<size_t>((t - t_td) / dt), contact.size() - 2);
+    const size_t i = std::min<size_t>(static_cast<size_t>(std::max(0.0, t - t_contact) / dt),
+                                      contact.size() - 2);
     const BoardState& a = contact[i];
     const BoardState& b = contact[i + 1];
     const double u = (t - a.t) / (b.t - a.t);
@@ -551,6 +615,7 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   LandmarkDive dive;
   LandmarkDiveTruth& truth = dive.truth;
   truth.touchdown_s = t_td;
+  truth.standing = o.standing;
   truth.takeoff_s = t_to;
   truth.max_depression_s = t_low;
   truth.takeoff_cg_y_m = cg_y_to;
@@ -560,9 +625,10 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   truth.min_contact_force_n = min_force;
   truth.segment_mass_kg = body.model.body_segment_mass_kg();
 
+  const double facing = o.faces_board ? -1.0 : 1.0;
   std::optional<FlightMotion> flight;
   if (o.flight_position != FlightPosition::kHold) {
-    flight.emplace(o, body.len, body.model, PoseAt(body.len, rel(t_to)));
+    flight.emplace(o, body.len, body.model, body.PoseAt(rel(t_to)));
   }
 
   Noise noise(o.seed);
@@ -581,13 +647,13 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
     if (i > 0) t += noise.Uniform(o.time_jitter_s);
     track.time_s.push_back(t);
     track.frame.push_back(i);
-    const Pose pose = PoseAt(body.len, rel(t));
+    const Pose pose = body.PoseAt(rel(t));
     const Eigen::Vector2d off = body.Offset(rel(t));
     Eigen::Vector2d cg, toe;
     double vy = 0, ay = 0;
     std::string phase;
     const auto board = board_at(t);
-    if (t < t_td) {
+    if (t < t_td && !o.standing) {
       const double tau = t - t_td;
       cg = {cg_td.x() + o.hurdle_vx_m_per_s * tau,
             cg_td.y() + o.touchdown_vy_m_per_s * tau - 0.5 * kG * tau * tau};
@@ -617,6 +683,10 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
       const Pose offsets = flight->Offsets(t - t_to);
       for (int l = 0; l < kLandmarkCount; ++l) world[l] = cg + offsets[l];
     }
+    // The motion is made facing +x with the toes at the tip; a diver facing
+    // the board is its mirror image, standing contact_x_m from the tip.
+    for (auto& q : world) q.x() = o.contact_x_m + facing * q.x();
+    cg.x() = o.contact_x_m + facing * cg.x();
     truth.trunk_angle_deg.push_back(
         AngleOf(world[Index(Landmark::kHipR)], world[Index(Landmark::kShoulderR)]));
     for (int l = 0; l < kLandmarkCount; ++l) {
@@ -644,10 +714,14 @@ void WriteLandmarkDive(const std::filesystem::path& dir, const LandmarkDive& div
   for (int b = 0; b < kBodySegmentCount; ++b) {
     masses[std::string(BodySegmentName(static_cast<BodySegment>(b)))] = t.segment_mass_kg[b];
   }
-  Json truth{{"events_s",
-              {{"touchdown", t.touchdown_s},
-               {"max_depression", t.max_depression_s},
-               {"takeoff", t.takeoff_s}}},
+  Json events = t.standing ? Json{{"press_start", t.touchdown_s},
+                                  {"touchdown", nullptr},
+                                  {"max_depression", t.max_depression_s},
+                                  {"takeoff", t.takeoff_s}}
+                           : Json{{"touchdown", t.touchdown_s},
+                                  {"max_depression", t.max_depression_s},
+                                  {"takeoff", t.takeoff_s}};
+  Json truth{{"events_s", events},
              {"segment_mass_kg", masses},
              {"takeoff_cg_y_m", t.takeoff_cg_y_m},
              {"takeoff_cg_vy_m_per_s", t.takeoff_cg_vy_m_per_s},

@@ -66,6 +66,19 @@ struct LandmarkDiveOptions {
   double kickout_s = 0.0;
   bool head_first = false;
   double takeoff_angular_momentum_kg_m2_per_s = 0.0;
+  /// A standing take-off (motion.takeoff: standing): the diver stands still
+  /// on the loaded board for stand_s, then presses (arms up, a knee dip,
+  /// arms through and up) into the take-off; no hurdle.
+  bool standing = false;
+  double stand_s = 0.4;
+  /// Facing the board (motion.facing: board; back and inward dives): the
+  /// mirror image of the motion, the toes contact_x_m from the tip (negative:
+  /// on the board, so the heels can hang over its end).
+  bool faces_board = false;
+  double contact_x_m = 0.0;
+  /// The whole body leans this far about the toes over the recoil (deg,
+  /// toward the way the diver faces): what carries a dive out from the board.
+  double takeoff_lean_deg = 0.0;
   void Check() const;  // keys: athlete.*, motion.*, board.*, camera.*, noise.*
 };
 
@@ -73,7 +86,9 @@ struct LandmarkDiveOptions {
 LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root);
 
 struct LandmarkDiveTruth {
+  /// touchdown_s is the start of the press for a standing take-off.
   double touchdown_s = 0, max_depression_s = 0, takeoff_s = 0;
+  bool standing = false;
   std::array<double, kBodySegmentCount> segment_mass_kg{};
   double apex_height_m = 0, takeoff_cg_y_m = 0, takeoff_cg_vy_m_per_s = 0;
   double peak_contact_force_n = 0, min_contact_force_n = 0;

@@ -317,6 +317,17 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
              cv::Scalar(70, 140, 190));
     }
   }
+  // The water hides what is below its surface: a diver going in is drawn
+  // behind three quarters of water.
+  cv::Mat water_mask;
+  {
+    cv::Mat3b w(height, width, cv::Vec3b(0, 0, 0));
+    Painter p(w, camera);
+    p.Fill(Rect(-30, kWaterY_m - 8, 30, kWaterY_m), cv::Scalar(255, 255, 255));
+    cv::cvtColor(w, water_mask, cv::COLOR_BGR2GRAY);
+    water_mask = water_mask > 127;
+  }
+  cv::Mat3b blended(height, width);
   cv::Mat foreground_mask;
   {
     cv::Mat diff;
@@ -441,6 +452,8 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
       limbs(L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, skin, {0.09, 0.075, 0.055});
       markers({L::kEarR, L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, L::kHipR, L::kKneeR,
                L::kAnkleR, L::kToeR});
+      cv::addWeighted(frame, 0.25, background, 0.75, 0.0, blended);
+      blended.copyTo(frame, water_mask);
       cv::accumulate(frame, accumulator);
     }
     cv::Mat3f image = accumulator * (o.brightness / samples);
@@ -524,11 +537,43 @@ void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
     h.push_back(
         {truth.plane_to_pixel(r, 0), truth.plane_to_pixel(r, 1), truth.plane_to_pixel(r, 2)});
   const auto& dt = dive.truth;
+  nlohmann::ordered_json events =
+      dt.standing ? nlohmann::ordered_json{{"press_start", dt.touchdown_s},
+                                           {"touchdown", nullptr},
+                                           {"max_depression", dt.max_depression_s},
+                                           {"takeoff", dt.takeoff_s}}
+                  : nlohmann::ordered_json{{"touchdown", dt.touchdown_s},
+                                           {"max_depression", dt.max_depression_s},
+                                           {"takeoff", dt.takeoff_s}};
+  // The entry: the first landmark to reach the water after the apex.
+  nlohmann::ordered_json entry = nullptr;
+  {
+    const double apex_t = dt.takeoff_s + dt.takeoff_cg_vy_m_per_s / 9.81;
+    for (std::size_t i = 1; i < track.size() && entry.is_null(); ++i) {
+      if (track.time_s[i] <= apex_t) continue;
+      for (int l = 0; l < kLandmarkCount; ++l) {
+        const double y0 = track.y_m[l][i - 1], y1 = track.y_m[l][i];
+        if (y0 > kWaterY_m && y1 <= kWaterY_m) {
+          const double u = (y0 - kWaterY_m) / (y0 - y1);
+          entry = {
+              {"time_s", track.time_s[i - 1] + u * (track.time_s[i] - track.time_s[i - 1])},
+              {"distance_m", track.x_m[l][i - 1] + u * (track.x_m[l][i] - track.x_m[l][i - 1])},
+              {"point", std::string(LandmarkName(static_cast<Landmark>(l)))},
+              {"water_y_m", kWaterY_m}};
+          break;
+        }
+      }
+    }
+  }
+  const char* position = motion.flight_position == FlightPosition::kPike     ? "pike"
+                         : motion.flight_position == FlightPosition::kTuck   ? "tuck"
+                         : motion.flight_position == FlightPosition::kLayout ? "straight"
+                                                                             : "hold";
   nlohmann::ordered_json json = {
-      {"events_s",
-       {{"touchdown", dt.touchdown_s},
-        {"max_depression", dt.max_depression_s},
-        {"takeoff", dt.takeoff_s}}},
+      {"events_s", events},
+      {"approach", dt.standing ? "standing" : "hurdle"},
+      {"aerial_position", position},
+      {"entry", entry},
       {"takeoff_cg_y_m", dt.takeoff_cg_y_m},
       {"takeoff_cg_vy_m_per_s", dt.takeoff_cg_vy_m_per_s},
       {"apex_height_m", dt.apex_height_m},

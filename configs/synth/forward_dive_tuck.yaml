@@ -8,12 +8,13 @@ athlete:
 motion:
   hurdle_s: 0.40
   touchdown_vy_m_per_s: -3.6
-  flight_s: 0.9
+  flight_s: 1.3
   flight_position: tuck        # hold | layout | pike | tuck
   position_reached_s: 0.18     # s after take-off
   kickout_s: 0.55              # s after take-off the opening for the entry starts (0: never)
   entry: head                  # head | feet
-  takeoff_angular_momentum_kg_m2_per_s: 22   # the tuck turns faster for the same momentum
+  takeoff_angular_momentum_kg_m2_per_s: 17   # kg m^2/s: half a somersault to a vertical entry
+  takeoff_lean_deg: 30         # deg: the body leans out over the recoil (entry ~0.5 m out)
 board:
   stiffness_n_per_m: 7000
   effective_mass_kg: 13.75

@@ -8,12 +8,13 @@ athlete:
 motion:
   hurdle_s: 0.40
   touchdown_vy_m_per_s: -3.6
-  flight_s: 0.9
+  flight_s: 1.3
   flight_position: layout       # hold | layout | pike | tuck
   position_reached_s: 0.18     # s after take-off
   kickout_s: 0                 # s after take-off the opening for the entry starts (0: never)
   entry: feet                  # head | feet
   takeoff_angular_momentum_kg_m2_per_s: 0    # a jump: no rotation
+  takeoff_lean_deg: 12         # deg: the body leans out over the recoil
 board:
   stiffness_n_per_m: 7000
   effective_mass_kg: 13.75

@@ -83,7 +83,8 @@ class CalibrationOnScenes : public ::testing::Test {
 };
 
 TEST_F(CalibrationOnScenes, RecoversScalePositionsAndReprojectsUnderHalfAPixel) {
-  const auto o = CalibrationFor(Plain());
+  auto o = CalibrationFor(Plain());
+  o.frame_step = 1;  // every tag in every frame
   const auto r = CalibrateVideo(Plain().video, {}, o);
   EXPECT_NEAR(r.scale_m_per_px / Plain().truth.scale_m_per_px - 1, 0.0, 0.003);
   EXPECT_LT(r.rms_error_px, 0.5);
@@ -96,6 +97,24 @@ TEST_F(CalibrationOnScenes, RecoversScalePositionsAndReprojectsUnderHalfAPixel) 
   // The mapping agrees with the true camera over the whole picture (a few
   // millimetres at 9 mm per pixel, far from the tags).
   EXPECT_LT(MaxMappingError_m(r, Plain()), 0.006);
+}
+
+// With the default frame step the fixed tags are looked for in every fifth
+// frame, but the board tag is followed in every frame: the same tip track as
+// a search of every whole frame (to a millimetre: the homography is fitted
+// to fewer corners).
+TEST_F(CalibrationOnScenes, BoardTipIsTrackedInEveryFrameBetweenTheWholeSearches) {
+  auto o = CalibrationFor(Plain());
+  ASSERT_EQ(o.frame_step, 5);
+  const auto r = CalibrateVideo(Plain().video, {}, o);
+  o.frame_step = 1;
+  const auto every = CalibrateVideo(Plain().video, {}, o);
+  ASSERT_EQ(r.board_tip_track.size(), every.board_tip_track.size());
+  EXPECT_GT(r.board_tip_track.size(), Plain().dive.track.size() * 8 / 10);
+  for (size_t i = 0; i < r.board_tip_track.size(); ++i) {
+    EXPECT_EQ(r.board_tip_track[i].frame, every.board_tip_track[i].frame);
+    EXPECT_NEAR(r.board_tip_track[i].tip_m.y, every.board_tip_track[i].tip_m.y, 0.001);
+  }
 }
 
 TEST_F(CalibrationOnScenes, DetectedCornersSitOnTheTrueCorners) {

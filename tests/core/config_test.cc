@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "advise/options.h"
 #include "capture/calibration.h"
 #include "capture/video_source.h"
@@ -17,6 +19,7 @@
 #include "digitize/pose.h"
 #include "digitize/tracking.h"
 #include "kinematics/kinematics.h"
+#include "pipeline/options.h"
 #include "simulate/options.h"
 #include "simulate/performance.h"
 
@@ -88,25 +91,27 @@ TEST(Config, TheShippedDefaultFileIsComplete) {
   // keys, and it must set every key the stage reads.
   const std::string dir = std::string(DIVELAB_SOURCE_DIR);
   auto read_all = [&](Config& c) {
-    ReadOptions(c, [&](const ConfigSection& root) {
-      kinematics::ReadKinematicsOptions(root);
-      simulate::ReadPatternFileState(root);
-      advise::ReadAdviseOptions(root, dir);
-      capture::ReadVideoOptions(root);
-      capture::ReadCalibrationOptions(root);
-      digitize::ReadImportOptions(root);
-      digitize::ReadTrackingOptions(root);
-      digitize::ReadMarkerOptions(root);
-      digitize::ReadPoseOptions(root);
-      digitize::ReadDigitizeBackend(root);
-      return simulate::ReadSimulateConfig(root, dir);
-    });
+    ReadOptions(
+        c, [&](const ConfigSection& root) { return pipeline::ReadPipelineOptions(root, dir); });
   };
   auto file = Config::Load(dir + "/configs/default.yaml");
   read_all(*file);
   auto empty = Config::Empty();
   read_all(*empty);
   EXPECT_EQ(file->EffectiveYaml(), empty->EffectiveYaml());
+  // ... and every key a reader asks for is written out in it, documented.
+  std::function<void(const YAML::Node&, const std::string&)> walk = [&](const YAML::Node& node,
+                                                                        const std::string& prefix) {
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const std::string key = (prefix.empty() ? "" : prefix + ".") + it->first.as<std::string>();
+      if (it->second.IsMap()) {
+        walk(it->second, key);
+      } else {
+        EXPECT_GT(file->LineOf(key), 0) << key << " is read but not in configs/default.yaml";
+      }
+    }
+  };
+  walk(YAML::Load(empty->EffectiveYaml()), "");
 }
 
 }  // namespace

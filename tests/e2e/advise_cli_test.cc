@@ -44,7 +44,7 @@ TEST_F(AdviseCli, MissingAnswersHeadlessFailListingTheFactsAndWriteNothing) {
   std::ofstream(dir_ / "a.yaml") << "answers:\n  layout_position: no\n  pike_position: no\n";
   const auto r = RunDivelab("advise --answers " + (dir_ / "a.yaml").string() + " --out " +
                             (dir_ / "out").string() + " < /dev/null");
-  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(r.exit_code, kExitInput) << r.output;
   EXPECT_NE(r.output.find("tuck_position: The dive is done in the TUCK position"),
             std::string::npos)
       << r.output;
@@ -61,18 +61,18 @@ TEST_F(AdviseCli, BadInputIsAClearError) {
   std::ofstream(dir_ / "a.yaml") << "answers:\n  tuck_positon: yes\n";
   auto r = RunDivelab("advise --answers " + (dir_ / "a.yaml").string() + " --out " +
                       (dir_ / "out").string() + " < /dev/null");
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, kExitInput);
   EXPECT_NE(r.output.find("a.yaml:2"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("did you mean `tuck_position`"), std::string::npos) << r.output;
   r = RunDivelab("advise --fault sideways --out " + (dir_ / "out").string() + " < /dev/null");
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, kExitConfig);
   EXPECT_NE(r.output.find("use one of: short, long, far, close, aesthetics, twist, exit"),
             std::string::npos)
       << r.output;
   std::ofstream(dir_ / "c.yaml") << "advise:\n  min_observation_confidence: 1.5\n";
   r = RunDivelab("advise --config " + (dir_ / "c.yaml").string() + " --out " +
                  (dir_ / "out").string() + " < /dev/null");
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, kExitConfig);
   EXPECT_NE(r.output.find("advise.min_observation_confidence"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("c.yaml:2"), std::string::npos) << r.output;
 }
@@ -95,7 +95,7 @@ TEST_F(AdviseCli, KbLintPassesOnTheShippedKnowledgeBaseAndFailsOnABrokenOne) {
   // advise refuses a knowledge base that does not lint.
   r = RunDivelab("advise --kb " + (dir_ / "kb").string() + " --out " + (dir_ / "o").string() +
                  " < /dev/null");
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, kExitConfig);
   EXPECT_NE(r.output.find("divelab kb lint"), std::string::npos) << r.output;
 }
 
@@ -106,7 +106,7 @@ TEST_F(AdviseCli, KbShowPrintsAGlossaryEntry) {
   r = RunDivelab("kb show tuck");
   EXPECT_NE(r.output.find("[illustration: ideal_tuck]"), std::string::npos);
   r = RunDivelab("kb show backflip");
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, kExitInput);
   EXPECT_NE(r.output.find("no glossary entry for `backflip`"), std::string::npos);
 }
 

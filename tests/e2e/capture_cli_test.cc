@@ -73,7 +73,7 @@ TEST_F(CaptureCli, AWrongTagSizeIsAWarningAndAMissingVideoAnError) {
       << r.output;
   r = RunDivelab("calibrate " + (dir_ / "nope.mp4").string() + " --config " +
                  (dir_ / "wrong.yaml").string() + " --out " + (dir_ / "c2").string());
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, kExitInput);
   EXPECT_NE(r.output.find("video file not found"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir_ / "c2"));
 }

@@ -12,6 +12,9 @@
 
 namespace divelab::testing {
 
+// Exit codes by error kind (README, "Exit codes").
+inline constexpr int kExitInput = 3, kExitConfig = 4, kExitModel = 5, kExitResource = 6;
+
 struct CliResult {
   int exit_code;
   std::string output;  // stdout and stderr

@@ -27,11 +27,11 @@ TEST_F(DigitizeCli, ImportErrorsNameWhatIsMissing) {
       << "scorer,s,s,s\nbodyparts,nose,nose,nose\ncoords,x,y,likelihood\n0,1,2,0.9\n";
   auto r = RunDivelab("import " + (dir_ / "dlc.csv").string() + " --format dlc --out " +
                       (dir_ / "o").string());
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, kExitConfig);
   EXPECT_NE(r.output.find("--mapping is needed"), std::string::npos) << r.output;
   r = RunDivelab("import " + (dir_ / "dlc.csv").string() + " --format dlc --mapping " + src_ +
                  "/configs/mappings/halpe26.yaml --out " + (dir_ / "o").string());
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, kExitInput);
   EXPECT_NE(r.output.find("import.frame_rate_hz"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir_ / "o"));
 }
@@ -53,6 +53,8 @@ scene:
                        (dir_ / "s").string())
                 .exit_code,
             0);
+  std::ofstream(dir_ / "s" / "calibration.yaml", std::ios::app)
+      << "digitize:\n  backend: markers\n";
   auto r =
       RunDivelab("digitize " + (dir_ / "s" / "video.mp4").string() + " --config " +
                  (dir_ / "s" / "calibration.yaml").string() + " --out " + (dir_ / "d").string());
@@ -91,7 +93,7 @@ TEST(DigitizeCliBlazePose, RealVideoGivesPixelLandmarksAndOverlay) {
       << "\n";
   r = RunDivelab("digitize " + video + " --pixels-only --config " +
                  (dir / "missing.yaml").string() + " --out " + (dir / "missing").string());
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, kExitModel);
   EXPECT_NE(r.output.find("run scripts/setup"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(dir / "missing" / "landmarks.csv"));
 }

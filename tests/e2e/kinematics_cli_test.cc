@@ -73,7 +73,7 @@ TEST_F(KinematicsCli, BadConfigKeyExitsOneNamingTheLine) {
   const Result r =
       RunDivelab("kinematics " + src_ + "/examples/forward_jump/landmarks.csv --config " +
                  (dir_ / "c.yaml").string() + " --out " + (dir_ / "out").string());
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, divelab::testing::kExitConfig);
   EXPECT_NE(r.output.find("c.yaml:2"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("athlete.body_mas_kg"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
@@ -104,7 +104,7 @@ TEST_F(KinematicsCli, FailedRunWritesNothing) {
   std::ofstream(dir_ / "gap.csv") << out.str();
   const Result r =
       RunDivelab("kinematics " + (dir_ / "gap.csv").string() + " --out " + (dir_ / "out").string());
-  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(r.exit_code, divelab::testing::kExitInput) << r.output;
   EXPECT_NE(r.output.find("knee_r"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("frames 20 to 49"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
@@ -113,7 +113,7 @@ TEST_F(KinematicsCli, FailedRunWritesNothing) {
 TEST_F(KinematicsCli, MissingInputFileExitsOne) {
   const Result r = RunDivelab("kinematics " + (dir_ / "nope.csv").string() + " --out " +
                               (dir_ / "out").string());
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, divelab::testing::kExitInput);
   EXPECT_NE(r.output.find("nope.csv"), std::string::npos) << r.output;
 }
 

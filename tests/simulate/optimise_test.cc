@@ -97,7 +97,9 @@ TEST(TimingOptimisation, ScreeningToleranceKeepsTheHeightWithinAMillimetreAndAHa
           std::vector<double>{0, 0.5 * s, -s, s}}) {
       const auto x = a.Run(SimulationStart::kTouchdown, shifts);
       const auto y = b.Run(SimulationStart::kTouchdown, shifts);
-      EXPECT_NEAR(x.height_m, y.height_m, 1.5e-3) << s;
+      EXPECT_NEAR(x.height_m, y.height_m, 1.5e-3)
+          << s << " take-off " << x.takeoff_s << " vs " << y.takeoff_s << " shifts " << shifts[0]
+          << "," << shifts[1] << "," << shifts[2] << "," << shifts[3];
     }
   }
 }

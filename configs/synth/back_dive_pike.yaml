@@ -1,0 +1,55 @@
+# A back dive in the pike position (FINA 201B) from the 1 m springboard: a
+# standing press on the end of the board (no approach, no hurdle), the diver
+# facing the board, filmed from the side at 100 fps in 1280x720 (H.264).
+# `divelab synth --config THIS --out DIR` writes video.mp4 with its ground
+# truth; `divelab analyze DIR/video.mp4 --config DIR/calibration.yaml --dive 201B`.
+athlete:
+  body_mass_kg: 65
+  height_m: 1.70
+motion:
+  takeoff: standing            # hurdle | standing
+  stand_s: 0.3                 # s standing still on the loaded board before the press
+  facing: board                # water | board: back and inward dives face the board
+  contact_x_m: -0.12           # m: the toes 12 cm in from the tip, the heels over the end
+  flight_s: 1.05
+  flight_position: pike        # hold | layout | pike | tuck
+  position_reached_s: 0.25     # s after take-off
+  kickout_s: 0.6               # s after take-off the opening for the entry starts
+  entry: head                  # head | feet
+  takeoff_angular_momentum_kg_m2_per_s: 25   # kg m^2/s: half a somersault backward, head first
+board:
+  stiffness_n_per_m: 7000
+  effective_mass_kg: 13.75
+camera:
+  sample_rate_hz: 100          # frames per second of the video
+noise:
+  landmark_sd_m: 0             # the picture carries the noise (scene.sensor_noise_sd)
+scene:
+  width: 1280
+  height: 720
+  focal_px: 1400               # px; 10 m away: 7.1 mm per pixel in the plane
+  distance_m: 10
+  aim_x_m: 0.0
+  aim_y_m: 1.0
+  tilt_deg: 0
+  distortion: []               # OpenCV k1, k2, p1, p2[, k3]
+  water_side: right
+  codec: h264
+  sensor_noise_sd: 2
+  exposure_s: 0.002
+  blur_samples: 2
+  brightness: 1.0
+  markers: false
+  bystander: false
+  occluder: false
+  seed: 7
+  tags:
+    family: tag36h11
+    pole_x_m: 1.8              # a pole beside the board, tags every 0.6 m
+    ids: [0, 1, 2, 3, 4]
+    heights_m: [-0.6, 0.0, 0.6, 1.2, 1.8]
+    size_m: 0.2
+    extra: [[5, 0.2, -3.6, 0.5], [6, 0.2, -3.6, 1.1]]   # [id, size_m, x_m, y_m] on the stand
+    board_tag: true            # a tag on a plate under the tip tracks the board
+    board_tag_id: 20
+    board_tag_size_m: 0.16

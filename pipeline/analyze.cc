@@ -1,0 +1,468 @@
+#include "pipeline/analyze.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "advise/lint.h"
+#include "core/atomic_file.h"
+#include "core/data_path.h"
+#include "core/error.h"
+#include "core/hash.h"
+#include "digitize/markers.h"
+#include "pipeline/stage_folder.h"
+#include "pipeline/stages.h"
+#include "simulate/outputs.h"
+#include "simulate/performance.h"
+
+namespace divelab::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+std::string RunYaml(const AnalysisInputs& in) {
+  return "# effective configuration of this run (defaults included)\n# input: " +
+         in.video.string() + "\n" + in.effective_config_yaml;
+}
+
+Json Number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+class Controller {
+ public:
+  Controller(const PipelineOptions& o, const AnalysisInputs& in, const AnalysisControl& c,
+             ProgressSink& progress)
+      : o_(o), in_(in), c_(c), progress_(progress) {}
+
+  Analysis Run() {
+    if (c_.until < c_.from) {
+      throw ConfigError(
+          fmt::format("--until {} comes before --from {}", StageName(c_.until), StageName(c_.from)),
+          {.key = "--until"});
+    }
+    if (c_.from != Stage::kCalibrate && in_.out_dir.empty()) {
+      throw ConfigError("--from needs the analysis folder of an earlier run (--out)",
+                        {.key = "--from"});
+    }
+    std::error_code ec;
+    if (!fs::is_regular_file(in_.video, ec)) {
+      throw Error(fs::exists(in_.video, ec) ? "is not a file" : "video not found",
+                  {.file = in_.video.string()}, "give the path of a recorded dive");
+    }
+    a_.video_sha256 = Sha256OfFile(in_.video);
+    config_sha256_ = Sha256OfText(in_.effective_config_yaml);
+    for (Stage s : kStages) {
+      if (c_.until < s) {
+        Skipped(s, fmt::format("--until {}", StageName(c_.until)));
+        continue;
+      }
+      if (s < c_.from) {
+        Reuse(s);
+      } else {
+        Compute(s);
+      }
+    }
+    a_.summary = Summarise(o_, in_, a_);
+    if (!in_.out_dir.empty()) {
+      EnsureDirectory(in_.out_dir);
+      WriteFileAtomically(in_.out_dir / "run.yaml", RunYaml(in_));
+      WriteFileAtomically(in_.out_dir / "summary.json", a_.summary.dump(2) + "\n");
+    }
+    return std::move(a_);
+  }
+
+ private:
+  const PipelineOptions& o_;
+  const AnalysisInputs& in_;
+  const AnalysisControl& c_;
+  ProgressSink& progress_;
+  Analysis a_;
+  std::string config_sha256_;
+
+  void Status(Stage s, std::string status, std::string detail, double seconds) {
+    a_.stages.push_back({s, std::move(status), std::move(detail), seconds});
+  }
+  void Skipped(Stage s, const std::string& why) {
+    progress_.StageSkipped(StageName(s), why);
+    Status(s, "skipped", why, 0);
+  }
+  void Warn(Stage s, const std::string& w) {
+    progress_.Warning(StageName(s), w);
+    a_.warnings.push_back(fmt::format("{}: {}", StageName(s), w));
+  }
+
+  std::map<std::string, std::string> Inputs(
+      std::initializer_list<std::pair<std::string, fs::path>> files) const {
+    std::map<std::string, std::string> m{{"video", a_.video_sha256}, {"config", config_sha256_}};
+    for (const auto& [role, path] : files) m[role] = Sha256OfFile(path);
+    return m;
+  }
+
+  bool Writes() const { return !in_.out_dir.empty(); }
+
+  // ---- reuse -----------------------------------------------------------------
+
+  void Reuse(Stage s) {
+    if (s == Stage::kCalibrate && in_.pixels_only) {
+      Skipped(s, "--pixels-only");
+      return;
+    }
+    if ((s == Stage::kSimulate || s == Stage::kOptimise) &&
+        !fs::exists(in_.out_dir / StageFolder(s))) {
+      // Optional stages an earlier run may have left out (--no-optimise).
+      Skipped(s, "not in the earlier run");
+      return;
+    }
+    const Manifest m = ReadManifest(in_.out_dir / StageFolder(s), s);
+    const fs::path dir = in_.out_dir / StageFolder(s);
+    if (m.inputs.count("video") == 0 || m.inputs.at("video") != a_.video_sha256) {
+      throw Error(fmt::format("{} was made from another video (its SHA-256 differs from {}'s)",
+                              dir.string(), in_.video.string()),
+                  {.file = (dir / "manifest.json").string()},
+                  "analyse this video without --from, or give the video that folder was made from");
+    }
+    if (m.inputs.count("config") != 0 && m.inputs.at("config") != config_sha256_) {
+      Warn(s, fmt::format("the configuration differs from the one {} was made with; its results "
+                          "are reused as they are",
+                          dir.string()));
+    }
+    switch (s) {
+      case Stage::kCalibrate:
+        a_.calibration = capture::LoadCalibrationJson(dir / "calibration.json");
+        break;
+      case Stage::kDigitize:
+        a_.landmarks = ReadLandmarkCsv(dir / "landmarks.csv");
+        break;
+      case Stage::kKinematics:
+        a_.kinematics = kinematics::ReadKinematicsOutputs(dir);
+        break;
+      case Stage::kSimulate:
+        a_.simulation = simulate::ReadTakeoffJson(dir / "takeoff.json");
+        break;
+      case Stage::kOptimise: {
+        std::vector<std::string> names;
+        a_.optimisation = simulate::ReadOptimisationJson(dir / "optimisation.json", &names);
+        break;
+      }
+      case Stage::kAdvise:
+        break;  // --from is at most advise: nothing after it needs the advice
+    }
+    progress_.StageSkipped(StageName(s), "reused from " + dir.string());
+    Status(s, "reused", dir.string(), 0);
+  }
+
+  // ---- compute ---------------------------------------------------------------
+
+  void Compute(Stage s) {
+    const auto started = Clock::now();
+    progress_.StageStarted(StageName(s), in_.video.filename().string());
+    std::string summary;
+    try {
+      switch (s) {
+        case Stage::kCalibrate:
+          summary = Calibrate();
+          break;
+        case Stage::kDigitize:
+          summary = Digitize();
+          break;
+        case Stage::kKinematics:
+          summary = Kinematics();
+          break;
+        case Stage::kSimulate:
+          summary = Simulate();
+          break;
+        case Stage::kOptimise:
+          summary = Optimise();
+          break;
+        case Stage::kAdvise:
+          summary = Advise();
+          break;
+      }
+    } catch (const Error& e) {
+      // The simulator and the optimiser answer "what if": their failure
+      // leaves the measured dive and the advice intact.
+      if ((s == Stage::kSimulate || s == Stage::kOptimise) && e.kind() == ErrorKind::kInput) {
+        const double seconds = std::chrono::duration<double>(Clock::now() - started).count();
+        Warn(s, std::string("failed: ") + e.what());
+        Status(s, "failed", e.what(), seconds);
+        progress_.StageFinished(StageName(s), seconds, "failed");
+        return;
+      }
+      throw;
+    }
+    const double seconds = std::chrono::duration<double>(Clock::now() - started).count();
+    if (summary.rfind("skipped: ", 0) == 0) {
+      Skipped(s, summary.substr(9));
+      return;
+    }
+    Status(s, "computed", summary, seconds);
+    progress_.StageFinished(StageName(s), seconds, summary);
+  }
+
+  std::string Calibrate() {
+    if (in_.pixels_only) return "skipped: --pixels-only";
+    a_.calibration = RunCalibration(o_, in_.video, in_.calibration_json);
+    for (const auto& w : a_.calibration->warnings) Warn(Stage::kCalibrate, w);
+    if (Writes()) {
+      WriteCalibrationFolder(Folder(Stage::kCalibrate), *a_.calibration, in_.calibration_json,
+                             RunYaml(in_), Inputs({}));
+    }
+    return fmt::format("{:.3f} px RMS, {:.5f} m/px{}", a_.calibration->rms_error_px,
+                       a_.calibration->scale_m_per_px,
+                       a_.calibration->board_tip_track.empty() ? "" : ", board tip tracked");
+  }
+
+  std::string Digitize() {
+    DigitizeResult r =
+        RunDigitize(o_, in_.video, a_.calibration ? &*a_.calibration : nullptr, &progress_);
+    for (const auto& w : r.warnings) Warn(Stage::kDigitize, w);
+    if (Writes()) {
+      ManifestInputs inputs = Inputs({});
+      const fs::path calibration = Folder(Stage::kCalibrate) / "calibration.json";
+      if (a_.calibration && fs::exists(calibration))
+        inputs["calibration.json"] = Sha256OfFile(calibration);
+      WriteLandmarksFolder(Folder(Stage::kDigitize), r, o_, in_.video, RunYaml(in_), inputs);
+    }
+    a_.pose_report = r.pose;
+    a_.tracking_report = r.tracking;
+    a_.landmarks = std::move(r.track);
+    long seen = 0;
+    for (size_t k = 0; k < a_.landmarks->size(); ++k) seen += a_.landmarks->lost(k) ? 0 : 1;
+    return fmt::format("{} frames, person seen in {}", a_.landmarks->size(), seen);
+  }
+
+  std::string Kinematics() {
+    if (!a_.landmarks) throw InternalError("kinematics without landmarks");
+    if (!a_.calibration) return "skipped: the landmarks are in pixels only (--pixels-only)";
+    a_.kinematics = kinematics::ComputeKinematics(o_.kinematics, *a_.landmarks);
+    for (const auto& w : a_.kinematics->warnings) Warn(Stage::kKinematics, w);
+    if (Writes()) {
+      WriteKinematicsFolder(
+          Folder(Stage::kKinematics), *a_.kinematics, in_.effective_config_yaml,
+          Inputs({{"landmarks.csv", Folder(Stage::kDigitize) / "landmarks.csv"}}));
+    }
+    const auto& k = *a_.kinematics;
+    if (!k.flight.valid) return "no flight fit";
+    return fmt::format("take-off {:.3f} s, vy {:.2f} m/s, apex {:.2f} m", k.phases.takeoff.time_s,
+                       k.flight.vy0_m_per_s, k.flight.apex_height_m);
+  }
+
+  std::string Simulate() {
+    if (!a_.kinematics) return "skipped: no kinematics";
+    if (!a_.kinematics->phases.takeoff.observed || !a_.kinematics->phases.contact_start().observed)
+      return "skipped: the board contact is not wholly in the recording";
+    SimulationResult r = RunSimulation(o_, simulate::PerformanceFromKinematics(*a_.kinematics));
+    if (Writes()) {
+      WriteSimulationFolder(
+          Folder(Stage::kSimulate), r, o_, in_.effective_config_yaml,
+          Inputs({{"kinematics.csv", Folder(Stage::kKinematics) / "kinematics.csv"}}));
+    }
+    a_.simulation = r.state;
+    a_.trajectory = std::move(r.trajectory);
+    return fmt::format("simulated take-off vy {:.2f} m/s, h {:.2f} m", a_.simulation->cg_vy_m_per_s,
+                       a_.simulation->height_m);
+  }
+
+  std::string Optimise() {
+    if (!c_.optimise) return "skipped: --no-optimise";
+    if (!a_.simulation) return "skipped: no simulation";
+    const simulate::Performance perf = simulate::PerformanceFromKinematics(*a_.kinematics);
+    a_.optimisation = simulate::OptimiseTiming(o_.simulate.optimise, o_.simulate.simulation, perf);
+    if (Writes()) {
+      WriteOptimisationFolder(
+          Folder(Stage::kOptimise), *a_.optimisation, perf, in_.effective_config_yaml,
+          Inputs({{"kinematics.csv", Folder(Stage::kKinematics) / "kinematics.csv"}}));
+    }
+    const auto& r = *a_.optimisation;
+    return fmt::format("best timing: h {:.3f} m ({:+.1f} cm)", r.refined.state.height_m,
+                       100 * (r.refined.state.height_m - r.executed.state.height_m));
+  }
+
+  std::string Advise() {
+    if (!a_.kinematics) return "skipped: no kinematics";
+    AdviceInputs in;
+    in.kinematics = &*a_.kinematics;
+    in.answers = in_.answers;
+    in.terminal = c_.terminal;
+    in.first_fault = c_.first_fault;
+    in.unknown_ok = c_.terminal == nullptr;
+    AdviceResult r = RunAdvice(o_, in);
+    if (Writes()) {
+      ManifestInputs inputs =
+          Inputs({{"kinematics.csv", Folder(Stage::kKinematics) / "kinematics.csv"}});
+      if (in_.answers) inputs["answers"] = Sha256OfFile(*in_.answers);
+      WriteAdviceFolder(Folder(Stage::kAdvise), r, RunYaml(in_), inputs);
+    }
+    a_.knowledge_base = std::move(r.kb);
+    a_.observations = std::move(r.observations);
+    a_.consultation = std::move(r.consultation);
+    const auto& c = *a_.consultation;
+    return c.final_conclusion.empty() ? std::string(advise::StatusName(c.status))
+                                      : "concluded: " + c.final_conclusion;
+  }
+
+  fs::path Folder(Stage s) const { return in_.out_dir / StageFolder(s); }
+};
+
+}  // namespace
+
+Analysis Analyze(const PipelineOptions& options, const AnalysisInputs& inputs,
+                 const AnalysisControl& control, ProgressSink& progress) {
+  return Controller(options, inputs, control, progress).Run();
+}
+
+nlohmann::ordered_json Summarise(const PipelineOptions& options, const AnalysisInputs& inputs,
+                                 const Analysis& a) {
+  Json s;
+  s["divelab_version"] = DivelabVersion();
+  s["video"] = inputs.video.string();
+  s["video_sha256"] = a.video_sha256;
+  Json stages = Json::object();
+  for (const auto& st : a.stages) {
+    stages[StageName(st.stage)] = {
+        {"status", st.status}, {"detail", st.detail}, {"seconds", st.seconds}};
+  }
+  s["stages"] = stages;
+  const auto& dive = options.kinematics.dive;
+  if (a.kinematics) {
+    const auto& k = *a.kinematics;
+    const auto& ph = k.phases;
+    const double frame = k.time_s.size() > 1 ? (k.time_s.back() - k.time_s.front()) /
+                                                   static_cast<double>(k.time_s.size() - 1)
+                                             : 0.0;
+    const double event_sd = frame / std::sqrt(12.0);
+    auto event = [&](const kinematics::Event& e) {
+      return Json{{"time_s", Number(e.time_s)}, {"frame", e.frame}, {"observed", e.observed}};
+    };
+    s["dive"] = {
+        {"code", k.dive ? Json(k.dive->code) : Json(nullptr)},
+        {"name", k.dive ? Json(k.dive->Name()) : Json(nullptr)},
+        {"approach", kinematics::ApproachName(ph.approach)},
+        {"aerial_position", k.aerial.name},
+        {"aerial_position_matches_code",
+         k.dive ? Json(k.aerial.name == DivePositionName(k.dive->position)) : Json(nullptr)}};
+    s["events"] = {{"method", ph.method},
+                   {"touchdown", event(ph.touchdown)},
+                   {"press_start", event(ph.press_start)},
+                   {"max_depression", event(ph.max_depression)},
+                   {"takeoff", event(ph.takeoff)},
+                   {"entry", event(ph.entry)},
+                   {"event_time_sd_s", event_sd}};
+    const auto& f = k.flight;
+    if (f.valid) {
+      s["takeoff_y_m"] = f.y0_m;
+      s["takeoff_y_m_sd"] = f.y0_sd_m;
+      s["takeoff_vy_m_per_s"] = f.vy0_m_per_s;
+      s["takeoff_vy_m_per_s_sd"] = f.vy0_sd_m_per_s;
+      s["takeoff_vx_m_per_s"] = f.vx0_m_per_s;
+      s["takeoff_vx_m_per_s_sd"] = f.vx0_sd_m_per_s;
+      s["apex_height_m"] = f.apex_height_m;
+      s["apex_height_m_sd"] = f.apex_height_sd_m;
+      s["apex_time_s"] = f.apex_time_s;
+      s["flight_frames_used"] = f.samples;
+      s["flight_frames"] = f.candidate_samples;
+      s["fitted_gravity_m_per_s2"] = f.fitted_gravity_m_per_s2;
+      s["fitted_gravity_m_per_s2_sd"] = f.fitted_gravity_sd_m_per_s2;
+    }
+    if (k.hurdle.valid) {
+      s["touchdown_vy_m_per_s"] = k.hurdle.vy0_m_per_s;
+      s["touchdown_vy_m_per_s_sd"] = k.hurdle.vy0_sd_m_per_s;
+      s["hurdle_apex_height_m"] = k.hurdle.apex_height_m;
+      s["hurdle_apex_height_m_sd"] = k.hurdle.apex_height_sd_m;
+    }
+    if (ph.contact_start().observed && ph.takeoff.observed) {
+      s["contact_time_s"] = ph.takeoff.time_s - ph.contact_start().time_s;
+      s["contact_time_s_sd"] = std::sqrt(2.0) * event_sd;
+    }
+    if (!k.board_tip_y_m.empty() && ph.max_depression.index >= 0) {
+      // The smoothed tip at its lowest; the tag tracks it to a few millimetres.
+      s["board_depression_m"] = -k.board_tip_y_m[static_cast<size_t>(ph.max_depression.index)];
+      s["board_depression_m_sd"] = 0.004;
+    }
+    if (k.entry.valid) {
+      s["entry_time_s"] = k.entry.time_s;
+      s["entry_distance_m"] = k.entry.distance_m;
+      // Measured: a landmark's uncertainty; predicted: the fit's x at the entry.
+      const double tau = k.entry.time_s - f.takeoff_time_s;
+      s["entry_distance_m_sd"] =
+          k.entry.predicted ? std::hypot(f.x0_sd_m, f.vx0_sd_m_per_s * tau) + 0.05 : 0.03;
+      s["entry_predicted"] = k.entry.predicted;
+      s["entry_point"] = k.entry.point;
+      s["entry_body_angle_deg"] = k.entry.body_angle_deg;
+    }
+    const auto& ro = k.rotation;
+    if (ro.flight_samples > 0) {
+      s["angular_momentum_kg_m2_per_s"] = ro.flight_median_kg_m2_per_s;
+      s["angular_momentum_kg_m2_per_s_sd"] = ro.median_sd_kg_m2_per_s;
+      s["angular_momentum_flight_spread"] = ro.flight_robust_spread;
+      s["somersault_rate_deg_per_s"] = ro.mean_flight_rate_deg_per_s;
+    }
+    long substituted = 0;
+    Json per_landmark = Json::object();
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      substituted += k.substituted_samples[l];
+      if (k.substituted_samples[l] > 0)
+        per_landmark[std::string(LandmarkName(static_cast<Landmark>(l)))] =
+            k.substituted_samples[l];
+    }
+    s["landmarks"] = {{"lost_frames", k.lost_frames},
+                      {"substituted_samples", substituted},
+                      {"substituted_by_landmark", per_landmark}};
+  } else if (dive) {
+    s["dive"] = {{"code", dive->code}, {"name", dive->Name()}};
+  }
+  if (a.simulation) {
+    s["simulation"] = {{"takeoff_vy_m_per_s", a.simulation->cg_vy_m_per_s},
+                       {"takeoff_y_m", a.simulation->cg_y_m},
+                       {"height_m", a.simulation->height_m},
+                       {"max_depression_m", a.simulation->max_depression_m},
+                       {"takeoff_s", a.simulation->takeoff_s}};
+  }
+  if (a.optimisation) {
+    const auto& r = *a.optimisation;
+    s["optimisation"] = {{"executed_height_m", r.executed.state.height_m},
+                         {"optimised_height_m", r.refined.state.height_m},
+                         {"height_gain_m", r.refined.state.height_m - r.executed.state.height_m},
+                         {"shifts_s", r.refined.shifts_s}};
+  }
+  if (a.consultation && a.knowledge_base) {
+    const auto& r = *a.consultation;
+    const auto& kb = *a.knowledge_base;
+    Json conclusions = Json::array();
+    Json open = Json::array();
+    Json answered = 0;
+    int from_video = 0;
+    for (const auto& e : r.events) {
+      if (e.kind == advise::Event::Kind::kConclusion) {
+        conclusions.push_back({{"id", e.fact},
+                               {"text", kb.FactText(e.fact)},
+                               {"rule", e.detail},
+                               {"final", e.final_conclusion}});
+      } else if (e.kind == advise::Event::Kind::kAnswer) {
+        if (e.origin == advise::AnswerOrigin::kUnknownOk ||
+            e.origin == advise::AnswerOrigin::kMissing) {
+          open.push_back({{"id", e.fact}, {"text", kb.FactText(e.fact)}});
+        }
+        if (e.origin == advise::AnswerOrigin::kObservation) ++from_video;
+      }
+    }
+    (void)answered;
+    s["advice"] = {
+        {"status", advise::StatusName(r.status)},
+        {"final_conclusion", r.final_conclusion.empty() ? Json(nullptr) : Json(r.final_conclusion)},
+        {"final_conclusion_text",
+         r.final_conclusion.empty() ? Json(nullptr) : Json(kb.FactText(r.final_conclusion))},
+        {"modules", r.modules},
+        {"conclusions", conclusions},
+        {"answers_from_video", from_video},
+        {"open_questions", open}};
+  }
+  s["warnings"] = a.warnings;
+  return s;
+}
+
+}  // namespace divelab::pipeline

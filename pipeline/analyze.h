@@ -1,0 +1,103 @@
+// One dive video in, every stage's result out: the controller that runs
+// calibrate -> digitize -> kinematics -> simulate -> optimise -> advise in
+// order, writes each stage's folder (with its manifest) into the analysis
+// folder, and can resume from a stage or stop after one. It owns no stage's
+// logic, only the order, the artifacts and the resumption.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "advise/consultation.h"
+#include "advise/knowledge_base.h"
+#include "advise/observations.h"
+#include "capture/calibration.h"
+#include "core/landmark_track.h"
+#include "core/progress.h"
+#include "digitize/pose.h"
+#include "digitize/tracking.h"
+#include "kinematics/kinematics.h"
+#include "pipeline/options.h"
+#include "pipeline/stage.h"
+#include "simulate/diver_board.h"
+#include "simulate/optimise.h"
+
+namespace divelab::pipeline {
+
+/// What an analysis works on.
+struct AnalysisInputs {
+  std::filesystem::path video;
+  /// A calibration.json made earlier (`divelab calibrate`); otherwise the
+  /// video is calibrated from the config's calibration targets.
+  std::optional<std::filesystem::path> calibration_json;
+  /// No calibration at all: landmarks in pixels; the stages after digitize
+  /// need metres and are not run.
+  bool pixels_only = false;
+  /// An answers file for the questions the video cannot answer.
+  std::optional<std::filesystem::path> answers;
+  /// The analysis folder; empty: nothing is written (and nothing can be reused).
+  std::filesystem::path out_dir;
+  /// The effective configuration, written as run.yaml beside every result.
+  std::string effective_config_yaml;
+};
+
+/// How much of the analysis to run.
+struct AnalysisControl {
+  /// Stages before `from` are read from out_dir (checked against their
+  /// manifests and the video); `from` and after are computed.
+  Stage from = Stage::kCalibrate;
+  /// The last stage run.
+  Stage until = Stage::kAdvise;
+  /// Run the timing optimisation (the slowest stage: seconds to a minute).
+  bool optimise = true;
+  /// Ask the questions the video cannot answer at a terminal (null: headless;
+  /// they are then listed as open questions).
+  const advise::TerminalIo* terminal = nullptr;
+  /// --fault: the first fault module (empty: the video's suggestion).
+  std::string first_fault;
+};
+
+/// What happened to one stage.
+struct StageStatus {
+  Stage stage;
+  std::string status;  // "computed", "reused", "skipped", "failed"
+  std::string detail;  // why skipped, the error of a failed stage
+  double seconds = 0;
+};
+
+/// Every stage's result, by value.
+struct Analysis {
+  std::string video_sha256;
+  std::optional<capture::CalibrationResult> calibration;
+  std::optional<LandmarkTrack> landmarks;
+  digitize::PoseReport pose_report;
+  digitize::TrackingReport tracking_report;
+  std::optional<kinematics::Kinematics> kinematics;
+  std::optional<simulate::TakeoffState> simulation;
+  simulate::Trajectory trajectory;
+  std::optional<simulate::OptimisationResult> optimisation;
+  std::optional<advise::KnowledgeBase> knowledge_base;
+  std::optional<advise::VideoObservations> observations;
+  std::optional<advise::ConsultationResult> consultation;
+  std::vector<StageStatus> stages;
+  std::vector<std::string> warnings;
+  /// summary.json (see README, "Outputs").
+  nlohmann::ordered_json summary;
+};
+
+/// Runs the analysis. Throws divelab::Error for what stops it (bad input,
+/// config, a missing model, an unwritable folder); a simulation or
+/// optimisation that fails is reported in the analysis and the rest goes on.
+/// Every folder it writes is complete or absent.
+Analysis Analyze(const PipelineOptions& options, const AnalysisInputs& inputs,
+                 const AnalysisControl& control, ProgressSink& progress);
+
+/// The summary of an analysis (written as summary.json by Analyze).
+nlohmann::ordered_json Summarise(const PipelineOptions& options, const AnalysisInputs& inputs,
+                                 const Analysis& analysis);
+
+}  // namespace divelab::pipeline

@@ -1,0 +1,44 @@
+#include "pipeline/options.h"
+
+#include "core/error.h"
+#include "kinematics/flight.h"
+
+namespace divelab::pipeline {
+
+PipelineOptions ReadPipelineOptions(const ConfigSection& root,
+                                    const std::filesystem::path& config_dir) {
+  PipelineOptions o;
+  o.config_dir = config_dir;
+  o.video = capture::ReadVideoOptions(root);
+  o.calibration = capture::ReadCalibrationOptions(root);
+  const ConfigSection digitize = root.Section("digitize");
+  o.digitize.backend = digitize.GetEnum("backend", o.digitize.backend, {"markers", "blazepose"});
+  o.digitize.overlay = digitize.GetBool("overlay", o.digitize.overlay);
+  o.digitize.pose = digitize::ReadPoseOptions(root);
+  o.digitize.markers = digitize::ReadMarkerOptions(root);
+  o.digitize.tracking = digitize::ReadTrackingOptions(root);
+  o.import = digitize::ReadImportOptions(root);
+  o.kinematics = kinematics::ReadKinematicsOptions(root);
+  o.simulate = simulate::ReadSimulateConfig(root, config_dir);
+  o.pattern_file = simulate::ReadPatternFileState(root);
+  o.advise = advise::ReadAdviseOptions(root, config_dir);
+  o.observations = advise::ReadObservationOptions(root);
+  if (o.kinematics.phases.board_takeoff_lift_m < 0) {
+    // A board of effective mass m_b and stiffness k cannot follow a diver in
+    // free fall above m_b g / k (the lift where the contact force vanishes).
+    const auto& b = o.simulate.simulation.board;
+    o.kinematics.phases.board_takeoff_lift_m = std::clamp(
+        b.effective_mass_kg * kinematics::kGravity_m_per_s2 / b.stiffness_n_per_m, 0.0, 0.1);
+  }
+  return o;
+}
+
+PipelineOptions LoadPipelineOptions(const std::string& path, std::unique_ptr<Config>* config) {
+  *config = path.empty() ? Config::Empty() : Config::Load(path);
+  const std::filesystem::path dir = path.empty() ? std::filesystem::current_path()
+                                                 : std::filesystem::absolute(path).parent_path();
+  return ReadOptions(**config,
+                     [&](const ConfigSection& root) { return ReadPipelineOptions(root, dir); });
+}
+
+}  // namespace divelab::pipeline

@@ -1,0 +1,236 @@
+#include "pipeline/stages.h"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "advise/lint.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/hash.h"
+#include "digitize/markers.h"
+#include "pipeline/stage_folder.h"
+#include "simulate/outputs.h"
+
+namespace divelab::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+capture::CalibrationResult RunCalibration(const PipelineOptions& o, const fs::path& video,
+                                          const std::optional<fs::path>& calibration_json) {
+  if (calibration_json) return capture::LoadCalibrationJson(*calibration_json);
+  if (o.calibration.tags.empty()) {
+    throw ConfigError(
+        "no calibration targets are configured, so the video cannot be put into metres",
+        {.key = "calibration.tags"},
+        "list the AprilTags in the plane of the dive under calibration.tags (see "
+        "configs/default.yaml), pass --calibration calibration.json, or --pixels-only");
+  }
+  return capture::CalibrateVideo(video, o.video, o.calibration);
+}
+
+void WriteCalibrationFolder(const fs::path& folder, const capture::CalibrationResult& calibration,
+                            const std::optional<fs::path>& calibration_json,
+                            const std::string& run_yaml, ManifestInputs inputs) {
+  StageWriter writer(folder, Stage::kCalibrate);
+  WriteFileAtomically(writer.path() / "calibration.json",
+                      calibration_json ? Slurp(*calibration_json)
+                                       : capture::CalibrationJson(calibration).dump(2) + "\n");
+  WriteFileAtomically(writer.path() / "run.yaml", run_yaml);
+  if (calibration_json) inputs["calibration_file"] = Sha256OfFile(*calibration_json);
+  writer.Commit(inputs);
+}
+
+void AttachBoardTip(const capture::CalibrationResult& calibration, LandmarkTrack& track) {
+  if (calibration.board_tip_track.empty()) return;
+  const size_t n = track.size();
+  track.board_tip_x_m.assign(n, std::nan(""));
+  track.board_tip_y_m.assign(n, std::nan(""));
+  size_t j = 0;
+  for (size_t k = 0; k < n; ++k) {
+    while (j < calibration.board_tip_track.size() &&
+           calibration.board_tip_track[j].frame < track.frame[k]) {
+      ++j;
+    }
+    if (j < calibration.board_tip_track.size() &&
+        calibration.board_tip_track[j].frame == track.frame[k]) {
+      track.board_tip_x_m[k] = calibration.board_tip_track[j].tip_m.x;
+      track.board_tip_y_m[k] = calibration.board_tip_track[j].tip_m.y;
+    }
+  }
+}
+
+DigitizeResult RunDigitize(const PipelineOptions& o, const fs::path& video,
+                           const capture::CalibrationResult* calibration, ProgressSink* progress) {
+  DigitizeResult r;
+  if (o.digitize.backend == "blazepose") {
+    r.track =
+        digitize::DigitizePose(video, o.video, o.digitize.pose, calibration, &r.pose, progress);
+    r.warnings = r.pose.warnings;
+  } else {
+    if (calibration == nullptr) {
+      throw ConfigError("the marker backend needs a calibration", {.key = "--pixels-only"},
+                        "drop --pixels-only, or use digitize.backend: blazepose");
+    }
+    r.track = digitize::DigitizeMarkers(video, o.video, o.digitize.markers, *calibration, progress);
+  }
+  if (calibration != nullptr) AttachBoardTip(*calibration, r.track);
+  r.tracking = digitize::CleanTrack(r.track, o.digitize.tracking);
+  for (const auto& w : r.tracking.warnings) r.warnings.push_back(w);
+  return r;
+}
+
+void WriteLandmarksFolder(const fs::path& folder, const DigitizeResult& r, const PipelineOptions& o,
+                          const fs::path& video, const std::string& run_yaml,
+                          ManifestInputs inputs) {
+  StageWriter writer(folder, Stage::kDigitize);
+  WriteFileAtomically(
+      writer.path() / "landmarks.csv",
+      "# landmarks made by divelab (see README, Landmark CSV)\n" + LandmarkCsvText(r.track));
+  long seen = 0;
+  for (size_t k = 0; k < r.track.size(); ++k) seen += r.track.lost(k) ? 0 : 1;
+  const Json report{{"backend", o.digitize.backend},
+                    {"frames", static_cast<long>(r.track.size())},
+                    {"frames_with_person", seen},
+                    {"redetections", r.pose.redetections},
+                    {"filled_samples", r.tracking.filled_samples},
+                    {"swapped_frames", r.tracking.swapped_frames.size()},
+                    {"board_tip_tracked", r.track.has_board()},
+                    {"warnings", r.warnings}};
+  WriteFileAtomically(writer.path() / "digitize.json", report.dump(2) + "\n");
+  if (o.digitize.overlay) {
+    digitize::WriteOverlay(video, o.video, r.track, writer.path() / "overlay.mp4");
+  }
+  WriteFileAtomically(writer.path() / "run.yaml", run_yaml);
+  writer.Commit(inputs);
+}
+
+void WriteKinematicsFolder(const fs::path& folder, const kinematics::Kinematics& k,
+                           const std::string& effective_config_yaml, ManifestInputs inputs) {
+  StageWriter writer(folder, Stage::kKinematics);
+  kinematics::WriteKinematicsOutputs(writer.path(), k, effective_config_yaml);
+  writer.Commit(inputs);
+}
+
+SimulationResult RunSimulation(const PipelineOptions& o, const simulate::Performance& perf,
+                               bool hurdle) {
+  SimulationResult r{perf, {}, {}};
+  simulate::DiverBoardSimulator sim(o.simulate.simulation, r.performance);
+  r.state =
+      sim.Run(hurdle ? simulate::SimulationStart::kHurdle : simulate::SimulationStart::kTouchdown,
+              std::vector<double>(perf.segments() - 1, 0.0), &r.trajectory);
+  return r;
+}
+
+void WriteSimulationFolder(const fs::path& folder, const SimulationResult& r,
+                           const PipelineOptions& o, const std::string& effective_config_yaml,
+                           ManifestInputs inputs) {
+  StageWriter writer(folder, Stage::kSimulate);
+  simulate::WriteSimulationOutputs(writer.path(), r.performance, o.simulate.simulation, r.state,
+                                   r.trajectory, effective_config_yaml);
+  writer.Commit(inputs);
+}
+
+void WriteOptimisationFolder(const fs::path& folder, const simulate::OptimisationResult& result,
+                             const simulate::Performance& perf,
+                             const std::string& effective_config_yaml, ManifestInputs inputs) {
+  StageWriter writer(folder, Stage::kOptimise);
+  simulate::WriteOptimisationOutputs(writer.path(), result, perf, effective_config_yaml);
+  writer.Commit(inputs);
+}
+
+advise::KnowledgeBase LoadCheckedKnowledgeBase(const fs::path& dir) {
+  auto kb = advise::KnowledgeBase::Load(dir);
+  const auto findings = advise::Lint(kb);
+  if (!findings.empty()) {
+    throw ConfigError(fmt::format("the knowledge base has {} problem(s); the first: {}",
+                                  findings.size(), findings.front().ToString()),
+                      {.file = (dir / "kb.yaml").string()},
+                      "run `divelab kb lint` for the full list");
+  }
+  return kb;
+}
+
+namespace {
+
+// The faults the video shows, in menu order: an entry short of or past its
+// rotation, far from or close to the board.
+std::vector<std::pair<std::string, std::string>> SuggestedFaults(
+    const advise::KnowledgeBase& kb, const advise::VideoObservations& observations,
+    double min_confidence) {
+  std::vector<std::pair<std::string, std::string>> out;
+  const std::vector<std::pair<std::string, std::string>> signs = {{"short", "rotations_incomplete"},
+                                                                  {"long", "over_rotates"},
+                                                                  {"far", "entry_far_forward"},
+                                                                  {"close", "entry_too_close"}};
+  for (const auto& fault : kb.menu_options()) {
+    for (const auto& [key, fact] : signs) {
+      if (key != fault) continue;
+      const auto obs = observations.Find(fact);
+      if (obs && obs->value == advise::Truth::kTrue && obs->confidence >= min_confidence) {
+        out.emplace_back(key, obs->evidence.ToString());
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+AdviceResult RunAdvice(const PipelineOptions& o, const AdviceInputs& in) {
+  const fs::path kb_dir =
+      advise::KnowledgeBaseDir(o.advise, in.knowledge_base ? *in.knowledge_base : fs::path());
+  AdviceResult r{LoadCheckedKnowledgeBase(kb_dir), std::nullopt, {}};
+  std::optional<advise::AnswersFile> answers;
+  if (in.answers) answers = advise::AnswersFile::Load(*in.answers, r.kb);
+  std::optional<advise::JsonObservations> file_observations;
+  if (in.observations_file) {
+    file_observations = advise::JsonObservations::Load(*in.observations_file, r.kb);
+  }
+  advise::ConsultOptions consult;
+  consult.first_fault = in.first_fault;
+  consult.unknown_ok = in.unknown_ok;
+  consult.trace = in.trace;
+  consult.min_observation_confidence = o.advise.min_observation_confidence;
+  const advise::ObservationSource* source = nullptr;
+  if (in.kinematics != nullptr) {
+    r.observations = advise::VideoObservations::Measure(o.observations, *in.kinematics);
+    consult.automatic_faults =
+        SuggestedFaults(r.kb, *r.observations, o.advise.min_observation_confidence);
+    source = &*r.observations;
+  }
+  if (file_observations) source = &*file_observations;
+  r.consultation =
+      advise::Consult(r.kb, consult, answers ? &*answers : nullptr, source, in.terminal);
+  return r;
+}
+
+void WriteAdviceFolder(const fs::path& folder, const AdviceResult& r, const std::string& run_yaml,
+                       ManifestInputs inputs) {
+  StageWriter writer(folder, Stage::kAdvise);
+  WriteFileAtomically(writer.path() / "transcript.txt",
+                      advise::RenderTranscript(r.kb, r.consultation));
+  WriteFileAtomically(writer.path() / "advice.json",
+                      advise::AdviceJson(r.kb, r.consultation).dump(2) + "\n");
+  if (r.observations) {
+    WriteFileAtomically(writer.path() / "observations.json",
+                        r.observations->ToJson().dump(2) + "\n");
+  }
+  WriteFileAtomically(writer.path() / "run.yaml", run_yaml);
+  writer.Commit(inputs);
+}
+
+}  // namespace divelab::pipeline
