@@ -5,5 +5,7 @@ add_library(divelab_advise
   lint.cc
   observations.cc
   options.cc
+  render.cc
+  terminal.cc
 )
 target_link_libraries(divelab_advise PUBLIC divelab_kinematics divelab_core nlohmann_json::nlohmann_json)

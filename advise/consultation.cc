@@ -10,6 +10,8 @@
 #include <set>
 #include <sstream>
 
+#include "advise/render.h"
+#include "advise/terminal.h"
 #include "core/error.h"
 
 namespace divelab::advise {
@@ -66,29 +68,8 @@ void CheckConsultOptions(const ConsultOptions& options, const KnowledgeBase& kb)
   }
 }
 
-std::string FormatDefinition(const GlossaryEntry& entry) {
-  std::string s = fmt::format("{}: {}", entry.term, entry.text);
-  if (!entry.illustration.empty()) s += fmt::format(" [illustration: {}]", entry.illustration);
-  return s;
-}
 
 namespace {
-
-// Word-wraps `text` to `width` columns with `indent` spaces on every line.
-std::string Wrap(std::string_view text, std::size_t indent, std::size_t width = 78) {
-  std::istringstream words{std::string(text)};
-  std::string word, out, line;
-  const std::string pad(indent, ' ');
-  while (words >> word) {
-    if (!line.empty() && pad.size() + line.size() + 1 + word.size() > width) {
-      out += pad + line + "\n";
-      line.clear();
-    }
-    line += (line.empty() ? "" : " ") + word;
-  }
-  if (!line.empty()) out += pad + line + "\n";
-  return out;
-}
 
 struct QuitRequested {};
 struct ChangeRequested {
@@ -122,18 +103,62 @@ Truth Not(Truth t) {
 
 // One pass of a consultation over a fixed set of given answers. A change of an
 // answer (x) throws ChangeRequested out of Run(); Consult() starts a new pass.
-class Engine {
+class Engine final : public ConsultationView {
  public:
   Engine(const KnowledgeBase& kb, const ConsultOptions& options, const AnswersFile* answers,
-         const ObservationSource* observations, const TerminalIo* terminal,
-         std::vector<GivenAnswer>& given, bool trace)
+         const ObservationSource* observations, Asker* asker, std::vector<GivenAnswer>& given,
+         bool trace)
       : kb_(kb),
         options_(options),
         answers_(answers),
         observations_(observations),
-        terminal_(terminal),
+        asker_(asker),
         given_(given),
         trace_(trace) {}
+
+  // ---- what the asker may ask (ConsultationView) ------------------------------
+
+  const KnowledgeBase& kb() const override { return kb_; }
+  std::vector<std::pair<std::string, Truth>> Established() const override {
+    std::vector<std::pair<int, std::string>> order;
+    for (const auto& [id, state] : known_) {
+      if (state.value != Truth::kUnknown) order.emplace_back(state.order, id);
+    }
+    std::sort(order.begin(), order.end());
+    std::vector<std::pair<std::string, Truth>> out;
+    for (const auto& [n, id] : order) out.emplace_back(id, known_.at(id).value);
+    return out;
+  }
+  std::string How(const std::string& fact) const override {
+    std::set<std::string> visited;
+    return How(fact, 0, visited);
+  }
+  std::vector<const Event*> ChangeableAnswers() const override {
+    std::vector<const Event*> answers;
+    for (const auto& e : result_.events) {
+      if ((e.kind == Event::Kind::kAnswer && e.origin != AnswerOrigin::kRule) ||
+          e.kind == Event::Kind::kFault) {
+        answers.push_back(&e);
+      }
+    }
+    return answers;
+  }
+  bool ToggleTrace() override {
+    trace_ = !trace_;
+    return trace_;
+  }
+  void Record(const std::string& what, const std::string& text) override {
+    Event e;
+    e.kind = Event::Kind::kNote;
+    e.module = module_;
+    e.fact = what;
+    e.detail = text;
+    result_.events.push_back(std::move(e));
+  }
+  [[noreturn]] void Change(GivenAnswer edit, const std::string& description) override {
+    throw ChangeRequested{std::move(edit), description};
+  }
+  [[noreturn]] void Quit() override { throw QuitRequested{}; }
 
   bool trace() const { return trace_; }
 
@@ -156,7 +181,7 @@ class Engine {
   const ConsultOptions& options_;
   const AnswersFile* answers_;
   const ObservationSource* observations_;
-  const TerminalIo* terminal_;
+  Asker* asker_;
   std::vector<GivenAnswer>& given_;
   bool trace_;
 
@@ -175,7 +200,7 @@ class Engine {
   // ---- output -------------------------------------------------------------
 
   void Say(const std::string& text) {
-    if (terminal_ != nullptr) *terminal_->out << text;
+    if (asker_ != nullptr) asker_->Show(text);
   }
 
   void Note(const std::string& text) {
@@ -184,7 +209,7 @@ class Engine {
     e.module = module_;
     e.detail = text;
     result_.events.push_back(std::move(e));
-    Say(Wrap(text, 0));
+    Say(WrapText(text, 0));
   }
 
   void TraceLine(const std::string& text) {
@@ -371,22 +396,6 @@ class Engine {
     if (c.action == ConclusionAction::kChooseFault) pending_menu_ = true;
   }
 
- public:
-  static std::string RenderConclusion(const KnowledgeBase& kb, const Event& e) {
-    const Conclusion* c = kb.FindConclusion(e.fact);
-    std::string out =
-        "\n" + Wrap(fmt::format("{} (rule {}): {}", e.final_conclusion ? "I conclude" : "I deduce",
-                                e.detail, c != nullptr ? c->text : e.fact),
-                    0);
-    for (const auto& id : e.advice) {
-      if (const Advice* a = kb.FindAdvice(id)) out += Wrap(a->text, 4);
-    }
-    for (const auto& id : e.show) {
-      if (const GlossaryEntry* g = kb.FindGlossaryEntry(id)) out += Wrap(FormatDefinition(*g), 4);
-    }
-    return out;
-  }
-
  private:
   // ---- answers --------------------------------------------------------------
 
@@ -447,7 +456,7 @@ class Engine {
             state.detail, TruthName(file_answer->value), TruthName(observation->value),
             observation->evidence.ToString(), observation->confidence);
         result_.events.push_back(conflict);
-        Say(Wrap("Conflict on `" + q.id + "`: " + conflict.detail, 0));
+        Say(WrapText("Conflict on `" + q.id + "`: " + conflict.detail, 0));
       }
       Say(fmt::format("{}\n  -> {} (answers file)\n", q.text, TruthName(state.value)));
     } else if (observation && observation->confidence >= options_.min_observation_confidence) {
@@ -465,8 +474,10 @@ class Engine {
                         q.id, TruthName(observation->value), observation->confidence,
                         options_.min_observation_confidence));
       }
-      if (terminal_ != nullptr) {
-        state.value = AskAtTerminal(q);
+      if (asker_ != nullptr) {
+        asking_ = q.id;
+        state.value = asker_->Ask(q, *this);
+        asking_.clear();
         state.origin = AnswerOrigin::kTerminal;
         state.detail = "answered at the terminal";
         given_.push_back({key, TruthName(state.value)});
@@ -524,8 +535,8 @@ class Engine {
       where = {.file = answers_->path(), .line = f.line};
     } else if (NextAutomaticFault(offered, &fault, &detail)) {
       origin = AnswerOrigin::kObservation;
-    } else if (terminal_ != nullptr) {
-      fault = AskFaultAtTerminal(offered);
+    } else if (asker_ != nullptr) {
+      fault = asker_->ChooseFault(offered, *this);
       given_.push_back({key, fault});
       detail = "chosen at the terminal";
     } else if (options_.unknown_ok) {
@@ -567,225 +578,6 @@ class Engine {
   }
   std::size_t automatic_used_ = 0;
 
-  // ---- the terminal ---------------------------------------------------------
-
-  std::string ReadLine() {
-    std::string line;
-    if (!std::getline(*terminal_->in, line)) {
-      Say("\n(input ended)\n");
-      throw QuitRequested{};
-    }
-    const auto b = line.find_first_not_of(" \t\r");
-    const auto e = line.find_last_not_of(" \t\r");
-    return b == std::string::npos ? std::string() : line.substr(b, e - b + 1);
-  }
-
-  Truth AskAtTerminal(const Question& q) {
-    asking_ = q.id;
-    while (true) {
-      Say(fmt::format("\nIs this true?  {}\n", q.text));
-      Say("  y=yes n=no u=unknown w=why h=how t=trace d=definitions x=change an answer q=quit\n> ");
-      const std::string reply = ReadLine();
-      const char key = reply.empty() ? '\0' : static_cast<char>(std::tolower(reply[0]));
-      switch (key) {
-        case 'y':
-          asking_.clear();
-          return Truth::kTrue;
-        case 'n':
-          asking_.clear();
-          return Truth::kFalse;
-        case 'u':
-          asking_.clear();
-          return Truth::kUnknown;
-        case 'w':
-          Explain("why", Why());
-          break;
-        case 'h':
-          HowAtTerminal();
-          break;
-        case 't':
-          trace_ = !trace_;
-          Say(fmt::format("Trace is {}.\n", trace_ ? "on" : "off"));
-          break;
-        case 'd':
-          DefinitionsAtTerminal(q.text, q.terms);
-          break;
-        case 'x':
-          ChangeAtTerminal();
-          break;
-        case 'q':
-          throw QuitRequested{};
-        default:
-          Say("Please answer y, n or u (or w, h, t, d, x, q).\n");
-      }
-    }
-  }
-
-  // The menu keeps the same numbers throughout (as the 1989 menu did); faults
-  // already analysed are marked and refused.
-  std::string AskFaultAtTerminal(const std::vector<std::string>& offered) {
-    std::vector<std::string> all;
-    for (const auto& f : kb_.menu_options()) {
-      if (kb_.FindModuleByFault(f) != nullptr) all.push_back(f);
-    }
-    while (true) {
-      Say(fmt::format("\n{}\n", kb_.menu_prompt()));
-      for (std::size_t i = 0; i < all.size(); ++i) {
-        const bool done = std::find(offered.begin(), offered.end(), all[i]) == offered.end();
-        Say(fmt::format("  {}. {}{}\n", i + 1, kb_.FindModuleByFault(all[i])->menu_label,
-                        done ? "  (already analysed)" : ""));
-      }
-      Say("Enter a number or a fault name (w=why x=change an answer q=quit)\n> ");
-      const std::string reply = ReadLine();
-      std::string chosen;
-      for (std::size_t i = 0; i < all.size(); ++i) {
-        if (reply == std::to_string(i + 1) || reply == all[i]) chosen = all[i];
-      }
-      if (!chosen.empty()) {
-        if (std::find(offered.begin(), offered.end(), chosen) != offered.end()) return chosen;
-        Say("That fault was already analysed in this consultation; choose another.\n");
-      } else if (reply == "w") {
-        Explain("why",
-                "Each fault has its own module of rules; the one you choose decides which "
-                "causes are looked for next. Answers already given are reused.\n");
-      } else if (reply == "x") {
-        ChangeAtTerminal();
-      } else if (reply == "q") {
-        throw QuitRequested{};
-      } else {
-        Say("Please enter one of the numbers shown.\n");
-      }
-    }
-  }
-
-  // Shows an explanation and keeps it in the transcript.
-  void Explain(const std::string& what, const std::string& text) {
-    Event e;
-    e.kind = Event::Kind::kNote;
-    e.module = module_;
-    e.fact = what;
-    e.detail = text;
-    result_.events.push_back(std::move(e));
-    Say(text);
-  }
-
-  void DefinitionsAtTerminal(const std::string& text, const std::vector<std::string>& terms) {
-    std::vector<const GlossaryEntry*> entries;
-    for (const auto& phrase : UpperCasePhrases(text)) {
-      if (const auto* g = kb_.LookupTerm(phrase)) {
-        if (std::find(entries.begin(), entries.end(), g) == entries.end()) entries.push_back(g);
-      }
-    }
-    for (const auto& t : terms) {
-      if (const auto* g = kb_.FindGlossaryEntry(t)) {
-        if (std::find(entries.begin(), entries.end(), g) == entries.end()) entries.push_back(g);
-      }
-    }
-    std::string listed;
-    for (const auto* g : entries) listed += (listed.empty() ? "" : ", ") + g->term;
-    Say(
-        fmt::format("Terms in this question: {}\nWhich term? (Enter for all of them, or type any "
-                    "term)\n> ",
-                    listed.empty() ? "none" : listed));
-    const std::string word = ReadLine();
-    std::string shown;
-    if (word.empty()) {
-      for (const auto* g : entries) shown += Wrap(FormatDefinition(*g), 2);
-    } else if (const auto* g = kb_.LookupTerm(word)) {
-      shown = Wrap(FormatDefinition(*g), 2);
-    } else {
-      std::string all;
-      for (const auto& g : kb_.glossary()) all += (all.empty() ? "" : ", ") + g.term;
-      shown = Wrap(fmt::format("No definition of `{}`. Defined terms: {}.", word, all), 2);
-    }
-    if (shown.empty()) shown = "  (no terms to define)\n";
-    Explain("definitions", shown);
-  }
-
-  void HowAtTerminal() {
-    std::vector<std::pair<int, std::string>> established;
-    for (const auto& [id, state] : known_) {
-      if (state.value != Truth::kUnknown) established.emplace_back(state.order, id);
-    }
-    std::sort(established.begin(), established.end());
-    if (established.empty()) {
-      Say("Nothing is established yet.\n");
-      return;
-    }
-    Say("Established so far:\n");
-    for (std::size_t i = 0; i < established.size(); ++i) {
-      const auto& id = established[i].second;
-      Say(fmt::format("  {}. [{}] {}\n", i + 1, TruthName(known_.at(id).value), kb_.FactText(id)));
-    }
-    Say("Which one? (number or fact id)\n> ");
-    const std::string reply = ReadLine();
-    std::string fact;
-    for (std::size_t i = 0; i < established.size(); ++i) {
-      if (reply == std::to_string(i + 1) || reply == established[i].second) {
-        fact = established[i].second;
-      }
-    }
-    if (fact.empty()) {
-      Say("Not one of the facts listed.\n");
-      return;
-    }
-    std::set<std::string> visited;
-    Explain("how", How(fact, 0, visited));
-  }
-
-  void ChangeAtTerminal() {
-    std::vector<const Event*> answers;
-    for (const auto& e : result_.events) {
-      if ((e.kind == Event::Kind::kAnswer && e.origin != AnswerOrigin::kRule) ||
-          e.kind == Event::Kind::kFault) {
-        answers.push_back(&e);
-      }
-    }
-    if (answers.empty()) {
-      Say("There are no answers to change yet.\n");
-      return;
-    }
-    Say("Answers so far:\n");
-    for (std::size_t i = 0; i < answers.size(); ++i) {
-      const Event& e = *answers[i];
-      if (e.kind == Event::Kind::kFault) {
-        Say(fmt::format("  {}. fault chosen: {} ({})\n", i + 1, e.fact, e.detail));
-      } else {
-        Say(fmt::format("  {}. {} -> {} ({})\n", i + 1, kb_.FactText(e.fact), TruthName(e.value),
-                        AnswerOriginName(e.origin)));
-      }
-    }
-    Say("Which answer? (number, Enter to cancel)\n> ");
-    const std::string reply = ReadLine();
-    const Event* chosen = nullptr;
-    for (std::size_t i = 0; i < answers.size(); ++i) {
-      if (reply == std::to_string(i + 1)) chosen = answers[i];
-    }
-    if (chosen == nullptr) {
-      Say("No answer changed.\n");
-      return;
-    }
-    if (chosen->kind == Event::Kind::kFault) {
-      Say(fmt::format("New fault ({})\n> ", fmt::join(kb_.menu_options(), ", ")));
-      const std::string fault = ReadLine();
-      if (kb_.FindModuleByFault(fault) == nullptr) {
-        Say("Not a fault on the menu; no answer changed.\n");
-        return;
-      }
-      throw ChangeRequested{{chosen->key, fault},
-                            fmt::format("{}: {} -> {}", chosen->key, chosen->fact, fault)};
-    }
-    Say("New answer (y, n or u)\n> ");
-    const auto value = ParseTruth(ReadLine());
-    if (!value) {
-      Say("Not y, n or u; no answer changed.\n");
-      return;
-    }
-    throw ChangeRequested{
-        {chosen->key, TruthName(*value)},
-        fmt::format("{}: {} -> {}", chosen->fact, TruthName(chosen->value), TruthName(*value))};
-  }
-
   // ---- explanations ---------------------------------------------------------
 
   std::string LeafStatus(const std::string& fact) const {
@@ -815,7 +607,7 @@ class Engine {
   }
 
  public:
-  std::string Why() const {
+  std::string Why() const override {
     if (rule_stack_.empty()) return "No rule is being tried at the moment.\n";
     const Rule& r = *rule_stack_.back();
     std::string out = fmt::format(
@@ -964,12 +756,20 @@ class Engine {
 ConsultationResult Consult(const KnowledgeBase& kb, const ConsultOptions& options,
                            const AnswersFile* answers, const ObservationSource* observations,
                            const TerminalIo* terminal) {
+  if (terminal == nullptr) return RunConsultation(kb, options, answers, observations, nullptr);
+  TerminalAsker asker(*terminal);
+  return RunConsultation(kb, options, answers, observations, &asker);
+}
+
+ConsultationResult RunConsultation(const KnowledgeBase& kb, const ConsultOptions& options,
+                                   const AnswersFile* answers,
+                                   const ObservationSource* observations, Asker* asker) {
   CheckConsultOptions(options, kb);
   std::vector<GivenAnswer> given;
   std::vector<std::string> changes;
   bool trace = options.trace;
   while (true) {
-    Engine engine(kb, options, answers, observations, terminal, given, trace);
+    Engine engine(kb, options, answers, observations, asker, given, trace);
     try {
       ConsultationResult result = engine.Run();
       result.changes = changes;
@@ -986,144 +786,12 @@ ConsultationResult Consult(const KnowledgeBase& kb, const ConsultOptions& option
       }
       changes.push_back(change.description);
       trace = engine.trace();
-      if (terminal != nullptr) {
-        *terminal->out << "\nAnswer changed (" << change.description
-                       << "). Going through the consultation again with the edited answers.\n";
+      if (asker != nullptr) {
+        asker->Show("\nAnswer changed (" + change.description +
+                    "). Going through the consultation again with the edited answers.\n");
       }
     }
   }
-}
-
-std::string RenderTranscript(const KnowledgeBase& kb, const ConsultationResult& result) {
-  std::string out = "divelab advice consultation\n";
-  out += fmt::format("Knowledge base: {} modules, {} rules, {} questions, {} glossary terms\n",
-                     kb.modules().size(), kb.rules().size(), kb.questions().size(),
-                     kb.glossary().size());
-  out += fmt::format("Status: {}\n", StatusName(result.status));
-  for (const auto& c : result.changes)
-    out += fmt::format("Answer changed during the consultation: {}\n", c);
-  int question = 0;
-  for (const auto& e : result.events) {
-    switch (e.kind) {
-      case Event::Kind::kModule:
-        out += fmt::format("\n== {} ({}) ==\n", e.detail, e.module);
-        break;
-      case Event::Kind::kAnswer: {
-        std::string source;
-        switch (e.origin) {
-          case AnswerOrigin::kObservation:
-            source = fmt::format("from the video: {}, confidence {:.2f}",
-                                 e.observation->evidence.ToString(), e.observation->confidence);
-            break;
-          case AnswerOrigin::kAnswersFile:
-            source = "answers file " + e.detail;
-            break;
-          default:
-            source = e.detail;
-        }
-        out += fmt::format("Q{:<3} {}\n", ++question, kb.FactText(e.fact));
-        out += fmt::format("      -> {}   [{}]\n", TruthName(e.value), source);
-        break;
-      }
-      case Event::Kind::kFault: {
-        const Module* m = kb.FindModuleByFault(e.fact);
-        out += fmt::format("\nFault chosen: {}   [{}{}]\n", m != nullptr ? m->menu_label : e.fact,
-                           e.origin == AnswerOrigin::kAnswersFile ? "answers file " : "", e.detail);
-        break;
-      }
-      case Event::Kind::kConclusion:
-        out += Engine::RenderConclusion(kb, e);
-        break;
-      case Event::Kind::kConflict:
-        out += Wrap("CONFLICT on " + e.fact + ": " + e.detail, 0);
-        break;
-      case Event::Kind::kTrace:
-        out += "  [trace] " + e.detail + "\n";
-        break;
-      case Event::Kind::kNote:
-        if (e.fact.empty()) {
-          out += Wrap(e.detail, 0);
-        } else {
-          out += fmt::format("(you asked: {})\n{}", e.fact, e.detail);
-        }
-        break;
-    }
-  }
-  out += "\nSummary\n";
-  if (!result.final_conclusion.empty()) {
-    out += Wrap("Conclusion: " + kb.FactText(result.final_conclusion), 2);
-  } else {
-    out += "  No final conclusion.\n";
-  }
-  for (const auto& e : result.events) {
-    const Conclusion* c = kb.FindConclusion(e.fact);
-    if (e.kind == Event::Kind::kConclusion && !e.final_conclusion && c != nullptr &&
-        c->action == ConclusionAction::kNone) {
-      out += Wrap("Found: " + kb.FactText(e.fact), 2);
-    }
-  }
-  for (const auto& m : result.missing) out += fmt::format("  Still needed: {}\n", m);
-  return out;
-}
-
-nlohmann::json AdviceJson(const KnowledgeBase& kb, const ConsultationResult& result) {
-  nlohmann::json j;
-  j["status"] = StatusName(result.status);
-  j["modules"] = result.modules;
-  nlohmann::json faults = nlohmann::json::array();
-  nlohmann::json conclusions = nlohmann::json::array();
-  nlohmann::json conflicts = nlohmann::json::array();
-  for (const auto& e : result.events) {
-    if (e.kind == Event::Kind::kFault) {
-      faults.push_back(
-          {{"fault", e.fact}, {"source", AnswerOriginName(e.origin)}, {"detail", e.detail}});
-    }
-    if (e.kind == Event::Kind::kConflict) {
-      conflicts.push_back({{"fact", e.fact},
-                           {"used", TruthName(e.value)},
-                           {"used_source", "answers_file"},
-                           {"observed", TruthName(e.observation->value)},
-                           {"observation", e.observation->where},
-                           {"evidence", e.observation->evidence.ToString()},
-                           {"message", e.detail}});
-    }
-    if (e.kind != Event::Kind::kConclusion) continue;
-    const Conclusion* c = kb.FindConclusion(e.fact);
-    nlohmann::json advice = nlohmann::json::array();
-    for (const auto& id : e.advice) {
-      if (const Advice* a = kb.FindAdvice(id)) advice.push_back({{"id", id}, {"text", a->text}});
-    }
-    nlohmann::json definitions = nlohmann::json::array();
-    for (const auto& id : e.show) {
-      if (const GlossaryEntry* g = kb.FindGlossaryEntry(id)) {
-        definitions.push_back({{"id", g->id},
-                               {"term", g->term},
-                               {"text", g->text},
-                               {"illustration", g->illustration}});
-      }
-    }
-    nlohmann::json item = {{"id", e.fact},
-                           {"text", c != nullptr ? c->text : e.fact},
-                           {"module", e.module},
-                           {"final", e.final_conclusion},
-                           {"rule", e.detail},
-                           {"advice", advice},
-                           {"definitions", definitions}};
-    if (c != nullptr && !c->suggests.empty()) item["suggests_fault"] = c->suggests;
-    conclusions.push_back(item);
-  }
-  j["faults"] = faults;
-  j["final_conclusion"] = result.final_conclusion.empty()
-                              ? nlohmann::json()
-                              : nlohmann::json{{"id", result.final_conclusion},
-                                               {"text", kb.FactText(result.final_conclusion)}};
-  j["conclusions"] = conclusions;
-  j["facts"] = result.facts;
-  j["proofs"] = result.proofs;
-  j["conflicts"] = conflicts;
-  j["changes"] = result.changes;
-  j["missing"] = result.missing;
-  return j;
 }
 
 }  // namespace divelab::advise

@@ -100,23 +100,54 @@ struct TerminalIo {
   std::ostream* out = nullptr;
 };
 
-/// Runs a whole consultation. `terminal` is null for a headless run. Answers
-/// come from, in order: answers given earlier, `answers`, `observations`,
-/// the terminal. `x` (change an answer) re-runs the consultation from the
-/// start with the edited answers; the result is deterministic in the answers.
+/// What an Asker may ask of the consultation in progress: the coach's why,
+/// how, trace, definitions, change-an-answer and quit.
+class ConsultationView {
+ public:
+  virtual ~ConsultationView() = default;
+  virtual const KnowledgeBase& kb() const = 0;
+  /// The rule being tried, its condition with the values known, the chain to the goal.
+  virtual std::string Why() const = 0;
+  /// The facts established so far, in order.
+  virtual std::vector<std::pair<std::string, Truth>> Established() const = 0;
+  /// How a fact was established (its proof or the source of its answer).
+  virtual std::string How(const std::string& fact) const = 0;
+  /// The answers given so far that can be changed (questions and fault choices).
+  virtual std::vector<const Event*> ChangeableAnswers() const = 0;
+  /// Trace on or off; returns the new state.
+  virtual bool ToggleTrace() = 0;
+  /// Keeps an explanation shown to the coach in the transcript.
+  virtual void Record(const std::string& what, const std::string& text) = 0;
+  /// Ends this pass; the consultation runs again from the start with `edit`.
+  [[noreturn]] virtual void Change(GivenAnswer edit, const std::string& description) = 0;
+  /// Stops the consultation.
+  [[noreturn]] virtual void Quit() = 0;
+};
+
+/// Where the questions that no file or observation answers go: the coach at a
+/// terminal (advise/terminal.h), or a program.
+class Asker {
+ public:
+  virtual ~Asker() = default;
+  virtual Truth Ask(const Question& q, ConsultationView& view) = 0;
+  /// A fault from the menu; `offered` are the ones not yet analysed.
+  virtual std::string ChooseFault(const std::vector<std::string>& offered,
+                                  ConsultationView& view) = 0;
+  /// What the consultation shows as it goes (module headings, answers, conclusions).
+  virtual void Show(const std::string& text) = 0;
+};
+
+/// Runs a whole consultation: the engine. `asker` is null for a headless
+/// run. Answers come from, in order: answers given earlier, `answers`,
+/// `observations`, the asker. A change of an answer re-runs the consultation
+/// from the start with the edited answers; the result is deterministic in the
+/// answers. The transcript and JSON renderers are in advise/render.h.
+ConsultationResult RunConsultation(const KnowledgeBase& kb, const ConsultOptions& options,
+                                   const AnswersFile* answers,
+                                   const ObservationSource* observations, Asker* asker);
+/// The same with the terminal asker on `terminal` (null: headless).
 ConsultationResult Consult(const KnowledgeBase& kb, const ConsultOptions& options,
                            const AnswersFile* answers, const ObservationSource* observations,
                            const TerminalIo* terminal);
-
-/// The transcript a coach reads: questions, answers and their sources,
-/// conclusions and advice, in the order they happened.
-std::string RenderTranscript(const KnowledgeBase& kb, const ConsultationResult& result);
-
-/// advice.json: modules, conclusions with advice and definitions, every fact
-/// used with its source and evidence, the proof trees, conflicts.
-nlohmann::json AdviceJson(const KnowledgeBase& kb, const ConsultationResult& result);
-
-/// A glossary entry as shown to the coach ("HURDLE: ... [illustration: ...]").
-std::string FormatDefinition(const GlossaryEntry& entry);
 
 }  // namespace divelab::advise

@@ -47,12 +47,16 @@ std::vector<ThresholdSpec> MakeThresholds() {
        "knee angle of the held position below this"},
       {"tuck_position.max_hip_deg", 90, 40, 140, "deg", "FINA tuck; estimate",
        "hip angle of the held position below this"},
+      {"open_pike.max_arm_length_fraction", 0.5, 0.2, 0.9, "fraction",
+       "thesis OPEN PIKE (arms out to the sides); side-view proxy, estimate",
+       "near arm's image shorter than this share of its full length in the pike (out of the plane)"},
       {"closed_pike.max_wrist_knee_m", 0.15, 0.03, 0.5, "m", "thesis CLOSED PIKE; estimate",
        "near wrist within this of the knee in the pike"},
       {"closed_pike.max_elbow_deg", 150, 90, 180, "deg", "thesis CLOSED PIKE; estimate",
        "and the elbow bent below this"},
-      {"semi_closed_pike.max_fingertip_ankle_m", 0.15, 0.03, 0.5, "m",
-       "thesis SEMI-CLOSED PIKE; estimate", "near fingertip within this of the ankle"},
+      {"semi_closed_pike.max_fingertip_leg_m", 0.15, 0.03, 0.5, "m",
+       "thesis SEMI-CLOSED PIKE; estimate",
+       "near fingertip within this of the lower leg (knee-ankle-toe)"},
       {"semi_closed_pike.min_elbow_deg", 160, 120, 180, "deg", "thesis SEMI-CLOSED PIKE; estimate",
        "and the elbow straight, at least this"},
       {"arms_bend_in_swing.elbow_deg", 155, 100, 180, "deg",
@@ -146,6 +150,8 @@ std::vector<ThresholdSpec> MakeThresholds() {
        "a jump's arms behind vertical by more than this in the last 0.3 s"},
       {"arches_on_entry.hip_deg", 190, 180, 220, "deg", "estimate",
        "a jump's hip beyond this at water contact"},
+      {"takeoff_lean_back.lean_deg", 0, -20, 10, "deg", "thesis CLOSE (a backward lean); estimate",
+       "whole body (toes to CG) leaning back beyond this at take-off (negative: behind vertical)"},
       {"takeoff_lean_forward.lean_deg", 10, 0, 30, "deg",
        "thesis FAR (5-10 degrees forward); Sanders & Wilson 1988",
        "whole body (toes to CG) leaning forward more than this at take-off"},
@@ -530,17 +536,48 @@ class ObservationBuilder {
     }
     // The pike's arms: the frame of the most bent hips.
     const auto [hip, at] = Extreme(takeoff_ + 1, flight_end_, false, [&](int i) { return Hip(i); });
+    const Landmark wrist = NearLandmark(Landmark::kWristR), knee = NearLandmark(Landmark::kKneeR);
     const bool pike = k_.dive ? k_.dive->position == DivePosition::kPike : a.name == "pike";
     if (at < 0 || !pike) {
-      Skip("closed_pike", "not a pike");
-      Skip("semi_closed_pike", "not a pike");
+      for (const char* f : {"open_pike", "closed_pike", "semi_closed_pike"}) Skip(f, "not a pike");
       return;
     }
-    const Landmark wrist = NearLandmark(Landmark::kWristR), knee = NearLandmark(Landmark::kKneeR);
+    {
+      // Arms out to the sides leave the plane of the dive: their image is
+      // short. Full length: the 90th percentile of the arm's image over the
+      // recording.
+      const Landmark shoulder = NearLandmark(Landmark::kShoulderR);
+      const Landmark elbow = NearLandmark(Landmark::kElbowR);
+      auto arm = [&](int i) {
+        return std::hypot(X(elbow, i) - X(shoulder, i), Y(elbow, i) - Y(shoulder, i)) +
+               std::hypot(X(wrist, i) - X(elbow, i), Y(wrist, i) - Y(elbow, i));
+      };
+      std::vector<double> lengths;
+      for (int i = 0; i < n_; ++i)
+        if (Seen(i) && std::isfinite(arm(i))) lengths.push_back(arm(i));
+      if (lengths.size() >= 10) {
+        std::sort(lengths.begin(), lengths.end());
+        const double full = lengths[lengths.size() * 9 / 10];
+        Emit("open_pike",
+             Compare(false, "near arm's image length in the pike, share of its full length",
+                     arm(at) / full, thr("open_pike.max_arm_length_fraction"), 0.1, t(at),
+                     frame(at)),
+             kLow, Confidence(at), "side-view proxy: arms out to the sides look short");
+      }
+    }
     const Landmark tip = NearLandmark(Landmark::kFingertipR),
                    ankle = NearLandmark(Landmark::kAnkleR);
     const double wrist_knee = std::hypot(X(wrist, at) - X(knee, at), Y(wrist, at) - Y(knee, at));
-    const double tip_ankle = std::hypot(X(tip, at) - X(ankle, at), Y(tip, at) - Y(ankle, at));
+    // Distance from the fingertip to the lower leg, knee - ankle - toe.
+    auto to_segment = [&](Landmark a, Landmark b) {
+      const double ax = X(a, at), ay = Y(a, at), dx = X(b, at) - ax, dy = Y(b, at) - ay;
+      const double px = X(tip, at) - ax, py = Y(tip, at) - ay;
+      const double len2 = dx * dx + dy * dy;
+      const double u = len2 > 0 ? std::clamp((px * dx + py * dy) / len2, 0.0, 1.0) : 0.0;
+      return std::hypot(px - u * dx, py - u * dy);
+    };
+    const double tip_leg =
+        std::min(to_segment(knee, ankle), to_segment(ankle, NearLandmark(Landmark::kToeR)));
     Emit("closed_pike",
          All({Compare(false, "wrist to knee in the pike (m)", wrist_knee,
                       thr("closed_pike.max_wrist_knee_m"), kDistanceSd, t(at), frame(at)),
@@ -548,8 +585,8 @@ class ObservationBuilder {
                       kAngleSd, t(at), frame(at))}),
          kMedium, Confidence(at));
     Emit("semi_closed_pike",
-         All({Compare(false, "fingertip to ankle in the pike (m)", tip_ankle,
-                      thr("semi_closed_pike.max_fingertip_ankle_m"), kDistanceSd, t(at), frame(at)),
+         All({Compare(false, "fingertip to the lower leg in the pike (m)", tip_leg,
+                      thr("semi_closed_pike.max_fingertip_leg_m"), kDistanceSd, t(at), frame(at)),
               Compare(true, "elbow in the pike (deg)", Elbow(at),
                       thr("semi_closed_pike.min_elbow_deg"), kAngleSd, t(at), frame(at))}),
          kMedium, Confidence(at));
@@ -659,6 +696,10 @@ class ObservationBuilder {
       Emit("takeoff_lean_forward",
            Compare(true, "whole-body lean at take-off, toes to CG (deg)", lean,
                    thr("takeoff_lean_forward.lean_deg"), kAngleSd, tt, tf),
+           kMedium, c);
+      Emit("takeoff_lean_back",
+           Compare(false, "whole-body lean at take-off, toes to CG (deg)", lean,
+                   thr("takeoff_lean_back.lean_deg"), kAngleSd, tt, tf),
            kMedium, c);
     }
     // The throw: the trunk's rotation in the dive's direction speeding up past

@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "advise/consultation.h"
+#include "advise/render.h"
 #include "advise/lint.h"
 #include "app/progress.h"
 #include "capture/calibration.h"

@@ -71,6 +71,8 @@ void BM_EndToEnd(benchmark::State& state) {
   const auto options = Options(state);
   long frames = 0;
   digitize::PoseReport report;
+  // The program's setting (app/main.cc): the frames in flight share the cores.
+  cv::setNumThreads(digitize::PoseThreadsPerFrame(options));
   for (auto _ : state) {
     const LandmarkTrack track = digitize::DigitizePose(Video(), {}, options, nullptr, &report);
     frames += static_cast<long>(track.size());

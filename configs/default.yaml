@@ -149,11 +149,13 @@ advise:
     tuck_position:
       max_knee_deg: 90             # deg 40..140: knee angle of the held position below this (FINA tuck; estimate)
       max_hip_deg: 90              # deg 40..140: hip angle of the held position below this (FINA tuck; estimate)
+    open_pike:
+      max_arm_length_fraction: 0.5 # fraction 0.2..0.9: near arm's image shorter than this share of its full length in the pike (out of the plane) (thesis OPEN PIKE (arms out to the sides); side-view proxy, estimate)
     closed_pike:
       max_wrist_knee_m: 0.15       # m 0.03..0.5: near wrist within this of the knee in the pike (thesis CLOSED PIKE; estimate)
       max_elbow_deg: 150           # deg 90..180: and the elbow bent below this (thesis CLOSED PIKE; estimate)
     semi_closed_pike:
-      max_fingertip_ankle_m: 0.15  # m 0.03..0.5: near fingertip within this of the ankle (thesis SEMI-CLOSED PIKE; estimate)
+      max_fingertip_leg_m: 0.15    # m 0.03..0.5: near fingertip within this of the lower leg (knee-ankle-toe) (thesis SEMI-CLOSED PIKE; estimate)
       min_elbow_deg: 160           # deg 120..180: and the elbow straight, at least this (thesis SEMI-CLOSED PIKE; estimate)
     arms_bend_in_swing:
       elbow_deg: 155               # deg 100..180: smallest elbow angle of the final arm swing below this (thesis ARM SWING (elbows locked); estimate)
@@ -227,6 +229,8 @@ advise:
       alpha_deg: -10               # deg -45..0: a jump's arms behind vertical by more than this in the last 0.3 s (estimate)
     arches_on_entry:
       hip_deg: 190                 # deg 180..220: a jump's hip beyond this at water contact (estimate)
+    takeoff_lean_back:
+      lean_deg: 0                  # deg -20..10: whole body (toes to CG) leaning back beyond this at take-off (negative: behind vertical) (thesis CLOSE (a backward lean); estimate)
     takeoff_lean_forward:
       lean_deg: 10                 # deg 0..30: whole body (toes to CG) leaning forward more than this at take-off (thesis FAR (5-10 degrees forward); Sanders & Wilson 1988)
     head_buried_in_kickout:

@@ -324,6 +324,26 @@ static std::optional<BlazePoseLandmarks> ProcessFrame(
   if (roi) {
     BlazePoseLandmarks tracked = estimator.Estimate(image, *roi);
     if (tracked.person_score >= options.min_presence) return tracked;
+    // Lost where the track said the body would be: a turn or a size the
+    // prediction missed (a tight tuck turns fast and shrinks). Search there
+    // first, at the other quarter turns and larger, before the whole frame.
+    std::optional<BlazePoseLandmarks> best;
+    for (const auto& [turn, scale] : {std::pair{CV_PI / 2, 1.0}, std::pair{-CV_PI / 2, 1.0},
+                                      std::pair{0.0, 1.4}, std::pair{CV_PI, 1.0}}) {
+      RegionOfInterest r = *roi;
+      r.rotation_rad += turn;
+      r.side_px *= scale;
+      if (!Usable(r)) continue;
+      BlazePoseLandmarks first = estimator.Estimate(image, r);
+      if (first.person_score < options.min_presence || !Usable(first.next_roi)) continue;
+      BlazePoseLandmarks second = estimator.Estimate(image, first.next_roi);
+      if (second.person_score >= options.min_detection_score &&
+          second.mean_visibility >= options.min_detection_visibility &&
+          (!best || second.person_score > best->person_score))
+        best = second;
+      if (best) break;
+    }
+    if (best) return best;
   }
   ++*redetections;
   // A diver found afresh may be upside down or sideways, and the landmark
@@ -404,6 +424,10 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
   std::vector<Seen> history;
   double last_rotation = 0;  // the body axis last seen (upright before anyone is found)
   long last_search = std::numeric_limits<long>::min() / 2;  // frame of the last fresh search
+  // While searches keep failing (the diver under water, out of the picture)
+  // they come at longer and longer intervals, up to 8 x search_every_frames:
+  // a search is up to 24 model runs.
+  long search_interval = options.search_every_frames;
   auto predict = [&](long frame) -> std::optional<RegionOfInterest> {
     if (history.empty()) return std::nullopt;
     RegionOfInterest r = history.back().roi;
@@ -454,9 +478,12 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
       for (std::size_t k = 0; k < pair.size(); ++k) {
         if (!history.empty()) {
           found[k] = run(0, k, predict(pair[k].index));
-        } else if (pair[k].index - last_search >= options.search_every_frames) {
+        } else if (pair[k].index - last_search >= search_interval) {
           last_search = pair[k].index;
           found[k] = run(0, k, std::nullopt);
+          search_interval = found[k] ? options.search_every_frames
+                                     : std::min<long>(2 * search_interval,
+                                                      8L * options.search_every_frames);
         }
         if (k == 0) remember(pair[0].index, found[0]);
       }

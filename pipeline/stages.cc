@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "advise/lint.h"
+#include "advise/render.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/hash.h"
@@ -106,6 +107,10 @@ void WriteLandmarksFolder(const fs::path& folder, const DigitizeResult& r, const
                     {"frames", static_cast<long>(r.track.size())},
                     {"frames_with_person", seen},
                     {"redetections", r.pose.redetections},
+                    {"seconds",
+                     {{"background", r.pose.background_s},
+                      {"decode", r.pose.decode_s},
+                      {"pose", r.pose.estimate_s}}},
                     {"filled_samples", r.tracking.filled_samples},
                     {"swapped_frames", r.tracking.swapped_frames.size()},
                     {"board_tip_tracked", r.track.has_board()},
@@ -185,6 +190,8 @@ std::vector<std::pair<std::string, std::string>> SuggestedFaults(
       }
     }
   }
+  // No fault of the entry seen: the dive's form is what is left to look at.
+  if (out.empty()) out.emplace_back("aesthetics", "no fault of the entry seen; the dive's form");
   return out;
 }
 

@@ -267,7 +267,7 @@ Joints Target(FlightPosition position, bool head_first) {
   switch (position) {
     case FlightPosition::kPike:
       j.hip = 140;
-      arms(140, 0);  // reaching along the legs
+      arms(115, 0);  // a semi-closed pike: straight arms, fingertips at the shins
       break;
     case FlightPosition::kTuck:
       j.hip = 130;

@@ -16,6 +16,10 @@ questions:
   - id: hurdle_short_back_lean
     text: The HURDLE is short and the diver leans back.
     terms: [hurdle]
+  - id: takeoff_lean_back
+    text: At TAKE-OFF the whole body leans back, behind vertical.
+    terms: [take_off]
+    measurable: angle of the line from the toes to the centre of mass at take-off
   - id: push_late
     text: >
       The diver starts to push with the legs only once the board is well on
@@ -88,6 +92,7 @@ rules:
     if:
       any:
         - max_depression_back_lean
+        - takeoff_lean_back
         - takeoff_arms_behind_head
         - takeoff_back_arched
         - close.late_push

@@ -137,7 +137,14 @@ rules:
 
   - id: F4
     label: too much forward lean
-    if: {all: [lacks_flight_height, max_depression_forward_lean]}
+    note: >
+      The 1989 rule looked only at the lean at maximum depression; the thesis
+      names the lean at take-off as the usual cause of a far entry, and the
+      side view measures it well, so a forward lean at take-off counts too.
+    if:
+      any:
+        - {all: [lacks_flight_height, max_depression_forward_lean]}
+        - takeoff_lean_forward
     then: far.forward_lean
     advice: [far_stay_erect]
 

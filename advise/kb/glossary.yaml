@@ -252,11 +252,83 @@ terms:
     term: TAKE-OFF
     aliases: [TAKEOFF, TAKE OFF]
     text: >
-      The moment the feet leave the board. Just before it the diver should be
-      in the REACH position: fully stretched, arms above the head, hips, knees
-      and ankles straight, leaning slightly forward.
+      The moment the feet leave the board (the DEPARTURE). Just before it the
+      diver should be in the REACH position: fully stretched, arms above the
+      head, hips, knees and ankles straight, leaning slightly forward.
     illustration: ideal_reach
-    see: [reach]
+    see: [reach, departure]
+
+  # The phases of a dive on the springboard (thesis appendix A), in order.
+  - id: board_contact
+    term: BOARD CONTACT
+    aliases: [TOUCHDOWN, BOARD CONTACT PHASE]
+    text: >
+      The landing of both feet on the board at the end of the HURDLE, near the
+      FREE END OF THE BOARD, and the time from then until the feet leave it:
+      first the BOARD DEPRESSION, then the RECOIL, ending at the DEPARTURE. In
+      a standing take-off (back and inward dives) the feet never leave the
+      board before it: the contact is the final press.
+    see: [hurdle, board_depression, recoil, departure]
+
+  - id: board_depression
+    term: BOARD DEPRESSION
+    aliases: [DEPRESSION]
+    text: >
+      The part of the BOARD CONTACT in which the board bends down under the
+      diver, from the landing to the MAXIMUM DEFLECTION. The diver flexes and
+      swings the arms down to load the board as much as possible.
+    see: [board_contact, maximum_deflection]
+
+  - id: maximum_deflection
+    term: MAXIMUM DEFLECTION
+    aliases: [MAXIMUM BOARD DEFLECTION, MAXIMUM DEPRESSION]
+    text: >
+      The lowest point the end of the board reaches under the diver, where the
+      BOARD DEPRESSION turns into the RECOIL.
+    see: [board_depression, recoil]
+
+  - id: recoil
+    term: RECOIL
+    text: >
+      The part of the BOARD CONTACT in which the board springs back up from its
+      MAXIMUM DEFLECTION, throwing the diver upward, until the DEPARTURE. The
+      legs and arms extend into the REACH position as it happens.
+    see: [maximum_deflection, departure, reach]
+
+  - id: departure
+    term: DEPARTURE
+    aliases: [BOARD DEPARTURE, SEPARATION]
+    text: >
+      The moment the diver leaves the board: the end of the BOARD CONTACT and
+      the start of the FLIGHT. The same moment as the TAKE-OFF.
+    see: [take_off, flight]
+
+  - id: flight
+    term: FLIGHT
+    aliases: [FLIGHT PHASE, AERIAL PHASE]
+    text: >
+      The time in the air from the DEPARTURE to the ENTRY, in which the diver
+      turns the somersaults and twists of the dive. Its height and its rotation
+      are fixed at the DEPARTURE.
+    see: [departure, entry]
+
+  - id: entry
+    term: ENTRY
+    aliases: [WATER ENTRY]
+    text: >
+      The end of the dive: from the first touch of the water until the diver is
+      under. The body should be close to vertical and straight; head first with
+      the arms stretched beyond the head and the hands locked flat, feet first
+      in DIVING POSTURE. It follows the FLIGHT.
+    see: [flight, flat_hand_entry, diving_posture]
+
+  - id: free_end
+    term: FREE END OF THE BOARD
+    aliases: [FREE END, BOARD TIP, TIP]
+    text: >
+      The end of the springboard that hangs out over the water beyond its
+      supports; divelab measures distances from this end at rest.
+    see: [board_contact]
 
   - id: tuck
     term: TUCK

@@ -148,7 +148,11 @@ rules:
 
   - id: L4
     label: hurdle height
-    if: {any: [{not: hurdle_height_usual}, hurdle_shortened]}
+    note: >
+      Only the height: a short hurdle carries the diver less far out, which
+      makes an entry long of vertical less likely, not more (the thesis advises
+      against shortening it), so hurdle_shortened is not a cause here.
+    if: {not: hurdle_height_usual}
     then: long.hurdle_height
     advice: [long_hurdle_height]
     show: [hurdle]

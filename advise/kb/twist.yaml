@@ -99,11 +99,16 @@ rules:
 
   - id: T4
     label: entry
+    note: >
+      The hand grip and the arms' pull belong to a head-first entry: without
+      the is_dive gate a feet-first entry (no hands grasped) always fired it.
     if:
-      any:
-        - entry_one_arm_reaches
-        - {not: entry_hands_grasped}
-        - entry_pull_uneven
+      all:
+        - is_dive
+        - any:
+            - entry_one_arm_reaches
+            - {not: entry_hands_grasped}
+            - entry_pull_uneven
     then: twist.entry_needs_work
     advice: [twist_entry]
     show: [flat_hand_entry, rip_entry]

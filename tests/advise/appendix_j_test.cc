@@ -2,6 +2,7 @@
 // forward tuck dive that enters far from the board and twists at entry.
 #include <gtest/gtest.h>
 
+#include "advise/render.h"
 #include "advise_test_support.h"
 
 namespace divelab::advise {

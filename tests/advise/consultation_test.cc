@@ -2,6 +2,7 @@
 // headless behaviour, and determinism.
 #include <gtest/gtest.h>
 
+#include "advise/render.h"
 #include "advise_test_support.h"
 #include "core/error.h"
 
