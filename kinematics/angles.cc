@@ -16,7 +16,8 @@ double Wrap(double deg) {
 
 }  // namespace
 
-int FacingSign(Facing facing, const std::array<std::vector<double>, kLandmarkCount>& x) {
+int FacingSign(Facing facing, const std::array<std::vector<double>, kLandmarkCount>& x, int from,
+               int to) {
   if (facing == Facing::kPositiveX) return 1;
   if (facing == Facing::kNegativeX) return -1;
   double sum = 0;
@@ -24,7 +25,8 @@ int FacingSign(Facing facing, const std::array<std::vector<double>, kLandmarkCou
   const auto& ar = x[Index(Landmark::kAnkleR)];
   const auto& tl = x[Index(Landmark::kToeL)];
   const auto& al = x[Index(Landmark::kAnkleL)];
-  for (size_t k = 0; k < tr.size(); ++k) {
+  const size_t end = to < 0 ? tr.size() : std::min(tr.size(), static_cast<size_t>(to));
+  for (size_t k = static_cast<size_t>(std::max(0, from)); k < end; ++k) {
     if (std::isfinite(tr[k]) && std::isfinite(ar[k])) sum += tr[k] - ar[k];
     if (std::isfinite(tl[k]) && std::isfinite(al[k])) sum += tl[k] - al[k];
   }

@@ -22,8 +22,11 @@ namespace divelab::kinematics {
 
 enum class Facing { kAuto, kPositiveX, kNegativeX };
 
-/// +1 when the diver faces +x, -1 for -x. kAuto: from where the toes point.
-int FacingSign(Facing facing, const std::array<std::vector<double>, kLandmarkCount>& x);
+/// +1 when the diver faces +x, -1 for -x. kAuto: from where the toes point in
+/// samples [from, to) (on the board: in the air the body turns and the feet
+/// point every way; to < 0: all samples).
+int FacingSign(Facing facing, const std::array<std::vector<double>, kLandmarkCount>& x,
+               int from = 0, int to = -1);
 
 struct JointAngles {
   std::vector<std::string> names;           // e.g. "knee_r_deg"

@@ -24,9 +24,9 @@ void FlightOptions::Check() const {
                 {.key = "flight.min_cg_confidence"});
   }
   if (!(robust_cutoff_sd == 0 || (robust_cutoff_sd >= 2 && robust_cutoff_sd <= 20))) {
-    throw Error(fmt::format("must be 0 (plain least squares) or in [2, 20], got {}",
-                            robust_cutoff_sd),
-                {.key = "flight.robust_cutoff_sd"});
+    throw Error(
+        fmt::format("must be 0 (plain least squares) or in [2, 20], got {}", robust_cutoff_sd),
+        {.key = "flight.robust_cutoff_sd"});
   }
 }
 
@@ -88,10 +88,27 @@ FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeo
   if (fit.samples < options.min_frames) return fit;
 
   const double g = kGravity_m_per_s2;
-  const Eigen::Index m = fit.samples;
+  // The CG where the diver leaves the board: measured on the last contact
+  // frame and the first flight frame (a pose model reads the extended body of
+  // the take-off well, a tight somersault badly), it pins the parabola at t0.
+  double pin_y = std::nan(""), pin_x = std::nan(""), pin_w = 0;
+  if (options.pin_takeoff && takeoff_index >= 0 && takeoff_index + 1 < static_cast<int>(t.size())) {
+    const auto k0 = static_cast<size_t>(takeoff_index), k1 = k0 + 1;
+    const double c0 = d.cg_confidence != nullptr ? (*d.cg_confidence)[k0] : 1.0;
+    const double c1 = d.cg_confidence != nullptr ? (*d.cg_confidence)[k1] : 1.0;
+    if (std::isfinite(cy[k0] + cy[k1] + cx[k0] + cx[k1]) && c0 >= options.min_cg_confidence &&
+        c1 >= options.min_cg_confidence && t[k1] > t[k0]) {
+      const double u = std::clamp((t0 - t[k0]) / (t[k1] - t[k0]), 0.0, 1.0);
+      pin_y = cy[k0] + u * (cy[k1] - cy[k0]);
+      pin_x = cx[k0] + u * (cx[k1] - cx[k0]);
+      pin_w = 2.0 * std::min(c0, c1);
+    }
+  }
+  const bool pinned = std::isfinite(pin_y);
+  const Eigen::Index m = fit.samples + (pinned ? 1 : 0);
   Eigen::MatrixXd a(m, 2);
   Eigen::VectorXd by(m), bx(m), w0(m);
-  for (Eigen::Index i = 0; i < m; ++i) {
+  for (Eigen::Index i = 0; i < fit.samples; ++i) {
     const size_t k = static_cast<size_t>(use[static_cast<size_t>(i)]);
     const double tau = t[k] - t0;
     a(i, 0) = 1.0;
@@ -99,6 +116,13 @@ FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeo
     by(i) = cy[k] + 0.5 * g * tau * tau;
     bx(i) = cx[k];
     w0(i) = confidence[static_cast<size_t>(i)];
+  }
+  if (pinned) {
+    a(m - 1, 0) = 1.0;
+    a(m - 1, 1) = 0.0;
+    by(m - 1) = pin_y;
+    bx(m - 1) = pin_x;
+    w0(m - 1) = pin_w;
   }
   Eigen::VectorXd w = w0;
   Eigen::Vector2d py, px;
@@ -109,6 +133,42 @@ FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeo
     py = qr.solve(sw.asDiagonal() * by);
     px = qr.solve(sw.asDiagonal() * bx);
   };
+  if (options.robust_cutoff_sd > 0 && m >= 8) {
+    // A pose model can misread a third of a tight somersault's frames by
+    // decimetres, enough to pull a least-squares start off the parabola the
+    // reweighting then settles on. The start is the parabola through the
+    // pair of frames that most others agree with (every pair at least 0.1 s
+    // apart: deterministic, a few thousand pairs at most), as RANSAC would
+    // choose it; the reweighting goes on from its inliers.
+    const double inlier_m = 0.06;
+    double best_support = -1;
+    Eigen::Vector2d best_y = Eigen::Vector2d::Zero(), best_x = Eigen::Vector2d::Zero();
+    for (Eigen::Index i = 0; i < m; ++i) {
+      for (Eigen::Index j = i + 1; j < m; ++j) {
+        const double ti = a(i, 1), tj = a(j, 1);
+        if (tj - ti < 0.1) continue;
+        const double vy = (by(j) - by(i)) / (tj - ti), y0 = by(i) - vy * ti;
+        const double vx = (bx(j) - bx(i)) / (tj - ti), x0 = bx(i) - vx * ti;
+        double support = 0;
+        for (Eigen::Index k = 0; k < m; ++k) {
+          const double r = std::hypot(y0 + vy * a(k, 1) - by(k), x0 + vx * a(k, 1) - bx(k));
+          if (r < inlier_m) support += w0(k);
+        }
+        if (support > best_support) {
+          best_support = support;
+          best_y = {y0, vy};
+          best_x = {x0, vx};
+        }
+      }
+    }
+    if (best_support > 0) {
+      for (Eigen::Index k = 0; k < m; ++k) {
+        const double r = std::hypot(a.row(k).dot(best_y) - by(k), a.row(k).dot(best_x) - bx(k));
+        w(k) = r < inlier_m ? w0(k) : 0.0;
+      }
+      if ((w.array() > 0).count() < options.min_frames) w = w0;
+    }
+  }
   solve();
   if (options.robust_cutoff_sd > 0) {
     // Tukey's biweight by iteratively reweighted least squares: a pose model's
@@ -169,8 +229,8 @@ FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeo
   fit.x0_sd_m = std::sqrt(s2x * scale * cov(0, 0));
   fit.vx0_sd_m_per_s = std::sqrt(s2x * scale * cov(1, 1));
   const double q = fit.vy0_m_per_s / g;
-  fit.apex_height_sd_m = std::sqrt(std::max(
-      0.0, s2y * scale * (cov(0, 0) + q * q * cov(1, 1) + 2 * q * cov(0, 1))));
+  fit.apex_height_sd_m =
+      std::sqrt(std::max(0.0, s2y * scale * (cov(0, 0) + q * q * cov(1, 1) + 2 * q * cov(0, 1))));
 
   if (fit.samples >= 4) {
     Eigen::MatrixXd a3(m, 3);

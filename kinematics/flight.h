@@ -22,6 +22,10 @@ struct FlightOptions {
   /// Robust fit: residuals beyond this many robust standard deviations get no
   /// weight (Tukey's biweight); 0 = plain least squares.
   double robust_cutoff_sd = 4.685;
+  /// Pin the parabola at take-off with the CG measured there (interpolated
+  /// between the last contact frame and the first flight frame, double weight):
+  /// the extended body of the take-off is read better than a tight somersault.
+  bool pin_takeoff = true;
   void Check() const;  // key: flight.*
 };
 

@@ -143,6 +143,7 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   o.flight.skip_frames = flight.GetInt("skip_frames", o.flight.skip_frames);
   o.flight.min_cg_confidence = flight.GetDouble("min_cg_confidence", o.flight.min_cg_confidence);
   o.flight.robust_cutoff_sd = flight.GetDouble("robust_cutoff_sd", o.flight.robust_cutoff_sd);
+  o.flight.pin_takeoff = flight.GetBool("pin_takeoff", o.flight.pin_takeoff);
 
   const ConfigSection est = root.Section("estimation");
   o.estimation.segment_masses = est.GetBool("segment_masses", o.estimation.segment_masses);
@@ -654,7 +655,14 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
         RelativeAcceleration(out.segments[p].ay_m_per_s2, out.segments[p + 1].ay_m_per_s2);
   }
 
-  out.facing_sign = FacingSign(o.athlete.facing, px);
+  // Which way the diver faces: the dive code says it (forward and reverse
+  // dives face the water); else where the toes point on the board.
+  Facing facing = o.athlete.facing;
+  if (facing == Facing::kAuto && o.dive) {
+    facing = o.dive->faces_water() ? Facing::kPositiveX : Facing::kNegativeX;
+  }
+  out.facing_sign =
+      FacingSign(facing, px, 0, out.phases.takeoff.observed ? out.phases.takeoff.index + 1 : -1);
   out.angles = ComputeJointAngles(out.facing_sign, px, py);
 
   // Flight: the fit, then the entry, then the fit again without the frames

@@ -216,13 +216,22 @@ class Detector {
     } else {
       double time = Crossing(b, after - 1, after, Lift());
       if (cg) {
-        // An early departure (the feet leaving before the board is back)
-        // shows as the CG returning to free fall up to two frames earlier.
-        // A later CG time is the smoothing's lag at the kink, not a
-        // departure: the board cannot carry the diver past its rest level.
-        const double dt = FrameStep();
+        // A point contact cannot leave a board still below its rest level (it
+        // pushes the feet up), so the departure lies between the tip's rest
+        // crossing and the lift crossing. The lift rests on the board's
+        // effective mass, known only roughly: where the CG's return to free
+        // fall falls inside that window it places the departure better. An
+        // earlier CG time is the smoothing rounding the kink, not a departure.
+        int k0 = after;
+        while (k0 > lowest + 1 && std::isfinite(b[static_cast<size_t>(k0 - 1)]) &&
+               b[static_cast<size_t>(k0 - 1)] >= -tol) {
+          --k0;
+        }
+        const double t_rest = Crossing(b, k0 - 1, k0, -tol);
         const double t_cg = CgTakeoff(lowest, after);
-        if (std::isfinite(t_cg) && t_cg >= time - 2 * dt && t_cg < time) time = t_cg;
+        if (std::isfinite(t_cg) && std::isfinite(t_rest) && t_cg >= t_rest && t_cg < time) {
+          time = t_cg;
+        }
       }
       p_.takeoff = MakeAt(time, true);
       // The take-off sample is the last one on the board.
@@ -313,17 +322,27 @@ class Detector {
     return t0 + root;
   }
 
-  // A jump series: the toes come down onto the board again after the flight.
+  // A jump series: the toes come down onto the board again after the flight
+  // and load it (the tip goes down as at the touchdown). Toes passing the
+  // board's level beyond its end are a diver going into the water close to it.
   void FindLanding(int takeoff) {
     const double h = o_.toe_contact_height_m;
+    const auto& b = in_.board_y_m;
     bool airborne = false;
     for (int k = takeoff + 1; k < n_; ++k) {
       const double gap = Gap(k);
       if (!std::isfinite(gap)) continue;
       if (gap > 3 * h) airborne = true;
-      if (airborne && gap <= h && gap >= -o_.max_board_depression_m && OverBoard(k)) {
-        p_.flight_end = Make(k - 1, true);
-        return;
+      const bool on_board = static_cast<int>(in_.toe_x_m.size()) != n_ ||
+                            !std::isfinite(in_.toe_x_m[static_cast<size_t>(k)]) ||
+                            in_.toe_x_m[static_cast<size_t>(k)] <= 0.05;
+      if (!(airborne && gap <= h && gap >= -o_.max_board_depression_m && on_board)) continue;
+      for (int j = k; j < std::min(n_, k + 10); ++j) {
+        if (std::isfinite(b[static_cast<size_t>(j)]) &&
+            b[static_cast<size_t>(j)] < -o_.min_board_depression_m) {
+          p_.flight_end = Make(k - 1, true);
+          return;
+        }
       }
     }
   }

@@ -134,11 +134,22 @@ class Controller {
       case Stage::kCalibrate:
         a_.calibration = capture::LoadCalibrationJson(dir / "calibration.json");
         break;
-      case Stage::kDigitize:
+      case Stage::kDigitize: {
         a_.landmarks = ReadLandmarkCsv(dir / "landmarks.csv");
+        std::ifstream in(dir / "digitize.json");
+        try {
+          for (const auto& w : Json::parse(in).at("warnings"))
+            a_.warnings.push_back(fmt::format("digitize: {}", w.get<std::string>()));
+        } catch (const nlohmann::json::exception& e) {
+          throw Error(std::string("digitize.json: ") + e.what(),
+                      {.file = (dir / "digitize.json").string()},
+                      "re-run the analysis from the digitize stage");
+        }
         break;
+      }
       case Stage::kKinematics:
         a_.kinematics = kinematics::ReadKinematicsOutputs(dir);
+        for (const auto& w : a_.kinematics->warnings) a_.warnings.push_back("kinematics: " + w);
         break;
       case Stage::kSimulate:
         a_.simulation = simulate::ReadTakeoffJson(dir / "takeoff.json");
@@ -229,7 +240,9 @@ class Controller {
     }
     a_.pose_report = r.pose;
     a_.tracking_report = r.tracking;
-    a_.landmarks = std::move(r.track);
+    // What later stages see is what landmarks.csv holds (9 significant
+    // digits), so a run resumed from the file gives the same numbers.
+    a_.landmarks = ParseLandmarkCsv(LandmarkCsvText(r.track), r.track.source);
     long seen = 0;
     for (size_t k = 0; k < a_.landmarks->size(); ++k) seen += a_.landmarks->lost(k) ? 0 : 1;
     return fmt::format("{} frames, person seen in {}", a_.landmarks->size(), seen);
@@ -244,6 +257,8 @@ class Controller {
       WriteKinematicsFolder(
           Folder(Stage::kKinematics), *a_.kinematics, in_.effective_config_yaml,
           Inputs({{"landmarks.csv", Folder(Stage::kDigitize) / "landmarks.csv"}}));
+      // Later stages work from the files, as a resumed run does.
+      a_.kinematics = kinematics::ReadKinematicsOutputs(Folder(Stage::kKinematics));
     }
     const auto& k = *a_.kinematics;
     if (!k.flight.valid) return "no flight fit";

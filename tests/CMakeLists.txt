@@ -39,3 +39,24 @@ target_compile_definitions(divelab_tests PRIVATE
   DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(divelab_tests divelab)
 gtest_discover_tests(divelab_tests DISCOVERY_TIMEOUT 60)
+
+# End-to-end analyses of rendered dives (slow: rendering and the pose model).
+# The scenes are rendered once, by a fixture, and shared by every test.
+option(DIVELAB_BUILD_E2E "Build the end-to-end analysis tests on rendered dives" ON)
+if(DIVELAB_BUILD_E2E)
+  set(DIVELAB_TEST_SCENES "${CMAKE_BINARY_DIR}/test-scenes")
+  add_test(NAME render_scenes
+           COMMAND ${CMAKE_COMMAND} -DDIVELAB=$<TARGET_FILE:divelab> -DSOURCE=${CMAKE_SOURCE_DIR}
+                   -DSCENES=${DIVELAB_TEST_SCENES} -P ${CMAKE_CURRENT_SOURCE_DIR}/e2e/render_scenes.cmake)
+  set_tests_properties(render_scenes PROPERTIES FIXTURES_SETUP scenes LABELS e2e TIMEOUT 900)
+  add_executable(divelab_e2e_tests e2e/analyze_test.cc)
+  target_link_libraries(divelab_e2e_tests PRIVATE divelab_pipeline divelab_kinematics divelab_core
+                        nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  target_compile_definitions(divelab_e2e_tests PRIVATE
+    DIVELAB_BINARY="$<TARGET_FILE:divelab>"
+    DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    DIVELAB_TEST_SCENES="${DIVELAB_TEST_SCENES}")
+  add_dependencies(divelab_e2e_tests divelab)
+  gtest_discover_tests(divelab_e2e_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES FIXTURES_REQUIRED scenes LABELS e2e TIMEOUT 900)
+endif()

@@ -1,0 +1,333 @@
+// `divelab analyze` end to end on rendered dives with known ground truth:
+// the forward pike and tuck dives, the forward layout jump and the standing
+// back dive, each with the marker backend and with BlazePose (markerless).
+// The scenes are rendered once by the ctest fixture render_scenes; each
+// scene's analyses are made once and shared by the tests that read them.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "advise/knowledge_base.h"
+#include "advise/observations.h"
+#include "core/config.h"
+#include "core/hash.h"
+#include "core/landmark_track.h"
+#include "kinematics/kinematics.h"
+#include "pipeline/options.h"
+#include "tests/e2e/cli_support.h"
+
+namespace divelab::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+constexpr double kFrame = 0.01;  // the scenes are filmed at 100 fps
+
+struct Scene {
+  const char* name;
+  const char* dive;  // FINA code ("" for the jump: no code, the phases find it)
+};
+void PrintTo(const Scene& s, std::ostream* os) { *os << s.name; }
+
+const Scene kScenes[] = {{"forward_dive_pike", "101B"},
+                         {"forward_dive_tuck", "101C"},
+                         {"forward_layout_jump", ""},
+                         {"back_dive_pike", "201B"}};
+
+fs::path SceneDir(const std::string& scene) { return fs::path(DIVELAB_TEST_SCENES) / scene; }
+
+Json ReadJson(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error("missing " + p.string());
+  return Json::parse(in);
+}
+
+std::string DiveOf(const std::string& scene) {
+  for (const auto& s : kScenes)
+    if (scene == s.name) return s.dive;
+  return "";
+}
+
+// The analysis of a scene with a backend, made once (under a lock: tests run
+// in parallel processes) and reused while the divelab binary is unchanged.
+fs::path Analysed(const std::string& scene, const std::string& backend) {
+  const fs::path dir = SceneDir(scene);
+  const fs::path out = dir / ("analysis-" + backend);
+  const std::string stamp = Sha256OfFile(DIVELAB_BINARY) + Sha256OfFile(dir / "video.mp4");
+  const int lock = ::open((dir / (".lock-" + backend)).c_str(), O_CREAT | O_RDWR, 0644);
+  ::flock(lock, LOCK_EX);
+  std::ifstream old(out / "stamp");
+  std::string seen;
+  std::getline(old, seen);
+  if (seen != stamp || !fs::exists(out / "summary.json")) {
+    fs::remove_all(out);
+    const fs::path cfg = dir / ("analyze-" + backend + ".yaml");
+    // What the coach would enter: the diver's mass and the board the scene
+    // was rendered with (a lumped board of known stiffness and mass).
+    const auto scene_config = Config::Load(dir / "scene.yaml");
+    auto root = scene_config->Root();
+    const double mass = root.GetDouble("athlete.body_mass_kg", 70.0);
+    const double k = root.GetDouble("board.stiffness_n_per_m", 7000.0);
+    const double m_b = root.GetDouble("board.effective_mass_kg", 13.75);
+    std::ofstream(cfg) << Slurp(dir / "calibration.yaml") << "athlete:\n  body_mass_kg: " << mass
+                       << "\nboard:\n  height_above_water_m: 1.0\n  model: lumped\n"
+                       << "  stiffness_n_per_m: " << k << "\n  effective_mass_kg: " << m_b
+                       << "\n  damping_n_s_per_m: 0\n"
+                       << "digitize:\n  backend: " << backend << "\n";
+    const std::string dive = DiveOf(scene);
+    const auto r = RunDivelab("analyze " + (dir / "video.mp4").string() + " --config " +
+                              cfg.string() + (dive.empty() ? "" : " --dive " + dive) +
+                              " --no-optimise --out " + out.string() + " < /dev/null");
+    if (r.exit_code != 0) {
+      ::flock(lock, LOCK_UN);
+      ::close(lock);
+      throw std::runtime_error("analyze failed: " + r.output);
+    }
+    std::ofstream(out / "stamp") << stamp << "\n";
+  }
+  ::flock(lock, LOCK_UN);
+  ::close(lock);
+  return out;
+}
+
+struct Truth {
+  double contact_start, takeoff, vy, apex, entry_distance;
+  std::string position, approach;
+};
+Truth TruthOf(const std::string& scene) {
+  const Json t = ReadJson(SceneDir(scene) / "truth.json");
+  Truth r;
+  r.approach = t["approach"];
+  r.contact_start = t["events_s"][r.approach == "standing" ? "press_start" : "touchdown"];
+  r.takeoff = t["events_s"]["takeoff"];
+  r.vy = t["takeoff_cg_vy_m_per_s"];
+  r.apex = t["apex_height_m"];
+  r.entry_distance = t["entry"]["distance_m"];
+  r.position = t["aerial_position"];
+  return r;
+}
+
+class AnalyzeScene : public ::testing::TestWithParam<Scene> {};
+
+std::string SceneName(const ::testing::TestParamInfo<Scene>& info) { return info.param.name; }
+
+// Markers: the numbers a coach reads, against the truth.
+TEST_P(AnalyzeScene, MarkersGiveTheDiveWithinItsTolerances) {
+  const std::string scene = GetParam().name;
+  const Json s = ReadJson(Analysed(scene, "markers") / "summary.json");
+  const Truth t = TruthOf(scene);
+  // Flight height within 2 cm, take-off velocity within 2 %.
+  EXPECT_NEAR(s["apex_height_m"].get<double>(), t.apex, 0.02);
+  EXPECT_NEAR(s["takeoff_vy_m_per_s"].get<double>() / t.vy, 1.0, 0.02);
+  // The standing press has no touchdown; its press start is a different
+  // event from the scene's end of standing (the board's last top before the
+  // depression), so only the take-off is compared.
+  EXPECT_EQ(s["dive"]["approach"], t.approach);
+  if (t.approach == "hurdle") {
+    EXPECT_NEAR(s["events"]["touchdown"]["time_s"].get<double>(), t.contact_start, kFrame);
+  }
+  EXPECT_NEAR(s["events"]["takeoff"]["time_s"].get<double>(), t.takeoff, kFrame);
+  EXPECT_EQ(s["dive"]["aerial_position"], t.position);
+  // Entry distance within 5 cm, seen going into the water.
+  EXPECT_FALSE(s["entry_predicted"].get<bool>());
+  EXPECT_NEAR(s["entry_distance_m"].get<double>(), t.entry_distance, 0.05);
+  std::cout << scene << " markers: apex " << s["apex_height_m"] << " (truth " << t.apex << "), vy "
+            << s["takeoff_vy_m_per_s"] << " (" << t.vy << "), take-off "
+            << s["events"]["takeoff"]["time_s"] << " (" << t.takeoff << "), entry "
+            << s["entry_distance_m"] << " (" << t.entry_distance << ")\n";
+}
+
+// BlazePose, with no config beyond the scene's calibration.
+TEST_P(AnalyzeScene, BlazePoseCompletesWithTheEventsAndTheHeight) {
+  const std::string scene = GetParam().name;
+  const Json s = ReadJson(Analysed(scene, "blazepose") / "summary.json");
+  const Truth t = TruthOf(scene);
+  EXPECT_EQ(s["dive"]["approach"], t.approach);
+  if (t.approach == "hurdle") {
+    EXPECT_NEAR(s["events"]["touchdown"]["time_s"].get<double>(), t.contact_start, 2 * kFrame);
+  }
+  EXPECT_NEAR(s["events"]["takeoff"]["time_s"].get<double>(), t.takeoff, 2 * kFrame);
+  EXPECT_NEAR(s["apex_height_m"].get<double>(), t.apex, 0.05);
+  std::cout << scene << " blazepose: apex " << s["apex_height_m"] << " (truth " << t.apex
+            << "), vy " << s["takeoff_vy_m_per_s"] << " (" << t.vy << "), frames used "
+            << s["flight_frames_used"] << " of " << s["flight_frames"] << ", lost "
+            << s["landmarks"]["lost_frames"] << "\n";
+}
+
+INSTANTIATE_TEST_SUITE_P(Rendered, AnalyzeScene, ::testing::ValuesIn(kScenes), SceneName);
+
+// The pose lost on purpose in the tight part of the flight: take-off velocity
+// still within 3 %.
+TEST(AnalyzeDegraded, TakeoffVelocityWithTheTightFlightFramesDropped) {
+  for (const char* scene : {"forward_dive_pike", "forward_dive_tuck"}) {
+    const fs::path a = Analysed(scene, "blazepose");
+    LandmarkTrack track = ReadLandmarkCsv(a / "landmarks" / "landmarks.csv");
+    const auto k = kinematics::ReadKinematicsOutputs(a / "kinematics");
+    const auto& names = k.angles.names;
+    const auto hip = [&](size_t i) {
+      const auto r = std::find(names.begin(), names.end(), "hip_r_deg") - names.begin();
+      const auto l = std::find(names.begin(), names.end(), "hip_l_deg") - names.begin();
+      return 0.5 * (k.angles.values[static_cast<size_t>(r)][i] +
+                    k.angles.values[static_cast<size_t>(l)][i]);
+    };
+    int dropped = 0;
+    for (size_t i = 0; i < track.size(); ++i) {
+      if (track.time_s[i] > k.phases.takeoff.time_s && std::isfinite(hip(i)) && hip(i) < 120) {
+        track.pose[i] = PoseStatus::kLost;
+        for (int l = 0; l < kLandmarkCount; ++l) track.x_m[l][i] = track.y_m[l][i] = std::nan("");
+        ++dropped;
+      }
+    }
+    ASSERT_GT(dropped, 10) << scene;
+    std::unique_ptr<Config> config;
+    const auto options = pipeline::LoadPipelineOptions(
+        (SceneDir(scene) / "analyze-blazepose.yaml").string(), &config);
+    const auto degraded = kinematics::ComputeKinematics(options.kinematics, track);
+    ASSERT_TRUE(degraded.flight.valid) << scene;
+    const Truth t = TruthOf(scene);
+    EXPECT_NEAR(degraded.flight.vy0_m_per_s / t.vy, 1.0, 0.03) << scene;
+    std::cout << scene << ": " << dropped << " flight frames dropped; vy "
+              << degraded.flight.vy0_m_per_s << " (truth " << t.vy << ") from "
+              << degraded.flight.samples << " frames\n";
+  }
+}
+
+// The rendered divers conserve angular momentum by construction: with the
+// renderer's inertias (thin rods) the marker track keeps it within 5 %.
+TEST(AnalyzeRotation, AngularMomentumIsConstantThroughTheFlight) {
+  for (const char* scene : {"forward_dive_pike", "forward_dive_tuck", "back_dive_pike"}) {
+    const fs::path a = Analysed(scene, "markers");
+    const LandmarkTrack track = ReadLandmarkCsv(a / "landmarks" / "landmarks.csv");
+    std::unique_ptr<Config> config;
+    auto options =
+        pipeline::LoadPipelineOptions((SceneDir(scene) / "analyze-markers.yaml").string(), &config);
+    options.kinematics.dive = ParseDiveCode(DiveOf(scene));
+    options.kinematics.rotation.inertia = kinematics::InertiaModel::kRods;
+    const auto rods = kinematics::ComputeKinematics(options.kinematics, track);
+    const double truth =
+        ReadJson(SceneDir(scene) / "truth.json")["takeoff_angular_momentum_kg_m2_per_s"]
+            .get<double>();
+    // Every flight frame within 5 % but the quick kickout, where the smoothed
+    // velocities lag for a frame or two: 95 % of the frames within 5 %.
+    const auto& h = rods.rotation.angular_momentum_kg_m2_per_s;
+    int within = 0, frames = 0;
+    for (int i = rods.phases.takeoff.index + 2; i < static_cast<int>(h.size()); ++i) {
+      if (rods.phases.entry.index >= 0 && i >= rods.phases.entry.index) break;
+      if (!std::isfinite(h[static_cast<size_t>(i)])) continue;
+      ++frames;
+      within += std::abs(h[static_cast<size_t>(i)] / truth - 1) <= 0.05;
+    }
+    EXPECT_GE(within, 0.95 * frames) << scene << ": " << within << " of " << frames;
+    EXPECT_LT(rods.rotation.flight_spread, 0.05) << scene;
+    EXPECT_NEAR(rods.rotation.flight_median_kg_m2_per_s / truth, 1.0, 0.05) << scene;
+    const Json table = ReadJson(a / "kinematics" / "rotation.json");
+    const Json pose = ReadJson(Analysed(scene, "blazepose") / "kinematics" / "rotation.json");
+    std::cout << scene << ": truth " << truth << " kg m^2/s; rods "
+              << rods.rotation.flight_median_kg_m2_per_s << " (sd "
+              << 100 * rods.rotation.flight_spread << " %, max deviation "
+              << 100 * rods.rotation.flight_max_deviation << " %, " << within << " of " << frames
+              << " frames within 5 %); table radii " << table["angular_momentum_kg_m2_per_s"]
+              << " (spread " << 100 * table["flight_angular_momentum_robust_spread"].get<double>()
+              << " %); BlazePose " << pose["angular_momentum_kg_m2_per_s"] << " (spread "
+              << 100 * pose["flight_angular_momentum_robust_spread"].get<double>() << " %)\n";
+  }
+}
+
+// The facts each fault module's rules ask about (control questions aside).
+std::map<std::string, std::set<std::string>> ModuleQuestions(const advise::KnowledgeBase& kb) {
+  std::map<std::string, std::set<std::string>> out;
+  std::function<void(const advise::Condition&, std::set<std::string>&)> walk =
+      [&](const advise::Condition& c, std::set<std::string>& facts) {
+        if (c.kind == advise::Condition::Kind::kFact) {
+          const auto* q = kb.FindQuestion(c.fact);
+          if (q != nullptr && !q->control) facts.insert(c.fact);
+        }
+        for (const auto& child : c.children) walk(child, facts);
+      };
+  for (const auto& r : kb.rules()) walk(r.condition, out[r.module]);
+  return out;
+}
+
+// At least half of the SHORT, LONG, FAR and CLOSE questions are answered from
+// the video on the shipped scenes (printed per module and scene).
+TEST(AnalyzeObservations, AtLeastHalfOfEachFaultModuleIsAnsweredFromTheVideo) {
+  const auto kb = advise::KnowledgeBase::Load(fs::path(DIVELAB_SOURCE_DIR) / "advise/kb");
+  const auto questions = ModuleQuestions(kb);
+  std::map<std::string, std::pair<int, int>> total;
+  for (const auto& s : kScenes) {
+    for (const char* backend : {"markers", "blazepose"}) {
+      const Json obs =
+          ReadJson(Analysed(s.name, backend) / "advice" / "observations.json")["observations"];
+      std::set<std::string> answered;
+      for (const auto& o : obs)
+        if (o["confidence"].get<double>() >= 0.5) answered.insert(o["fact"].get<std::string>());
+      std::cout << s.name << " (" << backend << "):";
+      for (const char* module : {"short", "long", "far", "close"}) {
+        int yes = 0;
+        for (const auto& q : questions.at(module)) yes += answered.count(q) > 0;
+        const int n = static_cast<int>(questions.at(module).size());
+        std::cout << " " << module << " " << yes << "/" << n;
+        total[module].first += yes;
+        total[module].second += n;
+        // Hurdle questions have no answer on a standing take-off.
+        if (std::string(s.name) != "back_dive_pike" && std::string(backend) == "markers") {
+          EXPECT_GE(2 * yes, n) << s.name << " " << module;
+        }
+      }
+      std::cout << "\n";
+    }
+  }
+  for (const auto& [module, c] : total) {
+    std::cout << module << " overall: " << c.first << "/" << c.second << "\n";
+    EXPECT_GE(2 * c.first, c.second) << module;
+  }
+}
+
+// The same input gives the same numbers, and --from reuses what is there.
+TEST(AnalyzeRuns, ResumingFromAStageGivesTheSameNumbers) {
+  const fs::path a = Analysed("forward_layout_jump", "markers");
+  const fs::path copy =
+      fs::temp_directory_path() / ("divelab_resume_" + std::to_string(::getpid()));
+  fs::remove_all(copy);
+  fs::copy(a, copy, fs::copy_options::recursive);
+  const fs::path video = SceneDir("forward_layout_jump") / "video.mp4";
+  const fs::path cfg = SceneDir("forward_layout_jump") / "analyze-markers.yaml";
+  const auto r =
+      RunDivelab("analyze " + video.string() + " --config " + cfg.string() +
+                 " --from kinematics --no-optimise --out " + copy.string() + " < /dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  Json before = ReadJson(a / "summary.json"), after = ReadJson(copy / "summary.json");
+  EXPECT_EQ(after["stages"]["digitize"]["status"], "reused");
+  EXPECT_EQ(after["stages"]["kinematics"]["status"], "computed");
+  before.erase("stages");
+  after.erase("stages");
+  EXPECT_EQ(before.dump(), after.dump());
+  // A stage file changed after the fact is not reused.
+  std::ofstream(copy / "landmarks" / "landmarks.csv", std::ios::app) << "\n";
+  const auto tampered = RunDivelab("analyze " + video.string() + " --config " + cfg.string() +
+                                   " --from kinematics --out " + copy.string() + " < /dev/null");
+  EXPECT_EQ(tampered.exit_code, kExitInput) << tampered.output;
+  EXPECT_NE(tampered.output.find("was changed after the stage wrote it"), std::string::npos)
+      << tampered.output;
+  // ... nor one made from another video.
+  const auto other = RunDivelab(
+      "analyze " + (SceneDir("forward_dive_pike") / "video.mp4").string() + " --config " +
+      cfg.string() + " --from kinematics --out " + copy.string() + " < /dev/null");
+  EXPECT_EQ(other.exit_code, kExitInput) << other.output;
+  EXPECT_NE(other.output.find("was made from another video"), std::string::npos) << other.output;
+  fs::remove_all(copy);
+}
+
+}  // namespace
+}  // namespace divelab::testing
