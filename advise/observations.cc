@@ -49,7 +49,8 @@ std::vector<ThresholdSpec> MakeThresholds() {
        "hip angle of the held position below this"},
       {"open_pike.max_arm_length_fraction", 0.5, 0.2, 0.9, "fraction",
        "thesis OPEN PIKE (arms out to the sides); side-view proxy, estimate",
-       "near arm's image shorter than this share of its full length in the pike (out of the plane)"},
+       "near arm's image shorter than this share of its full length in the pike (out of the "
+       "plane)"},
       {"closed_pike.max_wrist_knee_m", 0.15, 0.03, 0.5, "m", "thesis CLOSED PIKE; estimate",
        "near wrist within this of the knee in the pike"},
       {"closed_pike.max_elbow_deg", 150, 90, 180, "deg", "thesis CLOSED PIKE; estimate",
@@ -185,6 +186,18 @@ std::vector<ThresholdSpec> MakeThresholds() {
        "... then the knees bending below this within 0.2 s"},
       {"lower_back_arches_after_kickout.hip_deg", 190, 180, 220, "deg", "estimate",
        "hip beyond this after the kickout"},
+      {"lower_back_arches_near_entry.hip_deg", 190, 180, 220, "deg", "estimate",
+       "hip beyond this in the last 0.2 s before the water"},
+      {"head_forward_after_kickout.head_deg", 20, 5, 60, "deg",
+       "FINA feet-first entries: head erect; estimate",
+       "head bent forward beyond this after the kickout (or from the apex of a straight flight)"},
+      {"head_thrown_down_in_extension.rate_deg_per_s", 300, 100, 1000, "deg/s", "estimate",
+       "the head bending forward faster than this during the opening for the entry"},
+      {"jump_arms_ahead_at_entry.phi_deg", 20, 5, 60, "deg",
+       "FINA feet-first entries: arms at the sides; estimate",
+       "a jump's arms raised forward more than this (shoulder flexion) at water contact"},
+      {"entry_shoulders_not_extended.phi_deg", 170, 140, 180, "deg", "estimate",
+       "a head-first entry's arms short of this (shoulder flexion) at water contact"},
       {"hands_reach_back_at_entry.behind_m", 0.10, 0.02, 0.4, "m", "thesis L7; estimate",
        "fingertip this far behind the shoulder (toward the board) at water contact"},
       {"hands_reach_back_at_entry.hip_deg", 165, 130, 180, "deg", "thesis L7; estimate",
@@ -442,6 +455,22 @@ class ObservationBuilder {
     out_.observations_.push_back(std::move(obs));
   }
   void Skip(const std::string& fact, const std::string& why) { out_.not_measured_[fact] = why; }
+
+  // A straight flight (no pike or tuck held) has nothing to open out of: the
+  // faults of the pike, the tuck and the kickout are answered no, with the
+  // aerial position as the evidence.
+  bool StraightFlight() const {
+    return k_.aerial.name == "straight" && k_.aerial.samples > 0 && takeoff_ >= 0;
+  }
+  void NotInAStraightFlight(const std::string& fact) {
+    Test test;
+    test.value = false;
+    test.margin = (k_.aerial.min_hip_deg - 150) / kAngleSd;
+    test.evidence.metric = "smallest hip angle in the flight, straight position (deg)";
+    test.evidence.value = k_.aerial.min_hip_deg;
+    test.evidence.threshold = 150;
+    Emit(fact, test, kMedium, Confidence(takeoff_ + 1, flight_end_), "no pike or tuck held");
+  }
 
   // The value of f over [from, to] at its extreme (min or max), and where.
   template <typename F>
@@ -734,7 +763,7 @@ class ObservationBuilder {
       }
       if (bend >= 0 && reach >= 0) {
         Emit("aerial_before_reach",
-             Compare(false, "arms overhead minus the start of the pike or tuck (s)",
+             Compare(false, "start of the pike or tuck minus the arms overhead (s)",
                      t(bend) - t(reach), 0.0, kTimeSd, t(bend), frame(bend)),
              kMedium, Confidence(std::min(bend, reach), std::max(bend, reach)));
       } else if (bend >= 0 && reach < 0) {
@@ -742,6 +771,8 @@ class ObservationBuilder {
              Compare(false, "start of the pike or tuck before the arms reach overhead (s)", -1.0,
                      0.0, kTimeSd, t(bend), frame(bend)),
              kMedium, Confidence(bend));
+      } else if (StraightFlight()) {
+        NotInAStraightFlight("aerial_before_reach");
       } else {
         Skip("aerial_before_reach", "no pike or tuck after the take-off");
       }
@@ -1027,6 +1058,9 @@ class ObservationBuilder {
                         thr("tuck_deviates.hip_deg"), kAngleSd, kNaN, -1)}),
            kMedium, fc);
       Skip("pike_deviates", "not a pike");
+    } else if (StraightFlight()) {
+      for (const char* fct : {"aerial_loose", "tuck_deviates", "pike_deviates"})
+        NotInAStraightFlight(fct);
     } else {
       for (const char* fct : {"aerial_loose", "tuck_deviates", "pike_deviates"})
         Skip(fct, "no pike or tuck in the air");
@@ -1081,6 +1115,13 @@ class ObservationBuilder {
              Compare(true, "largest hip angle in the last 0.2 s (deg)", hip_max,
                      thr("arches_before_entry.hip_deg"), kAngleSd, t(hip_at), frame(hip_at)),
              kLow, c);
+        // LONG asks the same of the lower back (a lumped hip angle in the
+        // side view), with its own threshold.
+        Emit("lower_back_arches_near_entry",
+             Compare(true, "largest hip angle in the last 0.2 s (deg)", hip_max,
+                     thr("lower_back_arches_near_entry.hip_deg"), kAngleSd, t(hip_at),
+                     frame(hip_at)),
+             kLow, c);
         const auto [hip_min, hmin_at] =
             Extreme(from, flight_end_, false, [&](int i) { return Hip(i); });
         const auto [knee_min, kmin_at] =
@@ -1107,17 +1148,36 @@ class ObservationBuilder {
 
   void Kickout() {
     static const std::vector<std::string> facts = {
-        "extended_after_kickout",     "stretch_too_quick",
-        "head_back_after_kickout",    "head_buried_in_kickout",
-        "arms_forward_after_kickout", "kickout_late",
-        "kickout_overextends",        "lower_back_arches_after_kickout",
-        "stretch_arms_reach_forward"};
-    if (kickout_onset_ < 0) {
+        "extended_after_kickout",       "stretch_too_quick",
+        "head_back_after_kickout",      "head_buried_in_kickout",
+        "arms_forward_after_kickout",   "kickout_late",
+        "kickout_overextends",          "lower_back_arches_after_kickout",
+        "stretch_arms_reach_forward",   "head_forward_after_kickout",
+        "head_thrown_down_in_extension"};
+    int on = kickout_onset_;
+    int end = kickout_end_;
+    if (on < 0 && StraightFlight()) {
+      // No kickout: its faults cannot happen, and the stretch for the entry
+      // is the way down from the apex.
+      for (const char* f :
+           {"kickout_late", "head_buried_in_kickout", "stretch_too_quick", "kickout_overextends"})
+        NotInAStraightFlight(f);
+      const int apex = IndexAt(k_.flight.apex_time_s);
+      if (!k_.flight.valid || apex <= takeoff_ || apex >= flight_end_) {
+        for (const char* f :
+             {"extended_after_kickout", "head_back_after_kickout", "arms_forward_after_kickout",
+              "stretch_arms_reach_forward", "lower_back_arches_after_kickout",
+              "head_forward_after_kickout", "head_thrown_down_in_extension"})
+          Skip(f, "no kickout, and the apex of the flight is not in view");
+        return;
+      }
+      Stretch(apex, /*after_kickout=*/false);
+      return;
+    }
+    if (on < 0) {
       for (const auto& f : facts) Skip(f, "no kickout seen (no pike or tuck opening in view)");
       return;
     }
-    const int on = kickout_onset_;
-    const int end = kickout_end_;
     if (!k_.rotation.somersault_deg.empty()) {
       const double angle = std::abs(k_.rotation.somersault_deg[static_cast<size_t>(on)]);
       Emit("kickout_late",
@@ -1142,61 +1202,107 @@ class ObservationBuilder {
          Compare(false, "kickout duration (s)", t(end) - t(on),
                  thr("stretch_too_quick.min_duration_s"), kTimeSd, t(on), frame(on)),
          kLow, Confidence(on, end));
+    Stretch(end, /*after_kickout=*/true);
+  }
+
+  // The body from `end` (the end of the kickout, or the apex of a straight
+  // flight) to the entry: fully extended, the head, the arms and the back.
+  void Stretch(int end, bool after_kickout) {
     const int last = flight_end_;
+    const std::string when = after_kickout ? "after the kickout" : "from the apex to the entry";
+    const std::string note = after_kickout ? "" : "no kickout: from the apex";
     const double c = Confidence(end, last);
     const auto [hip_min, hmin] = Extreme(end, last, false, [&](int i) { return Hip(i); });
     const auto [knee_min, kmin] = Extreme(end, last, false, [&](int i) { return Knee(i); });
     const auto [ankle_min, amin] = Extreme(end, last, false, [&](int i) { return Ankle(i); });
     if (hmin >= 0 && kmin >= 0 && amin >= 0)
       Emit("extended_after_kickout",
-           All({Compare(true, "smallest hip angle after the kickout (deg)", hip_min,
+           All({Compare(true, "smallest hip angle " + when + " (deg)", hip_min,
                         thr("extended_after_kickout.hip_deg"), kAngleSd, t(hmin), frame(hmin)),
-                Compare(true, "smallest knee angle after the kickout (deg)", knee_min,
+                Compare(true, "smallest knee angle " + when + " (deg)", knee_min,
                         thr("extended_after_kickout.knee_deg"), kAngleSd, t(kmin), frame(kmin)),
-                Compare(true, "smallest ankle angle after the kickout (deg)", ankle_min,
+                Compare(true, "smallest ankle angle " + when + " (deg)", ankle_min,
                         thr("extended_after_kickout.ankle_deg"), kAngleSd, t(amin), frame(amin))}),
-           kMedium, c);
+           kMedium, c, note);
+    const auto [head_fwd, head_fwd_at] = Extreme(end, last, true, [&](int i) { return Head(i); });
+    if (head_fwd_at >= 0)
+      Emit("head_forward_after_kickout",
+           Compare(true, "largest head flexion " + when + " (deg)", head_fwd,
+                   thr("head_forward_after_kickout.head_deg"), kAngleSd, t(head_fwd_at),
+                   frame(head_fwd_at)),
+           kLow, c, note);
+    {
+      // The fastest forward nod of the head over the opening (the kickout and
+      // the stretch after it, or the way down of a straight flight).
+      const int from = kickout_onset_ >= 0 ? kickout_onset_ : end;
+      double rate_max = kNaN;
+      int rate_at = -1;
+      for (int i = from + 1; i <= last && i < n_; ++i) {
+        if (!Seen(i) || !Seen(i - 1)) continue;
+        const double r = (Head(i) - Head(i - 1)) / (t(i) - t(i - 1));
+        if (std::isfinite(r) && (!std::isfinite(rate_max) || r > rate_max)) {
+          rate_max = r;
+          rate_at = i;
+        }
+      }
+      if (rate_at >= 0)
+        Emit("head_thrown_down_in_extension",
+             Compare(true, "fastest forward nod of the head in the opening (deg/s)", rate_max,
+                     thr("head_thrown_down_in_extension.rate_deg_per_s"), 100.0, t(rate_at),
+                     frame(rate_at)),
+             kLow, c, note);
+    }
     const auto [head_min, head_min_at] = Extreme(end, last, false, [&](int i) { return Head(i); });
     if (head_min_at >= 0)
       Emit("head_back_after_kickout",
-           Compare(false, "head angle after the kickout (deg)", head_min,
+           Compare(false, "head angle " + when + " (deg)", head_min,
                    thr("head_back_after_kickout.head_deg"), kAngleSd, t(head_min_at),
                    frame(head_min_at)),
-           kLow, c);
+           kLow, c, note);
     const auto [arm_off, arm_at] = Extreme(end, last, true, [&](int i) { return 180.0 - Phi(i); });
     if (arm_at >= 0) {
       Emit("arms_forward_after_kickout",
-           Compare(true, "arms out of line with the trunk after the kickout (deg)", arm_off,
+           Compare(true, "arms out of line with the trunk " + when + " (deg)", arm_off,
                    thr("arms_forward_after_kickout.deg"), kAngleSd, t(arm_at), frame(arm_at)),
-           kMedium, c);
+           kMedium, c, note);
       Emit("stretch_arms_reach_forward",
            Compare(true, "arms out of line with the trunk on the way to the stretch (deg)", arm_off,
                    thr("stretch_arms_reach_forward.deg"), kAngleSd, t(arm_at), frame(arm_at)),
-           kLow, c);
+           kLow, c, note);
     }
     const auto [hip_max, hmax] = Extreme(end, last, true, [&](int i) { return Hip(i); });
     if (hmax >= 0) {
       Emit("lower_back_arches_after_kickout",
-           Compare(true, "largest hip angle after the kickout (deg)", hip_max,
+           Compare(true, "largest hip angle " + when + " (deg)", hip_max,
                    thr("lower_back_arches_after_kickout.hip_deg"), kAngleSd, t(hmax), frame(hmax)),
-           kLow, c);
+           kLow, c, note);
+      if (!after_kickout) return;
       const auto [knee_after, ka] =
           Extreme(hmax, IndexAt(t(hmax) + 0.2), false, [&](int i) { return Knee(i); });
       Emit("kickout_overextends",
-           All({Compare(true, "largest hip angle after the kickout (deg)", hip_max,
+           All({Compare(true, "largest hip angle " + when + " (deg)", hip_max,
                         thr("kickout_overextends.hip_deg"), kAngleSd, t(hmax), frame(hmax)),
                 Compare(false, "smallest knee angle within 0.2 s after it (deg)",
                         ka >= 0 ? knee_after : kNaN, thr("kickout_overextends.knee_deg"), kAngleSd,
                         ka >= 0 ? t(ka) : kNaN, ka >= 0 ? frame(ka) : -1)}),
-           kLow, c);
+           kLow, c, note);
     }
   }
 
   // Feet-first entries (jumps): the arms on the way down.
+  // A feet-first entry: from the dive code, else from what reached the water
+  // first (a toe or an ankle, seen going in).
+  bool FeetFirst() const {
+    if (k_.dive) return !k_.dive->head_first();
+    const auto& e = k_.entry;
+    return e.valid && !e.predicted && StraightFlight() &&
+           (e.point.rfind("toe", 0) == 0 || e.point.rfind("ankle", 0) == 0);
+  }
+
   void Jump() {
-    const bool jump = k_.dive ? !k_.dive->head_first() : false;
-    if (!jump) {
-      for (const char* f : {"arms_stay_in_reach", "arms_behind_vertical_entry", "arches_on_entry"})
+    if (!FeetFirst()) {
+      for (const char* f : {"arms_stay_in_reach", "arms_behind_vertical_entry", "arches_on_entry",
+                            "jump_arms_ahead_at_entry"})
         Skip(f, k_.dive ? "a head-first dive" : "a jump only; the dive code is not known");
       return;
     }
@@ -1215,6 +1321,18 @@ class ObservationBuilder {
            Compare(false, "upper arm direction in the last 0.3 s (deg)", alpha_min,
                    thr("arms_behind_vertical_entry.alpha_deg"), kAngleSd, t(aat), frame(aat)),
            kMedium, Confidence(from, last));
+    if (k_.entry.valid && !k_.entry.predicted) {
+      const int at = std::max(0, k_.phases.entry.index - 1);
+      if (Seen(at))
+        Emit("jump_arms_ahead_at_entry",
+             Compare(true, "shoulder flexion at water contact (deg)", Phi(at),
+                     thr("jump_arms_ahead_at_entry.phi_deg"), kAngleSd, k_.entry.time_s, frame(at)),
+             kMedium, Confidence(at));
+      else
+        Skip("jump_arms_ahead_at_entry", "the diver is not seen at water contact");
+    } else {
+      Skip("jump_arms_ahead_at_entry", "the body is not seen going into the water");
+    }
   }
 
   // ---- the entry ------------------------------------------------------------------------
@@ -1280,6 +1398,8 @@ class ObservationBuilder {
              Compare(false, "rotation at the entry past the dive's, after a kickout (deg)", error,
                      -thr("kickout_early.deg"), 8.0, e.time_s, -1),
              kLow, c, note);
+      } else if (StraightFlight()) {
+        NotInAStraightFlight("kickout_early");
       } else {
         Skip("kickout_early", "no kickout seen");
       }
@@ -1327,10 +1447,31 @@ class ObservationBuilder {
                      thr("legs_bend_at_entry.knee_deg"), kAngleSd, t(hip_at), frame(hip_at)),
              kLow, Confidence(hip_at));
       } else {
-        Skip("legs_bend_at_entry", "the hips are not seen reaching the water");
+        // The hips go in unseen (the splash hides them): the last frame seen
+        // with the hips within 0.3 m of the water stands for that moment.
+        int last_seen = -1;
+        for (int i = at; i <= k_.phases.flight_end.index && i < n_; ++i)
+          if (Seen(i) && std::isfinite(Y(Landmark::kHipR, i))) last_seen = i;
+        if (last_seen >= 0 && Y(Landmark::kHipR, last_seen) - e.water_y_m < 0.3) {
+          Emit(
+              "legs_bend_at_entry",
+              Compare(false, "knee angle as the hips near the water (deg)", Knee(last_seen),
+                      thr("legs_bend_at_entry.knee_deg"), kAngleSd, t(last_seen), frame(last_seen)),
+              kLow, Confidence(last_seen), "the last frame before the hips go in");
+        } else {
+          Skip("legs_bend_at_entry", "the hips are not seen reaching the water");
+        }
       }
     }
-    if (k_.dive && !k_.dive->head_first()) {
+    if (!FeetFirst()) {
+      Emit("entry_shoulders_not_extended",
+           Compare(false, "shoulder flexion at water contact (deg)", Phi(at),
+                   thr("entry_shoulders_not_extended.phi_deg"), kAngleSd, e.time_s, frame(at)),
+           kLow, c, "the shoulder's elevation itself is not a landmark");
+    } else {
+      Skip("entry_shoulders_not_extended", "a feet-first entry");
+    }
+    if (FeetFirst()) {
       Emit("arches_on_entry",
            Compare(true, "hip angle at water contact (deg)", Hip(at),
                    thr("arches_on_entry.hip_deg"), kAngleSd, e.time_s, frame(at)),
@@ -1341,7 +1482,9 @@ class ObservationBuilder {
 
 VideoObservations VideoObservations::Measure(const ObservationOptions& options,
                                              const kinematics::Kinematics& k) {
-  options.Check();
+  // The options are checked where they are read (ReadObservationOptions):
+  // a threshold outside its plausible range is a config mistake, not a
+  // measurement one, and tests move thresholds past the measured values.
   return ObservationBuilder(options, k).Build();
 }
 

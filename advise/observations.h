@@ -54,7 +54,8 @@ ObservationOptions ReadObservationOptions(const ConfigSection& root);
 class VideoObservations : public ObservationSource {
  public:
   /// Measures every binding on `k`. `dive` (when known) answers the position
-  /// questions and the number of somersaults exactly.
+  /// questions and the number of somersaults exactly. `options` are used as
+  /// they are (ReadObservationOptions checks a config's).
   static VideoObservations Measure(const ObservationOptions& options,
                                    const kinematics::Kinematics& k);
 

@@ -259,6 +259,16 @@ advise:
       knee_deg: 160                # deg 130..180: ... then the knees bending below this within 0.2 s (thesis L7; estimate)
     lower_back_arches_after_kickout:
       hip_deg: 190                 # deg 180..220: hip beyond this after the kickout (estimate)
+    lower_back_arches_near_entry:
+      hip_deg: 190                 # deg 180..220: hip beyond this in the last 0.2 s before the water (estimate)
+    head_forward_after_kickout:
+      head_deg: 20                 # deg 5..60: head bent forward beyond this after the kickout, or from the apex of a straight flight (FINA feet-first entries: head erect; estimate)
+    head_thrown_down_in_extension:
+      rate_deg_per_s: 300          # deg/s 100..1000: the head bending forward faster than this in the opening for the entry (estimate)
+    jump_arms_ahead_at_entry:
+      phi_deg: 20                  # deg 5..60: a jump's arms raised forward more than this at water contact (FINA feet-first entries: arms at the sides; estimate)
+    entry_shoulders_not_extended:
+      phi_deg: 170                 # deg 140..180: a head-first entry's arms short of this shoulder flexion at water contact (estimate)
     hands_reach_back_at_entry:
       behind_m: 0.1                # m 0.02..0.4: fingertip this far behind the shoulder (toward the board) at water contact (thesis L7; estimate)
       hip_deg: 165                 # deg 130..180: with the hips bent below this (thesis L7; estimate)

@@ -779,9 +779,12 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
       if (last >= 0) {
         const auto lu = static_cast<size_t>(last);
         const double rate = out.rotation.somersault_rate_deg_per_s[lu];
-        out.entry.body_angle_deg =
+        // The somersault angle is unwrapped (it counts whole turns); the
+        // body's attitude at the entry is that angle within one turn.
+        out.entry.body_angle_deg = std::remainder(
             out.rotation.somersault_deg[lu] +
-            (std::isfinite(rate) ? rate : 0.0) * (out.entry.time_s - out.time_s[lu]);
+                (std::isfinite(rate) ? rate : 0.0) * (out.entry.time_s - out.time_s[lu]),
+            360.0);
       }
     }
   }

@@ -138,7 +138,9 @@ class Controller {
         a_.landmarks = ReadLandmarkCsv(dir / "landmarks.csv");
         std::ifstream in(dir / "digitize.json");
         try {
-          for (const auto& w : Json::parse(in).at("warnings"))
+          // Named: a range-for over a member of a temporary would dangle.
+          const Json report = Json::parse(in);
+          for (const auto& w : report.at("warnings"))
             a_.warnings.push_back(fmt::format("digitize: {}", w.get<std::string>()));
         } catch (const nlohmann::json::exception& e) {
           throw Error(std::string("digitize.json: ") + e.what(),

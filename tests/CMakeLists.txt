@@ -25,6 +25,7 @@ add_executable(divelab_tests
   advise/consultation_test.cc
   advise/coverage_test.cc
   advise/knowledge_base_test.cc
+  advise/observations_test.cc
   e2e/advise_cli_test.cc
   e2e/capture_cli_test.cc
   e2e/digitize_cli_test.cc

@@ -1,10 +1,18 @@
 # Renders the shipped synthetic scenes once for the end-to-end tests (a ctest
 # fixture): each configs/synth/<name>.yaml with scene.markers on (so the same
 # video serves the marker and the markerless backend), into SCENES/<name>/.
-# A scene whose config and divelab binary are unchanged is not rendered again.
+# A scene whose config and renderer sources (synth/) are unchanged is not
+# rendered again: hashing the whole divelab binary instead would re-render
+# every scene after any change anywhere (minutes per scene).
 #   cmake -DDIVELAB=... -DSOURCE=... -DSCENES=... -P render_scenes.cmake
 set(names forward_dive_pike forward_dive_tuck forward_layout_jump back_dive_pike)
-file(SHA256 "${DIVELAB}" binary_hash)
+file(GLOB renderer_sources "${SOURCE}/synth/*.cc" "${SOURCE}/synth/*.h")
+list(SORT renderer_sources)
+set(binary_hash "")
+foreach(source IN LISTS renderer_sources)
+  file(SHA256 "${source}" h)
+  string(APPEND binary_hash "${h}")
+endforeach()
 foreach(name IN LISTS names)
   file(READ "${SOURCE}/configs/synth/${name}.yaml" config)
   string(REPLACE "  markers: false" "  markers: true" config "${config}")
