@@ -15,7 +15,13 @@ option(DIVELAB_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
 # -Wmissing-field-initializers fires on C++20 designated initializers of structs
 # whose members all have defaults (ErrorContext{.key = ...}); that is the idiom we want.
-add_compile_options(-Wall -Wextra -Werror -Wno-missing-field-initializers)
+# -Werror in development and CI (scripts/test turns it on); off by default so a
+# user's newer compiler with new warnings still builds every build type.
+option(DIVELAB_WERROR "Treat warnings as errors" OFF)
+add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
+if(DIVELAB_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(DIVELAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
@@ -54,4 +60,30 @@ endif()
 if(DIVELAB_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+# Precompiled third-party headers: OpenCV, Eigen, nlohmann-json, yaml-cpp and
+# fmt take about 7 s to parse in every file that includes them, most of a
+# clean build's time (CI builds twice from scratch on two cores).
+option(DIVELAB_PCH "Precompile the heavy third-party headers" ON)
+if(DIVELAB_PCH)
+  set(divelab_pch_base <algorithm> <filesystem> <functional> <map> <memory> <optional> <string>
+                       <vector> <Eigen/Dense> <fmt/format.h> <nlohmann/json.hpp> <yaml-cpp/yaml.h>)
+  set(divelab_pch_opencv ${divelab_pch_base} <opencv2/core.hpp> <opencv2/imgproc.hpp>)
+  foreach(t divelab_core divelab_kinematics divelab_simulate divelab_advise)
+    target_precompile_headers(${t} PRIVATE ${divelab_pch_base})
+  endforeach()
+  foreach(t divelab_capture divelab_digitize divelab_synth divelab_pipeline divelab)
+    target_precompile_headers(${t} PRIVATE ${divelab_pch_opencv})
+  endforeach()
+  if(DIVELAB_BUILD_TESTS)
+    target_precompile_headers(divelab_tests PRIVATE ${divelab_pch_opencv} <gtest/gtest.h>)
+    # GCC 12 reports libstdc++'s own string copies (-Warray-bounds,
+    # -Wstringop-overflow) in two test files once the headers come from the
+    # PCH (a known false positive of GCC 12 at -O2); the product's libraries
+    # keep both warnings.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(divelab_tests PRIVATE -Wno-array-bounds -Wno-stringop-overflow)
+    endif()
+  endif()
 endif()

@@ -8,3 +8,5 @@ target_link_libraries(capture_bench PRIVATE divelab_synth divelab_capture benchm
 add_executable(pose_bench pose_bench.cc)
 target_link_libraries(pose_bench PRIVATE divelab_digitize benchmark::benchmark)
 target_compile_definitions(pose_bench PRIVATE DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_executable(analyze_bench analyze_bench.cc)
+target_link_libraries(analyze_bench PRIVATE divelab_pipeline divelab_synth benchmark::benchmark)

@@ -343,5 +343,81 @@ TEST(AnalyzeRuns, ResumingFromAStageGivesTheSameNumbers) {
   fs::remove_all(copy);
 }
 
+// Bad input: clear errors, exit codes by kind, nothing half-written.
+class AnalyzeBadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    source_ = Analysed("forward_layout_jump", "markers");
+    video_ = SceneDir("forward_layout_jump") / "video.mp4";
+    cfg_ = SceneDir("forward_layout_jump") / "analyze-markers.yaml";
+    dir_ = fs::temp_directory_path() / ("divelab_bad_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  CliResult Analyze(const std::string& extra, const fs::path& out) {
+    return RunDivelab("analyze " + video_.string() + " --config " + cfg_.string() + " " + extra +
+                      " --out " + out.string() + " < /dev/null");
+  }
+  // Every path under `dir` (temporaries included).
+  static std::set<std::string> Tree(const fs::path& dir) {
+    std::set<std::string> out;
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+      out.insert(fs::relative(e.path(), dir).string());
+    return out;
+  }
+  fs::path source_, video_, cfg_, dir_;
+};
+
+TEST_F(AnalyzeBadInput, AnOutputFolderThatCannotBeMadeIsAResourceError) {
+  std::ofstream(dir_ / "a_file") << "not a folder\n";
+  const auto r = Analyze("--no-optimise", dir_ / "a_file" / "analysis");
+  EXPECT_EQ(r.exit_code, kExitResource) << r.output;
+  EXPECT_NE(r.output.find("a_file"), std::string::npos) << r.output;
+  EXPECT_EQ(Tree(dir_), std::set<std::string>{"a_file"});
+}
+
+TEST_F(AnalyzeBadInput, AStageThatCannotBeWrittenLeavesTheEarlierOnesWholeAndNoSummary) {
+  // The kinematics folder's place is taken by a file: the write fails after
+  // calibrate and digitize are committed (reused here from a finished run).
+  const fs::path out = dir_ / "analysis";
+  fs::create_directories(out);
+  fs::copy(source_ / "calibration", out / "calibration", fs::copy_options::recursive);
+  fs::copy(source_ / "landmarks", out / "landmarks", fs::copy_options::recursive);
+  std::ofstream(out / "kinematics") << "in the way\n";
+  const auto before = Tree(out);
+  const auto r = Analyze("--from kinematics --no-optimise", out);
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(r.exit_code == kExitResource || r.exit_code == kExitInput) << r.output;
+  EXPECT_NE(r.output.find("kinematics"), std::string::npos) << r.output;
+  EXPECT_EQ(Tree(out), before) << "a temporary or a partial stage was left behind";
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+}
+
+TEST_F(AnalyzeBadInput, FromAStageWhoseInputsAreMissingNamesTheFolder) {
+  const fs::path out = dir_ / "analysis";
+  fs::create_directories(out);
+  const auto r = Analyze("--from kinematics", out);
+  EXPECT_EQ(r.exit_code, kExitInput) << r.output;
+  EXPECT_NE(r.output.find("calibration"), std::string::npos) << r.output;
+  EXPECT_TRUE(Tree(out).empty());
+}
+
+TEST_F(AnalyzeBadInput, AnUnknownDiveCodeIsAConfigErrorBeforeAnyWork) {
+  const fs::path out = dir_ / "analysis";
+  const auto r = Analyze("--dive 109Z", out);
+  EXPECT_EQ(r.exit_code, kExitConfig) << r.output;
+  EXPECT_NE(r.output.find("109Z"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(AnalyzeBadInput, AMissingVideoIsAnInputError) {
+  const auto r = RunDivelab("analyze " + (dir_ / "nope.mp4").string() + " --config " +
+                            cfg_.string() + " --out " + (dir_ / "analysis").string());
+  EXPECT_EQ(r.exit_code, kExitInput) << r.output;
+  EXPECT_NE(r.output.find("nope.mp4"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "analysis"));
+}
+
 }  // namespace
 }  // namespace divelab::testing

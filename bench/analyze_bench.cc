@@ -1,0 +1,131 @@
+// divelab analyze end to end, per stage, on a rendered dive:
+//   BM_Analyze/0   a 3 s, 100 fps, 1280x720 clip, BlazePose full model, no optimisation
+//   BM_Analyze/1   the same with the timing optimisation
+//   BM_AnalyzeLong a 60 s, 30 fps, 1920x1080 clip (a long stand, then the dive):
+//                  the process's peak resident memory (the stages stream the video)
+// Counters: seconds per stage, the clip's duration, the ratio of wall time to
+// the clip's duration, and the peak resident set (MB) after the run.
+//   build/bench/analyze_bench --benchmark_filter=BM_Analyze/0
+//   build/bench/analyze_bench --benchmark_filter=BM_AnalyzeLong   (minutes: renders 1800 frames)
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include "core/config.h"
+#include "core/progress.h"
+#include "pipeline/analyze.h"
+#include "pipeline/options.h"
+#include "synth/landmark_dive.h"
+#include "synth/scene.h"
+
+namespace {
+
+using namespace divelab;
+namespace fs = std::filesystem;
+
+struct Clip {
+  fs::path dir;
+  double duration_s = 0;
+};
+
+// A rendered pike dive with the demo scene's tags and board tag; `stand_s`
+// of standing before a standing press makes a long clip.
+Clip Render(const std::string& name, int height, double fps, double stand_s) {
+  const int width = height * 16 / 9;
+  const fs::path dir = fs::temp_directory_path() /
+                       ("divelab_analyze_bench_" + std::to_string(::getpid()) + "_" + name);
+  fs::create_directories(dir);
+  const std::string motion =
+      stand_s > 0
+          ? "motion: {takeoff: standing, stand_s: " + std::to_string(stand_s) +
+                ", flight_s: 1.3, flight_position: pike, position_reached_s: 0.25,\n"
+                "         kickout_s: 0.6, entry: head, takeoff_angular_momentum_kg_m2_per_s: "
+                "19}\n"
+          : "motion: {flight_s: 1.3, flight_position: pike, position_reached_s: 0.25,\n"
+            "         kickout_s: 0.6, entry: head, takeoff_angular_momentum_kg_m2_per_s: "
+            "19}\n";
+  const std::string yaml =
+      motion + "camera: {sample_rate_hz: " + std::to_string(fps) +
+      "}\n"
+      "scene:\n  width: " +
+      std::to_string(width) + "\n  height: " + std::to_string(height) +
+      "\n  focal_px: " + std::to_string(1400 * height / 720) +
+      "\n  distance_m: 10\n  aim_x_m: 0.0\n  aim_y_m: 1.0\n  sensor_noise_sd: 2\n"
+      "  tags: {pole_x_m: 1.8, ids: [0, 1, 2, 3, 4], heights_m: [-0.6, 0.0, 0.6, 1.2, 1.8],\n"
+      "         size_m: 0.2, extra: [[5, 0.2, -3.6, 0.5], [6, 0.2, -3.6, 1.1]],\n"
+      "         board_tag: true, board_tag_id: 20, board_tag_size_m: 0.16}\n";
+  auto config = Config::FromString(yaml, name + ".yaml");
+  synth::LandmarkDiveOptions m;
+  synth::SceneOptions scene;
+  ReadOptions(*config, [&](const ConfigSection& root) {
+    m = synth::ReadLandmarkDiveOptions(root);
+    scene = synth::ReadSceneOptions(root);
+    return 0;
+  });
+  auto dive = synth::MakeLandmarkDive(m);
+  const auto truth = synth::RenderScene(scene, dive, m, dir / "video.mp4");
+  synth::WriteSceneTruth(dir, dive, m, scene, truth, yaml);
+  Clip c{dir, dive.track.time_s.back() - dive.track.time_s.front()};
+  // What a coach enters: the board's height; BlazePose (the default backend).
+  std::ofstream(dir / "analyze.yaml")
+      << std::ifstream(dir / "calibration.yaml").rdbuf() << "board:\n  height_above_water_m: 1.0\n";
+  return c;
+}
+
+const Clip& Short() {
+  static const Clip c = Render("short", 720, 100, 0);
+  return c;
+}
+
+double PeakRssMb() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // kB on Linux
+}
+
+void RunAnalysis(benchmark::State& state, const Clip& clip, bool optimise) {
+  std::unique_ptr<Config> config;
+  const auto options = pipeline::LoadPipelineOptions((clip.dir / "analyze.yaml").string(), &config);
+  pipeline::AnalysisInputs in;
+  in.video = clip.dir / "video.mp4";
+  in.out_dir = clip.dir / "analysis";
+  in.effective_config_yaml = config->EffectiveYaml();
+  pipeline::AnalysisControl control;
+  control.optimise = optimise;
+  ProgressSink quiet;
+  std::map<std::string, double> seconds;
+  double total = 0;
+  int runs = 0;
+  for (auto _ : state) {
+    fs::remove_all(in.out_dir);
+    const auto a = pipeline::Analyze(options, in, control, quiet);
+    for (const auto& s : a.stages) {
+      seconds[std::string(pipeline::StageName(s.stage))] += s.seconds;
+      total += s.seconds;
+    }
+    ++runs;
+  }
+  for (const auto& [stage, s] : seconds) state.counters[stage + "_s"] = s / runs;
+  state.counters["clip_s"] = clip.duration_s;
+  state.counters["wall_per_clip_s"] = total / runs / clip.duration_s;
+  state.counters["peak_rss_mb"] = PeakRssMb();
+}
+
+void BM_Analyze(benchmark::State& state) { RunAnalysis(state, Short(), state.range(0) != 0); }
+BENCHMARK(BM_Analyze)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
+
+// Run alone (--benchmark_filter) for a peak RSS of this analysis only.
+void BM_AnalyzeLong(benchmark::State& state) {
+  static const Clip c = Render("long", 1080, 30, 57);
+  RunAnalysis(state, c, false);
+}
+BENCHMARK(BM_AnalyzeLong)->Unit(benchmark::kSecond)->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();
