@@ -68,7 +68,6 @@ void CheckConsultOptions(const ConsultOptions& options, const KnowledgeBase& kb)
   }
 }
 
-
 namespace {
 
 struct QuitRequested {};

@@ -24,7 +24,6 @@ std::string WrapText(std::string_view text, std::size_t indent, std::size_t widt
   return out;
 }
 
-
 std::string FormatDefinition(const GlossaryEntry& entry) {
   std::string s = fmt::format("{}: {}", entry.term, entry.text);
   if (!entry.illustration.empty()) s += fmt::format(" [illustration: {}]", entry.illustration);
@@ -33,10 +32,10 @@ std::string FormatDefinition(const GlossaryEntry& entry) {
 
 std::string RenderConclusion(const KnowledgeBase& kb, const Event& e) {
   const Conclusion* c = kb.FindConclusion(e.fact);
-  std::string out =
-      "\n" + WrapText(fmt::format("{} (rule {}): {}", e.final_conclusion ? "I conclude" : "I deduce",
-                              e.detail, c != nullptr ? c->text : e.fact),
-                  0);
+  std::string out = "\n" + WrapText(fmt::format("{} (rule {}): {}",
+                                                e.final_conclusion ? "I conclude" : "I deduce",
+                                                e.detail, c != nullptr ? c->text : e.fact),
+                                    0);
   for (const auto& id : e.advice) {
     if (const Advice* a = kb.FindAdvice(id)) out += WrapText(a->text, 4);
   }
@@ -45,7 +44,6 @@ std::string RenderConclusion(const KnowledgeBase& kb, const Event& e) {
   }
   return out;
 }
-
 
 std::string RenderTranscript(const KnowledgeBase& kb, const ConsultationResult& result) {
   std::string out = "divelab advice consultation\n";

@@ -71,7 +71,7 @@ Truth TerminalAsker::Ask(const Question& q, ConsultationView& view) {
 // The menu keeps the same numbers throughout (as the 1989 menu did); faults
 // already analysed are marked and refused.
 std::string TerminalAsker::ChooseFault(const std::vector<std::string>& offered,
-                                     ConsultationView& view) {
+                                       ConsultationView& view) {
   const KnowledgeBase& kb_ = view.kb();
   std::vector<std::string> all;
   for (const auto& f : kb_.menu_options()) {
@@ -82,7 +82,7 @@ std::string TerminalAsker::ChooseFault(const std::vector<std::string>& offered,
     for (std::size_t i = 0; i < all.size(); ++i) {
       const bool done = std::find(offered.begin(), offered.end(), all[i]) == offered.end();
       Show(fmt::format("  {}. {}{}\n", i + 1, kb_.FindModuleByFault(all[i])->menu_label,
-                      done ? "  (already analysed)" : ""));
+                       done ? "  (already analysed)" : ""));
     }
     Show("Enter a number or a fault name (w=why x=change an answer q=quit)\n> ");
     const std::string reply = ReadLine(view);
@@ -109,13 +109,13 @@ std::string TerminalAsker::ChooseFault(const std::vector<std::string>& offered,
 
 // Shows an explanation and keeps it in the transcript.
 void TerminalAsker::Explain(ConsultationView& view, const std::string& what,
-                          const std::string& text) {
+                            const std::string& text) {
   view.Record(what, text);
   Show(text);
 }
 
 void TerminalAsker::DefinitionsAtTerminal(ConsultationView& view, const std::string& text,
-                                        const std::vector<std::string>& terms) {
+                                          const std::vector<std::string>& terms) {
   const KnowledgeBase& kb_ = view.kb();
   std::vector<const GlossaryEntry*> entries;
   for (const auto& phrase : UpperCasePhrases(text)) {
@@ -190,7 +190,7 @@ void TerminalAsker::ChangeAtTerminal(ConsultationView& view) {
       Show(fmt::format("  {}. fault chosen: {} ({})\n", i + 1, e.fact, e.detail));
     } else {
       Show(fmt::format("  {}. {} -> {} ({})\n", i + 1, kb_.FactText(e.fact), TruthName(e.value),
-                      AnswerOriginName(e.origin)));
+                       AnswerOriginName(e.origin)));
     }
   }
   Show("Which answer? (number, Enter to cancel)\n> ");
@@ -219,9 +219,9 @@ void TerminalAsker::ChangeAtTerminal(ConsultationView& view) {
     Show("Not y, n or u; no answer changed.\n");
     return;
   }
-  view.Change({chosen->key, TruthName(*value)},
-              fmt::format("{}: {} -> {}", chosen->fact, TruthName(chosen->value),
-                          TruthName(*value)));
+  view.Change(
+      {chosen->key, TruthName(*value)},
+      fmt::format("{}: {} -> {}", chosen->fact, TruthName(chosen->value), TruthName(*value)));
 }
 
 }  // namespace divelab::advise

@@ -14,8 +14,7 @@ class TerminalAsker final : public Asker {
  public:
   explicit TerminalAsker(TerminalIo io);
   Truth Ask(const Question& q, ConsultationView& view) override;
-  std::string ChooseFault(const std::vector<std::string>& offered,
-                          ConsultationView& view) override;
+  std::string ChooseFault(const std::vector<std::string>& offered, ConsultationView& view) override;
   void Show(const std::string& text) override;
 
  private:

@@ -18,8 +18,8 @@
 #include <unistd.h>
 
 #include "advise/consultation.h"
-#include "advise/render.h"
 #include "advise/lint.h"
+#include "advise/render.h"
 #include "app/progress.h"
 #include "capture/calibration.h"
 #include "core/atomic_file.h"

@@ -17,7 +17,8 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view con
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr) {
     throw ResourceError(std::string("cannot create output file: ") + std::strerror(errno),
-                {.file = path.string()}, "check that the output folder exists and is writable");
+                        {.file = path.string()},
+                        "check that the output folder exists and is writable");
   }
   const size_t written = std::fwrite(content.data(), 1, content.size(), f);
   const bool flushed = std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
@@ -26,14 +27,14 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view con
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
     throw ResourceError("could not write the whole file (disk full?)", {.file = path.string()},
-                "free some space or choose another --out folder");
+                        "free some space or choose another --out folder");
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::filesystem::remove(tmp, ec);
     throw ResourceError("cannot move the finished file into place: " + ec.message(),
-                {.file = path.string()});
+                        {.file = path.string()});
   }
 }
 
@@ -43,7 +44,7 @@ void EnsureDirectory(const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir, ec);
   if (ec) {
     throw ResourceError("cannot create the output folder: " + ec.message(), {.file = dir.string()},
-                "choose a writable --out folder");
+                        "choose a writable --out folder");
   }
 }
 

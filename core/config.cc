@@ -28,7 +28,7 @@ std::unique_ptr<Config> Config::Load(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw ConfigError("config file not found", {.file = path.string()},
-                "give an existing YAML file with --config (see configs/default.yaml)");
+                      "give an existing YAML file with --config (see configs/default.yaml)");
   }
   try {
     YAML::Node root = YAML::LoadFile(path.string());
@@ -38,8 +38,9 @@ std::unique_ptr<Config> Config::Load(const std::filesystem::path& path) {
     }
     return std::unique_ptr<Config>(new Config(root, path.string()));
   } catch (const YAML::Exception& e) {
-    throw ConfigError("YAML syntax error: " + e.msg, {.file = path.string(), .line = e.mark.line + 1},
-                "fix the YAML at that line");
+    throw ConfigError("YAML syntax error: " + e.msg,
+                      {.file = path.string(), .line = e.mark.line + 1},
+                      "fix the YAML at that line");
   }
 }
 
@@ -55,7 +56,8 @@ std::unique_ptr<Config> Config::FromString(const std::string& text,
     if (!root.IsMap()) throw ConfigError("a config must be a YAML map", {.file = source_name});
     return std::unique_ptr<Config>(new Config(root, source_name));
   } catch (const YAML::Exception& e) {
-    throw ConfigError("YAML syntax error: " + e.msg, {.file = source_name, .line = e.mark.line + 1});
+    throw ConfigError("YAML syntax error: " + e.msg,
+                      {.file = source_name, .line = e.mark.line + 1});
   }
 }
 
@@ -78,7 +80,7 @@ void Config::Record(const std::string& dotted_key, const YAML::Node& value) {
 void Config::Fail(const std::string& dotted_key, const YAML::Node& at,
                   const std::string& message) const {
   throw ConfigError(message, {.file = source_name_, .line = at.Mark().line + 1, .key = dotted_key},
-              "see configs/default.yaml for the keys, their units and ranges");
+                    "see configs/default.yaml for the keys, their units and ranges");
 }
 
 void Config::CheckNoUnknownKeys() const {
@@ -94,8 +96,8 @@ void Config::CheckNoUnknownKeys() const {
         }
         if (!any_below) {
           throw ConfigError("unknown config section",
-                      {.file = source_name_, .line = it->first.Mark().line + 1, .key = key},
-                      "check the spelling against configs/default.yaml");
+                            {.file = source_name_, .line = it->first.Mark().line + 1, .key = key},
+                            "check the spelling against configs/default.yaml");
         }
         walk(it->second, key);
       } else if (it->second.IsSequence() && read_keys_.contains(key)) {
@@ -109,8 +111,8 @@ void Config::CheckNoUnknownKeys() const {
         }
       } else if (!read_keys_.contains(key)) {
         throw ConfigError("unknown config key",
-                    {.file = source_name_, .line = it->first.Mark().line + 1, .key = key},
-                    "check the spelling against configs/default.yaml");
+                          {.file = source_name_, .line = it->first.Mark().line + 1, .key = key},
+                          "check the spelling against configs/default.yaml");
       }
     }
   };

@@ -38,7 +38,8 @@ std::string DiveCode::Name() const {
   static constexpr const char* kDirection[] = {"", "forward", "back", "reverse", "inward"};
   std::string name = flying ? "flying " : "";
   name += kDirection[direction];
-  name += half_somersaults == 1 ? " dive" : " " + Halves(half_somersaults, "somersault", "somersaults");
+  name +=
+      half_somersaults == 1 ? " dive" : " " + Halves(half_somersaults, "somersault", "somersaults");
   if (half_twists > 0) name += ", " + Halves(half_twists, "twist", "twists");
   return name + ", " + DivePositionName(position);
 }
@@ -53,8 +54,9 @@ DiveCode ParseDiveCode(std::string_view text, const std::string& key) {
       "a FINA dive number: three digits and a letter for groups 1-4 (e.g. 105B, 201A, 403C) or "
       "four digits and a letter for twisting dives (e.g. 5132D, 5337D)";
   auto fail = [&](const std::string& why) -> DiveCode {
-    throw ConfigError(fmt::format("`{}` is not a springboard dive number: {}", std::string(text), why),
-                      {.key = key}, hint);
+    throw ConfigError(
+        fmt::format("`{}` is not a springboard dive number: {}", std::string(text), why),
+        {.key = key}, hint);
   };
   if (s.size() < 4 || s.size() > 5) return fail("it must be 3 or 4 digits and a letter");
   for (size_t i = 0; i + 1 < s.size(); ++i) {

@@ -23,12 +23,12 @@ const char* DivePositionName(DivePosition position);
 
 /// A parsed dive number.
 struct DiveCode {
-  std::string code;           // normalised: digits and an upper-case letter, e.g. "105B"
-  int group = 1;              // 1-5 as written
-  int direction = 1;          // 1 forward, 2 back, 3 reverse, 4 inward (twisting dives too)
-  bool flying = false;        // F = 1
-  int half_somersaults = 1;   // S
-  int half_twists = 0;        // T (group 5)
+  std::string code;          // normalised: digits and an upper-case letter, e.g. "105B"
+  int group = 1;             // 1-5 as written
+  int direction = 1;         // 1 forward, 2 back, 3 reverse, 4 inward (twisting dives too)
+  bool flying = false;       // F = 1
+  int half_somersaults = 1;  // S
+  int half_twists = 0;       // T (group 5)
   DivePosition position = DivePosition::kStraight;
 
   /// Forward and reverse dives face the water; back and inward face the board.

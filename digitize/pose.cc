@@ -481,9 +481,9 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
         } else if (pair[k].index - last_search >= search_interval) {
           last_search = pair[k].index;
           found[k] = run(0, k, std::nullopt);
-          search_interval = found[k] ? options.search_every_frames
-                                     : std::min<long>(2 * search_interval,
-                                                      8L * options.search_every_frames);
+          search_interval =
+              found[k] ? options.search_every_frames
+                       : std::min<long>(2 * search_interval, 8L * options.search_every_frames);
         }
         if (k == 0) remember(pair[0].index, found[0]);
       }

@@ -190,7 +190,7 @@ class Converter {
   [[noreturn]] void Fail(const std::string& what) const {
     std::string where = op_index_ >= 0 ? fmt::format(" (operator {})", op_index_) : "";
     throw ModelError(fmt::format("model {} cannot be used: {}{}", source_, what, where),
-                {.file = source_}, kModelHint);
+                     {.file = source_}, kModelHint);
   }
 
   int CheckIndex(int t, const char* role) const {
@@ -727,17 +727,19 @@ TfliteModel TfliteModel::FromBytes(const std::vector<std::uint8_t>& bytes,
                                    const std::string& source,
                                    const std::vector<std::string>& outputs) {
   if (bytes.size() < 8 || !tfl::ModelBufferHasIdentifier(bytes.data()))
-    throw ModelError(fmt::format("{} is not a TensorFlow Lite model ({} bytes, no 'TFL3' identifier)",
-                            source, bytes.size()),
-                {.file = source}, kModelHint);
+    throw ModelError(
+        fmt::format("{} is not a TensorFlow Lite model ({} bytes, no 'TFL3' identifier)", source,
+                    bytes.size()),
+        {.file = source}, kModelHint);
   // The verifier checks every offset and length before anything is read, so a
   // truncated or tampered file is rejected instead of read out of bounds.
   flatbuffers::Verifier verifier(bytes.data(), bytes.size(), /*max_depth=*/64,
                                  /*max_tables=*/10'000'000);
   if (!tfl::VerifyModelBuffer(verifier))
-    throw ModelError(fmt::format("{} is corrupt or truncated ({} bytes): the flatbuffer does not verify",
-                            source, bytes.size()),
-                {.file = source}, kModelHint);
+    throw ModelError(
+        fmt::format("{} is corrupt or truncated ({} bytes): the flatbuffer does not verify", source,
+                    bytes.size()),
+        {.file = source}, kModelHint);
   RegisterDepthwiseLayer();
   TfliteModel model;
   Converter converter(*tfl::GetModel(bytes.data()), source, model.net_);
@@ -752,8 +754,8 @@ TfliteModel TfliteModel::Load(const std::filesystem::path& file,
   std::ifstream in(file, std::ios::binary);
   if (!in)
     throw ModelError(fmt::format("model file {} not found", file.string()), {.file = file.string()},
-                "run scripts/setup, which fetches the BlazePose models (npm package "
-                "@mediapipe/pose) into models/");
+                     "run scripts/setup, which fetches the BlazePose models (npm package "
+                     "@mediapipe/pose) into models/");
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                                   std::istreambuf_iterator<char>());
   return FromBytes(bytes, file.string(), outputs);
@@ -763,7 +765,7 @@ std::vector<Tensor> TfliteModel::Run(const Tensor& input) {
   if (input.shape != input_.shape ||
       static_cast<long>(input.values.size()) != ElementCount(input.shape))
     throw ModelError(fmt::format("model input must have shape [{}], got [{}]",
-                            fmt::join(input_.shape, ","), fmt::join(input.shape, ",")));
+                                 fmt::join(input_.shape, ","), fmt::join(input.shape, ",")));
   cv::Mat blob(ToNchw(input.shape), CV_32F);
   Relayout(input.values.data(), blob.ptr<float>(), input.shape, /*to_nchw=*/true);
   return RunBlob(blob);
@@ -773,7 +775,8 @@ std::vector<Tensor> TfliteModel::RunBlob(const cv::Mat& nchw_input) {
   const std::vector<int> expected = ToNchw(input_.shape);
   if (nchw_input.dims != 4 || !std::equal(expected.begin(), expected.end(), nchw_input.size.p) ||
       nchw_input.type() != CV_32F)
-    throw ModelError(fmt::format("model input blob must be float NCHW [{}]", fmt::join(expected, ",")));
+    throw ModelError(
+        fmt::format("model input blob must be float NCHW [{}]", fmt::join(expected, ",")));
   net_.setInput(nchw_input, "input");
   std::vector<cv::Mat> blobs;
   net_.forward(blobs, output_layers_);
@@ -784,7 +787,7 @@ std::vector<Tensor> TfliteModel::RunBlob(const cv::Mat& nchw_input) {
     cv::Mat b = blobs[k].isContinuous() ? blobs[k] : blobs[k].clone();
     if (static_cast<long>(b.total()) != ElementCount(shape))
       throw ModelError(fmt::format("model output '{}' has {} values, expected {}", outputs_[k].name,
-                              b.total(), ElementCount(shape)));
+                                   b.total(), ElementCount(shape)));
     Relayout(b.ptr<float>(), t.values.data(), shape, /*to_nchw=*/false);
     result.push_back(std::move(t));
   }

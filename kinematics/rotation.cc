@@ -87,7 +87,8 @@ RotationResult ComputeRotation(const RotationOptions& options, const SegmentMode
       const Eigen::Vector2d d = p[Index(ends.distal)] - p[Index(ends.proximal)];
       const Eigen::Vector2d dv = v[Index(ends.distal)] - v[Index(ends.proximal)];
       const double len2 = d.squaredNorm();
-      if (len2 > 1e-8) r.segment_rate_deg_per_s[s][k] = (d.y() * dv.x() - d.x() * dv.y()) / len2 * kDeg;
+      if (len2 > 1e-8)
+        r.segment_rate_deg_per_s[s][k] = (d.y() * dv.x() - d.x() * dv.y()) / len2 * kDeg;
     }
     const Eigen::Vector2d hip = p[Index(Landmark::kHipR)], shoulder = MidShoulder(p);
     const Eigen::Vector2d d = shoulder - hip;
@@ -104,7 +105,8 @@ RotationResult ComputeRotation(const RotationOptions& options, const SegmentMode
     }
     r.somersault_deg[k] = angle;
     const double len2 = d.squaredNorm();
-    if (len2 > 1e-8) r.somersault_rate_deg_per_s[k] = (d.y() * dv.x() - d.x() * dv.y()) / len2 * kDeg;
+    if (len2 > 1e-8)
+      r.somersault_rate_deg_per_s[k] = (d.y() * dv.x() - d.x() * dv.y()) / len2 * kDeg;
     previous = angle;
     previous_rate = r.somersault_rate_deg_per_s[k];
     previous_t = time_s[k];
@@ -159,7 +161,8 @@ RotationResult ComputeRotation(const RotationOptions& options, const SegmentMode
         1.2533 * r.flight_robust_sd_kg_m2_per_s / std::sqrt(static_cast<double>(h.size()));
     for (double v : h) {
       if (std::abs(mean) > 1e-9)
-        r.flight_max_deviation = std::max(r.flight_max_deviation, std::abs(v - mean) / std::abs(mean));
+        r.flight_max_deviation =
+            std::max(r.flight_max_deviation, std::abs(v - mean) / std::abs(mean));
     }
     const size_t m = std::min<size_t>(3, h.size());
     double first = 0;

@@ -65,8 +65,7 @@ struct RotationResult {
 /// velocities (NaN where unknown), angular momentum with the model's
 /// segment masses. `flight_from`/`flight_to` delimit the flight samples.
 RotationResult ComputeRotation(const RotationOptions& options, const SegmentModel& model,
-                               const SegmentParameters& params,
-                               const std::vector<double>& time_s,
+                               const SegmentParameters& params, const std::vector<double>& time_s,
                                const std::array<std::vector<double>, kLandmarkCount>& x,
                                const std::array<std::vector<double>, kLandmarkCount>& y,
                                const std::array<std::vector<double>, kLandmarkCount>& vx,

@@ -79,7 +79,8 @@ SegmentParameters LoadSegmentParametersFile(const std::string& path) {
     for (int k = 0; k < kTableRows[which].count; ++k) {
       params.mass_fraction[Index(kTableRows[which].segments[k])] = *mass;
       params.com_fraction[Index(kTableRows[which].segments[k])] = *com;
-      if (gyration) params.radius_of_gyration_fraction[Index(kTableRows[which].segments[k])] = *gyration;
+      if (gyration)
+        params.radius_of_gyration_fraction[Index(kTableRows[which].segments[k])] = *gyration;
     }
   }
   for (size_t i = 0; i < kTableRows.size(); ++i) {

@@ -79,7 +79,8 @@ Performance PerformanceFromKinematics(const kinematics::Kinematics& k) {
     bool ok = std::isfinite(k.toe_y.y_m[i]) && std::isfinite(k.toe_y.vy_m_per_s[i]) &&
               std::isfinite(k.toe_y.ay_m_per_s2[i]);
     for (int b = 0; b < kBodySegmentCount; ++b) {
-      ok = ok && std::isfinite(k.segments[b].y_m[i]) && std::isfinite(k.segments[b].vy_m_per_s[i]) &&
+      ok = ok && std::isfinite(k.segments[b].y_m[i]) &&
+           std::isfinite(k.segments[b].vy_m_per_s[i]) &&
            std::isfinite(k.segments[b].ay_m_per_s2[i]);
     }
     for (const auto& pattern : k.movement_patterns) ok = ok && std::isfinite(pattern[i]);
@@ -102,7 +103,8 @@ Performance PerformanceFromKinematics(const kinematics::Kinematics& k) {
   Performance p;
   p.source = k.source;
   auto slice = [&](const std::vector<double>& v) {
-    return std::vector<double>(v.begin() + static_cast<long>(a), v.begin() + static_cast<long>(b) + 1);
+    return std::vector<double>(v.begin() + static_cast<long>(a),
+                               v.begin() + static_cast<long>(b) + 1);
   };
   for (int s = 0; s < kBodySegmentCount; ++s) {
     p.segment_names.emplace_back(BodySegmentName(static_cast<BodySegment>(s)));
@@ -183,7 +185,8 @@ Performance LoadPerformance(const std::filesystem::path& dir) {
       p.patterns.push_back(column(name + "_rel_ay_m_per_s2"));
     }
     p.hurdle_start_s = events.at("hurdle_start").at("time_s").get<double>();
-    p.standing = events.contains("approach") && events.at("approach").get<std::string>() == "standing";
+    p.standing =
+        events.contains("approach") && events.at("approach").get<std::string>() == "standing";
     p.touchdown_s = events.at(p.standing ? "press_start" : "touchdown").at("time_s").get<double>();
     p.takeoff_s = events.at("takeoff").at("time_s").get<double>();
   } catch (const nlohmann::json::exception& e) {
