@@ -379,14 +379,44 @@ Eigen::Index FreeIndex(const std::vector<int>& dofs, int dof) {
 }  // namespace
 
 double BeamBoard::StaticStiffness(double fulcrum_m, double x_m) const {
-  const Mesh mesh = Build(fulcrum_m, {x_m});
+  // The mesh is the geometry's (and the fulcrum's); the load point is not made
+  // a node. A node a hair's breadth from another gave elements microns long,
+  // whose stiffness terms (EI / l^3) swamped the rest and broke the solve
+  // (the stiffness jumped by 25 % between 0.2 and 0.2001 m). Instead the unit
+  // load enters through the element's Hermite shape functions, the deflection
+  // under it is interpolated with the same functions, and the element's own
+  // bending between its ends under the load (a clamped-clamped span: a^3 b^3 /
+  // (3 EI l^3)) is added. With EI constant in each element that is the exact
+  // Euler-Bernoulli deflection at any point, so k(x) is continuous.
+  const Mesh mesh = Build(fulcrum_m, {});
+  if (!(x_m >= 0 && x_m <= mesh.node_x.back())) {
+    throw Error(fmt::format("point {} m is not on the board (0..{} m)", x_m, mesh.node_x.back()),
+                {.key = "board.contact_m"});
+  }
+  size_t e = 0;
+  while (e + 1 < mesh.length.size() && x_m > mesh.node_x[e + 1]) ++e;
+  const double l = mesh.length[e];
+  const double a = std::clamp(x_m - mesh.node_x[e], 0.0, l), b = l - a;
+  const double xi = a / l;
+  const Eigen::Vector4d shape(1 - 3 * xi * xi + 2 * xi * xi * xi,
+                              l * (xi - 2 * xi * xi + xi * xi * xi), 3 * xi * xi - 2 * xi * xi * xi,
+                              l * (-xi * xi + xi * xi * xi));
+  Eigen::VectorXd f_full = Eigen::VectorXd::Zero(mesh.k.rows());
+  f_full.segment<4>(2 * static_cast<Eigen::Index>(e)) = shape;
   const Eigen::MatrixXd k = Restrict(mesh.k, mesh.free_dofs);
-  const Eigen::Index load = FreeIndex(mesh.free_dofs, 2 * mesh.NodeAt(x_m));
-  if (load < 0) throw Error("the load point is a support: the stiffness there is infinite");
-  Eigen::VectorXd f = Eigen::VectorXd::Zero(k.rows());
-  f(load) = 1.0;
+  Eigen::VectorXd f(k.rows());
+  for (Eigen::Index i = 0; i < f.size(); ++i) f(i) = f_full(mesh.free_dofs[static_cast<size_t>(i)]);
   const Eigen::VectorXd u = k.ldlt().solve(f);
-  return 1.0 / u(load);
+  Eigen::VectorXd u_full = Eigen::VectorXd::Zero(mesh.k.rows());
+  for (Eigen::Index i = 0; i < u.size(); ++i) u_full(mesh.free_dofs[static_cast<size_t>(i)]) = u(i);
+  const double deflection = shape.dot(u_full.segment<4>(2 * static_cast<Eigen::Index>(e))) +
+                            a * a * a * b * b * b / (3 * mesh.ei[e] * l * l * l);
+  if (!(deflection > 0)) {
+    throw Error(
+        fmt::format("the load point {} m is a support: the stiffness there is infinite", x_m),
+        {.key = "board.contact_m"});
+  }
+  return 1.0 / deflection;
 }
 
 std::vector<double> BeamBoard::NaturalFrequencies(double fulcrum_m, int count) const {

@@ -95,6 +95,45 @@ TEST(BeamBoard, UniformBeamMatchesAppendixD) {
   }
 }
 
+// Anywhere on a uniform overhanging beam, not only at nodes: the load c from
+// the fulcrum on the overhang, the hinge L - x away, k = 3 EI / (c^2 (L - x)).
+TEST(BeamBoard, UniformBeamStiffnessIsTheClosedFormAtAnyPoint) {
+  for (int subdivisions : {1, 4}) {
+    BeamOptions o;
+    o.subdivisions = subdivisions;
+    const BeamBoard beam(UniformBoard(100e-8), o);
+    const double ei = 69e9 * 100e-8, fulcrum = 2.59;
+    for (double x : {0.0, 0.0137, 0.2, 0.20001, 0.2001, 0.201, 0.4001, 1.333, 2.2}) {
+      const double c = fulcrum - x;
+      const double expected = 3 * ei / (c * c * (4.88 - x));
+      EXPECT_NEAR(beam.StaticStiffness(fulcrum, x) / expected, 1.0, 1e-9)
+          << "x " << x << ", " << subdivisions << " subdivisions";
+    }
+  }
+}
+
+// On the real (tapered) board the stiffness rises smoothly toward the fulcrum:
+// across element ends and between nodes alike, never a jump or a dip.
+TEST(BeamBoard, StiffnessIsContinuousAndMonotoneAlongTheBoard) {
+  BeamOptions o;
+  o.subdivisions = 4;
+  const BeamBoard beam(LoadBoardDefinition(kBoard), o);
+  double previous = 0;
+  for (int mm = 0; mm <= 1000; ++mm) {
+    const double x = mm * 1e-3;
+    const double k = beam.StaticStiffness(2.59, x);
+    ASSERT_TRUE(std::isfinite(k) && k > 0) << x;
+    if (mm > 0) {
+      EXPECT_GT(k, previous) << "at " << x << " m";
+      EXPECT_LT(k / previous - 1, 0.005) << "a jump at " << x << " m";
+    }
+    previous = k;
+    // Just either side of the point: the same stiffness.
+    const double near = beam.StaticStiffness(2.59, x + 1e-5);
+    EXPECT_NEAR(near / k, 1.0, 1e-4) << x;
+  }
+}
+
 TEST(BeamBoard, StaticStiffnessAgreesWithTableE1) {
   const BeamBoard beam(LoadBoardDefinition(kBoard), BeamOptions{});
   for (int f = 0; f < 3; ++f) {
