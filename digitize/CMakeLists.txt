@@ -17,4 +17,7 @@ target_include_directories(divelab_digitize SYSTEM PUBLIC ${TFLITE_GENERATED_DIR
 target_link_libraries(divelab_digitize PUBLIC divelab_capture divelab_core Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE fmt::fmt spdlog::spdlog)
 # The depthwise kernel relies on loop vectorisation, which GCC 12 does only at -O3.
-set_source_files_properties(depthwise_layer.cc PROPERTIES COMPILE_OPTIONS "-O3")
+# (Its own optimisation level: the precompiled headers, built at the target's
+# level, do not fit it in a Debug build.)
+set_source_files_properties(depthwise_layer.cc PROPERTIES COMPILE_OPTIONS "-O3"
+                            SKIP_PRECOMPILE_HEADERS ON)
