@@ -1,8 +1,11 @@
 // divelab analyze end to end, per stage, on a rendered dive:
-//   BM_Analyze/0   a 3 s, 100 fps, 1280x720 clip, BlazePose full model, no optimisation
+//   BM_Analyze/0   the demo dive (configs/synth/forward_dive_pike.yaml: 2.2 s at
+//                  100 fps, 1280x720), BlazePose full model, no optimisation
 //   BM_Analyze/1   the same with the timing optimisation
-//   BM_AnalyzeLong a 60 s, 30 fps, 1920x1080 clip (a long stand, then the dive):
-//                  the process's peak resident memory (the stages stream the video)
+//   BM_AnalyzeLong a 1920x1080, 100 fps clip of a standing back press (5 s on the
+//                  board, the longest stand the renderer makes, then the dive: about
+//                  700 frames, 4.3 GB of decoded frames): the process's peak
+//                  resident memory (the stages stream the video)
 // Counters: seconds per stage, the clip's duration, the ratio of wall time to
 // the clip's duration, and the peak resident set (MB) after the run.
 //   build/bench/analyze_bench --benchmark_filter=BM_Analyze/0
@@ -77,8 +80,28 @@ Clip Render(const std::string& name, int height, double fps, double stand_s) {
   return c;
 }
 
+// The demo dive itself (configs/synth/forward_dive_pike.yaml: 1280x720, 100 fps).
 const Clip& Short() {
-  static const Clip c = Render("short", 720, 100, 0);
+  static const Clip c = [] {
+    const fs::path dir = fs::temp_directory_path() /
+                         ("divelab_analyze_bench_" + std::to_string(::getpid()) + "_demo");
+    fs::create_directories(dir);
+    auto config =
+        Config::Load(fs::path(DIVELAB_SOURCE_DIR) / "configs/synth/forward_dive_pike.yaml");
+    synth::LandmarkDiveOptions m;
+    synth::SceneOptions scene;
+    ReadOptions(*config, [&](const ConfigSection& root) {
+      m = synth::ReadLandmarkDiveOptions(root);
+      scene = synth::ReadSceneOptions(root);
+      return 0;
+    });
+    auto dive = synth::MakeLandmarkDive(m);
+    const auto truth = synth::RenderScene(scene, dive, m, dir / "video.mp4");
+    synth::WriteSceneTruth(dir, dive, m, scene, truth, config->EffectiveYaml());
+    std::ofstream(dir / "analyze.yaml") << std::ifstream(dir / "calibration.yaml").rdbuf()
+                                        << "board:\n  height_above_water_m: 1.0\n";
+    return Clip{dir, dive.track.time_s.back() - dive.track.time_s.front()};
+  }();
   return c;
 }
 
@@ -121,7 +144,7 @@ BENCHMARK(BM_Analyze)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
 
 // Run alone (--benchmark_filter) for a peak RSS of this analysis only.
 void BM_AnalyzeLong(benchmark::State& state) {
-  static const Clip c = Render("long", 1080, 30, 57);
+  static const Clip c = Render("long", 1080, 100, 5);
   RunAnalysis(state, c, false);
 }
 BENCHMARK(BM_AnalyzeLong)->Unit(benchmark::kSecond)->Iterations(1);

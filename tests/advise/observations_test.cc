@@ -197,7 +197,18 @@ TEST(VideoObservations, DiveCodeAnswersThePositionWithFullConfidence) {
 
 // Confidence falls as the measured value nears the threshold.
 TEST(VideoObservations, ConfidenceFallsNearTheThreshold) {
-  const auto& k = Dives().front();
+  // One dive is enough here (the generated dives take seconds each under the
+  // sanitizers).
+  synth::LandmarkDiveOptions so;
+  so.flight_s = 1.3;
+  so.flight_position = synth::FlightPosition::kPike;
+  so.position_reached_s = 0.25;
+  so.kickout_s = 0.6;
+  so.head_first = true;
+  so.takeoff_angular_momentum_kg_m2_per_s = 19;
+  kinematics::KinematicsOptions ko;
+  ko.entry.board_height_above_water_m = 1.0;
+  const auto k = kinematics::ComputeKinematics(ko, synth::MakeLandmarkDive(so).track);
   const auto far = VideoObservations::Measure(ObservationOptions{}, k);
   int checked = 0;
   for (const auto& o : far.all()) {
