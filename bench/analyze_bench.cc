@@ -36,24 +36,38 @@ struct Clip {
   double duration_s = 0;
 };
 
-// A rendered pike dive with the demo scene's tags and board tag; `stand_s`
-// of standing before a standing press makes a long clip.
-Clip Render(const std::string& name, int height, double fps, double stand_s) {
-  const int width = height * 16 / 9;
+// Renders the scene `config` describes into a fresh folder, with the config a
+// coach would write for it (the tags' calibration and the board's height;
+// BlazePose is the default backend).
+Clip RenderClip(Config& config, const std::string& name) {
   const fs::path dir = fs::temp_directory_path() /
                        ("divelab_analyze_bench_" + std::to_string(::getpid()) + "_" + name);
   fs::create_directories(dir);
-  const std::string motion =
-      stand_s > 0
-          ? "motion: {takeoff: standing, stand_s: " + std::to_string(stand_s) +
-                ", flight_s: 1.3, flight_position: pike, position_reached_s: 0.25,\n"
-                "         kickout_s: 0.6, entry: head, takeoff_angular_momentum_kg_m2_per_s: "
-                "19}\n"
-          : "motion: {flight_s: 1.3, flight_position: pike, position_reached_s: 0.25,\n"
-            "         kickout_s: 0.6, entry: head, takeoff_angular_momentum_kg_m2_per_s: "
-            "19}\n";
+  synth::LandmarkDiveOptions m;
+  synth::SceneOptions scene;
+  ReadOptions(config, [&](const ConfigSection& root) {
+    m = synth::ReadLandmarkDiveOptions(root);
+    scene = synth::ReadSceneOptions(root);
+    return 0;
+  });
+  auto dive = synth::MakeLandmarkDive(m);
+  const auto truth = synth::RenderScene(scene, dive, m, dir / "video.mp4");
+  synth::WriteSceneTruth(dir, dive, m, scene, truth, config.EffectiveYaml());
+  std::ofstream(dir / "analyze.yaml")
+      << std::ifstream(dir / "calibration.yaml").rdbuf() << "board:\n  height_above_water_m: 1.0\n";
+  return Clip{dir, dive.track.time_s.back() - dive.track.time_s.front()};
+}
+
+// A standing pike dive with the demo scene's tags and board tag, `stand_s`
+// on the board before the press, at `height` lines and `fps`.
+Clip RenderStanding(const std::string& name, int height, double fps, double stand_s) {
+  const int width = height * 16 / 9;
   const std::string yaml =
-      motion + "camera: {sample_rate_hz: " + std::to_string(fps) +
+      "motion: {takeoff: standing, stand_s: " + std::to_string(stand_s) +
+      ", flight_s: 1.3, flight_position: pike, position_reached_s: 0.25,\n"
+      "         kickout_s: 0.6, entry: head, takeoff_angular_momentum_kg_m2_per_s: 19}\n"
+      "camera: {sample_rate_hz: " +
+      std::to_string(fps) +
       "}\n"
       "scene:\n  width: " +
       std::to_string(width) + "\n  height: " + std::to_string(height) +
@@ -62,46 +76,13 @@ Clip Render(const std::string& name, int height, double fps, double stand_s) {
       "  tags: {pole_x_m: 1.8, ids: [0, 1, 2, 3, 4], heights_m: [-0.6, 0.0, 0.6, 1.2, 1.8],\n"
       "         size_m: 0.2, extra: [[5, 0.2, -3.6, 0.5], [6, 0.2, -3.6, 1.1]],\n"
       "         board_tag: true, board_tag_id: 20, board_tag_size_m: 0.16}\n";
-  auto config = Config::FromString(yaml, name + ".yaml");
-  synth::LandmarkDiveOptions m;
-  synth::SceneOptions scene;
-  ReadOptions(*config, [&](const ConfigSection& root) {
-    m = synth::ReadLandmarkDiveOptions(root);
-    scene = synth::ReadSceneOptions(root);
-    return 0;
-  });
-  auto dive = synth::MakeLandmarkDive(m);
-  const auto truth = synth::RenderScene(scene, dive, m, dir / "video.mp4");
-  synth::WriteSceneTruth(dir, dive, m, scene, truth, yaml);
-  Clip c{dir, dive.track.time_s.back() - dive.track.time_s.front()};
-  // What a coach enters: the board's height; BlazePose (the default backend).
-  std::ofstream(dir / "analyze.yaml")
-      << std::ifstream(dir / "calibration.yaml").rdbuf() << "board:\n  height_above_water_m: 1.0\n";
-  return c;
+  return RenderClip(*Config::FromString(yaml, name + ".yaml"), name);
 }
 
 // The demo dive itself (configs/synth/forward_dive_pike.yaml: 1280x720, 100 fps).
 const Clip& Short() {
-  static const Clip c = [] {
-    const fs::path dir = fs::temp_directory_path() /
-                         ("divelab_analyze_bench_" + std::to_string(::getpid()) + "_demo");
-    fs::create_directories(dir);
-    auto config =
-        Config::Load(fs::path(DIVELAB_SOURCE_DIR) / "configs/synth/forward_dive_pike.yaml");
-    synth::LandmarkDiveOptions m;
-    synth::SceneOptions scene;
-    ReadOptions(*config, [&](const ConfigSection& root) {
-      m = synth::ReadLandmarkDiveOptions(root);
-      scene = synth::ReadSceneOptions(root);
-      return 0;
-    });
-    auto dive = synth::MakeLandmarkDive(m);
-    const auto truth = synth::RenderScene(scene, dive, m, dir / "video.mp4");
-    synth::WriteSceneTruth(dir, dive, m, scene, truth, config->EffectiveYaml());
-    std::ofstream(dir / "analyze.yaml") << std::ifstream(dir / "calibration.yaml").rdbuf()
-                                        << "board:\n  height_above_water_m: 1.0\n";
-    return Clip{dir, dive.track.time_s.back() - dive.track.time_s.front()};
-  }();
+  static const Clip c = RenderClip(
+      *Config::Load(fs::path(DIVELAB_SOURCE_DIR) / "configs/synth/forward_dive_pike.yaml"), "demo");
   return c;
 }
 
@@ -144,7 +125,7 @@ BENCHMARK(BM_Analyze)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
 
 // Run alone (--benchmark_filter) for a peak RSS of this analysis only.
 void BM_AnalyzeLong(benchmark::State& state) {
-  static const Clip c = Render("long", 1080, 100, 5);
+  static const Clip c = RenderStanding("long", 1080, 100, 5);
   RunAnalysis(state, c, false);
 }
 BENCHMARK(BM_AnalyzeLong)->Unit(benchmark::kSecond)->Iterations(1);

@@ -16,6 +16,18 @@
 namespace divelab::advise {
 namespace {
 
+// A forward dive pike, head first, opening for the entry 0.6 s after take-off.
+synth::LandmarkDiveOptions Pike() {
+  synth::LandmarkDiveOptions o;
+  o.flight_s = 1.3;
+  o.flight_position = synth::FlightPosition::kPike;
+  o.position_reached_s = 0.25;
+  o.kickout_s = 0.6;
+  o.head_first = true;
+  o.takeoff_angular_momentum_kg_m2_per_s = 19;
+  return o;
+}
+
 // Dives of several kinds, from the landmark generator (no rendering): each
 // binding is measured on at least one of them.
 const std::vector<kinematics::Kinematics>& Dives() {
@@ -28,13 +40,7 @@ const std::vector<kinematics::Kinematics>& Dives() {
       if (code != nullptr) ko.dive = ParseDiveCode(code);
       out.push_back(kinematics::ComputeKinematics(ko, synth::MakeLandmarkDive(so).track));
     };
-    synth::LandmarkDiveOptions pike;
-    pike.flight_s = 1.3;
-    pike.flight_position = synth::FlightPosition::kPike;
-    pike.position_reached_s = 0.25;
-    pike.kickout_s = 0.6;
-    pike.head_first = true;
-    pike.takeoff_angular_momentum_kg_m2_per_s = 19;
+    synth::LandmarkDiveOptions pike = Pike();
     pike.takeoff_lean_deg = 6;
     add(pike, nullptr);
     synth::LandmarkDiveOptions tuck = pike;
@@ -199,13 +205,7 @@ TEST(VideoObservations, DiveCodeAnswersThePositionWithFullConfidence) {
 TEST(VideoObservations, ConfidenceFallsNearTheThreshold) {
   // One dive is enough here (the generated dives take seconds each under the
   // sanitizers).
-  synth::LandmarkDiveOptions so;
-  so.flight_s = 1.3;
-  so.flight_position = synth::FlightPosition::kPike;
-  so.position_reached_s = 0.25;
-  so.kickout_s = 0.6;
-  so.head_first = true;
-  so.takeoff_angular_momentum_kg_m2_per_s = 19;
+  const synth::LandmarkDiveOptions so = Pike();
   kinematics::KinematicsOptions ko;
   ko.entry.board_height_above_water_m = 1.0;
   const auto k = kinematics::ComputeKinematics(ko, synth::MakeLandmarkDive(so).track);
