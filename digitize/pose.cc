@@ -315,6 +315,21 @@ std::string FrameRanges(const std::vector<long>& frames) {
   return out;
 }
 
+// The model on crop `r`, run once more on the crop its own landmarks give;
+// the second run if it passes as a detection (person score and visibility).
+static std::optional<BlazePoseLandmarks> ConfirmedAt(PoseEstimator& estimator,
+                                                     const PoseOptions& options,
+                                                     const cv::Mat& image,
+                                                     const RegionOfInterest& r) {
+  const BlazePoseLandmarks first = estimator.Estimate(image, r);
+  if (first.person_score < options.min_presence || !Usable(first.next_roi)) return std::nullopt;
+  BlazePoseLandmarks second = estimator.Estimate(image, first.next_roi);
+  if (second.person_score < options.min_detection_score ||
+      second.mean_visibility < options.min_detection_visibility)
+    return std::nullopt;
+  return second;
+}
+
 // One frame: follow the crop predicted from earlier frames, or look for the
 // person afresh.
 static std::optional<BlazePoseLandmarks> ProcessFrame(
@@ -327,23 +342,14 @@ static std::optional<BlazePoseLandmarks> ProcessFrame(
     // Lost where the track said the body would be: a turn or a size the
     // prediction missed (a tight tuck turns fast and shrinks). Search there
     // first, at the other quarter turns and larger, before the whole frame.
-    std::optional<BlazePoseLandmarks> best;
     for (const auto& [turn, scale] : {std::pair{CV_PI / 2, 1.0}, std::pair{-CV_PI / 2, 1.0},
                                       std::pair{0.0, 1.4}, std::pair{CV_PI, 1.0}}) {
       RegionOfInterest r = *roi;
       r.rotation_rad += turn;
       r.side_px *= scale;
       if (!Usable(r)) continue;
-      BlazePoseLandmarks first = estimator.Estimate(image, r);
-      if (first.person_score < options.min_presence || !Usable(first.next_roi)) continue;
-      BlazePoseLandmarks second = estimator.Estimate(image, first.next_roi);
-      if (second.person_score >= options.min_detection_score &&
-          second.mean_visibility >= options.min_detection_visibility &&
-          (!best || second.person_score > best->person_score))
-        best = second;
-      if (best) break;
+      if (auto found = ConfirmedAt(estimator, options, image, r)) return found;
     }
-    if (best) return best;
   }
   ++*redetections;
   // A diver found afresh may be upside down or sideways, and the landmark
@@ -371,13 +377,8 @@ static std::optional<BlazePoseLandmarks> ProcessFrame(
     std::optional<BlazePoseLandmarks> best;
     for (RegionOfInterest r : regions) {
       r.rotation_rad = turn;
-      BlazePoseLandmarks first = estimator.Estimate(image, r);
-      if (first.person_score < options.min_presence || !Usable(first.next_roi)) continue;
-      BlazePoseLandmarks second = estimator.Estimate(image, first.next_roi);
-      if (second.person_score >= options.min_detection_score &&
-          second.mean_visibility >= options.min_detection_visibility &&
-          (!best || second.person_score > best->person_score))
-        best = second;
+      auto found = ConfirmedAt(estimator, options, image, r);
+      if (found && (!best || found->person_score > best->person_score)) best = std::move(found);
     }
     if (best) return best;
   }
