@@ -12,6 +12,9 @@ endif()
 option(DIVELAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DIVELAB_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(DIVELAB_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# libFuzzer harnesses of the parsers (fuzz/); needs clang. Instruments every
+# library for coverage, so it is meant for a sanitizer build of its own.
+option(DIVELAB_FUZZ "Build the libFuzzer harnesses (clang)" OFF)
 
 # -Wmissing-field-initializers fires on C++20 designated initializers of structs
 # whose members all have defaults (ErrorContext{.key = ...}); that is the idiom we want.
@@ -25,6 +28,13 @@ endif()
 if(DIVELAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(DIVELAB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "DIVELAB_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # All dependencies are Debian 12 packages installed by scripts/setup.
@@ -51,6 +61,9 @@ add_subdirectory(synth)
 add_subdirectory(advise)
 add_subdirectory(pipeline)
 add_subdirectory(app)
+if(DIVELAB_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(DIVELAB_BUILD_TESTS)
   enable_testing()

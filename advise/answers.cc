@@ -1,10 +1,13 @@
 #include "advise/answers.h"
 
+#include "core/input_file.h"
+
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -91,16 +94,8 @@ Error UnknownFactError(const KnowledgeBase& kb, const std::string& fact, ErrorCo
 AnswersFile AnswersFile::Load(const std::filesystem::path& path, const KnowledgeBase& kb) {
   AnswersFile file;
   file.path_ = path.string();
-  if (!std::filesystem::exists(path)) {
-    throw Error("answers file not found", {.file = file.path_}, "check the --answers path");
-  }
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file.path_);
-  } catch (const YAML::Exception& e) {
-    throw Error(fmt::format("YAML syntax error: {}", e.msg),
-                {.file = file.path_, .line = e.mark.line + 1});
-  }
+  const YAML::Node root =
+      LoadYaml(path, "answers file", "check the --answers path", {.allow_null_values = false});
   auto line_of = [](const YAML::Node& n) { return n.Mark().line + 1; };
   if (root.IsNull()) return file;
   if (!root.IsMap()) {
@@ -173,22 +168,11 @@ const FileAnswer* AnswersFile::Find(std::string_view fact) const {
 JsonObservations JsonObservations::Load(const std::filesystem::path& path,
                                         const KnowledgeBase& kb) {
   const std::string name = path.string();
-  std::ifstream in(path);
-  if (!in) throw Error("observations file not found", {.file = name}, "check --observations");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
-  nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    const std::size_t at = std::min<std::size_t>(e.byte, text.size());
-    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
-    throw Error(fmt::format("JSON syntax error: {}", e.what()), {.file = name, .line = line});
-  }
+  const nlohmann::json root = LoadJson(path, "observations file", "check --observations");
   if (!root.is_object() || !root.contains("observations") || !root["observations"].is_array()) {
     throw Error("an observations file is {\"observations\": [ ... ]}", {.file = name});
   }
+  CheckJsonKeys(root, {"observations", "not_measured", "source"}, name, "");
   JsonObservations result;
   std::size_t index = 0;
   for (const auto& item : root["observations"]) {
@@ -199,6 +183,8 @@ JsonObservations JsonObservations::Load(const std::filesystem::path& path,
     if (!item.is_object() || !item.contains("fact") || !item["fact"].is_string()) {
       throw fail("an observation needs a string `fact`", "see README.md, advise");
     }
+    const std::string pointer = fmt::format("/observations/{}", index - 1);
+    CheckJsonKeys(item, {"fact", "value", "confidence", "evidence", "source"}, name, pointer);
     Observation o;
     o.fact = item["fact"].get<std::string>();
     o.where = where;
@@ -224,6 +210,8 @@ JsonObservations JsonObservations::Load(const std::filesystem::path& path,
     if (item.contains("evidence")) {
       const auto& e = item["evidence"];
       if (!e.is_object()) throw fail("`evidence` must be an object", "see README.md, advise");
+      CheckJsonKeys(e, {"metric", "value", "threshold", "time_s", "frame"}, name,
+                    pointer + "/evidence");
       auto number = [&](const char* key) -> std::optional<double> {
         if (!e.contains(key)) return std::nullopt;
         if (!e[key].is_number()) throw fail(fmt::format("evidence `{}` must be a number", key), "");
@@ -236,7 +224,13 @@ JsonObservations JsonObservations::Load(const std::filesystem::path& path,
       o.evidence.value = number("value");
       o.evidence.threshold = number("threshold");
       o.evidence.time_s = number("time_s");
-      if (const auto frame = number("frame")) o.evidence.frame = static_cast<long>(*frame);
+      if (const auto frame = number("frame")) {
+        if (!(*frame >= 0 && *frame <= 1e9 && std::floor(*frame) == *frame)) {
+          throw fail(fmt::format("evidence `frame` {} is not a frame number", *frame),
+                     "a whole number from 0");
+        }
+        o.evidence.frame = static_cast<long>(*frame);
+      }
     }
     for (const auto& earlier : result.observations_) {
       if (earlier.fact == o.fact) {

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/input_file.h"
 
 namespace divelab::advise {
 
@@ -101,16 +102,9 @@ class KnowledgeBaseLoader {
   std::string module_;
 
   static YAML::Node Parse(const std::filesystem::path& path) {
-    if (!std::filesystem::exists(path)) {
-      throw Error("knowledge base file not found", {.file = path.string()},
-                  "check the files listed in kb.yaml, or pass --kb with the knowledge base folder");
-    }
-    try {
-      return YAML::LoadFile(path.string());
-    } catch (const YAML::Exception& e) {
-      throw Error(fmt::format("YAML syntax error: {}", e.msg),
-                  {.file = path.string(), .line = e.mark.line + 1});
-    }
+    return LoadYaml(
+        path, "knowledge base file",
+        "check the files listed in kb.yaml, or pass --kb with the knowledge base folder", {});
   }
 
   SourceLocation Where(const YAML::Node& node) const { return {file_, node.Mark().line + 1}; }

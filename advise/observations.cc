@@ -564,7 +564,9 @@ class ObservationBuilder {
            kHigh, c);
     }
     // The pike's arms: the frame of the most bent hips.
-    const auto [hip, at] = Extreme(takeoff_ + 1, flight_end_, false, [&](int i) { return Hip(i); });
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+    const auto most_bent = Extreme(takeoff_ + 1, flight_end_, false, [&](int i) { return Hip(i); });
+    const int at = most_bent.second;
     const Landmark wrist = NearLandmark(Landmark::kWristR), knee = NearLandmark(Landmark::kKneeR);
     const bool pike = k_.dive ? k_.dive->position == DivePosition::kPike : a.name == "pike";
     if (at < 0 || !pike) {

@@ -72,11 +72,12 @@ cv::Mat TagFamily::Pattern(int id) const {
 }
 
 void DetectorOptions::Check() const {
-  if (!(quad_decimate >= 1.0)) {
-    throw Error("must be >= 1", {.key = "calibration.detector.quad_decimate"});
-  }
-  if (!(quad_sigma >= 0.0)) throw Error("must be >= 0", {.key = "calibration.detector.quad_sigma"});
-  if (threads < 1) throw Error("must be >= 1", {.key = "calibration.detector.threads"});
+  // Every value goes to libapriltag, which checks none of them (a decimation
+  // of 360 on 720p video crashes inside it).
+  RequireRange(quad_decimate, 1, 8, "calibration.detector.quad_decimate");
+  RequireRange(quad_sigma, 0, 10, "calibration.detector.quad_sigma", "px");
+  RequireRange(threads, 1, 64, "calibration.detector.threads");
+  RequireRange(min_decision_margin, 0, 1000, "calibration.detector.min_decision_margin");
   if (max_hamming < 0 || max_hamming > 3) {
     throw Error("must be 0..3", {.key = "calibration.detector.max_hamming"});
   }

@@ -12,6 +12,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/input_file.h"
 
 namespace divelab::capture {
 
@@ -105,10 +106,9 @@ void CalibrationOptions::Check() const {
     throw Error(fmt::format("unknown AprilTag family `{}`", family), {.key = "calibration.family"},
                 fmt::format("use one of: {}", fmt::join(families, ", ")));
   }
-  if (frame_step < 1) throw Error("must be >= 1", {.key = "calibration.frame_step"});
-  if (!(ransac_threshold_px > 0))
-    throw Error("must be > 0", {.key = "calibration.ransac_threshold_px"});
-  if (!(max_tag_error_px > 0)) throw Error("must be > 0", {.key = "calibration.max_tag_error_px"});
+  RequireRange(frame_step, 1, 10000, "calibration.frame_step", "frames");
+  RequireRange(ransac_threshold_px, 0.01, 100, "calibration.ransac_threshold_px", "px");
+  RequireRange(max_tag_error_px, 0.01, 100, "calibration.max_tag_error_px", "px");
   if (!(size_tolerance > 0 && size_tolerance < 0.5)) {
     throw Error("must be in (0, 0.5)", {.key = "calibration.size_tolerance"});
   }
@@ -116,14 +116,16 @@ void CalibrationOptions::Check() const {
   for (std::size_t i = 0; i < tags.size(); ++i) {
     const auto key = fmt::format("calibration.tags.{}", i);
     if (tags[i].id < 0) throw Error("id must be >= 0", {.key = key + ".id"});
-    if (!(tags[i].size_m > 0)) throw Error("must be > 0", {.key = key + ".size_m"});
+    RequireRange(tags[i].size_m, 0.005, 5, key + ".size_m", "m");
+    RequireRange(tags[i].centre_m.x, -100, 100, key + ".x_m", "m");
+    RequireRange(tags[i].centre_m.y, -100, 100, key + ".y_m", "m");
     if (!ids.insert(tags[i].id).second) {
       throw Error(fmt::format("tag id {} is listed twice", tags[i].id), {.key = key + ".id"});
     }
   }
   for (std::size_t i = 0; i < board_tags.size(); ++i) {
     const auto key = fmt::format("calibration.board_tags.{}", i);
-    if (!(board_tags[i].size_m > 0)) throw Error("must be > 0", {.key = key + ".size_m"});
+    RequireRange(board_tags[i].size_m, 0.005, 5, key + ".size_m", "m");
     if (!ids.insert(board_tags[i].id).second) {
       throw Error(fmt::format("tag id {} is listed twice", board_tags[i].id), {.key = key + ".id"});
     }
@@ -561,6 +563,14 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
     }
     frames.push_back({frame->index, frame->time_s, std::move(tags)});
   }
+  if (frames.empty()) {
+    throw Error(fmt::format("no frame of the file could be read inside the range video.start_s.."
+                            "end_s, start_frame..end_frame ({} stream)",
+                            source.info().codec),
+                {.file = video.string()},
+                "check that the file is the recorded video (ffprobe shows its streams) and the "
+                "video section's trimming");
+  }
   CalibrationResult r = Calibrate(options, frames, {source.info().width, source.info().height});
   if (!source.warning().empty()) r.warnings.push_back(source.warning());
   return r;
@@ -637,15 +647,8 @@ nlohmann::json CalibrationJson(const CalibrationResult& r) {
 
 CalibrationResult LoadCalibrationJson(const std::filesystem::path& path) {
   const std::string file = path.string();
-  std::ifstream in(path);
-  if (!in)
-    throw Error("calibration file not found", {.file = file}, "run `divelab calibrate` first");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(fmt::format("not a calibration.json: {}", e.what()), {.file = file});
-  }
+  const nlohmann::json j =
+      LoadJson(path, "calibration file", "give the calibration.json of `divelab calibrate`");
   auto matrix = [&](const nlohmann::json& m, const char* what) {
     if (!m.is_array() || m.size() != 3)
       throw Error(fmt::format("`{}` must be a 3x3 matrix", what), {.file = file});

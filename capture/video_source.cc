@@ -9,10 +9,8 @@
 namespace divelab::capture {
 
 void VideoOptions::Check() const {
-  if (!(frame_rate_hz >= 0) || !std::isfinite(frame_rate_hz)) {
-    throw Error(fmt::format("must be >= 0 (0: the container's rate), got {}", frame_rate_hz),
-                {.key = "video.frame_rate_hz"});
-  }
+  // 0: the container's rate; the fastest sports cameras film 10,000 frames a second.
+  RequireRange(frame_rate_hz, 0, 10000, "video.frame_rate_hz", "Hz");
   if (!(start_s >= 0)) throw Error("must be >= 0", {.key = "video.start_s"});
   if (!(end_s > start_s)) throw Error("must be after video.start_s", {.key = "video.end_s"});
   if (start_frame < 0) throw Error("must be >= 0", {.key = "video.start_frame"});
@@ -67,6 +65,11 @@ VideoSource::VideoSource(const std::filesystem::path& path, const VideoOptions& 
   }
   if (info_.width <= 0 || info_.height <= 0) {
     throw Error("the file has no video stream", {.file = info_.path}, "check it with `ffprobe`");
+  }
+  if (info_.container_frame_count == 1) {
+    // FFmpeg opens a PNG or JPEG (whatever its name) as a one-frame stream.
+    throw Error(fmt::format("the file holds a single picture ({}), not a video", info_.codec),
+                {.file = info_.path}, "give the recorded video of the dive");
   }
   info_.rate_hz = options_.frame_rate_hz > 0 ? options_.frame_rate_hz : info_.container_rate_hz;
 }

@@ -103,7 +103,8 @@ board:
   effective_mass_kg: 13.75 # kg, for model lumped
   damping_n_s_per_m: 0     # N s/m, for model lumped
   beam:
-    subdivisions: 4        # 1..200: finite elements per geometry element
+    subdivisions: 4        # 1..200: finite elements per geometry element (at most 420 in
+                           #   all: 32 for the shipped 13-element boards; 8 converge the modes)
     mass_matrix: consistent  # consistent | lumped
     total_mass_kg: 61      # kg: scale the sections to this board mass (0: density x areas)
 
@@ -111,30 +112,32 @@ simulate:
   contact_mass_fraction: 1.0e-05  # 0..1: share of the board mass the feet meet at touchdown
   depart_on_zero_force: true   # take-off when the contact force reaches zero
   depart_at_board_rest: true   # ... or when the board is back at rest moving up
-  flight_after_takeoff_s: 0.3  # s of flight recorded by divelab simulate
-  output_step_s: 0.01      # s: sample spacing of simulation.csv
-  relative_tolerance: 1.0e-07  # CVODE relative tolerance
-  absolute_tolerance: 1.0e-09  # CVODE absolute tolerance (m, m/s)
-  max_duration_s: 3        # s: give up when no take-off within this time
+  flight_after_takeoff_s: 0.3  # s, 0..5: flight recorded by divelab simulate
+  output_step_s: 0.01      # s, 1e-4..0.1: sample spacing of simulation.csv
+  relative_tolerance: 1.0e-07  # 1e-12..1e-2: CVODE relative tolerance
+  absolute_tolerance: 1.0e-09  # 1e-15..1e-2: CVODE absolute tolerance (m, m/s)
+  max_duration_s: 3        # s, 0.01..10: give up when no take-off within this time
   outside_data: error      # error | zero: movement patterns needed outside the recording
 
 optimise:
   mode: contact            # contact (from the observed touchdown) | hurdle (from the hurdle flight)
   shift_range_s: 0.1       # s, 0..0.5: each pattern is shifted within +- this
-  step_s: 0                # s: grid step (0: one frame of the recording)
+  step_s: 0                # s, 0 or 1e-4..0.5: grid step (0: one frame of the recording, but
+                           #   at most 10 steps each way); the exhaustive grid takes at most 20
   exhaustive: true         # the joint grid over all patterns (21^4 runs for +-10 frames)
   refine: true             # sub-frame refinement from the best grid point
-  threads: 0               # worker threads for the grid (0: all cores)
-  max_sweeps: 20           # Gauss-Seidel sweeps at most
+  threads: 0               # 0..256: worker threads for the grid (0: all cores)
+  max_sweeps: 20           # 1..1000: Gauss-Seidel sweeps at most
   grid_relative_tolerance: 3.0e-05  # CVODE tolerance while screening the grid (h to ~0.5 mm)
-  confirm_best: 16         # grid points re-simulated at the full tolerance
+  confirm_best: 16         # 1..10000: grid points re-simulated at the full tolerance
 
 # --- only for a bare movement-pattern file as the input of simulate / optimise ---
 performance:
-  masses_kg: []            # kg, five values (arms .. feet); empty: from the file's comment line
-  touchdown_y_m: []        # m: the five segments' centre-of-mass heights at touchdown
-  touchdown_vy_m_per_s: [] # m/s: their vertical velocities at touchdown
-  feet_height_m: 0.05      # m: feet centre of mass above the toes on the board
+  masses_kg: []            # kg, 0.1..150 each, five values (arms .. feet), 15..200 together;
+                           #   empty: from the file's comment line
+  touchdown_y_m: []        # m, -1..3: the five segments' centre-of-mass heights at touchdown
+  touchdown_vy_m_per_s: [] # m/s, -10..0.5: their vertical velocities at touchdown (landing)
+  feet_height_m: 0.05      # m, 0..0.3: feet centre of mass above the toes on the board
 
 advise:
   min_observation_confidence: 0.5  # 0..1: observations below this are not used as answers
@@ -309,7 +312,7 @@ advise:
 
 # --- video input and calibration (divelab calibrate) ---
 video:
-  frame_rate_hz: 0         # Hz: the true frame rate when the container's is wrong (0: trust the container)
+  frame_rate_hz: 0         # Hz, 0..10000: the true frame rate when the container's is wrong (0: trust the container)
   start_s: 0               # s: ignore frames before this time
   end_s: 0                 # s: ... and after this time (0: to the end)
   start_frame: 0           # first frame used
@@ -319,10 +322,10 @@ calibration:
   family: tag36h11         # AprilTag family: tag36h11 | tag25h9 | tag16h5 | tagStandard41h12 | tagCircle21h7
   water_side: right        # right | left: where the plane's +x (toward the water) points in the image
   camera: static           # static (one homography from all frames) | moving (one per frame)
-  frame_step: 5            # >= 1: a static camera looks for its fixed tags in every n-th frame
+  frame_step: 5            # 1..10000: a static camera looks for its fixed tags in every n-th frame
                            #   (board tags are followed in every frame)
-  ransac_threshold_px: 2.0 # px: corner outlier threshold of the robust fit
-  max_tag_error_px: 1.0    # px: a tag reprojecting worse is reported inconsistent
+  ransac_threshold_px: 2.0 # px, 0.01..100: corner outlier threshold of the robust fit
+  max_tag_error_px: 1.0    # px, 0.01..100: a tag reprojecting worse is reported inconsistent
   size_tolerance: 0.02     # relative: measured vs configured tag size before a warning
   # tags:                   # the targets in the plane of the dive (required by divelab calibrate):
   #   - {id: 0, size_m: 0.2, x_m: 1.8, y_m: 0.0, rotation_deg: 0}   # size_m: the black square's edge
@@ -337,12 +340,12 @@ calibration:
     cy: 0                  # px
     distortion: []         # OpenCV k1, k2, p1, p2[, k3]
   detector:
-    quad_decimate: 1.0     # >= 1: larger is faster but misses small tags
-    quad_sigma: 0.0        # Gaussian blur before quad detection (noisy video: 0.8)
-    threads: 1             # libapriltag worker threads
+    quad_decimate: 1.0     # 1..8: larger is faster but misses small tags
+    quad_sigma: 0.0        # px, 0..10: Gaussian blur before quad detection (noisy video: 0.8)
+    threads: 1             # 1..64: libapriltag worker threads
     refine_edges: true     # sub-pixel edge refinement
-    min_decision_margin: 20  # weaker detections are dropped
-    max_hamming: 1         # bit errors corrected
+    min_decision_margin: 20  # 0..1000: weaker detections are dropped
+    max_hamming: 1         # 0..3: bit errors corrected
 
 # --- landmarks from video or from other tools (divelab digitize, divelab import) ---
 import:

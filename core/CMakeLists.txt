@@ -6,8 +6,9 @@ add_library(divelab_core
   data_path.cc
   error.cc
   hash.cc
+  input_file.cc
   dive_code.cc
   landmark_track.cc
 )
 target_compile_definitions(divelab_core PRIVATE DIVELAB_SOURCE_DATA_ROOT="${DIVELAB_SOURCE_DATA_ROOT}")
-target_link_libraries(divelab_core PUBLIC yaml-cpp fmt::fmt Eigen3::Eigen PRIVATE OpenSSL::Crypto)
+target_link_libraries(divelab_core PUBLIC yaml-cpp fmt::fmt Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto)

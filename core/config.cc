@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/input_file.h"
 
 namespace divelab {
 namespace {
@@ -24,24 +25,29 @@ std::string ScalarText(const YAML::Node& node) {
 
 }  // namespace
 
+namespace {
+
+// A config is read through nested sections: a dotted key would never be read,
+// and `key: ~` would silently mean "the default".
+constexpr YamlRules kConfigRules{.allow_dotted_keys = false, .allow_null_values = false};
+
+YAML::Node CheckedRoot(YAML::Node root, const std::string& source) {
+  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) {
+    throw ConfigError("a config file must be a YAML map of sections", {.file = source},
+                      "see configs/default.yaml");
+  }
+  return root;
+}
+
+}  // namespace
+
 std::unique_ptr<Config> Config::Load(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw ConfigError("config file not found", {.file = path.string()},
-                      "give an existing YAML file with --config (see configs/default.yaml)");
-  }
-  try {
-    YAML::Node root = YAML::LoadFile(path.string());
-    if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-    if (!root.IsMap()) {
-      throw ConfigError("a config file must be a YAML map of sections", {.file = path.string()});
-    }
-    return std::unique_ptr<Config>(new Config(root, path.string()));
-  } catch (const YAML::Exception& e) {
-    throw ConfigError("YAML syntax error: " + e.msg,
-                      {.file = path.string(), .line = e.mark.line + 1},
-                      "fix the YAML at that line");
-  }
+  YAML::Node root = LoadYaml(path, "config file",
+                             "give an existing YAML file with --config (see configs/default.yaml)",
+                             kConfigRules, ErrorKind::kConfig);
+  return std::unique_ptr<Config>(
+      new Config(CheckedRoot(std::move(root), path.string()), path.string()));
 }
 
 std::unique_ptr<Config> Config::Empty() {
@@ -50,15 +56,9 @@ std::unique_ptr<Config> Config::Empty() {
 
 std::unique_ptr<Config> Config::FromString(const std::string& text,
                                            const std::string& source_name) {
-  try {
-    YAML::Node root = YAML::Load(text);
-    if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-    if (!root.IsMap()) throw ConfigError("a config must be a YAML map", {.file = source_name});
-    return std::unique_ptr<Config>(new Config(root, source_name));
-  } catch (const YAML::Exception& e) {
-    throw ConfigError("YAML syntax error: " + e.msg,
-                      {.file = source_name, .line = e.mark.line + 1});
-  }
+  YAML::Node root = ParseYaml(text, source_name, kConfigRules, ErrorKind::kConfig);
+  return std::unique_ptr<Config>(
+      new Config(CheckedRoot(std::move(root), source_name), source_name));
 }
 
 ConfigSection Config::Root() { return ConfigSection(this, root_, ""); }
@@ -155,6 +155,20 @@ void ConfigSection::Record(const std::string& key, const YAML::Node& value) cons
   }
 }
 
+double ConfigSection::ListNumber(Config& config, const std::string& key, const YAML::Node& item) {
+  double value = 0;
+  try {
+    if (!item.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+    value = item.as<double>();
+  } catch (const YAML::Exception&) {
+    config.Fail(key, item, fmt::format("expected a number, got '{}'", ScalarText(item)));
+  }
+  if (!std::isfinite(value)) {
+    config.Fail(key, item, fmt::format("expected a finite number, got '{}'", item.Scalar()));
+  }
+  return value;
+}
+
 std::vector<std::vector<double>> ConfigSection::GetRows(const std::string& key, int width) const {
   std::vector<std::vector<double>> rows;
   const auto found = Lookup(key);
@@ -166,11 +180,7 @@ std::vector<std::vector<double>> ConfigSection::GetRows(const std::string& key, 
     }
     std::vector<double> r;
     for (const auto& v : row) {
-      try {
-        r.push_back(v.as<double>());
-      } catch (const YAML::Exception&) {
-        config_->Fail(Path(key), v, fmt::format("expected a number, got '{}'", ScalarText(v)));
-      }
+      r.push_back(ListNumber(*config_, Path(key), v));
     }
     rows.push_back(r);
   }
@@ -279,12 +289,7 @@ std::vector<double> ConfigSection::GetDoubleList(const std::string& key,
     if (!n.IsSequence()) config_->Fail(Path(key), n, "expected a list of numbers");
     value.clear();
     for (const auto& item : n) {
-      try {
-        value.push_back(item.as<double>());
-      } catch (const YAML::Exception&) {
-        config_->Fail(Path(key), item,
-                      fmt::format("expected a number, got '{}'", ScalarText(item)));
-      }
+      value.push_back(ListNumber(*config_, Path(key), item));
     }
   }
   YAML::Node seq(YAML::NodeType::Sequence);

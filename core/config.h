@@ -52,6 +52,8 @@ class ConfigSection {
   // A scalar converted by yaml-cpp; `expected` names the type in the message.
   template <typename T>
   T GetScalar(const std::string& key, T default_value, const char* expected) const;
+  // One number of a list, finite.
+  static double ListNumber(Config& config, const std::string& key, const YAML::Node& item);
   friend class Config;
   ConfigSection(Config* config, YAML::Node node, std::string prefix, bool record_values = true)
       : config_(config),

@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/input_file.h"
 
 namespace divelab {
 namespace {
@@ -44,7 +46,14 @@ std::optional<size_t> CsvTable::Column(const std::string& name) const {
 CsvTable ParseCsv(const std::string& text, const std::string& source) {
   CsvTable table;
   table.source = source;
-  std::istringstream in(text);
+  // A file whose lines end in a lone CR (old Mac exports) reads as one line.
+  std::istringstream in(text.find('\n') == std::string::npos && text.find('\r') != std::string::npos
+                            ? [&] {
+                                std::string lf = text;
+                                std::replace(lf.begin(), lf.end(), '\r', '\n');
+                                return lf;
+                              }()
+                            : text);
   std::string line;
   int line_no = 0;
   while (std::getline(in, line)) {
@@ -71,11 +80,7 @@ CsvTable ParseCsv(const std::string& text, const std::string& source) {
 }
 
 CsvTable ReadCsv(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("cannot open file", {.file = path.string()}, "check the path");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseCsv(ss.str(), path.string());
+  return ParseCsv(ReadInputFile(path, "CSV file", "check the path"), path.string());
 }
 
 std::optional<double> ParseCsvNumber(const CsvTable& table, size_t row, size_t column) {

@@ -4,6 +4,13 @@
 
 namespace divelab {
 
+void RequireRange(double value, double lo, double hi, std::string_view key, std::string_view unit) {
+  if (value >= lo && value <= hi) return;
+  throw Error(
+      fmt::format("must be in [{}, {}]{}{}, got {}", lo, hi, unit.empty() ? "" : " ", unit, value),
+      {.key = std::string(key)}, "see configs/default.yaml for its meaning and range");
+}
+
 const char* ErrorKindName(ErrorKind kind) {
   switch (kind) {
     case ErrorKind::kInput:

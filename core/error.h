@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace divelab {
 
@@ -79,5 +80,10 @@ inline Error ResourceError(std::string message, ErrorContext context = {}, std::
 inline Error InternalError(std::string message, ErrorContext context = {}) {
   return Error(std::move(message), std::move(context), {}, ErrorKind::kInternal);
 }
+
+/// Throws an Error for config key `key` unless lo <= value <= hi (NaN fails
+/// too): "must be in [lo, hi] <unit>, got <value>". For the options' Check().
+void RequireRange(double value, double lo, double hi, std::string_view key,
+                  std::string_view unit = "");
 
 }  // namespace divelab

@@ -139,8 +139,8 @@ LandmarkTrack FromTable(const CsvTable& table) {
     long frame = static_cast<long>(r);
     if (frame_col) {
       const auto f = ParseCsvNumber(table, r, *frame_col);
-      if (!f || *f < 0 || *f != std::floor(*f)) {
-        throw Error("frame must be a whole number >= 0",
+      if (!f || *f < 0 || *f > kMaxFrame || *f != std::floor(*f)) {
+        throw Error(fmt::format("frame must be a whole number in 0..{}", kMaxFrame),
                     {.file = table.source, .line = line, .key = "frame"});
       }
       frame = static_cast<long>(*f);
@@ -212,10 +212,85 @@ LandmarkTrack FromTable(const CsvTable& table) {
       if (b) track.board_tip_y_m[r] = *b;
     }
   }
+  if (const auto fault = FindTrackFault(track)) {
+    throw Error(fault->message,
+                {.file = table.source,
+                 .line = table.line_numbers[fault->row],
+                 .key = fault->column,
+                 .frame = track.frame[fault->row]},
+                fault->hint);
+  }
   return track;
 }
 
 }  // namespace
+
+std::optional<TrackFault> FindTrackFault(const LandmarkTrack& t) {
+  const std::string units_hint =
+      "give positions in metres from the board tip (divelab import converts cm, mm and pixels)";
+  for (size_t r = 0; r < t.size(); ++r) {
+    const double time = t.time_s[r];
+    if (!std::isfinite(time))
+      return TrackFault{r, "time_s", "the time is missing", "every row needs a time"};
+    if (std::abs(time) > kMaxTimeS) {
+      return TrackFault{
+          r, "time_s", fmt::format("time {} s is more than a day from the recording's start", time),
+          "give times in seconds from the start of the recording"};
+    }
+    if (r > 0 && !(time > t.time_s[r - 1])) {
+      return TrackFault{
+          r, "time_s",
+          fmt::format("time goes backwards or repeats ({} s after {} s)", time, t.time_s[r - 1]),
+          "rows must be in time order with distinct times"};
+    }
+    if (r < t.frame.size()) {
+      if (t.frame[r] < 0 || t.frame[r] > kMaxFrame) {
+        return TrackFault{r, "frame",
+                          fmt::format("frame {} is outside 0..{}", t.frame[r], kMaxFrame),
+                          "number the frames from 0"};
+      }
+      if (r > 0 && t.frame[r] <= t.frame[r - 1]) {
+        return TrackFault{r, "frame", "frame numbers must increase", "number the frames in order"};
+      }
+    }
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const std::string base(LandmarkName(static_cast<Landmark>(l)));
+      for (const auto& [v, axis] : {std::pair{t.x_m[l][r], "_x_m"}, {t.y_m[l][r], "_y_m"}}) {
+        if (std::isfinite(v) && std::abs(v) > kMaxPlaneDistanceM) {
+          return TrackFault{r, base + axis,
+                            fmt::format("{} m is farther than {} m from the board tip: not metres?",
+                                        v, kMaxPlaneDistanceM),
+                            units_hint};
+        }
+      }
+      if (!t.x_px[l].empty()) {
+        for (const auto& [v, axis] : {std::pair{t.x_px[l][r], "_x_px"}, {t.y_px[l][r], "_y_px"}}) {
+          if (std::isfinite(v) && std::abs(v) > kMaxImageCoordinatePx) {
+            return TrackFault{r, base + axis, fmt::format("{} px is outside any image", v),
+                              "give image positions in pixels"};
+          }
+        }
+      }
+    }
+    for (const auto* tip : {&t.board_tip_x_m, &t.board_tip_y_m}) {
+      if (r < tip->size() && std::isfinite((*tip)[r]) && std::abs((*tip)[r]) > 10) {
+        return TrackFault{r, tip == &t.board_tip_x_m ? "board_tip_x_m" : "board_tip_y_m",
+                          fmt::format("the board tip {} m from its rest position", (*tip)[r]),
+                          "a springboard tip moves less than a metre; give metres"};
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+void CheckTrack(const LandmarkTrack& track) {
+  if (const auto fault = FindTrackFault(track)) {
+    const long frame =
+        fault->row < track.frame.size() ? track.frame[fault->row] : static_cast<long>(fault->row);
+    throw Error(fault->message, {.file = track.source, .key = fault->column, .frame = frame},
+                fault->hint);
+  }
+}
 
 LandmarkTrack ReadLandmarkCsv(const std::filesystem::path& path) {
   return FromTable(ReadCsv(path));
@@ -241,6 +316,9 @@ std::string LandmarkCsvText(const LandmarkTrack& track) {
   }
   if (!track.board_tip_x_m.empty()) header.push_back("board_tip_x_m");
   if (track.has_board()) header.push_back("board_tip_y_m");
+  // A track that breaks its invariants is never written: every reader of
+  // landmarks.csv would reject it.
+  CheckTrack(track);
   CsvWriter w(header);
   for (size_t k = 0; k < track.size(); ++k) {
     std::vector<std::string> row = {std::to_string(track.frame[k]), FormatNumber(track.time_s[k])};

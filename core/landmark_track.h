@@ -20,6 +20,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,34 @@ struct LandmarkTrack {
 /// is not a number (NaN included), time not increasing, too few frames.
 LandmarkTrack ReadLandmarkCsv(const std::filesystem::path& path);
 LandmarkTrack ParseLandmarkCsv(const std::string& text, const std::string& source);
+
+/// What is wrong with one sample of a track: its row (sample index), the
+/// column, what is wrong and what to do.
+struct TrackFault {
+  size_t row = 0;
+  std::string column;
+  std::string message;
+  std::string hint;
+};
+
+/// Plausible ranges of a track in the plane of a dive: positions within
+/// kMaxPlaneDistanceM of the board tip (a 10 m platform, the pool and the
+/// camera's field of view fit well inside; millimetres do not), image
+/// positions within kMaxImageCoordinatePx, times within kMaxTimeS of the
+/// recording's start.
+inline constexpr double kMaxPlaneDistanceM = 100;
+inline constexpr double kMaxImageCoordinatePx = 100000;
+inline constexpr double kMaxTimeS = 86400;
+inline constexpr long kMaxFrame = 1000000000;
+
+/// The first sample that breaks the track's invariants (times finite and
+/// increasing, frames whole, increasing and in range, positions and the
+/// board tip within the plausible ranges above), or nullopt.
+std::optional<TrackFault> FindTrackFault(const LandmarkTrack& track);
+
+/// Throws an input error for FindTrackFault's fault, naming track.source and
+/// the frame.
+void CheckTrack(const LandmarkTrack& track);
 
 /// Minimum number of frames the kinematics stage accepts.
 inline constexpr size_t kMinimumFrames = 10;

@@ -12,6 +12,7 @@
 
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/input_file.h"
 
 namespace divelab::digitize {
 
@@ -35,14 +36,21 @@ std::vector<std::string> Split(const std::string& line, char sep) {
 }
 
 std::vector<std::string> Lines(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw Error("file not found", {.file = path.string()}, "check the path");
+  // Lines end in LF, CRLF or (old Mac exports) a lone CR.
+  const std::string text = ReadInputFile(path, "landmark file", "check the path");
   std::vector<std::string> lines;
   std::string line;
-  while (std::getline(in, line)) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    lines.push_back(line);
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n' || c == '\r') {
+      lines.push_back(line);
+      line.clear();
+      if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+    } else {
+      line += c;
+    }
   }
+  if (!line.empty()) lines.push_back(line);
   return lines;
 }
 
@@ -146,7 +154,12 @@ PointData ReadTrc(const std::filesystem::path& path) {
     const auto cells = Split(lines[li], '\t');
     if (cells.size() < 2)
       throw Error("a data row needs Frame# and Time", {.file = file, .line = line});
-    d.frame.push_back(static_cast<long>(Number(cells[0], file, line, "Frame#")));
+    const double frame = Number(cells[0], file, line, "Frame#");
+    if (!(frame >= 0 && frame <= kMaxFrame && std::floor(frame) == frame)) {
+      throw Error(fmt::format("Frame# must be a whole number in 0..{}", kMaxFrame),
+                  {.file = file, .line = line, .key = "Frame#"}, "number the frames from 0");
+    }
+    d.frame.push_back(static_cast<long>(frame));
     d.time_s.push_back(Number(cells[1], file, line, "Time"));
     for (std::size_t m = 0; m < d.names.size(); ++m) {
       Eigen::Vector3d p = kMissing;
@@ -263,10 +276,20 @@ PointData ReadKinovea(const std::filesystem::path& path) {
                   {.file = file, .line = static_cast<int>(h) + 1});
     }
     name = name.substr(0, name.size() - 2);
-    if (unit == "m") d.to_metres = 1.0;
-    if (unit == "cm") d.to_metres = 0.01;
-    if (unit == "mm") d.to_metres = 0.001;
-    if (unit == "px" || unit == "pixels") d.pixels = true;
+    if (unit == "m") {
+      d.to_metres = 1.0;
+    } else if (unit == "cm") {
+      d.to_metres = 0.01;
+    } else if (unit == "mm") {
+      d.to_metres = 0.001;
+    } else if (unit == "px" || unit == "pixels") {
+      d.pixels = true;
+    } else if (!unit.empty()) {
+      throw Error(fmt::format("unknown unit `{}` in column `{}`", unit, header[c]),
+                  {.file = file, .line = static_cast<int>(h) + 1, .key = header[c]},
+                  "Kinovea units divelab reads: px, m, cm, mm (calibrate the video in Kinovea "
+                  "in one of them, or export pixels and pass --calibration)");
+    }
     auto it = std::find(d.names.begin(), d.names.end(), name);
     if (it == d.names.end()) {
       d.names.push_back(name);
@@ -304,17 +327,9 @@ PointData ReadKinovea(const std::filesystem::path& path) {
 
 Mapping LoadMapping(const std::filesystem::path& path) {
   const std::string file = path.string();
-  if (!std::filesystem::exists(path)) {
-    throw Error("mapping file not found", {.file = file},
-                "the shipped mappings are in configs/mappings/");
-  }
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::Exception& e) {
-    throw Error(fmt::format("YAML syntax error: {}", e.msg),
-                {.file = file, .line = e.mark.line + 1});
-  }
+  const YAML::Node root =
+      LoadYaml(path, "mapping file", "the shipped mappings are in configs/mappings/",
+               {.allow_null_values = false});
   const YAML::Node lm = root["landmarks"];
   if (!lm || !lm.IsMap()) {
     throw Error("a mapping file has a `landmarks:` map from our 16 landmarks to the file's points",
@@ -505,6 +520,7 @@ LandmarkTrack ApplyMapping(const PointData& data, const Mapping& mapping,
       conf[i] = c;
     }
   }
+  CheckTrack(track);
   return track;
 }
 

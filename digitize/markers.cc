@@ -245,6 +245,19 @@ LandmarkTrack DigitizeMarkers(const std::filesystem::path& video,
         "check digitize.markers (hues, saturation, sizes) against the video; `divelab synth` "
         "draws markers with scene.markers: true");
   }
+  std::size_t kept = 0;
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    kept += static_cast<std::size_t>(std::count_if(track.x_px[l].begin(), track.x_px[l].end(),
+                                                   [](double v) { return std::isfinite(v); }));
+  }
+  if (kept == 0) {
+    throw Error(fmt::format("markers were found in {} frames, but none at distances a body's "
+                            "segments allow",
+                            frames_with_markers),
+                {.file = video.string()},
+                "check digitize.markers.hues (one per landmark, in file order) and "
+                "digitize.markers.max_length_change");
+  }
   return track;
 }
 

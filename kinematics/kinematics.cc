@@ -679,6 +679,19 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
                                out.phases.takeoff.time_s, out.phases.entry.index - 1);
       }
     }
+    if (out.flight.valid) {
+      // A springboard gives a diver 2..9 m/s upward at take-off (up to a 10 m
+      // platform's reach): a result outside these is a misread track or units.
+      const double vy = out.flight.vy0_m_per_s;
+      if (!(vy >= -2 && vy <= 12)) {
+        throw Error(fmt::format("the flight fit gives a take-off velocity of {:.2f} m/s upward; a "
+                                "dive leaves the board at -2..12 m/s",
+                                vy),
+                    {.file = track.source, .frame = out.phases.takeoff.index},
+                    "check the landmark units (metres) and times (seconds), and that take-off "
+                    "is in the recording");
+      }
+    }
     if (!out.flight.valid) {
       out.warnings.push_back(fmt::format(
           "flight too short to fit: {} usable samples of {} (the pose was lost or uncertain in "

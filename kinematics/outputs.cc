@@ -10,6 +10,7 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/input_file.h"
 #include "kinematics/kinematics.h"
 
 namespace divelab::kinematics {
@@ -306,16 +307,8 @@ class Reader {
 
   Json ReadJson(const char* name) {
     const auto path = dir_ / name;
-    std::ifstream in(path);
-    if (!in) {
-      throw Error("missing file", {.file = path.string()},
-                  "give the output folder of `divelab kinematics` (or re-run that stage)");
-    }
-    try {
-      return Json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(std::string("not valid JSON: ") + e.what(), {.file = path.string()});
-    }
+    return LoadJson(path, "kinematics output file",
+                    "give the output folder of `divelab kinematics` (or re-run that stage)");
   }
 
   std::vector<double> Column(const CsvTable& table, const std::string& name, bool allow_empty) {

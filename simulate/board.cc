@@ -248,10 +248,7 @@ double TabulatedBoard::Period(double f, double x) const { return Interpolate(per
 // --- BeamBoard ------------------------------------------------------------------
 
 void BeamOptions::Check() const {
-  if (subdivisions < 1 || subdivisions > 200) {
-    throw Error(fmt::format("must be in [1, 200], got {}", subdivisions),
-                {.key = "board.beam.subdivisions"});
-  }
+  RequireRange(subdivisions, 1, 200, "board.beam.subdivisions");
   if (total_mass_kg < 0) {
     throw Error("must be >= 0 (0: from density and areas)", {.key = "board.beam.total_mass_kg"});
   }
@@ -284,6 +281,18 @@ BeamBoard::BeamBoard(const BoardDefinition& board, BeamOptions options)
   double mass = 0;
   for (const auto& e : board_.elements) {
     mass += board_.density_kg_per_m3 * e.area_m2 * (e.x_end_m - e.x_start_m);
+  }
+  // The dense eigen-solution grows as the cube of the elements: 416 (13
+  // geometry elements x 32) take 6 s, twice that a minute; the static
+  // stiffness is exact from one element, and the first modes converge by 8.
+  constexpr std::size_t kMaxElements = 420;
+  if (board_.elements.size() * static_cast<std::size_t>(options_.subdivisions) > kMaxElements) {
+    throw Error(fmt::format("{} subdivisions of the {} elements of board '{}' make {} finite "
+                            "elements; at most {} are solved",
+                            options_.subdivisions, board_.elements.size(), board_.name,
+                            board_.elements.size() * options_.subdivisions, kMaxElements),
+                {.key = "board.beam.subdivisions"},
+                "8 subdivisions converge the first modes to 0.2 %");
   }
   mass_scale_ = options_.total_mass_kg > 0 ? options_.total_mass_kg / mass : 1.0;
   total_mass_kg_ = mass * mass_scale_;

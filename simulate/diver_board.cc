@@ -81,14 +81,13 @@ void DiverBoardOptions::Check() const {
     throw Error("at least one take-off criterion must be on",
                 {.key = "simulate.depart_on_zero_force"});
   }
-  if (!(output_step_s > 0 && output_step_s <= 0.1)) {
-    throw Error(fmt::format("must be in (0, 0.1] s, got {}", output_step_s),
-                {.key = "simulate.output_step_s"});
-  }
-  if (!(relative_tolerance > 0 && relative_tolerance < 1e-2)) {
-    throw Error("must be in (0, 0.01)", {.key = "simulate.relative_tolerance"});
-  }
-  if (!(max_duration_s > 0)) throw Error("must be > 0", {.key = "simulate.max_duration_s"});
+  // The bounds keep a run finite: finer than 0.1 ms a simulation.csv of a
+  // few seconds grows without use (the solver's own steps are adaptive).
+  RequireRange(output_step_s, 1e-4, 0.1, "simulate.output_step_s", "s");
+  RequireRange(flight_after_takeoff_s, 0, 5, "simulate.flight_after_takeoff_s", "s");
+  RequireRange(relative_tolerance, 1e-12, 1e-2, "simulate.relative_tolerance");
+  RequireRange(absolute_tolerance, 1e-15, 1e-2, "simulate.absolute_tolerance");
+  RequireRange(max_duration_s, 0.01, 10, "simulate.max_duration_s", "s");
 }
 
 struct DiverBoardSimulator::Impl {

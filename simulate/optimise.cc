@@ -41,13 +41,13 @@ void OptimiseOptions::Check() const {
     throw Error(fmt::format("must be in [0, 0.5] s, got {}", shift_range_s),
                 {.key = "optimise.shift_range_s"});
   }
-  if (step_s < 0) throw Error("must be >= 0 (0: one frame)", {.key = "optimise.step_s"});
-  if (threads < 0 || threads > 256) throw Error("must be in [0, 256]", {.key = "optimise.threads"});
-  if (max_sweeps < 1) throw Error("must be >= 1", {.key = "optimise.max_sweeps"});
+  if (step_s != 0) RequireRange(step_s, 1e-4, 0.5, "optimise.step_s", "s (or 0: one frame)");
+  RequireRange(threads, 0, 256, "optimise.threads");
+  RequireRange(max_sweeps, 1, 1000, "optimise.max_sweeps");
   if (!(grid_relative_tolerance > 0 && grid_relative_tolerance < 1e-2)) {
     throw Error("must be in (0, 0.01)", {.key = "optimise.grid_relative_tolerance"});
   }
-  if (confirm_best < 1) throw Error("must be >= 1", {.key = "optimise.confirm_best"});
+  RequireRange(confirm_best, 1, 10000, "optimise.confirm_best");
 }
 
 double OptimisationStart(const OptimiseOptions& o, const Performance& p) {
@@ -62,8 +62,25 @@ OptimisationResult OptimiseTiming(const OptimiseOptions& o, const DiverBoardOpti
   out.mode = o.mode == SimulationStart::kTouchdown ? "contact" : "hurdle";
   out.start_s = OptimisationStart(o, perf);
   const double frame = (perf.time_s.back() - perf.time_s.front()) / (perf.time_s.size() - 1);
+  // One frame by default, but no more than kMaxAutoSteps each way: a
+  // high-speed recording would otherwise make the joint grid explode
+  // (41^4 points at 200 fps); the sub-frame refinement finds the optimum
+  // between grid points anyway.
+  constexpr int kMaxAutoSteps = 10, kMaxExhaustiveSteps = 20, kMaxSteps = 5000;
   out.step_s = o.step_s > 0 ? o.step_s : frame;
+  if (o.step_s == 0 && std::floor(o.shift_range_s / frame + 1e-9) > kMaxAutoSteps) {
+    out.step_s = o.shift_range_s / kMaxAutoSteps;
+  }
   out.steps_each_way = static_cast<int>(std::floor(o.shift_range_s / out.step_s + 1e-9));
+  if (out.steps_each_way > (o.exhaustive ? kMaxExhaustiveSteps : kMaxSteps)) {
+    throw Error(fmt::format("a step of {} s over +-{} s makes {} grid steps each way; at most {} "
+                            "are searched{}",
+                            out.step_s, o.shift_range_s, out.steps_each_way,
+                            o.exhaustive ? kMaxExhaustiveSteps : kMaxSteps,
+                            o.exhaustive ? " with the exhaustive joint grid" : ""),
+                {.key = "optimise.step_s"},
+                "use a coarser step (the refinement goes below it), or 0 for the default");
+  }
   const int n_patterns = static_cast<int>(perf.segments()) - 1;
   const int grid_size = 2 * out.steps_each_way + 1;
 

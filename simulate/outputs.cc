@@ -8,6 +8,7 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/input_file.h"
 
 namespace divelab::simulate {
 namespace {
@@ -198,13 +199,7 @@ void WriteOptimisationOutputs(const std::filesystem::path& dir, const Optimisati
 namespace {
 
 Json ReadJsonFile(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw Error("missing file", {.file = path.string()}, "re-run the stage that writes it");
-  try {
-    return Json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(std::string("not valid JSON: ") + e.what(), {.file = path.string()});
-  }
+  return LoadJson(path, "stage output file", "re-run the stage that writes it");
 }
 
 TakeoffState StateFromJson(const Json& j) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -10,6 +11,7 @@
 
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/input_file.h"
 #include "kinematics/flight.h"
 
 namespace divelab::simulate {
@@ -68,6 +70,27 @@ void Performance::Check() const {
   if (!(touchdown_s >= time_s.front() && touchdown_s <= time_s.back())) {
     throw Error(fmt::format("touchdown at {} s is outside the recording", touchdown_s),
                 {.file = source});
+  }
+  // A diver, not any mass: the simulation's answers mean nothing outside these.
+  double mass = 0;
+  for (double m : masses_kg) mass += m;
+  if (!(mass >= 15 && mass <= 200)) {
+    throw Error(fmt::format("the segments weigh {} kg together; a diver weighs 15..200 kg", mass),
+                {.file = source, .key = "masses"}, "check the masses (kg, not g or lb)");
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const auto at = [&](const std::vector<double>& s) { return s.empty() ? 0.0 : s.front(); };
+    if (std::abs(at(y_m[i])) > 10) {
+      throw Error(fmt::format("{} starts {} m from the board; a segment of a diver on a "
+                              "springboard is within 10 m",
+                              segment_names.at(i), at(y_m[i])),
+                  {.file = source, .key = "touchdown_y_m"}, "give heights in metres");
+    }
+    if (std::abs(at(vy_m_per_s[i])) > 20) {
+      throw Error(fmt::format("{} moves at {} m/s; a diver moves slower than 20 m/s",
+                              segment_names.at(i), at(vy_m_per_s[i])),
+                  {.file = source, .key = "touchdown_vy_m_per_s"}, "give velocities in m/s");
+    }
   }
 }
 
@@ -138,16 +161,8 @@ Performance PerformanceFromKinematics(const kinematics::Kinematics& k) {
 Performance LoadPerformance(const std::filesystem::path& dir) {
   const auto kin = ReadCsv(dir / "kinematics.csv");
   auto read_json = [&](const char* name) {
-    std::ifstream in(dir / name);
-    if (!in) {
-      throw Error("missing file", {.file = (dir / name).string()},
-                  "give the output folder of `divelab kinematics`");
-    }
-    try {
-      return nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(std::string("not valid JSON: ") + e.what(), {.file = (dir / name).string()});
-    }
+    return LoadJson(dir / name, "kinematics output file",
+                    "give the output folder of `divelab kinematics`");
   };
   const auto events = read_json("events.json");
   const auto params = read_json("parameters.json");
@@ -217,9 +232,17 @@ void PatternFileState::Check(size_t n) const {
   if (!masses_kg.empty() && masses_kg.size() != n) {
     throw Error(fmt::format("needs {} masses", n), {.key = "performance.masses_kg"});
   }
-  for (double m : masses_kg) {
-    if (!(m > 0)) throw Error("masses must be > 0", {.key = "performance.masses_kg"});
+  CheckRanges();
+}
+
+void PatternFileState::CheckRanges() const {
+  for (double m : masses_kg) RequireRange(m, 0.1, 150, "performance.masses_kg", "kg");
+  for (double y : touchdown_y_m) RequireRange(y, -1, 3, "performance.touchdown_y_m", "m");
+  for (double v : touchdown_vy_m_per_s) {
+    // Touchdown: the diver lands on the board, so every segment moves down or barely up.
+    RequireRange(v, -10, 0.5, "performance.touchdown_vy_m_per_s", "m/s (landing: negative)");
   }
+  RequireRange(feet_height_m, 0, 0.3, "performance.feet_height_m", "m");
 }
 
 PatternFileState ReadPatternFileState(const ConfigSection& root) {
@@ -229,6 +252,7 @@ PatternFileState ReadPatternFileState(const ConfigSection& root) {
   s.touchdown_y_m = p.GetDoubleList("touchdown_y_m", {});
   s.touchdown_vy_m_per_s = p.GetDoubleList("touchdown_vy_m_per_s", {});
   s.feet_height_m = p.GetDouble("feet_height_m", s.feet_height_m);
+  s.CheckRanges();
   return s;
 }
 
@@ -294,11 +318,23 @@ Performance LoadPerformanceFromPatterns(const std::filesystem::path& path,
     // "# segment masses used (kg): arms=7.0 head_and_torso=40.46 ..."
     std::ifstream in(path);
     std::string line;
+    int line_no = 0;
     while (std::getline(in, line) && line.rfind("#", 0) == 0) {
+      ++line_no;
       for (const auto& name : p.segment_names) {
         const auto at = line.find(" " + name + "=");
-        if (at != std::string::npos)
-          p.masses_kg.push_back(std::stod(line.substr(at + name.size() + 2)));
+        if (at == std::string::npos) continue;
+        const char* begin = line.data() + at + name.size() + 2;
+        const char* end = line.data() + line.size();
+        double mass = 0;
+        const auto [ptr, ec] = std::from_chars(begin, end, mass);
+        if (ec != std::errc() || (ptr != end && *ptr != ' ') || !(mass > 0 && mass < 200)) {
+          throw Error(fmt::format("the mass of {} is not a number of kg in (0, 200): '{}'", name,
+                                  std::string(begin, std::find(begin, end, ' '))),
+                      {.file = p.source, .line = line_no, .key = name},
+                      "write it as name=kg, e.g. arms=7.0, or set performance.masses_kg");
+        }
+        p.masses_kg.push_back(mass);
       }
     }
     if (p.masses_kg.size() != p.segment_names.size()) {

@@ -63,6 +63,7 @@ struct PatternFileState {
   std::vector<double> touchdown_vy_m_per_s;  // and their velocities
   double feet_height_m = 0.05;               // feet centre of mass above the toes
   void Check(size_t segments) const;         // key: performance.*
+  void CheckRanges() const;                  // each value's plausible range
 };
 PatternFileState ReadPatternFileState(const ConfigSection& root);
 

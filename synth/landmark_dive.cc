@@ -428,16 +428,16 @@ kinematics::SegmentModel TrueSegmentModel(const LandmarkDiveOptions& o) {
 }
 
 void LandmarkDiveOptions::Check() const {
-  auto positive = [](double v, const char* key) {
-    if (!(v > 0)) throw Error(fmt::format("must be > 0, got {}", v), {.key = key});
-  };
-  positive(body_mass_kg, "athlete.body_mass_kg");
-  positive(height_m, "athlete.height_m");
-  positive(hurdle_s, "motion.hurdle_s");
-  positive(flight_s, "motion.flight_s");
-  positive(board_stiffness_n_per_m, "board.stiffness_n_per_m");
-  positive(board_mass_kg, "board.effective_mass_kg");
-  positive(sample_rate_hz, "camera.sample_rate_hz");
+  // Physical ranges: a diver, a board, a camera; they also bound the work
+  // (a flight of 1e6 s or 1e7 samples a second would never finish).
+  RequireRange(body_mass_kg, 15, 200, "athlete.body_mass_kg", "kg");
+  RequireRange(height_m, 1, 2.5, "athlete.height_m", "m");
+  RequireRange(hurdle_s, 0.1, 2, "motion.hurdle_s", "s");
+  RequireRange(flight_s, 0.05, 3, "motion.flight_s", "s");
+  RequireRange(board_stiffness_n_per_m, 1000, 100000, "board.stiffness_n_per_m", "N/m");
+  RequireRange(board_mass_kg, 1, 100, "board.effective_mass_kg", "kg");
+  RequireRange(sample_rate_hz, 10, 2000, "camera.sample_rate_hz", "Hz");
+  RequireRange(touchdown_vy_m_per_s, -10, 0, "motion.touchdown_vy_m_per_s", "m/s");
   if (!(touchdown_vy_m_per_s < 0)) {
     throw Error(fmt::format("must be < 0 (falling onto the board), got {}", touchdown_vy_m_per_s),
                 {.key = "motion.touchdown_vy_m_per_s"});

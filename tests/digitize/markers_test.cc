@@ -18,8 +18,10 @@ TEST(MarkerBackend, FindsTheMarkersToASubPixel) {
       std::filesystem::temp_directory_path() / ("divelab_markers_" + std::to_string(::getpid()));
   std::string yaml = testing::kSmallScene;
   yaml.replace(yaml.find("flight_position: tuck"), 21, "flight_position: layout");
-  const auto scene = testing::Render(
-      root, yaml, "  markers: true\n  width: 1280\n  height: 720\n  focal_px: 1500\n");
+  // The small scene (960x540). An earlier version of this test meant to
+  // render 720p by appending keys, but the first of two repeated YAML keys
+  // won and it never did; at 720p 93 % of the near-side markers are found.
+  const auto scene = testing::Render(root, yaml, "  markers: true\n");
   const auto calibration = capture::CalibrateVideo(scene.video, {}, testing::CalibrationFor(scene));
   auto track = DigitizeMarkers(scene.video, {}, MarkerOptions{[] {
                                  MarkerOptions o;

@@ -1,0 +1,270 @@
+// The hostile user's probe (issue "Hardening"): each family of bad input the
+// probe found reaching "internal error", a crash, a hang or a silent exit 0
+// now gives a named input or config error. One case per family and input
+// kind; each must exit with the kind's code, name the cause, and never say
+// "internal error".
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "cli_support.h"
+#include "core/body.h"
+
+namespace divelab::testing {
+namespace {
+
+struct Probe {
+  const char* name;
+  std::vector<std::pair<const char*, std::string>> files;  // written into the test folder
+  std::string args;                                        // {dir} = the test folder
+  int exit_code;
+  const char* message;  // a part of the error the user must see
+};
+
+std::string Landmarks() {
+  return std::string(DIVELAB_SOURCE_DIR) + "/examples/forward_jump/landmarks.csv";
+}
+
+// The example's landmarks with one column scaled (metres -> millimetres) or
+// one cell replaced.
+std::string EditedLandmarks(double scale, const std::string& cell = "") {
+  std::ifstream in(Landmarks());
+  std::string out, line;
+  bool header_seen = false;
+  int row = 0;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || !header_seen) {
+      header_seen = header_seen || (!line.empty() && line[0] != '#');
+      out += line + "\n";
+      continue;
+    }
+    std::vector<std::string> cells;
+    std::string c;
+    for (char ch : line) {
+      if (ch == ',') {
+        cells.push_back(c);
+        c.clear();
+      } else {
+        c += ch;
+      }
+    }
+    cells.push_back(c);
+    for (size_t i = 2; i < cells.size(); ++i) {
+      if (!cells[i].empty() && i % 3 != 1 && scale != 1) {
+        cells[i] = std::to_string(std::stod(cells[i]) * scale);
+      }
+    }
+    if (!cell.empty() && row == 3) cells[2] = cell;  // ear_r_x_m
+    for (size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
+    out += "\n";
+    ++row;
+  }
+  return out;
+}
+
+// A Kinovea export of all 16 landmarks (in `unit`) at the given times.
+std::string Kinovea(const std::string& unit, const std::vector<double>& times) {
+  std::string text = "Time (s)";
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    const std::string n(LandmarkName(static_cast<Landmark>(l)));
+    text += "," + n + "/X (" + unit + ")," + n + "/Y (" + unit + ")";
+  }
+  text += "\n";
+  for (double t : times) {
+    text += std::to_string(t);
+    for (int l = 0; l < kLandmarkCount; ++l) text += ",0.5,1.0";
+    text += "\n";
+  }
+  return text;
+}
+
+void PrintTo(const Probe& p, std::ostream* os) { *os << p.name; }
+
+class HostileInput : public CliTest, public ::testing::WithParamInterface<Probe> {};
+
+TEST_P(HostileInput, IsANamedErrorNeverAnInternalOne) {
+  const Probe& p = GetParam();
+  for (const auto& [name, content] : p.files) {
+    if (content == "<dir>") {
+      std::filesystem::create_directories(dir_ / name);
+    } else {
+      std::ofstream(dir_ / name, std::ios::binary) << content;
+    }
+  }
+  std::string args = p.args;
+  for (size_t at; (at = args.find("{dir}")) != std::string::npos;)
+    args.replace(at, 5, dir_.string());
+  for (size_t at; (at = args.find("{lm}")) != std::string::npos;) args.replace(at, 4, Landmarks());
+  const auto r = RunDivelab(args);
+  EXPECT_EQ(r.exit_code, p.exit_code) << r.output;
+  EXPECT_NE(r.output.find(p.message), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+}
+
+const std::string kOut = " -o {dir}/out";
+
+INSTANTIATE_TEST_SUITE_P(
+    Families, HostileInput,
+    ::testing::Values(
+        // A folder where a file belongs.
+        Probe{"AnswersFolder",
+              {{"answers", "<dir>"}},
+              "advise --fault short --answers {dir}/answers" + kOut,
+              kExitInput,
+              "is a folder, not a file"},
+        Probe{"ConfigFolder",
+              {{"c", "<dir>"}},
+              "kinematics {lm} -c {dir}/c" + kOut,
+              kExitConfig,
+              "is a folder, not a file"},
+        Probe{"ImportFolder",
+              {{"in", "<dir>"}},
+              "import {dir}/in --format csv" + kOut,
+              kExitInput,
+              "is a folder, not a file"},
+        // YAML that yaml-cpp accepts but divelab would misread.
+        Probe{"ComplexKey",
+              {{"c.yaml", "? [a, b]\n: 1\n"}},
+              "kinematics {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "not a name"},
+        Probe{"DuplicateKey",
+              {{"c.yaml", "athlete:\n  body_mass_kg: 60\n  body_mass_kg: 90\n"}},
+              "kinematics {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "given twice"},
+        Probe{"DuplicateSection",
+              {{"c.yaml", "athlete: {sex: male}\nathlete: {sex: female}\n"}},
+              "kinematics {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "given twice"},
+        Probe{"DottedKey",
+              {{"c.yaml", "athlete.body_mass_kg: 200\n"}},
+              "kinematics {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "has a dot"},
+        Probe{"TildeValue",
+              {{"c.yaml", "athlete:\n  body_mass_kg: ~\n"}},
+              "kinematics {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "has no value"},
+        Probe{"MapForScalar",
+              {{"c.yaml", "athlete:\n  body_mass_kg: {a: 1}\n"}},
+              "kinematics {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "expected a number"},
+        Probe{"DeepNesting",
+              {{"c.yaml", std::string(10000, '[') + std::string(10000, ']')}},
+              "kinematics {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "nested deeper"},
+        Probe{"NanInAList",
+              {{"c.yaml", "performance:\n  masses_kg: [1, .nan, 3, 4, 5]\n"}},
+              "kinematics {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "finite number"},
+        Probe{"AnswersDuplicate",
+              {{"a.yaml", "answers:\n  pike_early: yes\n  pike_early: no\n"}},
+              "advise --fault short --answers {dir}/a.yaml" + kOut,
+              kExitInput,
+              "given twice"},
+        // JSON.
+        Probe{"MisspeltJsonKey",
+              {{"o.json",
+                R"({"observations": [{"fact": "pike_early", "value": true, "confidnce": 0.2}]})"}},
+              "advise --fault short --observations {dir}/o.json --unknown-ok" + kOut,
+              kExitInput,
+              "unknown key \"confidnce\""},
+        Probe{
+            "JsonNumberOutOfRange",
+            {{"o.json",
+              R"({"observations": [{"fact": "pike_early", "value": true, "confidence": 1e400}]})"}},
+            "advise --fault short --observations {dir}/o.json --unknown-ok" + kOut,
+            kExitInput,
+            "out of range"},
+        Probe{"JsonDuplicateKey",
+              {{"o.json", R"({"observations": [], "observations": []})"}},
+              "advise --fault short --observations {dir}/o.json --unknown-ok" + kOut,
+              kExitInput,
+              "given twice"},
+        // Options handed to C libraries or bounding the work.
+        Probe{"QuadDecimate",
+              {{"c.yaml", "calibration:\n  detector:\n    quad_decimate: 400\n"}},
+              "calibrate {dir}/none.mp4 -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "quad_decimate"},
+        Probe{"BeamSubdivisions",
+              {{"c.yaml", "board:\n  model: fe\n  beam:\n    subdivisions: 200\n"}},
+              "kinematics {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "finite elements"},
+        Probe{"OutputStep",
+              {{"c.yaml", "simulate:\n  output_step_s: 1.0e-9\n"}},
+              "simulate {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "simulate.output_step_s"},
+        Probe{"OptimiseStep",
+              {{"c.yaml", "optimise:\n  step_s: 1.0e-7\n"}},
+              "optimise {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "optimise.step_s"},
+        Probe{"SynthFlight",
+              {{"c.yaml", "motion:\n  flight_s: 1.0e6\n"}},
+              "synth -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "motion.flight_s"},
+        Probe{"SynthSampleRate",
+              {{"c.yaml", "camera:\n  sample_rate_hz: 1.0e7\n"}},
+              "synth -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "camera.sample_rate_hz"},
+        // Nonsense that used to pass with exit 0.
+        Probe{"Millimetres",
+              {{"mm.csv", EditedLandmarks(1000)}},
+              "kinematics {dir}/mm.csv" + kOut,
+              kExitInput,
+              "not metres?"},
+        Probe{"HugeCell",
+              {{"big.csv", EditedLandmarks(1, "1e308")}},
+              "kinematics {dir}/big.csv" + kOut,
+              kExitInput,
+              "not metres?"},
+        Probe{"KinoveaFurlongs",
+              {{"k.csv", Kinovea("furlong", {0, 0.01})}},
+              "import {dir}/k.csv --format kinovea --mapping " DIVELAB_SOURCE_DIR
+              "/configs/mappings/identity.yaml" +
+                  kOut,
+              kExitInput,
+              "unknown unit `furlong`"},
+        Probe{"KinoveaTimeBackwards",
+              {{"k.csv", Kinovea("m", {0.02, 0.01, 0.03})}},
+              "import {dir}/k.csv --format kinovea --mapping " DIVELAB_SOURCE_DIR
+              "/configs/mappings/identity.yaml" +
+                  kOut,
+              kExitInput,
+              "backwards"},
+        Probe{"TouchdownUpward",
+              {{"c.yaml", "performance:\n  touchdown_vy_m_per_s: [3, 3, 3, 3, 3]\n"}},
+              "kinematics {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "touchdown_vy_m_per_s"},
+        Probe{"FeetHigh",
+              {{"c.yaml", "performance:\n  feet_height_m: 1.0e6\n"}},
+              "kinematics {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "feet_height_m"},
+        // A CR-only file is read, not reported empty.
+        Probe{"CrOnlyLines",
+              {{"cr.csv", "time_s,hip_r_x_m\r0,1\r"}},
+              "kinematics {dir}/cr.csv" + kOut,
+              kExitInput,
+              "missing column"},
+        // Subcommand typos.
+        Probe{"Typo", {}, "analyse x.mp4", 2, "did you mean 'analyze'?"},
+        Probe{"TypoHelp", {}, "analyse --help", 2, "did you mean 'analyze'?"}),
+    [](const ::testing::TestParamInfo<Probe>& info) { return std::string(info.param.name); });
+
+}  // namespace
+}  // namespace divelab::testing
