@@ -65,6 +65,18 @@ double Number(const std::string& cell, const std::string& file, int line, const 
   return v;
 }
 
+// A frame number cell: whole, 0..kMaxFrame (a blank or huge cell must not
+// reach the cast to long).
+long FrameNumber(const std::string& cell, const std::string& file, int line,
+                 const std::string& what) {
+  const double frame = Number(cell, file, line, what);
+  if (!(frame >= 0 && frame <= kMaxFrame && std::floor(frame) == frame)) {
+    throw Error(fmt::format("{} must be a whole number in 0..{}, got '{}'", what, kMaxFrame, cell),
+                {.file = file, .line = line, .key = what}, "number the frames from 0");
+  }
+  return static_cast<long>(frame);
+}
+
 }  // namespace
 
 ImportFormat ParseImportFormat(const std::string& name) {
@@ -154,12 +166,7 @@ PointData ReadTrc(const std::filesystem::path& path) {
     const auto cells = Split(lines[li], '\t');
     if (cells.size() < 2)
       throw Error("a data row needs Frame# and Time", {.file = file, .line = line});
-    const double frame = Number(cells[0], file, line, "Frame#");
-    if (!(frame >= 0 && frame <= kMaxFrame && std::floor(frame) == frame)) {
-      throw Error(fmt::format("Frame# must be a whole number in 0..{}", kMaxFrame),
-                  {.file = file, .line = line, .key = "Frame#"}, "number the frames from 0");
-    }
-    d.frame.push_back(static_cast<long>(frame));
+    d.frame.push_back(FrameNumber(cells[0], file, line, "Frame#"));
     d.time_s.push_back(Number(cells[1], file, line, "Time"));
     for (std::size_t m = 0; m < d.names.size(); ++m) {
       Eigen::Vector3d p = kMissing;
@@ -217,7 +224,7 @@ PointData ReadDeepLabCut(const std::filesystem::path& path, const ImportOptions&
     if (lines[li].empty()) continue;
     const int line = static_cast<int>(li) + 1;
     const auto cells = Split(lines[li], ',');
-    const long frame = static_cast<long>(Number(cells[0], file, line, "frame index"));
+    const long frame = FrameNumber(cells[0], file, line, "frame index");
     d.frame.push_back(frame);
     d.time_s.push_back(static_cast<double>(frame) / options.frame_rate_hz);
     for (std::size_t k = 0; k < d.names.size(); ++k) {

@@ -8,15 +8,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using divelab::digitize::ImportFormat;
   static const ImportFormat formats[] = {ImportFormat::kTrc, ImportFormat::kDeepLabCut,
                                          ImportFormat::kKinovea};
-  static const char* mappings[] = {"trc_markers.yaml", "dlc_sagittal.yaml", "kinovea.yaml"};
   const int which = data[0] % 3;
   const auto file = divelab::fuzz::AsFile(data + 1, size - 1, "input");
   divelab::digitize::ImportOptions options;
   options.frame_rate_hz = 100;
   divelab::fuzz::Expect([&] {
-    (void)divelab::digitize::ImportLandmarks(
-        file, formats[which],
-        std::string(DIVELAB_SOURCE_DIR "/configs/mappings/") + mappings[which], options, nullptr);
+    (void)divelab::digitize::ImportLandmarks(file, formats[which],
+                                             DIVELAB_SOURCE_DIR "/configs/mappings/identity.yaml",
+                                             options, nullptr);
   });
   return 0;
 }

@@ -2,11 +2,13 @@
 
 #include <fcntl.h>  // AT_FDCWD
 #include <fmt/format.h>
+#include <signal.h>
 #include <stdio.h>  // renameat2
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -37,6 +39,7 @@ StageWriter::StageWriter(const fs::path& folder, Stage stage) : stage_(stage) {
                       {.file = folder.string(), .key = "--out"}, "give --out a new folder's name");
   }
   EnsureDirectory(final_.parent_path());
+  RemoveAbandonedTemporaries();
   temporary_ = final_.parent_path() / fmt::format(".{}.tmp-{}-{}", final_.filename().string(),
                                                   static_cast<long>(::getpid()), counter++);
   std::error_code ec;
@@ -45,6 +48,23 @@ StageWriter::StageWriter(const fs::path& folder, Stage stage) : stage_(stage) {
   if (ec) {
     throw ResourceError("cannot create a folder: " + ec.message(), {.file = temporary_.string()},
                         "choose a writable --out folder");
+  }
+}
+
+void StageWriter::RemoveAbandonedTemporaries() const {
+  // A run killed while writing (SIGKILL, power loss) leaves its temporary
+  // sibling behind; it is never taken as a result, and the next run into the
+  // same folder removes it once its process is gone.
+  const std::string prefix = fmt::format(".{}.tmp-", final_.filename().string());
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(final_.parent_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    if (!name.starts_with(prefix)) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::error_code ignored;
+      fs::remove_all(e.path(), ignored);
+    }
   }
 }
 

@@ -46,6 +46,7 @@ class StageWriter {
   void Commit(const std::map<std::string, std::string>& inputs);
 
  private:
+  void RemoveAbandonedTemporaries() const;
   std::filesystem::path final_, temporary_;
   Stage stage_;
   bool committed_ = false;

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
 #include <fstream>
 
 #include "core/error.h"
@@ -210,6 +211,35 @@ TEST_F(ImportFiles, BadMappingsAndPixelFilesWithoutCalibrationAreErrors) {
     // The mapping check comes first here (the file has only ear_r).
     EXPECT_NE(std::string(e.what()).find("names points that"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace divelab::digitize
+
+namespace divelab::digitize {
+namespace {
+
+// Found by fuzz_import: a blank frame index used to reach a cast of NaN to
+// long (undefined behaviour) in the DeepLabCut and TRC readers.
+TEST(ImportFrameNumbers, BlankOrHugeFrameIndexIsAnErrorNamingTheLine) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("divelab_import_frames_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "dlc.csv") << "scorer,dlc,dlc,dlc\nbodyparts,ear_r,ear_r,ear_r\n"
+                                    "coords,x,y,likelihood\n0,1,1,0.9\n,1,1,0.9\n";
+  ImportOptions o;
+  o.frame_rate_hz = 100;
+  try {
+    ReadDeepLabCut(dir / "dlc.csv", o);
+    ADD_FAILURE() << "a blank frame index was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.context().line, 5) << e.what();
+    EXPECT_NE(std::string(e.what()).find("frame index"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir / "dlc2.csv") << "scorer,dlc,dlc,dlc\nbodyparts,ear_r,ear_r,ear_r\n"
+                                     "coords,x,y,likelihood\n1e300,1,1,0.9\n";
+  EXPECT_THROW(ReadDeepLabCut(dir / "dlc2.csv", o), Error);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -1,8 +1,13 @@
 // End-to-end: the divelab binary on synthetic landmark files, as a user runs it.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -118,3 +123,79 @@ TEST_F(KinematicsCli, MissingInputFileExitsOne) {
 }
 
 }  // namespace
+
+namespace {
+
+// Every file of a folder, by name, with its content.
+std::map<std::string, std::string> FolderContents(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  if (!fs::exists(dir)) return files;
+  for (const auto& e : fs::directory_iterator(dir)) files[e.path().filename()] = Slurp(e.path());
+  return files;
+}
+
+// Runs divelab with `args` and kills it with SIGKILL after `delay_us`.
+void RunAndKill(const std::vector<std::string>& args, long delay_us) {
+  std::vector<char*> argv;
+  std::string binary = DIVELAB_BINARY;
+  argv.push_back(binary.data());
+  std::vector<std::string> copy = args;
+  for (auto& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  ::usleep(static_cast<useconds_t>(delay_us));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+}
+
+}  // namespace
+
+TEST_F(KinematicsCli, AKilledRunLeavesTheEarlierFolderOrTheNewOneNeverAMix) {
+  // Two runs that differ in every output (another body mass), into one folder.
+  const std::string landmarks = src_ + "/examples/forward_jump/landmarks.csv";
+  std::ofstream(dir_ / "heavier.yaml") << "athlete:\n  body_mass_kg: 80\n";
+  const std::vector<std::string> old_run = {"kinematics", landmarks, "--out",
+                                            (dir_ / "out").string()};
+  std::vector<std::string> new_run = old_run;
+  new_run.insert(new_run.end(), {"--config", (dir_ / "heavier.yaml").string()});
+  auto join = [](const std::vector<std::string>& a) {
+    std::string s;
+    for (const auto& x : a) s += " " + x;
+    return s;
+  };
+  ASSERT_EQ(RunDivelab(join(new_run)).exit_code, 0);
+  const auto after = FolderContents(dir_ / "out");
+  ASSERT_EQ(RunDivelab(join(old_run)).exit_code, 0);
+  const auto before = FolderContents(dir_ / "out");
+  ASSERT_NE(before, after);
+  // Kills spread over a run (about 0.3 s here, slower under the sanitizers).
+  int old_seen = 0, new_seen = 0;
+  for (int k = 0; k < 24; ++k) {
+    RunAndKill(new_run, 25000L * k);
+    const auto now = FolderContents(dir_ / "out");
+    if (now == before) {
+      ++old_seen;
+    } else if (now == after) {
+      ++new_seen;
+      ASSERT_EQ(RunDivelab(join(old_run)).exit_code, 0);  // back to the earlier run
+    } else {
+      ADD_FAILURE() << "killed after " << 25 * k << " ms: the folder mixes the two runs";
+    }
+  }
+  EXPECT_GT(old_seen, 0);
+  // The killed runs' temporary folders are gone once a run completes after them.
+  ASSERT_EQ(RunDivelab(join(old_run)).exit_code, 0);
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    EXPECT_FALSE(e.path().filename().string().starts_with(".out.tmp-")) << e.path();
+  }
+  RecordProperty("old", old_seen);
+  RecordProperty("new", new_seen);
+}
