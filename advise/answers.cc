@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/landmark_track.h"
 
 namespace divelab::advise {
 
@@ -225,11 +226,11 @@ JsonObservations JsonObservations::Load(const std::filesystem::path& path,
       o.evidence.threshold = number("threshold");
       o.evidence.time_s = number("time_s");
       if (const auto frame = number("frame")) {
-        if (!(*frame >= 0 && *frame <= 1e9 && std::floor(*frame) == *frame)) {
+        o.evidence.frame = AsFrameNumber(*frame);
+        if (!o.evidence.frame) {
           throw fail(fmt::format("evidence `frame` {} is not a frame number", *frame),
                      "a whole number from 0");
         }
-        o.evidence.frame = static_cast<long>(*frame);
       }
     }
     for (const auto& earlier : result.observations_) {

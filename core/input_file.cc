@@ -73,8 +73,8 @@ int LineOfByte(const std::string& text, std::size_t byte) {
 
 }  // namespace
 
-void RequireInputFile(const std::filesystem::path& path, std::string_view what,
-                      std::string_view hint, ErrorKind kind) {
+std::string ReadInputFile(const std::filesystem::path& path, std::string_view what,
+                          std::string_view hint, ErrorKind kind) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (path.empty() || !std::filesystem::exists(status)) {
@@ -93,12 +93,6 @@ void RequireInputFile(const std::filesystem::path& path, std::string_view what,
     throw Make(kind, fmt::format("the {} cannot be read: {}", what, std::strerror(errno)),
                {.file = path.string()}, "check its permissions");
   }
-}
-
-std::string ReadInputFile(const std::filesystem::path& path, std::string_view what,
-                          std::string_view hint, ErrorKind kind) {
-  RequireInputFile(path, what, hint, kind);
-  std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
   if (in.bad()) {
@@ -135,12 +129,9 @@ nlohmann::json ParseJson(const std::string& text, const std::string& source, Err
   // its own; its parser callback sees every key and nesting level, so both
   // are checked while parsing.
   std::vector<std::vector<std::string>> keys;  // per open object
-  std::string repeated;
-  int deepest = 0;
   const auto check = [&](int depth, nlohmann::json::parse_event_t event,
                          nlohmann::json& parsed) -> bool {
     using Event = nlohmann::json::parse_event_t;
-    deepest = std::max(deepest, depth);
     if (depth > kMaxInputNesting) {
       throw Make(kind, fmt::format("nested deeper than {} levels", kMaxInputNesting),
                  {.file = source}, "no divelab input nests this deep: check the file");

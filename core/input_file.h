@@ -17,13 +17,9 @@
 
 namespace divelab {
 
-/// Throws an error of `kind` unless `path` is a readable regular file: "not
-/// found", "is a folder, not a file" or "cannot be read", naming `what`
-/// ("answers file") and ending with `hint`.
-void RequireInputFile(const std::filesystem::path& path, std::string_view what,
-                      std::string_view hint, ErrorKind kind = ErrorKind::kInput);
-
-/// The whole file, after RequireInputFile.
+/// The whole file. Throws an error of `kind` unless `path` is a readable
+/// regular file: "not found", "is a folder, not a file" or "cannot be read",
+/// naming `what` ("answers file") and ending with `hint`.
 std::string ReadInputFile(const std::filesystem::path& path, std::string_view what,
                           std::string_view hint, ErrorKind kind = ErrorKind::kInput);
 

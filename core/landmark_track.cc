@@ -139,11 +139,12 @@ LandmarkTrack FromTable(const CsvTable& table) {
     long frame = static_cast<long>(r);
     if (frame_col) {
       const auto f = ParseCsvNumber(table, r, *frame_col);
-      if (!f || *f < 0 || *f > kMaxFrame || *f != std::floor(*f)) {
+      const auto whole = f ? AsFrameNumber(*f) : std::nullopt;
+      if (!whole) {
         throw Error(fmt::format("frame must be a whole number in 0..{}", kMaxFrame),
                     {.file = table.source, .line = line, .key = "frame"});
       }
-      frame = static_cast<long>(*f);
+      frame = *whole;
       if (r > 0 && frame <= track.frame[r - 1]) {
         throw Error("frame numbers must increase",
                     {.file = table.source, .line = line, .key = "frame", .frame = frame});
@@ -224,6 +225,11 @@ LandmarkTrack FromTable(const CsvTable& table) {
 }
 
 }  // namespace
+
+std::optional<long> AsFrameNumber(double value) {
+  if (!(value >= 0 && value <= kMaxFrame && std::floor(value) == value)) return std::nullopt;
+  return static_cast<long>(value);
+}
 
 std::optional<TrackFault> FindTrackFault(const LandmarkTrack& t) {
   const std::string units_hint =

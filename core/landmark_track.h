@@ -85,6 +85,10 @@ inline constexpr double kMaxImageCoordinatePx = 100000;
 inline constexpr double kMaxTimeS = 86400;
 inline constexpr long kMaxFrame = 1000000000;
 
+/// `value` as a frame number: whole and in 0..kMaxFrame, else nullopt (a
+/// blank, fractional or huge cell must never reach a cast to long).
+std::optional<long> AsFrameNumber(double value);
+
 /// The first sample that breaks the track's invariants (times finite and
 /// increasing, frames whole, increasing and in range, positions and the
 /// board tip within the plausible ranges above), or nullopt.

@@ -69,12 +69,12 @@ double Number(const std::string& cell, const std::string& file, int line, const 
 // reach the cast to long).
 long FrameNumber(const std::string& cell, const std::string& file, int line,
                  const std::string& what) {
-  const double frame = Number(cell, file, line, what);
-  if (!(frame >= 0 && frame <= kMaxFrame && std::floor(frame) == frame)) {
+  const auto frame = AsFrameNumber(Number(cell, file, line, what));
+  if (!frame) {
     throw Error(fmt::format("{} must be a whole number in 0..{}, got '{}'", what, kMaxFrame, cell),
                 {.file = file, .line = line, .key = what}, "number the frames from 0");
   }
-  return static_cast<long>(frame);
+  return *frame;
 }
 
 }  // namespace

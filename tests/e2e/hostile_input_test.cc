@@ -11,6 +11,7 @@
 
 #include "cli_support.h"
 #include "core/body.h"
+#include "core/csv.h"
 
 namespace divelab::testing {
 namespace {
@@ -27,39 +28,25 @@ std::string Landmarks() {
   return std::string(DIVELAB_SOURCE_DIR) + "/examples/forward_jump/landmarks.csv";
 }
 
-// The example's landmarks with one column scaled (metres -> millimetres) or
-// one cell replaced.
+// The example's landmarks (read with the project's CSV reader) with every
+// position scaled (metres -> millimetres) or one cell of row 3 replaced.
 std::string EditedLandmarks(double scale, const std::string& cell = "") {
-  std::ifstream in(Landmarks());
-  std::string out, line;
-  bool header_seen = false;
-  int row = 0;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || !header_seen) {
-      header_seen = header_seen || (!line.empty() && line[0] != '#');
-      out += line + "\n";
-      continue;
-    }
-    std::vector<std::string> cells;
-    std::string c;
-    for (char ch : line) {
-      if (ch == ',') {
-        cells.push_back(c);
-        c.clear();
-      } else {
-        c += ch;
-      }
-    }
-    cells.push_back(c);
-    for (size_t i = 2; i < cells.size(); ++i) {
-      if (!cells[i].empty() && i % 3 != 1 && scale != 1) {
+  const CsvTable table = ReadCsv(Landmarks());
+  auto line = [](const std::vector<std::string>& cells) {
+    std::string text;
+    for (size_t i = 0; i < cells.size(); ++i) text += (i ? "," : "") + cells[i];
+    return text + "\n";
+  };
+  std::string out = line(table.header);
+  for (size_t row = 0; row < table.rows.size(); ++row) {
+    std::vector<std::string> cells = table.rows[row];
+    for (size_t i = 0; i < cells.size(); ++i) {
+      if (scale != 1 && !cells[i].empty() && table.header[i].ends_with("_m")) {
         cells[i] = std::to_string(std::stod(cells[i]) * scale);
       }
     }
-    if (!cell.empty() && row == 3) cells[2] = cell;  // ear_r_x_m
-    for (size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
-    out += "\n";
-    ++row;
+    if (!cell.empty() && row == 3) cells[*table.Column("ear_r_x_m")] = cell;
+    out += line(cells);
   }
   return out;
 }
