@@ -30,12 +30,35 @@ if(DIVELAB_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# ThreadSanitizer: a variant of its own (it cannot share a build with
+# AddressSanitizer) that builds only the tests of code run on several threads
+# (tests/CMakeLists.txt) and the libraries they need.
+option(DIVELAB_TSAN "Build the threaded code and its tests with ThreadSanitizer" OFF)
+if(DIVELAB_TSAN)
+  if(DIVELAB_SANITIZE)
+    message(FATAL_ERROR "DIVELAB_TSAN and DIVELAB_SANITIZE cannot be combined: use two builds")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
 if(DIVELAB_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "DIVELAB_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
+
+# Unity build: the files of a library are compiled in batches of eight, so
+# the heavy third-party templates (Eigen, fmt, nlohmann-json, OpenCV) are
+# instantiated once per batch, not once per file: a clean build takes about
+# 60 % of the time (CI builds three variants from scratch on two cores).
+# A file whose private types cannot share a batch is marked
+# SKIP_UNITY_BUILD_INCLUSION in its library. -DDIVELAB_UNITY=OFF compiles
+# each file alone (faster to rebuild one file while editing it).
+option(DIVELAB_UNITY "Compile each library's files in batches (unity build)" ON)
+set(CMAKE_UNITY_BUILD ${DIVELAB_UNITY})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 
 # All dependencies are Debian 12 packages installed by scripts/setup.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -78,7 +101,14 @@ endif()
 # Precompiled third-party headers: OpenCV, Eigen, nlohmann-json, yaml-cpp and
 # fmt take about 7 s to parse in every file that includes them, most of a
 # clean build's time (CI builds twice from scratch on two cores).
-option(DIVELAB_PCH "Precompile the heavy third-party headers" ON)
+# Not with the unity build: most libraries are then one batch, and a
+# precompiled header for one file only adds the time to write it.
+if(DIVELAB_UNITY)
+  set(divelab_pch_default OFF)
+else()
+  set(divelab_pch_default ON)
+endif()
+option(DIVELAB_PCH "Precompile the heavy third-party headers" ${divelab_pch_default})
 if(DIVELAB_PCH)
   set(divelab_pch_base <algorithm> <filesystem> <functional> <map> <memory> <optional> <string>
                        <vector> <Eigen/Dense> <fmt/format.h> <nlohmann/json.hpp> <yaml-cpp/yaml.h>)
@@ -89,7 +119,7 @@ if(DIVELAB_PCH)
   foreach(t divelab_capture divelab_digitize divelab_synth divelab_pipeline divelab)
     target_precompile_headers(${t} PRIVATE ${divelab_pch_opencv})
   endforeach()
-  if(DIVELAB_BUILD_TESTS)
+  if(DIVELAB_BUILD_TESTS AND NOT DIVELAB_TSAN)
     target_precompile_headers(divelab_tests PRIVATE ${divelab_pch_opencv} <gtest/gtest.h>)
     # GCC 12 reports libstdc++'s own string copies (-Warray-bounds,
     # -Wstringop-overflow) in two test files once the headers come from the

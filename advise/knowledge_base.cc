@@ -79,6 +79,14 @@ class KnowledgeBaseLoader {
   explicit KnowledgeBaseLoader(KnowledgeBase& kb) : kb_(kb) {}
 
   void LoadIndex(const std::filesystem::path& dir) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(dir, ec)) {
+      throw Error(std::filesystem::exists(dir, ec)
+                      ? "the knowledge base is a folder with kb.yaml in it, not a file"
+                      : "knowledge base folder not found",
+                  {.file = dir.string()},
+                  "give the folder that holds kb.yaml (the shipped one is advise/knowledge_base)");
+    }
     const auto index_path = dir / "kb.yaml";
     const YAML::Node index = Parse(index_path);
     file_ = index_path.string();

@@ -8,11 +8,10 @@
 #include <numbers>
 
 #include "core/error.h"
+#include "core/numeric.h"
 
 namespace divelab::advise {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The uncertainty of a metric of each kind, for the confidence: BlazePose's
 // median error on real footage is ~4 cm, i.e. +-5-8 degrees on a 0.3-0.4 m

@@ -13,12 +13,11 @@
 
 #include "core/error.h"
 #include "core/input_file.h"
+#include "core/numeric.h"
 
 namespace divelab::capture {
 
 namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 cv::Point2d Apply(const cv::Matx33d& h, const cv::Point2d& p) {
   const cv::Vec3d v = h * cv::Vec3d(p.x, p.y, 1.0);
@@ -91,7 +90,8 @@ std::array<cv::Point2d, 4> TargetCorners(const cv::Point2d& centre_m, double siz
   const double h = size_m / 2, sx = water_right ? 1.0 : -1.0;
   const std::array<cv::Point2d, 4> local = {cv::Point2d{-h, -h}, cv::Point2d{h, -h},
                                             cv::Point2d{h, h}, cv::Point2d{-h, h}};
-  const double c = std::cos(rotation_deg * kDeg), s = std::sin(rotation_deg * kDeg);
+  const double c = std::cos(rotation_deg * kRadiansPerDegree),
+               s = std::sin(rotation_deg * kRadiansPerDegree);
   std::array<cv::Point2d, 4> out;
   for (std::size_t i = 0; i < 4; ++i) {
     const double x = sx * local[i].x, y = local[i].y;

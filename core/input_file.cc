@@ -73,8 +73,10 @@ int LineOfByte(const std::string& text, std::size_t byte) {
 
 }  // namespace
 
-std::string ReadInputFile(const std::filesystem::path& path, std::string_view what,
-                          std::string_view hint, ErrorKind kind) {
+namespace {
+
+void CheckIsRegularFile(const std::filesystem::path& path, std::string_view what,
+                        std::string_view hint, ErrorKind kind) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (path.empty() || !std::filesystem::exists(status)) {
@@ -88,11 +90,35 @@ std::string ReadInputFile(const std::filesystem::path& path, std::string_view wh
     throw Make(kind, fmt::format("the {} is not a regular file (a device or a pipe)", what),
                {.file = path.string()}, std::string(hint));
   }
+}
+
+std::ifstream OpenOrThrow(const std::filesystem::path& path, std::string_view what,
+                          ErrorKind kind) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw Make(kind, fmt::format("the {} cannot be read: {}", what, std::strerror(errno)),
                {.file = path.string()}, "check its permissions");
   }
+  return in;
+}
+
+}  // namespace
+
+void RequireInputFile(const std::filesystem::path& path, std::string_view what,
+                      std::string_view hint, ErrorKind kind) {
+  CheckIsRegularFile(path, what, hint, kind);
+  OpenOrThrow(path, what, kind);
+  std::error_code ec;
+  if (std::filesystem::file_size(path, ec) == 0 && !ec) {
+    throw Make(kind, fmt::format("the {} is empty (0 bytes)", what), {.file = path.string()},
+               std::string(hint));
+  }
+}
+
+std::string ReadInputFile(const std::filesystem::path& path, std::string_view what,
+                          std::string_view hint, ErrorKind kind) {
+  CheckIsRegularFile(path, what, hint, kind);
+  std::ifstream in = OpenOrThrow(path, what, kind);
   std::stringstream ss;
   ss << in.rdbuf();
   if (in.bad()) {

@@ -23,6 +23,12 @@ namespace divelab {
 std::string ReadInputFile(const std::filesystem::path& path, std::string_view what,
                           std::string_view hint, ErrorKind kind = ErrorKind::kInput);
 
+/// Checks, without reading it, that `path` is a readable, non-empty regular
+/// file (a video, which is streamed later): the same errors as ReadInputFile,
+/// and "is empty (0 bytes)".
+void RequireInputFile(const std::filesystem::path& path, std::string_view what,
+                      std::string_view hint, ErrorKind kind = ErrorKind::kInput);
+
 /// What a YAML document may contain beyond plain maps, lists and scalars.
 struct YamlRules {
   /// Keys such as `athlete.body_mass_kg` (a config reads nested maps only).

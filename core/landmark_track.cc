@@ -1,4 +1,5 @@
 #include "core/landmark_track.h"
+#include "core/numeric.h"
 
 #include <fmt/format.h>
 
@@ -10,8 +11,6 @@
 
 namespace divelab {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 const std::array<std::string, 6> kSuffixes = {"_x_m", "_y_m", "_conf", "_x_px", "_y_px", "_filled"};
 

@@ -6,6 +6,24 @@
 #include <opencv2/core/utility.hpp>
 #include <vector>
 
+// The kernels are compiled for AVX-512, AVX2 and plain x86-64 and the loader
+// picks one (an ifunc). Under ThreadSanitizer the loader would run the
+// instrumented picker before the sanitizer's runtime exists, and crash: that
+// build keeps the plain version only.
+#if defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define DIVELAB_NO_TARGET_CLONES
+#endif
+#endif
+#if defined(__SANITIZE_THREAD__)
+#define DIVELAB_NO_TARGET_CLONES
+#endif
+#ifdef DIVELAB_NO_TARGET_CLONES
+#define DIVELAB_TARGET_CLONES
+#else
+#define DIVELAB_TARGET_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+
 namespace divelab::digitize {
 namespace {
 
@@ -121,7 +139,7 @@ class DepthwiseConvolution final : public cv::dnn::Layer {
   static constexpr int kSmallPlane = 32 * 32;
 
   // kBlock interleaved channels: every tap is a multiply-add of kBlock lanes.
-  __attribute__((target_clones("avx512f", "avx2", "default"))) static void DepthwiseBlock(
+  DIVELAB_TARGET_CLONES static void DepthwiseBlock(
       const float* __restrict padded, int wp, const float* __restrict kernel, int kh, int kw,
       int sh, int sw, int dh, int dw, const float* __restrict bias, const float* __restrict low,
       const float* __restrict high, float* __restrict out, int ho, int wo) {
@@ -154,10 +172,11 @@ class DepthwiseConvolution final : public cv::dnn::Layer {
   // One output plane from one zero-padded input plane. Compiled for AVX-512,
   // AVX2 and the baseline, chosen at load time, because Debian builds for
   // plain x86-64 and this loop is where the vector width pays.
-  __attribute__((target_clones("avx512f", "avx2", "default"))) static void DepthwisePlane(
-      const float* __restrict padded, int wp, const float* __restrict kernel, int kh, int kw,
-      int sh, int sw, int dh, int dw, float bias, float low, float high, float* __restrict out,
-      int ho, int wo) {
+  DIVELAB_TARGET_CLONES static void DepthwisePlane(const float* __restrict padded, int wp,
+                                                   const float* __restrict kernel, int kh, int kw,
+                                                   int sh, int sw, int dh, int dw, float bias,
+                                                   float low, float high, float* __restrict out,
+                                                   int ho, int wo) {
     for (int y = 0; y < ho; ++y) {
       float* __restrict row = out + static_cast<std::size_t>(y) * wo;
       for (int x = 0; x < wo; ++x) row[x] = bias;

@@ -13,12 +13,12 @@
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/input_file.h"
+#include "core/numeric.h"
 
 namespace divelab::digitize {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const Eigen::Vector3d kMissing(kNaN, kNaN, kNaN);
 
 std::vector<std::string> Split(const std::string& line, char sep) {

@@ -9,11 +9,11 @@
 #include <opencv2/videoio.hpp>
 
 #include "core/error.h"
+#include "core/numeric.h"
 
 namespace divelab::digitize {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 double HueDistance(double a, double b) {
   const double d = std::abs(a - b);

@@ -14,11 +14,11 @@
 
 #include "core/data_path.h"
 #include "core/error.h"
+#include "core/numeric.h"
 
 namespace divelab::digitize {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Output tensors of the BlazePose landmark models that the backend reads: 39
 // landmarks x (x, y, z, visibility logit, presence logit) in crop pixels, the
 // person score, and 64x64 heatmaps (one per landmark, logits).

@@ -3,10 +3,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/numeric.h"
+
 namespace divelab::kinematics {
 namespace {
-
-constexpr double kDeg = 180.0 / std::numbers::pi;
 
 double Wrap(double deg) {
   while (deg > 180.0) deg -= 360.0;
@@ -56,13 +56,13 @@ JointAngles ComputeJointAngles(int s, const std::array<std::vector<double>, kLan
     // Direction of a -> b, as the angle from vertical-up, positive toward the
     // way the diver faces (a forward somersault increases every direction).
     auto dir = [&](double ax, double ay, double bx, double by) {
-      return std::atan2(s * (bx - ax), by - ay) * kDeg;
+      return std::atan2(s * (bx - ax), by - ay) * kDegreesPerRadian;
     };
     auto dirl = [&](L a, L b) { return dir(px(a), py(a), px(b), py(b)); };
     auto included = [&](L a, L o, L b) {
       const double ux = px(a) - px(o), uy = py(a) - py(o);
       const double vx = px(b) - px(o), vy = py(b) - py(o);
-      return std::atan2(std::abs(ux * vy - uy * vx), ux * vx + uy * vy) * kDeg;
+      return std::atan2(std::abs(ux * vy - uy * vx), ux * vx + uy * vy) * kDegreesPerRadian;
     };
     const double msx = 0.5 * (px(L::kShoulderR) + px(L::kShoulderL));
     const double msy = 0.5 * (py(L::kShoulderR) + py(L::kShoulderL));

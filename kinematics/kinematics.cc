@@ -11,13 +11,10 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/numeric.h"
 
 namespace divelab::kinematics {
-namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-}  // namespace
+namespace {}  // namespace
 
 void AthleteOptions::Check() const {
   if (!(body_mass_kg >= 15 && body_mass_kg <= 200)) {

@@ -7,11 +7,11 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/numeric.h"
 
 namespace divelab::kinematics {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 using L = Landmark;
 
 // The segments whose image length is checked: both arms and legs, the trunk

@@ -11,12 +11,12 @@
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/input_file.h"
+#include "core/numeric.h"
 #include "kinematics/kinematics.h"
 
 namespace divelab::kinematics {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 using Json = nlohmann::ordered_json;
 
 // JSON has no NaN: an unknown number is written as null.

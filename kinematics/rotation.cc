@@ -5,11 +5,10 @@
 #include <limits>
 #include <numbers>
 
+#include "core/numeric.h"
+
 namespace divelab::kinematics {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kDeg = 180.0 / std::numbers::pi;
 
 // The trunk line of the segment model (hip -> mid-shoulder).
 Eigen::Vector2d MidShoulder(const std::array<Eigen::Vector2d, kLandmarkCount>& p) {
@@ -88,14 +87,15 @@ RotationResult ComputeRotation(const RotationOptions& options, const SegmentMode
       const Eigen::Vector2d dv = v[Index(ends.distal)] - v[Index(ends.proximal)];
       const double len2 = d.squaredNorm();
       if (len2 > 1e-8)
-        r.segment_rate_deg_per_s[s][k] = (d.y() * dv.x() - d.x() * dv.y()) / len2 * kDeg;
+        r.segment_rate_deg_per_s[s][k] =
+            (d.y() * dv.x() - d.x() * dv.y()) / len2 * kDegreesPerRadian;
     }
     const Eigen::Vector2d hip = p[Index(Landmark::kHipR)], shoulder = MidShoulder(p);
     const Eigen::Vector2d d = shoulder - hip;
     const Eigen::Vector2d dv =
         0.5 * (v[Index(Landmark::kShoulderR)] + v[Index(Landmark::kShoulderL)]) -
         v[Index(Landmark::kHipR)];
-    double angle = std::atan2(d.x(), d.y()) * kDeg;
+    double angle = std::atan2(d.x(), d.y()) * kDegreesPerRadian;
     if (std::isfinite(previous)) {
       // Unwrap; across lost frames the body may have turned far: expect the
       // last rate to have continued, and take the branch nearest to that.
@@ -106,7 +106,7 @@ RotationResult ComputeRotation(const RotationOptions& options, const SegmentMode
     r.somersault_deg[k] = angle;
     const double len2 = d.squaredNorm();
     if (len2 > 1e-8)
-      r.somersault_rate_deg_per_s[k] = (d.y() * dv.x() - d.x() * dv.y()) / len2 * kDeg;
+      r.somersault_rate_deg_per_s[k] = (d.y() * dv.x() - d.x() * dv.y()) / len2 * kDegreesPerRadian;
     previous = angle;
     previous_rate = r.somersault_rate_deg_per_s[k];
     previous_t = time_s[k];

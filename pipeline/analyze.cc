@@ -12,6 +12,7 @@
 #include "core/data_path.h"
 #include "core/error.h"
 #include "core/hash.h"
+#include "core/input_file.h"
 #include "digitize/markers.h"
 #include "pipeline/stage_folder.h"
 #include "pipeline/stages.h"
@@ -48,11 +49,7 @@ class Controller {
       throw ConfigError("--from needs the analysis folder of an earlier run (--out)",
                         {.key = "--from"});
     }
-    std::error_code ec;
-    if (!fs::is_regular_file(in_.video, ec)) {
-      throw Error(fs::exists(in_.video, ec) ? "is not a file" : "video not found",
-                  {.file = in_.video.string()}, "give the path of a recorded dive");
-    }
+    RequireInputFile(in_.video, "video file", "give the path of a recorded dive");
     a_.video_sha256 = Sha256OfFile(in_.video);
     config_sha256_ = Sha256OfText(in_.effective_config_yaml);
     for (Stage s : kStages) {

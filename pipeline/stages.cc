@@ -11,6 +11,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/hash.h"
+#include "core/input_file.h"
 #include "digitize/markers.h"
 #include "pipeline/stage_folder.h"
 #include "simulate/outputs.h"
@@ -33,6 +34,9 @@ std::string Slurp(const fs::path& p) {
 capture::CalibrationResult RunCalibration(const PipelineOptions& o, const fs::path& video,
                                           const std::optional<fs::path>& calibration_json) {
   if (calibration_json) return capture::LoadCalibrationJson(*calibration_json);
+  // A wrong path is named before a missing calibration section: it is the
+  // first thing to fix and the cheaper one.
+  RequireInputFile(video, "video file", "give the path of a recorded dive");
   if (o.calibration.tags.empty()) {
     throw ConfigError(
         "no calibration targets are configured, so the video cannot be put into metres",

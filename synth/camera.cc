@@ -6,11 +6,11 @@
 #include <numbers>
 
 #include "core/error.h"
+#include "core/numeric.h"
 
 namespace divelab::synth {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 cv::Matx33d RotX(double a) {
   return {1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a)};
@@ -45,8 +45,9 @@ CameraModel::CameraModel(const CameraOptions& options) : o_(options) {
   // right, the camera stands on the +z side of the plane looking toward -z.
   const double sx = o_.water_right ? 1.0 : -1.0;
   const cv::Matx33d base(sx, 0, 0, 0, -1, 0, 0, 0, -sx);
-  const cv::Matx33d r =
-      RotZ(o_.roll_deg * kDeg) * RotX(o_.tilt_deg * kDeg) * RotY(o_.pan_deg * kDeg) * base;
+  const cv::Matx33d r = RotZ(o_.roll_deg * kRadiansPerDegree) *
+                        RotX(o_.tilt_deg * kRadiansPerDegree) *
+                        RotY(o_.pan_deg * kRadiansPerDegree) * base;
   const cv::Vec3d centre(o_.aim_x_m, o_.aim_y_m, sx * o_.distance_m);
   const cv::Vec3d t = -(r * centre);
   const cv::Matx33d rt(r(0, 0), r(0, 1), t[0], r(1, 0), r(1, 1), t[1], r(2, 0), r(2, 1), t[2]);

@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/numeric.h"
 #include "kinematics/rotation.h"
 #include "kinematics/segment_model.h"
 
@@ -19,7 +20,6 @@ namespace divelab::synth {
 namespace {
 
 constexpr double kG = 9.81;
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 // A joint-angle profile: keyframes (time from touchdown, degrees) joined by the
 // quintic smoothstep, so the angle is C2 and its accelerations stay continuous.
@@ -113,7 +113,9 @@ Lengths LengthsFor(double h) {
 
 using Pose = std::array<Eigen::Vector2d, kLandmarkCount>;
 
-Eigen::Vector2d Dir(double deg) { return {std::sin(deg * kDeg), std::cos(deg * kDeg)}; }
+Eigen::Vector2d Dir(double deg) {
+  return {std::sin(deg * kRadiansPerDegree), std::cos(deg * kRadiansPerDegree)};
+}
 
 // Landmarks relative to the right toe at time t from touchdown (or from the
 // start of a standing press).
@@ -147,7 +149,8 @@ Pose PoseAt(const Lengths& len, double t, const Profiles& pr = kHurdleProfiles,
   arm(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, t - kLeftArmLag_s);
   if (lean_deg != 0) {
     // Clockwise about the toes (toward +x, the way the diver faces).
-    const double a = lean_deg * kDeg * SmoothStep((t - pr.lean_from) / (pr.lean_to - pr.lean_from));
+    const double a =
+        lean_deg * kRadiansPerDegree * SmoothStep((t - pr.lean_from) / (pr.lean_to - pr.lean_from));
     const double c = std::cos(a), s = std::sin(a);
     for (auto& q : p) q = Eigen::Vector2d(q.x() * c + q.y() * s, -q.x() * s + q.y() * c);
   }
@@ -192,7 +195,8 @@ struct Joints {
 
 double AngleOf(const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
   const Eigen::Vector2d d = to - from;
-  return std::atan2(d.x(), d.y()) / kDeg;  // from vertical-up, clockwise (toward +x) positive
+  return std::atan2(d.x(), d.y()) /
+         kRadiansPerDegree;  // from vertical-up, clockwise (toward +x) positive
 }
 
 double Wrap(double deg) {
@@ -324,8 +328,8 @@ class FlightMotion {
     for (int i = 1; i < n; ++i) {
       const double t = (i - 1) * kStep;
       const double w1 = Omega(t), w2 = Omega(t + kStep / 2), w4 = Omega(t + kStep);
-      angle_[static_cast<std::size_t>(i)] =
-          angle_[static_cast<std::size_t>(i - 1)] + kStep / 6 * (w1 + 4 * w2 + w4) / kDeg;
+      angle_[static_cast<std::size_t>(i)] = angle_[static_cast<std::size_t>(i - 1)] +
+                                            kStep / 6 * (w1 + 4 * w2 + w4) / kRadiansPerDegree;
     }
   }
 

@@ -9,7 +9,7 @@
 #include "advise/consultation.h"
 #include "advise/knowledge_base.h"
 
-namespace divelab::advise::testing {
+namespace divelab::advise::testing_support {
 
 inline const KnowledgeBase& ShippedKnowledgeBase() {
   static const KnowledgeBase kb = KnowledgeBase::Load(DIVELAB_SOURCE_DIR "/advise/kb");
@@ -69,4 +69,4 @@ inline std::vector<std::string> Conclusions(const ConsultationResult& r) {
   return ids;
 }
 
-}  // namespace divelab::advise::testing
+}  // namespace divelab::advise::testing_support

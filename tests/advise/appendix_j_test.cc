@@ -8,10 +8,10 @@
 namespace divelab::advise {
 namespace {
 
-using testing::AskedFacts;
-using testing::Conclusions;
-using testing::RunScripted;
-using testing::ShippedKnowledgeBase;
+using testing_support::AskedFacts;
+using testing_support::Conclusions;
+using testing_support::RunScripted;
+using testing_support::ShippedKnowledgeBase;
 
 // The coach's keys in appendix J, in order (the 1989 program's first
 // question, "trace?", is our --trace flag, off by default).

@@ -9,11 +9,11 @@
 namespace divelab::advise {
 namespace {
 
-using testing::AskedFacts;
-using testing::Conclusions;
-using testing::RunScripted;
-using testing::ShippedKnowledgeBase;
-using testing::TempDir;
+using testing_support::AskedFacts;
+using testing_support::Conclusions;
+using testing_support::RunScripted;
+using testing_support::ShippedKnowledgeBase;
+using testing_support::TempDir;
 
 // Tuck dive, fault 3 (far): the first FAR question comes next.
 const std::string kToFar = "n\nn\ny\n3\n";

@@ -14,7 +14,7 @@
 namespace divelab::advise {
 namespace {
 
-using testing::ShippedKnowledgeBase;
+using testing_support::ShippedKnowledgeBase;
 
 struct Search {
   const KnowledgeBase& kb;

@@ -9,8 +9,8 @@
 namespace divelab::advise {
 namespace {
 
-using testing::ShippedKnowledgeBase;
-using testing::TempDir;
+using testing_support::ShippedKnowledgeBase;
+using testing_support::TempDir;
 
 TEST(ShippedKnowledgeBase, LintsClean) {
   const auto findings = Lint(ShippedKnowledgeBase());

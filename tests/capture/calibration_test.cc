@@ -13,9 +13,9 @@
 namespace divelab::capture {
 namespace {
 
-using testing::CalibrationFor;
-using testing::Render;
-using testing::RenderedScene;
+using testing_support::CalibrationFor;
+using testing_support::Render;
+using testing_support::RenderedScene;
 
 class CalibrationOnScenes : public ::testing::Test {
  protected:
@@ -30,7 +30,7 @@ class CalibrationOnScenes : public ::testing::Test {
     // edges, which the lens bends; at 960 px that biases the corners of the
     // outer tags by ~0.2 px, about 2 mm at 9 mm per pixel.
     static const RenderedScene scene = [] {
-      std::string hd = testing::kSmallScene;
+      std::string hd = testing_support::kSmallScene;
       hd.replace(hd.find("width: 960"), 10, "width: 1920");
       hd.replace(hd.find("height: 540"), 11, "height: 1080");
       hd.replace(hd.find("focal_px: 1100"), 14, "focal_px: 2200");

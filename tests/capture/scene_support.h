@@ -10,7 +10,7 @@
 #include "synth/landmark_dive.h"
 #include "synth/scene.h"
 
-namespace divelab::testing {
+namespace divelab::testing_support {
 
 /// A short rendered dive (25 fps, 960x540, large tags) in `dir`.
 struct RenderedScene {
@@ -71,4 +71,4 @@ inline capture::CalibrationOptions CalibrationFor(const RenderedScene& s,
   return o;
 }
 
-}  // namespace divelab::testing
+}  // namespace divelab::testing_support

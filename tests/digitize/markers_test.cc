@@ -16,13 +16,13 @@ namespace {
 TEST(MarkerBackend, FindsTheMarkersToASubPixel) {
   const auto root =
       std::filesystem::temp_directory_path() / ("divelab_markers_" + std::to_string(::getpid()));
-  std::string yaml = testing::kSmallScene;
+  std::string yaml = testing_support::kSmallScene;
   yaml.replace(yaml.find("flight_position: tuck"), 21, "flight_position: layout");
   // The small scene (960x540). An earlier version of this test meant to
   // render 720p by appending keys, but the first of two repeated YAML keys
   // won and it never did; at 720p 93 % of the near-side markers are found.
-  const auto scene = testing::Render(root, yaml, "  markers: true\n");
-  const auto calibration = capture::CalibrateVideo(scene.video, {}, testing::CalibrationFor(scene));
+  const auto scene = testing_support::Render(root, yaml, "  markers: true\n");
+  const auto calibration = capture::CalibrateVideo(scene.video, {}, testing_support::CalibrationFor(scene));
   auto track = DigitizeMarkers(scene.video, {}, MarkerOptions{[] {
                                  MarkerOptions o;
                                  for (int l = 0; l < kLandmarkCount; ++l)
@@ -66,8 +66,8 @@ TEST(MarkerBackend, FindsTheMarkersToASubPixel) {
 TEST(MarkerBackend, NoMarkersAnywhereIsAnError) {
   const auto root =
       std::filesystem::temp_directory_path() / ("divelab_nomarkers_" + std::to_string(::getpid()));
-  const auto scene = testing::Render(root);  // drawn without markers
-  const auto calibration = capture::CalibrateVideo(scene.video, {}, testing::CalibrationFor(scene));
+  const auto scene = testing_support::Render(root);  // drawn without markers
+  const auto calibration = capture::CalibrateVideo(scene.video, {}, testing_support::CalibrationFor(scene));
   MarkerOptions o;
   for (int l = 0; l < kLandmarkCount; ++l) o.hue[static_cast<std::size_t>(l)] = l * 180.0 / 16;
   o.min_saturation = 250;

@@ -249,9 +249,16 @@ TEST(PoseDeterminism, OneAndTwoThreadsGiveTheSameTrack) {
   first_frames.end_frame = 24;
   PoseOptions one = FullModel(), two = FullModel();
   one.threads = 1, two.threads = 2;
+  // OpenCV's own loops on one thread, as `divelab digitize` runs them on two
+  // cores: the frame pairs are then the only threads, and ThreadSanitizer
+  // (scripts/test) sees all of them (OpenCV's pool runs on TBB, which it
+  // cannot see into).
+  const int opencv_threads = cv::getNumThreads();
+  cv::setNumThreads(1);
   const auto video = kData / "videos/cam02.mp4";
   const LandmarkTrack a = DigitizePose(video, first_frames, one, nullptr);
   const LandmarkTrack b = DigitizePose(video, first_frames, two, nullptr);
+  cv::setNumThreads(opencv_threads);
   ASSERT_EQ(a.size(), 24u);
   ASSERT_EQ(b.size(), a.size());
   for (int l = 0; l < kLandmarkCount; ++l)

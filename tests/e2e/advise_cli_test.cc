@@ -3,7 +3,7 @@
 
 #include "cli_support.h"
 
-namespace divelab::testing {
+namespace divelab::testing_support {
 namespace {
 
 using AdviseCli = CliTest;
@@ -111,4 +111,4 @@ TEST_F(AdviseCli, KbShowPrintsAGlossaryEntry) {
 }
 
 }  // namespace
-}  // namespace divelab::testing
+}  // namespace divelab::testing_support

@@ -26,7 +26,7 @@
 #include "pipeline/options.h"
 #include "tests/e2e/cli_support.h"
 
-namespace divelab::testing {
+namespace divelab::testing_support {
 namespace {
 
 namespace fs = std::filesystem;
@@ -420,4 +420,4 @@ TEST_F(AnalyzeBadInput, AMissingVideoIsAnInputError) {
 }
 
 }  // namespace
-}  // namespace divelab::testing
+}  // namespace divelab::testing_support

@@ -3,7 +3,7 @@
 
 #include "cli_support.h"
 
-namespace divelab::testing {
+namespace divelab::testing_support {
 namespace {
 
 using CaptureCli = CliTest;
@@ -79,4 +79,4 @@ TEST_F(CaptureCli, AWrongTagSizeIsAWarningAndAMissingVideoAnError) {
 }
 
 }  // namespace
-}  // namespace divelab::testing
+}  // namespace divelab::testing_support

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-namespace divelab::testing {
+namespace divelab::testing_support {
 
 // Exit codes by error kind (README, "Exit codes").
 inline constexpr int kExitInput = 3, kExitConfig = 4, kExitModel = 5, kExitResource = 6;
@@ -54,4 +54,4 @@ class CliTest : public ::testing::Test {
   const std::string src_ = DIVELAB_SOURCE_DIR;
 };
 
-}  // namespace divelab::testing
+}  // namespace divelab::testing_support

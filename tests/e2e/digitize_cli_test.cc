@@ -4,7 +4,7 @@
 
 #include "cli_support.h"
 
-namespace divelab::testing {
+namespace divelab::testing_support {
 namespace {
 
 using DigitizeCli = CliTest;
@@ -99,4 +99,4 @@ TEST(DigitizeCliBlazePose, RealVideoGivesPixelLandmarksAndOverlay) {
 }
 
 }  // namespace
-}  // namespace divelab::testing
+}  // namespace divelab::testing_support

@@ -13,7 +13,7 @@
 #include "core/body.h"
 #include "core/csv.h"
 
-namespace divelab::testing {
+namespace divelab::testing_support {
 namespace {
 
 struct Probe {
@@ -254,4 +254,4 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<Probe>& info) { return std::string(info.param.name); });
 
 }  // namespace
-}  // namespace divelab::testing
+}  // namespace divelab::testing_support

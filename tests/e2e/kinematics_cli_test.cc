@@ -16,11 +16,11 @@
 namespace {
 
 namespace fs = std::filesystem;
-using divelab::testing::RunDivelab;
-using divelab::testing::Slurp;
-using Result = divelab::testing::CliResult;
+using divelab::testing_support::RunDivelab;
+using divelab::testing_support::Slurp;
+using Result = divelab::testing_support::CliResult;
 
-using KinematicsCli = divelab::testing::CliTest;
+using KinematicsCli = divelab::testing_support::CliTest;
 
 TEST_F(KinematicsCli, HelpAndUsage) {
   EXPECT_EQ(RunDivelab("--help").exit_code, 0);
@@ -78,7 +78,7 @@ TEST_F(KinematicsCli, BadConfigKeyExitsOneNamingTheLine) {
   const Result r =
       RunDivelab("kinematics " + src_ + "/examples/forward_jump/landmarks.csv --config " +
                  (dir_ / "c.yaml").string() + " --out " + (dir_ / "out").string());
-  EXPECT_EQ(r.exit_code, divelab::testing::kExitConfig);
+  EXPECT_EQ(r.exit_code, divelab::testing_support::kExitConfig);
   EXPECT_NE(r.output.find("c.yaml:2"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("athlete.body_mas_kg"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
@@ -109,7 +109,7 @@ TEST_F(KinematicsCli, FailedRunWritesNothing) {
   std::ofstream(dir_ / "gap.csv") << out.str();
   const Result r =
       RunDivelab("kinematics " + (dir_ / "gap.csv").string() + " --out " + (dir_ / "out").string());
-  EXPECT_EQ(r.exit_code, divelab::testing::kExitInput) << r.output;
+  EXPECT_EQ(r.exit_code, divelab::testing_support::kExitInput) << r.output;
   EXPECT_NE(r.output.find("knee_r"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("frames 20 to 49"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
@@ -118,7 +118,7 @@ TEST_F(KinematicsCli, FailedRunWritesNothing) {
 TEST_F(KinematicsCli, MissingInputFileExitsOne) {
   const Result r = RunDivelab("kinematics " + (dir_ / "nope.csv").string() + " --out " +
                               (dir_ / "out").string());
-  EXPECT_EQ(r.exit_code, divelab::testing::kExitInput);
+  EXPECT_EQ(r.exit_code, divelab::testing_support::kExitInput);
   EXPECT_NE(r.output.find("nope.csv"), std::string::npos) << r.output;
 }
 

@@ -11,11 +11,11 @@
 namespace {
 
 namespace fs = std::filesystem;
-using divelab::testing::RunDivelab;
-using divelab::testing::Slurp;
-using Result = divelab::testing::CliResult;
+using divelab::testing_support::RunDivelab;
+using divelab::testing_support::Slurp;
+using Result = divelab::testing_support::CliResult;
 
-class SimulateCli : public divelab::testing::CliTest {
+class SimulateCli : public divelab::testing_support::CliTest {
  protected:
   std::string Example() const { return src_ + "/examples/forward_jump/landmarks.csv"; }
 };
@@ -60,7 +60,7 @@ TEST_F(SimulateCli, SimulateFromABareMovementPatternFile) {
   // Without the touchdown state: a clear error naming what to set.
   const Result bad =
       RunDivelab("simulate " + patterns.string() + " --out " + (dir_ / "x").string());
-  EXPECT_EQ(bad.exit_code, divelab::testing::kExitInput);
+  EXPECT_EQ(bad.exit_code, divelab::testing_support::kExitInput);
   EXPECT_NE(bad.output.find("performance.touchdown_y_m"), std::string::npos) << bad.output;
   // The touchdown state as the kinematics saw it (touchdown at frame 40, t = 0.40 s).
   std::vector<std::string> lines;
@@ -143,7 +143,7 @@ TEST_F(SimulateCli, NonPhysicalBoardIsAnErrorNamingTheKey) {
   std::ofstream(dir_ / "bad.yaml") << "board:\n  model: lumped\n  stiffness_n_per_m: -7000\n";
   const Result r = RunDivelab("simulate " + Example() + " --config " +
                               (dir_ / "bad.yaml").string() + " --out " + (dir_ / "out").string());
-  EXPECT_EQ(r.exit_code, divelab::testing::kExitConfig);
+  EXPECT_EQ(r.exit_code, divelab::testing_support::kExitConfig);
   EXPECT_NE(r.output.find("board.stiffness_n_per_m"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("bad.yaml:3"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
@@ -154,7 +154,7 @@ TEST_F(SimulateCli, BoardFileWithMissingFieldsIsNamed) {
       << "name: home board\nlength_m: 4.8\nfulcrum_settings_m: {centered: 2.9}\n";
   std::ofstream(dir_ / "c.yaml") << "board:\n  file: " << (dir_ / "board.yaml").string() << "\n";
   const Result r = RunDivelab("board --config " + (dir_ / "c.yaml").string());
-  EXPECT_EQ(r.exit_code, divelab::testing::kExitConfig);
+  EXPECT_EQ(r.exit_code, divelab::testing_support::kExitConfig);
   EXPECT_NE(r.output.find("measurements.static"), std::string::npos) << r.output;
 }
 
@@ -162,7 +162,7 @@ TEST_F(SimulateCli, ShiftRangeBeyondTheDataIsAnError) {
   std::ofstream(dir_ / "o.yaml") << "optimise:\n  shift_range_s: 0.45\n";
   const Result r = RunDivelab("optimise " + Example() + " --config " + (dir_ / "o.yaml").string() +
                               " --out " + (dir_ / "out").string());
-  EXPECT_EQ(r.exit_code, divelab::testing::kExitInput);
+  EXPECT_EQ(r.exit_code, divelab::testing_support::kExitInput);
   EXPECT_NE(r.output.find("optimise.shift_range_s"), std::string::npos) << r.output;
 }
 

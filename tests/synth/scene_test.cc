@@ -126,9 +126,9 @@ INSTANTIATE_TEST_SUITE_P(ShippedScenes, SceneMotion,
 TEST(SceneRendering, TheSameConfigGivesTheSameScene) {
   const auto root =
       std::filesystem::temp_directory_path() / ("divelab_det_" + std::to_string(::getpid()));
-  const std::string mjpg = std::string(testing::kSmallScene) + "  codec: mjpg\n";
-  const auto a = testing::Render(root / "a", mjpg);
-  const auto b = testing::Render(root / "b", mjpg);
+  const std::string mjpg = std::string(testing_support::kSmallScene) + "  codec: mjpg\n";
+  const auto a = testing_support::Render(root / "a", mjpg);
+  const auto b = testing_support::Render(root / "b", mjpg);
   EXPECT_EQ(kinematics::LandmarkCsvText(a.dive.track), kinematics::LandmarkCsvText(b.dive.track));
   cv::VideoCapture va(a.video.string(), cv::CAP_FFMPEG), vb(b.video.string(), cv::CAP_FFMPEG);
   cv::Mat fa, fb;
@@ -145,7 +145,7 @@ TEST(SceneRendering, TheSameConfigGivesTheSameScene) {
 TEST(SceneRendering, LandmarkPixelsAreTheCameraProjection) {
   const auto root =
       std::filesystem::temp_directory_path() / ("divelab_px_" + std::to_string(::getpid()));
-  const auto s = testing::Render(root);
+  const auto s = testing_support::Render(root);
   const CameraModel camera(s.scene.camera);
   const auto& t = s.dive.track;
   for (std::size_t i = 0; i < t.size(); i += 7) {
@@ -163,12 +163,12 @@ TEST(SceneRendering, TheHardSceneStillCalibrates) {
   const auto root =
       std::filesystem::temp_directory_path() / ("divelab_hard_" + std::to_string(::getpid()));
   const std::string hard =
-      std::string(testing::kSmallScene) +
+      std::string(testing_support::kSmallScene) +
       "  distortion: [-0.08, 0.02, 0.0, 0.0]\n  tilt_deg: 2\n  brightness: 0.4\n"
       "  sensor_noise_sd: 6\n  exposure_s: 0.008\n  blur_samples: 4\n"
       "  occluder: true\n  bystander: true\n";
-  const auto s = testing::Render(root, hard);
-  const auto r = capture::CalibrateVideo(s.video, {}, testing::CalibrationFor(s));
+  const auto s = testing_support::Render(root, hard);
+  const auto r = capture::CalibrateVideo(s.video, {}, testing_support::CalibrationFor(s));
   EXPECT_NEAR(r.scale_m_per_px / s.truth.scale_m_per_px - 1, 0.0, 0.003);
   EXPECT_LT(r.rms_error_px, 0.5);
   std::filesystem::remove_all(root);
