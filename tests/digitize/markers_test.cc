@@ -22,7 +22,8 @@ TEST(MarkerBackend, FindsTheMarkersToASubPixel) {
   // render 720p by appending keys, but the first of two repeated YAML keys
   // won and it never did; at 720p 93 % of the near-side markers are found.
   const auto scene = testing_support::Render(root, yaml, "  markers: true\n");
-  const auto calibration = capture::CalibrateVideo(scene.video, {}, testing_support::CalibrationFor(scene));
+  const auto calibration =
+      capture::CalibrateVideo(scene.video, {}, testing_support::CalibrationFor(scene));
   auto track = DigitizeMarkers(scene.video, {}, MarkerOptions{[] {
                                  MarkerOptions o;
                                  for (int l = 0; l < kLandmarkCount; ++l)
@@ -67,7 +68,8 @@ TEST(MarkerBackend, NoMarkersAnywhereIsAnError) {
   const auto root =
       std::filesystem::temp_directory_path() / ("divelab_nomarkers_" + std::to_string(::getpid()));
   const auto scene = testing_support::Render(root);  // drawn without markers
-  const auto calibration = capture::CalibrateVideo(scene.video, {}, testing_support::CalibrationFor(scene));
+  const auto calibration =
+      capture::CalibrateVideo(scene.video, {}, testing_support::CalibrationFor(scene));
   MarkerOptions o;
   for (int l = 0; l < kLandmarkCount; ++l) o.hue[static_cast<std::size_t>(l)] = l * 180.0 / 16;
   o.min_saturation = 250;
