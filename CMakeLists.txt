@@ -101,14 +101,10 @@ endif()
 # Precompiled third-party headers: OpenCV, Eigen, nlohmann-json, yaml-cpp and
 # fmt take about 7 s to parse in every file that includes them, most of a
 # clean build's time (CI builds twice from scratch on two cores).
-# Not with the unity build: most libraries are then one batch, and a
-# precompiled header for one file only adds the time to write it.
-if(DIVELAB_UNITY)
-  set(divelab_pch_default OFF)
-else()
-  set(divelab_pch_default ON)
-endif()
-option(DIVELAB_PCH "Precompile the heavy third-party headers" ${divelab_pch_default})
+# With the unity build they still pay (GCC: a clean build 7 m 43 s with
+# them, 8 m 32 s without, on two cores); scripts/test turns them off for the
+# clang builds, measured without them.
+option(DIVELAB_PCH "Precompile the heavy third-party headers" ON)
 if(DIVELAB_PCH)
   set(divelab_pch_base <algorithm> <filesystem> <functional> <map> <memory> <optional> <string>
                        <vector> <Eigen/Dense> <fmt/format.h> <nlohmann/json.hpp> <yaml-cpp/yaml.h>)
