@@ -24,6 +24,14 @@ option(DIVELAB_WERROR "Treat warnings as errors" OFF)
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 if(DIVELAB_WERROR)
   add_compile_options(-Werror)
+  # GCC 12 at -O3 (Release) reports libstdc++'s own string copies, inlined,
+  # as overflowing (GCC bugs 105329 and 105651); there these stay warnings.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options($<$<CONFIG:Release>:-Wno-error=stringop-overflow>
+                        $<$<CONFIG:Release>:-Wno-error=array-bounds>
+                        $<$<CONFIG:Release>:-Wno-error=stringop-overread>
+                        $<$<CONFIG:Release>:-Wno-error=restrict>)
+  endif()
 endif()
 if(DIVELAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
