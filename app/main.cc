@@ -32,6 +32,7 @@
 #include "pipeline/analyze.h"
 #include "pipeline/options.h"
 #include "pipeline/stages.h"
+#include "report/report.h"
 #include "simulate/experiment.h"
 #include "simulate/outputs.h"
 #include "synth/landmark_dive.h"
@@ -108,8 +109,39 @@ void PrintOutputs(const fs::path& out) {
 struct AnalyzeArgs {
   std::string video, config, calibration, answers, dive, from = "calibrate", until = "advise",
                                                          fault, out;
-  bool pixels_only = false, no_optimise = false, interactive = false;
+  bool pixels_only = false, no_optimise = false, interactive = false, no_report = false,
+       no_overlay = false;
 };
+
+struct ReportArgs {
+  std::string dir, video;
+  bool pdf = false, no_key_frames = false, no_overlay = false;
+  int key_frame_width_px = 720, jpeg_quality = 82;
+};
+
+// Writes the report of an analysis folder and says where it is.
+void WriteAndAnnounceReport(const fs::path& dir, const divelab::report::ReportOptions& options,
+                            bool pdf) {
+  const auto files = divelab::report::WriteReport(dir, options);
+  for (const auto& w : files.warnings) spdlog::warn("report: {}", w);
+  if (pdf) divelab::report::RenderPdf(files.html, dir / "report.pdf");
+  std::cout << "report in " << fs::absolute(files.html).string();
+  if (pdf) std::cout << " and " << fs::absolute(dir / "report.pdf").string();
+  if (!files.overlay.empty())
+    std::cout << "; overlay video " << fs::absolute(files.overlay).string();
+  std::cout << fmt::format(" ({:.1f} s)\n", files.seconds);
+}
+
+int RunReport(const ReportArgs& args) {
+  divelab::report::ReportOptions o;
+  o.key_frames = !args.no_key_frames;
+  o.overlay_video = !args.no_overlay;
+  o.key_frame_width_px = args.key_frame_width_px;
+  o.jpeg_quality = args.jpeg_quality;
+  if (!args.video.empty()) o.video = args.video;
+  WriteAndAnnounceReport(args.dir, o, args.pdf);
+  return 0;
+}
 
 std::string Value(const nlohmann::ordered_json& s, const char* key, const char* unit,
                   int digits = 3) {
@@ -176,6 +208,11 @@ int RunAnalyze(const AnalyzeArgs& args) {
                              adv["answers_from_video"].get<int>(), adv["open_questions"].size());
   }
   std::cout << "summary in " << (fs::absolute(args.out) / "summary.json").string() << "\n";
+  if (!args.no_report && control.until == divelab::pipeline::Stage::kAdvise && !args.pixels_only) {
+    divelab::report::ReportOptions o;
+    o.overlay_video = !args.no_overlay;
+    WriteAndAnnounceReport(args.out, o, false);
+  }
   return 0;
 }
 
@@ -512,7 +549,23 @@ int main(int argc, char** argv) {
   ana->add_option("--fault", an.fault, "first fault module (default: the faults the video shows)");
   ana->add_flag("--interactive", an.interactive,
                 "ask the questions the video cannot answer at the terminal");
+  ana->add_flag("--no-report", an.no_report, "leave out report.html, overlay.mp4 and the exports");
+  ana->add_flag("--no-overlay", an.no_overlay, "leave out overlay.mp4");
   ana->add_option("-o,--out", an.out, "the analysis folder")->required();
+
+  ReportArgs rep;
+  auto* rpt = app.add_subcommand(
+      "report",
+      "an analysis folder -> report.html (self-contained: plots, key frames, timing, advice), "
+      "report_data.json, landmarks.trc, overlay.mp4; --pdf also report.pdf (headless Chromium)");
+  rpt->add_option("DIR", rep.dir, "the --out folder of `divelab analyze`")->required();
+  rpt->add_flag("--pdf", rep.pdf, "also print the report to report.pdf (A4) with Chromium");
+  rpt->add_option("--video", rep.video,
+                  "the analysed video, when it has moved since the analysis (checked by SHA-256)");
+  rpt->add_flag("--no-key-frames", rep.no_key_frames, "leave out the key frames");
+  rpt->add_flag("--no-overlay", rep.no_overlay, "leave out overlay.mp4");
+  rpt->add_option("--key-frame-width", rep.key_frame_width_px, "key frame width (px), 160..3840");
+  rpt->add_option("--jpeg-quality", rep.jpeg_quality, "key frame JPEG quality, 30..100");
 
   std::string input, config_path, out_dir;
   auto* kin = app.add_subcommand(
@@ -654,6 +707,7 @@ int main(int argc, char** argv) {
 
   try {
     if (ana->parsed()) return RunAnalyze(an);
+    if (rpt->parsed()) return RunReport(rep);
     if (kin->parsed()) return RunKinematics(input, config_path, out_dir);
     if (syn->parsed()) return RunSynth(config_path, out_dir);
     if (sim->parsed()) return RunSimulate(sim_input, config_path, out_dir, hurdle);

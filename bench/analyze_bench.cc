@@ -8,6 +8,11 @@
 //                  resident memory (the stages stream the video)
 // Counters: seconds per stage, the clip's duration, the ratio of wall time to
 // the clip's duration, and the peak resident set (MB) after the run.
+//   BM_Report      the report of a 3 s standing dive (1280x720, 100 fps; analysed
+//                  once, without optimisation): report.html with its five key
+//                  frames, report_data.json and landmarks.trc; counters: the
+//                  page's size (MB)
+//   BM_ReportOverlay  the same with overlay.mp4 (H.264 through ffmpeg)
 //   build/bench/analyze_bench --benchmark_filter=BM_Analyze/0
 //   build/bench/analyze_bench --benchmark_filter=BM_AnalyzeLong   (minutes: renders 1800 frames)
 #include <benchmark/benchmark.h>
@@ -23,6 +28,7 @@
 #include "core/progress.h"
 #include "pipeline/analyze.h"
 #include "pipeline/options.h"
+#include "report/report.h"
 #include "synth/landmark_dive.h"
 #include "synth/scene.h"
 
@@ -92,7 +98,8 @@ double PeakRssMb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // kB on Linux
 }
 
-void RunAnalysis(benchmark::State& state, const Clip& clip, bool optimise) {
+// One analysis of a rendered clip into clip.dir/analysis (replaced).
+pipeline::Analysis AnalyseClip(const Clip& clip, bool optimise) {
   std::unique_ptr<Config> config;
   const auto options = pipeline::LoadPipelineOptions((clip.dir / "analyze.yaml").string(), &config);
   pipeline::AnalysisInputs in;
@@ -102,12 +109,16 @@ void RunAnalysis(benchmark::State& state, const Clip& clip, bool optimise) {
   pipeline::AnalysisControl control;
   control.optimise = optimise;
   ProgressSink quiet;
+  fs::remove_all(in.out_dir);
+  return pipeline::Analyze(options, in, control, quiet);
+}
+
+void RunAnalysis(benchmark::State& state, const Clip& clip, bool optimise) {
   std::map<std::string, double> seconds;
   double total = 0;
   int runs = 0;
   for (auto _ : state) {
-    fs::remove_all(in.out_dir);
-    const auto a = pipeline::Analyze(options, in, control, quiet);
+    const auto a = AnalyseClip(clip, optimise);
     for (const auto& s : a.stages) {
       seconds[std::string(pipeline::StageName(s.stage))] += s.seconds;
       total += s.seconds;
@@ -129,6 +140,33 @@ void BM_AnalyzeLong(benchmark::State& state) {
   RunAnalysis(state, c, false);
 }
 BENCHMARK(BM_AnalyzeLong)->Unit(benchmark::kSecond)->Iterations(1);
+
+// A 3 s dive (1.2 s standing on the board, the press, 1.3 s of flight), analysed once.
+const Clip& ThreeSecondDive() {
+  static const Clip c = [] {
+    Clip clip = RenderStanding("report3s", 720, 100, 1.2);
+    AnalyseClip(clip, false);
+    return clip;
+  }();
+  return c;
+}
+
+void RunReport(benchmark::State& state, bool overlay) {
+  const Clip& clip = ThreeSecondDive();
+  report::ReportOptions options;
+  options.overlay_video = overlay;
+  for (auto _ : state) report::WriteReport(clip.dir / "analysis", options);
+  state.counters["clip_s"] = clip.duration_s;
+  state.counters["report_mb"] =
+      static_cast<double>(fs::file_size(clip.dir / "analysis" / "report.html")) / (1 << 20);
+  state.counters["peak_rss_mb"] = PeakRssMb();
+}
+
+void BM_Report(benchmark::State& state) { RunReport(state, false); }
+BENCHMARK(BM_Report)->Unit(benchmark::kMillisecond)->MinTime(3);
+
+void BM_ReportOverlay(benchmark::State& state) { RunReport(state, true); }
+BENCHMARK(BM_ReportOverlay)->Unit(benchmark::kSecond)->Iterations(2);
 
 }  // namespace
 

@@ -2,6 +2,7 @@
 # A config file may set any subset; unknown keys are errors.
 
 athlete:
+  name: ""                 # who dives, for the report ("" unknown)
   body_mass_kg: 70         # kg, 15..200: the diver's body mass
   sex: male                # male | female: selects the de Leva table
   facing: auto             # auto | positive_x | negative_x: the way the diver faces
@@ -79,6 +80,7 @@ rotation:
 
 dive:
   code: ""                 # FINA dive number, e.g. 105B, 201A, 5337D ("" unknown; --dive sets it)
+  date: ""                 # YYYY-MM-DD, the day of the dive, for the report ("" unknown)
 
 estimation:
   segment_masses: true     # estimate the five segment masses from the flight phase

@@ -14,7 +14,19 @@
 #include "core/numeric.h"
 
 namespace divelab::kinematics {
-namespace {}  // namespace
+namespace {
+
+// A calendar date as YYYY-MM-DD (month 1..12, day 1..31): what a coach's
+// spreadsheet and ISO 8601 agree on.
+bool IsIsoDate(const std::string& s) {
+  if (s.size() != 10 || s[4] != '-' || s[7] != '-') return false;
+  for (size_t i : {0, 1, 2, 3, 5, 6, 8, 9})
+    if (s[i] < '0' || s[i] > '9') return false;
+  const int month = std::stoi(s.substr(5, 2)), day = std::stoi(s.substr(8, 2));
+  return month >= 1 && month <= 12 && day >= 1 && day <= 31;
+}
+
+}  // namespace
 
 void AthleteOptions::Check() const {
   if (!(body_mass_kg >= 15 && body_mass_kg <= 200)) {
@@ -48,6 +60,9 @@ void KinematicsOptions::Check() const {
 KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   KinematicsOptions o;
   const ConfigSection athlete = root.Section("athlete");
+  o.athlete.name = athlete.GetString("name", "");
+  if (o.athlete.name.size() > 200 || o.athlete.name.find_first_of("\n\r") != std::string::npos)
+    throw ConfigError("must be one line of at most 200 characters", {.key = athlete.Path("name")});
   o.athlete.body_mass_kg = athlete.GetDouble("body_mass_kg", o.athlete.body_mass_kg);
   o.athlete.sex =
       athlete.GetEnum("sex", "male", {"male", "female"}) == "male" ? Sex::kMale : Sex::kFemale;
@@ -164,6 +179,10 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   const ConfigSection dive = root.Section("dive");
   const std::string code = dive.GetString("code", "");
   if (!code.empty()) o.dive = ParseDiveCode(code, dive.Path("code"));
+  o.dive_date = dive.GetString("date", "");
+  if (!o.dive_date.empty() && !IsIsoDate(o.dive_date))
+    throw ConfigError("must be a date as YYYY-MM-DD, got '" + o.dive_date + "'",
+                      {.key = dive.Path("date")});
   o.Check();
   return o;
 }

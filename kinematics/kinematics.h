@@ -25,6 +25,8 @@
 namespace divelab::kinematics {
 
 struct AthleteOptions {
+  /// Who dives (for the report and the athlete's history; "" unknown).
+  std::string name;
   double body_mass_kg = 70.0;
   Sex sex = Sex::kMale;
   Facing facing = Facing::kAuto;
@@ -54,6 +56,8 @@ struct KinematicsOptions {
   /// approach (back and inward dives start standing) unless phases.approach
   /// says otherwise, and the head-first or feet-first entry.
   std::optional<DiveCode> dive;
+  /// The day of the dive, YYYY-MM-DD (dive.date; "" unknown).
+  std::string dive_date;
   void Check() const;
 };
 

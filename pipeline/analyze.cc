@@ -334,6 +334,10 @@ nlohmann::ordered_json Summarise(const PipelineOptions& options, const AnalysisI
   Json s;
   s["divelab_version"] = DivelabVersion();
   s["video"] = inputs.video.string();
+  s["athlete"] = options.kinematics.athlete.name.empty() ? Json(nullptr)
+                                                         : Json(options.kinematics.athlete.name);
+  s["date"] =
+      options.kinematics.dive_date.empty() ? Json(nullptr) : Json(options.kinematics.dive_date);
   s["video_sha256"] = a.video_sha256;
   Json stages = Json::object();
   for (const auto& st : a.stages) {

@@ -37,6 +37,7 @@ add_executable(divelab_tests
   advise/coverage_test.cc
   advise/knowledge_base_test.cc
   advise/observations_test.cc
+  report/report_test.cc
   e2e/advise_cli_test.cc
   e2e/capture_cli_test.cc
   e2e/digitize_cli_test.cc
@@ -44,7 +45,7 @@ add_executable(divelab_tests
   e2e/simulate_cli_test.cc
   e2e/hostile_input_test.cc
 )
-target_link_libraries(divelab_tests PRIVATE divelab_pipeline divelab_advise divelab_digitize divelab_capture divelab_synth divelab_simulate divelab_kinematics divelab_core
+target_link_libraries(divelab_tests PRIVATE divelab_report divelab_pipeline divelab_advise divelab_digitize divelab_capture divelab_synth divelab_simulate divelab_kinematics divelab_core
                       nlohmann_json::nlohmann_json
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(divelab_tests PRIVATE
@@ -63,7 +64,7 @@ if(DIVELAB_BUILD_E2E)
                    -DSCENES=${DIVELAB_TEST_SCENES} -P ${CMAKE_CURRENT_SOURCE_DIR}/e2e/render_scenes.cmake)
   set_tests_properties(render_scenes PROPERTIES FIXTURES_SETUP scenes LABELS e2e TIMEOUT 900)
   add_executable(divelab_e2e_tests e2e/analyze_test.cc)
-  target_link_libraries(divelab_e2e_tests PRIVATE divelab_pipeline divelab_kinematics divelab_core
+  target_link_libraries(divelab_e2e_tests PRIVATE divelab_report divelab_pipeline divelab_kinematics divelab_core
                         nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   target_compile_definitions(divelab_e2e_tests PRIVATE
     DIVELAB_BINARY="$<TARGET_FILE:divelab>"

@@ -17,6 +17,8 @@
 #include <set>
 #include <sstream>
 
+#include <opencv2/videoio.hpp>
+
 #include "advise/knowledge_base.h"
 #include "advise/observations.h"
 #include "core/config.h"
@@ -25,6 +27,7 @@
 #include "kinematics/kinematics.h"
 #include "pipeline/options.h"
 #include "tests/e2e/cli_support.h"
+#include "tests/support/chromium.h"
 
 namespace divelab::testing_support {
 namespace {
@@ -89,9 +92,11 @@ fs::path Analysed(const std::string& scene, const std::string& backend) {
     fs::remove_all(out);
     std::ofstream(cfg) << config_text.str();
     const std::string dive = DiveOf(scene);
-    const auto r = RunDivelab("analyze " + (dir / "video.mp4").string() + " --config " +
-                              cfg.string() + (dive.empty() ? "" : " --dive " + dive) +
-                              " --no-optimise --out " + out.string() + " < /dev/null");
+    const auto r = RunDivelab(
+        "analyze " + (dir / "video.mp4").string() + " --config " + cfg.string() +
+        (dive.empty() ? "" : " --dive " + dive) + " --no-optimise" +
+        // The report is tested on the marker analyses.
+        (backend == "markers" ? "" : " --no-report") + " --out " + out.string() + " < /dev/null");
     if (r.exit_code != 0) {
       ::flock(lock, LOCK_UN);
       ::close(lock);
@@ -417,6 +422,94 @@ TEST_F(AnalyzeBadInput, AMissingVideoIsAnInputError) {
   EXPECT_EQ(r.exit_code, kExitInput) << r.output;
   EXPECT_NE(r.output.find("nope.mp4"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "analysis"));
+}
+
+// ---- the report -------------------------------------------------------------
+
+// The report of each scene's analysis, opened in headless Chromium: no
+// console error, nothing loaded, every chart drawn with data, every key frame
+// decoded, and the page's numbers equal to summary.json's. A screenshot is
+// kept beside it (report.png).
+TEST_P(AnalyzeScene, TheReportOpensCleanInABrowser) {
+  const fs::path out = Analysed(GetParam().name, "markers");
+  const fs::path html = out / "report.html";
+  ASSERT_TRUE(fs::exists(html));
+  EXPECT_LT(fs::file_size(html), 10u << 20);  // under 10 MB with five key frames
+  const std::string page = Slurp(html);
+  // Self-contained: no address to fetch anything from.
+  for (const char* remote : {"src=\"http", "href=\"http", "url(http", "src=\"//", "@import"})
+    EXPECT_EQ(page.find(remote), std::string::npos) << remote;
+  const Json data = ReadJson(out / "report_data.json");
+  const auto dom = RenderedDom(html);
+  if (!dom) GTEST_SKIP() << "Chromium is not installed (scripts/setup installs Debian's chromium)";
+  ASSERT_EQ(SelfCheckAttribute(*dom, "data-status"), "pass")
+      << SelfCheckAttribute(*dom, "data-result");
+  const Json r = Json::parse(SelfCheckAttribute(*dom, "data-result"));
+  EXPECT_EQ(r["charts"], data["charts"].size());
+  EXPECT_GE(data["charts"].size(),
+            9u);  // CG, 3 segment plots, board, angles, patterns, sim, somersault
+  EXPECT_EQ(r["images"], data["events"].size());
+  EXPECT_EQ(data["events"].size(), 5u);  // touchdown/press, max depression, take-off, apex, entry
+  EXPECT_EQ(r["resources"], 0);
+  EXPECT_TRUE(r["problems"].empty()) << r["problems"].dump();
+  EXPECT_GE(r["numbers"].get<int>(), 8);
+  EXPECT_TRUE(Screenshot(html, out / "report.png"));
+}
+
+// landmarks.trc read back by `divelab import` is the same track to 1e-6 m.
+TEST(AnalyzeReport, TheTrcExportReimportsToTheSameTrack) {
+  const fs::path out = Analysed("forward_dive_pike", "markers");
+  const fs::path back = fs::temp_directory_path() / "divelab_trc_reimport";
+  fs::remove_all(back);
+  fs::create_directories(back);
+  std::ofstream(back / "import.yaml") << "digitize:\n  tracking:\n    fix_swaps: false\n";
+  const auto r =
+      RunDivelab("import " + (out / "landmarks.trc").string() + " --format trc --mapping " +
+                 std::string(DIVELAB_SOURCE_DIR) + "/configs/mappings/identity.yaml --config " +
+                 (back / "import.yaml").string() + " --out " + (back / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const LandmarkTrack a = ReadLandmarkCsv(out / "landmarks" / "landmarks.csv");
+  const LandmarkTrack b = ReadLandmarkCsv(back / "out" / "landmarks.csv");
+  ASSERT_EQ(a.size(), b.size());
+  int compared = 0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a.frame[k], b.frame[k]);
+    EXPECT_NEAR(a.time_s[k], b.time_s[k], 1e-9);
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const double ax = a.x_m[l][k], bx = b.x_m[l][k];
+      if (std::isnan(ax)) continue;  // a gap, which the import may fill
+      ASSERT_FALSE(std::isnan(bx)) << "landmark " << l << " frame " << a.frame[k];
+      EXPECT_NEAR(ax, bx, 1e-6);
+      EXPECT_NEAR(a.y_m[l][k], b.y_m[l][k], 1e-6);
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 1000);
+  fs::remove_all(back);
+}
+
+// overlay.mp4 has every frame of the video, and a second report of the same
+// folder gives the same bytes (the page, its data and the video).
+TEST(AnalyzeReport, TheOverlayHasEveryFrameAndTheReportIsDeterministic) {
+  const fs::path out = Analysed("forward_dive_tuck", "markers");
+  const fs::path copy = fs::temp_directory_path() / "divelab_report_again";
+  fs::remove_all(copy);
+  fs::copy(out, copy, fs::copy_options::recursive);
+  for (const char* f : {"report.html", "report_data.json", "overlay.mp4", "landmarks.trc"})
+    fs::remove(copy / f);
+  const auto r = RunDivelab("report " + copy.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* f : {"report.html", "report_data.json", "overlay.mp4", "landmarks.trc"})
+    EXPECT_EQ(Sha256OfFile(copy / f), Sha256OfFile(out / f)) << f;
+  cv::VideoCapture overlay((out / "overlay.mp4").string());
+  cv::VideoCapture video((SceneDir("forward_dive_tuck") / "video.mp4").string());
+  long overlay_frames = 0, video_frames = 0;
+  cv::Mat m;
+  while (overlay.read(m)) ++overlay_frames;
+  while (video.read(m)) ++video_frames;
+  EXPECT_EQ(overlay_frames, video_frames);
+  EXPECT_GT(video_frames, 100);
+  fs::remove_all(copy);
 }
 
 }  // namespace

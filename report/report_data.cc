@@ -1,0 +1,517 @@
+// LoadReportData: an analysis folder -> the one JSON document the page draws
+// from (and report_data.json, for a notebook). It only reads; every figure is
+// taken from the stage files, never recomputed here.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <set>
+
+#include "advise/knowledge_base.h"
+#include "core/csv.h"
+#include "core/data_path.h"
+#include "core/error.h"
+#include "core/input_file.h"
+#include "report/report.h"
+#include "report/report_internal.h"
+
+namespace divelab::report {
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+namespace {
+
+constexpr const char* kHint = "re-run `divelab analyze` into this folder";
+
+Json ReadJsonFile(const fs::path& path) {
+  return Json::parse(LoadJson(path, "analysis file", kHint).dump());
+}
+
+bool HasColumn(const CsvTable& t, const std::string& name) { return t.Column(name).has_value(); }
+
+struct Series {
+  std::string label, unit;
+  std::vector<double> x;
+  std::vector<std::optional<double>> y;
+  int scale = 0;  // 0: left axis, 1: right axis
+};
+
+Series FromColumns(const CsvTable& t, const std::string& x_col, const std::string& y_col,
+                   std::string label, std::string unit, int scale = 0, double x_offset = 0) {
+  Series s{std::move(label), std::move(unit), {}, {}, scale};
+  const auto xc = t.Column(x_col), yc = t.Column(y_col);
+  if (!xc || !yc) return s;
+  for (size_t r = 0; r < t.rows.size(); ++r) {
+    const auto x = ParseCsvNumber(t, r, *xc);
+    if (!x) continue;
+    s.x.push_back(*x + x_offset);
+    s.y.push_back(ParseCsvNumber(t, r, *yc));
+  }
+  return s;
+}
+
+// One chart: the series on one x axis (the union of their times; a series
+// without a sample at a time has null there, which the chart bridges).
+Json Chart(const std::string& id, const std::string& title, const std::vector<Series>& series,
+           const std::vector<std::string>& axis_labels) {
+  std::vector<double> xs;
+  for (const auto& s : series) xs.insert(xs.end(), s.x.begin(), s.x.end());
+  std::sort(xs.begin(), xs.end());
+  // Times within a microsecond are one sample (CSV rounding of one clock).
+  std::vector<double> x;
+  for (double v : xs)
+    if (x.empty() || v - x.back() > 1e-6) x.push_back(v);
+  Json j;
+  j["id"] = id;
+  j["title"] = title;
+  j["axes"] = axis_labels;
+  j["x"] = x;
+  Json out = Json::array();
+  for (const auto& s : series) {
+    if (s.x.empty()) continue;
+    Json values = Json::array();
+    size_t k = 0;
+    for (double t : x) {
+      while (k < s.x.size() && s.x[k] < t - 1e-6) ++k;
+      if (k < s.x.size() && std::abs(s.x[k] - t) <= 1e-6 && s.y[k])
+        values.push_back(*s.y[k]);
+      else
+        values.push_back(nullptr);
+    }
+    out.push_back({{"label", s.label}, {"unit", s.unit}, {"scale", s.scale}, {"values", values}});
+  }
+  j["series"] = out;
+  return j;
+}
+
+// Runs of one phase name in the kinematics table: the shaded bands.
+Json Phases(const CsvTable& k) {
+  Json out = Json::array();
+  const auto pc = k.Column("phase"), tc = k.Column("time_s");
+  if (!pc || !tc) return out;
+  std::string current;
+  double start = 0, last = 0;
+  for (size_t r = 0; r < k.rows.size(); ++r) {
+    const auto t = ParseCsvNumber(k, r, *tc);
+    if (!t) continue;
+    const std::string& name = k.rows[r][*pc];
+    if (name != current) {
+      if (!current.empty()) out.push_back({{"name", current}, {"start_s", start}, {"end_s", *t}});
+      current = name;
+      start = *t;
+    }
+    last = *t;
+  }
+  if (!current.empty()) out.push_back({{"name", current}, {"start_s", start}, {"end_s", last}});
+  return out;
+}
+
+// The body side facing the camera: the one with fewer substituted samples.
+std::string NearSide(const Json& summary) {
+  int left = 0, right = 0;
+  if (summary.contains("landmarks") && summary["landmarks"].contains("substituted_by_landmark")) {
+    for (const auto& [name, n] : summary["landmarks"]["substituted_by_landmark"].items()) {
+      if (name.size() > 2 && name.substr(name.size() - 2) == "_l") left += n.get<int>();
+      if (name.size() > 2 && name.substr(name.size() - 2) == "_r") right += n.get<int>();
+    }
+  }
+  return right > left ? "l" : "r";
+}
+
+const std::vector<std::pair<std::string, std::string>> kSegments = {
+    {"arms", "arms"},
+    {"head_and_torso", "head and torso"},
+    {"upper_legs", "upper legs"},
+    {"lower_legs", "lower legs"},
+    {"feet", "feet"}};
+
+const std::vector<std::pair<std::string, std::string>> kPatterns = {
+    {"arm_swing", "arm swing"}, {"hip", "hip"}, {"knee", "knee"}, {"ankle", "ankle"}};
+
+Json Charts(const fs::path& dir, const Json& summary, const Json& optimisation) {
+  Json charts = Json::array();
+  const fs::path kin_path = dir / "kinematics" / "kinematics.csv";
+  if (!fs::exists(kin_path)) return charts;
+  const CsvTable k = ReadCsv(kin_path);
+  std::optional<CsvTable> sim;
+  if (fs::exists(dir / "simulation" / "simulation.csv"))
+    sim = ReadCsv(dir / "simulation" / "simulation.csv");
+  std::optional<CsvTable> mp;
+  if (fs::exists(dir / "kinematics" / "movement_patterns.csv"))
+    mp = ReadCsv(dir / "kinematics" / "movement_patterns.csv");
+
+  charts.push_back(
+      Chart("cg", "Centre of mass: height and vertical velocity",
+            {FromColumns(k, "time_s", "cg_y_m", "CG height", "m", 0),
+             FromColumns(k, "time_s", "cg_vy_m_per_s", "CG vertical velocity", "m/s", 1)},
+            {"height (m)", "velocity (m/s)"}));
+  const std::vector<std::tuple<std::string, std::string, std::string, std::string>> kinds = {
+      {"_y_m", "segment_displacement", "Segment heights (centres of mass)", "m"},
+      {"_vy_m_per_s", "segment_velocity", "Segment vertical velocities", "m/s"},
+      {"_ay_m_per_s2", "segment_acceleration", "Segment vertical accelerations", "m/s²"}};
+  for (const auto& [suffix, id, title, unit] : kinds) {
+    std::vector<Series> s;
+    for (const auto& [seg, label] : kSegments)
+      s.push_back(FromColumns(k, "time_s", seg + suffix, label, unit));
+    charts.push_back(Chart(id, title, s, {title.substr(8) + " (" + unit + ")"}));
+  }
+  {
+    std::vector<Series> s;
+    if (HasColumn(k, "board_tip_y_m"))
+      s.push_back(FromColumns(k, "time_s", "board_tip_y_m", "board tip (video)", "m"));
+    if (sim) s.push_back(FromColumns(*sim, "time_s", "board_y_m", "board tip (simulated)", "m"));
+    if (!s.empty()) charts.push_back(Chart("board", "Board tip deflection", s, {"deflection (m)"}));
+  }
+  {
+    const std::string side = NearSide(summary);
+    std::vector<Series> s;
+    for (const char* joint : {"shoulder", "elbow", "hip", "knee", "ankle"})
+      s.push_back(FromColumns(k, "time_s", std::string(joint) + "_" + side + "_deg",
+                              std::string(joint), "°"));
+    s.push_back(FromColumns(k, "time_s", "trunk_lean_deg", "trunk lean", "°"));
+    s.push_back(FromColumns(k, "time_s", "head_deg", "head", "°"));
+    charts.push_back(Chart("angles",
+                           std::string("Joint angles (") + (side == "r" ? "right" : "left") +
+                               " side, facing the camera)",
+                           s, {"angle (°)"}));
+  }
+  if (mp) {
+    std::vector<Series> s;
+    for (const auto& [p, label] : kPatterns)
+      s.push_back(FromColumns(*mp, "time_s", p + "_m_per_s2", label, "m/s²"));
+    charts.push_back(Chart("patterns", "Movement patterns (relative accelerations)", s,
+                           {"relative acceleration (m/s²)"}));
+  }
+  if (sim) {
+    charts.push_back(Chart("sim_cg_velocity", "CG vertical velocity: video against simulation",
+                           {FromColumns(k, "time_s", "cg_vy_m_per_s", "video", "m/s"),
+                            FromColumns(*sim, "time_s", "cg_vy_m_per_s", "simulated", "m/s")},
+                           {"velocity (m/s)"}));
+  }
+  if (HasColumn(k, "somersault_deg")) {
+    charts.push_back(
+        Chart("somersault", "Somersault angle and rate",
+              {FromColumns(k, "time_s", "somersault_deg", "somersault angle", "°", 0),
+               FromColumns(k, "time_s", "somersault_rate_deg_per_s", "somersault rate", "°/s", 1)},
+              {"angle (°)", "rate (°/s)"}));
+  }
+  // The executed timing against the best one: each pattern drawn where the
+  // optimisation would move it (a negative shift starts it earlier).
+  if (mp && !optimisation.is_null() && optimisation.contains("best")) {
+    std::vector<Series> s;
+    const Json& shifts = optimisation["best"]["shifts_s"];
+    for (const auto& [p, label] : kPatterns) {
+      s.push_back(FromColumns(*mp, "time_s", p + "_m_per_s2", label + " (executed)", "m/s²"));
+      const double shift = shifts.contains(p) ? shifts[p].get<double>() : 0.0;
+      s.push_back(
+          FromColumns(*mp, "time_s", p + "_m_per_s2", label + " (optimised)", "m/s²", 0, shift));
+    }
+    charts.push_back(
+        Chart("timing", "Timing: executed against optimised", s, {"relative acceleration (m/s²)"}));
+  }
+  return charts;
+}
+
+Json OptimisationTable(const fs::path& dir) {
+  const fs::path path = dir / "optimisation" / "optimisation.json";
+  if (!fs::exists(path)) return nullptr;
+  const Json o = ReadJsonFile(path);
+  auto row = [](const Json& r, const std::string& kind) {
+    Json out;
+    out["name"] = r.value("name", "");
+    out["kind"] = kind;
+    out["shifts_s"] = r.value("shifts_s", Json::object());
+    const Json& t = r.contains("takeoff") ? r["takeoff"] : Json::object();
+    out["takeoff_y_m"] = t.value("takeoff_cg_y_m", Json(nullptr));
+    out["takeoff_vy_m_per_s"] = t.value("takeoff_cg_vy_m_per_s", Json(nullptr));
+    out["height_m"] = t.value("height_m", Json(nullptr));
+    out["y_ratio"] = r.value("y_ratio", Json(nullptr));
+    out["vy_ratio"] = r.value("vy_ratio", Json(nullptr));
+    out["height_ratio"] = r.value("height_ratio", Json(nullptr));
+    return out;
+  };
+  Json rows = Json::array();
+  if (o.contains("executed")) rows.push_back(row(o["executed"], "executed"));
+  if (o.contains("jacobi"))
+    for (const auto& r : o["jacobi"]) rows.push_back(row(r, "alone"));
+  for (const auto& [key, kind] :
+       std::vector<std::pair<std::string, std::string>>{{"jacobi_combined", "joint"},
+                                                        {"gauss_seidel", "joint"},
+                                                        {"grid", "joint"},
+                                                        {"refined", "joint"}})
+    if (o.contains(key) && o[key].is_object()) rows.push_back(row(o[key], kind));
+  Json out;
+  out["step_s"] = o.value("step_s", Json(nullptr));
+  out["steps_each_way"] = o.value("steps_each_way", Json(nullptr));
+  out["mode"] = o.value("mode", Json(nullptr));
+  out["simulations"] = o.value("simulations", Json(nullptr));
+  out["rows"] = rows;
+  // The best row of the joint searches (the refined optimum when there).
+  const Json* best = nullptr;
+  for (const auto& r : rows)
+    if (r["kind"] == "joint" && r["height_m"].is_number() &&
+        (!best || r["height_m"].get<double>() > (*best)["height_m"].get<double>()))
+      best = &r;
+  if (best) {
+    out["best"] = *best;
+    if (!rows.empty() && rows[0]["height_m"].is_number())
+      out["height_gain_m"] = (*best)["height_m"].get<double>() - rows[0]["height_m"].get<double>();
+  }
+  return out;
+}
+
+// Plain-words warnings for the summary; the stages' own warnings follow in full.
+Json PlainWarnings(const Json& s) {
+  Json out = Json::array();
+  auto number = [&](const char* key) -> std::optional<double> {
+    if (s.contains(key) && s[key].is_number()) return s[key].get<double>();
+    return std::nullopt;
+  };
+  if (s.contains("landmarks")) {
+    const Json& l = s["landmarks"];
+    std::map<std::string, int> limbs;  // arm / leg -> most frames of one landmark
+    if (l.contains("substituted_by_landmark"))
+      for (const auto& [name, n] : l["substituted_by_landmark"].items()) {
+        const bool leg = name.rfind("knee", 0) == 0 || name.rfind("ankle", 0) == 0 ||
+                         name.rfind("toe", 0) == 0 || name.rfind("hip", 0) == 0;
+        const std::string side = name.substr(name.size() - 1) == "l" ? "left" : "right";
+        int& m = limbs[side + (leg ? " leg" : " arm")];
+        m = std::max(m, n.get<int>());
+      }
+    for (const auto& [limb, n] : limbs)
+      out.push_back("The " + limb + " (far from the camera) was hidden in up to " +
+                    std::to_string(n) +
+                    " frames; its positions there are the near-side limb's, so numbers that "
+                    "depend on both sides are less certain.");
+    if (l.value("lost_frames", 0) > 0)
+      out.push_back("The diver was not found in " + std::to_string(l["lost_frames"].get<int>()) +
+                    " frames; the flight was fitted from the frames where the pose is known.");
+  }
+  if (s.value("entry_predicted", false))
+    out.push_back(
+        "The entry is not in the recording: its time and distance are extrapolated "
+        "from the flight parabola.");
+  if (const auto used = number("flight_frames_used"), all = number("flight_frames");
+      used && all && *used < *all)
+    out.push_back("The flight fit used " + FormatNumber(*used) + " of " + FormatNumber(*all) +
+                  " flight frames (the others had no confident pose or were outliers).");
+  if (const auto g = number("fitted_gravity_m_per_s2"); g && std::abs(*g - 9.81) > 0.5)
+    out.push_back("The flight falls as if gravity were " +
+                  FormatNumber(std::round(*g * 100) / 100) +
+                  " m/s²: check the calibration's scale (tag sizes) before trusting heights.");
+  if (s.contains("stages"))
+    for (const auto& [name, st] : s["stages"].items()) {
+      const std::string status = st.value("status", "");
+      if (status == "failed")
+        out.push_back("The " + name + " stage failed: " + st.value("detail", ""));
+    }
+  return out;
+}
+
+struct Headline {
+  const char* key;
+  const char* label;
+  const char* unit;
+  int digits;
+};
+constexpr Headline kHeadline[] = {
+    {"apex_height_m", "Flight height (CG apex above the board)", "m", 2},
+    {"takeoff_vy_m_per_s", "Take-off velocity, vertical", "m/s", 2},
+    {"takeoff_vx_m_per_s", "Take-off velocity, horizontal", "m/s", 2},
+    {"touchdown_vy_m_per_s", "Touchdown velocity, vertical", "m/s", 2},
+    {"board_depression_m", "Board depression", "m", 3},
+    {"contact_time_s", "Board contact time", "s", 3},
+    {"hurdle_apex_height_m", "Hurdle height (CG apex)", "m", 2},
+    {"entry_distance_m", "Entry distance from the board tip", "m", 2},
+    {"angular_momentum_kg_m2_per_s", "Angular momentum about the CG", "kg m²/s", 1},
+    {"somersault_rate_deg_per_s", "Somersault rate in flight", "°/s", 0},
+};
+
+Json Headlines(const Json& s) {
+  Json out = Json::array();
+  for (const auto& h : kHeadline) {
+    Json j = {{"key", h.key}, {"label", h.label}, {"unit", h.unit}, {"digits", h.digits}};
+    j["value"] = s.contains(h.key) ? s[h.key] : Json(nullptr);
+    const std::string sd = std::string(h.key) + "_sd";
+    j["sd"] = s.contains(sd) ? s[sd] : Json(nullptr);
+    if (std::string(h.key) == "entry_distance_m" && s.value("entry_predicted", false))
+      j["note"] = "extrapolated";
+    out.push_back(j);
+  }
+  return out;
+}
+
+Json KeyEvents(const Json& s, const fs::path& dir) {
+  Json out = Json::array();
+  const std::vector<std::pair<std::string, std::string>> names = {
+      {"touchdown", "Touchdown"},
+      {"max_depression", "Maximum depression"},
+      {"takeoff", "Take-off"},
+      {"apex", "Apex"},
+      {"entry", "Entry"}};
+  for (const auto& [id, label] : names) {
+    Json e;
+    if (id == "apex") {
+      if (!s.contains("apex_time_s") || !s["apex_time_s"].is_number()) continue;
+      const double t = s["apex_time_s"].get<double>();
+      long frame = -1;
+      // The apex frame: the kinematics row nearest the fitted apex time.
+      if (fs::exists(dir / "kinematics" / "kinematics.csv")) {
+        const CsvTable k = ReadCsv(dir / "kinematics" / "kinematics.csv");
+        const auto tc = k.Column("time_s"), fc = k.Column("frame");
+        double best = 1e300;
+        for (size_t r = 0; tc && fc && r < k.rows.size(); ++r) {
+          const auto rt = ParseCsvNumber(k, r, *tc);
+          const auto rf = ParseCsvNumber(k, r, *fc);
+          if (rt && rf && std::abs(*rt - t) < best) {
+            best = std::abs(*rt - t);
+            frame = static_cast<long>(*rf);
+          }
+        }
+      }
+      e = {{"time_s", t}, {"frame", frame}, {"observed", true}};
+    } else {
+      if (!s.contains("events") || !s["events"].contains(id)) continue;
+      e = s["events"][id];
+      if (!e.contains("frame") || !e["frame"].is_number_integer() || e["frame"].get<long>() < 0)
+        continue;
+    }
+    e["id"] = id;
+    e["label"] = label;
+    out.push_back(e);
+  }
+  return out;
+}
+
+// The texts of the questions the video answered, from the knowledge base the
+// analysis used (advise.knowledge_base in run.yaml, else the shipped one).
+Json QuestionTexts(const Json& observations, const std::string& run_yaml) {
+  Json out = Json::object();
+  if (!observations.is_object() || !observations.contains("observations")) return out;
+  fs::path kb_dir = DataPath("advise/kb");
+  if (!run_yaml.empty()) {
+    try {
+      const YAML::Node root = YAML::Load(run_yaml);
+      if (root["advise"] && root["advise"]["knowledge_base"] &&
+          root["advise"]["knowledge_base"].IsScalar() &&
+          !root["advise"]["knowledge_base"].as<std::string>().empty())
+        kb_dir = root["advise"]["knowledge_base"].as<std::string>();
+    } catch (const YAML::Exception&) {
+      // BoardInfo reports a malformed run.yaml.
+    }
+  }
+  if (!fs::exists(kb_dir / "kb.yaml")) return out;
+  const auto kb = advise::KnowledgeBase::Load(kb_dir);
+  for (const auto& o : observations["observations"]) {
+    const std::string fact = o.value("fact", "");
+    const std::string text = kb.FactText(fact);
+    if (!text.empty()) out[fact] = text;
+  }
+  return out;
+}
+
+Json BoardInfo(const std::string& run_yaml, const std::string& source) {
+  Json out = Json::object();
+  if (run_yaml.empty()) return out;
+  YAML::Node root;
+  try {
+    root = YAML::Load(run_yaml);
+  } catch (const YAML::Exception& e) {
+    throw Error("run.yaml is not YAML: " + std::string(e.what()), {.file = source}, kHint);
+  }
+  const YAML::Node b = root["board"];
+  if (!b || !b.IsMap()) return out;
+  for (const char* key : {"file", "model", "fulcrum", "contact_m", "height_above_water_m"})
+    if (b[key] && b[key].IsScalar()) {
+      const std::string text = b[key].as<std::string>();
+      // Numbers as a person writes them (0.2, not 0.20000000000000001).
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      out[key] = !text.empty() && end && *end == '\0' ? FormatNumber(v) : text;
+    }
+  return out;
+}
+
+Json RunInfo(const fs::path& dir, const Json& summary, const std::string& run_yaml) {
+  Json run;
+  run["divelab_version"] = summary.value("divelab_version", "");
+  run["video"] = summary.value("video", "");
+  run["video_sha256"] = summary.value("video_sha256", "");
+  run["config_yaml"] = run_yaml;
+  Json inputs = Json::array();
+  for (const char* stage :
+       {"calibration", "landmarks", "kinematics", "simulation", "optimisation", "advice"}) {
+    const fs::path m = dir / stage / "manifest.json";
+    if (!fs::exists(m)) continue;
+    const Json j = ReadJsonFile(m);
+    Json entry = {{"stage", stage},
+                  {"inputs", j.value("inputs", Json::object())},
+                  {"files", j.value("files", Json::object())}};
+    inputs.push_back(entry);
+  }
+  run["stages"] = inputs;
+  run["stage_status"] = summary.value("stages", Json::object());
+  return run;
+}
+
+Json Glossary(const Json& advice) {
+  // The glossary entries the advice refers to, once each, in order of use.
+  Json out = Json::array();
+  std::set<std::string> seen;
+  if (!advice.is_object() || !advice.contains("conclusions")) return out;
+  for (const auto& c : advice["conclusions"])
+    for (const auto& d : c.value("definitions", Json::array())) {
+      const std::string id = d.value("id", "");
+      if (id.empty() || !seen.insert(id).second) continue;
+      Json e = d;
+      const std::string ill = d.value("illustration", "");
+      e["illustration_svg"] = ill.empty() ? Json(nullptr) : Json(IllustrationSvg(ill).value_or(""));
+      out.push_back(e);
+    }
+  return out;
+}
+
+}  // namespace
+
+Json LoadReportData(const fs::path& dir) {
+  const fs::path summary_path = dir / "summary.json";
+  if (!fs::is_directory(dir))
+    throw Error("the analysis folder " + dir.string() + " does not exist or is not a folder", {},
+                "give the --out folder of `divelab analyze`");
+  if (!fs::exists(summary_path))
+    throw Error(dir.string() + " is not an analysis folder: summary.json is missing",
+                {.file = summary_path.string()},
+                "give the --out folder of `divelab analyze` (run it first)");
+  Json data;
+  data["format_version"] = 1;
+  const Json summary = ReadJsonFile(summary_path);
+  if (!summary.is_object())
+    throw Error("summary.json is not a JSON object", {.file = summary_path.string()}, kHint);
+  data["summary"] = summary;
+  const fs::path run_path = dir / "run.yaml";
+  const std::string run_yaml =
+      fs::exists(run_path) ? ReadInputFile(run_path, "run.yaml", kHint) : std::string();
+  data["headline"] = Headlines(summary);
+  data["warnings_plain"] = PlainWarnings(summary);
+  data["warnings"] = summary.value("warnings", Json::array());
+  data["board"] = BoardInfo(run_yaml, run_path.string());
+  if (fs::exists(dir / "kinematics" / "kinematics.csv"))
+    data["phases"] = Phases(ReadCsv(dir / "kinematics" / "kinematics.csv"));
+  else
+    data["phases"] = Json::array();
+  data["events"] = KeyEvents(summary, dir);
+  data["optimisation"] = OptimisationTable(dir);
+  data["charts"] = Charts(dir, summary, data["optimisation"]);
+  const fs::path advice_path = dir / "advice" / "advice.json";
+  data["advice"] = fs::exists(advice_path) ? ReadJsonFile(advice_path) : Json(nullptr);
+  const fs::path obs_path = dir / "advice" / "observations.json";
+  data["observations"] = fs::exists(obs_path) ? ReadJsonFile(obs_path) : Json(nullptr);
+  data["question_texts"] = QuestionTexts(data["observations"], run_yaml);
+  data["glossary"] = Glossary(data["advice"]);
+  data["run"] = RunInfo(dir, summary, run_yaml);
+  return data;
+}
+
+}  // namespace divelab::report

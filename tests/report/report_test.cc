@@ -1,0 +1,240 @@
+// The report's page on hand-made analysis folders: escaping of every text
+// that comes from a file, a config or a user; the timing table; the stick
+// figures; clear errors for folders that are not analyses.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include <nlohmann/json.hpp>
+
+#include "advise/knowledge_base.h"
+#include "core/data_path.h"
+#include "core/error.h"
+#include "report/report.h"
+#include "tests/e2e/cli_support.h"
+#include "tests/support/chromium.h"
+
+namespace divelab::testing_support {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+// Markup and script a hostile or careless user could put in any text field.
+const std::string kHostile =
+    "<script>document.title='PWNED'</script><img src=x onerror=\"document.title='PWNED'\">"
+    "<b>bold</b>\"'&";
+
+void Write(const fs::path& p, const std::string& text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
+// An analysis folder whose every text field carries kHostile.
+fs::path HostileAnalysis(const fs::path& dir) {
+  fs::remove_all(dir);
+  Json s;
+  s["divelab_version"] = "0.2.0";
+  s["video"] = "/videos/" + kHostile + ".mp4";
+  s["athlete"] = kHostile;
+  s["date"] = "2026-12-16";
+  s["video_sha256"] = kHostile;
+  s["stages"] = {{"calibrate", {{"status", "computed"}, {"detail", kHostile}, {"seconds", 1.0}}}};
+  s["dive"] = {{"code", "101B"},
+               {"name", kHostile},
+               {"approach", kHostile},
+               {"aerial_position", kHostile},
+               {"aerial_position_matches_code", false}};
+  s["events"] = {{"takeoff", {{"time_s", 0.85}, {"frame", 85}, {"observed", true}}}};
+  s["apex_height_m"] = 2.3062935;
+  s["apex_height_m_sd"] = 0.003;
+  s["takeoff_vy_m_per_s"] = 4.8457993;
+  s["entry_predicted"] = true;
+  s["entry_distance_m"] = 0.38;
+  s["landmarks"] = {{"lost_frames", 12}, {"substituted_by_landmark", {{"knee_l", 204}}}};
+  s["warnings"] = {kHostile};
+  s["advice"] = {{"open_questions", {{{"id", kHostile}, {"text", kHostile}}}}};
+  Write(dir / "summary.json", s.dump(1));
+  Write(dir / "run.yaml", "athlete:\n  name: \"" + std::string("<script>x</script>") +
+                              "\"\nboard:\n  file: \"<b>board</b>.yaml\"\n  contact_m: 0.2\n");
+  Json advice;
+  advice["conclusions"] = {{{"id", "short.backward_lean"},
+                            {"text", kHostile},
+                            {"rule", kHostile},
+                            {"module", "short"},
+                            {"final", true},
+                            {"advice", {{{"id", "a"}, {"text", kHostile}}}},
+                            {"definitions",
+                             {{{"id", "take_off"},
+                               {"term", kHostile},
+                               {"text", kHostile},
+                               {"illustration", "ideal_reach"}}}}}};
+  advice["facts"] = {{{"id", "takeoff_lean_back"}, {"text", kHostile}, {"value", kHostile}}};
+  Write(dir / "advice" / "advice.json", advice.dump(1));
+  Json obs;
+  obs["observations"] = {{{"fact", "takeoff_lean_back"},
+                          {"value", kHostile},
+                          {"confidence", 0.8},
+                          {"evidence",
+                           {{"metric", kHostile},
+                            {"value", 24.6},
+                            {"threshold", 0.0},
+                            {"time_s", 0.857},
+                            {"frame", 85}}}}};
+  obs["not_measured"] = {{"press_leg_extends", kHostile}};
+  Write(dir / "advice" / "observations.json", obs.dump(1));
+  Json manifest = {
+      {"stage", "advice"}, {"inputs", {{kHostile, kHostile}}}, {"files", {{"advice.json", "00"}}}};
+  Write(dir / "advice" / "manifest.json", manifest.dump(1));
+  // An optimisation in the shape `divelab optimise` writes.
+  auto row = [](const std::string& name, double arm, double h) {
+    return Json{
+        {"name", name},
+        {"shifts_s", {{"arm_swing", arm}, {"hip", 0.0}, {"knee", 0.0}, {"ankle", 0.0}}},
+        {"takeoff", {{"takeoff_cg_y_m", 1.10}, {"takeoff_cg_vy_m_per_s", 4.87}, {"height_m", h}}},
+        {"y_ratio", 1.0},
+        {"vy_ratio", 1.0},
+        {"height_ratio", h / 2.30}};
+  };
+  Json o;
+  o["mode"] = "contact";
+  o["step_s"] = 0.01;
+  o["steps_each_way"] = 10;
+  o["executed"] = row("as executed", 0, 2.30);
+  o["jacobi"] = {row("arm_swing", -0.03, 2.32), row("hip", 0, 2.31), row("knee", 0, 2.30),
+                 row("ankle", 0, 2.30), row("whole sequence", -0.07, 2.29)};
+  o["gauss_seidel"] = row(kHostile, -0.05, 2.33);
+  o["refined"] = row("refined (sub-frame)", -0.048, 2.335);
+  Write(dir / "optimisation" / "optimisation.json", o.dump(1));
+  return dir;
+}
+
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+TEST(ReportEscaping, EveryMarkupCharacterIsEscaped) {
+  EXPECT_EQ(report::EscapeHtml("<a href=\"x\">'&'</a>"),
+            "&lt;a href=&quot;x&quot;&gt;&#39;&amp;&#39;&lt;/a&gt;");
+  const Json j = {{"text", "</script><!-- & -->"}};
+  const std::string s = report::JsonForScript(j);
+  EXPECT_EQ(s.find('<'), std::string::npos);
+  EXPECT_EQ(s.find('>'), std::string::npos);
+  EXPECT_EQ(Json::parse(s), j);  // still the same JSON
+}
+
+TEST(ReportEscaping, HostileTextInEveryFieldNeitherRendersNorRuns) {
+  const fs::path dir = HostileAnalysis(fs::temp_directory_path() / "divelab_report_hostile");
+  report::ReportOptions options;
+  options.key_frames = options.overlay_video = false;
+  const auto files = report::WriteReport(dir, options);
+  const std::string html = Slurp(files.html);
+  // Not one raw copy of the markup: each field comes out as text.
+  EXPECT_EQ(html.find("<script>document.title"), std::string::npos);
+  EXPECT_EQ(html.find("<img src=x"), std::string::npos);
+  EXPECT_EQ(html.find("<b>bold</b>"), std::string::npos);
+  EXPECT_EQ(html.find("<b>board</b>"), std::string::npos);
+  EXPECT_EQ(html.find("<script>x</script>"), std::string::npos);
+  // The page's own three scripts (data, uPlot, the report's) and no other.
+  EXPECT_EQ(Count(html, "<script"), 3u);
+  EXPECT_GE(Count(html, "&lt;script&gt;document.title"), 10u);
+  // The timing table in the thesis's form: the executed row, each pattern
+  // alone, the whole sequence, the joint searches.
+  EXPECT_EQ(Count(html, "shifted alone"), 4u);
+  EXPECT_NE(html.find(">2.335<"), std::string::npos);  // the refined height
+  EXPECT_NE(html.find("-0.048"), std::string::npos);   // the refined arm-swing shift
+  const auto dom = RenderedDom(files.html);
+  if (!dom) GTEST_SKIP() << "Chromium is not installed (scripts/setup installs Debian's chromium)";
+  EXPECT_EQ(SelfCheckAttribute(*dom, "data-status"), "pass")
+      << SelfCheckAttribute(*dom, "data-result");
+  EXPECT_EQ(dom->find("<title>PWNED"), std::string::npos);
+  EXPECT_NE(dom->find("&lt;b&gt;bold&lt;/b&gt;"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(ReportData, AFolderThatIsNotAnAnalysisIsANamedError) {
+  const fs::path dir = fs::temp_directory_path() / "divelab_report_not_analysis";
+  fs::remove_all(dir);
+  try {
+    report::LoadReportData(dir);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
+  }
+  fs::create_directories(dir);
+  try {
+    report::LoadReportData(dir);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("summary.json"), std::string::npos) << e.what();
+  }
+  Write(dir / "summary.json", "{\"apex_height_m\": 2,}");
+  EXPECT_THROW(report::LoadReportData(dir), Error);
+  const auto r = RunDivelab("report " + dir.string());
+  EXPECT_EQ(r.exit_code, kExitInput) << r.output;
+  EXPECT_NE(r.output.find("summary.json"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "report.html"));
+  fs::remove_all(dir);
+}
+
+TEST(ReportData, TheTimingRowsAndTheGainComeFromTheOptimisation) {
+  const fs::path dir = HostileAnalysis(fs::temp_directory_path() / "divelab_report_timing");
+  const Json d = report::LoadReportData(dir);
+  const Json& o = d["optimisation"];
+  ASSERT_EQ(o["rows"].size(), 8u);  // executed, 5 Jacobi rows, Gauss-Seidel, refined
+  EXPECT_EQ(o["rows"][0]["kind"], "executed");
+  EXPECT_EQ(o["best"]["name"], "refined (sub-frame)");
+  EXPECT_NEAR(o["height_gain_m"].get<double>(), 2.335 - 2.30, 1e-12);
+  // The plain-words warnings a coach reads first.
+  const std::string w = d["warnings_plain"].dump();
+  EXPECT_NE(w.find("left leg"), std::string::npos) << w;
+  EXPECT_NE(w.find("not found in 12 frames"), std::string::npos) << w;
+  EXPECT_NE(w.find("extrapolated"), std::string::npos) << w;
+  fs::remove_all(dir);
+}
+
+// The viewBox of an illustration: x, y, width, height.
+std::array<double, 4> ViewBox(const std::string& svg) {
+  std::smatch m;
+  const std::regex re("viewBox=\"([-0-9.]+) ([-0-9.]+) ([-0-9.]+) ([-0-9.]+)\"");
+  EXPECT_TRUE(std::regex_search(svg, m, re)) << svg;
+  return {std::stod(m[1]), std::stod(m[2]), std::stod(m[3]), std::stod(m[4])};
+}
+
+TEST(Illustrations, EveryIdOfTheKnowledgeBaseHasAStickFigure) {
+  const auto kb = advise::KnowledgeBase::Load(DataPath("advise/kb"));
+  int drawn = 0;
+  for (const auto& g : kb.glossary()) {
+    if (g.illustration.empty()) continue;
+    const auto svg = report::IllustrationSvg(g.illustration);
+    ASSERT_TRUE(svg) << g.illustration << " has no drawing in report/data/illustrations.yaml";
+    EXPECT_NE(svg->find("<polyline"), std::string::npos);
+    ++drawn;
+  }
+  EXPECT_GE(drawn, 10);
+  EXPECT_FALSE(report::IllustrationSvg("no_such_pose"));
+}
+
+TEST(Illustrations, TheFigureFollowsTheJointAngles) {
+  // The stretch: straight body, arms overhead, toes pointed (ankle 150°: the
+  // foot 30° off the shank's line). From the hip (0) the fingertips reach
+  // trunk + upper arm + forearm + hand = 0.30 + 0.186 + 0.146 + 0.108 = 0.74
+  // of standing height up, the toes thigh + shank + 0.13 cos 30° = 0.604
+  // down; the drawing adds 0.08 below and 0.115 above.
+  const auto stretch = ViewBox(*report::IllustrationSvg("ideal_stretch"));
+  EXPECT_NEAR(stretch[3], 0.74 + 0.604 + 0.195, 0.002);
+  // The tuck folds the same segments: well under two thirds of that.
+  const auto tuck = ViewBox(*report::IllustrationSvg("ideal_tuck"));
+  EXPECT_LT(tuck[3], 0.66 * stretch[3]);
+  // The hurdle's lifted thigh is level: the figure is wider than the stretch.
+  const auto hurdle = ViewBox(*report::IllustrationSvg("ideal_hurdle"));
+  EXPECT_GT(hurdle[2], stretch[2] + 0.15);
+}
+
+}  // namespace
+}  // namespace divelab::testing_support
