@@ -14,6 +14,7 @@
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -26,6 +27,7 @@
 #include "core/landmark_track.h"
 #include "kinematics/kinematics.h"
 #include "pipeline/options.h"
+#include "report/report.h"
 #include "tests/e2e/cli_support.h"
 #include "tests/support/chromium.h"
 
@@ -426,6 +428,12 @@ TEST_F(AnalyzeBadInput, AMissingVideoIsAnInputError) {
 
 // ---- the report -------------------------------------------------------------
 
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
 // The report of each scene's analysis, opened in headless Chromium: no
 // console error, nothing loaded, every chart drawn with data, every key frame
 // decoded, and the page's numbers equal to summary.json's. A screenshot is
@@ -497,10 +505,22 @@ TEST(AnalyzeReport, TheOverlayHasEveryFrameAndTheReportIsDeterministic) {
   fs::copy(out, copy, fs::copy_options::recursive);
   for (const char* f : {"report.html", "report_data.json", "overlay.mp4", "landmarks.trc"})
     fs::remove(copy / f);
-  const auto r = RunDivelab("report " + copy.string());
+  const bool chromium = report::FindChromium().has_value();
+  const auto r = RunDivelab("report " + copy.string() + (chromium ? " --pdf" : ""));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* f : {"report.html", "report_data.json", "overlay.mp4", "landmarks.trc"})
     EXPECT_EQ(Sha256OfFile(copy / f), Sha256OfFile(out / f)) << f;
+  if (chromium) {
+    // --pdf: A4 pages (595 x 842 pt), several of them.
+    const std::string pdf = Slurp(copy / "report.pdf");
+    EXPECT_EQ(pdf.rfind("%PDF-", 0), 0u);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(pdf, m, std::regex("/MediaBox \\[0 0 ([0-9.]+) ([0-9.]+)\\]")));
+    EXPECT_NEAR(std::stod(m[1]), 595.3, 1.0);
+    EXPECT_NEAR(std::stod(m[2]), 841.9, 1.0);
+    EXPECT_GE(
+        Count(pdf, "/Type /Page\n") + Count(pdf, "/Type /Page\r") + Count(pdf, "/Type /Page "), 3u);
+  }
   cv::VideoCapture overlay((out / "overlay.mp4").string());
   cv::VideoCapture video((SceneDir("forward_dive_tuck") / "video.mp4").string());
   long overlay_frames = 0, video_frames = 0;
