@@ -333,7 +333,10 @@ nlohmann::ordered_json Summarise(const PipelineOptions& options, const AnalysisI
                                  const Analysis& a) {
   Json s;
   s["divelab_version"] = DivelabVersion();
-  s["video"] = inputs.video.string();
+  // Absolute, so that `divelab report` finds the video from any folder.
+  s["video"] = inputs.video.empty()
+                   ? std::string()
+                   : std::filesystem::absolute(inputs.video).lexically_normal().string();
   s["athlete"] = options.kinematics.athlete.name.empty() ? Json(nullptr)
                                                          : Json(options.kinematics.athlete.name);
   s["date"] =

@@ -217,6 +217,7 @@ std::string Timing(const Json& d) {
   for (const auto& r : o["rows"]) {
     const std::string kind = r["kind"].get<std::string>();
     std::string name = E(r["name"]);
+    if (name == "arm_swing") name = "arm swing";
     if (kind == "alone" && name != "whole sequence") name += " shifted alone";
     h += fmt::format("<tr class=\"{}\"><th scope=\"row\">{}</th>", EscapeHtml(kind), name);
     for (const char* p : {"arm_swing", "hip", "knee", "ankle"})

@@ -39,11 +39,13 @@ struct Series {
 };
 
 Series FromColumns(const CsvTable& t, const std::string& x_col, const std::string& y_col,
-                   std::string label, std::string unit, int scale = 0, double x_offset = 0) {
+                   std::string label, std::string unit, int scale = 0, double x_offset = 0,
+                   const std::string& only_phase = "") {
   Series s{std::move(label), std::move(unit), {}, {}, scale};
-  const auto xc = t.Column(x_col), yc = t.Column(y_col);
+  const auto xc = t.Column(x_col), yc = t.Column(y_col), pc = t.Column("phase");
   if (!xc || !yc) return s;
   for (size_t r = 0; r < t.rows.size(); ++r) {
+    if (!only_phase.empty() && (!pc || t.rows[r][*pc] != only_phase)) continue;
     const auto x = ParseCsvNumber(t, r, *xc);
     if (!x) continue;
     s.x.push_back(*x + x_offset);
@@ -83,7 +85,11 @@ Json Chart(const std::string& id, const std::string& title, const std::vector<Se
     out.push_back({{"label", s.label}, {"unit", s.unit}, {"scale", s.scale}, {"values", values}});
   }
   j["series"] = out;
-  return j;
+  // A chart without one sample (an analysis without those columns) is not drawn.
+  bool any = false;
+  for (const auto& series : out)
+    for (const auto& v : series["values"]) any = any || !v.is_null();
+  return any ? j : Json(nullptr);
 }
 
 // Runs of one phase name in the kinematics table: the shaded bands.
@@ -132,6 +138,9 @@ const std::vector<std::pair<std::string, std::string>> kPatterns = {
 
 Json Charts(const fs::path& dir, const Json& summary, const Json& optimisation) {
   Json charts = Json::array();
+  auto add = [&charts](Json chart) {
+    if (!chart.is_null()) charts.push_back(std::move(chart));
+  };
   const fs::path kin_path = dir / "kinematics" / "kinematics.csv";
   if (!fs::exists(kin_path)) return charts;
   const CsvTable k = ReadCsv(kin_path);
@@ -142,8 +151,7 @@ Json Charts(const fs::path& dir, const Json& summary, const Json& optimisation) 
   if (fs::exists(dir / "kinematics" / "movement_patterns.csv"))
     mp = ReadCsv(dir / "kinematics" / "movement_patterns.csv");
 
-  charts.push_back(
-      Chart("cg", "Centre of mass: height and vertical velocity",
+  add(Chart("cg", "Centre of mass: height and vertical velocity",
             {FromColumns(k, "time_s", "cg_y_m", "CG height", "m", 0),
              FromColumns(k, "time_s", "cg_vy_m_per_s", "CG vertical velocity", "m/s", 1)},
             {"height (m)", "velocity (m/s)"}));
@@ -155,14 +163,14 @@ Json Charts(const fs::path& dir, const Json& summary, const Json& optimisation) 
     std::vector<Series> s;
     for (const auto& [seg, label] : kSegments)
       s.push_back(FromColumns(k, "time_s", seg + suffix, label, unit));
-    charts.push_back(Chart(id, title, s, {title.substr(8) + " (" + unit + ")"}));
+    add(Chart(id, title, s, {title.substr(8) + " (" + unit + ")"}));
   }
   {
     std::vector<Series> s;
     if (HasColumn(k, "board_tip_y_m"))
       s.push_back(FromColumns(k, "time_s", "board_tip_y_m", "board tip (video)", "m"));
     if (sim) s.push_back(FromColumns(*sim, "time_s", "board_y_m", "board tip (simulated)", "m"));
-    if (!s.empty()) charts.push_back(Chart("board", "Board tip deflection", s, {"deflection (m)"}));
+    if (!s.empty()) add(Chart("board", "Board tip deflection", s, {"deflection (m)"}));
   }
   {
     const std::string side = NearSide(summary);
@@ -172,27 +180,26 @@ Json Charts(const fs::path& dir, const Json& summary, const Json& optimisation) 
                               std::string(joint), "°"));
     s.push_back(FromColumns(k, "time_s", "trunk_lean_deg", "trunk lean", "°"));
     s.push_back(FromColumns(k, "time_s", "head_deg", "head", "°"));
-    charts.push_back(Chart("angles",
-                           std::string("Joint angles (") + (side == "r" ? "right" : "left") +
-                               " side, facing the camera)",
-                           s, {"angle (°)"}));
+    add(Chart("angles",
+              std::string("Joint angles (") + (side == "r" ? "right" : "left") +
+                  " side, facing the camera)",
+              s, {"angle (°)"}));
   }
   if (mp) {
     std::vector<Series> s;
     for (const auto& [p, label] : kPatterns)
       s.push_back(FromColumns(*mp, "time_s", p + "_m_per_s2", label, "m/s²"));
-    charts.push_back(Chart("patterns", "Movement patterns (relative accelerations)", s,
-                           {"relative acceleration (m/s²)"}));
+    add(Chart("patterns", "Movement patterns (relative accelerations)", s,
+              {"relative acceleration (m/s²)"}));
   }
   if (sim) {
-    charts.push_back(Chart("sim_cg_velocity", "CG vertical velocity: video against simulation",
-                           {FromColumns(k, "time_s", "cg_vy_m_per_s", "video", "m/s"),
-                            FromColumns(*sim, "time_s", "cg_vy_m_per_s", "simulated", "m/s")},
-                           {"velocity (m/s)"}));
+    add(Chart("sim_cg_velocity", "CG vertical velocity: video against simulation",
+              {FromColumns(k, "time_s", "cg_vy_m_per_s", "video", "m/s"),
+               FromColumns(*sim, "time_s", "cg_vy_m_per_s", "simulated", "m/s")},
+              {"velocity (m/s)"}));
   }
   if (HasColumn(k, "somersault_deg")) {
-    charts.push_back(
-        Chart("somersault", "Somersault angle and rate",
+    add(Chart("somersault", "Somersault angle and rate",
               {FromColumns(k, "time_s", "somersault_deg", "somersault angle", "°", 0),
                FromColumns(k, "time_s", "somersault_rate_deg_per_s", "somersault rate", "°/s", 1)},
               {"angle (°)", "rate (°/s)"}));
@@ -203,13 +210,14 @@ Json Charts(const fs::path& dir, const Json& summary, const Json& optimisation) 
     std::vector<Series> s;
     const Json& shifts = optimisation["best"]["shifts_s"];
     for (const auto& [p, label] : kPatterns) {
-      s.push_back(FromColumns(*mp, "time_s", p + "_m_per_s2", label + " (executed)", "m/s²"));
+      // The board contact only: the optimisation moves the actions on the board.
+      s.push_back(FromColumns(*mp, "time_s", p + "_m_per_s2", label + " (executed)", "m/s²", 0, 0,
+                              "contact"));
       const double shift = shifts.contains(p) ? shifts[p].get<double>() : 0.0;
-      s.push_back(
-          FromColumns(*mp, "time_s", p + "_m_per_s2", label + " (optimised)", "m/s²", 0, shift));
+      s.push_back(FromColumns(*mp, "time_s", p + "_m_per_s2", label + " (optimised)", "m/s²", 0,
+                              shift, "contact"));
     }
-    charts.push_back(
-        Chart("timing", "Timing: executed against optimised", s, {"relative acceleration (m/s²)"}));
+    add(Chart("timing", "Timing: executed against optimised", s, {"relative acceleration (m/s²)"}));
   }
   return charts;
 }

@@ -8,6 +8,8 @@
 #include <fstream>
 #include <regex>
 
+#include <fmt/format.h>
+
 #include <nlohmann/json.hpp>
 
 #include "advise/knowledge_base.h"
@@ -109,6 +111,19 @@ fs::path HostileAnalysis(const fs::path& dir) {
   o["gauss_seidel"] = row(kHostile, -0.05, 2.33);
   o["refined"] = row("refined (sub-frame)", -0.048, 2.335);
   Write(dir / "optimisation" / "optimisation.json", o.dump(1));
+  // A few columns of the kinematics: the charts with no column here are left out.
+  std::string k = "frame,time_s,phase,cg_y_m,cg_vy_m_per_s\n";
+  std::string mp =
+      "frame,time_s,phase,arm_swing_m_per_s2,hip_m_per_s2,knee_m_per_s2,ankle_m_per_s2\n";
+  for (int f = 0; f < 40; ++f) {
+    const double t = 0.4 + 0.01 * f;
+    const char* phase = f < 20 ? "contact" : "flight";
+    k += fmt::format("{},{},{},{},{}\n", f, t, phase, 1.0 + 0.1 * std::sin(t), std::cos(t));
+    mp += fmt::format("{},{},{},{},{},{},{}\n", f, t, phase, 10 * std::sin(8 * t),
+                      5 * std::cos(8 * t), f, -f);
+  }
+  Write(dir / "kinematics" / "kinematics.csv", k);
+  Write(dir / "kinematics" / "movement_patterns.csv", mp);
   return dir;
 }
 
