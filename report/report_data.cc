@@ -9,6 +9,8 @@
 #include <map>
 #include <set>
 
+#include <fmt/format.h>
+
 #include "advise/knowledge_base.h"
 #include "core/csv.h"
 #include "core/data_path.h"
@@ -69,6 +71,7 @@ Json Chart(const std::string& id, const std::string& title, const std::vector<Se
   j["id"] = id;
   j["title"] = title;
   j["axes"] = axis_labels;
+  for (double& v : x) v = std::stod(fmt::format("{:.9g}", v));
   j["x"] = x;
   Json out = Json::array();
   for (const auto& s : series) {
@@ -77,8 +80,10 @@ Json Chart(const std::string& id, const std::string& title, const std::vector<Se
     size_t k = 0;
     for (double t : x) {
       while (k < s.x.size() && s.x[k] < t - 1e-6) ++k;
+      // Six significant digits: beyond any measurement's precision, and half
+      // the page of the full seventeen.
       if (k < s.x.size() && std::abs(s.x[k] - t) <= 1e-6 && s.y[k])
-        values.push_back(*s.y[k]);
+        values.push_back(std::stod(fmt::format("{:.6g}", *s.y[k])));
       else
         values.push_back(nullptr);
     }

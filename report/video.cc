@@ -84,16 +84,18 @@ std::vector<KeyFrame> DrawKeyFrames(const fs::path& dir, const nlohmann::ordered
     cv::resize(f->image(crop), small, {}, scale, scale,
                scale < 1 ? cv::INTER_AREA : cv::INTER_CUBIC);
     if (fr) DrawPose(small, *fr, crop.tl(), scale, true, tracks.near_side == "l");
+    // The analysis's clock (it may re-time the video: video.frame_rate_hz).
+    const double time_s = fr ? fr->time_s : f->time_s;
     for (const auto* e : it->second) {
       cv::Mat picture = small.clone();
       Caption(picture,
-              fmt::format("{}  t = {:.3f} s  frame {}", (*e)["label"].get<std::string>(), f->time_s,
+              fmt::format("{}  t = {:.3f} s  frame {}", (*e)["label"].get<std::string>(), time_s,
                           f->index),
               {10, 24}, 0.6);
       std::vector<uchar> jpeg;
       cv::imencode(".jpg", picture, jpeg, {cv::IMWRITE_JPEG_QUALITY, options.jpeg_quality});
       out.push_back({(*e)["id"].get<std::string>(), (*e)["label"].get<std::string>(), f->index,
-                     f->time_s, std::string(jpeg.begin(), jpeg.end())});
+                     time_s, std::string(jpeg.begin(), jpeg.end())});
     }
   }
   // In the order of the events, as the page shows them.
@@ -184,19 +186,20 @@ void WriteOverlayVideo(const fs::path& dir, const nlohmann::ordered_json& data,
     while (auto f = source.Next(true)) {
       cv::Mat image = f->image(cv::Rect({0, 0}, size));
       const auto* fr = tracks.At(f->index);
-      if (fr && fr->cg_px) trace.emplace_back(f->time_s, *fr->cg_px);
-      while (!trace.empty() && trace.front().first < f->time_s - options.cg_trace_s)
-        trace.pop_front();
+      // The analysis's clock where it has the frame (it may re-time the video).
+      const double now = fr ? fr->time_s : f->time_s;
+      if (fr && fr->cg_px) trace.emplace_back(now, *fr->cg_px);
+      while (!trace.empty() && trace.front().first < now - options.cg_trace_s) trace.pop_front();
       for (size_t i = 1; i < trace.size(); ++i)
         cv::line(image, trace[i - 1].second, trace[i].second, {255, 255, 0},
                  static_cast<int>(std::lround(line)), cv::LINE_AA);
       // The fitted parabola ahead of the diver, half a second on.
       const auto& fl = tracks.flight;
-      if (fl.valid && f->time_s >= fl.takeoff_time_s && f->time_s <= fl.end_time_s) {
+      if (fl.valid && now >= fl.takeoff_time_s && now <= fl.end_time_s) {
         std::vector<cv::Point> ahead;
         for (double dt = 0; dt <= 0.5; dt += 0.02) {
-          const double t = f->time_s + dt - fl.takeoff_time_s;
-          if (f->time_s + dt > fl.end_time_s) break;
+          const double t = now + dt - fl.takeoff_time_s;
+          if (now + dt > fl.end_time_s) break;
           if (const auto p =
                   tracks.ToPixel(fl.x_m + fl.vx * t, fl.y_m + fl.vy * t - 0.5 * fl.g * t * t))
             ahead.emplace_back(static_cast<int>(std::lround(p->x)),
@@ -214,7 +217,7 @@ void WriteOverlayVideo(const fs::path& dir, const nlohmann::ordered_json& data,
         }
       }
       const std::string phase = fr && !fr->phase.empty() ? PhaseLabel(fr->phase) : "no pose";
-      Caption(image, fmt::format("{}   t = {:.2f} s   frame {}", phase, f->time_s, f->index),
+      Caption(image, fmt::format("{}   t = {:.2f} s   frame {}", phase, now, f->index),
               {static_cast<int>(12 * line), static_cast<int>(30 * line)}, 0.7 * line);
       writer.Write(image);
     }
