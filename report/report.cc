@@ -165,7 +165,7 @@ ReportFiles WriteReport(const fs::path& dir, const ReportOptions& options) {
   files.html = dir / "report.html";
   files.data_json = dir / "report_data.json";
   files.trc = dir / "landmarks.trc";
-  WriteFileAtomically(files.data_json, data.dump(1) + "\n");
+  WriteFileAtomically(files.data_json, data.dump() + "\n");  // compact: mostly number arrays
   if (fs::exists(dir / "landmarks" / "landmarks.csv"))
     WriteFileAtomically(files.trc, LandmarksTrc(dir / "landmarks" / "landmarks.csv"));
   else
