@@ -532,5 +532,27 @@ TEST(AnalyzeReport, TheOverlayHasEveryFrameAndTheReportIsDeterministic) {
   fs::remove_all(copy);
 }
 
+// Without the ffmpeg program on PATH the overlay comes from OpenCV's writer:
+// still every frame, still a video OpenCV reads.
+TEST(AnalyzeReport, WithoutTheFfmpegProgramTheOverlayComesFromOpenCv) {
+  const fs::path out = Analysed("forward_dive_pike", "markers");
+  const fs::path copy = fs::temp_directory_path() / "divelab_report_no_ffmpeg";
+  fs::remove_all(copy);
+  fs::copy(out, copy, fs::copy_options::recursive);
+  const std::string cmd = "env PATH=/nonexistent " + std::string(DIVELAB_BINARY) + " report " +
+                          copy.string() + " --no-key-frames > /dev/null 2>&1";
+  fs::remove(copy / "overlay.mp4");
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  cv::VideoCapture overlay((copy / "overlay.mp4").string());
+  cv::VideoCapture video((SceneDir("forward_dive_pike") / "video.mp4").string());
+  ASSERT_TRUE(overlay.isOpened());
+  long overlay_frames = 0, video_frames = 0;
+  cv::Mat m;
+  while (overlay.read(m)) ++overlay_frames;
+  while (video.read(m)) ++video_frames;
+  EXPECT_EQ(overlay_frames, video_frames);
+  fs::remove_all(copy);
+}
+
 }  // namespace
 }  // namespace divelab::testing_support
