@@ -74,12 +74,7 @@ FrameTracks LoadFrameTracks(const fs::path& dir, const nlohmann::ordered_json& d
   FrameTracks t;
   const fs::path cal = dir / "calibration" / "calibration.json";
   if (fs::exists(cal)) t.calibration = capture::LoadCalibrationJson(cal);
-  const auto& summary = data["summary"];
-  int left = 0, right = 0;
-  if (summary.contains("landmarks") && summary["landmarks"].contains("substituted_by_landmark"))
-    for (const auto& [name, n] : summary["landmarks"]["substituted_by_landmark"].items())
-      (name.back() == 'l' ? left : right) += n.get<int>();
-  t.near_side = right > left ? "l" : "r";
+  t.near_side = NearSide(data["summary"]);
 
   const fs::path lm_path = dir / "landmarks" / "landmarks.csv";
   if (!fs::exists(lm_path)) return t;

@@ -56,8 +56,7 @@ ReportAssets LoadReportAssets() {
       ReadInputFile(DataPath("report/web/report.css"), "report styles", hint, ErrorKind::kModel);
   // "</script" or "</style" inside an inlined file would end its element early.
   for (const auto* text : {&a.chart_js, &a.report_js, &a.chart_css, &a.report_css})
-    if (text->find("</") != std::string::npos &&
-        (text->find("</script") != std::string::npos || text->find("</style") != std::string::npos))
+    if (text->find("</script") != std::string::npos || text->find("</style") != std::string::npos)
       throw ModelError("a report asset contains an end tag and cannot be inlined", {}, hint);
   return a;
 }
@@ -134,8 +133,9 @@ void RenderPdf(const fs::path& html, const fs::path& pdf) {
   if (ec) throw ResourceError("cannot move the PDF into place: " + ec.message(), {.file = pdf});
 }
 
-ReportFiles WriteReport(const fs::path& dir, const ReportOptions& options) {
-  options.Check();
+namespace {
+
+ReportFiles WriteReportFiles(const fs::path& dir, const ReportOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   ReportFiles files;
   const Json data = LoadReportData(dir);
@@ -160,8 +160,10 @@ ReportFiles WriteReport(const fs::path& dir, const ReportOptions& options) {
                   {.file = video->string()},
                   "give the analysed video with --video, or re-run `divelab analyze` on this one");
   }
+  std::optional<FrameTracks> tracks;
+  if (want_video && video) tracks = LoadFrameTracks(dir, data);
   std::vector<KeyFrame> key_frames;
-  if (options.key_frames && video) key_frames = DrawKeyFrames(dir, data, *video, options);
+  if (options.key_frames && tracks) key_frames = DrawKeyFrames(*tracks, data, *video, options);
   files.html = dir / "report.html";
   files.data_json = dir / "report_data.json";
   files.trc = dir / "landmarks.trc";
@@ -171,12 +173,27 @@ ReportFiles WriteReport(const fs::path& dir, const ReportOptions& options) {
   else
     files.trc.clear();
   WriteFileAtomically(files.html, RenderReportHtml(data, key_frames, assets));
-  if (options.overlay_video && video && fs::exists(dir / "landmarks" / "landmarks.csv")) {
+  if (options.overlay_video && tracks && fs::exists(dir / "landmarks" / "landmarks.csv")) {
     files.overlay = dir / "overlay.mp4";
-    WriteOverlayVideo(dir, data, *video, options, files.overlay);
+    WriteOverlayVideo(*tracks, *video, options, files.overlay);
   }
   files.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return files;
+}
+
+}  // namespace
+
+ReportFiles WriteReport(const fs::path& dir, const ReportOptions& options) {
+  options.Check();
+  try {
+    return WriteReportFiles(dir, options);
+  } catch (const nlohmann::json::exception& e) {
+    // A stage file edited by hand, or from another version: a value of the
+    // wrong type where the report reads it.
+    throw Error(std::string("a file of the analysis folder holds a value of the wrong type (") +
+                    e.what() + ")",
+                {.file = dir.string()}, "re-run `divelab analyze` into this folder");
+  }
 }
 
 }  // namespace divelab::report

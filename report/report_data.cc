@@ -119,18 +119,6 @@ Json Phases(const CsvTable& k) {
   return out;
 }
 
-// The body side facing the camera: the one with fewer substituted samples.
-std::string NearSide(const Json& summary) {
-  int left = 0, right = 0;
-  if (summary.contains("landmarks") && summary["landmarks"].contains("substituted_by_landmark")) {
-    for (const auto& [name, n] : summary["landmarks"]["substituted_by_landmark"].items()) {
-      if (name.size() > 2 && name.substr(name.size() - 2) == "_l") left += n.get<int>();
-      if (name.size() > 2 && name.substr(name.size() - 2) == "_r") right += n.get<int>();
-    }
-  }
-  return right > left ? "l" : "r";
-}
-
 const std::vector<std::pair<std::string, std::string>> kSegments = {
     {"arms", "arms"},
     {"head_and_torso", "head and torso"},
@@ -141,14 +129,14 @@ const std::vector<std::pair<std::string, std::string>> kSegments = {
 const std::vector<std::pair<std::string, std::string>> kPatterns = {
     {"arm_swing", "arm swing"}, {"hip", "hip"}, {"knee", "knee"}, {"ankle", "ankle"}};
 
-Json Charts(const fs::path& dir, const Json& summary, const Json& optimisation) {
+Json Charts(const fs::path& dir, const std::optional<CsvTable>& kinematics, const Json& summary,
+            const Json& optimisation) {
   Json charts = Json::array();
   auto add = [&charts](Json chart) {
     if (!chart.is_null()) charts.push_back(std::move(chart));
   };
-  const fs::path kin_path = dir / "kinematics" / "kinematics.csv";
-  if (!fs::exists(kin_path)) return charts;
-  const CsvTable k = ReadCsv(kin_path);
+  if (!kinematics) return charts;
+  const CsvTable& k = *kinematics;
   std::optional<CsvTable> sim;
   if (fs::exists(dir / "simulation" / "simulation.csv"))
     sim = ReadCsv(dir / "simulation" / "simulation.csv");
@@ -356,7 +344,7 @@ Json Headlines(const Json& s) {
   return out;
 }
 
-Json KeyEvents(const Json& s, const fs::path& dir) {
+Json KeyEvents(const Json& s, const std::optional<CsvTable>& kinematics) {
   Json out = Json::array();
   const std::vector<std::pair<std::string, std::string>> names = {
       {"touchdown", "Touchdown"},
@@ -371,8 +359,8 @@ Json KeyEvents(const Json& s, const fs::path& dir) {
       const double t = s["apex_time_s"].get<double>();
       long frame = -1;
       // The apex frame: the kinematics row nearest the fitted apex time.
-      if (fs::exists(dir / "kinematics" / "kinematics.csv")) {
-        const CsvTable k = ReadCsv(dir / "kinematics" / "kinematics.csv");
+      if (kinematics) {
+        const CsvTable& k = *kinematics;
         const auto tc = k.Column("time_s"), fc = k.Column("frame");
         double best = 1e300;
         for (size_t r = 0; tc && fc && r < k.rows.size(); ++r) {
@@ -388,7 +376,8 @@ Json KeyEvents(const Json& s, const fs::path& dir) {
     } else {
       if (!s.contains("events") || !s["events"].contains(id)) continue;
       e = s["events"][id];
-      if (!e.contains("frame") || !e["frame"].is_number_integer() || e["frame"].get<long>() < 0)
+      if (!e.contains("frame") || !e["frame"].is_number_integer() || e["frame"].get<long>() < 0 ||
+          !e.contains("time_s") || !e["time_s"].is_number())
         continue;
     }
     e["id"] = id;
@@ -400,21 +389,13 @@ Json KeyEvents(const Json& s, const fs::path& dir) {
 
 // The texts of the questions the video answered, from the knowledge base the
 // analysis used (advise.knowledge_base in run.yaml, else the shipped one).
-Json QuestionTexts(const Json& observations, const std::string& run_yaml) {
+Json QuestionTexts(const Json& observations, const YAML::Node& run) {
   Json out = Json::object();
   if (!observations.is_object() || !observations.contains("observations")) return out;
   fs::path kb_dir = DataPath("advise/kb");
-  if (!run_yaml.empty()) {
-    try {
-      const YAML::Node root = YAML::Load(run_yaml);
-      if (root["advise"] && root["advise"]["knowledge_base"] &&
-          root["advise"]["knowledge_base"].IsScalar() &&
-          !root["advise"]["knowledge_base"].as<std::string>().empty())
-        kb_dir = root["advise"]["knowledge_base"].as<std::string>();
-    } catch (const YAML::Exception&) {
-      // BoardInfo reports a malformed run.yaml.
-    }
-  }
+  const YAML::Node kb_key = run["advise"] ? run["advise"]["knowledge_base"] : YAML::Node();
+  if (kb_key && kb_key.IsScalar() && !kb_key.as<std::string>().empty())
+    kb_dir = kb_key.as<std::string>();
   if (!fs::exists(kb_dir / "kb.yaml")) return out;
   const auto kb = advise::KnowledgeBase::Load(kb_dir);
   for (const auto& o : observations["observations"]) {
@@ -425,16 +406,9 @@ Json QuestionTexts(const Json& observations, const std::string& run_yaml) {
   return out;
 }
 
-Json BoardInfo(const std::string& run_yaml, const std::string& source) {
+Json BoardInfo(const YAML::Node& run) {
   Json out = Json::object();
-  if (run_yaml.empty()) return out;
-  YAML::Node root;
-  try {
-    root = YAML::Load(run_yaml);
-  } catch (const YAML::Exception& e) {
-    throw Error("run.yaml is not YAML: " + std::string(e.what()), {.file = source}, kHint);
-  }
-  const YAML::Node b = root["board"];
+  const YAML::Node b = run["board"];
   if (!b || !b.IsMap()) return out;
   for (const char* key : {"file", "model", "fulcrum", "contact_m", "height_above_water_m"})
     if (b[key] && b[key].IsScalar()) {
@@ -488,6 +462,17 @@ Json Glossary(const Json& advice) {
 
 }  // namespace
 
+std::string NearSide(const Json& summary) {
+  int left = 0, right = 0;
+  if (summary.contains("landmarks") && summary["landmarks"].contains("substituted_by_landmark")) {
+    for (const auto& [name, n] : summary["landmarks"]["substituted_by_landmark"].items()) {
+      if (name.size() > 2 && name.substr(name.size() - 2) == "_l") left += n.get<int>();
+      if (name.size() > 2 && name.substr(name.size() - 2) == "_r") right += n.get<int>();
+    }
+  }
+  return right > left ? "l" : "r";
+}
+
 Json LoadReportData(const fs::path& dir) {
   const fs::path summary_path = dir / "summary.json";
   if (!fs::is_directory(dir))
@@ -506,22 +491,30 @@ Json LoadReportData(const fs::path& dir) {
   const fs::path run_path = dir / "run.yaml";
   const std::string run_yaml =
       fs::exists(run_path) ? ReadInputFile(run_path, "run.yaml", kHint) : std::string();
+  YAML::Node run;
+  try {
+    run = YAML::Load(run_yaml);
+  } catch (const YAML::Exception& e) {
+    throw Error("run.yaml is not YAML: " + std::string(e.what()), {.file = run_path.string()},
+                kHint);
+  }
+  // kinematics.csv feeds the phases, the apex frame and most charts: read once.
+  std::optional<CsvTable> kinematics;
+  if (fs::exists(dir / "kinematics" / "kinematics.csv"))
+    kinematics = ReadCsv(dir / "kinematics" / "kinematics.csv");
   data["headline"] = Headlines(summary);
   data["warnings_plain"] = PlainWarnings(summary);
   data["warnings"] = summary.value("warnings", Json::array());
-  data["board"] = BoardInfo(run_yaml, run_path.string());
-  if (fs::exists(dir / "kinematics" / "kinematics.csv"))
-    data["phases"] = Phases(ReadCsv(dir / "kinematics" / "kinematics.csv"));
-  else
-    data["phases"] = Json::array();
-  data["events"] = KeyEvents(summary, dir);
+  data["board"] = BoardInfo(run);
+  data["phases"] = kinematics ? Phases(*kinematics) : Json::array();
+  data["events"] = KeyEvents(summary, kinematics);
   data["optimisation"] = OptimisationTable(dir);
-  data["charts"] = Charts(dir, summary, data["optimisation"]);
+  data["charts"] = Charts(dir, kinematics, summary, data["optimisation"]);
   const fs::path advice_path = dir / "advice" / "advice.json";
   data["advice"] = fs::exists(advice_path) ? ReadJsonFile(advice_path) : Json(nullptr);
   const fs::path obs_path = dir / "advice" / "observations.json";
   data["observations"] = fs::exists(obs_path) ? ReadJsonFile(obs_path) : Json(nullptr);
-  data["question_texts"] = QuestionTexts(data["observations"], run_yaml);
+  data["question_texts"] = QuestionTexts(data["observations"], run);
   data["glossary"] = Glossary(data["advice"]);
   data["run"] = RunInfo(dir, summary, run_yaml);
   return data;

@@ -15,6 +15,7 @@
 
 #include "capture/calibration.h"
 #include "core/body.h"
+#include "report/report.h"
 
 namespace divelab::report {
 
@@ -49,10 +50,22 @@ struct FrameTracks {
   std::optional<cv::Point2d> ToPixel(double x_m, double y_m) const;
 };
 
+/// The body side facing the camera ("r" or "l"): the one with fewer
+/// substituted samples in summary.json.
+std::string NearSide(const nlohmann::ordered_json& summary);
+
 /// Reads landmarks/landmarks.csv, kinematics/ (table, smoothed landmarks,
 /// flight) and calibration/ of an analysis.
 FrameTracks LoadFrameTracks(const std::filesystem::path& analysis_dir,
                             const nlohmann::ordered_json& data);
+
+/// DrawKeyFrames and WriteOverlayVideo on tracks already loaded (WriteReport
+/// loads them once for both).
+std::vector<KeyFrame> DrawKeyFrames(const FrameTracks& tracks, const nlohmann::ordered_json& data,
+                                    const std::filesystem::path& video,
+                                    const ReportOptions& options);
+void WriteOverlayVideo(const FrameTracks& tracks, const std::filesystem::path& video,
+                       const ReportOptions& options, const std::filesystem::path& out);
 
 /// Draws the skeleton (by confidence; filled and substituted points marked)
 /// and the CG of `frame` onto `image`: a video pixel p is drawn at

@@ -42,7 +42,11 @@ void Caption(cv::Mat& image, const std::string& text, cv::Point org, double scal
 
 std::vector<KeyFrame> DrawKeyFrames(const fs::path& dir, const nlohmann::ordered_json& data,
                                     const fs::path& video, const ReportOptions& options) {
-  const FrameTracks tracks = LoadFrameTracks(dir, data);
+  return DrawKeyFrames(LoadFrameTracks(dir, data), data, video, options);
+}
+
+std::vector<KeyFrame> DrawKeyFrames(const FrameTracks& tracks, const nlohmann::ordered_json& data,
+                                    const fs::path& video, const ReportOptions& options) {
   std::map<long, std::vector<const nlohmann::ordered_json*>> wanted;
   for (const auto& e : data["events"]) wanted[e["frame"].get<long>()].push_back(&e);
   std::vector<KeyFrame> out;
@@ -172,7 +176,11 @@ class OverlayWriter {
 
 void WriteOverlayVideo(const fs::path& dir, const nlohmann::ordered_json& data,
                        const fs::path& video, const ReportOptions& options, const fs::path& out) {
-  const FrameTracks tracks = LoadFrameTracks(dir, data);
+  WriteOverlayVideo(LoadFrameTracks(dir, data), video, options, out);
+}
+
+void WriteOverlayVideo(const FrameTracks& tracks, const fs::path& video,
+                       const ReportOptions& options, const fs::path& out) {
   capture::VideoSource source(video, capture::VideoOptions{});
   const auto& info = source.info();
   const cv::Size size(info.width - info.width % 2, info.height - info.height % 2);

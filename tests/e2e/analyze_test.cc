@@ -428,10 +428,13 @@ TEST_F(AnalyzeBadInput, AMissingVideoIsAnInputError) {
 
 // ---- the report -------------------------------------------------------------
 
-size_t Count(const std::string& text, const std::string& what) {
-  size_t n = 0;
-  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
-  return n;
+// The frames OpenCV decodes from a video file.
+long FramesIn(const fs::path& video) {
+  cv::VideoCapture capture(video.string());
+  long frames = 0;
+  cv::Mat m;
+  while (capture.read(m)) ++frames;
+  return frames;
 }
 
 // The report of each scene's analysis, opened in headless Chromium: no
@@ -518,16 +521,12 @@ TEST(AnalyzeReport, TheOverlayHasEveryFrameAndTheReportIsDeterministic) {
     ASSERT_TRUE(std::regex_search(pdf, m, std::regex("/MediaBox \\[0 0 ([0-9.]+) ([0-9.]+)\\]")));
     EXPECT_NEAR(std::stod(m[1]), 595.3, 1.0);
     EXPECT_NEAR(std::stod(m[2]), 841.9, 1.0);
-    EXPECT_GE(
-        Count(pdf, "/Type /Page\n") + Count(pdf, "/Type /Page\r") + Count(pdf, "/Type /Page "), 3u);
+    EXPECT_GE(CountOccurrences(pdf, "/Type /Page\n") + CountOccurrences(pdf, "/Type /Page\r") +
+                  CountOccurrences(pdf, "/Type /Page "),
+              3u);
   }
-  cv::VideoCapture overlay((out / "overlay.mp4").string());
-  cv::VideoCapture video((SceneDir("forward_dive_tuck") / "video.mp4").string());
-  long overlay_frames = 0, video_frames = 0;
-  cv::Mat m;
-  while (overlay.read(m)) ++overlay_frames;
-  while (video.read(m)) ++video_frames;
-  EXPECT_EQ(overlay_frames, video_frames);
+  const long video_frames = FramesIn(SceneDir("forward_dive_tuck") / "video.mp4");
+  EXPECT_EQ(FramesIn(out / "overlay.mp4"), video_frames);
   EXPECT_GT(video_frames, 100);
   fs::remove_all(copy);
 }
@@ -543,14 +542,8 @@ TEST(AnalyzeReport, WithoutTheFfmpegProgramTheOverlayComesFromOpenCv) {
                           copy.string() + " --no-key-frames > /dev/null 2>&1";
   fs::remove(copy / "overlay.mp4");
   ASSERT_EQ(std::system(cmd.c_str()), 0);
-  cv::VideoCapture overlay((copy / "overlay.mp4").string());
-  cv::VideoCapture video((SceneDir("forward_dive_pike") / "video.mp4").string());
-  ASSERT_TRUE(overlay.isOpened());
-  long overlay_frames = 0, video_frames = 0;
-  cv::Mat m;
-  while (overlay.read(m)) ++overlay_frames;
-  while (video.read(m)) ++video_frames;
-  EXPECT_EQ(overlay_frames, video_frames);
+  ASSERT_TRUE(cv::VideoCapture((copy / "overlay.mp4").string()).isOpened());
+  EXPECT_EQ(FramesIn(copy / "overlay.mp4"), FramesIn(SceneDir("forward_dive_pike") / "video.mp4"));
   fs::remove_all(copy);
 }
 

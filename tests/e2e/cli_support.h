@@ -37,6 +37,13 @@ inline std::string Slurp(const std::filesystem::path& p) {
   return ss.str();
 }
 
+/// How often `what` occurs in `text` (overlapping occurrences count).
+inline size_t CountOccurrences(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
 /// A fresh temporary folder per test, removed afterwards.
 class CliTest : public ::testing::Test {
  protected:

@@ -127,12 +127,6 @@ fs::path HostileAnalysis(const fs::path& dir) {
   return dir;
 }
 
-size_t Count(const std::string& text, const std::string& what) {
-  size_t n = 0;
-  for (size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
-  return n;
-}
-
 TEST(ReportEscaping, EveryMarkupCharacterIsEscaped) {
   EXPECT_EQ(report::EscapeHtml("<a href=\"x\">'&'</a>"),
             "&lt;a href=&quot;x&quot;&gt;&#39;&amp;&#39;&lt;/a&gt;");
@@ -156,11 +150,11 @@ TEST(ReportEscaping, HostileTextInEveryFieldNeitherRendersNorRuns) {
   EXPECT_EQ(html.find("<b>board</b>"), std::string::npos);
   EXPECT_EQ(html.find("<script>x</script>"), std::string::npos);
   // The page's own three scripts (data, uPlot, the report's) and no other.
-  EXPECT_EQ(Count(html, "<script"), 3u);
-  EXPECT_GE(Count(html, "&lt;script&gt;document.title"), 10u);
+  EXPECT_EQ(CountOccurrences(html, "<script"), 3u);
+  EXPECT_GE(CountOccurrences(html, "&lt;script&gt;document.title"), 10u);
   // The timing table in the thesis's form: the executed row, each pattern
   // alone, the whole sequence, the joint searches.
-  EXPECT_EQ(Count(html, "shifted alone"), 4u);
+  EXPECT_EQ(CountOccurrences(html, "shifted alone"), 4u);
   EXPECT_NE(html.find(">2.335<"), std::string::npos);  // the refined height
   EXPECT_NE(html.find("-0.048"), std::string::npos);   // the refined arm-swing shift
   const auto dom = RenderedDom(files.html);
@@ -193,6 +187,12 @@ TEST(ReportData, AFolderThatIsNotAnAnalysisIsANamedError) {
   const auto r = RunDivelab("report " + dir.string());
   EXPECT_EQ(r.exit_code, kExitInput) << r.output;
   EXPECT_NE(r.output.find("summary.json"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "report.html"));
+  // A value of the wrong type (a hand-edited summary) is an input error too.
+  Write(dir / "summary.json", "{\"landmarks\": {\"lost_frames\": \"many\"}}");
+  const auto wrong = RunDivelab("report " + dir.string());
+  EXPECT_EQ(wrong.exit_code, kExitInput) << wrong.output;
+  EXPECT_EQ(wrong.output.find("internal"), std::string::npos) << wrong.output;
   EXPECT_FALSE(fs::exists(dir / "report.html"));
   fs::remove_all(dir);
 }
