@@ -3,6 +3,8 @@
 // background traffic, a fresh profile).
 #pragma once
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -11,6 +13,15 @@
 #include "report/report.h"
 
 namespace divelab::testing_support {
+
+// A fresh profile folder in the temporary folder, never beside the page: other
+// tests copy the analysis folders while this one runs.
+inline std::filesystem::path FreshProfile(const char* what) {
+  static int n = 0;
+  return std::filesystem::temp_directory_path() /
+         ("divelab-chromium-" + std::string(what) + "-" + std::to_string(::getpid()) + "-" +
+          std::to_string(++n));
+}
 
 inline std::string ChromiumCommand(const std::filesystem::path& chromium,
                                    const std::filesystem::path& profile) {
@@ -24,7 +35,7 @@ inline std::string ChromiumCommand(const std::filesystem::path& chromium,
 inline std::optional<std::string> RenderedDom(const std::filesystem::path& html) {
   const auto chromium = report::FindChromium();
   if (!chromium) return std::nullopt;
-  const auto profile = std::filesystem::path(html.string() + ".chromium-dom");
+  const auto profile = FreshProfile("dom");
   const std::string cmd = ChromiumCommand(*chromium, profile) + " --dump-dom 'file://" +
                           std::filesystem::absolute(html).string() + "' 2>/dev/null";
   FILE* pipe = popen(cmd.c_str(), "r");
@@ -41,7 +52,7 @@ inline bool Screenshot(const std::filesystem::path& html, const std::filesystem:
                        int width = 1280, int height = 4000) {
   const auto chromium = report::FindChromium();
   if (!chromium) return false;
-  const auto profile = std::filesystem::path(html.string() + ".chromium-shot");
+  const auto profile = FreshProfile("shot");
   const std::string cmd = ChromiumCommand(*chromium, profile) +
                           " --window-size=" + std::to_string(width) + "," + std::to_string(height) +
                           " --screenshot='" + png.string() + "' 'file://" +
