@@ -93,7 +93,7 @@ std::vector<ThresholdSpec> MakeThresholds() {
       {"max_depression_forward_lean.hip_deg", 150, 100, 175, "deg", "estimate",
        "or the hips bent below this"},
       {"lacks_flight_height.min_takeoff_vy_m_per_s", 4.0, 2.0, 7.0, "m/s",
-       "estimate (until the diver's own history is kept)", "take-off vertical velocity below this"},
+       "estimate; used when no athlete is named", "take-off vertical velocity below this"},
       {"multiple_rotations.deg", 450, 360, 720, "deg", "estimate (more than one somersault)",
        "somersault rotation from take-off to entry above this"},
       {"hurdle_leg_drives_back.thigh_deg", 90, 60, 120, "deg", "thesis S3",
@@ -341,7 +341,9 @@ Test Any(std::initializer_list<Test> tests) {
 
 class ObservationBuilder {
  public:
-  ObservationBuilder(const ObservationOptions& o, const kinematics::Kinematics& k) : o_(o), k_(k) {
+  ObservationBuilder(const ObservationOptions& o, const kinematics::Kinematics& k,
+                     const DiverHistory* history)
+      : o_(o), k_(k), history_(history) {
     n_ = static_cast<int>(k.time_s.size());
     for (size_t c = 0; c < k.angles.names.size(); ++c) column_[k.angles.names[c]] = c;
     near_ = k.near_right ? "_r" : "_l";
@@ -374,12 +376,14 @@ class ObservationBuilder {
     Approach();
     Flight();
     Entry();
+    History();
     return std::move(out_);
   }
 
  private:
   const ObservationOptions& o_;
   const kinematics::Kinematics& k_;
+  const DiverHistory* history_;
   VideoObservations out_;
   std::map<std::string, size_t> column_;
   std::string near_;
@@ -949,6 +953,89 @@ class ObservationBuilder {
          kMedium, Confidence(press));
   }
 
+  // ---- the diver's own history --------------------------------------------------------
+
+  // "Usual" is the diver's own: the median (robust to one bad dive) of the
+  // flight rise, and the mean and spread of the hurdle drop, over the earlier
+  // dives of the same dive on the same board (Sanders & Wilson 1988: height
+  // depends on the dive, so like is compared with like).
+  void History() {
+    if (history_ == nullptr) return;
+    const auto& h = *history_;
+    const std::string whose = fmt::format(
+        "{}'s earlier {} on {}", h.athlete,
+        h.dive_code.empty() ? "dives of unknown code" : "dives of " + h.dive_code, h.board);
+    auto finite = [](const std::vector<double>& v) {
+      std::vector<double> out;
+      for (double x : v)
+        if (std::isfinite(x)) out.push_back(x);
+      return out;
+    };
+    const std::vector<double> rises = finite(h.flight_rise_m);
+    const std::vector<double> drops = finite(h.hurdle_drop_m);
+    if (out_.not_measured_.count("lacks_flight_height") == 0 && takeoff_ >= 0 && k_.flight.valid) {
+      if (static_cast<int>(rises.size()) < h.min_dives) {
+        Skip("lacks_flight_height",
+             fmt::format("{} of {} known; {} needed to say what is usual (history.min_dives)",
+                         rises.size(), whose, h.min_dives));
+      } else {
+        const auto& f = k_.flight;
+        const double rise = f.apex_height_m - f.y0_m;
+        const double usual = Median(rises);
+        const double threshold = h.flight_fraction_of_usual * usual;
+        // The rise's sd: the apex's and the take-off height's, independent fits of one parabola
+        // (an upper bound), and at least 1 cm.
+        const double sd = std::max(0.01, std::hypot(f.apex_height_sd_m, f.y0_sd_m));
+        Emit("lacks_flight_height",
+             Compare(false, "CG rise from take-off to the apex (m)", rise, threshold, sd,
+                     f.apex_time_s, -1),
+             kHigh, Confidence(takeoff_ + 1, flight_end_),
+             fmt::format("against {}: median rise {:.3f} m over {} dives ({}), threshold {:.0f}%",
+                         whose, usual, rises.size(), Join(rises, 3),
+                         100 * h.flight_fraction_of_usual));
+      }
+    }
+    if (!hurdle_ || !k_.hurdle.valid) {
+      Skip("hurdle_height_usual", k_.phases.approach == kinematics::Approach::kStanding
+                                      ? "a standing take-off has no hurdle"
+                                      : "the hurdle flight is not in the recording");
+    } else if (static_cast<int>(drops.size()) < h.min_dives) {
+      Skip("hurdle_height_usual",
+           fmt::format("{} hurdles of {} known; {} needed to say what is usual (history.min_dives)",
+                       drops.size(), whose, h.min_dives));
+    } else {
+      const double vy = k_.hurdle.vy0_m_per_s;
+      const double drop = vy * vy / (2 * kinematics::kGravity_m_per_s2);
+      double mean = 0;
+      for (double d : drops) mean += d;
+      mean /= static_cast<double>(drops.size());
+      double var = 0;
+      for (double d : drops) var += (d - mean) * (d - mean);
+      const double spread = drops.size() > 1 ? std::sqrt(var / (drops.size() - 1.0)) : 0.0;
+      const double threshold = mean - std::max(spread, h.hurdle_tolerance_m);
+      // dh = v dv / g from the touchdown velocity's sd.
+      const double sd =
+          std::max(0.005, std::abs(vy) * k_.hurdle.vy0_sd_m_per_s / kinematics::kGravity_m_per_s2);
+      Emit("hurdle_height_usual",
+           Compare(true, "hurdle drop to touchdown, v^2/2g (m)", drop, threshold, sd,
+                   t(k_.phases.touchdown.index), frame(k_.phases.touchdown.index)),
+           kHigh, Confidence(k_.phases.touchdown.index),
+           fmt::format("against {}: mean drop {:.3f} m, sd {:.3f} m over {} hurdles ({})", whose,
+                       mean, spread, drops.size(), Join(drops, 3)));
+    }
+  }
+
+  static double Median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  }
+  static std::string Join(const std::vector<double>& v, int digits) {
+    std::string out;
+    for (double x : v) out += fmt::format("{}{:.{}f}", out.empty() ? "" : ", ", x, digits);
+    return out;
+  }
+
   // ---- the flight ---------------------------------------------------------------------
 
   void Flight() {
@@ -979,11 +1066,13 @@ class ObservationBuilder {
     }
     const auto& f = k_.flight;
     const double fc = Confidence(takeoff_ + 1, flight_end_);
-    Emit("lacks_flight_height",
-         Compare(false, "take-off vertical velocity (m/s)", f.vy0_m_per_s,
-                 thr("lacks_flight_height.min_takeoff_vy_m_per_s"),
-                 std::max(kVelocitySd, f.vy0_sd_m_per_s), f.takeoff_time_s, frame(takeoff_)),
-         kMedium, 1.0, "against a fixed threshold until the diver's own history is kept");
+    if (history_ == nullptr) {
+      Emit("lacks_flight_height",
+           Compare(false, "take-off vertical velocity (m/s)", f.vy0_m_per_s,
+                   thr("lacks_flight_height.min_takeoff_vy_m_per_s"),
+                   std::max(kVelocitySd, f.vy0_sd_m_per_s), f.takeoff_time_s, frame(takeoff_)),
+           kMedium, 1.0, "against a fixed threshold: no athlete named, so no history");
+    }
     // Rotation: the dive code says how much; else the video to the entry.
     if (k_.dive) {
       Observation obs;
@@ -1482,11 +1571,12 @@ class ObservationBuilder {
 };
 
 VideoObservations VideoObservations::Measure(const ObservationOptions& options,
-                                             const kinematics::Kinematics& k) {
+                                             const kinematics::Kinematics& k,
+                                             const DiverHistory* history) {
   // The options are checked where they are read (ReadObservationOptions):
   // a threshold outside its plausible range is a config mistake, not a
   // measurement one, and tests move thresholds past the measured values.
-  return ObservationBuilder(options, k).Build();
+  return ObservationBuilder(options, k, history).Build();
 }
 
 std::optional<Observation> VideoObservations::Find(std::string_view fact) const {
@@ -1503,7 +1593,7 @@ const std::vector<std::string>& VideoObservations::BoundFacts() {
       const std::string fact = s.key.substr(0, s.key.find('.'));
       if (std::find(f.begin(), f.end(), fact) == f.end()) f.push_back(fact);
     }
-    for (const char* extra : {"is_dive"}) f.push_back(extra);
+    for (const char* extra : {"is_dive", "hurdle_height_usual"}) f.push_back(extra);
     return f;
   }();
   return facts;

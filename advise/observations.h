@@ -50,14 +50,37 @@ struct ObservationOptions {
 };
 ObservationOptions ReadObservationOptions(const ConfigSection& root);
 
+/// The diver's own earlier dives of the same dive code on the same board (from
+/// the athlete store), for the questions that are relative to the diver's
+/// usual performance ("lacks flight height", "as high as the usual hurdle").
+struct DiverHistory {
+  std::string athlete;
+  std::string dive_code;  // "" = dives of unknown code, compared with each other
+  std::string board;
+  /// Per earlier dive; NaN where that dive did not show it.
+  std::vector<double> flight_rise_m;  // CG rise from take-off to the apex
+  std::vector<double> hurdle_drop_m;  // CG drop from the hurdle's apex to touchdown, v_td^2/2g
+  /// Fewest earlier dives that make a "usual" (history.min_dives).
+  int min_dives = 2;
+  /// lacks_flight_height: TRUE below this fraction of the median rise.
+  double flight_fraction_of_usual = 0.9;
+  /// hurdle_height_usual: TRUE from the mean drop less max(1 sd, this).
+  double hurdle_tolerance_m = 0.03;
+};
+
 /// The observations one analysed dive gives.
 class VideoObservations : public ObservationSource {
  public:
   /// Measures every binding on `k`. `dive` (when known) answers the position
   /// questions and the number of somersaults exactly. `options` are used as
   /// they are (ReadObservationOptions checks a config's).
+  /// With `history` (an athlete is named), the questions relative to the
+  /// diver's usual performance are answered against it, and left open while it
+  /// has fewer than min_dives dives; without it, lacks_flight_height falls
+  /// back on a fixed take-off velocity.
   static VideoObservations Measure(const ObservationOptions& options,
-                                   const kinematics::Kinematics& k);
+                                   const kinematics::Kinematics& k,
+                                   const DiverHistory* history = nullptr);
 
   std::optional<Observation> Find(std::string_view fact) const override;
   const std::vector<Observation>& all() const { return observations_; }

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <opencv2/core.hpp>
 
 #include <unistd.h>
@@ -20,6 +21,7 @@
 #include "advise/consultation.h"
 #include "advise/lint.h"
 #include "advise/render.h"
+#include "app/batch.h"
 #include "app/progress.h"
 #include "capture/calibration.h"
 #include "core/atomic_file.h"
@@ -52,9 +54,9 @@ struct Loaded {
   std::string config_sha256;
 };
 
-Loaded Load(const std::string& path) {
+Loaded Load(const std::string& path, const std::vector<divelab::ConfigOverride>& overrides = {}) {
   Loaded l;
-  l.options = divelab::pipeline::LoadPipelineOptions(path, &l.config);
+  l.options = divelab::pipeline::LoadPipelineOptions(path, overrides, &l.config);
   l.config_sha256 = divelab::Sha256OfText(l.config->EffectiveYaml());
   return l;
 }
@@ -111,6 +113,68 @@ struct AnalyzeArgs {
                                                          fault, out;
   bool pixels_only = false, no_optimise = false, interactive = false, no_report = false,
        no_overlay = false;
+  std::string athlete, athletes;
+  bool no_history = false;
+  std::vector<std::string> set;
+  // Set by `divelab batch` for its analyses.
+  std::string session, status_file;
+  bool no_record_history = false;
+};
+
+// KEY=VALUE (--set) and the shorthand options, as config keys set over the file's.
+std::vector<divelab::ConfigOverride> AnalyzeOverrides(const AnalyzeArgs& args) {
+  std::vector<divelab::ConfigOverride> o;
+  for (const auto& kv : args.set) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw divelab::ConfigError(fmt::format("--set {}: expected KEY=VALUE", kv), {.key = "--set"},
+                                 "e.g. --set dive.code=105B (keys: configs/default.yaml)");
+    o.push_back({kv.substr(0, eq), kv.substr(eq + 1), "--set " + kv});
+  }
+  auto quoted = [](const std::string& text) { return nlohmann::json(text).dump(); };
+  if (!args.athlete.empty()) o.push_back({"athlete.name", quoted(args.athlete), "--athlete"});
+  if (!args.athletes.empty())
+    o.push_back({"history.store", quoted(fs::absolute(args.athletes).string()), "--athletes"});
+  if (args.no_history) o.push_back({"history.use", "false", "--no-history"});
+  return o;
+}
+
+// Which stage an analysis is in, for the batch's record of a failure.
+class StageTracker final : public divelab::ProgressSink {
+ public:
+  explicit StageTracker(divelab::ProgressSink& inner) : inner_(inner) {}
+  void StageStarted(std::string_view stage, std::string_view what) override {
+    {
+      std::lock_guard lock(mutex_);
+      stage_ = stage;
+    }
+    inner_.StageStarted(stage, what);
+  }
+  void StageProgress(std::string_view stage, long done, long total) override {
+    inner_.StageProgress(stage, done, total);
+  }
+  void StageFinished(std::string_view stage, double seconds, std::string_view summary) override {
+    inner_.StageFinished(stage, seconds, summary);
+  }
+  void StageSkipped(std::string_view stage, std::string_view why) override {
+    inner_.StageSkipped(stage, why);
+  }
+  void Warning(std::string_view stage, std::string_view message) override {
+    inner_.Warning(stage, message);
+  }
+  std::string stage() {
+    std::lock_guard lock(mutex_);
+    return stage_;
+  }
+  void set_stage(std::string stage) {
+    std::lock_guard lock(mutex_);
+    stage_ = std::move(stage);
+  }
+
+ private:
+  divelab::ProgressSink& inner_;
+  std::mutex mutex_;
+  std::string stage_ = "config";
 };
 
 struct ReportArgs {
@@ -153,15 +217,39 @@ std::string Value(const nlohmann::ordered_json& s, const char* key, const char* 
   return text + " " + unit;
 }
 
+int RunAnalyzeTracked(const AnalyzeArgs& args, StageTracker& progress);
+
 int RunAnalyze(const AnalyzeArgs& args) {
+  auto console = divelab::app::StderrProgress();
+  StageTracker progress(*console);
+  if (args.status_file.empty()) return RunAnalyzeTracked(args, progress);
+  try {
+    const int code = RunAnalyzeTracked(args, progress);
+    divelab::app::WriteAnalysisStatus(args.status_file, code, "", "", "");
+    return code;
+  } catch (const Error& e) {
+    divelab::app::WriteAnalysisStatus(args.status_file, divelab::ExitCode(e.kind()),
+                                      divelab::ErrorKindName(e.kind()), e.what(), progress.stage());
+    throw;
+  } catch (const std::exception& e) {
+    divelab::app::WriteAnalysisStatus(args.status_file,
+                                      divelab::ExitCode(divelab::ErrorKind::kInternal), "internal",
+                                      e.what(), progress.stage());
+    throw;
+  }
+}
+
+int RunAnalyzeTracked(const AnalyzeArgs& args, StageTracker& progress) {
   if (args.pixels_only && !args.calibration.empty()) {
     throw divelab::ConfigError("--pixels-only and --calibration exclude each other",
                                {.key = "--pixels-only"});
   }
-  Loaded l = Load(args.config);
+  Loaded l = Load(args.config, AnalyzeOverrides(args));
   if (!args.dive.empty()) l.options.kinematics.dive = divelab::ParseDiveCode(args.dive, "--dive");
   ConfigureThreads(l.options);
   divelab::pipeline::AnalysisInputs in;
+  in.session = args.session;
+  in.record_history = !args.no_record_history;
   in.video = args.video;
   if (!args.calibration.empty()) in.calibration_json = args.calibration;
   in.pixels_only = args.pixels_only;
@@ -176,8 +264,8 @@ int RunAnalyze(const AnalyzeArgs& args) {
   control.first_fault = args.fault;
   divelab::advise::TerminalIo terminal{&std::cin, &std::cout};
   if (args.interactive) control.terminal = &terminal;
-  auto progress = divelab::app::StderrProgress();
-  const auto a = divelab::pipeline::Analyze(l.options, in, control, *progress);
+  progress.set_stage("input");
+  const auto a = divelab::pipeline::Analyze(l.options, in, control, progress);
   const auto& s = a.summary;
   std::cout << "\n";
   if (s.contains("dive") && s["dive"].contains("code") && !s["dive"]["code"].is_null())
@@ -208,7 +296,17 @@ int RunAnalyze(const AnalyzeArgs& args) {
                              adv["answers_from_video"].get<int>(), adv["open_questions"].size());
   }
   std::cout << "summary in " << (fs::absolute(args.out) / "summary.json").string() << "\n";
+  if (s.contains("history")) {
+    const auto& h = s["history"];
+    std::cout << fmt::format(
+        "history           {} earlier dive(s) of {} on this dive and board{}\n",
+        h["earlier_dives"].get<long>(), s["athlete"].get<std::string>(),
+        h["earlier_dives"].get<long>() < h["min_dives"].get<long>()
+            ? fmt::format(" (fewer than {}: its questions stay open)", h["min_dives"].get<long>())
+            : "");
+  }
   if (!args.no_report && control.until == divelab::pipeline::Stage::kAdvise && !args.pixels_only) {
+    progress.set_stage("report");
     divelab::report::ReportOptions o;
     o.overlay_video = !args.no_overlay;
     WriteAndAnnounceReport(args.out, o, false);
@@ -485,6 +583,14 @@ int RunKbShow(const std::string& kb_dir, const std::vector<std::string>& words) 
   return 0;
 }
 
+// This program's own file, for the batch's analyses (not argv[0]: a batch
+// started through PATH or a symlink runs the same binary).
+std::string SelfPath(const char* argv0) {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::absolute(argv0).string() : self.string();
+}
+
 // A mistyped subcommand is an error that names it (CLI11 alone would print
 // the general help, or with --help exit 0, and a script would go on).
 int CheckSubcommand(int argc, char** argv, const std::vector<std::string>& known) {
@@ -552,6 +658,19 @@ int main(int argc, char** argv) {
   ana->add_flag("--no-report", an.no_report, "leave out report.html, overlay.mp4 and the exports");
   ana->add_flag("--no-overlay", an.no_overlay, "leave out overlay.mp4");
   ana->add_option("-o,--out", an.out, "the analysis folder")->required();
+  ana->add_option("--athlete", an.athlete,
+                  "who dives (athlete.name): the report names them, and their earlier dives in "
+                  "the athlete store answer the questions relative to their usual performance");
+  ana->add_option("--athletes", an.athletes,
+                  "the athlete store's folder (history.store; default "
+                  "$XDG_DATA_HOME/divelab/athletes)");
+  ana->add_flag("--no-history", an.no_history,
+                "neither read nor add to the athlete store (history.use: false)");
+  ana->add_option("--set", an.set, "KEY=VALUE: a config key over the file's (repeatable)");
+  // For `divelab batch`: hidden from --help.
+  ana->add_option("--session", an.session, "")->group("");
+  ana->add_option("--status-file", an.status_file, "")->group("");
+  ana->add_flag("--no-record-history", an.no_record_history, "")->group("");
 
   ReportArgs rep;
   auto* rpt = app.add_subcommand(
@@ -568,6 +687,31 @@ int main(int argc, char** argv) {
   rpt->add_option("--jpeg-quality", rep.jpeg_quality, "key frame JPEG quality, 30..100");
 
   std::string input, config_path, out_dir;
+  divelab::app::BatchArgs ba;
+  auto* bat = app.add_subcommand(
+      "batch",
+      "analyse a practice session: a folder of videos or a manifest (YAML/CSV), in parallel, "
+      "resumable; writes session.html and session.csv");
+  bat->add_option("SESSION", ba.session, "a folder of videos, or a manifest (.yaml/.csv)");
+  bat->add_option("-o,--out", ba.out, "the batch folder: one analysis folder per video");
+  bat->add_option("-c,--config", ba.config,
+                  "YAML config for every video (keys: configs/default.yaml)");
+  bat->add_option("-j,--jobs", ba.jobs, "videos analysed at once (default: the cores)")
+      ->check(CLI::Range(1, 256));
+  bat->add_flag("--retry-failed", ba.retry_failed, "analyse the videos that failed before again");
+  bat->add_flag("--force", ba.force, "analyse every video again");
+  bat->add_option("--shard", ba.shard,
+                  "I/N: only the I-th of N shards (0-based; default from SLURM_ARRAY_TASK_ID and "
+                  "SLURM_ARRAY_TASK_COUNT)");
+  bat->add_option("--collect", ba.collect,
+                  "DIR: build the session report and the athlete store from the shards' folder");
+  bat->add_option("--athletes", ba.athletes, "the athlete store's folder (history.store)");
+  bat->add_flag("--no-history", ba.no_history, "neither read nor add to the athlete store");
+  bat->add_option("--set", ba.set, "KEY=VALUE: a config key for every video (repeatable)");
+  bat->add_flag("--no-report", ba.no_report, "no dive reports (the session report is written)");
+  bat->add_flag("--no-overlay", ba.no_overlay, "no overlay videos");
+  bat->add_flag("--no-optimise", ba.no_optimise, "leave out the timing optimisation");
+
   auto* kin = app.add_subcommand(
       "kinematics",
       "landmark CSV -> smoothed segment and CG kinematics, joint angles, dive phases, flight "
@@ -708,6 +852,7 @@ int main(int argc, char** argv) {
   try {
     if (ana->parsed()) return RunAnalyze(an);
     if (rpt->parsed()) return RunReport(rep);
+    if (bat->parsed()) return divelab::app::RunBatch(ba, SelfPath(argv[0]));
     if (kin->parsed()) return RunKinematics(input, config_path, out_dir);
     if (syn->parsed()) return RunSynth(config_path, out_dir);
     if (sim->parsed()) return RunSimulate(sim_input, config_path, out_dir, hurdle);

@@ -10,4 +10,6 @@ target_link_libraries(pose_bench PRIVATE divelab_digitize benchmark::benchmark)
 target_compile_definitions(pose_bench PRIVATE DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_executable(analyze_bench analyze_bench.cc)
 target_link_libraries(analyze_bench PRIVATE divelab_report divelab_pipeline divelab_synth benchmark::benchmark)
-target_compile_definitions(analyze_bench PRIVATE DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(analyze_bench PRIVATE DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           DIVELAB_BINARY="$<TARGET_FILE:divelab>")
+add_dependencies(analyze_bench divelab)

@@ -13,12 +13,18 @@
 //                  frames, report_data.json and landmarks.trc; counters: the
 //                  page's size (MB)
 //   BM_ReportOverlay  the same with overlay.mp4 (H.264 through ffmpeg)
+//   BM_Batch/J     `divelab batch --jobs J` on a session of four copies of the demo
+//                  dive (BlazePose, report and overlay, no optimisation): counter
+//                  videos_per_minute; J = 1 and 2 on a 2-core machine give the
+//                  parallel speed-up
 //   build/bench/analyze_bench --benchmark_filter=BM_Analyze/0
 //   build/bench/analyze_bench --benchmark_filter=BM_AnalyzeLong   (minutes: renders 1800 frames)
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -130,6 +136,37 @@ void RunAnalysis(benchmark::State& state, const Clip& clip, bool optimise) {
   state.counters["wall_per_clip_s"] = total / runs / clip.duration_s;
   state.counters["peak_rss_mb"] = PeakRssMb();
 }
+
+// A session folder of four copies of the demo dive (copies, not links: each
+// video is hashed and read as a coach's would be).
+const fs::path& Session() {
+  static const fs::path dir = [] {
+    const fs::path d = Short().dir / "session";
+    fs::create_directories(d);
+    for (int i = 1; i <= 4; ++i)
+      fs::copy_file(Short().dir / "video.mp4", d / ("dive" + std::to_string(i) + ".mp4"),
+                    fs::copy_options::overwrite_existing);
+    return d;
+  }();
+  return dir;
+}
+
+void BM_Batch(benchmark::State& state) {
+  const fs::path out = Short().dir / "batch";
+  const std::string cmd = std::string(DIVELAB_BINARY) + " batch " + Session().string() + " --out " +
+                          out.string() + " --config " + (Short().dir / "analyze.yaml").string() +
+                          " --jobs " + std::to_string(state.range(0)) +
+                          " --force --no-history --no-optimise > /dev/null 2>&1";
+  double seconds = 0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    if (std::system(cmd.c_str()) != 0) state.SkipWithError("the batch failed");
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  state.counters["videos_per_minute"] =
+      4.0 * 60.0 * static_cast<double>(state.iterations()) / seconds;
+}
+BENCHMARK(BM_Batch)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 void BM_Analyze(benchmark::State& state) { RunAnalysis(state, Short(), state.range(0) != 0); }
 BENCHMARK(BM_Analyze)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);

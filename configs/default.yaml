@@ -186,7 +186,7 @@ advise:
       lean_deg: 10                 # deg 0..30: trunk leaning forward more than this at maximum depression (thesis S2/F2/F4: more than about 10 degrees ahead of vertical)
       hip_deg: 150                 # deg 100..175: or the hips bent below this (estimate)
     lacks_flight_height:
-      min_takeoff_vy_m_per_s: 4    # m/s 2..7: take-off vertical velocity below this (estimate (until the diver's own history is kept))
+      min_takeoff_vy_m_per_s: 4    # m/s 2..7: take-off vertical velocity below this (estimate; used when no athlete is named)
     multiple_rotations:
       deg: 450                     # deg 360..720: somersault rotation from take-off to entry above this (estimate (more than one somersault))
     hurdle_leg_drives_back:
@@ -311,6 +311,17 @@ advise:
       lean_deg: 10                 # deg 0..30: trunk leaning forward more than this over the approach (estimate)
     press_leg_extends:
       knee_deg: 170                # deg 140..185: press leg's knee at least this at the press-off (thesis HURDLE; estimate)
+
+# --- the athlete's history (used when an athlete is named: athlete.name, --athlete, a manifest) ---
+history:
+  use: true                # compare with, and add to, the athlete store
+  store: ""                # the store's folder ("" = $XDG_DATA_HOME/divelab/athletes or
+                           #   ~/.local/share/divelab/athletes; --athletes sets it)
+  min_dives: 2             # 1..100: earlier dives of the same dive and board that make a "usual";
+                           #   with fewer, the questions relative to it stay open
+  flight_fraction_of_usual: 0.9  # 0.5..1: lacks_flight_height below this x the median CG rise
+  hurdle_tolerance_m: 0.03 # m, 0..0.3: hurdle_height_usual from the mean hurdle drop less
+                           #   max(1 sd, this)
 
 # --- video input and calibration (divelab calibrate) ---
 video:

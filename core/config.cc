@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <sstream>
@@ -77,8 +78,49 @@ void Config::Record(const std::string& dotted_key, const YAML::Node& value) {
   node[parts.back()] = value;
 }
 
+void Config::Set(const std::string& dotted_key, const std::string& value_yaml,
+                 const std::string& origin) {
+  std::vector<std::string> parts;
+  std::stringstream ss(dotted_key);
+  for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
+  if (parts.empty() || std::any_of(parts.begin(), parts.end(), [](const std::string& p) {
+        return p.empty() || p.find_first_of(" \t:=") != std::string::npos;
+      })) {
+    throw ConfigError(fmt::format("'{}' is not a config key", dotted_key),
+                      {.file = origin, .key = dotted_key},
+                      "keys are dotted paths such as dive.code (see configs/default.yaml)");
+  }
+  YAML::Node value = ParseYaml(value_yaml, origin, kConfigRules, ErrorKind::kConfig);
+  if (value.IsNull() || value.IsMap()) {
+    throw ConfigError(fmt::format("'{}' is not a value for {}", value_yaml, dotted_key),
+                      {.file = origin, .key = dotted_key}, "give a number, a word or a [list]");
+  }
+  YAML::Node node = root_;
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node child = node[parts[i]];
+    if (child.IsDefined() && !child.IsNull() && !child.IsMap()) {
+      throw ConfigError(
+          fmt::format("{} is a value in {}, not a section", Join("", parts[i]), source_name_),
+          {.file = origin, .key = dotted_key}, "see configs/default.yaml");
+    }
+    if (!child.IsDefined() || child.IsNull()) node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+    node.reset(node[parts[i]]);
+  }
+  node[parts.back()] = value;
+  overrides_[dotted_key] = origin;
+}
+
+const std::string* Config::OverrideOrigin(const std::string& dotted_key) const {
+  const auto it = overrides_.find(dotted_key);
+  return it == overrides_.end() ? nullptr : &it->second;
+}
+
 void Config::Fail(const std::string& dotted_key, const YAML::Node& at,
                   const std::string& message) const {
+  if (const std::string* origin = OverrideOrigin(dotted_key)) {
+    throw ConfigError(message, {.file = *origin, .key = dotted_key},
+                      "see configs/default.yaml for the keys, their units and ranges");
+  }
   throw ConfigError(message, {.file = source_name_, .line = at.Mark().line + 1, .key = dotted_key},
                     "see configs/default.yaml for the keys, their units and ranges");
 }
@@ -110,6 +152,10 @@ void Config::CheckNoUnknownKeys() const {
           ++i;
         }
       } else if (!read_keys_.contains(key)) {
+        if (const std::string* origin = OverrideOrigin(key)) {
+          throw ConfigError("unknown config key", {.file = *origin, .key = key},
+                            "check the spelling against configs/default.yaml");
+        }
         throw ConfigError("unknown config key",
                           {.file = source_name_, .line = it->first.Mark().line + 1, .key = key},
                           "check the spelling against configs/default.yaml");
@@ -120,6 +166,7 @@ void Config::CheckNoUnknownKeys() const {
 }
 
 int Config::LineOf(const std::string& dotted_key) const {
+  if (OverrideOrigin(dotted_key) != nullptr) return -1;
   YAML::Node node = root_;
   std::stringstream ss(dotted_key);
   int line = -1;
@@ -305,7 +352,7 @@ void RethrowWithConfigLocation(const Error& error, const Config& config) {
   // (a model, resource or internal error keeps its kind).
   if (e.kind() == ErrorKind::kInput) e.WithKind(ErrorKind::kConfig);
   if (!error.context().key.empty() && error.context().file.empty()) {
-    e.WithFile(config.source_name());
+    e.WithFile(config.KeySource(error.context().key));
     const int line = config.LineOf(error.context().key);
     if (line > 0) e.WithLine(line);
   }

@@ -72,6 +72,11 @@ class ConfigSection {
   bool record_values_ = true;
 };
 
+/// One key set over a config file's (see Config::Set).
+struct ConfigOverride {
+  std::string key, value_yaml, origin;
+};
+
 /// One configuration file (or an empty one), with the bookkeeping of what was read.
 class Config {
  public:
@@ -85,11 +90,22 @@ class Config {
 
   ConfigSection Root();
 
+  /// Sets one dotted key (e.g. "dive.code") to a YAML value, over the file's
+  /// own: a batch manifest's columns and `analyze --set` go through the same
+  /// readers and checks as the file. `origin` ("--set", "session.csv line 4")
+  /// takes the place of the file and line in errors about the key.
+  void Set(const std::string& dotted_key, const std::string& value_yaml, const std::string& origin);
+
   /// Throws divelab::Error for the first key in the file that no stage read.
   void CheckNoUnknownKeys() const;
   /// The 1-based line of a dotted key in the file, or -1.
   int LineOf(const std::string& dotted_key) const;
   const std::string& source_name() const { return source_name_; }
+  /// Where `dotted_key` was given: its Set() origin, else the file.
+  const std::string& KeySource(const std::string& dotted_key) const {
+    const std::string* origin = OverrideOrigin(dotted_key);
+    return origin != nullptr ? *origin : source_name_;
+  }
 
   /// The effective configuration: every key read, with its value or default.
   std::string EffectiveYaml() const;
@@ -103,8 +119,12 @@ class Config {
   [[noreturn]] void Fail(const std::string& dotted_key, const YAML::Node& at,
                          const std::string& message) const;
 
+  // Where a key set with Set() came from, instead of a line of the file.
+  const std::string* OverrideOrigin(const std::string& dotted_key) const;
+
   YAML::Node root_;
   std::string source_name_;
+  std::map<std::string, std::string> overrides_;
   std::set<std::string> read_keys_;
   YAML::Node effective_ = YAML::Node(YAML::NodeType::Map);
 };

@@ -14,23 +14,44 @@
 namespace divelab {
 namespace {
 
+// RFC 4180 fields: a field in double quotes may hold commas and "" for a
+// quote (spreadsheets write names and notes so); surrounding blanks of an
+// unquoted field are dropped.
 std::vector<std::string> SplitLine(const std::string& line) {
   std::vector<std::string> fields;
   std::string field;
-  for (char c : line) {
-    if (c == ',') {
-      fields.push_back(field);
+  bool quoted = false, in_quotes = false;
+  auto finish = [&] {
+    if (!quoted) {
+      const auto b = field.find_first_not_of(" \t");
+      const auto e = field.find_last_not_of(" \t");
+      field = b == std::string::npos ? std::string() : field.substr(b, e - b + 1);
+    }
+    fields.push_back(field);
+    field.clear();
+    quoted = false;
+  };
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (in_quotes) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        field += '"';
+        ++i;
+      } else if (c == '"') {
+        in_quotes = false;
+      } else {
+        field += c;
+      }
+    } else if (c == '"' && field.find_first_not_of(" \t") == std::string::npos) {
       field.clear();
-    } else if (c != '\r') {
+      quoted = in_quotes = true;
+    } else if (c == ',') {
+      finish();
+    } else if (c != '\r' && !(quoted && (c == ' ' || c == '\t'))) {
       field += c;
     }
   }
-  fields.push_back(field);
-  for (auto& f : fields) {
-    const auto b = f.find_first_not_of(" \t");
-    const auto e = f.find_last_not_of(" \t");
-    f = b == std::string::npos ? std::string() : f.substr(b, e - b + 1);
-  }
+  finish();
   return fields;
 }
 
@@ -116,6 +137,22 @@ void CsvWriter::AddCells(const std::vector<std::string>& cells) {
         fmt::format("internal: CSV row has {} cells for {} columns", cells.size(), columns_));
   }
   text_ += fmt::format("{}\n", fmt::join(cells, ","));
+}
+
+std::string CsvField(std::string_view text) {
+  if (text.find_first_of(",\"\n\r") == std::string_view::npos &&
+      (text.empty() || (text.front() != ' ' && text.back() != ' ')))
+    return std::string(text);
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '\n' || c == '\r') {
+      out += ' ';  // one row per line: the readers here read line by line
+    } else {
+      out += c;
+      if (c == '"') out += '"';
+    }
+  }
+  return out + "\"";
 }
 
 std::string FormatNumber(double value) {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace divelab {
@@ -44,6 +45,10 @@ class CsvWriter {
   size_t columns_;
   std::string text_;
 };
+
+/// A text cell for CsvWriter::AddCells: quoted (RFC 4180) when it holds a
+/// comma, a quote or surrounding blanks; line breaks become spaces.
+std::string CsvField(std::string_view text);
 
 /// Formats a number for output files: up to 9 significant digits, NaN as empty.
 std::string FormatNumber(double value);

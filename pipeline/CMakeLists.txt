@@ -1,5 +1,7 @@
 add_library(divelab_pipeline
   analyze.cc
+  athlete_store.cc
+  batch.cc
   options.cc
   stage.cc
   stage_folder.cc

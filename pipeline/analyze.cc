@@ -69,6 +69,10 @@ class Controller {
       WriteFileAtomically(in_.out_dir / "run.yaml", RunYaml(in_));
       WriteFileAtomically(in_.out_dir / "summary.json", a_.summary.dump(2) + "\n");
     }
+    if (UsesHistory() && in_.record_history && a_.kinematics && !in_.out_dir.empty()) {
+      AthleteStore(StoreFolder(o_.history))
+          .Record({DiveFromSummary(a_.summary, in_.out_dir, in_.session)});
+    }
     return std::move(a_);
   }
 
@@ -100,6 +104,7 @@ class Controller {
   }
 
   bool Writes() const { return !in_.out_dir.empty(); }
+  bool UsesHistory() const { return o_.history.use && !o_.kinematics.athlete.name.empty(); }
 
   // ---- reuse -----------------------------------------------------------------
 
@@ -304,6 +309,17 @@ class Controller {
     in.terminal = c_.terminal;
     in.first_fault = c_.first_fault;
     in.unknown_ok = c_.terminal == nullptr;
+    if (UsesHistory()) {
+      AthleteDive self;
+      self.video_sha256 = a_.video_sha256;
+      self.session = in_.session;
+      self.athlete = o_.kinematics.athlete.name;
+      self.dive_code = o_.kinematics.dive ? o_.kinematics.dive->code : "";
+      self.board = ConfiguredBoard(o_);
+      self.date = o_.kinematics.dive_date;
+      a_.history = AthleteStore(StoreFolder(o_.history)).HistoryFor(self, o_.history);
+      in.history = &*a_.history;
+    }
     AdviceResult r = RunAdvice(o_, in);
     if (Writes()) {
       ManifestInputs inputs =
@@ -342,6 +358,7 @@ nlohmann::ordered_json Summarise(const PipelineOptions& options, const AnalysisI
   s["date"] =
       options.kinematics.dive_date.empty() ? Json(nullptr) : Json(options.kinematics.dive_date);
   s["video_sha256"] = a.video_sha256;
+  s["board_key"] = ConfiguredBoard(options);
   Json stages = Json::object();
   for (const auto& st : a.stages) {
     stages[StageName(st.stage)] = {
@@ -482,8 +499,24 @@ nlohmann::ordered_json Summarise(const PipelineOptions& options, const AnalysisI
         {"answers_from_video", from_video},
         {"open_questions", open}};
   }
+  if (a.history) {
+    long flights = 0, hurdles = 0;
+    for (double v : a.history->flight_rise_m) flights += std::isfinite(v) ? 1 : 0;
+    for (double v : a.history->hurdle_drop_m) hurdles += std::isfinite(v) ? 1 : 0;
+    s["history"] = {{"store", StoreFolder(options.history).string()},
+                    {"board", a.history->board},
+                    {"earlier_dives", a.history->flight_rise_m.size()},
+                    {"earlier_flights", flights},
+                    {"earlier_hurdles", hurdles},
+                    {"min_dives", a.history->min_dives}};
+  }
   s["warnings"] = a.warnings;
   return s;
+}
+
+std::string ConfiguredBoard(const PipelineOptions& options) {
+  return BoardKey(options.simulate.board_selection.file,
+                  options.kinematics.entry.board_height_above_water_m);
 }
 
 }  // namespace divelab::pipeline

@@ -43,6 +43,13 @@ struct AnalysisInputs {
   std::filesystem::path out_dir;
   /// The effective configuration, written as run.yaml beside every result.
   std::string effective_config_yaml;
+  /// The batch session this analysis belongs to ("" alone): the history
+  /// leaves out the session's other dives, so that the answers do not depend
+  /// on which of them finished first.
+  std::string session;
+  /// Add this dive to the athlete store at the end (a batch records its
+  /// dives itself, once the session is over).
+  bool record_history = true;
 };
 
 /// How much of the analysis to run.
@@ -83,6 +90,8 @@ struct Analysis {
   std::optional<advise::KnowledgeBase> knowledge_base;
   std::optional<advise::VideoObservations> observations;
   std::optional<advise::ConsultationResult> consultation;
+  /// The earlier dives the history questions were answered against (an athlete named).
+  std::optional<advise::DiverHistory> history;
   std::vector<StageStatus> stages;
   std::vector<std::string> warnings;
   /// summary.json (see README, "Outputs").
@@ -99,5 +108,8 @@ Analysis Analyze(const PipelineOptions& options, const AnalysisInputs& inputs,
 /// The summary of an analysis (written as summary.json by Analyze).
 nlohmann::ordered_json Summarise(const PipelineOptions& options, const AnalysisInputs& inputs,
                                  const Analysis& analysis);
+
+/// The board key of the configured board (the athlete store compares like with like).
+std::string ConfiguredBoard(const PipelineOptions& options);
 
 }  // namespace divelab::pipeline

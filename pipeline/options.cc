@@ -23,6 +23,7 @@ PipelineOptions ReadPipelineOptions(const ConfigSection& root,
   o.pattern_file = simulate::ReadPatternFileState(root);
   o.advise = advise::ReadAdviseOptions(root, config_dir);
   o.observations = advise::ReadObservationOptions(root);
+  o.history = ReadHistoryOptions(root, config_dir);
   if (o.kinematics.phases.board_takeoff_lift_m < 0) {
     // A board of effective mass m_b and stiffness k cannot follow a diver in
     // free fall above m_b g / k (the lift where the contact force vanishes).
@@ -34,7 +35,14 @@ PipelineOptions ReadPipelineOptions(const ConfigSection& root,
 }
 
 PipelineOptions LoadPipelineOptions(const std::string& path, std::unique_ptr<Config>* config) {
+  return LoadPipelineOptions(path, {}, config);
+}
+
+PipelineOptions LoadPipelineOptions(const std::string& path,
+                                    const std::vector<ConfigOverride>& overrides,
+                                    std::unique_ptr<Config>* config) {
   *config = path.empty() ? Config::Empty() : Config::Load(path);
+  for (const auto& o : overrides) (*config)->Set(o.key, o.value_yaml, o.origin);
   const std::filesystem::path dir = path.empty() ? std::filesystem::current_path()
                                                  : std::filesystem::absolute(path).parent_path();
   return ReadOptions(**config,

@@ -16,6 +16,7 @@
 #include "digitize/pose.h"
 #include "digitize/tracking.h"
 #include "kinematics/kinematics.h"
+#include "pipeline/athlete_store.h"
 #include "simulate/options.h"
 #include "simulate/performance.h"
 
@@ -43,6 +44,7 @@ struct PipelineOptions {
   simulate::PatternFileState pattern_file;
   advise::AdviseOptions advise;
   advise::ObservationOptions observations;
+  HistoryOptions history;
   /// The config file's folder: relative paths in it are taken from there.
   std::filesystem::path config_dir;
 };
@@ -57,5 +59,9 @@ PipelineOptions ReadPipelineOptions(const ConfigSection& root,
 /// errors carry the file and line of the key; unknown keys are errors.
 /// `config` keeps the file for its effective YAML (run.yaml).
 PipelineOptions LoadPipelineOptions(const std::string& path, std::unique_ptr<Config>* config);
+/// The same, with keys set over the file's (`analyze --set`, a batch manifest's columns).
+PipelineOptions LoadPipelineOptions(const std::string& path,
+                                    const std::vector<ConfigOverride>& overrides,
+                                    std::unique_ptr<Config>* config);
 
 }  // namespace divelab::pipeline

@@ -218,7 +218,7 @@ AdviceResult RunAdvice(const PipelineOptions& o, const AdviceInputs& in) {
   consult.min_observation_confidence = o.advise.min_observation_confidence;
   const advise::ObservationSource* source = nullptr;
   if (in.kinematics != nullptr) {
-    r.observations = advise::VideoObservations::Measure(o.observations, *in.kinematics);
+    r.observations = advise::VideoObservations::Measure(o.observations, *in.kinematics, in.history);
     consult.automatic_faults =
         SuggestedFaults(r.kb, *r.observations, o.advise.min_observation_confidence);
     source = &*r.observations;

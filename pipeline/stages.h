@@ -95,6 +95,9 @@ void WriteOptimisationFolder(const std::filesystem::path& folder,
 struct AdviceInputs {
   /// The dive measured (null: answers come from the files and the terminal only).
   const kinematics::Kinematics* kinematics = nullptr;
+  /// The diver's earlier dives (an athlete is named), for the questions
+  /// relative to the diver's usual performance.
+  const advise::DiverHistory* history = nullptr;
   std::optional<std::filesystem::path> answers;
   /// A hand-written observations file (divelab advise --observations).
   std::optional<std::filesystem::path> observations_file;

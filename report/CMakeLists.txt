@@ -4,6 +4,7 @@ add_library(divelab_report
   illustration.cc
   report.cc
   report_data.cc
+  session.cc
   video.cc
 )
 target_link_libraries(divelab_report PUBLIC divelab_advise divelab_capture divelab_core nlohmann_json::nlohmann_json

@@ -76,15 +76,6 @@ std::string Num(const Json& j, int digits) {
   return fmt::format("{:.{}f}", v, digits);
 }
 
-// 'sha256-…' of a script, for the page's Content-Security-Policy: only the
-// scripts written here run, even if some text escaped its escaping.
-std::string CspHash(std::string_view script) {
-  unsigned char digest[EVP_MAX_MD_SIZE];
-  unsigned int n = 0;
-  EVP_Digest(script.data(), script.size(), digest, &n, EVP_sha256(), nullptr);
-  return "'sha256-" + Base64({reinterpret_cast<const char*>(digest), n}) + "'";
-}
-
 std::string Summary(const Json& d) {
   const Json& s = d["summary"];
   std::string h = "<section id=\"summary\"><h2>Summary</h2><dl class=\"facts\">";
@@ -356,6 +347,15 @@ std::string Run(const Json& d) {
 }
 
 }  // namespace
+
+// 'sha256-…' of a script, for the page's Content-Security-Policy: only the
+// scripts written here run, even if some text escaped its escaping.
+std::string CspHash(std::string_view script) {
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int n = 0;
+  EVP_Digest(script.data(), script.size(), digest, &n, EVP_sha256(), nullptr);
+  return "'sha256-" + Base64({reinterpret_cast<const char*>(digest), n}) + "'";
+}
 
 std::string RenderReportHtml(const Json& data, const std::vector<KeyFrame>& key_frames,
                              const ReportAssets& assets) {

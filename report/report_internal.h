@@ -73,6 +73,9 @@ void WriteOverlayVideo(const FrameTracks& tracks, const std::filesystem::path& v
 void DrawPose(cv::Mat& image, const FrameTracks::Frame& frame, cv::Point2d origin, double scale,
               bool angles, bool near_left);
 
+/// "'sha256-…'" of a script, for a page's Content-Security-Policy.
+std::string CspHash(std::string_view script);
+
 /// Base64 of bytes (for data: URIs).
 std::string Base64(std::string_view bytes);
 

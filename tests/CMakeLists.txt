@@ -38,6 +38,7 @@ add_executable(divelab_tests
   advise/knowledge_base_test.cc
   advise/observations_test.cc
   report/report_test.cc
+  pipeline/athlete_store_test.cc
   e2e/advise_cli_test.cc
   e2e/capture_cli_test.cc
   e2e/digitize_cli_test.cc

@@ -114,5 +114,38 @@ TEST(Config, TheShippedDefaultFileIsComplete) {
   walk(YAML::Load(empty->EffectiveYaml()), "");
 }
 
+// A key set over the file (a manifest's column, --set) is read and checked
+// like the file's own; its errors name where it was set, not a line of the file.
+TEST(Config, KeysSetOverTheFileAreCheckedAndNamedByOrigin) {
+  auto config = Config::FromString("athlete:\n  body_mass_kg: 60\n", "c.yaml");
+  config->Set("athlete.body_mass_kg", "72.5", "session.csv line 4");
+  config->Set("dive.code", "\"105B\"", "session.csv line 4");
+  const auto o = ReadOptions(*config, kinematics::ReadKinematicsOptions);
+  EXPECT_EQ(o.athlete.body_mass_kg, 72.5);
+  ASSERT_TRUE(o.dive.has_value());
+  EXPECT_EQ(o.dive->code, "105B");
+  auto bad = Config::FromString("athlete:\n  body_mass_kg: 60\n", "c.yaml");
+  bad->Set("athlete.body_mass_kg", "900", "--set athlete.body_mass_kg=900");
+  try {
+    ReadOptions(*bad, kinematics::ReadKinematicsOptions);
+    FAIL() << "900 kg was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.context().file, "--set athlete.body_mass_kg=900") << e.what();
+    EXPECT_LT(e.context().line, 1) << e.what();
+  }
+  auto unknown = Config::Empty();
+  unknown->Set("athlete.bodymass", "3", "--set athlete.bodymass=3");
+  try {
+    ReadOptions(*unknown, kinematics::ReadKinematicsOptions);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.context().file, "--set athlete.bodymass=3") << e.what();
+  }
+  EXPECT_THROW(Config::Empty()->Set("athlete", "{a: 1}", "--set"), Error);
+  EXPECT_THROW(Config::Empty()->Set("athlete..name", "x", "--set"), Error);
+  EXPECT_THROW(Config::FromString("athlete: 3\n", "c.yaml")->Set("athlete.name", "x", "--set"),
+               Error);
+}
+
 }  // namespace
 }  // namespace divelab

@@ -52,5 +52,17 @@ TEST(AtomicFile, LeavesNoTemporaryFileBehind) {
   std::filesystem::remove_all(dir);
 }
 
+// Spreadsheets quote fields with commas and quotes (RFC 4180); CsvField
+// writes them so and ParseCsv reads them back.
+TEST(Csv, QuotedFieldsRoundTrip) {
+  const std::vector<std::string> texts = {"Smith, Anna", "say \"hi\"", " padded ", "plain", ""};
+  std::string line;
+  for (const auto& t : texts) line += (line.empty() ? "" : ",") + CsvField(t);
+  const CsvTable t = ParseCsv("a,b,c,d,e\n" + line + "\n", "q.csv");
+  ASSERT_EQ(t.rows.size(), 1u);
+  for (size_t i = 0; i < texts.size(); ++i) EXPECT_EQ(t.rows[0][i], texts[i]) << i;
+  EXPECT_EQ(CsvField("two\nlines"), "\"two lines\"");
+}
+
 }  // namespace
 }  // namespace divelab

@@ -5,7 +5,9 @@
 // scene's analyses are made once and shared by the tests that read them.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -545,6 +547,180 @@ TEST(AnalyzeReport, WithoutTheFfmpegProgramTheOverlayComesFromOpenCv) {
   ASSERT_TRUE(cv::VideoCapture((copy / "overlay.mp4").string()).isOpened());
   EXPECT_EQ(FramesIn(copy / "overlay.mp4"), FramesIn(SceneDir("forward_dive_pike") / "video.mp4"));
   fs::remove_all(copy);
+}
+
+// ---- divelab batch ------------------------------------------------------------
+
+// The numbers of a summary that a batch must reproduce (not the stage times).
+Json KeyNumbers(const Json& s) {
+  Json k;
+  for (const char* key : {"takeoff_vy_m_per_s", "takeoff_y_m", "apex_height_m", "contact_time_s",
+                          "touchdown_vy_m_per_s", "entry_distance_m",
+                          "angular_momentum_kg_m2_per_s", "board_depression_m"})
+    k[key] = s.contains(key) ? s[key] : Json(nullptr);
+  k["events"] = s["events"];
+  k["advice"] = s.contains("advice") ? s["advice"] : Json(nullptr);
+  return k;
+}
+
+std::map<std::string, fs::file_time_type> RecordTimes(const fs::path& out) {
+  std::map<std::string, fs::file_time_type> t;
+  for (const auto& d : fs::directory_iterator(out))
+    if (fs::exists(d.path() / "batch.json"))
+      t[d.path().filename().string()] = fs::last_write_time(d.path() / "batch.json");
+  return t;
+}
+
+// Any analysis process still running on this batch folder.
+bool AnalysisRunningIn(const fs::path& out) {
+  for (const auto& p : fs::directory_iterator("/proc")) {
+    std::ifstream in(p.path() / "cmdline");
+    std::string cmd((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (cmd.find("analyze") != std::string::npos && cmd.find(out.string()) != std::string::npos)
+      return true;
+  }
+  return false;
+}
+
+// A session of the four rendered scenes with a truncated and an empty video
+// among them: the four are analysed with the numbers single analyses give, the
+// two are reported with their error and stage, and the exit status says so. A
+// second run does nothing; a deleted dive's folder is analysed again and only
+// it, also when the run doing it is killed (SIGKILL) and run once more; the
+// shards of the session collect into the same session report.
+TEST(Batch, ASessionCompletesAroundItsBrokenVideosAndResumesAfterAKill) {
+  const fs::path dir = fs::temp_directory_path() / "divelab_batch_session";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "videos");
+  std::map<std::string, Json> single;
+  for (const auto& sc : kScenes) {
+    single[sc.name] = ReadJson(Analysed(sc.name, "markers") / "summary.json");
+    fs::create_symlink(SceneDir(sc.name) / "video.mp4",
+                       dir / "videos" / (std::string(sc.name) + ".mp4"));
+  }
+  {
+    const std::string video = Slurp(SceneDir("forward_dive_pike") / "video.mp4");
+    std::ofstream(dir / "videos" / "truncated.mp4", std::ios::binary)
+        << video.substr(0, video.size() / 2);
+    std::ofstream(dir / "videos" / "empty.mp4");
+  }
+  std::ofstream csv(dir / "session.csv");
+  csv << "video,athlete,dive,date,config,notes\n";
+  auto row = [&](const std::string& video, const std::string& scene, const std::string& dive) {
+    csv << "videos/" << video << ".mp4,\"Smith, Anna\"," << dive << ",2026-12-01,"
+        << (SceneDir(scene) / "analyze-markers.yaml").string() << ",\"warm-up, \"\"easy\"\"\"\n";
+  };
+  row("forward_dive_pike", "forward_dive_pike", "101B");
+  row("forward_dive_tuck", "forward_dive_tuck", "101C");
+  row("truncated", "forward_dive_pike", "101B");
+  row("forward_layout_jump", "forward_layout_jump", "");
+  row("empty", "forward_dive_pike", "");
+  row("back_dive_pike", "back_dive_pike", "201B");
+  csv.close();
+  const fs::path out = dir / "out";
+  const std::string args = "batch " + (dir / "session.csv").string() + " --out " + out.string() +
+                           " --no-optimise --no-report --no-history";
+
+  const auto first = RunDivelab(args + " --jobs 2");
+  ASSERT_EQ(first.exit_code, 1) << first.output;
+  for (const auto& sc : kScenes) {
+    const auto record = ReadJson(out / sc.name / "batch.json");
+    ASSERT_EQ(record["status"], "done") << sc.name << ": " << record.dump();
+    EXPECT_EQ(KeyNumbers(ReadJson(out / sc.name / "summary.json")), KeyNumbers(single[sc.name]))
+        << sc.name;
+  }
+  for (const char* broken : {"truncated", "empty"}) {
+    const auto record = ReadJson(out / broken / "batch.json");
+    EXPECT_EQ(record["status"], "failed") << broken;
+    EXPECT_EQ(record["error_kind"], "input") << broken;
+    EXPECT_EQ(record["exit_code"], kExitInput) << broken;
+    EXPECT_NE(record["stage"], "") << broken;
+    EXPECT_NE(record["message"].get<std::string>().find(broken), std::string::npos) << broken;
+    EXPECT_NE(first.output.find(std::string(broken) + ": failed in"), std::string::npos)
+        << first.output;
+  }
+  const std::string session_csv = Slurp(out / "session.csv");
+  EXPECT_EQ(CountOccurrences(session_csv, "\n"), 7u) << session_csv;  // header + 6 dives
+  EXPECT_NE(session_csv.find("\"Smith, Anna\""), std::string::npos);
+  EXPECT_NE(session_csv.find("\"warm-up, \"\"easy\"\"\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "session.html"));
+
+  // Nothing to do the second time.
+  const auto times = RecordTimes(out);
+  const auto second = RunDivelab(args);
+  EXPECT_EQ(second.exit_code, 1) << second.output;
+  EXPECT_NE(second.output.find("0 to analyse, 4 already done, 2 failed before"), std::string::npos)
+      << second.output;
+  EXPECT_EQ(RecordTimes(out), times);
+
+  // One dive's folder deleted: a run killed while it analyses that one (the
+  // third scene of the session) leaves no record of it, and no analysis running;
+  // the next run redoes it, only it, to the same outputs.
+  const std::string redo = "forward_layout_jump";
+  const std::string landmarks = Sha256OfFile(out / redo / "landmarks" / "landmarks.csv");
+  const std::string kinematics = Sha256OfFile(out / redo / "kinematics" / "kinematics.csv");
+  const Json numbers = KeyNumbers(ReadJson(out / redo / "summary.json"));
+  fs::remove_all(out / redo);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const std::string cmd = std::string(DIVELAB_BINARY) + " " + args + " --jobs 1 > " +
+                            (dir / "killed.log").string() + " 2>&1";
+    ::execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  for (int i = 0; i < 600 && !fs::exists(out / redo / "calibration" / "manifest.json"); ++i)
+    ::usleep(20000);
+  ASSERT_TRUE(fs::exists(out / redo / "calibration" / "manifest.json"))
+      << Slurp(dir / "killed.log");
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  for (int i = 0; i < 100 && AnalysisRunningIn(out); ++i) ::usleep(20000);
+  EXPECT_FALSE(AnalysisRunningIn(out)) << "the batch's analysis outlived it";
+  EXPECT_FALSE(fs::exists(out / redo / "batch.json"));
+  const auto resumed = RunDivelab(args + " --jobs 2");
+  EXPECT_EQ(resumed.exit_code, 1) << resumed.output;
+  EXPECT_NE(resumed.output.find("1 to analyse, 3 already done, 2 failed before"), std::string::npos)
+      << resumed.output;
+  EXPECT_EQ(ReadJson(out / redo / "batch.json")["status"], "done");
+  EXPECT_EQ(Sha256OfFile(out / redo / "landmarks" / "landmarks.csv"), landmarks);
+  EXPECT_EQ(Sha256OfFile(out / redo / "kinematics" / "kinematics.csv"), kinematics);
+  EXPECT_EQ(KeyNumbers(ReadJson(out / redo / "summary.json")), numbers);
+  auto after = RecordTimes(out);
+  after.erase(redo);
+  auto before = times;
+  before.erase(redo);
+  EXPECT_EQ(after, before) << "a finished video was analysed again";
+  EXPECT_EQ(Slurp(out / "session.csv"), session_csv);
+
+  // --retry-failed runs the two failures only.
+  const auto retry = RunDivelab(args + " --retry-failed");
+  EXPECT_EQ(retry.exit_code, 1);
+  EXPECT_NE(retry.output.find("2 to analyse, 4 already done, 0 failed before"), std::string::npos)
+      << retry.output;
+
+  // Shards: each skips what is done; collecting gives the same session report.
+  const fs::path shards = dir / "shards";
+  fs::copy(out, shards, fs::copy_options::recursive);
+  fs::remove(shards / "session.csv");
+  const std::string shard_args = "batch " + (dir / "session.csv").string() + " --out " +
+                                 shards.string() + " --no-optimise --no-report --no-history";
+  // Entry i is in shard i mod 2: the failures (entries 2 and 4) are in shard 0.
+  for (const auto& [shard, code] : {std::pair{"0/2", 1}, std::pair{"1/2", 0}}) {
+    const auto r = RunDivelab(shard_args + " --shard " + shard);
+    EXPECT_EQ(r.exit_code, code) << r.output;
+    EXPECT_NE(r.output.find("of them"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(shards / "session.csv"));
+  }
+  const auto collected = RunDivelab("batch --no-history --collect " + shards.string());
+  EXPECT_EQ(collected.exit_code, 1) << collected.output;  // two of the six failed
+  EXPECT_EQ(Slurp(shards / "session.csv"), session_csv);
+
+  const auto dom = RenderedDom(out / "session.html");
+  if (dom) {
+    EXPECT_EQ(SelfCheckAttribute(*dom, "data-status"), "pass")
+        << SelfCheckAttribute(*dom, "data-result");
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace

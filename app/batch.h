@@ -1,0 +1,28 @@
+// `divelab batch`: a practice session, one `divelab analyze` process per video
+// (a crash, a leak or a stuck decoder in one video cannot take the others
+// down, and memory is bounded by --jobs), resumable, shardable for Slurm.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace divelab::app {
+
+struct BatchArgs {
+  std::string session, out, config, athletes, shard, collect;
+  std::vector<std::string> set;  // KEY=VALUE, passed to every analysis
+  int jobs = 0;                  // 0: the cores
+  bool retry_failed = false, force = false, no_history = false, no_report = false,
+       no_optimise = false, no_overlay = false;
+};
+
+/// Runs the batch (or, with `collect`, builds the session report and the
+/// athlete store from the shards' folders). `self` is this program's path.
+/// Returns 0 when every video is done, 1 when any failed.
+int RunBatch(const BatchArgs& args, const std::string& self);
+
+/// `analyze --status-file`: what a batch reads of one analysis's end.
+void WriteAnalysisStatus(const std::string& file, int exit_code, const std::string& kind,
+                         const std::string& message, const std::string& stage);
+
+}  // namespace divelab::app

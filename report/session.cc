@@ -1,0 +1,310 @@
+#include "report/session.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+
+#include "core/atomic_file.h"
+#include "core/csv.h"
+#include "core/data_path.h"
+#include "core/error.h"
+#include "core/input_file.h"
+#include "report/report.h"
+#include "report/report_internal.h"
+
+namespace divelab::report {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+// The numbers of a dive the session compares, in the CSV's column order.
+struct Metric {
+  const char* key;
+  const char* label;
+  const char* unit;
+  int digits;
+  bool trend;  // charted across the session
+};
+const std::vector<Metric>& Metrics() {
+  static const std::vector<Metric> m = {
+      {"flight_rise_m", "CG rise in flight", "m", 3, true},
+      {"apex_height_m", "flight apex (CG above the board)", "m", 3, false},
+      {"takeoff_vy_m_per_s", "take-off vertical velocity", "m/s", 2, false},
+      {"touchdown_vy_m_per_s", "touchdown vertical velocity", "m/s", 2, true},
+      {"contact_time_s", "board contact time", "s", 3, true},
+      {"board_depression_m", "board depression", "m", 3, false},
+      {"entry_distance_m", "entry distance from the board", "m", 2, true},
+      {"angular_momentum_kg_m2_per_s", "angular momentum", "kg m^2/s", 1, false},
+      {"height_gain_m", "height better timing would add", "m", 3, false}};
+  return m;
+}
+
+std::optional<Json> ReadJson(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) return std::nullopt;
+  try {
+    return Json::parse(in);
+  } catch (const nlohmann::json::exception&) {
+    return std::nullopt;
+  }
+}
+
+double Num(const Json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>()
+                                               : std::numeric_limits<double>::quiet_NaN();
+}
+
+Json Value(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+std::string Text(const Json& j, const char* key) {
+  return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
+}
+
+std::string Cell(const Json& v, int digits) {
+  if (!v.is_number()) return "–";
+  return fmt::format("{:.{}f}", v.get<double>(), digits);
+}
+
+}  // namespace
+
+Json LoadSessionData(const fs::path& dir) {
+  const auto session = ReadJson(dir / "session.json");
+  if (!session || !session->contains("entries") || !(*session)["entries"].is_array())
+    throw Error("not a batch folder (no readable session.json)", {.file = dir.string()},
+                "give the --out folder of `divelab batch`");
+  Json rows = Json::array();
+  std::map<std::string, Json> faults;
+  std::map<std::pair<std::string, std::string>, size_t> groups;
+  Json group_list = Json::array();
+  int index = 0, done = 0, failed = 0, pending = 0;
+  for (const auto& e : (*session)["entries"]) {
+    ++index;
+    const std::string id = Text(e, "id");
+    Json row{{"index", index},
+             {"id", id},
+             {"video", Text(e, "video")},
+             {"athlete", Text(e, "athlete")},
+             {"dive", Text(e, "dive")},
+             {"date", Text(e, "date")},
+             {"notes", Text(e, "notes")}};
+    const auto record = ReadJson(dir / id / "batch.json");
+    const auto summary = record ? ReadJson(dir / id / "summary.json") : std::nullopt;
+    const std::string status = record ? Text(*record, "status") : "not analysed";
+    row["status"] = status;
+    row["stage"] = record ? Text(*record, "stage") : "";
+    row["error_kind"] = record ? Text(*record, "error_kind") : "";
+    row["message"] = record ? Text(*record, "message") : "";
+    Json metrics = Json::object();
+    row["final_conclusion"] = "";
+    row["report"] = fs::exists(dir / id / "report.html") ? id + "/report.html" : "";
+    if (status == "done" && summary) {
+      ++done;
+      const Json& s = *summary;
+      if (row["athlete"] == "") row["athlete"] = Text(s, "athlete");
+      if (row["dive"] == "" && s.contains("dive")) row["dive"] = Text(s["dive"], "code");
+      if (row["date"] == "") row["date"] = Text(s, "date");
+      metrics["flight_rise_m"] = Value(Num(s, "apex_height_m") - Num(s, "takeoff_y_m"));
+      for (const auto& m : Metrics()) {
+        if (std::string(m.key) == "flight_rise_m") continue;
+        if (std::string(m.key) == "height_gain_m") {
+          metrics[m.key] =
+              s.contains("optimisation") ? Value(Num(s["optimisation"], m.key)) : Json(nullptr);
+        } else {
+          metrics[m.key] = Value(Num(s, m.key));
+        }
+      }
+      if (s.contains("advice")) {
+        const Json& a = s["advice"];
+        row["final_conclusion"] = Text(a, "final_conclusion_text");
+        if (a.contains("conclusions") && a["conclusions"].is_array()) {
+          for (const auto& c : a["conclusions"]) {
+            const std::string fid = Text(c, "id");
+            if (fid.empty()) continue;
+            Json& f = faults[fid];
+            if (f.is_null())
+              f = Json{
+                  {"id", fid}, {"text", Text(c, "text")}, {"count", 0}, {"dives", Json::array()}};
+            f["count"] = f["count"].get<int>() + 1;
+            f["dives"].push_back(id);
+          }
+        }
+      }
+      const auto key =
+          std::make_pair(row["athlete"].get<std::string>(), row["dive"].get<std::string>());
+      if (!groups.contains(key)) {
+        groups[key] = group_list.size();
+        group_list.push_back({{"athlete", key.first}, {"dive", key.second}});
+      }
+      row["group"] = groups[key];
+    } else if (status == "failed") {
+      ++failed;
+    } else {
+      ++pending;
+    }
+    row["metrics"] = metrics;
+    rows.push_back(row);
+  }
+  Json fault_list = Json::array();
+  for (auto& [id, f] : faults) fault_list.push_back(f);
+  std::stable_sort(fault_list.begin(), fault_list.end(), [](const Json& a, const Json& b) {
+    return a["count"].get<int>() > b["count"].get<int>();
+  });
+  // One series per athlete and dive, over the session's order.
+  Json charts = Json::array();
+  Json x = Json::array();
+  for (int i = 1; i <= index; ++i) x.push_back(i);
+  for (const auto& m : Metrics()) {
+    if (!m.trend) continue;
+    Json series = Json::array();
+    for (size_t g = 0; g < group_list.size(); ++g) {
+      Json values = Json::array();
+      for (const auto& r : rows) {
+        values.push_back(r.contains("group") && r["group"] == g ? r["metrics"][m.key]
+                                                                : Json(nullptr));
+      }
+      const auto& grp = group_list[g];
+      std::string label = grp["athlete"].get<std::string>().empty()
+                              ? "(no athlete)"
+                              : grp["athlete"].get<std::string>();
+      label += " · " + (grp["dive"].get<std::string>().empty() ? std::string("(dive unknown)")
+                                                               : grp["dive"].get<std::string>());
+      series.push_back({{"label", label}, {"values", values}});
+    }
+    charts.push_back(
+        {{"id", m.key}, {"title", m.label}, {"unit", m.unit}, {"x", x}, {"series", series}});
+  }
+  return Json{{"source", Text(*session, "source")},
+              {"counts",
+               {{"videos", index}, {"done", done}, {"failed", failed}, {"not_analysed", pending}}},
+              {"rows", rows},
+              {"groups", group_list},
+              {"faults", fault_list},
+              {"charts", charts}};
+}
+
+namespace {
+
+std::string SessionScript() {
+  std::string js = ReadInputFile(DataPath("report/web/session.js"), "session report script",
+                                 "restore report/web/ from the repository", ErrorKind::kModel);
+  if (js.find("</script") != std::string::npos)
+    throw ModelError("report/web/session.js contains an end tag and cannot be inlined", {},
+                     "restore report/web/ from the repository");
+  return js;
+}
+
+std::string SessionCsv(const Json& d) {
+  std::vector<std::string> header = {"index", "id",     "video", "athlete",    "dive",
+                                     "date",  "status", "stage", "error_kind", "message"};
+  for (const auto& m : Metrics()) header.push_back(m.key);
+  header.insert(header.end(), {"final_conclusion", "notes", "report"});
+  CsvWriter w(header);
+  for (const auto& r : d["rows"]) {
+    std::vector<std::string> cells = {std::to_string(r["index"].get<int>())};
+    for (const char* k :
+         {"id", "video", "athlete", "dive", "date", "status", "stage", "error_kind", "message"})
+      cells.push_back(CsvField(r[k].get<std::string>()));
+    for (const auto& m : Metrics()) {
+      const Json& v = r["metrics"].contains(m.key) ? r["metrics"][m.key] : Json(nullptr);
+      cells.push_back(v.is_number() ? FormatNumber(v.get<double>()) : "");
+    }
+    for (const char* k : {"final_conclusion", "notes", "report"})
+      cells.push_back(CsvField(r[k].get<std::string>()));
+    w.AddCells(cells);
+  }
+  return w.text();
+}
+
+std::string SessionHtml(const Json& d, const ReportAssets& assets, const std::string& script) {
+  const std::string data_script = JsonForScript(d);
+  const std::string csp = fmt::format(
+      "default-src 'none'; script-src {} {} {}; style-src 'unsafe-inline'; img-src data:; "
+      "base-uri 'none'; form-action 'none'",
+      CspHash(data_script), CspHash(assets.chart_js), CspHash(script));
+  const auto& c = d["counts"];
+  std::string h = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">";
+  h += "<meta http-equiv=\"Content-Security-Policy\" content=\"" + csp + "\">";
+  h += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">";
+  h += "<title>Session report</title><style>" + assets.chart_css + "</style><style>" +
+       assets.report_css + "</style></head><body>";
+  h += "<header><h1>Session report</h1><nav><a href=\"#trends\">Trends</a> <a "
+       "href=\"#dives\">Dives</a> <a href=\"#faults\">Faults</a></nav></header><main>";
+  h += "<section id=\"summary\"><p>" + EscapeHtml(d["source"].get<std::string>()) + ": " +
+       fmt::format("{} videos, {} analysed, {} failed", c["videos"].get<int>(),
+                   c["done"].get<int>(), c["failed"].get<int>());
+  if (c["not_analysed"].get<int>() > 0)
+    h += fmt::format(", {} not analysed yet", c["not_analysed"].get<int>());
+  h += ".</p></section>";
+  h += "<section id=\"trends\"><h2>Trends across the session</h2><p>One line per athlete and "
+       "dive; the x axis is the dive's place in the session.</p>";
+  for (const auto& ch : d["charts"]) {
+    h += "<figure class=\"chart\" id=\"chart-" + EscapeHtml(ch["id"].get<std::string>()) +
+         "\"><figcaption>" + EscapeHtml(ch["title"].get<std::string>()) + " (" +
+         EscapeHtml(ch["unit"].get<std::string>()) + ")</figcaption><div class=\"plot\"></div>" +
+         "</figure>";
+  }
+  h += "</section><section id=\"dives\"><h2>Dives</h2><table><thead><tr><th>#</th><th>video</th>"
+       "<th>athlete</th><th>dive</th><th>date</th><th>status</th>";
+  for (const auto& m : Metrics())
+    h += "<th>" + EscapeHtml(m.label) + " (" + EscapeHtml(m.unit) + ")</th>";
+  h += "<th>advice</th></tr></thead><tbody>";
+  for (const auto& r : d["rows"]) {
+    const std::string status = r["status"].get<std::string>();
+    h += "<tr class=\"" + EscapeHtml(status == "done" ? "done" : "failed") + "\">";
+    h += fmt::format("<td>{}</td>", r["index"].get<int>());
+    const std::string id = EscapeHtml(r["id"].get<std::string>());
+    const std::string link = r["report"].get<std::string>();
+    h += "<td>" + (link.empty() ? id : "<a href=\"" + EscapeHtml(link) + "\">" + id + "</a>") +
+         "</td>";
+    for (const char* k : {"athlete", "dive", "date"})
+      h += "<td>" + EscapeHtml(r[k].get<std::string>()) + "</td>";
+    std::string st = EscapeHtml(status);
+    if (status == "failed")
+      st += " in " + EscapeHtml(r["stage"].get<std::string>()) + ": " +
+            EscapeHtml(r["message"].get<std::string>());
+    h += "<td>" + st + "</td>";
+    for (const auto& m : Metrics()) {
+      const Json& v = r["metrics"].contains(m.key) ? r["metrics"][m.key] : Json(nullptr);
+      h += "<td class=\"num\">" + Cell(v, m.digits) + "</td>";
+    }
+    h += "<td>" + EscapeHtml(r["final_conclusion"].get<std::string>()) + "</td></tr>";
+  }
+  h += "</tbody></table></section><section id=\"faults\"><h2>Faults concluded most often</h2>";
+  if (d["faults"].empty()) {
+    h += "<p>No fault was concluded in this session's analysed dives.</p>";
+  } else {
+    h += "<table><thead><tr><th>fault</th><th>dives</th><th>which</th></tr></thead><tbody>";
+    for (const auto& f : d["faults"]) {
+      std::string which;
+      for (const auto& id : f["dives"])
+        which += (which.empty() ? "" : ", ") + EscapeHtml(id.get<std::string>());
+      h += "<tr><td>" + EscapeHtml(f["text"].get<std::string>()) + "</td><td class=\"num\">" +
+           std::to_string(f["count"].get<int>()) + "</td><td>" + which + "</td></tr>";
+    }
+    h += "</tbody></table>";
+  }
+  h += "</section></main><footer>Made by divelab from the batch folder; opens offline, loads "
+       "nothing. <span id=\"self-check\" data-status=\"not run\">Self-check: needs the page's "
+       "script.</span></footer>";
+  h += "<script type=\"application/json\" id=\"session-data\">" + data_script + "</script>";
+  h += "<script>" + assets.chart_js + "</script>";
+  h += "<script>" + script + "</script></body></html>\n";
+  return h;
+}
+
+}  // namespace
+
+SessionFiles WriteSessionReport(const fs::path& dir) {
+  const Json d = LoadSessionData(dir);
+  const ReportAssets assets = LoadReportAssets();
+  const std::string script = SessionScript();
+  SessionFiles files{dir / "session.html", dir / "session.csv"};
+  WriteFileAtomically(files.csv, SessionCsv(d));
+  WriteFileAtomically(files.html, SessionHtml(d, assets, script));
+  return files;
+}
+
+}  // namespace divelab::report
