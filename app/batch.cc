@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -13,13 +14,13 @@
 #include <thread>
 
 #include <fcntl.h>
-#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/file_lock.h"
 #include "core/hash.h"
 #include "pipeline/analyze.h"
 #include "pipeline/athlete_store.h"
@@ -41,32 +42,12 @@ std::atomic<int> g_stop_signal{0};  // the one global: a signal handler can reac
 
 extern "C" void OnStopSignal(int signal) { g_stop_signal.store(signal); }
 
-// Only one batch writes a folder (or one shard of it) at a time (flock: the
-// kernel drops it when the process dies, so a killed batch never leaves the
-// folder locked). The shards of a cluster job share the folder, each its own
-// videos.
-class FolderLock {
- public:
-  explicit FolderLock(const fs::path& dir, const std::string& name = ".batch.lock") {
-    const fs::path path = dir / name;
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) {
-      throw ResourceError("cannot create the batch's lock file", {.file = path.string()},
-                          "check that the --out folder is writable");
-    }
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      throw ResourceError("another batch is writing this folder", {.file = dir.string()},
-                          "wait for it to finish, or give another --out");
-    }
-  }
-  ~FolderLock() { ::close(fd_); }
-  FolderLock(const FolderLock&) = delete;
-  FolderLock& operator=(const FolderLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
+// Only one batch writes a folder (or one shard of it) at a time. The shards of
+// a cluster job share the folder, each with its own videos and lock.
+FileLock LockFolder(const fs::path& dir, const std::string& name = ".batch.lock") {
+  return FileLock(dir / name, false, "another batch is writing this folder",
+                  "wait for it to finish, or give another --out");
+}
 
 std::string Clock_(double seconds) {
   const long s = std::lround(std::max(0.0, seconds));
@@ -95,11 +76,18 @@ class Batch {
     options_ = pipeline::LoadPipelineOptions(args_.config, Overrides(), &config);
     EnsureDirectory(out);
     const auto [index, count] = pipeline::ParseShard(args_.shard);
-    const FolderLock lock(
+    const FileLock lock = LockFolder(
         out, count == 1 ? ".batch.lock" : fmt::format(".batch-shard-{}-of-{}.lock", index, count));
     session_id_ = fs::weakly_canonical(fs::absolute(out)).string();
-    store_ = args_.athletes.empty() ? pipeline::StoreFolder(options_.history)
-                                    : fs::absolute(args_.athletes);
+    try {
+      store_ = args_.athletes.empty() ? pipeline::StoreFolder(options_.history)
+                                      : fs::absolute(args_.athletes);
+    } catch (const Error&) {
+      // No folder for the store (no HOME): an error only if someone is named.
+      const bool named = std::any_of(session_.entries.begin(), session_.entries.end(),
+                                     [](const SessionEntry& e) { return !e.athlete.empty(); });
+      if (named && UsesHistory()) throw;
+    }
     WriteSessionJson(out);
     const auto mine = pipeline::ShardEntries(session_.entries.size(), index, count);
     // Each video's config is checked before any runs, like the batch's.
@@ -204,7 +192,7 @@ class Batch {
       return 128 + signal;
     }
     if (count == 1) {
-      FinishSession(out, session_, store_, UsesHistory());
+      FinishSession(out, session_, store_, UsesHistory() && !store_.empty());
     } else {
       std::cerr << fmt::format(
           "batch: shard {}/{} finished; when every shard has, run `divelab batch --collect {}`\n",
@@ -323,7 +311,7 @@ class Batch {
     for (const auto& s : args_.set) argv.insert(argv.end(), {"--set", s});
     argv.insert(argv.end(), {"--session", session_id_, "--no-record-history", "--status-file",
                              (dir / ".status.json").string()});
-    if (UsesHistory()) {
+    if (UsesHistory() && !store_.empty()) {
       argv.insert(argv.end(), {"--athletes", store_.string()});
     } else {
       argv.push_back("--no-history");
@@ -400,7 +388,8 @@ class Batch {
     ClearBar();
     const double elapsed = Seconds(started_);
     const size_t left = total_ - std::min(total_, finished_);
-    std::string line = fmt::format("[{}/{}] {}: {}", finished_, total_, e.id, r.status);
+    std::string line = ran ? fmt::format("[{}/{}] {}: {}", finished_, total_, e.id, r.status)
+                           : fmt::format("[-] {}: {}", e.id, r.status);
     if (r.status == "failed")
       line += fmt::format(" in {} ({} error, exit {}): {}", r.stage.empty() ? "?" : r.stage,
                           r.error_kind, r.exit_code, r.message);
@@ -474,7 +463,7 @@ int RunBatch(const BatchArgs& args, const std::string& self) {
   if (!args.collect.empty()) {
     const fs::path out = args.collect;
     const Session session = ReadSessionJson(out);
-    const FolderLock lock(out);
+    const FileLock lock = LockFolder(out);
     std::unique_ptr<Config> config;
     const auto options = pipeline::LoadPipelineOptions(args.config, {}, &config);
     const fs::path store = args.athletes.empty() ? pipeline::StoreFolder(options.history)

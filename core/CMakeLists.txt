@@ -5,6 +5,7 @@ add_library(divelab_core
   csv.cc
   data_path.cc
   error.cc
+  file_lock.cc
   hash.cc
   input_file.cc
   dive_code.cc

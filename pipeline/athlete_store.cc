@@ -9,12 +9,9 @@
 #include <map>
 #include <sstream>
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/file_lock.h"
 #include "core/hash.h"
 #include "kinematics/flight.h"
 
@@ -36,27 +33,6 @@ double SummaryNumber(const nlohmann::json& s, const char* key) {
   if (!s.contains(key) || !s[key].is_number()) return AthleteDive::kNaN;
   return s[key].get<double>();
 }
-
-// An exclusive lock on the store for one read-modify-write (flock: released
-// by the kernel when the process dies, so a killed run never leaves it held).
-class StoreLock {
- public:
-  explicit StoreLock(const fs::path& folder) {
-    const fs::path path = folder / ".lock";
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0 || ::flock(fd_, LOCK_EX) != 0) {
-      if (fd_ >= 0) ::close(fd_);
-      throw ResourceError("cannot lock the athlete store", {.file = path.string()},
-                          "check that the folder is writable (history.store, --athletes)");
-    }
-  }
-  ~StoreLock() { ::close(fd_); }
-  StoreLock(const StoreLock&) = delete;
-  StoreLock& operator=(const StoreLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
 
 }  // namespace
 
@@ -229,7 +205,8 @@ void AthleteStore::Record(const std::vector<AthleteDive>& dives) const {
   }
   if (by_athlete.empty()) return;
   EnsureDirectory(folder_);
-  const StoreLock lock(folder_);
+  // One read-modify-write at a time.
+  const FileLock lock(folder_ / ".lock", true);
   for (const auto& [athlete, added] : by_athlete) {
     std::vector<AthleteDive> all = Dives(athlete);
     for (const AthleteDive* d : added) {

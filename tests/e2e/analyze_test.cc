@@ -723,5 +723,115 @@ TEST(Batch, ASessionCompletesAroundItsBrokenVideosAndResumesAfterAKill) {
   fs::remove_all(dir);
 }
 
+// scripts/slurm/session.sbatch on a one-node Slurm cluster started inside the
+// test (Debian's slurm-wlm and munge, on their own ports and files): an array
+// of two shards and the collection after them give the session a single
+// machine gives.
+TEST(Slurm, TheSbatchScriptRunsASessionOnAOneNodeCluster) {
+  if (::getuid() != 0) GTEST_SKIP() << "the test cluster's daemons run as root";
+  for (const char* program : {"/usr/sbin/slurmctld", "/usr/sbin/slurmd", "/usr/sbin/munged"})
+    if (!fs::exists(program))
+      GTEST_SKIP() << program << " is not installed (scripts/setup installs slurm-wlm and munge)";
+  const fs::path dir = fs::temp_directory_path() / "divelab_slurm";
+  auto sh = [](const std::string& cmd) { return std::system(cmd.c_str()); };
+  // SIGTERM, then up to 5 s for each daemon to go.
+  auto stop = [&] {
+    for (const char* pid : {"slurmd.pid", "slurmctld.pid", "munged.pid"}) {
+      const std::string f = (dir / pid).string();
+      sh("[ -f " + f + " ] && p=$(cat " + f +
+         ") && kill $p 2>/dev/null && for i in $(seq 50); do "
+         "kill -0 $p 2>/dev/null || break; sleep 0.1; done; true");
+    }
+  };
+  stop();
+  ::usleep(300000);
+  std::error_code ec;
+  fs::remove_all(dir, ec);  // a daemon of an earlier run may still be removing its socket
+  // The daemons are stopped however the test ends.
+  struct Stop {
+    std::function<void()> f;
+    fs::path dir;
+    ~Stop() {
+      f();
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } guard{stop, dir};
+  fs::create_directories(dir / "state");
+  fs::create_directories(dir / "spool");
+  fs::create_directories(dir / "videos");
+  const std::string d = dir.string();
+  ASSERT_EQ(sh("head -c 1024 /dev/urandom > " + d + "/munge.key && chmod 600 " + d + "/munge.key"),
+            0);
+  std::ofstream(dir / "slurm.conf")
+      << "ClusterName=divelabtest\nSlurmctldHost=localhost\nSlurmUser=root\nSlurmdUser=root\n"
+      << "AuthType=auth/munge\nAuthInfo=socket=" << d << "/munge.sock\nCredType=cred/munge\n"
+      << "StateSaveLocation=" << d << "/state\nSlurmdSpoolDir=" << d << "/spool\n"
+      << "SlurmctldPidFile=" << d << "/slurmctld.pid\nSlurmdPidFile=" << d << "/slurmd.pid\n"
+      << "SlurmctldPort=16817\nSlurmdPort=16818\nProctrackType=proctrack/linuxproc\n"
+      << "TaskPlugin=task/none\nSchedulerType=sched/backfill\nSelectType=select/cons_tres\n"
+      << "SelectTypeParameters=CR_CPU\nReturnToService=2\nMpiDefault=none\n"
+      << "SlurmctldLogFile=" << d << "/slurmctld.log\nSlurmdLogFile=" << d << "/slurmd.log\n"
+      << "JobAcctGatherType=jobacct_gather/none\nAccountingStorageType=accounting_storage/none\n"
+      << "NodeName=localhost CPUs=2 RealMemory=1000 State=UNKNOWN\n"
+      << "PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP\n";
+  const std::string env = "SLURM_CONF=" + d + "/slurm.conf ";
+  ASSERT_EQ(sh("/usr/sbin/munged -f -S " + d + "/munge.sock --key-file=" + d +
+               "/munge.key --pid-file=" + d + "/munged.pid --log-file=" + d +
+               "/munged.log --seed-file=" + d + "/munged.seed"),
+            0);
+  ASSERT_EQ(sh(env + "/usr/sbin/slurmctld -c -i && " + env + "/usr/sbin/slurmd -N localhost"), 0)
+      << Slurp(dir / "slurmctld.log") << Slurp(dir / "slurmd.log");
+  bool idle = false;
+  for (int i = 0; i < 100 && !idle; ++i) {
+    ::usleep(100000);
+    idle = sh(env + "sinfo -h -o %t 2>/dev/null | grep -q idle") == 0;
+  }
+  ASSERT_TRUE(idle) << Slurp(dir / "slurmctld.log") << Slurp(dir / "slurmd.log");
+
+  // Two dives, one per shard.
+  std::ofstream csv(dir / "session.csv");
+  csv << "video,dive,config\n";
+  for (const char* scene : {"forward_dive_pike", "back_dive_pike"}) {
+    Analysed(scene, "markers");  // the scene's analyze-markers.yaml
+    fs::create_symlink(SceneDir(scene) / "video.mp4",
+                       dir / "videos" / (std::string(scene) + ".mp4"));
+    csv << "videos/" << scene << ".mp4," << DiveOf(scene) << ","
+        << (SceneDir(scene) / "analyze-markers.yaml").string() << "\n";
+  }
+  csv.close();
+  const std::string options = " --no-optimise --no-report --no-history";
+  const std::string script = std::string(DIVELAB_SOURCE_DIR) + "/scripts/slurm/session.sbatch";
+  const std::string submit = env + "sbatch --parsable --chdir=" + d +
+                             " --export=ALL,DIVELAB=" + DIVELAB_BINARY +
+                             " --cpus-per-task=1 --mem-per-cpu=400 ";
+  const auto shards =
+      RunShell(submit + "--array=0-1 " + script + " " + d + "/session.csv " + d + "/out" + options);
+  ASSERT_EQ(shards.exit_code, 0) << shards.output;
+  std::string job = shards.output;
+  job.erase(job.find_last_not_of(" \n") + 1);
+  job = job.substr(job.find_last_of('\n') + 1);
+  ASSERT_FALSE(job.empty()) << shards.output;
+  ASSERT_EQ(sh(submit + "--dependency=afterany:" + job + " " + script + " --collect " + d +
+               "/out --no-history > " + d + "/collect.jobid"),
+            0);
+  bool finished = false;
+  for (int i = 0; i < 1200 && !finished; ++i) {
+    ::usleep(100000);
+    finished = sh(env + "squeue -h 2>/dev/null | grep -q .") != 0;
+  }
+  std::string logs;
+  for (const auto& f : fs::directory_iterator(dir))
+    if (f.path().extension() == ".log") logs += f.path().string() + ":\n" + Slurp(f.path());
+  ASSERT_TRUE(finished) << logs;
+  ASSERT_TRUE(fs::exists(dir / "out" / "session.csv")) << logs;
+
+  const auto single =
+      RunDivelab("batch " + d + "/session.csv --out " + d + "/single --jobs 2" + options);
+  ASSERT_EQ(single.exit_code, 0) << single.output;
+  EXPECT_EQ(Slurp(dir / "out" / "session.csv"), Slurp(dir / "single" / "session.csv")) << logs;
+  EXPECT_EQ(ReadJson(dir / "out" / "forward_dive_pike" / "batch.json")["status"], "done");
+}
+
 }  // namespace
 }  // namespace divelab::testing_support

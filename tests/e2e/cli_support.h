@@ -20,14 +20,19 @@ struct CliResult {
   std::string output;  // stdout and stderr
 };
 
-inline CliResult RunDivelab(const std::string& args) {
-  const std::string cmd = std::string(DIVELAB_BINARY) + " " + args + " 2>&1";
+/// Runs a shell command line; its stdout and stderr.
+inline CliResult RunShell(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
   while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
   const int status = pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+inline CliResult RunDivelab(const std::string& args) {
+  return RunShell(std::string(DIVELAB_BINARY) + " " + args);
 }
 
 inline std::string Slurp(const std::filesystem::path& p) {

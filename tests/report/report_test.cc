@@ -16,6 +16,7 @@
 #include "core/data_path.h"
 #include "core/error.h"
 #include "report/report.h"
+#include "report/session.h"
 #include "tests/e2e/cli_support.h"
 #include "tests/support/chromium.h"
 
@@ -249,6 +250,81 @@ TEST(Illustrations, TheFigureFollowsTheJointAngles) {
   // The hurdle's lifted thigh is level: the figure is wider than the stretch.
   const auto hurdle = ViewBox(*report::IllustrationSvg("ideal_hurdle"));
   EXPECT_GT(hurdle[2], stretch[2] + 0.15);
+}
+
+// ---- the session report -------------------------------------------------------
+
+// A batch folder by hand: three dives of two athletes (one failed), every text
+// field hostile. The page escapes them, charts the trends per athlete and dive,
+// counts the faults, and its self-check passes; session.csv quotes them.
+TEST(SessionReport, TrendsFaultsAndFailuresOfASessionWithHostileText) {
+  const fs::path dir = fs::temp_directory_path() / "divelab_session_report";
+  fs::remove_all(dir);
+  Json session{{"format", "divelab session 1"},
+               {"source", "/videos/" + kHostile},
+               {"entries", Json::array()}};
+  const std::vector<std::pair<std::string, double>> dives = {{"a", 4.6}, {"b", 0}, {"c", 4.9}};
+  for (const auto& [id, vy] : dives) {
+    session["entries"].push_back({{"video", "/videos/" + id + ".mp4"},
+                                  {"id", id},
+                                  {"athlete", id == "c" ? "Ben" : kHostile},
+                                  {"dive", "101B"},
+                                  {"board", ""},
+                                  {"fulcrum", ""},
+                                  {"board_height_m", nullptr},
+                                  {"date", "2026-12-16"},
+                                  {"notes", kHostile},
+                                  {"config", ""}});
+    const bool failed = vy == 0;
+    Write(dir / id / "batch.json", Json{{"format", "divelab batch record 1"},
+                                        {"status", failed ? "failed" : "done"},
+                                        {"stage", failed ? "digitize" : ""},
+                                        {"error_kind", failed ? "input" : ""},
+                                        {"message", failed ? kHostile : ""}}
+                                       .dump());
+    if (failed) continue;
+    const double g = 9.81;
+    Write(dir / id / "summary.json",
+          Json{{"takeoff_y_m", 1.1},
+               {"apex_height_m", 1.1 + vy * vy / (2 * g)},
+               {"takeoff_vy_m_per_s", vy},
+               {"touchdown_vy_m_per_s", -3.6},
+               {"contact_time_s", 0.45},
+               {"entry_distance_m", 0.9},
+               {"advice",
+                {{"final_conclusion_text", kHostile},
+                 {"conclusions", Json::array({{{"id", "short"}, {"text", kHostile}}})}}}}
+              .dump());
+  }
+  Write(dir / "session.json", session.dump());
+  const auto files = report::WriteSessionReport(dir);
+  const std::string html = Slurp(files.html);
+  EXPECT_EQ(html.find("<script>document.title"), std::string::npos);
+  EXPECT_EQ(html.find("<img src=x"), std::string::npos);
+  EXPECT_EQ(CountOccurrences(html, "<script"), 3u);
+  const Json data = report::LoadSessionData(dir);
+  EXPECT_EQ(data["counts"]["done"], 2);
+  EXPECT_EQ(data["counts"]["failed"], 1);
+  ASSERT_EQ(data["faults"].size(), 1u);
+  EXPECT_EQ(data["faults"][0]["count"], 2);
+  // Two athletes, one dive: two series; the flight rise is v^2/2g.
+  const auto& rise = data["charts"][0];
+  EXPECT_EQ(rise["id"], "flight_rise_m");
+  ASSERT_EQ(rise["series"].size(), 2u);
+  EXPECT_NEAR(rise["series"][0]["values"][0].get<double>(), 4.6 * 4.6 / (2 * 9.81), 1e-9);
+  EXPECT_TRUE(rise["series"][0]["values"][1].is_null());
+  EXPECT_NEAR(rise["series"][1]["values"][2].get<double>(), 4.9 * 4.9 / (2 * 9.81), 1e-9);
+  const std::string csv = Slurp(files.csv);
+  EXPECT_EQ(CountOccurrences(csv, "\n"), 4u) << csv;
+  EXPECT_NE(csv.find(",failed,digitize,input,"), std::string::npos) << csv;
+  const auto dom = RenderedDom(files.html);
+  if (!dom) GTEST_SKIP() << "Chromium is not installed (scripts/setup installs Debian's chromium)";
+  EXPECT_EQ(SelfCheckAttribute(*dom, "data-status"), "pass")
+      << SelfCheckAttribute(*dom, "data-result");
+  const Json r = Json::parse(SelfCheckAttribute(*dom, "data-result"));
+  EXPECT_EQ(r["charts"], 4);
+  EXPECT_EQ(dom->find("<title>PWNED"), std::string::npos);
+  fs::remove_all(dir);
 }
 
 }  // namespace
