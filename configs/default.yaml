@@ -399,3 +399,7 @@ digitize:
     foreground_threshold: 30  # 0..255: colour difference from the median background that counts as motion
     search_every_frames: 4  # >= 1: while nobody is found, search afresh on every n-th frame only (a search: up to 24 model runs)
     background_frames: 31  # >= 3: frames sampled over the video for the median background
+    detector: true         # find the person with BlazePose's person detector (pose_detection.tflite) first
+    min_detector_score: 0.5  # 0..1: the detector's person score a candidate needs to be tried
+    prediction: physics    # physics (centre on a parabola, turn at a constant rate) | constant_speed
+    track_horizon_s: 0.5   # s, (0, 5]: a lost track is searched for along its predicted path this long

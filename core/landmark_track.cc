@@ -16,6 +16,16 @@ const std::array<std::string, 6> kSuffixes = {"_x_m", "_y_m", "_conf", "_x_px", 
 
 }  // namespace
 
+bool LandmarkTrack::lost(size_t k) const {
+  if (pose.empty() || pose[k] == PoseStatus::kSeen) return false;
+  if (pose[k] == PoseStatus::kLost) return true;
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    const auto& xs = !x_m[l].empty() ? x_m[l] : x_px[l];
+    if (k < xs.size() && std::isfinite(xs[k])) return false;
+  }
+  return true;
+}
+
 const char* PoseStatusName(PoseStatus status) {
   switch (status) {
     case PoseStatus::kSeen:

@@ -57,7 +57,9 @@ struct LandmarkTrack {
 
   size_t size() const { return time_s.size(); }
   bool has_board() const { return !board_tip_y_m.empty(); }
-  bool lost(size_t k) const { return !pose.empty() && pose[k] == PoseStatus::kLost; }
+  /// No pose in frame k: lost, or predicted without any position (a
+  /// markerless track searched along its path there without finding it).
+  bool lost(size_t k) const;
 };
 
 /// Reads and validates a landmark CSV; throws divelab::Error naming file, line

@@ -11,7 +11,8 @@ add_custom_command(
 add_custom_target(divelab_tflite_schema DEPENDS ${TFLITE_GENERATED})
 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc dnn video)
-add_library(divelab_digitize depthwise_layer.cc import.cc markers.cc pose.cc tracking.cc tflite_model.cc)
+add_library(divelab_digitize depthwise_layer.cc import.cc markers.cc person_detector.cc pose.cc tracking.cc
+            tflite_model.cc)
 add_dependencies(divelab_digitize divelab_tflite_schema)
 target_include_directories(divelab_digitize SYSTEM PUBLIC ${TFLITE_GENERATED_DIR})
 target_link_libraries(divelab_digitize PUBLIC divelab_capture divelab_core Eigen3::Eigen ${OpenCV_LIBS}

@@ -15,6 +15,7 @@
 #include "core/data_path.h"
 #include "core/error.h"
 #include "core/numeric.h"
+#include "digitize/person_detector.h"
 
 namespace divelab::digitize {
 namespace {
@@ -167,6 +168,12 @@ void PoseOptions::Check() const {
     throw Error("must be >= 3", {.key = "digitize.pose.background_frames"});
   if (search_every_frames < 1)
     throw Error("must be >= 1", {.key = "digitize.pose.search_every_frames"});
+  if (!(min_detector_score > 0 && min_detector_score < 1))
+    throw Error("must be in (0, 1)", {.key = "digitize.pose.min_detector_score"});
+  if (prediction != "physics" && prediction != "constant_speed")
+    throw Error("must be physics or constant_speed", {.key = "digitize.pose.prediction"});
+  if (!(track_horizon_s > 0 && track_horizon_s <= 5))
+    throw Error("must be in (0, 5] s", {.key = "digitize.pose.track_horizon_s"});
 }
 
 PoseOptions ReadPoseOptions(const ConfigSection& root) {
@@ -185,6 +192,10 @@ PoseOptions ReadPoseOptions(const ConfigSection& root) {
   o.foreground_threshold = s.GetDouble("foreground_threshold", o.foreground_threshold);
   o.background_frames = s.GetInt("background_frames", o.background_frames);
   o.search_every_frames = s.GetInt("search_every_frames", o.search_every_frames);
+  o.detector = s.GetBool("detector", o.detector);
+  o.min_detector_score = s.GetDouble("min_detector_score", o.min_detector_score);
+  o.prediction = s.GetEnum("prediction", o.prediction, {"physics", "constant_speed"});
+  o.track_horizon_s = s.GetDouble("track_horizon_s", o.track_horizon_s);
   o.Check();
   return o;
 }
@@ -276,6 +287,121 @@ BlazePoseLandmarks PoseEstimator::Estimate(const cv::Mat& bgr, const RegionOfInt
   return result;
 }
 
+CropPredictor::CropPredictor(std::string mode, double gravity_px_per_frame2, long horizon_frames)
+    : mode_(std::move(mode)),
+      gravity_px_per_frame2_(gravity_px_per_frame2),
+      horizon_frames_(horizon_frames) {}
+
+void CropPredictor::Seen(long frame, const RegionOfInterest& roi) {
+  double unwrapped = roi.rotation_rad;
+  if (!seen_.empty())
+    unwrapped = seen_.back().unwrapped_rotation_rad +
+                std::remainder(roi.rotation_rad - seen_.back().unwrapped_rotation_rad, 2 * CV_PI);
+  // A sighting after a gap longer than the fit window starts a new path.
+  if (!seen_.empty() && frame - seen_.back().frame > 8) seen_.clear();
+  seen_.push_back({frame, roi, unwrapped});
+  constexpr std::size_t kWindow = 6;  // ~0.1 s at 60 fps: short enough for one phase
+  if (seen_.size() > kWindow) seen_.erase(seen_.begin());
+}
+
+namespace {
+
+// Least squares of y on the basis functions of t (each row: basis values).
+std::vector<double> FitLeastSquares(const std::vector<std::vector<double>>& rows,
+                                    const std::vector<double>& y, double* rms = nullptr) {
+  const std::size_t n = rows.size(), m = rows.empty() ? 0 : rows[0].size();
+  cv::Mat a(static_cast<int>(n), static_cast<int>(m), CV_64F), b(static_cast<int>(n), 1, CV_64F), x;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < m; ++j)
+      a.at<double>(static_cast<int>(i), static_cast<int>(j)) = rows[i][j];
+    b.at<double>(static_cast<int>(i)) = y[i];
+  }
+  cv::solve(a, b, x, cv::DECOMP_SVD);
+  if (rms != nullptr) {
+    const cv::Mat r = a * x - b;
+    *rms = n > m ? std::sqrt(r.dot(r) / static_cast<double>(n - m)) : 0.0;
+  }
+  return {x.begin<double>(), x.end<double>()};
+}
+
+}  // namespace
+
+std::optional<RegionOfInterest> CropPredictor::Predict(long frame) const {
+  if (seen_.empty() || frame - seen_.back().frame > horizon_frames_) return std::nullopt;
+  const Sighting& last = seen_.back();
+  RegionOfInterest r = last.roi;
+  const double ahead = static_cast<double>(frame - last.frame);
+  if (seen_.size() < 2 || ahead <= 0) return r;
+  if (mode_ == "constant_speed" || seen_.size() < 4) {
+    const Sighting& a = seen_[seen_.size() - 2];
+    const double steps = ahead / static_cast<double>(last.frame - a.frame);
+    if (steps > 3 && mode_ == "constant_speed") return r;
+    r.centre_px += steps * (last.roi.centre_px - a.roi.centre_px);
+    r.side_px += steps * (last.roi.side_px - a.roi.side_px);
+    r.rotation_rad += steps * std::clamp(last.unwrapped_rotation_rad - a.unwrapped_rotation_rad,
+                                         -CV_PI / 4, CV_PI / 4);
+    return r.side_px >= 16 ? std::optional(r) : std::optional(last.roi);
+  }
+  // Times relative to the last sighting, so that the fits' constant terms are
+  // positions there.
+  std::vector<std::vector<double>> line, parabola, known;
+  std::vector<double> xs, ys, ys_less_gravity, turns;
+  const bool g_known = std::isfinite(gravity_px_per_frame2_);
+  for (const Sighting& s : seen_) {
+    const double t = static_cast<double>(s.frame - last.frame);
+    line.push_back({1.0, t});
+    parabola.push_back({1.0, t, t * t});
+    xs.push_back(s.roi.centre_px.x);
+    ys.push_back(s.roi.centre_px.y);
+    ys_less_gravity.push_back(s.roi.centre_px.y -
+                              (g_known ? 0.5 * gravity_px_per_frame2_ * t * t : 0));
+    turns.push_back(s.unwrapped_rotation_rad);
+  }
+  const auto x = FitLeastSquares(line, xs);
+  double rms_line = 0, rms_fall = 0;
+  const auto y_line = FitLeastSquares(line, ys, &rms_line);
+  // Falling with g, where that is known; otherwise a fitted curvature, which
+  // must be downward (a thrown body) and needs more points to trust.
+  std::vector<double> y_fall;
+  double curvature = 0;
+  if (g_known) {
+    y_fall = FitLeastSquares(line, ys_less_gravity, &rms_fall);
+    curvature = 0.5 * gravity_px_per_frame2_;
+  } else if (seen_.size() >= 5) {
+    y_fall = FitLeastSquares(parabola, ys, &rms_fall);
+    if (y_fall[2] > 0)
+      curvature = y_fall[2];
+    else
+      y_fall.clear();
+  }
+  const bool falls = !y_fall.empty() && rms_fall < rms_line;
+  r.centre_px.x = x[0] + x[1] * ahead;
+  r.centre_px.y = falls ? y_fall[0] + y_fall[1] * ahead + curvature * ahead * ahead
+                        : y_line[0] + y_line[1] * ahead;
+  const auto rot = FitLeastSquares(line, turns);
+  // A somersault turns less than a quarter turn a frame at any usual frame rate.
+  r.rotation_rad = rot[0] + std::clamp(rot[1], -CV_PI / 2, CV_PI / 2) * ahead;
+  return r;
+}
+
+bool CropPredictor::Falling(double sides_per_frame) const {
+  if (seen_.size() < 2) return false;
+  const Sighting& a = seen_.front();
+  const Sighting& b = seen_.back();
+  const double frames = static_cast<double>(b.frame - a.frame);
+  return frames > 0 &&
+         (b.roi.centre_px.y - a.roi.centre_px.y) / frames > sides_per_frame * b.roi.side_px;
+}
+
+bool ConsistentWithTrack(const RegionOfInterest& found, const RegionOfInterest& predicted,
+                         long frames_since_seen) {
+  const double side = predicted.side_px;
+  const double allowed =
+      side * std::min(0.35 + 0.1 * static_cast<double>(std::max(frames_since_seen, 1L)), 2.0);
+  const double ratio = found.side_px / side;
+  return cv::norm(found.centre_px - predicted.centre_px) <= allowed && ratio >= 0.5 && ratio <= 2.0;
+}
+
 std::array<int, kLandmarkCount> BlazePoseIndices(const std::string& near_side) {
   // BlazePose: 7/8 ears, 11/12 shoulders, 13/14 elbows, 15/16 wrists, 19/20
   // index finger tips, 23/24 hips, 25/26 knees, 27/28 ankles, 31/32 foot
@@ -330,39 +456,133 @@ static std::optional<BlazePoseLandmarks> ConfirmedAt(PoseEstimator& estimator,
   return second;
 }
 
-// One frame: follow the crop predicted from earlier frames, or look for the
-// person afresh.
-static std::optional<BlazePoseLandmarks> ProcessFrame(
-    PoseEstimator& estimator, const PersonFinder& finder, const PoseOptions& options,
-    const cv::Mat& image, const std::optional<RegionOfInterest>& roi, double prior_rotation_rad,
-    long* redetections) {
-  if (roi) {
-    BlazePoseLandmarks tracked = estimator.Estimate(image, *roi);
-    if (tracked.person_score >= options.min_presence) return tracked;
+// What one frame's search knows of the track, and what it counts.
+struct FrameSearch {
+  std::optional<RegionOfInterest> prediction;  // the crop the track expects
+  long frames_since_seen = 0;                  // with a prediction: frames since the last sighting
+  bool global = true;                          // a fresh search over the whole picture is due
+  double prior_rotation_rad = 0;               // the body axis last seen
+  long redetections = 0, rejected = 0, detector_runs = 0;
+};
+
+// The person detector's candidates in `window`, each tried as a landmark
+// crop (confirmed by a second run); the first that passes `accept`.
+template <typename Accept>
+static std::optional<BlazePoseLandmarks> FromDetector(
+    PoseEstimator& estimator, PersonDetector& detector, const PoseOptions& options,
+    const cv::Mat& image, const std::vector<cv::Rect2d>& windows,
+    const std::vector<cv::Rect2d>& moving, FrameSearch& search, Accept accept) {
+  std::vector<PersonDetection> found;
+  for (const cv::Rect2d& w : windows) {
+    ++search.detector_runs;
+    for (PersonDetection& d : detector.Detect(image, w, options.min_detector_score)) {
+      // The same person from two windows: keep the better reading.
+      bool duplicate = false;
+      for (PersonDetection& e : found)
+        if (cv::norm(e.keypoints_px[0] - d.keypoints_px[0]) < 0.25 * e.Roi(1).side_px) {
+          if (d.score > e.score) e = d;
+          duplicate = true;
+        }
+      if (!duplicate) found.push_back(d);
+    }
+  }
+  // A diver moves; a judge or a spectator who sits still is part of the
+  // median background. People inside a moving region go first.
+  auto moves = [&](const PersonDetection& d) {
+    for (const cv::Rect2d& m : moving)
+      if (m.contains(d.keypoints_px[0])) return true;
+    return false;
+  };
+  std::stable_sort(found.begin(), found.end(), [&](const auto& a, const auto& b) {
+    if (moves(a) != moves(b)) return moves(a);
+    return a.score > b.score;
+  });
+  constexpr std::size_t kMaxTried = 3;  // each try is two landmark runs
+  for (std::size_t k = 0; k < found.size() && k < kMaxTried; ++k) {
+    const RegionOfInterest r = found[k].Roi(options.crop_scale);
+    if (!Usable(r)) continue;
+    if (auto f = ConfirmedAt(estimator, options, image, r)) {
+      if (accept(*f)) return f;
+      ++search.rejected;
+    }
+  }
+  return std::nullopt;
+}
+
+// One frame: follow the crop the track predicts; when the person is not
+// there, search along the track (detector around the prediction, then the
+// landmark model at other turns and sizes), and where a fresh search is due,
+// the whole picture. While a track goes on, anything found must be
+// consistent with it (ConsistentWithTrack): a bystander, a judge or the
+// splash is rejected, and the frame stays a gap.
+static std::optional<BlazePoseLandmarks> ProcessFrame(PoseEstimator& estimator,
+                                                      PersonDetector* detector,
+                                                      const PersonFinder& finder,
+                                                      const PoseOptions& options,
+                                                      const cv::Mat& image, FrameSearch& search) {
+  const std::optional<RegionOfInterest>& predicted = search.prediction;
+  auto accept = [&](const BlazePoseLandmarks& f) {
+    return !predicted || ConsistentWithTrack(f.next_roi, *predicted, search.frames_since_seen);
+  };
+  if (predicted) {
+    BlazePoseLandmarks tracked = estimator.Estimate(image, *predicted);
+    if (tracked.person_score >= options.min_presence && Usable(tracked.next_roi)) {
+      if (accept(tracked)) return tracked;
+      ++search.rejected;
+    }
     // Lost where the track said the body would be: a turn or a size the
-    // prediction missed (a tight tuck turns fast and shrinks). Search there
-    // first, at the other quarter turns and larger, before the whole frame.
+    // prediction missed (a tight tuck turns fast and shrinks). The detector
+    // around the prediction first: it says which way the body points.
+    if (detector != nullptr) {
+      const double side = std::max(2.0 * predicted->side_px, 96.0);
+      const cv::Rect2d window(predicted->centre_px.x - side / 2, predicted->centre_px.y - side / 2,
+                              side, side);
+      if (auto f = FromDetector(estimator, *detector, options, image, {window}, {}, search, accept))
+        return f;
+    }
     for (const auto& [turn, scale] : {std::pair{CV_PI / 2, 1.0}, std::pair{-CV_PI / 2, 1.0},
                                       std::pair{0.0, 1.4}, std::pair{CV_PI, 1.0}}) {
-      RegionOfInterest r = *roi;
+      RegionOfInterest r = *predicted;
       r.rotation_rad += turn;
       r.side_px *= scale;
       if (!Usable(r)) continue;
-      if (auto found = ConfirmedAt(estimator, options, image, r)) return found;
+      if (auto found = ConfirmedAt(estimator, options, image, r)) {
+        if (accept(*found)) return found;
+        ++search.rejected;
+      }
     }
   }
-  ++*redetections;
-  // A diver found afresh may be upside down or sideways, and the landmark
-  // model alone cannot tell which way a body points: its score is as high
-  // for some wrong turns as for the right one (measured on real footage cut
-  // off at the knees: 0.9993 upside down against 0.9948 upright). So the
-  // crop is tried at quarter turns in order of distance from the last known
-  // body axis (upright at the start, as a diver stands on the board), each
-  // try run once more on the crop its own landmarks give, and the first turn
-  // that passes wins; within a turn, the regions (the largest moving ones,
-  // then the whole frame) compete by the person score of their second run.
+  if (!search.global) return std::nullopt;
+  ++search.redetections;
+  const std::vector<cv::Rect2d> moving = finder.Candidates(image);
+  if (detector != nullptr) {
+    // The whole picture letterboxed, and windows around the largest moving
+    // regions, in which a small diver (60-100 px in a wide shot) is large
+    // enough for the detector's 224-pixel input.
+    std::vector<cv::Rect2d> windows{PersonDetector::WholeFrame(image)};
+    for (std::size_t k = 0; k < moving.size() && k < 2; ++k) {
+      const cv::Rect2d& m = moving[k];
+      const double side = std::max(2.5 * std::max(m.width, m.height), 96.0);
+      if (side < 0.6 * std::max(image.cols, image.rows))
+        windows.push_back(
+            {m.x + m.width / 2 - side / 2, m.y + m.height / 2 - side / 2, side, side});
+    }
+    if (auto f =
+            FromDetector(estimator, *detector, options, image, windows, moving, search, accept))
+      return f;
+  }
+  // Without the detector, or where it finds nobody (it was trained on real
+  // people; a rendered or odd-looking body may escape it): the landmark model
+  // on the moving regions and the whole frame. It cannot tell which way a
+  // body points: its score is as high for some wrong turns as for the right
+  // one (measured on real footage cut off at the knees: 0.9993 upside down
+  // against 0.9948 upright). So the crop is tried at quarter turns in order
+  // of distance from the last known body axis (upright at the start, as a
+  // diver stands on the board), each try run once more on the crop its own
+  // landmarks give, and the first turn that passes wins; within a turn, the
+  // regions compete by the person score of their second run.
   std::vector<RegionOfInterest> regions;
-  for (const cv::Rect2d& box : finder.Candidates(image)) {
+  for (const cv::Rect2d& box : moving) {
     if (regions.size() >= 2) break;
     regions.push_back({{box.x + box.width / 2, box.y + box.height / 2},
                        std::max(box.width, box.height) * options.crop_scale,
@@ -372,12 +592,16 @@ static std::optional<BlazePoseLandmarks> ProcessFrame(
                      1.0 * std::max(image.cols, image.rows),
                      0});
   const double quarter = CV_PI / 2;
-  const double prior = quarter * std::round(prior_rotation_rad / quarter);
+  const double prior = quarter * std::round(search.prior_rotation_rad / quarter);
   for (double turn : {prior, prior + quarter, prior - quarter, prior + 2 * quarter}) {
     std::optional<BlazePoseLandmarks> best;
     for (RegionOfInterest r : regions) {
       r.rotation_rad = turn;
       auto found = ConfirmedAt(estimator, options, image, r);
+      if (found && !accept(*found)) {
+        ++search.rejected;
+        continue;
+      }
       if (found && (!best || found->person_score > best->person_score)) best = std::move(found);
     }
     if (best) return best;
@@ -398,7 +622,11 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
   const int cores = options.threads > 0 ? options.threads : std::max(1, cv::getNumberOfCPUs());
   const int workers = std::min(cores, 2);
   std::vector<std::unique_ptr<PoseEstimator>> estimators;
-  for (int w = 0; w < workers; ++w) estimators.push_back(std::make_unique<PoseEstimator>(options));
+  std::vector<std::unique_ptr<PersonDetector>> detectors;
+  for (int w = 0; w < workers; ++w) {
+    estimators.push_back(std::make_unique<PoseEstimator>(options));
+    if (options.detector) detectors.push_back(std::make_unique<PersonDetector>(options.model_dir));
+  }
   PoseReport report;
   using Clock = std::chrono::steady_clock;
   auto seconds = [](Clock::time_point since) {
@@ -409,51 +637,70 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
   report.background_s = seconds(started);
   capture::VideoSource source(video, video_options);
   const long total_frames = source.info().container_frame_count;
+  const double rate_hz = source.info().rate_hz > 0 ? source.info().rate_hz : 30.0;
+
+  // g in pixels per frame squared, from the calibration's scale at the
+  // picture's centre (the diver's plane); unknown without a calibration.
+  double gravity_px = kNaN;
+  if (calibration != nullptr) {
+    const cv::Point2d c(source.info().width / 2.0, source.info().height / 2.0);
+    const cv::Point2d a = calibration->PixelToPlane(c),
+                      b = calibration->PixelToPlane(c + cv::Point2d(0, 100));
+    const double metres = std::hypot(a.x - b.x, a.y - b.y);
+    if (metres > 0 && std::isfinite(metres))
+      gravity_px = 9.81 * (100 / metres) / (rate_hz * rate_hz);
+  }
+  const long horizon = std::max<long>(2, std::lround(options.track_horizon_s * rate_hz));
+  CropPredictor predictor(options.prediction, gravity_px, horizon);
+  // A diver lost while falling faster than about two body heights a second
+  // has reached the water: the track ends there, and nobody found later (a
+  // bystander, the splash) is taken for the diver.
+  const double falling_sides_per_frame = 1.6 / rate_hz;
+  bool ended = false;
 
   std::vector<std::optional<BlazePoseLandmarks>> per_frame;  // 33 points per frame: ~1 kB
   std::vector<long> lost_frames;
   LandmarkTrack track;
   track.source = video.string();
   int width = 0, height = 0;
-  // The crops of the last two frames with a person; a frame's crop is
-  // extrapolated from them at constant speed (centre, size and rotation), so
-  // that a somersault, up to two frames ahead, stays inside its crop.
-  struct Seen {
-    long frame;
-    RegionOfInterest roi;
-  };
-  std::vector<Seen> history;
   double last_rotation = 0;  // the body axis last seen (upright before anyone is found)
   long last_search = std::numeric_limits<long>::min() / 2;  // frame of the last fresh search
   // While searches keep failing (the diver under water, out of the picture)
   // they come at longer and longer intervals, up to 8 x search_every_frames:
   // a search is up to 24 model runs.
   long search_interval = options.search_every_frames;
-  auto predict = [&](long frame) -> std::optional<RegionOfInterest> {
-    if (history.empty()) return std::nullopt;
-    RegionOfInterest r = history.back().roi;
-    if (history.size() == 2) {
-      const Seen& a = history[0];
-      const Seen& b = history[1];
-      const double steps =
-          static_cast<double>(frame - b.frame) / static_cast<double>(b.frame - a.frame);
-      if (steps > 0 && steps <= 3) {
-        const double turn = std::remainder(b.roi.rotation_rad - a.roi.rotation_rad, 2 * CV_PI);
-        r.centre_px += steps * (b.roi.centre_px - a.roi.centre_px);
-        r.side_px += steps * (b.roi.side_px - a.roi.side_px);
-        r.rotation_rad += steps * std::clamp(turn, -CV_PI / 4, CV_PI / 4);
-      }
-    }
-    return Usable(r) ? std::optional(r) : history.back().roi;
-  };
   auto remember = [&](long frame, const std::optional<BlazePoseLandmarks>& found) {
-    if (!found || !Usable(found->next_roi)) {
-      history.clear();
+    if (found && Usable(found->next_roi)) {
+      predictor.Seen(frame, found->next_roi);
+      last_rotation = found->next_roi.rotation_rad;
       return;
     }
-    history.push_back({frame, found->next_roi});
-    if (history.size() > 2) history.erase(history.begin());
-    last_rotation = found->next_roi.rotation_rad;
+    if (!predictor.empty() && !predictor.Predict(frame + 1)) {
+      // Past the horizon: the track ends if the person was falling, and is
+      // given up otherwise (the next search takes whoever it finds).
+      if (predictor.Falling(falling_sides_per_frame)) {
+        ended = true;
+        report.track_end_frame = frame;
+      }
+      predictor.Clear();
+    }
+  };
+  // One frame's search: along the track when there is one; a fresh search
+  // over the picture at the search interval.
+  auto plan = [&](long frame) {
+    FrameSearch f;
+    f.prior_rotation_rad = last_rotation;
+    f.prediction = ended ? std::nullopt : predictor.Predict(frame);
+    f.frames_since_seen = predictor.empty() ? 0 : frame - predictor.last_frame();
+    f.global = !ended && frame - last_search >= search_interval &&
+               (!f.prediction || f.frames_since_seen > 2);
+    return f;
+  };
+  auto searched = [&](long frame, const FrameSearch& f, bool found) {
+    if (!f.global) return;
+    last_search = frame;
+    search_interval = found ? options.search_every_frames
+                            : std::min<long>(2 * search_interval, 8L * options.search_every_frames);
   };
   for (;;) {
     std::vector<capture::VideoFrame> pair;
@@ -467,50 +714,63 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
     if (pair.empty()) break;
     started = Clock::now();
     std::array<std::optional<BlazePoseLandmarks>, 2> found;
-    std::array<long, 2> redetections{0, 0};
-    auto run = [&](int worker, std::size_t k, const std::optional<RegionOfInterest>& crop) {
-      return ProcessFrame(*estimators[static_cast<std::size_t>(worker)], finder, options,
-                          pair[k].image, crop, last_rotation, &redetections[k]);
+    std::array<FrameSearch, 2> search;
+    std::array<bool, 2> tracked{false, false};
+    auto run = [&](int worker, std::size_t k) {
+      return ProcessFrame(
+          *estimators[static_cast<std::size_t>(worker)],
+          detectors.empty() ? nullptr : detectors[static_cast<std::size_t>(worker)].get(), finder,
+          options, pair[k].image, search[k]);
     };
-    if (history.empty()) {
+    if (predictor.empty() || ended) {
       // Nobody to follow: one fresh search, on the first frame, and the
       // second frame follows it (two independent searches could settle on
       // different readings of an unusual pose; one reading is then kept).
       for (std::size_t k = 0; k < pair.size(); ++k) {
-        if (!history.empty()) {
-          found[k] = run(0, k, predict(pair[k].index));
-        } else if (pair[k].index - last_search >= search_interval) {
-          last_search = pair[k].index;
-          found[k] = run(0, k, std::nullopt);
-          search_interval =
-              found[k] ? options.search_every_frames
-                       : std::min<long>(2 * search_interval, 8L * options.search_every_frames);
+        search[k] = plan(pair[k].index);
+        tracked[k] = search[k].prediction.has_value();
+        if (tracked[k] || search[k].global) {
+          found[k] = run(0, k);
+          searched(pair[k].index, search[k], found[k].has_value());
         }
         if (k == 0) remember(pair[0].index, found[0]);
       }
     } else {
-      const auto roi0 = predict(pair[0].index);
-      const auto roi1 = pair.size() == 2 ? predict(pair[1].index) : std::nullopt;
+      // Both frames are cropped from the track before the pair, so that they
+      // can be in flight on two cores.
+      for (std::size_t k = 0; k < pair.size(); ++k) {
+        search[k] = plan(pair[k].index);
+        // One fresh search per pair at most: the first frame's.
+        if (k == 1 && search[0].global) search[1].global = false;
+        tracked[k] = search[k].prediction.has_value();
+      }
       if (pair.size() == 2 && workers == 2) {
-        auto second = std::async(std::launch::async, [&] { return run(1, 1, roi1); });
-        found[0] = run(0, 0, roi0);
+        auto second = std::async(std::launch::async, [&] { return run(1, 1); });
+        found[0] = run(0, 0);
         found[1] = second.get();
       } else {
-        found[0] = run(0, 0, roi0);
-        if (pair.size() == 2) found[1] = run(0, 1, roi1);
+        found[0] = run(0, 0);
+        if (pair.size() == 2) found[1] = run(0, 1);
       }
+      for (std::size_t k = 0; k < pair.size(); ++k)
+        searched(pair[k].index, search[k], found[k].has_value());
       remember(pair[0].index, found[0]);
     }
     if (pair.size() == 2) remember(pair[1].index, found[1]);
     report.estimate_s += seconds(started);
     if (progress != nullptr)
       progress->StageProgress("digitize", source.frames_read(), total_frames);
-    report.redetections += redetections[0] + redetections[1];
     for (std::size_t k = 0; k < pair.size(); ++k) {
+      report.redetections += search[k].redetections;
+      report.rejected_candidates += search[k].rejected;
+      report.detector_runs += search[k].detector_runs;
       width = pair[k].image.cols, height = pair[k].image.rows;
       if (!found[k]) lost_frames.push_back(pair[k].index);
+      if (!found[k] && tracked[k]) ++report.frames_predicted;
       per_frame.push_back(found[k]);
-      track.pose.push_back(found[k] ? PoseStatus::kSeen : PoseStatus::kLost);
+      track.pose.push_back(found[k]     ? PoseStatus::kSeen
+                           : tracked[k] ? PoseStatus::kPredicted
+                                        : PoseStatus::kLost);
       track.time_s.push_back(pair[k].time_s);
       track.frame.push_back(pair[k].index);
     }
@@ -526,6 +786,14 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
   if (!lost_frames.empty())
     report.warnings.push_back(
         fmt::format("{}: no person found in frames {}", video.string(), FrameRanges(lost_frames)));
+  if (report.rejected_candidates > 0)
+    report.warnings.push_back(fmt::format(
+        "{}: {} people found where the tracked person could not be were not taken for them",
+        video.string(), report.rejected_candidates));
+  if (report.track_end_frame >= 0)
+    report.warnings.push_back(
+        fmt::format("{}: the person was lost falling at frame {} (the entry): the track ends there",
+                    video.string(), report.track_end_frame));
 
   std::string side = options.near_side;
   if (side == "auto") {

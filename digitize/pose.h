@@ -54,7 +54,17 @@ struct PoseOptions {
   // under water) stays fast.
   int search_every_frames = 4;
   int background_frames = 31;  // frames sampled over the video for the median background
-  void Check() const;          // error keys: digitize.pose.*
+  // The person detector (pose_detection.tflite) finds the person afresh and
+  // after a loss; off: the landmark model alone, at quarter turns.
+  bool detector = true;
+  double min_detector_score = 0.5;  // 0..1: the detector's person score to try a detection
+  // physics | constant_speed: how the next crop is predicted from the last
+  // ones (physics: the centre on a parabola, the turn at a constant rate).
+  std::string prediction = "physics";
+  // Seconds a lost track is predicted and searched for along its path
+  // before it ends (falling: the entry) or is given up (found afresh).
+  double track_horizon_s = 0.5;
+  void Check() const;  // error keys: digitize.pose.*
 };
 PoseOptions ReadPoseOptions(const ConfigSection& root);
 
@@ -101,11 +111,58 @@ class PoseEstimator {
   int input_size_ = 256;
 };
 
+/// Where the person's crop should be in a coming frame, from the crops of
+/// the frames where the person was seen. "physics": in flight the centre of
+/// mass falls with g and the somersault rate is nearly constant (angular
+/// momentum is conserved), so the centre is fitted with a parabola of known
+/// curvature (g in pixels per frame squared, from the calibration) or, where
+/// that does not fit better than a straight line (on the board), a line; the
+/// turn with a constant rate. "constant_speed": the last two crops extrapolated.
+class CropPredictor {
+ public:
+  /// `gravity_px_per_frame2`: NaN when unknown (no calibration): the
+  /// curvature is then fitted. `horizon_frames`: how far past the last
+  /// sighting a prediction is made.
+  CropPredictor(std::string mode, double gravity_px_per_frame2, long horizon_frames);
+  void Seen(long frame, const RegionOfInterest& roi);
+  void Clear() { seen_.clear(); }
+  bool empty() const { return seen_.empty(); }
+  long last_frame() const { return seen_.empty() ? -1 : seen_.back().frame; }
+  /// The predicted crop; nullopt when nothing was seen or `frame` is beyond
+  /// the horizon.
+  std::optional<RegionOfInterest> Predict(long frame) const;
+  /// Whether the last sightings move down faster than `sides_per_frame` crop
+  /// sides a frame (a diver falling toward the water).
+  bool Falling(double sides_per_frame) const;
+
+ private:
+  struct Sighting {
+    long frame;
+    RegionOfInterest roi;
+    double unwrapped_rotation_rad;
+  };
+  std::string mode_;
+  double gravity_px_per_frame2_;
+  long horizon_frames_;
+  std::vector<Sighting> seen_;  // the last few, oldest first
+};
+
+/// Whether `found` can be the person predicted at `predicted`,
+/// `frames_since_seen` frames after the last sighting: its centre near the
+/// predicted path (the allowance growing with the time unseen) and its size
+/// within what a body can change to (tucking halves it).
+bool ConsistentWithTrack(const RegionOfInterest& found, const RegionOfInterest& predicted,
+                         long frames_since_seen);
+
 /// What the backend saw, beyond the track.
 struct PoseReport {
   long frames = 0;
   long frames_with_person = 0;
-  long redetections = 0;  // times the person was searched for afresh
+  long frames_predicted = 0;     // lost while the track went on (searched along its path)
+  long redetections = 0;         // times the person was searched for afresh
+  long rejected_candidates = 0;  // people found where the tracked person could not be
+  long track_end_frame = -1;     // the track ended (the person fell out of reach) here
+  long detector_runs = 0;
   // Wall-clock seconds, where the time went: the median background (a pass
   // over the video), decoding, and the frames' crops + model runs (two frames
   // at a time on two cores).
@@ -117,7 +174,9 @@ struct PoseReport {
 /// `calibration` when given (NaN otherwise). Throws when no person is found in
 /// any frame.
 ///
-/// Frames of the person found are "seen" in track.pose, the others "lost".
+/// Frames of the person found are "seen" in track.pose; frames lost while the
+/// track goes on (searched for along the predicted path) "predicted"; the
+/// others (before the person is found, after the track ended) "lost".
 /// Uses up to two frames in flight on two threads (digitize.pose.threads);
 /// the OpenCV thread count inside each is the caller's (process-wide) setting
 /// (see PoseThreadsPerFrame). Warnings go into the report, not to a log.

@@ -238,30 +238,25 @@ class Converter {
     return data;
   }
 
-  // A tensor stored in the file as float32 / float16 / int32 values, as floats.
-  std::optional<std::vector<float>> StoredConstant(int t) const {
-    const tfl::TensorType type = TensorType(t);
-    std::size_t size = 0;
+  static std::size_t ElementSize(tfl::TensorType type) {
     switch (type) {
       case tfl::TensorType::FLOAT32:
       case tfl::TensorType::INT32:
-        size = 4;
-        break;
+        return 4;
       case tfl::TensorType::FLOAT16:
-        size = 2;
-        break;
+        return 2;
       case tfl::TensorType::INT8:
       case tfl::TensorType::UINT8:
-        size = 1;
-        break;
+        return 1;
       default:
-        return std::nullopt;
+        return 0;
     }
-    const auto* data = Data(t, size);
-    if (data == nullptr) return std::nullopt;
-    const long n = ElementCount(values_[t].shape);
+  }
+
+  // `n` stored values of `type` as floats (int8 / uint8 raw: DEQUANTIZE
+  // applies their quantization).
+  static std::vector<float> Floats(const std::uint8_t* p, long n, tfl::TensorType type) {
     std::vector<float> out(static_cast<std::size_t>(n));
-    const std::uint8_t* p = data->data();
     if (type == tfl::TensorType::FLOAT32) {
       std::memcpy(out.data(), p, out.size() * 4);
     } else if (type == tfl::TensorType::INT32) {
@@ -276,12 +271,169 @@ class Converter {
       cv::Mat full(1, static_cast<int>(n), CV_32F, out.data());
       half.convertTo(full, CV_32F);
     } else {
-      // int8 / uint8 need their quantization (DEQUANTIZE); raw values here.
       for (long i = 0; i < n; ++i)
         out[i] = type == tfl::TensorType::INT8 ? static_cast<float>(static_cast<std::int8_t>(p[i]))
                                                : static_cast<float>(p[i]);
     }
     return out;
+  }
+
+  // A tensor stored in the file as float32 / float16 / int32 values, as floats.
+  std::optional<std::vector<float>> StoredConstant(int t) const {
+    const tfl::TensorType type = TensorType(t);
+    const std::size_t size = ElementSize(type);
+    if (size == 0 || TensorAt(t).sparsity() != nullptr) return std::nullopt;
+    const auto* data = Data(t, size);
+    if (data == nullptr) return std::nullopt;
+    return Floats(data->data(), ElementCount(values_[t].shape), type);
+  }
+
+  // The positions a compressed level of a sparse tensor stores, whichever
+  // integer width the file uses.
+  std::vector<long> SparseIndices(tfl::SparseIndexVector type, const void* table,
+                                  const char* what) const {
+    std::vector<long> out;
+    auto copy = [&](const auto* vector) {
+      if (vector == nullptr || vector->values() == nullptr)
+        Fail(fmt::format("a sparse tensor's {} are missing", what));
+      out.assign(vector->values()->begin(), vector->values()->end());
+    };
+    switch (type) {
+      case tfl::SparseIndexVector::Int32Vector:
+        copy(static_cast<const tfl::Int32Vector*>(table));
+        break;
+      case tfl::SparseIndexVector::Uint16Vector:
+        copy(static_cast<const tfl::Uint16Vector*>(table));
+        break;
+      case tfl::SparseIndexVector::Uint8Vector:
+        copy(static_cast<const tfl::Uint8Vector*>(table));
+        break;
+      default:
+        Fail(fmt::format("a sparse tensor's {} have an unknown type", what));
+    }
+    return out;
+  }
+
+  // A sparse constant made dense, following its sparsity parameters (see
+  // SparsityParameters in the schema). Written here because no Debian
+  // package reads TFLite's sparse format; every index is checked, since the
+  // file is untrusted.
+  std::vector<float> DenseFromSparse(int t) const {
+    const tfl::SparsityParameters* sp = TensorAt(t).sparsity();
+    if (sp == nullptr || sp->traversal_order() == nullptr || sp->dim_metadata() == nullptr)
+      Fail(fmt::format("DENSIFY of tensor '{}', which has no sparsity parameters", TensorName(t)));
+    const std::vector<int>& shape = values_[t].shape;
+    const int rank = static_cast<int>(shape.size());
+    const std::vector<int> order(sp->traversal_order()->begin(), sp->traversal_order()->end());
+    std::vector<int> block_map;
+    if (sp->block_map() != nullptr)
+      block_map.assign(sp->block_map()->begin(), sp->block_map()->end());
+    const int levels = static_cast<int>(order.size());
+    if (levels != rank + static_cast<int>(block_map.size()) || levels > 8 ||
+        static_cast<int>(sp->dim_metadata()->size()) != levels)
+      Fail(fmt::format("tensor '{}' has sparsity parameters that do not fit its shape",
+                       TensorName(t)));
+    std::vector<int> seen(static_cast<std::size_t>(levels), 0);
+    for (int d : order) {
+      if (d < 0 || d >= levels || seen[static_cast<std::size_t>(d)]++ != 0)
+        Fail(fmt::format("tensor '{}' has a traversal order that is not a permutation",
+                         TensorName(t)));
+    }
+    // Each traversed dimension's extent: a blocked dimension counts blocks,
+    // a block dimension its block size (dense, by the format's rules).
+    std::vector<int> extent(static_cast<std::size_t>(levels));
+    for (int d = 0; d < rank; ++d)
+      extent[static_cast<std::size_t>(d)] = shape[static_cast<std::size_t>(d)];
+    std::vector<int> block_size(block_map.size());
+    for (int level = 0; level < levels; ++level) {
+      const int d = order[static_cast<std::size_t>(level)];
+      if (d < rank) continue;
+      const auto* md = sp->dim_metadata()->Get(static_cast<flatbuffers::uoffset_t>(level));
+      const int j = d - rank;
+      const int dim = block_map[static_cast<std::size_t>(j)];
+      if (md->format() != tfl::DimensionType::DENSE || dim < 0 || dim >= rank ||
+          md->dense_size() < 1 || shape[static_cast<std::size_t>(dim)] % md->dense_size() != 0)
+        Fail(fmt::format("tensor '{}' has a block dimension that does not fit", TensorName(t)));
+      block_size[static_cast<std::size_t>(j)] = md->dense_size();
+      extent[static_cast<std::size_t>(d)] = md->dense_size();
+      extent[static_cast<std::size_t>(dim)] =
+          shape[static_cast<std::size_t>(dim)] / md->dense_size();
+    }
+    const tfl::TensorType type = TensorType(t);
+    const std::size_t size = ElementSize(type);
+    const std::uint32_t b = TensorAt(t).buffer();
+    const auto* data = model_.buffers() != nullptr && b < model_.buffers()->size()
+                           ? model_.buffers()->Get(b)->data()
+                           : nullptr;
+    if (size == 0 || data == nullptr || data->size() % size != 0)
+      Fail(fmt::format("sparse tensor '{}' has no values of a supported type", TensorName(t)));
+    const std::vector<float> stored =
+        Floats(data->data(), static_cast<long>(data->size() / size), type);
+
+    std::vector<float> dense(static_cast<std::size_t>(ElementCount(shape)), 0.0f);
+    std::vector<long> coords(static_cast<std::size_t>(levels), 0);
+    std::vector<std::vector<long>> segments(static_cast<std::size_t>(levels)),
+        indices(static_cast<std::size_t>(levels));
+    for (int level = 0; level < levels; ++level) {
+      const auto* md = sp->dim_metadata()->Get(static_cast<flatbuffers::uoffset_t>(level));
+      if (md->format() == tfl::DimensionType::SPARSE_CSR) {
+        segments[static_cast<std::size_t>(level)] =
+            SparseIndices(md->array_segments_type(), md->array_segments(), "segments");
+        indices[static_cast<std::size_t>(level)] =
+            SparseIndices(md->array_indices_type(), md->array_indices(), "indices");
+      } else if (md->dense_size() !=
+                 extent[static_cast<std::size_t>(order[static_cast<std::size_t>(level)])]) {
+        Fail(fmt::format("tensor '{}' has a dense level of the wrong size", TensorName(t)));
+      }
+    }
+    long used = 0;
+    // Depth-first over the levels; `position` is the parent's position in
+    // its level, and at the leaves the position of the value.
+    auto visit = [&](auto& self, int level, long position) -> void {
+      if (level == levels) {
+        if (position < 0 || position >= static_cast<long>(stored.size()))
+          Fail(fmt::format("sparse tensor '{}' has fewer values than its indices", TensorName(t)));
+        long linear = 0;
+        for (int d = 0; d < rank; ++d) {
+          long c = coords[static_cast<std::size_t>(d)];
+          for (std::size_t j = 0; j < block_map.size(); ++j)
+            if (block_map[j] == d)
+              c = c * block_size[j] + coords[static_cast<std::size_t>(rank) + j];
+          linear = linear * shape[static_cast<std::size_t>(d)] + c;
+        }
+        dense[static_cast<std::size_t>(linear)] = stored[static_cast<std::size_t>(position)];
+        ++used;
+        return;
+      }
+      const std::size_t l = static_cast<std::size_t>(level);
+      const int d = order[l];
+      const long n = extent[static_cast<std::size_t>(d)];
+      if (segments[l].empty() && indices[l].empty()) {
+        for (long i = 0; i < n; ++i) {
+          coords[static_cast<std::size_t>(d)] = i;
+          self(self, level + 1, position * n + i);
+        }
+        return;
+      }
+      if (position < 0 || position + 1 >= static_cast<long>(segments[l].size()))
+        Fail(fmt::format("sparse tensor '{}' has too few segments", TensorName(t)));
+      const long from = segments[l][static_cast<std::size_t>(position)],
+                 to = segments[l][static_cast<std::size_t>(position) + 1];
+      if (from < 0 || to < from || to > static_cast<long>(indices[l].size()))
+        Fail(fmt::format("sparse tensor '{}' has segments outside its indices", TensorName(t)));
+      for (long p = from; p < to; ++p) {
+        const long i = indices[l][static_cast<std::size_t>(p)];
+        if (i < 0 || i >= n)
+          Fail(fmt::format("sparse tensor '{}' has an index outside its shape", TensorName(t)));
+        coords[static_cast<std::size_t>(d)] = i;
+        self(self, level + 1, p);
+      }
+    };
+    visit(visit, 0, 0);
+    if (used != static_cast<long>(stored.size()))
+      Fail(fmt::format("sparse tensor '{}' holds {} values but its indices use {}", TensorName(t),
+                       stored.size(), used));
+    return dense;
   }
 
   // An operator's input: a constant (read on first use) or a layer output.
@@ -320,13 +472,15 @@ class Converter {
     return out;
   }
 
-  Value& Output(const tfl::Operator& op, int i = 0) {
+  // An operator's output; `constant`: folded at load time, so any element
+  // type the loader reads (DENSIFY's output keeps its input's fp16 type).
+  Value& Output(const tfl::Operator& op, int i = 0, bool constant = false) {
     if (op.outputs() == nullptr || static_cast<int>(op.outputs()->size()) <= i)
       Fail("an output is missing");
     const int t = CheckIndex(op.outputs()->Get(i), "an operator output");
     Value& v = values_[t];
     if (v.defined) Fail(fmt::format("tensor '{}' is written twice", TensorName(t)));
-    if (TensorType(t) != tfl::TensorType::FLOAT32)
+    if (!constant && TensorType(t) != tfl::TensorType::FLOAT32)
       Fail(fmt::format("tensor '{}' is {}: only float models are supported (not quantized ones)",
                        TensorName(t), tfl::EnumNameTensorType(TensorType(t))));
     v.defined = true;
@@ -673,6 +827,87 @@ class Converter {
     out.constant = std::move(values);
   }
 
+  void Densify(const tfl::Operator& op) {
+    const int t =
+        CheckIndex(op.inputs() != nullptr && op.inputs()->size() > 0 ? op.inputs()->Get(0) : -1,
+                   "DENSIFY's input");
+    if (values_[t].defined)
+      Fail("DENSIFY of a computed tensor (only constant weights are supported)");
+    std::vector<float> dense = DenseFromSparse(t);
+    values_[t].defined = true;
+    Value& out = Output(op, 0, /*constant=*/true);
+    CheckShape(out, values_[t].shape, "DENSIFY");
+    if (TensorType(CheckIndex(op.outputs()->Get(0), "DENSIFY's output")) != TensorType(t))
+      Fail("DENSIFY changes the element type");
+    out.constant = std::move(dense);
+  }
+
+  void Concatenation(const tfl::Operator& op) {
+    const auto* o = op.builtin_options_as_ConcatenationOptions();
+    if (o == nullptr) Fail("CONCATENATION has no options");
+    if (op.inputs() == nullptr || op.inputs()->size() < 1) Fail("CONCATENATION has no inputs");
+    std::vector<const Value*> inputs;
+    for (flatbuffers::uoffset_t i = 0; i < op.inputs()->size(); ++i) {
+      const Value& v = Input(op, static_cast<int>(i));
+      if (v.constant) Fail("CONCATENATION of a constant");
+      inputs.push_back(&v);
+    }
+    const std::vector<int>& first = inputs[0]->shape;
+    const int rank = static_cast<int>(first.size());
+    int axis = o->axis();
+    if (axis < 0) axis += rank;
+    if (axis < 0 || axis >= rank) Fail(fmt::format("CONCATENATION along axis {}", o->axis()));
+    std::vector<int> shape = first;
+    shape[static_cast<std::size_t>(axis)] = 0;
+    for (const Value* v : inputs) {
+      for (int d = 0; d < rank; ++d)
+        if (static_cast<int>(v->shape.size()) != rank ||
+            (d != axis &&
+             v->shape[static_cast<std::size_t>(d)] != first[static_cast<std::size_t>(d)]))
+          Fail(fmt::format("CONCATENATION of shapes [{}] and [{}]", fmt::join(first, ","),
+                           fmt::join(v->shape, ",")));
+      shape[static_cast<std::size_t>(axis)] += v->shape[static_cast<std::size_t>(axis)];
+    }
+    Value& out = Output(op);
+    CheckShape(out, shape, "CONCATENATION");
+    // The network holds 4-D tensors as NCHW: NHWC axis 1, 2, 3 is NCHW 2, 3, 1.
+    static constexpr int kNchwAxis[] = {0, 2, 3, 1};
+    cv::dnn::LayerParams p;
+    p.set("axis", rank == 4 ? kNchwAxis[axis] : axis);
+    Finish(out, AddLayer("Concat", p, inputs), o->fused_activation_function());
+  }
+
+  // TensorFlow's depth_to_space (NHWC, depth-column-row order): output
+  // (y * b + i, x * b + j, c) is input (y, x, (i * b + j) * C + c). In NCHW
+  // that is a reshape to [N, b, b, C, H, W], a permutation to
+  // [N, C, H, b, W, b] and a reshape to [N, C, H * b, W * b].
+  void DepthToSpace(const tfl::Operator& op) {
+    const auto* o = op.builtin_options_as_DepthToSpaceOptions();
+    if (o == nullptr) Fail("DEPTH_TO_SPACE has no options");
+    const Value& x = Input(op, 0);
+    if (x.constant || x.shape.size() != 4) Fail("DEPTH_TO_SPACE's input is not a 4-D activation");
+    const int b = o->block_size();
+    const int n = x.shape[0], h = x.shape[1], w = x.shape[2], depth = x.shape[3];
+    if (b < 1 || depth % (b * b) != 0)
+      Fail(fmt::format("DEPTH_TO_SPACE with block size {} of depth {}", b, depth));
+    const int c = depth / (b * b);
+    Value& out = Output(op);
+    CheckShape(out, {n, h * b, w * b, c}, "DEPTH_TO_SPACE");
+    const int split[] = {n, b, b, c, h, w};
+    cv::dnn::LayerParams r1;
+    r1.set("dim", cv::dnn::DictValue::arrayInt(split, 6));
+    Value split_up, permuted;
+    split_up.layer = AddLayer("Reshape", r1, {&x});
+    const int order[] = {0, 3, 4, 1, 5, 2};
+    cv::dnn::LayerParams perm;
+    perm.set("order", cv::dnn::DictValue::arrayInt(order, 6));
+    permuted.layer = AddLayer("Permute", perm, {&split_up});
+    const int joined[] = {n, c, h * b, w * b};
+    cv::dnn::LayerParams r2;
+    r2.set("dim", cv::dnn::DictValue::arrayInt(joined, 4));
+    Finish(out, AddLayer("Reshape", r2, {&permuted}), tfl::ActivationFunctionType::NONE);
+  }
+
   void ConvertOperator(const tfl::Operator& op) {
     if (model_.operator_codes() == nullptr || op.opcode_index() >= model_.operator_codes()->size())
       Fail(fmt::format("operator code {} does not exist", op.opcode_index()));
@@ -698,6 +933,12 @@ class Converter {
         return Logistic(op);
       case tfl::BuiltinOperator::DEQUANTIZE:
         return Dequantize(op);
+      case tfl::BuiltinOperator::DENSIFY:
+        return Densify(op);
+      case tfl::BuiltinOperator::CONCATENATION:
+        return Concatenation(op);
+      case tfl::BuiltinOperator::DEPTH_TO_SPACE:
+        return DepthToSpace(op);
       default:
         break;
     }
@@ -706,7 +947,8 @@ class Converter {
       name += " '" + code.custom_code()->str() + "'";
     Fail(fmt::format(
         "operator {} is not supported (divelab runs CONV_2D, DEPTHWISE_CONV_2D, ADD, PAD, "
-        "RESIZE_BILINEAR, RESHAPE, MAX_POOL_2D, LOGISTIC and DEQUANTIZE)",
+        "RESIZE_BILINEAR, RESHAPE, MAX_POOL_2D, LOGISTIC, CONCATENATION, DEPTH_TO_SPACE, "
+        "DEQUANTIZE and DENSIFY)",
         name));
   }
 

@@ -8,9 +8,10 @@
 // hand-written loops on Eigen would not match without much more code.
 //
 // Supported operators: CONV_2D, DEPTHWISE_CONV_2D, ADD, PAD, RESIZE_BILINEAR,
-// RESHAPE, MAX_POOL_2D, LOGISTIC, DEQUANTIZE (of constants: fp16 or int8
-// weights become fp32 at load time), with fused RELU / RELU6 / RELU_N1_TO_1 /
-// TANH activations. Any other operator is an error naming it.
+// RESHAPE, MAX_POOL_2D, LOGISTIC, CONCATENATION, DEPTH_TO_SPACE, DEQUANTIZE
+// and DENSIFY (of constants: sparse, fp16 or int8 weights become dense fp32
+// at load time), with fused RELU / RELU6 / RELU_N1_TO_1 / TANH activations.
+// Any other operator is an error naming it.
 #pragma once
 
 #include <opencv2/dnn.hpp>

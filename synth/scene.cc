@@ -204,6 +204,9 @@ void SceneOptions::Check() const {
   for (const auto& t : tags) {
     if (!(t.size_m > 0)) throw Error("must be > 0", {.key = "scene.tags.size_m"});
   }
+  if (!(bystander_from_s >= 0)) throw Error("must be >= 0 s", {.key = "scene.bystander_from_s"});
+  if (!(std::abs(deck_person_x_m) <= 20))
+    throw Error("must be within 20 m of the tip", {.key = "scene.deck_person_x_m"});
 }
 
 SceneOptions ReadSceneOptions(const ConfigSection& root) {
@@ -228,6 +231,9 @@ SceneOptions ReadSceneOptions(const ConfigSection& root) {
   o.brightness = v.GetDouble("brightness", o.brightness);
   o.markers = v.GetBool("markers", o.markers);
   o.bystander = v.GetBool("bystander", o.bystander);
+  o.bystander_from_s = v.GetDouble("bystander_from_s", o.bystander_from_s);
+  o.deck_person = v.GetBool("deck_person", o.deck_person);
+  o.deck_person_x_m = v.GetDouble("deck_person_x_m", o.deck_person_x_m);
   o.occluder = v.GetBool("occluder", o.occluder);
   o.seed = static_cast<uint64_t>(v.GetInt("seed", static_cast<int>(o.seed)));
   const ConfigSection t = v.Section("tags");
@@ -379,19 +385,24 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
       at.Set(ts);
       background.copyTo(frame);
       Painter p(frame, camera);
-      if (o.bystander) {
-        // Someone walking along the deck behind the board, from the water side.
-        const double bx = 3.5 - 1.3 * (ts - track.time_s.front());
-        const double phase = 2 * kPi * 1.8 * ts;
+      // People on the deck behind the board: the same figure walking (legs
+      // swinging at `phase`) or standing.
+      auto person = [&](double bx, double phase, double stride, double spread) {
         const cv::Point2d hip(bx, kWaterY_m + 0.85), neck(bx, kWaterY_m + 1.45);
         const cv::Scalar grey(95, 100, 110);
         for (double side : {-1.0, 1.0}) {
-          const cv::Point2d foot(bx + side * 0.25 * std::sin(phase), kWaterY_m + 0.03);
+          const cv::Point2d foot(bx + side * (stride * std::sin(phase) + spread), kWaterY_m + 0.03);
           p.Fill(Capsule(hip, foot, 0.13), grey);
         }
         p.Fill(Capsule(hip, neck, 0.3), cv::Scalar(60, 90, 140));
         p.Fill(Circle({bx, kWaterY_m + 1.6}, 0.1), grey);
+      };
+      const double since = ts - track.time_s.front() - o.bystander_from_s;
+      if (o.bystander && since >= 0) {
+        // Someone walking along the deck from the water side.
+        person(3.5 - 1.3 * since, 2 * kPi * 1.8 * ts, 0.25, 0);
       }
+      if (o.deck_person) person(o.deck_person_x_m, 0, 0, 0.12);
       foreground.copyTo(frame, foreground_mask);
       // The board, deflected, and the plate with its tag under the tip.
       Poly board;

@@ -37,6 +37,9 @@ struct SceneOptions {
   double brightness = 1.0;       // < 1: low light
   bool markers = false;          // coloured markers on the landmarks
   bool bystander = false;        // a person walking along the deck behind
+  double bystander_from_s = 0;   // s after the start the walker comes into the picture
+  bool deck_person = false;      // a second person standing still on the deck
+  double deck_person_x_m = 1.2;  // where they stand, along the plane
   bool occluder = false;         // a towel hanging over part of one pole tag
   std::string family = "tag36h11";
   std::vector<SceneTag> tags;

@@ -16,7 +16,9 @@ add_executable(divelab_tests
   core/config_test.cc
   digitize/import_test.cc
   digitize/markers_test.cc
+  digitize/person_detector_test.cc
   digitize/pose_test.cc
+  digitize/somersault_test.cc
   digitize/tflite_model_test.cc
   digitize/tracking_test.cc
   core/csv_test.cc
@@ -64,8 +66,8 @@ if(DIVELAB_BUILD_E2E)
            COMMAND ${CMAKE_COMMAND} -DDIVELAB=$<TARGET_FILE:divelab> -DSOURCE=${CMAKE_SOURCE_DIR}
                    -DSCENES=${DIVELAB_TEST_SCENES} -P ${CMAKE_CURRENT_SOURCE_DIR}/e2e/render_scenes.cmake)
   set_tests_properties(render_scenes PROPERTIES FIXTURES_SETUP scenes LABELS e2e TIMEOUT 900)
-  add_executable(divelab_e2e_tests e2e/analyze_test.cc)
-  target_link_libraries(divelab_e2e_tests PRIVATE divelab_report divelab_pipeline divelab_kinematics divelab_core
+  add_executable(divelab_e2e_tests e2e/analyze_test.cc e2e/markerless_test.cc)
+  target_link_libraries(divelab_e2e_tests PRIVATE divelab_report divelab_pipeline divelab_digitize divelab_kinematics divelab_core
                         nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   target_compile_definitions(divelab_e2e_tests PRIVATE
     DIVELAB_BINARY="$<TARGET_FILE:divelab>"

@@ -43,6 +43,59 @@ class ModelBuilder {
     return AddTensor(shape, tfl::TensorType::FLOAT16, AddBuffer(bytes));
   }
 
+  // A sparse fp16 constant of shape [o, 1, 1, i] as TFLite's converter
+  // writes sparse weights: the first three levels dense, the last compressed
+  // (CSR) over blocks of `block` values (block 1: single values; above 1, a
+  // dense block level after it). Indices as uint8 or, `wide`, int32.
+  int SparseHalf(const std::vector<int>& shape, const std::vector<float>& dense, int block,
+                 bool wide, int shift_indices_by = 0) {
+    const int o = shape[0], in = shape[3], blocks = in / block;
+    std::vector<int> segments{0}, indices;
+    std::vector<float> kept;
+    for (int r = 0; r < o; ++r) {
+      for (int b = 0; b < blocks; ++b) {
+        bool any = false;
+        for (int k = 0; k < block; ++k) any = any || dense[r * in + b * block + k] != 0;
+        if (!any) continue;
+        indices.push_back(b + shift_indices_by);
+        for (int k = 0; k < block; ++k) kept.push_back(dense[r * in + b * block + k]);
+      }
+      segments.push_back(static_cast<int>(indices.size()));
+    }
+    auto vector = [&](const std::vector<int>& v)
+        -> std::pair<tfl::SparseIndexVector, flatbuffers::Offset<void>> {
+      if (wide)
+        return {tfl::SparseIndexVector::Int32Vector,
+                tfl::CreateInt32VectorDirect(fbb_, &v).Union()};
+      const std::vector<std::uint8_t> narrow(v.begin(), v.end());
+      return {tfl::SparseIndexVector::Uint8Vector,
+              tfl::CreateUint8VectorDirect(fbb_, &narrow).Union()};
+    };
+    std::vector<flatbuffers::Offset<tfl::DimensionMetadata>> dims;
+    for (int size : {o, 1, 1})
+      dims.push_back(tfl::CreateDimensionMetadata(fbb_, tfl::DimensionType::DENSE, size));
+    const auto [st, so] = vector(segments);
+    const auto [it, io] = vector(indices);
+    dims.push_back(
+        tfl::CreateDimensionMetadata(fbb_, tfl::DimensionType::SPARSE_CSR, 0, st, so, it, io));
+    std::vector<int> order{0, 1, 2, 3}, block_map;
+    if (block > 1) {
+      dims.push_back(tfl::CreateDimensionMetadata(fbb_, tfl::DimensionType::DENSE, block));
+      order.push_back(4);
+      block_map.push_back(3);
+    }
+    const auto sparsity = tfl::CreateSparsityParametersDirect(fbb_, &order, &block_map, &dims);
+    cv::Mat full(1, static_cast<int>(kept.size()), CV_32F, kept.data()), half;
+    full.convertTo(half, CV_16F);
+    const std::vector<std::uint8_t> bytes(half.data, half.data + kept.size() * 2);
+    const int buffer = AddBuffer(bytes);
+    const std::string name = "t" + std::to_string(tensors_.size());
+    tensors_.push_back(tfl::CreateTensorDirect(fbb_, &shape, tfl::TensorType::FLOAT16,
+                                               static_cast<std::uint32_t>(buffer), name.c_str(), 0,
+                                               sparsity));
+    return static_cast<int>(tensors_.size()) - 1;
+  }
+
   void Op(tfl::BuiltinOperator code, const std::vector<int>& in, const std::vector<int>& out,
           tfl::BuiltinOptions type = tfl::BuiltinOptions::NONE,
           flatbuffers::Offset<void> options = 0) {
@@ -410,6 +463,120 @@ std::string LoadError(const std::vector<std::uint8_t>& bytes) {
     return e.what();
   }
   return "";
+}
+
+class SparseWeights : public testing::TestWithParam<std::pair<int, bool>> {};
+
+// DENSIFY then DEQUANTIZE then a 1x1 convolution, as in the person detector:
+// the same numbers as the dense weights, for single values and blocks, with
+// narrow and wide indices.
+TEST_P(SparseWeights, DensifiedAtLoadToTheDenseWeights) {
+  const auto [block, wide] = GetParam();
+  const int h = 3, w = 2, c = 8, o = 5;
+  const std::vector<float> input = Random(static_cast<std::size_t>(h) * w * c, 21);
+  std::vector<float> filter = Random(static_cast<std::size_t>(o) * c, 22);
+  // Zero most of it, whole blocks at a time, as pruning does; one row empty.
+  for (int r = 0; r < o; ++r)
+    for (int b = 0; b < c / block; ++b)
+      if ((r * 3 + b) % 4 != 0 || r == 2)
+        for (int k = 0; k < block; ++k) filter[static_cast<std::size_t>(r * c + b * block + k)] = 0;
+  cv::Mat f32(1, static_cast<int>(filter.size()), CV_32F, filter.data()), f16, back;
+  f32.convertTo(f16, CV_16F);
+  f16.convertTo(back, CV_32F);
+  const std::vector<float> rounded(back.begin<float>(), back.end<float>());
+  ModelBuilder b;
+  const int x = b.Activation({1, h, w, c});
+  const int sparse = b.SparseHalf({o, 1, 1, c}, filter, block, wide);
+  const int dense = b.Activation({o, 1, 1, c}, tfl::TensorType::FLOAT16);
+  b.Op(tfl::BuiltinOperator::DENSIFY, {sparse}, {dense});
+  const int full = b.Activation({o, 1, 1, c});
+  b.Op(tfl::BuiltinOperator::DEQUANTIZE, {dense}, {full});
+  const int y = b.Activation({1, h, w, o});
+  b.Op(tfl::BuiltinOperator::CONV_2D, {x, full, -1}, {y}, tfl::BuiltinOptions::Conv2DOptions,
+       tfl::CreateConv2DOptions(b.fbb(), tfl::Padding::VALID, 1, 1).Union());
+  TfliteModel model = TfliteModel::FromBytes(b.Finish({y}), "sparse.tflite");
+  int oh, ow;
+  const auto want = ReferenceConvolution(input, h, w, c, rounded, 1, 1, o, {}, false, 1, 1, false,
+                                         -INFINITY, INFINITY, &oh, &ow);
+  ExpectNear(model.Run({{1, h, w, c}, input})[0].values, want, 1e-6f);
+}
+
+INSTANTIATE_TEST_SUITE_P(Loader, SparseWeights,
+                         testing::Values(std::pair{1, false}, std::pair{1, true},
+                                         std::pair{4, false}));
+
+// A model file is untrusted: an index past the tensor's shape is refused
+// with the tensor named, not written out of bounds.
+TEST(Loader, SparseIndicesOutsideTheShapeAreANamedError) {
+  ModelBuilder b;
+  b.Activation({1, 1, 1, 4});
+  std::vector<float> filter(8, 0.0f);
+  filter[1] = filter[6] = 1;
+  const int sparse = b.SparseHalf({2, 1, 1, 4}, filter, 1, true, /*shift_indices_by=*/3);
+  const int dense = b.Activation({2, 1, 1, 4}, tfl::TensorType::FLOAT16);
+  b.Op(tfl::BuiltinOperator::DENSIFY, {sparse}, {dense});
+  const int full = b.Activation({2, 1, 1, 4});
+  b.Op(tfl::BuiltinOperator::DEQUANTIZE, {dense}, {full});
+  const int y = b.Activation({1, 1, 1, 2});
+  b.Op(tfl::BuiltinOperator::CONV_2D, {0, full, -1}, {y}, tfl::BuiltinOptions::Conv2DOptions,
+       tfl::CreateConv2DOptions(b.fbb(), tfl::Padding::VALID, 1, 1).Union());
+  const std::string message = LoadError(b.Finish({y}));
+  EXPECT_NE(message.find("sparse tensor 't1' has an index outside its shape"), std::string::npos)
+      << message;
+}
+
+TEST(Loader, ConcatenationJoinsAlongTheTfliteAxis) {
+  const int h = 2, w = 3, c = 4;
+  const std::vector<float> a = Random(static_cast<std::size_t>(h) * w * c, 31, -3, 3);
+  ModelBuilder b;
+  const int x = b.Activation({1, h, w, c});
+  const int sig = b.Activation({1, h, w, c});
+  b.Op(tfl::BuiltinOperator::LOGISTIC, {x}, {sig});
+  // Channels of a 4-D tensor (NCHW's axis 1 inside OpenCV).
+  const int channels = b.Activation({1, h, w, 2 * c});
+  b.Op(tfl::BuiltinOperator::CONCATENATION, {x, sig}, {channels},
+       tfl::BuiltinOptions::ConcatenationOptions,
+       tfl::CreateConcatenationOptions(b.fbb(), 3).Union());
+  // Rows of 3-D tensors, as the detector joins its anchors (axis -2 = 1).
+  const int rows_x = b.Activation({1, h * w, c}), rows_sig = b.Activation({1, h * w, c});
+  b.Op(tfl::BuiltinOperator::RESHAPE, {x}, {rows_x});
+  b.Op(tfl::BuiltinOperator::RESHAPE, {sig}, {rows_sig});
+  const int rows = b.Activation({1, 2 * h * w, c});
+  b.Op(tfl::BuiltinOperator::CONCATENATION, {rows_x, rows_sig}, {rows},
+       tfl::BuiltinOptions::ConcatenationOptions,
+       tfl::CreateConcatenationOptions(b.fbb(), -2).Union());
+  TfliteModel model = TfliteModel::FromBytes(b.Finish({channels, rows}), "concat.tflite");
+  const auto out = model.Run({{1, h, w, c}, a});
+  std::vector<float> want_channels, want_rows(a);
+  for (std::size_t p = 0; p < static_cast<std::size_t>(h * w); ++p) {
+    for (int k = 0; k < c; ++k) want_channels.push_back(a[p * c + k]);
+    for (int k = 0; k < c; ++k) want_channels.push_back(1 / (1 + std::exp(-a[p * c + k])));
+  }
+  for (float v : a) want_rows.push_back(1 / (1 + std::exp(-v)));
+  ExpectNear(out[0].values, want_channels, 1e-6f);
+  ExpectNear(out[1].values, want_rows, 1e-6f);
+}
+
+TEST(Loader, DepthToSpaceMovesChannelBlocksToPositions) {
+  const int h = 2, w = 3, bs = 2, c = 3, depth = bs * bs * c;
+  const std::vector<float> a = Random(static_cast<std::size_t>(h) * w * depth, 41);
+  ModelBuilder b;
+  const int x = b.Activation({1, h, w, depth});
+  const int y = b.Activation({1, h * bs, w * bs, c});
+  b.Op(tfl::BuiltinOperator::DEPTH_TO_SPACE, {x}, {y}, tfl::BuiltinOptions::DepthToSpaceOptions,
+       tfl::CreateDepthToSpaceOptions(b.fbb(), bs).Union());
+  TfliteModel model = TfliteModel::FromBytes(b.Finish({y}), "d2s.tflite");
+  const auto out = model.Run({{1, h, w, depth}, a});
+  // TensorFlow's definition: out[y*b + i][x*b + j][k] = in[y][x][(i*b + j)*C + k].
+  std::vector<float> want(a.size());
+  for (int yy = 0; yy < h; ++yy)
+    for (int xx = 0; xx < w; ++xx)
+      for (int i = 0; i < bs; ++i)
+        for (int j = 0; j < bs; ++j)
+          for (int k = 0; k < c; ++k)
+            want[static_cast<std::size_t>(((yy * bs + i) * w * bs + xx * bs + j) * c + k)] =
+                a[static_cast<std::size_t>((yy * w + xx) * depth + (i * bs + j) * c + k)];
+  ExpectNear(out[0].values, want, 0.0f);
 }
 
 TEST(Loader, UnsupportedOperatorIsNamed) {

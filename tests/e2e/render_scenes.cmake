@@ -5,7 +5,8 @@
 # rendered again: hashing the whole divelab binary instead would re-render
 # every scene after any change anywhere (minutes per scene).
 #   cmake -DDIVELAB=... -DSOURCE=... -DSCENES=... -P render_scenes.cmake
-set(names forward_dive_pike forward_dive_tuck forward_layout_jump back_dive_pike)
+set(names forward_dive_pike forward_dive_tuck forward_layout_jump back_dive_pike forward_1_5_tuck
+    forward_2_5_pike)
 file(GLOB renderer_sources "${SOURCE}/synth/*.cc" "${SOURCE}/synth/*.h")
 list(SORT renderer_sources)
 set(binary_hash "")

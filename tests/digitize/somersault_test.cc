@@ -1,0 +1,166 @@
+// A real person somersaulting: Pose2Sim's balancing footage warped so that
+// the person turns at diving rates (20, 30 and 40 degrees a frame) while the
+// hip follows a parabola across a 1280x720 picture and the body shrinks to
+// 80 px tall, the reference keypoints moved by the same warp. This is the
+// part of a dive where the markerless chain used to lose the diver.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "digitize/pose.h"
+#include "tests/digitize/pose2sim.h"
+
+namespace divelab::digitize {
+namespace {
+
+using namespace pose2sim;  // NOLINT: the shared test helpers
+
+constexpr int kFrames = 60;
+const cv::Size kPicture{1280, 720};
+
+// Where the source person goes in frame i: hip centre on a parabola (apex in
+// the middle of the flight), height from 320 px down to 80 px over the first
+// two thirds, turned by rate x i.
+struct Warp {
+  double rate_deg;
+  cv::Point2d Hip(int i) const {
+    const double u = (i - (kFrames - 1) / 2.0) / ((kFrames - 1) / 2.0);
+    return {160 + 960.0 * i / (kFrames - 1), 170 + 420 * u * u};
+  }
+  double Height(int i) const { return std::max(80.0, 320 - 240.0 * i / (2 * kFrames / 3.0)); }
+  // Source pixel -> picture pixel, about the source hip `hip`, for a source
+  // person `height_px` tall.
+  cv::Matx23d Map(int i, cv::Point2d hip, double height_px) const {
+    const double s = Height(i) / height_px, a = rate_deg * i * CV_PI / 180;
+    const double c = s * std::cos(a), n = s * std::sin(a);
+    const cv::Point2d to = Hip(i);
+    return {c, -n, to.x - (c * hip.x - n * hip.y), n, c, to.y - (n * hip.x + c * hip.y)};
+  }
+};
+
+cv::Point2d Apply(const cv::Matx23d& m, cv::Point2d p) {
+  return {m(0, 0) * p.x + m(0, 1) * p.y + m(0, 2), m(1, 0) * p.x + m(1, 1) * p.y + m(1, 2)};
+}
+
+// A static, textured backdrop (a pool hall's wall is not flat grey either).
+cv::Mat Backdrop() {
+  cv::Mat noise(kPicture, CV_8UC3);
+  cv::RNG rng(17);
+  rng.fill(noise, cv::RNG::UNIFORM, cv::Scalar::all(40), cv::Scalar::all(160));
+  cv::GaussianBlur(noise, noise, {0, 0}, 9);
+  return noise;
+}
+
+struct SomersaultResult {
+  double found_fraction = 0;
+  double median_error_percent = 0;  // of the body's height in the picture, found frames
+  long rejected = 0;
+};
+
+SomersaultResult RunSomersault(const std::string& camera, double rate_deg,
+                               const PoseOptions& options) {
+  const Reference ref = ReadReference(camera);
+  std::vector<cv::Point2d> hips;
+  std::vector<double> heights;
+  for (int i = 0; i < kFrames; ++i) {
+    const auto& p = ref.at(i);
+    hips.push_back(0.5 * (p.at("RHip") + p.at("LHip")));
+    double top = INFINITY, bottom = -INFINITY;
+    for (const auto& [name, q] : p) top = std::min(top, q.y), bottom = std::max(bottom, q.y);
+    heights.push_back(bottom - top);
+  }
+  const double height_px = Median(heights);
+  const Warp warp{rate_deg};
+  cv::VideoCapture in((kData / "videos" / (camera + ".mp4")).string());
+  EXPECT_TRUE(in.isOpened());
+  const cv::Mat backdrop = Backdrop();
+  const auto video =
+      WriteVideo(TempDir(fmt::format("somersault_{}_{}", camera, rate_deg)) / "somersault.avi",
+                 kFrames, kPicture, [&](int i) {
+                   cv::Mat frame, moved, mask_moved;
+                   in >> frame;
+                   // The person cut out with a soft disc around the hip, pasted on the backdrop.
+                   cv::Mat mask(frame.size(), CV_32F, cv::Scalar(0));
+                   cv::circle(mask, hips[static_cast<std::size_t>(i)],
+                              static_cast<int>(0.62 * height_px), cv::Scalar(1), cv::FILLED);
+                   cv::GaussianBlur(mask, mask, {0, 0}, 0.03 * height_px);
+                   const cv::Matx23d m = warp.Map(i, hips[static_cast<std::size_t>(i)], height_px);
+                   cv::warpAffine(frame, moved, m, kPicture, cv::INTER_AREA);
+                   cv::warpAffine(mask, mask_moved, m, kPicture, cv::INTER_LINEAR);
+                   cv::Mat out = backdrop.clone();
+                   for (int y = 0; y < out.rows; ++y)
+                     for (int x = 0; x < out.cols; ++x) {
+                       const float a = mask_moved.at<float>(y, x);
+                       if (a <= 0) continue;
+                       cv::Vec3b& o = out.at<cv::Vec3b>(y, x);
+                       const cv::Vec3b v = moved.at<cv::Vec3b>(y, x);
+                       for (int k = 0; k < 3; ++k)
+                         o[k] = cv::saturate_cast<uchar>(a * v[k] + (1 - a) * o[k]);
+                     }
+                   return out;
+                 });
+  capture::VideoOptions sixty;
+  sixty.frame_rate_hz = 60;  // the footage was filmed at 60 fps; the AVI says 30
+  PoseReport report;
+  const LandmarkTrack track = DigitizePose(video, sixty, options, nullptr, &report);
+  EXPECT_EQ(track.size(), static_cast<std::size_t>(kFrames));
+  SomersaultResult r;
+  r.rejected = report.rejected_candidates;
+  std::vector<double> errors;
+  long found = 0;
+  for (int i = 0; i < kFrames; ++i) {
+    if (track.lost(static_cast<std::size_t>(i))) continue;
+    ++found;
+    const cv::Matx23d m = warp.Map(i, hips[static_cast<std::size_t>(i)], height_px);
+    for (const auto& [name, landmark] : kShared) {
+      const cv::Point2d want = Apply(m, ref.at(i).at(name));
+      const int l = Index(landmark);
+      const double d = std::hypot(track.x_px[l][static_cast<std::size_t>(i)] - want.x,
+                                  track.y_px[l][static_cast<std::size_t>(i)] - want.y);
+      errors.push_back(std::isfinite(d) ? 100 * d / warp.Height(i) : 1e9);
+    }
+  }
+  r.found_fraction = static_cast<double>(found) / kFrames;
+  r.median_error_percent = Median(errors);
+  std::printf(
+      "%s at %.0f deg/frame (%s, %s): found in %.1f %% of frames, median error %.2f %% "
+      "of height, %ld rejected\n",
+      camera.c_str(), rate_deg, options.prediction.c_str(),
+      options.detector ? "detector" : "no detector", 100 * r.found_fraction, r.median_error_percent,
+      r.rejected);
+  return r;
+}
+
+class Somersault : public testing::TestWithParam<double> {};
+
+// The issue's targets at 30 degrees a frame: found in at least 95 % of
+// frames, median error under 4 % of height; the other rates are held to what
+// they measure, with a margin (see the closing note of issue 15).
+TEST_P(Somersault, RealPersonIsFoundAndMeasuredThroughTheTurns) {
+  const double rate = GetParam();
+  const SomersaultResult r = RunSomersault("cam04", rate, FullModel());
+  const double min_found = rate == 30 ? 0.95 : 0.85;
+  EXPECT_GE(r.found_fraction, min_found);
+  EXPECT_LT(r.median_error_percent, 4.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Pose2Sim, Somersault, testing::Values(20.0, 30.0, 40.0));
+
+// The measurement behind the defaults (run by hand:
+// --gtest_also_run_disabled_tests --gtest_filter='*MeasurePredictions*'):
+// which crop prediction keeps the person in the most frames, with and
+// without the detector.
+TEST(SomersaultMeasurement, DISABLED_MeasurePredictions) {
+  for (const double rate : {20.0, 30.0, 40.0})
+    for (const std::string mode : {"physics", "constant_speed"})
+      for (const bool detector : {true, false}) {
+        PoseOptions o = FullModel();
+        o.prediction = mode;
+        o.detector = detector;
+        RunSomersault("cam04", rate, o);
+      }
+}
+
+}  // namespace
+}  // namespace divelab::digitize
