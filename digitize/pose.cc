@@ -669,19 +669,48 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
   // they come at longer and longer intervals, up to 8 x search_every_frames:
   // a search is up to 24 model runs.
   long search_interval = options.search_every_frames;
-  auto remember = [&](long frame, const std::optional<BlazePoseLandmarks>& found) {
+  // Whether the person's hip centre is below the water (the entry has
+  // happened): only with a calibration and a known water height.
+  auto under_water = [&](const BlazePoseLandmarks& f, long frame) {
+    if (calibration == nullptr || !std::isfinite(options.water_y_m)) return false;
+    const cv::Point2d hip = 0.5 * (f.position_px[23] + f.position_px[24]);
+    try {
+      return calibration->PixelToPlane(hip, frame).y < options.water_y_m;
+    } catch (const Error&) {
+      return false;  // a frame a moving camera could not calibrate
+    }
+  };
+  bool lost_falling = false;  // the track was lost while the person fell fast
+  auto end_track = [&](long frame) {
+    ended = true;
+    report.track_end_frame = frame;
+    predictor.Clear();
+  };
+  auto remember = [&](long frame, std::optional<BlazePoseLandmarks>& found) {
+    if (ended) {
+      found.reset();
+      return;
+    }
+    if (found && under_water(*found, frame)) {
+      // The diver's legs above the water are not a pose to measure, and
+      // anyone found later is not the diver.
+      found.reset();
+      end_track(frame);
+      return;
+    }
     if (found && Usable(found->next_roi)) {
       predictor.Seen(frame, found->next_roi);
       last_rotation = found->next_roi.rotation_rad;
+      lost_falling = false;
       return;
     }
-    if (!predictor.empty() && !predictor.Predict(frame + 1)) {
-      // Past the horizon: the track ends if the person was falling, and is
-      // given up otherwise (the next search takes whoever it finds).
-      if (predictor.Falling(falling_sides_per_frame)) {
-        ended = true;
-        report.track_end_frame = frame;
-      }
+    if (predictor.empty()) return;
+    if (frame - predictor.last_frame() == 1)
+      lost_falling = predictor.Falling(falling_sides_per_frame);
+    if (!predictor.Predict(frame + 1)) {
+      // Past the horizon: a track lost falling has reached the water and
+      // ends; another is given up (the next search takes whoever it finds).
+      if (lost_falling) end_track(frame);
       predictor.Clear();
     }
   };
@@ -692,8 +721,10 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
     f.prior_rotation_rad = last_rotation;
     f.prediction = ended ? std::nullopt : predictor.Predict(frame);
     f.frames_since_seen = predictor.empty() ? 0 : frame - predictor.last_frame();
+    // A person lost falling is searched for along their path only: whoever
+    // a fresh search would find in the picture is not them.
     f.global = !ended && frame - last_search >= search_interval &&
-               (!f.prediction || f.frames_since_seen > 2);
+               (!f.prediction || (f.frames_since_seen > 2 && !lost_falling));
     return f;
   };
   auto searched = [&](long frame, const FrameSearch& f, bool found) {
@@ -766,6 +797,9 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
       report.detector_runs += search[k].detector_runs;
       width = pair[k].image.cols, height = pair[k].image.rows;
       if (!found[k]) lost_frames.push_back(pair[k].index);
+      // Frames from the track's end on are lost, whatever was tried there.
+      if (report.track_end_frame >= 0 && pair[k].index >= report.track_end_frame)
+        tracked[k] = false;
       if (!found[k] && tracked[k]) ++report.frames_predicted;
       per_frame.push_back(found[k]);
       track.pose.push_back(found[k]     ? PoseStatus::kSeen

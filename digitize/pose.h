@@ -16,6 +16,7 @@
 
 #include <array>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,6 +65,11 @@ struct PoseOptions {
   // Seconds a lost track is predicted and searched for along its path
   // before it ends (falling: the entry) or is given up (found afresh).
   double track_horizon_s = 0.5;
+  // Not a config key: the water's height in the plane (m, board tip at 0),
+  // which the pipeline sets from board.height_above_water_m; NaN: unknown.
+  // With a calibration, the track ends at the entry: the first frame whose
+  // hip centre is below it.
+  double water_y_m = std::numeric_limits<double>::quiet_NaN();
   void Check() const;  // error keys: digitize.pose.*
 };
 PoseOptions ReadPoseOptions(const ConfigSection& root);

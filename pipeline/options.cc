@@ -24,6 +24,8 @@ PipelineOptions ReadPipelineOptions(const ConfigSection& root,
   o.advise = advise::ReadAdviseOptions(root, config_dir);
   o.observations = advise::ReadObservationOptions(root);
   o.history = ReadHistoryOptions(root, config_dir);
+  // The track of the markerless backend ends at the entry (board tip at 0).
+  o.digitize.pose.water_y_m = -o.kinematics.entry.board_height_above_water_m;
   if (o.kinematics.phases.board_takeoff_lift_m < 0) {
     // A board of effective mass m_b and stiffness k cannot follow a diver in
     // free fall above m_b g / k (the lift where the contact force vanishes).

@@ -11,12 +11,12 @@ athlete:
 motion:
   hurdle_s: 0.40
   touchdown_vy_m_per_s: -4.0
-  flight_s: 1.9                # the video goes on 0.4 s after the entry
+  flight_s: 1.7                # the video goes on 0.2 s after the entry
   flight_position: pike        # hold | layout | pike | tuck
   position_reached_s: 0.15     # s after take-off
   kickout_s: 1.05              # s after take-off the opening for the entry starts (0: never)
   entry: head                  # head | feet
-  takeoff_angular_momentum_kg_m2_per_s: 75   # kg m^2/s: two and a half somersaults to the entry
+  takeoff_angular_momentum_kg_m2_per_s: 80   # kg m^2/s: two and a half somersaults to the entry
   takeoff_lean_deg: 25         # deg: the body leans out over the recoil
 board:
   stiffness_n_per_m: 7000
@@ -42,9 +42,9 @@ scene:
   brightness: 1.0
   markers: false
   bystander: true             # walking across the deck after the entry
-  bystander_from_s: 2.15       # s after the start: the diver is in the water by then
+  bystander_from_s: 2.12       # s after the start: the diver is in the water by then
   deck_person: true            # standing still on the deck beside the entry
-  deck_person_x_m: 2.4
+  deck_person_x_m: 1.3
   occluder: false
   seed: 7
   tags:
