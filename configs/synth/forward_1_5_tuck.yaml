@@ -1,5 +1,5 @@
 # A forward one and a half somersaults in the tuck position (103C) from the
-# 1 m springboard, filmed from the side at 100 fps in 1280x720 (H.264): the
+# 1 m springboard, filmed from the side at 60 fps in 1280x720 (H.264): the
 # tight, fast turn in which a markerless track is hardest to keep.
 # `divelab synth --config THIS --out DIR` writes video.mp4 with its ground
 # truth (landmarks.csv in m and px, segments.csv, truth.json, calibration.yaml).
@@ -20,7 +20,7 @@ board:
   stiffness_n_per_m: 7000
   effective_mass_kg: 13.75
 camera:
-  sample_rate_hz: 100          # frames per second of the video
+  sample_rate_hz: 60           # frames per second of the video (a common camera)
 noise:
   landmark_sd_m: 0             # the picture carries the noise (scene.sensor_noise_sd)
 scene:

@@ -1,5 +1,5 @@
 # A forward two and a half somersaults in the pike position (105B) from the
-# 1 m springboard, filmed from the side at 100 fps in 1280x720 (H.264), with
+# 1 m springboard, filmed from the side at 60 fps in 1280x720 (H.264), with
 # two people who are not the diver: one standing on the deck beside the
 # entry, and one walking across the deck after the entry. A markerless track
 # must keep the diver through the turns and never take either for them.
@@ -22,7 +22,7 @@ board:
   stiffness_n_per_m: 7000
   effective_mass_kg: 13.75
 camera:
-  sample_rate_hz: 100          # frames per second of the video
+  sample_rate_hz: 60           # frames per second of the video (a common camera)
 noise:
   landmark_sd_m: 0             # the picture carries the noise (scene.sensor_noise_sd)
 scene:

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -63,7 +64,9 @@ Truth ReadTruth(const std::string& scene) {
 
 // The video at half size (as a 640x360 camera would film it), MJPG at high quality.
 fs::path HalfSize(const std::string& scene) {
-  const fs::path out = fs::temp_directory_path() / fmt::format("divelab_half_{}.avi", scene);
+  // The process id in the name: two test runs on one machine must not share it.
+  const fs::path out =
+      fs::temp_directory_path() / fmt::format("divelab_half_{}_{}.avi", scene, ::getpid());
   cv::VideoCapture in((SceneDir(scene) / "video.mp4").string());
   const double rate = in.get(cv::CAP_PROP_FPS);
   cv::VideoWriter writer(out.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), rate,
