@@ -344,7 +344,7 @@ std::optional<RegionOfInterest> CropPredictor::Predict(long frame) const {
   }
   // Times relative to the last sighting, so that the fits' constant terms are
   // positions there.
-  std::vector<std::vector<double>> line, parabola, known;
+  std::vector<std::vector<double>> line, parabola;
   std::vector<double> xs, ys, ys_less_gravity, turns;
   const bool g_known = std::isfinite(gravity_px_per_frame2_);
   for (const Sighting& s : seen_) {
