@@ -1,7 +1,10 @@
 // Frames per second of the BlazePose backend at 1280x720, per model and for
 // one and two OpenCV threads, end to end (decode, background model, crop,
 // inference, post-processing: DigitizePose over a whole video), and the
-// parts alone (decode; crop; inference) to show where the time goes.
+// parts alone (decode; crop; inference; a detector run) to show where the time
+// goes. The third argument of the model benchmarks says how the 1x1
+// convolutions run: 0 OpenCV's convolution layer (before issue 15's speed
+// work), 1 OpenBLAS (the default), 2 Eigen.
 //   build/bench/pose_bench --benchmark_repetitions=3
 // The video is real footage (the Pose2Sim balancing trial, cam04, played
 // forward, backward and forward: 300 frames) scaled to 720 px high and
@@ -16,6 +19,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "capture/video_source.h"
+#include "digitize/person_detector.h"
 #include "digitize/pose.h"
 
 namespace {
@@ -52,17 +56,20 @@ const std::filesystem::path& Video() {
 }
 
 const char* kModels[] = {"lite", "full", "heavy"};
+// The third argument: how 1x1 convolutions run (digitize::PointwiseKernel).
+const char* kKernels[] = {"OpenCV conv", "OpenBLAS", "Eigen"};
 
 digitize::PoseOptions Options(const benchmark::State& state) {
   digitize::PoseOptions o;
   o.model = kModels[state.range(0)];
   o.threads = static_cast<int>(state.range(1));
+  o.pointwise_kernel = static_cast<digitize::PointwiseKernel>(state.range(2));
   return o;
 }
 
 void SetLabel(benchmark::State& state, long frames) {
   state.SetLabel(std::string(kModels[state.range(0)]) + ", " + std::to_string(state.range(1)) +
-                 " thread(s)");
+                 " thread(s), 1x1: " + kKernels[state.range(2)]);
   state.counters["fps"] =
       benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
 }
@@ -118,9 +125,32 @@ void BM_DecodeAndCrop(benchmark::State& state) {
   SetLabel(state, frames);
 }
 
+// One run of the person detector (224x224 input) on a window around the
+// person: what a fresh search costs per window, and what each frame of a fast
+// somersault costs on top of the landmark model (the crop's turn is measured
+// by the detector there). The 1x1 convolutions by OpenBLAS.
+void BM_DetectorWindow(benchmark::State& state) {
+  cv::setNumThreads(static_cast<int>(state.range(0)));
+  digitize::PersonDetector detector({});
+  capture::VideoSource video(Video(), {});
+  const cv::Mat image = video.Next()->image;
+  const cv::Rect2d window(340, 0, 600, 600);
+  long runs = 0, found = 0;
+  for (auto _ : state) {
+    found += static_cast<long>(detector.Detect(image, window, 0.5).size());
+    ++runs;
+  }
+  state.counters["found_per_run"] = static_cast<double>(found) / static_cast<double>(runs);
+  state.counters["runs_per_s"] =
+      benchmark::Counter(static_cast<double>(runs), benchmark::Counter::kIsRate);
+  state.SetLabel(std::to_string(state.range(0)) + " thread(s)");
+}
+BENCHMARK(BM_DetectorWindow)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void Arguments(benchmark::internal::Benchmark* b) {
-  for (int model : {0, 1, 2})
-    for (int threads : {1, 2}) b->Args({model, threads});
+  for (int kernel : {0, 1, 2})
+    for (int model : {0, 1, 2})
+      for (int threads : {1, 2}) b->Args({model, threads, kernel});
   b->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 
@@ -139,14 +169,14 @@ void BM_LoadAndFirstRun(benchmark::State& state) {
 }
 
 BENCHMARK(BM_LoadAndFirstRun)
-    ->Args({0, 1})
-    ->Args({1, 1})
-    ->Args({2, 1})
+    ->Args({0, 1, 1})
+    ->Args({1, 1, 1})
+    ->Args({2, 1, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(BM_DecodeAndCrop)
-    ->Args({0, 1})
-    ->Args({0, 2})
+    ->Args({0, 1, 1})
+    ->Args({0, 2, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -11,14 +11,26 @@ add_custom_command(
 add_custom_target(divelab_tflite_schema DEPENDS ${TFLITE_GENERATED})
 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc dnn video)
-add_library(divelab_digitize depthwise_layer.cc import.cc markers.cc person_detector.cc pose.cc tracking.cc
-            tflite_model.cc)
+# OpenBLAS for the 1x1 convolutions: Debian's pthread build (its kernels picked
+# for the CPU at run time). Not the serial build: that one is not safe to call
+# from two threads at once (measured: two frames in flight gave different
+# landmarks run to run), and the layer calls it from OpenCV's threads, with
+# OpenBLAS's own threading off. Found by its own folder, not the system's
+# libblas alternative, which may point at another BLAS.
+find_path(OPENBLAS_INCLUDE_DIR cblas.h
+  PATHS /usr/include/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread NO_DEFAULT_PATH REQUIRED)
+find_library(OPENBLAS_LIBRARY openblas
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread NO_DEFAULT_PATH REQUIRED)
+add_library(divelab_digitize depthwise_layer.cc import.cc markers.cc person_detector.cc
+            pointwise_layer.cc pose.cc tracking.cc tflite_model.cc)
 add_dependencies(divelab_digitize divelab_tflite_schema)
 target_include_directories(divelab_digitize SYSTEM PUBLIC ${TFLITE_GENERATED_DIR})
 target_link_libraries(divelab_digitize PUBLIC divelab_capture divelab_core Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE fmt::fmt spdlog::spdlog)
-# The depthwise kernel relies on loop vectorisation, which GCC 12 does only at -O3.
-# (Its own optimisation level: the precompiled headers, built at the target's
-# level, do not fit it in a Debug build.)
-set_source_files_properties(depthwise_layer.cc PROPERTIES COMPILE_OPTIONS "-O3"
+  PRIVATE fmt::fmt spdlog::spdlog ${OPENBLAS_LIBRARY})
+set_source_files_properties(pointwise_layer.cc PROPERTIES INCLUDE_DIRECTORIES ${OPENBLAS_INCLUDE_DIR})
+# The depthwise kernel and the 1x1 layer's bias-and-clamp rely on loop
+# vectorisation, which GCC 12 does only at -O3. (Their own optimisation level:
+# the precompiled headers, built at the target's level, do not fit them in a
+# Debug build.)
+set_source_files_properties(depthwise_layer.cc pointwise_layer.cc PROPERTIES COMPILE_OPTIONS "-O3"
                             SKIP_PRECOMPILE_HEADERS ON)

@@ -6,23 +6,7 @@
 #include <opencv2/core/utility.hpp>
 #include <vector>
 
-// The kernels are compiled for AVX-512, AVX2 and plain x86-64 and the loader
-// picks one (an ifunc). Under ThreadSanitizer the loader would run the
-// instrumented picker before the sanitizer's runtime exists, and crash: that
-// build keeps the plain version only.
-#if defined(__has_feature)
-#if __has_feature(thread_sanitizer)
-#define DIVELAB_NO_TARGET_CLONES
-#endif
-#endif
-#if defined(__SANITIZE_THREAD__)
-#define DIVELAB_NO_TARGET_CLONES
-#endif
-#ifdef DIVELAB_NO_TARGET_CLONES
-#define DIVELAB_TARGET_CLONES
-#else
-#define DIVELAB_TARGET_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
+#include "digitize/target_clones.h"
 
 namespace divelab::digitize {
 namespace {

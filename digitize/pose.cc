@@ -12,6 +12,7 @@
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "capture/frame_prefetcher.h"
 #include "core/data_path.h"
 #include "core/error.h"
 #include "core/numeric.h"
@@ -33,6 +34,9 @@ constexpr int kHipCentre = 33;
 constexpr int kBodyAxisPoint = 34;
 constexpr int kHeatmapRadius = 3;  // 7x7 window, as MediaPipe refines
 constexpr double kRefineMinConfidence = 0.5;
+// A track turning faster than this (8 degrees a frame: a somersault) has its
+// crops turned by the person detector (see ProcessFrame).
+constexpr double kFastTurnRadPerFrame = 8 * CV_PI / 180;
 
 double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 
@@ -47,7 +51,8 @@ TfliteModel LoadPoseModel(const PoseOptions& options) {
         "run scripts/setup, which fetches the npm package @mediapipe/pose into models/ and checks "
         "its SHA-256 (or set digitize.pose.model_dir)");
   }
-  TfliteModel model = TfliteModel::Load(path, {kLandmarksOutput, kScoreOutput, kHeatmapOutput});
+  TfliteModel model = TfliteModel::Load(path, {kLandmarksOutput, kScoreOutput, kHeatmapOutput},
+                                        options.pointwise_kernel);
   const auto& in = model.input().shape;
   if (in != std::vector<int>{1, 256, 256, 3} || model.outputs().size() != 3 ||
       model.outputs()[0].shape != std::vector<int>{1, kModelLandmarks * 5} ||
@@ -326,6 +331,13 @@ std::vector<double> FitLeastSquares(const std::vector<std::vector<double>>& rows
 
 }  // namespace
 
+double CropPredictor::TurnRate() const {
+  if (seen_.size() < 2) return 0;
+  const Sighting &a = seen_.front(), &b = seen_.back();
+  return (b.unwrapped_rotation_rad - a.unwrapped_rotation_rad) /
+         static_cast<double>(b.frame - a.frame);
+}
+
 std::optional<RegionOfInterest> CropPredictor::Predict(long frame) const {
   if (seen_.empty() || frame - seen_.back().frame > horizon_frames_) return std::nullopt;
   const Sighting& last = seen_.back();
@@ -462,6 +474,7 @@ struct FrameSearch {
   long frames_since_seen = 0;                  // with a prediction: frames since the last sighting
   bool global = true;                          // a fresh search over the whole picture is due
   double prior_rotation_rad = 0;               // the body axis last seen
+  bool turning = false;                        // the track turns fast (a somersault)
   long redetections = 0, rejected = 0, detector_runs = 0;
 };
 
@@ -525,7 +538,35 @@ static std::optional<BlazePoseLandmarks> ProcessFrame(PoseEstimator& estimator,
     return !predicted || ConsistentWithTrack(f.next_roi, *predicted, search.frames_since_seen);
   };
   if (predicted) {
-    BlazePoseLandmarks tracked = estimator.Estimate(image, *predicted);
+    RegionOfInterest crop = *predicted;
+    // The landmark model reads a body's axis with a strong pull towards its
+    // crop's axis (on the warped Pose2Sim somersault at 30 degrees a frame:
+    // within 5-13 degrees of the crop, whatever the body did), so in a fast
+    // somersault the readings, and the turn rate fitted to them, lag the body
+    // further each frame until the model reads it upside down. The detector
+    // measures the axis from an upright window, free of that pull: while
+    // the track turns fast, its crop of the person on the track is used.
+    // (On every such frame: on the first of each pair only, the warped
+    // somersault's error rose from 2.07 to 2.24 % of height and the rendered
+    // pike's track at 360p went on past the entry.)
+    if (search.turning && detector != nullptr) {
+      const double side = std::max(2.0 * predicted->side_px, 96.0);
+      const cv::Rect2d window(predicted->centre_px.x - side / 2, predicted->centre_px.y - side / 2,
+                              side, side);
+      ++search.detector_runs;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const PersonDetection& d : detector->Detect(image, window, options.min_detector_score)) {
+        const RegionOfInterest r = d.Roi(options.crop_scale);
+        const double distance = cv::norm(r.centre_px - predicted->centre_px);
+        if (Usable(r) && distance < nearest &&
+            ConsistentWithTrack(r, *predicted, search.frames_since_seen))
+          nearest = distance, crop = r;
+      }
+    }
+    BlazePoseLandmarks tracked = estimator.Estimate(image, crop);
+    if (crop.centre_px != predicted->centre_px &&
+        (tracked.person_score < options.min_presence || !Usable(tracked.next_roi)))
+      tracked = estimator.Estimate(image, *predicted);  // the detector's crop did not hold
     if (tracked.person_score >= options.min_presence && Usable(tracked.next_roi)) {
       if (accept(tracked)) return tracked;
       ++search.rejected;
@@ -721,6 +762,7 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
     f.prior_rotation_rad = last_rotation;
     f.prediction = ended ? std::nullopt : predictor.Predict(frame);
     f.frames_since_seen = predictor.empty() ? 0 : frame - predictor.last_frame();
+    f.turning = std::abs(predictor.TurnRate()) > kFastTurnRadPerFrame;
     // A person lost falling is searched for along their path only: whoever
     // a fresh search would find in the picture is not them.
     f.global = !ended && frame - last_search >= search_interval &&
@@ -733,11 +775,14 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
     search_interval = found ? options.search_every_frames
                             : std::min<long>(2 * search_interval, 8L * options.search_every_frames);
   };
+  // Decoded ahead on a thread of its own (two pairs), so that the next pair
+  // is ready when this one is done; decode_s is then the time spent waiting.
+  capture::FramePrefetcher frames(source, 4);
   for (;;) {
     std::vector<capture::VideoFrame> pair;
     started = Clock::now();
     while (pair.size() < 2) {
-      auto frame = source.Next();
+      auto frame = frames.Next();
       if (!frame) break;
       pair.push_back(std::move(*frame));
     }
@@ -790,7 +835,7 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
     if (pair.size() == 2) remember(pair[1].index, found[1]);
     report.estimate_s += seconds(started);
     if (progress != nullptr)
-      progress->StageProgress("digitize", source.frames_read(), total_frames);
+      progress->StageProgress("digitize", frames.frames_read(), total_frames);
     for (std::size_t k = 0; k < pair.size(); ++k) {
       report.redetections += search[k].redetections;
       report.rejected_candidates += search[k].rejected;

@@ -70,6 +70,10 @@ struct PoseOptions {
   // With a calibration, the track ends at the entry: the first frame whose
   // hip centre is below it.
   double water_y_m = std::numeric_limits<double>::quiet_NaN();
+  // Not a config key: how the landmark model's 1x1 convolutions are
+  // computed (bench/pose_bench compares them; the landmarks agree to float
+  // rounding).
+  PointwiseKernel pointwise_kernel = PointwiseKernel::kOpenBlas;
   void Check() const;  // error keys: digitize.pose.*
 };
 PoseOptions ReadPoseOptions(const ConfigSection& root);
@@ -140,6 +144,9 @@ class CropPredictor {
   /// Whether the last sightings move down faster than `sides_per_frame` crop
   /// sides a frame (a diver falling toward the water).
   bool Falling(double sides_per_frame) const;
+  /// The mean turn of the body axis over the last sightings (rad a frame);
+  /// 0 with fewer than two.
+  double TurnRate() const;
 
  private:
   struct Sighting {

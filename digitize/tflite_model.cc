@@ -15,6 +15,7 @@
 
 #include "core/error.h"
 #include "digitize/depthwise_layer.h"
+#include "digitize/pointwise_layer.h"
 #include "tflite_subset_generated.h"
 
 namespace divelab::digitize {
@@ -32,6 +33,9 @@ struct Value {
   std::optional<std::vector<float>> constant;
   int layer = -1;  // producing OpenCV layer; 0 is the network input
   bool defined = false;
+  // Zeros around the layer's output (top, bottom, left, right) that a PAD
+  // left to its only consumer, a VALID convolution, to add (see Pad).
+  std::array<int, 4> pending_pad{0, 0, 0, 0};
 };
 
 long ElementCount(const std::vector<int>& shape) {
@@ -103,8 +107,9 @@ std::optional<std::pair<float, float>> ActivationBounds(tfl::ActivationFunctionT
 
 class Converter {
  public:
-  Converter(const tfl::Model& model, std::string source, cv::dnn::Net& net)
-      : model_(model), source_(std::move(source)), net_(net) {}
+  Converter(const tfl::Model& model, std::string source, cv::dnn::Net& net,
+            PointwiseKernel pointwise)
+      : model_(model), source_(std::move(source)), net_(net), pointwise_(pointwise) {}
 
   void Convert(const std::vector<std::string>& wanted, TensorInfo& input,
                std::vector<TensorInfo>& outputs, std::vector<std::string>& output_layers,
@@ -143,6 +148,7 @@ class Converter {
       if (!found) Fail(fmt::format("it has no output named '{}'", name));
     }
     const std::vector<bool> needed = NeededOperators(kept);
+    CountConsumers(needed, kept);
     for (flatbuffers::uoffset_t k = 0; k < graph_->operators()->size(); ++k) {
       op_index_ = static_cast<int>(k);
       if (needed[k]) ConvertOperator(*graph_->operators()->Get(k));
@@ -185,6 +191,49 @@ class Converter {
             stack.push_back(producer[t]);
     }
     return needed;
+  }
+
+  // For each tensor, how many kept operators (and outputs) read it, and the
+  // last one that does.
+  void CountConsumers(const std::vector<bool>& needed, const std::vector<int>& outputs) {
+    consumers_.assign(values_.size(), 0);
+    consumer_.assign(values_.size(), -1);
+    const auto& ops = *graph_->operators();
+    for (flatbuffers::uoffset_t k = 0; k < ops.size(); ++k)
+      if (needed[k] && ops.Get(k)->inputs() != nullptr)
+        for (int t : *ops.Get(k)->inputs())
+          if (t >= 0 && t < static_cast<int>(values_.size()))
+            ++consumers_[t], consumer_[t] = static_cast<int>(k);
+    for (int t : outputs) ++consumers_[t];
+  }
+
+  tfl::BuiltinOperator Builtin(const tfl::Operator& op) const {
+    if (model_.operator_codes() == nullptr || op.opcode_index() >= model_.operator_codes()->size())
+      Fail(fmt::format("operator code {} does not exist", op.opcode_index()));
+    const tfl::OperatorCode& code = *model_.operator_codes()->Get(op.opcode_index());
+    return static_cast<tfl::BuiltinOperator>(std::max(
+        static_cast<int>(code.deprecated_builtin_code()), static_cast<int>(code.builtin_code())));
+  }
+
+  // Whether tensor t is read only by a convolution with VALID padding, as its
+  // activation input: a PAD in front of it can then be the convolution's own
+  // padding.
+  bool OnlyFeedsValidConvolution(int t) const {
+    if (consumers_[t] != 1 || consumer_[t] < 0) return false;
+    const tfl::Operator& op = *graph_->operators()->Get(consumer_[t]);
+    if (op.inputs() == nullptr || op.inputs()->size() < 1 || op.inputs()->Get(0) != t) return false;
+    switch (Builtin(op)) {
+      case tfl::BuiltinOperator::CONV_2D: {
+        const auto* o = op.builtin_options_as_Conv2DOptions();
+        return o != nullptr && o->padding() == tfl::Padding::VALID;
+      }
+      case tfl::BuiltinOperator::DEPTHWISE_CONV_2D: {
+        const auto* o = op.builtin_options_as_DepthwiseConv2DOptions();
+        return o != nullptr && o->padding() == tfl::Padding::VALID;
+      }
+      default:
+        return false;
+    }
   }
 
   [[noreturn]] void Fail(const std::string& what) const {
@@ -588,8 +637,13 @@ class Converter {
     p.set("dilation_h", dilation_h), p.set("dilation_w", dilation_w);
     const auto bounds = ActivationBounds(activation);
     const bool own_kernel = depthwise && bounds.has_value();
+    // A 1x1 convolution with stride 1 pads nothing: a matrix product.
+    const bool pointwise =
+        !depthwise && bounds.has_value() && kh == 1 && kw == 1 && stride_h == 1 && stride_w == 1 &&
+        x.pending_pad == std::array<int, 4>{0, 0, 0, 0} && pointwise_ != PointwiseKernel::kOpenCv;
     if (own_kernel) {  // pads of any symmetry, and the clamp, inside the layer
-      std::pair<int, int> ph{0, 0}, pw{0, 0};
+      std::pair<int, int> ph{x.pending_pad[0], x.pending_pad[1]};
+      std::pair<int, int> pw{x.pending_pad[2], x.pending_pad[3]};
       if (padding == tfl::Padding::SAME) {
         ph = SamePadding(x.shape[1], kh, stride_h, dilation_h);
         pw = SamePadding(x.shape[2], kw, stride_w, dilation_w);
@@ -599,6 +653,10 @@ class Converter {
       p.set("multiplier", out_c / in_c);
       p.set("activation_min", bounds->first);
       p.set("activation_max", bounds->second);
+    } else if (pointwise) {
+      p.set("activation_min", bounds->first);
+      p.set("activation_max", bounds->second);
+      p.set("kernel", pointwise_ == PointwiseKernel::kEigen ? "eigen" : "openblas");
     } else {
       SetPads(p, padding, x, kh, kw, stride_h, stride_w, dilation_h, dilation_w, 0.0f);
     }
@@ -619,6 +677,8 @@ class Converter {
                depthwise ? "DEPTHWISE_CONV_2D" : "CONV_2D");
     if (own_kernel) {
       out.layer = AddLayer(kDepthwiseLayer, p, {&x});
+    } else if (pointwise) {
+      out.layer = AddLayer(kPointwiseLayer, p, {&x});
     } else {
       Finish(out, AddLayer("Convolution", p, {&x}), activation);
     }
@@ -635,7 +695,10 @@ class Converter {
   // what the padded border holds (0, or the lowest float for max pooling).
   void SetPads(cv::dnn::LayerParams& p, tfl::Padding padding, Value& x, int kh, int kw, int sh,
                int sw, int dh, int dw, float fill) {
-    std::pair<int, int> ph{0, 0}, pw{0, 0};
+    // A PAD left to this layer (VALID padding): its amounts are the pads.
+    std::pair<int, int> ph{x.pending_pad[0], x.pending_pad[1]};
+    std::pair<int, int> pw{x.pending_pad[2], x.pending_pad[3]};
+    x.pending_pad = {0, 0, 0, 0};
     if (padding == tfl::Padding::SAME) {
       ph = SamePadding(x.shape[1], kh, sh, dh);
       pw = SamePadding(x.shape[2], kw, sw, dw);
@@ -705,6 +768,16 @@ class Converter {
     }
     Value& out = Output(op);
     CheckShape(out, shape, "PAD");
+    // The models pad in front of their VALID stride-2 convolutions: a copy of
+    // the whole map (a tenth of the full model's time) that the convolution
+    // can do without, reading zeros for the border itself.
+    if (rank == 4 && amounts[0] == 0 && amounts[1] == 0 && amounts[2] == 0 && amounts[3] == 0 &&
+        x.pending_pad == std::array<int, 4>{0, 0, 0, 0} &&
+        OnlyFeedsValidConvolution(op.outputs()->Get(0))) {
+      out.layer = x.layer;
+      out.pending_pad = {amounts[4], amounts[5], amounts[6], amounts[7]};
+      return;
+    }
     cv::dnn::LayerParams p;
     p.set("paddings",
           cv::dnn::DictValue::arrayInt(amounts.data(), static_cast<int>(amounts.size())));
@@ -909,12 +982,7 @@ class Converter {
   }
 
   void ConvertOperator(const tfl::Operator& op) {
-    if (model_.operator_codes() == nullptr || op.opcode_index() >= model_.operator_codes()->size())
-      Fail(fmt::format("operator code {} does not exist", op.opcode_index()));
-    const tfl::OperatorCode& code = *model_.operator_codes()->Get(op.opcode_index());
-    const int builtin = std::max(static_cast<int>(code.deprecated_builtin_code()),
-                                 static_cast<int>(code.builtin_code()));
-    switch (static_cast<tfl::BuiltinOperator>(builtin)) {
+    switch (Builtin(op)) {
       case tfl::BuiltinOperator::CONV_2D:
         return Convolution(op, false);
       case tfl::BuiltinOperator::DEPTHWISE_CONV_2D:
@@ -942,6 +1010,8 @@ class Converter {
       default:
         break;
     }
+    const int builtin = static_cast<int>(Builtin(op));
+    const tfl::OperatorCode& code = *model_.operator_codes()->Get(op.opcode_index());
     std::string name = OperatorName(builtin);
     if (builtin == static_cast<int>(tfl::BuiltinOperator::CUSTOM) && code.custom_code() != nullptr)
       name += " '" + code.custom_code()->str() + "'";
@@ -961,13 +1031,17 @@ class Converter {
   std::map<int, std::string> layer_names_;
   long parameters_ = 0;
   int op_index_ = -1;
+  PointwiseKernel pointwise_;
+  std::vector<int> consumers_;  // per tensor (CountConsumers)
+  std::vector<int> consumer_;
 };
 
 }  // namespace
 
 TfliteModel TfliteModel::FromBytes(const std::vector<std::uint8_t>& bytes,
                                    const std::string& source,
-                                   const std::vector<std::string>& outputs) {
+                                   const std::vector<std::string>& outputs,
+                                   PointwiseKernel pointwise) {
   if (bytes.size() < 8 || !tfl::ModelBufferHasIdentifier(bytes.data()))
     throw ModelError(
         fmt::format("{} is not a TensorFlow Lite model ({} bytes, no 'TFL3' identifier)", source,
@@ -983,8 +1057,9 @@ TfliteModel TfliteModel::FromBytes(const std::vector<std::uint8_t>& bytes,
                     bytes.size()),
         {.file = source}, kModelHint);
   RegisterDepthwiseLayer();
+  RegisterPointwiseLayer();
   TfliteModel model;
-  Converter converter(*tfl::GetModel(bytes.data()), source, model.net_);
+  Converter converter(*tfl::GetModel(bytes.data()), source, model.net_, pointwise);
   converter.Convert(outputs, model.input_, model.outputs_, model.output_layers_, model.summary_);
   model.net_.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
   model.net_.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
@@ -992,7 +1067,7 @@ TfliteModel TfliteModel::FromBytes(const std::vector<std::uint8_t>& bytes,
 }
 
 TfliteModel TfliteModel::Load(const std::filesystem::path& file,
-                              const std::vector<std::string>& outputs) {
+                              const std::vector<std::string>& outputs, PointwiseKernel pointwise) {
   std::ifstream in(file, std::ios::binary);
   if (!in)
     throw ModelError(fmt::format("model file {} not found", file.string()), {.file = file.string()},
@@ -1000,7 +1075,7 @@ TfliteModel TfliteModel::Load(const std::filesystem::path& file,
                      "@mediapipe/pose) into models/");
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                                   std::istreambuf_iterator<char>());
-  return FromBytes(bytes, file.string(), outputs);
+  return FromBytes(bytes, file.string(), outputs, pointwise);
 }
 
 std::vector<Tensor> TfliteModel::Run(const Tensor& input) {

@@ -4,8 +4,11 @@
 // the flatbuffer is read here (with the schema subset in
 // digitize/tflite/tflite_subset.fbs and the flatbuffers verifier, because a
 // model file is untrusted input) and each operator becomes an OpenCV DNN
-// layer: OpenCV's convolution kernels are vectorised and multi-threaded, which
-// hand-written loops on Eigen would not match without much more code.
+// layer: OpenCV's graph, memory reuse and threading. Where OpenCV 4.6's own
+// layer is slow for these models, divelab's is used (measured in
+// bench/pose_bench): depthwise convolutions (depthwise_layer.h) and 1x1
+// convolutions as an OpenBLAS matrix product (pointwise_layer.h); a PAD whose
+// only reader is a VALID convolution becomes that convolution's padding.
 //
 // Supported operators: CONV_2D, DEPTHWISE_CONV_2D, ADD, PAD, RESIZE_BILINEAR,
 // RESHAPE, MAX_POOL_2D, LOGISTIC, CONCATENATION, DEPTH_TO_SPACE, DEQUANTIZE
@@ -45,6 +48,10 @@ struct ModelSummary {
   long parameter_count = 0;  // weights and biases
 };
 
+/// How 1x1 convolutions are computed: OpenCV's convolution layer, or a matrix
+/// product by OpenBLAS (the default) or by Eigen (for the benchmarks).
+enum class PointwiseKernel { kOpenCv, kOpenBlas, kEigen };
+
 /// A TFLite model converted to an OpenCV DNN network (single input).
 class TfliteModel {
  public:
@@ -53,10 +60,12 @@ class TfliteModel {
   /// `outputs` picks model outputs by name (empty: all of them); operators
   /// that only feed other outputs are left out of the network.
   static TfliteModel Load(const std::filesystem::path& file,
-                          const std::vector<std::string>& outputs = {});
+                          const std::vector<std::string>& outputs = {},
+                          PointwiseKernel pointwise = PointwiseKernel::kOpenBlas);
   /// The same from bytes in memory; `source` names them in errors.
   static TfliteModel FromBytes(const std::vector<std::uint8_t>& bytes, const std::string& source,
-                               const std::vector<std::string>& outputs = {});
+                               const std::vector<std::string>& outputs = {},
+                               PointwiseKernel pointwise = PointwiseKernel::kOpenBlas);
 
   const TensorInfo& input() const { return input_; }
   /// The outputs kept, in the model's order.

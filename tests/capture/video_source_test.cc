@@ -7,6 +7,7 @@
 #include <opencv2/videoio.hpp>
 
 #include <fmt/format.h>
+#include "capture/frame_prefetcher.h"
 #include "capture/video_source.h"
 
 #include "core/error.h"
@@ -64,6 +65,39 @@ TEST_F(VideoFiles, ReadsEveryFrameWithItsTimestamp) {
   }
   EXPECT_EQ(n, 40);
   EXPECT_TRUE(v.warning().empty());
+}
+
+// Read ahead on a thread: the same frames, in order, as reading directly;
+// the end stays the end.
+TEST_F(VideoFiles, PrefetchingGivesTheSameFramesInOrder) {
+  const auto path = Write("p.avi", 25, 50.0);
+  VideoSource direct(path, {}), ahead(path, {});
+  FramePrefetcher frames(ahead, 2);
+  long n = 0;
+  while (auto want = direct.Next()) {
+    const auto got = frames.Next();
+    ASSERT_TRUE(got.has_value()) << "frame " << n;
+    EXPECT_EQ(got->index, want->index);
+    EXPECT_DOUBLE_EQ(got->time_s, want->time_s);
+    EXPECT_EQ(cv::norm(got->image, want->image, cv::NORM_INF), 0.0) << "frame " << n;
+    ++n;
+  }
+  EXPECT_EQ(n, 25);
+  EXPECT_FALSE(frames.Next().has_value());
+  EXPECT_FALSE(frames.Next().has_value());
+  EXPECT_EQ(frames.frames_read(), 25);
+}
+
+// A consumer that stops early (an error in a later stage) must not leave the
+// reader blocked on a full queue.
+TEST_F(VideoFiles, APrefetcherLeftEarlyStopsItsReader) {
+  const auto path = Write("q.avi", 40, 50.0);
+  VideoSource source(path, {});
+  {
+    FramePrefetcher frames(source, 3);
+    for (int i = 0; i < 2; ++i) ASSERT_TRUE(frames.Next().has_value());
+  }                                            // joins here; a hang fails the test by its timeout
+  EXPECT_LE(source.frames_read(), 2 + 3 + 1);  // read ahead by the queue's size at most
 }
 
 TEST_F(VideoFiles, AFrameRateOverrideRescalesTheClock) {

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -248,12 +249,18 @@ TEST_P(Convolution, MatchesTheDefinition) {
     b.Op(tfl::BuiltinOperator::CONV_2D, {x, f, bb}, {y}, tfl::BuiltinOptions::Conv2DOptions,
          o.Union());
   }
-  TfliteModel model = TfliteModel::FromBytes(b.Finish({y}), "conv.tflite");
-  const auto out = model.Run({{1, p.h, p.w, p.c}, input});
-  ASSERT_EQ(out.size(), 1u);
-  EXPECT_EQ(out[0].shape, (std::vector<int>{1, oh, ow, out_c}));
-  // float32 sums of at most 5*5*8 products of numbers below 2 in size.
-  ExpectNear(out[0].values, want, 2e-4f);
+  const std::vector<std::uint8_t> bytes = b.Finish({y});
+  // Each way of computing 1x1 convolutions (the others do not depend on it).
+  for (const PointwiseKernel kernel :
+       {PointwiseKernel::kOpenCv, PointwiseKernel::kOpenBlas, PointwiseKernel::kEigen}) {
+    SCOPED_TRACE(static_cast<int>(kernel));
+    TfliteModel model = TfliteModel::FromBytes(bytes, "conv.tflite", {}, kernel);
+    const auto out = model.Run({{1, p.h, p.w, p.c}, input});
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].shape, (std::vector<int>{1, oh, ow, out_c}));
+    // float32 sums of at most 5*5*8 (or 40) products of numbers below 2 in size.
+    ExpectNear(out[0].values, want, 2e-4f);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -268,6 +275,15 @@ INSTANTIATE_TEST_SUITE_P(
                     ConvCase{"ValidDilated", 9, 9, 2, 3, 3, 1, 2, false, false,
                              tfl::ActivationFunctionType::NONE},
                     ConvCase{"Pointwise", 5, 4, 8, 1, 6, 1, 1, true, false,
+                             tfl::ActivationFunctionType::RELU6},
+                    // a map cut into pieces of pixels (600 = 2 x 300), no activation
+                    ConvCase{"PointwiseWideMap", 20, 30, 5, 1, 7, 1, 1, false, false,
+                             tfl::ActivationFunctionType::NONE},
+                    // a small deep map cut into pieces of output channels (70 = 2 x 35)
+                    ConvCase{"PointwiseDeepSmallMap", 4, 4, 40, 1, 70, 1, 1, true, false,
+                             tfl::ActivationFunctionType::RELU},
+                    // stride 2: not a plain matrix product; OpenCV's convolution
+                    ConvCase{"PointwiseStride2", 6, 6, 4, 1, 3, 2, 1, true, false,
                              tfl::ActivationFunctionType::RELU6},
                     ConvCase{"TwoByTwoValid", 4, 4, 3, 2, 2, 1, 1, false, false,
                              tfl::ActivationFunctionType::NONE},
@@ -343,6 +359,86 @@ INSTANTIATE_TEST_SUITE_P(Loader, ResizeBilinear,
                                               : info.param.second ? "HalfPixelCentres"
                                                                   : "Plain");
                          });
+
+// A PAD in front of a VALID convolution becomes the convolution's own
+// padding (no copy of the map) where the convolution is its only reader, and
+// stays a layer of its own otherwise; the numbers are the same either way.
+struct PadThenConvCase {
+  const char* name;
+  bool depthwise;
+  std::array<int, 4> pads;  // top, bottom, left, right
+  bool also_an_output;      // the padded map is read twice: no fusion
+  int layers_saved;
+  int h = 9, w = 8;  // above 32 x 32: the depthwise layer's row-vectorised kernel
+};
+
+class PadThenConvolution : public testing::TestWithParam<PadThenConvCase> {};
+
+TEST_P(PadThenConvolution, MatchesPaddingThenConvolving) {
+  const PadThenConvCase& p = GetParam();
+  const int h = p.h, w = p.w, c = 6, k = p.depthwise ? 5 : 3, out_c = p.depthwise ? c : 4,
+            stride = 2;
+  const std::vector<float> input = Random(static_cast<std::size_t>(h) * w * c, 11, -2, 2);
+  const std::vector<float> filter =
+      Random(static_cast<std::size_t>(k) * k * out_c * (p.depthwise ? 1 : c), 12);
+  const std::vector<float> bias = Random(static_cast<std::size_t>(out_c), 13);
+  const int ph = h + p.pads[0] + p.pads[1], pw = w + p.pads[2] + p.pads[3];
+  std::vector<float> padded(static_cast<std::size_t>(ph) * pw * c, 0.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int i = 0; i < c; ++i)
+        padded[((static_cast<std::size_t>(y) + p.pads[0]) * pw + x + p.pads[2]) * c + i] =
+            input[(static_cast<std::size_t>(y) * w + x) * c + i];
+  int oh = 0, ow = 0;
+  const std::vector<float> want =
+      ReferenceConvolution(padded, ph, pw, c, filter, k, k, out_c, bias, /*same=*/false, stride, 1,
+                           p.depthwise, 0.0f, 6.0f, &oh, &ow);
+
+  ModelBuilder b;
+  const int x = b.Activation({1, h, w, c});
+  const int amounts =
+      b.ConstantInt({4, 2}, {0, 0, p.pads[0], p.pads[1], p.pads[2], p.pads[3], 0, 0});
+  const int xp = b.Activation({1, ph, pw, c});
+  b.Op(tfl::BuiltinOperator::PAD, {x, amounts}, {xp}, tfl::BuiltinOptions::PadOptions,
+       tfl::CreatePadOptions(b.fbb()).Union());
+  const int f =
+      p.depthwise ? b.Constant({1, k, k, out_c}, filter) : b.Constant({out_c, k, k, c}, filter);
+  const int bb = b.Constant({out_c}, bias);
+  const int y = b.Activation({1, oh, ow, out_c});
+  const auto relu6 = tfl::ActivationFunctionType::RELU6;
+  if (p.depthwise) {
+    auto o = tfl::CreateDepthwiseConv2DOptions(b.fbb(), tfl::Padding::VALID, stride, stride, 1,
+                                               relu6, 1, 1);
+    b.Op(tfl::BuiltinOperator::DEPTHWISE_CONV_2D, {xp, f, bb}, {y},
+         tfl::BuiltinOptions::DepthwiseConv2DOptions, o.Union());
+  } else {
+    auto o = tfl::CreateConv2DOptions(b.fbb(), tfl::Padding::VALID, stride, stride, relu6, 1, 1);
+    b.Op(tfl::BuiltinOperator::CONV_2D, {xp, f, bb}, {y}, tfl::BuiltinOptions::Conv2DOptions,
+         o.Union());
+  }
+  const std::vector<int> outputs = p.also_an_output ? std::vector<int>{y, xp} : std::vector<int>{y};
+  TfliteModel model = TfliteModel::FromBytes(b.Finish(outputs), "padconv.tflite");
+  const auto out = model.Run({{1, h, w, c}, input});
+  ASSERT_EQ(out.size(), outputs.size());
+  EXPECT_EQ(out[0].shape, (std::vector<int>{1, oh, ow, out_c}));
+  ExpectNear(out[0].values, want, 2e-4f);
+  if (p.also_an_output) ExpectNear(out[1].values, padded, 0.0f);
+  // The convolution alone (and its activation layer where OpenCV's
+  // convolution runs), or a padding layer too.
+  const int conv_layers = p.depthwise ? 1 : 2;
+  EXPECT_EQ(model.summary().layer_count, conv_layers + 1 - p.layers_saved);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Loader, PadThenConvolution,
+    testing::Values(PadThenConvCase{"DepthwiseSymmetric", true, {2, 2, 2, 2}, false, 1},
+                    PadThenConvCase{"DepthwiseUneven", true, {1, 2, 0, 3}, false, 1},
+                    PadThenConvCase{"DepthwiseLargeMap", true, {2, 2, 2, 2}, false, 1, 40, 36},
+                    PadThenConvCase{"ConvolutionSymmetric", false, {1, 1, 1, 1}, false, 1},
+                    // OpenCV's convolution pads evenly only: a padding layer is made
+                    PadThenConvCase{"ConvolutionUneven", false, {0, 1, 0, 1}, false, 0},
+                    PadThenConvCase{"PaddedMapAlsoAnOutput", true, {1, 1, 1, 1}, true, 0}),
+    [](const auto& info) { return std::string(info.param.name); });
 
 TEST(Loader, PadAddsZerosOnEverySideAndChannel) {
   const int h = 3, w = 2, c = 2;

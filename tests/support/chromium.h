@@ -31,37 +31,6 @@ inline std::string ChromiumCommand(const std::filesystem::path& chromium,
          profile.string() + "' --virtual-time-budget=15000 --run-all-compositor-stages-before-draw";
 }
 
-/// The DOM of `html` after its scripts ran, or nullopt when Chromium is missing.
-inline std::optional<std::string> RenderedDom(const std::filesystem::path& html) {
-  const auto chromium = report::FindChromium();
-  if (!chromium) return std::nullopt;
-  const auto profile = FreshProfile("dom");
-  const std::string cmd = ChromiumCommand(*chromium, profile) + " --dump-dom 'file://" +
-                          std::filesystem::absolute(html).string() + "' 2>/dev/null";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[65536];
-  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
-  pclose(pipe);
-  std::filesystem::remove_all(profile);
-  return out;
-}
-
-/// Saves a screenshot of `html` (width x height CSS px) to `png`; false without Chromium.
-inline bool Screenshot(const std::filesystem::path& html, const std::filesystem::path& png,
-                       int width = 1280, int height = 4000) {
-  const auto chromium = report::FindChromium();
-  if (!chromium) return false;
-  const auto profile = FreshProfile("shot");
-  const std::string cmd = ChromiumCommand(*chromium, profile) +
-                          " --window-size=" + std::to_string(width) + "," + std::to_string(height) +
-                          " --screenshot='" + png.string() + "' 'file://" +
-                          std::filesystem::absolute(html).string() + "' > /dev/null 2>&1";
-  const int rc = std::system(cmd.c_str());
-  std::filesystem::remove_all(profile);
-  return rc == 0 && std::filesystem::exists(png);
-}
-
 /// The self-check element's attribute `name` in a dumped DOM ("" when absent).
 inline std::string SelfCheckAttribute(const std::string& dom, const std::string& name) {
   const size_t at = dom.find("id=\"self-check\"");
@@ -81,6 +50,44 @@ inline std::string SelfCheckAttribute(const std::string& dom, const std::string&
       value.replace(p, from.size(), to);
   }
   return value;
+}
+
+/// The DOM of `html` after its scripts ran, or nullopt when Chromium is missing.
+/// A dump whose self-check says "not run" (the page's script did not get to
+/// run: seen once in a local run under two parallel tests' load) is taken
+/// once more; a page whose script never runs still says "not run".
+inline std::optional<std::string> RenderedDom(const std::filesystem::path& html) {
+  const auto chromium = report::FindChromium();
+  if (!chromium) return std::nullopt;
+  std::string out;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const auto profile = FreshProfile("dom");
+    const std::string cmd = ChromiumCommand(*chromium, profile) + " --dump-dom 'file://" +
+                            std::filesystem::absolute(html).string() + "' 2>/dev/null";
+    FILE* pipe = popen(cmd.c_str(), "r");
+    out.clear();
+    char buf[65536];
+    while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+    pclose(pipe);
+    std::filesystem::remove_all(profile);
+    if (SelfCheckAttribute(out, "data-status") != "not run") break;
+  }
+  return out;
+}
+
+/// Saves a screenshot of `html` (width x height CSS px) to `png`; false without Chromium.
+inline bool Screenshot(const std::filesystem::path& html, const std::filesystem::path& png,
+                       int width = 1280, int height = 4000) {
+  const auto chromium = report::FindChromium();
+  if (!chromium) return false;
+  const auto profile = FreshProfile("shot");
+  const std::string cmd = ChromiumCommand(*chromium, profile) +
+                          " --window-size=" + std::to_string(width) + "," + std::to_string(height) +
+                          " --screenshot='" + png.string() + "' 'file://" +
+                          std::filesystem::absolute(html).string() + "' > /dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::filesystem::remove_all(profile);
+  return rc == 0 && std::filesystem::exists(png);
 }
 
 }  // namespace divelab::testing_support
