@@ -15,6 +15,14 @@
 #include "kinematics/flight.h"
 
 namespace divelab::simulate {
+namespace {
+
+// What a segment of a diver on a springboard can do: within 10 m of the board
+// and slower than 20 m/s (a 10 m platform entry is 14 m/s).
+constexpr double kMaxHeightFromBoardM = 10;
+constexpr double kMaxSegmentSpeedMPerS = 20;
+
+}  // namespace
 
 double Performance::total_mass_kg() const {
   double m = 0;
@@ -80,13 +88,13 @@ void Performance::Check() const {
   }
   for (size_t i = 0; i < n; ++i) {
     const auto at = [&](const std::vector<double>& s) { return s.empty() ? 0.0 : s.front(); };
-    if (std::abs(at(y_m[i])) > 10) {
+    if (std::abs(at(y_m[i])) > kMaxHeightFromBoardM) {
       throw Error(fmt::format("{} starts {} m from the board; a segment of a diver on a "
                               "springboard is within 10 m",
                               segment_names.at(i), at(y_m[i])),
                   {.file = source, .key = "touchdown_y_m"}, "give heights in metres");
     }
-    if (std::abs(at(vy_m_per_s[i])) > 20) {
+    if (std::abs(at(vy_m_per_s[i])) > kMaxSegmentSpeedMPerS) {
       throw Error(fmt::format("{} moves at {} m/s; a diver moves slower than 20 m/s",
                               segment_names.at(i), at(vy_m_per_s[i])),
                   {.file = source, .key = "touchdown_vy_m_per_s"}, "give velocities in m/s");
@@ -120,9 +128,21 @@ Performance PerformanceFromKinematics(const kinematics::Kinematics& k) {
                   "the pose was lost on the board; check the digitising of those frames");
     }
   }
+  // Beyond the contact, the stretch also stops at a frame no diver's body
+  // could be in (the limits Performance::Check applies): a markerless reading
+  // of the first frames of a video can be wild (a fresh detection of a
+  // small, moving body), and those hurdle frames are better left out than
+  // failing the simulation of a good contact.
+  auto possible = [&](size_t i) {
+    for (int s = 0; s < kBodySegmentCount; ++s)
+      if (std::abs(k.segments[s].y_m[i]) > kMaxHeightFromBoardM ||
+          std::abs(k.segments[s].vy_m_per_s[i]) > kMaxSegmentSpeedMPerS)
+        return false;
+    return true;
+  };
   size_t a = static_cast<size_t>(start), b = static_cast<size_t>(end);
-  while (a > 0 && known(a - 1)) --a;
-  while (b + 1 < n && known(b + 1)) ++b;
+  while (a > 0 && known(a - 1) && possible(a - 1)) --a;
+  while (b + 1 < n && known(b + 1) && possible(b + 1)) ++b;
   Performance p;
   p.source = k.source;
   auto slice = [&](const std::vector<double>& v) {

@@ -102,6 +102,22 @@ TEST(DiverBoardModel, FreeFallInFlightAndMomentumAcrossTouchdown) {
   EXPECT_NEAR(s.touchdown_s, expected, 1e-6);
 }
 
+// A wild reading of the first frames (a markerless fresh detection: an arm
+// at 53 m/s) is left out of the stretch before the contact instead of
+// failing the simulation; the contact itself is untouched.
+TEST(DiverBoardModel, ImpossibleFramesBeforeTheContactAreLeftOut) {
+  const auto dive = synth::MakeLandmarkDive(synth::LandmarkDiveOptions{});
+  auto k = kinematics::ComputeKinematics(kinematics::KinematicsOptions{}, dive.track);
+  const Performance clean = PerformanceFromKinematics(k);
+  ASSERT_LT(clean.time_s.front(), k.time_s[3]);  // the clean stretch starts earlier
+  for (size_t i = 0; i < 3; ++i) k.segments[0].vy_m_per_s[i] = 53.0;
+  const Performance p = PerformanceFromKinematics(k);
+  EXPECT_DOUBLE_EQ(p.time_s.front(), k.time_s[3]);
+  EXPECT_DOUBLE_EQ(p.touchdown_s, clean.touchdown_s);
+  EXPECT_DOUBLE_EQ(p.takeoff_s, clean.takeoff_s);
+  EXPECT_EQ(p.time_s.back(), clean.time_s.back());
+}
+
 TEST(DiverBoardModel, ReproducesItsOwnMotionThroughTheKinematicsStage) {
   // Thesis Fig. 2-22 check: simulate from movement patterns, extract the
   // patterns again from the simulated segment trajectories, simulate again.
