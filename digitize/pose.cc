@@ -539,6 +539,7 @@ static std::optional<BlazePoseLandmarks> ProcessFrame(PoseEstimator& estimator,
   };
   if (predicted) {
     RegionOfInterest crop = *predicted;
+    bool detector_crop = false;
     // The landmark model reads a body's axis with a strong pull towards its
     // crop's axis (on the warped Pose2Sim somersault at 30 degrees a frame:
     // within 5-13 degrees of the crop, whatever the body did), so in a fast
@@ -560,12 +561,11 @@ static std::optional<BlazePoseLandmarks> ProcessFrame(PoseEstimator& estimator,
         const double distance = cv::norm(r.centre_px - predicted->centre_px);
         if (Usable(r) && distance < nearest &&
             ConsistentWithTrack(r, *predicted, search.frames_since_seen))
-          nearest = distance, crop = r;
+          nearest = distance, crop = r, detector_crop = true;
       }
     }
     BlazePoseLandmarks tracked = estimator.Estimate(image, crop);
-    if (crop.centre_px != predicted->centre_px &&
-        (tracked.person_score < options.min_presence || !Usable(tracked.next_roi)))
+    if (detector_crop && (tracked.person_score < options.min_presence || !Usable(tracked.next_roi)))
       tracked = estimator.Estimate(image, *predicted);  // the detector's crop did not hold
     if (tracked.person_score >= options.min_presence && Usable(tracked.next_roi)) {
       if (accept(tracked)) return tracked;

@@ -642,12 +642,8 @@ class Converter {
         !depthwise && bounds.has_value() && kh == 1 && kw == 1 && stride_h == 1 && stride_w == 1 &&
         x.pending_pad == std::array<int, 4>{0, 0, 0, 0} && pointwise_ != PointwiseKernel::kOpenCv;
     if (own_kernel) {  // pads of any symmetry, and the clamp, inside the layer
-      std::pair<int, int> ph{x.pending_pad[0], x.pending_pad[1]};
-      std::pair<int, int> pw{x.pending_pad[2], x.pending_pad[3]};
-      if (padding == tfl::Padding::SAME) {
-        ph = SamePadding(x.shape[1], kh, stride_h, dilation_h);
-        pw = SamePadding(x.shape[2], kw, stride_w, dilation_w);
-      }
+      const auto [ph, pw] =
+          PadAmounts(padding, x, kh, kw, stride_h, stride_w, dilation_h, dilation_w);
       p.set("pad_t", ph.first), p.set("pad_b", ph.second);
       p.set("pad_l", pw.first), p.set("pad_r", pw.second);
       p.set("multiplier", out_c / in_c);
@@ -689,22 +685,26 @@ class Converter {
     return (in - ((kernel - 1) * dilation + 1)) / stride + 1;
   }
 
+  // The (before, after) pads of rows and columns: SAME's, or for VALID those
+  // of a PAD left to this layer (zero without one).
+  std::pair<std::pair<int, int>, std::pair<int, int>> PadAmounts(tfl::Padding padding,
+                                                                 const Value& x, int kh, int kw,
+                                                                 int sh, int sw, int dh,
+                                                                 int dw) const {
+    if (padding == tfl::Padding::SAME)
+      return {SamePadding(x.shape[1], kh, sh, dh), SamePadding(x.shape[2], kw, sw, dw)};
+    if (padding != tfl::Padding::VALID) Fail("unknown padding type");
+    return {{x.pending_pad[0], x.pending_pad[1]}, {x.pending_pad[2], x.pending_pad[3]}};
+  }
+
   // Sets the layer's padding. OpenCV's convolution takes only symmetric pads,
   // so an asymmetric SAME padding (even input, stride 2) becomes a Padding
   // layer in front; `x` is then replaced by that layer's output. `fill` is
   // what the padded border holds (0, or the lowest float for max pooling).
   void SetPads(cv::dnn::LayerParams& p, tfl::Padding padding, Value& x, int kh, int kw, int sh,
                int sw, int dh, int dw, float fill) {
-    // A PAD left to this layer (VALID padding): its amounts are the pads.
-    std::pair<int, int> ph{x.pending_pad[0], x.pending_pad[1]};
-    std::pair<int, int> pw{x.pending_pad[2], x.pending_pad[3]};
+    auto [ph, pw] = PadAmounts(padding, x, kh, kw, sh, sw, dh, dw);
     x.pending_pad = {0, 0, 0, 0};
-    if (padding == tfl::Padding::SAME) {
-      ph = SamePadding(x.shape[1], kh, sh, dh);
-      pw = SamePadding(x.shape[2], kw, sw, dw);
-    } else if (padding != tfl::Padding::VALID) {
-      Fail("unknown padding type");
-    }
     if (ph.first != ph.second || pw.first != pw.second) {
       const int amounts[] = {0, 0, 0, 0, ph.first, ph.second, pw.first, pw.second};
       cv::dnn::LayerParams pad;
@@ -982,7 +982,8 @@ class Converter {
   }
 
   void ConvertOperator(const tfl::Operator& op) {
-    switch (Builtin(op)) {
+    const tfl::BuiltinOperator builtin = Builtin(op);
+    switch (builtin) {
       case tfl::BuiltinOperator::CONV_2D:
         return Convolution(op, false);
       case tfl::BuiltinOperator::DEPTHWISE_CONV_2D:
@@ -1010,10 +1011,9 @@ class Converter {
       default:
         break;
     }
-    const int builtin = static_cast<int>(Builtin(op));
     const tfl::OperatorCode& code = *model_.operator_codes()->Get(op.opcode_index());
-    std::string name = OperatorName(builtin);
-    if (builtin == static_cast<int>(tfl::BuiltinOperator::CUSTOM) && code.custom_code() != nullptr)
+    std::string name = OperatorName(static_cast<int>(builtin));
+    if (builtin == tfl::BuiltinOperator::CUSTOM && code.custom_code() != nullptr)
       name += " '" + code.custom_code()->str() + "'";
     Fail(fmt::format(
         "operator {} is not supported (divelab runs CONV_2D, DEPTHWISE_CONV_2D, ADD, PAD, "
