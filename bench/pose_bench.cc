@@ -102,9 +102,14 @@ void BM_Inference(benchmark::State& state) {
     benchmark::DoNotOptimize(estimator.model().RunBlob(blob));
     ++frames;
   }
-  // where the inference time goes, by OpenCV layer type (last run)
-  for (const auto& [type, ms] : estimator.model().LastRunMsByLayerType())
+  // where the inference time goes, by OpenCV layer type (last run); what
+  // the layers leave of the time per run is OpenCV's own work between them
+  double layers_ms = 0;
+  for (const auto& [type, ms] : estimator.model().LastRunMsByLayerType()) {
     if (ms >= 0.05) state.counters[type + "_ms"] = ms;
+    layers_ms += ms;
+  }
+  state.counters["layers_ms"] = layers_ms;
   SetLabel(state, frames);
 }
 

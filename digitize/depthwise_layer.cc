@@ -1,7 +1,7 @@
 #include "digitize/depthwise_layer.h"
 
 #include <algorithm>
-#include <array>
+#include <cstddef>
 #include <mutex>
 #include <opencv2/core/utility.hpp>
 #include <vector>
@@ -57,93 +57,127 @@ class DepthwiseConvolution final : public cv::dnn::Layer {
     const float* weights = blobs[0].ptr<float>();
     const float* bias = blobs.size() > 1 ? blobs[1].ptr<float>() : nullptr;
     const int taps = kernel_h_ * kernel_w_;
-    if (multiplier_ == 1 && h * w <= kSmallPlane) {
-      // Blocks of kBlock channels, interleaved so that each tap is one vector
-      // multiply-add across channels: the models' deep layers have small
-      // planes (8x8, 16x16) where vectorising along a row would not fill a vector.
-      const int blocks = (c + kBlock - 1) / kBlock;
-      cv::parallel_for_(cv::Range(0, n * blocks), [&](const cv::Range& range) {
-        std::vector<float> padded(static_cast<std::size_t>(hp) * wp * kBlock);
-        std::vector<float> result(static_cast<std::size_t>(ho) * wo * kBlock);
-        std::array<float, kBlock> b{}, lo{}, hi{};
-        std::vector<float> k(static_cast<std::size_t>(taps) * kBlock);
-        for (int job = range.start; job < range.end; ++job) {
-          const int image = job / blocks, c0 = (job % blocks) * kBlock,
-                    count = std::min(kBlock, c - c0);
-          std::fill(padded.begin(), padded.end(), 0.0f);
-          std::fill(k.begin(), k.end(), 0.0f);
-          for (int j = 0; j < count; ++j) {
-            const float* src =
-                in.ptr<float>() + (static_cast<std::size_t>(image) * c + c0 + j) * h * w;
-            for (int y = 0; y < h; ++y)
-              for (int x = 0; x < w; ++x)
-                padded[(static_cast<std::size_t>(y + pad_t_) * wp + x + pad_l_) * kBlock + j] =
-                    src[y * w + x];
-            for (int t = 0; t < taps; ++t)
-              k[t * kBlock + j] = weights[static_cast<std::size_t>(c0 + j) * taps + t];
-            b[j] = bias != nullptr ? bias[c0 + j] : 0.0f;
-          }
-          lo.fill(low_), hi.fill(high_);
-          DepthwiseBlock(padded.data(), wp, k.data(), kernel_h_, kernel_w_, stride_h_, stride_w_,
-                         dilation_h_, dilation_w_, b.data(), lo.data(), hi.data(), result.data(),
-                         ho, wo);
-          for (int j = 0; j < count; ++j) {
-            float* dst =
-                out.ptr<float>() + (static_cast<std::size_t>(image) * c + c0 + j) * ho * wo;
-            for (int i = 0; i < ho * wo; ++i)
-              dst[i] = result[static_cast<std::size_t>(i) * kBlock + j];
-          }
-        }
-      });
-      return;
-    }
+    // The zero-padded input plane is split into its stride_h x stride_w phases
+    // (for a stride of 1, the padded plane itself). Output (y, x) then reads
+    // phase (r % sh, c % sw) of tap row r and column c at (y + r / sh,
+    // x + c / sw): a stride-1 correlation, so every tap is a contiguous read.
+    // Outputs are computed over the phases' whole width wq, a flat run of
+    // ho * wq values (the columns past wo are thrown away), which keeps every
+    // vector full on the models' small planes (8x8, 16x16) as on large ones.
+    const int wq = (wp + stride_w_ - 1) / stride_w_;
+    const int phases = stride_h_ * stride_w_;
+    const int flat = (ho * wq + kGroup - 1) / kGroup * kGroup;
+    std::vector<std::ptrdiff_t> offset(taps);
+    std::ptrdiff_t reach = 0;
+    for (int ky = 0; ky < kernel_h_; ++ky)
+      for (int kx = 0; kx < kernel_w_; ++kx) {
+        const int r = ky * dilation_h_, col = kx * dilation_w_;
+        offset[ky * kernel_w_ + kx] =
+            static_cast<std::ptrdiff_t>((r / stride_h_) * wq + col / stride_w_);
+        reach = std::max(reach, offset[ky * kernel_w_ + kx]);
+      }
+    // Each phase holds its rows and what the flat run reads past them.
+    const int hq = (hp + stride_h_ - 1) / stride_h_;
+    const std::size_t phase_size = static_cast<std::size_t>(std::max<std::ptrdiff_t>(
+        flat + reach, static_cast<std::ptrdiff_t>(hq) * wq));
+    for (int ky = 0; ky < kernel_h_; ++ky)
+      for (int kx = 0; kx < kernel_w_; ++kx) {
+        const int r = ky * dilation_h_, col = kx * dilation_w_;
+        offset[ky * kernel_w_ + kx] +=
+            static_cast<std::ptrdiff_t>(((r % stride_h_) * stride_w_ + col % stride_w_) *
+                                        phase_size);
+      }
+    // A few stripes per thread, not OpenCV's default of one per plane: each
+    // stripe sets up its buffers, which cost more than a small plane's sums.
+    const double stripes = std::min(n * c, 4 * std::max(1, cv::getNumThreads()));
     cv::parallel_for_(cv::Range(0, n * c), [&](const cv::Range& range) {
-      std::vector<float> padded(static_cast<std::size_t>(hp) * wp, 0.0f);
+      // The padding is never written, so it stays zero for the whole range.
+      std::vector<float> planes(phase_size * phases, 0.0f);
+      std::vector<float> result(static_cast<std::size_t>(flat));
+      std::vector<float> k(taps);
       for (int plane = range.start; plane < range.end; ++plane) {
         const float* src = in.ptr<float>() + static_cast<std::size_t>(plane) * h * w;
-        for (int y = 0; y < h; ++y)
-          std::copy(src + y * w, src + (y + 1) * w, padded.data() + (y + pad_t_) * wp + pad_l_);
+        for (int y = 0; y < h; ++y) {
+          const int yy = y + pad_t_;
+          float* row = planes.data() + (yy % stride_h_) * stride_w_ * phase_size +
+                       static_cast<std::size_t>(yy / stride_h_) * wq;
+          const float* s = src + static_cast<std::size_t>(y) * w;
+          if (stride_w_ == 1) {
+            std::copy(s, s + w, row + pad_l_);
+          } else if (stride_w_ == 2) {
+            // even input columns land in the phase of pad_l's parity
+            Split(s, w, row + (pad_l_ % 2) * phase_size + pad_l_ / 2,
+                  row + ((pad_l_ + 1) % 2) * phase_size + (pad_l_ + 1) / 2);
+          } else {
+            for (int px = 0; px < stride_w_; ++px) {
+              // the first input column of this phase, and where it lands
+              const int x0 = ((px - pad_l_) % stride_w_ + stride_w_) % stride_w_;
+              float* d = row + px * phase_size + (x0 + pad_l_) / stride_w_;
+              for (int x = x0; x < w; x += stride_w_) *d++ = s[x];
+            }
+          }
+        }
         const int channel = plane % c, image = plane / c;
         for (int m = 0; m < multiplier_; ++m) {
           const int oc = channel * multiplier_ + m;
+          std::copy(weights + static_cast<std::size_t>(oc) * taps,
+                    weights + static_cast<std::size_t>(oc + 1) * taps, k.begin());
+          Correlate(planes.data(), offset.data(), k.data(), taps,
+                    bias != nullptr ? bias[oc] : 0.0f, low_, high_, result.data(), flat);
           float* dst =
               out.ptr<float>() + (static_cast<std::size_t>(image) * c * multiplier_ + oc) * ho * wo;
-          DepthwisePlane(padded.data(), wp, weights + static_cast<std::size_t>(oc) * taps,
-                         kernel_h_, kernel_w_, stride_h_, stride_w_, dilation_h_, dilation_w_,
-                         bias != nullptr ? bias[oc] : 0.0f, low_, high_, dst, ho, wo);
+          for (int y = 0; y < ho; ++y)
+            std::copy(result.data() + static_cast<std::size_t>(y) * wq,
+                      result.data() + static_cast<std::size_t>(y) * wq + wo,
+                      dst + static_cast<std::size_t>(y) * wo);
         }
       }
-    });
+    }, stripes);
   }
 
  private:
-  static constexpr int kBlock = 16;
-  // Up to this many pixels per plane the interleaved blocks stay in cache and
-  // win; larger planes fill vectors along their rows.
-  static constexpr int kSmallPlane = 32 * 32;
+  static constexpr int kLanes = 16;  // one AVX-512 vector; two AVX2 ones
+  static constexpr int kAccumulators = 4;
+  static constexpr int kGroup = kLanes * kAccumulators;
 
-  // kBlock interleaved channels: every tap is a multiply-add of kBlock lanes.
-  DIVELAB_TARGET_CLONES static void DepthwiseBlock(
-      const float* __restrict padded, int wp, const float* __restrict kernel, int kh, int kw,
-      int sh, int sw, int dh, int dw, const float* __restrict bias, const float* __restrict low,
-      const float* __restrict high, float* __restrict out, int ho, int wo) {
-    for (int y = 0; y < ho; ++y) {
-      for (int x = 0; x < wo; ++x) {
-        float acc[kBlock];
-        for (int j = 0; j < kBlock; ++j) acc[j] = bias[j];
-        for (int ky = 0; ky < kh; ++ky) {
-          const float* line =
-              padded + (static_cast<std::size_t>(y * sh + ky * dh) * wp + x * sw) * kBlock;
-          for (int kx = 0; kx < kw; ++kx) {
-            const float* s = line + kx * dw * kBlock;
-            const float* k = kernel + (ky * kw + kx) * kBlock;
-            for (int j = 0; j < kBlock; ++j) acc[j] += k[j] * s[j];
-          }
-        }
-        float* o = out + (static_cast<std::size_t>(y) * wo + x) * kBlock;
-        for (int j = 0; j < kBlock; ++j) o[j] = std::min(std::max(acc[j], low[j]), high[j]);
+  // out[i] = clamp(bias + sum_t k[t] * planes[offset[t] + i]) for i < n (a
+  // multiple of kGroup). Four accumulators stay in registers over all taps:
+  // one load and one multiply-add per tap and vector, with four independent
+  // chains to hide the multiply-add's latency. Written with GCC's vector
+  // types, which become AVX-512, AVX2 or SSE instructions in each clone.
+  DIVELAB_TARGET_CLONES static void Correlate(const float* __restrict planes,
+                                              const std::ptrdiff_t* __restrict offset,
+                                              const float* __restrict k, int taps, float bias,
+                                              float low, float high, float* __restrict out,
+                                              int n) {
+    using Vector = float __attribute__((vector_size(kLanes * sizeof(float))));
+    // The same, at any address (the reads start at every column).
+    using Unaligned = float __attribute__((vector_size(kLanes * sizeof(float)), aligned(4)));
+    const Vector lo = Vector{} + low, hi = Vector{} + high;
+    for (int i = 0; i < n; i += kGroup) {
+      Vector a[kAccumulators];
+      for (int j = 0; j < kAccumulators; ++j) a[j] = Vector{} + bias;
+      for (int t = 0; t < taps; ++t) {
+        const float* s = planes + offset[t] + i;
+        const Vector kv = Vector{} + k[t];
+        for (int j = 0; j < kAccumulators; ++j)
+          a[j] += kv * *reinterpret_cast<const Unaligned*>(s + j * kLanes);
+      }
+      for (int j = 0; j < kAccumulators; ++j) {
+        a[j] = a[j] < lo ? lo : a[j];
+        a[j] = a[j] > hi ? hi : a[j];
+        *reinterpret_cast<Unaligned*>(out + i + j * kLanes) = a[j];
       }
     }
+  }
+
+  // even[i] = s[2i], odd[i] = s[2i + 1]: the stride-2 layers' rows, split
+  // with vector shuffles in the clones (element by element it took longer
+  // than the layer's arithmetic).
+  DIVELAB_TARGET_CLONES static void Split(const float* __restrict s, int n,
+                                          float* __restrict even, float* __restrict odd) {
+    for (int i = 0; i < n / 2; ++i) even[i] = s[2 * i], odd[i] = s[2 * i + 1];
+    if (n % 2 == 1) even[n / 2] = s[n - 1];
   }
 
   int OutH(int h) const {
@@ -151,33 +185,6 @@ class DepthwiseConvolution final : public cv::dnn::Layer {
   }
   int OutW(int w) const {
     return (w + pad_l_ + pad_r_ - ((kernel_w_ - 1) * dilation_w_ + 1)) / stride_w_ + 1;
-  }
-
-  // One output plane from one zero-padded input plane. Compiled for AVX-512,
-  // AVX2 and the baseline, chosen at load time, because Debian builds for
-  // plain x86-64 and this loop is where the vector width pays.
-  DIVELAB_TARGET_CLONES static void DepthwisePlane(const float* __restrict padded, int wp,
-                                                   const float* __restrict kernel, int kh, int kw,
-                                                   int sh, int sw, int dh, int dw, float bias,
-                                                   float low, float high, float* __restrict out,
-                                                   int ho, int wo) {
-    for (int y = 0; y < ho; ++y) {
-      float* __restrict row = out + static_cast<std::size_t>(y) * wo;
-      for (int x = 0; x < wo; ++x) row[x] = bias;
-      for (int ky = 0; ky < kh; ++ky) {
-        const float* line = padded + static_cast<std::size_t>(y * sh + ky * dh) * wp;
-        for (int kx = 0; kx < kw; ++kx) {
-          const float k = kernel[ky * kw + kx];
-          const float* __restrict s = line + kx * dw;
-          if (sw == 1) {
-            for (int x = 0; x < wo; ++x) row[x] += k * s[x];
-          } else {
-            for (int x = 0; x < wo; ++x) row[x] += k * s[x * sw];
-          }
-        }
-      }
-      for (int x = 0; x < wo; ++x) row[x] = std::min(std::max(row[x], low), high);
-    }
   }
 
   int kernel_h_, kernel_w_, stride_h_, stride_w_, dilation_h_, dilation_w_;

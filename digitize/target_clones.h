@@ -1,6 +1,8 @@
 // DIVELAB_TARGET_CLONES: compile a hot loop for AVX-512, AVX2 and plain
 // x86-64, the loader picking one for the CPU (an ifunc), because Debian builds
-// for plain x86-64 and these loops are where the vector width pays. Used by the
+// for plain x86-64 and these loops are where the vector width pays. The
+// micro-architecture levels, not the bare "avx2" or "avx512f": those leave out
+// the fused multiply-add on 256-bit vectors, which every CPU with them has. Used by the
 // custom DNN layers (depthwise_layer.cc, pointwise_layer.cc); internal.
 #pragma once
 
@@ -18,5 +20,5 @@
 #ifdef DIVELAB_NO_TARGET_CLONES
 #define DIVELAB_TARGET_CLONES
 #else
-#define DIVELAB_TARGET_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#define DIVELAB_TARGET_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #endif

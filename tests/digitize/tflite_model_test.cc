@@ -287,12 +287,17 @@ INSTANTIATE_TEST_SUITE_P(
                              tfl::ActivationFunctionType::RELU6},
                     ConvCase{"TwoByTwoValid", 4, 4, 3, 2, 2, 1, 1, false, false,
                              tfl::ActivationFunctionType::NONE},
-                    // small deep planes: the channel-blocked kernel, 20 = 16 + a partial block
+                    // the models' small deep planes: outputs of several rows in one vector
                     ConvCase{"Depthwise5x5Small", 8, 8, 20, 5, 20, 1, 1, true, true,
                              tfl::ActivationFunctionType::RELU6},
-                    // larger planes: the row-vectorised kernel
+                    ConvCase{"Depthwise5x5Tiny", 2, 2, 5, 5, 5, 1, 1, true, true,
+                             tfl::ActivationFunctionType::RELU6},
                     ConvCase{"Depthwise3x3Large", 40, 36, 3, 3, 3, 1, 1, true, true,
                              tfl::ActivationFunctionType::NONE},
+                    // stride 2 on a large plane, split into phases; SAME pads 70 by 1
+                    // and 2, so the even columns go to the odd phase
+                    ConvCase{"Depthwise5x5Stride2OddPad", 37, 70, 3, 5, 3, 2, 1, true, true,
+                             tfl::ActivationFunctionType::RELU6},
                     ConvCase{"DepthwiseStride2EvenInput", 16, 16, 17, 3, 17, 2, 1, true, true,
                              tfl::ActivationFunctionType::RELU6},
                     ConvCase{"DepthwiseValidStride2", 33, 34, 2, 3, 2, 2, 1, false, true,
