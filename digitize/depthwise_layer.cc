@@ -78,61 +78,63 @@ class DepthwiseConvolution final : public cv::dnn::Layer {
       }
     // Each phase holds its rows and what the flat run reads past them.
     const int hq = (hp + stride_h_ - 1) / stride_h_;
-    const std::size_t phase_size = static_cast<std::size_t>(std::max<std::ptrdiff_t>(
-        flat + reach, static_cast<std::ptrdiff_t>(hq) * wq));
+    const std::size_t phase_size = static_cast<std::size_t>(
+        std::max<std::ptrdiff_t>(flat + reach, static_cast<std::ptrdiff_t>(hq) * wq));
     for (int ky = 0; ky < kernel_h_; ++ky)
       for (int kx = 0; kx < kernel_w_; ++kx) {
         const int r = ky * dilation_h_, col = kx * dilation_w_;
-        offset[ky * kernel_w_ + kx] +=
-            static_cast<std::ptrdiff_t>(((r % stride_h_) * stride_w_ + col % stride_w_) *
-                                        phase_size);
+        offset[ky * kernel_w_ + kx] += static_cast<std::ptrdiff_t>(
+            ((r % stride_h_) * stride_w_ + col % stride_w_) * phase_size);
       }
     // A few stripes per thread, not OpenCV's default of one per plane: each
     // stripe sets up its buffers, which cost more than a small plane's sums.
     const double stripes = std::min(n * c, 4 * std::max(1, cv::getNumThreads()));
-    cv::parallel_for_(cv::Range(0, n * c), [&](const cv::Range& range) {
-      // The padding is never written, so it stays zero for the whole range.
-      std::vector<float> planes(phase_size * phases, 0.0f);
-      std::vector<float> result(static_cast<std::size_t>(flat));
-      std::vector<float> k(taps);
-      for (int plane = range.start; plane < range.end; ++plane) {
-        const float* src = in.ptr<float>() + static_cast<std::size_t>(plane) * h * w;
-        for (int y = 0; y < h; ++y) {
-          const int yy = y + pad_t_;
-          float* row = planes.data() + (yy % stride_h_) * stride_w_ * phase_size +
-                       static_cast<std::size_t>(yy / stride_h_) * wq;
-          const float* s = src + static_cast<std::size_t>(y) * w;
-          if (stride_w_ == 1) {
-            std::copy(s, s + w, row + pad_l_);
-          } else if (stride_w_ == 2) {
-            // even input columns land in the phase of pad_l's parity
-            Split(s, w, row + (pad_l_ % 2) * phase_size + pad_l_ / 2,
-                  row + ((pad_l_ + 1) % 2) * phase_size + (pad_l_ + 1) / 2);
-          } else {
-            for (int px = 0; px < stride_w_; ++px) {
-              // the first input column of this phase, and where it lands
-              const int x0 = ((px - pad_l_) % stride_w_ + stride_w_) % stride_w_;
-              float* d = row + px * phase_size + (x0 + pad_l_) / stride_w_;
-              for (int x = x0; x < w; x += stride_w_) *d++ = s[x];
+    cv::parallel_for_(
+        cv::Range(0, n * c),
+        [&](const cv::Range& range) {
+          // The padding is never written, so it stays zero for the whole range.
+          std::vector<float> planes(phase_size * phases, 0.0f);
+          std::vector<float> result(static_cast<std::size_t>(flat));
+          std::vector<float> k(taps);
+          for (int plane = range.start; plane < range.end; ++plane) {
+            const float* src = in.ptr<float>() + static_cast<std::size_t>(plane) * h * w;
+            for (int y = 0; y < h; ++y) {
+              const int yy = y + pad_t_;
+              float* row = planes.data() + (yy % stride_h_) * stride_w_ * phase_size +
+                           static_cast<std::size_t>(yy / stride_h_) * wq;
+              const float* s = src + static_cast<std::size_t>(y) * w;
+              if (stride_w_ == 1) {
+                std::copy(s, s + w, row + pad_l_);
+              } else if (stride_w_ == 2) {
+                // even input columns land in the phase of pad_l's parity
+                Split(s, w, row + (pad_l_ % 2) * phase_size + pad_l_ / 2,
+                      row + ((pad_l_ + 1) % 2) * phase_size + (pad_l_ + 1) / 2);
+              } else {
+                for (int px = 0; px < stride_w_; ++px) {
+                  // the first input column of this phase, and where it lands
+                  const int x0 = ((px - pad_l_) % stride_w_ + stride_w_) % stride_w_;
+                  float* d = row + px * phase_size + (x0 + pad_l_) / stride_w_;
+                  for (int x = x0; x < w; x += stride_w_) *d++ = s[x];
+                }
+              }
+            }
+            const int channel = plane % c, image = plane / c;
+            for (int m = 0; m < multiplier_; ++m) {
+              const int oc = channel * multiplier_ + m;
+              std::copy(weights + static_cast<std::size_t>(oc) * taps,
+                        weights + static_cast<std::size_t>(oc + 1) * taps, k.begin());
+              Correlate(planes.data(), offset.data(), k.data(), taps,
+                        bias != nullptr ? bias[oc] : 0.0f, low_, high_, result.data(), flat);
+              float* dst = out.ptr<float>() +
+                           (static_cast<std::size_t>(image) * c * multiplier_ + oc) * ho * wo;
+              for (int y = 0; y < ho; ++y)
+                std::copy(result.data() + static_cast<std::size_t>(y) * wq,
+                          result.data() + static_cast<std::size_t>(y) * wq + wo,
+                          dst + static_cast<std::size_t>(y) * wo);
             }
           }
-        }
-        const int channel = plane % c, image = plane / c;
-        for (int m = 0; m < multiplier_; ++m) {
-          const int oc = channel * multiplier_ + m;
-          std::copy(weights + static_cast<std::size_t>(oc) * taps,
-                    weights + static_cast<std::size_t>(oc + 1) * taps, k.begin());
-          Correlate(planes.data(), offset.data(), k.data(), taps,
-                    bias != nullptr ? bias[oc] : 0.0f, low_, high_, result.data(), flat);
-          float* dst =
-              out.ptr<float>() + (static_cast<std::size_t>(image) * c * multiplier_ + oc) * ho * wo;
-          for (int y = 0; y < ho; ++y)
-            std::copy(result.data() + static_cast<std::size_t>(y) * wq,
-                      result.data() + static_cast<std::size_t>(y) * wq + wo,
-                      dst + static_cast<std::size_t>(y) * wo);
-        }
-      }
-    }, stripes);
+        },
+        stripes);
   }
 
  private:
@@ -148,8 +150,7 @@ class DepthwiseConvolution final : public cv::dnn::Layer {
   DIVELAB_TARGET_CLONES static void Correlate(const float* __restrict planes,
                                               const std::ptrdiff_t* __restrict offset,
                                               const float* __restrict k, int taps, float bias,
-                                              float low, float high, float* __restrict out,
-                                              int n) {
+                                              float low, float high, float* __restrict out, int n) {
     using Vector = float __attribute__((vector_size(kLanes * sizeof(float))));
     // The same, at any address (the reads start at every column).
     using Unaligned = float __attribute__((vector_size(kLanes * sizeof(float)), aligned(4)));
@@ -174,8 +175,8 @@ class DepthwiseConvolution final : public cv::dnn::Layer {
   // even[i] = s[2i], odd[i] = s[2i + 1]: the stride-2 layers' rows, split
   // with vector shuffles in the clones (element by element it took longer
   // than the layer's arithmetic).
-  DIVELAB_TARGET_CLONES static void Split(const float* __restrict s, int n,
-                                          float* __restrict even, float* __restrict odd) {
+  DIVELAB_TARGET_CLONES static void Split(const float* __restrict s, int n, float* __restrict even,
+                                          float* __restrict odd) {
     for (int i = 0; i < n / 2; ++i) even[i] = s[2 * i], odd[i] = s[2 * i + 1];
     if (n % 2 == 1) even[n / 2] = s[n - 1];
   }

@@ -20,5 +20,6 @@
 #ifdef DIVELAB_NO_TARGET_CLONES
 #define DIVELAB_TARGET_CLONES
 #else
-#define DIVELAB_TARGET_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#define DIVELAB_TARGET_CLONES \
+  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #endif
