@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cstddef>
 #include <mutex>
 #include <opencv2/core/utility.hpp>
 #include <string>
@@ -23,12 +24,24 @@ namespace {
 // at run time) or Eigen's (compiled for the baseline x86-64 Debian targets),
 // both measured in bench/pose_bench. The work is spread over OpenCV's threads,
 // which the frames in flight share; OpenBLAS's own threads are turned off.
+//
+// Any other ungrouped convolution (the models' first layer: 3x3, stride 2,
+// on the RGB crop, where OpenCV reached 23 GFLOP/s) is the same product on
+// the input's patches, laid out as columns (im2col) one piece of the output
+// at a time, so that the piece stays in cache for the product.
 class PointwiseConvolution final : public cv::dnn::Layer {
  public:
   explicit PointwiseConvolution(const cv::dnn::LayerParams& params) : cv::dnn::Layer(params) {
     low_ = params.get<float>("activation_min");
     high_ = params.get<float>("activation_max");
     eigen_ = params.get<std::string>("kernel", "openblas") == "eigen";
+    kernel_h_ = blobs[0].size[2], kernel_w_ = blobs[0].size[3];
+    stride_h_ = params.get<int>("stride_h", 1), stride_w_ = params.get<int>("stride_w", 1);
+    dilation_h_ = params.get<int>("dilation_h", 1), dilation_w_ = params.get<int>("dilation_w", 1);
+    pad_t_ = params.get<int>("pad_t", 0), pad_b_ = params.get<int>("pad_b", 0);
+    pad_l_ = params.get<int>("pad_l", 0), pad_r_ = params.get<int>("pad_r", 0);
+    direct_ = kernel_h_ == 1 && kernel_w_ == 1 && stride_h_ == 1 && stride_w_ == 1 &&
+              pad_t_ == 0 && pad_b_ == 0 && pad_l_ == 0 && pad_r_ == 0;
   }
 
   static cv::Ptr<cv::dnn::Layer> Create(cv::dnn::LayerParams& params) {
@@ -39,7 +52,7 @@ class PointwiseConvolution final : public cv::dnn::Layer {
                        std::vector<cv::dnn::MatShape>& outputs,
                        std::vector<cv::dnn::MatShape>&) const override {
     const cv::dnn::MatShape& in = inputs.at(0);
-    outputs.assign(1, {in[0], blobs[0].size[0], in[2], in[3]});
+    outputs.assign(1, {in[0], blobs[0].size[0], OutH(in[2]), OutW(in[3])});
     return false;
   }
 
@@ -50,8 +63,10 @@ class PointwiseConvolution final : public cv::dnn::Layer {
     outputs_arr.getMatVector(outputs);
     const cv::Mat& in = inputs[0];
     cv::Mat& out = outputs[0];
-    const int n = in.size[0], in_c = in.size[1], pixels = in.size[2] * in.size[3];
+    const int n = in.size[0], in_c = in.size[1], h = in.size[2], w = in.size[3];
+    const int wo = out.size[3], pixels = out.size[2] * wo, in_pixels = h * w;
     const int out_c = blobs[0].size[0];
+    const int depth = in_c * kernel_h_ * kernel_w_;  // weights [O x depth], rows (i, ky, kx)
     const float* weights = blobs[0].ptr<float>();
     const float* bias = blobs.size() > 1 ? blobs[1].ptr<float>() : nullptr;
     // Work is cut into a fixed grid (not one piece per thread), so the sums,
@@ -61,6 +76,7 @@ class PointwiseConvolution final : public cv::dnn::Layer {
     const int row_blocks = column_blocks > 1 ? 1 : std::max(1, out_c / kRows);
     const int jobs = n * column_blocks * row_blocks;
     cv::parallel_for_(cv::Range(0, jobs), [&](const cv::Range& range) {
+      std::vector<float> columns;
       for (int job = range.start; job < range.end; ++job) {
         const int image = job / (column_blocks * row_blocks);
         const int part = job % (column_blocks * row_blocks);
@@ -69,10 +85,18 @@ class PointwiseConvolution final : public cv::dnn::Layer {
         const int c1 = static_cast<int>(static_cast<long>(pixels) * (cb + 1) / column_blocks);
         const int r0 = static_cast<int>(static_cast<long>(out_c) * rb / row_blocks);
         const int r1 = static_cast<int>(static_cast<long>(out_c) * (rb + 1) / row_blocks);
-        const float* x = in.ptr<float>() + static_cast<std::size_t>(image) * in_c * pixels + c0;
+        const float* x = in.ptr<float>() + static_cast<std::size_t>(image) * in_c * in_pixels;
+        int x_stride = pixels;
+        if (direct_) {
+          x += c0;
+        } else {
+          columns.resize(static_cast<std::size_t>(depth) * (c1 - c0));
+          Patches(x, in_c, h, w, wo, c0, c1, columns.data());
+          x = columns.data(), x_stride = c1 - c0;
+        }
         float* y = out.ptr<float>() + (static_cast<std::size_t>(image) * out_c + r0) * pixels + c0;
-        Product(weights + static_cast<std::size_t>(r0) * in_c, r1 - r0, in_c, x, pixels, c1 - c0,
-                y);
+        Product(weights + static_cast<std::size_t>(r0) * depth, r1 - r0, depth, x, x_stride,
+                c1 - c0, y, pixels);
         for (int r = r0; r < r1; ++r)
           BiasAndClamp(y + static_cast<std::size_t>(r - r0) * pixels, c1 - c0,
                        bias != nullptr ? bias[r] : 0.0f, low_, high_);
@@ -84,6 +108,60 @@ class PointwiseConvolution final : public cv::dnn::Layer {
   static constexpr int kColumns = 256;  // pixels per piece of a wide map
   static constexpr int kRows = 32;      // output channels per piece of a small map
 
+  int OutH(int h) const {
+    return (h + pad_t_ + pad_b_ - ((kernel_h_ - 1) * dilation_h_ + 1)) / stride_h_ + 1;
+  }
+  int OutW(int w) const {
+    return (w + pad_l_ + pad_r_ - ((kernel_w_ - 1) * dilation_w_ + 1)) / stride_w_ + 1;
+  }
+
+  // Columns [depth x (c1 - c0)] of output pixels c0..c1 (row-major over the
+  // output map of width wo): row (i, ky, kx) holds what tap (ky, kx) of input
+  // channel i reads for each pixel, zero in the padding.
+  void Patches(const float* x, int in_c, int h, int w, int wo, int c0, int c1,
+               float* columns) const {
+    const int count = c1 - c0;
+    for (int i = 0; i < in_c; ++i)
+      for (int ky = 0; ky < kernel_h_; ++ky)
+        for (int kx = 0; kx < kernel_w_; ++kx) {
+          float* row = columns + static_cast<std::size_t>((i * kernel_h_ + ky) * kernel_w_ + kx) *
+                                     count;
+          // input column of output column ox: ox * sw + shift
+          const int shift = kx * dilation_w_ - pad_l_;
+          // output columns whose input column lies inside the picture
+          const int first = shift >= 0 ? 0 : (-shift + stride_w_ - 1) / stride_w_;
+          const int last = w - 1 - shift >= 0 ? (w - 1 - shift) / stride_w_ : -1;
+          for (int p = c0; p < c1;) {
+            const int oy = p / wo, ox0 = p % wo, ox1 = std::min(wo, ox0 + (c1 - p));
+            float* d = row + (p - c0);
+            const int iy = oy * stride_h_ + ky * dilation_h_ - pad_t_;
+            if (iy < 0 || iy >= h) {
+              std::fill(d, d + (ox1 - ox0), 0.0f);
+            } else {
+              const float* src = x + (static_cast<std::size_t>(i) * h + iy) * w;
+              const int a = std::clamp(first, ox0, ox1),
+                        b = std::max(a, std::clamp(last + 1, ox0, ox1));
+              std::fill(d, d + (a - ox0), 0.0f);
+              Gather(src + a * stride_w_ + shift, stride_w_, b - a, d + (a - ox0));
+              std::fill(d + (b - ox0), d + (ox1 - ox0), 0.0f);
+            }
+            p += ox1 - ox0;
+          }
+        }
+  }
+
+  // dst[j] = src[j * stride]: vector shuffles for stride 2 in the clones.
+  DIVELAB_TARGET_CLONES static void Gather(const float* __restrict src, int stride, int n,
+                                           float* __restrict dst) {
+    if (stride == 1) {
+      for (int j = 0; j < n; ++j) dst[j] = src[j];
+    } else if (stride == 2) {
+      for (int j = 0; j < n; ++j) dst[j] = src[2 * j];
+    } else {
+      for (int j = 0; j < n; ++j) dst[j] = src[static_cast<std::ptrdiff_t>(j) * stride];
+    }
+  }
+
   // A third of the layer's time when left to GCC at -O2 (not vectorised):
   // compiled at -O3 for the vector widths, while the row is still in cache.
   DIVELAB_TARGET_CLONES static void BiasAndClamp(float* __restrict row, int n, float bias,
@@ -91,23 +169,26 @@ class PointwiseConvolution final : public cv::dnn::Layer {
     for (int i = 0; i < n; ++i) row[i] = std::min(std::max(row[i] + bias, low), high);
   }
 
-  // y [rows x cols] (row stride `stride`) = w [rows x depth] * x [depth x cols]
-  // (row stride `stride`).
-  void Product(const float* w, int rows, int depth, const float* x, int stride, int cols,
-               float* y) const {
+  // y [rows x cols] (row stride y_stride) = w [rows x depth] * x [depth x cols]
+  // (row stride x_stride).
+  void Product(const float* w, int rows, int depth, const float* x, int x_stride, int cols,
+               float* y, int y_stride) const {
     if (!eigen_) {
       cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, rows, cols, depth, 1.0f, w, depth, x,
-                  stride, 0.0f, y, stride);
+                  x_stride, 0.0f, y, y_stride);
       return;
     }
     using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     using Strided = Eigen::OuterStride<>;
     const Eigen::Map<const Matrix> a(w, rows, depth);
-    const Eigen::Map<const Matrix, 0, Strided> b(x, depth, cols, Strided(stride));
-    Eigen::Map<Matrix, 0, Strided> c(y, rows, cols, Strided(stride));
+    const Eigen::Map<const Matrix, 0, Strided> b(x, depth, cols, Strided(x_stride));
+    Eigen::Map<Matrix, 0, Strided> c(y, rows, cols, Strided(y_stride));
     c.noalias() = a * b;
   }
 
+  int kernel_h_, kernel_w_, stride_h_, stride_w_, dilation_h_, dilation_w_;
+  int pad_t_, pad_b_, pad_l_, pad_r_;
+  bool direct_;
   float low_, high_;
   bool eigen_;
 };

@@ -637,22 +637,22 @@ class Converter {
     p.set("dilation_h", dilation_h), p.set("dilation_w", dilation_w);
     const auto bounds = ActivationBounds(activation);
     const bool own_kernel = depthwise && bounds.has_value();
-    // A 1x1 convolution with stride 1 pads nothing: a matrix product.
+    // Every other convolution is a matrix product (a 1x1 with stride 1
+    // directly, the rest on the input's patches): PointwiseKernel::kOpenCv
+    // keeps OpenCV's convolution, for comparison.
     const bool pointwise =
-        !depthwise && bounds.has_value() && kh == 1 && kw == 1 && stride_h == 1 && stride_w == 1 &&
-        x.pending_pad == std::array<int, 4>{0, 0, 0, 0} && pointwise_ != PointwiseKernel::kOpenCv;
-    if (own_kernel) {  // pads of any symmetry, and the clamp, inside the layer
+        !depthwise && bounds.has_value() && pointwise_ != PointwiseKernel::kOpenCv;
+    if (own_kernel || pointwise) {  // pads of any symmetry, and the clamp, inside the layer
       const auto [ph, pw] =
           PadAmounts(padding, x, kh, kw, stride_h, stride_w, dilation_h, dilation_w);
       p.set("pad_t", ph.first), p.set("pad_b", ph.second);
       p.set("pad_l", pw.first), p.set("pad_r", pw.second);
-      p.set("multiplier", out_c / in_c);
       p.set("activation_min", bounds->first);
       p.set("activation_max", bounds->second);
-    } else if (pointwise) {
-      p.set("activation_min", bounds->first);
-      p.set("activation_max", bounds->second);
-      p.set("kernel", pointwise_ == PointwiseKernel::kEigen ? "eigen" : "openblas");
+      if (own_kernel)
+        p.set("multiplier", out_c / in_c);
+      else
+        p.set("kernel", pointwise_ == PointwiseKernel::kEigen ? "eigen" : "openblas");
     } else {
       SetPads(p, padding, x, kh, kw, stride_h, stride_w, dilation_h, dilation_w, 0.0f);
     }

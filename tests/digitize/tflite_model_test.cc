@@ -287,6 +287,12 @@ INSTANTIATE_TEST_SUITE_P(
                              tfl::ActivationFunctionType::RELU6},
                     ConvCase{"TwoByTwoValid", 4, 4, 3, 2, 2, 1, 1, false, false,
                              tfl::ActivationFunctionType::NONE},
+                    // the models' first layer: the product on the patches, in pieces of
+                    // 256 output pixels that begin and end inside a row (575 = 25 x 23)
+                    ConvCase{"Conv3x3Stride2InPieces", 50, 46, 3, 3, 8, 2, 1, true, false,
+                             tfl::ActivationFunctionType::RELU6},
+                    ConvCase{"Conv3x3Stride1InPieces", 30, 31, 2, 3, 5, 1, 1, true, false,
+                             tfl::ActivationFunctionType::NONE},
                     // the models' small deep planes: outputs of several rows in one vector
                     ConvCase{"Depthwise5x5Small", 8, 8, 20, 5, 20, 1, 1, true, true,
                              tfl::ActivationFunctionType::RELU6},
@@ -428,10 +434,8 @@ TEST_P(PadThenConvolution, MatchesPaddingThenConvolving) {
   EXPECT_EQ(out[0].shape, (std::vector<int>{1, oh, ow, out_c}));
   ExpectNear(out[0].values, want, 2e-4f);
   if (p.also_an_output) ExpectNear(out[1].values, padded, 0.0f);
-  // The convolution alone (and its activation layer where OpenCV's
-  // convolution runs), or a padding layer too.
-  const int conv_layers = p.depthwise ? 1 : 2;
-  EXPECT_EQ(model.summary().layer_count, conv_layers + 1 - p.layers_saved);
+  // The convolution alone (its activation inside), or a padding layer too.
+  EXPECT_EQ(model.summary().layer_count, 2 - p.layers_saved);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -440,8 +444,8 @@ INSTANTIATE_TEST_SUITE_P(
                     PadThenConvCase{"DepthwiseUneven", true, {1, 2, 0, 3}, false, 1},
                     PadThenConvCase{"DepthwiseLargeMap", true, {2, 2, 2, 2}, false, 1, 40, 36},
                     PadThenConvCase{"ConvolutionSymmetric", false, {1, 1, 1, 1}, false, 1},
-                    // OpenCV's convolution pads evenly only: a padding layer is made
-                    PadThenConvCase{"ConvolutionUneven", false, {0, 1, 0, 1}, false, 0},
+                    // (OpenCV's convolution pads evenly only; the product takes any pads)
+                    PadThenConvCase{"ConvolutionUneven", false, {0, 1, 0, 1}, false, 1},
                     PadThenConvCase{"PaddedMapAlsoAnOutput", true, {1, 1, 1, 1}, true, 0}),
     [](const auto& info) { return std::string(info.param.name); });
 
