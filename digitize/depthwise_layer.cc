@@ -66,7 +66,7 @@ class DepthwiseConvolution final : public cv::dnn::Layer {
     // vector full on the models' small planes (8x8, 16x16) as on large ones.
     const int wq = (wp + stride_w_ - 1) / stride_w_;
     const int phases = stride_h_ * stride_w_;
-    const int flat = (ho * wq + kGroup - 1) / kGroup * kGroup;
+    const int flat = (ho * wq + kLanes - 1) / kLanes * kLanes;
     std::vector<std::ptrdiff_t> offset(taps);
     std::ptrdiff_t reach = 0;
     for (int ky = 0; ky < kernel_h_; ++ky)
@@ -95,42 +95,42 @@ class DepthwiseConvolution final : public cv::dnn::Layer {
           // The padding is never written, so it stays zero for the whole range.
           std::vector<float> planes(phase_size * phases, 0.0f);
           std::vector<float> result(static_cast<std::size_t>(flat));
-          std::vector<float> k(taps);
           for (int plane = range.start; plane < range.end; ++plane) {
             const float* src = in.ptr<float>() + static_cast<std::size_t>(plane) * h * w;
-            for (int y = 0; y < h; ++y) {
-              const int yy = y + pad_t_;
-              float* row = planes.data() + (yy % stride_h_) * stride_w_ * phase_size +
-                           static_cast<std::size_t>(yy / stride_h_) * wq;
-              const float* s = src + static_cast<std::size_t>(y) * w;
-              if (stride_w_ == 1) {
-                std::copy(s, s + w, row + pad_l_);
-              } else if (stride_w_ == 2) {
-                // even input columns land in the phase of pad_l's parity
-                Split(s, w, row + (pad_l_ % 2) * phase_size + pad_l_ / 2,
-                      row + ((pad_l_ + 1) % 2) * phase_size + (pad_l_ + 1) / 2);
-              } else {
-                for (int px = 0; px < stride_w_; ++px) {
-                  // the first input column of this phase, and where it lands
-                  const int x0 = ((px - pad_l_) % stride_w_ + stride_w_) % stride_w_;
-                  float* d = row + px * phase_size + (x0 + pad_l_) / stride_w_;
-                  for (int x = x0; x < w; x += stride_w_) *d++ = s[x];
+            if (phases == 1) {
+              CopyRows(src, w, planes.data() + static_cast<std::size_t>(pad_t_) * wq + pad_l_, wq,
+                       h, w);
+            } else {
+              for (int y = 0; y < h; ++y) {
+                const int yy = y + pad_t_;
+                float* row = planes.data() + (yy % stride_h_) * stride_w_ * phase_size +
+                             static_cast<std::size_t>(yy / stride_h_) * wq;
+                const float* s = src + static_cast<std::size_t>(y) * w;
+                if (stride_w_ == 1) {
+                  std::copy(s, s + w, row + pad_l_);
+                } else if (stride_w_ == 2) {
+                  // even input columns land in the phase of pad_l's parity
+                  Split(s, w, row + (pad_l_ % 2) * phase_size + pad_l_ / 2,
+                        row + ((pad_l_ + 1) % 2) * phase_size + (pad_l_ + 1) / 2);
+                } else {
+                  for (int px = 0; px < stride_w_; ++px) {
+                    // the first input column of this phase, and where it lands
+                    const int x0 = ((px - pad_l_) % stride_w_ + stride_w_) % stride_w_;
+                    float* d = row + px * phase_size + (x0 + pad_l_) / stride_w_;
+                    for (int x = x0; x < w; x += stride_w_) *d++ = s[x];
+                  }
                 }
               }
             }
             const int channel = plane % c, image = plane / c;
             for (int m = 0; m < multiplier_; ++m) {
               const int oc = channel * multiplier_ + m;
-              std::copy(weights + static_cast<std::size_t>(oc) * taps,
-                        weights + static_cast<std::size_t>(oc + 1) * taps, k.begin());
-              Correlate(planes.data(), offset.data(), k.data(), taps,
-                        bias != nullptr ? bias[oc] : 0.0f, low_, high_, result.data(), flat);
-              float* dst = out.ptr<float>() +
-                           (static_cast<std::size_t>(image) * c * multiplier_ + oc) * ho * wo;
-              for (int y = 0; y < ho; ++y)
-                std::copy(result.data() + static_cast<std::size_t>(y) * wq,
-                          result.data() + static_cast<std::size_t>(y) * wq + wo,
-                          dst + static_cast<std::size_t>(y) * wo);
+              Correlate(planes.data(), offset.data(), weights + static_cast<std::size_t>(oc) * taps,
+                        taps, bias != nullptr ? bias[oc] : 0.0f, low_, high_, result.data(), flat);
+              CopyRows(result.data(), wq,
+                       out.ptr<float>() +
+                           (static_cast<std::size_t>(image) * c * multiplier_ + oc) * ho * wo,
+                       wo, ho, wo);
             }
           }
         },
@@ -143,32 +143,66 @@ class DepthwiseConvolution final : public cv::dnn::Layer {
   static constexpr int kGroup = kLanes * kAccumulators;
 
   // out[i] = clamp(bias + sum_t k[t] * planes[offset[t] + i]) for i < n (a
-  // multiple of kGroup). Four accumulators stay in registers over all taps:
+  // multiple of kLanes). Four accumulators stay in registers over all taps:
   // one load and one multiply-add per tap and vector, with four independent
-  // chains to hide the multiply-add's latency. Written with GCC's vector
-  // types, which become AVX-512, AVX2 or SSE instructions in each clone.
+  // chains to hide the multiply-add's latency; the last vectors of the run
+  // one at a time (an 8x8 plane's run is 6 vectors, not 8).
   DIVELAB_TARGET_CLONES static void Correlate(const float* __restrict planes,
                                               const std::ptrdiff_t* __restrict offset,
                                               const float* __restrict k, int taps, float bias,
                                               float low, float high, float* __restrict out, int n) {
+    int i = 0;
+    for (; i + kGroup <= n; i += kGroup)
+      Vectors<kAccumulators>(planes + i, offset, k, taps, bias, low, high, out + i);
+    for (; i < n; i += kLanes) Vectors<1>(planes + i, offset, k, taps, bias, low, high, out + i);
+  }
+
+  // `count` vectors of the run from out[0]. Written with GCC's vector types,
+  // which become AVX-512, AVX2 or SSE instructions in each clone it is
+  // inlined into.
+  template <int count>
+  __attribute__((always_inline)) static inline void Vectors(const float* __restrict planes,
+                                                            const std::ptrdiff_t* __restrict offset,
+                                                            const float* __restrict k, int taps,
+                                                            float bias, float low, float high,
+                                                            float* __restrict out) {
     using Vector = float __attribute__((vector_size(kLanes * sizeof(float))));
     // The same, at any address (the reads start at every column).
     using Unaligned = float __attribute__((vector_size(kLanes * sizeof(float)), aligned(4)));
+    Vector a[count];
+    for (int j = 0; j < count; ++j) a[j] = Vector{} + bias;
+    for (int t = 0; t < taps; ++t) {
+      const float* s = planes + offset[t];
+      const Vector kv = Vector{} + k[t];
+      for (int j = 0; j < count; ++j)
+        a[j] += kv * *reinterpret_cast<const Unaligned*>(s + j * kLanes);
+    }
     const Vector lo = Vector{} + low, hi = Vector{} + high;
-    for (int i = 0; i < n; i += kGroup) {
-      Vector a[kAccumulators];
-      for (int j = 0; j < kAccumulators; ++j) a[j] = Vector{} + bias;
-      for (int t = 0; t < taps; ++t) {
-        const float* s = planes + offset[t] + i;
-        const Vector kv = Vector{} + k[t];
-        for (int j = 0; j < kAccumulators; ++j)
-          a[j] += kv * *reinterpret_cast<const Unaligned*>(s + j * kLanes);
-      }
-      for (int j = 0; j < kAccumulators; ++j) {
-        a[j] = a[j] < lo ? lo : a[j];
-        a[j] = a[j] > hi ? hi : a[j];
-        *reinterpret_cast<Unaligned*>(out + i + j * kLanes) = a[j];
-      }
+    for (int j = 0; j < count; ++j) {
+      a[j] = a[j] < lo ? lo : a[j];
+      a[j] = a[j] > hi ? hi : a[j];
+      *reinterpret_cast<Unaligned*>(out + j * kLanes) = a[j];
+    }
+  }
+
+  // rows x cols floats from src (row stride src_stride) to dst (dst_stride):
+  // a plane into its padded copy, or the run's valid columns out. Inline
+  // vector moves, where a call to memmove per row of an 8x8 plane cost more
+  // than the plane's sums.
+  DIVELAB_TARGET_CLONES static void CopyRows(const float* __restrict src, int src_stride,
+                                             float* __restrict dst, int dst_stride, int rows,
+                                             int cols) {
+    using Vector = float __attribute__((vector_size(kLanes * sizeof(float)), aligned(4)));
+    using Half = float __attribute__((vector_size(kLanes / 2 * sizeof(float)), aligned(4)));
+    for (int y = 0; y < rows; ++y) {
+      const float* s = src + static_cast<std::size_t>(y) * src_stride;
+      float* d = dst + static_cast<std::size_t>(y) * dst_stride;
+      int x = 0;
+      for (; x + kLanes <= cols; x += kLanes)
+        *reinterpret_cast<Vector*>(d + x) = *reinterpret_cast<const Vector*>(s + x);
+      for (; x + kLanes / 2 <= cols; x += kLanes / 2)
+        *reinterpret_cast<Half*>(d + x) = *reinterpret_cast<const Half*>(s + x);
+      for (; x < cols; ++x) d[x] = s[x];
     }
   }
 
