@@ -69,6 +69,8 @@ class PointwiseConvolution final : public cv::dnn::Layer {
     const int depth = in_c * kernel_h_ * kernel_w_;  // weights [O x depth], rows (i, ky, kx)
     const float* weights = blobs[0].ptr<float>();
     const float* bias = blobs.size() > 1 ? blobs[1].ptr<float>() : nullptr;
+    // a second input: a residual to add before the clamp (the loader's ADD fusion)
+    const float* residual = inputs.size() > 1 ? inputs[1].ptr<float>() : nullptr;
     // Work is cut into a fixed grid (not one piece per thread), so the sums,
     // and the landmarks, are the same for any number of threads. Wide maps
     // are cut along the pixels; small deep ones along the output channels.
@@ -94,12 +96,18 @@ class PointwiseConvolution final : public cv::dnn::Layer {
           Patches(x, in_c, h, w, wo, c0, c1, columns.data());
           x = columns.data(), x_stride = c1 - c0;
         }
-        float* y = out.ptr<float>() + (static_cast<std::size_t>(image) * out_c + r0) * pixels + c0;
+        const std::size_t at = (static_cast<std::size_t>(image) * out_c + r0) * pixels + c0;
+        float* y = out.ptr<float>() + at;
         Product(weights + static_cast<std::size_t>(r0) * depth, r1 - r0, depth, x, x_stride,
                 c1 - c0, y, pixels);
-        for (int r = r0; r < r1; ++r)
-          BiasAndClamp(y + static_cast<std::size_t>(r - r0) * pixels, c1 - c0,
-                       bias != nullptr ? bias[r] : 0.0f, low_, high_);
+        for (int r = r0; r < r1; ++r) {
+          const std::size_t row = static_cast<std::size_t>(r - r0) * pixels;
+          const float b = bias != nullptr ? bias[r] : 0.0f;
+          if (residual != nullptr)
+            BiasResidualAndClamp(y + row, residual + at + row, c1 - c0, b, low_, high_);
+          else
+            BiasAndClamp(y + row, c1 - c0, b, low_, high_);
+        }
       }
     });
   }
@@ -167,6 +175,15 @@ class PointwiseConvolution final : public cv::dnn::Layer {
   DIVELAB_TARGET_CLONES static void BiasAndClamp(float* __restrict row, int n, float bias,
                                                  float low, float high) {
     for (int i = 0; i < n; ++i) row[i] = std::min(std::max(row[i] + bias, low), high);
+  }
+
+  // The same with a residual connection's operand added (after the bias, as
+  // the model adds it to the convolution's output).
+  DIVELAB_TARGET_CLONES static void BiasResidualAndClamp(float* __restrict row,
+                                                         const float* __restrict residual, int n,
+                                                         float bias, float low, float high) {
+    for (int i = 0; i < n; ++i)
+      row[i] = std::min(std::max((row[i] + bias) + residual[i], low), high);
   }
 
   // y [rows x cols] (row stride y_stride) = w [rows x depth] * x [depth x cols]

@@ -236,6 +236,34 @@ class Converter {
     }
   }
 
+  // Where tensor t, the output of a convolution without activation, is read
+  // only by an ADD of another activation of its shape already computed (a
+  // residual connection): that ADD, and the other operand.
+  struct ResidualAdd {
+    int op = -1, other = -1;
+    tfl::ActivationFunctionType activation = tfl::ActivationFunctionType::NONE;
+  };
+  std::optional<ResidualAdd> ResidualAddOf(int t) const {
+    if (consumers_[t] != 1 || consumer_[t] < 0) return std::nullopt;
+    const tfl::Operator& op = *graph_->operators()->Get(consumer_[t]);
+    if (Builtin(op) != tfl::BuiltinOperator::ADD || op.inputs() == nullptr ||
+        op.inputs()->size() != 2 || op.outputs() == nullptr || op.outputs()->size() != 1)
+      return std::nullopt;
+    const int a = op.inputs()->Get(0), b = op.inputs()->Get(1);
+    const int other = a == t ? b : a;
+    if ((a == t) == (b == t) || other < 0 || other >= static_cast<int>(values_.size()))
+      return std::nullopt;
+    const Value& v = values_[other];
+    if (!v.defined || v.constant || v.layer < 0 || v.shape != values_[t].shape ||
+        v.pending_pad != std::array<int, 4>{0, 0, 0, 0})
+      return std::nullopt;
+    const auto* o = op.builtin_options_as_AddOptions();
+    const auto activation =
+        o != nullptr ? o->fused_activation_function() : tfl::ActivationFunctionType::NONE;
+    if (!ActivationBounds(activation)) return std::nullopt;
+    return ResidualAdd{consumer_[t], other, activation};
+  }
+
   [[noreturn]] void Fail(const std::string& what) const {
     std::string where = op_index_ >= 0 ? fmt::format(" (operator {})", op_index_) : "";
     throw ModelError(fmt::format("model {} cannot be used: {}{}", source_, what, where),
@@ -674,7 +702,22 @@ class Converter {
     if (own_kernel) {
       out.layer = AddLayer(kDepthwiseLayer, p, {&x});
     } else if (pointwise) {
-      out.layer = AddLayer(kPointwiseLayer, p, {&x});
+      // A residual ADD after the product is added in the product's last
+      // pass over its output, while that is in cache, instead of in a layer
+      // of its own: the ADD's activation is then the clamp.
+      const int t = op.outputs()->Get(0);
+      const auto residual = activation == tfl::ActivationFunctionType::NONE
+                                ? ResidualAddOf(t)
+                                : std::optional<ResidualAdd>();
+      if (residual) {
+        const auto add_bounds = ActivationBounds(residual->activation);
+        p.set("activation_min", add_bounds->first);
+        p.set("activation_max", add_bounds->second);
+        out.layer = AddLayer(kPointwiseLayer, p, {&x, &values_[residual->other]});
+        fused_adds_[residual->op] = t;
+      } else {
+        out.layer = AddLayer(kPointwiseLayer, p, {&x});
+      }
     } else {
       Finish(out, AddLayer("Convolution", p, {&x}), activation);
     }
@@ -719,6 +762,12 @@ class Converter {
   }
 
   void Add(const tfl::Operator& op) {
+    if (const auto fused = fused_adds_.find(op_index_); fused != fused_adds_.end()) {
+      Value& out = Output(op);  // the product's layer already gives the sum
+      CheckShape(out, values_[fused->second].shape, "ADD");
+      out.layer = values_[fused->second].layer;
+      return;
+    }
     const auto* o = op.builtin_options_as_AddOptions();
     const Value& a = Input(op, 0);
     const Value& b = Input(op, 1);
@@ -1032,6 +1081,9 @@ class Converter {
   long parameters_ = 0;
   int op_index_ = -1;
   PointwiseKernel pointwise_;
+  // ADD operators already done by the product before them: operator ->
+  // the product's output tensor.
+  std::map<int, int> fused_adds_;
   std::vector<int> consumers_;  // per tensor (CountConsumers)
   std::vector<int> consumer_;
 };

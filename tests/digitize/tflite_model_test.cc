@@ -504,6 +504,71 @@ TEST(Loader, MaxPoolRoundsTheOutputSizeDown) {
              0.0f);
 }
 
+// A residual connection, ADD(1x1 convolution without activation, earlier
+// map), is done by the product layer (the ADD's activation its clamp): the
+// numbers are the ADD's, with one layer fewer. Not where the convolution's
+// output is read by anything else, or where the other operand is computed
+// after the convolution (only the second convolution's ADD then fuses).
+struct ResidualCase {
+  const char* name;
+  bool also_an_output;  // the convolution's output is a model output too
+  bool second_branch;   // the other operand: a second convolution made after the first
+  int layers;           // OpenCV layers built
+};
+
+class ResidualAdd : public testing::TestWithParam<ResidualCase> {};
+
+TEST_P(ResidualAdd, MatchesConvolvingThenAdding) {
+  const ResidualCase& p = GetParam();
+  const int h = 17, w = 19, c = 5;  // 323 pixels: a piece of 323 columns
+  const std::vector<float> input = Random(static_cast<std::size_t>(h) * w * c, 21, -2, 2);
+  const std::vector<float> f1 = Random(static_cast<std::size_t>(c) * c, 22);
+  const std::vector<float> f2 = Random(static_cast<std::size_t>(c) * c, 23);
+  const std::vector<float> bias = Random(static_cast<std::size_t>(c), 24);
+  const float inf = INFINITY;
+  int oh = 0, ow = 0;
+  const std::vector<float> y1 = ReferenceConvolution(input, h, w, c, f1, 1, 1, c, bias, true, 1, 1,
+                                                     false, -inf, inf, &oh, &ow);
+  const std::vector<float> y2 = ReferenceConvolution(input, h, w, c, f2, 1, 1, c, bias, true, 1, 1,
+                                                     false, -inf, inf, &oh, &ow);
+  const std::vector<float>& other = p.second_branch ? y2 : input;
+  std::vector<float> want(y1.size());
+  for (std::size_t i = 0; i < want.size(); ++i)
+    want[i] = std::min(std::max(y1[i] + other[i], 0.0f), 6.0f);
+
+  ModelBuilder b;
+  const int x = b.Activation({1, h, w, c});
+  const int bb = b.Constant({c}, bias);
+  auto conv = [&](const std::vector<float>& filter) {
+    const int f = b.Constant({c, 1, 1, c}, filter);
+    const int y = b.Activation({1, h, w, c});
+    b.Op(tfl::BuiltinOperator::CONV_2D, {x, f, bb}, {y}, tfl::BuiltinOptions::Conv2DOptions,
+         tfl::CreateConv2DOptions(b.fbb(), tfl::Padding::SAME, 1, 1,
+                                  tfl::ActivationFunctionType::NONE, 1, 1)
+             .Union());
+    return y;
+  };
+  const int first = conv(f1);
+  const int second = p.second_branch ? conv(f2) : x;
+  const int sum = b.Activation({1, h, w, c});
+  b.Op(tfl::BuiltinOperator::ADD, {first, second}, {sum}, tfl::BuiltinOptions::AddOptions,
+       tfl::CreateAddOptions(b.fbb(), tfl::ActivationFunctionType::RELU6).Union());
+  const std::vector<int> outputs =
+      p.also_an_output ? std::vector<int>{sum, first} : std::vector<int>{sum};
+  TfliteModel model = TfliteModel::FromBytes(b.Finish(outputs), "residual.tflite");
+  const auto out = model.Run({{1, h, w, c}, input});
+  ASSERT_EQ(out.size(), outputs.size());
+  ExpectNear(out[0].values, want, 1e-5f);
+  if (p.also_an_output) ExpectNear(out[1].values, y1, 1e-5f);
+  EXPECT_EQ(model.summary().layer_count, p.layers);
+}
+
+INSTANTIATE_TEST_SUITE_P(Loader, ResidualAdd,
+                         testing::Values(ResidualCase{"Fused", false, false, 1},
+                                         ResidualCase{"ConvolutionAlsoAnOutput", true, false, 3},
+                                         ResidualCase{"SecondBranchFuses", false, true, 2}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
 TEST(Loader, AddLogisticAndReshapeKeepTfliteLayout) {
   const int h = 2, w = 3, c = 4;
   const std::vector<float> a = Random(static_cast<std::size_t>(h) * w * c, 7, -8, 8);
