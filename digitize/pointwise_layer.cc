@@ -40,8 +40,8 @@ class PointwiseConvolution final : public cv::dnn::Layer {
     dilation_h_ = params.get<int>("dilation_h", 1), dilation_w_ = params.get<int>("dilation_w", 1);
     pad_t_ = params.get<int>("pad_t", 0), pad_b_ = params.get<int>("pad_b", 0);
     pad_l_ = params.get<int>("pad_l", 0), pad_r_ = params.get<int>("pad_r", 0);
-    direct_ = kernel_h_ == 1 && kernel_w_ == 1 && stride_h_ == 1 && stride_w_ == 1 &&
-              pad_t_ == 0 && pad_b_ == 0 && pad_l_ == 0 && pad_r_ == 0;
+    direct_ = kernel_h_ == 1 && kernel_w_ == 1 && stride_h_ == 1 && stride_w_ == 1 && pad_t_ == 0 &&
+              pad_b_ == 0 && pad_l_ == 0 && pad_r_ == 0;
   }
 
   static cv::Ptr<cv::dnn::Layer> Create(cv::dnn::LayerParams& params) {
@@ -132,8 +132,8 @@ class PointwiseConvolution final : public cv::dnn::Layer {
     for (int i = 0; i < in_c; ++i)
       for (int ky = 0; ky < kernel_h_; ++ky)
         for (int kx = 0; kx < kernel_w_; ++kx) {
-          float* row = columns + static_cast<std::size_t>((i * kernel_h_ + ky) * kernel_w_ + kx) *
-                                     count;
+          float* row =
+              columns + static_cast<std::size_t>((i * kernel_h_ + ky) * kernel_w_ + kx) * count;
           // input column of output column ox: ox * sw + shift
           const int shift = kx * dilation_w_ - pad_l_;
           // output columns whose input column lies inside the picture
