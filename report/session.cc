@@ -42,13 +42,17 @@ const std::vector<Metric>& Metrics() {
   return m;
 }
 
+// A JSON file of the batch folder; nullopt where there is none. A damaged
+// one (cut short by a full disk, edited by hand) is an error naming the file
+// and where the parser stopped, not a file that is silently not there.
 std::optional<Json> ReadJson(const fs::path& file) {
   std::ifstream in(file);
   if (!in) return std::nullopt;
   try {
     return Json::parse(in);
-  } catch (const nlohmann::json::exception&) {
-    return std::nullopt;
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("{} is damaged ({})", file.filename().string(), e.what()),
+                {.file = file.string()});
   }
 }
 
@@ -71,9 +75,19 @@ std::string Cell(const Json& v, int digits) {
 }  // namespace
 
 Json LoadSessionData(const fs::path& dir) {
-  const auto session = ReadJson(dir / "session.json");
+  std::optional<Json> session;
+  try {
+    session = ReadJson(dir / "session.json");
+  } catch (Error& e) {
+    throw e.WithHint(
+        "run `divelab batch` again with the same --out: it rewrites session.json and keeps the "
+        "dives already analysed");
+  }
   if (!session || !session->contains("entries") || !(*session)["entries"].is_array())
-    throw Error("not a batch folder (no readable session.json)", {.file = dir.string()},
+    throw Error(session ? "session.json has no list of entries"
+                        : "not a batch folder (no "
+                          "session.json)",
+                {.file = (dir / "session.json").string()},
                 "give the --out folder of `divelab batch`");
   Json rows = Json::array();
   std::map<std::string, Json> faults;
@@ -90,13 +104,30 @@ Json LoadSessionData(const fs::path& dir) {
              {"dive", Text(e, "dive")},
              {"date", Text(e, "date")},
              {"notes", Text(e, "notes")}};
-    const auto record = ReadJson(dir / id / "batch.json");
-    const auto summary = record ? ReadJson(dir / id / "summary.json") : std::nullopt;
-    const std::string status = record ? Text(*record, "status") : "not analysed";
+    // One dive's damaged record fails that dive's row only; the rest of the
+    // session is still reported.
+    std::optional<Json> record, summary;
+    std::string damaged;
+    try {
+      record = ReadJson(dir / id / "batch.json");
+      if (record) summary = ReadJson(dir / id / "summary.json");
+    } catch (const Error& e) {
+      damaged = e.what();
+      record.reset(), summary.reset();
+    }
+    const std::string status = !damaged.empty() ? "failed"
+                               : record         ? Text(*record, "status")
+                                                : "not analysed";
     row["status"] = status;
-    row["stage"] = record ? Text(*record, "stage") : "";
-    row["error_kind"] = record ? Text(*record, "error_kind") : "";
-    row["message"] = record ? Text(*record, "message") : "";
+    row["stage"] = record ? Text(*record, "stage") : !damaged.empty() ? "report" : "";
+    row["error_kind"] = record ? Text(*record, "error_kind") : !damaged.empty() ? "input" : "";
+    row["message"] = record ? Text(*record, "message")
+                     : !damaged.empty()
+                         ? fmt::format(
+                               "{}; delete {}/batch.json and run `divelab batch` "
+                               "again with the same --out: it analyses that video again",
+                               damaged, id)
+                         : "";
     Json metrics = Json::object();
     row["final_conclusion"] = "";
     row["report"] = fs::exists(dir / id / "report.html") ? id + "/report.html" : "";

@@ -2,6 +2,7 @@
 // that comes from a file, a config or a user; the timing table; the stick
 // figures; clear errors for folders that are not analyses.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -257,6 +258,65 @@ TEST(Illustrations, TheFigureFollowsTheJointAngles) {
 // A batch folder by hand: three dives of two athletes (one failed), every text
 // field hostile. The page escapes them, charts the trends per athlete and dive,
 // counts the faults, and its self-check passes; session.csv quotes them.
+// A damaged record (a disk that filled up, a hand edit) fails that dive's
+// row, saying which file and what to do; the other dives are still reported.
+// A damaged session.json is an error naming it.
+TEST(SessionReport, ADamagedRecordFailsItsDiveOnly) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("divelab_session_damaged_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  Json session{{"format", "divelab session 1"}, {"source", "/videos"}, {"entries", Json::array()}};
+  for (const std::string id : {"good", "cut", "nosummary"}) {
+    session["entries"].push_back({{"video", "/videos/" + id + ".mp4"},
+                                  {"id", id},
+                                  {"athlete", "Ann"},
+                                  {"dive", "101B"},
+                                  {"board", ""},
+                                  {"fulcrum", ""},
+                                  {"board_height_m", nullptr},
+                                  {"date", ""},
+                                  {"notes", ""},
+                                  {"config", ""}});
+    const std::string record = Json{
+        {"format", "divelab batch record 1"},
+        {"status", "done"},
+        {"stage", ""},
+        {"error_kind", ""},
+        {"message", ""}}.dump();
+    // "cut": the record stops half-way
+    Write(dir / id / "batch.json", id == "cut" ? record.substr(0, record.size() / 2) : record);
+    const std::string summary =
+        Json{{"takeoff_y_m", 1.1}, {"apex_height_m", 2.0}, {"takeoff_vy_m_per_s", 4.2}}.dump();
+    Write(dir / id / "summary.json", id == "nosummary" ? "{\"takeoff_y_m\": 1." : summary);
+  }
+  Write(dir / "session.json", session.dump());
+  const Json data = report::LoadSessionData(dir);
+  EXPECT_EQ(data["counts"]["done"], 1);
+  EXPECT_EQ(data["counts"]["failed"], 2);
+  ASSERT_EQ(data["rows"].size(), 3u);
+  EXPECT_EQ(data["rows"][0]["status"], "done");
+  for (int k : {1, 2}) {
+    const Json& row = data["rows"][k];
+    EXPECT_EQ(row["status"], "failed");
+    const std::string message = row["message"];
+    EXPECT_NE(message.find(k == 1 ? "batch.json is damaged" : "summary.json is damaged"),
+              std::string::npos)
+        << message;
+    EXPECT_NE(message.find("delete " + row["id"].get<std::string>() + "/batch.json"),
+              std::string::npos)
+        << message;
+  }
+  Write(dir / "session.json", session.dump().substr(0, 40));
+  try {
+    report::LoadSessionData(dir);
+    ADD_FAILURE() << "a damaged session.json was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("session.json is damaged"), std::string::npos) << e.what();
+    EXPECT_NE(e.hint().find("divelab batch"), std::string::npos);
+  }
+  fs::remove_all(dir);
+}
+
 TEST(SessionReport, TrendsFaultsAndFailuresOfASessionWithHostileText) {
   const fs::path dir = fs::temp_directory_path() / "divelab_session_report";
   fs::remove_all(dir);
