@@ -214,6 +214,10 @@ std::filesystem::path PoseModelPath(const PoseOptions& options) {
 PoseEstimator::PoseEstimator(const PoseOptions& options)
     : options_(options), model_(LoadPoseModel(options)) {}
 
+std::unique_ptr<PoseEstimator> PoseEstimator::Replica() const {
+  return std::unique_ptr<PoseEstimator>(new PoseEstimator(options_, model_.Replica()));
+}
+
 // The affine map from crop pixels to image pixels: crop pixel (u, v) has its
 // centre at u + 0.5 in the crop's continuous coordinates, and those scale by
 // side / N and turn by the rotation about the crop's centre.
@@ -665,7 +669,10 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
   std::vector<std::unique_ptr<PoseEstimator>> estimators;
   std::vector<std::unique_ptr<PersonDetector>> detectors;
   for (int w = 0; w < workers; ++w) {
-    estimators.push_back(std::make_unique<PoseEstimator>(options));
+    // One copy of the weights for both frames in flight: they run the same
+    // layers at about the same time, and read the weights from the caches.
+    estimators.push_back(w == 0 ? std::make_unique<PoseEstimator>(options)
+                                : estimators[0]->Replica());
     if (options.detector) detectors.push_back(std::make_unique<PersonDetector>(options.model_dir));
   }
   PoseReport report;

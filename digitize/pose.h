@@ -17,6 +17,7 @@
 #include <array>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -107,6 +108,10 @@ class PoseEstimator {
   /// scripts/setup; corrupt or truncated file).
   explicit PoseEstimator(const PoseOptions& options);
 
+  /// An estimator for a second frame in flight: the same model, whose
+  /// weights it shares (TfliteModel::Replica), not loaded again.
+  std::unique_ptr<PoseEstimator> Replica() const;
+
   /// Runs the model on the crop `roi` of `bgr`.
   BlazePoseLandmarks Estimate(const cv::Mat& bgr, const RegionOfInterest& roi);
 
@@ -116,6 +121,8 @@ class PoseEstimator {
   TfliteModel& model() { return model_; }
 
  private:
+  PoseEstimator(const PoseOptions& options, TfliteModel model)
+      : options_(options), model_(std::move(model)) {}
   PoseOptions options_;
   TfliteModel model_;
   int input_size_ = 256;

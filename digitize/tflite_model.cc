@@ -19,6 +19,16 @@
 #include "tflite_subset_generated.h"
 
 namespace divelab::digitize {
+
+// One layer of the converted network: what cv::dnn::Net::addLayer takes, and
+// the layers whose first outputs are its inputs (ids in order of addition
+// from 1; 0 is the network input).
+struct TfliteLayer {
+  std::string name, type;
+  cv::dnn::LayerParams params;
+  std::vector<int> inputs;
+};
+
 namespace {
 
 namespace tfl = divelab::tflite;
@@ -107,9 +117,9 @@ std::optional<std::pair<float, float>> ActivationBounds(tfl::ActivationFunctionT
 
 class Converter {
  public:
-  Converter(const tfl::Model& model, std::string source, cv::dnn::Net& net,
+  Converter(const tfl::Model& model, std::string source, std::vector<TfliteLayer>& layers,
             PointwiseKernel pointwise)
-      : model_(model), source_(std::move(source)), net_(net), pointwise_(pointwise) {}
+      : model_(model), source_(std::move(source)), layers_(layers), pointwise_(pointwise) {}
 
   void Convert(const std::vector<std::string>& wanted, TensorInfo& input,
                std::vector<TensorInfo>& outputs, std::vector<std::string>& output_layers,
@@ -132,7 +142,6 @@ class Converter {
     if (TensorType(in) != tfl::TensorType::FLOAT32 || values_[in].shape.size() != 4)
       Fail("its input is not a 4-D float32 tensor");
     input = {TensorName(in), values_[in].shape};
-    net_.setInputsNames({"input"});
     values_[in].layer = 0;
     values_[in].defined = true;
 
@@ -569,9 +578,10 @@ class Converter {
     const std::string name = fmt::format("op{}_{}_{}", op_index_, type, layer_names_.size());
     params.name = name;
     params.type = type;
-    const int id = net_.addLayer(name, type, params);
-    for (std::size_t i = 0; i < inputs.size(); ++i)
-      net_.connect(inputs[i]->layer, 0, id, static_cast<int>(i));
+    TfliteLayer layer{name, type, params, {}};
+    for (const Value* v : inputs) layer.inputs.push_back(v->layer);
+    layers_.push_back(std::move(layer));
+    const int id = static_cast<int>(layers_.size());
     layer_names_[id] = name;
     for (const auto& blob : params.blobs) parameters_ += static_cast<long>(blob.total());
     return id;
@@ -1073,7 +1083,7 @@ class Converter {
 
   const tfl::Model& model_;
   std::string source_;
-  cv::dnn::Net& net_;
+  std::vector<TfliteLayer>& layers_;
   const tfl::SubGraph* graph_ = nullptr;
   std::vector<Value> values_;
   Value empty_;
@@ -1111,11 +1121,38 @@ TfliteModel TfliteModel::FromBytes(const std::vector<std::uint8_t>& bytes,
   RegisterDepthwiseLayer();
   RegisterPointwiseLayer();
   TfliteModel model;
-  Converter converter(*tfl::GetModel(bytes.data()), source, model.net_, pointwise);
+  auto layers = std::make_shared<std::vector<TfliteLayer>>();
+  Converter converter(*tfl::GetModel(bytes.data()), source, *layers, pointwise);
   converter.Convert(outputs, model.input_, model.outputs_, model.output_layers_, model.summary_);
-  model.net_.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
-  model.net_.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  model.layers_ = std::move(layers);
+  model.BuildNet();
   return model;
+}
+
+void TfliteModel::BuildNet() {
+  net_ = cv::dnn::Net();
+  net_.setInputsNames({"input"});
+  std::vector<int> ids{0};  // the converter's layer ids -> the network's
+  for (const TfliteLayer& layer : *layers_) {
+    cv::dnn::LayerParams params = layer.params;  // the blobs stay shared
+    ids.push_back(net_.addLayer(layer.name, layer.type, params));
+    for (std::size_t i = 0; i < layer.inputs.size(); ++i)
+      net_.connect(ids.at(static_cast<std::size_t>(layer.inputs[i])), 0, ids.back(),
+                   static_cast<int>(i));
+  }
+  net_.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+  net_.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+}
+
+TfliteModel TfliteModel::Replica() const {
+  TfliteModel replica;
+  replica.layers_ = layers_;
+  replica.input_ = input_;
+  replica.outputs_ = outputs_;
+  replica.output_layers_ = output_layers_;
+  replica.summary_ = summary_;
+  replica.BuildNet();
+  return replica;
 }
 
 TfliteModel TfliteModel::Load(const std::filesystem::path& file,

@@ -52,6 +52,8 @@ struct ModelSummary {
 /// product by OpenBLAS (the default) or by Eigen (for the benchmarks).
 enum class PointwiseKernel { kOpenCv, kOpenBlas, kEigen };
 
+struct TfliteLayer;  // one converted layer (internal)
+
 /// A TFLite model converted to an OpenCV DNN network (single input).
 class TfliteModel {
  public:
@@ -79,12 +81,22 @@ class TfliteModel {
   /// a transposition for images.
   std::vector<Tensor> RunBlob(const cv::Mat& nchw_input);
 
+  /// Another network with the same layers that shares this one's weights
+  /// (not copied) and has buffers of its own, so that the two can run at
+  /// once on two threads (two frames in flight read one copy of the
+  /// weights from the caches, and the second costs no loading).
+  TfliteModel Replica() const;
+
   /// Milliseconds the last run spent in each kind of OpenCV layer
   /// ("Convolution", "Padding", ...), for the benchmarks.
   std::map<std::string, double> LastRunMsByLayerType();
 
  private:
   TfliteModel() = default;
+  void BuildNet();
+  // The converted layers, from which the network (and a replica's) is built;
+  // their parameters' blobs are headers of one copy of the weights.
+  std::shared_ptr<const std::vector<TfliteLayer>> layers_;
   cv::dnn::Net net_;
   TensorInfo input_;
   std::vector<TensorInfo> outputs_;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <thread>
 
 #include "core/error.h"
 #include "tflite_subset_generated.h"
@@ -568,6 +569,50 @@ INSTANTIATE_TEST_SUITE_P(Loader, ResidualAdd,
                                          ResidualCase{"ConvolutionAlsoAnOutput", true, false, 3},
                                          ResidualCase{"SecondBranchFuses", false, true, 2}),
                          [](const auto& info) { return std::string(info.param.name); });
+
+// A replica (a second frame in flight) shares the weights and gives the
+// same numbers as the model it came from, also while both run at once.
+TEST(Loader, AReplicaGivesTheSameNumbersRunningAlongside) {
+  const int h = 24, w = 20, c = 4, out_c = 6;
+  const std::vector<float> filter = Random(static_cast<std::size_t>(3) * 3 * out_c * c, 31);
+  const std::vector<float> dw = Random(static_cast<std::size_t>(5) * 5 * out_c, 32);
+  const std::vector<float> bias = Random(static_cast<std::size_t>(out_c), 33);
+  ModelBuilder b;
+  const int x = b.Activation({1, h, w, c});
+  const int f = b.Constant({out_c, 3, 3, c}, filter);
+  const int bb = b.Constant({out_c}, bias);
+  const int y = b.Activation({1, h / 2, w / 2, out_c});
+  b.Op(tfl::BuiltinOperator::CONV_2D, {x, f, bb}, {y}, tfl::BuiltinOptions::Conv2DOptions,
+       tfl::CreateConv2DOptions(b.fbb(), tfl::Padding::SAME, 2, 2,
+                                tfl::ActivationFunctionType::RELU6, 1, 1)
+           .Union());
+  const int k = b.Constant({1, 5, 5, out_c}, dw);
+  const int z = b.Activation({1, h / 2, w / 2, out_c});
+  b.Op(tfl::BuiltinOperator::DEPTHWISE_CONV_2D, {y, k, bb}, {z},
+       tfl::BuiltinOptions::DepthwiseConv2DOptions,
+       tfl::CreateDepthwiseConv2DOptions(b.fbb(), tfl::Padding::SAME, 1, 1, 1,
+                                         tfl::ActivationFunctionType::NONE, 1, 1)
+           .Union());
+  TfliteModel model = TfliteModel::FromBytes(b.Finish({z}), "replica.tflite");
+  TfliteModel replica = model.Replica();
+  EXPECT_EQ(replica.summary().layer_count, model.summary().layer_count);
+  EXPECT_EQ(replica.outputs()[0].shape, model.outputs()[0].shape);
+  std::vector<std::vector<float>> inputs, want;
+  for (int i = 0; i < 4; ++i) {
+    inputs.push_back(Random(static_cast<std::size_t>(h) * w * c, 40 + i, -2, 2));
+    want.push_back(model.Run({{1, h, w, c}, inputs.back()})[0].values);
+  }
+  std::vector<std::vector<float>> from_model(4), from_replica(4);
+  std::thread other([&] {
+    for (int i = 0; i < 4; ++i) from_replica[i] = replica.Run({{1, h, w, c}, inputs[i]})[0].values;
+  });
+  for (int i = 0; i < 4; ++i) from_model[i] = model.Run({{1, h, w, c}, inputs[i]})[0].values;
+  other.join();
+  for (int i = 0; i < 4; ++i) {
+    ExpectNear(from_model[i], want[i], 0.0f);
+    ExpectNear(from_replica[i], want[i], 0.0f);
+  }
+}
 
 TEST(Loader, AddLogisticAndReshapeKeepTfliteLayout) {
   const int h = 2, w = 3, c = 4;
