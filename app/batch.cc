@@ -252,12 +252,7 @@ class Batch {
 
   std::vector<ConfigOverride> Overrides() const {
     std::vector<ConfigOverride> o;
-    for (const auto& kv : args_.set) {
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos)
-        throw ConfigError(fmt::format("--set {}: expected KEY=VALUE", kv), {.key = "--set"});
-      o.push_back({kv.substr(0, eq), kv.substr(eq + 1), "--set"});
-    }
+    for (const auto& kv : args_.set) o.push_back(ParseSetOption(kv));
     return o;
   }
 

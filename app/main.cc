@@ -124,13 +124,7 @@ struct AnalyzeArgs {
 // KEY=VALUE (--set) and the shorthand options, as config keys set over the file's.
 std::vector<divelab::ConfigOverride> AnalyzeOverrides(const AnalyzeArgs& args) {
   std::vector<divelab::ConfigOverride> o;
-  for (const auto& kv : args.set) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw divelab::ConfigError(fmt::format("--set {}: expected KEY=VALUE", kv), {.key = "--set"},
-                                 "e.g. --set dive.code=105B (keys: configs/default.yaml)");
-    o.push_back({kv.substr(0, eq), kv.substr(eq + 1), "--set " + kv});
-  }
+  for (const auto& kv : args.set) o.push_back(divelab::ParseSetOption(kv));
   auto quoted = [](const std::string& text) { return nlohmann::json(text).dump(); };
   if (!args.athlete.empty()) o.push_back({"athlete.name", quoted(args.athlete), "--athlete"});
   if (!args.athletes.empty())

@@ -359,4 +359,13 @@ void RethrowWithConfigLocation(const Error& error, const Config& config) {
   throw e;
 }
 
+ConfigOverride ParseSetOption(const std::string& key_equals_value) {
+  const auto eq = key_equals_value.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError(fmt::format("--set {}: expected KEY=VALUE", key_equals_value),
+                      {.key = "--set"}, "e.g. --set dive.code=105B (keys: configs/default.yaml)");
+  return {key_equals_value.substr(0, eq), key_equals_value.substr(eq + 1),
+          "--set " + key_equals_value};
+}
+
 }  // namespace divelab

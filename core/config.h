@@ -77,6 +77,10 @@ struct ConfigOverride {
   std::string key, value_yaml, origin;
 };
 
+/// A `--set KEY=VALUE` option as an override; throws a config error naming
+/// the option where there is no key or no '='.
+ConfigOverride ParseSetOption(const std::string& key_equals_value);
+
 /// One configuration file (or an empty one), with the bookkeeping of what was read.
 class Config {
  public:

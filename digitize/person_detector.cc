@@ -141,6 +141,10 @@ std::filesystem::path PersonDetectorPath(const std::filesystem::path& model_dir)
 PersonDetector::PersonDetector(const std::filesystem::path& model_dir)
     : model_(LoadDetector(PersonDetectorPath(model_dir))), anchors_(PoseDetectorAnchors()) {}
 
+std::unique_ptr<PersonDetector> PersonDetector::Replica() const {
+  return std::unique_ptr<PersonDetector>(new PersonDetector(model_.Replica(), anchors_));
+}
+
 cv::Rect2d PersonDetector::WholeFrame(const cv::Mat& bgr) {
   const double side = std::max(bgr.cols, bgr.rows);
   return {(bgr.cols - side) / 2, (bgr.rows - side) / 2, side, side};

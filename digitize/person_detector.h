@@ -16,6 +16,7 @@
 
 #include <array>
 #include <filesystem>
+#include <memory>
 #include <vector>
 
 #include "digitize/pose.h"
@@ -63,6 +64,10 @@ class PersonDetector {
   /// Errors: missing file → run scripts/setup; corrupt or truncated file.
   explicit PersonDetector(const std::filesystem::path& model_dir);
 
+  /// A detector for a second frame in flight, sharing this one's weights
+  /// (TfliteModel::Replica) instead of loading them again.
+  std::unique_ptr<PersonDetector> Replica() const;
+
   /// People in the square `window` of `bgr` (image pixels; parts outside the
   /// picture are black, as MediaPipe letterboxes), best first, with a score
   /// of at least `min_score`.
@@ -75,6 +80,8 @@ class PersonDetector {
   TfliteModel& model() { return model_; }
 
  private:
+  PersonDetector(TfliteModel model, std::vector<cv::Point2d> anchors)
+      : model_(std::move(model)), anchors_(std::move(anchors)) {}
   TfliteModel model_;
   std::vector<cv::Point2d> anchors_;
 };

@@ -673,7 +673,9 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
     // layers at about the same time, and read the weights from the caches.
     estimators.push_back(w == 0 ? std::make_unique<PoseEstimator>(options)
                                 : estimators[0]->Replica());
-    if (options.detector) detectors.push_back(std::make_unique<PersonDetector>(options.model_dir));
+    if (options.detector)
+      detectors.push_back(w == 0 ? std::make_unique<PersonDetector>(options.model_dir)
+                                 : detectors[0]->Replica());
   }
   PoseReport report;
   using Clock = std::chrono::steady_clock;

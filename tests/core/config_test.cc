@@ -147,5 +147,25 @@ TEST(Config, KeysSetOverTheFileAreCheckedAndNamedByOrigin) {
                Error);
 }
 
+// `--set` (analyze and batch alike): KEY=VALUE, the value may hold '=' and
+// be empty; no '=' or no key is a config error that says what to write.
+TEST(Config, SetOptionsAreKeyEqualsValue) {
+  const ConfigOverride o = ParseSetOption("athlete.name=A=B");
+  EXPECT_EQ(o.key, "athlete.name");
+  EXPECT_EQ(o.value_yaml, "A=B");
+  EXPECT_EQ(o.origin, "--set athlete.name=A=B");
+  EXPECT_EQ(ParseSetOption("notes=").value_yaml, "");
+  for (const std::string bad : {"dive.code", "=105B", ""}) {
+    try {
+      ParseSetOption(bad);
+      ADD_FAILURE() << "'" << bad << "' was accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kConfig);
+      EXPECT_EQ(e.context().key, "--set");
+      EXPECT_NE(e.hint().find("--set dive.code=105B"), std::string::npos) << e.hint();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace divelab
