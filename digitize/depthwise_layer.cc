@@ -2,11 +2,20 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstring>
 #include <mutex>
 #include <opencv2/core/utility.hpp>
 #include <vector>
 
 #include "digitize/target_clones.h"
+
+// GCC turns a loop of copies into a call to memcpy per row, the very call
+// CopyRows is there to avoid.
+#if defined(__GNUC__) && !defined(__clang__)
+#define DIVELAB_NO_MEMCPY_IDIOM __attribute__((optimize("no-tree-loop-distribute-patterns")))
+#else
+#define DIVELAB_NO_MEMCPY_IDIOM
+#endif
 
 namespace divelab::digitize {
 namespace {
@@ -167,21 +176,25 @@ class DepthwiseConvolution final : public cv::dnn::Layer {
                                                             float bias, float low, float high,
                                                             float* __restrict out) {
     using Vector = float __attribute__((vector_size(kLanes * sizeof(float))));
-    // The same, at any address (the reads start at every column).
-    using Unaligned = float __attribute__((vector_size(kLanes * sizeof(float)), aligned(4)));
+    // Reads and writes start at any column: memcpy, which the compilers turn
+    // into unaligned vector moves (a vector type of reduced alignment is not
+    // honoured by clang).
     Vector a[count];
     for (int j = 0; j < count; ++j) a[j] = Vector{} + bias;
     for (int t = 0; t < taps; ++t) {
       const float* s = planes + offset[t];
       const Vector kv = Vector{} + k[t];
-      for (int j = 0; j < count; ++j)
-        a[j] += kv * *reinterpret_cast<const Unaligned*>(s + j * kLanes);
+      for (int j = 0; j < count; ++j) {
+        Vector v;
+        std::memcpy(&v, s + j * kLanes, sizeof v);
+        a[j] += kv * v;
+      }
     }
     const Vector lo = Vector{} + low, hi = Vector{} + high;
     for (int j = 0; j < count; ++j) {
       a[j] = a[j] < lo ? lo : a[j];
       a[j] = a[j] > hi ? hi : a[j];
-      *reinterpret_cast<Unaligned*>(out + j * kLanes) = a[j];
+      std::memcpy(out + j * kLanes, &a[j], sizeof a[j]);
     }
   }
 
@@ -189,19 +202,19 @@ class DepthwiseConvolution final : public cv::dnn::Layer {
   // a plane into its padded copy, or the run's valid columns out. Inline
   // vector moves, where a call to memmove per row of an 8x8 plane cost more
   // than the plane's sums.
-  DIVELAB_TARGET_CLONES static void CopyRows(const float* __restrict src, int src_stride,
-                                             float* __restrict dst, int dst_stride, int rows,
-                                             int cols) {
-    using Vector = float __attribute__((vector_size(kLanes * sizeof(float)), aligned(4)));
-    using Half = float __attribute__((vector_size(kLanes / 2 * sizeof(float)), aligned(4)));
+  DIVELAB_TARGET_CLONES DIVELAB_NO_MEMCPY_IDIOM static void CopyRows(const float* __restrict src,
+                                                                     int src_stride,
+                                                                     float* __restrict dst,
+                                                                     int dst_stride, int rows,
+                                                                     int cols) {
     for (int y = 0; y < rows; ++y) {
       const float* s = src + static_cast<std::size_t>(y) * src_stride;
       float* d = dst + static_cast<std::size_t>(y) * dst_stride;
       int x = 0;
-      for (; x + kLanes <= cols; x += kLanes)
-        *reinterpret_cast<Vector*>(d + x) = *reinterpret_cast<const Vector*>(s + x);
+      // fixed-size copies: single vector moves, no call
+      for (; x + kLanes <= cols; x += kLanes) std::memcpy(d + x, s + x, kLanes * sizeof(float));
       for (; x + kLanes / 2 <= cols; x += kLanes / 2)
-        *reinterpret_cast<Half*>(d + x) = *reinterpret_cast<const Half*>(s + x);
+        std::memcpy(d + x, s + x, kLanes / 2 * sizeof(float));
       for (; x < cols; ++x) d[x] = s[x];
     }
   }
