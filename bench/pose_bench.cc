@@ -2,9 +2,10 @@
 // one and two OpenCV threads, end to end (decode, background model, crop,
 // inference, post-processing: DigitizePose over a whole video), and the
 // parts alone (decode; crop; inference; a detector run) to show where the time
-// goes. The third argument of the model benchmarks says how the 1x1
-// convolutions run: 0 OpenCV's convolution layer (before issue 15's speed
-// work), 1 OpenBLAS (the default), 2 Eigen.
+// goes. The third argument of the model benchmarks says how the convolutions
+// other than the depthwise ones run: 0 OpenCV's convolution layer (before
+// issue 15's speed work), 1 divelab's product on OpenBLAS (the default),
+// 2 the same on Eigen.
 //   build/bench/pose_bench --benchmark_repetitions=3
 // The video is real footage (the Pose2Sim balancing trial, cam04, played
 // forward, backward and forward: 300 frames) scaled to 720 px high and
@@ -56,7 +57,7 @@ const std::filesystem::path& Video() {
 }
 
 const char* kModels[] = {"lite", "full", "heavy"};
-// The third argument: how 1x1 convolutions run (digitize::PointwiseKernel).
+// The third argument: how the other convolutions run (digitize::PointwiseKernel).
 const char* kKernels[] = {"OpenCV conv", "OpenBLAS", "Eigen"};
 
 digitize::PoseOptions Options(const benchmark::State& state) {
@@ -133,7 +134,7 @@ void BM_DecodeAndCrop(benchmark::State& state) {
 // One run of the person detector (224x224 input) on a window around the
 // person: what a fresh search costs per window, and what each frame of a fast
 // somersault costs on top of the landmark model (the crop's turn is measured
-// by the detector there). The 1x1 convolutions by OpenBLAS.
+// by the detector there). The convolutions by divelab's OpenBLAS product.
 void BM_DetectorWindow(benchmark::State& state) {
   cv::setNumThreads(static_cast<int>(state.range(0)));
   digitize::PersonDetector detector({});

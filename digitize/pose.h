@@ -71,8 +71,8 @@ struct PoseOptions {
   // With a calibration, the track ends at the entry: the first frame whose
   // hip centre is below it.
   double water_y_m = std::numeric_limits<double>::quiet_NaN();
-  // Not a config key: how the landmark model's 1x1 convolutions are
-  // computed (bench/pose_bench compares them; the landmarks agree to float
+  // Not a config key: how the landmark model's convolutions other than
+  // the depthwise ones are computed (bench/pose_bench compares them; the landmarks agree to float
   // rounding).
   PointwiseKernel pointwise_kernel = PointwiseKernel::kOpenBlas;
   void Check() const;  // error keys: digitize.pose.*

@@ -6,9 +6,10 @@
 // model file is untrusted input) and each operator becomes an OpenCV DNN
 // layer: OpenCV's graph, memory reuse and threading. Where OpenCV 4.6's own
 // layer is slow for these models, divelab's is used (measured in
-// bench/pose_bench): depthwise convolutions (depthwise_layer.h) and 1x1
-// convolutions as an OpenBLAS matrix product (pointwise_layer.h); a PAD whose
-// only reader is a VALID convolution becomes that convolution's padding.
+// bench/pose_bench): depthwise convolutions (depthwise_layer.h) and every
+// other convolution as an OpenBLAS matrix product (pointwise_layer.h), which
+// also adds a residual ADD that follows it; a PAD whose only reader is a
+// VALID convolution becomes that convolution's padding.
 //
 // Supported operators: CONV_2D, DEPTHWISE_CONV_2D, ADD, PAD, RESIZE_BILINEAR,
 // RESHAPE, MAX_POOL_2D, LOGISTIC, CONCATENATION, DEPTH_TO_SPACE, DEQUANTIZE
@@ -48,8 +49,9 @@ struct ModelSummary {
   long parameter_count = 0;  // weights and biases
 };
 
-/// How 1x1 convolutions are computed: OpenCV's convolution layer, or a matrix
-/// product by OpenBLAS (the default) or by Eigen (for the benchmarks).
+/// How the convolutions other than depthwise ones are computed: OpenCV's
+/// convolution layer, or divelab's matrix-product layer by OpenBLAS (the
+/// default) or by Eigen (for the benchmarks).
 enum class PointwiseKernel { kOpenCv, kOpenBlas, kEigen };
 
 struct TfliteLayer;  // one converted layer (internal)
