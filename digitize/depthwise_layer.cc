@@ -7,6 +7,7 @@
 #include <opencv2/core/utility.hpp>
 #include <vector>
 
+#include "digitize/convolution_window.h"
 #include "digitize/target_clones.h"
 
 // GCC turns a loop of copies into a call to memcpy per row, the very call
@@ -23,19 +24,13 @@ namespace {
 // Depthwise convolution as a custom OpenCV DNN layer. OpenCV 4.6's grouped
 // convolution runs the BlazePose models' 5x5 depthwise layers on small, deep
 // feature maps at about 1.5 GMAC/s (measured with LastRunMsByLayerType), a
-// third of the whole model's time; this plane-by-plane kernel vectorises
-// along image rows and fuses bias, padding and the clamp of the activation.
-class DepthwiseConvolution final : public cv::dnn::Layer {
+// third of the whole model's time; this plane-by-plane kernel (see forward)
+// fuses bias, padding and the clamp of the activation.
+class DepthwiseConvolution final : public cv::dnn::Layer, ConvolutionWindow {
  public:
-  explicit DepthwiseConvolution(const cv::dnn::LayerParams& params) : cv::dnn::Layer(params) {
-    kernel_h_ = params.get<int>("kernel_h");
-    kernel_w_ = params.get<int>("kernel_w");
-    stride_h_ = params.get<int>("stride_h");
-    stride_w_ = params.get<int>("stride_w");
-    dilation_h_ = params.get<int>("dilation_h");
-    dilation_w_ = params.get<int>("dilation_w");
-    pad_t_ = params.get<int>("pad_t"), pad_b_ = params.get<int>("pad_b");
-    pad_l_ = params.get<int>("pad_l"), pad_r_ = params.get<int>("pad_r");
+  explicit DepthwiseConvolution(const cv::dnn::LayerParams& params)
+      : cv::dnn::Layer(params),
+        ConvolutionWindow(params, params.get<int>("kernel_h"), params.get<int>("kernel_w")) {
     multiplier_ = params.get<int>("multiplier");
     low_ = params.get<float>("activation_min");
     high_ = params.get<float>("activation_max");
@@ -228,15 +223,7 @@ class DepthwiseConvolution final : public cv::dnn::Layer {
     if (n % 2 == 1) even[n / 2] = s[n - 1];
   }
 
-  int OutH(int h) const {
-    return (h + pad_t_ + pad_b_ - ((kernel_h_ - 1) * dilation_h_ + 1)) / stride_h_ + 1;
-  }
-  int OutW(int w) const {
-    return (w + pad_l_ + pad_r_ - ((kernel_w_ - 1) * dilation_w_ + 1)) / stride_w_ + 1;
-  }
-
-  int kernel_h_, kernel_w_, stride_h_, stride_w_, dilation_h_, dilation_w_;
-  int pad_t_, pad_b_, pad_l_, pad_r_, multiplier_;
+  int multiplier_;
   float low_, high_;
 };
 

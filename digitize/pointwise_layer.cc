@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "digitize/convolution_window.h"
 #include "digitize/target_clones.h"
 
 namespace divelab::digitize {
@@ -29,17 +30,15 @@ namespace {
 // on the RGB crop, where OpenCV reached 23 GFLOP/s) is the same product on
 // the input's patches, laid out as columns (im2col) one piece of the output
 // at a time, so that the piece stays in cache for the product.
-class PointwiseConvolution final : public cv::dnn::Layer {
+class PointwiseConvolution final : public cv::dnn::Layer, ConvolutionWindow {
  public:
-  explicit PointwiseConvolution(const cv::dnn::LayerParams& params) : cv::dnn::Layer(params) {
+  // the kernel's size from the weights [O, I, KH, KW]
+  explicit PointwiseConvolution(const cv::dnn::LayerParams& params)
+      : cv::dnn::Layer(params),
+        ConvolutionWindow(params, params.blobs.at(0).size[2], params.blobs.at(0).size[3]) {
     low_ = params.get<float>("activation_min");
     high_ = params.get<float>("activation_max");
     eigen_ = params.get<std::string>("kernel", "openblas") == "eigen";
-    kernel_h_ = blobs[0].size[2], kernel_w_ = blobs[0].size[3];
-    stride_h_ = params.get<int>("stride_h", 1), stride_w_ = params.get<int>("stride_w", 1);
-    dilation_h_ = params.get<int>("dilation_h", 1), dilation_w_ = params.get<int>("dilation_w", 1);
-    pad_t_ = params.get<int>("pad_t", 0), pad_b_ = params.get<int>("pad_b", 0);
-    pad_l_ = params.get<int>("pad_l", 0), pad_r_ = params.get<int>("pad_r", 0);
     direct_ = kernel_h_ == 1 && kernel_w_ == 1 && stride_h_ == 1 && stride_w_ == 1 && pad_t_ == 0 &&
               pad_b_ == 0 && pad_l_ == 0 && pad_r_ == 0;
   }
@@ -115,13 +114,6 @@ class PointwiseConvolution final : public cv::dnn::Layer {
  private:
   static constexpr int kColumns = 256;  // pixels per piece of a wide map
   static constexpr int kRows = 32;      // output channels per piece of a small map
-
-  int OutH(int h) const {
-    return (h + pad_t_ + pad_b_ - ((kernel_h_ - 1) * dilation_h_ + 1)) / stride_h_ + 1;
-  }
-  int OutW(int w) const {
-    return (w + pad_l_ + pad_r_ - ((kernel_w_ - 1) * dilation_w_ + 1)) / stride_w_ + 1;
-  }
 
   // Columns [depth x (c1 - c0)] of output pixels c0..c1 (row-major over the
   // output map of width wo): row (i, ky, kx) holds what tap (ky, kx) of input
@@ -203,8 +195,6 @@ class PointwiseConvolution final : public cv::dnn::Layer {
     c.noalias() = a * b;
   }
 
-  int kernel_h_, kernel_w_, stride_h_, stride_w_, dilation_h_, dilation_w_;
-  int pad_t_, pad_b_, pad_l_, pad_r_;
   bool direct_;
   float low_, high_;
   bool eigen_;
