@@ -1,5 +1,5 @@
 // Observations: the knowledge base's questions answered from the video's
-// kinematics (design: ../shared/observation-bindings.md).
+// kinematics (design: docs/observation-bindings.md).
 //
 // Each binding ties a question to a metric (an angle, a distance, a time), the
 // moment it is taken (take-off, maximum depression, the aerial position, the

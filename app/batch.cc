@@ -18,6 +18,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "app/command.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/file_lock.h"
@@ -80,8 +81,8 @@ class Batch {
         out, count == 1 ? ".batch.lock" : fmt::format(".batch-shard-{}-of-{}.lock", index, count));
     session_id_ = fs::weakly_canonical(fs::absolute(out)).string();
     try {
-      store_ = args_.athletes.empty() ? pipeline::StoreFolder(options_.history)
-                                      : fs::absolute(args_.athletes);
+      store_ = args_.analysis.athletes.empty() ? pipeline::StoreFolder(options_.history)
+                                               : fs::absolute(args_.analysis.athletes);
     } catch (const Error&) {
       // No folder for the store (no HOME): an error only if someone is named.
       const bool named = std::any_of(session_.entries.begin(), session_.entries.end(),
@@ -211,16 +212,9 @@ class Batch {
     for (const auto& e : session.entries) {
       const auto r = pipeline::ReadBatchRecord(out / e.id);
       if (!r || r->status != "done" || e.athlete.empty()) continue;
-      std::ifstream in(out / e.id / "summary.json");
-      try {
-        const auto summary = nlohmann::json::parse(in);
-        dives.push_back(pipeline::DiveFromSummary(
-            summary, out / e.id, fs::weakly_canonical(fs::absolute(out)).string()));
-      } catch (const nlohmann::json::exception& ex) {
-        throw Error(fmt::format("summary.json: {}", ex.what()),
-                    {.file = (out / e.id / "summary.json").string()},
-                    "analyse this video again (delete its folder and rerun the batch)");
-      }
+      dives.push_back(pipeline::DiveFromSummary(DiveSummary::Load(out / e.id / "summary.json"),
+                                                out / e.id,
+                                                fs::weakly_canonical(fs::absolute(out)).string()));
     }
     if (use_history && !dives.empty()) {
       pipeline::AthleteStore(store).Record(dives);
@@ -245,24 +239,24 @@ class Batch {
   Clock::time_point started_;
   bool bar_shown_ = false;
 
-  bool UsesHistory() const { return options_.history.use && !args_.no_history; }
+  bool UsesHistory() const { return options_.history.use && !args_.analysis.no_history; }
   std::string ConfigOf(const SessionEntry& e) const {
     return e.config.empty() ? args_.config : e.config;
   }
 
   std::vector<ConfigOverride> Overrides() const {
     std::vector<ConfigOverride> o;
-    for (const auto& kv : args_.set) o.push_back(ParseSetOption(kv));
+    for (const auto& kv : args_.analysis.set) o.push_back(ParseSetOption(kv));
     return o;
   }
 
   // What changes the numbers besides the config file: a record made with
   // other settings is not "finished" for this run.
   std::string Settings() const {
-    Json s{{"set", args_.set},
-           {"no_optimise", args_.no_optimise},
-           {"no_report", args_.no_report},
-           {"no_overlay", args_.no_overlay},
+    Json s{{"set", args_.analysis.set},
+           {"no_optimise", args_.analysis.no_optimise},
+           {"no_report", args_.analysis.no_report},
+           {"no_overlay", args_.analysis.no_overlay},
            {"history", UsesHistory() ? store_.string() : ""}};
     return s.dump();
   }
@@ -303,7 +297,7 @@ class Batch {
                 {"--set", "optimise.threads=" + t, "--set", "digitize.pose.threads=" + t});
     for (const auto& o : e.Overrides())
       argv.insert(argv.end(), {"--set", o.key + "=" + o.value_yaml});
-    for (const auto& s : args_.set) argv.insert(argv.end(), {"--set", s});
+    for (const auto& s : args_.analysis.set) argv.insert(argv.end(), {"--set", s});
     argv.insert(argv.end(), {"--session", session_id_, "--no-record-history", "--status-file",
                              (dir / ".status.json").string()});
     if (UsesHistory() && !store_.empty()) {
@@ -311,9 +305,7 @@ class Batch {
     } else {
       argv.push_back("--no-history");
     }
-    if (args_.no_report) argv.push_back("--no-report");
-    if (args_.no_overlay) argv.push_back("--no-overlay");
-    if (args_.no_optimise) argv.push_back("--no-optimise");
+    for (const auto& a : args_.analysis.OmissionArgs()) argv.push_back(a);
     const fs::path log = dir / "analyze.log";
     std::cout.flush();
     std::cerr.flush();
@@ -461,8 +453,8 @@ int RunBatch(const BatchArgs& args, const std::string& self) {
     const FileLock lock = LockFolder(out);
     std::unique_ptr<Config> config;
     const auto options = pipeline::LoadPipelineOptions(args.config, {}, &config);
-    const fs::path store = args.athletes.empty() ? pipeline::StoreFolder(options.history)
-                                                 : fs::absolute(args.athletes);
+    const fs::path store = args.analysis.athletes.empty() ? pipeline::StoreFolder(options.history)
+                                                          : fs::absolute(args.analysis.athletes);
     size_t done = 0, failed = 0, missing = 0;
     for (const auto& e : session.entries) {
       const auto r = pipeline::ReadBatchRecord(out / e.id);
@@ -474,7 +466,7 @@ int RunBatch(const BatchArgs& args, const std::string& self) {
         (r->status == "done" ? done : failed) += 1;
       }
     }
-    Batch::FinishSession(out, session, store, options.history.use && !args.no_history);
+    Batch::FinishSession(out, session, store, options.history.use && !args.analysis.no_history);
     std::cerr << fmt::format("collect: {} done, {} failed, {} not analysed\n", done, failed,
                              missing);
     return failed + missing > 0 ? 1 : 0;
@@ -484,6 +476,31 @@ int RunBatch(const BatchArgs& args, const std::string& self) {
                       "divelab batch SESSION --out DIR");
   }
   return Batch(args, self).Run();
+}
+
+Command RegisterBatch(CLI::App& app, const CommandContext& context) {
+  auto args = std::make_shared<BatchArgs>();
+  auto* bat = app.add_subcommand(
+      "batch",
+      "analyse a practice session: a folder of videos or a manifest (YAML/CSV), in parallel, "
+      "resumable; writes session.html and session.csv");
+  bat->add_option("SESSION", args->session, "a folder of videos, or a manifest (.yaml/.csv)");
+  bat->add_option("-o,--out", args->out, "the batch folder: one analysis folder per video");
+  bat->add_option("-c,--config", args->config,
+                  "YAML config for every video (keys: configs/default.yaml)");
+  bat->add_option("-j,--jobs", args->jobs, "videos analysed at once (default: the cores)")
+      ->check(CLI::Range(1, 256));
+  bat->add_flag("--retry-failed", args->retry_failed,
+                "analyse the videos that failed before again");
+  bat->add_flag("--force", args->force, "analyse every video again");
+  bat->add_option("--shard", args->shard,
+                  "I/N: only the I-th of N shards (0-based; default from SLURM_ARRAY_TASK_ID and "
+                  "SLURM_ARRAY_TASK_COUNT)");
+  bat->add_option("--collect", args->collect,
+                  "DIR: build the session report and the athlete store from the shards' folder");
+  args->analysis.Register(bat);
+  const std::string self = context.self;
+  return {bat, [args, self] { return RunBatch(*args, self); }};
 }
 
 }  // namespace divelab::app

@@ -6,14 +6,16 @@
 #include <string>
 #include <vector>
 
+#include "app/analysis_flags.h"
+
 namespace divelab::app {
 
 struct BatchArgs {
-  std::string session, out, config, athletes, shard, collect;
-  std::vector<std::string> set;  // KEY=VALUE, passed to every analysis
-  int jobs = 0;                  // 0: the cores
-  bool retry_failed = false, force = false, no_history = false, no_report = false,
-       no_optimise = false, no_overlay = false;
+  std::string session, out, config, shard, collect;
+  /// Passed to every analysis (--athletes and --no-history are the batch's own).
+  AnalysisFlags analysis;
+  int jobs = 0;  // 0: the cores
+  bool retry_failed = false, force = false;
 };
 
 /// Runs the batch (or, with `collect`, builds the session report and the

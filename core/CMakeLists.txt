@@ -9,6 +9,8 @@ add_library(divelab_core
   hash.cc
   input_file.cc
   dive_code.cc
+  dive_summary.cc
+  run_yaml.cc
   landmark_track.cc
 )
 target_compile_definitions(divelab_core PRIVATE DIVELAB_SOURCE_DATA_ROOT="${DIVELAB_SOURCE_DATA_ROOT}")

@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/input_file.h"
 #include "core/numeric.h"
+#include "core/run_yaml.h"
 #include "kinematics/kinematics.h"
 
 namespace divelab::kinematics {
@@ -294,9 +295,7 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
   WriteFileAtomically(dir / "flight.json", Dump(flight));
   WriteFileAtomically(dir / "rotation.json", Dump(rotation_json));
   WriteFileAtomically(dir / "parameters.json", Dump(params));
-  WriteFileAtomically(dir / "run.yaml",
-                      "# effective configuration of this run (defaults included)\n# input: " +
-                          r.source + "\n" + effective_config_yaml);
+  WriteRunYaml(dir, effective_config_yaml, r.source);
 }
 
 namespace {

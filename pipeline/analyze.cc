@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/hash.h"
 #include "core/input_file.h"
+#include "core/run_yaml.h"
 #include "digitize/markers.h"
 #include "pipeline/stage_folder.h"
 #include "pipeline/stages.h"
@@ -27,11 +28,8 @@ using Json = nlohmann::ordered_json;
 using Clock = std::chrono::steady_clock;
 
 std::string RunYaml(const AnalysisInputs& in) {
-  return "# effective configuration of this run (defaults included)\n# input: " +
-         in.video.string() + "\n" + in.effective_config_yaml;
+  return RunYamlText(in.effective_config_yaml, in.video.string());
 }
-
-Json Number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
 class Controller {
  public:
@@ -67,7 +65,7 @@ class Controller {
     if (!in_.out_dir.empty()) {
       EnsureDirectory(in_.out_dir);
       WriteFileAtomically(in_.out_dir / "run.yaml", RunYaml(in_));
-      WriteFileAtomically(in_.out_dir / "summary.json", a_.summary.dump(2) + "\n");
+      WriteFileAtomically(in_.out_dir / "summary.json", a_.summary.ToJson().dump(2) + "\n");
     }
     if (UsesHistory() && in_.record_history && a_.kinematics && !in_.out_dir.empty()) {
       AthleteStore(StoreFolder(o_.history))
@@ -84,12 +82,26 @@ class Controller {
   Analysis a_;
   std::string config_sha256_;
 
-  void Status(Stage s, std::string status, std::string detail, double seconds) {
-    a_.stages.push_back({s, std::move(status), std::move(detail), seconds});
+  // What a stage's computation gives: its one-line result, or why it did not run.
+  struct StageResult {
+    std::string detail;
+    bool skipped = false;
+    StageResult() = default;
+    StageResult(std::string text) : detail(std::move(text)) {}  // NOLINT: a result is its text
+    StageResult(const char* text) : detail(text) {}             // NOLINT
+    static StageResult Skip(std::string why) {
+      StageResult r(std::move(why));
+      r.skipped = true;
+      return r;
+    }
+  };
+
+  void Status(Stage s, StageOutcome outcome, std::string detail, double seconds) {
+    a_.stages.push_back({s, outcome, std::move(detail), seconds});
   }
   void Skipped(Stage s, const std::string& why) {
     progress_.StageSkipped(StageName(s), why);
-    Status(s, "skipped", why, 0);
+    Status(s, StageOutcome::kSkipped, why, 0);
   }
   void Warn(Stage s, const std::string& w) {
     progress_.Warning(StageName(s), w);
@@ -167,7 +179,7 @@ class Controller {
         break;  // --from is at most advise: nothing after it needs the advice
     }
     progress_.StageSkipped(StageName(s), "reused from " + dir.string());
-    Status(s, "reused", dir.string(), 0);
+    Status(s, StageOutcome::kReused, dir.string(), 0);
   }
 
   // ---- compute ---------------------------------------------------------------
@@ -175,26 +187,26 @@ class Controller {
   void Compute(Stage s) {
     const auto started = Clock::now();
     progress_.StageStarted(StageName(s), in_.video.filename().string());
-    std::string summary;
+    StageResult result;
     try {
       switch (s) {
         case Stage::kCalibrate:
-          summary = Calibrate();
+          result = Calibrate();
           break;
         case Stage::kDigitize:
-          summary = Digitize();
+          result = Digitize();
           break;
         case Stage::kKinematics:
-          summary = Kinematics();
+          result = Kinematics();
           break;
         case Stage::kSimulate:
-          summary = Simulate();
+          result = Simulate();
           break;
         case Stage::kOptimise:
-          summary = Optimise();
+          result = Optimise();
           break;
         case Stage::kAdvise:
-          summary = Advise();
+          result = Advise();
           break;
       }
     } catch (const Error& e) {
@@ -203,23 +215,23 @@ class Controller {
       if ((s == Stage::kSimulate || s == Stage::kOptimise) && e.kind() == ErrorKind::kInput) {
         const double seconds = std::chrono::duration<double>(Clock::now() - started).count();
         Warn(s, std::string("failed: ") + e.what());
-        Status(s, "failed", e.what(), seconds);
+        Status(s, StageOutcome::kFailed, e.what(), seconds);
         progress_.StageFinished(StageName(s), seconds, "failed");
         return;
       }
       throw;
     }
     const double seconds = std::chrono::duration<double>(Clock::now() - started).count();
-    if (summary.rfind("skipped: ", 0) == 0) {
-      Skipped(s, summary.substr(9));
+    if (result.skipped) {
+      Skipped(s, result.detail);
       return;
     }
-    Status(s, "computed", summary, seconds);
-    progress_.StageFinished(StageName(s), seconds, summary);
+    Status(s, StageOutcome::kComputed, result.detail, seconds);
+    progress_.StageFinished(StageName(s), seconds, result.detail);
   }
 
-  std::string Calibrate() {
-    if (in_.pixels_only) return "skipped: --pixels-only";
+  StageResult Calibrate() {
+    if (in_.pixels_only) return StageResult::Skip("--pixels-only");
     a_.calibration = RunCalibration(o_, in_.video, in_.calibration_json);
     for (const auto& w : a_.calibration->warnings) Warn(Stage::kCalibrate, w);
     if (Writes()) {
@@ -231,7 +243,7 @@ class Controller {
                        a_.calibration->board_tip_track.empty() ? "" : ", board tip tracked");
   }
 
-  std::string Digitize() {
+  StageResult Digitize() {
     DigitizeResult r =
         RunDigitize(o_, in_.video, a_.calibration ? &*a_.calibration : nullptr, &progress_);
     for (const auto& w : r.warnings) Warn(Stage::kDigitize, w);
@@ -252,9 +264,10 @@ class Controller {
     return fmt::format("{} frames, person seen in {}", a_.landmarks->size(), seen);
   }
 
-  std::string Kinematics() {
+  StageResult Kinematics() {
     if (!a_.landmarks) throw InternalError("kinematics without landmarks");
-    if (!a_.calibration) return "skipped: the landmarks are in pixels only (--pixels-only)";
+    if (!a_.calibration)
+      return StageResult::Skip("the landmarks are in pixels only (--pixels-only)");
     a_.kinematics = kinematics::ComputeKinematics(o_.kinematics, *a_.landmarks);
     for (const auto& w : a_.kinematics->warnings) Warn(Stage::kKinematics, w);
     if (Writes()) {
@@ -270,10 +283,10 @@ class Controller {
                        k.flight.vy0_m_per_s, k.flight.apex_height_m);
   }
 
-  std::string Simulate() {
-    if (!a_.kinematics) return "skipped: no kinematics";
+  StageResult Simulate() {
+    if (!a_.kinematics) return StageResult::Skip("no kinematics");
     if (!a_.kinematics->phases.takeoff.observed || !a_.kinematics->phases.contact_start().observed)
-      return "skipped: the board contact is not wholly in the recording";
+      return StageResult::Skip("the board contact is not wholly in the recording");
     SimulationResult r = RunSimulation(o_, simulate::PerformanceFromKinematics(*a_.kinematics));
     if (Writes()) {
       WriteSimulationFolder(
@@ -286,9 +299,9 @@ class Controller {
                        a_.simulation->height_m);
   }
 
-  std::string Optimise() {
-    if (!c_.optimise) return "skipped: --no-optimise";
-    if (!a_.simulation) return "skipped: no simulation";
+  StageResult Optimise() {
+    if (!c_.optimise) return StageResult::Skip("--no-optimise");
+    if (!a_.simulation) return StageResult::Skip("no simulation");
     const simulate::Performance perf = simulate::PerformanceFromKinematics(*a_.kinematics);
     a_.optimisation = simulate::OptimiseTiming(o_.simulate.optimise, o_.simulate.simulation, perf);
     if (Writes()) {
@@ -301,8 +314,8 @@ class Controller {
                        100 * (r.refined.state.height_m - r.executed.state.height_m));
   }
 
-  std::string Advise() {
-    if (!a_.kinematics) return "skipped: no kinematics";
+  StageResult Advise() {
+    if (!a_.kinematics) return StageResult::Skip("no kinematics");
     AdviceInputs in;
     in.kinematics = &*a_.kinematics;
     in.answers = in_.answers;
@@ -345,26 +358,20 @@ Analysis Analyze(const PipelineOptions& options, const AnalysisInputs& inputs,
   return Controller(options, inputs, control, progress).Run();
 }
 
-nlohmann::ordered_json Summarise(const PipelineOptions& options, const AnalysisInputs& inputs,
-                                 const Analysis& a) {
-  Json s;
-  s["divelab_version"] = DivelabVersion();
+DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inputs,
+                      const Analysis& a) {
+  DiveSummary s;
+  s.divelab_version = DivelabVersion();
   // Absolute, so that `divelab report` finds the video from any folder.
-  s["video"] = inputs.video.empty()
-                   ? std::string()
-                   : std::filesystem::absolute(inputs.video).lexically_normal().string();
-  s["athlete"] = options.kinematics.athlete.name.empty() ? Json(nullptr)
-                                                         : Json(options.kinematics.athlete.name);
-  s["date"] =
-      options.kinematics.dive_date.empty() ? Json(nullptr) : Json(options.kinematics.dive_date);
-  s["video_sha256"] = a.video_sha256;
-  s["board_key"] = ConfiguredBoard(options);
-  Json stages = Json::object();
-  for (const auto& st : a.stages) {
-    stages[StageName(st.stage)] = {
-        {"status", st.status}, {"detail", st.detail}, {"seconds", st.seconds}};
-  }
-  s["stages"] = stages;
+  s.video = inputs.video.empty()
+                ? std::string()
+                : std::filesystem::absolute(inputs.video).lexically_normal().string();
+  if (!options.kinematics.athlete.name.empty()) s.athlete = options.kinematics.athlete.name;
+  if (!options.kinematics.dive_date.empty()) s.date = options.kinematics.dive_date;
+  s.video_sha256 = a.video_sha256;
+  s.board_key = ConfiguredBoard(options);
+  for (const auto& st : a.stages)
+    s.stages.push_back({std::string(StageName(st.stage)), st.outcome, st.detail, st.seconds});
   const auto& dive = options.kinematics.dive;
   if (a.kinematics) {
     const auto& k = *a.kinematics;
@@ -373,144 +380,131 @@ nlohmann::ordered_json Summarise(const PipelineOptions& options, const AnalysisI
                                                    static_cast<double>(k.time_s.size() - 1)
                                              : 0.0;
     const double event_sd = frame / std::sqrt(12.0);
-    auto event = [&](const kinematics::Event& e) {
-      return Json{{"time_s", Number(e.time_s)}, {"frame", e.frame}, {"observed", e.observed}};
+    auto event = [](const kinematics::Event& e) {
+      return SummaryEvent{e.time_s, e.frame, e.observed};
     };
-    s["dive"] = {
-        {"code", k.dive ? Json(k.dive->code) : Json(nullptr)},
-        {"name", k.dive ? Json(k.dive->Name()) : Json(nullptr)},
-        {"approach", kinematics::ApproachName(ph.approach)},
-        {"aerial_position", k.aerial.name},
-        {"aerial_position_matches_code",
-         k.dive ? Json(k.aerial.name == DivePositionName(k.dive->position)) : Json(nullptr)}};
-    s["events"] = {{"method", ph.method},
-                   {"touchdown", event(ph.touchdown)},
-                   {"press_start", event(ph.press_start)},
-                   {"max_depression", event(ph.max_depression)},
-                   {"takeoff", event(ph.takeoff)},
-                   {"entry", event(ph.entry)},
-                   {"event_time_sd_s", event_sd}};
+    DiveSummary::Dive d;
+    if (k.dive) {
+      d.code = k.dive->code;
+      d.name = k.dive->Name();
+      d.aerial_position_matches_code = k.aerial.name == DivePositionName(k.dive->position);
+    }
+    d.measured = true;
+    d.approach = kinematics::ApproachName(ph.approach);
+    d.aerial_position = k.aerial.name;
+    s.dive = d;
+    s.events = DiveSummary::Events{ph.method,
+                                   event(ph.touchdown),
+                                   event(ph.press_start),
+                                   event(ph.max_depression),
+                                   event(ph.takeoff),
+                                   event(ph.entry),
+                                   event_sd};
     const auto& f = k.flight;
     if (f.valid) {
-      s["takeoff_y_m"] = f.y0_m;
-      s["takeoff_y_m_sd"] = f.y0_sd_m;
-      s["takeoff_vy_m_per_s"] = f.vy0_m_per_s;
-      s["takeoff_vy_m_per_s_sd"] = f.vy0_sd_m_per_s;
-      s["takeoff_vx_m_per_s"] = f.vx0_m_per_s;
-      s["takeoff_vx_m_per_s_sd"] = f.vx0_sd_m_per_s;
-      s["apex_height_m"] = f.apex_height_m;
-      s["apex_height_m_sd"] = f.apex_height_sd_m;
-      s["apex_time_s"] = f.apex_time_s;
-      s["flight_frames_used"] = f.samples;
-      s["flight_frames"] = f.candidate_samples;
-      s["fitted_gravity_m_per_s2"] = f.fitted_gravity_m_per_s2;
-      s["fitted_gravity_m_per_s2_sd"] = f.fitted_gravity_sd_m_per_s2;
+      s.takeoff_y_m = Measured{f.y0_m, f.y0_sd_m};
+      s.takeoff_vy_m_per_s = Measured{f.vy0_m_per_s, f.vy0_sd_m_per_s};
+      s.takeoff_vx_m_per_s = Measured{f.vx0_m_per_s, f.vx0_sd_m_per_s};
+      s.apex_height_m = Measured{f.apex_height_m, f.apex_height_sd_m};
+      s.apex_time_s = Measured{f.apex_time_s};
+      s.flight_frames_used = Measured{static_cast<double>(f.samples)};
+      s.flight_frames = Measured{static_cast<double>(f.candidate_samples)};
+      s.fitted_gravity_m_per_s2 = Measured{f.fitted_gravity_m_per_s2, f.fitted_gravity_sd_m_per_s2};
     }
     if (k.hurdle.valid) {
-      s["touchdown_vy_m_per_s"] = k.hurdle.vy0_m_per_s;
-      s["touchdown_vy_m_per_s_sd"] = k.hurdle.vy0_sd_m_per_s;
-      s["hurdle_apex_height_m"] = k.hurdle.apex_height_m;
-      s["hurdle_apex_height_m_sd"] = k.hurdle.apex_height_sd_m;
+      s.touchdown_vy_m_per_s = Measured{k.hurdle.vy0_m_per_s, k.hurdle.vy0_sd_m_per_s};
+      s.hurdle_apex_height_m = Measured{k.hurdle.apex_height_m, k.hurdle.apex_height_sd_m};
     }
-    if (ph.contact_start().observed && ph.takeoff.observed) {
-      s["contact_time_s"] = ph.takeoff.time_s - ph.contact_start().time_s;
-      s["contact_time_s_sd"] = std::sqrt(2.0) * event_sd;
-    }
+    if (ph.contact_start().observed && ph.takeoff.observed)
+      s.contact_time_s =
+          Measured{ph.takeoff.time_s - ph.contact_start().time_s, std::sqrt(2.0) * event_sd};
     if (!k.board_tip_y_m.empty() && ph.max_depression.index >= 0) {
       // The smoothed tip at its lowest; the tag tracks it to a few millimetres.
-      s["board_depression_m"] = -k.board_tip_y_m[static_cast<size_t>(ph.max_depression.index)];
-      s["board_depression_m_sd"] = 0.004;
+      s.board_depression_m =
+          Measured{-k.board_tip_y_m[static_cast<size_t>(ph.max_depression.index)], 0.004};
     }
     if (k.entry.valid) {
-      s["entry_time_s"] = k.entry.time_s;
-      s["entry_distance_m"] = k.entry.distance_m;
+      s.entry_time_s = Measured{k.entry.time_s};
       // Measured: a landmark's uncertainty; predicted: the fit's x at the entry.
       const double tau = k.entry.time_s - f.takeoff_time_s;
-      s["entry_distance_m_sd"] =
-          k.entry.predicted ? std::hypot(f.x0_sd_m, f.vx0_sd_m_per_s * tau) + 0.05 : 0.03;
-      s["entry_predicted"] = k.entry.predicted;
-      s["entry_point"] = k.entry.point;
-      s["entry_body_angle_deg"] = k.entry.body_angle_deg;
+      s.entry_distance_m =
+          Measured{k.entry.distance_m,
+                   k.entry.predicted ? std::hypot(f.x0_sd_m, f.vx0_sd_m_per_s * tau) + 0.05 : 0.03};
+      s.entry_predicted = k.entry.predicted;
+      s.entry_point = k.entry.point;
+      s.entry_body_angle_deg = Measured{k.entry.body_angle_deg};
     }
     const auto& ro = k.rotation;
     if (ro.flight_samples > 0) {
-      s["angular_momentum_kg_m2_per_s"] = ro.flight_median_kg_m2_per_s;
-      s["angular_momentum_kg_m2_per_s_sd"] = ro.median_sd_kg_m2_per_s;
-      s["angular_momentum_flight_spread"] = ro.flight_robust_spread;
-      s["somersault_rate_deg_per_s"] = ro.mean_flight_rate_deg_per_s;
+      s.angular_momentum_kg_m2_per_s =
+          Measured{ro.flight_median_kg_m2_per_s, ro.median_sd_kg_m2_per_s};
+      s.angular_momentum_flight_spread = Measured{ro.flight_robust_spread};
+      s.somersault_rate_deg_per_s = Measured{ro.mean_flight_rate_deg_per_s};
     }
-    long substituted = 0;
-    Json per_landmark = Json::object();
+    DiveSummary::Landmarks lm;
+    lm.lost_frames = k.lost_frames;
     for (int l = 0; l < kLandmarkCount; ++l) {
-      substituted += k.substituted_samples[l];
+      lm.substituted_samples += k.substituted_samples[l];
       if (k.substituted_samples[l] > 0)
-        per_landmark[std::string(LandmarkName(static_cast<Landmark>(l)))] =
-            k.substituted_samples[l];
+        lm.substituted_by_landmark.emplace_back(LandmarkName(static_cast<Landmark>(l)),
+                                                k.substituted_samples[l]);
     }
-    s["landmarks"] = {{"lost_frames", k.lost_frames},
-                      {"substituted_samples", substituted},
-                      {"substituted_by_landmark", per_landmark}};
+    s.landmarks = lm;
   } else if (dive) {
-    s["dive"] = {{"code", dive->code}, {"name", dive->Name()}};
+    DiveSummary::Dive d;
+    d.code = dive->code;
+    d.name = dive->Name();
+    s.dive = d;
   }
   if (a.simulation) {
-    s["simulation"] = {{"takeoff_vy_m_per_s", a.simulation->cg_vy_m_per_s},
-                       {"takeoff_y_m", a.simulation->cg_y_m},
-                       {"height_m", a.simulation->height_m},
-                       {"max_depression_m", a.simulation->max_depression_m},
-                       {"takeoff_s", a.simulation->takeoff_s}};
+    s.simulated_takeoff_vy_m_per_s = Measured{a.simulation->cg_vy_m_per_s};
+    s.simulated_takeoff_y_m = Measured{a.simulation->cg_y_m};
+    s.simulated_height_m = Measured{a.simulation->height_m};
+    s.simulated_max_depression_m = Measured{a.simulation->max_depression_m};
+    s.simulated_takeoff_s = Measured{a.simulation->takeoff_s};
   }
   if (a.optimisation) {
     const auto& r = *a.optimisation;
-    s["optimisation"] = {{"executed_height_m", r.executed.state.height_m},
-                         {"optimised_height_m", r.refined.state.height_m},
-                         {"height_gain_m", r.refined.state.height_m - r.executed.state.height_m},
-                         {"shifts_s", r.refined.shifts_s}};
+    s.executed_height_m = Measured{r.executed.state.height_m};
+    s.optimised_height_m = Measured{r.refined.state.height_m};
+    s.height_gain_m = Measured{r.refined.state.height_m - r.executed.state.height_m};
+    s.optimised_shifts_s = r.refined.shifts_s;
   }
   if (a.consultation && a.knowledge_base) {
     const auto& r = *a.consultation;
     const auto& kb = *a.knowledge_base;
-    Json conclusions = Json::array();
-    Json open = Json::array();
-    Json answered = 0;
-    int from_video = 0;
+    DiveSummary::Advice adv;
     for (const auto& e : r.events) {
       if (e.kind == advise::Event::Kind::kConclusion) {
-        conclusions.push_back({{"id", e.fact},
-                               {"text", kb.FactText(e.fact)},
-                               {"rule", e.detail},
-                               {"final", e.final_conclusion}});
+        adv.conclusions.push_back({e.fact, kb.FactText(e.fact), e.detail, e.final_conclusion});
       } else if (e.kind == advise::Event::Kind::kAnswer) {
         if (e.origin == advise::AnswerOrigin::kUnknownOk ||
             e.origin == advise::AnswerOrigin::kMissing) {
-          open.push_back({{"id", e.fact}, {"text", kb.FactText(e.fact)}});
+          adv.open_questions.push_back({e.fact, kb.FactText(e.fact)});
         }
-        if (e.origin == advise::AnswerOrigin::kObservation) ++from_video;
+        if (e.origin == advise::AnswerOrigin::kObservation) ++adv.answers_from_video;
       }
     }
-    (void)answered;
-    s["advice"] = {
-        {"status", advise::StatusName(r.status)},
-        {"final_conclusion", r.final_conclusion.empty() ? Json(nullptr) : Json(r.final_conclusion)},
-        {"final_conclusion_text",
-         r.final_conclusion.empty() ? Json(nullptr) : Json(kb.FactText(r.final_conclusion))},
-        {"modules", r.modules},
-        {"conclusions", conclusions},
-        {"answers_from_video", from_video},
-        {"open_questions", open}};
+    adv.status = advise::StatusName(r.status);
+    if (!r.final_conclusion.empty()) {
+      adv.final_conclusion = r.final_conclusion;
+      adv.final_conclusion_text = kb.FactText(r.final_conclusion);
+    }
+    adv.modules = r.modules;
+    s.advice = adv;
   }
   if (a.history) {
     long flights = 0, hurdles = 0;
     for (double v : a.history->flight_rise_m) flights += std::isfinite(v) ? 1 : 0;
     for (double v : a.history->hurdle_drop_m) hurdles += std::isfinite(v) ? 1 : 0;
-    s["history"] = {{"store", StoreFolder(options.history).string()},
-                    {"board", a.history->board},
-                    {"earlier_dives", a.history->flight_rise_m.size()},
-                    {"earlier_flights", flights},
-                    {"earlier_hurdles", hurdles},
-                    {"min_dives", a.history->min_dives}};
+    s.history = DiveSummary::History{StoreFolder(options.history).string(),
+                                     a.history->board,
+                                     static_cast<long>(a.history->flight_rise_m.size()),
+                                     flights,
+                                     hurdles,
+                                     a.history->min_dives};
   }
-  s["warnings"] = a.warnings;
+  s.warnings = a.warnings;
   return s;
 }
 

@@ -16,6 +16,7 @@
 #include "advise/knowledge_base.h"
 #include "advise/observations.h"
 #include "capture/calibration.h"
+#include "core/dive_summary.h"
 #include "core/landmark_track.h"
 #include "core/progress.h"
 #include "digitize/pose.h"
@@ -71,8 +72,8 @@ struct AnalysisControl {
 /// What happened to one stage.
 struct StageStatus {
   Stage stage;
-  std::string status;  // "computed", "reused", "skipped", "failed"
-  std::string detail;  // why skipped, the error of a failed stage
+  StageOutcome outcome = StageOutcome::kComputed;
+  std::string detail;  // the stage's result, why it was skipped, the error of a failed stage
   double seconds = 0;
 };
 
@@ -95,7 +96,7 @@ struct Analysis {
   std::vector<StageStatus> stages;
   std::vector<std::string> warnings;
   /// summary.json (see README, "Outputs").
-  nlohmann::ordered_json summary;
+  DiveSummary summary;
 };
 
 /// Runs the analysis. Throws divelab::Error for what stops it (bad input,
@@ -106,8 +107,8 @@ Analysis Analyze(const PipelineOptions& options, const AnalysisInputs& inputs,
                  const AnalysisControl& control, ProgressSink& progress);
 
 /// The summary of an analysis (written as summary.json by Analyze).
-nlohmann::ordered_json Summarise(const PipelineOptions& options, const AnalysisInputs& inputs,
-                                 const Analysis& analysis);
+DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inputs,
+                      const Analysis& analysis);
 
 /// The board key of the configured board (the athlete store compares like with like).
 std::string ConfiguredBoard(const PipelineOptions& options);

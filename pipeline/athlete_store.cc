@@ -22,16 +22,9 @@ namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 constexpr const char* kFormat = "divelab athlete store 1";
 
-Json StoreNumber(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-
 double NumberOf(const nlohmann::json& j, const char* key) {
   if (!j.contains(key) || j[key].is_null()) return AthleteDive::kNaN;
   return j[key].get<double>();
-}
-
-double SummaryNumber(const nlohmann::json& s, const char* key) {
-  if (!s.contains(key) || !s[key].is_number()) return AthleteDive::kNaN;
-  return s[key].get<double>();
 }
 
 }  // namespace
@@ -69,22 +62,41 @@ fs::path StoreFolder(const HistoryOptions& options) {
                     {.key = "history.store"}, "set history.store or pass --athletes DIR");
 }
 
+namespace {
+
+// The store's numbers of a dive: those of summary.json under their catalogue
+// keys, and the two worked out from them.
+struct StoreNumber {
+  double AthleteDive::*field;
+  std::string_view key;
+};
+const std::vector<StoreNumber>& StoreNumbers() {
+  static const std::vector<StoreNumber> n = {
+      {&AthleteDive::flight_rise_m, Metric("flight_rise_m").key},
+      {&AthleteDive::apex_height_m, MetricOf(&DiveSummary::apex_height_m).key},
+      {&AthleteDive::takeoff_vy_m_per_s, MetricOf(&DiveSummary::takeoff_vy_m_per_s).key},
+      {&AthleteDive::touchdown_vy_m_per_s, MetricOf(&DiveSummary::touchdown_vy_m_per_s).key},
+      {&AthleteDive::hurdle_drop_m, "hurdle_drop_m"},
+      {&AthleteDive::contact_time_s, MetricOf(&DiveSummary::contact_time_s).key},
+      {&AthleteDive::entry_distance_m, MetricOf(&DiveSummary::entry_distance_m).key}};
+  return n;
+}
+
+double ValueOf(const std::optional<Measured>& m) { return m ? m->value : AthleteDive::kNaN; }
+
+}  // namespace
+
 Json AthleteDive::ToJson() const {
-  return Json{{"video_sha256", video_sha256},
-              {"video", video},
-              {"analysis", analysis},
-              {"session", session},
-              {"athlete", athlete},
-              {"dive_code", dive_code},
-              {"board", board},
-              {"date", date},
-              {"flight_rise_m", StoreNumber(flight_rise_m)},
-              {"apex_height_m", StoreNumber(apex_height_m)},
-              {"takeoff_vy_m_per_s", StoreNumber(takeoff_vy_m_per_s)},
-              {"touchdown_vy_m_per_s", StoreNumber(touchdown_vy_m_per_s)},
-              {"hurdle_drop_m", StoreNumber(hurdle_drop_m)},
-              {"contact_time_s", StoreNumber(contact_time_s)},
-              {"entry_distance_m", StoreNumber(entry_distance_m)}};
+  Json j{{"video_sha256", video_sha256},
+         {"video", video},
+         {"analysis", analysis},
+         {"session", session},
+         {"athlete", athlete},
+         {"dive_code", dive_code},
+         {"board", board},
+         {"date", date}};
+  for (const auto& n : StoreNumbers()) j[std::string(n.key)] = JsonNumber(this->*n.field);
+  return j;
 }
 
 AthleteDive AthleteDive::FromJson(const nlohmann::json& j, const std::string& where) {
@@ -98,13 +110,7 @@ AthleteDive AthleteDive::FromJson(const nlohmann::json& j, const std::string& wh
     d.dive_code = j.at("dive_code").get<std::string>();
     d.board = j.at("board").get<std::string>();
     d.date = j.at("date").get<std::string>();
-    d.flight_rise_m = NumberOf(j, "flight_rise_m");
-    d.apex_height_m = NumberOf(j, "apex_height_m");
-    d.takeoff_vy_m_per_s = NumberOf(j, "takeoff_vy_m_per_s");
-    d.touchdown_vy_m_per_s = NumberOf(j, "touchdown_vy_m_per_s");
-    d.hurdle_drop_m = NumberOf(j, "hurdle_drop_m");
-    d.contact_time_s = NumberOf(j, "contact_time_s");
-    d.entry_distance_m = NumberOf(j, "entry_distance_m");
+    for (const auto& n : StoreNumbers()) d.*n.field = NumberOf(j, std::string(n.key).c_str());
     if (d.video_sha256.size() != 64) throw Error("video_sha256 is not a SHA-256", {});
     return d;
   } catch (const nlohmann::json::exception& e) {
@@ -119,27 +125,25 @@ std::string BoardKey(const std::string& board_file, double height_above_water_m)
   return key;
 }
 
-AthleteDive DiveFromSummary(const nlohmann::json& s, const fs::path& analysis_dir,
+AthleteDive DiveFromSummary(const DiveSummary& s, const fs::path& analysis_dir,
                             const std::string& session) {
   AthleteDive d;
-  d.video_sha256 = s.value("video_sha256", "");
-  d.video = s.value("video", "");
+  d.video_sha256 = s.video_sha256;
+  d.video = s.video;
   d.analysis = fs::absolute(analysis_dir).lexically_normal().string();
   d.session = session;
-  d.athlete =
-      s.contains("athlete") && s["athlete"].is_string() ? s["athlete"].get<std::string>() : "";
-  d.date = s.contains("date") && s["date"].is_string() ? s["date"].get<std::string>() : "";
-  if (s.contains("dive") && s["dive"].contains("code") && s["dive"]["code"].is_string())
-    d.dive_code = s["dive"]["code"].get<std::string>();
-  d.board = s.value("board_key", "");
-  d.apex_height_m = SummaryNumber(s, "apex_height_m");
-  d.flight_rise_m = d.apex_height_m - SummaryNumber(s, "takeoff_y_m");
-  d.takeoff_vy_m_per_s = SummaryNumber(s, "takeoff_vy_m_per_s");
-  d.touchdown_vy_m_per_s = SummaryNumber(s, "touchdown_vy_m_per_s");
+  d.athlete = s.athlete.value_or("");
+  d.date = s.date.value_or("");
+  if (s.dive && s.dive->code) d.dive_code = *s.dive->code;
+  d.board = s.board_key;
+  d.apex_height_m = ValueOf(s.apex_height_m);
+  d.flight_rise_m = d.apex_height_m - ValueOf(s.takeoff_y_m);
+  d.takeoff_vy_m_per_s = ValueOf(s.takeoff_vy_m_per_s);
+  d.touchdown_vy_m_per_s = ValueOf(s.touchdown_vy_m_per_s);
   d.hurdle_drop_m =
       d.touchdown_vy_m_per_s * d.touchdown_vy_m_per_s / (2 * kinematics::kGravity_m_per_s2);
-  d.contact_time_s = SummaryNumber(s, "contact_time_s");
-  d.entry_distance_m = SummaryNumber(s, "entry_distance_m");
+  d.contact_time_s = ValueOf(s.contact_time_s);
+  d.entry_distance_m = ValueOf(s.entry_distance_m);
   return d;
 }
 

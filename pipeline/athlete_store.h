@@ -19,6 +19,7 @@
 
 #include "advise/observations.h"
 #include "core/config.h"
+#include "core/dive_summary.h"
 
 namespace divelab::pipeline {
 
@@ -68,8 +69,8 @@ struct AthleteDive {
 std::string BoardKey(const std::string& board_file, double height_above_water_m);
 
 /// The store's entry for an analysis (summary.json's numbers and board_key).
-AthleteDive DiveFromSummary(const nlohmann::json& summary,
-                            const std::filesystem::path& analysis_dir, const std::string& session);
+AthleteDive DiveFromSummary(const DiveSummary& summary, const std::filesystem::path& analysis_dir,
+                            const std::string& session);
 
 /// The athlete store in one folder.
 class AthleteStore {

@@ -74,7 +74,9 @@ FrameTracks LoadFrameTracks(const fs::path& dir, const nlohmann::ordered_json& d
   FrameTracks t;
   const fs::path cal = dir / "calibration" / "calibration.json";
   if (fs::exists(cal)) t.calibration = capture::LoadCalibrationJson(cal);
-  t.near_side = NearSide(data["summary"]);
+  const DiveSummary summary =
+      DiveSummary::FromJson(data["summary"], (dir / "summary.json").string());
+  t.near_side = NearSide(summary);
 
   const fs::path lm_path = dir / "landmarks" / "landmarks.csv";
   if (!fs::exists(lm_path)) return t;
@@ -161,9 +163,8 @@ FrameTracks LoadFrameTracks(const fs::path& dir, const nlohmann::ordered_json& d
       t.flight.vx = fit.value("takeoff_vx_m_per_s", 0.0);
       t.flight.vy = fit.value("takeoff_vy_m_per_s", 0.0);
       t.flight.g = f.value("gravity_m_per_s2", 9.81);
-      const auto& s = data["summary"];
-      t.flight.end_time_s = s.contains("entry_time_s") && s["entry_time_s"].is_number()
-                                ? s["entry_time_s"].get<double>()
+      t.flight.end_time_s = summary.entry_time_s && std::isfinite(summary.entry_time_s->value)
+                                ? summary.entry_time_s->value
                                 : t.flight.takeoff_time_s + 3;
     }
   }

@@ -129,8 +129,8 @@ const std::vector<std::pair<std::string, std::string>> kSegments = {
 const std::vector<std::pair<std::string, std::string>> kPatterns = {
     {"arm_swing", "arm swing"}, {"hip", "hip"}, {"knee", "knee"}, {"ankle", "ankle"}};
 
-Json Charts(const fs::path& dir, const std::optional<CsvTable>& kinematics, const Json& summary,
-            const Json& optimisation) {
+Json Charts(const fs::path& dir, const std::optional<CsvTable>& kinematics,
+            const DiveSummary& summary, const Json& optimisation) {
   Json charts = Json::array();
   auto add = [&charts](Json chart) {
     if (!chart.is_null()) charts.push_back(std::move(chart));
@@ -264,99 +264,79 @@ Json OptimisationTable(const fs::path& dir) {
 }
 
 // Plain-words warnings for the summary; the stages' own warnings follow in full.
-Json PlainWarnings(const Json& s) {
+Json PlainWarnings(const DiveSummary& s) {
   Json out = Json::array();
-  auto number = [&](const char* key) -> std::optional<double> {
-    if (s.contains(key) && s[key].is_number()) return s[key].get<double>();
-    return std::nullopt;
-  };
-  if (s.contains("landmarks")) {
-    const Json& l = s["landmarks"];
-    std::map<std::string, int> limbs;  // arm / leg -> most frames of one landmark
-    if (l.contains("substituted_by_landmark"))
-      for (const auto& [name, n] : l["substituted_by_landmark"].items()) {
-        const bool leg = name.rfind("knee", 0) == 0 || name.rfind("ankle", 0) == 0 ||
-                         name.rfind("toe", 0) == 0 || name.rfind("hip", 0) == 0;
-        const std::string side = name.substr(name.size() - 1) == "l" ? "left" : "right";
-        int& m = limbs[side + (leg ? " leg" : " arm")];
-        m = std::max(m, n.get<int>());
-      }
+  if (s.landmarks) {
+    std::map<std::string, long> limbs;  // arm / leg -> most frames of one landmark
+    for (const auto& [name, n] : s.landmarks->substituted_by_landmark) {
+      const bool leg = name.rfind("knee", 0) == 0 || name.rfind("ankle", 0) == 0 ||
+                       name.rfind("toe", 0) == 0 || name.rfind("hip", 0) == 0;
+      const std::string side = name.substr(name.size() - 1) == "l" ? "left" : "right";
+      long& m = limbs[side + (leg ? " leg" : " arm")];
+      m = std::max(m, n);
+    }
     for (const auto& [limb, n] : limbs)
       out.push_back("The " + limb + " (far from the camera) was hidden in up to " +
                     std::to_string(n) +
                     " frames; its positions there are the near-side limb's, so numbers that "
                     "depend on both sides are less certain.");
-    if (l.value("lost_frames", 0) > 0)
-      out.push_back("The diver was not found in " + std::to_string(l["lost_frames"].get<int>()) +
+    if (s.landmarks->lost_frames > 0)
+      out.push_back("The diver was not found in " + std::to_string(s.landmarks->lost_frames) +
                     " frames; the flight was fitted from the frames where the pose is known.");
   }
-  if (s.value("entry_predicted", false))
+  if (s.entry_predicted.value_or(false))
     out.push_back(
         "The entry is not in the recording: its time and distance are extrapolated "
         "from the flight parabola.");
-  if (const auto used = number("flight_frames_used"), all = number("flight_frames");
-      used && all && *used < *all)
-    out.push_back("The flight fit used " + FormatNumber(*used) + " of " + FormatNumber(*all) +
+  if (s.flight_frames_used && s.flight_frames &&
+      s.flight_frames_used->value < s.flight_frames->value)
+    out.push_back("The flight fit used " + FormatNumber(s.flight_frames_used->value) + " of " +
+                  FormatNumber(s.flight_frames->value) +
                   " flight frames (the others had no confident pose or were outliers).");
-  if (const auto g = number("fitted_gravity_m_per_s2"); g && std::abs(*g - 9.81) > 0.5)
+  if (const auto& g = s.fitted_gravity_m_per_s2;
+      g && std::isfinite(g->value) && std::abs(g->value - 9.81) > 0.5)
     out.push_back("The flight falls as if gravity were " +
-                  FormatNumber(std::round(*g * 100) / 100) +
+                  FormatNumber(std::round(g->value * 100) / 100) +
                   " m/s²: check the calibration's scale (tag sizes) before trusting heights.");
-  if (s.contains("stages"))
-    for (const auto& [name, st] : s["stages"].items()) {
-      const std::string status = st.value("status", "");
-      if (status == "failed")
-        out.push_back("The " + name + " stage failed: " + st.value("detail", ""));
-    }
+  for (const auto& st : s.stages)
+    if (st.outcome == StageOutcome::kFailed)
+      out.push_back("The " + st.stage + " stage failed: " + st.detail);
   return out;
 }
 
-struct Headline {
-  const char* key;
-  const char* label;
-  const char* unit;
-  int digits;
-};
-constexpr Headline kHeadline[] = {
-    {"apex_height_m", "Flight height (CG apex above the board)", "m", 2},
-    {"takeoff_vy_m_per_s", "Take-off velocity, vertical", "m/s", 2},
-    {"takeoff_vx_m_per_s", "Take-off velocity, horizontal", "m/s", 2},
-    {"touchdown_vy_m_per_s", "Touchdown velocity, vertical", "m/s", 2},
-    {"board_depression_m", "Board depression", "m", 3},
-    {"contact_time_s", "Board contact time", "s", 3},
-    {"hurdle_apex_height_m", "Hurdle height (CG apex)", "m", 2},
-    {"entry_distance_m", "Entry distance from the board tip", "m", 2},
-    {"angular_momentum_kg_m2_per_s", "Angular momentum about the CG", "kg m²/s", 1},
-    {"somersault_rate_deg_per_s", "Somersault rate in flight", "°/s", 0},
-};
-
-Json Headlines(const Json& s) {
+Json Headlines(const DiveSummary& s) {
   Json out = Json::array();
-  for (const auto& h : kHeadline) {
-    Json j = {{"key", h.key}, {"label", h.label}, {"unit", h.unit}, {"digits", h.digits}};
-    j["value"] = s.contains(h.key) ? s[h.key] : Json(nullptr);
-    const std::string sd = std::string(h.key) + "_sd";
-    j["sd"] = s.contains(sd) ? s[sd] : Json(nullptr);
-    if (std::string(h.key) == "entry_distance_m" && s.value("entry_predicted", false))
+  for (const MetricDef* m : HeadlineMetrics()) {
+    Json j = {{"key", std::string(m->key)},
+              {"label", std::string(m->label)},
+              {"unit", std::string(m->unit)},
+              {"digits", m->digits}};
+    const auto v = m->Of(s);
+    j["value"] = v ? JsonNumber(v->value) : Json(nullptr);
+    j["sd"] = v && !m->sd_key.empty() ? JsonNumber(v->sd) : Json(nullptr);
+    if (m->number == &DiveSummary::entry_distance_m && s.entry_predicted.value_or(false))
       j["note"] = "extrapolated";
     out.push_back(j);
   }
   return out;
 }
 
-Json KeyEvents(const Json& s, const std::optional<CsvTable>& kinematics) {
+Json KeyEvents(const DiveSummary& s, const std::optional<CsvTable>& kinematics) {
   Json out = Json::array();
-  const std::vector<std::pair<std::string, std::string>> names = {
-      {"touchdown", "Touchdown"},
-      {"max_depression", "Maximum depression"},
-      {"takeoff", "Take-off"},
-      {"apex", "Apex"},
-      {"entry", "Entry"}};
-  for (const auto& [id, label] : names) {
+  if (!s.events && !s.apex_time_s) return out;
+  const DiveSummary::Events none;
+  const DiveSummary::Events& ev = s.events ? *s.events : none;
+  const std::vector<std::tuple<std::string, std::string, const SummaryEvent*>> names = {
+      {"touchdown", "Touchdown", &ev.touchdown},
+      {"max_depression", "Maximum depression", &ev.max_depression},
+      {"takeoff", "Take-off", &ev.takeoff},
+      {"apex", "Apex", nullptr},
+      {"entry", "Entry", &ev.entry}};
+  for (const auto& [id, label, event] : names) {
     Json e;
-    if (id == "apex") {
-      if (!s.contains("apex_time_s") || !s["apex_time_s"].is_number()) continue;
-      const double t = s["apex_time_s"].get<double>();
+    if (event == nullptr) {
+      if (!s.apex_time_s || !std::isfinite(s.apex_time_s->value)) continue;
+      const double t = s.apex_time_s->value;
       long frame = -1;
       // The apex frame: the kinematics row nearest the fitted apex time.
       if (kinematics) {
@@ -374,11 +354,9 @@ Json KeyEvents(const Json& s, const std::optional<CsvTable>& kinematics) {
       }
       e = {{"time_s", t}, {"frame", frame}, {"observed", true}};
     } else {
-      if (!s.contains("events") || !s["events"].contains(id)) continue;
-      e = s["events"][id];
-      if (!e.contains("frame") || !e["frame"].is_number_integer() || e["frame"].get<long>() < 0 ||
-          !e.contains("time_s") || !e["time_s"].is_number())
-        continue;
+      if (!s.events || event->frame < 0 || !std::isfinite(event->time_s)) continue;
+      // The order summary.json's event has once read back (its keys sorted).
+      e = {{"frame", event->frame}, {"observed", event->observed}, {"time_s", event->time_s}};
     }
     e["id"] = id;
     e["label"] = label;
@@ -421,11 +399,12 @@ Json BoardInfo(const YAML::Node& run) {
   return out;
 }
 
-Json RunInfo(const fs::path& dir, const Json& summary, const std::string& run_yaml) {
+Json RunInfo(const fs::path& dir, const DiveSummary& summary, const Json& summary_json,
+             const std::string& run_yaml) {
   Json run;
-  run["divelab_version"] = summary.value("divelab_version", "");
-  run["video"] = summary.value("video", "");
-  run["video_sha256"] = summary.value("video_sha256", "");
+  run["divelab_version"] = summary.divelab_version;
+  run["video"] = summary.video;
+  run["video_sha256"] = summary.video_sha256;
   run["config_yaml"] = run_yaml;
   Json inputs = Json::array();
   for (const char* stage :
@@ -439,7 +418,7 @@ Json RunInfo(const fs::path& dir, const Json& summary, const std::string& run_ya
     inputs.push_back(entry);
   }
   run["stages"] = inputs;
-  run["stage_status"] = summary.value("stages", Json::object());
+  run["stage_status"] = summary_json.value("stages", Json::object());
   return run;
 }
 
@@ -462,12 +441,12 @@ Json Glossary(const Json& advice) {
 
 }  // namespace
 
-std::string NearSide(const Json& summary) {
-  int left = 0, right = 0;
-  if (summary.contains("landmarks") && summary["landmarks"].contains("substituted_by_landmark")) {
-    for (const auto& [name, n] : summary["landmarks"]["substituted_by_landmark"].items()) {
-      if (name.size() > 2 && name.substr(name.size() - 2) == "_l") left += n.get<int>();
-      if (name.size() > 2 && name.substr(name.size() - 2) == "_r") right += n.get<int>();
+std::string NearSide(const DiveSummary& summary) {
+  long left = 0, right = 0;
+  if (summary.landmarks) {
+    for (const auto& [name, n] : summary.landmarks->substituted_by_landmark) {
+      if (name.size() > 2 && name.substr(name.size() - 2) == "_l") left += n;
+      if (name.size() > 2 && name.substr(name.size() - 2) == "_r") right += n;
     }
   }
   return right > left ? "l" : "r";
@@ -488,6 +467,7 @@ Json LoadReportData(const fs::path& dir) {
   if (!summary.is_object())
     throw Error("summary.json is not a JSON object", {.file = summary_path.string()}, kHint);
   data["summary"] = summary;
+  const DiveSummary typed = DiveSummary::FromJson(summary, summary_path.string());
   const fs::path run_path = dir / "run.yaml";
   const std::string run_yaml =
       fs::exists(run_path) ? ReadInputFile(run_path, "run.yaml", kHint) : std::string();
@@ -502,21 +482,21 @@ Json LoadReportData(const fs::path& dir) {
   std::optional<CsvTable> kinematics;
   if (fs::exists(dir / "kinematics" / "kinematics.csv"))
     kinematics = ReadCsv(dir / "kinematics" / "kinematics.csv");
-  data["headline"] = Headlines(summary);
-  data["warnings_plain"] = PlainWarnings(summary);
+  data["headline"] = Headlines(typed);
+  data["warnings_plain"] = PlainWarnings(typed);
   data["warnings"] = summary.value("warnings", Json::array());
   data["board"] = BoardInfo(run);
   data["phases"] = kinematics ? Phases(*kinematics) : Json::array();
-  data["events"] = KeyEvents(summary, kinematics);
+  data["events"] = KeyEvents(typed, kinematics);
   data["optimisation"] = OptimisationTable(dir);
-  data["charts"] = Charts(dir, kinematics, summary, data["optimisation"]);
+  data["charts"] = Charts(dir, kinematics, typed, data["optimisation"]);
   const fs::path advice_path = dir / "advice" / "advice.json";
   data["advice"] = fs::exists(advice_path) ? ReadJsonFile(advice_path) : Json(nullptr);
   const fs::path obs_path = dir / "advice" / "observations.json";
   data["observations"] = fs::exists(obs_path) ? ReadJsonFile(obs_path) : Json(nullptr);
   data["question_texts"] = QuestionTexts(data["observations"], run);
   data["glossary"] = Glossary(data["advice"]);
-  data["run"] = RunInfo(dir, summary, run_yaml);
+  data["run"] = RunInfo(dir, typed, summary, run_yaml);
   return data;
 }
 

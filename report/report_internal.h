@@ -15,6 +15,7 @@
 
 #include "capture/calibration.h"
 #include "core/body.h"
+#include "core/dive_summary.h"
 #include "report/report.h"
 
 namespace divelab::report {
@@ -52,7 +53,7 @@ struct FrameTracks {
 
 /// The body side facing the camera ("r" or "l"): the one with fewer
 /// substituted samples in summary.json.
-std::string NearSide(const nlohmann::ordered_json& summary);
+std::string NearSide(const DiveSummary& summary);
 
 /// Reads landmarks/landmarks.csv, kinematics/ (table, smoothed landmarks,
 /// flight) and calibration/ of an analysis.

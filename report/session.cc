@@ -20,28 +20,6 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-// The numbers of a dive the session compares, in the CSV's column order.
-struct Metric {
-  const char* key;
-  const char* label;
-  const char* unit;
-  int digits;
-  bool trend;  // charted across the session
-};
-const std::vector<Metric>& Metrics() {
-  static const std::vector<Metric> m = {
-      {"flight_rise_m", "CG rise in flight", "m", 3, true},
-      {"apex_height_m", "flight apex (CG above the board)", "m", 3, false},
-      {"takeoff_vy_m_per_s", "take-off vertical velocity", "m/s", 2, false},
-      {"touchdown_vy_m_per_s", "touchdown vertical velocity", "m/s", 2, true},
-      {"contact_time_s", "board contact time", "s", 3, true},
-      {"board_depression_m", "board depression", "m", 3, false},
-      {"entry_distance_m", "entry distance from the board", "m", 2, true},
-      {"angular_momentum_kg_m2_per_s", "angular momentum", "kg m^2/s", 1, false},
-      {"height_gain_m", "height better timing would add", "m", 3, false}};
-  return m;
-}
-
 // A JSON file of the batch folder; nullopt where there is none. A damaged
 // one (cut short by a full disk, edited by hand) is an error naming the file
 // and where the parser stopped, not a file that is silently not there.
@@ -55,13 +33,6 @@ std::optional<Json> ReadJson(const fs::path& file) {
                 {.file = file.string()});
   }
 }
-
-double Num(const Json& j, const char* key) {
-  return j.contains(key) && j[key].is_number() ? j[key].get<double>()
-                                               : std::numeric_limits<double>::quiet_NaN();
-}
-
-Json Value(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
 std::string Text(const Json& j, const char* key) {
   return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
@@ -106,11 +77,15 @@ Json LoadSessionData(const fs::path& dir) {
              {"notes", Text(e, "notes")}};
     // One dive's damaged record fails that dive's row only; the rest of the
     // session is still reported.
-    std::optional<Json> record, summary;
+    std::optional<Json> record;
+    std::optional<DiveSummary> summary;
     std::string damaged;
     try {
       record = ReadJson(dir / id / "batch.json");
-      if (record) summary = ReadJson(dir / id / "summary.json");
+      if (record) {
+        if (const auto j = ReadJson(dir / id / "summary.json"))
+          summary = DiveSummary::FromJson(*j, (dir / id / "summary.json").string());
+      }
     } catch (const Error& e) {
       damaged = e.what();
       record.reset(), summary.reset();
@@ -133,34 +108,23 @@ Json LoadSessionData(const fs::path& dir) {
     row["report"] = fs::exists(dir / id / "report.html") ? id + "/report.html" : "";
     if (status == "done" && summary) {
       ++done;
-      const Json& s = *summary;
-      if (row["athlete"] == "") row["athlete"] = Text(s, "athlete");
-      if (row["dive"] == "" && s.contains("dive")) row["dive"] = Text(s["dive"], "code");
-      if (row["date"] == "") row["date"] = Text(s, "date");
-      metrics["flight_rise_m"] = Value(Num(s, "apex_height_m") - Num(s, "takeoff_y_m"));
-      for (const auto& m : Metrics()) {
-        if (std::string(m.key) == "flight_rise_m") continue;
-        if (std::string(m.key) == "height_gain_m") {
-          metrics[m.key] =
-              s.contains("optimisation") ? Value(Num(s["optimisation"], m.key)) : Json(nullptr);
-        } else {
-          metrics[m.key] = Value(Num(s, m.key));
-        }
+      const DiveSummary& s = *summary;
+      if (row["athlete"] == "") row["athlete"] = s.athlete.value_or("");
+      if (row["dive"] == "" && s.dive) row["dive"] = s.dive->code.value_or("");
+      if (row["date"] == "") row["date"] = s.date.value_or("");
+      for (const MetricDef* m : SessionMetrics()) {
+        const auto v = m->Of(s);
+        metrics[std::string(m->key)] = v ? JsonNumber(v->value) : Json(nullptr);
       }
-      if (s.contains("advice")) {
-        const Json& a = s["advice"];
-        row["final_conclusion"] = Text(a, "final_conclusion_text");
-        if (a.contains("conclusions") && a["conclusions"].is_array()) {
-          for (const auto& c : a["conclusions"]) {
-            const std::string fid = Text(c, "id");
-            if (fid.empty()) continue;
-            Json& f = faults[fid];
-            if (f.is_null())
-              f = Json{
-                  {"id", fid}, {"text", Text(c, "text")}, {"count", 0}, {"dives", Json::array()}};
-            f["count"] = f["count"].get<int>() + 1;
-            f["dives"].push_back(id);
-          }
+      if (s.advice) {
+        row["final_conclusion"] = s.advice->final_conclusion_text.value_or("");
+        for (const auto& c : s.advice->conclusions) {
+          if (c.id.empty()) continue;
+          Json& f = faults[c.id];
+          if (f.is_null())
+            f = Json{{"id", c.id}, {"text", c.text}, {"count", 0}, {"dives", Json::array()}};
+          f["count"] = f["count"].get<int>() + 1;
+          f["dives"].push_back(id);
         }
       }
       const auto key =
@@ -187,13 +151,15 @@ Json LoadSessionData(const fs::path& dir) {
   Json charts = Json::array();
   Json x = Json::array();
   for (int i = 1; i <= index; ++i) x.push_back(i);
-  for (const auto& m : Metrics()) {
-    if (!m.trend) continue;
+  for (const MetricDef* metric : SessionMetrics()) {
+    const MetricDef& m = *metric;
+    if (!m.trends) continue;
+    const std::string key(m.key);
     Json series = Json::array();
     for (size_t g = 0; g < group_list.size(); ++g) {
       Json values = Json::array();
       for (const auto& r : rows) {
-        values.push_back(r.contains("group") && r["group"] == g ? r["metrics"][m.key]
+        values.push_back(r.contains("group") && r["group"] == g ? r["metrics"][key]
                                                                 : Json(nullptr));
       }
       const auto& grp = group_list[g];
@@ -204,8 +170,11 @@ Json LoadSessionData(const fs::path& dir) {
                                                                : grp["dive"].get<std::string>());
       series.push_back({{"label", label}, {"values", values}});
     }
-    charts.push_back(
-        {{"id", m.key}, {"title", m.label}, {"unit", m.unit}, {"x", x}, {"series", series}});
+    charts.push_back({{"id", key},
+                      {"title", std::string(m.label)},
+                      {"unit", std::string(m.unit)},
+                      {"x", x},
+                      {"series", series}});
   }
   return Json{{"source", Text(*session, "source")},
               {"counts",
@@ -230,7 +199,7 @@ std::string SessionScript() {
 std::string SessionCsv(const Json& d) {
   std::vector<std::string> header = {"index", "id",     "video", "athlete",    "dive",
                                      "date",  "status", "stage", "error_kind", "message"};
-  for (const auto& m : Metrics()) header.push_back(m.key);
+  for (const MetricDef* m : SessionMetrics()) header.emplace_back(m->key);
   header.insert(header.end(), {"final_conclusion", "notes", "report"});
   CsvWriter w(header);
   for (const auto& r : d["rows"]) {
@@ -238,8 +207,9 @@ std::string SessionCsv(const Json& d) {
     for (const char* k :
          {"id", "video", "athlete", "dive", "date", "status", "stage", "error_kind", "message"})
       cells.push_back(CsvField(r[k].get<std::string>()));
-    for (const auto& m : Metrics()) {
-      const Json& v = r["metrics"].contains(m.key) ? r["metrics"][m.key] : Json(nullptr);
+    for (const MetricDef* m : SessionMetrics()) {
+      const std::string key(m->key);
+      const Json& v = r["metrics"].contains(key) ? r["metrics"][key] : Json(nullptr);
       cells.push_back(v.is_number() ? FormatNumber(v.get<double>()) : "");
     }
     for (const char* k : {"final_conclusion", "notes", "report"})
@@ -279,8 +249,9 @@ std::string SessionHtml(const Json& d, const ReportAssets& assets, const std::st
   }
   h += "</section><section id=\"dives\"><h2>Dives</h2><table><thead><tr><th>#</th><th>video</th>"
        "<th>athlete</th><th>dive</th><th>date</th><th>status</th>";
-  for (const auto& m : Metrics())
-    h += "<th>" + EscapeHtml(m.label) + " (" + EscapeHtml(m.unit) + ")</th>";
+  for (const MetricDef* m : SessionMetrics())
+    h += "<th>" + EscapeHtml(std::string(m->label)) + " (" + EscapeHtml(std::string(m->unit)) +
+         ")</th>";
   h += "<th>advice</th></tr></thead><tbody>";
   for (const auto& r : d["rows"]) {
     const std::string status = r["status"].get<std::string>();
@@ -297,9 +268,10 @@ std::string SessionHtml(const Json& d, const ReportAssets& assets, const std::st
       st += " in " + EscapeHtml(r["stage"].get<std::string>()) + ": " +
             EscapeHtml(r["message"].get<std::string>());
     h += "<td>" + st + "</td>";
-    for (const auto& m : Metrics()) {
-      const Json& v = r["metrics"].contains(m.key) ? r["metrics"][m.key] : Json(nullptr);
-      h += "<td class=\"num\">" + Cell(v, m.digits) + "</td>";
+    for (const MetricDef* m : SessionMetrics()) {
+      const std::string key(m->key);
+      const Json& v = r["metrics"].contains(key) ? r["metrics"][key] : Json(nullptr);
+      h += "<td class=\"num\">" + Cell(v, m->digits) + "</td>";
     }
     h += "<td>" + EscapeHtml(r["final_conclusion"].get<std::string>()) + "</td></tr>";
   }

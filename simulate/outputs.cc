@@ -9,6 +9,7 @@
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/input_file.h"
+#include "core/run_yaml.h"
 
 namespace divelab::simulate {
 namespace {
@@ -30,10 +31,6 @@ Json RowJson(const ShiftRow& r, const Performance& p) {
   for (size_t j = 0; j < r.shifts_s.size(); ++j) shifts[p.pattern_names[j]] = r.shifts_s[j];
   return Json{{"name", r.name},       {"shifts_s", shifts},     {"takeoff", StateJson(r.state)},
               {"y_ratio", r.y_ratio}, {"vy_ratio", r.vy_ratio}, {"height_ratio", r.height_ratio}};
-}
-
-void WriteRunYaml(const std::filesystem::path& dir, const std::string& yaml) {
-  WriteFileAtomically(dir / "run.yaml", "# effective configuration of this run\n" + yaml);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/numeric.h"
+#include "core/run_yaml.h"
 #include "kinematics/rotation.h"
 #include "kinematics/segment_model.h"
 
@@ -710,10 +711,8 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   return dive;
 }
 
-void WriteLandmarkDive(const std::filesystem::path& dir, const LandmarkDive& dive,
-                       const std::string& effective_config_yaml) {
+nlohmann::ordered_json TruthJson(const LandmarkDiveTruth& t) {
   using Json = nlohmann::ordered_json;
-  const auto& t = dive.truth;
   Json masses = Json::object();
   for (int b = 0; b < kBodySegmentCount; ++b) {
     masses[std::string(BodySegmentName(static_cast<BodySegment>(b)))] = t.segment_mass_kg[b];
@@ -725,19 +724,23 @@ void WriteLandmarkDive(const std::filesystem::path& dir, const LandmarkDive& div
                            : Json{{"touchdown", t.touchdown_s},
                                   {"max_depression", t.max_depression_s},
                                   {"takeoff", t.takeoff_s}};
-  Json truth{{"events_s", events},
-             {"segment_mass_kg", masses},
-             {"takeoff_cg_y_m", t.takeoff_cg_y_m},
-             {"takeoff_cg_vy_m_per_s", t.takeoff_cg_vy_m_per_s},
-             {"apex_height_m", t.apex_height_m},
-             {"peak_contact_force_n", t.peak_contact_force_n}};
+  return Json{{"events_s", events},
+              {"segment_mass_kg", masses},
+              {"takeoff_cg_y_m", t.takeoff_cg_y_m},
+              {"takeoff_cg_vy_m_per_s", t.takeoff_cg_vy_m_per_s},
+              {"apex_height_m", t.apex_height_m},
+              {"peak_contact_force_n", t.peak_contact_force_n}};
+}
+
+void WriteLandmarkDive(const std::filesystem::path& dir, const LandmarkDive& dive,
+                       const std::string& effective_config_yaml) {
+  const auto truth = TruthJson(dive.truth);
   EnsureDirectory(dir);
   WriteFileAtomically(dir / "landmarks.csv",
                       "# synthetic springboard jump made by `divelab synth` (see README)\n" +
                           kinematics::LandmarkCsvText(dive.track));
   WriteFileAtomically(dir / "truth.json", truth.dump(2) + "\n");
-  WriteFileAtomically(dir / "run.yaml",
-                      "# effective configuration of this run\n" + effective_config_yaml);
+  WriteRunYaml(dir, effective_config_yaml);
 }
 
 }  // namespace divelab::synth

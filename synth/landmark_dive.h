@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -117,6 +118,11 @@ kinematics::SegmentModel TrueSegmentModel(const LandmarkDiveOptions& options);
 
 /// Generates the dive. Deterministic for given options (seeded noise).
 LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& options);
+
+/// truth.json's numbers of the motion (events, segment masses, take-off,
+/// apex): the one writer of the generator's truth, which a rendered scene
+/// extends with what the camera saw.
+nlohmann::ordered_json TruthJson(const LandmarkDiveTruth& truth);
 
 /// Writes landmarks.csv, truth.json and run.yaml into `dir` (atomically).
 void WriteLandmarkDive(const std::filesystem::path& dir, const LandmarkDive& dive,

@@ -14,6 +14,7 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/run_yaml.h"
 
 namespace divelab::synth {
 
@@ -548,14 +549,6 @@ void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
     h.push_back(
         {truth.plane_to_pixel(r, 0), truth.plane_to_pixel(r, 1), truth.plane_to_pixel(r, 2)});
   const auto& dt = dive.truth;
-  nlohmann::ordered_json events =
-      dt.standing ? nlohmann::ordered_json{{"press_start", dt.touchdown_s},
-                                           {"touchdown", nullptr},
-                                           {"max_depression", dt.max_depression_s},
-                                           {"takeoff", dt.takeoff_s}}
-                  : nlohmann::ordered_json{{"touchdown", dt.touchdown_s},
-                                           {"max_depression", dt.max_depression_s},
-                                           {"takeoff", dt.takeoff_s}};
   // The entry: the first landmark to reach the water after the apex.
   nlohmann::ordered_json entry = nullptr;
   {
@@ -580,25 +573,18 @@ void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
                          : motion.flight_position == FlightPosition::kTuck   ? "tuck"
                          : motion.flight_position == FlightPosition::kLayout ? "straight"
                                                                              : "hold";
-  nlohmann::ordered_json json = {
-      {"events_s", events},
-      {"approach", dt.standing ? "standing" : "hurdle"},
-      {"aerial_position", position},
-      {"entry", entry},
-      {"takeoff_cg_y_m", dt.takeoff_cg_y_m},
-      {"takeoff_cg_vy_m_per_s", dt.takeoff_cg_vy_m_per_s},
-      {"apex_height_m", dt.apex_height_m},
-      {"takeoff_angular_momentum_kg_m2_per_s", motion.takeoff_angular_momentum_kg_m2_per_s},
-      {"camera",
-       {{"width", scene.camera.width},
-        {"height", scene.camera.height},
-        {"focal_px", scene.camera.focal_px},
-        {"distortion", scene.camera.distortion},
-        {"plane_to_undistorted_pixel", h},
-        {"scale_m_per_px_at_centre", truth.scale_m_per_px}}},
-      {"tags", tags},
-      {"frame_rate_hz", motion.sample_rate_hz},
-      {"frames", track.size()}};
+  nlohmann::ordered_json json = TruthJson(dt);
+  json["approach"] = dt.standing ? "standing" : "hurdle";
+  json["aerial_position"] = position;
+  json["entry"] = entry;
+  json["takeoff_angular_momentum_kg_m2_per_s"] = motion.takeoff_angular_momentum_kg_m2_per_s;
+  json["camera"] = {
+      {"width", scene.camera.width},       {"height", scene.camera.height},
+      {"focal_px", scene.camera.focal_px}, {"distortion", scene.camera.distortion},
+      {"plane_to_undistorted_pixel", h},   {"scale_m_per_px_at_centre", truth.scale_m_per_px}};
+  json["tags"] = tags;
+  json["frame_rate_hz"] = motion.sample_rate_hz;
+  json["frames"] = track.size();
   // A calibration section for the drawn tags, ready for `divelab calibrate`.
   std::string calib = fmt::format(
       "# calibration for the tags drawn in this scene (divelab synth)\ncalibration:\n  family: "
@@ -625,8 +611,7 @@ void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
   WriteFileAtomically(dir / "segments.csv", w.text());
   WriteFileAtomically(dir / "truth.json", json.dump(2) + "\n");
   WriteFileAtomically(dir / "calibration.yaml", calib);
-  WriteFileAtomically(dir / "run.yaml",
-                      "# effective configuration of this run\n" + effective_config_yaml);
+  WriteRunYaml(dir, effective_config_yaml);
 }
 
 }  // namespace divelab::synth

@@ -14,6 +14,7 @@ add_executable(divelab_tests
   capture/calibration_test.cc
   capture/video_source_test.cc
   core/config_test.cc
+  core/dive_summary_test.cc
   digitize/import_test.cc
   digitize/markers_test.cc
   digitize/person_detector_test.cc
@@ -38,6 +39,7 @@ add_executable(divelab_tests
   advise/consultation_test.cc
   advise/coverage_test.cc
   advise/knowledge_base_test.cc
+  advise/own_words_test.cc
   advise/observations_test.cc
   report/report_test.cc
   pipeline/athlete_store_test.cc

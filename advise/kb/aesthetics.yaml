@@ -74,7 +74,7 @@ conclusions:
   - id: aesthetics.compensating
     text: The diver may be making up in the air for poor board work.
   - id: aesthetics.perfect_position
-    text: The diver needs to perfect the aerial position.
+    text: The shape held in the air is not yet right and needs practice.
   - id: aesthetics.aerial_mechanics
     text: The mechanics in the air need work.
   - id: aesthetics.see_twist

@@ -10,7 +10,7 @@ advice:
 
   - id: extension_practice
     text: >
-      Practise the opening out with firm muscles, both on the deck and in the
-      water. For dives, take the aerial position standing on the board, roll
-      forward and open out to the STRETCH position.
+      Practise opening out with the muscles held firm, on dry land first and
+      then into the pool. For dives: stand on the board in the position used
+      in the air, roll forward, and open out to the STRETCH position.
     show: [stretch]

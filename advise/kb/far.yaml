@@ -193,9 +193,9 @@ advice:
     show: [approach]
   - id: far_board_timing
     text: >
-      Good board work means moving in time with the board. A strong, active
-      straightening of the PRESS LEG with a good knee drive into the hurdle
-      will improve the dive.
+      Good board work means moving in time with the board. Straighten the
+      PRESS LEG hard and drive the free knee up into the hurdle: the dive
+      gains from both.
   - id: far_extension
     text: >
       Aim for the most height: stretch fully in the hurdle and in the REACH,

@@ -63,13 +63,13 @@ questions:
   - id: lower_back_arches_near_entry
     text: The diver arches the lower back close to the entry.
   - id: entry_too_close
-    text: The diver goes in too close to the end of the board.
+    text: The entry is too near the board tip.
     measurable: horizontal distance of the entry from the board tip
   - id: head_forward_after_kickout
     text: The head is forward after the KICKOUT.
     terms: [extension]
   - id: head_thrown_down_in_extension
-    text: The head is thrown forward and down during the EXTENSION.
+    text: In the EXTENSION the diver throws the head down toward the water.
     terms: [extension]
   - id: jump_arms_to_posture_in_front
     text: >

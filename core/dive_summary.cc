@@ -1,0 +1,627 @@
+#include "core/dive_summary.h"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <cmath>
+#include <fstream>
+
+#include "core/error.h"
+#include "core/numeric.h"
+
+namespace divelab {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+using S = DiveSummary;
+using K = FieldKind;
+using Sec = SummarySection;
+
+std::optional<Measured> FlightRise(const DiveSummary& s) {
+  if (!s.apex_height_m || !s.takeoff_y_m) return std::nullopt;
+  return Measured{s.apex_height_m->value - s.takeoff_y_m->value, kNaN};
+}
+
+// The catalogue, in summary.json's order. Labels are written once, here, for
+// every table that shows them.
+const std::array kCatalogue = {
+    MetricDef{.key = "takeoff_y_m",
+              .sd_key = "takeoff_y_m_sd",
+              .label = "Take-off CG height above the board",
+              .unit = "m",
+              .digits = 2,
+              .number = &S::takeoff_y_m},
+    MetricDef{.key = "takeoff_vy_m_per_s",
+              .sd_key = "takeoff_vy_m_per_s_sd",
+              .label = "Take-off velocity, vertical",
+              .unit = "m/s",
+              .digits = 2,
+              .number = &S::takeoff_vy_m_per_s},
+    MetricDef{.key = "takeoff_vx_m_per_s",
+              .sd_key = "takeoff_vx_m_per_s_sd",
+              .label = "Take-off velocity, horizontal",
+              .unit = "m/s",
+              .digits = 2,
+              .number = &S::takeoff_vx_m_per_s},
+    MetricDef{.key = "apex_height_m",
+              .sd_key = "apex_height_m_sd",
+              .label = "Flight height (CG apex above the board)",
+              .unit = "m",
+              .digits = 2,
+              .number = &S::apex_height_m},
+    MetricDef{.key = "apex_time_s",
+              .label = "Apex time",
+              .unit = "s",
+              .digits = 3,
+              .number = &S::apex_time_s},
+    MetricDef{.key = "flight_frames_used",
+              .label = "Flight frames used by the fit",
+              .digits = 0,
+              .kind = K::kCount,
+              .number = &S::flight_frames_used},
+    MetricDef{.key = "flight_frames",
+              .label = "Flight frames",
+              .digits = 0,
+              .kind = K::kCount,
+              .number = &S::flight_frames},
+    MetricDef{.key = "fitted_gravity_m_per_s2",
+              .sd_key = "fitted_gravity_m_per_s2_sd",
+              .label = "Gravity the flight falls with",
+              .unit = "m/s²",
+              .digits = 2,
+              .number = &S::fitted_gravity_m_per_s2},
+    MetricDef{.key = "touchdown_vy_m_per_s",
+              .sd_key = "touchdown_vy_m_per_s_sd",
+              .label = "Touchdown velocity, vertical",
+              .unit = "m/s",
+              .digits = 2,
+              .trends = true,
+              .number = &S::touchdown_vy_m_per_s},
+    MetricDef{.key = "hurdle_apex_height_m",
+              .sd_key = "hurdle_apex_height_m_sd",
+              .label = "Hurdle height (CG apex)",
+              .unit = "m",
+              .digits = 2,
+              .number = &S::hurdle_apex_height_m},
+    MetricDef{.key = "contact_time_s",
+              .sd_key = "contact_time_s_sd",
+              .label = "Board contact time",
+              .unit = "s",
+              .digits = 3,
+              .trends = true,
+              .number = &S::contact_time_s},
+    MetricDef{.key = "board_depression_m",
+              .sd_key = "board_depression_m_sd",
+              .label = "Board depression",
+              .unit = "m",
+              .digits = 3,
+              .number = &S::board_depression_m},
+    MetricDef{.key = "entry_time_s",
+              .label = "Entry time",
+              .unit = "s",
+              .digits = 3,
+              .number = &S::entry_time_s},
+    MetricDef{.key = "entry_distance_m",
+              .sd_key = "entry_distance_m_sd",
+              .label = "Entry distance from the board tip",
+              .unit = "m",
+              .digits = 2,
+              .trends = true,
+              .number = &S::entry_distance_m},
+    MetricDef{.key = "entry_predicted", .kind = K::kFlag, .flag = &S::entry_predicted},
+    MetricDef{.key = "entry_point", .kind = K::kText, .text = &S::entry_point},
+    MetricDef{.key = "entry_body_angle_deg",
+              .label = "Body angle at the entry",
+              .unit = "°",
+              .digits = 0,
+              .number = &S::entry_body_angle_deg},
+    MetricDef{.key = "angular_momentum_kg_m2_per_s",
+              .sd_key = "angular_momentum_kg_m2_per_s_sd",
+              .label = "Angular momentum about the CG",
+              .unit = "kg m²/s",
+              .digits = 1,
+              .number = &S::angular_momentum_kg_m2_per_s},
+    MetricDef{.key = "angular_momentum_flight_spread",
+              .label = "Spread of the angular momentum in flight (robust, relative)",
+              .digits = 2,
+              .number = &S::angular_momentum_flight_spread},
+    MetricDef{.key = "somersault_rate_deg_per_s",
+              .label = "Somersault rate in flight",
+              .unit = "°/s",
+              .digits = 0,
+              .number = &S::somersault_rate_deg_per_s},
+    MetricDef{.key = "takeoff_vy_m_per_s",
+              .label = "Simulated take-off velocity, vertical",
+              .unit = "m/s",
+              .digits = 2,
+              .section = Sec::kSimulation,
+              .number = &S::simulated_takeoff_vy_m_per_s},
+    MetricDef{.key = "takeoff_y_m",
+              .label = "Simulated take-off CG height",
+              .unit = "m",
+              .digits = 3,
+              .section = Sec::kSimulation,
+              .number = &S::simulated_takeoff_y_m},
+    MetricDef{.key = "height_m",
+              .label = "Simulated flight height (CG apex)",
+              .unit = "m",
+              .digits = 3,
+              .section = Sec::kSimulation,
+              .number = &S::simulated_height_m},
+    MetricDef{.key = "max_depression_m",
+              .label = "Simulated board depression",
+              .unit = "m",
+              .digits = 3,
+              .section = Sec::kSimulation,
+              .number = &S::simulated_max_depression_m},
+    MetricDef{.key = "takeoff_s",
+              .label = "Simulated take-off time",
+              .unit = "s",
+              .digits = 3,
+              .section = Sec::kSimulation,
+              .number = &S::simulated_takeoff_s},
+    MetricDef{.key = "executed_height_m",
+              .label = "Flight height simulated with the dive's own timing",
+              .unit = "m",
+              .digits = 3,
+              .section = Sec::kOptimisation,
+              .number = &S::executed_height_m},
+    MetricDef{.key = "optimised_height_m",
+              .label = "Flight height simulated with the best timing",
+              .unit = "m",
+              .digits = 3,
+              .section = Sec::kOptimisation,
+              .number = &S::optimised_height_m},
+    MetricDef{.key = "height_gain_m",
+              .label = "Height better timing would add",
+              .unit = "m",
+              .digits = 3,
+              .section = Sec::kOptimisation,
+              .number = &S::height_gain_m},
+    MetricDef{.key = "flight_rise_m",
+              .label = "CG rise in flight",
+              .unit = "m",
+              .digits = 2,
+              .trends = true,
+              .section = Sec::kDerived,
+              .derive = &FlightRise},
+};
+
+const MetricDef* Find(std::string_view path) {
+  for (const auto& m : kCatalogue) {
+    const std::string_view sec = SectionKey(m.section);
+    if (sec.empty() ? path == m.key
+                    : path.size() == sec.size() + 1 + m.key.size() && path.starts_with(sec) &&
+                          path[sec.size()] == '.' && path.ends_with(m.key))
+      return &m;
+  }
+  return nullptr;
+}
+
+const MetricDef* P(std::string_view path) {
+  const MetricDef* m = Find(path);
+  if (m == nullptr) throw InternalError(fmt::format("no metric {} in the catalogue", path));
+  return m;
+}
+
+// What the three tables show, in their order. Pointers into kCatalogue,
+// resolved once.
+const std::vector<const MetricDef*>& View(int which) {
+  static const std::array<std::vector<const MetricDef*>, 3> views = [] {
+    std::array<std::vector<const MetricDef*>, 3> v;
+    for (const char* k :
+         {"apex_height_m", "takeoff_vy_m_per_s", "takeoff_vx_m_per_s", "touchdown_vy_m_per_s",
+          "board_depression_m", "contact_time_s", "hurdle_apex_height_m", "entry_distance_m",
+          "angular_momentum_kg_m2_per_s", "somersault_rate_deg_per_s"})
+      v[0].push_back(P(k));
+    for (const char* k :
+         {"flight_rise_m", "apex_height_m", "takeoff_vy_m_per_s", "touchdown_vy_m_per_s",
+          "contact_time_s", "board_depression_m", "entry_distance_m",
+          "angular_momentum_kg_m2_per_s", "optimisation.height_gain_m"})
+      v[1].push_back(P(k));
+    for (const char* k :
+         {"takeoff_vy_m_per_s", "apex_height_m", "touchdown_vy_m_per_s", "board_depression_m",
+          "contact_time_s", "entry_distance_m", "angular_momentum_kg_m2_per_s"})
+      v[2].push_back(P(k));
+    return v;
+  }();
+  return views[static_cast<size_t>(which)];
+}
+
+constexpr auto kRecordKeys = std::to_array<std::string_view>({
+    "divelab_version",
+    "video",
+    "athlete",
+    "date",
+    "video_sha256",
+    "board_key",
+    "stages",
+    "stages.*",
+    "stages.*.status",
+    "stages.*.detail",
+    "stages.*.seconds",
+    "dive",
+    "dive.code",
+    "dive.name",
+    "dive.approach",
+    "dive.aerial_position",
+    "dive.aerial_position_matches_code",
+    "events",
+    "events.method",
+    "events.*",
+    "events.*.time_s",
+    "events.*.frame",
+    "events.*.observed",
+    "events.event_time_sd_s",
+    "landmarks",
+    "landmarks.lost_frames",
+    "landmarks.substituted_samples",
+    "landmarks.substituted_by_landmark",
+    "simulation",
+    "optimisation",
+    "optimisation.shifts_s",
+    "advice",
+    "advice.status",
+    "advice.final_conclusion",
+    "advice.final_conclusion_text",
+    "advice.modules",
+    "advice.conclusions",
+    "advice.conclusions[].id",
+    "advice.conclusions[].text",
+    "advice.conclusions[].rule",
+    "advice.conclusions[].final",
+    "advice.answers_from_video",
+    "advice.open_questions",
+    "advice.open_questions[].id",
+    "advice.open_questions[].text",
+    "history",
+    "history.store",
+    "history.board",
+    "history.earlier_dives",
+    "history.earlier_flights",
+    "history.earlier_hurdles",
+    "history.min_dives",
+    "warnings",
+    "landmarks.substituted_by_landmark.*",
+});
+
+constexpr std::array<std::string_view, 5> kEventNames = {"touchdown", "press_start",
+                                                         "max_depression", "takeoff", "entry"};
+
+// The events in kEventNames' order (const or not, as the events are).
+template <typename Events>
+auto* EventOf(Events& e, size_t i) {
+  decltype(&e.touchdown) all[] = {&e.touchdown, &e.press_start, &e.max_depression, &e.takeoff,
+                                  &e.entry};
+  return all[i];
+}
+
+Json OptionalText(const std::optional<std::string>& t) { return t ? Json(*t) : Json(nullptr); }
+
+std::optional<std::string> TextOrNull(const Json& j, const char* key) {
+  if (!j.contains(key) || j[key].is_null()) return std::nullopt;
+  return j[key].get<std::string>();
+}
+
+void WriteField(Json& out, const MetricDef& m, const DiveSummary& s) {
+  switch (m.kind) {
+    case K::kNumber:
+    case K::kCount: {
+      const auto& v = s.*m.number;
+      if (!v) return;
+      if (m.kind == K::kCount && std::isfinite(v->value))
+        out[std::string(m.key)] = static_cast<long>(v->value);
+      else
+        out[std::string(m.key)] = JsonNumber(v->value);
+      if (!m.sd_key.empty()) out[std::string(m.sd_key)] = JsonNumber(v->sd);
+      return;
+    }
+    case K::kFlag:
+      if (const auto& v = s.*m.flag) out[std::string(m.key)] = *v;
+      return;
+    case K::kText:
+      if (const auto& v = s.*m.text) out[std::string(m.key)] = *v;
+      return;
+  }
+}
+
+void ReadField(const Json& in, const MetricDef& m, DiveSummary& s) {
+  const std::string key(m.key);
+  if (!in.contains(key)) return;
+  switch (m.kind) {
+    case K::kNumber:
+    case K::kCount:
+      s.*m.number = Measured{NumberOr(in, m.key), m.sd_key.empty() ? kNaN : NumberOr(in, m.sd_key)};
+      return;
+    case K::kFlag:
+      s.*m.flag = in[key].get<bool>();
+      return;
+    case K::kText:
+      s.*m.text = in[key].get<std::string>();
+      return;
+  }
+}
+
+// The section's numbers, where the summary has any.
+void WriteSection(Json& out, SummarySection section, const DiveSummary& s, Json extra = nullptr) {
+  Json obj = Json::object();
+  for (const auto& m : kCatalogue)
+    if (m.section == section) WriteField(obj, m, s);
+  if (obj.empty()) return;
+  if (!extra.is_null())
+    for (auto& [k, v] : extra.items()) obj[k] = v;
+  out[std::string(SectionKey(section))] = obj;
+}
+
+}  // namespace
+
+Json JsonNumber(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+template <typename J>
+static double NumberOfJson(const J& j, std::string_view key, double fallback) {
+  const auto it = j.find(std::string(key));
+  return it != j.end() && it->is_number() ? it->template get<double>() : fallback;
+}
+double NumberOr(const nlohmann::json& j, std::string_view key, double fallback) {
+  return NumberOfJson(j, key, fallback);
+}
+double NumberOr(const nlohmann::ordered_json& j, std::string_view key, double fallback) {
+  return NumberOfJson(j, key, fallback);
+}
+
+std::string_view StageOutcomeName(StageOutcome o) {
+  switch (o) {
+    case StageOutcome::kComputed:
+      return "computed";
+    case StageOutcome::kReused:
+      return "reused";
+    case StageOutcome::kSkipped:
+      return "skipped";
+    case StageOutcome::kFailed:
+      return "failed";
+  }
+  return "?";
+}
+
+StageOutcome ParseStageOutcome(std::string_view name, std::string_view where) {
+  for (auto o : {StageOutcome::kComputed, StageOutcome::kReused, StageOutcome::kSkipped,
+                 StageOutcome::kFailed})
+    if (StageOutcomeName(o) == name) return o;
+  throw Error(fmt::format("unknown stage status '{}' (computed, reused, skipped, failed)", name),
+              {.file = std::string(where)});
+}
+
+std::string_view SectionKey(SummarySection s) {
+  switch (s) {
+    case SummarySection::kSimulation:
+      return "simulation";
+    case SummarySection::kOptimisation:
+      return "optimisation";
+    case SummarySection::kTop:
+    case SummarySection::kDerived:
+      return "";
+  }
+  return "";
+}
+
+std::optional<Measured> MetricDef::Of(const DiveSummary& s) const {
+  if (derive != nullptr) return derive(s);
+  if (number != nullptr) return s.*number;
+  return std::nullopt;
+}
+
+std::string MetricDef::Format(const DiveSummary& s, bool plain) const {
+  const auto v = Of(s);
+  if (!v || !std::isfinite(v->value)) return plain ? "-" : "–";
+  std::string text = fmt::format("{:.{}f}", v->value, digits);
+  if (std::isfinite(v->sd))
+    text += fmt::format("{}{:.{}f}", plain ? " +- " : " ± ", v->sd, digits + 1);
+  std::string u(unit);
+  if (plain) {
+    // A terminal may not show the superscript or the degree sign.
+    if (const auto p = u.find("²"); p != std::string::npos) u.replace(p, 2, "^2");
+    if (const auto p = u.find("°"); p != std::string::npos) u.replace(p, 2, "deg");
+  }
+  return u.empty() ? text : text + " " + u;
+}
+
+std::span<const MetricDef> MetricCatalogue() { return kCatalogue; }
+
+const MetricDef& Metric(std::string_view key) { return *P(key); }
+
+const MetricDef& MetricOf(std::optional<Measured> DiveSummary::*field) {
+  for (const auto& m : kCatalogue)
+    if (m.number == field) return m;
+  throw InternalError("a DiveSummary field without a catalogue entry");
+}
+
+DiveSummary DiveSummary::Load(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in)
+    throw Error("cannot read " + file.string(), {.file = file.string()},
+                "give the folder of a finished analysis (it holds summary.json)");
+  Json j;
+  try {
+    j = Json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("summary.json is damaged ({})", e.what()), {.file = file.string()},
+                "analyse the video again: the file was cut short or edited");
+  }
+  return FromJson(j, file.string());
+}
+
+std::span<const MetricDef* const> HeadlineMetrics() { return View(0); }
+std::span<const MetricDef* const> SessionMetrics() { return View(1); }
+std::span<const MetricDef* const> TerminalMetrics() { return View(2); }
+std::span<const std::string_view> SummaryRecordKeys() { return kRecordKeys; }
+
+const StageRecord* DiveSummary::Stage(std::string_view name) const {
+  for (const auto& st : stages)
+    if (st.stage == name) return &st;
+  return nullptr;
+}
+
+Json DiveSummary::ToJson() const {
+  Json s;
+  s["divelab_version"] = divelab_version;
+  s["video"] = video;
+  s["athlete"] = OptionalText(athlete);
+  s["date"] = OptionalText(date);
+  s["video_sha256"] = video_sha256;
+  s["board_key"] = board_key;
+  Json st = Json::object();
+  for (const auto& r : stages)
+    st[r.stage] = {{"status", std::string(StageOutcomeName(r.outcome))},
+                   {"detail", r.detail},
+                   {"seconds", r.seconds}};
+  s["stages"] = st;
+  if (dive) {
+    Json d = {{"code", OptionalText(dive->code)}, {"name", OptionalText(dive->name)}};
+    if (dive->measured) {
+      d["approach"] = dive->approach;
+      d["aerial_position"] = dive->aerial_position;
+      d["aerial_position_matches_code"] = dive->aerial_position_matches_code
+                                              ? Json(*dive->aerial_position_matches_code)
+                                              : Json(nullptr);
+    }
+    s["dive"] = d;
+  }
+  if (events) {
+    Json e = {{"method", events->method}};
+    for (size_t i = 0; i < kEventNames.size(); ++i) {
+      const SummaryEvent& x = *EventOf(*events, i);
+      e[std::string(kEventNames[i])] = {
+          {"time_s", JsonNumber(x.time_s)}, {"frame", x.frame}, {"observed", x.observed}};
+    }
+    e["event_time_sd_s"] = events->event_time_sd_s;
+    s["events"] = e;
+  }
+  for (const auto& m : kCatalogue)
+    if (m.section == SummarySection::kTop) WriteField(s, m, *this);
+  if (landmarks) {
+    Json per = Json::object();
+    for (const auto& [name, n] : landmarks->substituted_by_landmark) per[name] = n;
+    s["landmarks"] = {{"lost_frames", landmarks->lost_frames},
+                      {"substituted_samples", landmarks->substituted_samples},
+                      {"substituted_by_landmark", per}};
+  }
+  WriteSection(s, SummarySection::kSimulation, *this);
+  WriteSection(s, SummarySection::kOptimisation, *this, Json{{"shifts_s", optimised_shifts_s}});
+  if (advice) {
+    Json conclusions = Json::array();
+    for (const auto& c : advice->conclusions)
+      conclusions.push_back({{"id", c.id}, {"text", c.text}, {"rule", c.rule}, {"final", c.final}});
+    Json open = Json::array();
+    for (const auto& q : advice->open_questions) open.push_back({{"id", q.id}, {"text", q.text}});
+    s["advice"] = {{"status", advice->status},
+                   {"final_conclusion", OptionalText(advice->final_conclusion)},
+                   {"final_conclusion_text", OptionalText(advice->final_conclusion_text)},
+                   {"modules", advice->modules},
+                   {"conclusions", conclusions},
+                   {"answers_from_video", advice->answers_from_video},
+                   {"open_questions", open}};
+  }
+  if (history) {
+    s["history"] = {{"store", history->store},
+                    {"board", history->board},
+                    {"earlier_dives", history->earlier_dives},
+                    {"earlier_flights", history->earlier_flights},
+                    {"earlier_hurdles", history->earlier_hurdles},
+                    {"min_dives", history->min_dives}};
+  }
+  s["warnings"] = warnings;
+  return s;
+}
+
+DiveSummary DiveSummary::FromJson(const Json& j, const std::string& where) {
+  DiveSummary s;
+  try {
+    if (!j.is_object()) throw Error("summary.json is not a JSON object", {.file = where});
+    s.divelab_version = j.value("divelab_version", "");
+    s.video = j.value("video", "");
+    s.athlete = TextOrNull(j, "athlete");
+    s.date = TextOrNull(j, "date");
+    s.video_sha256 = j.value("video_sha256", "");
+    s.board_key = j.value("board_key", "");
+    if (j.contains("stages"))
+      for (const auto& [name, r] : j["stages"].items())
+        s.stages.push_back({name, ParseStageOutcome(r.value("status", ""), where),
+                            r.value("detail", ""), r.value("seconds", 0.0)});
+    if (j.contains("dive")) {
+      const Json& d = j["dive"];
+      Dive dv;
+      dv.code = TextOrNull(d, "code");
+      dv.name = TextOrNull(d, "name");
+      dv.measured = d.contains("approach");
+      dv.approach = d.value("approach", "");
+      dv.aerial_position = d.value("aerial_position", "");
+      if (d.contains("aerial_position_matches_code") &&
+          d["aerial_position_matches_code"].is_boolean())
+        dv.aerial_position_matches_code = d["aerial_position_matches_code"].get<bool>();
+      s.dive = dv;
+    }
+    if (j.contains("events")) {
+      const Json& e = j["events"];
+      Events ev;
+      ev.method = e.value("method", "");
+      for (size_t i = 0; i < kEventNames.size(); ++i) {
+        const std::string name(kEventNames[i]);
+        if (!e.contains(name)) continue;
+        SummaryEvent& x = *EventOf(ev, i);
+        x.time_s = NumberOr(e[name], "time_s");
+        x.frame = e[name].value("frame", -1L);
+        x.observed = e[name].value("observed", false);
+      }
+      ev.event_time_sd_s = NumberOr(e, "event_time_sd_s", 0.0);
+      s.events = ev;
+    }
+    for (const auto& m : kCatalogue) {
+      if (m.section == SummarySection::kTop) ReadField(j, m, s);
+      const std::string sec(SectionKey(m.section));
+      if (!sec.empty() && j.contains(sec)) ReadField(j[sec], m, s);
+    }
+    if (j.contains("optimisation") && j["optimisation"].contains("shifts_s"))
+      s.optimised_shifts_s = j["optimisation"]["shifts_s"].get<std::vector<double>>();
+    if (j.contains("landmarks")) {
+      const Json& l = j["landmarks"];
+      Landmarks lm;
+      lm.lost_frames = l.value("lost_frames", 0L);
+      lm.substituted_samples = l.value("substituted_samples", 0L);
+      if (l.contains("substituted_by_landmark"))
+        for (const auto& [name, n] : l["substituted_by_landmark"].items())
+          lm.substituted_by_landmark.emplace_back(name, n.get<long>());
+      s.landmarks = lm;
+    }
+    if (j.contains("advice")) {
+      const Json& a = j["advice"];
+      Advice ad;
+      ad.status = a.value("status", "");
+      ad.final_conclusion = TextOrNull(a, "final_conclusion");
+      ad.final_conclusion_text = TextOrNull(a, "final_conclusion_text");
+      if (a.contains("modules")) ad.modules = a["modules"].get<std::vector<std::string>>();
+      if (a.contains("conclusions"))
+        for (const auto& c : a["conclusions"])
+          ad.conclusions.push_back({c.value("id", ""), c.value("text", ""), c.value("rule", ""),
+                                    c.value("final", false)});
+      ad.answers_from_video = a.value("answers_from_video", 0);
+      if (a.contains("open_questions"))
+        for (const auto& q : a["open_questions"])
+          ad.open_questions.push_back({q.value("id", ""), q.value("text", "")});
+      s.advice = ad;
+    }
+    if (j.contains("history")) {
+      const Json& h = j["history"];
+      s.history = History{h.value("store", ""),           h.value("board", ""),
+                          h.value("earlier_dives", 0L),   h.value("earlier_flights", 0L),
+                          h.value("earlier_hurdles", 0L), h.value("min_dives", 0L)};
+    }
+    if (j.contains("warnings")) s.warnings = j["warnings"].get<std::vector<std::string>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("summary.json: {}", e.what()), {.file = where},
+                "analyse the video again: the file is not one divelab wrote");
+  }
+  return s;
+}
+
+}  // namespace divelab

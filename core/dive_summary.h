@@ -1,0 +1,203 @@
+// The dive summary (summary.json) as one typed struct, and the metric
+// catalogue: every number a dive's summary holds, with its key, its sd's key,
+// the label, unit and digits a person reads it with, and where it is shown.
+// Summarise (pipeline/) fills a DiveSummary; the report, the session report,
+// the terminal printer, the athlete store and the batch read it through the
+// struct and the catalogue, so a new number is added here, once.
+#pragma once
+
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace divelab {
+
+/// A JSON number, or null for NaN and infinities (JSON has neither).
+nlohmann::ordered_json JsonNumber(double v);
+
+/// A JSON number as a double; NaN for null, a missing key or a non-number.
+double NumberOr(const nlohmann::json& j, std::string_view key,
+                double fallback = std::numeric_limits<double>::quiet_NaN());
+double NumberOr(const nlohmann::ordered_json& j, std::string_view key,
+                double fallback = std::numeric_limits<double>::quiet_NaN());
+
+/// What became of a stage in a run.
+enum class StageOutcome { kComputed, kReused, kSkipped, kFailed };
+std::string_view StageOutcomeName(StageOutcome o);
+/// Throws divelab::Error (naming `where`) for an unknown name.
+StageOutcome ParseStageOutcome(std::string_view name, std::string_view where);
+
+/// A measured number and its standard deviation (NaN: not known).
+struct Measured {
+  double value = std::numeric_limits<double>::quiet_NaN();
+  double sd = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// One stage's line of summary.json: what happened to it and how long it took.
+struct StageRecord {
+  std::string stage;  // its name (calibrate, digitize, ...)
+  StageOutcome outcome = StageOutcome::kComputed;
+  std::string detail;  // the stage's one-line result, why it was skipped, or its error
+  double seconds = 0;
+};
+
+/// A dive event in the summary (time, frame, whether the recording shows it).
+struct SummaryEvent {
+  double time_s = std::numeric_limits<double>::quiet_NaN();
+  long frame = -1;
+  bool observed = false;
+};
+
+/// Everything summary.json holds. An absent std::optional is a key that is
+/// not written (the stage that measures it did not run or found nothing).
+struct DiveSummary {
+  std::string divelab_version;
+  std::string video;  // absolute path
+  std::optional<std::string> athlete;
+  std::optional<std::string> date;
+  std::string video_sha256;
+  std::string board_key;
+  std::vector<StageRecord> stages;
+
+  /// The dive: what the config named it, and (with kinematics) what the video shows.
+  struct Dive {
+    std::optional<std::string> code, name;
+    bool measured = false;  // the fields below are present
+    std::string approach, aerial_position;
+    std::optional<bool> aerial_position_matches_code;
+  };
+  std::optional<Dive> dive;
+
+  struct Events {
+    std::string method;
+    SummaryEvent touchdown, press_start, max_depression, takeoff, entry;
+    double event_time_sd_s = 0;
+  };
+  std::optional<Events> events;
+
+  // The measured numbers (see the catalogue for their meaning and units).
+  std::optional<Measured> takeoff_y_m, takeoff_vy_m_per_s, takeoff_vx_m_per_s, apex_height_m,
+      apex_time_s, flight_frames_used, flight_frames, fitted_gravity_m_per_s2;
+  std::optional<Measured> touchdown_vy_m_per_s, hurdle_apex_height_m;
+  std::optional<Measured> contact_time_s, board_depression_m;
+  std::optional<Measured> entry_time_s, entry_distance_m;
+  std::optional<bool> entry_predicted;
+  std::optional<std::string> entry_point;
+  std::optional<Measured> entry_body_angle_deg;
+  std::optional<Measured> angular_momentum_kg_m2_per_s, angular_momentum_flight_spread,
+      somersault_rate_deg_per_s;
+
+  struct Landmarks {
+    long lost_frames = 0;
+    long substituted_samples = 0;
+    std::vector<std::pair<std::string, long>> substituted_by_landmark;  // landmark, samples
+  };
+  std::optional<Landmarks> landmarks;
+
+  // The simulated take-off (section "simulation").
+  std::optional<Measured> simulated_takeoff_vy_m_per_s, simulated_takeoff_y_m, simulated_height_m,
+      simulated_max_depression_m, simulated_takeoff_s;
+  // The timing optimisation (section "optimisation").
+  std::optional<Measured> executed_height_m, optimised_height_m, height_gain_m;
+  std::vector<double> optimised_shifts_s;
+
+  struct Conclusion {
+    std::string id, text, rule;
+    bool final = false;
+  };
+  struct Question {
+    std::string id, text;
+  };
+  struct Advice {
+    std::string status;
+    std::optional<std::string> final_conclusion, final_conclusion_text;
+    std::vector<std::string> modules;
+    std::vector<Conclusion> conclusions;
+    int answers_from_video = 0;
+    std::vector<Question> open_questions;
+  };
+  std::optional<Advice> advice;
+
+  struct History {
+    std::string store, board;
+    long earlier_dives = 0, earlier_flights = 0, earlier_hurdles = 0, min_dives = 0;
+  };
+  std::optional<History> history;
+
+  std::vector<std::string> warnings;
+
+  /// summary.json's object, its keys in the catalogue's order.
+  nlohmann::ordered_json ToJson() const;
+  /// Reads summary.json's object; throws divelab::Error naming `where` for
+  /// a key of the wrong type (keys it does not know are ignored).
+  static DiveSummary FromJson(const nlohmann::ordered_json& j, const std::string& where);
+  /// Reads a summary.json file; throws divelab::Error naming it when it is
+  /// missing, damaged or not a summary.
+  static DiveSummary Load(const std::filesystem::path& file);
+
+  /// The stage's record; null when the summary has none.
+  const StageRecord* Stage(std::string_view name) const;
+};
+
+/// Where a number sits in summary.json.
+enum class SummarySection {
+  kTop,           // a key of the summary object itself
+  kSimulation,    // "simulation"
+  kOptimisation,  // "optimisation"
+  kDerived,       // not stored: worked out from the others (shown in the session, stored per dive)
+};
+std::string_view SectionKey(SummarySection s);  // "" for kTop and kDerived
+
+/// How a catalogue entry's value is written.
+enum class FieldKind { kNumber, kCount, kFlag, kText };
+
+/// One entry of the metric catalogue.
+struct MetricDef {
+  std::string_view key;     // its JSON key in its section
+  std::string_view sd_key;  // the key of its sd ("" when it has none)
+  std::string_view label;   // as a person reads it, capitalised ("" for fields no table shows)
+  std::string_view unit;    // as shown ("m", "m/s", "kg m²/s"; "" for none)
+  int digits = 2;           // decimals shown (the sd gets one more)
+  bool trends = false;      // charted across a session
+  SummarySection section = SummarySection::kTop;
+  FieldKind kind = FieldKind::kNumber;
+  std::optional<Measured> DiveSummary::*number = nullptr;           // kNumber, kCount
+  std::optional<bool> DiveSummary::*flag = nullptr;                 // kFlag
+  std::optional<std::string> DiveSummary::*text = nullptr;          // kText
+  std::optional<Measured> (*derive)(const DiveSummary&) = nullptr;  // kDerived
+
+  /// The value (and sd) a summary holds for a number; nullopt when absent.
+  std::optional<Measured> Of(const DiveSummary& s) const;
+  /// "1.23 ± 0.02 m", "–" when absent (`plain`: ASCII "+-" and units).
+  std::string Format(const DiveSummary& s, bool plain = false) const;
+};
+
+/// The catalogue: every scalar of summary.json and the derived numbers, in
+/// summary.json's order.
+std::span<const MetricDef> MetricCatalogue();
+/// The entry of a key ("contact_time_s", "simulation.height_m"); throws
+/// divelab::InternalError for a key it does not hold.
+const MetricDef& Metric(std::string_view key);
+/// The entry of a DiveSummary field (`MetricOf(&DiveSummary::apex_height_m).key`).
+const MetricDef& MetricOf(std::optional<Measured> DiveSummary::*field);
+
+/// The headline table of a dive's report, in its order.
+std::span<const MetricDef* const> HeadlineMetrics();
+/// The numbers a session compares, in session.csv's column order.
+std::span<const MetricDef* const> SessionMetrics();
+/// The numbers `divelab analyze` prints at the end, in order.
+std::span<const MetricDef* const> TerminalMetrics();
+
+/// Every key path of summary.json that is not a catalogue number: the
+/// record's structure ("stages.*.status", "advice.conclusions[].id"), for
+/// the test that keeps the catalogue whole and for the README.
+std::span<const std::string_view> SummaryRecordKeys();
+
+}  // namespace divelab
