@@ -4,6 +4,12 @@ add_library(divelab_advise
   knowledge_base.cc
   lint.cc
   observations.cc
+  observations_board.cc
+  observations_entry.cc
+  observations_flight.cc
+  observations_history.cc
+  observations_hurdle.cc
+  observations_takeoff.cc
   options.cc
   render.cc
   terminal.cc

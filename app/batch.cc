@@ -89,7 +89,7 @@ class Batch {
                                      [](const SessionEntry& e) { return !e.athlete.empty(); });
       if (named && UsesHistory()) throw;
     }
-    WriteSessionJson(out);
+    pipeline::WriteSessionJson(out, session_);
     const auto mine = pipeline::ShardEntries(session_.entries.size(), index, count);
     // Each video's config is checked before any runs, like the batch's.
     for (size_t i : mine) {
@@ -261,14 +261,6 @@ class Batch {
     return s.dump();
   }
 
-  void WriteSessionJson(const fs::path& out) const {
-    Json s{{"format", "divelab session 1"},
-           {"source", fs::absolute(session_.source).lexically_normal().string()},
-           {"entries", Json::array()}};
-    for (const auto& e : session_.entries) s["entries"].push_back(e.ToJson());
-    WriteFileAtomically(out / "session.json", s.dump(2) + "\n");
-  }
-
   static void InstallSignalHandlers() {
     struct sigaction sa {};
     sa.sa_handler = OnStopSignal;
@@ -406,38 +398,6 @@ class Batch {
   }
 };
 
-Session ReadSessionJson(const fs::path& out) {
-  const fs::path file = out / "session.json";
-  std::ifstream in(file);
-  if (!in)
-    throw Error("not a batch folder (no session.json)", {.file = out.string()},
-                "give the --out folder of `divelab batch`");
-  try {
-    const auto j = nlohmann::json::parse(in);
-    Session s;
-    s.source = j.at("source").get<std::string>();
-    for (const auto& e : j.at("entries")) {
-      SessionEntry x;
-      x.video = e.at("video").get<std::string>();
-      x.id = e.at("id").get<std::string>();
-      x.athlete = e.at("athlete").get<std::string>();
-      x.dive_code = e.at("dive").get<std::string>();
-      x.board_file = e.at("board").get<std::string>();
-      x.fulcrum = e.at("fulcrum").get<std::string>();
-      if (!e.at("board_height_m").is_null())
-        x.board_height_m = e.at("board_height_m").get<double>();
-      x.date = e.at("date").get<std::string>();
-      x.notes = e.at("notes").get<std::string>();
-      x.config = e.at("config").get<std::string>();
-      s.entries.push_back(std::move(x));
-    }
-    return s;
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(fmt::format("session.json: {}", e.what()), {.file = file.string()},
-                "run the batch again to rewrite it");
-  }
-}
-
 }  // namespace
 
 void WriteAnalysisStatus(const std::string& file, int exit_code, const std::string& kind,
@@ -449,7 +409,7 @@ void WriteAnalysisStatus(const std::string& file, int exit_code, const std::stri
 int RunBatch(const BatchArgs& args, const std::string& self) {
   if (!args.collect.empty()) {
     const fs::path out = args.collect;
-    const Session session = ReadSessionJson(out);
+    const Session session = pipeline::ReadSessionJson(out);
     const FileLock lock = LockFolder(out);
     std::unique_ptr<Config> config;
     const auto options = pipeline::LoadPipelineOptions(args.config, {}, &config);

@@ -149,8 +149,8 @@ CalibrationOptions ReadCalibrationOptions(const ConfigSection& root) {
   const ConfigSection s = root.Section("calibration");
   CalibrationOptions o;
   o.family = s.GetString("family", o.family);
-  o.water_right = s.GetEnum("water_side", "right", {"right", "left"}) == "right";
-  o.moving_camera = s.GetEnum("camera", "static", {"static", "moving"}) == "moving";
+  o.water_right = s.GetEnum("water_side", o.water_right, {{true, "right"}, {false, "left"}});
+  o.moving_camera = s.GetEnum("camera", o.moving_camera, {{false, "static"}, {true, "moving"}});
   o.frame_step = s.GetInt("frame_step", o.frame_step);
   o.ransac_threshold_px = s.GetDouble("ransac_threshold_px", o.ransac_threshold_px);
   o.max_tag_error_px = s.GetDouble("max_tag_error_px", o.max_tag_error_px);

@@ -327,6 +327,10 @@ std::string ConfigSection::GetEnum(const std::string& key, const std::string& de
                 fmt::format("'{}' is not one of: {}", value, fmt::join(allowed, ", ")));
 }
 
+void ConfigSection::ThrowNoDefaultName(const std::string& key) const {
+  throw InternalError(fmt::format("{}: the default is not in the table of names", Path(key)));
+}
+
 std::vector<double> ConfigSection::GetDoubleList(const std::string& key,
                                                  const std::vector<double>& default_value) const {
   const auto found = Lookup(key);

@@ -36,6 +36,24 @@ class ConfigSection {
   /// A string that must be one of `allowed`.
   std::string GetEnum(const std::string& key, const std::string& default_value,
                       const std::vector<std::string>& allowed) const;
+  /// An enum (or a two-way bool) read by name through its table of names;
+  /// the default is the struct's own, so it is written nowhere else. An
+  /// unknown name is an error that lists the table.
+  template <typename E>
+  E GetEnum(const std::string& key, E default_value,
+            std::initializer_list<std::pair<E, const char*>> names) const {
+    std::vector<std::string> allowed;
+    std::string default_name;
+    for (const auto& [value, name] : names) {
+      allowed.push_back(name);
+      if (value == default_value && default_name.empty()) default_name = name;
+    }
+    if (default_name.empty()) ThrowNoDefaultName(key);
+    const std::string chosen = GetEnum(key, default_name, allowed);
+    for (const auto& [value, name] : names)
+      if (chosen == name) return value;
+    return default_value;
+  }
   std::vector<double> GetDoubleList(const std::string& key,
                                     const std::vector<double>& default_value) const;
   /// A list of rows of `width` numbers, e.g. [[0.0, 0.2, 41e-8, 54e-4], ...].
@@ -49,6 +67,7 @@ class ConfigSection {
   std::string Path(const std::string& key) const;
 
  private:
+  [[noreturn]] void ThrowNoDefaultName(const std::string& key) const;
   // A scalar converted by yaml-cpp; `expected` names the type in the message.
   template <typename T>
   T GetScalar(const std::string& key, T default_value, const char* expected) const;

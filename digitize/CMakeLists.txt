@@ -21,16 +21,18 @@ find_path(OPENBLAS_INCLUDE_DIR cblas.h
   PATHS /usr/include/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread NO_DEFAULT_PATH REQUIRED)
 find_library(OPENBLAS_LIBRARY openblas
   PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread NO_DEFAULT_PATH REQUIRED)
-add_library(divelab_digitize depthwise_layer.cc import.cc markers.cc person_detector.cc
-            pointwise_layer.cc pose.cc tracking.cc tflite_model.cc)
+# tflite/: the inference engine (the model loader, its layers and kernels);
+# the rest: the pose backend on it, the marker backend, imports, tracking.
+add_library(divelab_digitize import.cc markers.cc person_detector.cc pose.cc tracking.cc
+            tflite/depthwise_layer.cc tflite/pointwise_layer.cc tflite/tflite_model.cc)
 add_dependencies(divelab_digitize divelab_tflite_schema)
 target_include_directories(divelab_digitize SYSTEM PUBLIC ${TFLITE_GENERATED_DIR})
 target_link_libraries(divelab_digitize PUBLIC divelab_capture divelab_core Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE fmt::fmt spdlog::spdlog ${OPENBLAS_LIBRARY})
-set_source_files_properties(pointwise_layer.cc PROPERTIES INCLUDE_DIRECTORIES ${OPENBLAS_INCLUDE_DIR})
+set_source_files_properties(tflite/pointwise_layer.cc PROPERTIES INCLUDE_DIRECTORIES ${OPENBLAS_INCLUDE_DIR})
 # The depthwise kernel and the 1x1 layer's bias-and-clamp rely on loop
 # vectorisation, which GCC 12 does only at -O3. (Their own optimisation level:
 # the precompiled headers, built at the target's level, do not fit them in a
 # Debug build.)
-set_source_files_properties(depthwise_layer.cc pointwise_layer.cc PROPERTIES COMPILE_OPTIONS "-O3"
+set_source_files_properties(tflite/depthwise_layer.cc tflite/pointwise_layer.cc PROPERTIES COMPILE_OPTIONS "-O3"
                             SKIP_PRECOMPILE_HEADERS ON)

@@ -19,8 +19,8 @@
 #include <memory>
 #include <vector>
 
-#include "digitize/pose.h"
-#include "digitize/tflite_model.h"
+#include "digitize/region_of_interest.h"
+#include "digitize/tflite/tflite_model.h"
 
 namespace divelab::digitize {
 

@@ -27,7 +27,8 @@
 #include "core/config.h"
 #include "core/landmark_track.h"
 #include "core/progress.h"
-#include "digitize/tflite_model.h"
+#include "digitize/region_of_interest.h"
+#include "digitize/tflite/tflite_model.h"
 
 namespace divelab::digitize {
 
@@ -81,15 +82,6 @@ PoseOptions ReadPoseOptions(const ConfigSection& root);
 
 /// The model file for `options` (model_dir / pose_landmark_<model>.tflite).
 std::filesystem::path PoseModelPath(const PoseOptions& options);
-
-/// A square crop of the image, rotated: centre and side in pixels
-/// (continuous coordinates, OpenCV convention: pixel centres at integers),
-/// rotation in radians (0 = upright; positive turns the crop's up toward +x).
-struct RegionOfInterest {
-  cv::Point2d centre_px;
-  double side_px = 0;
-  double rotation_rad = 0;
-};
 
 /// BlazePose's 33 landmarks in image pixels with visibility and presence (0..1).
 struct BlazePoseLandmarks {

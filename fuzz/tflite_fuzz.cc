@@ -1,5 +1,5 @@
 // The .tflite model loader (flatbuffer verification, operators, shapes).
-#include "digitize/tflite_model.h"
+#include "digitize/tflite/tflite_model.h"
 #include "fuzz_support.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

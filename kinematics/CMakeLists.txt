@@ -4,6 +4,7 @@ add_library(divelab_kinematics
   flight.cc
   kinematics.cc
   landmark_quality.cc
+  options.cc
   outputs.cc
   rotation.cc
   phases.cc

@@ -243,6 +243,58 @@ Json SessionEntry::ToJson() const {
               {"config", config}};
 }
 
+SessionEntry SessionEntry::FromJson(const nlohmann::json& e) {
+  SessionEntry x;
+  x.video = e.at("video").get<std::string>();
+  x.id = e.at("id").get<std::string>();
+  x.athlete = e.value("athlete", "");
+  x.dive_code = e.value("dive", "");
+  x.board_file = e.value("board", "");
+  x.fulcrum = e.value("fulcrum", "");
+  if (e.contains("board_height_m") && !e["board_height_m"].is_null())
+    x.board_height_m = e["board_height_m"].get<double>();
+  x.date = e.value("date", "");
+  x.notes = e.value("notes", "");
+  x.config = e.value("config", "");
+  return x;
+}
+
+void WriteSessionJson(const fs::path& batch_dir, const Session& session) {
+  Json s{{"format", "divelab session 1"},
+         {"source", fs::absolute(session.source).lexically_normal().string()},
+         {"entries", Json::array()}};
+  for (const auto& e : session.entries) s["entries"].push_back(e.ToJson());
+  WriteFileAtomically(batch_dir / "session.json", s.dump(2) + "\n");
+}
+
+Session ReadSessionJson(const fs::path& batch_dir) {
+  const fs::path file = batch_dir / "session.json";
+  std::ifstream in(file);
+  if (!in)
+    throw Error("not a batch folder (no session.json)", {.file = file.string()},
+                "give the --out folder of `divelab batch`");
+  const std::string rewrite =
+      "run `divelab batch` again with the same --out: it rewrites session.json and keeps the "
+      "dives already analysed";
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("session.json is damaged ({})", e.what()), {.file = file.string()},
+                rewrite);
+  }
+  try {
+    Session s;
+    s.source = j.value("source", "");
+    if (!j.contains("entries") || !j["entries"].is_array())
+      throw Error("session.json has no list of entries", {.file = file.string()}, rewrite);
+    for (const auto& e : j["entries"]) s.entries.push_back(SessionEntry::FromJson(e));
+    return s;
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("session.json: {}", e.what()), {.file = file.string()}, rewrite);
+  }
+}
+
 Session ReadSession(const fs::path& session) {
   std::error_code ec;
   if (fs::is_directory(session, ec)) {

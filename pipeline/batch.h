@@ -31,8 +31,12 @@ struct SessionEntry {
 
   /// The config keys the manifest's columns set (athlete.name, dive.code, ...).
   std::vector<ConfigOverride> Overrides() const;
-  /// The entry as written to batch.json (what "the manifest matches" compares).
+  /// The entry as session.json and batch.json hold it (what "the manifest
+  /// matches" compares).
   nlohmann::ordered_json ToJson() const;
+  /// Reads ToJson's object back; throws nlohmann::json::exception for a
+  /// missing video or id or a field of the wrong type.
+  static SessionEntry FromJson(const nlohmann::json& j);
 };
 
 /// A session: the entries in manifest (or file-name) order.
@@ -40,6 +44,12 @@ struct Session {
   std::filesystem::path source;  // the folder or the manifest
   std::vector<SessionEntry> entries;
 };
+
+/// Writes `batch_dir`/session.json (atomically): the session's source and entries.
+void WriteSessionJson(const std::filesystem::path& batch_dir, const Session& session);
+/// Reads `batch_dir`/session.json; throws divelab::Error naming the file when
+/// it is missing ("not a batch folder") or damaged, saying what to do.
+Session ReadSessionJson(const std::filesystem::path& batch_dir);
 
 /// The video files of a folder (by extension: mp4, mov, avi, mkv, m4v, mts,
 /// webm; sorted by name; not recursive), or a manifest: YAML (a list of

@@ -7,5 +7,5 @@ add_library(divelab_report
   session.cc
   video.cc
 )
-target_link_libraries(divelab_report PUBLIC divelab_advise divelab_capture divelab_core nlohmann_json::nlohmann_json
+target_link_libraries(divelab_report PUBLIC divelab_pipeline divelab_advise divelab_capture divelab_core nlohmann_json::nlohmann_json
                       PRIVATE OpenSSL::Crypto fmt::fmt)

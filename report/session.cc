@@ -11,6 +11,7 @@
 #include "core/data_path.h"
 #include "core/error.h"
 #include "core/input_file.h"
+#include "pipeline/batch.h"
 #include "report/report.h"
 #include "report/report_internal.h"
 
@@ -46,35 +47,22 @@ std::string Cell(const Json& v, int digits) {
 }  // namespace
 
 Json LoadSessionData(const fs::path& dir) {
-  std::optional<Json> session;
-  try {
-    session = ReadJson(dir / "session.json");
-  } catch (Error& e) {
-    throw e.WithHint(
-        "run `divelab batch` again with the same --out: it rewrites session.json and keeps the "
-        "dives already analysed");
-  }
-  if (!session || !session->contains("entries") || !(*session)["entries"].is_array())
-    throw Error(session ? "session.json has no list of entries"
-                        : "not a batch folder (no "
-                          "session.json)",
-                {.file = (dir / "session.json").string()},
-                "give the --out folder of `divelab batch`");
+  const pipeline::Session session = pipeline::ReadSessionJson(dir);
   Json rows = Json::array();
   std::map<std::string, Json> faults;
   std::map<std::pair<std::string, std::string>, size_t> groups;
   Json group_list = Json::array();
   int index = 0, done = 0, failed = 0, pending = 0;
-  for (const auto& e : (*session)["entries"]) {
+  for (const pipeline::SessionEntry& e : session.entries) {
     ++index;
-    const std::string id = Text(e, "id");
+    const std::string& id = e.id;
     Json row{{"index", index},
              {"id", id},
-             {"video", Text(e, "video")},
-             {"athlete", Text(e, "athlete")},
-             {"dive", Text(e, "dive")},
-             {"date", Text(e, "date")},
-             {"notes", Text(e, "notes")}};
+             {"video", e.video.string()},
+             {"athlete", e.athlete},
+             {"dive", e.dive_code},
+             {"date", e.date},
+             {"notes", e.notes}};
     // One dive's damaged record fails that dive's row only; the rest of the
     // session is still reported.
     std::optional<Json> record;
@@ -176,7 +164,7 @@ Json LoadSessionData(const fs::path& dir) {
                       {"x", x},
                       {"series", series}});
   }
-  return Json{{"source", Text(*session, "source")},
+  return Json{{"source", session.source.string()},
               {"counts",
                {{"videos", index}, {"done", done}, {"failed", failed}, {"not_analysed", pending}}},
               {"rows", rows},

@@ -28,7 +28,7 @@ ExperimentSpec ReadExperimentSpec(const ConfigSection& root) {
         {.key = "experiment.landmarks"});
   }
   const ConfigSection sweep = e.Section("sweep");
-  s.sweep_key = sweep.GetEnum("key", "board.fulcrum", kSweepKeys);
+  s.sweep_key = sweep.GetEnum("key", s.sweep_key, kSweepKeys);
   s.values = sweep.GetDoubleList("values", {});
   if (s.values.empty()) {
     throw Error("needs at least one value", {.key = "experiment.sweep.values"});

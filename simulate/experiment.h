@@ -20,7 +20,7 @@ struct ExperimentSpec {
   std::string landmarks, kinematics_dir;
   /// board.fulcrum, board.contact_m, board.stiffness_n_per_m,
   /// board.effective_mass_kg, athlete.body_mass_kg or optimise.shift_range_s.
-  std::string sweep_key;
+  std::string sweep_key = "board.fulcrum";
   std::vector<double> values;
   bool optimise = false;
 };

@@ -50,10 +50,10 @@ SimulateConfig ReadSimulateConfig(const ConfigSection& root, const std::filesyst
   BoardSelection& s = c.board_selection;
   const ConfigSection board = root.Section("board");
   s.file = board.GetString("file", s.file);
-  const std::string model = board.GetEnum("model", "table", {"table", "fe", "lumped"});
-  s.model = model == "table" ? BoardModel::kTable
-            : model == "fe"  ? BoardModel::kFiniteElement
-                             : BoardModel::kLumped;
+  s.model = board.GetEnum("model", s.model,
+                          {{BoardModel::kTable, "table"},
+                           {BoardModel::kFiniteElement, "fe"},
+                           {BoardModel::kLumped, "lumped"}});
   s.fulcrum = board.GetString("fulcrum", s.fulcrum);
   s.contact_m = board.GetDouble("contact_m", s.contact_m);
   s.extrapolate = board.GetBool("extrapolate", s.extrapolate);
@@ -64,9 +64,8 @@ SimulateConfig ReadSimulateConfig(const ConfigSection& root, const std::filesyst
   const ConfigSection beam = board.Section("beam");
   s.beam.subdivisions = beam.GetInt("subdivisions", s.beam.subdivisions);
   s.beam.mass_matrix =
-      beam.GetEnum("mass_matrix", "consistent", {"consistent", "lumped"}) == "consistent"
-          ? MassMatrix::kConsistent
-          : MassMatrix::kLumped;
+      beam.GetEnum("mass_matrix", s.beam.mass_matrix,
+                   {{MassMatrix::kConsistent, "consistent"}, {MassMatrix::kLumped, "lumped"}});
   s.beam.total_mass_kg = beam.GetDouble("total_mass_kg", s.beam.total_mass_kg);
   s.beam.Check();
 
@@ -80,15 +79,14 @@ SimulateConfig ReadSimulateConfig(const ConfigSection& root, const std::filesyst
   o.relative_tolerance = sim.GetDouble("relative_tolerance", o.relative_tolerance);
   o.absolute_tolerance = sim.GetDouble("absolute_tolerance", o.absolute_tolerance);
   o.max_duration_s = sim.GetDouble("max_duration_s", o.max_duration_s);
-  o.outside_data = sim.GetEnum("outside_data", "error", {"error", "zero"}) == "error"
-                       ? OutsideData::kError
-                       : OutsideData::kZero;
+  o.outside_data = sim.GetEnum("outside_data", o.outside_data,
+                               {{OutsideData::kError, "error"}, {OutsideData::kZero, "zero"}});
 
   OptimiseOptions& p = c.optimise;
   const ConfigSection opt = root.Section("optimise");
-  p.mode = opt.GetEnum("mode", "contact", {"contact", "hurdle"}) == "contact"
-               ? SimulationStart::kTouchdown
-               : SimulationStart::kHurdle;
+  p.mode =
+      opt.GetEnum("mode", p.mode,
+                  {{SimulationStart::kTouchdown, "contact"}, {SimulationStart::kHurdle, "hurdle"}});
   p.shift_range_s = opt.GetDouble("shift_range_s", p.shift_range_s);
   p.step_s = opt.GetDouble("step_s", p.step_s);
   p.exhaustive = opt.GetBool("exhaustive", p.exhaustive);

@@ -498,18 +498,17 @@ LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
   o.touchdown_vy_m_per_s = m.GetDouble("touchdown_vy_m_per_s", o.touchdown_vy_m_per_s);
   o.hurdle_vx_m_per_s = m.GetDouble("hurdle_vx_m_per_s", o.hurdle_vx_m_per_s);
   o.flight_s = m.GetDouble("flight_s", o.flight_s);
-  const std::string position =
-      m.GetEnum("flight_position", "hold", {"hold", "layout", "pike", "tuck"});
-  o.flight_position = position == "layout" ? FlightPosition::kLayout
-                      : position == "pike" ? FlightPosition::kPike
-                      : position == "tuck" ? FlightPosition::kTuck
-                                           : FlightPosition::kHold;
+  o.flight_position = m.GetEnum("flight_position", o.flight_position,
+                                {{FlightPosition::kHold, "hold"},
+                                 {FlightPosition::kLayout, "layout"},
+                                 {FlightPosition::kPike, "pike"},
+                                 {FlightPosition::kTuck, "tuck"}});
   o.position_reached_s = m.GetDouble("position_reached_s", o.position_reached_s);
   o.kickout_s = m.GetDouble("kickout_s", o.kickout_s);
-  o.head_first = m.GetEnum("entry", "feet", {"feet", "head"}) == "head";
-  o.standing = m.GetEnum("takeoff", "hurdle", {"hurdle", "standing"}) == "standing";
+  o.head_first = m.GetEnum("entry", o.head_first, {{false, "feet"}, {true, "head"}});
+  o.standing = m.GetEnum("takeoff", o.standing, {{false, "hurdle"}, {true, "standing"}});
   o.stand_s = m.GetDouble("stand_s", o.stand_s);
-  o.faces_board = m.GetEnum("facing", "water", {"water", "board"}) == "board";
+  o.faces_board = m.GetEnum("facing", o.faces_board, {{false, "water"}, {true, "board"}});
   o.contact_x_m = m.GetDouble("contact_x_m", o.contact_x_m);
   o.takeoff_lean_deg = m.GetDouble("takeoff_lean_deg", o.takeoff_lean_deg);
   o.takeoff_angular_momentum_kg_m2_per_s =

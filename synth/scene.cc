@@ -224,7 +224,7 @@ SceneOptions ReadSceneOptions(const ConfigSection& root) {
   c.pan_deg = v.GetDouble("pan_deg", c.pan_deg);
   c.roll_deg = v.GetDouble("roll_deg", c.roll_deg);
   c.distortion = v.GetDoubleList("distortion", {});
-  c.water_right = v.GetEnum("water_side", "right", {"right", "left"}) == "right";
+  c.water_right = v.GetEnum("water_side", c.water_right, {{true, "right"}, {false, "left"}});
   o.codec = v.GetEnum("codec", o.codec, {"h264", "mjpg"});
   o.sensor_noise_sd = v.GetDouble("sensor_noise_sd", o.sensor_noise_sd);
   o.exposure_s = v.GetDouble("exposure_s", o.exposure_s);

@@ -20,7 +20,7 @@ add_executable(divelab_tests
   digitize/person_detector_test.cc
   digitize/pose_test.cc
   digitize/somersault_test.cc
-  digitize/tflite_model_test.cc
+  digitize/tflite/tflite_model_test.cc
   digitize/tracking_test.cc
   core/csv_test.cc
   kinematics/smoothing_test.cc
@@ -43,6 +43,7 @@ add_executable(divelab_tests
   advise/observations_test.cc
   report/report_test.cc
   pipeline/athlete_store_test.cc
+  pipeline/stage_folder_test.cc
   e2e/advise_cli_test.cc
   e2e/capture_cli_test.cc
   e2e/digitize_cli_test.cc

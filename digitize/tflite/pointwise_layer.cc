@@ -1,4 +1,4 @@
-#include "digitize/pointwise_layer.h"
+#include "digitize/tflite/pointwise_layer.h"
 
 #include <cblas.h>
 
@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "digitize/convolution_window.h"
-#include "digitize/target_clones.h"
+#include "digitize/tflite/convolution_window.h"
+#include "digitize/tflite/target_clones.h"
 
 namespace divelab::digitize {
 namespace {

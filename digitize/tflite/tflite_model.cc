@@ -1,4 +1,4 @@
-#include "digitize/tflite_model.h"
+#include "digitize/tflite/tflite_model.h"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -14,8 +14,8 @@
 #include <optional>
 
 #include "core/error.h"
-#include "digitize/depthwise_layer.h"
-#include "digitize/pointwise_layer.h"
+#include "digitize/tflite/depthwise_layer.h"
+#include "digitize/tflite/pointwise_layer.h"
 #include "tflite_subset_generated.h"
 
 namespace divelab::digitize {

@@ -1,4 +1,4 @@
-#include "digitize/depthwise_layer.h"
+#include "digitize/tflite/depthwise_layer.h"
 
 #include <algorithm>
 #include <cstddef>
@@ -7,8 +7,8 @@
 #include <opencv2/core/utility.hpp>
 #include <vector>
 
-#include "digitize/convolution_window.h"
-#include "digitize/target_clones.h"
+#include "digitize/tflite/convolution_window.h"
+#include "digitize/tflite/target_clones.h"
 
 // GCC turns a loop of copies into a call to memcpy per row, the very call
 // CopyRows is there to avoid.

@@ -1,7 +1,7 @@
 // The TFLite loader, operator by operator: tiny models built here with the
 // generated flatbuffers API, run through OpenCV, compared with plain loops
 // written from TensorFlow's definitions of each operator.
-#include "digitize/tflite_model.h"
+#include "digitize/tflite/tflite_model.h"
 
 #include <gtest/gtest.h>
 

@@ -1,0 +1,64 @@
+// The kinematics stage's options: the athlete, the anthropometric table, the
+// landmark input, the smoothing, phases, flight fit, estimation, rotation and
+// the entry; their reader (the config's sections) and their checks.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "core/body.h"
+#include "core/config.h"
+#include "core/dive_code.h"
+#include "kinematics/estimation.h"
+#include "kinematics/flight.h"
+#include "kinematics/landmark_quality.h"
+#include "kinematics/phases.h"
+#include "kinematics/rotation.h"
+#include "kinematics/segment_model.h"
+#include "kinematics/smoothing.h"
+
+namespace divelab::kinematics {
+
+struct AthleteOptions {
+  /// Who dives (for the report and the athlete's history; "" unknown).
+  std::string name;
+  double body_mass_kg = 70.0;
+  Sex sex = Sex::kMale;
+  Facing facing = Facing::kAuto;
+  void Check() const;  // key: athlete.*
+};
+
+/// The water and the dive, for the entry and the expected rotation.
+struct EntryOptions {
+  /// Height of the board's top surface at rest above the water (m; 1 or 3 for
+  /// springboards; config key board.height_above_water_m, 0 there). NaN =
+  /// unknown: the flight then ends with the recording or a landing on the board.
+  double board_height_above_water_m = std::numeric_limits<double>::quiet_NaN();
+  void Check() const;  // key: board.height_above_water_m
+};
+
+struct KinematicsOptions {
+  AthleteOptions athlete;
+  AnthropometricOptions anthropometrics;
+  InputOptions input;
+  SmoothingOptions smoothing;
+  PhaseOptions phases;
+  FlightOptions flight;
+  EstimationOptions estimation;
+  RotationOptions rotation;
+  EntryOptions entry;
+  /// The dive performed (--dive or dive.code), when known: its group sets the
+  /// approach (back and inward dives start standing) unless phases.approach
+  /// says otherwise, and the head-first or feet-first entry.
+  std::optional<DiveCode> dive;
+  /// The day of the dive, YYYY-MM-DD (dive.date; "" unknown).
+  std::string dive_date;
+  void Check() const;
+};
+
+/// Reads the options from the config sections athlete, anthropometrics, input,
+/// smoothing, phases, flight, estimation, rotation, board.height_above_water_m
+/// and dive, and validates them.
+KinematicsOptions ReadKinematicsOptions(const ConfigSection& root);
+
+}  // namespace divelab::kinematics
