@@ -215,25 +215,59 @@ cv::Point2d CalibrationResult::PlaneToPixel(const cv::Point2d& m) const {
   return DistortPoint(intrinsics, Apply(plane_to_pixel, m));
 }
 
-CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector<FrameTags>& frames,
-                            cv::Size image_size) {
-  options.Check();
-  if (options.tags.empty()) {
-    throw Error("no calibration targets configured", {.key = "calibration.tags"},
-                "list the tags in the plane of the dive: id, size_m, x_m, y_m");
-  }
-  CalibrationResult r;
-  r.moving_camera = options.moving_camera;
-  r.image_size = image_size;
-  r.intrinsics = options.intrinsics;
-  std::map<int, const TagTarget*> targets;
-  for (const auto& t : options.tags) targets[t.id] = &t;
-  std::map<int, const BoardTag*> board_tags;
-  for (const auto& t : options.board_tags) board_tags[t.id] = &t;
+namespace {
 
+using TargetsById = std::map<int, const TagTarget*>;
+using BoardTagsById = std::map<int, const BoardTag*>;
+
+// The plane and pixel points of a set of correspondences.
+std::pair<std::vector<cv::Point2d>, std::vector<cv::Point2d>> Split(
+    const std::vector<Correspondence>& c) {
+  std::pair<std::vector<cv::Point2d>, std::vector<cv::Point2d>> out;
+  for (const auto& p : c) {
+    out.first.push_back(p.plane);
+    out.second.push_back(p.pixel);
+  }
+  return out;
+}
+
+// Fits a homography to `pts`: RANSAC on the points, then least squares over
+// the tags most of whose corners were inliers. `used` gets the tags used.
+std::optional<cv::Matx33d> RobustHomography(const CalibrationOptions& options,
+                                            const std::vector<Correspondence>& pts,
+                                            std::set<int>& used) {
+  const auto [plane, pixel] = Split(pts);
+  std::vector<uchar> mask;
+  const auto h0 = FitHomography(plane, pixel, cv::RANSAC, options.ransac_threshold_px, &mask);
+  if (!h0) return std::nullopt;
+  std::map<int, std::pair<int, int>> inliers;  // id -> (inlier corners, corners)
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    auto& c = inliers[pts[i].id];
+    c.first += mask[i] != 0;
+    ++c.second;
+  }
+  used.clear();
+  for (const auto& [id, c] : inliers) {
+    if (c.first * 4 >= c.second * 3) used.insert(id);
+  }
+  std::vector<Correspondence> kept;
+  for (const auto& p : pts) {
+    if (used.count(p.id)) kept.push_back(p);
+  }
+  const auto [kp, kx] = Split(kept);
+  return FitHomography(kp, kx, 0, 0, nullptr);
+}
+
+// The configured tags' corners as seen in every frame, plane to pixel; the
+// tags seen but not configured and those never seen go into `r`.
+std::vector<Correspondence> CollectCorrespondences(const CalibrationOptions& options,
+                                                   const std::vector<FrameTags>& frames,
+                                                   const TargetsById& targets,
+                                                   const BoardTagsById& board_tags,
+                                                   std::map<int, long>& frames_seen,
+                                                   CalibrationResult& r) {
   std::vector<Correspondence> points;
   std::set<int> seen, unexpected;
-  std::map<int, long> frames_seen;
   for (const auto& f : frames) {
     for (const auto& d : f.tags) {
       seen.insert(d.id);
@@ -275,50 +309,21 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
   for (int id : r.never_seen) {
     r.warnings.push_back(fmt::format("configured tag {} is never seen", id));
   }
+  return points;
+}
 
-  auto split = [](const std::vector<Correspondence>& c) {
-    std::pair<std::vector<cv::Point2d>, std::vector<cv::Point2d>> out;
-    for (const auto& p : c) {
-      out.first.push_back(p.plane);
-      out.second.push_back(p.pixel);
-    }
-    return out;
-  };
-
-  // Fits a homography to `pts`: RANSAC on the points, then least squares over
-  // the tags most of whose corners were inliers. Returns the tags used.
-  auto robust_fit = [&](const std::vector<Correspondence>& pts,
-                        std::set<int>& used) -> std::optional<cv::Matx33d> {
-    const auto [plane, pixel] = split(pts);
-    std::vector<uchar> mask;
-    const auto h0 = FitHomography(plane, pixel, cv::RANSAC, options.ransac_threshold_px, &mask);
-    if (!h0) return std::nullopt;
-    std::map<int, std::pair<int, int>> inliers;  // id -> (inlier corners, corners)
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      auto& c = inliers[pts[i].id];
-      c.first += mask[i] != 0;
-      ++c.second;
-    }
-    used.clear();
-    for (const auto& [id, c] : inliers) {
-      if (c.first * 4 >= c.second * 3) used.insert(id);
-    }
-    std::vector<Correspondence> kept;
-    for (const auto& p : pts) {
-      if (used.count(p.id)) kept.push_back(p);
-    }
-    const auto [kp, kx] = split(kept);
-    return FitHomography(kp, kx, 0, 0, nullptr);
-  };
-
-  std::map<int, std::vector<double>> errors;  // id -> corner errors, px
-  std::set<int> used_ids;
+// The homography (one for a static camera, one per frame for a moving one),
+// each corner's error through it (`errors`, by tag) and the tags used.
+void FitHomographies(const CalibrationOptions& options, const std::vector<FrameTags>& frames,
+                     const TargetsById& targets, const std::vector<Correspondence>& points,
+                     std::map<int, std::vector<double>>& errors, std::set<int>& used_ids,
+                     CalibrationResult& r) {
   if (!options.moving_camera) {
     if (points.size() < 4) {
       throw Error("too few tag corners for a homography", {.key = "calibration.tags"},
                   "at least one tag must be seen in full");
     }
-    const auto h = robust_fit(points, used_ids);
+    const auto h = RobustHomography(options, points, used_ids);
     if (!h) {
       throw Error("the tag corners do not determine a homography (all on one line?)",
                   {.key = "calibration.tags"}, "place targets off a single line, e.g. two columns");
@@ -341,7 +346,7 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
                                      cv::Matx33d::eye()};
       std::set<int> used;
       if (ids.size() >= 2) {
-        if (const auto h = robust_fit(pts, used)) {
+        if (const auto h = RobustHomography(options, pts, used)) {
           pf.calibrated = true;
           pf.pixel_to_plane = h->inv();
           used_ids.insert(used.begin(), used.end());
@@ -360,16 +365,22 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
     }
   }
   r.pixel_to_plane = r.plane_to_pixel.inv();
+}
 
-  // Per-tag reports, with the size and position measured through the
-  // homography of the other tags (leave one out).
+// Per-tag reports, with the size and position measured through the
+// homography of the other tags (leave one out); the overall error.
+void ReportTags(const CalibrationOptions& options, const std::vector<Correspondence>& points,
+                const std::map<int, std::vector<double>>& errors, const std::set<int>& used_ids,
+                std::map<int, long>& frames_seen, CalibrationResult& r) {
   double sum_sq = 0;
   for (const auto& t : options.tags) {
     TagReport rep;
     rep.id = t.id;
     rep.frames_seen = frames_seen[t.id];
     rep.used = used_ids.count(t.id) != 0;
-    const auto& e = errors[t.id];
+    static const std::vector<double> kNone;
+    const auto found = errors.find(t.id);
+    const auto& e = found == errors.end() ? kNone : found->second;
     for (double v : e) {
       rep.rms_error_px += v * v;
       rep.max_error_px = std::max(rep.max_error_px, v);
@@ -389,7 +400,7 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
         }
       }
       if (other_ids.size() >= 2) {
-        const auto [op, ox] = split(others);
+        const auto [op, ox] = Split(others);
         if (const auto h = FitHomography(op, ox, 0, 0, nullptr)) {
           const cv::Matx33d inv = h->inv();
           std::array<cv::Point2d, 4> mean{};
@@ -441,8 +452,10 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
   if (used_ids.size() == 1) {
     r.warnings.push_back("only one tag is used: the calibration cannot be checked against another");
   }
+}
 
-  // Board tip: the origin of the output frame.
+// Moves the origin to the board tip (configured, or where the tags put it).
+void MoveOriginToBoardTip(const CalibrationOptions& options, CalibrationResult& r) {
   cv::Point2d tip{0, 0};
   r.board_tip_source = "configured tag positions (tip at the origin)";
   if (options.board_tip_m) {
@@ -464,7 +477,11 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
     if (options.moving_camera && f.calibrated) f.pixel_to_plane = shift * f.pixel_to_plane;
   }
   r.board_tip_px = r.PlaneToPixel({0, 0});
-  // Board tags: the tip track.
+}
+
+// The board tags: the tip's track as the board bends.
+void TrackBoardTip(const CalibrationOptions& options, const std::vector<FrameTags>& frames,
+                   const BoardTagsById& board_tags, CalibrationResult& r) {
   for (const auto& f : frames) {
     for (const auto& d : f.tags) {
       const auto it = board_tags.find(d.id);
@@ -504,6 +521,35 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
           median.x, median.y));
     }
   }
+}
+
+}  // namespace
+
+CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector<FrameTags>& frames,
+                            cv::Size image_size) {
+  options.Check();
+  if (options.tags.empty()) {
+    throw Error("no calibration targets configured", {.key = "calibration.tags"},
+                "list the tags in the plane of the dive: id, size_m, x_m, y_m");
+  }
+  CalibrationResult r;
+  r.moving_camera = options.moving_camera;
+  r.image_size = image_size;
+  r.intrinsics = options.intrinsics;
+  TargetsById targets;
+  for (const auto& t : options.tags) targets[t.id] = &t;
+  BoardTagsById board_tags;
+  for (const auto& t : options.board_tags) board_tags[t.id] = &t;
+
+  std::map<int, long> frames_seen;
+  const std::vector<Correspondence> points =
+      CollectCorrespondences(options, frames, targets, board_tags, frames_seen, r);
+  std::map<int, std::vector<double>> errors;  // id -> corner errors, px
+  std::set<int> used_ids;
+  FitHomographies(options, frames, targets, points, errors, used_ids, r);
+  ReportTags(options, points, errors, used_ids, frames_seen, r);
+  MoveOriginToBoardTip(options, r);
+  TrackBoardTip(options, frames, board_tags, r);
   // Scale at the image centre.
   const cv::Point2d centre(image_size.width / 2.0, image_size.height / 2.0);
   if (!r.moving_camera) {

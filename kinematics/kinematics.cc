@@ -292,45 +292,29 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
 
 }  // namespace
 
-Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTrack& track) {
-  options.Check();
-  const size_t n = track.size();
-  if (n < kMinimumFrames) {
-    throw Error(fmt::format("only {} frames; at least {} are needed", n, kMinimumFrames),
-                {.file = track.source});
-  }
-  KinematicsOptions o = options;
-  if (o.dive && o.phases.approach == Approach::kAuto) {
-    // Back and inward dives start from a standing press; forward and reverse
-    // dives may be either, so the recording decides.
-    if (o.dive->standing_takeoff()) o.phases.approach = Approach::kStanding;
-  }
-  Kinematics out;
-  out.source = track.source;
-  out.time_s = track.time_s;
-  out.frame = track.frame;
-  out.dive = o.dive;
+namespace {
 
-  const SegmentParameters params = LoadSegmentParameters(o.anthropometrics.table, o.athlete.sex);
-  out.anthropometric_table = params.source_file;
-  SegmentModel model(params, o.anthropometrics.hand_knuckle_fraction, o.athlete.body_mass_kg);
+using LandmarkSeries = std::array<std::vector<double>, kLandmarkCount>;
 
-  PreparedLandmarks prepared;
-  try {
-    prepared = PrepareLandmarks(o.input, track);
-  } catch (Error& e) {
-    if (e.context().file.empty()) e.WithFile(track.source);
-    throw;
+// Every landmark coordinate smoothed, with its derivatives.
+struct SmoothedLandmarks {
+  LandmarkSeries px, py, vx, vy, ax, ay;
+};
+
+// A weighted sum of the landmarks' series: every centre of mass is linear in them.
+std::vector<double> Combine(const LandmarkRow& weights, const LandmarkSeries& s) {
+  std::vector<double> v(s[0].size(), 0.0);
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    if (weights(l) == 0) continue;
+    for (size_t k = 0; k < v.size(); ++k) v[k] += weights(l) * s[l][k];
   }
-  for (const auto& w : prepared.warnings) out.warnings.push_back(w);
-  out.substituted_samples = prepared.substituted_samples;
-  out.outlier_samples = prepared.outlier_samples;
-  out.lost_frames = prepared.lost_frames;
-  out.pose_lost = prepared.lost;
-  out.near_right = prepared.near_right;
+  return v;
+}
 
-  // Smooth every landmark coordinate; all centres of mass are linear in them.
-  std::array<std::vector<double>, kLandmarkCount> px, py, vx, vy, ax, ay;
+// Smooth every landmark coordinate; the cut-offs chosen go into `out`.
+SmoothedLandmarks SmoothLandmarks(const KinematicsOptions& o, const LandmarkTrack& track,
+                                  const PreparedLandmarks& prepared, Kinematics& out) {
+  SmoothedLandmarks sm;
   std::vector<double> cutoffs;
   for (int l = 0; l < kLandmarkCount; ++l) {
     try {
@@ -338,12 +322,12 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
                                              prepared.weight[l], prepared.lost, o.input.max_gap_s);
       const SmoothedSignal sy = SmoothPieces(o.smoothing, track.time_s, prepared.y_m[l],
                                              prepared.weight[l], prepared.lost, o.input.max_gap_s);
-      px[l] = sx.position;
-      vx[l] = sx.velocity;
-      ax[l] = sx.acceleration;
-      py[l] = sy.position;
-      vy[l] = sy.velocity;
-      ay[l] = sy.acceleration;
+      sm.px[l] = sx.position;
+      sm.vx[l] = sx.velocity;
+      sm.ax[l] = sx.acceleration;
+      sm.py[l] = sy.position;
+      sm.vy[l] = sy.velocity;
+      sm.ay[l] = sy.acceleration;
       cutoffs.push_back(sx.cutoff_hz);
       cutoffs.push_back(sy.cutoff_hz);
     } catch (Error& e) {
@@ -356,83 +340,90 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
   out.cutoff_min_hz = cutoffs.front();
   out.cutoff_max_hz = cutoffs.back();
   out.cutoff_median_hz = cutoffs[cutoffs.size() / 2];
-  out.landmark_x_m = px;
-  out.landmark_y_m = py;
+  out.landmark_x_m = sm.px;
+  out.landmark_y_m = sm.py;
+  return sm;
+}
 
-  auto combine = [&](const LandmarkRow& weights,
-                     const std::array<std::vector<double>, kLandmarkCount>& s) {
-    std::vector<double> v(n, 0.0);
-    for (int l = 0; l < kLandmarkCount; ++l) {
-      if (weights(l) == 0) continue;
-      for (size_t k = 0; k < n; ++k) v[k] += weights(l) * s[l][k];
-    }
-    return v;
-  };
+// The measured landmarks, with the smoothed value inside short gaps (the
+// spline bridges them) and a confidence per sample for the CG's.
+struct MeasuredLandmarks {
+  LandmarkSeries x, y, confidence;
+};
 
-  // The measured landmarks, with the smoothed value inside short gaps (the
-  // spline bridges them) and a confidence per sample for the CG's.
-  std::array<std::vector<double>, kLandmarkCount> rx, ry, rc;
+MeasuredLandmarks Measured(const PreparedLandmarks& prepared, const SmoothedLandmarks& sm,
+                           size_t n) {
+  MeasuredLandmarks m;
   for (int l = 0; l < kLandmarkCount; ++l) {
-    rx[l].assign(n, kNaN);
-    ry[l].assign(n, kNaN);
-    rc[l].assign(n, 0.0);
+    m.x[l].assign(n, kNaN);
+    m.y[l].assign(n, kNaN);
+    m.confidence[l].assign(n, 0.0);
     for (size_t k = 0; k < n; ++k) {
       if (prepared.weight[l][k] > 0) {
-        rx[l][k] = prepared.x_m[l][k];
-        ry[l][k] = prepared.y_m[l][k];
+        m.x[l][k] = prepared.x_m[l][k];
+        m.y[l][k] = prepared.y_m[l][k];
         // A sample from the other side is a stand-in, not a measurement.
-        rc[l][k] = std::min(1.0, prepared.weight[l][k]) * (prepared.substituted[l][k] ? 0.8 : 1.0);
-      } else if (!prepared.lost[k] && std::isfinite(px[l][k])) {
-        rx[l][k] = px[l][k];
-        ry[l][k] = py[l][k];
-        rc[l][k] = 0.5;
+        m.confidence[l][k] =
+            std::min(1.0, prepared.weight[l][k]) * (prepared.substituted[l][k] ? 0.8 : 1.0);
+      } else if (!prepared.lost[k] && std::isfinite(sm.px[l][k])) {
+        m.x[l][k] = sm.px[l][k];
+        m.y[l][k] = sm.py[l][k];
+        m.confidence[l][k] = 0.5;
       }
     }
   }
+  return m;
+}
 
-  // Board tip (smoothed over the whole recording, for the phases).
+// The board tip smoothed over the whole recording, for the phases; returns
+// the weights of its samples (empty without a tracked board).
+std::vector<double> SmoothBoardTip(const KinematicsOptions& o, const LandmarkTrack& track,
+                                   Kinematics& out) {
+  const size_t n = track.size();
   std::vector<double> board_w;
-  if (track.has_board()) {
-    board_w.assign(n, 0.0);
-    std::vector<double> board_y(n, 0.0);
-    int present = 0;
-    for (size_t k = 0; k < n; ++k) {
-      if (std::isfinite(track.board_tip_y_m[k])) {
-        board_w[k] = 1.0;
-        board_y[k] = track.board_tip_y_m[k];
-        ++present;
-      }
-    }
-    if (present >= 6) {
-      out.board_tip_y_m = Smooth(o.smoothing, track.time_s, board_y, board_w).position;
-    } else {
-      out.warnings.push_back("the board tip is tracked in fewer than 6 frames: not used");
+  if (!track.has_board()) return board_w;
+  board_w.assign(n, 0.0);
+  std::vector<double> board_y(n, 0.0);
+  int present = 0;
+  for (size_t k = 0; k < n; ++k) {
+    if (std::isfinite(track.board_tip_y_m[k])) {
+      board_w[k] = 1.0;
+      board_y[k] = track.board_tip_y_m[k];
+      ++present;
     }
   }
+  if (present >= 6) {
+    out.board_tip_y_m = Smooth(o.smoothing, track.time_s, board_y, board_w).position;
+  } else {
+    out.warnings.push_back("the board tip is tracked in fewer than 6 frames: not used");
+  }
+  return board_w;
+}
 
-  // Phases.
-  const std::vector<double> table_cg_y = combine(model.cg_weights(), py);
-  const std::vector<double> table_cg_vy = combine(model.cg_weights(), vy);
-  const std::vector<double> table_cg_ay = combine(model.cg_weights(), ay);
+// The phases, from the toes, the board and the CG with the table's masses
+// (the phases come before any estimate).
+void FindPhases(const KinematicsOptions& o, const LandmarkTrack& track, const SegmentModel& model,
+                const SmoothedLandmarks& sm, Kinematics& out) {
+  const size_t n = track.size();
   PhaseInputs pin;
   pin.time_s = out.time_s;
   pin.frame = out.frame;
   pin.toe_y_m.resize(n);
   pin.toe_x_m.resize(n);
   for (size_t k = 0; k < n; ++k) {
-    const double r = py[Index(Landmark::kToeR)][k], l = py[Index(Landmark::kToeL)][k];
+    const double r = sm.py[Index(Landmark::kToeR)][k], l = sm.py[Index(Landmark::kToeL)][k];
     const bool right_lower = !(l < r);
     pin.toe_y_m[k] = right_lower ? r : l;
-    pin.toe_x_m[k] = right_lower ? px[Index(Landmark::kToeR)][k] : px[Index(Landmark::kToeL)][k];
+    pin.toe_x_m[k] =
+        right_lower ? sm.px[Index(Landmark::kToeR)][k] : sm.px[Index(Landmark::kToeL)][k];
   }
   if (!out.board_tip_y_m.empty()) {
     pin.board_y_m = out.board_tip_y_m;
     pin.board_raw_y_m = track.board_tip_y_m;
   }
-  // The CG with the table's masses: the phases come before any estimate.
-  pin.cg_y_m = table_cg_y;
-  pin.cg_vy_m_per_s = table_cg_vy;
-  pin.cg_ay_m_per_s2 = table_cg_ay;
+  pin.cg_y_m = Combine(model.cg_weights(), sm.py);
+  pin.cg_vy_m_per_s = Combine(model.cg_weights(), sm.vy);
+  pin.cg_ay_m_per_s2 = Combine(model.cg_weights(), sm.ay);
   try {
     out.phases = DetectPhases(o.phases, pin);
   } catch (Error& e) {
@@ -440,13 +431,18 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
     throw;
   }
   for (const auto& w : out.phases.warnings) out.warnings.push_back(w);
-  const int contact_start = out.phases.contact_start().index;
+}
 
-  // Segment masses from the flight phase.
+// Segment masses from the flight phase (when estimated and applied, the
+// model's masses change), then the segments', the CG's and the toes'
+// kinematics, the CG's confidence and the movement patterns.
+void CentresOfMass(const KinematicsOptions& o, SegmentModel& model, const SmoothedLandmarks& sm,
+                   const MeasuredLandmarks& measured, Kinematics& out) {
+  const size_t n = out.time_s.size();
   std::array<std::vector<double>, kBodySegmentCount> seg_raw_y, seg_raw_x;
   for (int b = 0; b < kBodySegmentCount; ++b) {
-    seg_raw_y[b] = combine(model.body_segment_weights().row(b), ry);
-    seg_raw_x[b] = combine(model.body_segment_weights().row(b), rx);
+    seg_raw_y[b] = Combine(model.body_segment_weights().row(b), measured.y);
+    seg_raw_x[b] = Combine(model.body_segment_weights().row(b), measured.x);
   }
   const int flight_last_guess = out.phases.flight_end.index;
   if (o.estimation.segment_masses && out.phases.takeoff.observed) {
@@ -463,54 +459,46 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
 
   for (int b = 0; b < kBodySegmentCount; ++b) {
     const LandmarkRow w = model.body_segment_weights().row(b);
-    out.segments[b].y_m = combine(w, py);
-    out.segments[b].vy_m_per_s = combine(w, vy);
-    out.segments[b].ay_m_per_s2 = combine(w, ay);
+    out.segments[b].y_m = Combine(w, sm.py);
+    out.segments[b].vy_m_per_s = Combine(w, sm.vy);
+    out.segments[b].ay_m_per_s2 = Combine(w, sm.ay);
   }
   const LandmarkRow& cgw = model.cg_weights();
-  out.cg_y.y_m = combine(cgw, py);
-  out.cg_y.vy_m_per_s = combine(cgw, vy);
-  out.cg_y.ay_m_per_s2 = combine(cgw, ay);
-  out.cg_x_m = combine(cgw, px);
-  out.cg_vx_m_per_s = combine(cgw, vx);
-  out.cg_ax_m_per_s2 = combine(cgw, ax);
+  out.cg_y.y_m = Combine(cgw, sm.py);
+  out.cg_y.vy_m_per_s = Combine(cgw, sm.vy);
+  out.cg_y.ay_m_per_s2 = Combine(cgw, sm.ay);
+  out.cg_x_m = Combine(cgw, sm.px);
+  out.cg_vx_m_per_s = Combine(cgw, sm.vx);
+  out.cg_ax_m_per_s2 = Combine(cgw, sm.ax);
   {
     LandmarkRow toes = LandmarkRow::Zero();
     toes(Index(Landmark::kToeR)) = toes(Index(Landmark::kToeL)) = 0.5;
-    out.toe_y.y_m = combine(toes, py);
-    out.toe_y.vy_m_per_s = combine(toes, vy);
-    out.toe_y.ay_m_per_s2 = combine(toes, ay);
+    out.toe_y.y_m = Combine(toes, sm.py);
+    out.toe_y.vy_m_per_s = Combine(toes, sm.vy);
+    out.toe_y.ay_m_per_s2 = Combine(toes, sm.ay);
   }
-  out.raw_cg_x_m = combine(cgw, rx);
-  out.raw_cg_y_m = combine(cgw, ry);
+  out.raw_cg_x_m = Combine(cgw, measured.x);
+  out.raw_cg_y_m = Combine(cgw, measured.y);
   out.cg_confidence.assign(n, 0.0);
-  {
-    double total = 0;
-    for (int l = 0; l < kLandmarkCount; ++l) total += std::abs(cgw(l));
-    for (size_t k = 0; k < n; ++k) {
-      double c = 0;
-      for (int l = 0; l < kLandmarkCount; ++l) c += std::abs(cgw(l)) * rc[l][k];
-      out.cg_confidence[k] = std::isfinite(out.raw_cg_y_m[k]) ? c / total : 0.0;
-    }
+  double total = 0;
+  for (int l = 0; l < kLandmarkCount; ++l) total += std::abs(cgw(l));
+  for (size_t k = 0; k < n; ++k) {
+    double c = 0;
+    for (int l = 0; l < kLandmarkCount; ++l) c += std::abs(cgw(l)) * measured.confidence[l][k];
+    out.cg_confidence[k] = std::isfinite(out.raw_cg_y_m[k]) ? c / total : 0.0;
   }
 
   for (int p = 0; p < kMovementPatternCount; ++p) {
     out.movement_patterns[p] =
         RelativeAcceleration(out.segments[p].ay_m_per_s2, out.segments[p + 1].ay_m_per_s2);
   }
+}
 
-  // Which way the diver faces: the dive code says it (forward and reverse
-  // dives face the water); else where the toes point on the board.
-  Facing facing = o.athlete.facing;
-  if (facing == Facing::kAuto && o.dive) {
-    facing = o.dive->faces_water() ? Facing::kPositiveX : Facing::kNegativeX;
-  }
-  out.facing_sign =
-      FacingSign(facing, px, 0, out.phases.takeoff.observed ? out.phases.takeoff.index + 1 : -1);
-  out.angles = ComputeJointAngles(out.facing_sign, px, py);
-
-  // Flight: the fit, then the entry, then the fit again without the frames
-  // after the entry (the body goes under the water).
+// The flight: the fit, then the entry, then the fit again without the frames
+// after the entry (the body goes under the water); the hurdle's free fall
+// into the touchdown; the check that the CG falls at g. Returns the last
+// frame of the flight in the air.
+int FitFlights(const KinematicsOptions& o, const LandmarkTrack& track, Kinematics& out) {
   const FlightData flight_data{&out.time_s,        &out.raw_cg_x_m, &out.raw_cg_y_m,
                                &out.cg_confidence, &out.cg_y.y_m,   &out.cg_y.vy_m_per_s};
   if (out.phases.takeoff.observed) {
@@ -581,8 +569,19 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
           gf, out.flight.fitted_gravity_sd_m_per_s2));
     }
   }
+  return flight_to;
+}
 
-  // Rotation and the position in the air.
+// The rotation and the position held in the air, and the body's attitude
+// at the entry.
+void RotationAndPosition(const KinematicsOptions& o, const SegmentModel& model,
+                         const SegmentParameters& params, const SmoothedLandmarks& sm,
+                         int flight_to, Kinematics& out) {
+  const size_t n = out.time_s.size();
+  const auto& px = sm.px;
+  const auto& py = sm.py;
+  const auto& vx = sm.vx;
+  const auto& vy = sm.vy;
   if (out.phases.takeoff.observed) {
     out.rotation = ComputeRotation(o.rotation, model, params, out.time_s, px, py, vx, vy,
                                    out.phases.takeoff.index + 1 + o.flight.skip_frames, flight_to);
@@ -645,8 +644,13 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
       }
     }
   }
+}
 
-  // Board stiffness and effective mass from the contact phase.
+// The board's stiffness and effective mass from the contact phase.
+void BoardFromContact(const KinematicsOptions& o, const LandmarkTrack& track,
+                      const std::vector<double>& board_w, Kinematics& out) {
+  const size_t n = out.time_s.size();
+  const int contact_start = out.phases.contact_start().index;
   if (o.estimation.board && track.has_board() && !out.board_tip_y_m.empty() &&
       out.phases.contact_start().observed && out.phases.takeoff.observed) {
     const int td = contact_start, to = out.phases.takeoff.index;
@@ -674,6 +678,66 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
     }
     if (!out.board.valid) out.warnings.push_back("board not estimated: " + out.board.message);
   }
+}
+
+}  // namespace
+
+Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTrack& track) {
+  options.Check();
+  const size_t n = track.size();
+  if (n < kMinimumFrames) {
+    throw Error(fmt::format("only {} frames; at least {} are needed", n, kMinimumFrames),
+                {.file = track.source});
+  }
+  KinematicsOptions o = options;
+  if (o.dive && o.phases.approach == Approach::kAuto) {
+    // Back and inward dives start from a standing press; forward and reverse
+    // dives may be either, so the recording decides.
+    if (o.dive->standing_takeoff()) o.phases.approach = Approach::kStanding;
+  }
+  Kinematics out;
+  out.source = track.source;
+  out.time_s = track.time_s;
+  out.frame = track.frame;
+  out.dive = o.dive;
+
+  const SegmentParameters params = LoadSegmentParameters(o.anthropometrics.table, o.athlete.sex);
+  out.anthropometric_table = params.source_file;
+  SegmentModel model(params, o.anthropometrics.hand_knuckle_fraction, o.athlete.body_mass_kg);
+
+  PreparedLandmarks prepared;
+  try {
+    prepared = PrepareLandmarks(o.input, track);
+  } catch (Error& e) {
+    if (e.context().file.empty()) e.WithFile(track.source);
+    throw;
+  }
+  for (const auto& w : prepared.warnings) out.warnings.push_back(w);
+  out.substituted_samples = prepared.substituted_samples;
+  out.outlier_samples = prepared.outlier_samples;
+  out.lost_frames = prepared.lost_frames;
+  out.pose_lost = prepared.lost;
+  out.near_right = prepared.near_right;
+
+  const SmoothedLandmarks sm = SmoothLandmarks(o, track, prepared, out);
+  const MeasuredLandmarks measured = Measured(prepared, sm, n);
+  const std::vector<double> board_w = SmoothBoardTip(o, track, out);
+  FindPhases(o, track, model, sm, out);
+  CentresOfMass(o, model, sm, measured, out);
+
+  // Which way the diver faces: the dive code says it (forward and reverse
+  // dives face the water); else where the toes point on the board.
+  Facing facing = o.athlete.facing;
+  if (facing == Facing::kAuto && o.dive) {
+    facing = o.dive->faces_water() ? Facing::kPositiveX : Facing::kNegativeX;
+  }
+  out.facing_sign =
+      FacingSign(facing, sm.px, 0, out.phases.takeoff.observed ? out.phases.takeoff.index + 1 : -1);
+  out.angles = ComputeJointAngles(out.facing_sign, sm.px, sm.py);
+
+  const int flight_to = FitFlights(o, track, out);
+  RotationAndPosition(o, model, params, sm, flight_to, out);
+  BoardFromContact(o, track, board_w, out);
   return out;
 }
 
