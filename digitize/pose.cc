@@ -654,235 +654,136 @@ static std::optional<BlazePoseLandmarks> ProcessFrame(PoseEstimator& estimator,
   return std::nullopt;
 }
 
-LandmarkTrack DigitizePose(const std::filesystem::path& video,
-                           const capture::VideoOptions& video_options, const PoseOptions& options,
-                           const capture::CalibrationResult* calibration, PoseReport* report_out,
-                           ProgressSink* progress) {
-  options.Check();
-  // Frames go in pairs, both cropped from the last frame before the pair
-  // (when there is one), so that two frames can be in flight on two cores: OpenCV's layers are too
-  // small to keep two threads busy within one frame (measured in
-  // bench/pose_bench). The pairing is the same for any thread count, so
-  // the numbers do not depend on it.
-  const int cores = options.threads > 0 ? options.threads : std::max(1, cv::getNumberOfCPUs());
-  const int workers = std::min(cores, 2);
-  std::vector<std::unique_ptr<PoseEstimator>> estimators;
-  std::vector<std::unique_ptr<PersonDetector>> detectors;
-  for (int w = 0; w < workers; ++w) {
-    // One copy of the weights for both frames in flight: they run the same
-    // layers at about the same time, and read the weights from the caches.
-    estimators.push_back(w == 0 ? std::make_unique<PoseEstimator>(options)
-                                : estimators[0]->Replica());
-    if (options.detector)
-      detectors.push_back(w == 0 ? std::make_unique<PersonDetector>(options.model_dir)
-                                 : detectors[0]->Replica());
-  }
-  PoseReport report;
-  using Clock = std::chrono::steady_clock;
-  auto seconds = [](Clock::time_point since) {
-    return std::chrono::duration<double>(Clock::now() - since).count();
-  };
-  auto started = Clock::now();
-  const PersonFinder finder(video, video_options, options);
-  report.background_s = seconds(started);
-  capture::VideoSource source(video, video_options);
-  const long total_frames = source.info().container_frame_count;
-  const double rate_hz = source.info().rate_hz > 0 ? source.info().rate_hz : 30.0;
+namespace {
 
-  // g in pixels per frame squared, from the calibration's scale at the
-  // picture's centre (the diver's plane); unknown without a calibration.
-  double gravity_px = kNaN;
-  if (calibration != nullptr) {
-    const cv::Point2d c(source.info().width / 2.0, source.info().height / 2.0);
-    const cv::Point2d a = calibration->PixelToPlane(c),
-                      b = calibration->PixelToPlane(c + cv::Point2d(0, 100));
-    const double metres = std::hypot(a.x - b.x, a.y - b.y);
-    if (metres > 0 && std::isfinite(metres))
-      gravity_px = 9.81 * (100 / metres) / (rate_hz * rate_hz);
-  }
-  const long horizon = std::max<long>(2, std::lround(options.track_horizon_s * rate_hz));
-  CropPredictor predictor(options.prediction, gravity_px, horizon);
-  // A diver lost while falling faster than about two body heights a second
-  // has reached the water: the track ends there, and nobody found later (a
-  // bystander, the splash) is taken for the diver.
-  const double falling_sides_per_frame = 1.6 / rate_hz;
-  bool ended = false;
+// The person followed from frame to frame: where the next crop should be,
+// when a fresh search of the picture is due, and when the track has ended
+// (the diver in the water: nobody found later is taken for them).
+class TrackFollower {
+ public:
+  TrackFollower(const PoseOptions& options, const capture::CalibrationResult* calibration,
+                double gravity_px, double rate_hz)
+      : options_(options),
+        calibration_(calibration),
+        predictor_(options.prediction, gravity_px,
+                   std::max<long>(2, std::lround(options.track_horizon_s * rate_hz))),
+        // A diver lost while falling faster than about two body heights a
+        // second has reached the water.
+        falling_sides_per_frame_(1.6 / rate_hz),
+        // While searches keep failing (the diver under water, out of the
+        // picture) they come at longer and longer intervals, up to 8 x
+        // search_every_frames: a search is up to 24 model runs.
+        search_interval_(options.search_every_frames) {}
 
-  std::vector<std::optional<BlazePoseLandmarks>> per_frame;  // 33 points per frame: ~1 kB
-  std::vector<long> lost_frames;
-  LandmarkTrack track;
-  track.source = video.string();
-  int width = 0, height = 0;
-  double last_rotation = 0;  // the body axis last seen (upright before anyone is found)
-  long last_search = std::numeric_limits<long>::min() / 2;  // frame of the last fresh search
-  // While searches keep failing (the diver under water, out of the picture)
-  // they come at longer and longer intervals, up to 8 x search_every_frames:
-  // a search is up to 24 model runs.
-  long search_interval = options.search_every_frames;
-  // Whether the person's hip centre is below the water (the entry has
-  // happened): only with a calibration and a known water height.
-  auto under_water = [&](const BlazePoseLandmarks& f, long frame) {
-    if (calibration == nullptr || !std::isfinite(options.water_y_m)) return false;
-    const cv::Point2d hip = 0.5 * (f.position_px[23] + f.position_px[24]);
-    try {
-      return calibration->PixelToPlane(hip, frame).y < options.water_y_m;
-    } catch (const Error&) {
-      return false;  // a frame a moving camera could not calibrate
-    }
-  };
-  bool lost_falling = false;  // the track was lost while the person fell fast
-  auto end_track = [&](long frame) {
-    ended = true;
-    report.track_end_frame = frame;
-    predictor.Clear();
-  };
-  auto remember = [&](long frame, std::optional<BlazePoseLandmarks>& found) {
-    if (ended) {
+  /// Nobody to follow: the next frames need a fresh search.
+  bool idle() const { return predictor_.empty() || ended_; }
+  /// The frame the track ended at (the entry); -1 while it goes on.
+  long end_frame() const { return end_frame_; }
+
+  /// One frame's search: along the track when there is one; a fresh search
+  /// over the picture at the search interval.
+  FrameSearch Plan(long frame) const {
+    FrameSearch f;
+    f.prior_rotation_rad = last_rotation_;
+    f.prediction = ended_ ? std::nullopt : predictor_.Predict(frame);
+    f.frames_since_seen = predictor_.empty() ? 0 : frame - predictor_.last_frame();
+    f.turning = std::abs(predictor_.TurnRate()) > kFastTurnRadPerFrame;
+    // A person lost falling is searched for along their path only: whoever
+    // a fresh search would find in the picture is not them.
+    f.global = !ended_ && frame - last_search_ >= search_interval_ &&
+               (!f.prediction || (f.frames_since_seen > 2 && !lost_falling_));
+    return f;
+  }
+
+  /// A search done: the interval to the next fresh one.
+  void Searched(long frame, const FrameSearch& f, bool found) {
+    if (!f.global) return;
+    last_search_ = frame;
+    search_interval_ =
+        found ? options_.search_every_frames
+              : std::min<long>(2 * search_interval_, 8L * options_.search_every_frames);
+  }
+
+  /// What a frame gave, in frame order; drops a pose that is not the
+  /// diver's (after the entry, or in the water).
+  void Remember(long frame, std::optional<BlazePoseLandmarks>& found) {
+    if (ended_) {
       found.reset();
       return;
     }
-    if (found && under_water(*found, frame)) {
+    if (found && UnderWater(*found, frame)) {
       // The diver's legs above the water are not a pose to measure, and
       // anyone found later is not the diver.
       found.reset();
-      end_track(frame);
+      End(frame);
       return;
     }
     if (found && Usable(found->next_roi)) {
-      predictor.Seen(frame, found->next_roi);
-      last_rotation = found->next_roi.rotation_rad;
-      lost_falling = false;
+      predictor_.Seen(frame, found->next_roi);
+      last_rotation_ = found->next_roi.rotation_rad;
+      lost_falling_ = false;
       return;
     }
-    if (predictor.empty()) return;
-    if (frame - predictor.last_frame() == 1)
-      lost_falling = predictor.Falling(falling_sides_per_frame);
-    if (!predictor.Predict(frame + 1)) {
+    if (predictor_.empty()) return;
+    if (frame - predictor_.last_frame() == 1)
+      lost_falling_ = predictor_.Falling(falling_sides_per_frame_);
+    if (!predictor_.Predict(frame + 1)) {
       // Past the horizon: a track lost falling has reached the water and
       // ends; another is given up (the next search takes whoever it finds).
-      if (lost_falling) end_track(frame);
-      predictor.Clear();
-    }
-  };
-  // One frame's search: along the track when there is one; a fresh search
-  // over the picture at the search interval.
-  auto plan = [&](long frame) {
-    FrameSearch f;
-    f.prior_rotation_rad = last_rotation;
-    f.prediction = ended ? std::nullopt : predictor.Predict(frame);
-    f.frames_since_seen = predictor.empty() ? 0 : frame - predictor.last_frame();
-    f.turning = std::abs(predictor.TurnRate()) > kFastTurnRadPerFrame;
-    // A person lost falling is searched for along their path only: whoever
-    // a fresh search would find in the picture is not them.
-    f.global = !ended && frame - last_search >= search_interval &&
-               (!f.prediction || (f.frames_since_seen > 2 && !lost_falling));
-    return f;
-  };
-  auto searched = [&](long frame, const FrameSearch& f, bool found) {
-    if (!f.global) return;
-    last_search = frame;
-    search_interval = found ? options.search_every_frames
-                            : std::min<long>(2 * search_interval, 8L * options.search_every_frames);
-  };
-  // Decoded ahead on a thread of its own (two pairs), so that the next pair
-  // is ready when this one is done; decode_s is then the time spent waiting.
-  capture::FramePrefetcher frames(source, 4);
-  for (;;) {
-    std::vector<capture::VideoFrame> pair;
-    started = Clock::now();
-    while (pair.size() < 2) {
-      auto frame = frames.Next();
-      if (!frame) break;
-      pair.push_back(std::move(*frame));
-    }
-    report.decode_s += seconds(started);
-    if (pair.empty()) break;
-    started = Clock::now();
-    std::array<std::optional<BlazePoseLandmarks>, 2> found;
-    std::array<FrameSearch, 2> search;
-    std::array<bool, 2> tracked{false, false};
-    auto run = [&](int worker, std::size_t k) {
-      return ProcessFrame(
-          *estimators[static_cast<std::size_t>(worker)],
-          detectors.empty() ? nullptr : detectors[static_cast<std::size_t>(worker)].get(), finder,
-          options, pair[k].image, search[k]);
-    };
-    if (predictor.empty() || ended) {
-      // Nobody to follow: one fresh search, on the first frame, and the
-      // second frame follows it (two independent searches could settle on
-      // different readings of an unusual pose; one reading is then kept).
-      for (std::size_t k = 0; k < pair.size(); ++k) {
-        search[k] = plan(pair[k].index);
-        tracked[k] = search[k].prediction.has_value();
-        if (tracked[k] || search[k].global) {
-          found[k] = run(0, k);
-          searched(pair[k].index, search[k], found[k].has_value());
-        }
-        if (k == 0) remember(pair[0].index, found[0]);
-      }
-    } else {
-      // Both frames are cropped from the track before the pair, so that they
-      // can be in flight on two cores.
-      for (std::size_t k = 0; k < pair.size(); ++k) {
-        search[k] = plan(pair[k].index);
-        // One fresh search per pair at most: the first frame's.
-        if (k == 1 && search[0].global) search[1].global = false;
-        tracked[k] = search[k].prediction.has_value();
-      }
-      if (pair.size() == 2 && workers == 2) {
-        auto second = std::async(std::launch::async, [&] { return run(1, 1); });
-        found[0] = run(0, 0);
-        found[1] = second.get();
-      } else {
-        found[0] = run(0, 0);
-        if (pair.size() == 2) found[1] = run(0, 1);
-      }
-      for (std::size_t k = 0; k < pair.size(); ++k)
-        searched(pair[k].index, search[k], found[k].has_value());
-      remember(pair[0].index, found[0]);
-    }
-    if (pair.size() == 2) remember(pair[1].index, found[1]);
-    report.estimate_s += seconds(started);
-    if (progress != nullptr)
-      progress->StageProgress("digitize", frames.frames_read(), total_frames);
-    for (std::size_t k = 0; k < pair.size(); ++k) {
-      report.redetections += search[k].redetections;
-      report.rejected_candidates += search[k].rejected;
-      report.detector_runs += search[k].detector_runs;
-      width = pair[k].image.cols, height = pair[k].image.rows;
-      if (!found[k]) lost_frames.push_back(pair[k].index);
-      // Frames from the track's end on are lost, whatever was tried there.
-      if (report.track_end_frame >= 0 && pair[k].index >= report.track_end_frame)
-        tracked[k] = false;
-      if (!found[k] && tracked[k]) ++report.frames_predicted;
-      per_frame.push_back(found[k]);
-      track.pose.push_back(found[k]     ? PoseStatus::kSeen
-                           : tracked[k] ? PoseStatus::kPredicted
-                                        : PoseStatus::kLost);
-      track.time_s.push_back(pair[k].time_s);
-      track.frame.push_back(pair[k].index);
+      if (lost_falling_) End(frame);
+      predictor_.Clear();
     }
   }
-  report.frames = static_cast<long>(per_frame.size());
-  report.frames_with_person = report.frames - static_cast<long>(lost_frames.size());
-  if (report.frames_with_person == 0) {
-    throw Error(fmt::format("no person found in any of the {} frames", report.frames),
-                {.file = video.string()},
-                "the person must be in view and large enough (digitize.pose.min_person_area); "
-                "check the video, or lower digitize.pose.min_presence");
-  }
-  if (!lost_frames.empty())
-    report.warnings.push_back(
-        fmt::format("{}: no person found in frames {}", video.string(), FrameRanges(lost_frames)));
-  if (report.rejected_candidates > 0)
-    report.warnings.push_back(fmt::format(
-        "{}: {} people found where the tracked person could not be were not taken for them",
-        video.string(), report.rejected_candidates));
-  if (report.track_end_frame >= 0)
-    report.warnings.push_back(
-        fmt::format("{}: the person was lost falling at frame {} (the entry): the track ends there",
-                    video.string(), report.track_end_frame));
 
+ private:
+  // Whether the person's hip centre is below the water (the entry has
+  // happened): only with a calibration and a known water height.
+  bool UnderWater(const BlazePoseLandmarks& f, long frame) const {
+    if (calibration_ == nullptr || !std::isfinite(options_.water_y_m)) return false;
+    const cv::Point2d hip = 0.5 * (f.position_px[23] + f.position_px[24]);
+    try {
+      return calibration_->PixelToPlane(hip, frame).y < options_.water_y_m;
+    } catch (const Error&) {
+      return false;  // a frame a moving camera could not calibrate
+    }
+  }
+  void End(long frame) {
+    ended_ = true;
+    end_frame_ = frame;
+    predictor_.Clear();
+  }
+
+  const PoseOptions& options_;
+  const capture::CalibrationResult* calibration_;
+  CropPredictor predictor_;
+  const double falling_sides_per_frame_;
+  bool ended_ = false;
+  long end_frame_ = -1;
+  double last_rotation_ = 0;  // the body axis last seen (upright before anyone is found)
+  long last_search_ = std::numeric_limits<long>::min() / 2;  // frame of the last fresh search
+  long search_interval_;
+  bool lost_falling_ = false;  // the track was lost while the person fell fast
+};
+
+// g in pixels per frame squared, from the calibration's scale at the
+// picture's centre (the diver's plane); NaN without a calibration.
+double GravityPx(const capture::CalibrationResult* calibration, const capture::VideoInfo& info,
+                 double rate_hz) {
+  if (calibration == nullptr) return kNaN;
+  const cv::Point2d c(info.width / 2.0, info.height / 2.0);
+  const cv::Point2d a = calibration->PixelToPlane(c),
+                    b = calibration->PixelToPlane(c + cv::Point2d(0, 100));
+  const double metres = std::hypot(a.x - b.x, a.y - b.y);
+  if (metres > 0 && std::isfinite(metres)) return 9.81 * (100 / metres) / (rate_hz * rate_hz);
+  return kNaN;
+}
+
+// The 16 landmarks of the track from the model's 33 per frame, on the near
+// side; a landmark outside the picture is left out and reported.
+void FillLandmarks(const std::vector<std::optional<BlazePoseLandmarks>>& per_frame,
+                   const PoseOptions& options, const capture::CalibrationResult* calibration,
+                   int width, int height, const std::filesystem::path& video, LandmarkTrack& track,
+                   PoseReport& report) {
   std::string side = options.near_side;
   if (side == "auto") {
     // The side facing the camera is the one the model sees better.
@@ -926,6 +827,152 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
           fmt::format("{}: the person is partly out of frame: {} outside the picture in frames {}",
                       video.string(), LandmarkName(static_cast<Landmark>(l)),
                       FrameRanges(outside[static_cast<std::size_t>(l)])));
+}
+
+}  // namespace
+
+LandmarkTrack DigitizePose(const std::filesystem::path& video,
+                           const capture::VideoOptions& video_options, const PoseOptions& options,
+                           const capture::CalibrationResult* calibration, PoseReport* report_out,
+                           ProgressSink* progress) {
+  options.Check();
+  // Frames go in pairs, both cropped from the last frame before the pair
+  // (when there is one), so that two frames can be in flight on two cores: OpenCV's layers are too
+  // small to keep two threads busy within one frame (measured in
+  // bench/pose_bench). The pairing is the same for any thread count, so
+  // the numbers do not depend on it.
+  const int cores = options.threads > 0 ? options.threads : std::max(1, cv::getNumberOfCPUs());
+  const int workers = std::min(cores, 2);
+  std::vector<std::unique_ptr<PoseEstimator>> estimators;
+  std::vector<std::unique_ptr<PersonDetector>> detectors;
+  for (int w = 0; w < workers; ++w) {
+    // One copy of the weights for both frames in flight: they run the same
+    // layers at about the same time, and read the weights from the caches.
+    estimators.push_back(w == 0 ? std::make_unique<PoseEstimator>(options)
+                                : estimators[0]->Replica());
+    if (options.detector)
+      detectors.push_back(w == 0 ? std::make_unique<PersonDetector>(options.model_dir)
+                                 : detectors[0]->Replica());
+  }
+  PoseReport report;
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point since) {
+    return std::chrono::duration<double>(Clock::now() - since).count();
+  };
+  auto started = Clock::now();
+  const PersonFinder finder(video, video_options, options);
+  report.background_s = seconds(started);
+  capture::VideoSource source(video, video_options);
+  const long total_frames = source.info().container_frame_count;
+  const double rate_hz = source.info().rate_hz > 0 ? source.info().rate_hz : 30.0;
+
+  TrackFollower follower(options, calibration, GravityPx(calibration, source.info(), rate_hz),
+                         rate_hz);
+  std::vector<std::optional<BlazePoseLandmarks>> per_frame;  // 33 points per frame: ~1 kB
+  std::vector<long> lost_frames;
+  LandmarkTrack track;
+  track.source = video.string();
+  int width = 0, height = 0;
+  // Decoded ahead on a thread of its own (two pairs), so that the next pair
+  // is ready when this one is done; decode_s is then the time spent waiting.
+  capture::FramePrefetcher frames(source, 4);
+  for (;;) {
+    std::vector<capture::VideoFrame> pair;
+    started = Clock::now();
+    while (pair.size() < 2) {
+      auto frame = frames.Next();
+      if (!frame) break;
+      pair.push_back(std::move(*frame));
+    }
+    report.decode_s += seconds(started);
+    if (pair.empty()) break;
+    started = Clock::now();
+    std::array<std::optional<BlazePoseLandmarks>, 2> found;
+    std::array<FrameSearch, 2> search;
+    std::array<bool, 2> tracked{false, false};
+    auto run = [&](int worker, std::size_t k) {
+      return ProcessFrame(
+          *estimators[static_cast<std::size_t>(worker)],
+          detectors.empty() ? nullptr : detectors[static_cast<std::size_t>(worker)].get(), finder,
+          options, pair[k].image, search[k]);
+    };
+    if (follower.idle()) {
+      // Nobody to follow: one fresh search, on the first frame, and the
+      // second frame follows it (two independent searches could settle on
+      // different readings of an unusual pose; one reading is then kept).
+      for (std::size_t k = 0; k < pair.size(); ++k) {
+        search[k] = follower.Plan(pair[k].index);
+        tracked[k] = search[k].prediction.has_value();
+        if (tracked[k] || search[k].global) {
+          found[k] = run(0, k);
+          follower.Searched(pair[k].index, search[k], found[k].has_value());
+        }
+        if (k == 0) follower.Remember(pair[0].index, found[0]);
+      }
+    } else {
+      // Both frames are cropped from the track before the pair, so that they
+      // can be in flight on two cores.
+      for (std::size_t k = 0; k < pair.size(); ++k) {
+        search[k] = follower.Plan(pair[k].index);
+        // One fresh search per pair at most: the first frame's.
+        if (k == 1 && search[0].global) search[1].global = false;
+        tracked[k] = search[k].prediction.has_value();
+      }
+      if (pair.size() == 2 && workers == 2) {
+        auto second = std::async(std::launch::async, [&] { return run(1, 1); });
+        found[0] = run(0, 0);
+        found[1] = second.get();
+      } else {
+        found[0] = run(0, 0);
+        if (pair.size() == 2) found[1] = run(0, 1);
+      }
+      for (std::size_t k = 0; k < pair.size(); ++k)
+        follower.Searched(pair[k].index, search[k], found[k].has_value());
+      follower.Remember(pair[0].index, found[0]);
+    }
+    if (pair.size() == 2) follower.Remember(pair[1].index, found[1]);
+    report.estimate_s += seconds(started);
+    if (progress != nullptr)
+      progress->StageProgress("digitize", frames.frames_read(), total_frames);
+    for (std::size_t k = 0; k < pair.size(); ++k) {
+      report.redetections += search[k].redetections;
+      report.rejected_candidates += search[k].rejected;
+      report.detector_runs += search[k].detector_runs;
+      width = pair[k].image.cols, height = pair[k].image.rows;
+      if (!found[k]) lost_frames.push_back(pair[k].index);
+      // Frames from the track's end on are lost, whatever was tried there.
+      if (follower.end_frame() >= 0 && pair[k].index >= follower.end_frame()) tracked[k] = false;
+      if (!found[k] && tracked[k]) ++report.frames_predicted;
+      per_frame.push_back(found[k]);
+      track.pose.push_back(found[k]     ? PoseStatus::kSeen
+                           : tracked[k] ? PoseStatus::kPredicted
+                                        : PoseStatus::kLost);
+      track.time_s.push_back(pair[k].time_s);
+      track.frame.push_back(pair[k].index);
+    }
+  }
+  report.track_end_frame = follower.end_frame();
+  report.frames = static_cast<long>(per_frame.size());
+  report.frames_with_person = report.frames - static_cast<long>(lost_frames.size());
+  if (report.frames_with_person == 0) {
+    throw Error(fmt::format("no person found in any of the {} frames", report.frames),
+                {.file = video.string()},
+                "the person must be in view and large enough (digitize.pose.min_person_area); "
+                "check the video, or lower digitize.pose.min_presence");
+  }
+  if (!lost_frames.empty())
+    report.warnings.push_back(
+        fmt::format("{}: no person found in frames {}", video.string(), FrameRanges(lost_frames)));
+  if (report.rejected_candidates > 0)
+    report.warnings.push_back(fmt::format(
+        "{}: {} people found where the tracked person could not be were not taken for them",
+        video.string(), report.rejected_candidates));
+  if (report.track_end_frame >= 0)
+    report.warnings.push_back(
+        fmt::format("{}: the person was lost falling at frame {} (the entry): the track ends there",
+                    video.string(), report.track_end_frame));
+
+  FillLandmarks(per_frame, options, calibration, width, height, video, track, report);
   if (report_out != nullptr) *report_out = report;
   return track;
 }
