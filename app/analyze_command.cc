@@ -71,41 +71,40 @@ class StageTracker final : public ProgressSink {
 // The dive's numbers at the end of the run, from the summary and the
 // catalogue's terminal list.
 void PrintSummary(const DiveSummary& s, const fs::path& out) {
-  std::cout << "\n";
-  if (s.dive && s.dive->code)
-    std::cout << fmt::format("dive              {} ({})\n", *s.dive->code,
-                             s.dive->name.value_or(""));
-  if (s.dive && s.dive->measured)
-    std::cout << fmt::format("take-off          {}; position in the air: {}\n", s.dive->approach,
-                             s.dive->aerial_position);
   size_t width = 0;
   for (const MetricDef* m : TerminalMetrics()) width = std::max(width, m->label.size());
+  auto line = [&](std::string_view label, const std::string& text) {
+    std::cout << fmt::format("{:<{}}  {}\n", label, width, text);
+  };
+  std::cout << "\n";
+  if (s.dive && s.dive->code)
+    line("Dive", fmt::format("{} ({})", *s.dive->code, s.dive->name.value_or("")));
+  if (s.dive && s.dive->measured)
+    line("Take-off",
+         fmt::format("{}; position in the air: {}", s.dive->approach, s.dive->aerial_position));
   for (const MetricDef* m : TerminalMetrics()) {
     const bool predicted =
         m->number == &DiveSummary::entry_distance_m && s.entry_predicted.value_or(false);
-    std::cout << fmt::format("{:<{}}  {}{}\n", m->label, width, m->Format(s, true),
-                             predicted ? " (predicted)" : "");
+    line(m->label, m->Format(s, true) + (predicted ? " (predicted)" : ""));
   }
   if (s.height_gain_m)
-    std::cout << fmt::format("{:<{}}  {:+.1f} cm of flight height\n",
-                             MetricOf(&DiveSummary::height_gain_m).label, width,
-                             100 * s.height_gain_m->value);
+    line(MetricOf(&DiveSummary::height_gain_m).label,
+         fmt::format("{:+.1f} cm of flight height", 100 * s.height_gain_m->value));
   if (s.advice) {
-    if (s.advice->final_conclusion_text)
-      std::cout << "advice            " << *s.advice->final_conclusion_text << "\n";
-    std::cout << fmt::format("questions         {} answered from the video, {} open\n",
-                             s.advice->answers_from_video, s.advice->open_questions.size());
+    if (s.advice->final_conclusion_text) line("Advice", *s.advice->final_conclusion_text);
+    line("Questions", fmt::format("{} answered from the video, {} open",
+                                  s.advice->answers_from_video, s.advice->open_questions.size()));
   }
-  std::cout << "summary in " << (fs::absolute(out) / "summary.json").string() << "\n";
   if (s.history) {
     const auto& h = *s.history;
-    std::cout << fmt::format(
-        "history           {} earlier dive(s) of {} on this dive and board{}\n", h.earlier_dives,
-        s.athlete.value_or(""),
-        h.earlier_dives < h.min_dives
-            ? fmt::format(" (fewer than {}: its questions stay open)", h.min_dives)
-            : "");
+    line("History",
+         fmt::format("{} earlier dive(s) of {} on this dive and board{}", h.earlier_dives,
+                     s.athlete.value_or(""),
+                     h.earlier_dives < h.min_dives
+                         ? fmt::format(" (fewer than {}: its questions stay open)", h.min_dives)
+                         : ""));
   }
+  std::cout << "summary in " << (fs::absolute(out) / "summary.json").string() << "\n";
 }
 
 int RunAnalyzeTracked(const AnalyzeArgs& args, StageTracker& progress) {

@@ -113,6 +113,21 @@ TEST_F(SimulateCli, OptimiseWritesTheTableAndTheJointOptimum) {
   EXPECT_TRUE(fs::exists(dir_ / "opt" / "shifts.csv"));
 }
 
+// `optimize` is spelt as `analyze` is; `optimise` is the same subcommand.
+TEST_F(SimulateCli, OptimizeAndOptimiseAreOneSubcommand) {
+  std::ofstream(dir_ / "o.yaml") << "optimise:\n  shift_range_s: 0.01\n  threads: 1\n";
+  const Result r = RunDivelab("optimize " + Example() + " --config " + (dir_ / "o.yaml").string() +
+                              " --out " + (dir_ / "opt").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(Slurp(dir_ / "opt" / "optimisation.json"));
+  EXPECT_EQ(j["grid_simulations"].get<long>(), 3 * 3 * 3 * 3);
+  const Result help = RunDivelab("--help");
+  EXPECT_NE(help.output.find("optimize"), std::string::npos) << help.output;
+  const Result typo = RunDivelab("optimze " + Example() + " --out " + (dir_ / "x").string());
+  EXPECT_EQ(typo.exit_code, 2);
+  EXPECT_NE(typo.output.find("did you mean 'optimize'"), std::string::npos) << typo.output;
+}
+
 TEST_F(SimulateCli, ExperimentSweepsTheFulcrum) {
   const Result r =
       RunDivelab("experiment " + src_ + "/configs/experiments/fulcrum_sweep.yaml --out " +
