@@ -83,7 +83,7 @@ Command RegisterAdvise(CLI::App& app, const CommandContext&) {
   adv->add_flag("--trace", args->trace, "show each rule as it is tried");
   adv->add_option("--kb", args->kb_dir, "knowledge base folder (default advise/kb)");
   adv->add_option("-c,--config", args->config, "YAML config (section advise)");
-  adv->add_option("-o,--out", args->out, "output folder")->required();
+  AddOutFolder(adv, args->out, "output folder")->required();
   return {adv, [args] { return RunAdvise(*args); }};
 }
 

@@ -193,7 +193,7 @@ Command RegisterAnalyze(CLI::App& app, const CommandContext&) {
                   "first fault module (default: the faults the video shows)");
   ana->add_flag("--interactive", args->interactive,
                 "ask the questions the video cannot answer at the terminal");
-  ana->add_option("-o,--out", args->out, "the analysis folder")->required();
+  AddOutFolder(ana, args->out, "the analysis folder")->required();
   ana->add_option("--athlete", args->athlete,
                   "who dives (athlete.name): the report names them, and their earlier dives in "
                   "the athlete store answer the questions relative to their usual performance");

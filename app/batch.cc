@@ -18,6 +18,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "app/cli_support.h"
 #include "app/command.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -445,7 +446,7 @@ Command RegisterBatch(CLI::App& app, const CommandContext& context) {
       "analyse a practice session: a folder of videos or a manifest (YAML/CSV), in parallel, "
       "resumable; writes session.html and session.csv");
   bat->add_option("SESSION", args->session, "a folder of videos, or a manifest (.yaml/.csv)");
-  bat->add_option("-o,--out", args->out, "the batch folder: one analysis folder per video");
+  AddOutFolder(bat, args->out, "the batch folder: one analysis folder per video");
   bat->add_option("-c,--config", args->config,
                   "YAML config for every video (keys: configs/default.yaml)");
   bat->add_option("-j,--jobs", args->jobs, "videos analysed at once (default: the cores)")

@@ -41,7 +41,7 @@ Command RegisterCalibrate(CLI::App& app, const CommandContext&) {
       "errors, board tip -> calibration.json");
   cal->add_option("VIDEO", args->video, "the video")->required();
   cal->add_option("-c,--config", args->config, "YAML config (sections video, calibration)");
-  cal->add_option("-o,--out", args->out, "output folder")->required();
+  AddOutFolder(cal, args->out, "output folder")->required();
   return {cal, [args] { return RunCalibrate(*args); }};
 }
 

@@ -36,6 +36,19 @@ pipeline::ManifestInputs Inputs(const LoadedConfig& l, const std::string& role,
   return m;
 }
 
+CLI::Option* AddOutFolder(CLI::App* command, std::string& out, const std::string& help) {
+  const CLI::Validator folder(
+      [](std::string& path) -> std::string {
+        if (path.empty()) return "the output folder's name is empty: give --out a folder";
+        std::error_code ec;
+        if (fs::exists(path, ec) && !fs::is_directory(path, ec))
+          return "'" + path + "' is a file, not a folder: give --out a folder's name";
+        return {};
+      },
+      "FOLDER");
+  return command->add_option("-o,--out", out, help)->check(folder);
+}
+
 void PrintWarnings(const std::vector<std::string>& warnings) {
   for (const auto& w : warnings) spdlog::warn("{}", w);
 }

@@ -2,6 +2,7 @@
 // text and manifest inputs of a stage folder, the warnings and outputs printed.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -31,6 +32,11 @@ std::string RunYaml(const LoadedConfig& l, const std::string& input);
 /// A manifest's inputs: the config's hash and, when `file` is given, its hash as `role`.
 pipeline::ManifestInputs Inputs(const LoadedConfig& l, const std::string& role,
                                 const std::filesystem::path& file);
+
+/// Declares -o,--out: a folder to write into, checked before anything runs
+/// (not empty, not an existing file), so that every subcommand refuses the
+/// same mistakes with the same usage error.
+CLI::Option* AddOutFolder(CLI::App* command, std::string& out, const std::string& help);
 
 void PrintWarnings(const std::vector<std::string>& warnings);
 

@@ -58,7 +58,7 @@ Command RegisterDigitize(CLI::App& app, const CommandContext&) {
       "no calibration: landmarks in pixels only (metre columns empty; BlazePose backend)");
   dig->add_option("-c,--config", args->config,
                   "YAML config (sections video, calibration, digitize)");
-  dig->add_option("-o,--out", args->out, "output folder")->required();
+  AddOutFolder(dig, args->out, "output folder")->required();
   return {dig, [args] { return RunDigitize(*args); }};
 }
 

@@ -38,7 +38,7 @@ Command RegisterExperiment(CLI::App& app, const CommandContext&) {
                                  "sweep a setting (fulcrum, stiffness, contact point, body mass, "
                                  "shift range) -> experiment.csv and a printed summary");
   exp->add_option("EXPERIMENT", args->file, "experiment YAML (configs/experiments/)")->required();
-  exp->add_option("-o,--out", args->out, "output folder")->required();
+  AddOutFolder(exp, args->out, "output folder")->required();
   return {exp, [args] { return RunExperiment(*args); }};
 }
 

@@ -63,7 +63,7 @@ Command RegisterImport(CLI::App& app, const CommandContext&) {
                   "point names -> our 16 landmarks (configs/mappings/)");
   imp->add_option("--calibration", args->calibration, "calibration.json, for files in pixels");
   imp->add_option("-c,--config", args->config, "YAML config (sections import, digitize)");
-  imp->add_option("-o,--out", args->out, "output folder")->required();
+  AddOutFolder(imp, args->out, "output folder")->required();
   return {imp, [args] { return RunImport(*args); }};
 }
 

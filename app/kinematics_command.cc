@@ -52,7 +52,7 @@ Command RegisterKinematics(CLI::App& app, const CommandContext&) {
   kin->add_option("LANDMARKS", args->input, "landmark CSV (format: README, 'Landmark CSV')")
       ->required();
   kin->add_option("-c,--config", args->config, "YAML config (keys: configs/default.yaml)");
-  kin->add_option("-o,--out", args->out, "output folder")->required();
+  AddOutFolder(kin, args->out, "output folder")->required();
   return {kin, [args] { return RunKinematics(*args); }};
 }
 

@@ -101,8 +101,12 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    // One line, as every other error: what was wrong, and where to look.
+    std::string where = "divelab";
+    for (const auto* sub : app.get_subcommands()) where += " " + sub->get_name();
+    std::cerr << "divelab: usage error: " << e.what() << " (see '" << where << " --help')\n";
+    return 2;
   }
 
   auto logger = spdlog::stderr_color_mt("divelab");

@@ -46,7 +46,7 @@ Command RegisterOptimize(CLI::App& app, const CommandContext&) {
                   "`divelab kinematics` output folder, a landmark CSV, or a movement_patterns.csv")
       ->required();
   opt->add_option("-c,--config", args->config, "YAML config (sections board, simulate, optimise)");
-  opt->add_option("-o,--out", args->out, "output folder")->required();
+  AddOutFolder(opt, args->out, "output folder")->required();
   return {opt, [args] { return RunOptimize(*args); }};
 }
 

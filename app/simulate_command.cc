@@ -51,7 +51,7 @@ Command RegisterSimulate(CLI::App& app, const CommandContext&) {
                   "(with the touchdown state in the config's performance section)")
       ->required();
   sim->add_option("-c,--config", args->config, "YAML config (sections board, simulate)");
-  sim->add_option("-o,--out", args->out, "output folder")->required();
+  AddOutFolder(sim, args->out, "output folder")->required();
   sim->add_flag("--hurdle", args->hurdle, "start in the hurdle flight (default: at touchdown)");
   return {sim, [args] { return RunSimulate(*args); }};
 }

@@ -56,7 +56,7 @@ Command RegisterSynth(CLI::App& app, const CommandContext&) {
       "(and video.mp4 with a scene section)");
   syn->add_option("-c,--config", args->config,
                   "YAML config (e.g. configs/synth/forward_jump.yaml)");
-  syn->add_option("-o,--out", args->out, "output folder")->required();
+  AddOutFolder(syn, args->out, "output folder")->required();
   return {syn, [args] { return RunSynth(*args); }};
 }
 

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +11,25 @@
 #include "core/error.h"
 
 namespace divelab {
+
+std::filesystem::path TemporarySibling(const std::filesystem::path& target) {
+  static std::atomic<long> counter{0};
+  return target.parent_path() /
+         ("." + target.stem().string() + ".tmp-" + std::to_string(static_cast<long>(::getpid())) +
+          "-" + std::to_string(counter++) + target.extension().string());
+}
+
+void MoveIntoPlace(const std::filesystem::path& temporary, const std::filesystem::path& target) {
+  std::error_code ec;
+  std::filesystem::rename(temporary, target, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw ResourceError("cannot move the finished file into place: " + ec.message(),
+                        {.file = target.string()},
+                        "check that the output folder is writable and not being removed");
+  }
+}
 
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view content) {
   const std::filesystem::path tmp =

@@ -207,4 +207,35 @@ void CheckJsonKeys(const nlohmann::json& object, std::initializer_list<std::stri
   }
 }
 
+namespace {
+
+[[noreturn]] void WrongYamlType(const YAML::Node& node, std::string_view what,
+                                std::string_view expected, const std::string& file) {
+  const std::string shape = node.IsSequence() ? "a list"
+                            : node.IsMap()    ? "a map"
+                            : node.IsNull()   ? "nothing"
+                                              : "'" + node.Scalar() + "'";
+  throw Error(fmt::format("{} must be {}, not {}", what, expected, shape),
+              {.file = file, .line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0});
+}
+
+}  // namespace
+
+template <>
+std::string YamlAs<std::string>(const YAML::Node& node, std::string_view what,
+                                const std::string& file) {
+  if (!node.IsScalar()) WrongYamlType(node, what, "a single name", file);
+  return node.Scalar();
+}
+
+template <>
+double YamlAs<double>(const YAML::Node& node, std::string_view what, const std::string& file) {
+  if (!node.IsScalar()) WrongYamlType(node, what, "a number", file);
+  try {
+    return node.as<double>();
+  } catch (const YAML::Exception&) {
+    WrongYamlType(node, what, "a number", file);
+  }
+}
+
 }  // namespace divelab

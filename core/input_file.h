@@ -65,4 +65,16 @@ nlohmann::json LoadJson(const std::filesystem::path& path, std::string_view what
 void CheckJsonKeys(const nlohmann::json& object, std::initializer_list<std::string_view> allowed,
                    const std::string& source, const std::string& pointer);
 
+/// A YAML value as T (std::string: a single name or text; double: a
+/// number). A list, a map or text where a number is due is an input error
+/// naming `what`, the file and the value's line, never yaml-cpp's "bad
+/// conversion".
+template <typename T>
+T YamlAs(const YAML::Node& node, std::string_view what, const std::string& file);
+template <>
+std::string YamlAs<std::string>(const YAML::Node& node, std::string_view what,
+                                const std::string& file);
+template <>
+double YamlAs<double>(const YAML::Node& node, std::string_view what, const std::string& file);
+
 }  // namespace divelab

@@ -363,12 +363,13 @@ Mapping LoadMapping(const std::filesystem::path& path) {
                     {.file = file, .line = line});
       }
       std::vector<std::string> out;
-      for (const auto& n : list) out.push_back(n.as<std::string>());
+      for (const auto& n : list)
+        out.push_back(YamlAs<std::string>(n, "`" + key + "`'s point names", file));
       return out;
     };
     if (v.IsScalar()) {
       e.kind = PointExpression::Kind::kName;
-      e.names = {v.as<std::string>()};
+      e.names = {YamlAs<std::string>(v, "`" + key + "`", file)};
     } else if (v.IsMap() && v["mean"]) {
       e.kind = PointExpression::Kind::kMean;
       e.names = names(v["mean"], 1);
@@ -379,11 +380,12 @@ Mapping LoadMapping(const std::filesystem::path& path) {
         throw Error(fmt::format("`{}`: along takes [from, to, fraction]", key),
                     {.file = file, .line = line});
       }
-      e.names = {list[0].as<std::string>(), list[1].as<std::string>()};
-      e.fraction = list[2].as<double>();
+      e.names = {YamlAs<std::string>(list[0], "`" + key + "`'s first point", file),
+                 YamlAs<std::string>(list[1], "`" + key + "`'s second point", file)};
+      e.fraction = YamlAs<double>(list[2], "`" + key + "`'s fraction", file);
     } else if (v.IsMap() && v["harrington_hip"]) {
       e.kind = PointExpression::Kind::kHarringtonHip;
-      const std::string side = v["harrington_hip"].as<std::string>();
+      const std::string side = YamlAs<std::string>(v["harrington_hip"], "harrington_hip", file);
       if (side != "right" && side != "left") {
         throw Error("harrington_hip is right or left", {.file = file, .line = line});
       }

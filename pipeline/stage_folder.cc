@@ -31,6 +31,9 @@ std::atomic<int> counter{0};
 const char* DivelabVersion() { return "0.2.0"; }
 
 StageWriter::StageWriter(const fs::path& folder, Stage stage) : stage_(stage) {
+  if (folder.empty())
+    throw ConfigError("the output folder's name is empty", {.key = "--out"},
+                      "give --out a folder's name");
   final_ = fs::absolute(folder).lexically_normal();
   if (!final_.has_filename()) final_ = final_.parent_path();  // a trailing '/'
   if (final_ == fs::absolute(fs::current_path()).lexically_normal() || !final_.has_parent_path() ||

@@ -184,7 +184,8 @@ void WriteOverlayVideo(const FrameTracks& tracks, const fs::path& video,
   capture::VideoSource source(video, capture::VideoOptions{});
   const auto& info = source.info();
   const cv::Size size(info.width - info.width % 2, info.height - info.height % 2);
-  const fs::path tmp = out.string() + ".tmp.mp4";
+  // Unique: two reports of one folder must not write one temporary file.
+  const fs::path tmp = TemporarySibling(out);
   // A reader that goes away must be an error we report, not a signal that kills us.
   const auto old_sigpipe = std::signal(SIGPIPE, SIG_IGN);
   try {

@@ -351,7 +351,8 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
 
   const int fourcc = o.codec == "h264" ? cv::VideoWriter::fourcc('a', 'v', 'c', '1')
                                        : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
-  const auto tmp = video_path.string() + ".tmp" + video_path.extension().string();
+  // Unique: two renders into one folder must not write one temporary file.
+  const auto tmp = TemporarySibling(video_path).string();
   // A failed render leaves no half-written video behind.
   struct RemoveOnFailure {
     std::string path;
@@ -503,7 +504,7 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
     }
   }
   writer.release();
-  std::filesystem::rename(tmp, video_path);
+  MoveIntoPlace(tmp, video_path);
   guard.done = true;
   return truth;
 }
