@@ -211,9 +211,13 @@ TabulatedBoard::TabulatedBoard(const BoardDefinition& board, bool extrapolate)
 }
 
 double TabulatedBoard::Interpolate(const Eigen::MatrixXd& table, double f, double x) const {
+  // Written so that NaN is outside too.
   const auto outside = [&](double v, const std::vector<double>& g) {
-    return v < g.front() - 1e-9 || v > g.back() + 1e-9;
+    return !(v >= g.front() - 1e-9 && v <= g.back() + 1e-9);
   };
+  if (!std::isfinite(f) || !std::isfinite(x))
+    throw Error(fmt::format("fulcrum {} m, contact {} m: both must be numbers", f, x),
+                {.key = "board.contact_m"});
   if (!extrapolate_ && (outside(f, fulcrums_) || outside(x, positions_))) {
     throw Error(fmt::format("fulcrum {:.3f} m, contact {:.3f} m from the free end is outside the "
                             "measured range of board '{}' (fulcrum {:.2f}..{:.2f} m, contact "
@@ -306,7 +310,7 @@ BeamBoard::Mesh BeamBoard::Build(double fulcrum_m, const std::vector<double>& po
                 {.key = "board.fulcrum"});
   }
   for (double p : points) {
-    if (p < 0 || p > length) {
+    if (!(p >= 0 && p <= length)) {
       throw Error(fmt::format("point {} m is not on the board (0..{} m)", p, length),
                   {.key = "board.contact_m"});
     }

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -40,6 +41,9 @@ std::string BoardReport(const BoardSelection& selection, const std::vector<doubl
   Json rows = Json::array();
   std::string text;
   for (double x : points) {
+    if (!std::isfinite(x) || x < 0)
+      throw ConfigError(fmt::format("contact point {} is not a distance from the free end", x),
+                        {.key = "--at"}, "give metres from the free end, e.g. --at 0.2 0.4");
     BoardSelection s = selection;
     s.contact_m = x;
     const LumpedBoard b = ResolveBoard(s, config_dir);

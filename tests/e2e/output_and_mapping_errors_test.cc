@@ -78,6 +78,17 @@ TEST_F(OutputAndMappingErrors, AMappingValueOfTheWrongTypeNamesItsLine) {
   }
 }
 
+// A contact point that is not a distance names --at, not the stiffness it
+// would have made (NaN passed every range check written as a < lo || a > hi).
+TEST_F(OutputAndMappingErrors, ABoardPointThatIsNotADistanceNamesAt) {
+  for (const char* at : {"nan", "-1", "inf"}) {
+    const auto r = RunDivelab(std::string("board --at ") + at);
+    EXPECT_EQ(r.exit_code, testing_support::kExitConfig) << at << ": " << r.output;
+    EXPECT_NE(r.output.find("--at"), std::string::npos) << r.output;
+    EXPECT_EQ(r.output.find("stiffness"), std::string::npos) << r.output;
+  }
+}
+
 TEST(TemporarySibling, TwoWritersNeverShareATemporaryAndTheExtensionStays) {
   const fs::path target = "/some/folder/video.mp4";
   std::set<fs::path> seen;
