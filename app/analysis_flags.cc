@@ -21,9 +21,14 @@ void AnalysisFlags::Register(CLI::App* command) {
   command->add_flag("--no-overlay", no_overlay, "leave out overlay.mp4");
 }
 
-std::vector<ConfigOverride> AnalysisFlags::Overrides() const {
+std::vector<ConfigOverride> AnalysisFlags::SetOverrides() const {
   std::vector<ConfigOverride> o;
   for (const auto& kv : set) o.push_back(ParseSetOption(kv));
+  return o;
+}
+
+std::vector<ConfigOverride> AnalysisFlags::Overrides() const {
+  std::vector<ConfigOverride> o = SetOverrides();
   if (!athletes.empty())
     o.push_back({"history.store",
                  nlohmann::json(std::filesystem::absolute(athletes).string()).dump(),

@@ -18,7 +18,9 @@ struct AnalysisFlags {
   /// Declares --set, --athletes, --no-history, --no-optimise, --no-report and
   /// --no-overlay on `command`.
   void Register(CLI::App* command);
-  /// --set, --athletes and --no-history as config keys over the file's.
+  /// --set's keys, as config keys over the file's.
+  std::vector<ConfigOverride> SetOverrides() const;
+  /// SetOverrides, then --athletes and --no-history as config keys.
   std::vector<ConfigOverride> Overrides() const;
   /// The flags that leave a stage or an output out, as `analyze` takes them.
   std::vector<std::string> OmissionArgs() const;

@@ -245,11 +245,9 @@ class Batch {
     return e.config.empty() ? args_.config : e.config;
   }
 
-  std::vector<ConfigOverride> Overrides() const {
-    std::vector<ConfigOverride> o;
-    for (const auto& kv : args_.analysis.set) o.push_back(ParseSetOption(kv));
-    return o;
-  }
+  // The batch's own --athletes and --no-history are not config keys of the
+  // analyses: it passes the store on itself.
+  std::vector<ConfigOverride> Overrides() const { return args_.analysis.SetOverrides(); }
 
   // What changes the numbers besides the config file: a record made with
   // other settings is not "finished" for this run.

@@ -49,13 +49,7 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view con
     throw ResourceError("could not write the whole file (disk full?)", {.file = path.string()},
                         "free some space or choose another --out folder");
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw ResourceError("cannot move the finished file into place: " + ec.message(),
-                        {.file = path.string()});
-  }
+  MoveIntoPlace(tmp, path);
 }
 
 void EnsureDirectory(const std::filesystem::path& dir) {

@@ -205,28 +205,11 @@ const MetricDef* P(std::string_view path) {
   return m;
 }
 
-// What the three tables show, in their order. Pointers into kCatalogue,
-// resolved once.
-const std::vector<const MetricDef*>& View(int which) {
-  static const std::array<std::vector<const MetricDef*>, 3> views = [] {
-    std::array<std::vector<const MetricDef*>, 3> v;
-    for (const char* k :
-         {"apex_height_m", "takeoff_vy_m_per_s", "takeoff_vx_m_per_s", "touchdown_vy_m_per_s",
-          "board_depression_m", "contact_time_s", "hurdle_apex_height_m", "entry_distance_m",
-          "angular_momentum_kg_m2_per_s", "somersault_rate_deg_per_s"})
-      v[0].push_back(P(k));
-    for (const char* k :
-         {"flight_rise_m", "apex_height_m", "takeoff_vy_m_per_s", "touchdown_vy_m_per_s",
-          "contact_time_s", "board_depression_m", "entry_distance_m",
-          "angular_momentum_kg_m2_per_s", "optimisation.height_gain_m"})
-      v[1].push_back(P(k));
-    for (const char* k :
-         {"takeoff_vy_m_per_s", "apex_height_m", "touchdown_vy_m_per_s", "board_depression_m",
-          "contact_time_s", "entry_distance_m", "angular_momentum_kg_m2_per_s"})
-      v[2].push_back(P(k));
-    return v;
-  }();
-  return views[static_cast<size_t>(which)];
+// A table: catalogue entries in the table's order.
+std::vector<const MetricDef*> Table(std::initializer_list<std::string_view> keys) {
+  std::vector<const MetricDef*> t;
+  for (const auto key : keys) t.push_back(P(key));
+  return t;
 }
 
 constexpr auto kRecordKeys = std::to_array<std::string_view>({
@@ -297,6 +280,12 @@ auto* EventOf(Events& e, size_t i) {
   return all[i];
 }
 
+// A JSON number as a double; `fallback` for null, a missing key or a non-number.
+double NumberOr(const Json& j, std::string_view key, double fallback = kNaN) {
+  const auto it = j.find(std::string(key));
+  return it != j.end() && it->is_number() ? it->get<double>() : fallback;
+}
+
 Json OptionalText(const std::optional<std::string>& t) { return t ? Json(*t) : Json(nullptr); }
 
 std::optional<std::string> TextOrNull(const Json& j, const char* key) {
@@ -357,18 +346,6 @@ void WriteSection(Json& out, SummarySection section, const DiveSummary& s, Json 
 }  // namespace
 
 Json JsonNumber(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-
-template <typename J>
-static double NumberOfJson(const J& j, std::string_view key, double fallback) {
-  const auto it = j.find(std::string(key));
-  return it != j.end() && it->is_number() ? it->template get<double>() : fallback;
-}
-double NumberOr(const nlohmann::json& j, std::string_view key, double fallback) {
-  return NumberOfJson(j, key, fallback);
-}
-double NumberOr(const nlohmann::ordered_json& j, std::string_view key, double fallback) {
-  return NumberOfJson(j, key, fallback);
-}
 
 std::string_view StageOutcomeName(StageOutcome o) {
   switch (o) {
@@ -451,9 +428,28 @@ DiveSummary DiveSummary::Load(const std::filesystem::path& file) {
   return FromJson(j, file.string());
 }
 
-std::span<const MetricDef* const> HeadlineMetrics() { return View(0); }
-std::span<const MetricDef* const> SessionMetrics() { return View(1); }
-std::span<const MetricDef* const> TerminalMetrics() { return View(2); }
+std::span<const MetricDef* const> HeadlineMetrics() {
+  static const auto t =
+      Table({"apex_height_m", "takeoff_vy_m_per_s", "takeoff_vx_m_per_s", "touchdown_vy_m_per_s",
+             "board_depression_m", "contact_time_s", "hurdle_apex_height_m", "entry_distance_m",
+             "angular_momentum_kg_m2_per_s", "somersault_rate_deg_per_s"});
+  return t;
+}
+
+std::span<const MetricDef* const> SessionMetrics() {
+  static const auto t =
+      Table({"flight_rise_m", "apex_height_m", "takeoff_vy_m_per_s", "touchdown_vy_m_per_s",
+             "contact_time_s", "board_depression_m", "entry_distance_m",
+             "angular_momentum_kg_m2_per_s", "optimisation.height_gain_m"});
+  return t;
+}
+
+std::span<const MetricDef* const> TerminalMetrics() {
+  static const auto t =
+      Table({"takeoff_vy_m_per_s", "apex_height_m", "touchdown_vy_m_per_s", "board_depression_m",
+             "contact_time_s", "entry_distance_m", "angular_momentum_kg_m2_per_s"});
+  return t;
+}
 std::span<const std::string_view> SummaryRecordKeys() { return kRecordKeys; }
 
 const StageRecord* DiveSummary::Stage(std::string_view name) const {

@@ -22,12 +22,6 @@ namespace divelab {
 /// A JSON number, or null for NaN and infinities (JSON has neither).
 nlohmann::ordered_json JsonNumber(double v);
 
-/// A JSON number as a double; NaN for null, a missing key or a non-number.
-double NumberOr(const nlohmann::json& j, std::string_view key,
-                double fallback = std::numeric_limits<double>::quiet_NaN());
-double NumberOr(const nlohmann::ordered_json& j, std::string_view key,
-                double fallback = std::numeric_limits<double>::quiet_NaN());
-
 /// What became of a stage in a run.
 enum class StageOutcome { kComputed, kReused, kSkipped, kFailed };
 std::string_view StageOutcomeName(StageOutcome o);

@@ -137,7 +137,7 @@ AthleteDive DiveFromSummary(const DiveSummary& s, const fs::path& analysis_dir,
   if (s.dive && s.dive->code) d.dive_code = *s.dive->code;
   d.board = s.board_key;
   d.apex_height_m = ValueOf(s.apex_height_m);
-  d.flight_rise_m = d.apex_height_m - ValueOf(s.takeoff_y_m);
+  d.flight_rise_m = ValueOf(Metric("flight_rise_m").Of(s));
   d.takeoff_vy_m_per_s = ValueOf(s.takeoff_vy_m_per_s);
   d.touchdown_vy_m_per_s = ValueOf(s.touchdown_vy_m_per_s);
   d.hurdle_drop_m =

@@ -238,11 +238,7 @@ void WriteOverlayVideo(const FrameTracks& tracks, const fs::path& video,
     throw;
   }
   std::signal(SIGPIPE, old_sigpipe);
-  std::error_code ec;
-  fs::rename(tmp, out, ec);
-  if (ec)
-    throw ResourceError("cannot move the overlay video into place: " + ec.message(),
-                        {.file = out.string()});
+  MoveIntoPlace(tmp, out);
 }
 
 }  // namespace divelab::report
