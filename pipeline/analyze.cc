@@ -301,17 +301,11 @@ class Controller {
   }
 
   // The simulation is driven by the video's movement patterns; when it does
-  // not leave the board as the video's flight does, what rests on it (the
-  // simulated take-off, the timing advice) is not to be trusted, and the coach
-  // is told. 0.5 m/s is about a tenth of a 1 m board's take-off velocity and
-  // over ten times the flight fit's sd; the thesis's simulations reproduced
-  // measured take-offs within a few percent.
+  // not leave the board as the video's flight does, the coach is told.
   void WarnIfTheSimulationMissesTheDive() {
-    constexpr double kMaxTakeoffMiss_m_per_s = 0.5;
     const auto& f = a_.kinematics->flight;
     const double simulated = a_.simulation->cg_vy_m_per_s;
-    if (!f.valid) return;
-    if (simulated <= 0 || !(std::abs(simulated - f.vy0_m_per_s) <= kMaxTakeoffMiss_m_per_s)) {
+    if (f.valid && !SimulationReproducesTakeoff(simulated, f.vy0_m_per_s)) {
       Warn(Stage::kSimulate,
            fmt::format("the simulation does not reproduce the dive: it leaves the board at {:+.2f} "
                        "m/s, the video's flight at {:+.2f} m/s; the simulated take-off and the "
@@ -528,6 +522,12 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
   }
   s.warnings = a.warnings;
   return s;
+}
+
+bool SimulationReproducesTakeoff(double simulated_vy_m_per_s, double measured_vy_m_per_s) {
+  constexpr double kMaxTakeoffMiss_m_per_s = 0.5;
+  return simulated_vy_m_per_s > 0 &&
+         std::abs(simulated_vy_m_per_s - measured_vy_m_per_s) <= kMaxTakeoffMiss_m_per_s;
 }
 
 std::string ConfiguredBoard(const PipelineOptions& options) {

@@ -110,6 +110,13 @@ Analysis Analyze(const PipelineOptions& options, const AnalysisInputs& inputs,
 DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inputs,
                       const Analysis& analysis);
 
+/// Whether a simulated take-off reproduces the video's: it goes up, and within
+/// 0.5 m/s of the flight's take-off velocity (about a tenth of a 1 m board's,
+/// and over ten times the flight fit's sd; the thesis's simulations
+/// reproduced measured take-offs within a few percent). When it does not, the
+/// simulation and the timing advice rest on movement patterns not to be trusted.
+bool SimulationReproducesTakeoff(double simulated_vy_m_per_s, double measured_vy_m_per_s);
+
 /// The board key of the configured board (the athlete store compares like with like).
 std::string ConfiguredBoard(const PipelineOptions& options);
 

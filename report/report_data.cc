@@ -16,6 +16,7 @@
 #include "core/data_path.h"
 #include "core/error.h"
 #include "core/input_file.h"
+#include "pipeline/analyze.h"
 #include "report/report.h"
 #include "report/report_internal.h"
 
@@ -298,6 +299,16 @@ Json PlainWarnings(const DiveSummary& s) {
     out.push_back("The flight falls as if gravity were " +
                   FormatNumber(std::round(g->value * 100) / 100) +
                   " m/s²: check the calibration's scale (tag sizes) before trusting heights.");
+  if (s.simulated_takeoff_vy_m_per_s && s.takeoff_vy_m_per_s &&
+      !pipeline::SimulationReproducesTakeoff(s.simulated_takeoff_vy_m_per_s->value,
+                                             s.takeoff_vy_m_per_s->value))
+    out.push_back(
+        "The simulated diver leaves the board at " +
+        FormatNumber(std::round(s.simulated_takeoff_vy_m_per_s->value * 100) / 100) +
+        " m/s, the video's at " +
+        FormatNumber(std::round(s.takeoff_vy_m_per_s->value * 100) / 100) +
+        " m/s: the simulation does not reproduce this dive, so do not act on its take-off or on "
+        "the timing advice.");
   for (const auto& st : s.stages)
     if (st.outcome == StageOutcome::kFailed)
       out.push_back("The " + st.stage + " stage failed: " + st.detail);

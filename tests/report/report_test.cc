@@ -199,6 +199,27 @@ TEST(ReportData, AFolderThatIsNotAnAnalysisIsANamedError) {
   fs::remove_all(dir);
 }
 
+// A simulation that does not leave the board as the video's flight does is
+// named in the box the coach reads first; one that does is not.
+TEST(ReportData, ASimulationThatMissesTheTakeoffIsFlagged) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("divelab_sim_flag_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto flagged = [&](double simulated, double measured) {
+    Write(dir / "summary.json", Json{{"takeoff_vy_m_per_s", measured},
+                                     {"simulation", {{"takeoff_vy_m_per_s", simulated}}}}
+                                    .dump());
+    for (const auto& w : report::LoadReportData(dir)["warnings_plain"])
+      if (w.get<std::string>().find("does not reproduce") != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(flagged(-3.69, 4.91));  // leaves the board going down (the demo with BlazePose)
+  EXPECT_TRUE(flagged(4.2, 4.85));    // 0.65 m/s short
+  EXPECT_FALSE(flagged(4.87, 4.85));  // the marker analysis: 0.4 % apart
+  EXPECT_FALSE(flagged(2.30, 2.18));  // the back dive: 0.12 m/s
+  fs::remove_all(dir);
+}
+
 TEST(ReportData, TheTimingRowsAndTheGainComeFromTheOptimisation) {
   const fs::path dir = HostileAnalysis(fs::temp_directory_path() / "divelab_report_timing");
   const Json d = report::LoadReportData(dir);
