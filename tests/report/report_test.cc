@@ -206,10 +206,12 @@ TEST(ReportData, ASimulationThatMissesTheTakeoffIsFlagged) {
       fs::temp_directory_path() / ("divelab_sim_flag_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   auto flagged = [&](double simulated, double measured) {
-    Write(dir / "summary.json", Json{{"takeoff_vy_m_per_s", measured},
-                                     {"simulation", {{"takeoff_vy_m_per_s", simulated}}}}
-                                    .dump());
-    for (const auto& w : report::LoadReportData(dir)["warnings_plain"])
+    Json summary = Json::object();
+    summary["takeoff_vy_m_per_s"] = measured;
+    summary["simulation"]["takeoff_vy_m_per_s"] = simulated;
+    Write(dir / "summary.json", summary.dump());
+    const Json data = report::LoadReportData(dir);  // named: a temporary's member would dangle
+    for (const auto& w : data["warnings_plain"])
       if (w.get<std::string>().find("does not reproduce") != std::string::npos) return true;
     return false;
   };
