@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <cmath>
 #include <istream>
 #include <map>
 #include <ostream>
@@ -243,12 +244,24 @@ class Engine final : public ConsultationView {
         result_.final_conclusion = established;
         return;
       }
+      std::vector<std::string> unknown;
+      for (const auto& [id, state] : known_) {
+        if (state.is_question && state.value == Truth::kUnknown) unknown.push_back(id);
+      }
+      // (Answers still missing stop a headless run first: they are listed.)
+      if (!pending_menu_ && module == kb_.start_module() && !unknown.empty() &&
+          result_.missing.empty()) {
+        // The start module settles what the dive was (its position); the
+        // fault modules do not need it settled to find what went wrong, and
+        // an unknown answer there must not cost the coach every advice.
+        Note(
+            fmt::format("Module {} could not be settled (unknown: {}); the fault modules go on "
+                        "without it.",
+                        m->id, fmt::join(unknown, ", ")));
+        pending_menu_ = true;
+      }
       if (!pending_menu_) {
         result_.status = ConsultationStatus::kNoConclusion;
-        std::vector<std::string> unknown;
-        for (const auto& [id, state] : known_) {
-          if (state.is_question && state.value == Truth::kUnknown) unknown.push_back(id);
-        }
         Note(unknown.empty()
                  ? fmt::format("No conclusion could be reached in module {}.", m->id)
                  : fmt::format("No conclusion could be reached in module {}; unknown answers "
@@ -467,11 +480,13 @@ class Engine final : public ConsultationView {
                       observation->evidence.ToString()));
     } else {
       if (observation) {
-        Note(
-            fmt::format("The video's answer to `{}` ({}) is not used: its confidence {:.2f} is "
-                        "below advise.min_observation_confidence = {:.2f}.",
-                        q.id, TruthName(observation->value), observation->confidence,
-                        options_.min_observation_confidence));
+        Note(fmt::format(
+            "The video's answer to `{}` ({}) is not used: its confidence {:.2f} is "
+            "below advise.min_observation_confidence = {:.2f}.",
+            q.id, TruthName(observation->value),
+            // Rounded down, so that 0.499 does not print as the
+            // floor it fell short of.
+            std::floor(observation->confidence * 100) / 100, options_.min_observation_confidence));
       }
       if (asker_ != nullptr) {
         asking_ = q.id;

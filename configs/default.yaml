@@ -30,7 +30,33 @@ input:
   min_landmarks_for_pose: 8  # 1..16: frames with fewer trusted landmarks count as without a pose
 
 smoothing:
-  method: spline           # spline (quintic, GCVSPL-style) | butterworth (4th-order zero lag)
+  method: auto             # auto | model | spline | butterworth: model = the body-model fit of the
+                           #   whole clip (below); spline (quintic, GCVSPL-style) or butterworth
+                           #   (4th-order zero lag) smooth each landmark coordinate on its own;
+                           #   auto = the model when most samples have a confidence below 1 (a
+                           #   pose model's, an import's likelihoods), else the spline (markers)
+  model:                   # the body-model fit (smoothing.method model, or auto on a pose track)
+    loss_scale_m: 0.03     # m, > 0: landmark residuals beyond this count linearly (Huber)
+    cutoff_candidates_hz: [2.5, 3.5, 5, 7, 10]  # Hz: smoothness weights tried, as equivalent
+                           #   cut-offs; one value = no cross-validation
+    cv_block_frames: 8     # 1..100: frames left out together by the cross-validation
+    cv_folds: 3            # 2..20: every cv_folds-th block is left out in one fit
+    length_prior_sd_fraction: 0.05  # > 0: sd of the segment lengths about the clip's robust lengths
+    hip_min_deg: -30       # deg: hip range (flexion positive), -180..180
+    hip_max_deg: 170
+    knee_min_deg: -10      # deg: knee range (flexion positive; a few degrees past straight)
+    knee_max_deg: 160
+    elbow_min_deg: -10     # deg: elbow range
+    elbow_max_deg: 160
+    joint_range_sd_deg: 3  # deg, > 0: sd of the barrier beyond a joint's range
+    side_difference_sd_deg: 10  # deg, >= 0: sd of a left leg segment's angle about the right's
+                           #   (arms: three times this; robust); 0 = no prior
+    flight_acceleration_sd_m_per_s2: 0.5  # m/s^2, >= 0: in flight the CG falls at g within this
+                           #   (0 = no prior)
+    contact_toe_sd_m: 0.02  # m, >= 0: in contact the toes follow the tracked board tip within
+                           #   this (0 = no prior; no prior without a tracked tip)
+    max_iterations: 100    # 1..10000: solver iterations per fit
+    threads: 2             # 1..256: solver threads
   spline:
     criterion: gcv         # gcv (generalised cross-validation) | known_variance | fixed
     noise_sd_m: 0.002      # m, > 0: noise standard deviation, for criterion known_variance

@@ -1,5 +1,6 @@
 add_library(divelab_kinematics
   angles.cc
+  body_model_fit.cc
   estimation.cc
   flight.cc
   kinematics.cc
@@ -11,4 +12,6 @@ add_library(divelab_kinematics
   segment_model.cc
   smoothing.cc
 )
-target_link_libraries(divelab_kinematics PUBLIC divelab_core nlohmann_json::nlohmann_json)
+find_package(Ceres REQUIRED)
+target_link_libraries(divelab_kinematics PUBLIC divelab_core nlohmann_json::nlohmann_json
+  PRIVATE Ceres::ceres)

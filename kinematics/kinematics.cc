@@ -345,6 +345,68 @@ SmoothedLandmarks SmoothLandmarks(const KinematicsOptions& o, const LandmarkTrac
   return sm;
 }
 
+// Whether the landmarks go through the body model: asked for, or (auto) a
+// track whose confidences say most of its samples are uncertain (a pose
+// model's, or an import's likelihoods). Markers are sure of nearly every
+// sample (a marker half hidden is the exception), and the spline serves them.
+bool UsesBodyModel(LandmarkSmoothing method, const LandmarkTrack& track) {
+  if (method == LandmarkSmoothing::kModel) return true;
+  if (method != LandmarkSmoothing::kAuto) return false;
+  long present = 0, uncertain = 0;
+  for (const auto& c : track.confidence) {
+    for (double v : c) {
+      if (!std::isfinite(v) || v <= 0) continue;
+      ++present;
+      uncertain += v < 0.999 ? 1 : 0;
+    }
+  }
+  return 2 * uncertain > present;
+}
+
+// The landmarks from the body-model fit, with the phases of a first pass as
+// its physics priors (flight: free fall; contact: the toes on the board).
+// Replaces the per-coordinate smoothing in `sm`.
+void FitBody(const KinematicsOptions& o, const LandmarkTrack& track,
+             const PreparedLandmarks& prepared, const SegmentModel& model, int facing_sign,
+             SmoothedLandmarks& sm, Kinematics& out) {
+  BodyModelPriors priors;
+  priors.facing_sign = facing_sign;
+  priors.near_right = prepared.near_right;
+  priors.cg_weights = model.cg_weights();
+  const DivePhases& ph = out.phases;
+  if (ph.takeoff.observed) {
+    priors.flight_first = ph.takeoff.index + 1;
+    priors.flight_last = ph.flight_end.index;
+    if (ph.contact_start().index >= 0) {
+      priors.contact_first = ph.contact_start().index;
+      priors.contact_last = ph.takeoff.index;
+    }
+  }
+  if (!out.board_tip_y_m.empty()) priors.board_y_m = out.board_tip_y_m;
+  BodyModelFit fit;
+  try {
+    fit = FitBodyModel(o.body_model, priors, track.time_s, prepared.x_m, prepared.y_m,
+                       prepared.weight, prepared.lost, sm.px, sm.py);
+  } catch (Error& e) {
+    e.WithFile(track.source);
+    throw;
+  }
+  if (!fit.converged) {
+    out.warnings.push_back("the body model did not converge (" + fit.message +
+                           "): its landmarks are the last iterate's");
+  }
+  sm.px = fit.px;
+  sm.py = fit.py;
+  sm.vx = fit.vx;
+  sm.vy = fit.vy;
+  sm.ax = fit.ax;
+  sm.ay = fit.ay;
+  out.landmark_x_m = sm.px;
+  out.landmark_y_m = sm.py;
+  out.cutoff_min_hz = out.cutoff_median_hz = out.cutoff_max_hz = fit.cutoff_hz;
+  out.body_model = std::move(fit);
+}
+
 // The measured landmarks, with the smoothed value inside short gaps (the
 // spline bridges them) and a confidence per sample for the CG's.
 struct MeasuredLandmarks {
@@ -430,7 +492,6 @@ void FindPhases(const KinematicsOptions& o, const LandmarkTrack& track, const Se
     e.WithFile(track.source);
     throw;
   }
-  for (const auto& w : out.phases.warnings) out.warnings.push_back(w);
 }
 
 // Segment masses from the flight phase (when estimated and applied, the
@@ -719,11 +780,9 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
   out.pose_lost = prepared.lost;
   out.near_right = prepared.near_right;
 
-  const SmoothedLandmarks sm = SmoothLandmarks(o, track, prepared, out);
-  const MeasuredLandmarks measured = Measured(prepared, sm, n);
+  SmoothedLandmarks sm = SmoothLandmarks(o, track, prepared, out);
   const std::vector<double> board_w = SmoothBoardTip(o, track, out);
   FindPhases(o, track, model, sm, out);
-  CentresOfMass(o, model, sm, measured, out);
 
   // Which way the diver faces: the dive code says it (forward and reverse
   // dives face the water); else where the toes point on the board.
@@ -733,6 +792,25 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
   }
   out.facing_sign =
       FacingSign(facing, sm.px, 0, out.phases.takeoff.observed ? out.phases.takeoff.index + 1 : -1);
+  if (UsesBodyModel(o.landmark_smoothing, track)) {
+    FitBody(o, track, prepared, model, out.facing_sign, sm, out);
+    // The phases again, from the fitted body; once more if an event moved
+    // by more than a frame (the priors' windows came from the first pass).
+    const DivePhases first_pass = out.phases;
+    out.phases = DivePhases{};
+    FindPhases(o, track, model, sm, out);
+    auto moved = [](const Event& a, const Event& b) { return std::abs(a.index - b.index) > 1; };
+    if (moved(first_pass.takeoff, out.phases.takeoff) ||
+        moved(first_pass.contact_start(), out.phases.contact_start()) ||
+        moved(first_pass.flight_end, out.phases.flight_end)) {
+      FitBody(o, track, prepared, model, out.facing_sign, sm, out);
+      out.phases = DivePhases{};
+      FindPhases(o, track, model, sm, out);
+    }
+  }
+  for (const auto& w : out.phases.warnings) out.warnings.push_back(w);
+  const MeasuredLandmarks measured = Measured(prepared, sm, n);
+  CentresOfMass(o, model, sm, measured, out);
   out.angles = ComputeJointAngles(out.facing_sign, sm.px, sm.py);
 
   const int flight_to = FitFlights(o, track, out);

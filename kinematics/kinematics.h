@@ -13,6 +13,7 @@
 #include "core/config.h"
 #include "core/dive_code.h"
 #include "kinematics/angles.h"
+#include "kinematics/body_model_fit.h"
 #include "kinematics/estimation.h"
 #include "kinematics/flight.h"
 #include "kinematics/landmark_quality.h"
@@ -95,6 +96,9 @@ struct Kinematics {
   std::array<double, kBodySegmentCount> masses_used_kg{};
   int facing_sign = 1;
   std::string anthropometric_table;
+  /// The body-model fit, when the landmarks went through it (converged or
+  /// not; last < first when they did not).
+  BodyModelFit body_model;
   /// Equivalent cut-off frequencies chosen for the landmark coordinates (Hz).
   double cutoff_min_hz = 0, cutoff_median_hz = 0, cutoff_max_hz = 0;
   std::vector<std::string> warnings;

@@ -41,6 +41,7 @@ void KinematicsOptions::Check() const {
   anthropometrics.Check();
   input.Check();
   smoothing.Check();
+  body_model.Check();
   phases.Check();
   flight.Check();
   estimation.Check();
@@ -87,9 +88,37 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
       input.GetInt("min_landmarks_for_pose", o.input.min_landmarks_for_pose);
 
   const ConfigSection smoothing = root.Section("smoothing");
-  o.smoothing.method = smoothing.GetEnum(
-      "method", o.smoothing.method,
-      {{SmoothingMethod::kSpline, "spline"}, {SmoothingMethod::kButterworth, "butterworth"}});
+  o.landmark_smoothing = smoothing.GetEnum("method", o.landmark_smoothing,
+                                           {{LandmarkSmoothing::kAuto, "auto"},
+                                            {LandmarkSmoothing::kModel, "model"},
+                                            {LandmarkSmoothing::kSpline, "spline"},
+                                            {LandmarkSmoothing::kButterworth, "butterworth"}});
+  o.smoothing.method = o.landmark_smoothing == LandmarkSmoothing::kButterworth
+                           ? SmoothingMethod::kButterworth
+                           : SmoothingMethod::kSpline;
+  {
+    const ConfigSection m = smoothing.Section("model");
+    BodyModelOptions& b = o.body_model;
+    b.loss_scale_m = m.GetDouble("loss_scale_m", b.loss_scale_m);
+    b.cutoff_candidates_hz = m.GetDoubleList("cutoff_candidates_hz", b.cutoff_candidates_hz);
+    b.cv_block_frames = m.GetInt("cv_block_frames", b.cv_block_frames);
+    b.cv_folds = m.GetInt("cv_folds", b.cv_folds);
+    b.length_prior_sd_fraction =
+        m.GetDouble("length_prior_sd_fraction", b.length_prior_sd_fraction);
+    b.hip_min_deg = m.GetDouble("hip_min_deg", b.hip_min_deg);
+    b.hip_max_deg = m.GetDouble("hip_max_deg", b.hip_max_deg);
+    b.knee_min_deg = m.GetDouble("knee_min_deg", b.knee_min_deg);
+    b.knee_max_deg = m.GetDouble("knee_max_deg", b.knee_max_deg);
+    b.elbow_min_deg = m.GetDouble("elbow_min_deg", b.elbow_min_deg);
+    b.elbow_max_deg = m.GetDouble("elbow_max_deg", b.elbow_max_deg);
+    b.joint_range_sd_deg = m.GetDouble("joint_range_sd_deg", b.joint_range_sd_deg);
+    b.side_difference_sd_deg = m.GetDouble("side_difference_sd_deg", b.side_difference_sd_deg);
+    b.flight_acceleration_sd_m_per_s2 =
+        m.GetDouble("flight_acceleration_sd_m_per_s2", b.flight_acceleration_sd_m_per_s2);
+    b.contact_toe_sd_m = m.GetDouble("contact_toe_sd_m", b.contact_toe_sd_m);
+    b.max_iterations = m.GetInt("max_iterations", b.max_iterations);
+    b.threads = m.GetInt("threads", b.threads);
+  }
   const ConfigSection spline = smoothing.Section("spline");
   o.smoothing.spline.criterion =
       spline.GetEnum("criterion", o.smoothing.spline.criterion,

@@ -9,6 +9,7 @@
 #include "core/body.h"
 #include "core/config.h"
 #include "core/dive_code.h"
+#include "kinematics/body_model_fit.h"
 #include "kinematics/estimation.h"
 #include "kinematics/flight.h"
 #include "kinematics/landmark_quality.h"
@@ -37,11 +38,25 @@ struct EntryOptions {
   void Check() const;  // key: board.height_above_water_m
 };
 
+/// How the landmarks become kinematics (config key smoothing.method).
+enum class LandmarkSmoothing {
+  /// The body model for tracks with confidences below 1 (a pose model's, or
+  /// an import that says how sure it is); the spline for clean markers.
+  kAuto,
+  kModel,        // the body-model fit (smoothing.model.*)
+  kSpline,       // each coordinate on its own: the quintic spline
+  kButterworth,  // each coordinate on its own: the Butterworth filter
+};
+
 struct KinematicsOptions {
   AthleteOptions athlete;
   AnthropometricOptions anthropometrics;
   InputOptions input;
+  /// The per-coordinate smoother (also the body model's starting guess and
+  /// the board tip's smoother: the spline unless smoothing.method is butterworth).
   SmoothingOptions smoothing;
+  LandmarkSmoothing landmark_smoothing = LandmarkSmoothing::kAuto;
+  BodyModelOptions body_model;
   PhaseOptions phases;
   FlightOptions flight;
   EstimationOptions estimation;

@@ -9,6 +9,7 @@
 
 #include "core/atomic_file.h"
 #include "core/csv.h"
+#include "core/dive_summary.h"
 #include "core/error.h"
 #include "core/input_file.h"
 #include "core/numeric.h"
@@ -284,6 +285,24 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
         {"stiffness_n_per_m", r.board.stiffness_n_per_m},
         {"effective_mass_kg", r.board.effective_mass_kg},
         {"rms_force_residual_n", r.board.rms_force_residual_n}}}};
+
+  if (r.body_model.last >= r.body_model.first) {
+    const BodyModelFit& f = r.body_model;
+    Json cv = Json::array();
+    for (const auto& [cutoff, score] : f.cv_scores) {
+      cv.push_back({{"cutoff_hz", cutoff}, {"held_out_loss_m2", JsonNumber(score)}});
+    }
+    static constexpr std::array<const char*, 8> kLengthNames = {
+        "head", "trunk", "upper_arm", "forearm", "hand", "thigh", "shank", "foot"};
+    Json lengths = Json::object();
+    for (size_t i = 0; i < kLengthNames.size(); ++i)
+      lengths[kLengthNames[i]] = f.segment_length_m[i];
+    params["body_model"] = {
+        {"converged", f.converged},   {"message", f.message},
+        {"iterations", f.iterations}, {"cutoff_hz", f.cutoff_hz},
+        {"cross_validation", cv},     {"rms_residual_m", JsonNumber(f.rms_residual_m)},
+        {"segment_length_m", lengths}};
+  }
 
   // Everything is computed before anything is written.
   EnsureDirectory(dir);

@@ -254,6 +254,30 @@ TEST(Headless, MissingAnswersStopTheRunAndAreListed) {
   EXPECT_TRUE(ok.missing.empty());
 }
 
+TEST(Headless, AnUnknownPositionDoesNotBlockTheFaultModules) {
+  // The position left unknown (a pike the video could not tell open from
+  // closed): the fault the video suggests is still analysed.
+  const auto file = AnswersFile::FromAnswers({{"layout_position", Truth::kFalse, 1}}, {});
+  ConsultOptions options;
+  options.unknown_ok = true;
+  options.automatic_faults = {{"far", "the entry is far from the board"}};
+  const auto r = Consult(ShippedKnowledgeBase(), options, &file, nullptr, nullptr);
+  ASSERT_GE(r.modules.size(), 2u);
+  EXPECT_EQ(r.modules.front(), ShippedKnowledgeBase().start_module());
+  EXPECT_EQ(r.modules[1], "far");
+  bool noted = false;
+  for (const auto& e : r.events) {
+    noted = noted || (e.kind == Event::Kind::kNote &&
+                      e.detail.find("fault modules go on") != std::string::npos);
+  }
+  EXPECT_TRUE(noted);
+  // Without a fault to analyse it ends as before, with nothing missing.
+  options.automatic_faults.clear();
+  const auto none = Consult(ShippedKnowledgeBase(), options, &file, nullptr, nullptr);
+  EXPECT_EQ(none.status, ConsultationStatus::kNoConclusion);
+  EXPECT_TRUE(none.missing.empty());
+}
+
 TEST(Headless, AMissingFaultChoiceIsListed) {
   const auto file = AnswersFile::FromAnswers({{"tuck_position", Truth::kTrue, 1}}, {});
   ConsultOptions options;

@@ -1,0 +1,753 @@
+#include "kinematics/body_model_fit.h"
+
+#include <ceres/ceres.h>
+#include <ceres/normal_prior.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <numbers>
+
+#include "core/error.h"
+#include "core/numeric.h"
+
+namespace divelab::kinematics {
+
+void BodyModelOptions::Check() const {
+  auto positive = [](double v, const char* key) {
+    if (!(v > 0) || !std::isfinite(v)) {
+      throw ConfigError(fmt::format("must be a positive number, got {}", v),
+                        {.key = std::string("smoothing.model.") + key});
+    }
+  };
+  auto non_negative = [](double v, const char* key) {
+    if (!(v >= 0) || !std::isfinite(v)) {
+      throw ConfigError(fmt::format("must be zero or positive, got {}", v),
+                        {.key = std::string("smoothing.model.") + key});
+    }
+  };
+  positive(loss_scale_m, "loss_scale_m");
+  if (cutoff_candidates_hz.empty()) {
+    throw ConfigError("needs at least one cut-off frequency",
+                      {.key = "smoothing.model.cutoff_candidates_hz"});
+  }
+  for (double c : cutoff_candidates_hz) positive(c, "cutoff_candidates_hz");
+  if (cv_block_frames < 1 || cv_block_frames > 100) {
+    throw ConfigError(fmt::format("must be 1..100 frames, got {}", cv_block_frames),
+                      {.key = "smoothing.model.cv_block_frames"});
+  }
+  if (cv_folds < 2 || cv_folds > 20) {
+    throw ConfigError(fmt::format("must be 2..20, got {}", cv_folds),
+                      {.key = "smoothing.model.cv_folds"});
+  }
+  positive(length_prior_sd_fraction, "length_prior_sd_fraction");
+  auto range = [](double lo, double hi, const char* key) {
+    if (!(lo < hi) || lo < -180 || hi > 180) {
+      throw ConfigError(
+          fmt::format("the range {}..{} deg must be increasing within -180..180", lo, hi),
+          {.key = std::string("smoothing.model.") + key});
+    }
+  };
+  range(hip_min_deg, hip_max_deg, "hip_min_deg");
+  range(knee_min_deg, knee_max_deg, "knee_min_deg");
+  range(elbow_min_deg, elbow_max_deg, "elbow_min_deg");
+  positive(joint_range_sd_deg, "joint_range_sd_deg");
+  non_negative(side_difference_sd_deg, "side_difference_sd_deg");
+  non_negative(flight_acceleration_sd_m_per_s2, "flight_acceleration_sd_m_per_s2");
+  non_negative(contact_toe_sd_m, "contact_toe_sd_m");
+  if (max_iterations < 1 || max_iterations > 10000) {
+    throw ConfigError(fmt::format("must be 1..10000, got {}", max_iterations),
+                      {.key = "smoothing.model.max_iterations"});
+  }
+  if (threads < 1 || threads > 256) {
+    throw ConfigError(fmt::format("must be 1..256, got {}", threads),
+                      {.key = "smoothing.model.threads"});
+  }
+}
+
+namespace {
+
+// Per-frame unknowns: the hip (x, y) and the absolute angle (rad, from +x,
+// counter-clockwise) of each segment of the chain.
+constexpr int kPoseSize = 16;
+enum Angle {
+  kHead = 2,  // shoulder centre -> ear
+  kTrunk,     // hip -> shoulder centre
+  kUpperArmR,
+  kForearmR,
+  kHandR,
+  kUpperArmL,
+  kForearmL,
+  kHandL,
+  kThighR,
+  kShankR,
+  kFootR,
+  kThighL,
+  kShankL,
+  kFootL,
+};
+// Per-clip unknowns: the lengths, one per segment kind (both sides share one).
+constexpr int kLengthCount = 8;
+enum Length { kLHead, kLTrunk, kLUpperArm, kLForearm, kLHand, kLThigh, kLShank, kLFoot };
+
+template <typename T>
+using Point = std::array<T, 2>;
+
+// Forward kinematics: the 16 landmarks from one frame's pose and the lengths.
+template <typename T>
+std::array<Point<T>, kLandmarkCount> Landmarks(const T* q, const T* len) {
+  std::array<Point<T>, kLandmarkCount> p;
+  auto step = [&](const Point<T>& from, int angle, int length) {
+    return Point<T>{from[0] + len[length] * cos(q[angle]), from[1] + len[length] * sin(q[angle])};
+  };
+  const Point<T> hip{q[0], q[1]};
+  const Point<T> shoulder = step(hip, kTrunk, kLTrunk);
+  p[Index(Landmark::kHipR)] = hip;
+  p[Index(Landmark::kShoulderR)] = shoulder;
+  p[Index(Landmark::kShoulderL)] = shoulder;
+  p[Index(Landmark::kEarR)] = step(shoulder, kHead, kLHead);
+  p[Index(Landmark::kElbowR)] = step(shoulder, kUpperArmR, kLUpperArm);
+  p[Index(Landmark::kWristR)] = step(p[Index(Landmark::kElbowR)], kForearmR, kLForearm);
+  p[Index(Landmark::kFingertipR)] = step(p[Index(Landmark::kWristR)], kHandR, kLHand);
+  p[Index(Landmark::kElbowL)] = step(shoulder, kUpperArmL, kLUpperArm);
+  p[Index(Landmark::kWristL)] = step(p[Index(Landmark::kElbowL)], kForearmL, kLForearm);
+  p[Index(Landmark::kFingertipL)] = step(p[Index(Landmark::kWristL)], kHandL, kLHand);
+  p[Index(Landmark::kKneeR)] = step(hip, kThighR, kLThigh);
+  p[Index(Landmark::kAnkleR)] = step(p[Index(Landmark::kKneeR)], kShankR, kLShank);
+  p[Index(Landmark::kToeR)] = step(p[Index(Landmark::kAnkleR)], kFootR, kLFoot);
+  p[Index(Landmark::kKneeL)] = step(hip, kThighL, kLThigh);
+  p[Index(Landmark::kAnkleL)] = step(p[Index(Landmark::kKneeL)], kShankL, kLShank);
+  p[Index(Landmark::kToeL)] = step(p[Index(Landmark::kAnkleL)], kFootL, kLFoot);
+  return p;
+}
+
+// The chain from the hip to each landmark: the (angle, length) of each
+// segment on the way (at most four: hip -> shoulder -> elbow -> wrist -> fingertip).
+struct Chain {
+  int steps;
+  std::array<std::pair<int, int>, 4> step;
+};
+constexpr std::array<Chain, kLandmarkCount> kChains = [] {
+  std::array<Chain, kLandmarkCount> c{};
+  using L = Landmark;
+  auto set = [&](L l, std::initializer_list<std::pair<int, int>> steps) {
+    Chain& ch = c[static_cast<size_t>(l)];
+    ch.steps = 0;
+    for (const auto& st : steps) ch.step[static_cast<size_t>(ch.steps++)] = st;
+  };
+  const std::pair<int, int> trunk{kTrunk, kLTrunk};
+  set(L::kHipR, {});
+  set(L::kShoulderR, {trunk});
+  set(L::kShoulderL, {trunk});
+  set(L::kEarR, {trunk, {kHead, kLHead}});
+  set(L::kElbowR, {trunk, {kUpperArmR, kLUpperArm}});
+  set(L::kWristR, {trunk, {kUpperArmR, kLUpperArm}, {kForearmR, kLForearm}});
+  set(L::kFingertipR, {trunk, {kUpperArmR, kLUpperArm}, {kForearmR, kLForearm}, {kHandR, kLHand}});
+  set(L::kElbowL, {trunk, {kUpperArmL, kLUpperArm}});
+  set(L::kWristL, {trunk, {kUpperArmL, kLUpperArm}, {kForearmL, kLForearm}});
+  set(L::kFingertipL, {trunk, {kUpperArmL, kLUpperArm}, {kForearmL, kLForearm}, {kHandL, kLHand}});
+  set(L::kKneeR, {{kThighR, kLThigh}});
+  set(L::kAnkleR, {{kThighR, kLThigh}, {kShankR, kLShank}});
+  set(L::kToeR, {{kThighR, kLThigh}, {kShankR, kLShank}, {kFootR, kLFoot}});
+  set(L::kKneeL, {{kThighL, kLThigh}});
+  set(L::kAnkleL, {{kThighL, kLThigh}, {kShankL, kLShank}});
+  set(L::kToeL, {{kThighL, kLThigh}, {kShankL, kLShank}, {kFootL, kLFoot}});
+  return c;
+}();
+
+// One landmark by forward kinematics (cheaper than all 16 for its residual).
+template <typename T>
+Point<T> LandmarkPoint(const T* q, const T* len, int landmark) {
+  Point<T> p{q[0], q[1]};
+  const Chain& ch = kChains[static_cast<size_t>(landmark)];
+  for (int i = 0; i < ch.steps; ++i) {
+    const auto [angle, length] = ch.step[static_cast<size_t>(i)];
+    p[0] += len[length] * cos(q[angle]);
+    p[1] += len[length] * sin(q[angle]);
+  }
+  return p;
+}
+
+template <typename T>
+Point<T> CentreOfMass(const T* q, const T* len, const LandmarkRow& w) {
+  const auto p = Landmarks(q, len);
+  Point<T> c{T(0), T(0)};
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    if (w(l) == 0) continue;
+    c[0] += w(l) * p[l][0];
+    c[1] += w(l) * p[l][1];
+  }
+  return c;
+}
+
+// One landmark seen in one frame: the model's point minus the measurement,
+// scaled by the square root of its confidence.
+struct LandmarkResidual {
+  int landmark;
+  double x, y, sqrt_weight;
+  template <typename T>
+  bool operator()(const T* q, const T* len, T* r) const {
+    const Point<T> p = LandmarkPoint(q, len, landmark);
+    r[0] = sqrt_weight * (p[0] - x);
+    r[1] = sqrt_weight * (p[1] - y);
+    return true;
+  }
+};
+
+// The jerk of every unknown over four consecutive frames: the third divided
+// difference (times 3! = the third derivative), scaled so that its square
+// summed over the clip is lambda times the integral of the squared jerk.
+// Angles count as arcs of a characteristic 0.5 m, so that one weight serves
+// positions and angles alike.
+struct JerkResidual {
+  std::array<double, 4> c;  // divided-difference coefficients
+  double scale;
+  template <typename T>
+  bool operator()(const T* q0, const T* q1, const T* q2, const T* q3, T* r) const {
+    for (int j = 0; j < kPoseSize; ++j) {
+      const double unit = j < 2 ? 1.0 : 0.5;
+      r[j] = scale * unit * (c[0] * q0[j] + c[1] * q1[j] + c[2] * q2[j] + c[3] * q3[j]);
+    }
+    return true;
+  }
+};
+
+// In flight the CG's second divided difference is (0, -g).
+struct FreeFallResidual {
+  std::array<double, 3> c;
+  double g, inv_sd;
+  const LandmarkRow* cg;
+  template <typename T>
+  bool operator()(const T* q0, const T* q1, const T* q2, const T* len, T* r) const {
+    const auto a = CentreOfMass(q0, len, *cg), b = CentreOfMass(q1, len, *cg),
+               d = CentreOfMass(q2, len, *cg);
+    r[0] = inv_sd * (c[0] * a[0] + c[1] * b[0] + c[2] * d[0]);
+    r[1] = inv_sd * (c[0] * a[1] + c[1] * b[1] + c[2] * d[1] + g);
+    return true;
+  }
+};
+
+// In contact both toes at the board's surface plus a per-clip offset (the
+// toe landmark sits above the sole).
+struct ToeOnBoardResidual {
+  double board_y, inv_sd;
+  template <typename T>
+  bool operator()(const T* q, const T* len, const T* offset, T* r) const {
+    r[0] = inv_sd * (LandmarkPoint(q, len, Index(Landmark::kToeR))[1] - board_y - offset[0]);
+    r[1] = inv_sd * (LandmarkPoint(q, len, Index(Landmark::kToeL))[1] - board_y - offset[0]);
+    return true;
+  }
+};
+
+// A joint angle outside its range: a residual that is zero inside and grows
+// linearly outside (smooth enough for the solver: its square is C1).
+struct JointRangeResidual {
+  int proximal, distal;
+  double offset_rad, sign, lo_rad, hi_rad, inv_sd;
+  template <typename T>
+  bool operator()(const T* q, T* r) const {
+    // Not wrapped: a wrap at +-180 deg would sit inside a deep pike's reach
+    // and turn a slight overfold into a violation of the other bound.
+    const T flexion = sign * (q[proximal] - q[distal] - offset_rad);
+    if (flexion < T(lo_rad)) {
+      r[0] = inv_sd * (flexion - lo_rad);
+    } else if (flexion > T(hi_rad)) {
+      r[0] = inv_sd * (flexion - hi_rad);
+    } else {
+      r[0] = T(0);
+    }
+    return true;
+  }
+};
+
+// A left segment's angle minus its right counterpart's.
+struct SideDifferenceResidual {
+  int right, left;
+  double inv_sd;
+  template <typename T>
+  bool operator()(const T* q, T* r) const {
+    r[0] = inv_sd * (q[left] - q[right]);
+    return true;
+  }
+};
+
+// Keeps a direction of the pose no landmark determines (a hand never seen)
+// from drifting: a very weak pull to the starting guess.
+struct AnchorResidual {
+  std::array<double, kPoseSize> start;
+  template <typename T>
+  bool operator()(const T* q, T* r) const {
+    for (int j = 0; j < kPoseSize; ++j) r[j] = 1e-3 * (q[j] - start[j]);
+    return true;
+  }
+};
+
+// The divided-difference coefficients for points t[0..n-1]: f[t0..tn-1] =
+// sum c_i f(t_i); times (n-1)! they give the (n-1)th derivative.
+template <size_t N>
+std::array<double, N> DividedDifference(const double* t) {
+  std::array<double, N> c{};
+  double factorial = 1;
+  for (size_t i = 2; i < N; ++i) factorial *= static_cast<double>(i);
+  for (size_t i = 0; i < N; ++i) {
+    double d = 1;
+    for (size_t j = 0; j < N; ++j) {
+      if (j != i) d *= t[i] - t[j];
+    }
+    c[i] = factorial / d;
+  }
+  return c;
+}
+
+struct Data {
+  const std::vector<double>& t;
+  const std::array<std::vector<double>, kLandmarkCount>& x;
+  const std::array<std::vector<double>, kLandmarkCount>& y;
+  const std::array<std::vector<double>, kLandmarkCount>& w;
+  const std::vector<uint8_t>& lost;
+};
+
+struct Solution {
+  std::vector<std::array<double, kPoseSize>> pose;  // per fitted frame
+  std::array<double, kLengthCount> length{};
+  std::array<double, kLengthCount> length_prior{};  // the clip's robust lengths
+  double toe_offset = 0;
+  bool converged = false;
+  int iterations = 0;
+  std::string message;
+};
+
+bool Seen(const Data& d, int l, int k) {
+  return d.w[l][k] > 0 && !d.lost[k] && std::isfinite(d.x[l][k]) && std::isfinite(d.y[l][k]);
+}
+
+// Builds and solves one problem. `left_out(k)` says which frames' landmarks
+// the fit may not see (the cross-validation's blocks).
+template <typename LeftOut>
+Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const Data& d, int first,
+               int last, double cutoff_hz, const Solution& start, const LeftOut& left_out,
+               int max_iterations, bool physics) {
+  Solution s = start;
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  double* len = s.length.data();
+  problem.AddParameterBlock(len, kLengthCount);
+  for (int i = 0; i < kLengthCount; ++i) problem.SetParameterLowerBound(len, i, 0.02);
+  for (auto& q : s.pose) problem.AddParameterBlock(q.data(), kPoseSize);
+
+  const int n = last - first + 1;
+  for (int i = 0; i < n; ++i) {
+    const int k = first + i;
+    double* q = s.pose[i].data();
+    if (!left_out(k)) {
+      for (int l = 0; l < kLandmarkCount; ++l) {
+        if (!Seen(d, l, k)) continue;
+        auto* cost = new ceres::AutoDiffCostFunction<LandmarkResidual, 2, kPoseSize, kLengthCount>(
+            new LandmarkResidual{l, d.x[l][k], d.y[l][k], std::sqrt(std::min(1.0, d.w[l][k]))});
+        problem.AddResidualBlock(cost, new ceres::HuberLoss(o.loss_scale_m), q, len);
+      }
+    }
+    auto* anchor = new ceres::AutoDiffCostFunction<AnchorResidual, kPoseSize, kPoseSize>(
+        new AnchorResidual{start.pose[i]});
+    problem.AddResidualBlock(anchor, nullptr, q);
+  }
+  // Smoothness: lambda = 1 / (h (2 pi f_c)^6), the spline's equivalent cut-off.
+  const double h = (d.t[last] - d.t[first]) / std::max(1, n - 1);
+  const double lambda = 1.0 / (h * std::pow(2 * std::numbers::pi * cutoff_hz, 6));
+  for (int i = 0; i + 3 < n; ++i) {
+    const int k = first + i;
+    const auto c = DividedDifference<4>(&d.t[k]);
+    const double span = (d.t[k + 3] - d.t[k]) / 3.0;
+    auto* cost =
+        new ceres::AutoDiffCostFunction<JerkResidual, kPoseSize, kPoseSize, kPoseSize, kPoseSize,
+                                        kPoseSize>(new JerkResidual{c, std::sqrt(lambda * span)});
+    problem.AddResidualBlock(cost, nullptr, s.pose[i].data(), s.pose[i + 1].data(),
+                             s.pose[i + 2].data(), s.pose[i + 3].data());
+  }
+  // Joint ranges.
+  const double deg = std::numbers::pi / 180;
+  const double sign = priors.facing_sign >= 0 ? 1.0 : -1.0;
+  struct Joint {
+    int proximal, distal;
+    double offset, sign, lo, hi;
+  };
+  const std::vector<Joint> joints = {
+      {kTrunk, kThighR, std::numbers::pi, -sign, o.hip_min_deg, o.hip_max_deg},
+      {kTrunk, kThighL, std::numbers::pi, -sign, o.hip_min_deg, o.hip_max_deg},
+      {kThighR, kShankR, 0, sign, o.knee_min_deg, o.knee_max_deg},
+      {kThighL, kShankL, 0, sign, o.knee_min_deg, o.knee_max_deg},
+      {kUpperArmR, kForearmR, 0, -sign, o.elbow_min_deg, o.elbow_max_deg},
+      {kUpperArmL, kForearmL, 0, -sign, o.elbow_min_deg, o.elbow_max_deg},
+  };
+  // The segment angles are unwrapped each on its own: the whole turns
+  // between two of them, once per clip, from the starting pose's median.
+  std::vector<double> turns(joints.size());
+  for (size_t jj = 0; jj < joints.size(); ++jj) {
+    std::vector<double> d(n);
+    for (int i = 0; i < n; ++i) {
+      d[i] =
+          start.pose[i][joints[jj].proximal] - start.pose[i][joints[jj].distal] - joints[jj].offset;
+    }
+    std::nth_element(d.begin(), d.begin() + n / 2, d.end());
+    turns[jj] = 2 * std::numbers::pi * std::round(d[n / 2] / (2 * std::numbers::pi));
+  }
+  for (int i = 0; i < n; ++i) {
+    for (size_t jj = 0; jj < joints.size(); ++jj) {
+      const Joint& j = joints[jj];
+      auto* cost = new ceres::AutoDiffCostFunction<JointRangeResidual, 1, kPoseSize>(
+          new JointRangeResidual{j.proximal, j.distal, j.offset + turns[jj], j.sign, j.lo * deg,
+                                 j.hi * deg, 1.0 / (o.joint_range_sd_deg * deg)});
+      // Robust: where the pose model reads the body inverted (legs for
+      // arms), the barrier must not outweigh every landmark of the frame.
+      problem.AddResidualBlock(cost, new ceres::HuberLoss(3.0), s.pose[i].data());
+    }
+  }
+  // The two sides together.
+  if (o.side_difference_sd_deg > 0) {
+    const std::array<std::pair<int, int>, 6> pairs = {{{kUpperArmR, kUpperArmL},
+                                                       {kForearmR, kForearmL},
+                                                       {kHandR, kHandL},
+                                                       {kThighR, kThighL},
+                                                       {kShankR, kShankL},
+                                                       {kFootR, kFootL}}};
+    for (int i = 0; i < n; ++i) {
+      for (const auto& [right, left] : pairs) {
+        // The arms may swing apart (a late arm, a hand to the nose): thrice the legs' sd.
+        const double sd = o.side_difference_sd_deg * (right < kThighR ? 3.0 : 1.0);
+        auto* cost = new ceres::AutoDiffCostFunction<SideDifferenceResidual, 1, kPoseSize>(
+            new SideDifferenceResidual{right, left, 1.0 / (sd * deg)});
+        problem.AddResidualBlock(cost, new ceres::HuberLoss(2.0), s.pose[i].data());
+      }
+    }
+  }
+  // Free fall in flight.
+  if (physics && o.flight_acceleration_sd_m_per_s2 > 0) {
+    const int from = std::max(first + 1, priors.flight_first);
+    const int to = std::min(last - 1, priors.flight_last);
+    for (int k = from; k <= to; ++k) {
+      const int i = k - first;
+      const auto c = DividedDifference<3>(&d.t[k - 1]);
+      auto* cost = new ceres::AutoDiffCostFunction<FreeFallResidual, 2, kPoseSize, kPoseSize,
+                                                   kPoseSize, kLengthCount>(new FreeFallResidual{
+          c, priors.gravity_m_per_s2, 1.0 / o.flight_acceleration_sd_m_per_s2, &priors.cg_weights});
+      problem.AddResidualBlock(cost, nullptr, s.pose[i - 1].data(), s.pose[i].data(),
+                               s.pose[i + 1].data(), len);
+    }
+  }
+  // The toes on the board.
+  bool toe_prior = false;
+  if (physics && o.contact_toe_sd_m > 0 && !priors.board_y_m.empty()) {
+    const int from = std::max(first, priors.contact_first);
+    const int to = std::min(last, priors.contact_last);
+    for (int k = from; k <= to; ++k) {
+      if (!std::isfinite(priors.board_y_m[k])) continue;
+      auto* cost =
+          new ceres::AutoDiffCostFunction<ToeOnBoardResidual, 2, kPoseSize, kLengthCount, 1>(
+              new ToeOnBoardResidual{priors.board_y_m[k], 1.0 / o.contact_toe_sd_m});
+      problem.AddResidualBlock(cost, new ceres::HuberLoss(3.0), s.pose[k - first].data(), len,
+                               &s.toe_offset);
+      toe_prior = true;
+    }
+  }
+  (void)toe_prior;
+  // The lengths' prior: towards the clip's robust lengths.
+  {
+    ceres::Vector mean(kLengthCount);
+    ceres::Matrix sqrt_info = ceres::Matrix::Zero(kLengthCount, kLengthCount);
+    for (int i = 0; i < kLengthCount; ++i) {
+      mean(i) = start.length_prior[i];
+      sqrt_info(i, i) = 1.0 / (o.length_prior_sd_fraction * start.length_prior[i]);
+    }
+    problem.AddResidualBlock(new ceres::NormalPrior(sqrt_info, mean), nullptr, len);
+  }
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = max_iterations;
+  so.num_threads = o.threads;
+  so.function_tolerance = 1e-4;
+  so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+  // Gauss-Newton-like first steps: the starting guess is close.
+  so.initial_trust_region_radius = 1e8;
+  so.gradient_tolerance = 1e-9;
+  so.parameter_tolerance = 1e-8;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = std::getenv("DIVELAB_FIT_DEBUG") != nullptr;
+  if (const char* v = std::getenv("DIVELAB_FIT_VARIANT")) {
+    const std::string variant = v;
+    if (variant == "dogleg") so.trust_region_strategy_type = ceres::DOGLEG;
+    if (variant == "eigen") so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+    if (variant == "nonmono") so.use_nonmonotonic_steps = true;
+    if (variant == "radius") so.initial_trust_region_radius = 1e8;
+  }
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (std::getenv("DIVELAB_FIT_DEBUG")) fmt::print(stderr, "{}\n", summary.FullReport());
+  s.converged = summary.termination_type == ceres::CONVERGENCE;
+  s.iterations = static_cast<int>(summary.iterations.size());
+  s.message = summary.message;
+  return s;
+}
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return kNaN;
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(i), v.end());
+  return v[i];
+}
+
+// The starting guess: the lengths from the confident frames (the 70th
+// percentile: a limb out of the plane only looks shorter), the angles from the
+// initial landmarks, unwrapped in time.
+Solution StartingGuess(const Data& d, const std::array<std::vector<double>, kLandmarkCount>& ix,
+                       const std::array<std::vector<double>, kLandmarkCount>& iy, int first,
+                       int last, bool near_right) {
+  using L = Landmark;
+  struct Seg {
+    int angle, length;
+    std::vector<L> from;  // proximal point: the mean of these
+    L to;
+  };
+  const std::vector<Seg> segs = {
+      {kHead, kLHead, {L::kShoulderR, L::kShoulderL}, L::kEarR},
+      {kTrunk, kLTrunk, {L::kHipR}, L::kShoulderR},
+      {kUpperArmR, kLUpperArm, {L::kShoulderR}, L::kElbowR},
+      {kForearmR, kLForearm, {L::kElbowR}, L::kWristR},
+      {kHandR, kLHand, {L::kWristR}, L::kFingertipR},
+      {kUpperArmL, kLUpperArm, {L::kShoulderL}, L::kElbowL},
+      {kForearmL, kLForearm, {L::kElbowL}, L::kWristL},
+      {kHandL, kLHand, {L::kWristL}, L::kFingertipL},
+      {kThighR, kLThigh, {L::kHipR}, L::kKneeR},
+      {kShankR, kLShank, {L::kKneeR}, L::kAnkleR},
+      {kFootR, kLFoot, {L::kAnkleR}, L::kToeR},
+      {kThighL, kLThigh, {L::kHipR}, L::kKneeL},
+      {kShankL, kLShank, {L::kKneeL}, L::kAnkleL},
+      {kFootL, kLFoot, {L::kAnkleL}, L::kToeL},
+  };
+  const int n = last - first + 1;
+  Solution s;
+  s.pose.assign(n, {});
+  std::array<std::vector<double>, kLengthCount> lengths;
+  for (int i = 0; i < n; ++i) {
+    const int k = first + i;
+    s.pose[i][0] = ix[Index(L::kHipR)][k];
+    s.pose[i][1] = iy[Index(L::kHipR)][k];
+    for (const Seg& g : segs) {
+      double fx = 0, fy = 0;
+      for (L f : g.from) {
+        fx += ix[Index(f)][k] / static_cast<double>(g.from.size());
+        fy += iy[Index(f)][k] / static_cast<double>(g.from.size());
+      }
+      const double dx = ix[Index(g.to)][k] - fx, dy = iy[Index(g.to)][k] - fy;
+      double a = std::atan2(dy, dx);
+      if (i > 0) {  // unwrap: the nearest turn to the previous frame's angle
+        const double prev = s.pose[i - 1][g.angle];
+        a += 2 * std::numbers::pi * std::round((prev - a) / (2 * std::numbers::pi));
+      }
+      s.pose[i][g.angle] = a;
+      bool confident = Seen(d, Index(g.to), k) && d.w[Index(g.to)][k] >= 0.5;
+      for (L f : g.from) confident = confident && Seen(d, Index(f), k) && d.w[Index(f)][k] >= 0.5;
+      if (confident) lengths[g.length].push_back(std::hypot(dx, dy));
+    }
+  }
+  // The far side's limbs start where the near side's are (the camera sees
+  // them worst, and a pose model swaps them).
+  const std::array<std::pair<int, int>, 6> sides = {{{kUpperArmR, kUpperArmL},
+                                                     {kForearmR, kForearmL},
+                                                     {kHandR, kHandL},
+                                                     {kThighR, kThighL},
+                                                     {kShankR, kShankL},
+                                                     {kFootR, kFootL}}};
+  for (auto& q : s.pose) {
+    for (const auto& [right, left] : sides) {
+      if (near_right) {
+        q[left] = q[right];
+      } else {
+        q[right] = q[left];
+      }
+    }
+  }
+  const std::array<double, kLengthCount> fallback = {0.25, 0.5, 0.3, 0.27, 0.19, 0.43, 0.43, 0.2};
+  for (int i = 0; i < kLengthCount; ++i) {
+    const double v = Percentile(lengths[i], 0.7);
+    s.length[i] = std::isfinite(v) && v > 0.02 ? v : fallback[i];
+  }
+  s.length_prior = s.length;
+  return s;
+}
+
+// Fills NaN runs of one series by linear interpolation (held at the ends).
+std::vector<double> Filled(std::vector<double> v, int first, int last) {
+  int prev = -1;
+  for (int k = first; k <= last; ++k) {
+    if (!std::isfinite(v[k])) continue;
+    if (prev < 0) {
+      for (int j = first; j < k; ++j) v[j] = v[k];
+    } else {
+      for (int j = prev + 1; j < k; ++j) {
+        const double f = static_cast<double>(j - prev) / (k - prev);
+        v[j] = v[prev] + f * (v[k] - v[prev]);
+      }
+    }
+    prev = k;
+  }
+  if (prev >= 0) {
+    for (int j = prev + 1; j <= last; ++j) v[j] = v[prev];
+  }
+  return v;
+}
+
+// Mean robust loss of the landmarks in the frames `chosen` says, and their count.
+template <typename Chosen>
+std::pair<double, int> HeldOutLoss(const BodyModelOptions& o, const Data& d, const Solution& s,
+                                   int first, const Chosen& chosen) {
+  double sum = 0;
+  int count = 0;
+  ceres::HuberLoss loss(o.loss_scale_m);
+  for (size_t i = 0; i < s.pose.size(); ++i) {
+    const int k = first + static_cast<int>(i);
+    if (!chosen(k)) continue;
+    const auto p = Landmarks(s.pose[i].data(), s.length.data());
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      if (!Seen(d, l, k)) continue;
+      const double r2 = std::min(1.0, d.w[l][k]) *
+                        (std::pow(p[l][0] - d.x[l][k], 2) + std::pow(p[l][1] - d.y[l][k], 2));
+      double rho[3];
+      loss.Evaluate(r2, rho);
+      sum += rho[0];
+      ++count;
+    }
+  }
+  return {count > 0 ? sum / count : kNaN, count};
+}
+
+}  // namespace
+
+BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors& priors,
+                          const std::vector<double>& time_s,
+                          const std::array<std::vector<double>, kLandmarkCount>& x,
+                          const std::array<std::vector<double>, kLandmarkCount>& y,
+                          const std::array<std::vector<double>, kLandmarkCount>& weight,
+                          const std::vector<uint8_t>& lost,
+                          const std::array<std::vector<double>, kLandmarkCount>& start_x,
+                          const std::array<std::vector<double>, kLandmarkCount>& start_y) {
+  options.Check();
+  const int total = static_cast<int>(time_s.size());
+  const Data d{time_s, x, y, weight, lost};
+  int first = 0, last = total - 1;
+  while (first < total && lost[first]) ++first;
+  while (last >= first && lost[last]) --last;
+  const int seen = [&] {
+    int c = 0;
+    for (int k = first; k <= last; ++k) c += lost[k] ? 0 : 1;
+    return c;
+  }();
+  if (last - first + 1 < 10 || seen < 10) {
+    throw Error(
+        fmt::format("the body model needs at least 10 frames with a pose; the clip has {}", seen),
+        {}, "set smoothing.method: spline, or digitise a longer clip");
+  }
+
+  std::array<std::vector<double>, kLandmarkCount> ix, iy;
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    ix[l] = Filled(start_x[l], first, last);
+    iy[l] = Filled(start_y[l], first, last);
+    for (int k = first; k <= last; ++k) {
+      if (!std::isfinite(ix[l][k]) || !std::isfinite(iy[l][k])) {
+        throw Error(fmt::format("the body model has no starting point for {}",
+                                LandmarkName(static_cast<Landmark>(l))),
+                    {}, "set smoothing.method: spline");
+      }
+    }
+  }
+  const Solution start = StartingGuess(d, ix, iy, first, last, priors.near_right);
+
+  BodyModelFit fit;
+  fit.first = first;
+  fit.last = last;
+  double cutoff = options.cutoff_candidates_hz.front();
+  if (options.cutoff_candidates_hz.size() > 1) {
+    double best = std::numeric_limits<double>::infinity();
+    for (double c : options.cutoff_candidates_hz) {
+      double score = 0;
+      int folds = 0;
+      for (int f = 0; f < options.cv_folds; ++f) {
+        const auto out = [&](int k) {
+          return ((k - first) / options.cv_block_frames) % options.cv_folds == f;
+        };
+        const Solution s = Solve(options, priors, d, first, last, c, start, out, 40, false);
+        const auto [loss, count] = HeldOutLoss(options, d, s, first, out);
+        if (count == 0) continue;
+        score += loss;
+        ++folds;
+      }
+      score = folds > 0 ? score / folds : kNaN;
+      fit.cv_scores.emplace_back(c, score);
+      if (score < best) {
+        best = score;
+        cutoff = c;
+      }
+    }
+  }
+  fit.cutoff_hz = cutoff;
+  // The physics priors join a solution that already explains the landmarks:
+  // from the starting guess (every landmark smoothed on its own, the pose
+  // model's misreads in it) the free fall's residuals are hundreds of m/s^2,
+  // and the solver contorts the body to meet them.
+  const auto all = [](int) { return false; };
+  const Solution data_only =
+      Solve(options, priors, d, first, last, cutoff, start, all, options.max_iterations, false);
+  const Solution s =
+      Solve(options, priors, d, first, last, cutoff, data_only, all, options.max_iterations, true);
+  fit.converged = s.converged;
+  fit.iterations = s.iterations;
+  fit.message = s.message;
+  fit.segment_length_m = s.length;
+
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    for (auto* v : {&fit.px[l], &fit.py[l], &fit.vx[l], &fit.vy[l], &fit.ax[l], &fit.ay[l]}) {
+      v->assign(total, kNaN);
+    }
+  }
+  const int n = last - first + 1;
+  for (int i = 0; i < n; ++i) {
+    const auto p = Landmarks(s.pose[i].data(), s.length.data());
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      fit.px[l][first + i] = p[l][0];
+      fit.py[l][first + i] = p[l][1];
+    }
+  }
+  // Derivatives: three-point differences of the fitted positions (the
+  // jerk-penalised fit is smooth at the frame scale), one-sided at the ends.
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    for (auto [p, v, a] : {std::tuple{&fit.px[l], &fit.vx[l], &fit.ax[l]},
+                           std::tuple{&fit.py[l], &fit.vy[l], &fit.ay[l]}}) {
+      for (int k = first + 1; k < last; ++k) {
+        const double h1 = time_s[k] - time_s[k - 1], h2 = time_s[k + 1] - time_s[k];
+        const double s1 = ((*p)[k] - (*p)[k - 1]) / h1, s2 = ((*p)[k + 1] - (*p)[k]) / h2;
+        (*v)[k] = (s1 * h2 + s2 * h1) / (h1 + h2);
+        (*a)[k] = 2 * (s2 - s1) / (h1 + h2);
+      }
+      (*v)[first] = (*v)[first + 1] - ((*a)[first + 1]) * (time_s[first + 1] - time_s[first]);
+      (*a)[first] = (*a)[first + 1];
+      (*v)[last] = (*v)[last - 1] + ((*a)[last - 1]) * (time_s[last] - time_s[last - 1]);
+      (*a)[last] = (*a)[last - 1];
+    }
+  }
+  double rss = 0;
+  int count = 0;
+  for (int k = first; k <= last; ++k) {
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      if (!Seen(d, l, k) || weight[l][k] < 0.5) continue;
+      rss += std::pow(fit.px[l][k] - x[l][k], 2) + std::pow(fit.py[l][k] - y[l][k], 2);
+      ++count;
+    }
+  }
+  fit.rms_residual_m = count > 0 ? std::sqrt(rss / count) : kNaN;
+  return fit;
+}
+
+}  // namespace divelab::kinematics
