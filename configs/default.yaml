@@ -53,6 +53,8 @@ smoothing:
                            #   (arms: three times this; robust); 0 = no prior
     flight_acceleration_sd_m_per_s2: 0.5  # m/s^2, >= 0: in flight the CG falls at g within this
                            #   (0 = no prior)
+    flight_angular_momentum_rate_sd: 5  # kg m^2/s^2, >= 0: in flight (no twist) the angular
+                           #   momentum about the CG is constant within this rate (0 = no prior)
     contact_toe_sd_m: 0.02  # m, >= 0: in contact the toes follow the tracked board tip within
                            #   this (0 = no prior; no prior without a tracked tip)
     max_iterations: 100    # 1..10000: solver iterations per fit
@@ -138,6 +140,10 @@ board:
 
 simulate:
   contact_mass_fraction: 1.0e-05  # 0..1: share of the board mass the feet meet at touchdown
+  check:                   # the simulation against the video; a miss withholds the timing advice
+    max_takeoff_vy_error: 0.1  # (0, 1]: take-off vertical velocity against the flight parabola's
+    max_takeoff_time_error_s: 0.05  # s, (0, 1]: take-off time against the video's
+    max_depression_error: 0.25  # (0, 1]: maximum depression against the tracked tip's
   depart_on_zero_force: true   # take-off when the contact force reaches zero
   depart_at_board_rest: true   # ... or when the board is back at rest moving up
   flight_after_takeoff_s: 0.3  # s, 0..5: flight recorded by divelab simulate

@@ -161,6 +161,22 @@ const std::array kCatalogue = {
               .digits = 3,
               .section = Sec::kSimulation,
               .number = &S::simulated_takeoff_s},
+    MetricDef{.key = "takeoff_vy_error",
+              .label = "Simulated take-off velocity against the video's (relative)",
+              .digits = 3,
+              .section = Sec::kSimulation,
+              .number = &S::simulation_vy_error},
+    MetricDef{.key = "takeoff_time_error_s",
+              .label = "Simulated take-off time against the video's",
+              .unit = "s",
+              .digits = 3,
+              .section = Sec::kSimulation,
+              .number = &S::simulation_time_error_s},
+    MetricDef{.key = "max_depression_error",
+              .label = "Simulated board depression against the tracked tip's (relative)",
+              .digits = 3,
+              .section = Sec::kSimulation,
+              .number = &S::simulation_depression_error},
     MetricDef{.key = "executed_height_m",
               .label = "Flight height simulated with the dive's own timing",
               .unit = "m",
@@ -242,6 +258,9 @@ constexpr auto kRecordKeys = std::to_array<std::string_view>({
     "landmarks.substituted_samples",
     "landmarks.substituted_by_landmark",
     "simulation",
+    "simulation.check",
+    "simulation.check.reproduces",
+    "simulation.check.sentence",
     "optimisation",
     "optimisation.shifts_s",
     "advice",
@@ -502,7 +521,11 @@ Json DiveSummary::ToJson() const {
                       {"substituted_samples", landmarks->substituted_samples},
                       {"substituted_by_landmark", per}};
   }
-  WriteSection(s, SummarySection::kSimulation, *this);
+  WriteSection(s, SummarySection::kSimulation, *this,
+               simulation_check ? Json{{"check",
+                                        {{"reproduces", simulation_check->reproduces},
+                                         {"sentence", simulation_check->sentence}}}}
+                                : Json(nullptr));
   WriteSection(s, SummarySection::kOptimisation, *this, Json{{"shifts_s", optimised_shifts_s}});
   if (advice) {
     Json conclusions = Json::array();
@@ -576,6 +599,10 @@ DiveSummary DiveSummary::FromJson(const Json& j, const std::string& where) {
       if (m.section == SummarySection::kTop) ReadField(j, m, s);
       const std::string sec(SectionKey(m.section));
       if (!sec.empty() && j.contains(sec)) ReadField(j[sec], m, s);
+    }
+    if (j.contains("simulation") && j["simulation"].contains("check")) {
+      const Json& c = j["simulation"]["check"];
+      s.simulation_check = SimulationCheck{c.value("reproduces", false), c.value("sentence", "")};
     }
     if (j.contains("optimisation") && j["optimisation"].contains("shifts_s"))
       s.optimised_shifts_s = j["optimisation"]["shifts_s"].get<std::vector<double>>();

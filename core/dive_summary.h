@@ -98,6 +98,14 @@ struct DiveSummary {
   // The simulated take-off (section "simulation").
   std::optional<Measured> simulated_takeoff_vy_m_per_s, simulated_takeoff_y_m, simulated_height_m,
       simulated_max_depression_m, simulated_takeoff_s;
+  // The simulation against the video (simulation.check): the take-off
+  // velocity's and the depression's relative errors, the take-off time's.
+  std::optional<Measured> simulation_vy_error, simulation_time_error_s, simulation_depression_error;
+  struct SimulationCheck {
+    bool reproduces = false;
+    std::string sentence;  // in plain words, for the report and the terminal
+  };
+  std::optional<SimulationCheck> simulation_check;
   // The timing optimisation (section "optimisation").
   std::optional<Measured> executed_height_m, optimised_height_m, height_gain_m;
   std::vector<double> optimised_shifts_s;

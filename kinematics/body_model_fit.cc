@@ -56,6 +56,7 @@ void BodyModelOptions::Check() const {
   non_negative(side_difference_sd_deg, "side_difference_sd_deg");
   non_negative(flight_acceleration_sd_m_per_s2, "flight_acceleration_sd_m_per_s2");
   non_negative(contact_toe_sd_m, "contact_toe_sd_m");
+  non_negative(flight_angular_momentum_rate_sd, "flight_angular_momentum_rate_sd");
   if (max_iterations < 1 || max_iterations > 10000) {
     throw ConfigError(fmt::format("must be 1..10000, got {}", max_iterations),
                       {.key = "smoothing.model.max_iterations"});
@@ -224,6 +225,61 @@ struct FreeFallResidual {
                d = CentreOfMass(q2, len, *cg);
     r[0] = inv_sd * (c[0] * a[0] + c[1] * b[0] + c[2] * d[0]);
     r[1] = inv_sd * (c[0] * a[1] + c[1] * b[1] + c[2] * d[1] + g);
+    return true;
+  }
+};
+
+// The planar angular momentum about the CG at the middle of three frames
+// (velocities by central differences), the analysis's own formula
+// (kinematics/rotation.cc): the segments' CG motion about the body's CG plus
+// each segment's spin, m rho^2 (d x d') with d the segment's vector.
+template <typename T>
+T AngularMomentumAt(const T* q0, const T* q1, const T* q2, const T* len, double dt,
+                    const BodyModelPriors& p) {
+  const auto a = Landmarks(q0, len), b = Landmarks(q1, len), c = Landmarks(q2, len);
+  std::array<Point<T>, kLandmarkCount> v;
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    v[l] = {(c[l][0] - a[l][0]) / dt, (c[l][1] - a[l][1]) / dt};
+  }
+  Point<T> cg{T(0), T(0)}, cg_v{T(0), T(0)};
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    cg[0] += p.cg_weights(l) * b[l][0];
+    cg[1] += p.cg_weights(l) * b[l][1];
+    cg_v[0] += p.cg_weights(l) * v[l][0];
+    cg_v[1] += p.cg_weights(l) * v[l][1];
+  }
+  T h(0);
+  for (int s = 0; s < kSegmentCount; ++s) {
+    Point<T> r{-cg[0], -cg[1]}, u{-cg_v[0], -cg_v[1]};
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const double w = p.segment_weights(s, l);
+      if (w == 0) continue;
+      r[0] += w * b[l][0];
+      r[1] += w * b[l][1];
+      u[0] += w * v[l][0];
+      u[1] += w * v[l][1];
+    }
+    const double m = p.segment_mass_kg[s], rho = p.radius_of_gyration[s];
+    h += m * (r[1] * u[0] - r[0] * u[1]);
+    const SegmentEnds ends = SegmentEndpoints(static_cast<Segment>(s));
+    const int i = Index(ends.proximal), j = Index(ends.distal);
+    const Point<T> d{b[j][0] - b[i][0], b[j][1] - b[i][1]};
+    const Point<T> dv{v[j][0] - v[i][0], v[j][1] - v[i][1]};
+    h += m * rho * rho * (d[1] * dv[0] - d[0] * dv[1]);
+  }
+  return h;
+}
+
+// In flight (no twist) the angular momentum about the CG does not change:
+// frames k-1..k+2 give it at k and at k+1.
+struct AngularMomentumResidual {
+  double dt_k, dt_k1, step, inv_sd;
+  const BodyModelPriors* priors;
+  template <typename T>
+  bool operator()(const T* q0, const T* q1, const T* q2, const T* q3, const T* len, T* r) const {
+    const T h0 = AngularMomentumAt(q0, q1, q2, len, dt_k, *priors);
+    const T h1 = AngularMomentumAt(q1, q2, q3, len, dt_k1, *priors);
+    r[0] = inv_sd * (h1 - h0) / step;
     return true;
   }
 };
@@ -435,6 +491,21 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
           c, priors.gravity_m_per_s2, 1.0 / o.flight_acceleration_sd_m_per_s2, &priors.cg_weights});
       problem.AddResidualBlock(cost, nullptr, s.pose[i - 1].data(), s.pose[i].data(),
                                s.pose[i + 1].data(), len);
+    }
+  }
+  // The angular momentum in flight.
+  if (physics && priors.angular_momentum && o.flight_angular_momentum_rate_sd > 0) {
+    const int from = std::max(first + 1, priors.flight_first);
+    const int to = std::min(last - 2, priors.flight_last - 1);
+    for (int k = from; k <= to; ++k) {
+      const int i = k - first;
+      auto* cost = new ceres::AutoDiffCostFunction<AngularMomentumResidual, 1, kPoseSize, kPoseSize,
+                                                   kPoseSize, kPoseSize, kLengthCount>(
+          new AngularMomentumResidual{d.t[k + 1] - d.t[k - 1], d.t[k + 2] - d.t[k],
+                                      d.t[k + 1] - d.t[k], 1.0 / o.flight_angular_momentum_rate_sd,
+                                      &priors});
+      problem.AddResidualBlock(cost, nullptr, s.pose[i - 1].data(), s.pose[i].data(),
+                               s.pose[i + 1].data(), s.pose[i + 2].data(), len);
     }
   }
   // The toes on the board.
@@ -678,7 +749,7 @@ BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors
         const auto out = [&](int k) {
           return ((k - first) / options.cv_block_frames) % options.cv_folds == f;
         };
-        const Solution s = Solve(options, priors, d, first, last, c, start, out, 40, false);
+        const Solution s = Solve(options, priors, d, first, last, c, start, out, 25, false);
         const auto [loss, count] = HeldOutLoss(options, d, s, first, out);
         if (count == 0) continue;
         score += loss;

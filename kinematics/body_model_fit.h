@@ -67,6 +67,9 @@ struct BodyModelOptions {
   double side_difference_sd_deg = 10.0;
   /// In flight, the sd (m/s^2) of the CG's acceleration about (0, -g); 0 = no prior.
   double flight_acceleration_sd_m_per_s2 = 0.5;
+  /// In flight, the sd (kg m^2/s^2) of the rate of change of the angular
+  /// momentum about the CG (a non-twisting dive keeps it constant); 0 = no prior.
+  double flight_angular_momentum_rate_sd = 5.0;
   /// In board contact, the sd (m) of the toes about the board's surface; 0 = no prior.
   double contact_toe_sd_m = 0.02;
   int max_iterations = 100;
@@ -89,6 +92,14 @@ struct BodyModelPriors {
   std::vector<double> board_y_m;
   /// The CG's weights over the 16 landmarks.
   LandmarkRow cg_weights = LandmarkRow::Zero();
+  /// The analysis's inertia model, for the angular momentum in flight:
+  /// each segment's CG weights, mass and radius of gyration (fraction of its
+  /// length). No prior when `angular_momentum` is false (a twisting dive).
+  bool angular_momentum = false;
+  Eigen::Matrix<double, kSegmentCount, kLandmarkCount> segment_weights =
+      Eigen::Matrix<double, kSegmentCount, kLandmarkCount>::Zero();
+  std::array<double, kSegmentCount> segment_mass_kg{};
+  std::array<double, kSegmentCount> radius_of_gyration{};
 };
 
 /// The fitted body.

@@ -367,10 +367,25 @@ bool UsesBodyModel(LandmarkSmoothing method, const LandmarkTrack& track) {
 // its physics priors (flight: free fall; contact: the toes on the board).
 // Replaces the per-coordinate smoothing in `sm`.
 void FitBody(const KinematicsOptions& o, const LandmarkTrack& track,
-             const PreparedLandmarks& prepared, const SegmentModel& model, int facing_sign,
-             SmoothedLandmarks& sm, Kinematics& out) {
+             const PreparedLandmarks& prepared, const SegmentModel& model,
+             const SegmentParameters& params, int facing_sign, SmoothedLandmarks& sm,
+             Kinematics& out) {
+  // A second fit (the phases moved) keeps the first's smoothness weight:
+  // the cross-validation does not depend on the physics priors' windows.
+  BodyModelOptions bo = o.body_model;
+  std::vector<std::pair<double, double>> cv_scores;
+  if (out.body_model.last >= out.body_model.first) {
+    bo.cutoff_candidates_hz = {out.body_model.cutoff_hz};
+    cv_scores = out.body_model.cv_scores;
+  }
   BodyModelPriors priors;
   priors.facing_sign = facing_sign;
+  // The somersault's angular momentum is constant in the air, unless the
+  // diver twists (group 5): a twist moves it between the axes.
+  priors.angular_momentum = !(o.dive && o.dive->group == 5);
+  priors.segment_weights = model.segment_weights();
+  priors.segment_mass_kg = model.segment_mass_kg();
+  priors.radius_of_gyration = RadiiOfGyration(o.rotation.inertia, params);
   priors.near_right = prepared.near_right;
   priors.cg_weights = model.cg_weights();
   const DivePhases& ph = out.phases;
@@ -385,8 +400,8 @@ void FitBody(const KinematicsOptions& o, const LandmarkTrack& track,
   if (!out.board_tip_y_m.empty()) priors.board_y_m = out.board_tip_y_m;
   BodyModelFit fit;
   try {
-    fit = FitBodyModel(o.body_model, priors, track.time_s, prepared.x_m, prepared.y_m,
-                       prepared.weight, prepared.lost, sm.px, sm.py);
+    fit = FitBodyModel(bo, priors, track.time_s, prepared.x_m, prepared.y_m, prepared.weight,
+                       prepared.lost, sm.px, sm.py);
   } catch (Error& e) {
     e.WithFile(track.source);
     throw;
@@ -404,6 +419,7 @@ void FitBody(const KinematicsOptions& o, const LandmarkTrack& track,
   out.landmark_x_m = sm.px;
   out.landmark_y_m = sm.py;
   out.cutoff_min_hz = out.cutoff_median_hz = out.cutoff_max_hz = fit.cutoff_hz;
+  if (!cv_scores.empty()) fit.cv_scores = cv_scores;
   out.body_model = std::move(fit);
 }
 
@@ -793,7 +809,7 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
   out.facing_sign =
       FacingSign(facing, sm.px, 0, out.phases.takeoff.observed ? out.phases.takeoff.index + 1 : -1);
   if (UsesBodyModel(o.landmark_smoothing, track)) {
-    FitBody(o, track, prepared, model, out.facing_sign, sm, out);
+    FitBody(o, track, prepared, model, params, out.facing_sign, sm, out);
     // The phases again, from the fitted body; once more if an event moved
     // by more than a frame (the priors' windows came from the first pass).
     const DivePhases first_pass = out.phases;
@@ -803,7 +819,7 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
     if (moved(first_pass.takeoff, out.phases.takeoff) ||
         moved(first_pass.contact_start(), out.phases.contact_start()) ||
         moved(first_pass.flight_end, out.phases.flight_end)) {
-      FitBody(o, track, prepared, model, out.facing_sign, sm, out);
+      FitBody(o, track, prepared, model, params, out.facing_sign, sm, out);
       out.phases = DivePhases{};
       FindPhases(o, track, model, sm, out);
     }

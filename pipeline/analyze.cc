@@ -301,23 +301,19 @@ class Controller {
   }
 
   // The simulation is driven by the video's movement patterns; when it does
-  // not leave the board as the video's flight does, the coach is told.
+  // not leave the board as the video's diver does, the coach is told, and
+  // the timing advice that rests on it is withheld.
   void WarnIfTheSimulationMissesTheDive() {
-    const auto& f = a_.kinematics->flight;
-    const double simulated = a_.simulation->cg_vy_m_per_s;
-    if (f.valid && !SimulationReproducesTakeoff(simulated, f.vy0_m_per_s)) {
-      Warn(Stage::kSimulate,
-           fmt::format("the simulation does not reproduce the dive: it leaves the board at {:+.2f} "
-                       "m/s, the video's flight at {:+.2f} m/s; the simulated take-off and the "
-                       "timing advice rest on movement patterns that are not to be trusted (see "
-                       "the movement patterns and the landmarks' confidence)",
-                       simulated, f.vy0_m_per_s));
-    }
+    a_.simulation_check = CompareSimulation(o_.simulate.check, *a_.simulation, *a_.kinematics);
+    if (!a_.simulation_check->reproduces) Warn(Stage::kSimulate, a_.simulation_check->sentence);
   }
 
   StageResult Optimise() {
     if (!c_.optimise) return StageResult::Skip("--no-optimise");
     if (!a_.simulation) return StageResult::Skip("no simulation");
+    if (a_.simulation_check && !a_.simulation_check->reproduces)
+      return StageResult::Skip(
+          "the simulation does not reproduce the dive, so its re-timing would not either");
     const simulate::Performance perf = simulate::PerformanceFromKinematics(*a_.kinematics);
     a_.optimisation = simulate::OptimiseTiming(o_.simulate.optimise, o_.simulate.simulation, perf);
     if (Writes()) {
@@ -479,6 +475,16 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
     s.simulated_max_depression_m = Measured{a.simulation->max_depression_m};
     s.simulated_takeoff_s = Measured{a.simulation->takeoff_s};
   }
+  if (a.simulation_check) {
+    const auto& c = *a.simulation_check;
+    auto finite = [](double v) {
+      return std::isfinite(v) ? std::optional<Measured>(Measured{v}) : std::nullopt;
+    };
+    s.simulation_vy_error = finite(c.takeoff_vy_error);
+    s.simulation_time_error_s = finite(c.takeoff_time_error_s);
+    s.simulation_depression_error = finite(c.depression_error);
+    s.simulation_check = DiveSummary::SimulationCheck{c.reproduces, c.sentence};
+  }
   if (a.optimisation) {
     const auto& r = *a.optimisation;
     s.executed_height_m = Measured{r.executed.state.height_m};
@@ -524,10 +530,69 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
   return s;
 }
 
-bool SimulationReproducesTakeoff(double simulated_vy_m_per_s, double measured_vy_m_per_s) {
-  constexpr double kMaxTakeoffMiss_m_per_s = 0.5;
-  return simulated_vy_m_per_s > 0 &&
-         std::abs(simulated_vy_m_per_s - measured_vy_m_per_s) <= kMaxTakeoffMiss_m_per_s;
+SimulationComparison CompareSimulation(const simulate::ReproductionCheck& check,
+                                       const simulate::TakeoffState& simulated,
+                                       const kinematics::Kinematics& video) {
+  SimulationComparison c;
+  const auto& f = video.flight;
+  const auto& takeoff = video.phases.takeoff;
+  if (f.valid && std::abs(f.vy0_m_per_s) > 0)
+    c.takeoff_vy_error = (simulated.cg_vy_m_per_s - f.vy0_m_per_s) / f.vy0_m_per_s;
+  if (takeoff.observed) c.takeoff_time_error_s = simulated.takeoff_s - takeoff.time_s;
+  if (!video.board_tip_y_m.empty() && video.phases.contact_start().index >= 0 &&
+      takeoff.index >= 0) {
+    double deepest = 0;
+    for (int k = video.phases.contact_start().index; k <= takeoff.index; ++k)
+      if (std::isfinite(video.board_tip_y_m[static_cast<size_t>(k)]))
+        deepest = std::min(deepest, video.board_tip_y_m[static_cast<size_t>(k)]);
+    if (deepest < -0.02) c.depression_error = (simulated.max_depression_m - deepest) / deepest;
+  }
+  std::vector<std::string> missed;
+  if (!(simulated.cg_vy_m_per_s > 0)) {
+    missed.push_back(
+        fmt::format("it leaves the board going down ({:+.2f} m/s)", simulated.cg_vy_m_per_s));
+  } else if (!std::isfinite(c.takeoff_vy_error)) {
+    missed.push_back("the video's flight gives no take-off velocity to compare");
+  } else if (!(std::abs(c.takeoff_vy_error) <= check.max_takeoff_vy_error)) {
+    missed.push_back(
+        fmt::format("its take-off velocity is {:+.2f} m/s, the video's flight {:+.2f} "
+                    "m/s ({:+.0f} %, simulate.check.max_takeoff_vy_error {:.0f} %)",
+                    simulated.cg_vy_m_per_s, f.vy0_m_per_s, 100 * c.takeoff_vy_error,
+                    100 * check.max_takeoff_vy_error));
+  }
+  if (std::isfinite(c.takeoff_time_error_s) &&
+      std::abs(c.takeoff_time_error_s) > check.max_takeoff_time_error_s)
+    missed.push_back(fmt::format(
+        "it leaves the board {:.3f} s {} than the video's diver "
+        "(simulate.check.max_takeoff_time_error_s {:.3f} s)",
+        std::abs(c.takeoff_time_error_s), c.takeoff_time_error_s < 0 ? "earlier" : "later",
+        check.max_takeoff_time_error_s));
+  if (std::isfinite(c.depression_error) &&
+      std::abs(c.depression_error) > check.max_depression_error)
+    missed.push_back(
+        fmt::format("its board bends {:.0f} % {} than the tracked tip "
+                    "(simulate.check.max_depression_error {:.0f} %)",
+                    100 * std::abs(c.depression_error), c.depression_error < 0 ? "less" : "more",
+                    100 * check.max_depression_error));
+  c.reproduces = missed.empty();
+  if (c.reproduces) {
+    c.sentence = fmt::format(
+        "The simulation reproduces the take-off velocity to {:.0f} % and its "
+        "time to {:.3f} s",
+        100 * std::abs(c.takeoff_vy_error), std::abs(c.takeoff_time_error_s));
+    if (std::isfinite(c.depression_error))
+      c.sentence +=
+          fmt::format(", the board's depression to {:.0f} %", 100 * std::abs(c.depression_error));
+    c.sentence += ".";
+  } else {
+    c.sentence = fmt::format(
+        "The simulation does not reproduce the dive: {}. The simulated "
+        "take-off and the timing advice are withheld: they rest on movement "
+        "patterns that are not to be trusted (see the movement patterns and "
+        "the landmarks' confidence).",
+        fmt::join(missed, "; "));
+  }
+  return c;
 }
 
 std::string ConfiguredBoard(const PipelineOptions& options) {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -78,6 +79,18 @@ struct StageStatus {
 };
 
 /// Every stage's result, by value.
+/// The simulated board contact, driven by the video's movement patterns,
+/// against what the video shows and the patterns do not set (the thesis's
+/// Fig. 2-22 check): the take-off velocity from the flight parabola, the
+/// take-off time, the tracked board tip's maximum depression.
+struct SimulationComparison {
+  double takeoff_vy_error = std::numeric_limits<double>::quiet_NaN();  // relative
+  double takeoff_time_error_s = std::numeric_limits<double>::quiet_NaN();
+  double depression_error = std::numeric_limits<double>::quiet_NaN();  // NaN: tip not tracked
+  bool reproduces = false;
+  /// In plain words: how close it came, or what it missed and what is withheld.
+  std::string sentence;
+};
 struct Analysis {
   std::string video_sha256;
   std::optional<capture::CalibrationResult> calibration;
@@ -86,6 +99,7 @@ struct Analysis {
   digitize::TrackingReport tracking_report;
   std::optional<kinematics::Kinematics> kinematics;
   std::optional<simulate::TakeoffState> simulation;
+  std::optional<SimulationComparison> simulation_check;
   simulate::Trajectory trajectory;
   std::optional<simulate::OptimisationResult> optimisation;
   std::optional<advise::KnowledgeBase> knowledge_base;
@@ -110,12 +124,9 @@ Analysis Analyze(const PipelineOptions& options, const AnalysisInputs& inputs,
 DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inputs,
                       const Analysis& analysis);
 
-/// Whether a simulated take-off reproduces the video's: it goes up, and within
-/// 0.5 m/s of the flight's take-off velocity (about a tenth of a 1 m board's,
-/// and over ten times the flight fit's sd; the thesis's simulations
-/// reproduced measured take-offs within a few percent). When it does not, the
-/// simulation and the timing advice rest on movement patterns not to be trusted.
-bool SimulationReproducesTakeoff(double simulated_vy_m_per_s, double measured_vy_m_per_s);
+SimulationComparison CompareSimulation(const simulate::ReproductionCheck& check,
+                                       const simulate::TakeoffState& simulated,
+                                       const kinematics::Kinematics& video);
 
 /// The board key of the configured board (the athlete store compares like with like).
 std::string ConfiguredBoard(const PipelineOptions& options);

@@ -170,10 +170,12 @@ std::string KeyFrames(const std::vector<KeyFrame>& frames) {
 }
 
 std::string ChartFigure(const Json& c) {
+  const std::string note =
+      c.contains("note") ? "<p class=\"legend\">" + E(c["note"]) + "</p>" : std::string();
   return fmt::format(
       "<figure class=\"chart\" id=\"chart-{0}\" data-chart=\"{0}\"><figcaption>{1}</figcaption>"
-      "<div class=\"plot\"></div></figure>",
-      E(c["id"]), E(c["title"]));
+      "{2}<div class=\"plot\"></div></figure>",
+      E(c["id"]), E(c["title"]), note);
 }
 
 std::string Plots(const Json& d) {

@@ -187,10 +187,12 @@ Json Charts(const fs::path& dir, const std::optional<CsvTable>& kinematics,
               {"relative acceleration (m/s²)"}));
   }
   if (sim) {
-    add(Chart("sim_cg_velocity", "CG vertical velocity: video against simulation",
-              {FromColumns(k, "time_s", "cg_vy_m_per_s", "video", "m/s"),
-               FromColumns(*sim, "time_s", "cg_vy_m_per_s", "simulated", "m/s")},
-              {"velocity (m/s)"}));
+    Json c = Chart("sim_cg_velocity", "CG vertical velocity: video against simulation",
+                   {FromColumns(k, "time_s", "cg_vy_m_per_s", "video", "m/s"),
+                    FromColumns(*sim, "time_s", "cg_vy_m_per_s", "simulated", "m/s")},
+                   {"velocity (m/s)"});
+    if (summary.simulation_check) c["note"] = summary.simulation_check->sentence;
+    add(c);
   }
   if (HasColumn(k, "somersault_deg")) {
     add(Chart("somersault", "Somersault angle and rate",
@@ -299,16 +301,8 @@ Json PlainWarnings(const DiveSummary& s) {
     out.push_back("The flight falls as if gravity were " +
                   FormatNumber(std::round(g->value * 100) / 100) +
                   " m/s²: check the calibration's scale (tag sizes) before trusting heights.");
-  if (s.simulated_takeoff_vy_m_per_s && s.takeoff_vy_m_per_s &&
-      !pipeline::SimulationReproducesTakeoff(s.simulated_takeoff_vy_m_per_s->value,
-                                             s.takeoff_vy_m_per_s->value))
-    out.push_back(
-        "The simulated diver leaves the board at " +
-        FormatNumber(std::round(s.simulated_takeoff_vy_m_per_s->value * 100) / 100) +
-        " m/s, the video's at " +
-        FormatNumber(std::round(s.takeoff_vy_m_per_s->value * 100) / 100) +
-        " m/s: the simulation does not reproduce this dive, so do not act on its take-off or on "
-        "the timing advice.");
+  if (s.simulation_check && !s.simulation_check->reproduces)
+    out.push_back(s.simulation_check->sentence);
   for (const auto& st : s.stages)
     if (st.outcome == StageOutcome::kFailed)
       out.push_back("The " + st.stage + " stage failed: " + st.detail);

@@ -45,6 +45,18 @@ LumpedBoard ResolveBoard(const BoardSelection& s, const std::filesystem::path& c
   return b;
 }
 
+void ReproductionCheck::Check() const {
+  auto in = [](double v, double hi, const char* key) {
+    if (!(v > 0 && v <= hi)) {
+      throw ConfigError(fmt::format("must be in (0, {}], got {}", hi, v),
+                        {.key = std::string("simulate.check.") + key});
+    }
+  };
+  in(max_takeoff_vy_error, 1.0, "max_takeoff_vy_error");
+  in(max_takeoff_time_error_s, 1.0, "max_takeoff_time_error_s");
+  in(max_depression_error, 1.0, "max_depression_error");
+}
+
 SimulateConfig ReadSimulateConfig(const ConfigSection& root, const std::filesystem::path& dir) {
   SimulateConfig c;
   BoardSelection& s = c.board_selection;
@@ -81,6 +93,15 @@ SimulateConfig ReadSimulateConfig(const ConfigSection& root, const std::filesyst
   o.max_duration_s = sim.GetDouble("max_duration_s", o.max_duration_s);
   o.outside_data = sim.GetEnum("outside_data", o.outside_data,
                                {{OutsideData::kError, "error"}, {OutsideData::kZero, "zero"}});
+
+  const ConfigSection check = sim.Section("check");
+  c.check.max_takeoff_vy_error =
+      check.GetDouble("max_takeoff_vy_error", c.check.max_takeoff_vy_error);
+  c.check.max_takeoff_time_error_s =
+      check.GetDouble("max_takeoff_time_error_s", c.check.max_takeoff_time_error_s);
+  c.check.max_depression_error =
+      check.GetDouble("max_depression_error", c.check.max_depression_error);
+  c.check.Check();
 
   OptimiseOptions& p = c.optimise;
   const ConfigSection opt = root.Section("optimise");

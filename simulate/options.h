@@ -25,10 +25,25 @@ struct BoardSelection {
   LumpedBoard lumped;  // model: lumped
 };
 
+/// How close the simulated board contact must come to what the video shows
+/// for the simulation, and what rests on it (the timing optimisation and the
+/// advice drawn from it), to be trusted (config section simulate.check; the
+/// thesis's Fig. 2-22 comparison).
+struct ReproductionCheck {
+  /// The take-off's vertical velocity, relative to the flight parabola's.
+  double max_takeoff_vy_error = 0.10;
+  /// The take-off time against the video's (s).
+  double max_takeoff_time_error_s = 0.05;
+  /// The board's maximum depression, relative to the tracked tip's (when tracked).
+  double max_depression_error = 0.25;
+  void Check() const;  // keys: simulate.check.*
+};
+
 struct SimulateConfig {
   BoardSelection board_selection;
   DiverBoardOptions simulation;  // .board resolved from the selection
   OptimiseOptions optimise;
+  ReproductionCheck check;
 };
 
 /// Reads the sections board, simulate and optimise, loads the board file

@@ -205,20 +205,27 @@ TEST(ReportData, ASimulationThatMissesTheTakeoffIsFlagged) {
   const fs::path dir =
       fs::temp_directory_path() / ("divelab_sim_flag_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  auto flagged = [&](double simulated, double measured) {
+  auto report = [&](bool reproduces) {
     Json summary = Json::object();
-    summary["takeoff_vy_m_per_s"] = measured;
-    summary["simulation"]["takeoff_vy_m_per_s"] = simulated;
+    summary["takeoff_vy_m_per_s"] = 4.91;
+    summary["simulation"]["takeoff_vy_m_per_s"] = reproduces ? 4.87 : -3.69;
+    summary["simulation"]["check"] = {
+        {"reproduces", reproduces},
+        {"sentence", reproduces ? "The simulation reproduces the take-off velocity to 1 %."
+                                : "The simulation does not reproduce the dive: it leaves the "
+                                  "board going down (-3.69 m/s)."}};
     Write(dir / "summary.json", summary.dump());
-    const Json data = report::LoadReportData(dir);  // named: a temporary's member would dangle
+    return report::LoadReportData(dir);
+  };
+  auto flagged = [](const Json& data) {
     for (const auto& w : data["warnings_plain"])
       if (w.get<std::string>().find("does not reproduce") != std::string::npos) return true;
     return false;
   };
-  EXPECT_TRUE(flagged(-3.69, 4.91));  // leaves the board going down (the demo with BlazePose)
-  EXPECT_TRUE(flagged(4.2, 4.85));    // 0.65 m/s short
-  EXPECT_FALSE(flagged(4.87, 4.85));  // the marker analysis: 0.4 % apart
-  EXPECT_FALSE(flagged(2.30, 2.18));  // the back dive: 0.12 m/s
+  const Json missed = report(false);  // named: a temporary's member would dangle
+  EXPECT_TRUE(flagged(missed));
+  const Json reproduced = report(true);
+  EXPECT_FALSE(flagged(reproduced));
   fs::remove_all(dir);
 }
 
