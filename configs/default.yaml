@@ -164,6 +164,8 @@ optimise:
   max_sweeps: 20           # 1..1000: Gauss-Seidel sweeps at most
   grid_relative_tolerance: 3.0e-05  # CVODE tolerance while screening the grid (h to ~0.5 mm)
   confirm_best: 16         # 1..10000: grid points re-simulated at the full tolerance
+  body_margin_m: 0.01      # m, <= 1: each segment pair's relative displacement in the contact must
+                           #   stay within the recording's range plus this (negative: no check)
 
 # --- only for a bare movement-pattern file as the input of simulate / optimise ---
 performance:

@@ -322,6 +322,7 @@ class Controller {
           Inputs({{"kinematics.csv", Folder(Stage::kKinematics) / "kinematics.csv"}}));
     }
     const auto& r = *a_.optimisation;
+    if (!r.narrowed.empty()) Warn(Stage::kOptimise, r.narrowed);
     return fmt::format("best timing: h {:.3f} m ({:+.1f} cm)", r.refined.state.height_m,
                        100 * (r.refined.state.height_m - r.executed.state.height_m));
   }

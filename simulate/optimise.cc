@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -34,6 +35,79 @@ ShiftRow MakeRow(std::string name, std::vector<double> shifts, const TakeoffStat
   return r;
 }
 
+// The relative displacement of each adjacent pair of segments over the
+// recorded contact, integrated from the start state with each pattern
+// shifted (positive = later; outside the recording the pattern is zero);
+// its recorded range, widened by a margin, is what the body can do.
+class BodyRange {
+ public:
+  BodyRange(const Performance& p, double start_s, double margin_m)
+      : p_(p), start_s_(start_s), margin_m_(margin_m) {
+    for (size_t k = 0; k < p.time_s.size(); ++k) {
+      if (p.time_s[k] >= start_s && p.time_s[k] <= p.takeoff_s) samples_.push_back(k);
+    }
+    const std::vector<double> zero(p.patterns.size(), 0.0);
+    lo_.assign(p.patterns.size(), 0.0);
+    hi_.assign(p.patterns.size(), 0.0);
+    for (size_t j = 0; j < p.patterns.size(); ++j) {
+      const std::vector<double> d = Displacement(j, 0.0);
+      if (d.empty()) continue;
+      lo_[j] = *std::min_element(d.begin(), d.end()) - margin_m;
+      hi_[j] = *std::max_element(d.begin(), d.end()) + margin_m;
+    }
+  }
+
+  bool Feasible(const std::vector<double>& shifts) const {
+    if (margin_m_ < 0 || samples_.size() < 3) return true;
+    for (size_t j = 0; j < shifts.size(); ++j) {
+      if (shifts[j] == 0) continue;
+      for (double v : Displacement(j, shifts[j])) {
+        if (v < lo_[j] || v > hi_[j]) return false;
+      }
+    }
+    return true;
+  }
+
+ private:
+  double PatternAt(size_t j, double t) const {
+    const auto& ts = p_.time_s;
+    if (t < ts.front() || t > ts.back()) return 0.0;
+    const size_t i = static_cast<size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
+    if (i == 0) return p_.patterns[j].front();
+    if (i >= ts.size()) return p_.patterns[j].back();
+    const double f = (t - ts[i - 1]) / (ts[i] - ts[i - 1]);
+    const double a = p_.patterns[j][i - 1], b = p_.patterns[j][i];
+    return std::isfinite(a) && std::isfinite(b) ? a + f * (b - a) : 0.0;
+  }
+
+  // Trapezoidal double integration on the recording's samples.
+  std::vector<double> Displacement(size_t j, double shift) const {
+    std::vector<double> d;
+    if (samples_.empty()) return d;
+    const size_t k0 = samples_.front();
+    double y = p_.y_m[j][k0] - p_.y_m[j + 1][k0];
+    double v = p_.vy_m_per_s[j][k0] - p_.vy_m_per_s[j + 1][k0];
+    if (!std::isfinite(y) || !std::isfinite(v)) return d;
+    d.push_back(y);
+    double a_prev = PatternAt(j, p_.time_s[k0] - shift);
+    for (size_t i = 1; i < samples_.size(); ++i) {
+      const double t0 = p_.time_s[samples_[i - 1]], t1 = p_.time_s[samples_[i]];
+      const double h = t1 - t0, a = PatternAt(j, t1 - shift);
+      const double v_next = v + 0.5 * h * (a_prev + a);
+      y += 0.5 * h * (v + v_next);
+      v = v_next;
+      a_prev = a;
+      d.push_back(y);
+    }
+    return d;
+  }
+
+  const Performance& p_;
+  double start_s_, margin_m_;
+  std::vector<size_t> samples_;
+  std::vector<double> lo_, hi_;
+};
+
 }  // namespace
 
 void OptimiseOptions::Check() const {
@@ -48,6 +122,10 @@ void OptimiseOptions::Check() const {
     throw Error("must be in (0, 0.01)", {.key = "optimise.grid_relative_tolerance"});
   }
   RequireRange(confirm_best, 1, 10000, "optimise.confirm_best");
+  if (!std::isfinite(body_margin_m) || body_margin_m > 1.0) {
+    throw Error(fmt::format("must be at most 1 m (negative: no check), got {}", body_margin_m),
+                {.key = "optimise.body_margin_m"});
+  }
 }
 
 double OptimisationStart(const OptimiseOptions& o, const Performance& p) {
@@ -67,15 +145,39 @@ OptimisationResult OptimiseTiming(const OptimiseOptions& o, const DiverBoardOpti
   // (41^4 points at 200 fps); the sub-frame refinement finds the optimum
   // between grid points anyway.
   constexpr int kMaxAutoSteps = 10, kMaxExhaustiveSteps = 20, kMaxSteps = 5000;
-  out.step_s = o.step_s > 0 ? o.step_s : frame;
-  if (o.step_s == 0 && std::floor(o.shift_range_s / frame + 1e-9) > kMaxAutoSteps) {
-    out.step_s = o.shift_range_s / kMaxAutoSteps;
+  // Every shift must find its movement patterns inside the recording: a
+  // recording that starts late or ends early narrows the range (with a note),
+  // unless simulate.outside_data says what lies beyond it.
+  double range_s = o.shift_range_s;
+  if (sim_options.outside_data == OutsideData::kError) {
+    const double room =
+        std::min(out.start_s - perf.time_s.front(), perf.time_s.back() - (perf.takeoff_s + 0.05));
+    if (room < range_s - 1e-9) {
+      if (room < frame - 1e-9) {
+        throw Error(fmt::format("shifts need movement patterns before {:.3f} s and after {:.3f} s, "
+                                "but the recording covers {:.3f}..{:.3f} s",
+                                out.start_s, perf.takeoff_s + 0.05, perf.time_s.front(),
+                                perf.time_s.back()),
+                    {.key = "simulate.outside_data"},
+                    "record more before the touchdown and after the take-off, or set "
+                    "simulate.outside_data: zero");
+      }
+      out.narrowed = fmt::format(
+          "the shift range is narrowed from +-{:.3f} s to +-{:.3f} s: the recording covers "
+          "{:.3f}..{:.3f} s (optimise.shift_range_s, simulate.outside_data)",
+          o.shift_range_s, room, perf.time_s.front(), perf.time_s.back());
+      range_s = room;
+    }
   }
-  out.steps_each_way = static_cast<int>(std::floor(o.shift_range_s / out.step_s + 1e-9));
+  out.step_s = o.step_s > 0 ? o.step_s : frame;
+  if (o.step_s == 0 && std::floor(range_s / frame + 1e-9) > kMaxAutoSteps) {
+    out.step_s = range_s / kMaxAutoSteps;
+  }
+  out.steps_each_way = static_cast<int>(std::floor(range_s / out.step_s + 1e-9));
   if (out.steps_each_way > (o.exhaustive ? kMaxExhaustiveSteps : kMaxSteps)) {
     throw Error(fmt::format("a step of {} s over +-{} s makes {} grid steps each way; at most {} "
                             "are searched{}",
-                            out.step_s, o.shift_range_s, out.steps_each_way,
+                            out.step_s, range_s, out.steps_each_way,
                             o.exhaustive ? kMaxExhaustiveSteps : kMaxSteps,
                             o.exhaustive ? " with the exhaustive joint grid" : ""),
                 {.key = "optimise.step_s"},
@@ -84,22 +186,21 @@ OptimisationResult OptimiseTiming(const OptimiseOptions& o, const DiverBoardOpti
   const int n_patterns = static_cast<int>(perf.segments()) - 1;
   const int grid_size = 2 * out.steps_each_way + 1;
 
-  // Every shift must find its movement patterns inside the recording.
-  const double needed_from = out.start_s - o.shift_range_s;
-  const double needed_to = perf.takeoff_s + 0.05 + o.shift_range_s;
-  if (sim_options.outside_data == OutsideData::kError &&
-      (needed_from < perf.time_s.front() - 1e-9 || needed_to > perf.time_s.back() + 1e-9)) {
-    throw Error(fmt::format("shifts of +-{:.3f} s need movement patterns from {:.3f} s to {:.3f} s "
-                            "(the take-off may move), but the recording covers {:.3f}..{:.3f} s",
-                            o.shift_range_s, needed_from, needed_to, perf.time_s.front(),
-                            perf.time_s.back()),
-                {.key = "optimise.shift_range_s"},
-                "narrow the shift range or set simulate.outside_data: zero");
-  }
-
   const Performance started = WithStart(perf, o.mode, out.start_s);
   DiverBoardSimulator sim(sim_options, started);
+  const BodyRange body(perf, out.start_s, o.body_margin_m);
+  std::atomic<long> infeasible{0};
+  // A shift combination the body cannot perform never wins.
+  auto unreachable = [] {
+    TakeoffState s;
+    s.height_m = -std::numeric_limits<double>::infinity();
+    return s;
+  };
   auto run = [&](const std::vector<double>& shifts) {
+    if (!body.Feasible(shifts)) {
+      ++infeasible;
+      return unreachable();
+    }
     ++out.simulations;
     return sim.Run(o.mode, shifts);
   };
@@ -203,6 +304,10 @@ OptimisationResult OptimiseTiming(const OptimiseOptions& o, const DiverBoardOpti
         for (long start = next.fetch_add(kChunk); start < total; start = next.fetch_add(kChunk)) {
           for (long index = start; index < std::min(total, start + kChunk); ++index) {
             decode(index, &shifts);
+            if (!body.Feasible(shifts)) {
+              ++infeasible;
+              continue;
+            }
             const TakeoffState s = local.Run(o.mode, shifts);
             mine.push_back({s.height_m, index});
             std::push_heap(mine.begin(), mine.end(), better);  // min-heap on "better"
@@ -260,8 +365,8 @@ OptimisationResult OptimiseTiming(const OptimiseOptions& o, const DiverBoardOpti
     const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
     for (int sweep = 0; sweep < 3; ++sweep) {
       for (int j = 0; j < n_patterns; ++j) {
-        double a = std::max(-o.shift_range_s, x[j] - out.step_s);
-        double b = std::min(o.shift_range_s, x[j] + out.step_s);
+        double a = std::max(-range_s, x[j] - out.step_s);
+        double b = std::min(range_s, x[j] + out.step_s);
         auto h_at = [&](double v, TakeoffState* st) {
           std::vector<double> s = x;
           s[j] = v;
@@ -299,6 +404,7 @@ OptimisationResult OptimiseTiming(const OptimiseOptions& o, const DiverBoardOpti
     }
     out.refined = MakeRow("refined (sub-frame)", x, xs, executed);
   }
+  out.infeasible = infeasible;
   return out;
 }
 

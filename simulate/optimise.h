@@ -33,6 +33,13 @@ struct OptimiseOptions {
   /// `confirm_best` points are then re-simulated at the model's tolerance.
   double grid_relative_tolerance = 3e-5;
   int confirm_best = 16;
+  /// A re-timing must stay a body's motion: the five segments are vertical
+  /// masses without joints, so a shifted pattern could carry one segment
+  /// through its neighbour. Each pair's relative displacement in the contact,
+  /// integrated from the shifted pattern, must stay within the range the
+  /// recording showed, widened by this margin (m); other shifts are not
+  /// considered. A negative value switches the check off.
+  double body_margin_m = 0.01;
   void Check() const;  // key: optimise.*
 };
 
@@ -57,6 +64,12 @@ struct OptimisationResult {
   long grid_simulations = 0;
   double grid_seconds = 0;
   int threads = 1;
+  /// Shift combinations left out because they move a segment beyond what
+  /// the body showed it can (optimise.body_margin_m), of those simulated or screened.
+  long infeasible = 0;
+  /// Set when the shift range was narrowed to the movement patterns the
+  /// recording holds (what it was, what it became).
+  std::string narrowed;
   bool jacobi_missed_joint_optimum = false;
   bool gauss_seidel_missed_joint_optimum = false;
 };

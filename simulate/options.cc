@@ -116,6 +116,7 @@ SimulateConfig ReadSimulateConfig(const ConfigSection& root, const std::filesyst
   p.max_sweeps = opt.GetInt("max_sweeps", p.max_sweeps);
   p.grid_relative_tolerance = opt.GetDouble("grid_relative_tolerance", p.grid_relative_tolerance);
   p.confirm_best = opt.GetInt("confirm_best", p.confirm_best);
+  p.body_margin_m = opt.GetDouble("body_margin_m", p.body_margin_m);
   p.Check();
 
   o.board = ResolveBoard(s, dir);

@@ -146,6 +146,12 @@ std::string OptimisationTable(const OptimisationResult& r, const Performance& p)
         r.gauss_seidel_missed_joint_optimum ? "missed" : "found");
   }
   s += line(r.refined, -1);
+  if (!r.narrowed.empty()) s += "  (" + r.narrowed + ")\n";
+  if (r.infeasible > 0)
+    s += fmt::format(
+        "  ({} shift combinations left out: they move a segment beyond the range the "
+        "recording showed, optimise.body_margin_m)\n",
+        r.infeasible);
   s += fmt::format("  shifts in pattern order: {}\n", fmt::join(p.pattern_names, ", "));
   return s;
 }
@@ -164,6 +170,7 @@ void WriteOptimisationOutputs(const std::filesystem::path& dir, const Optimisati
          {"gauss_seidel", RowJson(r.gauss_seidel, p)},
          {"gauss_seidel_sweeps", r.gauss_seidel_sweeps},
          {"grid", r.grid_simulations > 0 ? RowJson(r.grid, p) : Json()},
+         {"infeasible_shift_combinations", r.infeasible},
          {"grid_simulations", r.grid_simulations},
          {"grid_seconds", r.grid_seconds},
          {"threads", r.threads},

@@ -173,11 +173,12 @@ TEST_F(SimulateCli, BoardFileWithMissingFieldsIsNamed) {
   EXPECT_NE(r.output.find("measurements.static"), std::string::npos) << r.output;
 }
 
-TEST_F(SimulateCli, ShiftRangeBeyondTheDataIsAnError) {
-  std::ofstream(dir_ / "o.yaml") << "optimise:\n  shift_range_s: 0.45\n";
+TEST_F(SimulateCli, AShiftRangeBeyondTheDataIsNarrowedAndSaysSo) {
+  std::ofstream(dir_ / "o.yaml") << "optimise:\n  shift_range_s: 0.45\n  exhaustive: false\n";
   const Result r = RunDivelab("optimise " + Example() + " --config " + (dir_ / "o.yaml").string() +
                               " --out " + (dir_ / "out").string());
-  EXPECT_EQ(r.exit_code, divelab::testing_support::kExitInput);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("narrowed"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("optimise.shift_range_s"), std::string::npos) << r.output;
 }
 

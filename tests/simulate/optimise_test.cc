@@ -69,16 +69,37 @@ TEST(TimingOptimisation, HurdleModeStartsLateEnoughForEveryShift) {
   EXPECT_GE(r.gauss_seidel.height_ratio, 1.0);
 }
 
-TEST(TimingOptimisation, ShiftRangeBeyondTheRecordingIsAnError) {
+TEST(TimingOptimisation, AShiftRangeBeyondTheRecordingIsNarrowedToItWithANote) {
   OptimiseOptions o = Small();
   o.shift_range_s = 0.45;  // touchdown is only 0.4 s into the recording
-  try {
-    OptimiseTiming(o, Board(), Synthetic());
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("optimise.shift_range_s"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("the recording covers"), std::string::npos);
-  }
+  o.exhaustive = false;
+  const Performance p = Synthetic();
+  const OptimisationResult r = OptimiseTiming(o, Board(), p);
+  EXPECT_NE(r.narrowed.find("optimise.shift_range_s"), std::string::npos) << r.narrowed;
+  EXPECT_NE(r.narrowed.find("the recording covers"), std::string::npos) << r.narrowed;
+  // Every shift finds its patterns inside the recording.
+  const double range = r.steps_each_way * r.step_s;
+  EXPECT_LE(r.start_s - range, p.time_s.front() + 1e-9 + r.step_s);
+  EXPECT_GE(r.start_s - range, p.time_s.front() - 1e-9);
+  EXPECT_LE(p.takeoff_s + 0.05 + range, p.time_s.back() + 1e-9);
+  for (double s : r.refined.shifts_s) EXPECT_LE(std::abs(s), range + 1e-12);
+  // Within the recording, nothing is narrowed.
+  o.shift_range_s = 0.03;
+  EXPECT_TRUE(OptimiseTiming(o, Board(), p).narrowed.empty());
+}
+
+TEST(TimingOptimisation, ShiftsThatCarryASegmentBeyondWhatTheBodyShowedAreLeftOut) {
+  OptimiseOptions o = Small();
+  o.body_margin_m = -1;  // no check
+  const OptimisationResult free = OptimiseTiming(o, Board(), Synthetic());
+  EXPECT_EQ(free.infeasible, 0);
+  o.body_margin_m = 0;
+  const OptimisationResult body = OptimiseTiming(o, Board(), Synthetic());
+  EXPECT_GT(body.infeasible, 0);
+  // Fewer choices: never higher than the unconstrained optimum, never below
+  // the dive as executed (no shift at all is always a body's motion).
+  EXPECT_LE(body.refined.state.height_m, free.refined.state.height_m + 1e-9);
+  EXPECT_GE(body.refined.state.height_m, body.executed.state.height_m);
 }
 
 // Within 1.5 mm: at the corners of the range (all patterns shifted by 0.1 s)
