@@ -13,3 +13,5 @@ target_link_libraries(analyze_bench PRIVATE divelab_report divelab_pipeline dive
 target_compile_definitions(analyze_bench PRIVATE DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                            DIVELAB_BINARY="$<TARGET_FILE:divelab>")
 add_dependencies(analyze_bench divelab)
+add_executable(body_model_bench body_model_bench.cc)
+target_link_libraries(body_model_bench PRIVATE divelab_synth divelab_kinematics benchmark::benchmark)
