@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <numbers>
 
 #include "core/error.h"
@@ -509,7 +508,6 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
     }
   }
   // The toes on the board.
-  bool toe_prior = false;
   if (physics && o.contact_toe_sd_m > 0 && !priors.board_y_m.empty()) {
     const int from = std::max(first, priors.contact_first);
     const int to = std::min(last, priors.contact_last);
@@ -520,10 +518,8 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
               new ToeOnBoardResidual{priors.board_y_m[k], 1.0 / o.contact_toe_sd_m});
       problem.AddResidualBlock(cost, new ceres::HuberLoss(3.0), s.pose[k - first].data(), len,
                                &s.toe_offset);
-      toe_prior = true;
     }
   }
-  (void)toe_prior;
   // The lengths' prior: towards the clip's robust lengths.
   {
     ceres::Vector mean(kLengthCount);
@@ -546,17 +542,8 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
   so.gradient_tolerance = 1e-9;
   so.parameter_tolerance = 1e-8;
   so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = std::getenv("DIVELAB_FIT_DEBUG") != nullptr;
-  if (const char* v = std::getenv("DIVELAB_FIT_VARIANT")) {
-    const std::string variant = v;
-    if (variant == "dogleg") so.trust_region_strategy_type = ceres::DOGLEG;
-    if (variant == "eigen") so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
-    if (variant == "nonmono") so.use_nonmonotonic_steps = true;
-    if (variant == "radius") so.initial_trust_region_radius = 1e8;
-  }
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
-  if (std::getenv("DIVELAB_FIT_DEBUG")) fmt::print(stderr, "{}\n", summary.FullReport());
   s.converged = summary.termination_type == ceres::CONVERGENCE;
   s.iterations = static_cast<int>(summary.iterations.size());
   s.message = summary.message;

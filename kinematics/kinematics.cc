@@ -374,7 +374,8 @@ void FitBody(const KinematicsOptions& o, const LandmarkTrack& track,
   // the cross-validation does not depend on the physics priors' windows.
   BodyModelOptions bo = o.body_model;
   std::vector<std::pair<double, double>> cv_scores;
-  if (out.body_model.last >= out.body_model.first) {
+  const bool refit = out.body_model.last >= out.body_model.first;
+  if (refit) {
     bo.cutoff_candidates_hz = {out.body_model.cutoff_hz};
     cv_scores = out.body_model.cv_scores;
   }
@@ -397,7 +398,28 @@ void FitBody(const KinematicsOptions& o, const LandmarkTrack& track,
       priors.contact_last = ph.takeoff.index;
     }
   }
-  if (!out.board_tip_y_m.empty()) priors.board_y_m = out.board_tip_y_m;
+  if (!out.board_tip_y_m.empty()) {
+    priors.board_y_m = out.board_tip_y_m;
+    // The smoothed tip bridges short losses; a tip lost for most of the
+    // contact gives the toes nothing to follow, and the coach is told.
+    if (priors.contact_last >= priors.contact_first && !track.board_tip_y_m.empty()) {
+      int seen = 0;
+      for (int k = priors.contact_first; k <= priors.contact_last; ++k)
+        seen += std::isfinite(track.board_tip_y_m[static_cast<size_t>(k)]) ? 1 : 0;
+      const int frames = priors.contact_last - priors.contact_first + 1;
+      if (2 * seen < frames) {
+        if (!refit)
+          out.warnings.push_back(fmt::format(
+              "the board tip is tracked in only {} of the {} contact frames: the body model's toes "
+              "follow it only where it was seen, and the contact's accelerations rest on the "
+              "landmarks alone elsewhere",
+              seen, frames));
+        for (int k = priors.contact_first; k <= priors.contact_last; ++k)
+          if (!std::isfinite(track.board_tip_y_m[static_cast<size_t>(k)]))
+            priors.board_y_m[static_cast<size_t>(k)] = kNaN;
+      }
+    }
+  }
   BodyModelFit fit;
   try {
     fit = FitBodyModel(bo, priors, track.time_s, prepared.x_m, prepared.y_m, prepared.weight,
@@ -405,10 +427,6 @@ void FitBody(const KinematicsOptions& o, const LandmarkTrack& track,
   } catch (Error& e) {
     e.WithFile(track.source);
     throw;
-  }
-  if (!fit.converged) {
-    out.warnings.push_back("the body model did not converge (" + fit.message +
-                           "): its landmarks are the last iterate's");
   }
   sm.px = fit.px;
   sm.py = fit.py;
@@ -823,6 +841,12 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
       out.phases = DivePhases{};
       FindPhases(o, track, model, sm, out);
     }
+  }
+  if (out.body_model.last >= out.body_model.first && !out.body_model.converged) {
+    out.warnings.push_back("the body model did not converge (" + out.body_model.message +
+                           "): its landmarks are the last iterate's; the numbers that rest on "
+                           "accelerations (the movement patterns, the simulation) may not be "
+                           "trusted — raise smoothing.model.max_iterations");
   }
   for (const auto& w : out.phases.warnings) out.warnings.push_back(w);
   const MeasuredLandmarks measured = Measured(prepared, sm, n);
