@@ -855,6 +855,13 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
 
   const int flight_to = FitFlights(o, track, out);
   RotationAndPosition(o, model, params, sm, flight_to, out);
+  if (out.body_model.last >= out.body_model.first && !(o.dive && o.dive->group == 5) &&
+      o.body_model.flight_angular_momentum_rate_sd > 0) {
+    // The fit held the angular momentum constant through the flight, so its
+    // spread over the flight says nothing of how well it is known: no sd
+    // rather than a false one (the fit's covariance is not propagated yet).
+    out.rotation.median_sd_kg_m2_per_s = kNaN;
+  }
   BoardFromContact(o, track, board_w, out);
   return out;
 }

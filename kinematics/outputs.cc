@@ -237,7 +237,7 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
       {"flight_angular_momentum_spread", ro.flight_spread},
       {"flight_angular_momentum_max_deviation", ro.flight_max_deviation},
       {"angular_momentum_kg_m2_per_s", ro.flight_median_kg_m2_per_s},
-      {"angular_momentum_kg_m2_per_s_sd", ro.median_sd_kg_m2_per_s},
+      {"angular_momentum_kg_m2_per_s_sd", JsonNumber(ro.median_sd_kg_m2_per_s)},
       {"flight_angular_momentum_robust_sd_kg_m2_per_s", ro.flight_robust_sd_kg_m2_per_s},
       {"flight_angular_momentum_robust_spread", ro.flight_robust_spread},
       {"flight_rotation_deg", ro.flight_rotation_deg},
@@ -524,7 +524,8 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     ro.flight_spread = rotation.at("flight_angular_momentum_spread").get<double>();
     ro.flight_max_deviation = rotation.at("flight_angular_momentum_max_deviation").get<double>();
     ro.flight_median_kg_m2_per_s = rotation.at("angular_momentum_kg_m2_per_s").get<double>();
-    ro.median_sd_kg_m2_per_s = rotation.at("angular_momentum_kg_m2_per_s_sd").get<double>();
+    const auto& sd = rotation.at("angular_momentum_kg_m2_per_s_sd");
+    ro.median_sd_kg_m2_per_s = sd.is_null() ? kNaN : sd.get<double>();
     ro.flight_robust_sd_kg_m2_per_s =
         rotation.at("flight_angular_momentum_robust_sd_kg_m2_per_s").get<double>();
     ro.flight_robust_spread = rotation.at("flight_angular_momentum_robust_spread").get<double>();
