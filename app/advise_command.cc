@@ -41,11 +41,15 @@ int RunAdvise(const AdviseArgs& args) {
       const std::string text = r.kb.FactText(m);
       list += fmt::format("\n  {}{}", m, text.empty() ? "" : ": " + text);
     }
-    throw Error(
+    // The consultation ran to where it needed the coach: a run that finished
+    // without what it was asked for (exit 1, README's table), not bad input.
+    const Error e(
         fmt::format("{} answer(s) needed and no terminal to ask:{}", result.missing.size(), list),
         {.file = args.answers},
         "add them to the answers file (`fact: yes|no|unknown`), run on a terminal, or "
         "pass --unknown-ok to take them as unknown");
+    std::cerr << "divelab: advise: " << e.what() << "\n";
+    return 1;
   }
   auto inputs = Inputs(l, "answers", args.answers);
   if (!args.observations.empty()) inputs["observations"] = Sha256OfFile(args.observations);

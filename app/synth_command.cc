@@ -5,6 +5,7 @@
 
 #include "app/cli_support.h"
 #include "app/command.h"
+#include "pipeline/options.h"
 #include "synth/landmark_dive.h"
 #include "synth/scene.h"
 
@@ -24,9 +25,14 @@ int RunSynth(const SynthArgs& args) {
     synth::LandmarkDiveOptions motion;
     std::optional<synth::SceneOptions> scene;
   };
-  const auto options = ReadOptions(*config, [](const ConfigSection& root) {
+  const fs::path config_dir =
+      args.config.empty() ? fs::current_path() : fs::absolute(args.config).parent_path();
+  const auto options = ReadOptions(*config, [&](const ConfigSection& root) {
     SynthOptions o{synth::ReadLandmarkDiveOptions(root), std::nullopt};
     if (root.Has("scene")) o.scene = synth::ReadSceneOptions(root);
+    // The analysis's keys are known here too (read and checked, not used):
+    // one config file, configs/default.yaml included, serves every subcommand.
+    (void)pipeline::ReadPipelineOptions(root, config_dir);
     return o;
   });
   auto dive = synth::MakeLandmarkDive(options.motion);

@@ -410,9 +410,13 @@ std::optional<Measured> MetricDef::Of(const DiveSummary& s) const {
 std::string MetricDef::Format(const DiveSummary& s, bool plain) const {
   const auto v = Of(s);
   if (!v || !std::isfinite(v->value)) return plain ? "-" : "–";
-  std::string text = fmt::format("{:.{}f}", v->value, digits);
-  if (std::isfinite(v->sd))
-    text += fmt::format("{}{:.{}f}", plain ? " +- " : " ± ", v->sd, digits + 1);
+  // Fixed digits for what a diver can do; a value far outside that (a
+  // hostile input's 1e300) in exponent form rather than in 300 digits.
+  auto number = [](double x, int d) {
+    return std::abs(x) < 1e6 ? fmt::format("{:.{}f}", x, d) : fmt::format("{:.4g}", x);
+  };
+  std::string text = number(v->value, digits);
+  if (std::isfinite(v->sd)) text += (plain ? " +- " : " ± ") + number(v->sd, digits + 1);
   std::string u(unit);
   if (plain) {
     // A terminal may not show the superscript or the degree sign.

@@ -192,6 +192,9 @@ TEST(MetricCatalogue, FormatsWithTheSdOneDigitFiner) {
   EXPECT_EQ(MetricOf(&DiveSummary::angular_momentum_kg_m2_per_s).Format(s, true),
             "19.6 +- 0.14 kg m^2/s");
   EXPECT_EQ(MetricOf(&DiveSummary::contact_time_s).Format(s, true), "-");
+  // A hostile input's number in a few characters, not 300 digits.
+  s.apex_height_m = Measured{1e300, 2e299};
+  EXPECT_EQ(MetricOf(&DiveSummary::apex_height_m).Format(s, true), "1e+300 +- 2e+299 m");
 }
 
 TEST(MetricCatalogue, TheFlightRiseIsTheApexAboveTheTakeoff) {

@@ -44,7 +44,7 @@ TEST_F(AdviseCli, MissingAnswersHeadlessFailListingTheFactsAndWriteNothing) {
   std::ofstream(dir_ / "a.yaml") << "answers:\n  layout_position: no\n  pike_position: no\n";
   const auto r = RunDivelab("advise --answers " + (dir_ / "a.yaml").string() + " --out " +
                             (dir_ / "out").string() + " < /dev/null");
-  EXPECT_EQ(r.exit_code, kExitInput) << r.output;
+  EXPECT_EQ(r.exit_code, 1) << r.output;  // the run finished without what it needed
   EXPECT_NE(r.output.find("tuck_position: The dive is done in the TUCK position"),
             std::string::npos)
       << r.output;

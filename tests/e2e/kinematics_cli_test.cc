@@ -33,6 +33,21 @@ TEST_F(KinematicsCli, HelpAndUsage) {
   EXPECT_EQ(RunDivelab("frobnicate").exit_code, 2);
 }
 
+// The README: the default file works with every subcommand, synth included
+// (its analysis keys are known there, not used).
+TEST_F(KinematicsCli, SynthTakesTheDefaultConfigFile) {
+  const Result s = RunDivelab("synth --config " + src_ + "/configs/default.yaml --out " +
+                              (dir_ / "synth_default").string());
+  EXPECT_EQ(s.exit_code, 0) << s.output;
+  EXPECT_TRUE(fs::exists(dir_ / "synth_default" / "landmarks.csv"));
+  // A misspelt key is still an error naming it.
+  std::ofstream(dir_ / "bad.yaml") << "athlete:\n  nmae: X\n";
+  const Result bad = RunDivelab("synth --config " + (dir_ / "bad.yaml").string() + " --out " +
+                                (dir_ / "synth_bad").string());
+  EXPECT_EQ(bad.exit_code, divelab::testing_support::kExitConfig) << bad.output;
+  EXPECT_NE(bad.output.find("athlete.nmae"), std::string::npos) << bad.output;
+}
+
 TEST_F(KinematicsCli, SynthThenKinematicsWritesEveryOutput) {
   const Result s = RunDivelab("synth --config " + src_ + "/configs/synth/forward_jump.yaml --out " +
                               (dir_ / "synth").string());
