@@ -94,65 +94,72 @@ enum Length { kLHead, kLTrunk, kLUpperArm, kLForearm, kLHand, kLThigh, kLShank, 
 template <typename T>
 using Point = std::array<T, 2>;
 
+// The chain, parents first: each segment's angle and length, the landmark it
+// starts from and the one it ends at. In the plane both shoulders are the
+// shoulder centre (shoulder_l is set beside shoulder_r) and the hip is the root.
+struct Link {
+  int angle, length;
+  Landmark from, to;
+};
+constexpr std::array<Link, 14> kLinks = {{
+    {kTrunk, kLTrunk, Landmark::kHipR, Landmark::kShoulderR},
+    {kHead, kLHead, Landmark::kShoulderR, Landmark::kEarR},
+    {kUpperArmR, kLUpperArm, Landmark::kShoulderR, Landmark::kElbowR},
+    {kForearmR, kLForearm, Landmark::kElbowR, Landmark::kWristR},
+    {kHandR, kLHand, Landmark::kWristR, Landmark::kFingertipR},
+    {kUpperArmL, kLUpperArm, Landmark::kShoulderR, Landmark::kElbowL},
+    {kForearmL, kLForearm, Landmark::kElbowL, Landmark::kWristL},
+    {kHandL, kLHand, Landmark::kWristL, Landmark::kFingertipL},
+    {kThighR, kLThigh, Landmark::kHipR, Landmark::kKneeR},
+    {kShankR, kLShank, Landmark::kKneeR, Landmark::kAnkleR},
+    {kFootR, kLFoot, Landmark::kAnkleR, Landmark::kToeR},
+    {kThighL, kLThigh, Landmark::kHipR, Landmark::kKneeL},
+    {kShankL, kLShank, Landmark::kKneeL, Landmark::kAnkleL},
+    {kFootL, kLFoot, Landmark::kAnkleL, Landmark::kToeL},
+}};
+
 // Forward kinematics: the 16 landmarks from one frame's pose and the lengths.
 template <typename T>
 std::array<Point<T>, kLandmarkCount> Landmarks(const T* q, const T* len) {
   std::array<Point<T>, kLandmarkCount> p;
-  auto step = [&](const Point<T>& from, int angle, int length) {
-    return Point<T>{from[0] + len[length] * cos(q[angle]), from[1] + len[length] * sin(q[angle])};
-  };
-  const Point<T> hip{q[0], q[1]};
-  const Point<T> shoulder = step(hip, kTrunk, kLTrunk);
-  p[Index(Landmark::kHipR)] = hip;
-  p[Index(Landmark::kShoulderR)] = shoulder;
-  p[Index(Landmark::kShoulderL)] = shoulder;
-  p[Index(Landmark::kEarR)] = step(shoulder, kHead, kLHead);
-  p[Index(Landmark::kElbowR)] = step(shoulder, kUpperArmR, kLUpperArm);
-  p[Index(Landmark::kWristR)] = step(p[Index(Landmark::kElbowR)], kForearmR, kLForearm);
-  p[Index(Landmark::kFingertipR)] = step(p[Index(Landmark::kWristR)], kHandR, kLHand);
-  p[Index(Landmark::kElbowL)] = step(shoulder, kUpperArmL, kLUpperArm);
-  p[Index(Landmark::kWristL)] = step(p[Index(Landmark::kElbowL)], kForearmL, kLForearm);
-  p[Index(Landmark::kFingertipL)] = step(p[Index(Landmark::kWristL)], kHandL, kLHand);
-  p[Index(Landmark::kKneeR)] = step(hip, kThighR, kLThigh);
-  p[Index(Landmark::kAnkleR)] = step(p[Index(Landmark::kKneeR)], kShankR, kLShank);
-  p[Index(Landmark::kToeR)] = step(p[Index(Landmark::kAnkleR)], kFootR, kLFoot);
-  p[Index(Landmark::kKneeL)] = step(hip, kThighL, kLThigh);
-  p[Index(Landmark::kAnkleL)] = step(p[Index(Landmark::kKneeL)], kShankL, kLShank);
-  p[Index(Landmark::kToeL)] = step(p[Index(Landmark::kAnkleL)], kFootL, kLFoot);
+  p[Index(Landmark::kHipR)] = {q[0], q[1]};
+  for (const Link& k : kLinks) {
+    const Point<T>& from = p[Index(k.from)];
+    p[Index(k.to)] = {from[0] + len[k.length] * cos(q[k.angle]),
+                      from[1] + len[k.length] * sin(q[k.angle])};
+    if (k.to == Landmark::kShoulderR) p[Index(Landmark::kShoulderL)] = p[Index(k.to)];
+  }
   return p;
 }
 
-// The chain from the hip to each landmark: the (angle, length) of each
-// segment on the way (at most four: hip -> shoulder -> elbow -> wrist -> fingertip).
+// The links from the hip to each landmark, hip first (at most four: hip ->
+// shoulder -> elbow -> wrist -> fingertip), found from kLinks.
 struct Chain {
-  int steps;
-  std::array<std::pair<int, int>, 4> step;
+  int steps = 0;
+  std::array<int, 4> link{};  // indices into kLinks
 };
 constexpr std::array<Chain, kLandmarkCount> kChains = [] {
   std::array<Chain, kLandmarkCount> c{};
-  using L = Landmark;
-  auto set = [&](L l, std::initializer_list<std::pair<int, int>> steps) {
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    const Landmark target = static_cast<Landmark>(l) == Landmark::kShoulderL
+                                ? Landmark::kShoulderR
+                                : static_cast<Landmark>(l);
+    std::array<int, 4> up{};  // from the landmark towards the hip
+    int n = 0;
+    for (Landmark at = target; at != Landmark::kHipR;) {
+      for (int i = 0; i < static_cast<int>(kLinks.size()); ++i) {
+        if (kLinks[static_cast<size_t>(i)].to == at) {
+          up[static_cast<size_t>(n++)] = i;
+          at = kLinks[static_cast<size_t>(i)].from;
+          break;
+        }
+      }
+    }
     Chain& ch = c[static_cast<size_t>(l)];
-    ch.steps = 0;
-    for (const auto& st : steps) ch.step[static_cast<size_t>(ch.steps++)] = st;
-  };
-  const std::pair<int, int> trunk{kTrunk, kLTrunk};
-  set(L::kHipR, {});
-  set(L::kShoulderR, {trunk});
-  set(L::kShoulderL, {trunk});
-  set(L::kEarR, {trunk, {kHead, kLHead}});
-  set(L::kElbowR, {trunk, {kUpperArmR, kLUpperArm}});
-  set(L::kWristR, {trunk, {kUpperArmR, kLUpperArm}, {kForearmR, kLForearm}});
-  set(L::kFingertipR, {trunk, {kUpperArmR, kLUpperArm}, {kForearmR, kLForearm}, {kHandR, kLHand}});
-  set(L::kElbowL, {trunk, {kUpperArmL, kLUpperArm}});
-  set(L::kWristL, {trunk, {kUpperArmL, kLUpperArm}, {kForearmL, kLForearm}});
-  set(L::kFingertipL, {trunk, {kUpperArmL, kLUpperArm}, {kForearmL, kLForearm}, {kHandL, kLHand}});
-  set(L::kKneeR, {{kThighR, kLThigh}});
-  set(L::kAnkleR, {{kThighR, kLThigh}, {kShankR, kLShank}});
-  set(L::kToeR, {{kThighR, kLThigh}, {kShankR, kLShank}, {kFootR, kLFoot}});
-  set(L::kKneeL, {{kThighL, kLThigh}});
-  set(L::kAnkleL, {{kThighL, kLThigh}, {kShankL, kLShank}});
-  set(L::kToeL, {{kThighL, kLThigh}, {kShankL, kLShank}, {kFootL, kLFoot}});
+    ch.steps = n;
+    for (int i = 0; i < n; ++i)
+      ch.link[static_cast<size_t>(i)] = up[static_cast<size_t>(n - 1 - i)];
+  }
   return c;
 }();
 
@@ -162,12 +169,20 @@ Point<T> LandmarkPoint(const T* q, const T* len, int landmark) {
   Point<T> p{q[0], q[1]};
   const Chain& ch = kChains[static_cast<size_t>(landmark)];
   for (int i = 0; i < ch.steps; ++i) {
-    const auto [angle, length] = ch.step[static_cast<size_t>(i)];
-    p[0] += len[length] * cos(q[angle]);
-    p[1] += len[length] * sin(q[angle]);
+    const Link& k = kLinks[static_cast<size_t>(ch.link[static_cast<size_t>(i)])];
+    p[0] += len[k.length] * cos(q[k.angle]);
+    p[1] += len[k.length] * sin(q[k.angle]);
   }
   return p;
 }
+
+// The segments of the two sides, right then left.
+constexpr std::array<std::pair<int, int>, 6> kSidePairs = {{{kUpperArmR, kUpperArmL},
+                                                            {kForearmR, kForearmL},
+                                                            {kHandR, kHandL},
+                                                            {kThighR, kThighL},
+                                                            {kShankR, kShankL},
+                                                            {kFootR, kFootL}}};
 
 template <typename T>
 Point<T> CentreOfMass(const T* q, const T* len, const LandmarkRow& w) {
@@ -371,6 +386,7 @@ struct Solution {
   bool converged = false;
   int iterations = 0;
   std::string message;
+  bool held_angular_momentum = false;  // its prior had frames to act on
 };
 
 bool Seen(const Data& d, int l, int k) {
@@ -423,7 +439,6 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
                              s.pose[i + 2].data(), s.pose[i + 3].data());
   }
   // Joint ranges.
-  const double deg = std::numbers::pi / 180;
   const double sign = priors.facing_sign >= 0 ? 1.0 : -1.0;
   struct Joint {
     int proximal, distal;
@@ -452,9 +467,10 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
   for (int i = 0; i < n; ++i) {
     for (size_t jj = 0; jj < joints.size(); ++jj) {
       const Joint& j = joints[jj];
-      auto* cost = new ceres::AutoDiffCostFunction<JointRangeResidual, 1, kPoseSize>(
-          new JointRangeResidual{j.proximal, j.distal, j.offset + turns[jj], j.sign, j.lo * deg,
-                                 j.hi * deg, 1.0 / (o.joint_range_sd_deg * deg)});
+      auto* cost =
+          new ceres::AutoDiffCostFunction<JointRangeResidual, 1, kPoseSize>(new JointRangeResidual{
+              j.proximal, j.distal, j.offset + turns[jj], j.sign, j.lo * kRadiansPerDegree,
+              j.hi * kRadiansPerDegree, 1.0 / (o.joint_range_sd_deg * kRadiansPerDegree)});
       // Robust: where the pose model reads the body inverted (legs for
       // arms), the barrier must not outweigh every landmark of the frame.
       problem.AddResidualBlock(cost, new ceres::HuberLoss(3.0), s.pose[i].data());
@@ -462,18 +478,12 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
   }
   // The two sides together.
   if (o.side_difference_sd_deg > 0) {
-    const std::array<std::pair<int, int>, 6> pairs = {{{kUpperArmR, kUpperArmL},
-                                                       {kForearmR, kForearmL},
-                                                       {kHandR, kHandL},
-                                                       {kThighR, kThighL},
-                                                       {kShankR, kShankL},
-                                                       {kFootR, kFootL}}};
     for (int i = 0; i < n; ++i) {
-      for (const auto& [right, left] : pairs) {
+      for (const auto& [right, left] : kSidePairs) {
         // The arms may swing apart (a late arm, a hand to the nose): thrice the legs' sd.
         const double sd = o.side_difference_sd_deg * (right < kThighR ? 3.0 : 1.0);
         auto* cost = new ceres::AutoDiffCostFunction<SideDifferenceResidual, 1, kPoseSize>(
-            new SideDifferenceResidual{right, left, 1.0 / (sd * deg)});
+            new SideDifferenceResidual{right, left, 1.0 / (sd * kRadiansPerDegree)});
         problem.AddResidualBlock(cost, new ceres::HuberLoss(2.0), s.pose[i].data());
       }
     }
@@ -505,6 +515,7 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
                                       &priors});
       problem.AddResidualBlock(cost, nullptr, s.pose[i - 1].data(), s.pose[i].data(),
                                s.pose[i + 1].data(), s.pose[i + 2].data(), len);
+      s.held_angular_momentum = true;
     }
   }
   // The toes on the board.
@@ -613,14 +624,8 @@ Solution StartingGuess(const Data& d, const std::array<std::vector<double>, kLan
   }
   // The far side's limbs start where the near side's are (the camera sees
   // them worst, and a pose model swaps them).
-  const std::array<std::pair<int, int>, 6> sides = {{{kUpperArmR, kUpperArmL},
-                                                     {kForearmR, kForearmL},
-                                                     {kHandR, kHandL},
-                                                     {kThighR, kThighL},
-                                                     {kShankR, kShankL},
-                                                     {kFootR, kFootL}}};
   for (auto& q : s.pose) {
-    for (const auto& [right, left] : sides) {
+    for (const auto& [right, left] : kSidePairs) {
       if (near_right) {
         q[left] = q[right];
       } else {
@@ -761,6 +766,7 @@ BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors
   const Solution s =
       Solve(options, priors, d, first, last, cutoff, data_only, all, options.max_iterations, true);
   fit.converged = s.converged;
+  fit.held_angular_momentum = s.held_angular_momentum;
   fit.iterations = s.iterations;
   fit.message = s.message;
   fit.segment_length_m = s.length;

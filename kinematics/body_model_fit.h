@@ -119,6 +119,11 @@ struct BodyModelFit {
   double rms_residual_m = 0;
   int iterations = 0;
   int first = 0, last = -1;  // the samples fitted
+  /// The flight's angular momentum was held constant (its prior acted):
+  /// its spread over the flight then says nothing of its uncertainty.
+  bool held_angular_momentum = false;
+  /// Whether a fit was made (a default-constructed one has none).
+  bool fitted() const { return last >= first; }
 };
 
 /// Fits the model. x, y: the prepared landmarks (NaN = missing); weight: their

@@ -374,7 +374,7 @@ void FitBody(const KinematicsOptions& o, const LandmarkTrack& track,
   // the cross-validation does not depend on the physics priors' windows.
   BodyModelOptions bo = o.body_model;
   std::vector<std::pair<double, double>> cv_scores;
-  const bool refit = out.body_model.last >= out.body_model.first;
+  const bool refit = out.body_model.fitted();
   if (refit) {
     bo.cutoff_candidates_hz = {out.body_model.cutoff_hz};
     cv_scores = out.body_model.cv_scores;
@@ -842,7 +842,7 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
       FindPhases(o, track, model, sm, out);
     }
   }
-  if (out.body_model.last >= out.body_model.first && !out.body_model.converged) {
+  if (out.body_model.fitted() && !out.body_model.converged) {
     out.warnings.push_back("the body model did not converge (" + out.body_model.message +
                            "): its landmarks are the last iterate's; the numbers that rest on "
                            "accelerations (the movement patterns, the simulation) may not be "
@@ -855,8 +855,7 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
 
   const int flight_to = FitFlights(o, track, out);
   RotationAndPosition(o, model, params, sm, flight_to, out);
-  if (out.body_model.last >= out.body_model.first && !(o.dive && o.dive->group == 5) &&
-      o.body_model.flight_angular_momentum_rate_sd > 0) {
+  if (out.body_model.held_angular_momentum) {
     // The fit held the angular momentum constant through the flight, so its
     // spread over the flight says nothing of how well it is known: no sd
     // rather than a false one (the fit's covariance is not propagated yet).

@@ -286,7 +286,7 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
         {"effective_mass_kg", r.board.effective_mass_kg},
         {"rms_force_residual_n", r.board.rms_force_residual_n}}}};
 
-  if (r.body_model.last >= r.body_model.first) {
+  if (r.body_model.fitted()) {
     const BodyModelFit& f = r.body_model;
     Json cv = Json::array();
     for (const auto& [cutoff, score] : f.cv_scores) {

@@ -540,12 +540,11 @@ SimulationComparison CompareSimulation(const simulate::ReproductionCheck& check,
   if (f.valid && std::abs(f.vy0_m_per_s) > 0)
     c.takeoff_vy_error = (simulated.cg_vy_m_per_s - f.vy0_m_per_s) / f.vy0_m_per_s;
   if (takeoff.observed) c.takeoff_time_error_s = simulated.takeoff_s - takeoff.time_s;
-  if (!video.board_tip_y_m.empty() && video.phases.contact_start().index >= 0 &&
-      takeoff.index >= 0) {
-    double deepest = 0;
-    for (int k = video.phases.contact_start().index; k <= takeoff.index; ++k)
-      if (std::isfinite(video.board_tip_y_m[static_cast<size_t>(k)]))
-        deepest = std::min(deepest, video.board_tip_y_m[static_cast<size_t>(k)]);
+  // The video's depression as summary.json's board_depression_m has it: the
+  // smoothed tip at the maximum depression.
+  if (const int lowest = video.phases.max_depression.index;
+      !video.board_tip_y_m.empty() && lowest >= 0) {
+    const double deepest = video.board_tip_y_m[static_cast<size_t>(lowest)];
     if (deepest < -0.02) c.depression_error = (simulated.max_depression_m - deepest) / deepest;
   }
   std::vector<std::string> missed;
@@ -587,10 +586,10 @@ SimulationComparison CompareSimulation(const simulate::ReproductionCheck& check,
     c.sentence += ".";
   } else {
     c.sentence = fmt::format(
-        "The simulation does not reproduce the dive: {}. The simulated "
-        "take-off and the timing advice are withheld: they rest on movement "
-        "patterns that are not to be trusted (see the movement patterns and "
-        "the landmarks' confidence).",
+        "The simulation does not reproduce the dive: {}. The timing advice is "
+        "withheld and the simulated take-off is not to be acted on: they rest on "
+        "movement patterns that are not to be trusted (see the movement patterns "
+        "and the landmarks' confidence).",
         fmt::join(missed, "; "));
   }
   return c;

@@ -78,7 +78,6 @@ struct StageStatus {
   double seconds = 0;
 };
 
-/// Every stage's result, by value.
 /// The simulated board contact, driven by the video's movement patterns,
 /// against what the video shows and the patterns do not set (the thesis's
 /// Fig. 2-22 check): the take-off velocity from the flight parabola, the
@@ -91,6 +90,7 @@ struct SimulationComparison {
   /// In plain words: how close it came, or what it missed and what is withheld.
   std::string sentence;
 };
+/// Every stage's result, by value.
 struct Analysis {
   std::string video_sha256;
   std::optional<capture::CalibrationResult> calibration;

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "kinematics/flight.h"
 
 namespace divelab::simulate {
 namespace {
@@ -41,12 +42,10 @@ ShiftRow MakeRow(std::string name, std::vector<double> shifts, const TakeoffStat
 // its recorded range, widened by a margin, is what the body can do.
 class BodyRange {
  public:
-  BodyRange(const Performance& p, double start_s, double margin_m)
-      : p_(p), start_s_(start_s), margin_m_(margin_m) {
+  BodyRange(const Performance& p, double start_s, double margin_m) : p_(p), margin_m_(margin_m) {
     for (size_t k = 0; k < p.time_s.size(); ++k) {
       if (p.time_s[k] >= start_s && p.time_s[k] <= p.takeoff_s) samples_.push_back(k);
     }
-    const std::vector<double> zero(p.patterns.size(), 0.0);
     lo_.assign(p.patterns.size(), 0.0);
     hi_.assign(p.patterns.size(), 0.0);
     for (size_t j = 0; j < p.patterns.size(); ++j) {
@@ -72,12 +71,8 @@ class BodyRange {
   double PatternAt(size_t j, double t) const {
     const auto& ts = p_.time_s;
     if (t < ts.front() || t > ts.back()) return 0.0;
-    const size_t i = static_cast<size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
-    if (i == 0) return p_.patterns[j].front();
-    if (i >= ts.size()) return p_.patterns[j].back();
-    const double f = (t - ts[i - 1]) / (ts[i] - ts[i - 1]);
-    const double a = p_.patterns[j][i - 1], b = p_.patterns[j][i];
-    return std::isfinite(a) && std::isfinite(b) ? a + f * (b - a) : 0.0;
+    const double a = kinematics::InterpolateAt(ts, p_.patterns[j], t);
+    return std::isfinite(a) ? a : 0.0;
   }
 
   // Trapezoidal double integration on the recording's samples.
@@ -103,7 +98,7 @@ class BodyRange {
   }
 
   const Performance& p_;
-  double start_s_, margin_m_;
+  double margin_m_;
   std::vector<size_t> samples_;
   std::vector<double> lo_, hi_;
 };

@@ -12,6 +12,7 @@ kinematics::Kinematics Video() {
   k.flight.valid = true;
   k.flight.vy0_m_per_s = 4.85;
   k.phases.touchdown = {.time_s = 0.40, .frame = 40, .index = 40, .observed = true};
+  k.phases.max_depression = {.time_s = 0.71, .frame = 71, .index = 71, .observed = true};
   k.phases.takeoff = {.time_s = 0.86, .frame = 86, .index = 86, .observed = true};
   k.board_tip_y_m.assign(100, 0.0);
   for (int i = 40; i <= 86; ++i) k.board_tip_y_m[static_cast<size_t>(i)] = i == 71 ? -0.53 : -0.2;
