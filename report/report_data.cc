@@ -301,6 +301,11 @@ Json PlainWarnings(const DiveSummary& s) {
     out.push_back("The flight falls as if gravity were " +
                   FormatNumber(std::round(g->value * 100) / 100) +
                   " m/s²: check the calibration's scale (tag sizes) before trusting heights.");
+  if (s.dive && s.dive->code && s.dive->aerial_position_matches_code == false)
+    out.push_back("The video shows a " + s.dive->aerial_position + " in the air where " +
+                  *s.dive->code + " is " + s.dive->name.value_or("another position") +
+                  ": the landmarks in the flight may be misread, so check the position, the "
+                  "entry and the advice drawn from them against the video.");
   if (s.simulation_check && !s.simulation_check->reproduces)
     out.push_back(s.simulation_check->sentence);
   for (const auto& st : s.stages)

@@ -229,6 +229,28 @@ TEST(ReportData, ASimulationThatMissesTheTakeoffIsFlagged) {
   fs::remove_all(dir);
 }
 
+TEST(ReportData, APositionInTheAirThatIsNotTheDivesIsFlagged) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("divelab_position_flag_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto flagged = [&](const std::string& measured, bool matches) {
+    Json summary = Json::object();
+    summary["dive"] = {{"code", "101B"},
+                       {"name", "forward dive, pike"},
+                       {"approach", "hurdle"},
+                       {"aerial_position", measured},
+                       {"aerial_position_matches_code", matches}};
+    Write(dir / "summary.json", summary.dump());
+    const Json data = report::LoadReportData(dir);  // named: a temporary's member would dangle
+    for (const auto& w : data["warnings_plain"])
+      if (w.get<std::string>().find("may be misread") != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(flagged("tuck", false));  // the demo dive with BlazePose
+  EXPECT_FALSE(flagged("pike", true));
+  fs::remove_all(dir);
+}
+
 TEST(ReportData, TheTimingRowsAndTheGainComeFromTheOptimisation) {
   const fs::path dir = HostileAnalysis(fs::temp_directory_path() / "divelab_report_timing");
   const Json d = report::LoadReportData(dir);
