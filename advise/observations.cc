@@ -271,6 +271,44 @@ VideoObservations VideoObservations::Measure(const ObservationOptions& options,
   return ObservationBuilder(options, k, history).Build();
 }
 
+const std::vector<std::string>& VideoObservations::MetricsBehind(std::string_view fact) {
+  // The bindings that compare a headline number with a threshold (the rest
+  // read angles and landmark positions at an event).
+  static const std::map<std::string, std::vector<std::string>, std::less<>> kBehind = {
+      {"lacks_flight_height", {"takeoff_vy_m_per_s", "apex_height_m", "takeoff_y_m"}},
+      {"hurdle_height_usual", {"touchdown_vy_m_per_s", "hurdle_apex_height_m"}},
+      {"entry_far_forward", {"entry_distance_m"}},
+      {"entry_too_close", {"entry_distance_m"}},
+      {"moves_forward_at_entry", {"takeoff_vx_m_per_s"}},
+      {"rotations_incomplete", {"entry_body_angle_deg", "angular_momentum_kg_m2_per_s"}},
+      {"over_rotates", {"entry_body_angle_deg", "angular_momentum_kg_m2_per_s"}},
+      {"slow_rotation", {"entry_body_angle_deg", "angular_momentum_kg_m2_per_s"}},
+      {"multiple_rotations", {"entry_body_angle_deg", "somersault_rate_deg_per_s"}},
+      {"feet_leave_early", {"board_depression_m", "contact_time_s"}},
+      {"push_late", {"board_depression_m", "contact_time_s"}},
+  };
+  static const std::vector<std::string> kNone;
+  const auto it = kBehind.find(fact);
+  return it == kBehind.end() ? kNone : it->second;
+}
+
+void VideoObservations::WithholdResting(const std::vector<std::string>& withheld_metrics) {
+  std::vector<Observation> kept;
+  for (auto& o : observations_) {
+    std::string held;
+    for (const auto& m : MetricsBehind(o.fact)) {
+      if (std::find(withheld_metrics.begin(), withheld_metrics.end(), m) != withheld_metrics.end())
+        held = m;
+    }
+    if (held.empty()) {
+      kept.push_back(std::move(o));
+    } else {
+      not_measured_[o.fact] = "rests on " + held + ", withheld (outside what a diver can make)";
+    }
+  }
+  observations_ = std::move(kept);
+}
+
 std::optional<Observation> VideoObservations::Find(std::string_view fact) const {
   for (const auto& o : observations_) {
     if (o.fact == fact) return o;

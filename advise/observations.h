@@ -82,6 +82,15 @@ class VideoObservations : public ObservationSource {
                                    const kinematics::Kinematics& k,
                                    const DiverHistory* history = nullptr);
 
+  /// Drops the observations whose metric rests on a withheld number (a
+  /// catalogue path of summary.json, outside what a diver can make): their
+  /// questions are then open, with the reason in not_measured().
+  void WithholdResting(const std::vector<std::string>& withheld_metrics);
+  /// The summary.json numbers (catalogue paths) an observation of `fact`
+  /// is measured from; empty for facts read from joint angles and positions
+  /// the catalogue does not hold.
+  static const std::vector<std::string>& MetricsBehind(std::string_view fact);
+
   std::optional<Observation> Find(std::string_view fact) const override;
   const std::vector<Observation>& all() const { return observations_; }
   /// Facts with a binding that this recording could not measure, and why

@@ -15,3 +15,5 @@ target_compile_definitions(analyze_bench PRIVATE DIVELAB_SOURCE_DIR="${CMAKE_SOU
 add_dependencies(analyze_bench divelab)
 add_executable(body_model_bench body_model_bench.cc)
 target_link_libraries(body_model_bench PRIVATE divelab_synth divelab_kinematics benchmark::benchmark)
+add_executable(kinematics_bench kinematics_bench.cc)
+target_link_libraries(kinematics_bench PRIVATE divelab_synth divelab_kinematics benchmark::benchmark)

@@ -402,6 +402,7 @@ import:
     up: [0, 1, 0]          # vertical
   frame_rate_hz: 0         # Hz, for files without times (DeepLabCut)
   min_confidence: 0.2      # 0..1: DeepLabCut likelihoods below this count as missing
+  units: ""                # m | cm | mm | px: the unit of Kinovea coordinate columns whose header names none ("": such a column is an error)
 
 digitize:
   backend: blazepose       # blazepose (markerless, MediaPipe's BlazePose) | markers (coloured markers on the body)

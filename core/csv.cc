@@ -84,6 +84,18 @@ CsvTable ParseCsv(const std::string& text, const std::string& source) {
     if (table.header.empty()) {
       table.header = std::move(fields);
       table.header_line = line_no;
+      // A column given twice would be read from its first copy only, and
+      // which copy the writer meant is not known.
+      for (size_t i = 0; i < table.header.size(); ++i) {
+        for (size_t j = 0; j < i; ++j) {
+          if (!table.header[i].empty() && table.header[i] == table.header[j]) {
+            throw Error(fmt::format("column '{}' is given twice (columns {} and {})",
+                                    table.header[i], j + 1, i + 1),
+                        {.file = source, .line = line_no, .key = table.header[i]},
+                        "keep one of them: each column must have its own name");
+          }
+        }
+      }
       continue;
     }
     if (fields.size() != table.header.size()) {

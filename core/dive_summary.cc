@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 
@@ -23,6 +25,20 @@ std::optional<Measured> FlightRise(const DiveSummary& s) {
   return Measured{s.apex_height_m->value - s.takeoff_y_m->value, kNaN};
 }
 
+// What a human diver can make (issue "Hardening II"): wide ranges, meant to
+// catch a misread track, wrong units or a model gone wrong, never a good or
+// a poor dive. Each is documented in the README's plausibility table.
+// A hurdle's board contact lasts 0.3..0.6 s; a standing press, with its arm
+// swing, up to about 2 s; under 0.1 s the board has not bent.
+PlausibleRange ContactTime(const DiverContext& d) { return {0.1, d.standing ? 2.0 : 1.0}; }
+// The angular momentum about the CG normalised by m h^2 stays below about
+// 0.6 /s even for the fastest multiple somersaults (a 60 kg, 1.65 m diver's
+// reverse 3 1/2 tuck is about 0.35); with the tallest divers' 2 m for h.
+PlausibleRange AngularMomentum(const DiverContext& d) {
+  const double most = 0.6 * d.body_mass_kg * 2.0 * 2.0;
+  return {-most, most};
+}
+
 // The catalogue, in summary.json's order. Labels are written once, here, for
 // every table that shows them.
 const std::array kCatalogue = {
@@ -31,25 +47,29 @@ const std::array kCatalogue = {
               .label = "Take-off CG height above the board",
               .unit = "m",
               .digits = 2,
-              .number = &S::takeoff_y_m},
+              .number = &S::takeoff_y_m,
+              .plausible = {0.3, 2.0}},
     MetricDef{.key = "takeoff_vy_m_per_s",
               .sd_key = "takeoff_vy_m_per_s_sd",
               .label = "Take-off velocity, vertical",
               .unit = "m/s",
               .digits = 2,
-              .number = &S::takeoff_vy_m_per_s},
+              .number = &S::takeoff_vy_m_per_s,
+              .plausible = {0.0, 8.0}},
     MetricDef{.key = "takeoff_vx_m_per_s",
               .sd_key = "takeoff_vx_m_per_s_sd",
               .label = "Take-off velocity, horizontal",
               .unit = "m/s",
               .digits = 2,
-              .number = &S::takeoff_vx_m_per_s},
+              .number = &S::takeoff_vx_m_per_s,
+              .plausible = {-3.0, 3.0}},
     MetricDef{.key = "apex_height_m",
               .sd_key = "apex_height_m_sd",
               .label = "Flight height (CG apex above the board)",
               .unit = "m",
               .digits = 2,
-              .number = &S::apex_height_m},
+              .number = &S::apex_height_m,
+              .plausible = {0.3, 5.0}},
     MetricDef{.key = "apex_time_s",
               .label = "Apex time",
               .unit = "s",
@@ -77,26 +97,30 @@ const std::array kCatalogue = {
               .unit = "m/s",
               .digits = 2,
               .trends = true,
-              .number = &S::touchdown_vy_m_per_s},
+              .number = &S::touchdown_vy_m_per_s,
+              .plausible = {-8.0, 0.0}},
     MetricDef{.key = "hurdle_apex_height_m",
               .sd_key = "hurdle_apex_height_m_sd",
               .label = "Hurdle height (CG apex)",
               .unit = "m",
               .digits = 2,
-              .number = &S::hurdle_apex_height_m},
+              .number = &S::hurdle_apex_height_m,
+              .plausible = {0.3, 3.0}},
     MetricDef{.key = "contact_time_s",
               .sd_key = "contact_time_s_sd",
               .label = "Board contact time",
               .unit = "s",
               .digits = 3,
               .trends = true,
-              .number = &S::contact_time_s},
+              .number = &S::contact_time_s,
+              .plausible_for = &ContactTime},
     MetricDef{.key = "board_depression_m",
               .sd_key = "board_depression_m_sd",
               .label = "Board depression",
               .unit = "m",
               .digits = 3,
-              .number = &S::board_depression_m},
+              .number = &S::board_depression_m,
+              .plausible = {-0.02, 1.0}},
     MetricDef{.key = "entry_time_s",
               .label = "Entry time",
               .unit = "s",
@@ -108,7 +132,8 @@ const std::array kCatalogue = {
               .unit = "m",
               .digits = 2,
               .trends = true,
-              .number = &S::entry_distance_m},
+              .number = &S::entry_distance_m,
+              .plausible = {-0.3, 6.0}},
     MetricDef{.key = "entry_predicted", .kind = K::kFlag, .flag = &S::entry_predicted},
     MetricDef{.key = "entry_point", .kind = K::kText, .text = &S::entry_point},
     MetricDef{.key = "entry_body_angle_deg",
@@ -121,7 +146,8 @@ const std::array kCatalogue = {
               .label = "Angular momentum about the CG",
               .unit = "kg m²/s",
               .digits = 1,
-              .number = &S::angular_momentum_kg_m2_per_s},
+              .number = &S::angular_momentum_kg_m2_per_s,
+              .plausible_for = &AngularMomentum},
     MetricDef{.key = "angular_momentum_flight_spread",
               .label = "Spread of the angular momentum in flight (robust, relative)",
               .digits = 2,
@@ -130,13 +156,15 @@ const std::array kCatalogue = {
               .label = "Somersault rate in flight",
               .unit = "°/s",
               .digits = 0,
-              .number = &S::somersault_rate_deg_per_s},
+              .number = &S::somersault_rate_deg_per_s,
+              .plausible = {-1800.0, 1800.0}},
     MetricDef{.key = "takeoff_vy_m_per_s",
               .label = "Simulated take-off velocity, vertical",
               .unit = "m/s",
               .digits = 2,
               .section = Sec::kSimulation,
-              .number = &S::simulated_takeoff_vy_m_per_s},
+              .number = &S::simulated_takeoff_vy_m_per_s,
+              .plausible = {0.0, 8.0}},
     MetricDef{.key = "takeoff_y_m",
               .label = "Simulated take-off CG height",
               .unit = "m",
@@ -148,13 +176,15 @@ const std::array kCatalogue = {
               .unit = "m",
               .digits = 3,
               .section = Sec::kSimulation,
-              .number = &S::simulated_height_m},
+              .number = &S::simulated_height_m,
+              .plausible = {0.3, 6.0}},
     MetricDef{.key = "max_depression_m",
               .label = "Simulated board depression",
               .unit = "m",
               .digits = 3,
               .section = Sec::kSimulation,
-              .number = &S::simulated_max_depression_m},
+              .number = &S::simulated_max_depression_m,
+              .plausible = {-1.0, 0.0}},
     MetricDef{.key = "takeoff_s",
               .label = "Simulated take-off time",
               .unit = "s",
@@ -182,26 +212,31 @@ const std::array kCatalogue = {
               .unit = "m",
               .digits = 3,
               .section = Sec::kOptimisation,
-              .number = &S::executed_height_m},
+              .number = &S::executed_height_m,
+              .plausible = {0.3, 6.0}},
     MetricDef{.key = "optimised_height_m",
               .label = "Flight height simulated with the best timing",
               .unit = "m",
               .digits = 3,
               .section = Sec::kOptimisation,
-              .number = &S::optimised_height_m},
+              .number = &S::optimised_height_m,
+              .plausible = {0.3, 6.0}},
     MetricDef{.key = "height_gain_m",
               .label = "Height better timing would add",
               .unit = "m",
               .digits = 3,
               .section = Sec::kOptimisation,
-              .number = &S::height_gain_m},
+              .number = &S::height_gain_m,
+              .plausible = {0.0, 0.3}},
     MetricDef{.key = "flight_rise_m",
               .label = "CG rise in flight",
               .unit = "m",
               .digits = 2,
               .trends = true,
               .section = Sec::kDerived,
-              .derive = &FlightRise},
+              .derive = &FlightRise,
+              .plausible = {0.0, 3.0},
+              .derived_from = "apex_height_m"},
 };
 
 const MetricDef* Find(std::string_view path) {
@@ -285,6 +320,12 @@ constexpr auto kRecordKeys = std::to_array<std::string_view>({
     "history.earlier_hurdles",
     "history.min_dives",
     "warnings",
+    "withheld",
+    "withheld[].key",
+    "withheld[].value",
+    "withheld[].min",
+    "withheld[].max",
+    "advice.conclusions[].rests_on",
     "landmarks.substituted_by_landmark.*",
 });
 
@@ -428,6 +469,50 @@ std::string MetricDef::Format(const DiveSummary& s, bool plain) const {
 
 std::span<const MetricDef> MetricCatalogue() { return kCatalogue; }
 
+std::string MetricPath(const MetricDef& m) {
+  const std::string_view sec = SectionKey(m.section);
+  return sec.empty() ? std::string(m.key) : fmt::format("{}.{}", sec, m.key);
+}
+
+std::vector<WithheldNumber> ImplausibleNumbers(const DiveSummary& s, const DiverContext& diver) {
+  std::vector<WithheldNumber> out;
+  for (const auto& m : kCatalogue) {
+    if (m.kind != K::kNumber) continue;
+    const auto v = m.Of(s);
+    const PlausibleRange r = m.PlausibleFor(diver);
+    if (!v || r.Holds(v->value)) continue;
+    out.push_back({MetricPath(m), v->value, r.min, r.max});
+  }
+  return out;
+}
+
+std::string WithheldSentence(const WithheldNumber& w) {
+  const MetricDef& m = *P(w.key);
+  const std::string unit = m.unit.empty() ? "" : " " + std::string(m.unit);
+  auto bound = [&](double x) {
+    return std::abs(x) < 1e6 ? fmt::format("{:.{}f}", x, m.digits) : fmt::format("{:.4g}", x);
+  };
+  std::string label(m.label);
+  if (!label.empty())
+    label[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(label[0])));
+  return fmt::format(
+      "the {} ({}{}) is outside what a diver can make ({} to {}{}): it is "
+      "withheld, with the advice that rests on it",
+      label, bound(w.value), unit, bound(w.min), bound(w.max), unit);
+}
+
+void Withhold(DiveSummary& s, const std::vector<WithheldNumber>& numbers) {
+  for (const auto& w : numbers) {
+    const MetricDef& m = *P(w.key);
+    const MetricDef& stored = m.section == SummarySection::kDerived ? *P(m.derived_from) : m;
+    if (stored.number != nullptr && (s.*stored.number).has_value())
+      s.*stored.number = Measured{};  // NaN value and sd: null in summary.json
+    const bool known = std::any_of(s.withheld.begin(), s.withheld.end(),
+                                   [&](const WithheldNumber& x) { return x.key == w.key; });
+    if (!known) s.withheld.push_back(w);
+  }
+}
+
 const MetricDef& Metric(std::string_view key) { return *P(key); }
 
 const MetricDef& MetricOf(std::optional<Measured> DiveSummary::*field) {
@@ -534,7 +619,11 @@ Json DiveSummary::ToJson() const {
   if (advice) {
     Json conclusions = Json::array();
     for (const auto& c : advice->conclusions)
-      conclusions.push_back({{"id", c.id}, {"text", c.text}, {"rule", c.rule}, {"final", c.final}});
+      conclusions.push_back({{"id", c.id},
+                             {"text", c.text},
+                             {"rule", c.rule},
+                             {"final", c.final},
+                             {"rests_on", c.rests_on}});
     Json open = Json::array();
     for (const auto& q : advice->open_questions) open.push_back({{"id", q.id}, {"text", q.text}});
     s["advice"] = {{"status", advice->status},
@@ -554,6 +643,13 @@ Json DiveSummary::ToJson() const {
                     {"min_dives", history->min_dives}};
   }
   s["warnings"] = warnings;
+  Json held = Json::array();
+  for (const auto& w : withheld)
+    held.push_back({{"key", w.key},
+                    {"value", JsonNumber(w.value)},
+                    {"min", JsonNumber(w.min)},
+                    {"max", JsonNumber(w.max)}});
+  s["withheld"] = held;
   return s;
 }
 
@@ -629,8 +725,10 @@ DiveSummary DiveSummary::FromJson(const Json& j, const std::string& where) {
       if (a.contains("modules")) ad.modules = a["modules"].get<std::vector<std::string>>();
       if (a.contains("conclusions"))
         for (const auto& c : a["conclusions"])
-          ad.conclusions.push_back({c.value("id", ""), c.value("text", ""), c.value("rule", ""),
-                                    c.value("final", false)});
+          ad.conclusions.push_back(
+              {c.value("id", ""), c.value("text", ""), c.value("rule", ""), c.value("final", false),
+               c.contains("rests_on") ? c["rests_on"].get<std::vector<std::string>>()
+                                      : std::vector<std::string>{}});
       ad.answers_from_video = a.value("answers_from_video", 0);
       if (a.contains("open_questions"))
         for (const auto& q : a["open_questions"])
@@ -644,6 +742,11 @@ DiveSummary DiveSummary::FromJson(const Json& j, const std::string& where) {
                           h.value("earlier_hurdles", 0L), h.value("min_dives", 0L)};
     }
     if (j.contains("warnings")) s.warnings = j["warnings"].get<std::vector<std::string>>();
+    if (j.contains("withheld"))
+      for (const auto& w : j["withheld"])
+        s.withheld.push_back({w.value("key", ""), NumberOr(w, "value"),
+                              NumberOr(w, "min", -std::numeric_limits<double>::infinity()),
+                              NumberOr(w, "max", std::numeric_limits<double>::infinity())});
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("summary.json: {}", e.what()), {.file = where},
                 "analyse the video again: the file is not one divelab wrote");

@@ -6,6 +6,7 @@
 // struct and the catalogue, so a new number is added here, once.
 #pragma once
 
+#include <cmath>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -47,6 +48,16 @@ struct SummaryEvent {
   double time_s = std::numeric_limits<double>::quiet_NaN();
   long frame = -1;
   bool observed = false;
+};
+
+/// A number withheld because it lies outside what a human diver can make
+/// (the catalogue's plausible range): recorded, with its range, in
+/// summary.json's `withheld`, and written as null where it belongs.
+struct WithheldNumber {
+  std::string key;  // the catalogue path ("contact_time_s", "optimisation.height_gain_m")
+  double value = std::numeric_limits<double>::quiet_NaN();
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
 };
 
 /// Everything summary.json holds. An absent std::optional is a key that is
@@ -113,6 +124,8 @@ struct DiveSummary {
   struct Conclusion {
     std::string id, text, rule;
     bool final = false;
+    /// The catalogue numbers the video's answers behind it were taken from.
+    std::vector<std::string> rests_on;
   };
   struct Question {
     std::string id, text;
@@ -134,6 +147,8 @@ struct DiveSummary {
   std::optional<History> history;
 
   std::vector<std::string> warnings;
+  /// The numbers outside a diver's range (their value here is unknown).
+  std::vector<WithheldNumber> withheld;
 
   /// summary.json's object, its keys in the catalogue's order.
   nlohmann::ordered_json ToJson() const;
@@ -160,6 +175,19 @@ std::string_view SectionKey(SummarySection s);  // "" for kTop and kDerived
 /// How a catalogue entry's value is written.
 enum class FieldKind { kNumber, kCount, kFlag, kText };
 
+/// What a number's plausible range depends on.
+struct DiverContext {
+  bool standing = false;  // a standing (press) take-off, not a hurdle
+  double body_mass_kg = 70;
+};
+
+/// The values a human diver's dive can give, in the metric's units.
+struct PlausibleRange {
+  double min = -std::numeric_limits<double>::infinity();
+  double max = std::numeric_limits<double>::infinity();
+  bool Holds(double v) const { return !std::isfinite(v) || (v >= min && v <= max); }
+};
+
 /// One entry of the metric catalogue.
 struct MetricDef {
   std::string_view key;     // its JSON key in its section
@@ -174,9 +202,20 @@ struct MetricDef {
   std::optional<bool> DiveSummary::*flag = nullptr;                 // kFlag
   std::optional<std::string> DiveSummary::*text = nullptr;          // kText
   std::optional<Measured> (*derive)(const DiveSummary&) = nullptr;  // kDerived
+  /// The range a diver's value lies in (the default: any value is possible);
+  /// `plausible_for`, when set, works it out for the diver instead.
+  PlausibleRange plausible;
+  PlausibleRange (*plausible_for)(const DiverContext&) = nullptr;
+  /// For a derived number: the stored one withheld when it is implausible
+  /// (the flight rise withholds the apex it is worked out from).
+  std::string_view derived_from;
 
   /// The value (and sd) a summary holds for a number; nullopt when absent.
   std::optional<Measured> Of(const DiveSummary& s) const;
+  /// The plausible range for this diver.
+  PlausibleRange PlausibleFor(const DiverContext& diver) const {
+    return plausible_for != nullptr ? plausible_for(diver) : plausible;
+  }
   /// "1.23 ± 0.02 m", "–" when absent (`plain`: ASCII "+-" and units).
   std::string Format(const DiveSummary& s, bool plain = false) const;
 };
@@ -196,6 +235,17 @@ std::span<const MetricDef* const> HeadlineMetrics();
 std::span<const MetricDef* const> SessionMetrics();
 /// The numbers `divelab analyze` prints at the end, in order.
 std::span<const MetricDef* const> TerminalMetrics();
+
+/// The numbers of `s` outside their plausible ranges, in catalogue order.
+std::vector<WithheldNumber> ImplausibleNumbers(const DiveSummary& s, const DiverContext& diver);
+/// Its key path ("optimisation.height_gain_m").
+std::string MetricPath(const MetricDef& m);
+/// A coach's sentence: what the number was, the range it should lie in,
+/// and that it and what rests on it are withheld.
+std::string WithheldSentence(const WithheldNumber& w);
+/// Makes each withheld number unknown in `s` (its value and sd NaN: null in
+/// summary.json) and records it in s.withheld (once per key).
+void Withhold(DiveSummary& s, const std::vector<WithheldNumber>& numbers);
 
 /// Every key path of summary.json that is not a catalogue number: the
 /// record's structure ("stages.*.status", "advice.conclusions[].id"), for

@@ -20,9 +20,28 @@ Error Make(ErrorKind kind, std::string message, ErrorContext context, std::strin
   return Error(std::move(message), std::move(context), std::move(hint), kind);
 }
 
+// yaml-cpp shares an aliased node rather than copying it, so parsing is
+// linear, but every walk over the tree (this one, the config's key checks)
+// visits an alias's nodes once per reference: nine anchors each repeating
+// the one before nine times ("billion laughs") are 10^9 visits. No divelab
+// input has more than a few thousand values.
+constexpr long kMaxYamlValues = 200'000;
+// The largest divelab YAML (the knowledge base's biggest file) is tens of
+// kilobytes.
+constexpr std::size_t kMaxYamlBytes = 8u << 20;
+
 void ValidateYaml(const YAML::Node& node, int depth, const std::string& path,
-                  const std::string& source, const YamlRules& rules, ErrorKind kind) {
+                  const std::string& source, const YamlRules& rules, ErrorKind kind, long& values) {
   const int line = node.Mark().line + 1;
+  if (++values > kMaxYamlValues) {
+    throw Make(kind,
+               fmt::format("the file holds more than {} values once its aliases (*name) are "
+                           "expanded",
+                           kMaxYamlValues),
+               {.file = source, .line = line},
+               "no divelab input is this large: write the values out instead of aliases that "
+               "repeat each other");
+  }
   if (depth > kMaxInputNesting) {
     throw Make(kind, fmt::format("nested deeper than {} levels", kMaxInputNesting),
                {.file = source, .line = line}, "no divelab input nests this deep: check the file");
@@ -30,7 +49,7 @@ void ValidateYaml(const YAML::Node& node, int depth, const std::string& path,
   if (node.IsSequence()) {
     int i = 0;
     for (const auto& item : node) {
-      ValidateYaml(item, depth + 1, fmt::format("{}.{}", path, i++), source, rules, kind);
+      ValidateYaml(item, depth + 1, fmt::format("{}.{}", path, i++), source, rules, kind, values);
     }
     return;
   }
@@ -62,7 +81,7 @@ void ValidateYaml(const YAML::Node& node, int depth, const std::string& path,
                  {.file = source, .line = key_line, .key = dotted},
                  "give it a value, or delete the line to use the default");
     }
-    ValidateYaml(kv.second, depth + 1, dotted, source, rules, kind);
+    ValidateYaml(kv.second, depth + 1, dotted, source, rules, kind, values);
   }
 }
 
@@ -130,6 +149,12 @@ std::string ReadInputFile(const std::filesystem::path& path, std::string_view wh
 
 YAML::Node ParseYaml(const std::string& text, const std::string& source, const YamlRules& rules,
                      ErrorKind kind) {
+  if (text.size() > kMaxYamlBytes) {
+    throw Make(kind,
+               fmt::format("the file is {} MB; divelab's YAML inputs are far below {} MB",
+                           text.size() >> 20, kMaxYamlBytes >> 20),
+               {.file = source}, "check that this is the file you meant");
+  }
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -141,7 +166,8 @@ YAML::Node ParseYaml(const std::string& text, const std::string& source, const Y
     throw Make(kind, "YAML syntax error: " + e.msg, {.file = source, .line = e.mark.line + 1},
                "fix the YAML at that line");
   }
-  ValidateYaml(root, 0, "", source, rules, kind);
+  long values = 0;
+  ValidateYaml(root, 0, "", source, rules, kind, values);
   return root;
 }
 

@@ -35,9 +35,12 @@ std::vector<std::string> Split(const std::string& line, char sep) {
   return out;
 }
 
-std::vector<std::string> Lines(const std::filesystem::path& path) {
+// `ends_cut`, when given, is set when the last line has no line break: an
+// export cut off mid-row (a full disk, a copy stopped early) looks like that.
+std::vector<std::string> Lines(const std::filesystem::path& path, bool* ends_cut = nullptr) {
   // Lines end in LF, CRLF or (old Mac exports) a lone CR.
   const std::string text = ReadInputFile(path, "landmark file", "check the path");
+  if (ends_cut != nullptr) *ends_cut = !text.empty() && text.back() != '\n' && text.back() != '\r';
   std::vector<std::string> lines;
   std::string line;
   for (size_t i = 0; i < text.size(); ++i) {
@@ -77,6 +80,32 @@ long FrameNumber(const std::string& cell, const std::string& file, int line,
   return *frame;
 }
 
+// A time column's values must fit the unit its header names: the median
+// step between rows is a frame interval, which for any camera divelab reads
+// lies between 50 us (20 kHz) and 0.5 s (2 frames per second). Milliseconds
+// under a "(s)" header step by 10 "s" at 100 fps; seconds under "(ms)" by
+// 10 us of a millisecond.
+void CheckKinoveaTimeUnit(const std::vector<double>& time_s, bool header_seconds,
+                          const std::string& file, int header_line) {
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < time_s.size(); ++i) {
+    const double dt = time_s[i] - time_s[i - 1];
+    if (dt > 0) steps.push_back(dt);
+  }
+  if (steps.empty()) return;
+  const double step_s = Median(std::move(steps));
+  constexpr double kShortestFrame_s = 5e-5, kLongestFrame_s = 0.5;
+  if (step_s >= kShortestFrame_s && step_s <= kLongestFrame_s) return;
+  const char* unit = header_seconds ? "s" : "ms";
+  const char* likely = header_seconds ? "milliseconds" : "seconds";
+  throw Error(fmt::format("the times step by {:g} {} per row, which is no camera's frame interval "
+                          "(the header says {}): are they in {}?",
+                          header_seconds ? step_s : step_s * 1000, unit, unit, likely),
+              {.file = file, .line = header_line, .key = "Time"},
+              fmt::format("name the time column's unit as the values are: `Time ({})`",
+                          header_seconds ? "ms" : "s"));
+}
+
 }  // namespace
 
 ImportFormat ParseImportFormat(const std::string& name) {
@@ -98,6 +127,10 @@ void ImportOptions::Check() const {
   if (!(min_confidence >= 0 && min_confidence <= 1)) {
     throw Error("must be in [0, 1]", {.key = "import.min_confidence"});
   }
+  if (!units.empty() && units != "m" && units != "cm" && units != "mm" && units != "px") {
+    throw Error(fmt::format("unknown unit `{}`", units), {.key = "import.units"},
+                "use m, cm, mm or px (or leave it out)");
+  }
 }
 
 ImportOptions ReadImportOptions(const ConfigSection& root) {
@@ -114,6 +147,7 @@ ImportOptions ReadImportOptions(const ConfigSection& root) {
   o.plane_up = vec3(plane, "up", o.plane_up);
   o.frame_rate_hz = s.GetDouble("frame_rate_hz", o.frame_rate_hz);
   o.min_confidence = s.GetDouble("min_confidence", o.min_confidence);
+  o.units = s.GetString("units", o.units);
   o.Check();
   return o;
 }
@@ -129,7 +163,8 @@ PointData ReadTrc(const std::filesystem::path& path) {
   // OpenSim's marker format: a file-type line, a line of keys and one of
   // values (DataRate ... Units ...), the marker names (one per three
   // columns after Frame# and Time), the X/Y/Z sub-header, then the data.
-  const auto lines = Lines(path);
+  bool ends_cut = false;
+  const auto lines = Lines(path, &ends_cut);
   const std::string file = path.string();
   if (lines.size() < 6 || lines[0].rfind("PathFileType", 0) != 0) {
     throw Error("not a TRC file (no PathFileType header)", {.file = file, .line = 1},
@@ -156,16 +191,33 @@ PointData ReadTrc(const std::filesystem::path& path) {
     throw Error("the marker-name line must start with Frame# and Time", {.file = file, .line = 4});
   }
   for (std::size_t c = 2; c < header.size(); c += 3) {
-    if (!header[c].empty()) d.names.push_back(header[c]);
+    if (header[c].empty()) continue;
+    if (std::find(d.names.begin(), d.names.end(), header[c]) != d.names.end()) {
+      throw Error(fmt::format("marker `{}` is named twice", header[c]),
+                  {.file = file, .line = 4, .key = header[c]},
+                  "give each marker its own name in the exporting program");
+    }
+    d.names.push_back(header[c]);
   }
   d.points.assign(d.names.size(), {});
   d.confidence.assign(d.names.size(), {});
+  const std::size_t full_row = 2 + 3 * d.names.size();
   for (std::size_t li = 5; li < lines.size(); ++li) {
     if (lines[li].find_first_not_of(" \t") == std::string::npos) continue;
     const int line = static_cast<int>(li) + 1;
     const auto cells = Split(lines[li], '\t');
     if (cells.size() < 2)
       throw Error("a data row needs Frame# and Time", {.file = file, .line = line});
+    // A row may leave its last markers out (not seen), but not half a marker;
+    // and a short last row without a line break is a file cut off.
+    const bool last = li + 1 == lines.size();
+    if (cells.size() < full_row && ((cells.size() - 2) % 3 != 0 || (last && ends_cut))) {
+      throw Error(fmt::format("the row has {} values where the header's {} markers need {}: the "
+                              "file is cut off or damaged",
+                              cells.size(), d.names.size(), full_row),
+                  {.file = file, .line = line},
+                  "export the markers again, or delete the incomplete last row");
+    }
     d.frame.push_back(FrameNumber(cells[0], file, line, "Frame#"));
     d.time_s.push_back(Number(cells[1], file, line, "Time"));
     for (std::size_t m = 0; m < d.names.size(); ++m) {
@@ -216,7 +268,14 @@ PointData ReadDeepLabCut(const std::filesystem::path& path, const ImportOptions&
       throw Error(fmt::format("unknown coordinate `{}` in column {}", what, c + 1),
                   {.file = file, .line = 3});
     }
-    cols[k][static_cast<std::size_t>(slot)] = static_cast<int>(c);
+    int& column = cols[k][static_cast<std::size_t>(slot)];
+    if (column >= 0) {
+      throw Error(fmt::format("`{}` {} is given twice (columns {} and {})", parts[c], what,
+                              column + 1, c + 1),
+                  {.file = file, .line = 2, .key = parts[c]},
+                  "give each body part its own name in DeepLabCut's config");
+    }
+    column = static_cast<int>(c);
   }
   d.points.assign(d.names.size(), {});
   d.confidence.assign(d.names.size(), {});
@@ -243,7 +302,7 @@ PointData ReadDeepLabCut(const std::filesystem::path& path, const ImportOptions&
   return d;
 }
 
-PointData ReadKinovea(const std::filesystem::path& path) {
+PointData ReadKinovea(const std::filesystem::path& path, const ImportOptions& options) {
   // Kinovea's spreadsheet export of trajectories, as a CSV: a header row with
   // a time column (`Time`, `Time (ms)` or `Time (s)`) and two columns per
   // point, `<name>/X` and `<name>/Y` (also `<name> X`), the units in the
@@ -263,10 +322,13 @@ PointData ReadKinovea(const std::filesystem::path& path) {
                 {.file = file, .line = static_cast<int>(h) + 1},
                 "export the trajectories to a spreadsheet (CSV) from Kinovea");
   }
-  const double time_scale = header[0].find("(s)") != std::string::npos ? 1.0 : 0.001;
+  const bool seconds = header[0].find("(s)") != std::string::npos;
+  const double time_scale = seconds ? 1.0 : 0.001;
   PointData d;
   d.source = file;
   std::vector<std::pair<int, int>> cols;
+  std::string file_unit;  // the coordinates' one unit
+  const int header_line = static_cast<int>(h) + 1;
   for (std::size_t c = 1; c < header.size(); ++c) {
     std::string name = header[c];
     std::string unit;
@@ -283,6 +345,24 @@ PointData ReadKinovea(const std::filesystem::path& path) {
                   {.file = file, .line = static_cast<int>(h) + 1});
     }
     name = name.substr(0, name.size() - 2);
+    if (unit.empty()) {
+      // Metres are not assumed: a pixel or centimetre export read as metres
+      // gives a body 100 times its size with no error.
+      if (options.units.empty()) {
+        throw Error(fmt::format("column `{}` does not say its unit", header[c]),
+                    {.file = file, .line = header_line, .key = header[c]},
+                    "export with units in the header (Kinovea writes `(px)`, `(m)`, ...), or "
+                    "set import.units to m, cm, mm or px");
+      }
+      unit = options.units;
+    }
+    if (!file_unit.empty() && unit != file_unit) {
+      throw Error(fmt::format("column `{}` is in {} where the earlier columns are in {}", header[c],
+                              unit, file_unit),
+                  {.file = file, .line = header_line, .key = header[c]},
+                  "export every trajectory in one unit");
+    }
+    file_unit = unit;
     if (unit == "m") {
       d.to_metres = 1.0;
     } else if (unit == "cm") {
@@ -304,7 +384,14 @@ PointData ReadKinovea(const std::filesystem::path& path) {
       it = d.names.end() - 1;
     }
     auto& slot = cols[static_cast<std::size_t>(it - d.names.begin())];
-    (axis == 'X' ? slot.first : slot.second) = static_cast<int>(c);
+    int& column = axis == 'X' ? slot.first : slot.second;
+    if (column >= 0) {
+      throw Error(
+          fmt::format("`{}` {} is given twice (columns {} and {})", name, axis, column + 1, c + 1),
+          {.file = file, .line = header_line, .key = header[c]},
+          "give each trajectory its own name in Kinovea");
+    }
+    column = static_cast<int>(c);
   }
   d.points.assign(d.names.size(), {});
   d.confidence.assign(d.names.size(), {});
@@ -329,6 +416,7 @@ PointData ReadKinovea(const std::filesystem::path& path) {
       d.confidence[k].push_back(ok ? 1.0 : 0.0);
     }
   }
+  CheckKinoveaTimeUnit(d.time_s, seconds, file, header_line);
   return d;
 }
 
@@ -342,6 +430,20 @@ Mapping LoadMapping(const std::filesystem::path& path) {
     throw Error("a mapping file has a `landmarks:` map from our 16 landmarks to the file's points",
                 {.file = file}, "see configs/mappings/");
   }
+  // A misspelt key would be ignored and its landmark made some other way
+  // (or, at the root, the file taken for a different one).
+  auto only_keys = [&](const YAML::Node& map, std::initializer_list<std::string_view> known,
+                       const std::string& where) {
+    for (const auto& kv : map) {
+      const std::string key = YamlAs<std::string>(kv.first, where + "'s keys", file);
+      if (std::find(known.begin(), known.end(), key) == known.end()) {
+        throw Error(fmt::format("unknown key `{}` in {}", key, where),
+                    {.file = file, .line = kv.first.Mark().line + 1, .key = key},
+                    fmt::format("{} takes: {}", where, fmt::join(known, ", ")));
+      }
+    }
+  };
+  only_keys(root, {"landmarks"}, "a mapping file");
   Mapping m;
   m.source = file;
   for (const auto& kv : lm) {
@@ -371,9 +473,11 @@ Mapping LoadMapping(const std::filesystem::path& path) {
       e.kind = PointExpression::Kind::kName;
       e.names = {YamlAs<std::string>(v, "`" + key + "`", file)};
     } else if (v.IsMap() && v["mean"]) {
+      only_keys(v, {"mean"}, "`" + key + "`");
       e.kind = PointExpression::Kind::kMean;
       e.names = names(v["mean"], 1);
     } else if (v.IsMap() && v["along"]) {
+      only_keys(v, {"along"}, "`" + key + "`");
       e.kind = PointExpression::Kind::kAlong;
       const auto list = v["along"];
       if (!list.IsSequence() || list.size() != 3) {
@@ -384,6 +488,7 @@ Mapping LoadMapping(const std::filesystem::path& path) {
                  YamlAs<std::string>(list[1], "`" + key + "`'s second point", file)};
       e.fraction = YamlAs<double>(list[2], "`" + key + "`'s fraction", file);
     } else if (v.IsMap() && v["harrington_hip"]) {
+      only_keys(v, {"harrington_hip", "markers"}, "`" + key + "`");
       e.kind = PointExpression::Kind::kHarringtonHip;
       const std::string side = YamlAs<std::string>(v["harrington_hip"], "harrington_hip", file);
       if (side != "right" && side != "left") {
@@ -546,7 +651,7 @@ LandmarkTrack ImportLandmarks(const std::filesystem::path& path, ImportFormat fo
   const Mapping mapping = LoadMapping(mapping_path);
   PointData data = format == ImportFormat::kTrc          ? ReadTrc(path)
                    : format == ImportFormat::kDeepLabCut ? ReadDeepLabCut(path, options)
-                                                         : ReadKinovea(path);
+                                                         : ReadKinovea(path, options);
   return ApplyMapping(data, mapping, options, calibration);
 }
 

@@ -35,6 +35,9 @@ struct ImportOptions {
   double frame_rate_hz = 0;
   /// Confidence below which a point counts as missing (DeepLabCut likelihood).
   double min_confidence = 0.2;
+  /// The unit of coordinate columns whose header names none (Kinovea): m,
+  /// cm, mm or px; empty: such a column is an error (metres are not assumed).
+  std::string units;
   void Check() const;  // error keys: import.*
 };
 ImportOptions ReadImportOptions(const ConfigSection& root);
@@ -56,7 +59,7 @@ struct PointData {
 /// Readers; each throws divelab::Error with file and line on a malformed file.
 PointData ReadTrc(const std::filesystem::path& path);
 PointData ReadDeepLabCut(const std::filesystem::path& path, const ImportOptions& options);
-PointData ReadKinovea(const std::filesystem::path& path);
+PointData ReadKinovea(const std::filesystem::path& path, const ImportOptions& options = {});
 
 /// How one landmark is made from the file's points.
 struct PointExpression {

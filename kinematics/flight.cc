@@ -138,19 +138,25 @@ FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeo
     // decimetres, enough to pull a least-squares start off the parabola the
     // reweighting then settles on. The start is the parabola through the
     // pair of frames that most others agree with (every pair at least 0.1 s
-    // apart: deterministic, a few thousand pairs at most), as RANSAC would
-    // choose it; the reweighting goes on from its inliers.
+    // apart), as RANSAC would choose it; the reweighting goes on from its
+    // inliers. Deterministic, and bounded: at most kEnds frames as the
+    // pair's ends and kVoters frames voting, evenly spread, so a 4 kHz
+    // camera's flight costs what a 100 fps one does (all pairs and all
+    // voters grew as the cube of the frame rate).
+    constexpr Eigen::Index kEnds = 128, kVoters = 400;
+    const Eigen::Index end_step = std::max<Eigen::Index>(1, (m + kEnds - 1) / kEnds);
+    const Eigen::Index voter_step = std::max<Eigen::Index>(1, (m + kVoters - 1) / kVoters);
     const double inlier_m = 0.06;
     double best_support = -1;
     Eigen::Vector2d best_y = Eigen::Vector2d::Zero(), best_x = Eigen::Vector2d::Zero();
-    for (Eigen::Index i = 0; i < m; ++i) {
-      for (Eigen::Index j = i + 1; j < m; ++j) {
+    for (Eigen::Index i = 0; i < m; i += end_step) {
+      for (Eigen::Index j = i + 1; j < m; j += end_step) {
         const double ti = a(i, 1), tj = a(j, 1);
         if (tj - ti < 0.1) continue;
         const double vy = (by(j) - by(i)) / (tj - ti), y0 = by(i) - vy * ti;
         const double vx = (bx(j) - bx(i)) / (tj - ti), x0 = bx(i) - vx * ti;
         double support = 0;
-        for (Eigen::Index k = 0; k < m; ++k) {
+        for (Eigen::Index k = 0; k < m; k += voter_step) {
           const double r = std::hypot(y0 + vy * a(k, 1) - by(k), x0 + vx * a(k, 1) - bx(k));
           if (r < inlier_m) support += w0(k);
         }

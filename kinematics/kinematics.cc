@@ -331,8 +331,11 @@ SmoothedLandmarks SmoothLandmarks(const KinematicsOptions& o, const LandmarkTrac
       cutoffs.push_back(sx.cutoff_hz);
       cutoffs.push_back(sy.cutoff_hz);
     } catch (Error& e) {
-      e.WithFile(track.source);
-      e.WithKey(std::string(LandmarkName(static_cast<Landmark>(l))));
+      // A config error names its key (the smoothing's setting), not the data.
+      if (e.kind() != ErrorKind::kConfig) {
+        e.WithFile(track.source);
+        e.WithKey(std::string(LandmarkName(static_cast<Landmark>(l))));
+      }
       throw;
     }
   }
@@ -589,6 +592,46 @@ void CentresOfMass(const KinematicsOptions& o, SegmentModel& model, const Smooth
   }
 }
 
+// A diver stands on the board head up. Landmarks whose y points down, or
+// whose x and y are exchanged, still give phases and a flight, and numbers
+// that look like results (a negative apex, a body falling upward): the
+// input is wrong, so it is an error. Only the frames on the board are
+// judged; a clip cut into a somersault may start upside down.
+void RequireUprightOnTheBoard(const LandmarkTrack& track, const Kinematics& out) {
+  const Event& from = out.phases.contact_start();
+  const Event& to = out.phases.takeoff;
+  if (!from.observed || !to.observed || to.index <= from.index) return;
+  const int ear = Index(Landmark::kEarR);
+  std::vector<double> up, across;
+  for (int i = from.index; i <= to.index; ++i) {
+    const auto k = static_cast<size_t>(i);
+    for (const Landmark foot : {Landmark::kAnkleR, Landmark::kAnkleL}) {
+      const int f = Index(foot);
+      const double dy = track.y_m[ear][k] - track.y_m[f][k];
+      const double dx = track.x_m[ear][k] - track.x_m[f][k];
+      if (!std::isfinite(dx) || !std::isfinite(dy)) continue;
+      up.push_back(dy);
+      across.push_back(std::abs(dx));
+    }
+  }
+  if (up.size() < 6) return;
+  const double median_up = Median(up), median_across = Median(across);
+  // Even in the deepest crouch of a press the ear is well above the ankles,
+  // and higher than it is in front of them.
+  if (median_up > 0 && median_up >= 0.5 * median_across) return;
+  const bool upside_down = median_up < 0 && -median_up >= 0.5 * median_across;
+  throw Error(
+      fmt::format("on the board ({:.3f}..{:.3f} s) the ear is {:.2f} m {} the ankles and {:.2f} m "
+                  "beside them: {}",
+                  from.time_s, to.time_s, std::abs(median_up), median_up < 0 ? "below" : "above",
+                  median_across,
+                  upside_down ? "the diver stands on the board upside down"
+                              : "the diver lies on the board"),
+      {.file = track.source, .frame = track.frame[static_cast<size_t>(from.index)]},
+      upside_down ? "y must point up (the landmarks' y is probably image rows, pointing down)"
+                  : "x must be along the board and y up (are the two columns exchanged?)");
+}
+
 // The flight: the fit, then the entry, then the fit again without the frames
 // after the entry (the body goes under the water); the hurdle's free fall
 // into the touchdown; the check that the CG falls at g. Returns the last
@@ -656,6 +699,14 @@ int FitFlights(const KinematicsOptions& o, const LandmarkTrack& track, Kinematic
   if (out.flight.valid && out.flight.samples >= 8) {
     const double gf = out.flight.fitted_gravity_m_per_s2;
     const double tol = std::max(1.5, 3 * out.flight.fitted_gravity_sd_m_per_s2);
+    if (gf < -tol) {
+      // A parabola opening upward: the body falls up, which no recording of
+      // a dive shows; the landmarks' y points down.
+      throw Error(
+          fmt::format("in flight the CG accelerates upward at {:.2f} m/s^2: y points down", -gf),
+          {.file = track.source, .frame = out.phases.takeoff.index},
+          "give y pointing up (metres above the board), not image rows");
+    }
     if (std::abs(gf - kGravity_m_per_s2) > tol) {
       out.warnings.push_back(fmt::format(
           "the CG falls at {:.2f} +- {:.2f} m/s^2 in flight, far from 9.81: check the scale "
@@ -817,6 +868,7 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
   SmoothedLandmarks sm = SmoothLandmarks(o, track, prepared, out);
   const std::vector<double> board_w = SmoothBoardTip(o, track, out);
   FindPhases(o, track, model, sm, out);
+  RequireUprightOnTheBoard(track, out);
 
   // Which way the diver faces: the dive code says it (forward and reverse
   // dives face the water); else where the toes point on the board.

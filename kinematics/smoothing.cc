@@ -39,8 +39,9 @@ struct BandLdlt {
                                 "(pivot {:g})",
                                 j, s),
                     {.key = "smoothing.spline"},
-                    "the smoothing is too strong for double precision; allow less smoothing "
-                    "(raise min_cutoff_fraction)");
+                    "the smoothing weight is beyond what double precision can solve (far too "
+                    "strong or far too weak): keep the cut-off between a tenth of a hertz and "
+                    "half the frame rate (smoothing.spline.min_cutoff_fraction, fixed_cutoff_hz)");
       }
       diagonal(j) = s;
       for (int i = j + 1; i <= std::min(n - 1, j + kBand); ++i) {
@@ -293,6 +294,15 @@ SplineFit SplineSmoother::Fit(const SplineOptions& options) const {
 
   double lambda = 0;
   if (options.criterion == SplineCriterion::kFixed) {
+    if (options.lambda_s5 <= 0 && options.fixed_cutoff_hz >= 0.5 / mean_step_s_) {
+      // Above the Nyquist frequency a cut-off smooths nothing, and its
+      // weight (1 / f^6) is below what the band solver can represent.
+      throw ConfigError(fmt::format("a cut-off of {:g} Hz is at or above half the sampling rate "
+                                    "({:g} Hz here): it would not smooth at all",
+                                    options.fixed_cutoff_hz, 0.5 / mean_step_s_),
+                        {.key = "smoothing.spline.fixed_cutoff_hz"},
+                        "choose a cut-off below half the frame rate (divers' movements: 4..15 Hz)");
+    }
     lambda = options.lambda_s5 > 0 ? options.lambda_s5 : LambdaForCutoff(options.fixed_cutoff_hz);
   } else {
     // Coarse grid over log(cut-off), then golden-section search in the best cell:

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <functional>
+
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -60,6 +62,7 @@ class Controller {
       } else {
         Compute(s);
       }
+      WithholdImplausible(s);
     }
     a_.summary = Summarise(o_, in_, a_);
     if (!in_.out_dir.empty()) {
@@ -106,6 +109,31 @@ class Controller {
   void Warn(Stage s, const std::string& w) {
     progress_.Warning(StageName(s), w);
     a_.warnings.push_back(fmt::format("{}: {}", StageName(s), w));
+  }
+
+  // One policy for numbers no diver makes (the metric catalogue's ranges):
+  // each is withheld and named in the warnings as soon as the stage that
+  // measures it has run, so that the stages after it (the advice) leave out
+  // what rests on it.
+  void WithholdImplausible(Stage s) {
+    const auto found = ImplausibleNumbers(Summarise(o_, in_, a_), DiverOf(o_, a_));
+    for (const auto& w : found) {
+      const bool known = std::any_of(a_.withheld.begin(), a_.withheld.end(),
+                                     [&](const WithheldNumber& x) { return x.key == w.key; });
+      if (known) continue;
+      a_.withheld.push_back(w);
+      Warn(s, WithheldSentence(w));
+    }
+  }
+
+  std::vector<std::string> WithheldKeys() const {
+    std::vector<std::string> keys;
+    for (const auto& w : a_.withheld) {
+      keys.push_back(w.key);
+      // A derived number withholds the one it is worked out from.
+      if (const auto& m = Metric(w.key); !m.derived_from.empty()) keys.emplace_back(m.derived_from);
+    }
+    return keys;
   }
 
   std::map<std::string, std::string> Inputs(
@@ -323,6 +351,21 @@ class Controller {
     }
     const auto& r = *a_.optimisation;
     if (!r.narrowed.empty()) Warn(Stage::kOptimise, r.narrowed);
+    // A re-timing that promises more than a diver could gain (the catalogue's
+    // range) is the model's artefact: withheld, as a number and as advice.
+    const double gain_m = r.refined.state.height_m - r.executed.state.height_m;
+    const MetricDef& gain = MetricOf(&DiveSummary::height_gain_m);
+    if (const PlausibleRange range = gain.PlausibleFor(DiverOf(o_, a_)); !range.Holds(gain_m)) {
+      const WithheldNumber w{MetricPath(gain), gain_m, range.min, range.max};
+      a_.withheld.push_back(w);
+      Warn(Stage::kOptimise, WithheldSentence(w));
+      a_.optimisation.reset();
+      if (Writes()) fs::remove_all(Folder(Stage::kOptimise));
+      return StageResult::Skip(
+          fmt::format("withheld: a gain of {:+.1f} cm is beyond what a "
+                      "re-timing gives",
+                      100 * gain_m));
+    }
     return fmt::format("best timing: h {:.3f} m ({:+.1f} cm)", r.refined.state.height_m,
                        100 * (r.refined.state.height_m - r.executed.state.height_m));
   }
@@ -335,6 +378,7 @@ class Controller {
     in.terminal = c_.terminal;
     in.first_fault = c_.first_fault;
     in.unknown_ok = c_.terminal == nullptr;
+    in.withheld_metrics = WithheldKeys();
     if (UsesHistory()) {
       AthleteDive self;
       self.video_sha256 = a_.video_sha256;
@@ -370,6 +414,46 @@ Analysis Analyze(const PipelineOptions& options, const AnalysisInputs& inputs,
                  const AnalysisControl& control, ProgressSink& progress) {
   return Controller(options, inputs, control, progress).Run();
 }
+
+namespace {
+
+// The summary numbers a conclusion rests on: those behind the facts of its
+// rule's condition that the video answered, through the rules that
+// concluded those facts in turn.
+std::vector<std::string> NumbersBehind(const advise::KnowledgeBase& kb,
+                                       const advise::ConsultationResult& r,
+                                       const std::string& rule_id) {
+  std::vector<std::string> out, seen_rules;
+  auto from_video = [&](const std::string& fact) {
+    return std::any_of(r.events.begin(), r.events.end(), [&](const advise::Event& e) {
+      return e.kind == advise::Event::Kind::kAnswer && e.fact == fact &&
+             e.origin == advise::AnswerOrigin::kObservation;
+    });
+  };
+  std::function<void(const std::string&)> rule;
+  std::function<void(const advise::Condition&)> walk = [&](const advise::Condition& c) {
+    if (c.kind != advise::Condition::Kind::kFact) {
+      for (const auto& child : c.children) walk(child);
+      return;
+    }
+    if (from_video(c.fact)) {
+      for (const auto& m : advise::VideoObservations::MetricsBehind(c.fact))
+        if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+    }
+    for (const auto& e : r.events)
+      if (e.kind == advise::Event::Kind::kConclusion && e.fact == c.fact) rule(e.detail);
+  };
+  rule = [&](const std::string& id) {
+    if (std::find(seen_rules.begin(), seen_rules.end(), id) != seen_rules.end()) return;
+    seen_rules.push_back(id);
+    for (const auto& ru : kb.rules())
+      if (ru.id == id) walk(ru.condition);
+  };
+  rule(rule_id);
+  return out;
+}
+
+}  // namespace
 
 DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inputs,
                       const Analysis& a) {
@@ -499,7 +583,8 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
     DiveSummary::Advice adv;
     for (const auto& e : r.events) {
       if (e.kind == advise::Event::Kind::kConclusion) {
-        adv.conclusions.push_back({e.fact, kb.FactText(e.fact), e.detail, e.final_conclusion});
+        adv.conclusions.push_back({e.fact, kb.FactText(e.fact), e.detail, e.final_conclusion,
+                                   NumbersBehind(kb, r, e.detail)});
       } else if (e.kind == advise::Event::Kind::kAnswer) {
         if (e.origin == advise::AnswerOrigin::kUnknownOk ||
             e.origin == advise::AnswerOrigin::kMissing) {
@@ -528,7 +613,17 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
                                      a.history->min_dives};
   }
   s.warnings = a.warnings;
+  Withhold(s, a.withheld);
   return s;
+}
+
+DiverContext DiverOf(const PipelineOptions& options, const Analysis& analysis) {
+  DiverContext d;
+  d.body_mass_kg = options.kinematics.athlete.body_mass_kg;
+  d.standing = analysis.kinematics
+                   ? analysis.kinematics->phases.approach == kinematics::Approach::kStanding
+                   : options.kinematics.dive && options.kinematics.dive->standing_takeoff();
+  return d;
 }
 
 SimulationComparison CompareSimulation(const simulate::ReproductionCheck& check,

@@ -109,6 +109,9 @@ struct Analysis {
   std::optional<advise::DiverHistory> history;
   std::vector<StageStatus> stages;
   std::vector<std::string> warnings;
+  /// The numbers outside what a diver can make (the metric catalogue's
+  /// ranges), withheld from the summary, the report and the advice.
+  std::vector<WithheldNumber> withheld;
   /// summary.json (see README, "Outputs").
   DiveSummary summary;
 };
@@ -127,6 +130,9 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
 SimulationComparison CompareSimulation(const simulate::ReproductionCheck& check,
                                        const simulate::TakeoffState& simulated,
                                        const kinematics::Kinematics& video);
+
+/// What the catalogue's plausible ranges depend on, for this analysis.
+DiverContext DiverOf(const PipelineOptions& options, const Analysis& analysis);
 
 /// The board key of the configured board (the athlete store compares like with like).
 std::string ConfiguredBoard(const PipelineOptions& options);

@@ -145,6 +145,20 @@ SimulationResult RunSimulation(const PipelineOptions& o, const simulate::Perform
   r.state =
       sim.Run(hurdle ? simulate::SimulationStart::kHurdle : simulate::SimulationStart::kTouchdown,
               std::vector<double>(perf.segments() - 1, 0.0), &r.trajectory);
+  // A board throws a diver up (the catalogue's range): a "take-off" going
+  // down, or faster than any board gives, is the patterns' doing, not a
+  // result, and nothing is to rest on it.
+  const PlausibleRange range = MetricOf(&DiveSummary::simulated_takeoff_vy_m_per_s).plausible;
+  const double vy = r.state.cg_vy_m_per_s;
+  if (!(vy > range.min && vy <= range.max)) {
+    throw Error(fmt::format("the simulated diver leaves the board at {:.2f} m/s upward (t = {:.3f} "
+                            "s), which is no take-off from a springboard ({:.0f}..{:.0f} m/s up)",
+                            vy, r.state.takeoff_s, range.min, range.max),
+                {.file = perf.source},
+                vy <= 0 ? "the movement patterns do not push the body up the board's recoil: "
+                          "check their sign and units (m/s^2) and the board"
+                        : "check the movement patterns' units (m/s^2) and the board's stiffness");
+  }
   return r;
 }
 
@@ -223,6 +237,7 @@ AdviceResult RunAdvice(const PipelineOptions& o, const AdviceInputs& in) {
   const advise::ObservationSource* source = nullptr;
   if (in.kinematics != nullptr) {
     r.observations = advise::VideoObservations::Measure(o.observations, *in.kinematics, in.history);
+    r.observations->WithholdResting(in.withheld_metrics);
     consult.automatic_faults =
         SuggestedFaults(r.kb, *r.observations, o.advise.min_observation_confidence);
     source = &*r.observations;

@@ -106,6 +106,9 @@ struct AdviceInputs {
   std::string first_fault;
   bool unknown_ok = true;  // headless: missing answers are unknown (open questions)
   bool trace = false;
+  /// The summary.json numbers withheld as implausible: the video's answers
+  /// that rest on them are not given (their questions stay open).
+  std::vector<std::string> withheld_metrics;
 };
 struct AdviceResult {
   advise::KnowledgeBase kb;

@@ -458,13 +458,26 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
                 "check the board stiffness and the movement patterns");
   }
   if (s.outside && s.options.outside_data == OutsideData::kError) {
-    throw Error(fmt::format("movement pattern '{}' shifted by {:+.3f} s needs data at {:.3f} s, "
-                            "outside the recording ({:.3f}..{:.3f} s)",
-                            s.perf.pattern_names.at(s.outside_pattern), s.shifts[s.outside_pattern],
-                            s.outside_time, s.perf.time_s.front(), s.perf.time_s.back()),
-                {.key = "optimise.shift_range_s"},
-                "narrow the shift range, record longer, or set simulate.outside_data: zero "
-                "(no relative acceleration outside the recording)");
+    const double shift = s.shifts[s.outside_pattern];
+    const std::string& name = s.perf.pattern_names.at(s.outside_pattern);
+    const std::string range = fmt::format("outside the recording ({:.3f}..{:.3f} s)",
+                                          s.perf.time_s.front(), s.perf.time_s.back());
+    // Only a shifted pattern is the optimisation's doing; an unshifted one
+    // means the simulation itself runs past the recorded movement.
+    if (shift != 0) {
+      throw Error(
+          fmt::format("movement pattern '{}' shifted by {:+.3f} s needs data at {:.3f} s, {}", name,
+                      shift, s.outside_time, range),
+          {.key = "optimise.shift_range_s"},
+          "narrow the shift range, record longer, or set simulate.outside_data: zero "
+          "(no relative acceleration outside the recording)");
+    }
+    throw Error(fmt::format("the simulation needs movement pattern '{}' at {:.3f} s, {}: the "
+                            "board contact lasts longer than the recorded movement",
+                            name, s.outside_time, range),
+                {.key = "simulate.outside_data"},
+                "record the whole board contact, or set simulate.outside_data: zero (no "
+                "relative acceleration outside the recording)");
   }
   return out;
 }

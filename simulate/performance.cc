@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -21,6 +22,29 @@ namespace {
 // and slower than 20 m/s (a 10 m platform entry is 14 m/s).
 constexpr double kMaxHeightFromBoardM = 10;
 constexpr double kMaxSegmentSpeedMPerS = 20;
+// A segment's acceleration relative to its neighbour: a fast arm swing or
+// knee extension reaches tens of m/s^2, a landmark's jitter through a weak
+// smoothing a few hundred; 100 g is no human movement.
+constexpr double kMaxPatternMPerS2 = 1000;
+// The board contact: a hurdle's lasts 0.3..0.6 s, a standing press's up to
+// about 2 s; under 0.1 s the board has no time to bend and recoil.
+constexpr double kMinContactS = 0.1, kMaxContactS = 3.0;
+
+// Each of the five segments' share of the body mass, wide around the
+// anthropometric tables (Dempster, de Leva: arms 10 %, head and trunk 50 %,
+// thighs 28 %, shanks 9 %, feet 3 %): a share outside these is a typing
+// error, not a body.
+struct MassShare {
+  BodySegment segment;
+  double min, max;
+};
+constexpr std::array<MassShare, kBodySegmentCount> kMassShares = {{
+    {BodySegment::kArms, 0.04, 0.2},
+    {BodySegment::kHeadAndTorso, 0.35, 0.75},
+    {BodySegment::kUpperLegs, 0.12, 0.45},
+    {BodySegment::kLowerLegs, 0.04, 0.18},
+    {BodySegment::kFeet, 0.01, 0.06},
+}};
 
 }  // namespace
 
@@ -85,6 +109,41 @@ void Performance::Check() const {
   if (!(mass >= 15 && mass <= 200)) {
     throw Error(fmt::format("the segments weigh {} kg together; a diver weighs 15..200 kg", mass),
                 {.file = source, .key = "masses"}, "check the masses (kg, not g or lb)");
+  }
+  // The five segments of the thesis's diver (a performance made in code may
+  // name others, and then only the total is checked).
+  for (size_t i = 0; i < n && n == kBodySegmentCount; ++i) {
+    const MassShare& share = kMassShares[i];
+    if (segment_names[i] != BodySegmentName(share.segment)) break;
+    const double fraction = masses_kg[i] / mass;
+    if (!(fraction >= share.min && fraction <= share.max)) {
+      throw Error(fmt::format("{} weigh {:.3g} kg, {:.3g} % of the body's {:.1f} kg; in a human "
+                              "body they are {:.0f}..{:.0f} %",
+                              segment_names[i], masses_kg[i], 100 * fraction, mass, 100 * share.min,
+                              100 * share.max),
+                  {.file = source, .key = "masses"},
+                  "check the segment masses (kg, in the order arms, head_and_torso, upper_legs, "
+                  "lower_legs, feet)");
+    }
+  }
+  for (size_t j = 0; j < patterns.size(); ++j) {
+    for (size_t k = 0; k < patterns[j].size(); ++k) {
+      if (std::abs(patterns[j][k]) > kMaxPatternMPerS2) {
+        throw Error(fmt::format("movement pattern '{}' is {:.4g} m/s^2 at {:.3f} s; no body part "
+                                "accelerates beyond {:.0f} m/s^2 relative to its neighbour",
+                                pattern_names.at(j), patterns[j][k], time_s[k], kMaxPatternMPerS2),
+                    {.file = source, .key = pattern_names.at(j)},
+                    "give relative accelerations in m/s^2; smooth the landmarks more");
+      }
+    }
+  }
+  const double contact_s = takeoff_s - touchdown_s;
+  if (!(contact_s >= kMinContactS && contact_s <= kMaxContactS)) {
+    throw Error(fmt::format("the board contact lasts {:.3f} s (touchdown {:.3f} s, take-off {:.3f} "
+                            "s); a diver's lasts {}..{} s",
+                            contact_s, touchdown_s, takeoff_s, kMinContactS, kMaxContactS),
+                {.file = source, .key = "phase"},
+                "mark every row of the board contact as contact, from touchdown to take-off");
   }
   for (size_t i = 0; i < n; ++i) {
     const auto at = [&](const std::vector<double>& s) { return s.empty() ? 0.0 : s.front(); };

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/dive_code.h"
+#include "core/dive_summary.h"
 #include "kinematics/kinematics.h"
 #include "synth/landmark_dive.h"
 
@@ -230,6 +231,34 @@ TEST(VideoObservations, ConfidenceFallsNearTheThreshold) {
     ++checked;
   }
   EXPECT_GE(checked, 10);
+}
+
+}  // namespace
+}  // namespace divelab::advise
+
+namespace divelab::advise {
+namespace {
+
+// A number withheld as implausible (issue "Hardening II") takes the video's
+// answers that rest on it with it: the entry distance withholds the entry's
+// near-or-far facts, which become open questions with the reason, and
+// nothing else.
+TEST(VideoObservations, AWithheldNumberWithholdsTheAnswersThatRestOnIt) {
+  const auto& k = Dives().front();
+  VideoObservations obs = VideoObservations::Measure(ObservationOptions{}, k);
+  ASSERT_TRUE(obs.Find("entry_far_forward"));
+  ASSERT_TRUE(obs.Find("entry_too_close"));
+  const size_t before = obs.all().size();
+  obs.WithholdResting({"entry_distance_m"});
+  EXPECT_FALSE(obs.Find("entry_far_forward"));
+  EXPECT_FALSE(obs.Find("entry_too_close"));
+  EXPECT_EQ(obs.all().size(), before - 2);
+  ASSERT_TRUE(obs.not_measured().count("entry_far_forward"));
+  EXPECT_NE(obs.not_measured().at("entry_far_forward").find("entry_distance_m, withheld"),
+            std::string::npos);
+  // Every number a binding names is one the catalogue holds.
+  for (const auto& fact : VideoObservations::BoundFacts())
+    for (const auto& m : VideoObservations::MetricsBehind(fact)) EXPECT_NO_THROW(Metric(m)) << m;
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <set>
 #include <string>
 
@@ -39,15 +41,17 @@ DiveSummary Full() {
   }
   s.landmarks = DiveSummary::Landmarks{2, 5, {{"knee_l", 5}}};
   s.optimised_shifts_s = {0.01, -0.02, 0, 0.03};
-  s.advice = DiveSummary::Advice{"concluded",
-                                 "short",
-                                 "The dive is short.",
-                                 {"faults", "short"},
-                                 {{"short", "The dive is short.", "r1", true}},
-                                 3,
-                                 {{"q", "A question?"}}};
+  s.advice =
+      DiveSummary::Advice{"concluded",
+                          "short",
+                          "The dive is short.",
+                          {"faults", "short"},
+                          {{"short", "The dive is short.", "r1", true, {"entry_distance_m"}}},
+                          3,
+                          {{"q", "A question?"}}};
   s.history = DiveSummary::History{"/store", "duraflex 1 m", 2, 2, 1, 2};
   s.warnings = {"a warning"};
+  s.withheld = {{"contact_time_s", 5.0, 0.1, 1.0}};
   return s;
 }
 
@@ -213,6 +217,89 @@ TEST(StageOutcome, NamesReadBack) {
                  StageOutcome::kFailed})
     EXPECT_EQ(ParseStageOutcome(StageOutcomeName(o), "x"), o);
   EXPECT_THROW(ParseStageOutcome("skipped: why", "summary.json"), Error);
+}
+
+// Plausibility (issue "Hardening II"): every catalogue number with a range
+// is kept just inside each of its bounds and withheld just outside.
+TEST(Plausibility, EachRangedNumberIsKeptInsideAndWithheldOutside) {
+  int ranged = 0;
+  for (const DiverContext diver : {DiverContext{false, 70}, DiverContext{true, 45}}) {
+    for (const auto& m : MetricCatalogue()) {
+      const PlausibleRange r = m.PlausibleFor(diver);
+      if (m.kind != FieldKind::kNumber || (!std::isfinite(r.min) && !std::isfinite(r.max)))
+        continue;
+      ++ranged;
+      SCOPED_TRACE(MetricPath(m));
+      const double span = r.max - r.min;
+      for (const double bound : {r.min, r.max}) {
+        const double inward = bound == r.min ? 1.0 : -1.0;
+        for (const double step : {inward * 1e-3 * span, -inward * 1e-3 * span}) {
+          DiveSummary s;
+          // A derived number is set through what it derives from.
+          if (m.section == SummarySection::kDerived) {
+            s.takeoff_y_m = Measured{1.0, 0.01};
+            s.apex_height_m = Measured{1.0 + bound + step, 0.01};
+          } else {
+            s.*m.number = Measured{bound + step, 0.01};
+          }
+          const auto found = ImplausibleNumbers(s, diver);
+          const bool outside = step * inward < 0;
+          const bool named = std::any_of(found.begin(), found.end(), [&](const WithheldNumber& w) {
+            return w.key == MetricPath(m);
+          });
+          EXPECT_EQ(named, outside) << bound + step;
+        }
+      }
+    }
+  }
+  EXPECT_GE(ranged, 2 * 16);
+}
+
+TEST(Plausibility, TheRangesDependOnTheApproachAndTheMass) {
+  const MetricDef& contact = Metric("contact_time_s");
+  EXPECT_DOUBLE_EQ(contact.PlausibleFor({.standing = false}).max, 1.0);
+  EXPECT_DOUBLE_EQ(contact.PlausibleFor({.standing = true}).max, 2.0);
+  const MetricDef& h = Metric("angular_momentum_kg_m2_per_s");
+  EXPECT_GT(h.PlausibleFor({.body_mass_kg = 90}).max, h.PlausibleFor({.body_mass_kg = 50}).max);
+  // The demo dive's 19 kg m2/s and a reverse 3 1/2's 60 are a diver's.
+  EXPECT_TRUE(h.PlausibleFor({.body_mass_kg = 60}).Holds(60));
+  EXPECT_FALSE(h.PlausibleFor({.body_mass_kg = 60}).Holds(200));
+}
+
+TEST(Plausibility, AWithheldNumberIsNullInTheFileAndNamedWithItsRange) {
+  DiveSummary s;
+  s.contact_time_s = Measured{4.2, 0.01};
+  s.takeoff_vy_m_per_s = Measured{4.8, 0.03};
+  const auto found = ImplausibleNumbers(s, {});
+  ASSERT_EQ(found.size(), 1u);
+  Withhold(s, found);
+  Withhold(s, found);  // once per key
+  const Json j = s.ToJson();
+  EXPECT_TRUE(j["contact_time_s"].is_null());
+  EXPECT_DOUBLE_EQ(j["takeoff_vy_m_per_s"].get<double>(), 4.8);
+  ASSERT_EQ(j["withheld"].size(), 1u);
+  EXPECT_EQ(j["withheld"][0]["key"], "contact_time_s");
+  EXPECT_DOUBLE_EQ(j["withheld"][0]["value"].get<double>(), 4.2);
+  EXPECT_DOUBLE_EQ(j["withheld"][0]["max"].get<double>(), 1.0);
+  const DiveSummary back = DiveSummary::FromJson(j, "test");
+  ASSERT_EQ(back.withheld.size(), 1u);
+  EXPECT_DOUBLE_EQ(back.withheld[0].min, 0.1);
+  const std::string sentence = WithheldSentence(found[0]);
+  EXPECT_NE(sentence.find("board contact time (4.200 s)"), std::string::npos) << sentence;
+  EXPECT_NE(sentence.find("0.100 to 1.000 s"), std::string::npos) << sentence;
+  EXPECT_NE(sentence.find("withheld"), std::string::npos) << sentence;
+}
+
+TEST(Plausibility, AnImplausibleFlightRiseWithholdsTheApex) {
+  DiveSummary s;
+  s.takeoff_y_m = Measured{1.1, 0.01};
+  s.apex_height_m = Measured{5.0, 0.01};  // a 3.9 m rise; the apex alone is within its range
+  const auto found = ImplausibleNumbers(s, {});
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].key, "flight_rise_m");
+  Withhold(s, found);
+  EXPECT_FALSE(std::isfinite(s.apex_height_m->value));
+  EXPECT_DOUBLE_EQ(s.takeoff_y_m->value, 1.1);
 }
 
 }  // namespace

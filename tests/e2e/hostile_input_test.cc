@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,74 @@ std::string Kinovea(const std::string& unit, const std::vector<double>& times) {
   }
   return text;
 }
+
+// A movement-pattern file (as `divelab kinematics` writes one) of a rigid
+// diver at 100 fps: hurdle to 0.4 s, the board contact to 0.85 s, then the
+// flight; `edit(row, cells)` changes a row (cells: frame, time, phase, the
+// four patterns), `arms_kg` is the arms' mass in the masses line.
+std::string Patterns(const std::function<void(int, std::vector<std::string>&)>& edit = {},
+                     const std::string& arms_kg = "7.0") {
+  std::string text = "# segment masses used (kg): arms=" + arms_kg +
+                     " head_and_torso=40.46 upper_legs=14.0 lower_legs=6.51 feet=2.03\n"
+                     "frame,time_s,phase,arm_swing_m_per_s2,hip_m_per_s2,knee_m_per_s2,"
+                     "ankle_m_per_s2\n";
+  for (int k = 0; k <= 120; ++k) {
+    const double t = k * 0.01;
+    std::vector<std::string> cells = {std::to_string(k),
+                                      std::to_string(t),
+                                      t < 0.4 - 1e-9     ? "hurdle"
+                                      : t <= 0.85 + 1e-9 ? "contact"
+                                                         : "flight",
+                                      "0",
+                                      "0",
+                                      "0",
+                                      "0"};
+    if (edit) edit(k, cells);
+    for (size_t i = 0; i < cells.size(); ++i) text += (i ? "," : "") + cells[i];
+    text += "\n";
+  }
+  return text;
+}
+const char* const kPatternState =
+    "performance:\n  touchdown_y_m: [1.3, 1.1, 0.7, 0.3, 0.05]\n"
+    "  touchdown_vy_m_per_s: [-3.5, -3.5, -3.5, -3.5, -3.5]\n";
+
+// The example's landmarks with each row's y negated, or x and y exchanged.
+std::string TurnedLandmarks(bool swap_axes) {
+  const CsvTable table = ReadCsv(Landmarks());
+  std::string out;
+  for (size_t i = 0; i < table.header.size(); ++i) out += (i ? "," : "") + table.header[i];
+  out += "\n";
+  for (auto cells : table.rows) {
+    for (size_t i = 0; i < cells.size(); ++i) {
+      const std::string& h = table.header[i];
+      if (!h.ends_with("_x_m") || cells[i].empty()) continue;
+      const size_t j = *table.Column(h.substr(0, h.size() - 4) + "_y_m");
+      if (swap_axes) {
+        std::swap(cells[i], cells[j]);
+      } else if (!cells[j].empty()) {
+        cells[j] = cells[j][0] == '-' ? cells[j].substr(1) : "-" + cells[j];
+      }
+    }
+    for (size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
+    out += "\n";
+  }
+  return out;
+}
+
+// A billion laughs: nine anchors, each nine references to the one before.
+std::string BillionLaughs() {
+  std::string text = "a0: &a0 [x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i <= 9; ++i) {
+    const std::string p = "*a" + std::to_string(i - 1);
+    text += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    for (int k = 0; k < 9; ++k) text += (k ? ", " : "") + p;
+    text += "]\n";
+  }
+  return text;
+}
+
+const std::string kIdentity = " --mapping " DIVELAB_SOURCE_DIR "/configs/mappings/identity.yaml";
 
 void PrintTo(const Probe& p, std::ostream* os) { *os << p.name; }
 
@@ -251,6 +320,110 @@ INSTANTIATE_TEST_SUITE_P(
         // Subcommand typos.
         Probe{"Typo", {}, "analyse x.mp4", 2, "did you mean 'analyze'?"},
         Probe{"TypoHelp", {}, "analyse --help", 2, "did you mean 'analyze'?"}),
+    [](const ::testing::TestParamInfo<Probe>& info) { return std::string(info.param.name); });
+
+// Hardening II: a unit that disagrees with the values or is not given, a
+// column or marker given twice, a file cut off mid-row, unknown mapping
+// keys, physics turned over, numbers no diver makes, hostile YAML.
+INSTANTIATE_TEST_SUITE_P(
+    FamiliesII, HostileInput,
+    ::testing::Values(
+        Probe{"KinoveaMillisecondsUnderSeconds",
+              {{"k.csv", Kinovea("m", {0, 10, 20, 30})}},
+              "import {dir}/k.csv --format kinovea" + kIdentity + kOut,
+              kExitInput,
+              "are they in milliseconds?"},
+        Probe{"KinoveaWithoutUnits",
+              {{"k.csv",
+                [] {
+                  std::string k = Kinovea("m", {0, 0.01, 0.02});
+                  for (size_t at; (at = k.find(" (m)")) != std::string::npos;) k.erase(at, 4);
+                  return k;
+                }()}},
+              "import {dir}/k.csv --format kinovea" + kIdentity + kOut,
+              kExitInput,
+              "import.units"},
+        Probe{"KinoveaTrajectoryTwice",
+              {{"k.csv",
+                [] {
+                  std::string k = Kinovea("m", {0, 0.01, 0.02});
+                  k.replace(k.find("toe_l/Y"), 7, "toe_r/Y");
+                  return k;
+                }()}},
+              "import {dir}/k.csv --format kinovea" + kIdentity + kOut,
+              kExitInput,
+              "given twice"},
+        Probe{"TrcMarkerTwice",
+              {{"x.trc",
+                "PathFileType\t4\t(X/Y/"
+                "Z)\tx.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n"
+                "100\t100\t1\t2\tm\nFrame#\tTime\tHip\t\t\tHip\n\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n"
+                "1\t0\t1\t1\t1\t2\t2\t2\n"}},
+              "import {dir}/x.trc --format trc" + kIdentity + kOut,
+              kExitInput,
+              "marker `Hip` is named twice"},
+        Probe{"TrcCutMidRow",
+              {{"x.trc",
+                "PathFileType\t4\t(X/Y/"
+                "Z)\tx.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n"
+                "100\t100\t2\t2\tm\nFrame#\tTime\tHip\t\t\tKnee\n\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n"
+                "1\t0\t1\t1\t1\t2\t2\t2\n2\t0.01\t1\t1\t1\t2\t2"}},
+              "import {dir}/x.trc --format trc" + kIdentity + kOut,
+              kExitInput,
+              "cut off"},
+        Probe{"LandmarkColumnTwice",
+              {{"lm.csv", "time_s,ear_r_x_m,ear_r_x_m\n0,1,1\n"}},
+              "kinematics {dir}/lm.csv" + kOut,
+              kExitInput,
+              "column 'ear_r_x_m' is given twice"},
+        Probe{"MappingUnknownKey",
+              {{"m.yaml", "scale: 2\nlandmarks:\n  ear_r: REar\n"}},
+              "import {lm} --format kinovea --mapping {dir}/m.yaml" + kOut,
+              kExitInput,
+              "unknown key `scale`"},
+        Probe{"YPointingDown",
+              {{"lm.csv", TurnedLandmarks(false)}},
+              "kinematics {dir}/lm.csv" + kOut,
+              kExitInput,
+              "upside down"},
+        Probe{"XAndYExchanged",
+              {{"lm.csv", TurnedLandmarks(true)}},
+              "kinematics {dir}/lm.csv" + kOut,
+              kExitInput,
+              "lies on the board"},
+        Probe{"CutoffAboveNyquist",
+              {{"c.yaml",
+                "smoothing:\n  method: spline\n  spline:\n    criterion: fixed\n"
+                "    fixed_cutoff_hz: 1.0e12\n"}},
+              "kinematics {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "smoothing.spline.fixed_cutoff_hz"},
+        Probe{"BillionLaughs",
+              {{"c.yaml", BillionLaughs()}},
+              "kinematics {lm} -c {dir}/c.yaml" + kOut,
+              kExitConfig,
+              "aliases"},
+        Probe{"OneContactRow",
+              {{"p.csv", Patterns([](int k, std::vector<std::string>& c) {
+                  if (c[2] == "contact" && k > 40) c[2] = "flight";
+                })},
+               {"c.yaml", kPatternState}},
+              "simulate {dir}/p.csv -c {dir}/c.yaml" + kOut,
+              kExitInput,
+              "the board contact lasts 0.000 s"},
+        Probe{"PatternSpike",
+              {{"p.csv", Patterns([](int k, std::vector<std::string>& c) {
+                  if (k == 50) c[4] = "1e6";
+                })},
+               {"c.yaml", kPatternState}},
+              "simulate {dir}/p.csv -c {dir}/c.yaml" + kOut,
+              kExitInput,
+              "no body part accelerates beyond 1000 m/s^2"},
+        Probe{"ArmsOfNoMass",
+              {{"p.csv", Patterns({}, "1e-300")}, {"c.yaml", kPatternState}},
+              "simulate {dir}/p.csv -c {dir}/c.yaml" + kOut,
+              kExitInput,
+              "arms weigh 1e-300 kg"}),
     [](const ::testing::TestParamInfo<Probe>& info) { return std::string(info.param.name); });
 
 }  // namespace
