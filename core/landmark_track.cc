@@ -240,6 +240,15 @@ std::optional<long> AsFrameNumber(double value) {
   return static_cast<long>(value);
 }
 
+double MedianFrameInterval(const std::vector<double>& time_s) {
+  std::vector<double> steps;
+  for (size_t i = 1; i < time_s.size(); ++i) {
+    const double dt = time_s[i] - time_s[i - 1];
+    if (dt > 0) steps.push_back(dt);
+  }
+  return Median(std::move(steps));
+}
+
 std::optional<TrackFault> FindTrackFault(const LandmarkTrack& t) {
   const std::string units_hint =
       "give positions in metres from the board tip (divelab import converts cm, mm and pixels)";
@@ -294,6 +303,16 @@ std::optional<TrackFault> FindTrackFault(const LandmarkTrack& t) {
                           "a springboard tip moves less than a metre; give metres"};
       }
     }
+  }
+  if (const double step = MedianFrameInterval(t.time_s);
+      std::isfinite(step) && (step < kShortestFrameIntervalS || step > kLongestFrameIntervalS)) {
+    return TrackFault{
+        0, "time_s",
+        fmt::format("the times step by {:g} s per frame, which is no camera's frame interval "
+                    "({:g}..{:g} s): are they in {}?",
+                    step, kShortestFrameIntervalS, kLongestFrameIntervalS,
+                    step > kLongestFrameIntervalS ? "milliseconds" : "another unit"),
+        "give times in seconds"};
   }
   return std::nullopt;
 }

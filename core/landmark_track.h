@@ -86,6 +86,13 @@ inline constexpr double kMaxPlaneDistanceM = 100;
 inline constexpr double kMaxImageCoordinatePx = 100000;
 inline constexpr double kMaxTimeS = 86400;
 inline constexpr long kMaxFrame = 1000000000;
+/// A camera's frame interval: 50 us (20 kHz) to 0.5 s (2 frames a second).
+/// A median step between samples outside these is times in another unit
+/// (milliseconds read as seconds step by 10 "s" at 100 fps).
+inline constexpr double kShortestFrameIntervalS = 5e-5, kLongestFrameIntervalS = 0.5;
+
+/// The median step between successive distinct times (NaN for fewer than two).
+double MedianFrameInterval(const std::vector<double>& time_s);
 
 /// `value` as a frame number: whole and in 0..kMaxFrame, else nullopt (a
 /// blank, fractional or huge cell must never reach a cast to long).
@@ -93,7 +100,8 @@ std::optional<long> AsFrameNumber(double value);
 
 /// The first sample that breaks the track's invariants (times finite and
 /// increasing, frames whole, increasing and in range, positions and the
-/// board tip within the plausible ranges above), or nullopt.
+/// board tip within the plausible ranges above, the median step a frame
+/// interval), or nullopt.
 std::optional<TrackFault> FindTrackFault(const LandmarkTrack& track);
 
 /// Throws an input error for FindTrackFault's fault, naming track.source and

@@ -81,21 +81,15 @@ long FrameNumber(const std::string& cell, const std::string& file, int line,
 }
 
 // A time column's values must fit the unit its header names: the median
-// step between rows is a frame interval, which for any camera divelab reads
-// lies between 50 us (20 kHz) and 0.5 s (2 frames per second). Milliseconds
-// under a "(s)" header step by 10 "s" at 100 fps; seconds under "(ms)" by
-// 10 us of a millisecond.
+// step between rows is a frame interval (kShortestFrameIntervalS ..
+// kLongestFrameIntervalS). Milliseconds under a "(s)" header step by 10 "s"
+// at 100 fps; seconds under "(ms)" by 10 us of a millisecond.
 void CheckKinoveaTimeUnit(const std::vector<double>& time_s, bool header_seconds,
                           const std::string& file, int header_line) {
-  std::vector<double> steps;
-  for (std::size_t i = 1; i < time_s.size(); ++i) {
-    const double dt = time_s[i] - time_s[i - 1];
-    if (dt > 0) steps.push_back(dt);
-  }
-  if (steps.empty()) return;
-  const double step_s = Median(std::move(steps));
-  constexpr double kShortestFrame_s = 5e-5, kLongestFrame_s = 0.5;
-  if (step_s >= kShortestFrame_s && step_s <= kLongestFrame_s) return;
+  const double step_s = MedianFrameInterval(time_s);
+  if (!std::isfinite(step_s) ||
+      (step_s >= kShortestFrameIntervalS && step_s <= kLongestFrameIntervalS))
+    return;
   const char* unit = header_seconds ? "s" : "ms";
   const char* likely = header_seconds ? "milliseconds" : "seconds";
   throw Error(fmt::format("the times step by {:g} {} per row, which is no camera's frame interval "

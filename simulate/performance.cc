@@ -192,11 +192,15 @@ Performance PerformanceFromKinematics(const kinematics::Kinematics& k) {
   // of the first frames of a video can be wild (a fresh detection of a
   // small, moving body), and those hurdle frames are better left out than
   // failing the simulation of a good contact.
+  // (So does a frame whose patterns no body makes: markers going under
+  // the water at the entry.)
   auto possible = [&](size_t i) {
     for (int s = 0; s < kBodySegmentCount; ++s)
       if (std::abs(k.segments[s].y_m[i]) > kMaxHeightFromBoardM ||
           std::abs(k.segments[s].vy_m_per_s[i]) > kMaxSegmentSpeedMPerS)
         return false;
+    for (const auto& pattern : k.movement_patterns)
+      if (std::abs(pattern[i]) > kMaxPatternMPerS2) return false;
     return true;
   };
   size_t a = static_cast<size_t>(start), b = static_cast<size_t>(end);

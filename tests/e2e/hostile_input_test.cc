@@ -29,9 +29,10 @@ std::string Landmarks() {
   return std::string(DIVELAB_SOURCE_DIR) + "/examples/forward_jump/landmarks.csv";
 }
 
-// The example's landmarks (read with the project's CSV reader) with every
-// position scaled (metres -> millimetres) or one cell of row 3 replaced.
-std::string EditedLandmarks(double scale, const std::string& cell = "") {
+// The example's landmarks (read with the project's CSV reader), each row
+// changed by `edit(table, row, cells)`.
+std::string LandmarksWith(
+    const std::function<void(const CsvTable&, size_t, std::vector<std::string>&)>& edit) {
   const CsvTable table = ReadCsv(Landmarks());
   auto line = [](const std::vector<std::string>& cells) {
     std::string text;
@@ -41,15 +42,22 @@ std::string EditedLandmarks(double scale, const std::string& cell = "") {
   std::string out = line(table.header);
   for (size_t row = 0; row < table.rows.size(); ++row) {
     std::vector<std::string> cells = table.rows[row];
+    edit(table, row, cells);
+    out += line(cells);
+  }
+  return out;
+}
+
+// Every position scaled (metres -> millimetres) or one cell of row 3 replaced.
+std::string EditedLandmarks(double scale, const std::string& cell = "") {
+  return LandmarksWith([&](const CsvTable& table, size_t row, std::vector<std::string>& cells) {
     for (size_t i = 0; i < cells.size(); ++i) {
       if (scale != 1 && !cells[i].empty() && table.header[i].ends_with("_m")) {
         cells[i] = std::to_string(std::stod(cells[i]) * scale);
       }
     }
     if (!cell.empty() && row == 3) cells[*table.Column("ear_r_x_m")] = cell;
-    out += line(cells);
-  }
-  return out;
+  });
 }
 
 // A Kinovea export of all 16 landmarks (in `unit`) at the given times.
@@ -101,11 +109,7 @@ const char* const kPatternState =
 
 // The example's landmarks with each row's y negated, or x and y exchanged.
 std::string TurnedLandmarks(bool swap_axes) {
-  const CsvTable table = ReadCsv(Landmarks());
-  std::string out;
-  for (size_t i = 0; i < table.header.size(); ++i) out += (i ? "," : "") + table.header[i];
-  out += "\n";
-  for (auto cells : table.rows) {
+  return LandmarksWith([&](const CsvTable& table, size_t, std::vector<std::string>& cells) {
     for (size_t i = 0; i < cells.size(); ++i) {
       const std::string& h = table.header[i];
       if (!h.ends_with("_x_m") || cells[i].empty()) continue;
@@ -116,10 +120,7 @@ std::string TurnedLandmarks(bool swap_axes) {
         cells[j] = cells[j][0] == '-' ? cells[j].substr(1) : "-" + cells[j];
       }
     }
-    for (size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
-    out += "\n";
-  }
-  return out;
+  });
 }
 
 // A billion laughs: nine anchors, each nine references to the one before.
@@ -371,6 +372,15 @@ INSTANTIATE_TEST_SUITE_P(
               "import {dir}/x.trc --format trc" + kIdentity + kOut,
               kExitInput,
               "cut off"},
+        Probe{"MillisecondsAsSeconds",
+              {{"lm.csv",
+                LandmarksWith([](const CsvTable& table, size_t, std::vector<std::string>& cells) {
+                  const size_t time = *table.Column("time_s");
+                  cells[time] = std::to_string(std::stod(cells[time]) * 1000);
+                })}},
+              "kinematics {dir}/lm.csv" + kOut,
+              kExitInput,
+              "are they in milliseconds?"},
         Probe{"LandmarkColumnTwice",
               {{"lm.csv", "time_s,ear_r_x_m,ear_r_x_m\n0,1,1\n"}},
               "kinematics {dir}/lm.csv" + kOut,
