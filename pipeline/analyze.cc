@@ -430,24 +430,35 @@ std::vector<std::string> NumbersBehind(const advise::KnowledgeBase& kb,
              e.origin == advise::AnswerOrigin::kObservation;
     });
   };
+  auto add = [&](const std::string& fact) {
+    for (const auto& m : advise::VideoObservations::MetricsBehind(fact))
+      if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+  };
   std::function<void(const std::string&)> rule;
   std::function<void(const advise::Condition&)> walk = [&](const advise::Condition& c) {
     if (c.kind != advise::Condition::Kind::kFact) {
       for (const auto& child : c.children) walk(child);
       return;
     }
-    if (from_video(c.fact)) {
-      for (const auto& m : advise::VideoObservations::MetricsBehind(c.fact))
-        if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
-    }
+    if (from_video(c.fact)) add(c.fact);
     for (const auto& e : r.events)
       if (e.kind == advise::Event::Kind::kConclusion && e.fact == c.fact) rule(e.detail);
   };
   rule = [&](const std::string& id) {
     if (std::find(seen_rules.begin(), seen_rules.end(), id) != seen_rules.end()) return;
     seen_rules.push_back(id);
-    for (const auto& ru : kb.rules())
-      if (ru.id == id) walk(ru.condition);
+    for (const auto& ru : kb.rules()) {
+      if (ru.id != id) continue;
+      walk(ru.condition);
+      // The module itself, when the video chose it: it rests on the entry.
+      for (const auto& e : r.events) {
+        if (e.kind != advise::Event::Kind::kFault || !e.detail.starts_with("the video:")) continue;
+        const advise::Module* chosen = kb.FindModuleByFault(e.fact);
+        if (chosen == nullptr || chosen->id != ru.module) continue;
+        for (const auto& [fault, sign] : EntryFaultSigns())
+          if (fault == e.fact) add(sign);
+      }
+    }
   };
   rule(rule_id);
   return out;

@@ -199,12 +199,8 @@ std::vector<std::pair<std::string, std::string>> SuggestedFaults(
     const advise::KnowledgeBase& kb, const advise::VideoObservations& observations,
     double min_confidence) {
   std::vector<std::pair<std::string, std::string>> out;
-  const std::vector<std::pair<std::string, std::string>> signs = {{"short", "rotations_incomplete"},
-                                                                  {"long", "over_rotates"},
-                                                                  {"far", "entry_far_forward"},
-                                                                  {"close", "entry_too_close"}};
   for (const auto& fault : kb.menu_options()) {
-    for (const auto& [key, fact] : signs) {
+    for (const auto& [key, fact] : EntryFaultSigns()) {
       if (key != fault) continue;
       const auto obs = observations.Find(fact);
       if (obs && obs->value == advise::Truth::kTrue && obs->confidence >= min_confidence) {
@@ -218,6 +214,15 @@ std::vector<std::pair<std::string, std::string>> SuggestedFaults(
 }
 
 }  // namespace
+
+const std::vector<std::pair<std::string, std::string>>& EntryFaultSigns() {
+  static const std::vector<std::pair<std::string, std::string>> signs = {
+      {"short", "rotations_incomplete"},
+      {"long", "over_rotates"},
+      {"far", "entry_far_forward"},
+      {"close", "entry_too_close"}};
+  return signs;
+}
 
 AdviceResult RunAdvice(const PipelineOptions& o, const AdviceInputs& in) {
   const fs::path kb_dir =

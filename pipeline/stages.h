@@ -118,6 +118,9 @@ struct AdviceResult {
 /// The knowledge base (checked by lint), the video's observations, the
 /// faults the video shows, and the consultation.
 AdviceResult RunAdvice(const PipelineOptions& options, const AdviceInputs& inputs);
+/// The fault modules the video suggests, each with the fact of the entry
+/// that shows it (short: the rotation is incomplete, ...).
+const std::vector<std::pair<std::string, std::string>>& EntryFaultSigns();
 /// transcript.txt, advice.json, observations.json (when measured), run.yaml, manifest.json.
 void WriteAdviceFolder(const std::filesystem::path& folder, const AdviceResult& result,
                        const std::string& run_yaml, ManifestInputs inputs);

@@ -7,7 +7,9 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include "core/dive_summary.h"
 #include "report/report.h"
 #include "report/report_internal.h"
 
@@ -263,6 +265,21 @@ std::string Advice(const Json& d) {
         E(c.value("module", Json())));
     for (const auto& adv : c.value("advice", Json::array()))
       h += "<p class=\"advice-text\">" + E(adv["text"]) + "</p>";
+    // The measured numbers the video's answers behind it came from.
+    const Json& summary_advice = d["summary"].value("advice", Json::object());
+    for (const auto& sc : summary_advice.value("conclusions", Json::array())) {
+      if (sc.value("id", "") != c.value("id", "") || sc.value("rests_on", Json::array()).empty())
+        continue;
+      std::vector<std::string> labels;
+      for (const auto& key : sc["rests_on"]) {
+        const std::string k = key.get<std::string>();
+        const std::string_view label = Metric(k).label;
+        labels.push_back(EscapeHtml(label.empty() ? k : std::string(label)));
+      }
+      h += "<p class=\"rests-on\">Rests on these numbers from the video: " +
+           fmt::format("{}", fmt::join(labels, "; ")) + ".</p>";
+      break;
+    }
     h += "</article>";
   }
   // The answers the video gave, with their evidence.

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -269,6 +270,12 @@ Json OptimisationTable(const fs::path& dir) {
 // Plain-words warnings for the summary; the stages' own warnings follow in full.
 Json PlainWarnings(const DiveSummary& s) {
   Json out = Json::array();
+  // A number no diver makes comes first: the rest of the page does not show it.
+  for (const auto& w : s.withheld) {
+    std::string sentence = WithheldSentence(w);
+    sentence[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(sentence[0])));
+    out.push_back(sentence + ".");
+  }
   if (s.landmarks) {
     std::map<std::string, long> limbs;  // arm / leg -> most frames of one landmark
     for (const auto& [name, n] : s.landmarks->substituted_by_landmark) {

@@ -251,6 +251,30 @@ TEST(ReportData, APositionInTheAirThatIsNotTheDivesIsFlagged) {
   fs::remove_all(dir);
 }
 
+// A number withheld as no diver's leads the plain-words box, with its
+// value and range; the page shows it as unknown.
+TEST(ReportData, AWithheldNumberLeadsTheWarningsAndIsNotShown) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("divelab_withheld_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  Json summary = Json::object();
+  summary["contact_time_s"] = nullptr;
+  summary["takeoff_vy_m_per_s"] = 4.8;
+  summary["withheld"] =
+      Json::array({{{"key", "contact_time_s"}, {"value", 4.2}, {"min", 0.1}, {"max", 1.0}}});
+  Write(dir / "summary.json", summary.dump());
+  const Json data = report::LoadReportData(dir);  // named: a temporary's member would dangle
+  ASSERT_FALSE(data["warnings_plain"].empty());
+  const std::string first = data["warnings_plain"][0].get<std::string>();
+  EXPECT_EQ(first.rfind("The board contact time (4.200 s) is outside", 0), 0u) << first;
+  EXPECT_NE(first.find("withheld"), std::string::npos) << first;
+  for (const auto& row : data["headline"])
+    if (row.value("key", "") == "contact_time_s") {
+      EXPECT_TRUE(row["value"].is_null()) << row;
+    }
+  fs::remove_all(dir);
+}
+
 TEST(ReportData, TheTimingRowsAndTheGainComeFromTheOptimisation) {
   const fs::path dir = HostileAnalysis(fs::temp_directory_path() / "divelab_report_timing");
   const Json d = report::LoadReportData(dir);
