@@ -138,7 +138,7 @@ void Performance::Check() const {
     }
   }
   const double contact_s = takeoff_s - touchdown_s;
-  if (!(contact_s >= kMinContactS && contact_s <= kMaxContactS)) {
+  if (!(contact_s >= kMinContactS - 1e-9 && contact_s <= kMaxContactS)) {
     throw Error(fmt::format("the board contact lasts {:.3f} s (touchdown {:.3f} s, take-off {:.3f} "
                             "s); a diver's lasts {}..{} s",
                             contact_s, touchdown_s, takeoff_s, kMinContactS, kMaxContactS),

@@ -214,6 +214,29 @@ TEST(DiverBoardModel, ShiftBeyondTheRecordingIsAnError) {
   EXPECT_NO_THROW(lenient.Run(SimulationStart::kTouchdown, {0.8, 0, 0, 0}));
 }
 
+// Unshifted, a simulation that runs past the recorded movement is not the
+// optimisation's doing: the error names simulate.outside_data, not the
+// shift range (which `divelab simulate` does not use).
+TEST(DiverBoardModel, AnUnshiftedSimulationPastTheRecordingBlamesTheRecording) {
+  Performance p = MakePerformance(kDempster70, -3.5, [](int, double) { return 1.0; });
+  // The recording ends 0.2 s into the contact, before the board recoils.
+  const size_t keep = 71;
+  p.time_s.resize(keep);
+  for (auto* series : {&p.y_m, &p.vy_m_per_s, &p.patterns})
+    for (auto& s : *series) s.resize(keep);
+  p.takeoff_s = 0.7;
+  DiverBoardSimulator sim(DiverBoardOptions{}, p);
+  try {
+    sim.Run(SimulationStart::kTouchdown, {0, 0, 0, 0});
+    FAIL() << "a simulation past the recording was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.context().key, "simulate.outside_data") << e.what();
+    EXPECT_NE(std::string(e.what()).find("lasts longer than the recorded movement"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(DiverBoardModel, NonPhysicalInputsAreErrors) {
   DiverBoardOptions o;
   o.board.effective_mass_kg = 0;
