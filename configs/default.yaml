@@ -160,6 +160,7 @@ optimise:
                            #   at most 10 steps each way); the exhaustive grid takes at most 20
   exhaustive: true         # the joint grid over all patterns (21^4 runs for +-10 frames)
   refine: true             # sub-frame refinement from the best grid point
+  max_refinement_gain_m: 0.02  # m, 0..0.5: the refinement's answer is kept only when it adds at most this to the best grid point's height
   threads: 0               # 0..256: worker threads for the grid (0: all cores)
   max_sweeps: 20           # 1..1000: Gauss-Seidel sweeps at most
   grid_relative_tolerance: 3.0e-05  # CVODE tolerance while screening the grid (h to ~0.5 mm)

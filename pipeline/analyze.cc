@@ -351,6 +351,7 @@ class Controller {
     }
     const auto& r = *a_.optimisation;
     if (!r.narrowed.empty()) Warn(Stage::kOptimise, r.narrowed);
+    if (!r.refinement_rejected.empty()) Warn(Stage::kOptimise, r.refinement_rejected);
     // A re-timing that promises more than a diver could gain (the catalogue's
     // range) is the model's artefact: withheld, as a number and as advice.
     const double gain_m = r.refined.state.height_m - r.executed.state.height_m;

@@ -117,6 +117,10 @@ void OptimiseOptions::Check() const {
     throw Error("must be in (0, 0.01)", {.key = "optimise.grid_relative_tolerance"});
   }
   RequireRange(confirm_best, 1, 10000, "optimise.confirm_best");
+  if (!(max_refinement_gain_m >= 0 && max_refinement_gain_m <= 0.5)) {
+    throw Error(fmt::format("must be in [0, 0.5] m, got {}", max_refinement_gain_m),
+                {.key = "optimise.max_refinement_gain_m"});
+  }
   if (!std::isfinite(body_margin_m) || body_margin_m > 1.0) {
     throw Error(fmt::format("must be at most 1 m (negative: no check), got {}", body_margin_m),
                 {.key = "optimise.body_margin_m"});
@@ -397,7 +401,18 @@ OptimisationResult OptimiseTiming(const OptimiseOptions& o, const DiverBoardOpti
         }
       }
     }
-    out.refined = MakeRow("refined (sub-frame)", x, xs, executed);
+    const double over_grid_m = xs.height_m - best_row.state.height_m;
+    if (over_grid_m > o.max_refinement_gain_m) {
+      out.refinement_rejected = fmt::format(
+          "the sub-frame refinement found {:+.1f} cm more than the best timing on the recorded "
+          "frames (optimise.max_refinement_gain_m {:.1f} cm): between frames the patterns are "
+          "interpolated, so the frames' answer ({:+.1f} cm) is the one given",
+          100 * over_grid_m, 100 * o.max_refinement_gain_m,
+          100 * (best_row.state.height_m - executed.height_m));
+      out.refined.name = "best on the recorded frames (refinement put aside)";
+    } else {
+      out.refined = MakeRow("refined (sub-frame)", x, xs, executed);
+    }
   }
   out.infeasible = infeasible;
   return out;

@@ -25,6 +25,11 @@ struct OptimiseOptions {
   double step_s = 0.0;
   bool exhaustive = true;
   bool refine = true;
+  /// The refinement's answer is kept only when it adds at most this to the
+  /// best grid point's height (m); beyond, between the recorded frames the
+  /// height is not a body's smooth function of the timing (the patterns
+  /// are interpolated there), and the grid's answer stands.
+  double max_refinement_gain_m = 0.02;
   /// Worker threads for the exhaustive grid; 0: all cores.
   int threads = 0;
   int max_sweeps = 20;  // Gauss-Seidel
@@ -70,6 +75,8 @@ struct OptimisationResult {
   /// Set when the shift range was narrowed to the movement patterns the
   /// recording holds (what it was, what it became).
   std::string narrowed;
+  /// Set when the refinement's answer was put aside (what it gave, what stands).
+  std::string refinement_rejected;
   bool jacobi_missed_joint_optimum = false;
   bool gauss_seidel_missed_joint_optimum = false;
 };

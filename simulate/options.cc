@@ -112,6 +112,7 @@ SimulateConfig ReadSimulateConfig(const ConfigSection& root, const std::filesyst
   p.step_s = opt.GetDouble("step_s", p.step_s);
   p.exhaustive = opt.GetBool("exhaustive", p.exhaustive);
   p.refine = opt.GetBool("refine", p.refine);
+  p.max_refinement_gain_m = opt.GetDouble("max_refinement_gain_m", p.max_refinement_gain_m);
   p.threads = opt.GetInt("threads", p.threads);
   p.max_sweeps = opt.GetInt("max_sweeps", p.max_sweeps);
   p.grid_relative_tolerance = opt.GetDouble("grid_relative_tolerance", p.grid_relative_tolerance);

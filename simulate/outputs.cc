@@ -147,6 +147,7 @@ std::string OptimisationTable(const OptimisationResult& r, const Performance& p)
   }
   s += line(r.refined, -1);
   if (!r.narrowed.empty()) s += "  (" + r.narrowed + ")\n";
+  if (!r.refinement_rejected.empty()) s += "  (" + r.refinement_rejected + ")\n";
   if (r.infeasible > 0)
     s += fmt::format(
         "  ({} shift combinations left out: they move a segment beyond the range the "
@@ -160,24 +161,26 @@ void WriteOptimisationOutputs(const std::filesystem::path& dir, const Optimisati
                               const Performance& p, const std::string& yaml) {
   Json jacobi = Json::array();
   for (const auto& row : r.jacobi) jacobi.push_back(RowJson(row, p));
-  Json j{{"mode", r.mode},
-         {"start_s", r.start_s},
-         {"step_s", r.step_s},
-         {"steps_each_way", r.steps_each_way},
-         {"executed", RowJson(r.executed, p)},
-         {"jacobi", jacobi},
-         {"jacobi_combined", RowJson(r.jacobi_combined, p)},
-         {"gauss_seidel", RowJson(r.gauss_seidel, p)},
-         {"gauss_seidel_sweeps", r.gauss_seidel_sweeps},
-         {"grid", r.grid_simulations > 0 ? RowJson(r.grid, p) : Json()},
-         {"infeasible_shift_combinations", r.infeasible},
-         {"grid_simulations", r.grid_simulations},
-         {"grid_seconds", r.grid_seconds},
-         {"threads", r.threads},
-         {"refined", RowJson(r.refined, p)},
-         {"jacobi_missed_joint_optimum", r.jacobi_missed_joint_optimum},
-         {"gauss_seidel_missed_joint_optimum", r.gauss_seidel_missed_joint_optimum},
-         {"simulations", r.simulations}};
+  Json j{
+      {"mode", r.mode},
+      {"start_s", r.start_s},
+      {"step_s", r.step_s},
+      {"steps_each_way", r.steps_each_way},
+      {"executed", RowJson(r.executed, p)},
+      {"jacobi", jacobi},
+      {"jacobi_combined", RowJson(r.jacobi_combined, p)},
+      {"gauss_seidel", RowJson(r.gauss_seidel, p)},
+      {"gauss_seidel_sweeps", r.gauss_seidel_sweeps},
+      {"grid", r.grid_simulations > 0 ? RowJson(r.grid, p) : Json()},
+      {"infeasible_shift_combinations", r.infeasible},
+      {"grid_simulations", r.grid_simulations},
+      {"grid_seconds", r.grid_seconds},
+      {"threads", r.threads},
+      {"refined", RowJson(r.refined, p)},
+      {"refinement_rejected", r.refinement_rejected.empty() ? Json() : Json(r.refinement_rejected)},
+      {"jacobi_missed_joint_optimum", r.jacobi_missed_joint_optimum},
+      {"gauss_seidel_missed_joint_optimum", r.gauss_seidel_missed_joint_optimum},
+      {"simulations", r.simulations}};
   std::vector<std::string> header = {"row"};
   for (const auto& n : p.pattern_names) header.push_back("shift_" + n + "_s");
   for (const char* c : {"takeoff_cg_y_m", "takeoff_cg_vy_m_per_s", "height_m", "y_ratio",

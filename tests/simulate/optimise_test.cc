@@ -49,6 +49,27 @@ TEST(TimingOptimisation, JointGridIsAtLeastAsGoodAsTheCoordinateSearches) {
   EXPECT_NEAR(arm.height_ratio, arm.state.height_m / r.executed.state.height_m, 1e-12);
 }
 
+// The refinement's answer is kept only within optimise.max_refinement_gain_m
+// of the best grid point; beyond, the grid's answer stands, with a note.
+TEST(TimingOptimisation, ARefinementFarAboveTheGridIsPutAside) {
+  OptimiseOptions o = Small();
+  o.shift_range_s = 0.04;
+  o.step_s = 0.02;  // a coarse grid (5^4 points), so that there is something to refine
+  o.body_margin_m = -1;
+  const OptimisationResult kept = OptimiseTiming(o, Board(), Synthetic());
+  const double over_grid_m = kept.refined.state.height_m - kept.grid.state.height_m;
+  ASSERT_GT(over_grid_m, 1e-7) << "the refinement found nothing to refine";
+  EXPECT_TRUE(kept.refinement_rejected.empty());
+  o.max_refinement_gain_m = over_grid_m / 2;
+  const OptimisationResult put_aside = OptimiseTiming(o, Board(), Synthetic());
+  EXPECT_DOUBLE_EQ(put_aside.refined.state.height_m, put_aside.grid.state.height_m);
+  EXPECT_EQ(put_aside.refined.shifts_s, put_aside.grid.shifts_s);
+  EXPECT_NE(put_aside.refinement_rejected.find("optimise.max_refinement_gain_m"), std::string::npos)
+      << put_aside.refinement_rejected;
+  o.max_refinement_gain_m = 0.6;
+  EXPECT_THROW(OptimiseTiming(o, Board(), Synthetic()), Error);
+}
+
 TEST(TimingOptimisation, SameAnswerWithOneOrTwoThreads) {
   OptimiseOptions one = Small(), two = Small();
   one.threads = 1;
