@@ -12,7 +12,6 @@
 #include <random>
 
 #include "core/config.h"
-#include "core/landmark_track.h"
 #include "kinematics/flight.h"
 #include "kinematics/kinematics.h"
 #include "synth/landmark_dive.h"
@@ -61,11 +60,7 @@ LandmarkTrack Jump(long samples) {
 }
 
 void BM_KinematicsOfAJump(benchmark::State& state) {
-  // Through landmarks.csv's text, as every analysis reads its landmarks (9
-  // significant digits): the in-memory track straight from the generator
-  // takes about four times as long at 10^4 samples, for a reason not yet
-  // found (see the README's limits).
-  const LandmarkTrack track = ParseLandmarkCsv(LandmarkCsvText(Jump(state.range(0))), "jump");
+  const LandmarkTrack track = Jump(state.range(0));
   // The command line's defaults (an empty config file), as `divelab
   // kinematics` runs.
   const auto config = Config::Empty();

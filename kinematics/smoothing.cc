@@ -22,13 +22,22 @@ using KnotVector = Eigen::Array<double, 1, Eigen::Dynamic>;
 // Fortran dependency for a few lines; more to the point, the selected inverse
 // below needs the factors in band form. So the band LDL' is written here.
 // Storage: band(d, j) = M(j + d, j), d = 0..kBand.
+// The factors live in storage the caller keeps (SplineSmoother's workspace):
+// the criterion's search factors the same-sized band some 60 times per
+// signal, and a fresh 6 x N matrix each time is, past glibc's mmap
+// threshold, an mmap, page faults and an munmap - for long signals most of
+// the smoothing's cost, and a cost that depended on what the process had
+// freed before (a dynamic threshold).
 struct BandLdlt {
-  Eigen::MatrixXd lower;  // unit lower factor, same storage (d >= 1 used)
-  Eigen::VectorXd diagonal;
+  Eigen::MatrixXd& lower;  // unit lower factor, same storage (d >= 1 used)
+  Eigen::VectorXd& diagonal;
 
-  explicit BandLdlt(const Eigen::MatrixXd& band) {
+  BandLdlt(const Eigen::MatrixXd& band, Eigen::MatrixXd& lower_storage,
+           Eigen::VectorXd& diagonal_storage)
+      : lower(lower_storage), diagonal(diagonal_storage) {
     const int n = static_cast<int>(band.cols());
-    lower = Eigen::MatrixXd::Zero(kBand + 1, n);
+    lower.resize(kBand + 1, n);  // no reallocation when the size is the same
+    lower.setZero();
     diagonal.resize(n);
     auto L = [&](int i, int k) -> double& { return lower(i - k, k); };
     for (int j = 0; j < n; ++j) {
@@ -52,9 +61,9 @@ struct BandLdlt {
     }
   }
 
-  Eigen::VectorXd Solve(const Eigen::VectorXd& b) const {
+  void Solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
     const int n = static_cast<int>(b.size());
-    Eigen::VectorXd x = b;
+    x = b;
     for (int i = 0; i < n; ++i) {
       for (int k = std::max(0, i - kBand); k < i; ++k) x(i) -= lower(i - k, k) * x(k);
     }
@@ -62,15 +71,15 @@ struct BandLdlt {
     for (int i = n - 1; i >= 0; --i) {
       for (int k = i + 1; k <= std::min(n - 1, i + kBand); ++k) x(i) -= lower(k - i, i) * x(k);
     }
-    return x;
   }
 
   // The band of the inverse, by the recursion of Hutchinson & de Hoog (1985):
   // Z = L^-T D^-1 L^-1 satisfies Z = D^-1 L^-1 + (I - L^T) Z, and within the band
   // every entry needs only entries further down and right. O(n * band^2).
-  Eigen::MatrixXd InverseBand() const {
+  void InverseBand(Eigen::MatrixXd& z) const {
     const int n = static_cast<int>(diagonal.size());
-    Eigen::MatrixXd z = Eigen::MatrixXd::Zero(kBand + 1, n);
+    z.resize(kBand + 1, n);
+    z.setZero();
     auto Z = [&](int i, int k) -> double& { return i >= k ? z(i - k, k) : z(k - i, i); };
     for (int j = n - 1; j >= 0; --j) {
       const int jmax = std::min(n - 1, j + kBand);
@@ -83,7 +92,6 @@ struct BandLdlt {
       for (int k = j + 1; k <= jmax; ++k) s += lower(k - j, j) * z(k - j, j);
       z(0, j) = 1.0 / diagonal(j) - s;
     }
-    return z;
   }
 };
 
@@ -237,10 +245,10 @@ SplineSmoother::SplineSmoother(std::vector<double> t, std::vector<double> y, std
 }
 
 SplineSmoother::Solution SplineSmoother::Solve(double lambda_s5, bool with_trace) const {
-  const Eigen::MatrixXd band = gram_band_ + lambda_s5 * penalty_band_;
-  const BandLdlt ldlt(band);
+  work_.band = gram_band_ + lambda_s5 * penalty_band_;
+  const BandLdlt ldlt(work_.band, work_.lower, work_.diagonal);
   Solution solution;
-  solution.coefficients = ldlt.Solve(rhs_);
+  ldlt.Solve(rhs_, solution.coefficients);
   const int n = static_cast<int>(t_.size());
   double rss = 0;
   for (int k = 0; k < n; ++k) {
@@ -253,7 +261,8 @@ SplineSmoother::Solution SplineSmoother::Solve(double lambda_s5, bool with_trace
   solution.weighted_rss = rss;
   if (with_trace) {
     // trace(H) = trace(A^-1 B'WB) needs only the band of A^-1.
-    const Eigen::MatrixXd z = ldlt.InverseBand();
+    Eigen::MatrixXd& z = work_.inverse;
+    ldlt.InverseBand(z);
     double trace = 0;
     for (int j = 0; j < basis_size_; ++j) {
       trace += z(0, j) * gram_band_(0, j);

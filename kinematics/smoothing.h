@@ -115,6 +115,13 @@ class SplineSmoother {
   Eigen::VectorXd rhs_;           // B'Wy
   std::vector<int> first_basis_;  // first nonzero basis index per sample
   Eigen::MatrixXd sample_basis_;  // 6 x n basis values per sample
+  // Solve's work space, reused between the criterion's evaluations (see
+  // BandLdlt): a smoother is used by one thread at a time.
+  struct Workspace {
+    Eigen::MatrixXd band, lower, inverse;
+    Eigen::VectorXd diagonal;
+  };
+  mutable Workspace work_;
 };
 
 /// Convenience: fits the spline and returns position, velocity and acceleration
