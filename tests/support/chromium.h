@@ -54,13 +54,14 @@ inline std::string SelfCheckAttribute(const std::string& dom, const std::string&
 
 /// The DOM of `html` after its scripts ran, or nullopt when Chromium is missing.
 /// A dump whose self-check says "not run" (the page's script did not get to
-/// run: seen once in a local run under two parallel tests' load) is taken
-/// once more; a page whose script never runs still says "not run".
+/// run: seen under two parallel tests' load, twice in a row once, while the
+/// sanitizer builds had just finished) is taken up to three more times; a
+/// page whose script never runs still says "not run".
 inline std::optional<std::string> RenderedDom(const std::filesystem::path& html) {
   const auto chromium = report::FindChromium();
   if (!chromium) return std::nullopt;
   std::string out;
-  for (int attempt = 0; attempt < 2; ++attempt) {
+  for (int attempt = 0; attempt < 4; ++attempt) {
     const auto profile = FreshProfile("dom");
     const std::string cmd = ChromiumCommand(*chromium, profile) + " --dump-dom 'file://" +
                             std::filesystem::absolute(html).string() + "' 2>/dev/null";
