@@ -250,6 +250,12 @@ const MetricDef* Find(std::string_view path) {
   return nullptr;
 }
 
+// Fixed digits for what a diver can do; a value far outside that (a
+// hostile input's 1e300) in exponent form rather than in 300 digits.
+std::string FormatValue(double x, int digits) {
+  return std::abs(x) < 1e6 ? fmt::format("{:.{}f}", x, digits) : fmt::format("{:.4g}", x);
+}
+
 const MetricDef* P(std::string_view path) {
   const MetricDef* m = Find(path);
   if (m == nullptr) throw InternalError(fmt::format("no metric {} in the catalogue", path));
@@ -451,13 +457,8 @@ std::optional<Measured> MetricDef::Of(const DiveSummary& s) const {
 std::string MetricDef::Format(const DiveSummary& s, bool plain) const {
   const auto v = Of(s);
   if (!v || !std::isfinite(v->value)) return plain ? "-" : "–";
-  // Fixed digits for what a diver can do; a value far outside that (a
-  // hostile input's 1e300) in exponent form rather than in 300 digits.
-  auto number = [](double x, int d) {
-    return std::abs(x) < 1e6 ? fmt::format("{:.{}f}", x, d) : fmt::format("{:.4g}", x);
-  };
-  std::string text = number(v->value, digits);
-  if (std::isfinite(v->sd)) text += (plain ? " +- " : " ± ") + number(v->sd, digits + 1);
+  std::string text = FormatValue(v->value, digits);
+  if (std::isfinite(v->sd)) text += (plain ? " +- " : " ± ") + FormatValue(v->sd, digits + 1);
   std::string u(unit);
   if (plain) {
     // A terminal may not show the superscript or the degree sign.
@@ -489,9 +490,7 @@ std::vector<WithheldNumber> ImplausibleNumbers(const DiveSummary& s, const Diver
 std::string WithheldSentence(const WithheldNumber& w) {
   const MetricDef& m = *P(w.key);
   const std::string unit = m.unit.empty() ? "" : " " + std::string(m.unit);
-  auto bound = [&](double x) {
-    return std::abs(x) < 1e6 ? fmt::format("{:.{}f}", x, m.digits) : fmt::format("{:.4g}", x);
-  };
+  auto bound = [&](double x) { return FormatValue(x, m.digits); };
   std::string label(m.label);
   if (!label.empty())
     label[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(label[0])));
@@ -501,19 +500,34 @@ std::string WithheldSentence(const WithheldNumber& w) {
       label, bound(w.value), unit, bound(w.min), bound(w.max), unit);
 }
 
-void Withhold(DiveSummary& s, const std::vector<WithheldNumber>& numbers) {
+bool IsWithheld(const std::vector<WithheldNumber>& numbers, std::string_view key) {
+  return std::any_of(numbers.begin(), numbers.end(),
+                     [&](const WithheldNumber& w) { return w.key == key; });
+}
+
+std::vector<std::string> WithheldPaths(const std::vector<WithheldNumber>& numbers) {
+  std::vector<std::string> paths;
   for (const auto& w : numbers) {
-    const MetricDef& m = *P(w.key);
-    const MetricDef& stored = m.section == SummarySection::kDerived ? *P(m.derived_from) : m;
-    if (stored.number != nullptr && (s.*stored.number).has_value())
-      s.*stored.number = Measured{};  // NaN value and sd: null in summary.json
-    const bool known = std::any_of(s.withheld.begin(), s.withheld.end(),
-                                   [&](const WithheldNumber& x) { return x.key == w.key; });
-    if (!known) s.withheld.push_back(w);
+    paths.push_back(w.key);
+    if (const std::string_view from = P(w.key)->derived_from; !from.empty())
+      paths.emplace_back(from);
   }
+  return paths;
+}
+
+void Withhold(DiveSummary& s, const std::vector<WithheldNumber>& numbers) {
+  for (const auto& path : WithheldPaths(numbers)) {
+    const MetricDef& m = *P(path);
+    if (m.number != nullptr && (s.*m.number).has_value())
+      s.*m.number = Measured{};  // NaN value and sd: null in summary.json
+  }
+  for (const auto& w : numbers)
+    if (!IsWithheld(s.withheld, w.key)) s.withheld.push_back(w);
 }
 
 const MetricDef& Metric(std::string_view key) { return *P(key); }
+
+const MetricDef* FindMetric(std::string_view key) { return Find(key); }
 
 const MetricDef& MetricOf(std::optional<Measured> DiveSummary::*field) {
   for (const auto& m : kCatalogue)
@@ -743,10 +757,18 @@ DiveSummary DiveSummary::FromJson(const Json& j, const std::string& where) {
     }
     if (j.contains("warnings")) s.warnings = j["warnings"].get<std::vector<std::string>>();
     if (j.contains("withheld"))
-      for (const auto& w : j["withheld"])
-        s.withheld.push_back({w.value("key", ""), NumberOr(w, "value"),
+      for (const auto& w : j["withheld"]) {
+        const std::string key = w.value("key", "");
+        // The report words each one from its catalogue entry.
+        if (Find(key) == nullptr || Find(key)->kind != K::kNumber)
+          throw Error(
+              fmt::format("summary.json: `{}` in `withheld` is no number of the catalogue", key),
+              {.file = where, .key = "withheld"},
+              "analyse the video again: the file is not one divelab wrote");
+        s.withheld.push_back({key, NumberOr(w, "value"),
                               NumberOr(w, "min", -std::numeric_limits<double>::infinity()),
                               NumberOr(w, "max", std::numeric_limits<double>::infinity())});
+      }
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("summary.json: {}", e.what()), {.file = where},
                 "analyse the video again: the file is not one divelab wrote");

@@ -226,6 +226,9 @@ std::span<const MetricDef> MetricCatalogue();
 /// The entry of a key ("contact_time_s", "simulation.height_m"); throws
 /// divelab::InternalError for a key it does not hold.
 const MetricDef& Metric(std::string_view key);
+/// The entry of a key path, or null when the catalogue has none (for keys
+/// read from a file).
+const MetricDef* FindMetric(std::string_view key);
 /// The entry of a DiveSummary field (`MetricOf(&DiveSummary::apex_height_m).key`).
 const MetricDef& MetricOf(std::optional<Measured> DiveSummary::*field);
 
@@ -246,6 +249,11 @@ std::string WithheldSentence(const WithheldNumber& w);
 /// Makes each withheld number unknown in `s` (its value and sd NaN: null in
 /// summary.json) and records it in s.withheld (once per key).
 void Withhold(DiveSummary& s, const std::vector<WithheldNumber>& numbers);
+/// Whether `numbers` holds `key`.
+bool IsWithheld(const std::vector<WithheldNumber>& numbers, std::string_view key);
+/// The key paths the withheld numbers make unknown: each key, and for a
+/// derived number the stored one it is worked out from.
+std::vector<std::string> WithheldPaths(const std::vector<WithheldNumber>& numbers);
 
 /// Every key path of summary.json that is not a catalogue number: the
 /// record's structure ("stages.*.status", "advice.conclusions[].id"), for

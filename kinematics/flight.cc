@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/numeric.h"
 
 namespace divelab::kinematics {
 
@@ -45,17 +46,6 @@ double InterpolateAt(const std::vector<double>& t, const std::vector<double>& v,
   const double u = (x - t[k - 1]) / (t[k] - t[k - 1]);
   return v[k - 1] + u * (v[k] - v[k - 1]);
 }
-
-namespace {
-
-double MedianOf(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m), v.end());
-  return v[m];
-}
-
-}  // namespace
 
 FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeoff_index, double t0,
                     int last_index) {
@@ -187,7 +177,7 @@ FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeo
       }
       // The scale has a floor of 3 mm: a noise-free track must not reject
       // samples for residuals of a micrometre.
-      const double scale = std::max(1.4826 * MedianOf(r), 0.003);
+      const double scale = std::max(1.4826 * Median(r), 0.003);
       const double c = options.robust_cutoff_sd * scale;
       Eigen::VectorXd next(m);
       for (Eigen::Index i = 0; i < m; ++i) {

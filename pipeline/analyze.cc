@@ -2,11 +2,10 @@
 
 #include <fmt/format.h>
 
-#include <functional>
-
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "advise/lint.h"
@@ -118,22 +117,10 @@ class Controller {
   void WithholdImplausible(Stage s) {
     const auto found = ImplausibleNumbers(Summarise(o_, in_, a_), DiverOf(o_, a_));
     for (const auto& w : found) {
-      const bool known = std::any_of(a_.withheld.begin(), a_.withheld.end(),
-                                     [&](const WithheldNumber& x) { return x.key == w.key; });
-      if (known) continue;
+      if (IsWithheld(a_.withheld, w.key)) continue;
       a_.withheld.push_back(w);
       Warn(s, WithheldSentence(w));
     }
-  }
-
-  std::vector<std::string> WithheldKeys() const {
-    std::vector<std::string> keys;
-    for (const auto& w : a_.withheld) {
-      keys.push_back(w.key);
-      // A derived number withholds the one it is worked out from.
-      if (const auto& m = Metric(w.key); !m.derived_from.empty()) keys.emplace_back(m.derived_from);
-    }
-    return keys;
   }
 
   std::map<std::string, std::string> Inputs(
@@ -379,7 +366,7 @@ class Controller {
     in.terminal = c_.terminal;
     in.first_fault = c_.first_fault;
     in.unknown_ok = c_.terminal == nullptr;
-    in.withheld_metrics = WithheldKeys();
+    in.withheld_metrics = WithheldPaths(a_.withheld);
     if (UsesHistory()) {
       AthleteDive self;
       self.video_sha256 = a_.video_sha256;

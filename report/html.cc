@@ -272,9 +272,11 @@ std::string Advice(const Json& d) {
         continue;
       std::vector<std::string> labels;
       for (const auto& key : sc["rests_on"]) {
-        const std::string k = key.get<std::string>();
-        const std::string_view label = Metric(k).label;
-        labels.push_back(EscapeHtml(label.empty() ? k : std::string(label)));
+        // A key this divelab does not know (a summary from another version)
+        // is shown as it is.
+        const std::string k = key.is_string() ? key.get<std::string>() : key.dump();
+        const MetricDef* m = FindMetric(k);
+        labels.push_back(EscapeHtml(m != nullptr && !m->label.empty() ? std::string(m->label) : k));
       }
       h += "<p class=\"rests-on\">Rests on these numbers from the video: " +
            fmt::format("{}", fmt::join(labels, "; ")) + ".</p>";

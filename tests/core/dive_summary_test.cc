@@ -9,6 +9,8 @@
 #include <set>
 #include <string>
 
+#include "core/error.h"
+
 namespace divelab {
 namespace {
 
@@ -288,6 +290,22 @@ TEST(Plausibility, AWithheldNumberIsNullInTheFileAndNamedWithItsRange) {
   EXPECT_NE(sentence.find("board contact time (4.200 s)"), std::string::npos) << sentence;
   EXPECT_NE(sentence.find("0.100 to 1.000 s"), std::string::npos) << sentence;
   EXPECT_NE(sentence.find("withheld"), std::string::npos) << sentence;
+}
+
+// A summary.json whose `withheld` names no catalogue number (a damaged or
+// foreign file) is a named error, not a report that cannot word it.
+TEST(Plausibility, AWithheldKeyOutsideTheCatalogueIsAnError) {
+  Json j = Json::object();
+  j["withheld"] = Json::array({{{"key", "no_such_number"}, {"value", 1.0}}});
+  try {
+    DiveSummary::FromJson(j, "summary.json");
+    ADD_FAILURE() << "an unknown withheld key was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_number"), std::string::npos) << e.what();
+    EXPECT_EQ(e.kind(), ErrorKind::kInput) << e.what();
+  }
+  EXPECT_EQ(WithheldPaths({{"flight_rise_m", 4.0}}),
+            (std::vector<std::string>{"flight_rise_m", "apex_height_m"}));
 }
 
 TEST(Plausibility, AnImplausibleFlightRiseWithholdsTheApex) {
