@@ -28,6 +28,12 @@ input:
   min_segment_fraction: 0.3  # 0..1: ... or shorter than this fraction of its median
   max_jump_m: 0.25         # m, 0..5: a sample this far from the median of its 4 neighbours in time
   min_landmarks_for_pose: 8  # 1..16: frames with fewer trusted landmarks count as without a pose
+  min_leg_drop_fraction: 0.35  # 0..1 (body model only; 0 = off): before take-off, a leg whose ankle
+                           #   is less than this share of the leg's length below the hip was misread
+                           #   (a pose model taking the raised arms for the legs): left to the fit
+  max_flight_pose_jump_deg: 30  # deg, 0..180 (body model only; 0 = off): a flight frame whose trunk
+                           #   or hip departs this far from its neighbours' midpoint, or a stretch
+                           #   mostly of such frames, counts as without a pose (bridged by the fit)
 
 smoothing:
   method: auto             # auto | model | spline | butterworth: model = the body-model fit of the
@@ -102,6 +108,8 @@ flight:
                            #   pose lost in a tuck, a misread frame)
   robust_cutoff_sd: 4.685  # 0 or 2..20: Tukey biweight cut-off in robust standard deviations
                            #   (0: plain least squares)
+  max_entry_prediction_s: 0.25  # s, 0..3: an entry predicted further than this past the last frame
+                           #   with a pose has no distance or body angle (the diver opens in between)
 
 rotation:
   inertia: table           # table (the anthropometric table's radii of gyration) | rods (m L^2/12)

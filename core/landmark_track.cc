@@ -377,4 +377,16 @@ std::string LandmarkCsvText(const LandmarkTrack& track) {
   return w.text();
 }
 
+std::string FrameRanges(const std::vector<long>& frames) {
+  std::string out;
+  for (std::size_t i = 0; i < frames.size();) {
+    std::size_t j = i;
+    while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+    if (!out.empty()) out += ", ";
+    out += j == i ? fmt::format("{}", frames[i]) : fmt::format("{}-{}", frames[i], frames[j]);
+    i = j + 1;
+  }
+  return out;
+}
+
 }  // namespace divelab

@@ -114,4 +114,7 @@ inline constexpr size_t kMinimumFrames = 10;
 /// The CSV text of a track (the format above; px columns when the track has them).
 std::string LandmarkCsvText(const LandmarkTrack& track);
 
+/// Frame numbers as text, consecutive ones as ranges: {3,4,5,9} -> "3-5, 9".
+std::string FrameRanges(const std::vector<long>& frames);
+
 }  // namespace divelab

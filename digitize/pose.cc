@@ -445,18 +445,6 @@ std::array<int, kLandmarkCount> BlazePoseIndices(const std::string& near_side) {
   return idx;
 }
 
-std::string FrameRanges(const std::vector<long>& frames) {
-  std::string out;
-  for (std::size_t i = 0; i < frames.size();) {
-    std::size_t j = i;
-    while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
-    if (!out.empty()) out += ", ";
-    out += j == i ? fmt::format("{}", frames[i]) : fmt::format("{}-{}", frames[i], frames[j]);
-    i = j + 1;
-  }
-  return out;
-}
-
 // The model on crop `r`, run once more on the crop its own landmarks give;
 // the second run if it passes as a detection (person score and visibility).
 static std::optional<BlazePoseLandmarks> ConfirmedAt(PoseEstimator& estimator,

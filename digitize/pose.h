@@ -206,7 +206,4 @@ int PoseThreadsPerFrame(const PoseOptions& options);
 /// ("right": our *_r landmarks are the body's right side).
 std::array<int, kLandmarkCount> BlazePoseIndices(const std::string& near_side);
 
-/// Frame ranges as text: {3,4,5,9} -> "3-5, 9".
-std::string FrameRanges(const std::vector<long>& frames);
-
 }  // namespace divelab::digitize

@@ -24,6 +24,10 @@ void FlightOptions::Check() const {
     throw Error(fmt::format("must be in [0, 1], got {}", min_cg_confidence),
                 {.key = "flight.min_cg_confidence"});
   }
+  if (!(max_entry_prediction_s >= 0 && max_entry_prediction_s <= 3)) {
+    throw Error(fmt::format("must be in [0, 3] s, got {}", max_entry_prediction_s),
+                {.key = "flight.max_entry_prediction_s"});
+  }
   if (!(robust_cutoff_sd == 0 || (robust_cutoff_sd >= 2 && robust_cutoff_sd <= 20))) {
     throw Error(
         fmt::format("must be 0 (plain least squares) or in [2, 20], got {}", robust_cutoff_sd),

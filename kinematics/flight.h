@@ -26,6 +26,10 @@ struct FlightOptions {
   /// between the last contact frame and the first flight frame, double weight):
   /// the extended body of the take-off is read better than a tight somersault.
   bool pin_takeoff = true;
+  /// An entry predicted further than this beyond the last frame with a pose
+  /// (s) has no distance or body angle: the diver opens for the entry in that
+  /// time, and the body last seen is not the one that goes in.
+  double max_entry_prediction_s = 0.25;
   void Check() const;  // key: flight.*
 };
 

@@ -282,11 +282,25 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
   out.phases.entry = e;
   out.phases.entry_predicted = out.entry.predicted;
   if (out.entry.predicted) {
-    out.warnings.push_back(fmt::format(
-        "the entry is predicted, not seen: {} reaches the water at {:.3f} s, {:.2f} m from the "
-        "tip (the body was last seen at {:.3f} s)",
-        out.entry.point, out.entry.time_s, out.entry.distance_m,
-        out.time_s[static_cast<size_t>(last_seen)]));
+    const double last_seen_s = out.time_s[static_cast<size_t>(last_seen)];
+    if (out.entry.time_s - last_seen_s > o.flight.max_entry_prediction_s) {
+      // The time rests on the parabola and the body's size; where and how
+      // the body goes in rests on a shape it no longer has.
+      out.entry.distance_m = kNaN;
+      out.entry.point.clear();
+      out.entry.body_unknown = true;
+      out.warnings.push_back(fmt::format(
+          "the entry is predicted, not seen, {:.2f} s after the body was last seen ({:.3f} s; "
+          "flight.max_entry_prediction_s {:.2f} s): its time ({:.3f} s) is given, but not where "
+          "the body went in nor its angle — the diver opens for the entry in between",
+          out.entry.time_s - last_seen_s, last_seen_s, o.flight.max_entry_prediction_s,
+          out.entry.time_s));
+    } else {
+      out.warnings.push_back(fmt::format(
+          "the entry is predicted, not seen: {} reaches the water at {:.3f} s, {:.2f} m from the "
+          "tip (the body was last seen at {:.3f} s)",
+          out.entry.point, out.entry.time_s, out.entry.distance_m, last_seen_s));
+    }
   }
 }
 
@@ -364,6 +378,45 @@ bool UsesBodyModel(LandmarkSmoothing method, const LandmarkTrack& track) {
     }
   }
   return 2 * uncertain > present;
+}
+
+// What the pose model misread, where the first pass's phases say a body
+// cannot look or move that way (legs up before take-off; a flight pose that
+// jumps), is left to the body model's fit.
+void SetAsideMisreadLegs(const KinematicsOptions& o, const LandmarkTrack& track,
+                         const SmoothedLandmarks& sm, PreparedLandmarks& prepared,
+                         Kinematics& out) {
+  if (!out.phases.takeoff.observed) return;
+  const LegMisreads misread =
+      SetAsideLegsAboveTheHips(o.input.min_leg_drop_fraction, out.phases.takeoff.index,
+                               sm.py[Index(Landmark::kHipR)], prepared);
+  out.misread_leg_frames = misread.frames;
+  auto frames_of = [&](const std::vector<uint8_t>& flags) {
+    std::vector<long> frames;
+    for (size_t k = 0; k < flags.size(); ++k)
+      if (flags[k]) frames.push_back(track.frame[k]);
+    return FrameRanges(frames);
+  };
+  if (misread.frames > 0) {
+    out.warnings.push_back(fmt::format(
+        "the pose model read a leg pointing upward before take-off in {} frames ({}): a diver's "
+        "ankles hang below the hips there, so those legs were left out and the body model "
+        "bridges them (input.min_leg_drop_fraction)",
+        misread.frames, frames_of(misread.frame)));
+  }
+  const FlightMisreads flight = SetAsideInconsistentFlightFrames(
+      o.input.max_flight_pose_jump_deg, out.phases.takeoff.index + 1, prepared);
+  out.misread_flight_frames = flight.frames;
+  for (size_t k = 0; k < flight.frame.size(); ++k)
+    if (flight.frame[k]) out.pose_lost[k] = 1;
+  if (flight.frames > 0) {
+    out.warnings.push_back(fmt::format(
+        "in flight the pose model's body turned or bent faster than a body can in {} frames ({}; "
+        "an upside-down diver read as standing): they count as frames without a pose, bridged "
+        "by the body model's physics, and no number is measured in them "
+        "(input.max_flight_pose_jump_deg)",
+        flight.frames, frames_of(flight.frame)));
+  }
 }
 
 // The landmarks from the body-model fit, with the phases of a first pass as
@@ -788,6 +841,7 @@ void RotationAndPosition(const KinematicsOptions& o, const SegmentModel& model,
                 (std::isfinite(rate) ? rate : 0.0) * (out.entry.time_s - out.time_s[lu]),
             360.0);
       }
+      if (out.entry.body_unknown) out.entry.body_angle_deg = kNaN;
     }
   }
 }
@@ -879,6 +933,7 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
   out.facing_sign =
       FacingSign(facing, sm.px, 0, out.phases.takeoff.observed ? out.phases.takeoff.index + 1 : -1);
   if (UsesBodyModel(o.landmark_smoothing, track)) {
+    SetAsideMisreadLegs(o, track, sm, prepared, out);
     FitBody(o, track, prepared, model, params, out.facing_sign, sm, out);
     // The phases again, from the fitted body; once more if an event moved
     // by more than a frame (the priors' windows came from the first pass).

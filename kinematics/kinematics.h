@@ -49,6 +49,9 @@ struct AerialPosition {
 struct Entry {
   bool valid = false;
   bool predicted = false;  // extrapolated from the flight (the water line or the body not in view)
+  /// Predicted too far past the last pose (flight.max_entry_prediction_s):
+  /// the time only, no distance, point or body angle.
+  bool body_unknown = false;
   double time_s = 0;
   double distance_m = 0;      // x of the first body point in the water (0 = the tip at rest)
   std::string point;          // the landmark that reached the water first
@@ -69,6 +72,10 @@ struct Kinematics {
   /// Per landmark: samples taken from the other side, and outliers removed.
   std::array<long, kLandmarkCount> substituted_samples{}, outlier_samples{};
   long lost_frames = 0;
+  /// Frames before take-off whose legs the pose model read pointing up (set aside).
+  long misread_leg_frames = 0;
+  /// Flight frames whose pose jumped from its neighbours' (set aside, counted as lost).
+  long misread_flight_frames = 0;
   bool near_right = true;
   std::array<VerticalKinematics, kBodySegmentCount> segments;
   VerticalKinematics cg_y;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "core/error.h"
 #include "core/numeric.h"
@@ -79,6 +80,14 @@ void InputOptions::Check() const {
   if (!(max_jump_m > 0 && max_jump_m <= 5)) {
     throw Error(fmt::format("must be in (0, 5] m, got {}", max_jump_m),
                 {.key = "input.max_jump_m"});
+  }
+  if (!(min_leg_drop_fraction >= 0 && min_leg_drop_fraction < 1)) {
+    throw Error(fmt::format("must be in [0, 1), got {}", min_leg_drop_fraction),
+                {.key = "input.min_leg_drop_fraction"});
+  }
+  if (!(max_flight_pose_jump_deg >= 0 && max_flight_pose_jump_deg <= 180)) {
+    throw Error(fmt::format("must be in [0, 180] deg, got {}", max_flight_pose_jump_deg),
+                {.key = "input.max_flight_pose_jump_deg"});
   }
   if (min_landmarks_for_pose < 1 || min_landmarks_for_pose > kLandmarkCount) {
     throw Error(fmt::format("must be in [1, {}], got {}", kLandmarkCount, min_landmarks_for_pose),
@@ -356,6 +365,131 @@ PreparedLandmarks PrepareLandmarks(const InputOptions& o, const LandmarkTrack& t
         pose_lost_frames.size(), FrameList(pose_lost_frames)));
   }
   return p;
+}
+
+LegMisreads SetAsideLegsAboveTheHips(double min_drop_fraction, int last_upright_index,
+                                     const std::vector<double>& hip_y_m,
+                                     PreparedLandmarks& prepared) {
+  const size_t n = prepared.lost.size();
+  LegMisreads out;
+  out.frame.assign(n, 0);
+  if (min_drop_fraction <= 0 || last_upright_index < 0) return out;
+  const int hip = Index(L::kHipR);
+  const std::array<std::array<int, 3>, 2> legs = {
+      {{Index(L::kKneeR), Index(L::kAnkleR), Index(L::kToeR)},
+       {Index(L::kKneeL), Index(L::kAnkleL), Index(L::kToeL)}}};
+  auto seen = [&](int l, size_t k) { return prepared.weight[l][k] > 0; };
+  auto distance = [&](int a, int b, size_t k) {
+    return std::hypot(prepared.x_m[a][k] - prepared.x_m[b][k],
+                      prepared.y_m[a][k] - prepared.y_m[b][k]);
+  };
+  // A misread leg keeps its length (it is a whole limb put elsewhere), so
+  // the clip's lengths say how long a leg is.
+  std::vector<double> lengths;
+  for (size_t k = 0; k < n; ++k) {
+    for (const auto& leg : legs) {
+      if (seen(hip, k) && seen(leg[0], k) && seen(leg[1], k))
+        lengths.push_back(distance(hip, leg[0], k) + distance(leg[0], leg[1], k));
+    }
+  }
+  constexpr size_t kFewestLegs = 10;
+  if (lengths.size() < kFewestLegs) return out;
+  std::sort(lengths.begin(), lengths.end());
+  const double leg_m = lengths[static_cast<size_t>(0.7 * static_cast<double>(lengths.size() - 1))];
+  const size_t last = std::min(n - 1, static_cast<size_t>(last_upright_index));
+  const double min_drop_m = min_drop_fraction * leg_m;
+  for (size_t k = 0; k <= last && k < hip_y_m.size(); ++k) {
+    if (!std::isfinite(hip_y_m[k])) continue;
+    for (const auto& leg : legs) {
+      const bool up = (seen(leg[1], k) && hip_y_m[k] - prepared.y_m[leg[1]][k] < min_drop_m) ||
+                      (seen(leg[2], k) && hip_y_m[k] - prepared.y_m[leg[2]][k] < min_drop_m);
+      if (!up) continue;
+      for (int l : leg) {
+        if (prepared.weight[l][k] > 0) ++out.samples;
+        prepared.weight[l][k] = 0;
+      }
+      out.frame[k] = 1;
+    }
+    out.frames += out.frame[k];
+  }
+  return out;
+}
+
+FlightMisreads SetAsideInconsistentFlightFrames(double max_jump_deg, int first_index,
+                                                PreparedLandmarks& prepared) {
+  const int n = static_cast<int>(prepared.lost.size());
+  FlightMisreads out;
+  out.frame.assign(static_cast<size_t>(n), 0);
+  if (max_jump_deg <= 0 || first_index < 0 || first_index >= n) return out;
+  const int hip = Index(L::kHipR);
+  const int shoulder = Index(prepared.near_right ? L::kShoulderR : L::kShoulderL);
+  const int knee = Index(prepared.near_right ? L::kKneeR : L::kKneeL);
+  // Per frame: the trunk's attitude and the hip's included angle (rad).
+  std::vector<double> trunk(static_cast<size_t>(n), kNaN), hip_angle(static_cast<size_t>(n), kNaN);
+  for (int k = 0; k < n; ++k) {
+    const auto ku = static_cast<size_t>(k);
+    if (prepared.lost[ku] || !(prepared.weight[hip][ku] > 0) ||
+        !(prepared.weight[shoulder][ku] > 0) || !(prepared.weight[knee][ku] > 0))
+      continue;
+    auto direction = [&](int l) {
+      return std::atan2(prepared.x_m[l][ku] - prepared.x_m[hip][ku],
+                        prepared.y_m[l][ku] - prepared.y_m[hip][ku]);
+    };
+    trunk[ku] = direction(shoulder);
+    hip_angle[ku] = std::abs(std::remainder(trunk[ku] - direction(knee), 2 * std::numbers::pi));
+  }
+  const double limit = max_jump_deg * std::numbers::pi / 180;
+  const double turn = 2 * std::numbers::pi;
+  auto readable = [&](int k) { return k >= 0 && k < n && std::isfinite(trunk[k]); };
+  // Frame k against a prediction of its trunk and hip from frames a and b:
+  // the midpoint when they straddle it, the line through them carried on
+  // when both lie on one side (the clip's ends, a gap).
+  auto agrees = [&](int k, int a, int b) {
+    const auto ku = static_cast<size_t>(k), au = static_cast<size_t>(a),
+               bu = static_cast<size_t>(b);
+    const double f = static_cast<double>(k - a) / static_cast<double>(b - a);
+    const double trunk_at = trunk[au] + f * std::remainder(trunk[bu] - trunk[au], turn);
+    const double hip_at = hip_angle[au] + f * (hip_angle[bu] - hip_angle[au]);
+    return std::abs(std::remainder(trunk[ku] - trunk_at, turn)) <= limit &&
+           std::abs(hip_angle[ku] - hip_at) <= limit;
+  };
+  std::vector<uint8_t> bad(static_cast<size_t>(n), 0);
+  for (int k = first_index; k < n; ++k) {
+    bool consistent = false, straddled = false;
+    for (int j = 1; j <= 2 && readable(k); ++j) {
+      if (!readable(k - j) || !readable(k + j)) continue;
+      straddled = true;
+      consistent = consistent || agrees(k, k - j, k + j);
+    }
+    if (readable(k) && !straddled) {
+      consistent = (readable(k - 1) && readable(k - 2) && agrees(k, k - 2, k - 1)) ||
+                   (readable(k + 1) && readable(k + 2) && agrees(k, k + 1, k + 2));
+    }
+    bad[static_cast<size_t>(k)] = consistent ? 0 : 1;
+  }
+  constexpr int kHalfWindow = 5;
+  constexpr double kMostlyMisread = 0.4;
+  for (int k = first_index; k < n; ++k) {
+    const auto ku = static_cast<size_t>(k);
+    if (prepared.lost[ku]) continue;
+    int count = 0, misread = 0;
+    for (int j = std::max(0, k - kHalfWindow); j <= std::min(n - 1, k + kHalfWindow); ++j) {
+      ++count;
+      misread +=
+          (j >= first_index && bad[static_cast<size_t>(j)]) || prepared.lost[static_cast<size_t>(j)]
+              ? 1
+              : 0;
+    }
+    if (bad[ku] || misread > kMostlyMisread * count) out.frame[ku] = 1;
+  }
+  for (int k = first_index; k < n; ++k) {
+    const auto ku = static_cast<size_t>(k);
+    if (!out.frame[ku]) continue;
+    prepared.lost[ku] = 1;
+    for (auto& w : prepared.weight) w[ku] = 0;
+    ++out.frames;
+  }
+  return out;
 }
 
 }  // namespace divelab::kinematics

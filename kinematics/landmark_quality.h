@@ -61,6 +61,13 @@ struct InputOptions {
   double max_jump_m = 0.25;
   /// A frame with fewer trusted landmarks than this is a lost frame.
   int min_landmarks_for_pose = 8;
+  /// Before take-off (under the body model): a leg whose ankle is less than
+  /// this fraction of the leg's length below the hip is misread (0: no check).
+  double min_leg_drop_fraction = 0.35;
+  /// In flight (under the body model): a frame whose trunk attitude or hip
+  /// angle departs by more than this from its neighbours' is misread (deg; 0:
+  /// no check).
+  double max_flight_pose_jump_deg = 30;
   void Check() const;  // key: input.*
 };
 
@@ -81,6 +88,55 @@ struct PreparedLandmarks {
   long lost_frames = 0;
   std::vector<std::string> warnings;
 };
+
+/// Frames in which a leg was set aside as misread.
+struct LegMisreads {
+  std::vector<uint8_t> frame;  // per sample: 1 where either leg was set aside
+  long frames = 0, samples = 0;
+};
+
+/// Before take-off a diver is upright: the ankles hang below the hips, by at
+/// least a shank's length even at the top of a hurdle's knee lift. A pose
+/// model that reads a leg pointing up there has misread it (BlazePose takes
+/// the arms raised in a hurdle or a press for the legs, with confidences
+/// near 1), and such a leg would lift the CG by tens of centimetres and make
+/// the hurdle's fall and the contact's accelerations wrong. In the samples
+/// up to `last_upright_index`, a side whose ankle or toe is less than
+/// `min_drop_fraction` of the leg's length (hip to knee to ankle, the 70th
+/// percentile of the clip's) below the hip has its knee, ankle and toe set
+/// aside (weight 0). `hip_y_m` is the hip's height per sample, smoothed (a
+/// hip sample removed as an outlier must not hide the leg of its frame).
+/// Nothing is set aside when min_drop_fraction is 0 or the clip has too few
+/// legs seen to know their length.
+LegMisreads SetAsideLegsAboveTheHips(double min_drop_fraction, int last_upright_index,
+                                     const std::vector<double>& hip_y_m,
+                                     PreparedLandmarks& prepared);
+
+/// In flight a body turns and bends smoothly: from frame to frame its trunk
+/// attitude and its hip angle move on at nearly the rate they had (the
+/// midpoint of two neighbours, k - j and k + j, predicts frame k to within
+/// the angular acceleration times the step squared). A pose model that reads
+/// an upside-down diver as standing (BlazePose folds the legs onto the trunk,
+/// or turns the trunk by half a turn, with confidences near 1) breaks that.
+/// From `first_index` on, a frame is inconsistent when, for each pair of
+/// neighbours j = 1, 2 it has, the trunk or the hip (near side) departs from
+/// the pair's midpoint by more than `max_jump_deg` (with no pair around it,
+/// at the clip's ends or beside a gap: from the line through the two frames
+/// on either side); a frame whose trunk or hip cannot be read, or with
+/// nothing to compare, counts as inconsistent too. (A misread of exactly
+/// half a turn on every other frame agrees with the frames two away and
+/// passes; the pose model's misreads are not that regular.) A
+/// frame is set aside (lost, all weights 0) when it is inconsistent itself,
+/// or when inconsistent and lost frames make up more than 40 % of the 11
+/// frames around it: there the pose model has lost the body's shape even
+/// where one frame happens to agree with the next. Nothing is set aside when
+/// max_jump_deg is 0.
+struct FlightMisreads {
+  std::vector<uint8_t> frame;  // per sample: 1 where set aside here
+  long frames = 0;
+};
+FlightMisreads SetAsideInconsistentFlightFrames(double max_jump_deg, int first_index,
+                                                PreparedLandmarks& prepared);
 
 /// The landmark on the other side of the body (shoulder_r <-> shoulder_l, ...);
 /// the landmark itself for ear_r and hip_r, which have none.

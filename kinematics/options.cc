@@ -84,6 +84,10 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   o.input.min_segment_fraction =
       input.GetDouble("min_segment_fraction", o.input.min_segment_fraction);
   o.input.max_jump_m = input.GetDouble("max_jump_m", o.input.max_jump_m);
+  o.input.min_leg_drop_fraction =
+      input.GetDouble("min_leg_drop_fraction", o.input.min_leg_drop_fraction);
+  o.input.max_flight_pose_jump_deg =
+      input.GetDouble("max_flight_pose_jump_deg", o.input.max_flight_pose_jump_deg);
   o.input.min_landmarks_for_pose =
       input.GetInt("min_landmarks_for_pose", o.input.min_landmarks_for_pose);
 
@@ -175,6 +179,8 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   o.flight.min_cg_confidence = flight.GetDouble("min_cg_confidence", o.flight.min_cg_confidence);
   o.flight.robust_cutoff_sd = flight.GetDouble("robust_cutoff_sd", o.flight.robust_cutoff_sd);
   o.flight.pin_takeoff = flight.GetBool("pin_takeoff", o.flight.pin_takeoff);
+  o.flight.max_entry_prediction_s =
+      flight.GetDouble("max_entry_prediction_s", o.flight.max_entry_prediction_s);
 
   const ConfigSection est = root.Section("estimation");
   o.estimation.segment_masses = est.GetBool("segment_masses", o.estimation.segment_masses);

@@ -267,6 +267,8 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
       {"near_side", r.near_right ? "right" : "left"},
       {"landmarks",
        {{"lost_frames", r.lost_frames},
+        {"misread_leg_frames", r.misread_leg_frames},
+        {"misread_flight_frames", r.misread_flight_frames},
         {"substituted_samples", substituted},
         {"outlier_samples", outliers}}},
       {"smoothing_cutoff_hz",
@@ -511,6 +513,7 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     k.entry.point = entry.at("point").get<std::string>();
     k.entry.water_y_m = Num(entry.at("water_y_m"));
     k.entry.body_angle_deg = Num(entry.at("body_angle_deg"));
+    k.entry.body_unknown = k.entry.predicted && !std::isfinite(k.entry.distance_m);
     k.entry.cg_vx_m_per_s = Num(entry.at("cg_vx_m_per_s"));
     k.entry.cg_vy_m_per_s = Num(entry.at("cg_vy_m_per_s"));
 
@@ -536,6 +539,8 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     k.facing_sign = params.at("facing").get<std::string>() == "positive_x" ? 1 : -1;
     k.near_right = params.at("near_side").get<std::string>() == "right";
     k.lost_frames = params.at("landmarks").at("lost_frames").get<long>();
+    k.misread_leg_frames = params.at("landmarks").value("misread_leg_frames", 0L);
+    k.misread_flight_frames = params.at("landmarks").value("misread_flight_frames", 0L);
     for (int l = 0; l < kLandmarkCount; ++l) {
       const std::string name(LandmarkName(static_cast<Landmark>(l)));
       const Json& s = params.at("landmarks").at("substituted_samples");
