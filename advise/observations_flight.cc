@@ -79,6 +79,14 @@ void ObservationBuilder::Position() {
     for (const char* f : {"open_pike", "closed_pike", "semi_closed_pike"}) Skip(f, "not a pike");
     return;
   }
+  // The three forms, measured at that frame; a pike takes one of them.
+  struct Form {
+    const char* fact;
+    Test test;
+    double base;
+    std::string note;
+  };
+  std::vector<Form> forms;
   {
     // Arms out to the sides leave the plane of the dive: their image is
     // short. Full length: the 90th percentile of the arm's image over the
@@ -95,10 +103,11 @@ void ObservationBuilder::Position() {
     if (lengths.size() >= 10) {
       std::sort(lengths.begin(), lengths.end());
       const double full = lengths[lengths.size() * 9 / 10];
-      Emit("open_pike",
+      forms.push_back(
+          {"open_pike",
            Compare(false, "near arm's image length in the pike, share of its full length",
                    arm(at) / full, thr("open_pike.max_arm_length_fraction"), 0.1, t(at), frame(at)),
-           kLow, Confidence(at), "side-view proxy: arms out to the sides look short");
+           kLow, "side-view proxy: arms out to the sides look short"});
     }
   }
   const Landmark tip = NearLandmark(Landmark::kFingertipR), ankle = NearLandmark(Landmark::kAnkleR);
@@ -113,18 +122,38 @@ void ObservationBuilder::Position() {
   };
   const double tip_leg =
       std::min(to_segment(knee, ankle), to_segment(ankle, NearLandmark(Landmark::kToeR)));
-  Emit("closed_pike",
-       All({Compare(false, "wrist to knee in the pike (m)", wrist_knee,
-                    thr("closed_pike.max_wrist_knee_m"), kDistanceSd, t(at), frame(at)),
-            Compare(false, "elbow in the pike (deg)", Elbow(at), thr("closed_pike.max_elbow_deg"),
-                    kAngleSd, t(at), frame(at))}),
-       kMedium, Confidence(at));
-  Emit("semi_closed_pike",
+  forms.push_back({"closed_pike",
+                   All({Compare(false, "wrist to knee in the pike (m)", wrist_knee,
+                                thr("closed_pike.max_wrist_knee_m"), kDistanceSd, t(at), frame(at)),
+                        Compare(false, "elbow in the pike (deg)", Elbow(at),
+                                thr("closed_pike.max_elbow_deg"), kAngleSd, t(at), frame(at))}),
+                   kMedium, ""});
+  forms.push_back(
+      {"semi_closed_pike",
        All({Compare(false, "fingertip to the lower leg in the pike (m)", tip_leg,
                     thr("semi_closed_pike.max_fingertip_leg_m"), kDistanceSd, t(at), frame(at)),
             Compare(true, "elbow in the pike (deg)", Elbow(at),
                     thr("semi_closed_pike.min_elbow_deg"), kAngleSd, t(at), frame(at))}),
-       kMedium, Confidence(at));
+       kMedium, ""});
+  // Measured as none of them, the pike is the one it came nearest (the
+  // smallest margin past its thresholds), as sure as it is nearer than the
+  // next: the forms divide the pikes among them, and a pike read as none
+  // would leave the dive outside the knowledge base.
+  std::vector<Form*> measured;
+  for (Form& f : forms)
+    if (f.test.evidence.value && std::isfinite(*f.test.evidence.value)) measured.push_back(&f);
+  const bool none = !measured.empty() && std::none_of(measured.begin(), measured.end(),
+                                                      [](const Form* f) { return f->test.value; });
+  if (none) {
+    std::sort(measured.begin(), measured.end(),
+              [](const Form* a, const Form* b) { return a->test.margin < b->test.margin; });
+    Form& nearest = *measured.front();
+    nearest.test.value = true;
+    nearest.test.margin =
+        measured.size() > 1 ? measured[1]->test.margin - nearest.test.margin : 0.0;
+    nearest.note = "the nearest of the pike's three forms; measured as none of them";
+  }
+  for (const Form& f : forms) Emit(f.fact, f.test, f.base, Confidence(at), f.note);
 }
 
 void ObservationBuilder::Flight() {

@@ -467,20 +467,42 @@ FlightMisreads SetAsideInconsistentFlightFrames(double max_jump_deg, int first_i
     }
     bad[static_cast<size_t>(k)] = consistent ? 0 : 1;
   }
+  // A pose model that keeps losing and finding the body (gaps of a few
+  // frames between readings) has lost its shape as surely as one that
+  // misreads it; a long gap it owned up to (the tracker lost a tight tuck)
+  // says nothing of the frames it did read. And only over a whole window's
+  // run: two misreads beside a gap are not a body lost.
   constexpr int kHalfWindow = 5;
   constexpr double kMostlyMisread = 0.4;
+  constexpr int kShortGap = 3;
+  std::vector<uint8_t> flicker(static_cast<size_t>(n), 0);
+  for (int k = 0; k < n;) {
+    int end = k;
+    while (end < n && prepared.lost[static_cast<size_t>(end)]) ++end;
+    if (end > k && end - k <= kShortGap && k > 0 && end < n)
+      for (int j = k; j < end; ++j) flicker[static_cast<size_t>(j)] = 1;
+    k = std::max(end, k + 1);
+  }
+  std::vector<uint8_t> mostly(static_cast<size_t>(n), 0);
   for (int k = first_index; k < n; ++k) {
-    const auto ku = static_cast<size_t>(k);
-    if (prepared.lost[ku]) continue;
     int count = 0, misread = 0;
     for (int j = std::max(0, k - kHalfWindow); j <= std::min(n - 1, k + kHalfWindow); ++j) {
+      const auto ju = static_cast<size_t>(j);
+      if (prepared.lost[ju] && !flicker[ju]) continue;
       ++count;
-      misread +=
-          (j >= first_index && bad[static_cast<size_t>(j)]) || prepared.lost[static_cast<size_t>(j)]
-              ? 1
-              : 0;
+      misread += flicker[ju] || (j >= first_index && bad[ju]) ? 1 : 0;
     }
-    if (bad[ku] || misread > kMostlyMisread * count) out.frame[ku] = 1;
+    mostly[static_cast<size_t>(k)] = count > 0 && misread > kMostlyMisread * count ? 1 : 0;
+  }
+  for (int k = first_index; k < n;) {
+    int end = k;
+    while (end < n && mostly[static_cast<size_t>(end)]) ++end;
+    const bool run = end - k >= 2 * kHalfWindow + 1;
+    for (int j = k; j < std::max(end, k + 1); ++j) {
+      const auto ju = static_cast<size_t>(j);
+      if (!prepared.lost[ju] && (bad[ju] || run)) out.frame[ju] = 1;
+    }
+    k = std::max(end, k + 1);
   }
   for (int k = first_index; k < n; ++k) {
     const auto ku = static_cast<size_t>(k);

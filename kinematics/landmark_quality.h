@@ -127,9 +127,11 @@ LegMisreads SetAsideLegsAboveTheHips(double min_drop_fraction, int last_upright_
 /// half a turn on every other frame agrees with the frames two away and
 /// passes; the pose model's misreads are not that regular.) A
 /// frame is set aside (lost, all weights 0) when it is inconsistent itself,
-/// or when inconsistent and lost frames make up more than 40 % of the 11
-/// frames around it: there the pose model has lost the body's shape even
-/// where one frame happens to agree with the next. Nothing is set aside when
+/// or when it lies in a run of at least 11 frames each of which has more
+/// than 40 % of the 11 frames around it inconsistent or in a gap of at most
+/// 3 frames without a pose (longer gaps do not count either way): there the
+/// pose model has lost the body's shape even where one frame happens to
+/// agree with the next. Nothing is set aside when
 /// max_jump_deg is 0.
 struct FlightMisreads {
   std::vector<uint8_t> frame;  // per sample: 1 where set aside here

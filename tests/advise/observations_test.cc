@@ -87,6 +87,16 @@ TEST(VideoObservations, EveryThresholdFlipsItsFactAcrossTheMeasuredValue) {
     std::vector<const ThresholdSpec*> others;
     for (const auto* o : by_fact[fact])
       if (o->key != spec.key) others.push_back(o);
+    // The pike's three forms divide the pikes: measured as none, the nearest
+    // is the answer. So a form flips with its threshold once another form's
+    // thresholds settle that one.
+    static const std::set<std::string> kPikeForms = {"open_pike", "closed_pike",
+                                                     "semi_closed_pike"};
+    if (kPikeForms.count(fact)) {
+      for (const auto& form : kPikeForms)
+        if (form != fact)
+          for (const auto* o : by_fact[form]) others.push_back(o);
+    }
     bool measured = false, flipped = false, moved = false;
     // The others at either end of their ranges, or far beyond (so that
     // their own comparisons are settled one way and this one decides).
@@ -202,6 +212,41 @@ TEST(VideoObservations, DiveCodeAnswersThePositionWithFullConfidence) {
   EXPECT_EQ(obs.Find("pike_position")->value, Truth::kFalse);
 }
 
+// A pike takes one of its three forms. Measured as none (every form's
+// thresholds out of reach), the nearest is the answer, saying so, and the
+// dive stays inside the knowledge base; a form that passes on its own is the
+// answer as measured.
+TEST(VideoObservations, APikeMeasuredAsNoneOfItsFormsIsTheNearestOfThem) {
+  kinematics::KinematicsOptions ko;
+  ko.dive = ParseDiveCode("101B");
+  const auto k = kinematics::ComputeKinematics(ko, synth::MakeLandmarkDive(Pike()).track);
+  const std::array<const char*, 3> forms = {"open_pike", "closed_pike", "semi_closed_pike"};
+  ObservationOptions none;
+  none.thresholds["open_pike.max_arm_length_fraction"] = 0.0;
+  none.thresholds["closed_pike.max_wrist_knee_m"] = 0.0;
+  none.thresholds["semi_closed_pike.max_fingertip_leg_m"] = 0.0;
+  const auto obs = VideoObservations::Measure(none, k);
+  int yes = 0;
+  for (const char* f : forms) {
+    const auto o = obs.Find(f);
+    ASSERT_TRUE(o) << f;
+    if (o->value != Truth::kTrue) continue;
+    ++yes;
+    EXPECT_NE(o->where.find("nearest of the pike's three forms"), std::string::npos) << o->where;
+  }
+  EXPECT_EQ(yes, 1);
+  // The closed pike's thresholds within reach: it is the answer, as measured.
+  ObservationOptions closed = none;
+  closed.thresholds["closed_pike.max_wrist_knee_m"] = 10.0;
+  closed.thresholds["closed_pike.max_elbow_deg"] = 360.0;
+  const auto c = VideoObservations::Measure(closed, k);
+  ASSERT_TRUE(c.Find("closed_pike"));
+  EXPECT_EQ(c.Find("closed_pike")->value, Truth::kTrue);
+  EXPECT_EQ(c.Find("closed_pike")->where.find("nearest"), std::string::npos);
+  for (const char* f : {"open_pike", "semi_closed_pike"})
+    EXPECT_EQ(c.Find(f)->value, Truth::kFalse);
+}
+
 // Confidence falls as the measured value nears the threshold.
 TEST(VideoObservations, ConfidenceFallsNearTheThreshold) {
   // One dive is enough here (the generated dives take seconds each under the
@@ -226,6 +271,9 @@ TEST(VideoObservations, ConfidenceFallsNearTheThreshold) {
     const auto near = VideoObservations::Measure(at, k).Find(o.fact);
     if (!near || !near->evidence.threshold || *near->evidence.threshold != *o.evidence.value)
       continue;
+    // A pike measured as none of its forms is the nearest: that answer's
+    // confidence is how much nearer it is than the next, not its own margin.
+    if (near->where.find("nearest of the pike's three forms") != std::string::npos) continue;
     EXPECT_LE(near->confidence, o.confidence + 1e-12) << o.fact;
     EXPECT_LE(near->confidence, 0.55) << o.fact << " at its threshold";
     ++checked;
