@@ -6,8 +6,10 @@
 
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
+#include <string>
 #include <utility>
 
 #include "core/error.h"
@@ -227,31 +229,27 @@ TEST(MisreadFlight, AnEntryPredictedFarBeyondTheLastPoseHasATimeButNoPlace) {
   EXPECT_NEAR(far.entry.time_s, k.entry.time_s, 1e-9);
 }
 
+// The config key an options check names ("" when it passes).
+std::string KeyOf(const std::function<void()>& check) {
+  try {
+    check();
+  } catch (const Error& e) {
+    return e.context().key;
+  }
+  return "";
+}
+
 TEST(MisreadOptions, OutOfRangeNameTheirKeys) {
-  InputOptions o;
-  o.min_leg_drop_fraction = 1.5;
-  try {
-    o.Check();
-    ADD_FAILURE() << "no error";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.context().key, "input.min_leg_drop_fraction");
-  }
-  o = {};
-  o.max_flight_pose_jump_deg = -1;
-  try {
-    o.Check();
-    ADD_FAILURE() << "no error";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.context().key, "input.max_flight_pose_jump_deg");
-  }
-  FlightOptions f;
-  f.max_entry_prediction_s = -0.1;
-  try {
-    f.Check();
-    ADD_FAILURE() << "no error";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.context().key, "flight.max_entry_prediction_s");
-  }
+  InputOptions legs;
+  legs.min_leg_drop_fraction = 1.5;
+  EXPECT_EQ(KeyOf([&] { legs.Check(); }), "input.min_leg_drop_fraction");
+  InputOptions flight;
+  flight.max_flight_pose_jump_deg = -1;
+  EXPECT_EQ(KeyOf([&] { flight.Check(); }), "input.max_flight_pose_jump_deg");
+  FlightOptions entry;
+  entry.max_entry_prediction_s = -0.1;
+  EXPECT_EQ(KeyOf([&] { entry.Check(); }), "flight.max_entry_prediction_s");
+  EXPECT_EQ(KeyOf([] { InputOptions{}.Check(); }), "");
 }
 
 }  // namespace
