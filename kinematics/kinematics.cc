@@ -139,6 +139,32 @@ double TrunkAngleDeg(const Kinematics& k, size_t i) {
          180.0 / std::numbers::pi;
 }
 
+// How far the lead point of an entry (the fingertips, or the toes) reaches
+// from the CG when the body is stretched: the 90th percentile over the board
+// contact and the first frames of the flight, where a diver reaches up for
+// the take-off and leaves the board straight. NaN without them.
+double EntryReach(const Kinematics& k, bool head_first) {
+  const auto& ph = k.phases;
+  if (!ph.takeoff.observed || ph.contact_start().index < 0) return kNaN;
+  using L = Landmark;
+  const std::array<L, 2> lead = head_first ? std::array<L, 2>{L::kFingertipR, L::kFingertipL}
+                                           : std::array<L, 2>{L::kToeR, L::kToeL};
+  std::vector<double> reach;
+  const int last = std::min(static_cast<int>(k.time_s.size()) - 1, ph.takeoff.index + 5);
+  for (int i = ph.contact_start().index; i <= last; ++i) {
+    const auto iu = static_cast<size_t>(i);
+    if (!k.pose_lost.empty() && k.pose_lost[iu]) continue;
+    for (L l : lead) {
+      const double d = std::hypot(k.landmark_x_m[Index(l)][iu] - k.cg_x_m[iu],
+                                  k.landmark_y_m[Index(l)][iu] - k.cg_y.y_m[iu]);
+      if (std::isfinite(d)) reach.push_back(d);
+    }
+  }
+  if (reach.size() < 5) return kNaN;
+  std::sort(reach.begin(), reach.end());
+  return reach[reach.size() * 9 / 10];
+}
+
 // Water contact: the first landmark to cross the water level, measured where
 // the body is seen going in; otherwise the last seen pose carried along the
 // fitted parabola, turning at its last somersault rate.
@@ -264,6 +290,27 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
     out.warnings.push_back("no entry found: the flight was not seen long enough to predict it");
     return;
   }
+  const double last_seen_s = last_seen >= 0 ? t[static_cast<size_t>(last_seen)] : kNaN;
+  double reach_m = kNaN;
+  if (out.entry.predicted && out.entry.time_s - last_seen_s > o.flight.max_entry_prediction_s) {
+    // Where and how the body goes in rests on a shape it no longer has: no
+    // distance, point or angle. Its time: a dive goes in straight, hands or
+    // feet first, so the lead point is the diver's reach from the CG below
+    // it, as long as the body was stretched on the board.
+    out.entry.body_unknown = true;
+    out.entry.distance_m = kNaN;
+    out.entry.point.clear();
+    if (o.dive) {
+      reach_m = EntryReach(out, o.dive->head_first());
+      const double drop = f.y0_m - water - reach_m;  // CG at take-off above its height at entry
+      if (std::isfinite(drop)) {
+        const double v = f.vy0_m_per_s;
+        const double disc = v * v + 2 * kGravity_m_per_s2 * drop;
+        if (disc >= 0)
+          out.entry.time_s = f.takeoff_time_s + (v + std::sqrt(disc)) / kGravity_m_per_s2;
+      }
+    }
+  }
   out.entry.water_y_m = water;
   out.entry.cg_vx_m_per_s = f.vx0_m_per_s;
   out.entry.cg_vy_m_per_s =
@@ -282,19 +329,20 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
   out.phases.entry = e;
   out.phases.entry_predicted = out.entry.predicted;
   if (out.entry.predicted) {
-    const double last_seen_s = out.time_s[static_cast<size_t>(last_seen)];
-    if (out.entry.time_s - last_seen_s > o.flight.max_entry_prediction_s) {
-      // The time rests on the parabola and the body's size; where and how
-      // the body goes in rests on a shape it no longer has.
-      out.entry.distance_m = kNaN;
-      out.entry.point.clear();
-      out.entry.body_unknown = true;
+    if (out.entry.body_unknown) {
+      const std::string how =
+          std::isfinite(reach_m)
+              ? fmt::format(
+                    "from a straight body going in {} first, reaching {:.2f} m from the CG "
+                    "as on the board",
+                    o.dive->head_first() ? "hands" : "feet", reach_m)
+              : std::string("from the body last seen");
       out.warnings.push_back(fmt::format(
           "the entry is predicted, not seen, {:.2f} s after the body was last seen ({:.3f} s; "
-          "flight.max_entry_prediction_s {:.2f} s): its time ({:.3f} s) is given, but not where "
-          "the body went in nor its angle — the diver opens for the entry in between",
+          "flight.max_entry_prediction_s {:.2f} s): its time ({:.3f} s, {}) is given, but not "
+          "where the body went in nor its angle — the diver opens for the entry in between",
           out.entry.time_s - last_seen_s, last_seen_s, o.flight.max_entry_prediction_s,
-          out.entry.time_s));
+          out.entry.time_s, how));
     } else {
       out.warnings.push_back(fmt::format(
           "the entry is predicted, not seen: {} reaches the water at {:.3f} s, {:.2f} m from the "

@@ -7,11 +7,13 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <iostream>
 #include <limits>
 #include <numbers>
 #include <string>
 #include <utility>
 
+#include "core/dive_code.h"
 #include "core/error.h"
 #include "kinematics/kinematics.h"
 #include "kinematics/landmark_quality.h"
@@ -221,12 +223,37 @@ TEST(MisreadFlight, AnEntryPredictedFarBeyondTheLastPoseHasATimeButNoPlace) {
   EXPECT_GT(k.entry.time_s, last_seen_s + ko.flight.max_entry_prediction_s);
 
   // Allowed to predict that far, it gives a place again.
-  ko.flight.max_entry_prediction_s = 3;
-  const Kinematics far = ComputeKinematics(ko, track);
+  KinematicsOptions allowed = ko;
+  allowed.flight.max_entry_prediction_s = 3;
+  const Kinematics far = ComputeKinematics(allowed, track);
   ASSERT_TRUE(far.entry.valid);
   EXPECT_FALSE(far.entry.body_unknown);
   EXPECT_TRUE(std::isfinite(far.entry.distance_m));
   EXPECT_NEAR(far.entry.time_s, k.entry.time_s, 1e-9);
+
+  // With the dive known (head first), the time is a straight body's going
+  // in hands first, reaching as far from the CG as on the board: within
+  // 0.03 s of where the generated body's fingertips reach the water (the
+  // reach is measured, the body at the entry a little out of the vertical:
+  // a few centimetres at 6 m/s), where the piked body last seen is carried
+  // in late.
+  double truth_s = std::numeric_limits<double>::quiet_NaN();
+  for (size_t i = 0; i < dive.track.size() && std::isnan(truth_s); ++i) {
+    if (dive.track.time_s[i] < dive.truth.takeoff_s + 0.3) continue;
+    for (L l : {L::kFingertipR, L::kFingertipL})
+      if (dive.track.y_m[Index(l)][i] <= -1.0) truth_s = dive.track.time_s[i];
+  }
+  ASSERT_TRUE(std::isfinite(truth_s));
+  KinematicsOptions known = ko;
+  known.dive = ParseDiveCode("101B");
+  const Kinematics straight = ComputeKinematics(known, track);
+  ASSERT_TRUE(straight.entry.valid);
+  EXPECT_TRUE(straight.entry.body_unknown);
+  std::cout << "entry: fingertips in the water at " << truth_s << " s; straight body "
+            << straight.entry.time_s << " s, the body last seen carried in " << k.entry.time_s
+            << " s\n";
+  EXPECT_NEAR(straight.entry.time_s, truth_s, 0.03);
+  EXPECT_GT(std::abs(k.entry.time_s - truth_s), std::abs(straight.entry.time_s - truth_s));
 }
 
 // The config key an options check names ("" when it passes).
