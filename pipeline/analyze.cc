@@ -523,9 +523,13 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
       s.entry_time_s = Measured{k.entry.time_s};
       // Measured: a landmark's uncertainty; predicted: the fit's x at the entry.
       const double tau = k.entry.time_s - f.takeoff_time_s;
-      s.entry_distance_m =
-          Measured{k.entry.distance_m,
-                   k.entry.predicted ? std::hypot(f.x0_sd_m, f.vx0_sd_m_per_s * tau) + 0.05 : 0.03};
+      // Withheld where the body went in is not known (predicted long after
+      // the last pose): no value, and no sd for it.
+      if (std::isfinite(k.entry.distance_m)) {
+        s.entry_distance_m = Measured{
+            k.entry.distance_m,
+            k.entry.predicted ? std::hypot(f.x0_sd_m, f.vx0_sd_m_per_s * tau) + 0.05 : 0.03};
+      }
       s.entry_predicted = k.entry.predicted;
       s.entry_point = k.entry.point;
       s.entry_body_angle_deg = Measured{k.entry.body_angle_deg};
