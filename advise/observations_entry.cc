@@ -33,15 +33,22 @@ void ObservationBuilder::Entry() {
        kMedium, ec, note);
   // The rotation at the entry against what the dive calls for.
   {
-    const bool head_first = k_.dive ? k_.dive->head_first() : true;
     double nominal;
     if (k_.dive) {
       nominal = k_.dive->rotation_sign() * k_.dive->somersault_deg();
     } else {
-      // The nearest rotation that enters the way this dive enters.
+      // The nearest rotation that enters the way this dive entered: head
+      // first when a hand or the head reached the water first, feet first
+      // when a foot or a leg did (a jump), either when the point is not known.
+      const std::string& p = e.point;
+      auto starts = [&](const char* prefix) { return p.rfind(prefix, 0) == 0; };
+      const bool head_first = starts("fingertip") || starts("wrist") || starts("elbow") ||
+                              starts("ear") || starts("shoulder");
+      const bool feet_first = starts("toe") || starts("ankle") || starts("knee") || starts("hip");
       const double halves = std::round(e.body_angle_deg / 180.0);
       int h = static_cast<int>(halves);
-      if ((std::abs(h) % 2 == 1) != head_first) h += e.body_angle_deg / 180.0 > halves ? 1 : -1;
+      if ((head_first || feet_first) && (std::abs(h) % 2 == 1) != head_first)
+        h += e.body_angle_deg / 180.0 > halves ? 1 : -1;
       nominal = 180.0 * h;
     }
     const int sign = nominal >= 0 ? 1 : -1;

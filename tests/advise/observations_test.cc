@@ -247,6 +247,27 @@ TEST(VideoObservations, APikeMeasuredAsNoneOfItsFormsIsTheNearestOfThem) {
     EXPECT_EQ(c.Find(f)->value, Truth::kFalse);
 }
 
+// Without a dive code the rotation at the entry is judged against the
+// nearest that goes in the way the body did: a jump that lands feet first,
+// upright, has turned as far as it should (before, every dive without a code
+// was taken to go in head first, and an upright jump was half a turn short).
+TEST(VideoObservations, AJumpWithoutADiveCodeThatGoesInFeetFirstIsNotShortOfItsRotation) {
+  synth::LandmarkDiveOptions so;
+  so.flight_position = synth::FlightPosition::kLayout;
+  so.flight_s = 1.4;
+  kinematics::KinematicsOptions ko;
+  ko.entry.board_height_above_water_m = 1.0;
+  const auto k = kinematics::ComputeKinematics(ko, synth::MakeLandmarkDive(so).track);
+  ASSERT_TRUE(k.entry.valid);
+  ASSERT_TRUE(k.entry.point.rfind("toe", 0) == 0 || k.entry.point.rfind("ankle", 0) == 0)
+      << k.entry.point;
+  const auto obs = VideoObservations::Measure(ObservationOptions{}, k);
+  for (const char* f : {"rotations_incomplete", "slow_rotation", "over_rotates"}) {
+    ASSERT_TRUE(obs.Find(f)) << f;
+    EXPECT_EQ(obs.Find(f)->value, Truth::kFalse) << f << ": " << obs.Find(f)->evidence.ToString();
+  }
+}
+
 // Confidence falls as the measured value nears the threshold.
 TEST(VideoObservations, ConfidenceFallsNearTheThreshold) {
   // One dive is enough here (the generated dives take seconds each under the
