@@ -40,11 +40,15 @@ void ObservationBuilder::Entry() {
       // The nearest rotation that enters the way this dive entered: head
       // first when a hand or the head reached the water first, feet first
       // when a foot or a leg did (a jump), either when the point is not known.
-      const std::string& p = e.point;
-      auto starts = [&](const char* prefix) { return p.rfind(prefix, 0) == 0; };
-      const bool head_first = starts("fingertip") || starts("wrist") || starts("elbow") ||
-                              starts("ear") || starts("shoulder");
-      const bool feet_first = starts("toe") || starts("ankle") || starts("knee") || starts("hip");
+      using L = Landmark;
+      const std::optional<L> p = LandmarkFromName(e.point);
+      const auto is = [&](std::initializer_list<L> ls) {
+        return p && std::find(ls.begin(), ls.end(), *p) != ls.end();
+      };
+      const bool head_first = is({L::kFingertipR, L::kFingertipL, L::kWristR, L::kWristL,
+                                  L::kElbowR, L::kElbowL, L::kEarR, L::kShoulderR, L::kShoulderL});
+      const bool feet_first =
+          is({L::kToeR, L::kToeL, L::kAnkleR, L::kAnkleL, L::kKneeR, L::kKneeL, L::kHipR});
       const double halves = std::round(e.body_angle_deg / 180.0);
       int h = static_cast<int>(halves);
       if ((head_first || feet_first) && (std::abs(h) % 2 == 1) != head_first)

@@ -23,4 +23,12 @@ inline double Median(std::vector<double> v) {
   return *mid;
 }
 
+/// The value at fraction p of the sorted values (index min(n - 1, floor(p n))); NaN for none.
+inline double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return kNaN;
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())));
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(i), v.end());
+  return v[i];
+}
+
 }  // namespace divelab

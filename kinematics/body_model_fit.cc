@@ -561,13 +561,6 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
   return s;
 }
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return kNaN;
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())));
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(i), v.end());
-  return v[i];
-}
-
 // The starting guess: the lengths from the confident frames (the 70th
 // percentile: a limb out of the plane only looks shorter), the angles from the
 // initial landmarks, unwrapped in time.

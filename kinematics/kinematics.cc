@@ -160,9 +160,7 @@ double EntryReach(const Kinematics& k, bool head_first) {
       if (std::isfinite(d)) reach.push_back(d);
     }
   }
-  if (reach.size() < 5) return kNaN;
-  std::sort(reach.begin(), reach.end());
-  return reach[reach.size() * 9 / 10];
+  return reach.size() < 5 ? kNaN : Percentile(std::move(reach), 0.9);
 }
 
 // Water contact: the first landmark to cross the water level, measured where
@@ -431,9 +429,8 @@ bool UsesBodyModel(LandmarkSmoothing method, const LandmarkTrack& track) {
 // What the pose model misread, where the first pass's phases say a body
 // cannot look or move that way (legs up before take-off; a flight pose that
 // jumps), is left to the body model's fit.
-void SetAsideMisreadLegs(const KinematicsOptions& o, const LandmarkTrack& track,
-                         const SmoothedLandmarks& sm, PreparedLandmarks& prepared,
-                         Kinematics& out) {
+void SetAsideMisreads(const KinematicsOptions& o, const LandmarkTrack& track,
+                      const SmoothedLandmarks& sm, PreparedLandmarks& prepared, Kinematics& out) {
   if (!out.phases.takeoff.observed) return;
   const LegMisreads misread =
       SetAsideLegsAboveTheHips(o.input.min_leg_drop_fraction, out.phases.takeoff.index,
@@ -455,8 +452,7 @@ void SetAsideMisreadLegs(const KinematicsOptions& o, const LandmarkTrack& track,
   const FlightMisreads flight = SetAsideInconsistentFlightFrames(
       o.input.max_flight_pose_jump_deg, out.phases.takeoff.index + 1, prepared);
   out.misread_flight_frames = flight.frames;
-  for (size_t k = 0; k < flight.frame.size(); ++k)
-    if (flight.frame[k]) out.pose_lost[k] = 1;
+  out.pose_lost = prepared.lost;  // the set-aside flight frames among them
   if (flight.frames > 0) {
     out.warnings.push_back(fmt::format(
         "in flight the pose model's body turned or bent faster than a body can in {} frames ({}; "
@@ -981,7 +977,7 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
   out.facing_sign =
       FacingSign(facing, sm.px, 0, out.phases.takeoff.observed ? out.phases.takeoff.index + 1 : -1);
   if (UsesBodyModel(o.landmark_smoothing, track)) {
-    SetAsideMisreadLegs(o, track, sm, prepared, out);
+    SetAsideMisreads(o, track, sm, prepared, out);
     FitBody(o, track, prepared, model, params, out.facing_sign, sm, out);
     // The phases again, from the fitted body; once more if an event moved
     // by more than a frame (the priors' windows came from the first pass).

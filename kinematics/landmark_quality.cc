@@ -494,16 +494,17 @@ FlightMisreads SetAsideInconsistentFlightFrames(double max_jump_deg, int first_i
     }
     mostly[static_cast<size_t>(k)] = count > 0 && misread > kMostlyMisread * count ? 1 : 0;
   }
+  for (int k = first_index; k < n; ++k)
+    out.frame[static_cast<size_t>(k)] = bad[static_cast<size_t>(k)];
   for (int k = first_index; k < n;) {
     int end = k;
     while (end < n && mostly[static_cast<size_t>(end)]) ++end;
-    const bool run = end - k >= 2 * kHalfWindow + 1;
-    for (int j = k; j < std::max(end, k + 1); ++j) {
-      const auto ju = static_cast<size_t>(j);
-      if (!prepared.lost[ju] && (bad[ju] || run)) out.frame[ju] = 1;
-    }
+    if (end - k >= 2 * kHalfWindow + 1)
+      for (int j = k; j < end; ++j) out.frame[static_cast<size_t>(j)] = 1;
     k = std::max(end, k + 1);
   }
+  for (int k = first_index; k < n; ++k)
+    if (prepared.lost[static_cast<size_t>(k)]) out.frame[static_cast<size_t>(k)] = 0;
   for (int k = first_index; k < n; ++k) {
     const auto ku = static_cast<size_t>(k);
     if (!out.frame[ku]) continue;
