@@ -295,9 +295,12 @@ Json PlainWarnings(const DiveSummary& s) {
                     " frames; the flight was fitted from the frames where the pose is known.");
   }
   if (s.entry_predicted.value_or(false))
-    out.push_back(
-        "The entry is not in the recording: its time and distance are extrapolated "
-        "from the flight parabola.");
+    out.push_back(s.entry_distance_m
+                      ? "The entry is not in the recording: its time and distance are "
+                        "extrapolated from the flight parabola."
+                      : "The entry is not in the recording and the body was last seen long "
+                        "before it: its time is extrapolated from the flight parabola, but "
+                        "where and at what angle the body went in is not known.");
   if (s.flight_frames_used && s.flight_frames &&
       s.flight_frames_used->value < s.flight_frames->value)
     out.push_back("The flight fit used " + FormatNumber(s.flight_frames_used->value) + " of " +

@@ -291,6 +291,22 @@ TEST(ReportData, TheTimingRowsAndTheGainComeFromTheOptimisation) {
   fs::remove_all(dir);
 }
 
+// An entry predicted long after the last pose has a time and no distance:
+// the coach is told the time is extrapolated, not where the body went in.
+TEST(ReportData, AnEntryWithoutADistanceIsNotSaidToHaveOne) {
+  const fs::path dir = HostileAnalysis(fs::temp_directory_path() / "divelab_report_no_entry_x");
+  std::ifstream in(dir / "summary.json");
+  Json s = Json::parse(in);
+  in.close();
+  s.erase("entry_distance_m");
+  Write(dir / "summary.json", s.dump(1));
+  const std::string w = report::LoadReportData(dir)["warnings_plain"].dump();
+  EXPECT_EQ(w.find("time and distance are extrapolated"), std::string::npos) << w;
+  EXPECT_NE(w.find("where and at what angle the body went in is not known"), std::string::npos)
+      << w;
+  fs::remove_all(dir);
+}
+
 // The viewBox of an illustration: x, y, width, height.
 std::array<double, 4> ViewBox(const std::string& svg) {
   std::smatch m;
