@@ -775,6 +775,60 @@ ConsultationResult Consult(const KnowledgeBase& kb, const ConsultOptions& option
   return RunConsultation(kb, options, answers, observations, &asker);
 }
 
+namespace {
+
+// The observations with one more question answered, as surely as a coach
+// would answer it (the answers file, which comes first, did not).
+class WithOneAnswer : public ObservationSource {
+ public:
+  WithOneAnswer(const ObservationSource* base, std::string fact, Truth value)
+      : base_(base), fact_(std::move(fact)), value_(value) {}
+  std::optional<Observation> Find(std::string_view fact) const override {
+    if (fact != fact_) return base_ != nullptr ? base_->Find(fact) : std::nullopt;
+    Observation o;
+    o.fact = fact_;
+    o.value = value_;
+    o.where = "assumed, to see whether it decides the advice";
+    return o;
+  }
+
+ private:
+  const ObservationSource* base_;
+  std::string fact_;
+  Truth value_;
+};
+
+}  // namespace
+
+std::vector<DecidingQuestion> DecidingQuestions(const KnowledgeBase& kb,
+                                                const ConsultOptions& options,
+                                                const AnswersFile* answers,
+                                                const ObservationSource* observations,
+                                                const ConsultationResult& result) {
+  std::vector<std::string> open;
+  for (const auto& e : result.events) {
+    const bool unanswered =
+        e.kind == Event::Kind::kAnswer &&
+        (e.origin == AnswerOrigin::kUnknownOk || e.origin == AnswerOrigin::kMissing);
+    if (unanswered && std::find(open.begin(), open.end(), e.fact) == open.end())
+      open.push_back(e.fact);
+  }
+  ConsultOptions headless = options;
+  headless.unknown_ok = true;
+  headless.trace = false;
+  std::vector<DecidingQuestion> out;
+  for (const auto& fact : open) {
+    auto concludes = [&](Truth value) {
+      const WithOneAnswer assumed(observations, fact, value);
+      return RunConsultation(kb, headless, answers, &assumed, nullptr).final_conclusion;
+    };
+    DecidingQuestion q{fact, concludes(Truth::kTrue), concludes(Truth::kFalse)};
+    if (q.if_yes != result.final_conclusion || q.if_no != result.final_conclusion)
+      out.push_back(std::move(q));
+  }
+  return out;
+}
+
 ConsultationResult RunConsultation(const KnowledgeBase& kb, const ConsultOptions& options,
                                    const AnswersFile* answers,
                                    const ObservationSource* observations, Asker* asker) {

@@ -82,6 +82,13 @@ enum class ConsultationStatus {
 };
 const char* StatusName(ConsultationStatus status);
 
+/// An open question of a consultation, with where each of its answers leads.
+struct DecidingQuestion {
+  std::string fact;
+  /// The final conclusion with the answer yes, and with no ("": none).
+  std::string if_yes, if_no;
+};
+
 struct ConsultationResult {
   ConsultationStatus status = ConsultationStatus::kNoConclusion;
   std::vector<Event> events;
@@ -91,6 +98,9 @@ struct ConsultationResult {
   std::vector<std::string> changes;  // answers changed with x, in order
   nlohmann::json proofs;             // per established conclusion: its proof tree
   nlohmann::json facts;              // every fact used: value, source, evidence
+  /// The open questions whose answer alone would change the final conclusion
+  /// (filled by DecidingQuestions, for a headless consultation).
+  std::vector<DecidingQuestion> deciding;
 };
 
 /// The terminal side of an interactive consultation: reads the coach's keys
@@ -145,6 +155,18 @@ class Asker {
 ConsultationResult RunConsultation(const KnowledgeBase& kb, const ConsultOptions& options,
                                    const AnswersFile* answers,
                                    const ObservationSource* observations, Asker* asker);
+/// The questions `result` left unknown (nobody answered them and the video
+/// could not) whose answer alone would change its final conclusion, in the
+/// order they were asked. Found by running the consultation again with each
+/// answered yes and then no: it is deterministic in its answers, and a run
+/// takes milliseconds, so trying them is cheaper and surer than reasoning
+/// over the rules' conditions.
+std::vector<DecidingQuestion> DecidingQuestions(const KnowledgeBase& kb,
+                                                const ConsultOptions& options,
+                                                const AnswersFile* answers,
+                                                const ObservationSource* observations,
+                                                const ConsultationResult& result);
+
 /// The same with the terminal asker on `terminal` (null: headless).
 ConsultationResult Consult(const KnowledgeBase& kb, const ConsultOptions& options,
                            const AnswersFile* answers, const ObservationSource* observations,

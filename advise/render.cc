@@ -179,6 +179,14 @@ nlohmann::json AdviceJson(const KnowledgeBase& kb, const ConsultationResult& res
   j["conflicts"] = conflicts;
   j["changes"] = result.changes;
   j["missing"] = result.missing;
+  nlohmann::json deciding = nlohmann::json::array();
+  auto id_or_null = [](const std::string& id) {
+    return id.empty() ? nlohmann::json() : nlohmann::json(id);
+  };
+  for (const auto& q : result.deciding)
+    deciding.push_back(
+        {{"fact", q.fact}, {"if_yes", id_or_null(q.if_yes)}, {"if_no", id_or_null(q.if_no)}});
+  j["deciding"] = deciding;
   return j;
 }
 

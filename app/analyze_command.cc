@@ -92,8 +92,18 @@ void PrintSummary(const DiveSummary& s, const fs::path& out) {
          fmt::format("{:+.1f} cm of flight height", 100 * s.height_gain_m->value));
   if (s.advice) {
     if (s.advice->final_conclusion_text) line("Advice", *s.advice->final_conclusion_text);
+    if (!s.advice->final_conclusion_text) line("Advice", "no conclusion");
     line("Questions", fmt::format("{} answered from the video, {} open",
                                   s.advice->answers_from_video, s.advice->open_questions.size()));
+    // The coach is shown at most three; the rest are in summary.json.
+    const auto& deciding = s.advice->deciding_questions;
+    auto outcome = [](const std::string& id) {
+      return id.empty() ? std::string("no conclusion") : id;
+    };
+    for (size_t i = 0; i < std::min<size_t>(deciding.size(), 3); ++i)
+      line(i == 0 ? "Would decide it" : "",
+           fmt::format("{} (yes: {}; no: {})", deciding[i].id, outcome(deciding[i].if_yes),
+                       outcome(deciding[i].if_no)));
   }
   if (s.history) {
     const auto& h = *s.history;

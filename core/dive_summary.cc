@@ -318,6 +318,13 @@ constexpr auto kRecordKeys = std::to_array<std::string_view>({
     "advice.open_questions",
     "advice.open_questions[].id",
     "advice.open_questions[].text",
+    "advice.deciding_questions",
+    "advice.deciding_questions[].id",
+    "advice.deciding_questions[].text",
+    "advice.deciding_questions[].if_yes",
+    "advice.deciding_questions[].if_yes_text",
+    "advice.deciding_questions[].if_no",
+    "advice.deciding_questions[].if_no_text",
     "history",
     "history.store",
     "history.board",
@@ -640,13 +647,23 @@ Json DiveSummary::ToJson() const {
                              {"rests_on", c.rests_on}});
     Json open = Json::array();
     for (const auto& q : advice->open_questions) open.push_back({{"id", q.id}, {"text", q.text}});
+    Json deciding = Json::array();
+    auto id_or_null = [](const std::string& id) { return id.empty() ? Json(nullptr) : Json(id); };
+    for (const auto& q : advice->deciding_questions)
+      deciding.push_back({{"id", q.id},
+                          {"text", q.text},
+                          {"if_yes", id_or_null(q.if_yes)},
+                          {"if_yes_text", id_or_null(q.if_yes_text)},
+                          {"if_no", id_or_null(q.if_no)},
+                          {"if_no_text", id_or_null(q.if_no_text)}});
     s["advice"] = {{"status", advice->status},
                    {"final_conclusion", OptionalText(advice->final_conclusion)},
                    {"final_conclusion_text", OptionalText(advice->final_conclusion_text)},
                    {"modules", advice->modules},
                    {"conclusions", conclusions},
                    {"answers_from_video", advice->answers_from_video},
-                   {"open_questions", open}};
+                   {"open_questions", open},
+                   {"deciding_questions", deciding}};
   }
   if (history) {
     s["history"] = {{"store", history->store},
@@ -747,6 +764,15 @@ DiveSummary DiveSummary::FromJson(const Json& j, const std::string& where) {
       if (a.contains("open_questions"))
         for (const auto& q : a["open_questions"])
           ad.open_questions.push_back({q.value("id", ""), q.value("text", "")});
+      if (a.contains("deciding_questions"))
+        for (const auto& q : a["deciding_questions"]) {
+          auto text = [&](const char* key) {
+            return q.contains(key) && q[key].is_string() ? q[key].get<std::string>()
+                                                         : std::string();
+          };
+          ad.deciding_questions.push_back({text("id"), text("text"), text("if_yes"),
+                                           text("if_yes_text"), text("if_no"), text("if_no_text")});
+        }
       s.advice = ad;
     }
     if (j.contains("history")) {

@@ -130,6 +130,12 @@ struct DiveSummary {
   struct Question {
     std::string id, text;
   };
+  /// An open question whose answer alone would change the final conclusion:
+  /// where yes and no would lead (empty id: no conclusion).
+  struct DecidingQuestion {
+    std::string id, text;
+    std::string if_yes, if_yes_text, if_no, if_no_text;
+  };
   struct Advice {
     std::string status;
     std::optional<std::string> final_conclusion, final_conclusion_text;
@@ -137,6 +143,7 @@ struct DiveSummary {
     std::vector<Conclusion> conclusions;
     int answers_from_video = 0;
     std::vector<Question> open_questions;
+    std::vector<DecidingQuestion> deciding_questions;
   };
   std::optional<Advice> advice;
 

@@ -596,6 +596,11 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
         if (e.origin == advise::AnswerOrigin::kObservation) ++adv.answers_from_video;
       }
     }
+    for (const auto& q : r.deciding) {
+      auto text = [&](const std::string& id) { return id.empty() ? id : kb.FactText(id); };
+      adv.deciding_questions.push_back(
+          {q.fact, kb.FactText(q.fact), q.if_yes, text(q.if_yes), q.if_no, text(q.if_no)});
+    }
     adv.status = advise::StatusName(r.status);
     if (!r.final_conclusion.empty()) {
       adv.final_conclusion = r.final_conclusion;

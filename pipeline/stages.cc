@@ -250,6 +250,10 @@ AdviceResult RunAdvice(const PipelineOptions& o, const AdviceInputs& in) {
   if (file_observations) source = &*file_observations;
   r.consultation =
       advise::Consult(r.kb, consult, answers ? &*answers : nullptr, source, in.terminal);
+  if (in.terminal == nullptr) {
+    r.consultation.deciding = advise::DecidingQuestions(
+        r.kb, consult, answers ? &*answers : nullptr, source, r.consultation);
+  }
   return r;
 }
 

@@ -310,6 +310,25 @@ std::string Advice(const Json& d) {
     h += "</tbody></table>";
   }
   const Json& s = d["summary"];
+  if (s.contains("advice") && s["advice"].contains("deciding_questions") &&
+      !s["advice"]["deciding_questions"].empty()) {
+    const Json& deciding = s["advice"]["deciding_questions"];
+    h += "<h3>What would decide the advice</h3><p>Each of these, answered alone, changes the "
+         "conclusion above";
+    if (deciding.size() > 3)
+      h += fmt::format(" (the first three of {}; all are in summary.json)", deciding.size());
+    h += ":</p><ul class=\"deciding\">";
+    auto outcome = [](const Json& text) {
+      return text.is_string() ? E(text) : std::string("no conclusion");
+    };
+    for (size_t i = 0; i < std::min<size_t>(deciding.size(), 3); ++i) {
+      const Json& q = deciding[i];
+      h += fmt::format("<li><code>{}</code> {}<br>yes: {}; no: {}</li>", E(q.value("id", Json())),
+                       E(q.value("text", Json())), outcome(q.value("if_yes_text", Json())),
+                       outcome(q.value("if_no_text", Json())));
+    }
+    h += "</ul>";
+  }
   if (s.contains("advice") && s["advice"].contains("open_questions") &&
       !s["advice"]["open_questions"].empty()) {
     h += "<h3>Open questions</h3><p>The video cannot tell these; answer them in an answers file "

@@ -2,6 +2,8 @@
 // headless behaviour, and determinism.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "advise/render.h"
 #include "advise_test_support.h"
 #include "core/error.h"
@@ -306,6 +308,45 @@ TEST(Headless, AnAlreadyAnalysedFaultInTheAnswersFileIsAnError) {
     EXPECT_NE(std::string(e.what()).find("already analysed"), std::string::npos) << e.what();
     EXPECT_EQ(e.context().line, 6);
   }
+}
+
+TEST(Headless, TheQuestionsThatWouldDecideAnOpenConsultationAreThoseWhoseAnswerChangesIt) {
+  // A tuck with the far fault and nothing else answered: no conclusion.
+  const std::vector<FileAnswer> given = {{"tuck_position", Truth::kTrue, 1}};
+  const auto file = AnswersFile::FromAnswers(given, {{"far", 2}});
+  ConsultOptions options;
+  options.unknown_ok = true;
+  const auto& kb = ShippedKnowledgeBase();
+  const auto r = Consult(kb, options, &file, nullptr, nullptr);
+  ASSERT_TRUE(r.final_conclusion.empty());
+  const auto deciding = DecidingQuestions(kb, options, &file, nullptr, r);
+  ASSERT_FALSE(deciding.empty());
+  // Checked another way than it is found: each open question answered in
+  // the answers file instead of assumed as an observation.
+  std::vector<std::string> open;
+  for (const auto& e : r.events)
+    if (e.kind == Event::Kind::kAnswer && e.origin == AnswerOrigin::kUnknownOk &&
+        std::find(open.begin(), open.end(), e.fact) == open.end())
+      open.push_back(e.fact);
+  size_t next = 0;
+  for (const auto& fact : open) {
+    auto concludes = [&](Truth value) {
+      auto answers = given;
+      answers.push_back({fact, value, 3});
+      const auto with = AnswersFile::FromAnswers(answers, {{"far", 2}});
+      return Consult(kb, options, &with, nullptr, nullptr).final_conclusion;
+    };
+    const std::string yes = concludes(Truth::kTrue), no = concludes(Truth::kFalse);
+    if (yes.empty() && no.empty()) continue;
+    // Deciding, and listed in the order asked.
+    ASSERT_LT(next, deciding.size()) << fact;
+    EXPECT_EQ(deciding[next].fact, fact);
+    EXPECT_EQ(deciding[next].if_yes, yes) << fact;
+    EXPECT_EQ(deciding[next].if_no, no) << fact;
+    ++next;
+  }
+  EXPECT_EQ(next, deciding.size());
+  EXPECT_NE(AdviceJson(kb, r).dump().find("\"deciding\""), std::string::npos);
 }
 
 TEST(Determinism, TheSameAnswersGiveTheSameConsultation) {

@@ -60,7 +60,14 @@ fs::path HostileAnalysis(const fs::path& dir) {
   s["entry_distance_m"] = 0.38;
   s["landmarks"] = {{"lost_frames", 12}, {"substituted_by_landmark", {{"knee_l", 204}}}};
   s["warnings"] = {kHostile};
-  s["advice"] = {{"open_questions", {{{"id", kHostile}, {"text", kHostile}}}}};
+  s["advice"] = {{"open_questions", {{{"id", kHostile}, {"text", kHostile}}}},
+                 {"deciding_questions",
+                  {{{"id", kHostile},
+                    {"text", kHostile},
+                    {"if_yes", kHostile},
+                    {"if_yes_text", kHostile},
+                    {"if_no", nullptr},
+                    {"if_no_text", nullptr}}}}};
   Write(dir / "summary.json", s.dump(1));
   Write(dir / "run.yaml", "athlete:\n  name: \"" + std::string("<script>x</script>") +
                               "\"\nboard:\n  file: \"<b>board</b>.yaml\"\n  contact_m: 0.2\n");
@@ -158,7 +165,10 @@ TEST(ReportEscaping, HostileTextInEveryFieldNeitherRendersNorRuns) {
   // alone, the whole sequence, the joint searches.
   EXPECT_EQ(CountOccurrences(html, "shifted alone"), 4u);
   EXPECT_NE(html.find(">2.335<"), std::string::npos);  // the refined height
-  EXPECT_NE(html.find("-0.048"), std::string::npos);   // the refined arm-swing shift
+  // The question that would decide the advice, with where each answer leads.
+  EXPECT_NE(html.find("What would decide the advice"), std::string::npos);
+  EXPECT_NE(html.find("; no: no conclusion</li>"), std::string::npos);
+  EXPECT_NE(html.find("-0.048"), std::string::npos);  // the refined arm-swing shift
   const auto dom = RenderedDom(files.html);
   if (!dom) GTEST_SKIP() << "Chromium is not installed (scripts/setup installs Debian's chromium)";
   EXPECT_EQ(SelfCheckAttribute(*dom, "data-status"), "pass")
