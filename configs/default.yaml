@@ -26,7 +26,10 @@ input:
   reject_outliers: true    # drop samples that contradict the segment lengths or their neighbours
   max_segment_stretch: 0.35  # 0..2: a segment longer than (1 + this) x its median is impossible
   min_segment_fraction: 0.3  # 0..1: ... or shorter than this fraction of its median
-  max_jump_m: 0.25         # m, 0..5: a sample this far from the median of its 4 neighbours in time
+  max_jump_m: 0.25         # m, 0..5: a sample this far from the median of its 4 neighbours in time,
+                           #   beyond what the motion allows (below), is an outlier
+  max_landmark_acceleration_m_per_s2: 500  # m/s^2, 0..2000: the motion's allowance, 1.25 a dt^2
+                           #   (0.06 m at 100 frames/s, 1 m at 25: a fast arm is kept)
   min_landmarks_for_pose: 8  # 1..16: frames with fewer trusted landmarks count as without a pose
   min_leg_drop_fraction: 0.35  # 0..1 (body model only; 0 = off): before take-off, a leg whose ankle
                            #   is less than this share of the leg's length below the hip was misread

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "core/error.h"
+#include "core/landmark_track.h"
 #include "core/numeric.h"
 
 namespace divelab::kinematics {
@@ -197,7 +198,10 @@ PreparedLandmarks PrepareLandmarks(const InputOptions& o, const LandmarkTrack& t
         ++p.outlier_samples[worst];
       }
     }
-    // Continuity: far from the median of its neighbours in time.
+    // Continuity: far from the median of its neighbours in time, by more than
+    // the pose model's error and what the motion itself can give.
+    const double dt = n > 1 ? MedianFrameInterval(track.time_s) : 0;
+    const double max_jump_m = o.max_jump_m + 1.25 * o.max_landmark_acceleration_m_per_s2 * dt * dt;
     for (int l = 0; l < kLandmarkCount; ++l) {
       std::vector<uint8_t> keep = valid[l];
       for (size_t k = 0; k < n; ++k) {
@@ -210,7 +214,7 @@ PreparedLandmarks PrepareLandmarks(const InputOptions& o, const LandmarkTrack& t
           ys.push_back(track.y_m[l][static_cast<size_t>(j)]);
         }
         if (xs.size() < 3) continue;
-        if (std::hypot(track.x_m[l][k] - Median(xs), track.y_m[l][k] - Median(ys)) > o.max_jump_m) {
+        if (std::hypot(track.x_m[l][k] - Median(xs), track.y_m[l][k] - Median(ys)) > max_jump_m) {
           keep[k] = 0;
           ++p.outlier_samples[l];
         }

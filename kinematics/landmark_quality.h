@@ -57,8 +57,16 @@ struct InputOptions {
   /// A segment shorter than this fraction of its median marks an outlier too.
   double min_segment_fraction = 0.3;
   /// A sample farther than this (m) from the median of its four neighbours in
-  /// time is an outlier.
+  /// time, beyond what the motion itself allows (below), is an outlier.
   double max_jump_m = 0.25;
+  /// The fastest a landmark's velocity changes in a dive: the fingertips,
+  /// when the arms swinging at 15 rad/s at 0.75 m are stopped at take-off in
+  /// 0.05 s (ω²r ≈ 170 m/s² and 225 m/s² along the path), or a toe whipped
+  /// round in the kick-out. Under a constant acceleration a, the median of
+  /// the four neighbours (±1, ±2 frames) lies up to 1.25·a·Δt² off the
+  /// sample: 0.06 m at 100 frames/s, 1 m at 25. That is added to max_jump_m,
+  /// so that a broadcast frame rate does not cut a fast arm.
+  double max_landmark_acceleration_m_per_s2 = 500;
   /// A frame with fewer trusted landmarks than this is a lost frame.
   int min_landmarks_for_pose = 8;
   /// Before take-off (under the body model): a leg whose ankle is less than

@@ -84,6 +84,8 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   o.input.min_segment_fraction =
       input.GetDouble("min_segment_fraction", o.input.min_segment_fraction);
   o.input.max_jump_m = input.GetDouble("max_jump_m", o.input.max_jump_m);
+  o.input.max_landmark_acceleration_m_per_s2 = input.GetDouble(
+      "max_landmark_acceleration_m_per_s2", o.input.max_landmark_acceleration_m_per_s2);
   o.input.min_leg_drop_fraction =
       input.GetDouble("min_leg_drop_fraction", o.input.min_leg_drop_fraction);
   o.input.max_flight_pose_jump_deg =

@@ -11,6 +11,7 @@
 #include <limits>
 #include <numbers>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include "core/dive_code.h"
@@ -133,14 +134,37 @@ TEST(MisreadFlight, ARealSomersaultIsNotMistakenForAMisread) {
     const synth::LandmarkDive dive = SomersaultingDive(rate, momentum);
     LandmarkTrack track = dive.track;
     AsAPoseModelsTrack(track);
-    // The continuity outliers (input.max_jump_m, a distance per frame) would
-    // remove a fast arm at 25 frames/s before this check sees it.
-    InputOptions io;
-    io.reject_outliers = false;
-    PreparedLandmarks prepared = PrepareLandmarks(io, track);
+    // The continuity outliers on, as analyze runs them: their allowance for
+    // the motion keeps a fast arm at 25 frames/s.
+    PreparedLandmarks prepared = PrepareLandmarks({}, track);
+    for (int l = 0; l < kLandmarkCount; ++l)
+      EXPECT_EQ(prepared.outlier_samples[l], 0)
+          << LandmarkName(static_cast<Landmark>(l)) << ", " << rate << " frames/s";
     const int takeoff = FirstTimeAtOrAfter(track.time_s, dive.truth.takeoff_s);
     const FlightMisreads misread = SetAsideInconsistentFlightFrames(30, takeoff, prepared);
     EXPECT_EQ(misread.frames, 0) << rate << " frames/s, " << momentum << " kg m^2/s";
+  }
+}
+
+TEST(ContinuityOutliers, AJumpIsJudgedAgainstWhatTheFrameRateLetsTheMotionGive) {
+  // The whole body read 0.5 m off for one frame, mid-flight (its segments
+  // intact, so that only the continuity check can see it): at 100 frames/s
+  // no landmark moves that far off its neighbours (0.25 m + 0.06 m
+  // allowed); at 25 frames/s the allowance (0.25 m + 1 m) keeps it, and a
+  // 1.5 m jump goes.
+  for (const auto& [rate, jump_m, removed] :
+       {std::tuple{100.0, 0.5, true}, std::tuple{25.0, 0.5, false}, std::tuple{25.0, 1.5, true}}) {
+    const synth::LandmarkDive dive = SomersaultingDive(rate, 19);
+    LandmarkTrack track = dive.track;
+    AsAPoseModelsTrack(track);
+    const auto k =
+        static_cast<size_t>(FirstTimeAtOrAfter(track.time_s, dive.truth.takeoff_s + 0.3));
+    for (int l = 0; l < kLandmarkCount; ++l) track.x_m[l][k] += jump_m;
+    const PreparedLandmarks prepared = PrepareLandmarks({}, track);
+    for (int l = 0; l < kLandmarkCount; ++l)
+      EXPECT_EQ(prepared.outlier_samples[l], removed ? 1 : 0)
+          << LandmarkName(static_cast<Landmark>(l)) << ": " << jump_m << " m at " << rate
+          << " frames/s";
   }
 }
 
