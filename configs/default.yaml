@@ -28,8 +28,9 @@ input:
   min_segment_fraction: 0.3  # 0..1: ... or shorter than this fraction of its median
   max_jump_m: 0.25         # m, 0..5: a sample this far from the median of its 4 neighbours in time,
                            #   beyond what the motion allows (below), is an outlier
-  max_landmark_acceleration_m_per_s2: 500  # m/s^2, 0..2000: the motion's allowance, 1.25 a dt^2
-                           #   (0.06 m at 100 frames/s, 1 m at 25: a fast arm is kept)
+  max_landmark_acceleration_m_per_s2: 400  # m/s^2, 0..2000: the motion's allowance, 1.25 a dt^2,
+                           #   in quadrature with max_jump_m (0.255 m in all at 100 frames/s, 0.84 m
+                           #   at 25: a fast arm at a broadcast rate is kept)
   min_landmarks_for_pose: 8  # 1..16: frames with fewer trusted landmarks count as without a pose
   min_leg_drop_fraction: 0.35  # 0..1 (body model only; 0 = off): before take-off, a leg whose ankle
                            #   is less than this share of the leg's length below the hip was misread
@@ -55,6 +56,8 @@ smoothing:
     hip_max_deg: 170
     knee_min_deg: -10      # deg: knee range (flexion positive; a few degrees past straight)
     knee_max_deg: 160
+    ankle_min_deg: -40     # deg: ankle range (0: foot at right angles to the shank; pointed positive)
+    ankle_max_deg: 105
     elbow_min_deg: -10     # deg: elbow range
     elbow_max_deg: 160
     joint_range_sd_deg: 3  # deg, > 0: sd of the barrier beyond a joint's range

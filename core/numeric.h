@@ -23,6 +23,18 @@ inline double Median(std::vector<double> v) {
   return *mid;
 }
 
+/// The median with an even count taken as the mean of the two middle values
+/// (Median takes the upper one): for a landmark's neighbours in time, k ± 1
+/// and k ± 2, the upper one is a frame ahead, so a fast limb would sit a
+/// frame's travel off its own median.
+inline double CentredMedian(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  const auto mid = v.begin() + static_cast<long>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2 == 1) return *mid;
+  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
 /// The value at fraction p of the sorted values (index min(n - 1, floor(p n))); NaN for none.
 inline double Percentile(std::vector<double> v, double p) {
   if (v.empty()) return kNaN;

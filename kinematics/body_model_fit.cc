@@ -50,6 +50,7 @@ void BodyModelOptions::Check() const {
   };
   range(hip_min_deg, hip_max_deg, "hip_min_deg");
   range(knee_min_deg, knee_max_deg, "knee_min_deg");
+  range(ankle_min_deg, ankle_max_deg, "ankle_min_deg");
   range(elbow_min_deg, elbow_max_deg, "elbow_min_deg");
   positive(joint_range_sd_deg, "joint_range_sd_deg");
   non_negative(side_difference_sd_deg, "side_difference_sd_deg");
@@ -449,6 +450,11 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
       {kTrunk, kThighL, std::numbers::pi, -sign, o.hip_min_deg, o.hip_max_deg},
       {kThighR, kShankR, 0, sign, o.knee_min_deg, o.knee_max_deg},
       {kThighL, kShankL, 0, sign, o.knee_min_deg, o.knee_max_deg},
+      // The foot points the way the diver faces: at right angles to the
+      // shank it is a quarter turn from it, and pointing it turns it on in
+      // the knee's flexing sense.
+      {kShankR, kFootR, -sign * std::numbers::pi / 2, sign, o.ankle_min_deg, o.ankle_max_deg},
+      {kShankL, kFootL, -sign * std::numbers::pi / 2, sign, o.ankle_min_deg, o.ankle_max_deg},
       {kUpperArmR, kForearmR, 0, -sign, o.elbow_min_deg, o.elbow_max_deg},
       {kUpperArmL, kForearmL, 0, -sign, o.elbow_min_deg, o.elbow_max_deg},
   };

@@ -56,6 +56,12 @@ struct BodyModelOptions {
   /// pointed toes, the elbow from bent to a little past straight.
   double hip_min_deg = -30, hip_max_deg = 170;
   double knee_min_deg = -10, knee_max_deg = 160;
+  /// The ankle: 0 with the ankle-to-toe line at right angles to the shank,
+  /// plantar flexion positive. A pose model's toe is the least sure point
+  /// of the body; without a range the fit turns the foot up through the
+  /// shank to meet a misread toe, and in contact, where the toes are held
+  /// to the board, the ankle and knee follow the foot.
+  double ankle_min_deg = -40, ankle_max_deg = 105;
   double elbow_min_deg = -10, elbow_max_deg = 160;
   /// Sd (deg) of the barrier beyond a joint's range.
   double joint_range_sd_deg = 3.0;

@@ -82,6 +82,11 @@ void InputOptions::Check() const {
     throw Error(fmt::format("must be in (0, 5] m, got {}", max_jump_m),
                 {.key = "input.max_jump_m"});
   }
+  if (!(max_landmark_acceleration_m_per_s2 >= 0 && max_landmark_acceleration_m_per_s2 <= 2000)) {
+    throw Error(
+        fmt::format("must be in [0, 2000] m/s^2, got {}", max_landmark_acceleration_m_per_s2),
+        {.key = "input.max_landmark_acceleration_m_per_s2"});
+  }
   if (!(min_leg_drop_fraction >= 0 && min_leg_drop_fraction < 1)) {
     throw Error(fmt::format("must be in [0, 1), got {}", min_leg_drop_fraction),
                 {.key = "input.min_leg_drop_fraction"});
@@ -201,7 +206,9 @@ PreparedLandmarks PrepareLandmarks(const InputOptions& o, const LandmarkTrack& t
     // Continuity: far from the median of its neighbours in time, by more than
     // the pose model's error and what the motion itself can give.
     const double dt = n > 1 ? MedianFrameInterval(track.time_s) : 0;
-    const double max_jump_m = o.max_jump_m + 1.25 * o.max_landmark_acceleration_m_per_s2 * dt * dt;
+    // The two are independent, so they add in quadrature.
+    const double max_jump_m =
+        std::hypot(o.max_jump_m, 1.25 * o.max_landmark_acceleration_m_per_s2 * dt * dt);
     for (int l = 0; l < kLandmarkCount; ++l) {
       std::vector<uint8_t> keep = valid[l];
       for (size_t k = 0; k < n; ++k) {
@@ -214,7 +221,8 @@ PreparedLandmarks PrepareLandmarks(const InputOptions& o, const LandmarkTrack& t
           ys.push_back(track.y_m[l][static_cast<size_t>(j)]);
         }
         if (xs.size() < 3) continue;
-        if (std::hypot(track.x_m[l][k] - Median(xs), track.y_m[l][k] - Median(ys)) > max_jump_m) {
+        if (std::hypot(track.x_m[l][k] - CentredMedian(xs), track.y_m[l][k] - CentredMedian(ys)) >
+            max_jump_m) {
           keep[k] = 0;
           ++p.outlier_samples[l];
         }

@@ -60,13 +60,14 @@ struct InputOptions {
   /// time, beyond what the motion itself allows (below), is an outlier.
   double max_jump_m = 0.25;
   /// The fastest a landmark's velocity changes in a dive: the fingertips,
-  /// when the arms swinging at 15 rad/s at 0.75 m are stopped at take-off in
-  /// 0.05 s (ω²r ≈ 170 m/s² and 225 m/s² along the path), or a toe whipped
-  /// round in the kick-out. Under a constant acceleration a, the median of
-  /// the four neighbours (±1, ±2 frames) lies up to 1.25·a·Δt² off the
-  /// sample: 0.06 m at 100 frames/s, 1 m at 25. That is added to max_jump_m,
-  /// so that a broadcast frame rate does not cut a fast arm.
-  double max_landmark_acceleration_m_per_s2 = 500;
+  /// when the arms swinging at 15 rad/s at 0.75 m (ω²r ≈ 170 m/s²) are
+  /// stopped at take-off within 0.03 s (≈ 375 m/s² along the path), or a
+  /// toe whipped round in the kick-out. Under a constant acceleration a, the
+  /// median of the four neighbours (±1, ±2 frames) lies up to 1.25·a·Δt² off
+  /// the sample: 0.05 m at 100 frames/s, 0.8 m at 25. That and max_jump_m
+  /// (the pose model's error) add in quadrature, so that a broadcast frame
+  /// rate does not cut a fast arm and a high-speed one is judged as before.
+  double max_landmark_acceleration_m_per_s2 = 400;
   /// A frame with fewer trusted landmarks than this is a lost frame.
   int min_landmarks_for_pose = 8;
   /// Before take-off (under the body model): a leg whose ankle is less than

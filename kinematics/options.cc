@@ -115,6 +115,8 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
     b.hip_max_deg = m.GetDouble("hip_max_deg", b.hip_max_deg);
     b.knee_min_deg = m.GetDouble("knee_min_deg", b.knee_min_deg);
     b.knee_max_deg = m.GetDouble("knee_max_deg", b.knee_max_deg);
+    b.ankle_min_deg = m.GetDouble("ankle_min_deg", b.ankle_min_deg);
+    b.ankle_max_deg = m.GetDouble("ankle_max_deg", b.ankle_max_deg);
     b.elbow_min_deg = m.GetDouble("elbow_min_deg", b.elbow_min_deg);
     b.elbow_max_deg = m.GetDouble("elbow_max_deg", b.elbow_max_deg);
     b.joint_range_sd_deg = m.GetDouble("joint_range_sd_deg", b.joint_range_sd_deg);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <numbers>
 #include <random>
 
@@ -225,6 +226,50 @@ TEST(BodyModelFit, AccelerationsBeatEachCoordinateSmoothedOnItsOwn) {
   EXPECT_TRUE(chosen_is_candidate);
 }
 
+TEST(BodyModelFit, AFootReadTurnedBackThroughTheShankStaysInTheAnklesRange) {
+  // For 0.4 s both toes are read behind the ankles, each foot turned a half
+  // turn about its ankle (a pose model's least sure point, misread in a row
+  // with a pose model's confidence). A foot cannot point that way: the
+  // ankle's range keeps the fitted feet forward, the toes near the truth and
+  // the accelerations of the feet, which the ankle pattern is made of, a
+  // body's.
+  const KnownBody body;
+  Observed o = Observe(body, 0.02, false, 4);
+  const int from = 60, to = 100;
+  for (int k = from; k < to; ++k) {
+    for (auto [toe, ankle] : {std::pair{Landmark::kToeR, Landmark::kAnkleR},
+                              std::pair{Landmark::kToeL, Landmark::kAnkleL}}) {
+      o.x[Index(toe)][k] = 2 * body.x[Index(ankle)][k] - body.x[Index(toe)][k];
+      o.y[Index(toe)][k] = 2 * body.y[Index(ankle)][k] - body.y[Index(toe)][k];
+    }
+  }
+  const PerCoordinate start = SplineEach(body.t, o);
+  auto toe_error = [&](const BodyModelFit& fit) {
+    double ss = 0;
+    for (int k = from; k < to; ++k)
+      ss += std::pow(fit.px[Index(Landmark::kToeR)][k] - body.x[Index(Landmark::kToeR)][k], 2) +
+            std::pow(fit.py[Index(Landmark::kToeR)][k] - body.y[Index(Landmark::kToeR)][k], 2);
+    return std::sqrt(ss / (to - from));
+  };
+  BodyModelOptions bounded;
+  bounded.cutoff_candidates_hz = {5.0};  // no cross-validation: it is not what is tested
+  const BodyModelFit fit =
+      FitBodyModel(bounded, NoPriors(), body.t, o.x, o.y, o.w, o.lost, start.px, start.py);
+  BodyModelOptions open = bounded;
+  open.ankle_min_deg = -180;
+  open.ankle_max_deg = 180;
+  const BodyModelFit unbounded =
+      FitBodyModel(open, NoPriors(), body.t, o.x, o.y, o.w, o.lost, start.px, start.py);
+  std::cout << "toe error: " << toe_error(fit) << " m in range, " << toe_error(unbounded)
+            << " m without one\n";
+  // The data say the foot points back, and the barrier is a soft one: the
+  // fit may go to the range's edge, 40 degrees of dorsiflexion, where the
+  // toe is 2 x 0.22 m x sin 20 deg = 0.15 m from the truth, and a few
+  // degrees past it (the barrier's sd is 3 deg): 45 deg is 0.17 m.
+  EXPECT_LT(toe_error(fit), 0.17);
+  EXPECT_GT(toe_error(unbounded), 2 * toe_error(fit));
+}
+
 TEST(BodyModelFit, TheFlightPriorMakesTheCentreOfMassFallAtG) {
   const KnownBody body;
   const Observed o = Observe(body, 0.03, false, 3);
@@ -305,6 +350,14 @@ TEST(BodyModelFit, OptionsOutOfRangeNameTheirKey) {
   BodyModelOptions q;
   q.cutoff_candidates_hz = {5.0, std::nan("")};
   EXPECT_THROW(q.Check(), Error);
+  BodyModelOptions ankle;
+  ankle.ankle_min_deg = 120;
+  try {
+    ankle.Check();
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.context().key, "smoothing.model.ankle_min_deg");
+  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // misreads the rendered diver (kinematics/landmark_quality.h).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -60,11 +61,19 @@ TEST(MisreadLegs, ALegReadPointingUpBeforeTakeOffIsSetAsideAndNoOther) {
   const LegMisreads misread =
       SetAsideLegsAboveTheHips(0.35, takeoff, track.y_m[Index(L::kHipR)], prepared);
   // The hurdle's lifted knee and the press's bent legs keep the ankles down:
-  // exactly the misread frames, each with its six leg samples.
-  EXPECT_EQ(misread.frames, 21);
-  EXPECT_EQ(misread.samples, 21 * 6);
+  // only the misread frames, each with its six leg samples. The run's first
+  // and last frames, where the legs flip, may have gone before this check as
+  // continuity outliers; either way no leg of the run is left to the fit.
+  EXPECT_GE(misread.frames, 19);
+  EXPECT_LE(misread.frames, 21);
+  EXPECT_EQ(misread.samples, misread.frames * 6);
   for (size_t k = 0; k < track.size(); ++k) {
-    EXPECT_EQ(misread.frame[k], k >= 5 && k <= 25 ? 1 : 0) << "frame " << k;
+    if (k < 5 || k > 25) {
+      EXPECT_EQ(misread.frame[k], 0) << "frame " << k;
+    }
+    if (k > 5 && k < 25) {
+      EXPECT_EQ(misread.frame[k], 1) << "frame " << k;
+    }
     if (k >= 5 && k <= 25) {
       for (L l : kLegs) EXPECT_EQ(prepared.weight[Index(l)][k], 0) << "frame " << k;
       EXPECT_GT(prepared.weight[Index(L::kHipR)][k], 0) << "frame " << k;
@@ -98,7 +107,8 @@ TEST(MisreadLegs, WithTheLegsSetAsideTheHurdleFallsIntoTheBoardAsItDid) {
   ko.landmark_smoothing = LandmarkSmoothing::kModel;
   const Kinematics fixed = ComputeKinematics(ko, track);
   ASSERT_TRUE(fixed.hurdle.valid);
-  EXPECT_EQ(fixed.misread_leg_frames, 23);
+  // 23 frames read up; the runs' edges may go first as continuity outliers.
+  EXPECT_NEAR(fixed.misread_leg_frames, 23, 2);
   const double truth = so.touchdown_vy_m_per_s;
   // The hurdle's fit is referred to the touchdown: its vy0 is the fall into the board.
   const double vy = fixed.hurdle.vy0_m_per_s;
@@ -149,9 +159,9 @@ TEST(MisreadFlight, ARealSomersaultIsNotMistakenForAMisread) {
 TEST(ContinuityOutliers, AJumpIsJudgedAgainstWhatTheFrameRateLetsTheMotionGive) {
   // The whole body read 0.5 m off for one frame, mid-flight (its segments
   // intact, so that only the continuity check can see it): at 100 frames/s
-  // no landmark moves that far off its neighbours (0.25 m + 0.06 m
-  // allowed); at 25 frames/s the allowance (0.25 m + 1 m) keeps it, and a
-  // 1.5 m jump goes.
+  // no landmark moves that far off its neighbours (0.255 m allowed); at 25
+  // frames/s the motion's allowance (0.84 m in all) keeps it, and a 1.5 m
+  // jump goes.
   for (const auto& [rate, jump_m, removed] :
        {std::tuple{100.0, 0.5, true}, std::tuple{25.0, 0.5, false}, std::tuple{25.0, 1.5, true}}) {
     const synth::LandmarkDive dive = SomersaultingDive(rate, 19);
@@ -297,6 +307,9 @@ TEST(MisreadOptions, OutOfRangeNameTheirKeys) {
   InputOptions flight;
   flight.max_flight_pose_jump_deg = -1;
   EXPECT_EQ(KeyOf([&] { flight.Check(); }), "input.max_flight_pose_jump_deg");
+  InputOptions motion;
+  motion.max_landmark_acceleration_m_per_s2 = -1;
+  EXPECT_EQ(KeyOf([&] { motion.Check(); }), "input.max_landmark_acceleration_m_per_s2");
   FlightOptions entry;
   entry.max_entry_prediction_s = -0.1;
   EXPECT_EQ(KeyOf([&] { entry.Check(); }), "flight.max_entry_prediction_s");
