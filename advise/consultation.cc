@@ -823,9 +823,20 @@ std::vector<DecidingQuestion> DecidingQuestions(const KnowledgeBase& kb,
       return RunConsultation(kb, headless, answers, &assumed, nullptr).final_conclusion;
     };
     DecidingQuestion q{fact, concludes(Truth::kTrue), concludes(Truth::kFalse)};
-    if (q.if_yes != result.final_conclusion || q.if_no != result.final_conclusion)
-      out.push_back(std::move(q));
+    if (q.if_yes == result.final_conclusion && q.if_no == result.final_conclusion) continue;
+    if (const auto seen = observations != nullptr ? observations->Find(fact) : std::nullopt) {
+      q.video_leans = seen->value;
+      q.video_confidence = seen->confidence;
+    }
+    out.push_back(std::move(q));
   }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const DecidingQuestion& a, const DecidingQuestion& b) {
+                     const bool a_seen = a.video_leans != Truth::kUnknown,
+                                b_seen = b.video_leans != Truth::kUnknown;
+                     if (a_seen != b_seen) return a_seen;
+                     return a_seen && a.video_confidence > b.video_confidence;
+                   });
   return out;
 }
 

@@ -87,6 +87,10 @@ struct DecidingQuestion {
   std::string fact;
   /// The final conclusion with the answer yes, and with no ("": none).
   std::string if_yes, if_no;
+  /// What the video measured, too unsure to be used (below
+  /// advise.min_observation_confidence); kUnknown: it measured nothing.
+  Truth video_leans = Truth::kUnknown;
+  double video_confidence = 0;
 };
 
 struct ConsultationResult {
@@ -156,8 +160,10 @@ ConsultationResult RunConsultation(const KnowledgeBase& kb, const ConsultOptions
                                    const AnswersFile* answers,
                                    const ObservationSource* observations, Asker* asker);
 /// The questions `result` left unknown (nobody answered them and the video
-/// could not) whose answer alone would change its final conclusion, in the
-/// order they were asked. Found by running the consultation again with each
+/// could not) whose answer alone would change its final conclusion: first
+/// those the video measured too unsurely to use, surest first (where the
+/// coach's eye is best spent), then the others in the order they were
+/// asked. Found by running the consultation again with each
 /// answered yes and then no: it is deterministic in its answers, and a run
 /// takes milliseconds, so trying them is cheaper and surer than reasoning
 /// over the rules' conditions.

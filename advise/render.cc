@@ -184,8 +184,15 @@ nlohmann::json AdviceJson(const KnowledgeBase& kb, const ConsultationResult& res
     return id.empty() ? nlohmann::json() : nlohmann::json(id);
   };
   for (const auto& q : result.deciding)
-    deciding.push_back(
-        {{"fact", q.fact}, {"if_yes", id_or_null(q.if_yes)}, {"if_no", id_or_null(q.if_no)}});
+    deciding.push_back({{"fact", q.fact},
+                        {"if_yes", id_or_null(q.if_yes)},
+                        {"if_no", id_or_null(q.if_no)},
+                        {"video_leans", q.video_leans == Truth::kUnknown
+                                            ? nlohmann::json()
+                                            : nlohmann::json(TruthName(q.video_leans))},
+                        {"video_confidence", q.video_leans == Truth::kUnknown
+                                                 ? nlohmann::json()
+                                                 : nlohmann::json(q.video_confidence)}});
   j["deciding"] = deciding;
   return j;
 }

@@ -102,8 +102,14 @@ void PrintSummary(const DiveSummary& s, const fs::path& out) {
     };
     for (size_t i = 0; i < std::min<size_t>(deciding.size(), 3); ++i)
       line(i == 0 ? "Would decide it" : "",
-           fmt::format("{} (yes: {}; no: {})", deciding[i].id, outcome(deciding[i].if_yes),
-                       outcome(deciding[i].if_no)));
+           fmt::format("{} (yes: {}; no: {}){}", deciding[i].id, outcome(deciding[i].if_yes),
+                       outcome(deciding[i].if_no),
+                       deciding[i].video_leans.empty()
+                           ? ""
+                           : fmt::format("; the video leans {} at {:.2f}", deciding[i].video_leans,
+                                         deciding[i].video_confidence)));
+    if (deciding.size() > 3)
+      line("", fmt::format("and {} more in summary.json", deciding.size() - 3));
   }
   if (s.history) {
     const auto& h = *s.history;

@@ -325,6 +325,8 @@ constexpr auto kRecordKeys = std::to_array<std::string_view>({
     "advice.deciding_questions[].if_yes_text",
     "advice.deciding_questions[].if_no",
     "advice.deciding_questions[].if_no_text",
+    "advice.deciding_questions[].video_leans",
+    "advice.deciding_questions[].video_confidence",
     "history",
     "history.store",
     "history.board",
@@ -650,12 +652,15 @@ Json DiveSummary::ToJson() const {
     Json deciding = Json::array();
     auto id_or_null = [](const std::string& id) { return id.empty() ? Json(nullptr) : Json(id); };
     for (const auto& q : advice->deciding_questions)
-      deciding.push_back({{"id", q.id},
-                          {"text", q.text},
-                          {"if_yes", id_or_null(q.if_yes)},
-                          {"if_yes_text", id_or_null(q.if_yes_text)},
-                          {"if_no", id_or_null(q.if_no)},
-                          {"if_no_text", id_or_null(q.if_no_text)}});
+      deciding.push_back(
+          {{"id", q.id},
+           {"text", q.text},
+           {"if_yes", id_or_null(q.if_yes)},
+           {"if_yes_text", id_or_null(q.if_yes_text)},
+           {"if_no", id_or_null(q.if_no)},
+           {"if_no_text", id_or_null(q.if_no_text)},
+           {"video_leans", id_or_null(q.video_leans)},
+           {"video_confidence", q.video_leans.empty() ? Json(nullptr) : Json(q.video_confidence)}});
     s["advice"] = {{"status", advice->status},
                    {"final_conclusion", OptionalText(advice->final_conclusion)},
                    {"final_conclusion_text", OptionalText(advice->final_conclusion_text)},
@@ -770,8 +775,12 @@ DiveSummary DiveSummary::FromJson(const Json& j, const std::string& where) {
             return q.contains(key) && q[key].is_string() ? q[key].get<std::string>()
                                                          : std::string();
           };
-          ad.deciding_questions.push_back({text("id"), text("text"), text("if_yes"),
-                                           text("if_yes_text"), text("if_no"), text("if_no_text")});
+          ad.deciding_questions.push_back(
+              {text("id"), text("text"), text("if_yes"), text("if_yes_text"), text("if_no"),
+               text("if_no_text"), text("video_leans"),
+               q.contains("video_confidence") && q["video_confidence"].is_number()
+                   ? q["video_confidence"].get<double>()
+                   : 0.0});
         }
       s.advice = ad;
     }

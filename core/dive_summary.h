@@ -135,6 +135,9 @@ struct DiveSummary {
   struct DecidingQuestion {
     std::string id, text;
     std::string if_yes, if_yes_text, if_no, if_no_text;
+    /// The video's answer too unsure to be used ("yes"/"no"; "" none), and its confidence.
+    std::string video_leans;
+    double video_confidence = 0;
   };
   struct Advice {
     std::string status;

@@ -598,8 +598,10 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
     }
     for (const auto& q : r.deciding) {
       auto text = [&](const std::string& id) { return id.empty() ? id : kb.FactText(id); };
+      const bool leans = q.video_leans != advise::Truth::kUnknown;
       adv.deciding_questions.push_back(
-          {q.fact, kb.FactText(q.fact), q.if_yes, text(q.if_yes), q.if_no, text(q.if_no)});
+          {q.fact, kb.FactText(q.fact), q.if_yes, text(q.if_yes), q.if_no, text(q.if_no),
+           leans ? advise::TruthName(q.video_leans) : "", leans ? q.video_confidence : 0.0});
     }
     adv.status = advise::StatusName(r.status);
     if (!r.final_conclusion.empty()) {

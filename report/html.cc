@@ -323,8 +323,13 @@ std::string Advice(const Json& d) {
     };
     for (size_t i = 0; i < std::min<size_t>(deciding.size(), 3); ++i) {
       const Json& q = deciding[i];
-      h += fmt::format("<li><code>{}</code> {}<br>yes: {}; no: {}</li>", E(q.value("id", Json())),
-                       E(q.value("text", Json())), outcome(q.value("if_yes_text", Json())),
+      const Json leans = q.value("video_leans", Json());
+      const std::string video =
+          leans.is_string() ? fmt::format(" (the video leans {}, confidence {}: too unsure to use)",
+                                          E(leans), Num(q.value("video_confidence", Json()), 2))
+                            : "";
+      h += fmt::format("<li><code>{}</code> {}{}<br>yes: {}; no: {}</li>", E(q.value("id", Json())),
+                       E(q.value("text", Json())), video, outcome(q.value("if_yes_text", Json())),
                        outcome(q.value("if_no_text", Json())));
     }
     h += "</ul>";

@@ -346,6 +346,19 @@ TEST(Headless, TheQuestionsThatWouldDecideAnOpenConsultationAreThoseWhoseAnswerC
     ++next;
   }
   EXPECT_EQ(next, deciding.size());
+  // What the video half-saw comes first: an observation of the last deciding
+  // question, too unsure to be used, moves it to the front with its answer.
+  ASSERT_GE(deciding.size(), 2u);
+  const std::string late = deciding.back().fact;
+  const StaticObservations unsure({Observed(late, Truth::kTrue, 0.3)});
+  const auto with_video = Consult(kb, options, &file, &unsure, nullptr);
+  EXPECT_EQ(with_video.final_conclusion, r.final_conclusion);
+  const auto ranked = DecidingQuestions(kb, options, &file, &unsure, with_video);
+  ASSERT_EQ(ranked.size(), deciding.size());
+  EXPECT_EQ(ranked.front().fact, late);
+  EXPECT_EQ(ranked.front().video_leans, Truth::kTrue);
+  EXPECT_DOUBLE_EQ(ranked.front().video_confidence, 0.3);
+  EXPECT_EQ(ranked[1].fact, deciding.front().fact);
   EXPECT_NE(AdviceJson(kb, r).dump().find("\"deciding\""), std::string::npos);
 }
 

@@ -51,7 +51,7 @@ DiveSummary Full() {
                           {{"short", "The dive is short.", "r1", true, {"entry_distance_m"}}},
                           3,
                           {{"q", "A question?"}},
-                          {{"q", "A question?", "", "", "long", "The dive is long."}}};
+                          {{"q", "A question?", "", "", "long", "The dive is long.", "yes", 0.3}}};
   s.history = DiveSummary::History{"/store", "duraflex 1 m", 2, 2, 1, 2};
   s.warnings = {"a warning"};
   s.withheld = {{"contact_time_s", 5.0, 0.1, 1.0}};

@@ -67,7 +67,9 @@ fs::path HostileAnalysis(const fs::path& dir) {
                     {"if_yes", kHostile},
                     {"if_yes_text", kHostile},
                     {"if_no", nullptr},
-                    {"if_no_text", nullptr}}}}};
+                    {"if_no_text", nullptr},
+                    {"video_leans", "yes"},
+                    {"video_confidence", 0.3}}}}};
   Write(dir / "summary.json", s.dump(1));
   Write(dir / "run.yaml", "athlete:\n  name: \"" + std::string("<script>x</script>") +
                               "\"\nboard:\n  file: \"<b>board</b>.yaml\"\n  contact_m: 0.2\n");
@@ -168,6 +170,7 @@ TEST(ReportEscaping, HostileTextInEveryFieldNeitherRendersNorRuns) {
   // The question that would decide the advice, with where each answer leads.
   EXPECT_NE(html.find("What would decide the advice"), std::string::npos);
   EXPECT_NE(html.find("; no: no conclusion</li>"), std::string::npos);
+  EXPECT_NE(html.find("the video leans yes, confidence 0.30"), std::string::npos);
   EXPECT_NE(html.find("-0.048"), std::string::npos);  // the refined arm-swing shift
   const auto dom = RenderedDom(files.html);
   if (!dom) GTEST_SKIP() << "Chromium is not installed (scripts/setup installs Debian's chromium)";
