@@ -1,6 +1,7 @@
 #include "kinematics/kinematics.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -817,6 +818,54 @@ int FitFlights(const KinematicsOptions& o, const LandmarkTrack& track, Kinematic
 
 // The rotation and the position held in the air, and the body's attitude
 // at the entry.
+// A pose model's body may be built unlike the diver (its keypoints are not
+// the joint centres the inertia table assumes): how far its inertia lies from
+// the same body's with an average adult's proportions goes into the angular
+// momentum's sd, and past 5 % of it into a warning. With the angular momentum
+// held constant by the fit there is no sd to add it to (the fit's own is not
+// propagated yet), and it alone would be a false one near zero momentum:
+// only the warning then.
+void JudgeProportions(const KinematicsOptions& o, const SegmentModel& model,
+                      const SegmentParameters& params, const SmoothedLandmarks& sm, int flight_to,
+                      Kinematics& out) {
+  constexpr double kWarnAbove = 0.05;
+  out.proportions =
+      CheckProportions(model, RadiiOfGyration(o.rotation.inertia, params), sm.px, sm.py,
+                       out.phases.takeoff.index + 1 + o.flight.skip_frames, flight_to);
+  RotationResult& ro = out.rotation;
+  const double ratio = out.proportions.inertia_ratio;
+  ro.proportion_inertia_ratio = ratio;
+  if (!std::isfinite(ratio) || ratio <= 0) return;
+  const double h = ro.flight_median_kg_m2_per_s;
+  const double share = std::abs(1 - 1 / ratio);
+  const bool has_sd = std::isfinite(ro.median_sd_kg_m2_per_s);
+  if (has_sd) ro.median_sd_kg_m2_per_s = std::hypot(ro.median_sd_kg_m2_per_s, std::abs(h) * share);
+  if (share <= kWarnAbove) return;
+  std::vector<std::string> off;
+  static constexpr std::array<std::pair<Segment, const char*>, 5> kJudged = {
+      {{Segment::kTrunk, "trunk"},
+       {Segment::kUpperArmR, "upper arm"},
+       {Segment::kForearmR, "forearm"},
+       {Segment::kThighR, "thigh"},
+       {Segment::kShankR, "shank"}}};
+  for (const auto& [s, name] : kJudged) {
+    const double d = out.proportions.departure[static_cast<size_t>(s)];
+    if (std::isfinite(d) && std::abs(d) >= 0.1)
+      off.push_back(fmt::format("{} {:+.0f} %", name, 100 * d));
+  }
+  out.warnings.push_back(fmt::format(
+      "the pose model's body is built unlike an average adult of its size ({:.2f} m{}{}): with "
+      "these proportions its moment of inertia in flight is {:.0f} % {} the same body's with "
+      "average ones, so the angular momentum ({:.1f} kg m^2/s) may be {:.0f} % too {} ({}). A "
+      "pose model's keypoints are not always the joint centres the inertia table assumes",
+      out.proportions.stature_m, off.empty() ? "" : ": ", fmt::format("{}", fmt::join(off, ", ")),
+      100 * std::abs(ratio - 1), ratio > 1 ? "above" : "below", h, 100 * share,
+      ratio > 1 ? "high" : "low",
+      has_sd ? fmt::format("its sd, ± {:.1f}, includes it", ro.median_sd_kg_m2_per_s)
+             : std::string("it has no sd: the fit held it constant in flight, and the fit's own "
+                           "uncertainty is not propagated yet")));
+}
+
 void RotationAndPosition(const KinematicsOptions& o, const SegmentModel& model,
                          const SegmentParameters& params, const SmoothedLandmarks& sm,
                          int flight_to, Kinematics& out) {
@@ -1012,6 +1061,8 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
     // rather than a false one (the fit's covariance is not propagated yet).
     out.rotation.median_sd_kg_m2_per_s = kNaN;
   }
+  if (out.body_model.fitted() && out.phases.takeoff.observed && out.rotation.flight_samples > 0)
+    JudgeProportions(o, model, params, sm, flight_to, out);
   BoardFromContact(o, track, board_w, out);
   return out;
 }

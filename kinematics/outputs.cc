@@ -241,7 +241,8 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
       {"flight_angular_momentum_robust_sd_kg_m2_per_s", ro.flight_robust_sd_kg_m2_per_s},
       {"flight_angular_momentum_robust_spread", ro.flight_robust_spread},
       {"flight_rotation_deg", ro.flight_rotation_deg},
-      {"mean_flight_rate_deg_per_s", ro.mean_flight_rate_deg_per_s}};
+      {"mean_flight_rate_deg_per_s", ro.mean_flight_rate_deg_per_s},
+      {"proportion_inertia_ratio", JsonNumber(ro.proportion_inertia_ratio)}};
 
   Json masses = Json::object();
   for (int b = 0; b < kBodySegmentCount; ++b) {
@@ -304,6 +305,15 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
         {"iterations", f.iterations}, {"cutoff_hz", f.cutoff_hz},
         {"cross_validation", cv},     {"rms_residual_m", JsonNumber(f.rms_residual_m)},
         {"segment_length_m", lengths}};
+    const ProportionCheck& pc = r.proportions;
+    Json departure = Json::object();
+    for (int s = 0; s < kSegmentCount; ++s)
+      if (std::isfinite(pc.departure[static_cast<size_t>(s)]))
+        departure[std::string(SegmentName(static_cast<Segment>(s)))] =
+            pc.departure[static_cast<size_t>(s)];
+    params["proportions"] = {{"stature_m", JsonNumber(pc.stature_m)},
+                             {"departure_from_average", departure},
+                             {"inertia_ratio", JsonNumber(pc.inertia_ratio)}};
   }
 
   // Everything is computed before anything is written.
@@ -534,6 +544,8 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     ro.flight_robust_spread = rotation.at("flight_angular_momentum_robust_spread").get<double>();
     ro.flight_rotation_deg = rotation.at("flight_rotation_deg").get<double>();
     ro.mean_flight_rate_deg_per_s = rotation.at("mean_flight_rate_deg_per_s").get<double>();
+    if (rotation.contains("proportion_inertia_ratio"))
+      ro.proportion_inertia_ratio = Num(rotation.at("proportion_inertia_ratio"));
 
     k.anthropometric_table = params.at("anthropometric_table").get<std::string>();
     k.facing_sign = params.at("facing").get<std::string>() == "positive_x" ? 1 : -1;

@@ -54,6 +54,105 @@ double AngularMomentum(const SegmentModel& model, const std::array<double, kSegm
   return h;
 }
 
+namespace {
+
+// An average adult's segment lengths between joint centres as fractions of
+// stature: Winter, Biomechanics and Motor Control of Human Movement (4th ed.,
+// 2009), Fig. 4.1, after Drillis and Contini (1966). The trunk is hip to
+// shoulder (0.818 - 0.530), the thigh hip to knee (0.530 - 0.285), the shank
+// knee to ankle (0.285 - 0.039). Zero: not judged (the head, the hands and
+// the feet, whose keypoints a pose model places its own way).
+constexpr std::array<double, kSegmentCount> kStatureFraction = {
+    0, 0.288, 0.186, 0.186, 0.146, 0.146, 0, 0, 0.245, 0.245, 0.246, 0.246, 0, 0};
+
+// Parents first, so that each segment's proximal end is rebuilt before it.
+constexpr std::array<Segment, kSegmentCount> kChainOrder = {
+    Segment::kTrunk,    Segment::kHeadNeck, Segment::kUpperArmR, Segment::kUpperArmL,
+    Segment::kForearmR, Segment::kForearmL, Segment::kHandR,     Segment::kHandL,
+    Segment::kThighR,   Segment::kThighL,   Segment::kShankR,    Segment::kShankL,
+    Segment::kFootR,    Segment::kFootL};
+
+double InertiaAboutCg(const SegmentModel& model, const std::array<double, kSegmentCount>& rho,
+                      const std::array<Eigen::Vector2d, kLandmarkCount>& p) {
+  Eigen::Vector2d cg(0, 0);
+  for (int l = 0; l < kLandmarkCount; ++l) cg += model.cg_weights()(l) * p[l];
+  std::array<Eigen::Vector2d, kLandmarkCount> spin;
+  for (int l = 0; l < kLandmarkCount; ++l) spin[l] = {p[l].y() - cg.y(), cg.x() - p[l].x()};
+  return AngularMomentum(model, rho, p, spin);
+}
+
+}  // namespace
+
+ProportionCheck CheckProportions(const SegmentModel& model,
+                                 const std::array<double, kSegmentCount>& rho,
+                                 const std::array<std::vector<double>, kLandmarkCount>& x,
+                                 const std::array<std::vector<double>, kLandmarkCount>& y,
+                                 int flight_from, int flight_to) {
+  ProportionCheck c;
+  c.departure.fill(kNaN);
+  const int n = static_cast<int>(x[0].size());
+  auto point = [&](Landmark l, int k) {
+    return Eigen::Vector2d(x[Index(l)][static_cast<size_t>(k)],
+                           y[Index(l)][static_cast<size_t>(k)]);
+  };
+  // Each segment's length: its median over the clip.
+  std::array<double, kSegmentCount> length{};
+  double log_stature = 0;
+  int judged = 0;
+  for (int s = 0; s < kSegmentCount; ++s) {
+    const SegmentEnds ends = SegmentEndpoints(static_cast<Segment>(s));
+    std::vector<double> lengths;
+    for (int k = 0; k < n; ++k) {
+      const double len = (point(ends.distal, k) - point(ends.proximal, k)).norm();
+      if (std::isfinite(len) && len > 0) lengths.push_back(len);
+    }
+    length[s] = Median(lengths);
+    if (kStatureFraction[s] > 0 && std::isfinite(length[s])) {
+      log_stature += std::log(length[s] / kStatureFraction[s]);
+      ++judged;
+    }
+  }
+  if (judged < 6) return c;
+  c.stature_m = std::exp(log_stature / judged);
+  std::array<double, kSegmentCount> scale{};
+  for (int s = 0; s < kSegmentCount; ++s) {
+    scale[s] = 1;
+    if (kStatureFraction[s] > 0 && std::isfinite(length[s])) {
+      c.departure[s] = length[s] / (c.stature_m * kStatureFraction[s]) - 1;
+      scale[s] = 1 / (1 + c.departure[s]);
+    }
+  }
+  std::vector<double> ratios;
+  for (int k = std::max(0, flight_from); k <= std::min(flight_to, n - 1); ++k) {
+    std::array<Eigen::Vector2d, kLandmarkCount> p, average;
+    bool known = true;
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      p[l] = point(static_cast<Landmark>(l), k);
+      known = known && p[l].allFinite();
+    }
+    if (!known) continue;
+    // The same segment directions from the hip out, the judged segments at
+    // the average length; the far shoulder moves with the near one.
+    average = p;
+    for (Segment s : kChainOrder) {
+      const SegmentEnds ends = SegmentEndpoints(s);
+      const auto i = static_cast<size_t>(s);
+      average[Index(ends.distal)] = average[Index(ends.proximal)] +
+                                    scale[i] * (p[Index(ends.distal)] - p[Index(ends.proximal)]);
+      if (s == Segment::kTrunk) {
+        average[Index(Landmark::kShoulderL)] =
+            p[Index(Landmark::kShoulderL)] +
+            (average[Index(Landmark::kShoulderR)] - p[Index(Landmark::kShoulderR)]);
+      }
+    }
+    const double as_seen = InertiaAboutCg(model, rho, p),
+                 as_average = InertiaAboutCg(model, rho, average);
+    if (as_average > 0) ratios.push_back(as_seen / as_average);
+  }
+  c.inertia_ratio = Median(ratios);
+  return c;
+}
+
 RotationResult ComputeRotation(const RotationOptions& options, const SegmentModel& model,
                                const SegmentParameters& params, const std::vector<double>& time_s,
                                const std::array<std::vector<double>, kLandmarkCount>& x,

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -59,7 +60,36 @@ struct RotationResult {
   /// Somersault angle turned between take-off and the end of the flight, and
   /// the mean rate over the flight.
   double flight_rotation_deg = 0, mean_flight_rate_deg_per_s = 0;
+  /// The flight's moment of inertia about the CG over what the same body
+  /// would have with an average adult's proportions (ProportionCheck; NaN
+  /// when not judged).
+  double proportion_inertia_ratio = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// The body's proportions against an average adult's: a pose model's
+/// keypoints are not the anatomical joint centres an inertia table assumes
+/// (one model's hips sit low, its shoulders high), so its trunk, say, may
+/// come out a fifth longer than the body's, and the moment of inertia and
+/// the angular momentum with it. The data cannot tell that from a diver who
+/// is built so; what can be said is how far the two lie apart.
+struct ProportionCheck {
+  /// The stature that fits the judged segments best (m), and each judged
+  /// segment's length over that stature's average one, minus 1 (NaN for the
+  /// head, hands and feet, whose keypoints differ from model to model).
+  double stature_m = std::numeric_limits<double>::quiet_NaN();
+  std::array<double, kSegmentCount> departure{};
+  /// Median over the flight of the inertia about the CG over the inertia
+  /// of the body rebuilt with the average proportions (the same segment
+  /// directions, each judged segment at its average length).
+  double inertia_ratio = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// The proportion check over the flight samples `flight_from`..`flight_to`.
+ProportionCheck CheckProportions(const SegmentModel& model,
+                                 const std::array<double, kSegmentCount>& radius_of_gyration,
+                                 const std::array<std::vector<double>, kLandmarkCount>& x,
+                                 const std::array<std::vector<double>, kLandmarkCount>& y,
+                                 int flight_from, int flight_to);
 
 /// Somersault angle and rates from smoothed landmark positions and
 /// velocities (NaN where unknown), angular momentum with the model's

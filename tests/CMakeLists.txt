@@ -32,6 +32,7 @@ add_executable(divelab_tests
   kinematics/angles_test.cc
   kinematics/body_model_fit_test.cc
   kinematics/misread_test.cc
+  kinematics/proportions_test.cc
   simulate/board_test.cc
   simulate/diver_board_test.cc
   simulate/optimise_test.cc
