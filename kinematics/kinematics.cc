@@ -172,9 +172,15 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
   const int n = static_cast<int>(out.time_s.size());
   const auto& t = out.time_s;
   const FlightFit& f = out.flight;
+  // The near side's points only: seen from the side the two sides go in at
+  // one place, and the far side's are the ones the pose model sees worst
+  // (the fit bridges them from less), so a far toe fitted a hand's breadth
+  // off the near one would otherwise decide where the body went in.
+  auto judged = [&](int l) { return !IsFarSide(static_cast<Landmark>(l), out.near_right); };
   auto lowest = [&](int k, int* which) {
     double low = kNaN;
     for (int l = 0; l < kLandmarkCount; ++l) {
+      if (!judged(l)) continue;
       const double y = out.landmark_y_m[l][static_cast<size_t>(k)];
       if (std::isfinite(y) && !(y >= low)) {
         low = y;
@@ -265,7 +271,7 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
       double low = 1e9, low_x = 0;
       int which = 0;
       for (int l = 0; l < kLandmarkCount; ++l) {
-        if (!offset[l].allFinite()) continue;
+        if (!judged(l) || !offset[l].allFinite()) continue;
         // Back to the plane, clockwise by a: (x, y) -> (x c + y s, -x s + y c).
         const double ox = offset[l].x() * c + offset[l].y() * s;
         const double oy = -offset[l].x() * s + offset[l].y() * c;

@@ -229,6 +229,31 @@ TEST(MisreadFlight, AStretchReadUpsideDownIsSetAsideAndTheRestOfTheFlightKept) {
   }
 }
 
+TEST(Entry, IsWhereTheNearSideGoesInNotAFarPointFittedOffIt) {
+  // A jump into the water feet first. Seen from the side both feet go in at
+  // one place; the far toe read a hand's breadth further out and lower
+  // through the flight (the side the pose model sees worst) must not move it.
+  synth::LandmarkDiveOptions so;
+  so.flight_s = 1.4;  // recorded into the water
+  const synth::LandmarkDive dive = synth::MakeLandmarkDive(so);
+  KinematicsOptions ko;
+  ko.entry.board_height_above_water_m = 1.0;
+  const Kinematics as_seen = ComputeKinematics(ko, dive.track);
+  ASSERT_TRUE(as_seen.entry.valid);
+  LandmarkTrack track = dive.track;
+  for (size_t k = 0; k < track.size(); ++k) {
+    if (track.time_s[k] <= dive.truth.takeoff_s) continue;
+    track.x_m[Index(L::kToeL)][k] += 0.1;
+    track.y_m[Index(L::kToeL)][k] -= 0.05;
+  }
+  const Kinematics misread = ComputeKinematics(ko, track);
+  ASSERT_TRUE(misread.entry.valid);
+  EXPECT_EQ(misread.entry.point, as_seen.entry.point);
+  EXPECT_NE(misread.entry.point, "toe_l");
+  EXPECT_NEAR(misread.entry.distance_m, as_seen.entry.distance_m, 0.005);
+  EXPECT_NEAR(misread.entry.time_s, as_seen.entry.time_s, 0.002);
+}
+
 TEST(MisreadFlight, AnEntryPredictedFarBeyondTheLastPoseHasATimeButNoPlace) {
   // The pose lost for the last 0.4 s before the water, after the pike and
   // before the kick-out: the body last seen is not the one that goes in.
