@@ -807,10 +807,7 @@ std::vector<DecidingQuestion> DecidingQuestions(const KnowledgeBase& kb,
                                                 const ConsultationResult& result) {
   std::vector<std::string> open;
   for (const auto& e : result.events) {
-    const bool unanswered =
-        e.kind == Event::Kind::kAnswer &&
-        (e.origin == AnswerOrigin::kUnknownOk || e.origin == AnswerOrigin::kMissing);
-    if (unanswered && std::find(open.begin(), open.end(), e.fact) == open.end())
+    if (IsOpenQuestion(e) && std::find(open.begin(), open.end(), e.fact) == open.end())
       open.push_back(e.fact);
   }
   ConsultOptions headless = options;

@@ -82,6 +82,13 @@ enum class ConsultationStatus {
 };
 const char* StatusName(ConsultationStatus status);
 
+/// Whether `e` is the answer to a question nobody could give (headless: it
+/// stays unknown, an open question).
+inline bool IsOpenQuestion(const Event& e) {
+  return e.kind == Event::Kind::kAnswer &&
+         (e.origin == AnswerOrigin::kUnknownOk || e.origin == AnswerOrigin::kMissing);
+}
+
 /// An open question of a consultation, with where each of its answers leads.
 struct DecidingQuestion {
   std::string fact;

@@ -91,8 +91,7 @@ void PrintSummary(const DiveSummary& s, const fs::path& out) {
     line(MetricOf(&DiveSummary::height_gain_m).label,
          fmt::format("{:+.1f} cm of flight height", 100 * s.height_gain_m->value));
   if (s.advice) {
-    if (s.advice->final_conclusion_text) line("Advice", *s.advice->final_conclusion_text);
-    if (!s.advice->final_conclusion_text) line("Advice", "no conclusion");
+    line("Advice", s.advice->final_conclusion_text.value_or("no conclusion"));
     line("Questions", fmt::format("{} answered from the video, {} open",
                                   s.advice->answers_from_video, s.advice->open_questions.size()));
     // The coach is shown at most three; the rest are in summary.json.

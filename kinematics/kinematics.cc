@@ -231,12 +231,7 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
       rates.push_back(std::remainder(TrunkAngleDeg(out, k1) - TrunkAngleDeg(out, k0), 360.0) /
                       (t[k1] - t[k0]));
     }
-    auto median = [](std::vector<double> v) {
-      if (v.empty()) return kNaN;
-      std::sort(v.begin(), v.end());
-      return v[v.size() / 2];
-    };
-    const double omega = median(rates) * std::numbers::pi / 180.0;
+    const double omega = Median(rates) * std::numbers::pi / 180.0;
     const auto kl = static_cast<size_t>(last_seen);
     std::array<Eigen::Vector2d, kLandmarkCount> offset;
     for (int l = 0; l < kLandmarkCount; ++l) {
@@ -250,7 +245,7 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
         bx.push_back(dx * std::cos(th) - dy * std::sin(th));
         by.push_back(dx * std::sin(th) + dy * std::cos(th));
       }
-      offset[l] = {median(bx), median(by)};
+      offset[l] = {Median(bx), Median(by)};
     }
     // A known dive enters hands first (odd half somersaults) or feet first.
     if (o.dive) {
@@ -822,8 +817,6 @@ int FitFlights(const KinematicsOptions& o, const LandmarkTrack& track, Kinematic
   return flight_to;
 }
 
-// The rotation and the position held in the air, and the body's attitude
-// at the entry.
 // A pose model's body may be built unlike the diver (its keypoints are not
 // the joint centres the inertia table assumes): how far its inertia lies from
 // the same body's with an average adult's proportions goes into the angular
@@ -872,6 +865,8 @@ void JudgeProportions(const KinematicsOptions& o, const SegmentModel& model,
                            "uncertainty is not propagated yet")));
 }
 
+// The rotation and the position held in the air, and the body's attitude
+// at the entry.
 void RotationAndPosition(const KinematicsOptions& o, const SegmentModel& model,
                          const SegmentParameters& params, const SmoothedLandmarks& sm,
                          int flight_to, Kinematics& out) {
@@ -914,12 +909,8 @@ void RotationAndPosition(const KinematicsOptions& o, const SegmentModel& model,
       }
       for (const auto& hk : hip_knee) all_knees.push_back(hk.second);
       std::sort(all_knees.begin(), all_knees.end());
-      auto median = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        return v[v.size() / 2];
-      };
-      a.min_hip_deg = median(hips);
-      a.knee_at_min_hip_deg = median(knees);
+      a.min_hip_deg = Median(hips);
+      a.knee_at_min_hip_deg = Median(knees);
       a.min_knee_deg = all_knees[std::min(all_knees.size() - 1, all_knees.size() / 10)];
     }
     a.name = ClassifyAerial(a);

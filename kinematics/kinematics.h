@@ -74,11 +74,11 @@ struct Kinematics {
   long lost_frames = 0;
   /// Frames before take-off whose legs the pose model read pointing up (set aside).
   long misread_leg_frames = 0;
+  /// Flight frames whose pose jumped from its neighbours' (set aside, counted as lost).
+  long misread_flight_frames = 0;
   /// Under the body model: the fitted body's proportions against an average
   /// adult's, and what they do to the inertia (its ratio is also in rotation).
   ProportionCheck proportions;
-  /// Flight frames whose pose jumped from its neighbours' (set aside, counted as lost).
-  long misread_flight_frames = 0;
   bool near_right = true;
   std::array<VerticalKinematics, kBodySegmentCount> segments;
   VerticalKinematics cg_y;

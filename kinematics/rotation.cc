@@ -72,6 +72,8 @@ constexpr std::array<Segment, kSegmentCount> kChainOrder = {
     Segment::kThighR,   Segment::kThighL,   Segment::kShankR,    Segment::kShankL,
     Segment::kFootR,    Segment::kFootL};
 
+// The moment of inertia about the CG: the angular momentum of a unit rigid
+// spin (clockwise) about it.
 double InertiaAboutCg(const SegmentModel& model, const std::array<double, kSegmentCount>& rho,
                       const std::array<Eigen::Vector2d, kLandmarkCount>& p) {
   Eigen::Vector2d cg(0, 0);
@@ -211,15 +213,7 @@ RotationResult ComputeRotation(const RotationOptions& options, const SegmentMode
     previous_t = time_s[k];
 
     r.angular_momentum_kg_m2_per_s[k] = AngularMomentum(model, rho, p, v);
-    // The moment of inertia about the CG: the momentum of a unit rigid spin.
-    std::array<Eigen::Vector2d, kLandmarkCount> spin;
-    Eigen::Vector2d cg(0, 0);
-    for (int l = 0; l < kLandmarkCount; ++l) cg += model.cg_weights()(l) * p[l];
-    for (int l = 0; l < kLandmarkCount; ++l) {
-      const Eigen::Vector2d q = p[l] - cg;
-      spin[l] = {q.y(), -q.x()};  // velocity of a unit clockwise rotation about the CG
-    }
-    r.inertia_kg_m2[k] = AngularMomentum(model, rho, p, spin);
+    r.inertia_kg_m2[k] = InertiaAboutCg(model, rho, p);
   }
 
   // Flight statistics.

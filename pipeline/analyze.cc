@@ -589,10 +589,7 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
         adv.conclusions.push_back({e.fact, kb.FactText(e.fact), e.detail, e.final_conclusion,
                                    NumbersBehind(kb, r, e.detail)});
       } else if (e.kind == advise::Event::Kind::kAnswer) {
-        if (e.origin == advise::AnswerOrigin::kUnknownOk ||
-            e.origin == advise::AnswerOrigin::kMissing) {
-          adv.open_questions.push_back({e.fact, kb.FactText(e.fact)});
-        }
+        if (advise::IsOpenQuestion(e)) adv.open_questions.push_back({e.fact, kb.FactText(e.fact)});
         if (e.origin == advise::AnswerOrigin::kObservation) ++adv.answers_from_video;
       }
     }
