@@ -80,6 +80,39 @@ Poly Rect(double x0, double y0, double x1, double y1) {
   return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
 }
 
+// A limb tapering from `w0` wide at p to `w1` at q, rounded at both ends.
+Poly Tapered(const cv::Point2d& p, const cv::Point2d& q, double w0, double w1) {
+  const cv::Point2d d = q - p;
+  const double a = cv::norm(d) > 1e-9 ? std::atan2(d.y, d.x) : 0.0;
+  Poly out;
+  for (int k = 0; k <= 10; ++k) {
+    const double t = a - kPi / 2 + kPi * k / 10;
+    out.emplace_back(q.x + w1 / 2 * std::cos(t), q.y + w1 / 2 * std::sin(t));
+  }
+  for (int k = 0; k <= 10; ++k) {
+    const double t = a + kPi / 2 + kPi * k / 10;
+    out.emplace_back(p.x + w0 / 2 * std::cos(t), p.y + w0 / 2 * std::sin(t));
+  }
+  return out;
+}
+
+// An ellipse with semi-axes `a_front` along `front` and `a_up` across it,
+// between angles `from` and `to` (rad from `front` toward `up`).
+Poly EllipseArc(const cv::Point2d& c, const cv::Point2d& front, const cv::Point2d& up,
+                double a_front, double a_up, double from = 0, double to = 2 * kPi, int n = 32) {
+  Poly out;
+  for (int k = 0; k <= n; ++k) {
+    const double t = from + (to - from) * k / n;
+    out.push_back(c + front * (a_front * std::cos(t)) + up * (a_up * std::sin(t)));
+  }
+  return out;
+}
+
+cv::Point2d Unit(const cv::Point2d& v) {
+  const double n = cv::norm(v);
+  return n > 1e-9 ? v * (1 / n) : cv::Point2d(0, 1);
+}
+
 class Painter {
  public:
   Painter(cv::Mat3b& image, const CameraModel& camera) : image_(image), camera_(camera) {}
@@ -157,6 +190,152 @@ class Painter {
   cv::Mat3b& image_;
   const CameraModel& camera_;
 };
+
+// The diver drawn as a person rather than as capsules (scene.figure: human):
+// a face in profile (eye, brow, nose, mouth, ear, hair), a shaped trunk in a
+// one-piece swimsuit, tapered limbs with a calf, kneecaps and shoulder caps,
+// hands with a thumb and feet with a heel. Pose models' person detectors key
+// on the face and the head-shoulder outline, which a capsule figure lacks.
+// Every part hangs on the same 16 landmarks, so the ground truth is the
+// capsule figure's. `facing` is +1 for a diver who faces +x at the start
+// (the motion's own frame), -1 when the motion is mirrored to face the board.
+struct HumanColours {
+  cv::Scalar skin, skin_far, suit, suit_far;
+};
+
+template <typename Markers>
+void DrawHumanDiver(Painter& p, const std::array<cv::Point2d, kLandmarkCount>& lm, double facing,
+                    const HumanColours& c, const Markers& markers) {
+  using L = Landmark;
+  auto P = [&](L l) { return lm[static_cast<std::size_t>(Index(l))]; };
+  auto shade = [](const cv::Scalar& s, double f) { return s * f; };
+  // Each part over a slightly larger copy of itself a shade darker: the
+  // outline that separates a near limb from the trunk of the same colour.
+  constexpr double kEdge = 0.012;
+  auto limb = [&](const cv::Point2d& a, const cv::Point2d& b, double w0, double w1,
+                  const cv::Scalar& colour) {
+    p.Fill(Tapered(a, b, w0 + kEdge, w1 + kEdge), shade(colour, 0.7));
+    p.Fill(Tapered(a, b, w0, w1), colour);
+  };
+  auto arm = [&](L shoulder, L elbow, L wrist, L fingertip, const cv::Scalar& colour) {
+    const cv::Point2d s = P(shoulder), e = P(elbow), w = P(wrist), f = P(fingertip);
+    limb(s, e, 0.105, 0.075, colour);
+    limb(e, w, 0.08, 0.055, colour);
+    const cv::Point2d d = f - w, across = Unit({d.y, -d.x}) * facing;
+    const cv::Point2d knuckles = w + d * 0.55;
+    limb(w + d * 0.2, w + d * 0.45 + across * 0.03, 0.024, 0.02, colour);  // thumb
+    limb(w, knuckles, 0.055, 0.075, colour);
+    limb(knuckles, f, 0.07, 0.035, colour);
+    p.Fill(Circle(s, 0.06), colour);  // the shoulder's cap
+  };
+  auto leg = [&](L knee, L ankle, L toe, const cv::Scalar& colour, const cv::Scalar& suit) {
+    const cv::Point2d h = P(L::kHipR), k = P(knee), a = P(ankle), t = P(toe);
+    limb(h, k, 0.17, 0.11, colour);
+    const cv::Point2d calf = k + (a - k) * 0.3;
+    limb(k, calf, 0.105, 0.12, colour);
+    limb(calf, a, 0.12, 0.07, colour);
+    p.Fill(Circle(k, 0.055), colour);  // the kneecap over the joint
+    // The heel lies behind the ankle on the sole's side: away from the shank.
+    const cv::Point2d along = Unit(t - a), shank = k - a;
+    const cv::Point2d sole = Unit(-(shank - along * shank.dot(along)));
+    const cv::Point2d heel = a + sole * 0.035 - along * 0.03;
+    limb(heel, t, 0.07, 0.04, colour);
+    limb(a, heel, 0.07, 0.065, colour);
+    // The suit's leg opening over the top of the thigh.
+    p.Fill(Tapered(h, h + (k - h) * 0.22, 0.2, 0.18), suit);
+  };
+
+  const cv::Point2d hip = P(L::kHipR), shoulder = P(L::kShoulderR), ear = P(L::kEarR);
+  const cv::Point2d up = Unit(shoulder - hip), front = cv::Point2d(up.y, -up.x) * facing;
+  const double length = cv::norm(shoulder - hip);
+  // The trunk's side view: front (belly, chest) and back (buttocks, lumbar
+  // curve, shoulder blades) as (distance along the trunk from the hip joint,
+  // offset toward the front), in metres.
+  auto profile = [&](std::initializer_list<std::pair<double, double>> points, double grow) {
+    Poly out;
+    for (const auto& [along, out_front] : points) {
+      const double o = out_front + (out_front >= 0 ? grow : -grow);
+      out.push_back(hip + up * along + front * o);
+    }
+    return out;
+  };
+  const double l = length;
+  auto trunk = [&](double grow) {
+    return profile({{-0.10, 0.07},
+                    {0.0, 0.10},
+                    {0.25 * l, 0.09},
+                    {0.5 * l, 0.095},
+                    {0.75 * l, 0.115},
+                    {0.9 * l, 0.10},
+                    {l + 0.02, 0.07},
+                    {l + 0.06, 0.03},
+                    {l + 0.07, -0.04},
+                    {l + 0.04, -0.09},
+                    {0.85 * l, -0.11},
+                    {0.6 * l, -0.09},
+                    {0.4 * l, -0.075},
+                    {0.2 * l, -0.10},
+                    {0.02, -0.14},
+                    {-0.08, -0.12},
+                    {-0.13, -0.04}},
+                   grow);
+  };
+  const Poly swimsuit = profile({{-0.10, 0.07},
+                                 {0.0, 0.10},
+                                 {0.25 * l, 0.09},
+                                 {0.5 * l, 0.095},
+                                 {0.72 * l, 0.115},
+                                 {0.8 * l, -0.11},
+                                 {0.6 * l, -0.09},
+                                 {0.4 * l, -0.075},
+                                 {0.2 * l, -0.10},
+                                 {0.02, -0.14},
+                                 {-0.08, -0.12},
+                                 {-0.13, -0.04}},
+                                0.002);
+
+  // Far side first, then the trunk and head, then the near side.
+  arm(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, c.skin_far);
+  leg(L::kKneeL, L::kAnkleL, L::kToeL, c.skin_far, c.suit_far);
+  markers({L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, L::kKneeL, L::kAnkleL, L::kToeL});
+  p.Fill(trunk(kEdge / 2), shade(c.skin, 0.7));
+  p.Fill(trunk(0), c.skin);
+  p.Fill(swimsuit, c.suit);
+  // The suit's straps over the shoulder.
+  p.Fill(Tapered(hip + up * (0.76 * l) + front * 0.09, shoulder + up * 0.06 - front * 0.01, 0.03,
+                 0.03),
+         c.suit);
+  p.Fill(
+      Tapered(hip + up * (0.8 * l) - front * 0.09, shoulder + up * 0.06 - front * 0.03, 0.03, 0.03),
+      c.suit);
+
+  // The head: its own up is from the shoulder to the ear.
+  const cv::Point2d head_up = Unit(ear - shoulder);
+  const cv::Point2d face = cv::Point2d(head_up.y, -head_up.x) * facing;
+  const cv::Point2d centre = ear + face * 0.015 + head_up * 0.025;
+  limb(shoulder + up * 0.04 - front * 0.01, centre - head_up * 0.07, 0.11, 0.1, c.skin);  // neck
+  p.Fill(EllipseArc(centre, face, head_up, 0.1 + kEdge / 2, 0.115 + kEdge / 2), shade(c.skin, 0.7));
+  p.Fill(EllipseArc(centre, face, head_up, 0.1, 0.115), c.skin);
+  auto at = [&](double f, double u) { return centre + face * f + head_up * u; };
+  p.Fill({at(0.06, -0.06), at(0.09, -0.085), at(0.07, -0.115), at(0.0, -0.12)}, c.skin);  // chin
+  p.Fill({at(0.09, 0.025), at(0.128, -0.015), at(0.095, -0.04)}, c.skin);                 // nose
+  const cv::Scalar hair(30, 45, 70), dark(40, 40, 50), lips(80, 80, 160), white(235, 240, 240);
+  Poly cap = EllipseArc(centre, face, head_up, 0.107, 0.122, 0.35 * kPi, 1.4 * kPi, 24);
+  const Poly inner = EllipseArc(centre, face, head_up, 0.075, 0.085, 1.3 * kPi, 0.45 * kPi, 24);
+  cap.insert(cap.end(), inner.begin(), inner.end());
+  p.Fill(cap, hair);
+  p.Fill(EllipseArc(at(0.066, 0.018), face, head_up, 0.016, 0.009), white);  // eye
+  p.Fill(Circle(at(0.075, 0.018), 0.0065, 12), dark);
+  p.Fill(Tapered(at(0.05, 0.042), at(0.09, 0.04), 0.009, 0.007), hair);  // brow
+  p.Fill(Tapered(at(0.082, -0.062), at(0.105, -0.058), 0.009, 0.007), lips);
+  p.Fill(EllipseArc(ear, face, head_up, 0.02, 0.032), shade(c.skin, 0.8));  // ear
+  p.Fill(EllipseArc(ear, face, head_up, 0.009, 0.018), shade(c.skin, 0.6));
+
+  leg(L::kKneeR, L::kAnkleR, L::kToeR, c.skin, c.suit);
+  arm(L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, c.skin);
+  markers({L::kEarR, L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, L::kHipR, L::kKneeR,
+           L::kAnkleR, L::kToeR});
+}
 
 // Linear interpolation of the dive's samples at any time (for motion blur).
 struct DiveAt {
@@ -236,6 +415,7 @@ SceneOptions ReadSceneOptions(const ConfigSection& root) {
   o.deck_person = v.GetBool("deck_person", o.deck_person);
   o.deck_person_x_m = v.GetDouble("deck_person_x_m", o.deck_person_x_m);
   o.occluder = v.GetBool("occluder", o.occluder);
+  o.figure = v.GetEnum("figure", o.figure, {"capsule", "human"});
   o.seed = static_cast<uint64_t>(v.GetInt("seed", static_cast<int>(o.seed)));
   const ConfigSection t = v.Section("tags");
   o.family = t.GetString("family", o.family);
@@ -452,19 +632,25 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
           p.Fill(Circle(P(l), 0.025, 16), cv::Scalar(c[0], c[1], c[2]));
         }
       };
-      limbs(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, skin_far, {0.09, 0.075, 0.055});
-      limbs(L::kHipR, L::kKneeL, L::kAnkleL, L::kToeL, skin_far, {0.16, 0.11, 0.07});
-      p.Fill(Capsule(P(L::kHipR), P(L::kKneeL) * 0.3 + P(L::kHipR) * 0.7, 0.17), suit_far);
-      markers(
-          {L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, L::kKneeL, L::kAnkleL, L::kToeL});
-      p.Fill(Capsule(P(L::kHipR), P(L::kShoulderR), 0.30), suit);
-      p.Fill(Capsule(P(L::kShoulderR), P(L::kEarR), 0.10), skin);
-      p.Fill(Circle(P(L::kEarR), 0.11), skin);
-      limbs(L::kHipR, L::kKneeR, L::kAnkleR, L::kToeR, skin, {0.16, 0.11, 0.07});
-      p.Fill(Capsule(P(L::kHipR), P(L::kKneeR) * 0.3 + P(L::kHipR) * 0.7, 0.17), suit);
-      limbs(L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, skin, {0.09, 0.075, 0.055});
-      markers({L::kEarR, L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, L::kHipR, L::kKneeR,
-               L::kAnkleR, L::kToeR});
+      if (o.figure == "human") {
+        DrawHumanDiver(p, at.landmarks, motion.faces_board ? -1.0 : 1.0,
+                       {skin, skin_far, suit, suit_far}, markers);
+      } else {
+        limbs(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, skin_far,
+              {0.09, 0.075, 0.055});
+        limbs(L::kHipR, L::kKneeL, L::kAnkleL, L::kToeL, skin_far, {0.16, 0.11, 0.07});
+        p.Fill(Capsule(P(L::kHipR), P(L::kKneeL) * 0.3 + P(L::kHipR) * 0.7, 0.17), suit_far);
+        markers({L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, L::kKneeL, L::kAnkleL,
+                 L::kToeL});
+        p.Fill(Capsule(P(L::kHipR), P(L::kShoulderR), 0.30), suit);
+        p.Fill(Capsule(P(L::kShoulderR), P(L::kEarR), 0.10), skin);
+        p.Fill(Circle(P(L::kEarR), 0.11), skin);
+        limbs(L::kHipR, L::kKneeR, L::kAnkleR, L::kToeR, skin, {0.16, 0.11, 0.07});
+        p.Fill(Capsule(P(L::kHipR), P(L::kKneeR) * 0.3 + P(L::kHipR) * 0.7, 0.17), suit);
+        limbs(L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, skin, {0.09, 0.075, 0.055});
+        markers({L::kEarR, L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, L::kHipR,
+                 L::kKneeR, L::kAnkleR, L::kToeR});
+      }
       cv::addWeighted(frame, 0.25, background, 0.75, 0.0, blended);
       blended.copyTo(frame, water_mask);
       cv::accumulate(frame, accumulator);

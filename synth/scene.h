@@ -41,6 +41,10 @@ struct SceneOptions {
   bool deck_person = false;      // a second person standing still on the deck
   double deck_person_x_m = 1.2;  // where they stand, along the plane
   bool occluder = false;         // a towel hanging over part of one pole tag
+  /// How the diver is drawn: "capsule" (limbs as capsules, a round head) or
+  /// "human" (a face, hair, hands, feet, shaped limbs and trunk, a
+  /// swimsuit), on the same landmarks.
+  std::string figure = "capsule";
   std::string family = "tag36h11";
   std::vector<SceneTag> tags;
   bool board_tag = true;  // a tag on a plate under the board tip

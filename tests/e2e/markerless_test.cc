@@ -16,6 +16,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "core/landmark_track.h"
+#include "digitize/person_detector.h"
 #include "digitize/pose.h"
 
 namespace divelab {
@@ -226,6 +227,80 @@ INSTANTIATE_TEST_SUITE_P(Rendered, Somersaulting,
                                                               Somersaults{"forward_2_5_pike", 0.9}),
                                             ::testing::Values(1.0, 0.5)),
                          SomersaultName);
+
+// The share of a scene's upright frames (trunk within 45 degrees of
+// vertical, in the air or on the board) in which the person detector, run
+// afresh on a window three body heights wide around the diver (as the pose
+// backend searches), finds a person whose hip lies within 20 % of body
+// height of the diver's.
+struct Detected {
+  double upright_share;  // found with a score of at least 0.5
+  double median_score;   // the diver's best detection score, upright frames
+};
+
+Detected UprightFramesDetected(const std::string& scene) {
+  const Truth truth = ReadTruth(scene);
+  digitize::PersonDetector detector({});
+  cv::VideoCapture in((SceneDir(scene) / "video.mp4").string());
+  const int hip = Index(Landmark::kHipR), shoulder = Index(Landmark::kShoulderR);
+  const double h = truth.body_height_px;
+  long upright = 0, found = 0;
+  std::vector<double> scores;
+  cv::Mat frame;
+  for (std::size_t k = 0; in.read(frame) && k < truth.track.size(); ++k) {
+    if (truth.phase[k] == "water") continue;
+    const cv::Point2d hip_px(truth.track.x_px[hip][k], truth.track.y_px[hip][k]);
+    const cv::Point2d up =
+        cv::Point2d(truth.track.x_px[shoulder][k], truth.track.y_px[shoulder][k]) - hip_px;
+    const bool is_upright = -up.y > std::cos(CV_PI / 4) * cv::norm(up);  // image y points down
+    const auto people =
+        detector.Detect(frame, {hip_px.x - 1.5 * h, hip_px.y - 1.5 * h, 3 * h, 3 * h}, 0.1);
+    double best = 0;
+    for (const auto& p : people)
+      if (cv::norm(p.keypoints_px[0] - hip_px) < 0.2 * h) best = std::max(best, p.score);
+    if (!is_upright) continue;
+    ++upright;
+    found += best >= 0.5;
+    scores.push_back(best);
+  }
+  const Detected d{static_cast<double>(found) / std::max(upright, 1L), Median(scores)};
+  std::printf(
+      "%s: the person detector finds the diver in %ld of %ld upright frames (%.0f %%), "
+      "median score %.2f\n",
+      scene.c_str(), found, upright, 100.0 * d.upright_share, d.median_score);
+  return d;
+}
+
+// The diver drawn as a person (scene.figure: human) is taken for one by the
+// pose model: its person detector finds it in at least 80 % of its upright
+// frames, surer than of the capsule figure (measured: in a window around
+// the diver both are found in 99-100 % of upright frames, median scores
+// 0.98 and 0.91), and its landmarks on the person are closer to the truth
+// (measured: median near-side error 4.3 px against 8.0 px on the capsules,
+// body height 245 px). Both figures' numbers are printed.
+TEST(HumanFigure, ThePoseModelTakesTheRenderedPersonForOneAndReadsItCloser) {
+  const Detected capsule = UprightFramesDetected("forward_dive_pike");
+  const Detected human = UprightFramesDetected("human_forward_dive_pike");
+  EXPECT_GE(human.upright_share, 0.8);
+  EXPECT_GT(human.median_score, capsule.median_score);
+  const Measured before =
+      Measure("forward_dive_pike", SceneDir("forward_dive_pike") / "video.mp4", 1);
+  const Measured after =
+      Measure("human_forward_dive_pike", SceneDir("human_forward_dive_pike") / "video.mp4", 1);
+  std::vector<double> all_before, all_after;
+  for (const auto& [phase, e] : before.error_px)
+    all_before.insert(all_before.end(), e.begin(), e.end());
+  for (const auto& [phase, e] : after.error_px)
+    all_after.insert(all_after.end(), e.begin(), e.end());
+  const double h = ReadTruth("human_forward_dive_pike").body_height_px;
+  std::printf(
+      "BlazePose's median near-side landmark error: capsule figure %.1f px, person %.1f px "
+      "(body height %.0f px)\n",
+      Median(all_before), Median(all_after), h);
+  EXPECT_LT(Median(all_after), Median(all_before));
+  EXPECT_LT(Median(all_after), 0.04 * h);
+  EXPECT_EQ(after.wrong_person, 0);
+}
 
 }  // namespace
 }  // namespace divelab
