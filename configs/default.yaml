@@ -444,7 +444,9 @@ digitize:
     min_detection_visibility: 0.5  # 0..1: and the mean visibility x presence of its 33 landmarks it needs
     crop_scale: 1.25       # 1..3: model crop side / body size
     refine_with_heatmap: true  # refine positions from the model's 64x64 heatmaps
-    near_side: right       # right | left | auto: the body side facing the camera (our *_r landmarks)
+    near_side: auto        # right | left | auto: the body side facing the camera (our *_r landmarks);
+                           #   auto: the side the model sees better over the clip (a diver facing
+                           #   the board shows the camera the other side)
     min_person_area: 0.002 # 0..1: fraction of the frame a moving region must cover to be a person
     foreground_threshold: 30  # 0..255: colour difference from the median background that counts as motion
     search_every_frames: 4  # >= 1: while nobody is found, search afresh on every n-th frame only (a search: up to 24 model runs)

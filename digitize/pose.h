@@ -46,8 +46,11 @@ struct PoseOptions {
   double min_detection_visibility = 0.5;
   double crop_scale = 1.25;         // crop side / body size (MediaPipe's margin)
   bool refine_with_heatmap = true;  // refine positions from the model's heatmaps
-  std::string near_side =
-      "right";  // right | left | auto: the side facing the camera (our *_r landmarks)
+  // right | left | auto: the body side facing the camera (our *_r
+  // landmarks). auto: the side the model sees better over the clip, since
+  // a diver facing the board shows the camera the other side from one
+  // facing the water, and the coach should not have to say which.
+  std::string near_side = "auto";
   double min_person_area =
       0.002;  // fraction of the frame a moving region must cover to be a person
   double foreground_threshold =

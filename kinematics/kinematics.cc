@@ -164,6 +164,10 @@ double EntryReach(const Kinematics& k, bool head_first) {
   return reach.size() < 5 ? kNaN : Percentile(std::move(reach), 0.9);
 }
 
+// The longest run of frames without a pose, ending in the water, across
+// which the entry is still measured from the fitted body (s).
+constexpr double kMaxEntryBridge_s = 0.03;
+
 // Water contact: the first landmark to cross the water level, measured where
 // the body is seen going in; otherwise the last seen pose carried along the
 // fitted parabola, turning at its last somersault rate.
@@ -197,7 +201,17 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
     const double low = lowest(k, &which);
     if (!std::isfinite(low)) continue;
     if (low <= water && t[static_cast<size_t>(k)] > f.apex_time_s) {
-      if (last_seen == k - 1) {
+      // Across a short run of frames without a pose (the pose model often
+      // loses a diver going in upside down for a frame or two) the crossing
+      // is still measured, from the fitted body there: the body model
+      // bridges such a run with the flight's physics, and a prediction from
+      // the body last seen would carry an opening body's shape as fixed.
+      const bool bridged = last_seen >= 0 && last_seen < k - 1 &&
+                           t[static_cast<size_t>(k)] - t[static_cast<size_t>(last_seen)] <=
+                               kMaxEntryBridge_s + 1e-9 &&
+                           std::isfinite(out.landmark_y_m[which][static_cast<size_t>(k - 1)]) &&
+                           out.landmark_y_m[which][static_cast<size_t>(k - 1)] > water;
+      if (last_seen == k - 1 || bridged) {
         const double y0 = out.landmark_y_m[which][static_cast<size_t>(k - 1)];
         const double y1 = out.landmark_y_m[which][static_cast<size_t>(k)];
         const double u = y0 != y1 ? std::clamp((y0 - water) / (y0 - y1), 0.0, 1.0) : 1.0;

@@ -38,6 +38,8 @@ scene:
   blur_samples: 2
   brightness: 1.0
   markers: true               # coloured joint markers (for the marker digitiser)
+  figure: human                # human | capsule: the diver drawn as a person (a face, hands, feet,
+                               #   a swimsuit) or as capsules; the same landmarks either way
   bystander: false
   occluder: false
   seed: 7

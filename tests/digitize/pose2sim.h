@@ -52,6 +52,9 @@ inline double Median(std::vector<double> v) {
 inline PoseOptions FullModel() {
   PoseOptions o;
   o.model = "full";
+  // The reference names the body's own sides; these people face the camera
+  // as often as they turn away, so neither side is the near one.
+  o.near_side = "right";
   return o;
 }
 

@@ -1,10 +1,10 @@
 # Renders the shipped synthetic scenes once for the end-to-end tests (a ctest
-# fixture): each configs/synth/<name>.yaml with scene.markers on (so the same
-# video serves the marker and the markerless backend), into SCENES/<name>/.
-# The four dives of the end-to-end analyses are rendered a second time with
-# the diver drawn as a person (scene.figure: human, no markers), as
-# human_<name>/: the markerless targets are measured on those, since a pose
-# model's person detector does not take the capsule figure for a person.
+# fixture): each configs/synth/<name>.yaml drawn as capsules with markers on
+# (so the same video serves the marker and the markerless backend), into
+# SCENES/<name>/; and the four dives of the end-to-end analyses a second time
+# with the diver drawn as a person (scene.figure: human, no markers), into
+# SCENES/human_<name>/, on which the markerless targets are measured: the
+# pose model reads a person closer than capsules.
 # A scene whose config and renderer sources (synth/) are unchanged is not
 # rendered again: hashing the whole divelab binary instead would re-render
 # every scene after any change anywhere (minutes per scene).
@@ -22,15 +22,18 @@ endforeach()
 foreach(name IN LISTS names)
   if(name MATCHES "^human_(.*)$")
     file(READ "${SOURCE}/configs/synth/${CMAKE_MATCH_1}.yaml" config)
-    set(base "${CMAKE_MATCH_1}")
-    string(REGEX REPLACE "\n  markers: [a-z]+[^\n]*" "\n  markers: false\n  figure: human" config
-                         "${config}")
-    if(NOT config MATCHES "figure: human")
-      message(FATAL_ERROR "configs/synth/${base}.yaml has no scene.markers line")
-    endif()
+    set(figure human)
+    set(markers false)
   else()
     file(READ "${SOURCE}/configs/synth/${name}.yaml" config)
-    string(REPLACE "  markers: false" "  markers: true" config "${config}")
+    set(figure capsule)
+    set(markers true)
+  endif()
+  string(REGEX REPLACE "\n  figure: [^\n]*(\n +#[^\n]*)*" "" config "${config}")
+  string(REGEX REPLACE "\n  markers: [a-z]+[^\n]*" "\n  markers: ${markers}\n  figure: ${figure}"
+                       config "${config}")
+  if(NOT config MATCHES "figure: ${figure}")
+    message(FATAL_ERROR "configs/synth for ${name} has no scene.markers line")
   endif()
   set(dir "${SCENES}/${name}")
   set(stamp "${dir}/rendered.stamp")
