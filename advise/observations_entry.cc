@@ -56,7 +56,12 @@ void ObservationBuilder::Entry() {
       nominal = 180.0 * h;
     }
     const int sign = nominal >= 0 ? 1 : -1;
-    const double error = sign * (e.body_angle_deg - nominal);  // + past, - short
+    // The attitude at the entry is known within one turn (-180..180): a
+    // forward dive a little past head-down reads near -180, which is 7
+    // degrees past 180, not 353 short of it. Whole turns are judged by
+    // multiple_rotations.
+    const double error =
+        sign * std::remainder(e.body_angle_deg - nominal, 360.0);  // + past, - short
     const double c = ec * (k_.dive ? 1.0 : 0.85);
     Emit("rotations_incomplete",
          Compare(false, "rotation at the entry past the dive's (deg)", error,

@@ -304,6 +304,7 @@ constexpr auto kRecordKeys = std::to_array<std::string_view>({
     "simulation.check.sentence",
     "optimisation",
     "optimisation.shifts_s",
+    "optimisation.advice",
     "advice",
     "advice.status",
     "advice.final_conclusion",
@@ -638,7 +639,10 @@ Json DiveSummary::ToJson() const {
                                         {{"reproduces", simulation_check->reproduces},
                                          {"sentence", simulation_check->sentence}}}}
                                 : Json(nullptr));
-  WriteSection(s, SummarySection::kOptimisation, *this, Json{{"shifts_s", optimised_shifts_s}});
+  WriteSection(s, SummarySection::kOptimisation, *this,
+               timing_advice.empty()
+                   ? Json{{"shifts_s", optimised_shifts_s}}
+                   : Json{{"shifts_s", optimised_shifts_s}, {"advice", timing_advice}});
   if (advice) {
     Json conclusions = Json::array();
     for (const auto& c : advice->conclusions)
@@ -742,6 +746,9 @@ DiveSummary DiveSummary::FromJson(const Json& j, const std::string& where) {
     }
     if (j.contains("optimisation") && j["optimisation"].contains("shifts_s"))
       s.optimised_shifts_s = j["optimisation"]["shifts_s"].get<std::vector<double>>();
+    if (j.contains("optimisation") && j["optimisation"].contains("advice") &&
+        j["optimisation"]["advice"].is_string())
+      s.timing_advice = j["optimisation"]["advice"].get<std::string>();
     if (j.contains("landmarks")) {
       const Json& l = j["landmarks"];
       Landmarks lm;

@@ -120,6 +120,9 @@ struct DiveSummary {
   // The timing optimisation (section "optimisation").
   std::optional<Measured> executed_height_m, optimised_height_m, height_gain_m;
   std::vector<double> optimised_shifts_s;
+  /// The best timing in a coach's words ("Start the knee extension 0.01 s
+  /// earlier: +2.7 cm of flight height."); empty without an optimisation.
+  std::string timing_advice;
 
   struct Conclusion {
     std::string id, text, rule;

@@ -452,6 +452,30 @@ std::vector<std::string> NumbersBehind(const advise::KnowledgeBase& kb,
   return out;
 }
 
+// The optimised shifts as a coach says them: which action to start how
+// much earlier or later (a negative shift starts it earlier), and what the
+// simulation says it gains. Shifts under half a millisecond are no change.
+std::string TimingAdvice(const std::vector<double>& shifts_s, const Measured& gain_m) {
+  static const char* const kActions[] = {"the arm swing", "the hip extension", "the knee extension",
+                                         "the ankle extension"};
+  std::vector<std::string> parts;
+  for (std::size_t i = 0; i < shifts_s.size() && i < std::size(kActions); ++i) {
+    const double d = shifts_s[i];
+    if (!(std::abs(d) >= 0.0005)) continue;
+    parts.push_back(
+        fmt::format("{} {:.2f} s {}", kActions[i], std::abs(d), d < 0 ? "earlier" : "later"));
+  }
+  if (parts.empty())
+    return "Keep the timing as it is: no shift of the arm swing, hip, knee or ankle extension "
+           "gains height in the simulation.";
+  std::string list;
+  for (std::size_t i = 0; i < parts.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == parts.size() ? " and " : ", ") + parts[i];
+  std::string out = fmt::format("Start {}: {:+.1f} cm of flight height", list, 100 * gain_m.value);
+  if (std::isfinite(gain_m.sd)) out += fmt::format(" (± {:.1f} cm)", 100 * gain_m.sd);
+  return out + " in the simulation.";
+}
+
 }  // namespace
 
 DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inputs,
@@ -579,6 +603,7 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
     s.optimised_height_m = Measured{r.refined.state.height_m};
     s.height_gain_m = Measured{r.refined.state.height_m - r.executed.state.height_m};
     s.optimised_shifts_s = r.refined.shifts_s;
+    s.timing_advice = TimingAdvice(r.refined.shifts_s, *s.height_gain_m);
   }
   if (a.consultation && a.knowledge_base) {
     const auto& r = *a.consultation;

@@ -199,13 +199,14 @@ std::vector<std::pair<std::string, std::string>> SuggestedFaults(
     const advise::KnowledgeBase& kb, const advise::VideoObservations& observations,
     double min_confidence) {
   std::vector<std::pair<std::string, std::string>> out;
-  for (const auto& fault : kb.menu_options()) {
-    for (const auto& [key, fact] : EntryFaultSigns()) {
-      if (key != fault) continue;
-      const auto obs = observations.Find(fact);
-      if (obs && obs->value == advise::Truth::kTrue && obs->confidence >= min_confidence) {
-        out.emplace_back(key, obs->evidence.ToString());
-      }
+  // In the order of EntryFaultSigns (a close entry first), the modules the
+  // knowledge base has on its menu.
+  for (const auto& [key, fact] : EntryFaultSigns()) {
+    const auto& menu = kb.menu_options();
+    if (std::find(menu.begin(), menu.end(), key) == menu.end()) continue;
+    const auto obs = observations.Find(fact);
+    if (obs && obs->value == advise::Truth::kTrue && obs->confidence >= min_confidence) {
+      out.emplace_back(key, obs->evidence.ToString());
     }
   }
   // No fault of the entry seen: the dive's form is what is left to look at.
@@ -216,11 +217,15 @@ std::vector<std::pair<std::string, std::string>> SuggestedFaults(
 }  // namespace
 
 const std::vector<std::pair<std::string, std::string>>& EntryFaultSigns() {
+  // A close entry is looked at first: it is the one that risks the board,
+  // and leaning back at take-off, its commonest cause, also leaves the
+  // entry short of vertical, which the short module would otherwise take
+  // up first. Then the menu's order.
   static const std::vector<std::pair<std::string, std::string>> signs = {
+      {"close", "entry_too_close"},
       {"short", "rotations_incomplete"},
       {"long", "over_rotates"},
-      {"far", "entry_far_forward"},
-      {"close", "entry_too_close"}};
+      {"far", "entry_far_forward"}};
   return signs;
 }
 

@@ -119,7 +119,8 @@ struct AdviceResult {
 /// faults the video shows, and the consultation.
 AdviceResult RunAdvice(const PipelineOptions& options, const AdviceInputs& inputs);
 /// The fault modules the video suggests, each with the fact of the entry
-/// that shows it (short: the rotation is incomplete, ...).
+/// that shows it (close: the entry is near the board, short: the rotation
+/// is incomplete, ...), in the order they are taken up: close first.
 const std::vector<std::pair<std::string, std::string>>& EntryFaultSigns();
 /// transcript.txt, advice.json, observations.json (when measured), run.yaml, manifest.json.
 void WriteAdviceFolder(const std::filesystem::path& folder, const AdviceResult& result,

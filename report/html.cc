@@ -130,8 +130,11 @@ std::string Summary(const Json& d) {
     h += fmt::format(
         "<p class=\"gain\">Better timing of the take-off actions could add "
         "<strong>{} cm</strong> of flight height on the simulated board (see "
-        "<a href=\"#timing\">Timing</a>).</p>",
-        Num(Json(100 * d["optimisation"]["height_gain_m"].get<double>()), 1));
+        "<a href=\"#timing\">Timing</a>).{}</p>",
+        Num(Json(100 * d["optimisation"]["height_gain_m"].get<double>()), 1),
+        d["optimisation"].contains("advice") && d["optimisation"]["advice"].is_string()
+            ? " " + E(d["optimisation"]["advice"].get<std::string>())
+            : std::string());
   if (!d["warnings_plain"].empty()) {
     h += "<div class=\"warnings\"><h3>Before trusting the numbers</h3><ul>";
     for (const auto& w : d["warnings_plain"]) h += "<li>" + E(w) + "</li>";

@@ -509,6 +509,8 @@ Json LoadReportData(const fs::path& dir) {
   data["phases"] = kinematics ? Phases(*kinematics) : Json::array();
   data["events"] = KeyEvents(typed, kinematics);
   data["optimisation"] = OptimisationTable(dir);
+  if (!typed.timing_advice.empty() && data["optimisation"].contains("height_gain_m"))
+    data["optimisation"]["advice"] = typed.timing_advice;
   data["charts"] = Charts(dir, kinematics, typed, data["optimisation"]);
   const fs::path advice_path = dir / "advice" / "advice.json";
   data["advice"] = fs::exists(advice_path) ? ReadJsonFile(advice_path) : Json(nullptr);

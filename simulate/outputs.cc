@@ -162,6 +162,9 @@ void WriteOptimisationOutputs(const std::filesystem::path& dir, const Optimisati
   Json jacobi = Json::array();
   for (const auto& row : r.jacobi) jacobi.push_back(RowJson(row, p));
   Json j{
+      // The order of every row's shifts: a reader's JSON object may not
+      // keep the order the keys were written in.
+      {"patterns", p.pattern_names},
       {"mode", r.mode},
       {"start_s", r.start_s},
       {"step_s", r.step_s},
@@ -225,15 +228,13 @@ TakeoffState StateFromJson(const Json& j) {
   return s;
 }
 
-ShiftRow RowFromJson(const Json& j, std::vector<std::string>* names) {
+// A row's shifts in the order of `patterns` (the file's "patterns"): the
+// JSON object of a row is read back with its keys sorted.
+ShiftRow RowFromJson(const Json& j, const std::vector<std::string>& patterns) {
   ShiftRow r;
   r.name = j.at("name").get<std::string>();
-  std::vector<std::string> order;
-  for (const auto& [k, v] : j.at("shifts_s").items()) {
-    order.push_back(k);
-    r.shifts_s.push_back(v.get<double>());
-  }
-  if (names != nullptr && names->empty()) *names = order;
+  const Json& shifts = j.at("shifts_s");
+  for (const auto& name : patterns) r.shifts_s.push_back(shifts.at(name).get<double>());
   r.state = StateFromJson(j.at("takeoff"));
   r.y_ratio = j.at("y_ratio").get<double>();
   r.vy_ratio = j.at("vy_ratio").get<double>();
@@ -261,16 +262,18 @@ OptimisationResult ReadOptimisationJson(const std::filesystem::path& path,
     r.start_s = j.at("start_s").get<double>();
     r.step_s = j.at("step_s").get<double>();
     r.steps_each_way = j.at("steps_each_way").get<int>();
-    r.executed = RowFromJson(j.at("executed"), pattern_names);
-    for (const auto& row : j.at("jacobi")) r.jacobi.push_back(RowFromJson(row, nullptr));
-    r.jacobi_combined = RowFromJson(j.at("jacobi_combined"), nullptr);
-    r.gauss_seidel = RowFromJson(j.at("gauss_seidel"), nullptr);
+    const auto patterns = j.at("patterns").get<std::vector<std::string>>();
+    if (pattern_names != nullptr) *pattern_names = patterns;
+    r.executed = RowFromJson(j.at("executed"), patterns);
+    for (const auto& row : j.at("jacobi")) r.jacobi.push_back(RowFromJson(row, patterns));
+    r.jacobi_combined = RowFromJson(j.at("jacobi_combined"), patterns);
+    r.gauss_seidel = RowFromJson(j.at("gauss_seidel"), patterns);
     r.gauss_seidel_sweeps = j.at("gauss_seidel_sweeps").get<int>();
     r.grid_simulations = j.at("grid_simulations").get<long>();
-    if (r.grid_simulations > 0) r.grid = RowFromJson(j.at("grid"), nullptr);
+    if (r.grid_simulations > 0) r.grid = RowFromJson(j.at("grid"), patterns);
     r.grid_seconds = j.at("grid_seconds").get<double>();
     r.threads = j.at("threads").get<int>();
-    r.refined = RowFromJson(j.at("refined"), nullptr);
+    r.refined = RowFromJson(j.at("refined"), patterns);
     r.jacobi_missed_joint_optimum = j.at("jacobi_missed_joint_optimum").get<bool>();
     r.gauss_seidel_missed_joint_optimum = j.at("gauss_seidel_missed_joint_optimum").get<bool>();
     r.simulations = j.at("simulations").get<long>();

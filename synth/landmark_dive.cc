@@ -469,8 +469,8 @@ void LandmarkDiveOptions::Check() const {
   if (standing && !(stand_s >= 0 && stand_s <= 5)) {
     throw Error("must be in [0, 5] s", {.key = "motion.stand_s"});
   }
-  if (!(takeoff_lean_deg >= -20 && takeoff_lean_deg <= 30)) {
-    throw Error("must be in [-20, 30] deg", {.key = "motion.takeoff_lean_deg"});
+  if (!(takeoff_lean_deg >= -20 && takeoff_lean_deg <= 60)) {
+    throw Error("must be in [-20, 60] deg", {.key = "motion.takeoff_lean_deg"});
   }
   if (!(contact_x_m >= -1.0 && contact_x_m <= 0.2)) {
     throw Error("must be in [-1, 0.2] m (negative: on the board)", {.key = "motion.contact_x_m"});

@@ -43,6 +43,7 @@ DiveSummary Full() {
   }
   s.landmarks = DiveSummary::Landmarks{2, 5, {{"knee_l", 5}}};
   s.optimised_shifts_s = {0.01, -0.02, 0, 0.03};
+  s.timing_advice = "Start the hip extension 0.02 s earlier: +1.0 cm of flight height.";
   s.advice =
       DiveSummary::Advice{"concluded",
                           "short",

@@ -61,10 +61,17 @@ Json ReadJson(const fs::path& p) {
   return Json::parse(in);
 }
 
-// human_<name>: the same dive with the diver drawn as a person.
+// human_<name>: the same dive with the diver drawn as a person; fault_<cause>:
+// the forward pike drawn as a person, with one fault (render_scenes.cmake).
 constexpr std::string_view kHuman = "human_";
+constexpr std::string_view kFault = "fault_";
+
+bool DrawnAsPerson(const std::string& scene) {
+  return scene.starts_with(kHuman) || scene.starts_with(kFault);
+}
 
 std::string DiveOf(const std::string& scene) {
+  if (scene.starts_with(kFault)) return "101B";
   const std::string base = scene.starts_with(kHuman) ? scene.substr(kHuman.size()) : scene;
   for (const auto& s : kScenes)
     if (base == s.name) return s.dive;
@@ -93,7 +100,7 @@ fs::path Analysed(const std::string& scene, const std::string& backend) {
   // The person-figure scenes are judged with the renderer's inertia (thin
   // rods), which defines their true angular momentum, as a coach would give
   // the diver's measured inertia.
-  if (scene.starts_with(kHuman)) config_text << "rotation:\n  inertia: rods\n";
+  if (DrawnAsPerson(scene)) config_text << "rotation:\n  inertia: rods\n";
   const std::string stamp = Sha256OfFile(DIVELAB_BINARY) + Sha256OfFile(dir / "video.mp4") +
                             Sha256OfText(config_text.str());
   const int lock = ::open((dir / (".lock-" + backend)).c_str(), O_CREAT | O_RDWR, 0644);
@@ -109,7 +116,7 @@ fs::path Analysed(const std::string& scene, const std::string& backend) {
                               cfg.string() + (dive.empty() ? "" : " --dive " + dive) +
                               // The person-figure scenes are judged as a coach runs divelab: with
                               // the timing optimisation.
-                              (scene.starts_with(kHuman) ? "" : " --no-optimise") +
+                              (DrawnAsPerson(scene) ? "" : " --no-optimise") +
                               // The report is tested on the marker analyses.
                               (backend == "markers" ? "" : " --no-report") + " --out " +
                               out.string() + " < /dev/null");
@@ -323,6 +330,101 @@ TEST_P(HumanScene, BlazePoseGivesTheDiveTheSimulationAndTheTiming) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Rendered, HumanScene, ::testing::ValuesIn(kScenes), SceneName);
+
+// The module of a conclusion id ("close" for close.backward_lean_takeoff).
+std::string ModuleOf(const Json& id) {
+  if (!id.is_string()) return "";
+  const std::string s = id;
+  return s.substr(0, s.find('.'));
+}
+
+bool IsFaultModule(const std::string& module) {
+  return module == "short" || module == "long" || module == "far" || module == "close";
+}
+
+// The shipped dives drawn as people get the fault their truth shows and no
+// other, from the video alone: the back pike as designed goes in 0.17 m from
+// the tip and the layout jump 0.05 m, which the rule base calls close
+// (within 25 cm, the thesis's criterion): the back pike is concluded so, the
+// jump's consultation goes to the close module and ends with three hurdle
+// questions, each concluding it there if answered yes; the pike and the
+// tuck enter between close and far and get no conclusion of a fault module
+// (measured: aesthetics.fundamentals).
+TEST(FaultAdvice, TheShippedDivesGetTheFaultTheirTruthShowsAndNoOther) {
+  const auto thresholds = advise::ObservationOptions();
+  for (const auto& sc : kScenes) {
+    const std::string scene = std::string(kHuman) + sc.name;
+    const Json a = ReadJson(Analysed(scene, "blazepose") / "summary.json")["advice"];
+    const double entry_m = TruthOf(scene).entry_distance;
+    std::cout << scene << ": truth entry " << entry_m << " m; " << a["final_conclusion"] << ", "
+              << a["deciding_questions"].size() << " deciding questions\n";
+    if (entry_m < thresholds.at("entry_too_close.distance_m")) {
+      // Concluded close, or left open with at most three questions whose
+      // answers would conclude it there (the layout jump: the hurdle's).
+      if (a["final_conclusion"].is_null()) {
+        EXPECT_LE(a["deciding_questions"].size(), 3u) << scene;
+        EXPECT_FALSE(a["deciding_questions"].empty()) << scene;
+        for (const auto& d : a["deciding_questions"]) {
+          for (const char* answer : {"if_yes", "if_no"}) {
+            const std::string m = ModuleOf(d[answer]);
+            EXPECT_TRUE(m.empty() || m == "close") << scene << " " << d["id"];
+          }
+        }
+      } else {
+        EXPECT_EQ(ModuleOf(a["final_conclusion"]), "close") << scene;
+      }
+      continue;
+    }
+    EXPECT_FALSE(IsFaultModule(ModuleOf(a["final_conclusion"]))) << scene;
+    for (const auto& c : a["conclusions"]) EXPECT_FALSE(IsFaultModule(ModuleOf(c["id"]))) << scene;
+    if (a["final_conclusion"].is_null()) {
+      EXPECT_LE(a["deciding_questions"].size(), 3u) << scene;
+    }
+  }
+}
+
+struct Fault {
+  const char* scene;
+  const char* conclusion;  // the module's final conclusion
+  const char* cause;       // ... and the cause the fault was made from, concluded on the way
+};
+void PrintTo(const Fault& f, std::ostream* os) { *os << f.scene; }
+
+class FaultScene : public ::testing::TestWithParam<Fault> {};
+
+// As the thesis validated its rule base against a coach on dives that each
+// showed one clear error: the forward pike drawn as a person with one fault
+// made from a cause the rule base names, analysed with BlazePose from the
+// video and the pool's config alone, is concluded in that fault's module
+// with that cause.
+TEST_P(FaultScene, TheConsultationConcludesTheCauseTheFaultWasMadeFrom) {
+  const Fault& f = GetParam();
+  const Json s = ReadJson(Analysed(f.scene, "blazepose") / "summary.json");
+  const Json& a = s["advice"];
+  std::vector<std::string> ids;
+  for (const auto& c : a["conclusions"]) ids.push_back(c["id"]);
+  std::cout << f.scene << ": entry " << s["entry_distance_m"] << " m, body angle "
+            << s["entry_body_angle_deg"] << " deg, angular momentum "
+            << s["angular_momentum_kg_m2_per_s"] << "; concluded " << a["final_conclusion"]
+            << " via " << Json(ids) << "\n";
+  EXPECT_EQ(a["final_conclusion"], f.conclusion);
+  EXPECT_NE(std::find(ids.begin(), ids.end(), f.cause), ids.end()) << f.cause;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Rendered, FaultScene,
+    ::testing::Values(
+        // Too little take-off angular momentum (12 kg m^2/s, not 19): short of vertical.
+        Fault{"fault_short", "short.increase_angular_momentum", "short.increase_angular_momentum"},
+        // Too much (26): long, past vertical.
+        Fault{"fault_long", "long.control_angular_momentum", "long.control_angular_momentum"},
+        // Leaning 50 degrees out over the recoil, not 30: far out.
+        Fault{"fault_far", "far.more_vertical_takeoff", "far.more_vertical_takeoff"},
+        // Leaning back 10 degrees: close to the board.
+        Fault{"fault_close", "close.more_horizontal_momentum", "close.backward_lean_takeoff"}),
+    [](const ::testing::TestParamInfo<Fault>& info) {
+      return std::string(info.param.scene).substr(kFault.size());
+    });
 
 // The pose lost on purpose in the tight part of the flight: take-off velocity
 // still within 3 %.

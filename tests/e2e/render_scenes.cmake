@@ -4,14 +4,15 @@
 # SCENES/<name>/; and the four dives of the end-to-end analyses a second time
 # with the diver drawn as a person (scene.figure: human, no markers), into
 # SCENES/human_<name>/, on which the markerless targets are measured: the
-# pose model reads a person closer than capsules.
+# pose model reads a person closer than capsules; and fault_<cause>/, the
+# person-drawn forward pike with one fault (below).
 # A scene whose config and renderer sources (synth/) are unchanged is not
 # rendered again: hashing the whole divelab binary instead would re-render
 # every scene after any change anywhere (minutes per scene).
 #   cmake -DDIVELAB=... -DSOURCE=... -DSCENES=... -P render_scenes.cmake
 set(names forward_dive_pike forward_dive_tuck forward_layout_jump back_dive_pike forward_1_5_tuck
     forward_2_5_pike human_forward_dive_pike human_forward_dive_tuck human_forward_layout_jump
-    human_back_dive_pike)
+    human_back_dive_pike fault_short fault_long fault_far fault_close)
 file(GLOB renderer_sources "${SOURCE}/synth/*.cc" "${SOURCE}/synth/*.h")
 list(SORT renderer_sources)
 set(binary_hash "")
@@ -24,6 +25,34 @@ foreach(name IN LISTS names)
     file(READ "${SOURCE}/configs/synth/${CMAKE_MATCH_1}.yaml" config)
     set(figure human)
     set(markers false)
+  elseif(name MATCHES "^fault_(.*)$")
+    # The demo's forward pike with one fault made from a cause the rule base
+    # names: too little take-off angular momentum (short of vertical), too
+    # much (long), too much lean out over the recoil (far), a lean back
+    # (close).
+    set(fault "${CMAKE_MATCH_1}")
+    file(READ "${SOURCE}/configs/synth/forward_dive_pike.yaml" config)
+    set(figure human)
+    set(markers false)
+    set(am "takeoff_angular_momentum_kg_m2_per_s: ")
+    set(lean "takeoff_lean_deg: ")
+    if(fault STREQUAL "short")
+      set(from "${am}[0-9.]+")
+      set(to "${am}12")
+    elseif(fault STREQUAL "long")
+      set(from "${am}[0-9.]+")
+      set(to "${am}26")
+    elseif(fault STREQUAL "far")
+      set(from "${lean}[-0-9.]+")
+      set(to "${lean}50")
+    else()
+      set(from "${lean}[-0-9.]+")
+      set(to "${lean}-10")
+    endif()
+    string(REGEX REPLACE "${from}" "${to}" config "${config}")
+    if(NOT config MATCHES "${to} ")
+      message(FATAL_ERROR "fault_${fault}: no '${from}' in configs/synth/forward_dive_pike.yaml")
+    endif()
   else()
     file(READ "${SOURCE}/configs/synth/${name}.yaml" config)
     set(figure capsule)

@@ -1,9 +1,13 @@
 #include "simulate/optimise.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include "core/error.h"
 #include "kinematics/kinematics.h"
+#include "simulate/outputs.h"
 #include "synth/landmark_dive.h"
 
 namespace divelab::simulate {
@@ -47,6 +51,29 @@ TEST(TimingOptimisation, JointGridIsAtLeastAsGoodAsTheCoordinateSearches) {
   // The ratios are what the thesis tabulates.
   const auto& arm = r.jacobi[0];
   EXPECT_NEAR(arm.height_ratio, arm.state.height_m / r.executed.state.height_m, 1e-12);
+}
+
+// optimisation.json read back (a run resumed after the optimise stage) gives
+// every row's shifts in the patterns' order, arm swing first, not in the
+// sorted order of the keys (which put the ankle first and moved a hip shift
+// onto the knee).
+TEST(TimingOptimisation, TheWrittenResultReadsBackInThePatternsOrder) {
+  OptimiseOptions o = Small();
+  o.exhaustive = false;
+  OptimisationResult r = OptimiseTiming(o, Board(), Synthetic());
+  r.refined.shifts_s = {0.01, -0.02, 0.03, -0.01};
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("divelab_optimisation_round_trip_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  WriteOptimisationOutputs(dir, r, Synthetic(), "");
+  std::vector<std::string> names;
+  const OptimisationResult back = ReadOptimisationJson(dir / "optimisation.json", &names);
+  EXPECT_EQ(names, Synthetic().pattern_names);
+  EXPECT_EQ(back.refined.shifts_s, r.refined.shifts_s);
+  ASSERT_EQ(back.jacobi.size(), r.jacobi.size());
+  for (std::size_t i = 0; i < r.jacobi.size(); ++i)
+    EXPECT_EQ(back.jacobi[i].shifts_s, r.jacobi[i].shifts_s) << i;
+  std::filesystem::remove_all(dir);
 }
 
 // The refinement's answer is kept only within optimise.max_refinement_gain_m
