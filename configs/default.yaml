@@ -116,9 +116,15 @@ flight:
                            #   (0: plain least squares)
   max_entry_prediction_s: 0.25  # s, 0..3: an entry predicted further than this past the last frame
                            #   with a pose has no distance or body angle (the diver opens in between)
+  cg_systematic_sd_m: 0.01 # m, 0..0.2: the CG's height is known no better than this (the segment
+                           #   model's CG against a body's own; a pose model's keypoints off the
+                           #   joint centres): added to the take-off and apex heights' sd, and,
+                           #   as an offset that may change over the fitted span, to the velocity's
 
 rotation:
   inertia: table           # table (the anthropometric table's radii of gyration) | rods (m L^2/12)
+  inertia_sd_fraction: 0.05  # 0..0.5: the inertia model's own uncertainty (Dempster's and de Leva's
+                           #   radii differ by about this for one body), in the angular momentum's sd
 
 dive:
   code: ""                 # FINA dive number, e.g. 105B, 201A, 5337D ("" unknown; --dive sets it)

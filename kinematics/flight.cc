@@ -28,6 +28,10 @@ void FlightOptions::Check() const {
     throw Error(fmt::format("must be in [0, 3] s, got {}", max_entry_prediction_s),
                 {.key = "flight.max_entry_prediction_s"});
   }
+  if (!(cg_systematic_sd_m >= 0 && cg_systematic_sd_m <= 0.2)) {
+    throw Error(fmt::format("must be in [0, 0.2] m, got {}", cg_systematic_sd_m),
+                {.key = "flight.cg_systematic_sd_m"});
+  }
   if (!(robust_cutoff_sd == 0 || (robust_cutoff_sd >= 2 && robust_cutoff_sd <= 20))) {
     throw Error(
         fmt::format("must be 0 (plain least squares) or in [2, 20], got {}", robust_cutoff_sd),
@@ -220,17 +224,29 @@ FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeo
   const double s2x = wx / wsum * static_cast<double>(fit.samples) / dof;
   const double scale = wsum / std::max(1, fit.samples);  // mean weight
   fit.rms_residual_m = std::sqrt(wrss / std::max(1, fit.samples));
-  fit.y0_sd_m = std::sqrt(s2y * scale * cov(0, 0));
+  const double bias2 = options.cg_systematic_sd_m * options.cg_systematic_sd_m;
+  fit.y0_sd_m = std::sqrt(s2y * scale * cov(0, 0) + bias2);
   const double vy_fit_var = s2y * scale * cov(1, 1);
   // The take-off time is known to a frame: velocity at t0 moves by g dt.
   const double dt = t.size() > 1 ? (t.back() - t.front()) / static_cast<double>(t.size() - 1) : 0;
   const double t0_sd = dt / std::sqrt(12.0);
-  fit.vy0_sd_m_per_s = std::sqrt(vy_fit_var + g * g * t0_sd * t0_sd);
+  // The CG's systematic error need not be the same at both ends of the
+  // fitted span (a pose model's keypoint offsets change with the pose): up
+  // to sqrt(2) sd over the span tilts the fitted velocity by that much.
+  double first_s = INFINITY, last_s = -INFINITY;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    if (w(i) <= 0) continue;
+    first_s = std::min(first_s, a(i, 1));
+    last_s = std::max(last_s, a(i, 1));
+  }
+  const double span_s = last_s > first_s ? last_s - first_s : 0;
+  const double tilt_var = span_s > 0 ? 2 * bias2 / (span_s * span_s) : 0;
+  fit.vy0_sd_m_per_s = std::sqrt(vy_fit_var + g * g * t0_sd * t0_sd + tilt_var);
   fit.x0_sd_m = std::sqrt(s2x * scale * cov(0, 0));
   fit.vx0_sd_m_per_s = std::sqrt(s2x * scale * cov(1, 1));
   const double q = fit.vy0_m_per_s / g;
-  fit.apex_height_sd_m =
-      std::sqrt(std::max(0.0, s2y * scale * (cov(0, 0) + q * q * cov(1, 1) + 2 * q * cov(0, 1))));
+  fit.apex_height_sd_m = std::sqrt(
+      std::max(0.0, s2y * scale * (cov(0, 0) + q * q * cov(1, 1) + 2 * q * cov(0, 1))) + bias2);
 
   if (fit.samples >= 4) {
     Eigen::MatrixXd a3(m, 3);

@@ -30,6 +30,13 @@ struct FlightOptions {
   /// (s) has no distance or body angle: the diver opens for the entry in that
   /// time, and the body last seen is not the one that goes in.
   double max_entry_prediction_s = 0.25;
+  /// The CG's height is known no better than this (m), whatever the fit's
+  /// residuals say: the segment model's CG differs from a body's own by
+  /// about a centimetre, and a pose model's keypoints sit off the joint
+  /// centres it assumes. Added in quadrature to the take-off height's and
+  /// the apex height's sd; and, as an offset that may differ by sqrt(2)
+  /// times this between the two ends of the fitted span, to the velocity's.
+  double cg_systematic_sd_m = 0.01;
   void Check() const;  // key: flight.*
 };
 

@@ -167,6 +167,9 @@ double EntryReach(const Kinematics& k, bool head_first) {
 // The longest run of frames without a pose, ending in the water, across
 // which the entry is still measured from the fitted body (s).
 constexpr double kMaxEntryBridge_s = 0.03;
+// A measured entry point's position uncertainty (m): a pose model's hand or
+// foot keypoint, a hand's breadth at worst.
+constexpr double kEntryPointSd_m = 0.03;
 
 // Water contact: the first landmark to cross the water level, measured where
 // the body is seen going in; otherwise the last seen pose carried along the
@@ -221,6 +224,13 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
         out.entry.time_s = t[ku - 1] + u * (t[ku] - t[ku - 1]);
         out.entry.distance_m = out.landmark_x_m[which][ku - 1] +
                                u * (out.landmark_x_m[which][ku] - out.landmark_x_m[which][ku - 1]);
+        // A landmark's height known to kEntryPointSd_m moves the crossing
+        // along the point's path by that much times its slant (capped: a
+        // path skimming the surface is not read along its whole length).
+        const double dx = out.landmark_x_m[which][ku] - out.landmark_x_m[which][ku - 1];
+        const double dy = out.landmark_y_m[which][ku] - out.landmark_y_m[which][ku - 1];
+        const double slant = std::min(5.0, std::abs(dx) / std::max(std::abs(dy), 1e-9));
+        out.entry.distance_sd_m = kEntryPointSd_m * std::hypot(1.0, slant);
         out.entry.point = std::string(LandmarkName(static_cast<Landmark>(which)));
       }
       break;
@@ -295,6 +305,9 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
         out.entry.predicted = true;
         out.entry.time_s = time;
         out.entry.distance_m = low_x;
+        // The flight fit's x at the entry, and the body's shape carried on.
+        const double tau = time - f.takeoff_time_s;
+        out.entry.distance_sd_m = std::hypot(f.x0_sd_m, f.vx0_sd_m_per_s * tau) + 0.05;
         out.entry.point = std::string(LandmarkName(static_cast<Landmark>(which)));
         break;
       }
@@ -852,7 +865,11 @@ void JudgeProportions(const KinematicsOptions& o, const SegmentModel& model,
   const double h = ro.flight_median_kg_m2_per_s;
   const double share = std::abs(1 - 1 / ratio);
   const bool has_sd = std::isfinite(ro.median_sd_kg_m2_per_s);
-  if (has_sd) ro.median_sd_kg_m2_per_s = std::hypot(ro.median_sd_kg_m2_per_s, std::abs(h) * share);
+  // The proportions' share is a systematic error of the inertia like the
+  // model's own (inertia_sd_fraction): both go into the sd, which a flight
+  // the fit held at one angular momentum otherwise lacks.
+  ro.median_sd_kg_m2_per_s =
+      std::hypot(has_sd ? ro.median_sd_kg_m2_per_s : 0.0, std::abs(h) * share);
   if (share <= kWarnAbove) return;
   std::vector<std::string> off;
   static constexpr std::array<std::pair<Segment, const char*>, 5> kJudged = {
@@ -874,9 +891,9 @@ void JudgeProportions(const KinematicsOptions& o, const SegmentModel& model,
       out.proportions.stature_m, off.empty() ? "" : ": ", fmt::format("{}", fmt::join(off, ", ")),
       100 * std::abs(ratio - 1), ratio > 1 ? "above" : "below", h, 100 * share,
       ratio > 1 ? "high" : "low",
-      has_sd ? fmt::format("its sd, ± {:.1f}, includes it", ro.median_sd_kg_m2_per_s)
-             : std::string("it has no sd: the fit held it constant in flight, and the fit's own "
-                           "uncertainty is not propagated yet")));
+      has_sd ? "its sd includes it"
+             : "its sd is this and the inertia model's own uncertainty: the fit held it constant "
+               "in flight, and the fit's own uncertainty is not propagated yet"));
 }
 
 // The rotation and the position held in the air, and the body's attitude
@@ -1074,6 +1091,15 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
   }
   if (out.body_model.fitted() && out.phases.takeoff.observed && out.rotation.flight_samples > 0)
     JudgeProportions(o, model, params, sm, flight_to, out);
+  if (RotationResult& ro = out.rotation; ro.flight_samples > 0) {
+    // The inertia model's own uncertainty, which no spread over the flight
+    // shows (the same model is used in every frame).
+    const double model_sd =
+        std::max(kAngularMomentumFloor_kg_m2_per_s,
+                 std::abs(ro.flight_median_kg_m2_per_s) * o.rotation.inertia_sd_fraction);
+    ro.median_sd_kg_m2_per_s = std::hypot(
+        std::isfinite(ro.median_sd_kg_m2_per_s) ? ro.median_sd_kg_m2_per_s : 0.0, model_sd);
+  }
   BoardFromContact(o, track, board_w, out);
   return out;
 }

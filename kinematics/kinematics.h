@@ -53,7 +53,11 @@ struct Entry {
   /// the time only, no distance, point or body angle.
   bool body_unknown = false;
   double time_s = 0;
-  double distance_m = 0;      // x of the first body point in the water (0 = the tip at rest)
+  double distance_m = 0;  // x of the first body point in the water (0 = the tip at rest)
+  /// Its sd (m): measured, a landmark's uncertainty spread along the point's
+  /// path (a hand going in at a slant meets the water further along it for a
+  /// small error in height); predicted, the flight fit's x at the entry.
+  double distance_sd_m = 0;
   std::string point;          // the landmark that reached the water first
   double water_y_m = 0;       // the water surface (m; -board.height_above_water_m)
   double body_angle_deg = 0;  // somersault angle at that moment

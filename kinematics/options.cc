@@ -185,6 +185,7 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   o.flight.pin_takeoff = flight.GetBool("pin_takeoff", o.flight.pin_takeoff);
   o.flight.max_entry_prediction_s =
       flight.GetDouble("max_entry_prediction_s", o.flight.max_entry_prediction_s);
+  o.flight.cg_systematic_sd_m = flight.GetDouble("cg_systematic_sd_m", o.flight.cg_systematic_sd_m);
 
   const ConfigSection est = root.Section("estimation");
   o.estimation.segment_masses = est.GetBool("segment_masses", o.estimation.segment_masses);
@@ -200,6 +201,8 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
       root.Section("rotation")
           .GetEnum("inertia", o.rotation.inertia,
                    {{InertiaModel::kTable, "table"}, {InertiaModel::kRods, "rods"}});
+  o.rotation.inertia_sd_fraction =
+      root.Section("rotation").GetDouble("inertia_sd_fraction", o.rotation.inertia_sd_fraction);
   // The board section belongs to the simulator; the kinematics needs only the
   // height above the water (one key, one reader: the pipeline's).
   const ConfigSection board = root.Section("board");

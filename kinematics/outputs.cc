@@ -218,6 +218,7 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
         {"predicted", r.entry.predicted},
         {"time_s", Number(r.entry.valid ? r.entry.time_s : kNaN)},
         {"distance_m", Number(r.entry.valid ? r.entry.distance_m : kNaN)},
+        {"distance_sd_m", Number(r.entry.valid ? r.entry.distance_sd_m : kNaN)},
         {"point", r.entry.point},
         {"water_y_m", Number(r.entry.valid ? r.entry.water_y_m : kNaN)},
         {"body_angle_deg", Number(r.entry.valid ? r.entry.body_angle_deg : kNaN)},
@@ -520,6 +521,7 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     k.entry.predicted = entry.at("predicted").get<bool>();
     k.entry.time_s = Num(entry.at("time_s"));
     k.entry.distance_m = Num(entry.at("distance_m"));
+    k.entry.distance_sd_m = Num(entry.at("distance_sd_m"));
     k.entry.point = entry.at("point").get<std::string>();
     k.entry.water_y_m = Num(entry.at("water_y_m"));
     k.entry.body_angle_deg = Num(entry.at("body_angle_deg"));

@@ -1,13 +1,24 @@
 #include "kinematics/rotation.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 
+#include "core/error.h"
 #include "core/numeric.h"
 
 namespace divelab::kinematics {
+
+void RotationOptions::Check() const {
+  if (!(inertia_sd_fraction >= 0 && inertia_sd_fraction <= 0.5)) {
+    throw Error(fmt::format("must be in [0, 0.5], got {}", inertia_sd_fraction),
+                {.key = "rotation.inertia_sd_fraction"});
+  }
+}
+
 namespace {
 
 // The trunk line of the segment model (hip -> mid-shoulder).

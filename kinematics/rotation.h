@@ -29,8 +29,17 @@ enum class InertiaModel {
 
 struct RotationOptions {
   InertiaModel inertia = InertiaModel::kTable;
-  void Check() const {}
+  /// The inertia model's own uncertainty as a fraction of the moment of
+  /// inertia (Dempster's and de Leva's radii of gyration differ by about
+  /// this for one body), added in quadrature to the angular momentum's sd,
+  /// with an absolute floor of kAngularMomentumFloor.
+  double inertia_sd_fraction = 0.05;
+  void Check() const;  // key: rotation.*
 };
+
+/// The angular momentum of a flight is known no better than this (kg m^2/s)
+/// however little it rotates: a jump's landmarks turn a little.
+inline constexpr double kAngularMomentumFloor_kg_m2_per_s = 0.1;
 
 struct RotationResult {
   /// The body's somersault angle (s): the trunk line hip -> mid-shoulder

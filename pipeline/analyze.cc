@@ -545,15 +545,10 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
     }
     if (k.entry.valid) {
       s.entry_time_s = Measured{k.entry.time_s};
-      // Measured: a landmark's uncertainty; predicted: the fit's x at the entry.
-      const double tau = k.entry.time_s - f.takeoff_time_s;
       // Withheld where the body went in is not known (predicted long after
       // the last pose): no value, and no sd for it.
-      if (std::isfinite(k.entry.distance_m)) {
-        s.entry_distance_m = Measured{
-            k.entry.distance_m,
-            k.entry.predicted ? std::hypot(f.x0_sd_m, f.vx0_sd_m_per_s * tau) + 0.05 : 0.03};
-      }
+      if (std::isfinite(k.entry.distance_m))
+        s.entry_distance_m = Measured{k.entry.distance_m, k.entry.distance_sd_m};
       s.entry_predicted = k.entry.predicted;
       s.entry_point = k.entry.point;
       s.entry_body_angle_deg = Measured{k.entry.body_angle_deg};
