@@ -71,7 +71,14 @@ bool DrawnAsPerson(const std::string& scene) {
   return scene.starts_with(kHuman) || scene.starts_with(kFault);
 }
 
-std::string DiveOf(const std::string& scene) {
+// <scene>_crf<N>: the scene's video re-encoded (Reencoded below).
+std::string WithoutReencoding(const std::string& scene) {
+  const auto at = scene.find("_crf");
+  return at == std::string::npos ? scene : scene.substr(0, at);
+}
+
+std::string DiveOf(const std::string& scene_name) {
+  const std::string scene = WithoutReencoding(scene_name);
   if (scene.starts_with(kFault)) return "101B";
   const std::string base = scene.starts_with(kHuman) ? scene.substr(kHuman.size()) : scene;
   for (const auto& s : kScenes)
@@ -486,6 +493,58 @@ TEST(Uncertainty, HeadlineNumbersAreWithinTheirSdsOfTheTruth) {
                            100 * within, median);
   EXPECT_GE(median, 0.3);
   EXPECT_GE(within, 0.75);
+}
+
+// `scene`'s video re-encoded by x264 at constant rate factor `crf` (as a
+// phone or a club's camera might, more or less lossy), into a scene folder
+// of its own, <scene>_crf<crf>, with the same truth and calibration; made
+// again when the source video changes.
+std::string Reencoded(const std::string& scene, int crf) {
+  const std::string name = scene + "_crf" + std::to_string(crf);
+  const fs::path from = SceneDir(scene), to = SceneDir(name);
+  const std::string stamp = Sha256OfFile(from / "video.mp4");
+  std::ifstream old(to / "source.stamp");
+  std::string seen;
+  std::getline(old, seen);
+  if (seen != stamp || !fs::exists(to / "video.mp4")) {
+    fs::remove_all(to);
+    fs::create_directories(to);
+    for (const char* f : {"calibration.yaml", "scene.yaml", "truth.json", "segments.csv"})
+      fs::copy_file(from / f, to / f);
+    const auto r = RunShell(
+        fmt::format("ffmpeg -nostdin -loglevel error -y -i {} -c:v libx264 -preset medium -crf {} "
+                    "-pix_fmt yuv420p {} < /dev/null",
+                    (from / "video.mp4").string(), crf, (to / "video.tmp.mp4").string()));
+    if (r.exit_code != 0) throw std::runtime_error("ffmpeg failed: " + r.output);
+    fs::rename(to / "video.tmp.mp4", to / "video.mp4");
+    std::ofstream(to / "source.stamp") << stamp << "\n";
+  }
+  return name;
+}
+
+// Section 4's re-encode test: the person-drawn pike encoded at x264 CRF 18
+// (nearly transparent) and CRF 28 (visibly lossy) gives every headline
+// number a and b with |a - b| <= sqrt(sd_a^2 + sd_b^2): its sds cover what
+// the compression changes.
+TEST(Uncertainty, ReencodingTheVideoMovesNoNumberBeyondItsSds) {
+  const std::string scene = std::string(kHuman) + "forward_dive_pike";
+  const Json a = ReadJson(Analysed(Reencoded(scene, 18), "blazepose") / "summary.json");
+  const Json b = ReadJson(Analysed(Reencoded(scene, 28), "blazepose") / "summary.json");
+  int compared = 0;
+  for (const char* key : {"takeoff_vy_m_per_s", "apex_height_m", "touchdown_vy_m_per_s",
+                          "board_depression_m", "contact_time_s", "hurdle_apex_height_m",
+                          "entry_distance_m", "angular_momentum_kg_m2_per_s"}) {
+    const std::string sd = std::string(key) + "_sd";
+    ASSERT_TRUE(a[key].is_number() && b[key].is_number()) << key;
+    ASSERT_TRUE(a[sd].is_number() && b[sd].is_number()) << sd;
+    const double d = std::abs(a[key].get<double>() - b[key].get<double>());
+    const double allowed = std::hypot(a[sd].get<double>(), b[sd].get<double>());
+    std::cout << fmt::format("{:<30} CRF 18 {:>9.4f} CRF 28 {:>9.4f}  |a-b| {:.4f} <= {:.4f}\n",
+                             key, a[key].get<double>(), b[key].get<double>(), d, allowed);
+    EXPECT_LE(d, allowed) << key;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 8);
 }
 
 // The pose lost on purpose in the tight part of the flight: take-off velocity

@@ -55,9 +55,11 @@ TEST(FlightFit, FreeFallWithTwoMillimetreNoise) {
 }
 
 // The reported standard deviations describe the actual scatter of the
-// estimates over repeated noisy flights (within the sampling error of 200 runs).
+// estimates over repeated noisy flights (within the sampling error of 200
+// runs), without the CG's systematic error, which no scatter shows.
 TEST(FlightFit, ReportedUncertaintyMatchesTheScatter) {
-  const FlightOptions o{.min_frames = 5, .skip_frames = 0, .robust_cutoff_sd = 0};
+  const FlightOptions o{
+      .min_frames = 5, .skip_frames = 0, .robust_cutoff_sd = 0, .cg_systematic_sd_m = 0};
   double sum_apex = 0, sum_sq_apex = 0, reported_apex = 0, reported_y0 = 0, sum_sq_y0 = 0;
   const int runs = 200;
   for (int r = 0; r < runs; ++r) {
@@ -74,6 +76,24 @@ TEST(FlightFit, ReportedUncertaintyMatchesTheScatter) {
   EXPECT_NEAR(sum_apex / runs, 0.0, 3 * sd_apex / std::sqrt(runs));  // unbiased
   EXPECT_NEAR(reported_apex / sd_apex, 1.0, 0.15);
   EXPECT_NEAR(reported_y0 / sd_y0, 1.0, 0.15);
+}
+
+// The CG's systematic error (flight.cg_systematic_sd_m) adds to the
+// heights' sd in quadrature, and over the fitted span to the velocity's:
+// a flight fitted to a millimetre is not known to a millimetre.
+TEST(FlightFit, TheCgsSystematicErrorIsInTheSds) {
+  const FreeFall f(0.001, 3, 41);
+  FlightOptions without{.min_frames = 5, .skip_frames = 0, .cg_systematic_sd_m = 0};
+  FlightOptions with = without;
+  with.cg_systematic_sd_m = 0.01;
+  const FlightFit a = FitFlight(without, f.Data(), -1, 0.0, 40);
+  const FlightFit b = FitFlight(with, f.Data(), -1, 0.0, 40);
+  ASSERT_TRUE(a.valid && b.valid);
+  EXPECT_NEAR(b.apex_height_sd_m, std::hypot(a.apex_height_sd_m, 0.01), 1e-9);
+  EXPECT_NEAR(b.y0_sd_m, std::hypot(a.y0_sd_m, 0.01), 1e-9);
+  // 41 samples at 100 per second: a 0.40 s span.
+  EXPECT_NEAR(b.vy0_sd_m_per_s, std::hypot(a.vy0_sd_m_per_s, std::sqrt(2.0) * 0.01 / 0.40), 1e-6);
+  EXPECT_EQ(b.apex_height_m, a.apex_height_m);
 }
 
 // A pose model's misread frames (the CG thrown 0.3 m off in one frame in ten)
