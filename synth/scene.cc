@@ -251,7 +251,8 @@ void DrawHumanDiver(Painter& p, const std::array<cv::Point2d, kLandmarkCount>& l
   // The trunk's side view: front (belly, chest) and back (buttocks, lumbar
   // curve, shoulder blades) as (distance along the trunk from the hip joint,
   // offset toward the front), in metres.
-  auto profile = [&](std::initializer_list<std::pair<double, double>> points, double grow) {
+  using Profile = std::vector<std::pair<double, double>>;
+  auto profile = [&](const Profile& points, double grow) {
     Poly out;
     for (const auto& [along, out_front] : points) {
       const double o = out_front + (out_front >= 0 ? grow : -grow);
@@ -260,39 +261,23 @@ void DrawHumanDiver(Painter& p, const std::array<cv::Point2d, kLandmarkCount>& l
     return out;
   };
   const double l = length;
-  auto trunk = [&](double grow) {
-    return profile({{-0.10, 0.07},
-                    {0.0, 0.10},
-                    {0.25 * l, 0.09},
-                    {0.5 * l, 0.095},
-                    {0.75 * l, 0.115},
-                    {0.9 * l, 0.10},
-                    {l + 0.02, 0.07},
-                    {l + 0.06, 0.03},
-                    {l + 0.07, -0.04},
-                    {l + 0.04, -0.09},
-                    {0.85 * l, -0.11},
-                    {0.6 * l, -0.09},
-                    {0.4 * l, -0.075},
-                    {0.2 * l, -0.10},
-                    {0.02, -0.14},
-                    {-0.08, -0.12},
-                    {-0.13, -0.04}},
-                   grow);
+  // Front from the groin to the chest, then (the suit's top edge) across.
+  const Profile belly = {{-0.10, 0.07}, {0.0, 0.10}, {0.25 * l, 0.09}, {0.5 * l, 0.095}};
+  // The back from the waist down to the buttocks and under them.
+  const Profile lower_back = {{0.6 * l, -0.09}, {0.4 * l, -0.075}, {0.2 * l, -0.10},
+                              {0.02, -0.14},    {-0.08, -0.12},    {-0.13, -0.04}};
+  auto joined = [](std::initializer_list<const Profile*> parts) {
+    Profile out;
+    for (const Profile* p : parts) out.insert(out.end(), p->begin(), p->end());
+    return out;
   };
-  const Poly swimsuit = profile({{-0.10, 0.07},
-                                 {0.0, 0.10},
-                                 {0.25 * l, 0.09},
-                                 {0.5 * l, 0.095},
-                                 {0.72 * l, 0.115},
-                                 {0.8 * l, -0.11},
-                                 {0.6 * l, -0.09},
-                                 {0.4 * l, -0.075},
-                                 {0.2 * l, -0.10},
-                                 {0.02, -0.14},
-                                 {-0.08, -0.12},
-                                 {-0.13, -0.04}},
-                                0.002);
+  const Profile chest_and_shoulders = {{0.75 * l, 0.115}, {0.9 * l, 0.10},   {l + 0.02, 0.07},
+                                       {l + 0.06, 0.03},  {l + 0.07, -0.04}, {l + 0.04, -0.09},
+                                       {0.85 * l, -0.11}};
+  const Profile suit_top = {{0.72 * l, 0.115}, {0.8 * l, -0.11}};
+  const Profile whole = joined({&belly, &chest_and_shoulders, &lower_back});
+  auto trunk = [&](double grow) { return profile(whole, grow); };
+  const Poly swimsuit = profile(joined({&belly, &suit_top, &lower_back}), 0.002);
 
   // Far side first, then the trunk and head, then the near side.
   arm(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, c.skin_far);
