@@ -639,10 +639,9 @@ Json DiveSummary::ToJson() const {
                                         {{"reproduces", simulation_check->reproduces},
                                          {"sentence", simulation_check->sentence}}}}
                                 : Json(nullptr));
-  WriteSection(s, SummarySection::kOptimisation, *this,
-               timing_advice.empty()
-                   ? Json{{"shifts_s", optimised_shifts_s}}
-                   : Json{{"shifts_s", optimised_shifts_s}, {"advice", timing_advice}});
+  Json optimisation{{"shifts_s", optimised_shifts_s}};
+  if (!timing_advice.empty()) optimisation["advice"] = timing_advice;
+  WriteSection(s, SummarySection::kOptimisation, *this, optimisation);
   if (advice) {
     Json conclusions = Json::array();
     for (const auto& c : advice->conclusions)

@@ -326,6 +326,7 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
     // it, as long as the body was stretched on the board.
     out.entry.body_unknown = true;
     out.entry.distance_m = kNaN;
+    out.entry.distance_sd_m = kNaN;
     out.entry.point.clear();
     if (o.dive) {
       reach_m = EntryReach(out, o.dive->head_first());
@@ -846,11 +847,9 @@ int FitFlights(const KinematicsOptions& o, const LandmarkTrack& track, Kinematic
 
 // A pose model's body may be built unlike the diver (its keypoints are not
 // the joint centres the inertia table assumes): how far its inertia lies from
-// the same body's with an average adult's proportions goes into the angular
-// momentum's sd, and past 5 % of it into a warning. With the angular momentum
-// held constant by the fit there is no sd to add it to (the fit's own is not
-// propagated yet), and it alone would be a false one near zero momentum:
-// only the warning then.
+// the same body's with an average adult's proportions (the ratio, kept in
+// rotation; AngularMomentumSd turns it into part of the sd), and past 5 % of
+// it a warning.
 void JudgeProportions(const KinematicsOptions& o, const SegmentModel& model,
                       const SegmentParameters& params, const SmoothedLandmarks& sm, int flight_to,
                       Kinematics& out) {
@@ -864,12 +863,6 @@ void JudgeProportions(const KinematicsOptions& o, const SegmentModel& model,
   if (!std::isfinite(ratio) || ratio <= 0) return;
   const double h = ro.flight_median_kg_m2_per_s;
   const double share = std::abs(1 - 1 / ratio);
-  const bool has_sd = std::isfinite(ro.median_sd_kg_m2_per_s);
-  // The proportions' share is a systematic error of the inertia like the
-  // model's own (inertia_sd_fraction): both go into the sd, which a flight
-  // the fit held at one angular momentum otherwise lacks.
-  ro.median_sd_kg_m2_per_s =
-      std::hypot(has_sd ? ro.median_sd_kg_m2_per_s : 0.0, std::abs(h) * share);
   if (share <= kWarnAbove) return;
   std::vector<std::string> off;
   static constexpr std::array<std::pair<Segment, const char*>, 5> kJudged = {
@@ -891,9 +884,27 @@ void JudgeProportions(const KinematicsOptions& o, const SegmentModel& model,
       out.proportions.stature_m, off.empty() ? "" : ": ", fmt::format("{}", fmt::join(off, ", ")),
       100 * std::abs(ratio - 1), ratio > 1 ? "above" : "below", h, 100 * share,
       ratio > 1 ? "high" : "low",
-      has_sd ? "its sd includes it"
-             : "its sd is this and the inertia model's own uncertainty: the fit held it constant "
-               "in flight, and the fit's own uncertainty is not propagated yet"));
+      out.body_model.held_angular_momentum
+          ? "its sd is this and the inertia model's own uncertainty: the fit held it constant "
+            "in flight, and the fit's own uncertainty is not propagated yet"
+          : "its sd includes it"));
+}
+
+// The angular momentum's sd: its spread over the flight (none when the fit
+// held it constant: then the spread says nothing of how well it is known),
+// and the systematic errors of the inertia no spread shows, since every
+// frame uses the same model: the proportion check's share and the inertia
+// model's own (rotation.inertia_sd_fraction, at least
+// kAngularMomentumFloor_kg_m2_per_s).
+double AngularMomentumSd(const KinematicsOptions& o, const RotationResult& ro, bool held) {
+  const double h = std::abs(ro.flight_median_kg_m2_per_s);
+  const double spread_sd =
+      !held && std::isfinite(ro.median_sd_kg_m2_per_s) ? ro.median_sd_kg_m2_per_s : 0.0;
+  const double ratio = ro.proportion_inertia_ratio;
+  const double proportion_sd = std::isfinite(ratio) && ratio > 0 ? h * std::abs(1 - 1 / ratio) : 0;
+  const double model_sd =
+      std::max(kAngularMomentumFloor_kg_m2_per_s, h * o.rotation.inertia_sd_fraction);
+  return std::sqrt(spread_sd * spread_sd + proportion_sd * proportion_sd + model_sd * model_sd);
 }
 
 // The rotation and the position held in the air, and the body's attitude
@@ -1083,22 +1094,11 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
 
   const int flight_to = FitFlights(o, track, out);
   RotationAndPosition(o, model, params, sm, flight_to, out);
-  if (out.body_model.held_angular_momentum) {
-    // The fit held the angular momentum constant through the flight, so its
-    // spread over the flight says nothing of how well it is known: no sd
-    // rather than a false one (the fit's covariance is not propagated yet).
-    out.rotation.median_sd_kg_m2_per_s = kNaN;
-  }
   if (out.body_model.fitted() && out.phases.takeoff.observed && out.rotation.flight_samples > 0)
     JudgeProportions(o, model, params, sm, flight_to, out);
-  if (RotationResult& ro = out.rotation; ro.flight_samples > 0) {
-    // The inertia model's own uncertainty, which no spread over the flight
-    // shows (the same model is used in every frame).
-    const double model_sd =
-        std::max(kAngularMomentumFloor_kg_m2_per_s,
-                 std::abs(ro.flight_median_kg_m2_per_s) * o.rotation.inertia_sd_fraction);
-    ro.median_sd_kg_m2_per_s = std::hypot(
-        std::isfinite(ro.median_sd_kg_m2_per_s) ? ro.median_sd_kg_m2_per_s : 0.0, model_sd);
+  if (out.rotation.flight_samples > 0) {
+    out.rotation.median_sd_kg_m2_per_s =
+        AngularMomentumSd(o, out.rotation, out.body_model.held_angular_momentum);
   }
   BoardFromContact(o, track, board_w, out);
   return out;

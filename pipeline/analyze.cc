@@ -456,8 +456,10 @@ std::vector<std::string> NumbersBehind(const advise::KnowledgeBase& kb,
 // much earlier or later (a negative shift starts it earlier), and what the
 // simulation says it gains. Shifts under half a millisecond are no change.
 std::string TimingAdvice(const std::vector<double>& shifts_s, const Measured& gain_m) {
+  // In the optimisation's pattern order, kinematics::MovementPattern's.
   static const char* const kActions[] = {"the arm swing", "the hip extension", "the knee extension",
                                          "the ankle extension"};
+  static_assert(std::size(kActions) == kinematics::kMovementPatternCount);
   std::vector<std::string> parts;
   for (std::size_t i = 0; i < shifts_s.size() && i < std::size(kActions); ++i) {
     const double d = shifts_s[i];

@@ -51,23 +51,6 @@ Poly Densify(const Poly& p, double step_m = 0.02) {
   return out;
 }
 
-Poly Capsule(const cv::Point2d& p, const cv::Point2d& q, double width) {
-  const double r = width / 2;
-  cv::Point2d d = q - p;
-  const double len = cv::norm(d);
-  const double a = len > 1e-9 ? std::atan2(d.y, d.x) : 0.0;
-  Poly out;
-  for (int k = 0; k <= 10; ++k) {  // around q
-    const double t = a - kPi / 2 + kPi * k / 10;
-    out.emplace_back(q.x + r * std::cos(t), q.y + r * std::sin(t));
-  }
-  for (int k = 0; k <= 10; ++k) {  // around p
-    const double t = a + kPi / 2 + kPi * k / 10;
-    out.emplace_back(p.x + r * std::cos(t), p.y + r * std::sin(t));
-  }
-  return out;
-}
-
 Poly Circle(const cv::Point2d& c, double r, int n = 28) {
   Poly out;
   for (int k = 0; k < n; ++k) {
@@ -85,15 +68,20 @@ Poly Tapered(const cv::Point2d& p, const cv::Point2d& q, double w0, double w1) {
   const cv::Point2d d = q - p;
   const double a = cv::norm(d) > 1e-9 ? std::atan2(d.y, d.x) : 0.0;
   Poly out;
-  for (int k = 0; k <= 10; ++k) {
+  for (int k = 0; k <= 10; ++k) {  // around q
     const double t = a - kPi / 2 + kPi * k / 10;
     out.emplace_back(q.x + w1 / 2 * std::cos(t), q.y + w1 / 2 * std::sin(t));
   }
-  for (int k = 0; k <= 10; ++k) {
+  for (int k = 0; k <= 10; ++k) {  // around p
     const double t = a + kPi / 2 + kPi * k / 10;
     out.emplace_back(p.x + w0 / 2 * std::cos(t), p.y + w0 / 2 * std::sin(t));
   }
   return out;
+}
+
+// A limb of one width from p to q, rounded at both ends.
+Poly Capsule(const cv::Point2d& p, const cv::Point2d& q, double width) {
+  return Tapered(p, q, width, width);
 }
 
 // An ellipse with semi-axes `a_front` along `front` and `a_up` across it,

@@ -212,23 +212,27 @@ struct PatternAgreement {
   double r = NAN, error_ratio = NAN;
 };
 
+// A column the table must have.
+size_t ColumnOf(const CsvTable& t, const std::string& name) {
+  const auto c = t.Column(name);
+  if (!c) throw std::runtime_error(t.source + ": no column " + name);
+  return *c;
+}
+
 PatternAgreement Agreement(const CsvTable& got, const CsvTable& truth, const std::string& column,
                            double from_s, double to_s) {
-  auto col = [](const CsvTable& t, const std::string& name) {
-    const auto it = std::find(t.header.begin(), t.header.end(), name);
-    if (it == t.header.end()) throw std::runtime_error("no column " + name);
-    return static_cast<size_t>(it - t.header.begin());
-  };
   std::map<long, double> truth_at;  // by time in 0.1 ms
+  const size_t truth_t = ColumnOf(truth, "time_s"), truth_v = ColumnOf(truth, column);
   for (size_t i = 0; i < truth.rows.size(); ++i) {
-    const auto t = ParseCsvNumber(truth, i, col(truth, "time_s"));
-    const auto v = ParseCsvNumber(truth, i, col(truth, column));
+    const auto t = ParseCsvNumber(truth, i, truth_t);
+    const auto v = ParseCsvNumber(truth, i, truth_v);
     if (t && v && *t >= from_s && *t <= to_s) truth_at[std::lround(*t * 1e4)] = *v;
   }
   std::vector<double> a, b;
+  const size_t got_t = ColumnOf(got, "time_s"), got_v = ColumnOf(got, column);
   for (size_t i = 0; i < got.rows.size(); ++i) {
-    const auto t = ParseCsvNumber(got, i, col(got, "time_s"));
-    const auto v = ParseCsvNumber(got, i, col(got, column));
+    const auto t = ParseCsvNumber(got, i, got_t);
+    const auto v = ParseCsvNumber(got, i, got_v);
     if (!t || !v) continue;
     const auto it = truth_at.find(std::lround(*t * 1e4));
     if (it == truth_at.end()) continue;
@@ -256,8 +260,7 @@ PatternAgreement Agreement(const CsvTable& got, const CsvTable& truth, const std
 // The deepest the board tip went in the truth (segments.csv).
 double TrueMaxDepression(const std::string& scene) {
   const CsvTable t = ReadCsv(SceneDir(scene) / "segments.csv");
-  const auto c = static_cast<size_t>(std::find(t.header.begin(), t.header.end(), "board_tip_y_m") -
-                                     t.header.begin());
+  const size_t c = ColumnOf(t, "board_tip_y_m");
   double deepest = 0;
   for (size_t i = 0; i < t.rows.size(); ++i)
     if (const auto v = ParseCsvNumber(t, i, c)) deepest = std::min(deepest, *v);
@@ -281,7 +284,8 @@ class HumanScene : public ::testing::TestWithParam<Scene> {};
 // 0.47-1.1).
 TEST_P(HumanScene, BlazePoseGivesTheDiveTheSimulationAndTheTiming) {
   const std::string base = GetParam().name, scene = std::string(kHuman) + base;
-  const Json s = ReadJson(Analysed(scene, "blazepose") / "summary.json");
+  const fs::path analysis = Analysed(scene, "blazepose");
+  const Json s = ReadJson(analysis / "summary.json");
   const Json truth = ReadJson(SceneDir(scene) / "truth.json");
   const Truth t = TruthOf(scene);
   const double takeoff = s["events"]["takeoff"]["time_s"];
@@ -316,8 +320,7 @@ TEST_P(HumanScene, BlazePoseGivesTheDiveTheSimulationAndTheTiming) {
     EXPECT_LT(std::abs(am), 1.0);  // a jump: no somersault (a forward dive has 17-25)
   }
 
-  const CsvTable got =
-      ReadCsv(Analysed(scene, "blazepose") / "kinematics" / "movement_patterns.csv");
+  const CsvTable got = ReadCsv(analysis / "kinematics" / "movement_patterns.csv");
   const CsvTable markers =
       ReadCsv(Analysed(base, "markers") / "kinematics" / "movement_patterns.csv");
   std::cout << scene << ": take-off " << takeoff << " s (truth " << t.takeoff << "), vy " << vy
