@@ -3,6 +3,7 @@ find_package(apriltag REQUIRED)
 find_package(Threads REQUIRED)
 add_library(divelab_capture
   apriltag.cc
+  board_tag_follower.cc
   calibration.cc
   frame_prefetcher.cc
   video_source.cc

@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "core/input_file.h"
+#include "core/landmark_track.h"
 #include "core/numeric.h"
 
 namespace divelab::capture {
@@ -143,6 +144,7 @@ void CalibrationOptions::Check() const {
                 {.key = "calibration.intrinsics.distortion"});
   }
   detector.Check();
+  board_follow.Check();
 }
 
 CalibrationOptions ReadCalibrationOptions(const ConfigSection& root) {
@@ -193,6 +195,11 @@ CalibrationOptions ReadCalibrationOptions(const ConfigSection& root) {
   o.detector.min_decision_margin =
       d.GetDouble("min_decision_margin", o.detector.min_decision_margin);
   o.detector.max_hamming = d.GetInt("max_hamming", o.detector.max_hamming);
+  const ConfigSection f = s.Section("board_follow");
+  o.board_follow.enabled = f.GetBool("enabled", o.board_follow.enabled);
+  o.board_follow.min_correlation = f.GetDouble("min_correlation", o.board_follow.min_correlation);
+  o.board_follow.max_frames = f.GetInt("max_frames", o.board_follow.max_frames);
+  o.board_follow.max_turn_deg = f.GetDouble("max_turn_deg", o.board_follow.max_turn_deg);
   o.Check();
   return o;
 }
@@ -502,6 +509,7 @@ void TrackBoardTip(const CalibrationOptions& options, const std::vector<FrameTag
         const cv::Point2d tip = centre + cv::Point2d(std::cos(a) * off.x - std::sin(a) * off.y,
                                                      std::sin(a) * off.x + std::cos(a) * off.y);
         r.board_tip_track.push_back({f.frame, f.time_s, tip});
+        if (d.hamming < 0) r.board_tip_followed_frames.push_back(f.frame);
       } catch (const Error&) {
         // A frame a moving camera could not calibrate has no tip.
       }
@@ -509,6 +517,13 @@ void TrackBoardTip(const CalibrationOptions& options, const std::vector<FrameTag
   }
   if (!r.board_tip_track.empty()) {
     r.board_tip_source += "; tip tracked by board tag";
+    // Not a warning: the follower's corners are those of the tag it matched
+    // at a correlation of 0.9 or more, a fraction of a pixel from decoded ones.
+    if (!r.board_tip_followed_frames.empty()) {
+      r.board_tip_source +=
+          fmt::format(", followed by its appearance where partly hidden in {} frame(s) ({})",
+                      r.board_tip_followed_frames.size(), FrameRanges(r.board_tip_followed_frames));
+    }
     std::vector<double> xs, ys;
     for (const auto& s : r.board_tip_track) xs.push_back(s.tip_m.x), ys.push_back(s.tip_m.y);
     std::nth_element(xs.begin(), xs.begin() + xs.size() / 2, xs.end());
@@ -576,6 +591,8 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
   // costs ~20 ms at 720p, the window well under one).
   cv::Rect board_window;
   bool have_window = false;
+  std::map<int, BoardTagFollower> followers;
+  for (int id : board_ids) followers.emplace(id, BoardTagFollower(options.board_follow));
   long n = 0;
   while (auto frame = source.Next()) {
     const bool whole = options.moving_camera || (n++ % options.frame_step) == 0;
@@ -595,6 +612,17 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
       }
       // Lost in its window (it moved fast, or was hidden): the whole frame.
       if (tags.empty()) tags = detector.Detect(frame->image);
+    }
+    // A board tag decoded is remembered; one not decoded (a heel over a
+    // corner) is looked for by its last appearance.
+    for (auto& [id, follower] : followers) {
+      const auto it = std::find_if(tags.begin(), tags.end(),
+                                   [id = id](const TagDetection& d) { return d.id == id; });
+      if (it != tags.end()) {
+        follower.Decoded(frame->image, frame->index, *it);
+      } else if (auto found = follower.Find(frame->image, frame->index)) {
+        tags.push_back(*found);
+      }
     }
     have_window = false;
     for (const auto& d : tags) {
@@ -653,8 +681,12 @@ nlohmann::json CalibrationJson(const CalibrationResult& r) {
   }
   nlohmann::json track = nlohmann::json::array();
   for (const auto& s : r.board_tip_track) {
-    track.push_back(
-        {{"frame", s.frame}, {"time_s", s.time_s}, {"x_m", s.tip_m.x}, {"y_m", s.tip_m.y}});
+    nlohmann::json item = {
+        {"frame", s.frame}, {"time_s", s.time_s}, {"x_m", s.tip_m.x}, {"y_m", s.tip_m.y}};
+    if (std::binary_search(r.board_tip_followed_frames.begin(), r.board_tip_followed_frames.end(),
+                           s.frame))
+      item["followed"] = true;
+    track.push_back(item);
   }
   nlohmann::json k = nullptr;
   if (r.intrinsics.valid()) {

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "capture/apriltag.h"
+#include "capture/board_tag_follower.h"
 #include "capture/video_source.h"
 #include "core/config.h"
 
@@ -72,6 +73,7 @@ struct CalibrationOptions {
   std::optional<cv::Point2d> board_tip_px;
   Intrinsics intrinsics;
   DetectorOptions detector;
+  BoardTagFollowOptions board_follow;
   void Check() const;
 };
 
@@ -132,6 +134,9 @@ struct CalibrationResult {
     cv::Point2d tip_m;
   };
   std::vector<TipSample> board_tip_track;  // from a board tag
+  /// Of those, the frames where the tag was partly hidden and followed by
+  /// its appearance (calibration.board_follow).
+  std::vector<long> board_tip_followed_frames;
   std::vector<std::string> warnings;
 
   /// Pixel (as recorded, distorted) -> plane metres, for `frame` (a static

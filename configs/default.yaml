@@ -69,6 +69,10 @@ smoothing:
                            #   momentum about the CG is constant within this rate (0 = no prior)
     contact_toe_sd_m: 0.02  # m, >= 0: in contact the toes follow the tracked board tip within
                            #   this (0 = no prior; no prior without a tracked tip)
+    contact_force_sd_m_per_s2: 5  # m/s^2, >= 0: in contact the CG's vertical acceleration follows
+                           #   the board's force, (-k y - m y'') / M - g of the tracked tip, within
+                           #   this; k and m fitted with the body (0 = no prior; none without a tip)
+    contact_board_sd_fraction: 0.3  # > 0: sd of that k and m about the configured board's (board.*)
     max_iterations: 100    # 1..10000: solver iterations per fit
     threads: 2             # 1..256: solver threads
   spline:
@@ -414,6 +418,11 @@ calibration:
     refine_edges: true     # sub-pixel edge refinement
     min_decision_margin: 20  # 0..1000: weaker detections are dropped
     max_hamming: 1         # 0..3: bit errors corrected
+  board_follow:            # a board tag partly hidden (a heel over a corner at the bottom of the press)
+    enabled: true          # follow it by its last decoded appearance (template matching) where it is not decoded
+    min_correlation: 0.9   # 0..1: the match's normalised correlation (whole tag or one half) it needs
+    max_frames: 40         # 1..1000: at most this many frames after it was last decoded
+    max_turn_deg: 8        # deg, 0..30: turns of the tag tried either way (the tip turns as the board bends)
 
 # --- landmarks from video or from other tools (divelab digitize, divelab import) ---
 import:

@@ -56,6 +56,8 @@ void BodyModelOptions::Check() const {
   non_negative(side_difference_sd_deg, "side_difference_sd_deg");
   non_negative(flight_acceleration_sd_m_per_s2, "flight_acceleration_sd_m_per_s2");
   non_negative(contact_toe_sd_m, "contact_toe_sd_m");
+  non_negative(contact_force_sd_m_per_s2, "contact_force_sd_m_per_s2");
+  positive(contact_board_sd_fraction, "contact_board_sd_fraction");
   non_negative(flight_angular_momentum_rate_sd, "flight_angular_momentum_rate_sd");
   if (max_iterations < 1 || max_iterations > 10000) {
     throw ConfigError(fmt::format("must be 1..10000, got {}", max_iterations),
@@ -88,9 +90,35 @@ enum Angle {
   kShankL,
   kFootL,
 };
-// Per-clip unknowns: the lengths, one per segment kind (both sides share one).
-constexpr int kLengthCount = 8;
-enum Length { kLHead, kLTrunk, kLUpperArm, kLForearm, kLHand, kLThigh, kLShank, kLFoot };
+// Per-clip unknowns: the lengths, one per segment kind (both sides share one),
+// and the shoulder girdle's two rises (below).
+constexpr int kSegmentLengthCount = 8;
+constexpr int kLengthCount = kSegmentLengthCount + 2;
+enum Length {
+  kLHead,
+  kLTrunk,
+  kLUpperArm,
+  kLForearm,
+  kLHand,
+  kLThigh,
+  kLShank,
+  kLFoot,
+  // The shoulder joint rises along the trunk as the arms go overhead (the
+  // shoulder blade turns up with the arm), by this much (m) with the arms
+  // straight up: what the arms hang from moves, the trunk's hip-to-shoulder
+  // line does not stretch.
+  kLShoulderJointRise,
+  // A pose model's shoulder point rises with the arms by this much more (m)
+  // than the joint the arms hang from (it keys on the shoulder's outline,
+  // which lifts with the arm). Without the two, one trunk length cannot serve
+  // the arms-down board contact and the arms-up hurdle and flight: read
+  // 0.09 m longer overhead on the rendered person, it pushed the fitted hip
+  // 0.07-0.11 m down the thighs in contact and bent the knees by 10-20 deg.
+  kLShoulderReadingRise,
+};
+// Sd (m) of the rises' prior towards none, and their most.
+constexpr double kShoulderRisePriorSd_m = 0.05;
+constexpr double kShoulderRiseMax_m = 0.15;
 
 template <typename T>
 using Point = std::array<T, 2>;
@@ -119,16 +147,39 @@ constexpr std::array<Link, 14> kLinks = {{
     {kFootL, kLFoot, Landmark::kAnkleL, Landmark::kToeL},
 }};
 
+// How far the arms are raised, 0 (down along the trunk) to 1 (straight up
+// along it), both arms' mean: (1 - cos) / 2 of each upper arm's angle from
+// hanging down.
+template <typename T>
+T ArmElevation(const T* q) {
+  return T(0.25) * (T(2) + cos(q[kUpperArmR] - q[kTrunk]) + cos(q[kUpperArmL] - q[kTrunk]));
+}
+
+// The shoulder joint's rise along the trunk (m) in this pose.
+template <typename T>
+Point<T> ShoulderJointRise(const T* q, const T* len) {
+  const T rise = len[kLShoulderJointRise] * ArmElevation(q);
+  return {rise * cos(q[kTrunk]), rise * sin(q[kTrunk])};
+}
+
 // Forward kinematics: the 16 landmarks from one frame's pose and the lengths.
+// The head sits on the trunk's top; the shoulder landmarks are the joint the
+// arms hang from, risen with the arms.
 template <typename T>
 std::array<Point<T>, kLandmarkCount> Landmarks(const T* q, const T* len) {
   std::array<Point<T>, kLandmarkCount> p;
   p[Index(Landmark::kHipR)] = {q[0], q[1]};
+  Point<T> trunk_top{};
   for (const Link& k : kLinks) {
-    const Point<T>& from = p[Index(k.from)];
+    const Point<T>& from = k.to == Landmark::kEarR ? trunk_top : p[Index(k.from)];
     p[Index(k.to)] = {from[0] + len[k.length] * cos(q[k.angle]),
                       from[1] + len[k.length] * sin(q[k.angle])};
-    if (k.to == Landmark::kShoulderR) p[Index(Landmark::kShoulderL)] = p[Index(k.to)];
+    if (k.to == Landmark::kShoulderR) {
+      trunk_top = p[Index(k.to)];
+      const Point<T> rise = ShoulderJointRise(q, len);
+      p[Index(k.to)] = {trunk_top[0] + rise[0], trunk_top[1] + rise[1]};
+      p[Index(Landmark::kShoulderL)] = p[Index(k.to)];
+    }
   }
   return p;
 }
@@ -164,7 +215,8 @@ constexpr std::array<Chain, kLandmarkCount> kChains = [] {
   return c;
 }();
 
-// One landmark by forward kinematics (cheaper than all 16 for its residual).
+// One landmark by forward kinematics (cheaper than all 16 for its residual),
+// as Landmarks() places it.
 template <typename T>
 Point<T> LandmarkPoint(const T* q, const T* len, int landmark) {
   Point<T> p{q[0], q[1]};
@@ -173,6 +225,24 @@ Point<T> LandmarkPoint(const T* q, const T* len, int landmark) {
     const Link& k = kLinks[static_cast<size_t>(ch.link[static_cast<size_t>(i)])];
     p[0] += len[k.length] * cos(q[k.angle]);
     p[1] += len[k.length] * sin(q[k.angle]);
+    if (k.to == Landmark::kShoulderR && landmark != Index(Landmark::kEarR)) {
+      const Point<T> rise = ShoulderJointRise(q, len);
+      p[0] += rise[0];
+      p[1] += rise[1];
+    }
+  }
+  return p;
+}
+
+// Where the pose model reads a landmark on this body: the landmark, but for
+// the shoulders, which it reads risen further with the arms.
+template <typename T>
+Point<T> ReadingOf(const T* q, const T* len, int landmark) {
+  Point<T> p = LandmarkPoint(q, len, landmark);
+  if (landmark == Index(Landmark::kShoulderR) || landmark == Index(Landmark::kShoulderL)) {
+    const T rise = len[kLShoulderReadingRise] * ArmElevation(q);
+    p[0] += rise * cos(q[kTrunk]);
+    p[1] += rise * sin(q[kTrunk]);
   }
   return p;
 }
@@ -204,7 +274,7 @@ struct LandmarkResidual {
   double x, y, sqrt_weight;
   template <typename T>
   bool operator()(const T* q, const T* len, T* r) const {
-    const Point<T> p = LandmarkPoint(q, len, landmark);
+    const Point<T> p = ReadingOf(q, len, landmark);
     r[0] = sqrt_weight * (p[0] - x);
     r[1] = sqrt_weight * (p[1] - y);
     return true;
@@ -299,6 +369,22 @@ struct AngularMomentumResidual {
   }
 };
 
+// In contact the CG's second divided difference is what the board's force
+// gives it: (-k y_b - m_b y_b'') / M - g, with the board (k, m_b) fitted.
+struct ContactForceResidual {
+  std::array<double, 3> c;
+  double board_y, board_ay, body_mass, g, inv_sd;
+  const LandmarkRow* cg;
+  template <typename T>
+  bool operator()(const T* q0, const T* q1, const T* q2, const T* len, const T* board, T* r) const {
+    const auto a = CentreOfMass(q0, len, *cg), b = CentreOfMass(q1, len, *cg),
+               d = CentreOfMass(q2, len, *cg);
+    const T target = (-board[0] * board_y - board[1] * board_ay) / body_mass - g;
+    r[0] = inv_sd * (c[0] * a[1] + c[1] * b[1] + c[2] * d[1] - target);
+    return true;
+  }
+};
+
 // In contact both toes at the board's surface plus a per-clip offset (the
 // toe landmark sits above the sole).
 struct ToeOnBoardResidual {
@@ -388,6 +474,8 @@ struct Solution {
   int iterations = 0;
   std::string message;
   bool held_angular_momentum = false;  // its prior had frames to act on
+  bool held_contact_force = false;
+  std::array<double, 2> board{};  // the contact's board: k (N/m), m_b (kg)
 };
 
 bool Seen(const Data& d, int l, int k) {
@@ -407,7 +495,11 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
   ceres::Problem problem(po);
   double* len = s.length.data();
   problem.AddParameterBlock(len, kLengthCount);
-  for (int i = 0; i < kLengthCount; ++i) problem.SetParameterLowerBound(len, i, 0.02);
+  for (int i = 0; i < kSegmentLengthCount; ++i) problem.SetParameterLowerBound(len, i, 0.02);
+  for (int i = kSegmentLengthCount; i < kLengthCount; ++i) {
+    problem.SetParameterLowerBound(len, i, 0.0);
+    problem.SetParameterUpperBound(len, i, kShoulderRiseMax_m);
+  }
   for (auto& q : s.pose) problem.AddParameterBlock(q.data(), kPoseSize);
 
   const int n = last - first + 1;
@@ -537,13 +629,48 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
                                &s.toe_offset);
     }
   }
+  // The board's force in contact.
+  if (physics && o.contact_force_sd_m_per_s2 > 0 && !priors.contact_board_y_m.empty() &&
+      priors.board_stiffness_n_per_m > 0 && priors.body_mass_kg > 0) {
+    const int from = std::max(first + 1, priors.contact_first + 1);
+    const int to = std::min(last - 1, priors.contact_last - 1);
+    for (int k = from; k <= to; ++k) {
+      const double yb = priors.contact_board_y_m[k], ab = priors.contact_board_ay_m_per_s2[k];
+      if (!std::isfinite(yb) || !std::isfinite(ab)) continue;
+      const int i = k - first;
+      auto* cost =
+          new ceres::AutoDiffCostFunction<ContactForceResidual, 1, kPoseSize, kPoseSize, kPoseSize,
+                                          kLengthCount, 2>(new ContactForceResidual{
+              DividedDifference<3>(&d.t[k - 1]), yb, ab, priors.body_mass_kg,
+              priors.gravity_m_per_s2, 1.0 / o.contact_force_sd_m_per_s2, &priors.cg_weights});
+      problem.AddResidualBlock(cost, nullptr, s.pose[i - 1].data(), s.pose[i].data(),
+                               s.pose[i + 1].data(), len, s.board.data());
+      s.held_contact_force = true;
+    }
+    if (s.held_contact_force) {
+      // The board about the configured one; a stiffness of at least a fifth
+      // of it and a mass of at least none.
+      const double k0 = priors.board_stiffness_n_per_m, m0 = priors.board_effective_mass_kg;
+      if (!(s.board[0] > 0)) s.board = {k0, m0};
+      ceres::Vector mean(2);
+      mean << k0, m0;
+      ceres::Matrix sqrt_info = ceres::Matrix::Zero(2, 2);
+      sqrt_info(0, 0) = 1.0 / (o.contact_board_sd_fraction * k0);
+      sqrt_info(1, 1) = 1.0 / (o.contact_board_sd_fraction * std::max(m0, 1.0));
+      problem.AddResidualBlock(new ceres::NormalPrior(sqrt_info, mean), nullptr, s.board.data());
+      problem.SetParameterLowerBound(s.board.data(), 0, 0.2 * k0);
+      problem.SetParameterLowerBound(s.board.data(), 1, 0.0);
+    }
+  }
   // The lengths' prior: towards the clip's robust lengths.
   {
     ceres::Vector mean(kLengthCount);
     ceres::Matrix sqrt_info = ceres::Matrix::Zero(kLengthCount, kLengthCount);
     for (int i = 0; i < kLengthCount; ++i) {
       mean(i) = start.length_prior[i];
-      sqrt_info(i, i) = 1.0 / (o.length_prior_sd_fraction * start.length_prior[i]);
+      sqrt_info(i, i) =
+          1.0 / (i < kSegmentLengthCount ? o.length_prior_sd_fraction * start.length_prior[i]
+                                         : kShoulderRisePriorSd_m);
     }
     problem.AddResidualBlock(new ceres::NormalPrior(sqrt_info, mean), nullptr, len);
   }
@@ -599,10 +726,12 @@ Solution StartingGuess(const Data& d, const std::array<std::vector<double>, kLan
   Solution s;
   s.pose.assign(n, {});
   std::array<std::vector<double>, kLengthCount> lengths;
+  std::vector<double> trunk_arms_down;  // the trunk's lengths with the arms down
   for (int i = 0; i < n; ++i) {
     const int k = first + i;
     s.pose[i][0] = ix[Index(L::kHipR)][k];
     s.pose[i][1] = iy[Index(L::kHipR)][k];
+    double trunk = kNaN;
     for (const Seg& g : segs) {
       double fx = 0, fy = 0;
       for (L f : g.from) {
@@ -619,8 +748,18 @@ Solution StartingGuess(const Data& d, const std::array<std::vector<double>, kLan
       bool confident = Seen(d, Index(g.to), k) && d.w[Index(g.to)][k] >= 0.5;
       for (L f : g.from) confident = confident && Seen(d, Index(f), k) && d.w[Index(f)][k] >= 0.5;
       if (confident) lengths[g.length].push_back(std::hypot(dx, dy));
+      if (confident && g.length == kLTrunk) trunk = std::hypot(dx, dy);
+    }
+    // The trunk's length is the hip-to-shoulder distance with the arms down:
+    // raised, they lift the shoulder (kLShoulderJointRise).
+    if (std::isfinite(trunk) && ArmElevation(s.pose[i].data()) < 0.25) {
+      trunk_arms_down.push_back(trunk);
     }
   }
+  // Enough arms-down frames (a standing start, a board contact) give the
+  // trunk's length; a clip without them has the arms up throughout and its
+  // rises are not told apart from the trunk's length.
+  if (trunk_arms_down.size() >= 10) lengths[kLTrunk] = trunk_arms_down;
   // The far side's limbs start where the near side's are (the camera sees
   // them worst, and a pose model swaps them).
   for (auto& q : s.pose) {
@@ -632,8 +771,9 @@ Solution StartingGuess(const Data& d, const std::array<std::vector<double>, kLan
       }
     }
   }
-  const std::array<double, kLengthCount> fallback = {0.25, 0.5, 0.3, 0.27, 0.19, 0.43, 0.43, 0.2};
-  for (int i = 0; i < kLengthCount; ++i) {
+  const std::array<double, kSegmentLengthCount> fallback = {0.25, 0.5,  0.3,  0.27,
+                                                            0.19, 0.43, 0.43, 0.2};
+  for (int i = 0; i < kSegmentLengthCount; ++i) {
     const double v = Percentile(lengths[i], 0.7);
     s.length[i] = std::isfinite(v) && v > 0.02 ? v : fallback[i];
   }
@@ -672,11 +812,11 @@ std::pair<double, int> HeldOutLoss(const BodyModelOptions& o, const Data& d, con
   for (size_t i = 0; i < s.pose.size(); ++i) {
     const int k = first + static_cast<int>(i);
     if (!chosen(k)) continue;
-    const auto p = Landmarks(s.pose[i].data(), s.length.data());
     for (int l = 0; l < kLandmarkCount; ++l) {
       if (!Seen(d, l, k)) continue;
+      const Point<double> p = ReadingOf(s.pose[i].data(), s.length.data(), l);
       const double r2 = std::min(1.0, d.w[l][k]) *
-                        (std::pow(p[l][0] - d.x[l][k], 2) + std::pow(p[l][1] - d.y[l][k], 2));
+                        (std::pow(p[0] - d.x[l][k], 2) + std::pow(p[1] - d.y[l][k], 2));
       double rho[3];
       loss.Evaluate(r2, rho);
       sum += rho[0];
@@ -766,9 +906,16 @@ BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors
       Solve(options, priors, d, first, last, cutoff, data_only, all, options.max_iterations, true);
   fit.converged = s.converged;
   fit.held_angular_momentum = s.held_angular_momentum;
+  fit.held_contact_force = s.held_contact_force;
+  if (s.held_contact_force) {
+    fit.board_stiffness_n_per_m = s.board[0];
+    fit.board_effective_mass_kg = s.board[1];
+  }
   fit.iterations = s.iterations;
   fit.message = s.message;
-  fit.segment_length_m = s.length;
+  std::copy_n(s.length.begin(), kSegmentLengthCount, fit.segment_length_m.begin());
+  fit.shoulder_joint_rise_m = s.length[kLShoulderJointRise];
+  fit.shoulder_reading_rise_m = s.length[kLShoulderReadingRise];
 
   for (int l = 0; l < kLandmarkCount; ++l) {
     for (auto* v : {&fit.px[l], &fit.py[l], &fit.vx[l], &fit.vy[l], &fit.ax[l], &fit.ay[l]}) {

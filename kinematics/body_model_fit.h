@@ -78,6 +78,16 @@ struct BodyModelOptions {
   double flight_angular_momentum_rate_sd = 5.0;
   /// In board contact, the sd (m) of the toes about the board's surface; 0 = no prior.
   double contact_toe_sd_m = 0.02;
+  /// In board contact, the sd (m/s^2) of the CG's vertical acceleration about
+  /// what the board's force gives it, (-k y_b - m_b y_b'') / M - g, with the
+  /// tracked tip y_b and the board's stiffness k and effective mass m_b at
+  /// the contact point; 0 = no prior. The tip, measured to millimetres, gives
+  /// the force's shape over the contact, which the landmarks cannot at the
+  /// frame scale; k and m_b are fitted with the body (one pair per clip),
+  /// since the board is only as right as its table.
+  double contact_force_sd_m_per_s2 = 5.0;
+  /// Sd of the fitted k and m_b about the configured board's, as a fraction.
+  double contact_board_sd_fraction = 0.3;
   int max_iterations = 100;
   int threads = 2;
   void Check() const;  // keys: smoothing.model.*
@@ -96,6 +106,11 @@ struct BodyModelPriors {
   /// under the toes per sample (NaN where unknown); first > last: none.
   int contact_first = 0, contact_last = -1;
   std::vector<double> board_y_m;
+  /// The contact-force prior (none when empty): the tracked tip per sample
+  /// in contact, position and acceleration (NaN where unknown), the
+  /// configured board at the contact point and the body's mass.
+  std::vector<double> contact_board_y_m, contact_board_ay_m_per_s2;
+  double board_stiffness_n_per_m = 0, board_effective_mass_kg = 0, body_mass_kg = 0;
   /// The CG's weights over the 16 landmarks.
   LandmarkRow cg_weights = LandmarkRow::Zero();
   /// The analysis's inertia model, for the angular momentum in flight:
@@ -117,6 +132,9 @@ struct BodyModelFit {
   std::array<std::vector<double>, kLandmarkCount> px, py, vx, vy, ax, ay;
   /// The segment lengths (m): head, trunk, upper arm, forearm, hand, thigh, shank, foot.
   std::array<double, 8> segment_length_m{};
+  /// With the arms straight up, how far the shoulder joint has risen along
+  /// the trunk (m), and how much further the pose model reads the shoulder.
+  double shoulder_joint_rise_m = 0, shoulder_reading_rise_m = 0;
   double cutoff_hz = 0;
   /// The cross-validation's scores (mean robust loss of the left-out
   /// landmarks, m^2) per candidate cut-off.
@@ -128,6 +146,11 @@ struct BodyModelFit {
   /// The flight's angular momentum was held constant (its prior acted):
   /// its spread over the flight then says nothing of its uncertainty.
   bool held_angular_momentum = false;
+  /// The contact's CG acceleration was drawn toward the board's force, and
+  /// the board fitted with it (stiffness N/m and effective mass kg at the
+  /// contact point).
+  bool held_contact_force = false;
+  double board_stiffness_n_per_m = 0, board_effective_mass_kg = 0;
   /// Whether a fit was made (a default-constructed one has none).
   bool fitted() const { return last >= first; }
 };

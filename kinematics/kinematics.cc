@@ -8,6 +8,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <numeric>
 
 #include "core/atomic_file.h"
 #include "core/csv.h"
@@ -493,6 +494,33 @@ void SetAsideMisreads(const KinematicsOptions& o, const LandmarkTrack& track,
   }
 }
 
+// The board tip over the contact [td, to], smoothed over the contact only
+// (its velocity jumps at touchdown): position and acceleration per sample,
+// NaN outside; empty when it is too short or not tracked.
+struct ContactBoard {
+  std::vector<double> y_m, ay_m_per_s2;
+};
+ContactBoard ContactBoardOf(const KinematicsOptions& o, const LandmarkTrack& track,
+                            const std::vector<double>& time_s, int td, int to) {
+  ContactBoard b;
+  if (!track.has_board() || td < 0 || to - td + 1 < 8) return b;
+  std::vector<double> t(time_s.begin() + td, time_s.begin() + to + 1);
+  std::vector<double> yb(t.size()), wb(t.size());
+  for (int k = td; k <= to; ++k) {
+    const double v = track.board_tip_y_m[static_cast<size_t>(k)];
+    yb[static_cast<size_t>(k - td)] = std::isfinite(v) ? v : 0.0;
+    wb[static_cast<size_t>(k - td)] = std::isfinite(v) ? 1.0 : 0.0;
+  }
+  const SmoothedSignal sb = Smooth(o.smoothing, t, yb, wb);
+  b.y_m.assign(time_s.size(), kNaN);
+  b.ay_m_per_s2.assign(time_s.size(), kNaN);
+  for (size_t i = 0; i < t.size(); ++i) {
+    b.y_m[static_cast<size_t>(td) + i] = sb.position[i];
+    b.ay_m_per_s2[static_cast<size_t>(td) + i] = sb.acceleration[i];
+  }
+  return b;
+}
+
 // The landmarks from the body-model fit, with the phases of a first pass as
 // its physics priors (flight: free fall; contact: the toes on the board).
 // Replaces the per-coordinate smoothing in `sm`.
@@ -548,6 +576,25 @@ void FitBody(const KinematicsOptions& o, const LandmarkTrack& track,
           if (!std::isfinite(track.board_tip_y_m[static_cast<size_t>(k)]))
             priors.board_y_m[static_cast<size_t>(k)] = kNaN;
       }
+    }
+  }
+  // The board's force on the diver in contact, when the board is known.
+  if (o.contact_board_stiffness_n_per_m > 0 && !priors.board_y_m.empty() &&
+      priors.contact_last > priors.contact_first) {
+    const ContactBoard b =
+        ContactBoardOf(o, track, track.time_s, priors.contact_first, priors.contact_last);
+    if (!b.y_m.empty()) {
+      priors.contact_board_y_m = b.y_m;
+      priors.contact_board_ay_m_per_s2 = b.ay_m_per_s2;
+      for (int k = priors.contact_first; k <= priors.contact_last; ++k) {
+        const auto i = static_cast<size_t>(k);
+        // Where the tip was lost the smoothed board is a bridge, not a measurement.
+        if (!std::isfinite(priors.board_y_m[i])) priors.contact_board_y_m[i] = kNaN;
+      }
+      priors.board_stiffness_n_per_m = o.contact_board_stiffness_n_per_m;
+      priors.board_effective_mass_kg = o.contact_board_effective_mass_kg;
+      const auto& m = model.segment_mass_kg();
+      priors.body_mass_kg = std::accumulate(m.begin(), m.end(), 0.0);
     }
   }
   BodyModelFit fit;
@@ -978,32 +1025,52 @@ void RotationAndPosition(const KinematicsOptions& o, const SegmentModel& model,
   }
 }
 
-// The board's stiffness and effective mass from the contact phase.
-void BoardFromContact(const KinematicsOptions& o, const LandmarkTrack& track,
-                      const std::vector<double>& board_w, Kinematics& out) {
-  const size_t n = out.time_s.size();
-  const int contact_start = out.phases.contact_start().index;
+// The board's stiffness and effective mass from the contact phase. Not when
+// the body model's contact-force prior drew the CG's acceleration toward the
+// configured board's force: the estimate would echo it.
+void BoardFromContact(const KinematicsOptions& o, const LandmarkTrack& track, Kinematics& out) {
   if (o.estimation.board && track.has_board() && !out.board_tip_y_m.empty() &&
       out.phases.contact_start().observed && out.phases.takeoff.observed) {
-    const int td = contact_start, to = out.phases.takeoff.index;
-    std::vector<double> t(out.time_s.begin() + td, out.time_s.begin() + to + 1);
-    std::vector<double> yb(to - td + 1), wb(board_w.begin() + td, board_w.begin() + to + 1);
-    for (int k = td; k <= to; ++k) {
-      const double v = track.board_tip_y_m[static_cast<size_t>(k)];
-      yb[static_cast<size_t>(k - td)] = std::isfinite(v) ? v : 0.0;
-    }
-    if (t.size() >= 8) {
-      // Smoothed over the contact only: the board's velocity jumps at touchdown.
-      const SmoothedSignal sb = Smooth(o.smoothing, t, yb, wb);
-      std::vector<double> board_y(n, kNaN), board_ay(n, kNaN);
-      for (size_t i = 0; i < t.size(); ++i) {
-        board_y[static_cast<size_t>(td) + i] = sb.position[i];
-        board_ay[static_cast<size_t>(td) + i] = sb.acceleration[i];
+    const int td = out.phases.contact_start().index, to = out.phases.takeoff.index;
+    const ContactBoard b = ContactBoardOf(o, track, out.time_s, td, to);
+    if (out.body_model.fitted() && out.body_model.held_contact_force && !b.y_m.empty()) {
+      // The body model fitted the board with the body: its CG's acceleration
+      // was drawn toward that board's force, so a regression on it would
+      // only echo the fit. Its residual: the force the CG's acceleration
+      // asks for against the fitted board's.
+      const double k = out.body_model.board_stiffness_n_per_m;
+      const double m = out.body_model.board_effective_mass_kg;
+      const double mass =
+          std::accumulate(out.masses_used_kg.begin(), out.masses_used_kg.end(), 0.0);
+      double sum = 0, force = 0;
+      int samples = 0;
+      for (int i = td + o.estimation.board_edge_frames; i <= to - o.estimation.board_edge_frames;
+           ++i) {
+        const auto u = static_cast<size_t>(i);
+        const double f = -k * b.y_m[u] - m * b.ay_m_per_s2[u];
+        const double asked = mass * (out.cg_y.ay_m_per_s2[u] + kGravity_m_per_s2);
+        if (!std::isfinite(f) || !std::isfinite(asked)) continue;
+        sum += (asked - f) * (asked - f);
+        force += f;
+        ++samples;
       }
+      out.board.valid = samples > 0;
+      out.board.samples = samples;
+      out.board.stiffness_n_per_m = k;
+      out.board.effective_mass_kg = m;
+      out.board.rms_force_residual_n = samples > 0 ? std::sqrt(sum / samples) : 0.0;
+      out.board.mean_contact_force_n = samples > 0 ? force / samples : 0.0;
+      out.board.message =
+          "fitted with the body model (smoothing.model.contact_force_sd_m_per_s2): the stiffness "
+          "to a few per cent; the effective mass is barely told apart from it and stays near the "
+          "configured board's";
+      return;
+    }
+    if (!b.y_m.empty()) {
       std::array<std::vector<double>, kBodySegmentCount> seg_ay;
-      for (int b = 0; b < kBodySegmentCount; ++b) seg_ay[b] = out.segments[b].ay_m_per_s2;
+      for (int s = 0; s < kBodySegmentCount; ++s) seg_ay[s] = out.segments[s].ay_m_per_s2;
       out.board =
-          EstimateBoard(out.masses_used_kg, seg_ay, board_y, board_ay,
+          EstimateBoard(out.masses_used_kg, seg_ay, b.y_m, b.ay_m_per_s2,
                         td + o.estimation.board_edge_frames, to - o.estimation.board_edge_frames);
     } else {
       out.board.message = "board contact too short";
@@ -1100,7 +1167,7 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
     out.rotation.median_sd_kg_m2_per_s =
         AngularMomentumSd(o, out.rotation, out.body_model.held_angular_momentum);
   }
-  BoardFromContact(o, track, board_w, out);
+  BoardFromContact(o, track, out);
   return out;
 }
 

@@ -62,6 +62,10 @@ struct KinematicsOptions {
   EstimationOptions estimation;
   RotationOptions rotation;
   EntryOptions entry;
+  /// The board at the contact point as the simulation models it (lumped
+  /// stiffness and effective mass; set from board.* by the pipeline, 0:
+  /// unknown): the body model's contact-force prior.
+  double contact_board_stiffness_n_per_m = 0, contact_board_effective_mass_kg = 0;
   /// The dive performed (--dive or dive.code), when known: its group sets the
   /// approach (back and inward dives start standing) unless phases.approach
   /// says otherwise, and the head-first or feet-first entry.

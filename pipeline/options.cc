@@ -26,6 +26,9 @@ PipelineOptions ReadPipelineOptions(const ConfigSection& root,
   o.history = ReadHistoryOptions(root, config_dir);
   // The track of the markerless backend ends at the entry (board tip at 0).
   o.digitize.pose.water_y_m = -o.kinematics.entry.board_height_above_water_m;
+  // The body model's contact prior: the board the simulation will use.
+  o.kinematics.contact_board_stiffness_n_per_m = o.simulate.simulation.board.stiffness_n_per_m;
+  o.kinematics.contact_board_effective_mass_kg = o.simulate.simulation.board.effective_mass_kg;
   if (o.kinematics.phases.board_takeoff_lift_m < 0) {
     // A board of effective mass m_b and stiffness k cannot follow a diver in
     // free fall above m_b g / k (the lift where the contact force vanishes).

@@ -123,12 +123,12 @@ Eigen::Vector2d Dir(double deg) {
 double SmoothStep(double u);
 
 Pose PoseAt(const Lengths& len, double t, const Profiles& pr = kHurdleProfiles,
-            double lean_deg = 0.0) {
+            double lean_deg = 0.0, double ankle_delay_s = 0.0) {
   Pose p;
   using L = Landmark;
   auto leg = [&](L toe, L ankle, L knee) {
     p[Index(toe)] = {0, 0};
-    p[Index(ankle)] = p[Index(toe)] - len.foot * Dir(pr.foot(t));
+    p[Index(ankle)] = p[Index(toe)] - len.foot * Dir(pr.foot(t - ankle_delay_s));
     p[Index(knee)] = p[Index(ankle)] + len.shank * Dir(pr.shank(t));
   };
   leg(L::kToeR, L::kAnkleR, L::kKneeR);
@@ -166,7 +166,8 @@ struct TrueBody {
   double mass;
   const Profiles& profiles;
   double lean_deg = 0;
-  Pose PoseAt(double t) const { return synth::PoseAt(len, t, profiles, lean_deg); }
+  double ankle_delay_s = 0;
+  Pose PoseAt(double t) const { return synth::PoseAt(len, t, profiles, lean_deg, ankle_delay_s); }
   // CG relative to the right toe.
   Eigen::Vector2d Offset(double t) const {
     const Pose p = PoseAt(t);
@@ -472,6 +473,9 @@ void LandmarkDiveOptions::Check() const {
   if (!(takeoff_lean_deg >= -20 && takeoff_lean_deg <= 60)) {
     throw Error("must be in [-20, 60] deg", {.key = "motion.takeoff_lean_deg"});
   }
+  if (!(ankle_delay_s >= -0.1 && ankle_delay_s <= 0.1)) {
+    throw Error("must be in [-0.1, 0.1] s", {.key = "motion.ankle_delay_s"});
+  }
   if (!(contact_x_m >= -1.0 && contact_x_m <= 0.2)) {
     throw Error("must be in [-1, 0.2] m (negative: on the board)", {.key = "motion.contact_x_m"});
   }
@@ -511,6 +515,7 @@ LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
   o.faces_board = m.GetEnum("facing", o.faces_board, {{false, "water"}, {true, "board"}});
   o.contact_x_m = m.GetDouble("contact_x_m", o.contact_x_m);
   o.takeoff_lean_deg = m.GetDouble("takeoff_lean_deg", o.takeoff_lean_deg);
+  o.ankle_delay_s = m.GetDouble("ankle_delay_s", o.ankle_delay_s);
   o.takeoff_angular_momentum_kg_m2_per_s =
       m.GetDouble("takeoff_angular_momentum_kg_m2_per_s", o.takeoff_angular_momentum_kg_m2_per_s);
   const auto b = root.Section("board");
@@ -532,8 +537,9 @@ LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
 LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   o.Check();
   // The true body: Dempster's table with the five totals rescaled.
-  const TrueBody body{LengthsFor(o.height_m), TrueSegmentModel(o), o.body_mass_kg,
-                      o.standing ? kStandingProfiles : kHurdleProfiles, o.takeoff_lean_deg};
+  const TrueBody body{LengthsFor(o.height_m), TrueSegmentModel(o),
+                      o.body_mass_kg,         o.standing ? kStandingProfiles : kHurdleProfiles,
+                      o.takeoff_lean_deg,     o.ankle_delay_s};
   const double M = o.body_mass_kg, mb = o.board_mass_kg, k = o.board_stiffness_n_per_m;
 
   // Board contact: integrate the board (RK4, fine fixed step) from touchdown

@@ -80,6 +80,10 @@ struct LandmarkDiveOptions {
   /// The whole body leans this far about the toes over the recoil (deg,
   /// toward the way the diver faces): what carries a dive out from the board.
   double takeoff_lean_deg = 0.0;
+  /// The feet's motion relative to the rest of the body runs this much
+  /// later (s; negative: earlier): a dive whose ankle extension is mistimed,
+  /// whose best re-timing is known.
+  double ankle_delay_s = 0.0;
   void Check() const;  // keys: athlete.*, motion.*, board.*, camera.*, noise.*
 };
 

@@ -11,6 +11,7 @@ if(DIVELAB_TSAN)
   return()
 endif()
 add_executable(divelab_tests
+  capture/board_tag_follower_test.cc
   capture/calibration_test.cc
   capture/video_source_test.cc
   core/config_test.cc

@@ -1,6 +1,8 @@
 // AprilTag calibration on rendered scenes with known cameras.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -167,6 +169,33 @@ TEST_F(CalibrationOnScenes, TracksTheBoardTipFromTheBoardTag) {
     EXPECT_LT(std::abs(s.tip_m.x), 0.01) << s.frame;
   }
   EXPECT_LT(worst, 0.004);  // the board moves up to half a metre
+}
+
+// At the bottom of the press the diver's foot covers a corner of the board
+// tag and libapriltag decodes nothing; followed by its appearance, the tip
+// there is as close to the truth as where it was decoded, and without the
+// follower those frames have no tip.
+TEST_F(CalibrationOnScenes, TheBoardTipIsFollowedWhereTheFootHidesACornerOfItsTag) {
+  const auto r = CalibrateVideo(Plain().video, {}, CalibrationFor(Plain()));
+  ASSERT_FALSE(r.board_tip_followed_frames.empty());
+  double worst = 0, deepest = 0;
+  for (const auto& s : r.board_tip_track) {
+    if (!std::binary_search(r.board_tip_followed_frames.begin(), r.board_tip_followed_frames.end(),
+                            s.frame))
+      continue;
+    const double truth = Plain().dive.truth.board_y_m[static_cast<std::size_t>(s.frame)];
+    worst = std::max(worst, std::abs(s.tip_m.y - truth));
+    deepest = std::min(deepest, truth);
+  }
+  EXPECT_LT(worst, 0.004);
+  EXPECT_LT(deepest, -0.3) << "the hidden frames are those of the deep press";
+  EXPECT_NE(r.board_tip_source.find("followed"), std::string::npos);
+  auto off = CalibrationFor(Plain());
+  off.board_follow.enabled = false;
+  const auto without = CalibrateVideo(Plain().video, {}, off);
+  EXPECT_TRUE(without.board_tip_followed_frames.empty());
+  EXPECT_EQ(without.board_tip_track.size() + r.board_tip_followed_frames.size(),
+            r.board_tip_track.size());
 }
 
 TEST_F(CalibrationOnScenes, FramesWithoutTagsDoNotBreakAStaticCalibration) {

@@ -66,9 +66,11 @@ Json ReadJson(const fs::path& p) {
 // the forward pike drawn as a person, with one fault (render_scenes.cmake).
 constexpr std::string_view kHuman = "human_";
 constexpr std::string_view kFault = "fault_";
+// The forward pike drawn as a person with its ankle extension 0.04 s late.
+constexpr std::string_view kAnkleLate = "timing_ankle_late";
 
 bool DrawnAsPerson(const std::string& scene) {
-  return scene.starts_with(kHuman) || scene.starts_with(kFault);
+  return scene.starts_with(kHuman) || scene.starts_with(kFault) || scene == kAnkleLate;
 }
 
 // <scene>_crf<N>: the scene's video re-encoded (Reencoded below).
@@ -79,7 +81,7 @@ std::string WithoutReencoding(const std::string& scene) {
 
 std::string DiveOf(const std::string& scene_name) {
   const std::string scene = WithoutReencoding(scene_name);
-  if (scene.starts_with(kFault)) return "101B";
+  if (scene.starts_with(kFault) || scene == kAnkleLate) return "101B";
   const std::string base = scene.starts_with(kHuman) ? scene.substr(kHuman.size()) : scene;
   for (const auto& s : kScenes)
     if (base == s.name) return s.dive;
@@ -132,6 +134,38 @@ fs::path Analysed(const std::string& scene, const std::string& backend) {
       ::flock(lock, LOCK_UN);
       ::close(lock);
       throw std::runtime_error("analyze failed: " + r.output);
+    }
+    std::ofstream(out / "stamp") << stamp << "\n";
+  }
+  ::flock(lock, LOCK_UN);
+  ::close(lock);
+  return out;
+}
+
+// The kinematics of a scene's true landmarks (the renderer's, in metres;
+// the spline on noise-free points): the movement patterns' truth. Made once,
+// as Analysed.
+fs::path TrueKinematics(const std::string& scene) {
+  const fs::path dir = SceneDir(scene), out = dir / "truth-kinematics";
+  const std::string stamp = Sha256OfFile(DIVELAB_BINARY) + Sha256OfFile(dir / "landmarks.csv");
+  const int lock = ::open((dir / ".lock-truth").c_str(), O_CREAT | O_RDWR, 0644);
+  ::flock(lock, LOCK_EX);
+  std::ifstream old(out / "stamp");
+  std::string seen;
+  std::getline(old, seen);
+  if (seen != stamp || !fs::exists(out / "movement_patterns.csv")) {
+    fs::remove_all(out);
+    const auto scene_config = Config::Load(dir / "scene.yaml");
+    const double mass = scene_config->Root().Section("athlete").GetDouble("body_mass_kg", 70.0);
+    const fs::path cfg = dir / "truth-kinematics.yaml";
+    std::ofstream(cfg) << "athlete:\n  body_mass_kg: " << mass
+                       << "\nboard:\n  height_above_water_m: 1.0\n";
+    const auto r = RunDivelab("kinematics " + (dir / "landmarks.csv").string() + " --config " +
+                              cfg.string() + " --out " + out.string() + " < /dev/null");
+    if (r.exit_code != 0) {
+      ::flock(lock, LOCK_UN);
+      ::close(lock);
+      throw std::runtime_error("kinematics of the true landmarks failed: " + r.output);
     }
     std::ofstream(out / "stamp") << stamp << "\n";
   }
@@ -278,10 +312,12 @@ class HumanScene : public ::testing::TestWithParam<Scene> {};
 // 2 frames of the truth and the board's depression within 10 %; the
 // optimisation completing; the entry within 0.05 s and 0.10 m; the angular
 // momentum within 10 % on the pike, the tuck and the back pike (with the
-// renderer's inertia model, rotation.inertia: rods). Not yet met, and so
-// held to today's level instead (see the note): the patterns' r >=
-// 0.8 and error RMS at most half the true RMS (measured r 0.35-0.88, ratios
-// 0.47-1.1).
+// renderer's inertia model, rotation.inertia: rods). The movement patterns
+// against the truth's (the renderer's landmarks): not yet met everywhere,
+// and so held to today's level instead (see the note): the patterns'
+// r >= 0.8 and error RMS at most half the true RMS (measured r 0.79-0.94,
+// ratios 0.35-0.76; the back pike's standing press moves least, 2 m/s^2 RMS,
+// and has the largest ratios).
 TEST_P(HumanScene, BlazePoseGivesTheDiveTheSimulationAndTheTiming) {
   const std::string base = GetParam().name, scene = std::string(kHuman) + base;
   const fs::path analysis = Analysed(scene, "blazepose");
@@ -321,8 +357,7 @@ TEST_P(HumanScene, BlazePoseGivesTheDiveTheSimulationAndTheTiming) {
   }
 
   const CsvTable got = ReadCsv(analysis / "kinematics" / "movement_patterns.csv");
-  const CsvTable markers =
-      ReadCsv(Analysed(base, "markers") / "kinematics" / "movement_patterns.csv");
+  const CsvTable truth_patterns = ReadCsv(TrueKinematics(scene) / "movement_patterns.csv");
   std::cout << scene << ": take-off " << takeoff << " s (truth " << t.takeoff << "), vy " << vy
             << " m/s (" << t.vy << "), simulated " << sim_vy << " m/s at " << sim["takeoff_s"]
             << " s, depression " << sim_depression << " m (" << depression << "); gain "
@@ -332,12 +367,51 @@ TEST_P(HumanScene, BlazePoseGivesTheDiveTheSimulationAndTheTiming) {
             << s["advice"]["final_conclusion"] << "\n  patterns (r, error/RMS):";
   for (const char* column :
        {"arm_swing_m_per_s2", "hip_m_per_s2", "knee_m_per_s2", "ankle_m_per_s2"}) {
-    const auto a = Agreement(got, markers, column, t.contact_start, t.takeoff);
+    const auto a = Agreement(got, truth_patterns, column, t.contact_start, t.takeoff);
     std::cout << " " << column << " " << a.r << " " << a.error_ratio;
-    EXPECT_GE(a.r, 0.3) << column;
-    EXPECT_LE(a.error_ratio, 1.2) << column;
+    EXPECT_GE(a.r, 0.75) << column;
+    EXPECT_LE(a.error_ratio, 0.85) << column;
   }
   std::cout << "\n";
+}
+
+// The optimisation's shift of a pattern relative to the mean of the others'
+// (a shift of the whole sequence changes no coordination).
+double RelativeShift(const Json& shifts_s, size_t pattern) {
+  double others = 0;
+  for (size_t i = 0; i < shifts_s.size(); ++i)
+    if (i != pattern)
+      others += shifts_s[i].get<double>() / static_cast<double>(shifts_s.size() - 1);
+  return shifts_s[pattern].get<double>() - others;
+}
+
+// A known answer for the timing optimisation (the section 3): the
+// forward pike rendered once as designed and once with its ankle extension
+// 0.04 s late (motion.ankle_delay_s). From each video alone (BlazePose, the
+// pool's config, the default optimisation), the late dive is advised to
+// start its ankle extension earlier, relative to the other patterns, by the
+// delay to within 0.015 s; the designed dive's optimum lies inside the
+// shift range. Measured: ankle -0.03 s against the others' +0.003 s (late),
+// 0.00 against 0.00 (designed).
+TEST(KnownAnswer, TheOptimisationStartsALateAnkleExtensionEarlierByItsDelay) {
+  constexpr size_t kAnkle = 3;  // the patterns' order: arm swing, hip, knee, ankle
+  const Json designed = ReadJson(Analysed(std::string(kHuman) + "forward_dive_pike", "blazepose") /
+                                 "summary.json")["optimisation"];
+  const Json late = ReadJson(Analysed(std::string(kAnkleLate), "blazepose") / "summary.json");
+  const Json& opt = late["optimisation"];
+  ASSERT_TRUE(designed.contains("shifts_s"));
+  ASSERT_TRUE(opt.is_object() && opt.contains("shifts_s")) << late["withheld"] << late["warnings"];
+  const double range_s = pipeline::PipelineOptions{}.simulate.optimise.shift_range_s;
+  for (const auto& shift : designed["shifts_s"])
+    EXPECT_LT(std::abs(shift.get<double>()), range_s - 0.005) << designed["shifts_s"];
+  const double moved =
+      RelativeShift(opt["shifts_s"], kAnkle) - RelativeShift(designed["shifts_s"], kAnkle);
+  std::cout << "designed " << designed["shifts_s"] << " " << designed["advice"] << "\nlate "
+            << opt["shifts_s"] << " " << opt["advice"] << "\nthe ankle moved " << moved
+            << " s relative to the other patterns (truth -0.04)\n";
+  EXPECT_NEAR(moved, -0.04, 0.015);
+  EXPECT_NE(opt["advice"].get<std::string>().find("ankle extension"), std::string::npos);
+  EXPECT_GT(opt["height_gain_m"].get<double>(), designed["height_gain_m"].get<double>());
 }
 
 INSTANTIATE_TEST_SUITE_P(Rendered, HumanScene, ::testing::ValuesIn(kScenes), SceneName);

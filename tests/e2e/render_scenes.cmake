@@ -5,14 +5,16 @@
 # with the diver drawn as a person (scene.figure: human, no markers), into
 # SCENES/human_<name>/, on which the markerless targets are measured: the
 # pose model reads a person closer than capsules; and fault_<cause>/, the
-# person-drawn forward pike with one fault (below).
+# person-drawn forward pike with one fault (below); and timing_ankle_late/,
+# the same pike with its ankle extension 0.04 s late (motion.ankle_delay_s),
+# whose best re-timing is known.
 # A scene whose config and renderer sources (synth/) are unchanged is not
 # rendered again: hashing the whole divelab binary instead would re-render
 # every scene after any change anywhere (minutes per scene).
 #   cmake -DDIVELAB=... -DSOURCE=... -DSCENES=... -P render_scenes.cmake
 set(names forward_dive_pike forward_dive_tuck forward_layout_jump back_dive_pike forward_1_5_tuck
     forward_2_5_pike human_forward_dive_pike human_forward_dive_tuck human_forward_layout_jump
-    human_back_dive_pike fault_short fault_long fault_far fault_close)
+    human_back_dive_pike fault_short fault_long fault_far fault_close timing_ankle_late)
 file(GLOB renderer_sources "${SOURCE}/synth/*.cc" "${SOURCE}/synth/*.h")
 list(SORT renderer_sources)
 set(binary_hash "")
@@ -52,6 +54,15 @@ foreach(name IN LISTS names)
     string(REGEX REPLACE "${from}" "${to}" config "${config}")
     if(NOT config MATCHES "${to} ")
       message(FATAL_ERROR "fault_${fault}: no '${from}' in configs/synth/forward_dive_pike.yaml")
+    endif()
+  elseif(name STREQUAL "timing_ankle_late")
+    file(READ "${SOURCE}/configs/synth/forward_dive_pike.yaml" config)
+    set(figure human)
+    set(markers false)
+    string(REPLACE "\n  takeoff_lean_deg:" "\n  ankle_delay_s: 0.04\n  takeoff_lean_deg:" config
+                   "${config}")
+    if(NOT config MATCHES "ankle_delay_s: 0.04")
+      message(FATAL_ERROR "timing_ankle_late: no takeoff_lean_deg in configs/synth/forward_dive_pike.yaml")
     endif()
   else()
     file(READ "${SOURCE}/configs/synth/${name}.yaml" config)
