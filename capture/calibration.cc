@@ -626,7 +626,10 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
     }
     have_window = false;
     for (const auto& d : tags) {
-      if (board_ids.count(d.id) == 0) continue;
+      // Only a decoded tag opens a window: while one is only followed, the
+      // whole frame is searched as before it was (where it may be decoded
+      // again, and the fixed tags with it).
+      if (board_ids.count(d.id) == 0 || d.hamming < 0) continue;
       cv::Rect2d box(d.corners[0], d.corners[0]);
       for (const auto& c : d.corners) box |= cv::Rect2d(c, c);
       const double margin = 1.5 * std::max(box.width, box.height) + 40;

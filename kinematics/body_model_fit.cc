@@ -91,9 +91,9 @@ enum Angle {
   kFootL,
 };
 // Per-clip unknowns: the lengths, one per segment kind (both sides share one),
-// and the shoulder girdle's two rises (below).
+// and the shoulder reading's rise (below).
 constexpr int kSegmentLengthCount = 8;
-constexpr int kLengthCount = kSegmentLengthCount + 2;
+constexpr int kLengthCount = kSegmentLengthCount + 1;
 enum Length {
   kLHead,
   kLTrunk,
@@ -103,20 +103,17 @@ enum Length {
   kLThigh,
   kLShank,
   kLFoot,
-  // The shoulder joint rises along the trunk as the arms go overhead (the
-  // shoulder blade turns up with the arm), by this much (m) with the arms
-  // straight up: what the arms hang from moves, the trunk's hip-to-shoulder
-  // line does not stretch.
-  kLShoulderJointRise,
-  // A pose model's shoulder point rises with the arms by this much more (m)
-  // than the joint the arms hang from (it keys on the shoulder's outline,
-  // which lifts with the arm). Without the two, one trunk length cannot serve
-  // the arms-down board contact and the arms-up hurdle and flight: read
-  // 0.09 m longer overhead on the rendered person, it pushed the fitted hip
-  // 0.07-0.11 m down the thighs in contact and bent the knees by 10-20 deg.
+  // A pose model's shoulder point rises along the trunk with the arms, by
+  // this much (m) with the arms straight up (it keys on the shoulder's
+  // outline, which lifts with the arm). A moving joint for the arms to hang
+  // from was tried too: with the arms up most of a clip it traded against
+  // the trunk's length, and on a poorly read clip the body's proportions ran
+  // away (a trunk of 4 cm, shanks of 77).
   kLShoulderReadingRise,
 };
-// Sd (m) of the rises' prior towards none, and their most.
+// The segment lengths' bounds, as fractions of the clip's robust lengths.
+constexpr double kShortestLengthFraction = 0.5, kLongestLengthFraction = 1.25;
+// Sd (m) of the rise's prior towards none, and its most.
 constexpr double kShoulderRisePriorSd_m = 0.05;
 constexpr double kShoulderRiseMax_m = 0.15;
 
@@ -155,31 +152,16 @@ T ArmElevation(const T* q) {
   return T(0.25) * (T(2) + cos(q[kUpperArmR] - q[kTrunk]) + cos(q[kUpperArmL] - q[kTrunk]));
 }
 
-// The shoulder joint's rise along the trunk (m) in this pose.
-template <typename T>
-Point<T> ShoulderJointRise(const T* q, const T* len) {
-  const T rise = len[kLShoulderJointRise] * ArmElevation(q);
-  return {rise * cos(q[kTrunk]), rise * sin(q[kTrunk])};
-}
-
 // Forward kinematics: the 16 landmarks from one frame's pose and the lengths.
-// The head sits on the trunk's top; the shoulder landmarks are the joint the
-// arms hang from, risen with the arms.
 template <typename T>
 std::array<Point<T>, kLandmarkCount> Landmarks(const T* q, const T* len) {
   std::array<Point<T>, kLandmarkCount> p;
   p[Index(Landmark::kHipR)] = {q[0], q[1]};
-  Point<T> trunk_top{};
   for (const Link& k : kLinks) {
-    const Point<T>& from = k.to == Landmark::kEarR ? trunk_top : p[Index(k.from)];
+    const Point<T>& from = p[Index(k.from)];
     p[Index(k.to)] = {from[0] + len[k.length] * cos(q[k.angle]),
                       from[1] + len[k.length] * sin(q[k.angle])};
-    if (k.to == Landmark::kShoulderR) {
-      trunk_top = p[Index(k.to)];
-      const Point<T> rise = ShoulderJointRise(q, len);
-      p[Index(k.to)] = {trunk_top[0] + rise[0], trunk_top[1] + rise[1]};
-      p[Index(Landmark::kShoulderL)] = p[Index(k.to)];
-    }
+    if (k.to == Landmark::kShoulderR) p[Index(Landmark::kShoulderL)] = p[Index(k.to)];
   }
   return p;
 }
@@ -215,8 +197,7 @@ constexpr std::array<Chain, kLandmarkCount> kChains = [] {
   return c;
 }();
 
-// One landmark by forward kinematics (cheaper than all 16 for its residual),
-// as Landmarks() places it.
+// One landmark by forward kinematics (cheaper than all 16 for its residual).
 template <typename T>
 Point<T> LandmarkPoint(const T* q, const T* len, int landmark) {
   Point<T> p{q[0], q[1]};
@@ -225,17 +206,12 @@ Point<T> LandmarkPoint(const T* q, const T* len, int landmark) {
     const Link& k = kLinks[static_cast<size_t>(ch.link[static_cast<size_t>(i)])];
     p[0] += len[k.length] * cos(q[k.angle]);
     p[1] += len[k.length] * sin(q[k.angle]);
-    if (k.to == Landmark::kShoulderR && landmark != Index(Landmark::kEarR)) {
-      const Point<T> rise = ShoulderJointRise(q, len);
-      p[0] += rise[0];
-      p[1] += rise[1];
-    }
   }
   return p;
 }
 
 // Where the pose model reads a landmark on this body: the landmark, but for
-// the shoulders, which it reads risen further with the arms.
+// the shoulders, which it reads risen with the arms.
 template <typename T>
 Point<T> ReadingOf(const T* q, const T* len, int landmark) {
   Point<T> p = LandmarkPoint(q, len, landmark);
@@ -495,7 +471,17 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
   ceres::Problem problem(po);
   double* len = s.length.data();
   problem.AddParameterBlock(len, kLengthCount);
-  for (int i = 0; i < kSegmentLengthCount; ++i) problem.SetParameterLowerBound(len, i, 0.02);
+  // A segment's length stays within what foreshortening and the pose model's
+  // reading of it can make of the clip's robust length: a limb out of the
+  // plane looks shorter, none looks much longer. Without the bounds a
+  // poorly read clip (capsules, whose legs the pose model reads short at
+  // the bottom of the press while the toes are held to the tracked board)
+  // can trade the proportions away: a trunk of 14 cm on thighs of 87.
+  for (int i = 0; i < kSegmentLengthCount; ++i) {
+    problem.SetParameterLowerBound(len, i,
+                                   std::max(0.02, kShortestLengthFraction * start.length_prior[i]));
+    problem.SetParameterUpperBound(len, i, kLongestLengthFraction * start.length_prior[i]);
+  }
   for (int i = kSegmentLengthCount; i < kLengthCount; ++i) {
     problem.SetParameterLowerBound(len, i, 0.0);
     problem.SetParameterUpperBound(len, i, kShoulderRiseMax_m);
@@ -751,14 +737,14 @@ Solution StartingGuess(const Data& d, const std::array<std::vector<double>, kLan
       if (confident && g.length == kLTrunk) trunk = std::hypot(dx, dy);
     }
     // The trunk's length is the hip-to-shoulder distance with the arms down:
-    // raised, they lift the shoulder (kLShoulderJointRise).
+    // raised, they lift the shoulder's reading (kLShoulderReadingRise).
     if (std::isfinite(trunk) && ArmElevation(s.pose[i].data()) < 0.25) {
       trunk_arms_down.push_back(trunk);
     }
   }
   // Enough arms-down frames (a standing start, a board contact) give the
   // trunk's length; a clip without them has the arms up throughout and its
-  // rises are not told apart from the trunk's length.
+  // rise is not told apart from the trunk's length.
   if (trunk_arms_down.size() >= 10) lengths[kLTrunk] = trunk_arms_down;
   // The far side's limbs start where the near side's are (the camera sees
   // them worst, and a pose model swaps them).
@@ -914,7 +900,6 @@ BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors
   fit.iterations = s.iterations;
   fit.message = s.message;
   std::copy_n(s.length.begin(), kSegmentLengthCount, fit.segment_length_m.begin());
-  fit.shoulder_joint_rise_m = s.length[kLShoulderJointRise];
   fit.shoulder_reading_rise_m = s.length[kLShoulderReadingRise];
 
   for (int l = 0; l < kLandmarkCount; ++l) {

@@ -132,9 +132,9 @@ struct BodyModelFit {
   std::array<std::vector<double>, kLandmarkCount> px, py, vx, vy, ax, ay;
   /// The segment lengths (m): head, trunk, upper arm, forearm, hand, thigh, shank, foot.
   std::array<double, 8> segment_length_m{};
-  /// With the arms straight up, how far the shoulder joint has risen along
-  /// the trunk (m), and how much further the pose model reads the shoulder.
-  double shoulder_joint_rise_m = 0, shoulder_reading_rise_m = 0;
+  /// With the arms straight up, how far along the trunk the pose model reads
+  /// the shoulder above the joint the arms hang from (m).
+  double shoulder_reading_rise_m = 0;
   double cutoff_hz = 0;
   /// The cross-validation's scores (mean robust loss of the left-out
   /// landmarks, m^2) per candidate cut-off.

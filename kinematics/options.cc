@@ -126,6 +126,8 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
     b.contact_toe_sd_m = m.GetDouble("contact_toe_sd_m", b.contact_toe_sd_m);
     b.contact_force_sd_m_per_s2 =
         m.GetDouble("contact_force_sd_m_per_s2", b.contact_force_sd_m_per_s2);
+    b.contact_board_sd_fraction =
+        m.GetDouble("contact_board_sd_fraction", b.contact_board_sd_fraction);
     b.flight_angular_momentum_rate_sd =
         m.GetDouble("flight_angular_momentum_rate_sd", b.flight_angular_momentum_rate_sd);
     b.max_iterations = m.GetInt("max_iterations", b.max_iterations);

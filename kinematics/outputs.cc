@@ -301,15 +301,11 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
     Json lengths = Json::object();
     for (size_t i = 0; i < kLengthNames.size(); ++i)
       lengths[kLengthNames[i]] = f.segment_length_m[i];
-    params["body_model"] = {{"converged", f.converged},
-                            {"message", f.message},
-                            {"iterations", f.iterations},
-                            {"cutoff_hz", f.cutoff_hz},
-                            {"cross_validation", cv},
-                            {"rms_residual_m", JsonNumber(f.rms_residual_m)},
-                            {"segment_length_m", lengths},
-                            {"shoulder_joint_rise_m", f.shoulder_joint_rise_m},
-                            {"shoulder_reading_rise_m", f.shoulder_reading_rise_m}};
+    params["body_model"] = {
+        {"converged", f.converged},    {"message", f.message},
+        {"iterations", f.iterations},  {"cutoff_hz", f.cutoff_hz},
+        {"cross_validation", cv},      {"rms_residual_m", JsonNumber(f.rms_residual_m)},
+        {"segment_length_m", lengths}, {"shoulder_reading_rise_m", f.shoulder_reading_rise_m}};
     if (f.held_contact_force) {
       params["body_model"]["contact_board"] = {{"stiffness_n_per_m", f.board_stiffness_n_per_m},
                                                {"effective_mass_kg", f.board_effective_mass_kg}};

@@ -463,7 +463,8 @@ std::string TimingAdvice(const std::vector<double>& shifts_s, const Measured& ga
   std::vector<std::string> parts;
   for (std::size_t i = 0; i < shifts_s.size() && i < std::size(kActions); ++i) {
     const double d = shifts_s[i];
-    if (!(std::abs(d) >= 0.0005)) continue;
+    // Said to the hundredth of a second: a shift that rounds to none is none.
+    if (!(std::abs(d) >= 0.005)) continue;
     parts.push_back(
         fmt::format("{} {:.2f} s {}", kActions[i], std::abs(d), d < 0 ? "earlier" : "later"));
   }

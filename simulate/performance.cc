@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -251,20 +252,21 @@ Performance LoadPerformance(const std::filesystem::path& dir) {
   const auto params = read_json("parameters.json");
   Performance p;
   p.source = dir.string();
+  std::vector<std::pair<std::string, std::vector<double>>> read;  // for the error's key
   auto column = [&](const std::string& name) {
     const auto c = kin.Column(name);
     if (!c) {
       throw Error(fmt::format("missing column '{}'", name),
                   {.file = (dir / "kinematics.csv").string(), .line = kin.header_line});
     }
+    // Empty cells (frames without a pose, at a markerless clip's ends) are
+    // NaN here; the rows the simulation needs must have none (below).
     std::vector<double> v;
     for (size_t r = 0; r < kin.rows.size(); ++r) {
       const auto x = ParseCsvNumber(kin, r, *c);
-      if (!x) {
-        throw Error("empty cell", {.file = kin.source, .line = kin.line_numbers[r], .key = name});
-      }
-      v.push_back(*x);
+      v.push_back(x ? *x : std::numeric_limits<double>::quiet_NaN());
     }
+    read.emplace_back(name, v);
     return v;
   };
   p.time_s = column("time_s");
@@ -298,6 +300,53 @@ Performance LoadPerformance(const std::filesystem::path& dir) {
     p.feet_over_toes_vy_m_per_s.push_back(p.vy_m_per_s.back()[i] - toe_v[i]);
     p.feet_over_toes_ay_m_per_s2.push_back(feet_a[i] - toe_a[i]);
   }
+  // The rows every column fills around the board contact: a markerless
+  // clip's first and last frames may have no pose (empty cells), which the
+  // simulation does not need; a gap inside the hurdle or the contact it does.
+  auto complete = [&](size_t r) {
+    if (!std::isfinite(p.time_s[r]) || !std::isfinite(p.feet_over_toes_ay_m_per_s2[r]) ||
+        !std::isfinite(p.feet_over_toes_vy_m_per_s[r]) || !std::isfinite(p.feet_over_toes_m[r]))
+      return false;
+    for (size_t b = 0; b < p.y_m.size(); ++b)
+      if (!std::isfinite(p.y_m[b][r]) || !std::isfinite(p.vy_m_per_s[b][r])) return false;
+    for (const auto& pattern : p.patterns)
+      if (!std::isfinite(pattern[r])) return false;
+    return true;
+  };
+  size_t from = 0, to = p.time_s.size();
+  while (from < to && !(std::isfinite(p.time_s[from]) && p.time_s[from] >= p.hurdle_start_s))
+    ++from;
+  while (to > from && !(std::isfinite(p.time_s[to - 1]) && p.time_s[to - 1] <= p.takeoff_s)) --to;
+  for (size_t r = from; r < to; ++r) {
+    if (complete(r)) continue;
+    std::string name;
+    for (const auto& [column_name, values] : read) {
+      if (!std::isfinite(values[r])) {
+        name = column_name;
+        break;
+      }
+    }
+    throw Error(fmt::format("empty cell at {:.3f} s, between the hurdle's start and the take-off, "
+                            "which the simulation needs",
+                            p.time_s[r]),
+                {.file = kin.source, .line = kin.line_numbers[r], .key = name},
+                "re-run `divelab kinematics`: its outputs fill every frame the body was fitted in");
+  }
+  // Widened to the complete rows on either side (the patterns beyond the
+  // contact serve shifted timings).
+  while (from > 0 && complete(from - 1)) --from;
+  while (to < p.time_s.size() && complete(to)) ++to;
+  auto keep = [&](std::vector<double>& v) {
+    v = std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(from),
+                            v.begin() + static_cast<std::ptrdiff_t>(to));
+  };
+  keep(p.time_s);
+  for (auto& v : p.y_m) keep(v);
+  for (auto& v : p.vy_m_per_s) keep(v);
+  for (auto& v : p.patterns) keep(v);
+  keep(p.feet_over_toes_m);
+  keep(p.feet_over_toes_vy_m_per_s);
+  keep(p.feet_over_toes_ay_m_per_s2);
   p.feet_height_m = kinematics::InterpolateAt(p.time_s, p.feet_over_toes_m, p.touchdown_s);
   p.Check();
   return p;
