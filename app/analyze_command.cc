@@ -89,7 +89,10 @@ void PrintSummary(const DiveSummary& s, const fs::path& out) {
   }
   if (s.height_gain_m)
     line(MetricOf(&DiveSummary::height_gain_m).label,
-         fmt::format("{:+.1f} cm of flight height", 100 * s.height_gain_m->value));
+         fmt::format("{:+.1f}{} cm of flight height", 100 * s.height_gain_m->value,
+                     std::isfinite(s.height_gain_m->sd)
+                         ? fmt::format(" +- {:.1f}", 100 * s.height_gain_m->sd)
+                         : std::string()));
   if (!s.timing_advice.empty()) line("Timing", s.timing_advice);
   if (s.advice) {
     line("Advice", s.advice->final_conclusion_text.value_or("no conclusion"));

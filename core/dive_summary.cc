@@ -222,6 +222,7 @@ const std::array kCatalogue = {
               .number = &S::optimised_height_m,
               .plausible = {0.3, 6.0}},
     MetricDef{.key = "height_gain_m",
+              .sd_key = "height_gain_m_sd",
               .label = "Height better timing would add",
               .unit = "m",
               .digits = 3,

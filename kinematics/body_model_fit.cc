@@ -36,6 +36,10 @@ void BodyModelOptions::Check() const {
     throw ConfigError(fmt::format("must be 1..100 frames, got {}", cv_block_frames),
                       {.key = "smoothing.model.cv_block_frames"});
   }
+  if (jackknife_groups < 0 || jackknife_groups == 1 || jackknife_groups > 20) {
+    throw ConfigError(fmt::format("must be 0 or 2..20, got {}", jackknife_groups),
+                      {.key = "smoothing.model.jackknife_groups"});
+  }
   if (cv_folds < 2 || cv_folds > 20) {
     throw ConfigError(fmt::format("must be 2..20, got {}", cv_folds),
                       {.key = "smoothing.model.cv_folds"});
@@ -812,6 +816,42 @@ std::pair<double, int> HeldOutLoss(const BodyModelOptions& o, const Data& d, con
   return {count > 0 ? sum / count : kNaN, count};
 }
 
+// The landmarks of a solution over samples [first, last] (NaN elsewhere),
+// with three-point differences for their velocities and accelerations (the
+// jerk-penalised fit is smooth at the frame scale), one-sided at the ends.
+void FillMotion(const Solution& s, const std::vector<double>& time_s, int first, int last,
+                BodyModelFit& fit) {
+  const int total = static_cast<int>(time_s.size());
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    for (auto* v : {&fit.px[l], &fit.py[l], &fit.vx[l], &fit.vy[l], &fit.ax[l], &fit.ay[l]}) {
+      v->assign(total, kNaN);
+    }
+  }
+  const int n = last - first + 1;
+  for (int i = 0; i < n; ++i) {
+    const auto p = Landmarks(s.pose[i].data(), s.length.data());
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      fit.px[l][first + i] = p[l][0];
+      fit.py[l][first + i] = p[l][1];
+    }
+  }
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    for (auto [p, v, a] : {std::tuple{&fit.px[l], &fit.vx[l], &fit.ax[l]},
+                           std::tuple{&fit.py[l], &fit.vy[l], &fit.ay[l]}}) {
+      for (int k = first + 1; k < last; ++k) {
+        const double h1 = time_s[k] - time_s[k - 1], h2 = time_s[k + 1] - time_s[k];
+        const double s1 = ((*p)[k] - (*p)[k - 1]) / h1, s2 = ((*p)[k + 1] - (*p)[k]) / h2;
+        (*v)[k] = (s1 * h2 + s2 * h1) / (h1 + h2);
+        (*a)[k] = 2 * (s2 - s1) / (h1 + h2);
+      }
+      (*v)[first] = (*v)[first + 1] - ((*a)[first + 1]) * (time_s[first + 1] - time_s[first]);
+      (*a)[first] = (*a)[first + 1];
+      (*v)[last] = (*v)[last - 1] + ((*a)[last - 1]) * (time_s[last] - time_s[last - 1]);
+      (*a)[last] = (*a)[last - 1];
+    }
+  }
+}
+
 }  // namespace
 
 BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors& priors,
@@ -902,35 +942,17 @@ BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors
   std::copy_n(s.length.begin(), kSegmentLengthCount, fit.segment_length_m.begin());
   fit.shoulder_reading_rise_m = s.length[kLShoulderReadingRise];
 
-  for (int l = 0; l < kLandmarkCount; ++l) {
-    for (auto* v : {&fit.px[l], &fit.py[l], &fit.vx[l], &fit.vy[l], &fit.ax[l], &fit.ay[l]}) {
-      v->assign(total, kNaN);
-    }
-  }
-  const int n = last - first + 1;
-  for (int i = 0; i < n; ++i) {
-    const auto p = Landmarks(s.pose[i].data(), s.length.data());
-    for (int l = 0; l < kLandmarkCount; ++l) {
-      fit.px[l][first + i] = p[l][0];
-      fit.py[l][first + i] = p[l][1];
-    }
-  }
-  // Derivatives: three-point differences of the fitted positions (the
-  // jerk-penalised fit is smooth at the frame scale), one-sided at the ends.
-  for (int l = 0; l < kLandmarkCount; ++l) {
-    for (auto [p, v, a] : {std::tuple{&fit.px[l], &fit.vx[l], &fit.ax[l]},
-                           std::tuple{&fit.py[l], &fit.vy[l], &fit.ay[l]}}) {
-      for (int k = first + 1; k < last; ++k) {
-        const double h1 = time_s[k] - time_s[k - 1], h2 = time_s[k + 1] - time_s[k];
-        const double s1 = ((*p)[k] - (*p)[k - 1]) / h1, s2 = ((*p)[k + 1] - (*p)[k]) / h2;
-        (*v)[k] = (s1 * h2 + s2 * h1) / (h1 + h2);
-        (*a)[k] = 2 * (s2 - s1) / (h1 + h2);
-      }
-      (*v)[first] = (*v)[first + 1] - ((*a)[first + 1]) * (time_s[first + 1] - time_s[first]);
-      (*a)[first] = (*a)[first + 1];
-      (*v)[last] = (*v)[last - 1] + ((*a)[last - 1]) * (time_s[last] - time_s[last - 1]);
-      (*a)[last] = (*a)[last - 1];
-    }
+  FillMotion(s, time_s, first, last, fit);
+  // The jackknife: the same fit, its physics included, without each group
+  // of blocks in turn, from the fit's own answer (a few iterations).
+  for (int g = 0; g < options.jackknife_groups; ++g) {
+    const auto out = [&](int k) {
+      return ((k - first) / options.cv_block_frames) % options.jackknife_groups == g;
+    };
+    const Solution jack = Solve(options, priors, d, first, last, cutoff, s, out, 25, true);
+    BodyModelFit j;
+    FillMotion(jack, time_s, first, last, j);
+    fit.jackknife_ay.push_back(std::move(j.ay));
   }
   double rss = 0;
   int count = 0;

@@ -47,6 +47,10 @@ struct BodyModelOptions {
   /// number of folds (every fold-th block is left out together).
   int cv_block_frames = 8;
   int cv_folds = 3;
+  /// The movement patterns' uncertainty: a grouped jackknife, the clip's
+  /// blocks dealt into this many groups and the fit (with its physics) made
+  /// again with each group left out; 0 = none.
+  int jackknife_groups = 4;
   /// Segment lengths: sd of the prior towards the clip's robust length, as a
   /// fraction of that length.
   double length_prior_sd_fraction = 0.05;
@@ -151,6 +155,9 @@ struct BodyModelFit {
   /// contact point).
   bool held_contact_force = false;
   double board_stiffness_n_per_m = 0, board_effective_mass_kg = 0;
+  /// Per jackknife group: the landmarks' vertical accelerations of the fit
+  /// made without the group's blocks (m/s^2; as ay).
+  std::vector<std::array<std::vector<double>, kLandmarkCount>> jackknife_ay;
   /// Whether a fit was made (a default-constructed one has none).
   bool fitted() const { return last >= first; }
 };

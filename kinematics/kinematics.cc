@@ -764,6 +764,16 @@ void CentresOfMass(const KinematicsOptions& o, SegmentModel& model, const Smooth
     out.movement_patterns[p] =
         RelativeAcceleration(out.segments[p].ay_m_per_s2, out.segments[p + 1].ay_m_per_s2);
   }
+  // The body model's jackknife refits, as patterns.
+  out.movement_pattern_jackknife.clear();
+  for (const auto& ay : out.body_model.jackknife_ay) {
+    std::array<std::vector<double>, kBodySegmentCount> seg;
+    for (int b = 0; b < kBodySegmentCount; ++b)
+      seg[b] = Combine(model.body_segment_weights().row(b), ay);
+    auto& patterns = out.movement_pattern_jackknife.emplace_back();
+    for (int p = 0; p < kMovementPatternCount; ++p)
+      patterns[p] = RelativeAcceleration(seg[p], seg[p + 1]);
+  }
 }
 
 // A diver stands on the board head up. Landmarks whose y points down, or

@@ -94,6 +94,10 @@ struct Kinematics {
   JointAngles angles;
   /// [pattern][sample], m/s^2.
   std::array<std::vector<double>, kMovementPatternCount> movement_patterns;
+  /// The same from each of the body model's jackknife refits (empty without
+  /// the body model): what the patterns' uncertainty does to what rests on
+  /// them (the timing's gain).
+  std::vector<std::array<std::vector<double>, kMovementPatternCount>> movement_pattern_jackknife;
   /// Smoothed board tip (empty when not tracked).
   std::vector<double> board_tip_y_m;
   DivePhases phases;

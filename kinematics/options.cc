@@ -109,6 +109,7 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
     b.cutoff_candidates_hz = m.GetDoubleList("cutoff_candidates_hz", b.cutoff_candidates_hz);
     b.cv_block_frames = m.GetInt("cv_block_frames", b.cv_block_frames);
     b.cv_folds = m.GetInt("cv_folds", b.cv_folds);
+    b.jackknife_groups = m.GetInt("jackknife_groups", b.jackknife_groups);
     b.length_prior_sd_fraction =
         m.GetDouble("length_prior_sd_fraction", b.length_prior_sd_fraction);
     b.hip_min_deg = m.GetDouble("hip_min_deg", b.hip_min_deg);

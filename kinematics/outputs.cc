@@ -135,6 +135,26 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
     for (const auto& p : r.movement_patterns) c.push_back(FormatNumber(p[k]));
     mp.AddCells(c);
   }
+  // movement_patterns_jackknife.csv: the body model's jackknife refits' patterns.
+  std::string jk_text;
+  if (!r.movement_pattern_jackknife.empty()) {
+    std::vector<std::string> header = {"frame", "time_s"};
+    for (size_t g = 0; g < r.movement_pattern_jackknife.size(); ++g)
+      for (int p = 0; p < kMovementPatternCount; ++p)
+        header.push_back(fmt::format("{}_g{}_m_per_s2",
+                                     MovementPatternName(static_cast<MovementPattern>(p)), g + 1));
+    CsvWriter jk(header);
+    for (size_t k = 0; k < n; ++k) {
+      std::vector<std::string> c = {std::to_string(r.frame[k]), FormatNumber(r.time_s[k])};
+      for (const auto& patterns : r.movement_pattern_jackknife)
+        for (const auto& p : patterns) c.push_back(FormatNumber(p[k]));
+      jk.AddCells(c);
+    }
+    jk_text =
+        "# the movement patterns of the body model refitted without each group of blocks "
+        "(smoothing.model.jackknife_groups)\n" +
+        jk.text();
+  }
   std::string mp_text = "# relative accelerations between adjacent segments (thesis appendix F)\n";
   mp_text += "# segment masses used (kg):";
   for (int b = 0; b < kBodySegmentCount; ++b) {
@@ -327,6 +347,11 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
   WriteFileAtomically(dir / "landmarks_smoothed.csv", lm.text());
   WriteFileAtomically(dir / "rotation.csv", rot.text());
   WriteFileAtomically(dir / "movement_patterns.csv", mp_text);
+  if (!jk_text.empty()) {
+    WriteFileAtomically(dir / "movement_patterns_jackknife.csv", jk_text);
+  } else {
+    std::filesystem::remove(dir / "movement_patterns_jackknife.csv");
+  }
   WriteFileAtomically(dir / "events.json", Dump(events));
   WriteFileAtomically(dir / "flight.json", Dump(flight));
   WriteFileAtomically(dir / "rotation.json", Dump(rotation_json));
@@ -438,6 +463,17 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     k.movement_patterns[p] = reader.Column(
         kin, std::string(MovementPatternName(static_cast<MovementPattern>(p))) + "_rel_ay_m_per_s2",
         true);
+  }
+  if (std::filesystem::exists(dir / "movement_patterns_jackknife.csv")) {
+    const CsvTable jk = ReadCsv(dir / "movement_patterns_jackknife.csv");
+    for (int g = 1; jk.Column(fmt::format("arm_swing_g{}_m_per_s2", g)); ++g) {
+      auto& patterns = k.movement_pattern_jackknife.emplace_back();
+      for (int p = 0; p < kMovementPatternCount; ++p)
+        patterns[p] = reader.Column(
+            jk,
+            fmt::format("{}_g{}_m_per_s2", MovementPatternName(static_cast<MovementPattern>(p)), g),
+            true);
+    }
   }
   if (kin.Column("somersault_deg")) {
     k.rotation.somersault_deg = reader.Column(kin, "somersault_deg", true);

@@ -331,6 +331,23 @@ class Controller {
           "the simulation does not reproduce the dive, so its re-timing would not either");
     const simulate::Performance perf = simulate::PerformanceFromKinematics(*a_.kinematics);
     a_.optimisation = simulate::OptimiseTiming(o_.simulate.optimise, o_.simulate.simulation, perf);
+    // The gain's sd: the best timing's gain on each of the body model's
+    // jackknife refits of the patterns.
+    if (!a_.kinematics->movement_pattern_jackknife.empty()) {
+      std::vector<simulate::Performance> replicates;
+      kinematics::Kinematics k = *a_.kinematics;
+      for (const auto& patterns : a_.kinematics->movement_pattern_jackknife) {
+        k.movement_patterns = patterns;
+        try {
+          replicates.push_back(simulate::PerformanceFromKinematics(k));
+        } catch (const Error&) {
+          // A refit whose patterns are no performance adds nothing.
+        }
+      }
+      a_.optimisation->gain_sd_m = simulate::JackknifeGainSd(
+          o_.simulate.optimise, o_.simulate.simulation, replicates,
+          a_.optimisation->refined.shifts_s, &a_.optimisation->gain_sd_groups);
+    }
     if (Writes()) {
       WriteOptimisationFolder(
           Folder(Stage::kOptimise), *a_.optimisation, perf, in_.effective_config_yaml,
@@ -599,7 +616,7 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
     const auto& r = *a.optimisation;
     s.executed_height_m = Measured{r.executed.state.height_m};
     s.optimised_height_m = Measured{r.refined.state.height_m};
-    s.height_gain_m = Measured{r.refined.state.height_m - r.executed.state.height_m};
+    s.height_gain_m = Measured{r.refined.state.height_m - r.executed.state.height_m, r.gain_sd_m};
     s.optimised_shifts_s = r.refined.shifts_s;
     s.timing_advice = TimingAdvice(r.refined.shifts_s, *s.height_gain_m);
   }

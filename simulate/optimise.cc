@@ -132,6 +132,33 @@ double OptimisationStart(const OptimiseOptions& o, const Performance& p) {
   return std::max(p.hurdle_start_s, p.time_s.front() + o.shift_range_s);
 }
 
+double HeightGain(const OptimiseOptions& o, const DiverBoardOptions& sim_options,
+                  const Performance& perf, const std::vector<double>& shifts_s) {
+  DiverBoardSimulator sim(sim_options, WithStart(perf, o.mode, OptimisationStart(o, perf)));
+  const std::vector<double> zero(shifts_s.size(), 0.0);
+  return sim.Run(o.mode, shifts_s).height_m - sim.Run(o.mode, zero).height_m;
+}
+
+double JackknifeGainSd(const OptimiseOptions& o, const DiverBoardOptions& sim_options,
+                       const std::vector<Performance>& replicates,
+                       const std::vector<double>& shifts_s, int* used) {
+  std::vector<double> gains;
+  for (const auto& p : replicates) {
+    try {
+      gains.push_back(HeightGain(o, sim_options, p, shifts_s));
+    } catch (const Error&) {
+      // A refit whose patterns do not simulate adds nothing.
+    }
+  }
+  if (used != nullptr) *used = static_cast<int>(gains.size());
+  if (gains.size() < 2) return std::numeric_limits<double>::quiet_NaN();
+  const double g = static_cast<double>(gains.size());
+  double mean = 0, ss = 0;
+  for (double v : gains) mean += v / g;
+  for (double v : gains) ss += (v - mean) * (v - mean);
+  return std::sqrt((g - 1) / g * ss);
+}
+
 OptimisationResult OptimiseTiming(const OptimiseOptions& o, const DiverBoardOptions& sim_options,
                                   const Performance& perf) {
   o.Check();

@@ -10,6 +10,7 @@
 //  * Refinement: sub-frame golden-section searches from the best grid point.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,11 @@ struct OptimisationResult {
   std::string narrowed;
   /// Set when the refinement's answer was put aside (what it gave, what stands).
   std::string refinement_rejected;
+  /// The sd of the best timing's gain (m) that the movement patterns' own
+  /// uncertainty gives (a grouped jackknife: the gain of the same shifts on
+  /// each refit's patterns); NaN when unknown.
+  double gain_sd_m = std::numeric_limits<double>::quiet_NaN();
+  int gain_sd_groups = 0;
   bool jacobi_missed_joint_optimum = false;
   bool gauss_seidel_missed_joint_optimum = false;
 };
@@ -91,5 +97,16 @@ OptimisationResult OptimiseTiming(const OptimiseOptions& options,
 /// hurdle mode the hurdle start, moved later by the shift range when the
 /// recording starts with the hurdle (so every shift has data).
 double OptimisationStart(const OptimiseOptions& options, const Performance& performance);
+
+/// The flight height (m) that re-timing the patterns by `shifts_s` adds to
+/// the performance as executed, simulated as OptimiseTiming does.
+double HeightGain(const OptimiseOptions& options, const DiverBoardOptions& simulation,
+                  const Performance& performance, const std::vector<double>& shifts_s);
+
+/// The gain's sd from jackknife replicates of the performance (delete-a-group:
+/// sqrt((G - 1) / G * sum (g_i - mean)^2)); NaN with fewer than 2 that simulate.
+double JackknifeGainSd(const OptimiseOptions& options, const DiverBoardOptions& simulation,
+                       const std::vector<Performance>& replicates,
+                       const std::vector<double>& shifts_s, int* used = nullptr);
 
 }  // namespace divelab::simulate

@@ -181,6 +181,8 @@ void WriteOptimisationOutputs(const std::filesystem::path& dir, const Optimisati
       {"threads", r.threads},
       {"refined", RowJson(r.refined, p)},
       {"refinement_rejected", r.refinement_rejected.empty() ? Json() : Json(r.refinement_rejected)},
+      {"height_gain_sd_m", std::isfinite(r.gain_sd_m) ? Json(r.gain_sd_m) : Json()},
+      {"height_gain_sd_groups", r.gain_sd_groups},
       {"jacobi_missed_joint_optimum", r.jacobi_missed_joint_optimum},
       {"gauss_seidel_missed_joint_optimum", r.gauss_seidel_missed_joint_optimum},
       {"simulations", r.simulations}};
@@ -277,6 +279,9 @@ OptimisationResult ReadOptimisationJson(const std::filesystem::path& path,
     r.jacobi_missed_joint_optimum = j.at("jacobi_missed_joint_optimum").get<bool>();
     r.gauss_seidel_missed_joint_optimum = j.at("gauss_seidel_missed_joint_optimum").get<bool>();
     r.simulations = j.at("simulations").get<long>();
+    if (j.contains("height_gain_sd_m") && j["height_gain_sd_m"].is_number())
+      r.gain_sd_m = j["height_gain_sd_m"].get<double>();
+    r.gain_sd_groups = j.value("height_gain_sd_groups", 0);
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("lacks a field: ") + e.what(), {.file = path.string()});
   }

@@ -341,6 +341,11 @@ TEST_P(HumanScene, BlazePoseGivesTheDiveTheSimulationAndTheTiming) {
   const Json& opt = s["optimisation"];
   ASSERT_TRUE(opt.is_object() && opt.contains("height_gain_m")) << s["withheld"];
   EXPECT_GE(opt["height_gain_m"].get<double>(), 0.0);
+  // The gain's sd from the patterns' jackknife, and the advice says it.
+  ASSERT_TRUE(opt["height_gain_m_sd"].is_number()) << opt;
+  EXPECT_GT(opt["height_gain_m_sd"].get<double>(), 0.001);
+  EXPECT_LT(opt["height_gain_m_sd"].get<double>(), 0.10);
+  EXPECT_NE(opt["advice"].get<std::string>().find("±"), std::string::npos) << opt["advice"];
 
   ASSERT_TRUE(s["entry_time_s"].is_number()) << s["warnings"];
   const double entry_s = s["entry_time_s"], true_entry_s = truth["entry"]["time_s"];
@@ -362,10 +367,11 @@ TEST_P(HumanScene, BlazePoseGivesTheDiveTheSimulationAndTheTiming) {
   std::cout << scene << ": take-off " << takeoff << " s (truth " << t.takeoff << "), vy " << vy
             << " m/s (" << t.vy << "), simulated " << sim_vy << " m/s at " << sim["takeoff_s"]
             << " s, depression " << sim_depression << " m (" << depression << "); gain "
-            << opt["height_gain_m"] << " m, shifts " << opt["shifts_s"] << "; entry " << entry_s
-            << " s (" << true_entry_s << ") at " << entry_m << " m (" << t.entry_distance
-            << "); angular momentum " << am << " (" << true_am << "); advice "
-            << s["advice"]["final_conclusion"] << "\n  patterns (r, error/RMS):";
+            << opt["height_gain_m"] << " +- " << opt["height_gain_m_sd"] << " m, shifts "
+            << opt["shifts_s"] << "; entry " << entry_s << " s (" << true_entry_s << ") at "
+            << entry_m << " m (" << t.entry_distance << "); angular momentum " << am << " ("
+            << true_am << "); advice " << s["advice"]["final_conclusion"]
+            << "\n  patterns (r, error/RMS):";
   for (const char* column :
        {"arm_swing_m_per_s2", "hip_m_per_s2", "knee_m_per_s2", "ankle_m_per_s2"}) {
     const auto a = Agreement(got, truth_patterns, column, t.contact_start, t.takeoff);
@@ -374,6 +380,26 @@ TEST_P(HumanScene, BlazePoseGivesTheDiveTheSimulationAndTheTiming) {
     EXPECT_LE(a.error_ratio, 0.85) << column;
   }
   std::cout << "\n";
+}
+
+// `divelab optimise` on a markerless analysis's kinematics folder, whose
+// first and last frames have no pose (empty cells): the same joint optimum
+// on the whole-frame grid as the analysis found.
+TEST(OptimiseCli, AMarkerlessKinematicsFolderGivesTheAnalysisOwnGrid) {
+  const std::string scene = std::string(kHuman) + "forward_dive_pike";
+  const fs::path a = Analysed(scene, "blazepose");
+  const fs::path out = fs::temp_directory_path() / ("divelab_opt_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const auto r =
+      RunDivelab("optimise " + (a / "kinematics").string() + " --config " +
+                 (SceneDir(scene) / "analyze-blazepose.yaml").string() + " --out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Json mine = ReadJson(out / "optimisation.json");
+  const Json analysis = ReadJson(a / "optimisation" / "optimisation.json");
+  EXPECT_EQ(mine["grid"]["shifts_s"], analysis["grid"]["shifts_s"]);
+  EXPECT_NEAR(mine["executed"]["takeoff"]["height_m"].get<double>(),
+              analysis["executed"]["takeoff"]["height_m"].get<double>(), 1e-6);
+  fs::remove_all(out);
 }
 
 // The optimisation's shift of a pattern relative to the mean of the others'
