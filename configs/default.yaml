@@ -51,6 +51,8 @@ smoothing:
                            #   cut-offs; one value = no cross-validation
     cv_block_frames: 8     # 1..100: frames left out together by the cross-validation
     cv_folds: 3            # 2..20: every cv_folds-th block is left out in one fit
+    jackknife_groups: 4    # 0 or 2..20: the fit made again without each group of blocks, for the
+                           #   patterns' uncertainty (the timing gain's sd); 0 = none
     length_prior_sd_fraction: 0.05  # > 0: sd of the segment lengths about the clip's robust lengths
     hip_min_deg: -30       # deg: hip range (flexion positive), -180..180
     hip_max_deg: 170

@@ -949,7 +949,7 @@ BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors
     const auto out = [&](int k) {
       return ((k - first) / options.cv_block_frames) % options.jackknife_groups == g;
     };
-    const Solution jack = Solve(options, priors, d, first, last, cutoff, s, out, 25, true);
+    const Solution jack = Solve(options, priors, d, first, last, cutoff, s, out, 10, true);
     BodyModelFit j;
     FillMotion(jack, time_s, first, last, j);
     fit.jackknife_ay.push_back(std::move(j.ay));
