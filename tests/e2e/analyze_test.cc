@@ -89,6 +89,28 @@ std::string DiveOf(const std::string& scene_name) {
   return "";
 }
 
+// Makes `out` with `make` unless it holds `product` made under the same
+// stamp; under an exclusive lock on `lock_file` (tests run in parallel
+// processes). `make` throws when it fails.
+void MadeOnce(const fs::path& lock_file, const fs::path& out, const std::string& stamp,
+              const fs::path& product, const std::function<void()>& make) {
+  struct Lock {
+    int fd;
+    ~Lock() {
+      ::flock(fd, LOCK_UN);
+      ::close(fd);
+    }
+  } lock{::open(lock_file.c_str(), O_CREAT | O_RDWR, 0644)};
+  ::flock(lock.fd, LOCK_EX);
+  std::ifstream old(out / "stamp");
+  std::string seen;
+  std::getline(old, seen);
+  if (seen == stamp && fs::exists(out / product)) return;
+  fs::remove_all(out);
+  make();
+  std::ofstream(out / "stamp") << stamp << "\n";
+}
+
 // The analysis of a scene with a backend, made once (under a lock: tests run
 // in parallel processes) and reused while the divelab binary is unchanged.
 fs::path Analysed(const std::string& scene, const std::string& backend) {
@@ -114,13 +136,7 @@ fs::path Analysed(const std::string& scene, const std::string& backend) {
   if (DrawnAsPerson(scene)) config_text << "rotation:\n  inertia: rods\n";
   const std::string stamp = Sha256OfFile(DIVELAB_BINARY) + Sha256OfFile(dir / "video.mp4") +
                             Sha256OfText(config_text.str());
-  const int lock = ::open((dir / (".lock-" + backend)).c_str(), O_CREAT | O_RDWR, 0644);
-  ::flock(lock, LOCK_EX);
-  std::ifstream old(out / "stamp");
-  std::string seen;
-  std::getline(old, seen);
-  if (seen != stamp || !fs::exists(out / "summary.json")) {
-    fs::remove_all(out);
+  MadeOnce(dir / (".lock-" + backend), out, stamp, "summary.json", [&] {
     std::ofstream(cfg) << config_text.str();
     const std::string dive = DiveOf(scene);
     const auto r = RunDivelab("analyze " + (dir / "video.mp4").string() + " --config " +
@@ -131,15 +147,8 @@ fs::path Analysed(const std::string& scene, const std::string& backend) {
                               // The report is tested on the marker analyses.
                               (backend == "markers" ? "" : " --no-report") + " --out " +
                               out.string() + " < /dev/null");
-    if (r.exit_code != 0) {
-      ::flock(lock, LOCK_UN);
-      ::close(lock);
-      throw std::runtime_error("analyze failed: " + r.output);
-    }
-    std::ofstream(out / "stamp") << stamp << "\n";
-  }
-  ::flock(lock, LOCK_UN);
-  ::close(lock);
+    if (r.exit_code != 0) throw std::runtime_error("analyze failed: " + r.output);
+  });
   return out;
 }
 
@@ -149,13 +158,7 @@ fs::path Analysed(const std::string& scene, const std::string& backend) {
 fs::path TrueKinematics(const std::string& scene) {
   const fs::path dir = SceneDir(scene), out = dir / "truth-kinematics";
   const std::string stamp = Sha256OfFile(DIVELAB_BINARY) + Sha256OfFile(dir / "landmarks.csv");
-  const int lock = ::open((dir / ".lock-truth").c_str(), O_CREAT | O_RDWR, 0644);
-  ::flock(lock, LOCK_EX);
-  std::ifstream old(out / "stamp");
-  std::string seen;
-  std::getline(old, seen);
-  if (seen != stamp || !fs::exists(out / "movement_patterns.csv")) {
-    fs::remove_all(out);
+  MadeOnce(dir / ".lock-truth", out, stamp, "movement_patterns.csv", [&] {
     const auto scene_config = Config::Load(dir / "scene.yaml");
     const double mass = scene_config->Root().Section("athlete").GetDouble("body_mass_kg", 70.0);
     const fs::path cfg = dir / "truth-kinematics.yaml";
@@ -163,15 +166,9 @@ fs::path TrueKinematics(const std::string& scene) {
                        << "\nboard:\n  height_above_water_m: 1.0\n";
     const auto r = RunDivelab("kinematics " + (dir / "landmarks.csv").string() + " --config " +
                               cfg.string() + " --out " + out.string() + " < /dev/null");
-    if (r.exit_code != 0) {
-      ::flock(lock, LOCK_UN);
-      ::close(lock);
+    if (r.exit_code != 0)
       throw std::runtime_error("kinematics of the true landmarks failed: " + r.output);
-    }
-    std::ofstream(out / "stamp") << stamp << "\n";
-  }
-  ::flock(lock, LOCK_UN);
-  ::close(lock);
+  });
   return out;
 }
 
