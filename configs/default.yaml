@@ -75,6 +75,9 @@ smoothing:
                            #   the board's force, (-k y - m y'') / M - g of the tracked tip, within
                            #   this; k and m fitted with the body (0 = no prior; none without a tip)
     contact_board_sd_fraction: 0.3  # > 0: sd of that k and m about the configured board's (board.*)
+    cg_systematic_sd_m: 0.015  # m, 0..0.2: the fitted CG's height is known no better than this (a
+                           #   pose model's keypoints sit off the joints by amounts that change
+                           #   with the pose); flight.cg_systematic_sd_m when that is larger
     max_iterations: 100    # 1..10000: solver iterations per fit
     threads: 2             # 1..256: solver threads
   spline:

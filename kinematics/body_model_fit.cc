@@ -62,6 +62,10 @@ void BodyModelOptions::Check() const {
   non_negative(contact_toe_sd_m, "contact_toe_sd_m");
   non_negative(contact_force_sd_m_per_s2, "contact_force_sd_m_per_s2");
   positive(contact_board_sd_fraction, "contact_board_sd_fraction");
+  if (!(cg_systematic_sd_m >= 0 && cg_systematic_sd_m <= 0.2)) {
+    throw ConfigError(fmt::format("must be in [0, 0.2] m, got {}", cg_systematic_sd_m),
+                      {.key = "smoothing.model.cg_systematic_sd_m"});
+  }
   non_negative(flight_angular_momentum_rate_sd, "flight_angular_momentum_rate_sd");
   if (max_iterations < 1 || max_iterations > 10000) {
     throw ConfigError(fmt::format("must be 1..10000, got {}", max_iterations),

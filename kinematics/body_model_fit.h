@@ -92,6 +92,12 @@ struct BodyModelOptions {
   double contact_force_sd_m_per_s2 = 5.0;
   /// Sd of the fitted k and m_b about the configured board's, as a fraction.
   double contact_board_sd_fraction = 0.3;
+  /// The fitted CG's height is known no better than this (m): a pose model's
+  /// keypoints sit off the joint centres by amounts that change with the pose.
+  /// On the person-drawn hurdles the CG reads 2.7 cm high with the arms
+  /// overhead and the knee lifted and 0.5 cm low at the touchdown, about
+  /// 1.5 cm either way. Replaces flight.cg_systematic_sd_m when larger.
+  double cg_systematic_sd_m = 0.015;
   int max_iterations = 100;
   int threads = 2;
   void Check() const;  // keys: smoothing.model.*

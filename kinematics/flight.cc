@@ -55,6 +55,58 @@ double InterpolateAt(const std::vector<double>& t, const std::vector<double>& v,
   return v[k - 1] + u * (v[k] - v[k - 1]);
 }
 
+// How much the residuals' correlation in time widens the fitted velocity's
+// variance, at least 1. A pose model's CG error is smooth over tens of
+// frames (its keypoint offsets change with the pose), so n residuals carry
+// far fewer than n independent errors. The residuals are taken as a
+// first-order autoregression, the lag-one correlation from the residuals
+// themselves with the small-sample bias of a fitted line added back
+// ((1 + 4 rho) / n), and the slope's variance is the exact one under that
+// error, over the independent-residual one. A kernel (Newey-West) estimate
+// was tried first: on an error correlated at 0.9 from frame to frame it
+// covered the truth in 2 sd 57 % of the time, this 83 %. Written here
+// because no Debian library gives this for a weighted two-parameter fit.
+double CorrelationInflation(const Eigen::MatrixXd& a, const Eigen::VectorXd& w,
+                            const Eigen::VectorXd& r, Eigen::Index samples) {
+  if (samples < 6) return 1.0;
+  // The weighted problem as an unweighted one: rows sqrt(w) a, errors sqrt(w) r.
+  Eigen::MatrixXd aw(samples, 2);
+  Eigen::VectorXd e(samples);
+  for (Eigen::Index i = 0; i < samples; ++i) {
+    const double s = std::sqrt(std::max(0.0, w(i)));
+    aw.row(i) = s * a.row(i);
+    e(i) = s * r(i);
+  }
+  const double c0 = e.squaredNorm();
+  if (!(c0 > 0)) return 1.0;
+  const double n = static_cast<double>(samples);
+  const double r1 = e.head(samples - 1).dot(e.tail(samples - 1)) / c0;
+  const double rho = std::clamp(r1 + (1 + 4 * r1) / n, 0.0, 0.99);
+  if (rho == 0) return 1.0;
+  // sum_ij x_i y_j rho^|i-j| in O(n) (a 4 kHz camera's flight has 4000 rows).
+  auto correlated = [&](const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
+    double total = x.dot(y), gx = 0, gy = 0;
+    for (Eigen::Index i = 1; i < samples; ++i) {
+      gx = rho * (gx + x(i - 1));
+      gy = rho * (gy + y(i - 1));
+      total += x(i) * gy + y(i) * gx;
+    }
+    return total;
+  };
+  const Eigen::Matrix2d bread = (aw.transpose() * aw).inverse();
+  Eigen::Matrix2d q;
+  for (int u = 0; u < 2; ++u)
+    for (int v = 0; v < 2; ++v) q(u, v) = correlated(aw.col(u), aw.col(v));
+  // The residuals' expected square sum is sigma^2 tr((I - H) R), R the
+  // correlation matrix: tr(R) = n, tr(H R) = tr(bread q).
+  const double trace = n - (bread * q).trace();
+  if (!(trace > 0)) return 1.0;
+  const double sigma2 = c0 / trace;
+  const double correlated_var = sigma2 * (bread * q * bread)(1, 1);
+  const double iid_var = c0 / std::max(1.0, n - 2) * bread(1, 1);
+  return iid_var > 0 ? std::max(1.0, correlated_var / iid_var) : 1.0;
+}
+
 FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeoff_index, double t0,
                     int last_index) {
   options.Check();
@@ -220,8 +272,18 @@ FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeo
   }
   const double dof = std::max(1.0, static_cast<double>(fit.samples) - 2.0);
   // Residual variances per unit weight (the weights are relative).
-  const double s2y = wy / wsum * static_cast<double>(fit.samples) / dof;
-  const double s2x = wx / wsum * static_cast<double>(fit.samples) / dof;
+  // The residuals' correlation in time widens both (the samples' rows come
+  // first, in time order; the pinned take-off point is the last row).
+  Eigen::VectorXd ry(m), rx(m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    ry(i) = a.row(i).dot(py) - by(i);
+    rx(i) = a.row(i).dot(px) - bx(i);
+  }
+  const Eigen::Index sample_rows = m - (pinned ? 1 : 0);
+  fit.correlation_inflation = CorrelationInflation(a, w, ry, sample_rows);
+  const double s2y = wy / wsum * static_cast<double>(fit.samples) / dof * fit.correlation_inflation;
+  const double s2x = wx / wsum * static_cast<double>(fit.samples) / dof *
+                     CorrelationInflation(a, w, rx, sample_rows);
   const double scale = wsum / std::max(1, fit.samples);  // mean weight
   fit.rms_residual_m = std::sqrt(wrss / std::max(1, fit.samples));
   const double bias2 = options.cg_systematic_sd_m * options.cg_systematic_sd_m;

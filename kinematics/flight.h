@@ -51,6 +51,9 @@ struct FlightFit {
   double y0_m = 0, vy0_m_per_s = 0, x0_m = 0, vx0_m_per_s = 0;
   double apex_height_m = 0, apex_time_s = 0;
   double rms_residual_m = 0;
+  /// How much the residuals' correlation in time widened the vertical
+  /// variances (a Newey-West estimate over the independent one; >= 1).
+  double correlation_inflation = 1;
   /// One standard deviation: from the fit's residuals and, for the take-off
   /// velocity, the take-off time's uncertainty (a uniform frame).
   double y0_sd_m = 0, vy0_sd_m_per_s = 0, x0_sd_m = 0, vx0_sd_m_per_s = 0, apex_height_sd_m = 0;

@@ -820,9 +820,14 @@ void RequireUprightOnTheBoard(const LandmarkTrack& track, const Kinematics& out)
 // after the entry (the body goes under the water); the hurdle's free fall
 // into the touchdown; the check that the CG falls at g. Returns the last
 // frame of the flight in the air.
-int FitFlights(const KinematicsOptions& o, const LandmarkTrack& track, Kinematics& out) {
+int FitFlights(const KinematicsOptions& options, const LandmarkTrack& track, Kinematics& out) {
   const FlightData flight_data{&out.time_s,        &out.raw_cg_x_m, &out.raw_cg_y_m,
                                &out.cg_confidence, &out.cg_y.y_m,   &out.cg_y.vy_m_per_s};
+  // A CG from the body model carries the pose model's keypoint offsets.
+  KinematicsOptions o = options;
+  if (out.body_model.fitted())
+    o.flight.cg_systematic_sd_m =
+        std::max(o.flight.cg_systematic_sd_m, o.body_model.cg_systematic_sd_m);
   if (out.phases.takeoff.observed) {
     out.flight = FitFlight(o.flight, flight_data, out.phases.takeoff.index,
                            out.phases.takeoff.time_s, out.phases.flight_end.index);

@@ -131,6 +131,7 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
         m.GetDouble("contact_board_sd_fraction", b.contact_board_sd_fraction);
     b.flight_angular_momentum_rate_sd =
         m.GetDouble("flight_angular_momentum_rate_sd", b.flight_angular_momentum_rate_sd);
+    b.cg_systematic_sd_m = m.GetDouble("cg_systematic_sd_m", b.cg_systematic_sd_m);
     b.max_iterations = m.GetInt("max_iterations", b.max_iterations);
     b.threads = m.GetInt("threads", b.threads);
   }

@@ -210,6 +210,7 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
         {"apex_height_m_sd", f.apex_height_sd_m},
         {"apex_time_s", f.apex_time_s},
         {"rms_residual_m", f.rms_residual_m},
+        {"residual_correlation_inflation", f.correlation_inflation},
         {"fitted_gravity_m_per_s2", f.fitted_gravity_m_per_s2},
         {"fitted_gravity_m_per_s2_sd", f.fitted_gravity_sd_m_per_s2}}},
       {"criterion",
@@ -225,6 +226,7 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
         {"touchdown_vy_m_per_s", r.hurdle.vy0_m_per_s},
         {"touchdown_vy_m_per_s_sd", r.hurdle.vy0_sd_m_per_s},
         {"touchdown_vx_m_per_s", r.hurdle.vx0_m_per_s},
+        {"residual_correlation_inflation", r.hurdle.correlation_inflation},
         {"apex_height_m", r.hurdle.apex_height_m},
         {"apex_height_m_sd", r.hurdle.apex_height_sd_m}}},
       {"aerial_position",
@@ -533,6 +535,7 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     f.apex_height_sd_m = fit.at("apex_height_m_sd").get<double>();
     f.apex_time_s = fit.at("apex_time_s").get<double>();
     f.rms_residual_m = fit.at("rms_residual_m").get<double>();
+    f.correlation_inflation = fit.value("residual_correlation_inflation", 1.0);
     f.fitted_gravity_m_per_s2 = fit.at("fitted_gravity_m_per_s2").get<double>();
     f.fitted_gravity_sd_m_per_s2 = fit.at("fitted_gravity_m_per_s2_sd").get<double>();
     const Json& crit = flight.at("criterion");
@@ -547,6 +550,7 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     k.hurdle.vy0_m_per_s = hurdle.at("touchdown_vy_m_per_s").get<double>();
     k.hurdle.vy0_sd_m_per_s = hurdle.at("touchdown_vy_m_per_s_sd").get<double>();
     k.hurdle.vx0_m_per_s = hurdle.at("touchdown_vx_m_per_s").get<double>();
+    k.hurdle.correlation_inflation = hurdle.value("residual_correlation_inflation", 1.0);
     k.hurdle.apex_height_m = hurdle.at("apex_height_m").get<double>();
     k.hurdle.apex_height_sd_m = hurdle.at("apex_height_m_sd").get<double>();
     k.hurdle.takeoff_time_s = k.phases.touchdown.time_s;

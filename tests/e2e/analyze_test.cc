@@ -555,12 +555,11 @@ INSTANTIATE_TEST_SUITE_P(
 // Section 4's table: each headline number of the person-drawn dives (the
 // four shipped ones and the four faults), BlazePose, against the truth in
 // units of its own sd. The sds must not be inflated to cover the errors
-// (median |error| / sd at least 0.3). The issue asks 90 % of the pairs
-// within 2 sd; measured 79 % (42 of 53): the touchdown velocity is 3 % fast
-// on every hurdle (the pose model's CG drifts by 3.5 cm over the hurdle's
-// descent as the arms come down; z -2.3 to -2.6), and the 50-degree lean of
-// fault_far is taken off 28 ms early (its take-off height, velocity and the
-// contact time off by 7-10 sd). Held at today's level, 75 %, meanwhile.
+// (median |error| / sd at least 0.3); 90 % of the pairs within 2 sd.
+// Measured 92 % (49 of 53), median 0.50. The four outside: the 50-degree
+// lean of fault_far is taken off 28 ms early (its take-off velocity and
+// contact time off by 6-7 sd), and the entries of fault_short and
+// fault_close, 0.13 m short of the truth (4 sd).
 TEST(Uncertainty, HeadlineNumbersAreWithinTheirSdsOfTheTruth) {
   std::vector<std::string> scenes;
   for (const auto& sc : kScenes) scenes.push_back(std::string(kHuman) + sc.name);
@@ -610,7 +609,7 @@ TEST(Uncertainty, HeadlineNumbersAreWithinTheirSdsOfTheTruth) {
             << fmt::format("{} pairs: {:.0f} % within 2 sd, median |error|/sd {:.2f}\n", z.size(),
                            100 * within, median);
   EXPECT_GE(median, 0.3);
-  EXPECT_GE(within, 0.75);
+  EXPECT_GE(within, 0.9);
 }
 
 // `scene`'s video re-encoded by x264 at constant rate factor `crf` (as a

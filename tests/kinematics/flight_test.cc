@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <random>
 
 #include "kinematics/smoothing.h"
@@ -81,6 +82,61 @@ TEST(FlightFit, ReportedUncertaintyMatchesTheScatter) {
 // The CG's systematic error (flight.cg_systematic_sd_m) adds to the
 // heights' sd in quadrature, and over the fitted span to the velocity's:
 // a flight fitted to a millimetre is not known to a millimetre.
+// A pose model's CG error is smooth in time, not independent frame to frame:
+// an AR(1) error with a lag-one correlation of 0.9 (a decorrelation time of
+// ten frames at 100 Hz). The reported velocity sd must widen for it: over
+// 400 flights of 61 frames the velocity is within 2 sd of the truth at least
+// 80 % of the time (measured 85 %; a normal error would be 95 %, and the
+// lag-one correlation estimated from 61 residuals falls short of 0.9),
+// where the independent-residual sd covers it at most 60 % (measured 33 %).
+TEST(FlightFit, AnErrorCorrelatedInTimeWidensTheVelocitysSd) {
+  const FlightOptions o{
+      .min_frames = 5, .skip_frames = 0, .robust_cutoff_sd = 0, .cg_systematic_sd_m = 0};
+  const double g = kGravity_m_per_s2, rho = 0.9, sd = 0.01;
+  const int runs = 400, samples = 61;
+  int covered = 0, covered_iid = 0;
+  double inflation = 0;
+  for (int r = 0; r < runs; ++r) {
+    std::mt19937 rng(5000 + r);
+    std::normal_distribution<double> innovation(0.0, sd * std::sqrt(1 - rho * rho));
+    FreeFall f(0.0, 1, samples);
+    double e = std::normal_distribution<double>(0.0, sd)(rng);
+    for (int k = 0; k < samples; ++k) {
+      f.y[static_cast<size_t>(k)] += e;
+      e = rho * e + innovation(rng);
+    }
+    const FlightFit fit = FitFlight(o, f.Data(), -1, 0.0, samples - 1);
+    ASSERT_TRUE(fit.valid);
+    // The take-off time's own term (a uniform frame) is in the sd; here t0 is exact.
+    const double frame_var = std::pow(g * 0.01, 2) / 12;
+    const double fit_sd = std::sqrt(std::max(0.0, std::pow(fit.vy0_sd_m_per_s, 2) - frame_var));
+    covered += std::abs(fit.vy0_m_per_s - f.v0) <= 2 * fit_sd ? 1 : 0;
+    covered_iid +=
+        std::abs(fit.vy0_m_per_s - f.v0) <= 2 * fit_sd / std::sqrt(fit.correlation_inflation) ? 1
+                                                                                              : 0;
+    inflation += fit.correlation_inflation / runs;
+  }
+  EXPECT_GE(static_cast<double>(covered) / runs, 0.8);
+  EXPECT_LE(static_cast<double>(covered_iid) / runs, 0.6);
+  std::cout << "within 2 sd: " << covered << " of " << runs
+            << " (independent-residual sd: " << covered_iid << "), mean widening " << inflation
+            << "\n";
+  EXPECT_GT(inflation, 3.0);
+  EXPECT_LT(inflation, 19.0);  // (1 + rho) / (1 - rho), the long-run factor
+}
+
+// Independent noise is not taken for correlated: the widening stays near 1.
+TEST(FlightFit, IndependentNoiseKeepsTheVelocitysSd) {
+  const FlightOptions o{
+      .min_frames = 5, .skip_frames = 0, .robust_cutoff_sd = 0, .cg_systematic_sd_m = 0};
+  double inflation = 0;
+  for (int r = 0; r < 100; ++r) {
+    const FreeFall f(0.01, 3000 + r, 61);
+    inflation += FitFlight(o, f.Data(), -1, 0.0, 60).correlation_inflation / 100;
+  }
+  EXPECT_LT(inflation, 1.25);
+}
+
 TEST(FlightFit, TheCgsSystematicErrorIsInTheSds) {
   const FreeFall f(0.001, 3, 41);
   FlightOptions without{.min_frames = 5, .skip_frames = 0, .cg_systematic_sd_m = 0};
