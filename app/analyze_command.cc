@@ -1,5 +1,6 @@
 // `divelab analyze`: the whole analysis of one dive video, then its report.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <filesystem>
 #include <iostream>
@@ -95,22 +96,39 @@ void PrintSummary(const DiveSummary& s, const fs::path& out) {
                          : std::string()));
   if (!s.timing_advice.empty()) line("Timing", s.timing_advice);
   if (s.advice) {
-    line("Advice", s.advice->final_conclusion_text.value_or("no conclusion"));
-    line("Questions", fmt::format("{} answered from the video, {} open",
-                                  s.advice->answers_from_video, s.advice->open_questions.size()));
-    // The coach is shown at most three; the rest are in summary.json.
-    const auto& deciding = s.advice->deciding_questions;
-    auto outcome = [](const std::string& id) {
-      return id.empty() ? std::string("no conclusion") : id;
+    const auto& a = *s.advice;
+    if (a.final_conclusion_text) {
+      line("Advice", *a.final_conclusion_text);
+    } else {
+      // Which faults were looked into says what "no conclusion" means: a
+      // dive whose entry shows none of the faults is left open only on what
+      // a side view cannot see.
+      std::vector<std::string> faults;
+      for (const auto& m : a.modules)
+        if (m != "position" && m != "aesthetics") faults.push_back(m);
+      line("Advice",
+           faults.empty()
+               ? std::string("no conclusion: the video shows none of the faults (short, long, far, "
+                             "close), and the aesthetics are left to the questions below")
+               : fmt::format("no conclusion in {}: the questions below would decide it",
+                             fmt::join(faults, ", ")));
+    }
+    line("Questions", fmt::format("{} answered from the video, {} open", a.answers_from_video,
+                                  a.open_questions.size()));
+    // The coach is shown at most three, in words; the rest are in summary.json.
+    const auto& deciding = a.deciding_questions;
+    auto outcome = [](const std::string& text) {
+      return text.empty() ? std::string("no conclusion") : text;
     };
-    for (size_t i = 0; i < std::min<size_t>(deciding.size(), 3); ++i)
-      line(i == 0 ? "Would decide it" : "",
-           fmt::format("{} (yes: {}; no: {}){}", deciding[i].id, outcome(deciding[i].if_yes),
-                       outcome(deciding[i].if_no),
-                       deciding[i].video_leans.empty()
-                           ? ""
-                           : fmt::format("; the video leans {} at {:.2f}", deciding[i].video_leans,
-                                         deciding[i].video_confidence)));
+    for (size_t i = 0; i < std::min<size_t>(deciding.size(), 3); ++i) {
+      const auto& q = deciding[i];
+      line(i == 0 ? "Would decide it" : "", q.text);
+      line("", fmt::format("  yes: {}", outcome(q.if_yes_text)));
+      line("", fmt::format("  no: {}", outcome(q.if_no_text)));
+      if (!q.video_leans.empty())
+        line("", fmt::format("  the video leans {}, at a confidence of {:.2f} (too unsure to use)",
+                             q.video_leans, q.video_confidence));
+    }
     if (deciding.size() > 3)
       line("", fmt::format("and {} more in summary.json", deciding.size() - 3));
   }

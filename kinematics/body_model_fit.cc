@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <future>
 #include <numbers>
 
 #include "core/error.h"
@@ -823,6 +825,18 @@ std::pair<double, int> HeldOutLoss(const BodyModelOptions& o, const Data& d, con
 // The landmarks of a solution over samples [first, last] (NaN elsewhere),
 // with three-point differences for their velocities and accelerations (the
 // jerk-penalised fit is smooth at the frame scale), one-sided at the ends.
+// Runs job(0..count-1), at most `parallel` at a time (this thread takes one
+// of each batch). The jobs write only their own slots.
+void RunSideBySide(int count, int parallel, const std::function<void(int)>& job) {
+  for (int i0 = 0; i0 < count; i0 += parallel) {
+    std::vector<std::future<void>> running;
+    for (int i = i0 + 1; i < std::min(count, i0 + parallel); ++i)
+      running.push_back(std::async(std::launch::async, job, i));
+    job(i0);
+    for (auto& r : running) r.get();
+  }
+}
+
 void FillMotion(const Solution& s, const std::vector<double>& time_s, int first, int last,
                 BodyModelFit& fit) {
   const int total = static_cast<int>(time_s.size());
@@ -902,16 +916,34 @@ BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors
   fit.last = last;
   double cutoff = options.cutoff_candidates_hz.front();
   if (options.cutoff_candidates_hz.size() > 1) {
+    // From the lightest smoothing down, stopping at the first candidate that
+    // predicts the held-out blocks worse than the best so far: the held-out
+    // loss has one minimum in the weight on every rendered dive, and the
+    // lightest wins on most, so the search costs two or three candidates'
+    // fits instead of all of them.
+    std::vector<double> candidates = options.cutoff_candidates_hz;
+    std::sort(candidates.begin(), candidates.end(), std::greater<>());
+    // The folds' fits are independent: run side by side, one solver thread
+    // each, at most options.threads at a time (each is deterministic on its
+    // own thread, so the score does not depend on the scheduling).
+    BodyModelOptions one_thread = options;
+    one_thread.threads = 1;
+    const int parallel = std::max(1, std::min(options.threads, options.cv_folds));
     double best = std::numeric_limits<double>::infinity();
-    for (double c : options.cutoff_candidates_hz) {
-      double score = 0;
-      int folds = 0;
-      for (int f = 0; f < options.cv_folds; ++f) {
+    for (double c : candidates) {
+      std::vector<std::pair<double, int>> held_out(static_cast<size_t>(options.cv_folds));
+      auto fold = [&](int f) {
         const auto out = [&](int k) {
           return ((k - first) / options.cv_block_frames) % options.cv_folds == f;
         };
-        const Solution s = Solve(options, priors, d, first, last, c, start, out, 25, false);
-        const auto [loss, count] = HeldOutLoss(options, d, s, first, out);
+        const Solution s = Solve(parallel > 1 ? one_thread : options, priors, d, first, last, c,
+                                 start, out, 25, false);
+        held_out[static_cast<size_t>(f)] = HeldOutLoss(options, d, s, first, out);
+      };
+      RunSideBySide(options.cv_folds, parallel, fold);
+      double score = 0;
+      int folds = 0;
+      for (const auto& [loss, count] : held_out) {
         if (count == 0) continue;
         score += loss;
         ++folds;
@@ -921,8 +953,11 @@ BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors
       if (score < best) {
         best = score;
         cutoff = c;
+      } else if (std::isfinite(best)) {
+        break;
       }
     }
+    std::sort(fit.cv_scores.begin(), fit.cv_scores.end());
   }
   fit.cutoff_hz = cutoff;
   // The physics priors join a solution that already explains the landmarks:
@@ -949,14 +984,22 @@ BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors
   FillMotion(s, time_s, first, last, fit);
   // The jackknife: the same fit, its physics included, without each group
   // of blocks in turn, from the fit's own answer (a few iterations).
-  for (int g = 0; g < options.jackknife_groups; ++g) {
-    const auto out = [&](int k) {
-      return ((k - first) / options.cv_block_frames) % options.jackknife_groups == g;
+  // Side by side as the cross-validation's folds.
+  {
+    BodyModelOptions one_thread = options;
+    one_thread.threads = 1;
+    const int groups = options.jackknife_groups;
+    const int parallel = std::max(1, std::min(options.threads, groups));
+    fit.jackknife_ay.resize(static_cast<size_t>(groups));
+    auto refit = [&](int g) {
+      const auto out = [&](int k) { return ((k - first) / options.cv_block_frames) % groups == g; };
+      const Solution jack = Solve(parallel > 1 ? one_thread : options, priors, d, first, last,
+                                  cutoff, s, out, 10, true);
+      BodyModelFit j;
+      FillMotion(jack, time_s, first, last, j);
+      fit.jackknife_ay[static_cast<size_t>(g)] = std::move(j.ay);
     };
-    const Solution jack = Solve(options, priors, d, first, last, cutoff, s, out, 10, true);
-    BodyModelFit j;
-    FillMotion(jack, time_s, first, last, j);
-    fit.jackknife_ay.push_back(std::move(j.ay));
+    RunSideBySide(groups, parallel, refit);
   }
   double rss = 0;
   int count = 0;

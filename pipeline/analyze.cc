@@ -493,7 +493,14 @@ std::string TimingAdvice(const std::vector<double>& shifts_s, const Measured& ga
     list += (i == 0 ? "" : i + 1 == parts.size() ? " and " : ", ") + parts[i];
   std::string out = fmt::format("Start {}: {:+.1f} cm of flight height", list, 100 * gain_m.value);
   if (std::isfinite(gain_m.sd)) out += fmt::format(" (± {:.1f} cm)", 100 * gain_m.sd);
-  return out + " in the simulation.";
+  out += " in the simulation.";
+  // A gain within two of its sds of none is no reason to change: the coach
+  // is told the timing is already near the best the video lets us find.
+  if (std::isfinite(gain_m.sd) && gain_m.value < 2 * gain_m.sd)
+    out +=
+        " That is within the uncertainty of no gain: the timing as executed is about as good "
+        "as this recording can tell.";
+  return out;
 }
 
 }  // namespace

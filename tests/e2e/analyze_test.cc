@@ -26,6 +26,7 @@
 
 #include "advise/knowledge_base.h"
 #include "advise/observations.h"
+#include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/csv.h"
 #include "core/hash.h"
@@ -148,6 +149,8 @@ fs::path Analysed(const std::string& scene, const std::string& backend) {
                               (backend == "markers" ? "" : " --no-report") + " --out " +
                               out.string() + " < /dev/null");
     if (r.exit_code != 0) throw std::runtime_error("analyze failed: " + r.output);
+    // What the coach saw at the terminal, beside the folder.
+    WriteFileAtomically(dir / ("terminal-" + backend + ".txt"), r.output);
   });
   return out;
 }
@@ -505,6 +508,17 @@ TEST(FaultAdvice, TheShippedDivesGetTheFaultTheirTruthShowsAndNoOther) {
           EXPECT_TRUE(m.empty() || m == "aesthetics") << scene << " " << d["id"];
         }
       }
+      // The terminal says so in words: no fault seen, and the first deciding
+      // question as the coach would read it (its text, not its id), with
+      // what each answer would conclude.
+      const std::string terminal = Slurp(SceneDir(scene) / "terminal-blazepose.txt");
+      EXPECT_NE(terminal.find("the video shows none of the faults"), std::string::npos) << scene;
+      const Json& first = a["deciding_questions"][0];
+      const size_t at = terminal.find(first["text"].get<std::string>());
+      EXPECT_NE(at, std::string::npos) << scene << "\n" << terminal;
+      EXPECT_NE(terminal.find("  yes: ", at), std::string::npos) << scene;
+      EXPECT_EQ(terminal.find(first["id"].get<std::string>() + " (yes:"), std::string::npos)
+          << scene;
     }
   }
 }
