@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 #include <future>
+#include <memory>
 #include <numbers>
 
 #include "core/error.h"
@@ -162,20 +163,6 @@ T ArmElevation(const T* q) {
   return T(0.25) * (T(2) + cos(q[kUpperArmR] - q[kTrunk]) + cos(q[kUpperArmL] - q[kTrunk]));
 }
 
-// Forward kinematics: the 16 landmarks from one frame's pose and the lengths.
-template <typename T>
-std::array<Point<T>, kLandmarkCount> Landmarks(const T* q, const T* len) {
-  std::array<Point<T>, kLandmarkCount> p;
-  p[Index(Landmark::kHipR)] = {q[0], q[1]};
-  for (const Link& k : kLinks) {
-    const Point<T>& from = p[Index(k.from)];
-    p[Index(k.to)] = {from[0] + len[k.length] * cos(q[k.angle]),
-                      from[1] + len[k.length] * sin(q[k.angle])};
-    if (k.to == Landmark::kShoulderR) p[Index(Landmark::kShoulderL)] = p[Index(k.to)];
-  }
-  return p;
-}
-
 // The links from the hip to each landmark, hip first (at most four: hip ->
 // shoulder -> elbow -> wrist -> fingertip), found from kLinks.
 struct Chain {
@@ -241,30 +228,72 @@ constexpr std::array<std::pair<int, int>, 6> kSidePairs = {{{kUpperArmR, kUpperA
                                                             {kShankR, kShankL},
                                                             {kFootR, kFootL}}};
 
-template <typename T>
-Point<T> CentreOfMass(const T* q, const T* len, const LandmarkRow& w) {
-  const auto p = Landmarks(q, len);
-  Point<T> c{T(0), T(0)};
-  for (int l = 0; l < kLandmarkCount; ++l) {
-    if (w(l) == 0) continue;
-    c[0] += w(l) * p[l][0];
-    c[1] += w(l) * p[l][1];
-  }
-  return c;
-}
-
 // One landmark seen in one frame: the model's point minus the measurement,
-// scaled by the square root of its confidence.
-struct LandmarkResidual {
-  int landmark;
-  double x, y, sqrt_weight;
-  template <typename T>
-  bool operator()(const T* q, const T* len, T* r) const {
-    const Point<T> p = ReadingOf(q, len, landmark);
-    r[0] = sqrt_weight * (p[0] - x);
-    r[1] = sqrt_weight * (p[1] - y);
+// scaled by the square root of its confidence. There are sixteen a frame,
+// the bulk of the problem, so their derivatives are written out: the hip's
+// position, and along the landmark's chain each link's L (-sin a, cos a) by
+// its angle and (cos a, sin a) by its length; for the shoulders the
+// reading's rise (ReadingOf) too.
+class LandmarkCost final : public ceres::SizedCostFunction<2, kPoseSize, kLengthCount> {
+ public:
+  LandmarkCost(int landmark, double x, double y, double sqrt_weight)
+      : landmark_(landmark), x_(x), y_(y), w_(sqrt_weight) {}
+  bool Evaluate(double const* const* p, double* r, double** jacobians) const override {
+    const double* q = p[0];
+    const double* len = p[1];
+    double* jq = jacobians != nullptr ? jacobians[0] : nullptr;
+    double* jl = jacobians != nullptr ? jacobians[1] : nullptr;
+    if (jq != nullptr) {
+      std::fill_n(jq, 2 * kPoseSize, 0.0);
+      jq[0] = w_;
+      jq[kPoseSize + 1] = w_;
+    }
+    if (jl != nullptr) std::fill_n(jl, 2 * kLengthCount, 0.0);
+    double px = q[0], py = q[1];
+    const Chain& ch = kChains[static_cast<size_t>(landmark_)];
+    for (int i = 0; i < ch.steps; ++i) {
+      const Link& k = kLinks[static_cast<size_t>(ch.link[static_cast<size_t>(i)])];
+      const double c = std::cos(q[k.angle]), sn = std::sin(q[k.angle]), l = len[k.length];
+      px += l * c;
+      py += l * sn;
+      if (jq != nullptr) {
+        jq[k.angle] += -w_ * l * sn;
+        jq[kPoseSize + k.angle] += w_ * l * c;
+      }
+      if (jl != nullptr) {
+        jl[k.length] += w_ * c;
+        jl[kLengthCount + k.length] += w_ * sn;
+      }
+    }
+    if (landmark_ == Index(Landmark::kShoulderR) || landmark_ == Index(Landmark::kShoulderL)) {
+      // rise = R E, E = (2 + cos(u_r - t) + cos(u_l - t)) / 4, along the trunk.
+      const double t = q[kTrunk], ct = std::cos(t), st = std::sin(t);
+      const double sr = std::sin(q[kUpperArmR] - t), sl = std::sin(q[kUpperArmL] - t);
+      const double e = ArmElevation(q), rise_len = len[kLShoulderReadingRise];
+      px += rise_len * e * ct;
+      py += rise_len * e * st;
+      if (jq != nullptr) {
+        const double de_dt = 0.25 * (sr + sl), de_dr = -0.25 * sr, de_dl = -0.25 * sl;
+        jq[kTrunk] += w_ * rise_len * (de_dt * ct - e * st);
+        jq[kPoseSize + kTrunk] += w_ * rise_len * (de_dt * st + e * ct);
+        jq[kUpperArmR] += w_ * rise_len * de_dr * ct;
+        jq[kPoseSize + kUpperArmR] += w_ * rise_len * de_dr * st;
+        jq[kUpperArmL] += w_ * rise_len * de_dl * ct;
+        jq[kPoseSize + kUpperArmL] += w_ * rise_len * de_dl * st;
+      }
+      if (jl != nullptr) {
+        jl[kLShoulderReadingRise] += w_ * e * ct;
+        jl[kLengthCount + kLShoulderReadingRise] += w_ * e * st;
+      }
+    }
+    r[0] = w_ * (px - x_);
+    r[1] = w_ * (py - y_);
     return true;
   }
+
+ private:
+  int landmark_;
+  double x_, y_, w_;
 };
 
 // The jerk of every unknown over four consecutive frames: the third divided
@@ -272,46 +301,152 @@ struct LandmarkResidual {
 // summed over the clip is lambda times the integral of the squared jerk.
 // Angles count as arcs of a characteristic 0.5 m, so that one weight serves
 // positions and angles alike.
-struct JerkResidual {
-  std::array<double, 4> c;  // divided-difference coefficients
-  double scale;
-  template <typename T>
-  bool operator()(const T* q0, const T* q1, const T* q2, const T* q3, T* r) const {
+class JerkCost final
+    : public ceres::SizedCostFunction<kPoseSize, kPoseSize, kPoseSize, kPoseSize, kPoseSize> {
+ public:
+  JerkCost(std::array<double, 4> c, double scale) : c_(c), scale_(scale) {}
+  // Linear in the poses, so its derivatives are constants: written out, where
+  // automatic differentiation over the four frames' 64 unknowns was a third
+  // of the fit's time.
+  bool Evaluate(double const* const* q, double* r, double** jacobians) const override {
     for (int j = 0; j < kPoseSize; ++j) {
-      const double unit = j < 2 ? 1.0 : 0.5;
-      r[j] = scale * unit * (c[0] * q0[j] + c[1] * q1[j] + c[2] * q2[j] + c[3] * q3[j]);
+      r[j] = Unit(j) * (c_[0] * q[0][j] + c_[1] * q[1][j] + c_[2] * q[2][j] + c_[3] * q[3][j]);
+    }
+    if (jacobians == nullptr) return true;
+    for (int i = 0; i < 4; ++i) {
+      if (jacobians[i] == nullptr) continue;
+      std::fill_n(jacobians[i], kPoseSize * kPoseSize, 0.0);
+      for (int j = 0; j < kPoseSize; ++j) jacobians[i][j * kPoseSize + j] = Unit(j) * c_[i];
     }
     return true;
   }
+
+ private:
+  double Unit(int j) const { return scale_ * (j < 2 ? 1.0 : 0.5); }
+  std::array<double, 4> c_;
+  double scale_;
 };
 
+// The physics priors couple three or four frames through the whole body.
+// Automatic differentiation over all their unknowns at once (57 to 73 per
+// residual, each frame's forward kinematics repeated for every residual it
+// enters) made them two thirds of the fit's time. Instead each frame's
+// landmarks come with their derivatives by the frame's pose and the lengths
+// (LandmarksOfFrame), and the priors, linear or bilinear in the landmarks,
+// chain those by hand. BodyModelFit.ThePhysicsPriorsDerivativesAreTheirOwn
+// checks every residual's derivatives against numeric differentiation.
+constexpr int kFrameUnknowns = kPoseSize + kLengthCount;
+constexpr int kCoordinates = 2 * kLandmarkCount;
+
+// One frame's 16 landmarks (x, y interleaved) and, when asked, their
+// derivatives with respect to the frame's pose (columns 0-15) and the
+// lengths (16-24).
+struct FrameLandmarks {
+  Eigen::Matrix<double, kCoordinates, 1> p;
+  Eigen::Matrix<double, kCoordinates, kFrameUnknowns> d;
+};
+
+FrameLandmarks LandmarksOfFrame(const double* q, const double* len, bool derivatives) {
+  // Each link adds L (cos a, sin a) to its parent's point, so a landmark's
+  // derivatives are its parent's plus L (-sin a, cos a) by the link's angle
+  // and (cos a, sin a) by its length: written out, at a fraction of what
+  // automatic differentiation of the chain costs.
+  FrameLandmarks f;
+  const int hip = Index(Landmark::kHipR);
+  f.p(2 * hip) = q[0];
+  f.p(2 * hip + 1) = q[1];
+  if (derivatives) {
+    f.d.setZero();
+    f.d(2 * hip, 0) = 1.0;
+    f.d(2 * hip + 1, 1) = 1.0;
+  }
+  for (const Link& k : kLinks) {
+    const int from = Index(k.from), to = Index(k.to);
+    const double c = std::cos(q[k.angle]), sn = std::sin(q[k.angle]), l = len[k.length];
+    f.p(2 * to) = f.p(2 * from) + l * c;
+    f.p(2 * to + 1) = f.p(2 * from + 1) + l * sn;
+    if (derivatives) {
+      f.d.row(2 * to) = f.d.row(2 * from);
+      f.d.row(2 * to + 1) = f.d.row(2 * from + 1);
+      f.d(2 * to, k.angle) += -l * sn;
+      f.d(2 * to + 1, k.angle) += l * c;
+      f.d(2 * to, kPoseSize + k.length) += c;
+      f.d(2 * to + 1, kPoseSize + k.length) += sn;
+    }
+    if (k.to == Landmark::kShoulderR) {
+      const int left = Index(Landmark::kShoulderL);
+      f.p.segment<2>(2 * left) = f.p.segment<2>(2 * to);
+      if (derivatives) f.d.middleRows<2>(2 * left) = f.d.middleRows<2>(2 * to);
+    }
+  }
+  return f;
+}
+
+// The CG's rows: cg = W p, W 2 x 32 from the landmark weights.
+Eigen::Matrix<double, 2, kCoordinates> CgRows(const LandmarkRow& w) {
+  Eigen::Matrix<double, 2, kCoordinates> m = Eigen::Matrix<double, 2, kCoordinates>::Zero();
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    m(0, 2 * l) = w(l);
+    m(1, 2 * l + 1) = w(l);
+  }
+  return m;
+}
+
+// Writes g' dP (a residual's derivatives by the frame's landmarks, g, through
+// the frame's forward kinematics) into a row-major Jacobian: the pose block
+// of frame `frame`, and added into the lengths' block (when asked for).
+template <int Residuals>
+void ChainFrame(const Eigen::Matrix<double, Residuals, kCoordinates>& g, const FrameLandmarks& f,
+                double* pose_jacobian, double* length_jacobian) {
+  const Eigen::Matrix<double, Residuals, kFrameUnknowns> j = g * f.d;
+  for (int r = 0; r < Residuals; ++r) {
+    if (pose_jacobian != nullptr)
+      for (int c = 0; c < kPoseSize; ++c) pose_jacobian[r * kPoseSize + c] = j(r, c);
+    if (length_jacobian != nullptr)
+      for (int c = 0; c < kLengthCount; ++c)
+        length_jacobian[r * kLengthCount + c] += j(r, kPoseSize + c);
+  }
+}
+
 // In flight the CG's second divided difference is (0, -g).
-struct FreeFallResidual {
-  std::array<double, 3> c;
-  double g, inv_sd;
-  const LandmarkRow* cg;
-  template <typename T>
-  bool operator()(const T* q0, const T* q1, const T* q2, const T* len, T* r) const {
-    const auto a = CentreOfMass(q0, len, *cg), b = CentreOfMass(q1, len, *cg),
-               d = CentreOfMass(q2, len, *cg);
-    r[0] = inv_sd * (c[0] * a[0] + c[1] * b[0] + c[2] * d[0]);
-    r[1] = inv_sd * (c[0] * a[1] + c[1] * b[1] + c[2] * d[1] + g);
+class FreeFallCost final
+    : public ceres::SizedCostFunction<2, kPoseSize, kPoseSize, kPoseSize, kLengthCount> {
+ public:
+  FreeFallCost(std::array<double, 3> c, double g, double inv_sd, const LandmarkRow& cg_weights)
+      : c_(c), g_(g), inv_sd_(inv_sd), w_(CgRows(cg_weights)) {}
+  bool Evaluate(double const* const* p, double* r, double** jacobians) const override {
+    const bool derivatives = jacobians != nullptr;
+    Eigen::Vector2d sum(0, g_);
+    std::array<FrameLandmarks, 3> f;
+    for (int i = 0; i < 3; ++i) {
+      f[i] = LandmarksOfFrame(p[i], p[3], derivatives);
+      sum += c_[i] * (w_ * f[i].p);
+    }
+    r[0] = inv_sd_ * sum(0);
+    r[1] = inv_sd_ * sum(1);
+    if (!derivatives) return true;
+    if (jacobians[3] != nullptr) std::fill_n(jacobians[3], 2 * kLengthCount, 0.0);
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Matrix<double, 2, kCoordinates> g = inv_sd_ * c_[i] * w_;
+      ChainFrame<2>(g, f[i], jacobians[i], jacobians[3]);
+    }
     return true;
   }
+
+ private:
+  std::array<double, 3> c_;
+  double g_, inv_sd_;
+  Eigen::Matrix<double, 2, kCoordinates> w_;
 };
 
 // The planar angular momentum about the CG at the middle of three frames
 // (velocities by central differences), the analysis's own formula
 // (kinematics/rotation.cc): the segments' CG motion about the body's CG plus
-// each segment's spin, m rho^2 (d x d') with d the segment's vector.
+// each segment's spin, m rho^2 (d x d') with d the segment's vector. From the
+// landmarks b and their velocities v; bilinear in the two.
 template <typename T>
-T AngularMomentumAt(const T* q0, const T* q1, const T* q2, const T* len, double dt,
-                    const BodyModelPriors& p) {
-  const auto a = Landmarks(q0, len), b = Landmarks(q1, len), c = Landmarks(q2, len);
-  std::array<Point<T>, kLandmarkCount> v;
-  for (int l = 0; l < kLandmarkCount; ++l) {
-    v[l] = {(c[l][0] - a[l][0]) / dt, (c[l][1] - a[l][1]) / dt};
-  }
+T AngularMomentumFrom(const std::array<Point<T>, kLandmarkCount>& b,
+                      const std::array<Point<T>, kLandmarkCount>& v, const BodyModelPriors& p) {
   Point<T> cg{T(0), T(0)}, cg_v{T(0), T(0)};
   for (int l = 0; l < kLandmarkCount; ++l) {
     cg[0] += p.cg_weights(l) * b[l][0];
@@ -341,34 +476,99 @@ T AngularMomentumAt(const T* q0, const T* q1, const T* q2, const T* len, double 
   return h;
 }
 
+// The bilinear form's matrix: h = b' M v over the interleaved coordinates.
+Eigen::Matrix<double, kCoordinates, kCoordinates> AngularMomentumMatrix(const BodyModelPriors& p) {
+  Eigen::Matrix<double, kCoordinates, kCoordinates> m;
+  for (int i = 0; i < kCoordinates; ++i) {
+    for (int j = 0; j < kCoordinates; ++j) {
+      std::array<Point<double>, kLandmarkCount> b{}, v{};
+      b[i / 2][i % 2] = 1.0;
+      v[j / 2][j % 2] = 1.0;
+      m(i, j) = AngularMomentumFrom(b, v, p);
+    }
+  }
+  return m;
+}
+
 // In flight (no twist) the angular momentum about the CG does not change:
-// frames k-1..k+2 give it at k and at k+1.
-struct AngularMomentumResidual {
-  double dt_k, dt_k1, step, inv_sd;
-  const BodyModelPriors* priors;
-  template <typename T>
-  bool operator()(const T* q0, const T* q1, const T* q2, const T* q3, const T* len, T* r) const {
-    const T h0 = AngularMomentumAt(q0, q1, q2, len, dt_k, *priors);
-    const T h1 = AngularMomentumAt(q1, q2, q3, len, dt_k1, *priors);
-    r[0] = inv_sd * (h1 - h0) / step;
+// frames k-1..k+2 give it at k (h0) and at k+1 (h1).
+class AngularMomentumCost final
+    : public ceres::SizedCostFunction<1, kPoseSize, kPoseSize, kPoseSize, kPoseSize, kLengthCount> {
+ public:
+  using Matrix = Eigen::Matrix<double, kCoordinates, kCoordinates>;
+  AngularMomentumCost(double dt_k, double dt_k1, double step, double inv_sd,
+                      std::shared_ptr<const Matrix> m)
+      : dt_k_(dt_k), dt_k1_(dt_k1), scale_(inv_sd / step), m_(std::move(m)) {}
+  bool Evaluate(double const* const* p, double* r, double** jacobians) const override {
+    const bool derivatives = jacobians != nullptr;
+    std::array<FrameLandmarks, 4> f;
+    for (int i = 0; i < 4; ++i) f[i] = LandmarksOfFrame(p[i], p[4], derivatives);
+    const Matrix& m = *m_;
+    const Eigen::Matrix<double, kCoordinates, 1> v0 = (f[2].p - f[0].p) / dt_k_;
+    const Eigen::Matrix<double, kCoordinates, 1> v1 = (f[3].p - f[1].p) / dt_k1_;
+    const double h0 = f[1].p.dot(m * v0), h1 = f[2].p.dot(m * v1);
+    r[0] = scale_ * (h1 - h0);
+    if (!derivatives) return true;
+    // dh0: P0 -M'P1/dt_k, P1 M v0, P2 M'P1/dt_k; dh1: P1 -M'P2/dt_k1, P2 M v1, P3 M'P2/dt_k1.
+    const Eigen::Matrix<double, kCoordinates, 1> mt1 = m.transpose() * f[1].p,
+                                                 mt2 = m.transpose() * f[2].p;
+    std::array<Eigen::Matrix<double, 1, kCoordinates>, 4> g;
+    g[0] = scale_ * (mt1 / dt_k_).transpose();
+    g[1] = scale_ * (-mt2 / dt_k1_ - m * v0).transpose();
+    g[2] = scale_ * (m * v1 - mt1 / dt_k_).transpose();
+    g[3] = scale_ * (mt2 / dt_k1_).transpose();
+    if (jacobians[4] != nullptr) std::fill_n(jacobians[4], kLengthCount, 0.0);
+    for (int i = 0; i < 4; ++i) ChainFrame<1>(g[i], f[i], jacobians[i], jacobians[4]);
     return true;
   }
+
+ private:
+  double dt_k_, dt_k1_, scale_;
+  std::shared_ptr<const Matrix> m_;
 };
 
 // In contact the CG's second divided difference is what the board's force
 // gives it: (-k y_b - m_b y_b'') / M - g, with the board (k, m_b) fitted.
-struct ContactForceResidual {
-  std::array<double, 3> c;
-  double board_y, board_ay, body_mass, g, inv_sd;
-  const LandmarkRow* cg;
-  template <typename T>
-  bool operator()(const T* q0, const T* q1, const T* q2, const T* len, const T* board, T* r) const {
-    const auto a = CentreOfMass(q0, len, *cg), b = CentreOfMass(q1, len, *cg),
-               d = CentreOfMass(q2, len, *cg);
-    const T target = (-board[0] * board_y - board[1] * board_ay) / body_mass - g;
-    r[0] = inv_sd * (c[0] * a[1] + c[1] * b[1] + c[2] * d[1] - target);
+class ContactForceCost final
+    : public ceres::SizedCostFunction<1, kPoseSize, kPoseSize, kPoseSize, kLengthCount, 2> {
+ public:
+  ContactForceCost(std::array<double, 3> c, double board_y, double board_ay, double body_mass,
+                   double g, double inv_sd, const LandmarkRow& cg_weights)
+      : c_(c),
+        board_y_(board_y),
+        board_ay_(board_ay),
+        body_mass_(body_mass),
+        g_(g),
+        inv_sd_(inv_sd),
+        w_(CgRows(cg_weights).row(1)) {}
+  bool Evaluate(double const* const* p, double* r, double** jacobians) const override {
+    const bool derivatives = jacobians != nullptr;
+    const double* board = p[4];
+    double sum = 0;
+    std::array<FrameLandmarks, 3> f;
+    for (int i = 0; i < 3; ++i) {
+      f[i] = LandmarksOfFrame(p[i], p[3], derivatives);
+      sum += c_[i] * w_.dot(f[i].p);
+    }
+    const double target = (-board[0] * board_y_ - board[1] * board_ay_) / body_mass_ - g_;
+    r[0] = inv_sd_ * (sum - target);
+    if (!derivatives) return true;
+    if (jacobians[3] != nullptr) std::fill_n(jacobians[3], kLengthCount, 0.0);
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Matrix<double, 1, kCoordinates> g = inv_sd_ * c_[i] * w_;
+      ChainFrame<1>(g, f[i], jacobians[i], jacobians[3]);
+    }
+    if (jacobians[4] != nullptr) {
+      jacobians[4][0] = inv_sd_ * board_y_ / body_mass_;
+      jacobians[4][1] = inv_sd_ * board_ay_ / body_mass_;
+    }
     return true;
   }
+
+ private:
+  std::array<double, 3> c_;
+  double board_y_, board_ay_, body_mass_, g_, inv_sd_;
+  Eigen::Matrix<double, 1, kCoordinates> w_;
 };
 
 // In contact both toes at the board's surface plus a per-clip offset (the
@@ -383,47 +583,36 @@ struct ToeOnBoardResidual {
   }
 };
 
-// A joint angle outside its range: a residual that is zero inside and grows
-// linearly outside (smooth enough for the solver: its square is C1).
-struct JointRangeResidual {
-  int proximal, distal;
-  double offset_rad, sign, lo_rad, hi_rad, inv_sd;
-  template <typename T>
-  bool operator()(const T* q, T* r) const {
+// An angle difference beyond a range, sign (q[a] - q[b] - offset) outside
+// [lo, hi]: a residual that is zero inside and grows linearly outside
+// (smooth enough for the solver: its square is C1). A joint's range, or with
+// lo = hi = 0 a left segment's angle about its right counterpart's. Linear
+// in two unknowns, so its derivatives are written out.
+class AngleDifferenceCost final : public ceres::SizedCostFunction<1, kPoseSize> {
+ public:
+  AngleDifferenceCost(int a, int b, double offset_rad, double sign, double lo_rad, double hi_rad,
+                      double inv_sd)
+      : a_(a), b_(b), offset_(offset_rad), sign_(sign), lo_(lo_rad), hi_(hi_rad), inv_sd_(inv_sd) {}
+  bool Evaluate(double const* const* p, double* r, double** jacobians) const override {
+    const double* q = p[0];
     // Not wrapped: a wrap at +-180 deg would sit inside a deep pike's reach
     // and turn a slight overfold into a violation of the other bound.
-    const T flexion = sign * (q[proximal] - q[distal] - offset_rad);
-    if (flexion < T(lo_rad)) {
-      r[0] = inv_sd * (flexion - lo_rad);
-    } else if (flexion > T(hi_rad)) {
-      r[0] = inv_sd * (flexion - hi_rad);
-    } else {
-      r[0] = T(0);
+    const double x = sign_ * (q[a_] - q[b_] - offset_);
+    const bool inside = x > lo_ && x < hi_;
+    r[0] = inside ? 0.0 : inv_sd_ * (x - std::clamp(x, lo_, hi_));
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      std::fill_n(jacobians[0], kPoseSize, 0.0);
+      if (!inside) {
+        jacobians[0][a_] += inv_sd_ * sign_;
+        jacobians[0][b_] -= inv_sd_ * sign_;
+      }
     }
     return true;
   }
-};
 
-// A left segment's angle minus its right counterpart's.
-struct SideDifferenceResidual {
-  int right, left;
-  double inv_sd;
-  template <typename T>
-  bool operator()(const T* q, T* r) const {
-    r[0] = inv_sd * (q[left] - q[right]);
-    return true;
-  }
-};
-
-// Keeps a direction of the pose no landmark determines (a hand never seen)
-// from drifting: a very weak pull to the starting guess.
-struct AnchorResidual {
-  std::array<double, kPoseSize> start;
-  template <typename T>
-  bool operator()(const T* q, T* r) const {
-    for (int j = 0; j < kPoseSize; ++j) r[j] = 1e-3 * (q[j] - start[j]);
-    return true;
-  }
+ private:
+  int a_, b_;
+  double offset_, sign_, lo_, hi_, inv_sd_;
 };
 
 // The divided-difference coefficients for points t[0..n-1]: f[t0..tn-1] =
@@ -499,19 +688,21 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
   for (auto& q : s.pose) problem.AddParameterBlock(q.data(), kPoseSize);
 
   const int n = last - first + 1;
+  const ceres::Matrix anchor_sqrt_info = 1e-3 * ceres::Matrix::Identity(kPoseSize, kPoseSize);
   for (int i = 0; i < n; ++i) {
     const int k = first + i;
     double* q = s.pose[i].data();
     if (!left_out(k)) {
       for (int l = 0; l < kLandmarkCount; ++l) {
         if (!Seen(d, l, k)) continue;
-        auto* cost = new ceres::AutoDiffCostFunction<LandmarkResidual, 2, kPoseSize, kLengthCount>(
-            new LandmarkResidual{l, d.x[l][k], d.y[l][k], std::sqrt(std::min(1.0, d.w[l][k]))});
+        auto* cost = new LandmarkCost(l, d.x[l][k], d.y[l][k], std::sqrt(std::min(1.0, d.w[l][k])));
         problem.AddResidualBlock(cost, new ceres::HuberLoss(o.loss_scale_m), q, len);
       }
     }
-    auto* anchor = new ceres::AutoDiffCostFunction<AnchorResidual, kPoseSize, kPoseSize>(
-        new AnchorResidual{start.pose[i]});
+    // Keeps a direction of the pose no landmark determines (a hand never
+    // seen) from drifting: a very weak pull to the starting guess.
+    auto* anchor = new ceres::NormalPrior(
+        anchor_sqrt_info, Eigen::Map<const ceres::Vector>(start.pose[i].data(), kPoseSize));
     problem.AddResidualBlock(anchor, nullptr, q);
   }
   // Smoothness: lambda = 1 / (h (2 pi f_c)^6), the spline's equivalent cut-off.
@@ -521,9 +712,7 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
     const int k = first + i;
     const auto c = DividedDifference<4>(&d.t[k]);
     const double span = (d.t[k + 3] - d.t[k]) / 3.0;
-    auto* cost =
-        new ceres::AutoDiffCostFunction<JerkResidual, kPoseSize, kPoseSize, kPoseSize, kPoseSize,
-                                        kPoseSize>(new JerkResidual{c, std::sqrt(lambda * span)});
+    auto* cost = new JerkCost(c, std::sqrt(lambda * span));
     problem.AddResidualBlock(cost, nullptr, s.pose[i].data(), s.pose[i + 1].data(),
                              s.pose[i + 2].data(), s.pose[i + 3].data());
   }
@@ -561,10 +750,9 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
   for (int i = 0; i < n; ++i) {
     for (size_t jj = 0; jj < joints.size(); ++jj) {
       const Joint& j = joints[jj];
-      auto* cost =
-          new ceres::AutoDiffCostFunction<JointRangeResidual, 1, kPoseSize>(new JointRangeResidual{
-              j.proximal, j.distal, j.offset + turns[jj], j.sign, j.lo * kRadiansPerDegree,
-              j.hi * kRadiansPerDegree, 1.0 / (o.joint_range_sd_deg * kRadiansPerDegree)});
+      auto* cost = new AngleDifferenceCost(j.proximal, j.distal, j.offset + turns[jj], j.sign,
+                                           j.lo * kRadiansPerDegree, j.hi * kRadiansPerDegree,
+                                           1.0 / (o.joint_range_sd_deg * kRadiansPerDegree));
       // Robust: where the pose model reads the body inverted (legs for
       // arms), the barrier must not outweigh every landmark of the frame.
       problem.AddResidualBlock(cost, new ceres::HuberLoss(3.0), s.pose[i].data());
@@ -576,8 +764,8 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
       for (const auto& [right, left] : kSidePairs) {
         // The arms may swing apart (a late arm, a hand to the nose): thrice the legs' sd.
         const double sd = o.side_difference_sd_deg * (right < kThighR ? 3.0 : 1.0);
-        auto* cost = new ceres::AutoDiffCostFunction<SideDifferenceResidual, 1, kPoseSize>(
-            new SideDifferenceResidual{right, left, 1.0 / (sd * kRadiansPerDegree)});
+        auto* cost =
+            new AngleDifferenceCost(left, right, 0, 1, 0, 0, 1.0 / (sd * kRadiansPerDegree));
         problem.AddResidualBlock(cost, new ceres::HuberLoss(2.0), s.pose[i].data());
       }
     }
@@ -589,9 +777,8 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
     for (int k = from; k <= to; ++k) {
       const int i = k - first;
       const auto c = DividedDifference<3>(&d.t[k - 1]);
-      auto* cost = new ceres::AutoDiffCostFunction<FreeFallResidual, 2, kPoseSize, kPoseSize,
-                                                   kPoseSize, kLengthCount>(new FreeFallResidual{
-          c, priors.gravity_m_per_s2, 1.0 / o.flight_acceleration_sd_m_per_s2, &priors.cg_weights});
+      auto* cost = new FreeFallCost(c, priors.gravity_m_per_s2,
+                                    1.0 / o.flight_acceleration_sd_m_per_s2, priors.cg_weights);
       problem.AddResidualBlock(cost, nullptr, s.pose[i - 1].data(), s.pose[i].data(),
                                s.pose[i + 1].data(), len);
     }
@@ -600,13 +787,13 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
   if (physics && priors.angular_momentum && o.flight_angular_momentum_rate_sd > 0) {
     const int from = std::max(first + 1, priors.flight_first);
     const int to = std::min(last - 2, priors.flight_last - 1);
+    const auto am_matrix = std::make_shared<const AngularMomentumCost::Matrix>(
+        from <= to ? AngularMomentumMatrix(priors) : AngularMomentumCost::Matrix::Zero());
     for (int k = from; k <= to; ++k) {
       const int i = k - first;
-      auto* cost = new ceres::AutoDiffCostFunction<AngularMomentumResidual, 1, kPoseSize, kPoseSize,
-                                                   kPoseSize, kPoseSize, kLengthCount>(
-          new AngularMomentumResidual{d.t[k + 1] - d.t[k - 1], d.t[k + 2] - d.t[k],
-                                      d.t[k + 1] - d.t[k], 1.0 / o.flight_angular_momentum_rate_sd,
-                                      &priors});
+      auto* cost =
+          new AngularMomentumCost(d.t[k + 1] - d.t[k - 1], d.t[k + 2] - d.t[k], d.t[k + 1] - d.t[k],
+                                  1.0 / o.flight_angular_momentum_rate_sd, am_matrix);
       problem.AddResidualBlock(cost, nullptr, s.pose[i - 1].data(), s.pose[i].data(),
                                s.pose[i + 1].data(), s.pose[i + 2].data(), len);
       s.held_angular_momentum = true;
@@ -634,11 +821,9 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
       const double yb = priors.contact_board_y_m[k], ab = priors.contact_board_ay_m_per_s2[k];
       if (!std::isfinite(yb) || !std::isfinite(ab)) continue;
       const int i = k - first;
-      auto* cost =
-          new ceres::AutoDiffCostFunction<ContactForceResidual, 1, kPoseSize, kPoseSize, kPoseSize,
-                                          kLengthCount, 2>(new ContactForceResidual{
-              DividedDifference<3>(&d.t[k - 1]), yb, ab, priors.body_mass_kg,
-              priors.gravity_m_per_s2, 1.0 / o.contact_force_sd_m_per_s2, &priors.cg_weights});
+      auto* cost = new ContactForceCost(DividedDifference<3>(&d.t[k - 1]), yb, ab,
+                                        priors.body_mass_kg, priors.gravity_m_per_s2,
+                                        1.0 / o.contact_force_sd_m_per_s2, priors.cg_weights);
       problem.AddResidualBlock(cost, nullptr, s.pose[i - 1].data(), s.pose[i].data(),
                                s.pose[i + 1].data(), len, s.board.data());
       s.held_contact_force = true;
@@ -682,6 +867,10 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
   so.gradient_tolerance = 1e-9;
   so.parameter_tolerance = 1e-8;
   so.logging_type = ceres::SILENT;
+  if (o.check_gradients) {
+    so.check_gradients = true;
+    so.gradient_check_relative_precision = 1e-6;
+  }
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   s.converged = summary.termination_type == ceres::CONVERGENCE;
@@ -847,10 +1036,10 @@ void FillMotion(const Solution& s, const std::vector<double>& time_s, int first,
   }
   const int n = last - first + 1;
   for (int i = 0; i < n; ++i) {
-    const auto p = Landmarks(s.pose[i].data(), s.length.data());
+    const FrameLandmarks f = LandmarksOfFrame(s.pose[i].data(), s.length.data(), false);
     for (int l = 0; l < kLandmarkCount; ++l) {
-      fit.px[l][first + i] = p[l][0];
-      fit.py[l][first + i] = p[l][1];
+      fit.px[l][first + i] = f.p(2 * l);
+      fit.py[l][first + i] = f.p(2 * l + 1);
     }
   }
   for (int l = 0; l < kLandmarkCount; ++l) {

@@ -100,6 +100,9 @@ struct BodyModelOptions {
   double cg_systematic_sd_m = 0.015;
   int max_iterations = 100;
   int threads = 2;
+  /// Tests only (no config key): the solver checks every residual's
+  /// derivatives against numeric differentiation and fails on a mismatch.
+  bool check_gradients = false;
   void Check() const;  // keys: smoothing.model.*
 };
 

@@ -302,6 +302,61 @@ TEST(BodyModelFit, TheFlightPriorMakesTheCentreOfMassFallAtG) {
   EXPECT_GT(rms_g_error(without), 2 * rms_g_error(with));
 }
 
+// The physics priors' and the landmarks' derivatives are written out by hand
+// (for speed); the solver checks each residual's against numeric
+// differentiation at every step and stops with "Gradient Error" on a
+// mismatch. Every prior is on: free fall and the angular momentum in
+// flight, the toes on the board and the board's force in contact.
+TEST(BodyModelFit, ThePhysicsPriorsDerivativesAreTheirOwn) {
+  const KnownBody body;
+  const Observed o = Observe(body, 0.02, false, 5);
+  const PerCoordinate spline = SplineEach(body.t, o);
+  BodyModelPriors priors;
+  for (int l = 0; l < kLandmarkCount; ++l) priors.cg_weights(l) = 1.0 / kLandmarkCount;
+  // Any segment weights serve a check of derivatives; these vary by segment.
+  for (int s = 0; s < kSegmentCount; ++s) {
+    for (int l = 0; l < kLandmarkCount; ++l)
+      priors.segment_weights(s, l) = ((s * 7 + l * 3) % 5 == 0) ? 0.5 : 0.0;
+    priors.segment_mass_kg[s] = 4.0 + s;
+    priors.radius_of_gyration[s] = 0.2 + 0.02 * s;
+  }
+  priors.angular_momentum = true;
+  priors.flight_first = static_cast<int>(body.flight_from_s / body.dt) + 2;
+  priors.flight_last = body.n - 1;
+  priors.contact_first = 10;
+  priors.contact_last = 60;
+  priors.board_y_m.assign(body.n, std::nan(""));
+  priors.contact_board_y_m.assign(body.n, std::nan(""));
+  priors.contact_board_ay_m_per_s2.assign(body.n, std::nan(""));
+  for (int k = priors.contact_first; k <= priors.contact_last; ++k) {
+    priors.board_y_m[k] = body.y[Index(Landmark::kToeR)][k];
+    priors.contact_board_y_m[k] = -0.3 * std::sin(0.05 * k);
+    priors.contact_board_ay_m_per_s2[k] = 40 * std::sin(0.05 * k);
+  }
+  priors.board_stiffness_n_per_m = 7000;
+  priors.board_effective_mass_kg = 13.75;
+  priors.body_mass_kg = 70;
+  BodyModelOptions options;
+  options.cutoff_candidates_hz = {7.0};
+  options.jackknife_groups = 0;
+  options.max_iterations = 2;
+  options.threads = 1;
+  options.check_gradients = true;
+  // The joint ranges' barrier has a kink at each bound, where a numeric
+  // derivative straddling it disagrees with any exact one: the test body's
+  // joints are kept well inside.
+  options.hip_min_deg = options.knee_min_deg = options.elbow_min_deg = -120;
+  options.hip_max_deg = options.knee_max_deg = options.elbow_max_deg = 179;
+  options.ankle_min_deg = -170;
+  options.ankle_max_deg = 179;
+  const BodyModelFit fit =
+      FitBodyModel(options, priors, body.t, o.x, o.y, o.w, o.lost, spline.px, spline.py);
+  EXPECT_EQ(fit.message.find("Gradient"), std::string::npos) << fit.message;
+  EXPECT_TRUE(fit.held_angular_momentum);
+  EXPECT_TRUE(fit.held_contact_force);
+  EXPECT_GE(fit.iterations, 1);
+}
+
 TEST(BodyModelFit, IsDeterministic) {
   const KnownBody body;
   const Observed o = Observe(body, 0.03, true, 4);
