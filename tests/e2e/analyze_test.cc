@@ -422,9 +422,8 @@ double RelativeShift(const Json& shifts_s, size_t pattern) {
 // s on the whole-frame grid; designed: ankle -0.011, knee -0.018, arms
 // -0.007, hip +0.002 after the sub-frame refinement), so it is held to
 // 0.04 +- 0.025 s here. From the renderer's own landmarks it is 0.037 s: the
-// shortfall is the video's, through optimise.body_margin_m, which leaves 322
-// of the 194,481 timings of the late dive feasible (ankle -0.04 not among
-// them). See the note.
+// shortfall is the video's movement patterns' (with optimise.body_margin_m
+// at 2 or 3 cm instead of 1 the answer does not move). See the note.
 TEST(KnownAnswer, TheOptimisationStartsALateAnkleExtensionEarlierByItsDelay) {
   constexpr size_t kAnkle = 3;  // the patterns' order: arm swing, hip, knee, ankle
   const Json designed = ReadJson(Analysed(std::string(kHuman) + "forward_dive_pike", "blazepose") /
