@@ -1,9 +1,11 @@
 include(GoogleTest)
 if(DIVELAB_TSAN)
   # The tests that run code on several threads: the optimisation grid's
-  # worker pool and the pose backend's frame pairs (scripts/test selects them
-  # by name; the rest of these files repeat single-threaded code).
-  add_executable(divelab_thread_tests digitize/pose_test.cc simulate/optimise_test.cc)
+  # worker pool, the pose backend's frame pairs and the body model's folds
+  # and refits side by side (scripts/test selects them by name; the rest of
+  # these files repeat single-threaded code).
+  add_executable(divelab_thread_tests digitize/pose_test.cc simulate/optimise_test.cc
+                                      kinematics/body_model_fit_test.cc)
   target_link_libraries(divelab_thread_tests PRIVATE divelab_digitize divelab_capture divelab_synth
                         divelab_simulate divelab_kinematics divelab_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(divelab_thread_tests PRIVATE DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

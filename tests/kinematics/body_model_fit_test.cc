@@ -357,12 +357,17 @@ TEST(BodyModelFit, ThePhysicsPriorsDerivativesAreTheirOwn) {
   EXPECT_GE(fit.iterations, 1);
 }
 
+// The same input gives the same numbers, and the cross-validation's folds
+// and the jackknife's refits, run side by side on two threads, give the
+// scores they give one after another on one (each fit is on one thread
+// either way). Also run under ThreadSanitizer (scripts/test).
 TEST(BodyModelFit, IsDeterministic) {
   const KnownBody body;
   const Observed o = Observe(body, 0.03, true, 4);
   const PerCoordinate spline = SplineEach(body.t, o);
   BodyModelOptions options;
   options.cutoff_candidates_hz = {3.0, 6.0};
+  options.threads = 2;
   const BodyModelFit a =
       FitBodyModel(options, NoPriors(), body.t, o.x, o.y, o.w, o.lost, spline.px, spline.py);
   const BodyModelFit b =
@@ -370,6 +375,18 @@ TEST(BodyModelFit, IsDeterministic) {
   EXPECT_EQ(a.cutoff_hz, b.cutoff_hz);
   for (int l = 0; l < kLandmarkCount; ++l) {
     for (int k = 0; k < body.n; ++k) ASSERT_EQ(a.ay[l][k], b.ay[l][k]) << l << " " << k;
+  }
+  ASSERT_EQ(a.jackknife_ay.size(), 4u);
+  ASSERT_EQ(b.jackknife_ay.size(), 4u);
+  for (size_t g = 0; g < a.jackknife_ay.size(); ++g)
+    for (int l = 0; l < kLandmarkCount; ++l) ASSERT_EQ(a.jackknife_ay[g][l], b.jackknife_ay[g][l]);
+  options.threads = 1;
+  const BodyModelFit one =
+      FitBodyModel(options, NoPriors(), body.t, o.x, o.y, o.w, o.lost, spline.px, spline.py);
+  ASSERT_EQ(one.cv_scores.size(), a.cv_scores.size());
+  for (size_t i = 0; i < a.cv_scores.size(); ++i) {
+    EXPECT_EQ(one.cv_scores[i].first, a.cv_scores[i].first);
+    EXPECT_EQ(one.cv_scores[i].second, a.cv_scores[i].second);
   }
 }
 
