@@ -393,8 +393,8 @@ Eigen::Matrix<double, 2, kCoordinates> CgRows(const LandmarkRow& w) {
 }
 
 // Writes g' dP (a residual's derivatives by the frame's landmarks, g, through
-// the frame's forward kinematics) into a row-major Jacobian: the pose block
-// of frame `frame`, and added into the lengths' block (when asked for).
+// the frame's forward kinematics) into row-major Jacobians: the frame's pose
+// block, and added into the lengths' block (each when asked for).
 template <int Residuals>
 void ChainFrame(const Eigen::Matrix<double, Residuals, kCoordinates>& g, const FrameLandmarks& f,
                 double* pose_jacobian, double* length_jacobian) {
@@ -599,7 +599,7 @@ class AngleDifferenceCost final : public ceres::SizedCostFunction<1, kPoseSize> 
     // and turn a slight overfold into a violation of the other bound.
     const double x = sign_ * (q[a_] - q[b_] - offset_);
     const bool inside = x > lo_ && x < hi_;
-    r[0] = inside ? 0.0 : inv_sd_ * (x - std::clamp(x, lo_, hi_));
+    r[0] = inv_sd_ * (x - std::clamp(x, lo_, hi_));
     if (jacobians != nullptr && jacobians[0] != nullptr) {
       std::fill_n(jacobians[0], kPoseSize, 0.0);
       if (!inside) {
@@ -1011,21 +1011,29 @@ std::pair<double, int> HeldOutLoss(const BodyModelOptions& o, const Data& d, con
   return {count > 0 ? sum / count : kNaN, count};
 }
 
-// The landmarks of a solution over samples [first, last] (NaN elsewhere),
-// with three-point differences for their velocities and accelerations (the
-// jerk-penalised fit is smooth at the frame scale), one-sided at the ends.
-// Runs job(0..count-1), at most `parallel` at a time (this thread takes one
-// of each batch). The jobs write only their own slots.
-void RunSideBySide(int count, int parallel, const std::function<void(int)>& job) {
+// Runs independent fits job(0..count-1, options) side by side, at most
+// options.threads at a time (this thread takes one of each batch), each
+// solver on one thread then: every fit is deterministic on its own thread,
+// so the results do not depend on the scheduling. The jobs write only their
+// own slots.
+void RunSideBySide(int count, const BodyModelOptions& options,
+                   const std::function<void(int, const BodyModelOptions&)>& job) {
+  const int parallel = std::max(1, std::min(options.threads, count));
+  BodyModelOptions one_thread = options;
+  one_thread.threads = 1;
+  const BodyModelOptions& each = parallel > 1 ? one_thread : options;
   for (int i0 = 0; i0 < count; i0 += parallel) {
     std::vector<std::future<void>> running;
     for (int i = i0 + 1; i < std::min(count, i0 + parallel); ++i)
-      running.push_back(std::async(std::launch::async, job, i));
-    job(i0);
+      running.push_back(std::async(std::launch::async, job, i, std::cref(each)));
+    job(i0, each);
     for (auto& r : running) r.get();
   }
 }
 
+// The landmarks of a solution over samples [first, last] (NaN elsewhere),
+// with three-point differences for their velocities and accelerations (the
+// jerk-penalised fit is smooth at the frame scale), one-sided at the ends.
 void FillMotion(const Solution& s, const std::vector<double>& time_s, int first, int last,
                 BodyModelFit& fit) {
   const int total = static_cast<int>(time_s.size());
@@ -1112,24 +1120,17 @@ BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors
     // fits instead of all of them.
     std::vector<double> candidates = options.cutoff_candidates_hz;
     std::sort(candidates.begin(), candidates.end(), std::greater<>());
-    // The folds' fits are independent: run side by side, one solver thread
-    // each, at most options.threads at a time (each is deterministic on its
-    // own thread, so the score does not depend on the scheduling).
-    BodyModelOptions one_thread = options;
-    one_thread.threads = 1;
-    const int parallel = std::max(1, std::min(options.threads, options.cv_folds));
     double best = std::numeric_limits<double>::infinity();
     for (double c : candidates) {
       std::vector<std::pair<double, int>> held_out(static_cast<size_t>(options.cv_folds));
-      auto fold = [&](int f) {
+      // The folds' fits are independent: side by side.
+      RunSideBySide(options.cv_folds, options, [&](int f, const BodyModelOptions& each) {
         const auto out = [&](int k) {
           return ((k - first) / options.cv_block_frames) % options.cv_folds == f;
         };
-        const Solution s = Solve(parallel > 1 ? one_thread : options, priors, d, first, last, c,
-                                 start, out, 25, false);
+        const Solution s = Solve(each, priors, d, first, last, c, start, out, 25, false);
         held_out[static_cast<size_t>(f)] = HeldOutLoss(options, d, s, first, out);
-      };
-      RunSideBySide(options.cv_folds, parallel, fold);
+      });
       double score = 0;
       int folds = 0;
       for (const auto& [loss, count] : held_out) {
@@ -1174,22 +1175,15 @@ BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors
   // The jackknife: the same fit, its physics included, without each group
   // of blocks in turn, from the fit's own answer (a few iterations).
   // Side by side as the cross-validation's folds.
-  {
-    BodyModelOptions one_thread = options;
-    one_thread.threads = 1;
-    const int groups = options.jackknife_groups;
-    const int parallel = std::max(1, std::min(options.threads, groups));
-    fit.jackknife_ay.resize(static_cast<size_t>(groups));
-    auto refit = [&](int g) {
-      const auto out = [&](int k) { return ((k - first) / options.cv_block_frames) % groups == g; };
-      const Solution jack = Solve(parallel > 1 ? one_thread : options, priors, d, first, last,
-                                  cutoff, s, out, 10, true);
-      BodyModelFit j;
-      FillMotion(jack, time_s, first, last, j);
-      fit.jackknife_ay[static_cast<size_t>(g)] = std::move(j.ay);
-    };
-    RunSideBySide(groups, parallel, refit);
-  }
+  const int groups = options.jackknife_groups;
+  fit.jackknife_ay.resize(static_cast<size_t>(groups));
+  RunSideBySide(groups, options, [&](int g, const BodyModelOptions& each) {
+    const auto out = [&](int k) { return ((k - first) / options.cv_block_frames) % groups == g; };
+    const Solution jack = Solve(each, priors, d, first, last, cutoff, s, out, 10, true);
+    BodyModelFit j;
+    FillMotion(jack, time_s, first, last, j);
+    fit.jackknife_ay[static_cast<size_t>(g)] = std::move(j.ay);
+  });
   double rss = 0;
   int count = 0;
   for (int k = first; k <= last; ++k) {

@@ -262,23 +262,18 @@ FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeo
   // sigma^2 from the weighted residuals with two parameters spent.
   const Eigen::MatrixXd ata = a.transpose() * w.asDiagonal() * a;
   const Eigen::Matrix2d cov = ata.inverse();
+  const Eigen::VectorXd ry = a * py - by, rx = a * px - bx;
   double wy = 0, wx = 0, wsum = 0, wrss = 0;
   for (Eigen::Index i = 0; i < m; ++i) {
-    const double ry = a.row(i).dot(py) - by(i), rx = a.row(i).dot(px) - bx(i);
-    wy += w(i) * ry * ry;
-    wx += w(i) * rx * rx;
+    wy += w(i) * ry(i) * ry(i);
+    wx += w(i) * rx(i) * rx(i);
     wsum += w(i);
-    if (w(i) > 0) wrss += ry * ry;
+    if (w(i) > 0) wrss += ry(i) * ry(i);
   }
   const double dof = std::max(1.0, static_cast<double>(fit.samples) - 2.0);
-  // Residual variances per unit weight (the weights are relative).
-  // The residuals' correlation in time widens both (the samples' rows come
-  // first, in time order; the pinned take-off point is the last row).
-  Eigen::VectorXd ry(m), rx(m);
-  for (Eigen::Index i = 0; i < m; ++i) {
-    ry(i) = a.row(i).dot(py) - by(i);
-    rx(i) = a.row(i).dot(px) - bx(i);
-  }
+  // Residual variances per unit weight (the weights are relative), widened
+  // for the residuals' correlation in time (the samples' rows come first, in
+  // time order; the pinned take-off point is the last row).
   const Eigen::Index sample_rows = m - (pinned ? 1 : 0);
   fit.correlation_inflation = CorrelationInflation(a, w, ry, sample_rows);
   const double s2y = wy / wsum * static_cast<double>(fit.samples) / dof * fit.correlation_inflation;

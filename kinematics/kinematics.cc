@@ -820,21 +820,21 @@ void RequireUprightOnTheBoard(const LandmarkTrack& track, const Kinematics& out)
 // after the entry (the body goes under the water); the hurdle's free fall
 // into the touchdown; the check that the CG falls at g. Returns the last
 // frame of the flight in the air.
-int FitFlights(const KinematicsOptions& options, const LandmarkTrack& track, Kinematics& out) {
+int FitFlights(const KinematicsOptions& o, const LandmarkTrack& track, Kinematics& out) {
   const FlightData flight_data{&out.time_s,        &out.raw_cg_x_m, &out.raw_cg_y_m,
                                &out.cg_confidence, &out.cg_y.y_m,   &out.cg_y.vy_m_per_s};
   // A CG from the body model carries the pose model's keypoint offsets.
-  KinematicsOptions o = options;
+  FlightOptions flight = o.flight;
   if (out.body_model.fitted())
-    o.flight.cg_systematic_sd_m =
-        std::max(o.flight.cg_systematic_sd_m, o.body_model.cg_systematic_sd_m);
+    flight.cg_systematic_sd_m =
+        std::max(flight.cg_systematic_sd_m, o.body_model.cg_systematic_sd_m);
   if (out.phases.takeoff.observed) {
-    out.flight = FitFlight(o.flight, flight_data, out.phases.takeoff.index,
-                           out.phases.takeoff.time_s, out.phases.flight_end.index);
+    out.flight = FitFlight(flight, flight_data, out.phases.takeoff.index, out.phases.takeoff.time_s,
+                           out.phases.flight_end.index);
     if (out.flight.valid && !std::isnan(o.entry.board_height_above_water_m)) {
       FindEntry(o, out);
       if (out.entry.valid && !out.entry.predicted && out.phases.entry.index > 0) {
-        out.flight = FitFlight(o.flight, flight_data, out.phases.takeoff.index,
+        out.flight = FitFlight(flight, flight_data, out.phases.takeoff.index,
                                out.phases.takeoff.time_s, out.phases.entry.index - 1);
       }
     }
@@ -870,7 +870,7 @@ int FitFlights(const KinematicsOptions& options, const LandmarkTrack& track, Kin
   // there is what the board has to take).
   if (out.phases.approach == Approach::kHurdle && out.phases.touchdown.observed &&
       out.phases.touchdown.index - out.phases.hurdle_start.index >= 6) {
-    FlightOptions hurdle = o.flight;
+    FlightOptions hurdle = flight;
     hurdle.skip_frames = 0;
     out.hurdle = FitFlight(hurdle, flight_data, out.phases.hurdle_start.index,
                            out.phases.touchdown.time_s, out.phases.touchdown.index - 1);

@@ -570,7 +570,7 @@ INSTANTIATE_TEST_SUITE_P(
 // units of its own sd. The sds must not be inflated to cover the errors
 // (median |error| / sd at least 0.3); 90 % of the pairs within 2 sd.
 // Measured 92 % (49 of 53), median 0.50. The four outside: the 50-degree
-// lean of fault_far is taken off 28 ms early (its take-off velocity and
+// lean of fault_far is taken off 25 ms early (its take-off velocity and
 // contact time off by 6-7 sd), and the entries of fault_short and
 // fault_close, 0.13 m short of the truth (4 sd).
 TEST(Uncertainty, HeadlineNumbersAreWithinTheirSdsOfTheTruth) {
