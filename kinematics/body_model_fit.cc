@@ -1177,12 +1177,16 @@ BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors
   // Side by side as the cross-validation's folds.
   const int groups = options.jackknife_groups;
   fit.jackknife_ay.resize(static_cast<size_t>(groups));
+  if (fit.held_contact_force)
+    fit.jackknife_board_stiffness_n_per_m.assign(static_cast<size_t>(groups), kNaN);
   RunSideBySide(groups, options, [&](int g, const BodyModelOptions& each) {
     const auto out = [&](int k) { return ((k - first) / options.cv_block_frames) % groups == g; };
     const Solution jack = Solve(each, priors, d, first, last, cutoff, s, out, 10, true);
     BodyModelFit j;
     FillMotion(jack, time_s, first, last, j);
     fit.jackknife_ay[static_cast<size_t>(g)] = std::move(j.ay);
+    if (fit.held_contact_force)
+      fit.jackknife_board_stiffness_n_per_m[static_cast<size_t>(g)] = jack.board[0];
   });
   double rss = 0;
   int count = 0;

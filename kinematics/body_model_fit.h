@@ -167,6 +167,9 @@ struct BodyModelFit {
   /// Per jackknife group: the landmarks' vertical accelerations of the fit
   /// made without the group's blocks (m/s^2; as ay).
   std::vector<std::array<std::vector<double>, kLandmarkCount>> jackknife_ay;
+  /// Per jackknife group, the board's stiffness fitted without it (N/m;
+  /// empty unless held_contact_force).
+  std::vector<double> jackknife_board_stiffness_n_per_m;
   /// Whether a fit was made (a default-constructed one has none).
   bool fitted() const { return last >= first; }
 };

@@ -20,6 +20,10 @@ void EstimationOptions::Check() const {
     throw Error(fmt::format("must be in [0, 20], got {}", board_edge_frames),
                 {.key = "estimation.board_edge_frames"});
   }
+  if (!(board_mismatch_fraction > 0 && board_mismatch_fraction <= 1)) {
+    throw Error(fmt::format("must be in (0, 1], got {}", board_mismatch_fraction),
+                {.key = "estimation.board_mismatch_fraction"});
+  }
 }
 
 namespace {

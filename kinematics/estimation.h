@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,10 @@ struct EstimationOptions {
   bool board = true;
   /// Contact samples left out at touchdown and take-off, where the force jumps.
   int board_edge_frames = 2;
+  /// The board the video shows is said to differ from the configured one
+  /// when its stiffness at the toes is off by more than this fraction and
+  /// by more than twice its sd.
+  double board_mismatch_fraction = 0.05;
   void Check() const;  // key: estimation.*
 };
 
@@ -55,6 +60,14 @@ struct BoardEstimate {
   int samples = 0;
   double stiffness_n_per_m = 0, effective_mass_kg = 0;
   double rms_force_residual_n = 0, mean_contact_force_n = 0;
+  /// The stiffness's sd (N/m; NaN where the estimate has none).
+  double stiffness_sd_n_per_m = std::numeric_limits<double>::quiet_NaN();
+  /// The configured board's stiffness at the contact point (0: none given),
+  /// and whether the estimate differs from it (estimation.board_mismatch_fraction).
+  double configured_stiffness_n_per_m = 0;
+  bool differs_from_configured = false;
+  /// The coach's sentence when it differs (empty otherwise).
+  std::string mismatch;
 };
 
 /// `segment_ay[i][k]`: smoothed vertical accelerations; `board_y`, `board_ay`:

@@ -1072,6 +1072,16 @@ void BoardFromContact(const KinematicsOptions& o, const LandmarkTrack& track, Ki
       out.board.valid = samples > 0;
       out.board.samples = samples;
       out.board.stiffness_n_per_m = k;
+      // The stiffness's sd from the jackknife refits: sqrt((G - 1)/G sum (k_g - mean)^2).
+      const auto& jack = out.body_model.jackknife_board_stiffness_n_per_m;
+      if (jack.size() >= 2 &&
+          std::all_of(jack.begin(), jack.end(), [](double v) { return std::isfinite(v); })) {
+        const double g = static_cast<double>(jack.size());
+        const double mean = std::accumulate(jack.begin(), jack.end(), 0.0) / g;
+        double ss = 0;
+        for (const double v : jack) ss += (v - mean) * (v - mean);
+        out.board.stiffness_sd_n_per_m = std::sqrt((g - 1) / g * ss);
+      }
       out.board.effective_mass_kg = m;
       out.board.rms_force_residual_n = samples > 0 ? std::sqrt(sum / samples) : 0.0;
       out.board.mean_contact_force_n = samples > 0 ? force / samples : 0.0;
@@ -1092,6 +1102,33 @@ void BoardFromContact(const KinematicsOptions& o, const LandmarkTrack& track, Ki
     }
     if (!out.board.valid) out.warnings.push_back("board not estimated: " + out.board.message);
   }
+}
+
+// Whether the board the video shows is the configured one: its stiffness at
+// the toes against the configured board's at the contact point. A coach who
+// names the wrong fulcrum or contact point gets a simulation of another
+// board, and should hear that before reading its take-off.
+void JudgeBoard(const KinematicsOptions& o, Kinematics& out) {
+  BoardEstimate& b = out.board;
+  const double configured = o.contact_board_stiffness_n_per_m;
+  b.configured_stiffness_n_per_m = configured;
+  if (!b.valid || !(configured > 0) || !(b.stiffness_n_per_m > 0)) return;
+  const double difference = b.stiffness_n_per_m - configured;
+  const double fraction = difference / configured;
+  const bool beyond_sd =
+      !std::isfinite(b.stiffness_sd_n_per_m) || std::abs(difference) > 2 * b.stiffness_sd_n_per_m;
+  if (std::abs(fraction) <= o.estimation.board_mismatch_fraction || !beyond_sd) return;
+  b.differs_from_configured = true;
+  const std::string sd = std::isfinite(b.stiffness_sd_n_per_m)
+                             ? fmt::format(" ± {:.0f}", b.stiffness_sd_n_per_m)
+                             : std::string();
+  b.mismatch = fmt::format(
+      "the board in the video is {:.0f} % {} than the configured one (at the toes {:.0f}{} N/m "
+      "against {:.0f} N/m; estimation.board_mismatch_fraction {:.0f} %): check board.file, "
+      "board.fulcrum and board.contact_m, since the simulation is of the configured board",
+      100 * std::abs(fraction), fraction < 0 ? "softer" : "stiffer", b.stiffness_n_per_m, sd,
+      configured, 100 * o.estimation.board_mismatch_fraction);
+  out.warnings.push_back(b.mismatch);
 }
 
 }  // namespace
@@ -1183,6 +1220,7 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
         AngularMomentumSd(o, out.rotation, out.body_model.held_angular_momentum);
   }
   BoardFromContact(o, track, out);
+  JudgeBoard(o, out);
   return out;
 }
 

@@ -202,6 +202,8 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
       est.GetBool("apply_segment_masses", o.estimation.apply_segment_masses);
   o.estimation.board = est.GetBool("board", o.estimation.board);
   o.estimation.board_edge_frames = est.GetInt("board_edge_frames", o.estimation.board_edge_frames);
+  o.estimation.board_mismatch_fraction =
+      est.GetDouble("board_mismatch_fraction", o.estimation.board_mismatch_fraction);
 
   o.rotation.inertia =
       root.Section("rotation")

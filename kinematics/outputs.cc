@@ -310,7 +310,11 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
         {"samples", r.board.samples},
         {"stiffness_n_per_m", r.board.stiffness_n_per_m},
         {"effective_mass_kg", r.board.effective_mass_kg},
-        {"rms_force_residual_n", r.board.rms_force_residual_n}}}};
+        {"rms_force_residual_n", r.board.rms_force_residual_n},
+        {"stiffness_sd_n_per_m", JsonNumber(r.board.stiffness_sd_n_per_m)},
+        {"configured_stiffness_n_per_m", r.board.configured_stiffness_n_per_m},
+        {"differs_from_configured", r.board.differs_from_configured},
+        {"mismatch", r.board.mismatch}}}};
 
   if (r.body_model.fitted()) {
     const BodyModelFit& f = r.body_model;
@@ -619,6 +623,11 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     k.board.message = be.at("message").get<std::string>();
     k.board.stiffness_n_per_m = be.at("stiffness_n_per_m").get<double>();
     k.board.effective_mass_kg = be.at("effective_mass_kg").get<double>();
+    if (be.contains("stiffness_sd_n_per_m") && be.at("stiffness_sd_n_per_m").is_number())
+      k.board.stiffness_sd_n_per_m = be.at("stiffness_sd_n_per_m").get<double>();
+    k.board.configured_stiffness_n_per_m = be.value("configured_stiffness_n_per_m", 0.0);
+    k.board.differs_from_configured = be.value("differs_from_configured", false);
+    k.board.mismatch = be.value("mismatch", std::string());
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("a kinematics file lacks a field or has the wrong type: ") + e.what(),
                 {.file = dir.string()}, "re-run the kinematics stage to regenerate the folder");

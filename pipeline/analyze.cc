@@ -734,12 +734,17 @@ SimulationComparison CompareSimulation(const simulate::ReproductionCheck& check,
           fmt::format(", the board's depression to {:.0f} %", 100 * std::abs(c.depression_error));
     c.sentence += ".";
   } else {
+    // What it rests on that is most likely wrong: a board that is not the
+    // one the video shows, or else the movement patterns.
+    const std::string cause =
+        video.board.differs_from_configured
+            ? "they rest on the configured board, and " + video.board.mismatch
+            : "they rest on movement patterns that are not to be trusted (see the movement "
+              "patterns and the landmarks' confidence)";
     c.sentence = fmt::format(
         "The simulation does not reproduce the dive: {}. The timing advice is "
-        "withheld and the simulated take-off is not to be acted on: they rest on "
-        "movement patterns that are not to be trusted (see the movement patterns "
-        "and the landmarks' confidence).",
-        fmt::join(missed, "; "));
+        "withheld and the simulated take-off is not to be acted on: {}.",
+        fmt::join(missed, "; "), cause);
   }
   return c;
 }

@@ -445,6 +445,46 @@ TEST(KnownAnswer, TheOptimisationStartsALateAnkleExtensionEarlierByItsDelay) {
   EXPECT_GT(opt["height_gain_m"].get<double>(), designed["height_gain_m"].get<double>());
 }
 
+// The simulation check seen to fail (the section 2): the forward
+// pike, rendered on a board of 7000 N/m at the toes, analysed as if on one
+// twice as stiff (the table's board with the fulcrum ahead and the toes
+// 0.6 m from the tip gives 14750). The body model fits the board the video
+// shows, the coach is told the boards differ, and the timing advice is
+// withheld with the board named as the cause.
+TEST(SimulationCheck, ABoardOtherThanTheConfiguredFailsTheCheckAndIsNamed) {
+  const std::string scene = std::string(kHuman) + "forward_dive_pike";
+  const fs::path source = Analysed(scene, "blazepose");
+  const fs::path copy = fs::temp_directory_path() / ("divelab_board_" + std::to_string(::getpid()));
+  fs::remove_all(copy);
+  fs::copy(source, copy, fs::copy_options::recursive);
+  const auto r = RunDivelab("analyze " + (SceneDir(scene) / "video.mp4").string() + " --config " +
+                            (SceneDir(scene) / "analyze-blazepose.yaml").string() +
+                            " --dive 101B --from kinematics --no-report"
+                            " --set board.stiffness_n_per_m=14000 --out " +
+                            copy.string() + " < /dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Json s = ReadJson(copy / "summary.json");
+  const Json board = ReadJson(copy / "kinematics" / "parameters.json")["board_estimate"];
+  const auto scene_config = Config::Load(SceneDir(scene) / "scene.yaml");
+  const double rendered =
+      scene_config->Root().Section("board").GetDouble("stiffness_n_per_m", 7000.0);
+  // The body model's board is the rendered one's (its sd is the landmarks'
+  // share only; the fit's pull toward the configured board is the rest).
+  EXPECT_NEAR(board["stiffness_n_per_m"].get<double>() / rendered, 1.0, 0.06) << board;
+  EXPECT_TRUE(board["differs_from_configured"].get<bool>()) << board;
+  EXPECT_FALSE(s["simulation"]["check"]["reproduces"].get<bool>());
+  const std::string sentence = s["simulation"]["check"]["sentence"];
+  EXPECT_NE(sentence.find("softer than the configured one"), std::string::npos) << sentence;
+  EXPECT_NE(sentence.find("board.fulcrum"), std::string::npos) << sentence;
+  EXPECT_FALSE(s.contains("optimisation") && s["optimisation"].is_object()) << s["optimisation"];
+  EXPECT_NE(r.output.find("softer than the configured one"), std::string::npos) << r.output;
+  // Told the right board, the same video raises no such warning.
+  EXPECT_FALSE(ReadJson(source / "kinematics" /
+                        "parameters.json")["board_estimate"]["differs_from_configured"]
+                   .get<bool>());
+  fs::remove_all(copy);
+}
+
 INSTANTIATE_TEST_SUITE_P(Rendered, HumanScene, ::testing::ValuesIn(kScenes), SceneName);
 
 // The module of a conclusion id ("close" for close.backward_lean_takeoff).

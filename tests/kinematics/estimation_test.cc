@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "kinematics/kinematics.h"
 #include "synth/landmark_dive.h"
 
@@ -63,6 +65,38 @@ TEST(BoardEstimation, OtherBoardParameters) {
   ASSERT_TRUE(k.board.valid) << k.board.message;
   EXPECT_NEAR(k.board.stiffness_n_per_m / 9850, 1.0, 0.05);
   EXPECT_NEAR(k.board.effective_mass_kg / 8.5, 1.0, 0.05);
+}
+
+// A board other than the configured one is said to be (here the regression's
+// estimate, which has no sd: the fraction alone decides).
+TEST(BoardEstimation, ABoardStifferThanTheConfiguredIsNamed) {
+  synth::LandmarkDiveOptions so;
+  so.board_stiffness_n_per_m = 9850;
+  so.board_mass_kg = 8.5;
+  const auto dive = synth::MakeLandmarkDive(so);
+  KinematicsOptions told;
+  told.contact_board_stiffness_n_per_m = 7000;
+  told.contact_board_effective_mass_kg = 13.75;
+  const Kinematics wrong = ComputeKinematics(told, dive.track);
+  ASSERT_TRUE(wrong.board.valid) << wrong.board.message;
+  EXPECT_TRUE(wrong.board.differs_from_configured);
+  EXPECT_NE(wrong.board.mismatch.find("stiffer than the configured one"), std::string::npos)
+      << wrong.board.mismatch;
+  EXPECT_NE(std::find(wrong.warnings.begin(), wrong.warnings.end(), wrong.board.mismatch),
+            wrong.warnings.end());
+  told.contact_board_stiffness_n_per_m = 9850;
+  told.contact_board_effective_mass_kg = 8.5;
+  const Kinematics right = ComputeKinematics(told, dive.track);
+  EXPECT_FALSE(right.board.differs_from_configured) << right.board.stiffness_n_per_m;
+  EXPECT_TRUE(right.board.mismatch.empty());
+  told.estimation.board_mismatch_fraction = 0;
+  try {
+    told.Check();
+    ADD_FAILURE() << "a fraction of 0 passed";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("estimation.board_mismatch_fraction"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(BoardEstimation, NeedsTheBoardTip) {
