@@ -153,6 +153,10 @@ CalibrationOptions ReadCalibrationOptions(const ConfigSection& root) {
   o.family = s.GetString("family", o.family);
   o.water_right = s.GetEnum("water_side", o.water_right, {{true, "right"}, {false, "left"}});
   o.moving_camera = s.GetEnum("camera", o.moving_camera, {{false, "static"}, {true, "moving"}});
+  o.scale = s.GetEnum("scale", o.scale,
+                      {{ScaleSource::kAuto, "auto"},
+                       {ScaleSource::kTags, "tags"},
+                       {ScaleSource::kGravity, "gravity"}});
   o.frame_step = s.GetInt("frame_step", o.frame_step);
   o.ransac_threshold_px = s.GetDouble("ransac_threshold_px", o.ransac_threshold_px);
   o.max_tag_error_px = s.GetDouble("max_tag_error_px", o.max_tag_error_px);
@@ -708,6 +712,8 @@ nlohmann::json CalibrationJson(const CalibrationResult& r) {
            "homographies act on undistorted pixels; plane metres: x toward the water, y up, "
            "origin at the board tip at rest"},
           {"scale_m_per_px", r.scale_m_per_px},
+          {"scale_source", r.scale_source},
+          {"scale_sd_m_per_px", r.scale_sd_m_per_px},
           {"rms_reprojection_error_px", r.rms_error_px},
           {"max_reprojection_error_px", r.max_error_px},
           {"points_used", r.points_used},
@@ -752,6 +758,13 @@ CalibrationResult LoadCalibrationJson(const std::filesystem::path& path) {
                       k.at("cy").get<double>(), k.at("distortion").get<std::vector<double>>()};
     }
     r.scale_m_per_px = j.value("scale_m_per_px", 0.0);
+    r.scale_source = j.value("scale_source", std::string("tags"));
+    r.scale_sd_m_per_px = j.value("scale_sd_m_per_px", 0.0);
+    if (j.contains("board_tip") && j.at("board_tip").is_object()) {
+      const auto& tip = j.at("board_tip");
+      r.board_tip_px = {tip.value("x_px", 0.0), tip.value("y_px", 0.0)};
+      r.board_tip_source = tip.value("source", std::string());
+    }
     r.rms_error_px = j.value("rms_reprojection_error_px", 0.0);
     for (const auto& f : j.at("frames")) {
       CalibrationResult::PerFrame pf{f.at("frame").get<long>(), f.at("time_s").get<double>(),

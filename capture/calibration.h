@@ -54,8 +54,16 @@ cv::Point2d DistortPoint(const Intrinsics& lens, const cv::Point2d& undistorted_
 std::vector<cv::Point2d> UndistortPoints(const Intrinsics& lens,
                                          const std::vector<cv::Point2d>& px);
 
+/// Where metres come from (config key calibration.scale).
+enum class ScaleSource {
+  kAuto,     // the tags when configured, else the flight's fall
+  kTags,     // the AprilTags of calibration.tags (an error without them)
+  kGravity,  // the flight's fall at g, after the landmarks (tags ignored)
+};
+
 /// Options of the calibration (config section `calibration`).
 struct CalibrationOptions {
+  ScaleSource scale = ScaleSource::kAuto;
   std::string family = "tag36h11";
   bool water_right = true;  // the plane's +x points to the image's right
   bool moving_camera = false;
@@ -124,6 +132,9 @@ struct CalibrationResult {
   double rms_error_px = 0, max_error_px = 0;
   long points_used = 0;
   double scale_m_per_px = 0;  // at the image centre
+  /// "tags", or "gravity" (the flight's fall; then its sd, m/px).
+  std::string scale_source = "tags";
+  double scale_sd_m_per_px = 0;
   cv::Point2d board_tip_m{0, 0};
   cv::Point2d board_tip_px;
   std::string board_tip_source;

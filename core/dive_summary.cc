@@ -277,6 +277,11 @@ constexpr auto kRecordKeys = std::to_array<std::string_view>({
     "date",
     "video_sha256",
     "board_key",
+    "scale",
+    "scale.source",
+    "scale.m_per_px",
+    "scale.m_per_px_sd",
+    "scale.board_tip",
     "stages",
     "stages.*",
     "stages.*.status",
@@ -599,6 +604,12 @@ Json DiveSummary::ToJson() const {
   s["date"] = OptionalText(date);
   s["video_sha256"] = video_sha256;
   s["board_key"] = board_key;
+  if (scale) {
+    s["scale"] = {{"source", scale->source},
+                  {"m_per_px", scale->m_per_px},
+                  {"m_per_px_sd", scale->m_per_px_sd},
+                  {"board_tip", scale->board_tip}};
+  }
   Json st = Json::object();
   for (const auto& r : stages)
     st[r.stage] = {{"status", std::string(StageOutcomeName(r.outcome))},
@@ -703,6 +714,11 @@ DiveSummary DiveSummary::FromJson(const Json& j, const std::string& where) {
     s.date = TextOrNull(j, "date");
     s.video_sha256 = j.value("video_sha256", "");
     s.board_key = j.value("board_key", "");
+    if (j.contains("scale") && j["scale"].is_object()) {
+      const Json& c = j["scale"];
+      s.scale = DiveSummary::Scale{c.value("source", ""), c.value("m_per_px", 0.0),
+                                   c.value("m_per_px_sd", 0.0), c.value("board_tip", "")};
+    }
     if (j.contains("stages"))
       for (const auto& [name, r] : j["stages"].items())
         s.stages.push_back({name, ParseStageOutcome(r.value("status", ""), where),

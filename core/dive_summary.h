@@ -70,6 +70,15 @@ struct DiveSummary {
   std::string video_sha256;
   std::string board_key;
   std::vector<StageRecord> stages;
+  /// Where the metres came from (with a calibration): "tags" or "gravity"
+  /// (the flight's fall), metres per pixel at the picture's centre and its
+  /// sd (0 for tags: their reprojection is the check), the board tip's source.
+  struct Scale {
+    std::string source;
+    double m_per_px = 0, m_per_px_sd = 0;
+    std::string board_tip;
+  };
+  std::optional<Scale> scale;
 
   /// The dive: what the config named it, and (with kinematics) what the video shows.
   struct Dive {

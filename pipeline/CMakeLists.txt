@@ -2,6 +2,7 @@ add_library(divelab_pipeline
   analyze.cc
   athlete_store.cc
   batch.cc
+  gravity_scale.cc
   options.cc
   stage.cc
   stage_folder.cc

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "advise/lint.h"
+#include "capture/video_source.h"
 #include "core/atomic_file.h"
 #include "core/data_path.h"
 #include "core/error.h"
@@ -16,6 +17,7 @@
 #include "core/input_file.h"
 #include "core/run_yaml.h"
 #include "digitize/markers.h"
+#include "pipeline/gravity_scale.h"
 #include "pipeline/stage_folder.h"
 #include "pipeline/stages.h"
 #include "simulate/outputs.h"
@@ -131,6 +133,13 @@ class Controller {
   }
 
   bool Writes() const { return !in_.out_dir.empty(); }
+  // Metres from the flight's fall: the calibration is made after the landmarks.
+  bool ScaleFromGravity() const {
+    if (in_.calibration_json || in_.pixels_only) return false;
+    const auto scale = o_.calibration.scale;
+    return scale == capture::ScaleSource::kGravity ||
+           (scale == capture::ScaleSource::kAuto && o_.calibration.tags.empty());
+  }
   bool UsesHistory() const { return o_.history.use && !o_.kinematics.athlete.name.empty(); }
 
   // ---- reuse -----------------------------------------------------------------
@@ -139,6 +148,9 @@ class Controller {
     if (s == Stage::kCalibrate && in_.pixels_only) {
       Skipped(s, "--pixels-only");
       return;
+    }
+    if (s == Stage::kCalibrate && ScaleFromGravity() && c_.from <= Stage::kDigitize) {
+      return;  // made again after the landmarks, by the digitize stage
     }
     if ((s == Stage::kSimulate || s == Stage::kOptimise) &&
         !fs::exists(in_.out_dir / StageFolder(s))) {
@@ -200,6 +212,13 @@ class Controller {
   // ---- compute ---------------------------------------------------------------
 
   void Compute(Stage s) {
+    if (s == Stage::kCalibrate && ScaleFromGravity()) {
+      // Its status comes when the digitize stage has made it.
+      progress_.StageSkipped(StageName(s),
+                             "after the landmarks: the scale from the flight's fall "
+                             "(calibration.scale gravity)");
+      return;
+    }
     const auto started = Clock::now();
     progress_.StageStarted(StageName(s), in_.video.filename().string());
     StageResult result;
@@ -259,9 +278,20 @@ class Controller {
   }
 
   StageResult Digitize() {
+    const bool gravity = ScaleFromGravity();
+    if (gravity && o_.digitize.backend == "markers") {
+      throw ConfigError(
+          "the marker backend needs calibration.tags (its colours are found in "
+          "metres); the scale from the flight's fall works with the pose backends",
+          {.key = "calibration.scale"},
+          "list the AprilTags under calibration.tags, or use digitize.backend: "
+          "blazepose");
+    }
+    if (gravity) a_.calibration.reset();
     DigitizeResult r =
         RunDigitize(o_, in_.video, a_.calibration ? &*a_.calibration : nullptr, &progress_);
     for (const auto& w : r.warnings) Warn(Stage::kDigitize, w);
+    if (gravity) ScaleTheLandmarks(r.track);
     if (Writes()) {
       ManifestInputs inputs = Inputs({});
       const fs::path calibration = Folder(Stage::kCalibrate) / "calibration.json";
@@ -277,6 +307,28 @@ class Controller {
     long seen = 0;
     for (size_t k = 0; k < a_.landmarks->size(); ++k) seen += a_.landmarks->lost(k) ? 0 : 1;
     return fmt::format("{} frames, person seen in {}", a_.landmarks->size(), seen);
+  }
+
+  // calibration.scale gravity: the calibration stage's work, done on the
+  // digitize stage's pixels; its folder is written before the landmarks'.
+  void ScaleTheLandmarks(LandmarkTrack& track) {
+    const auto started = Clock::now();
+    progress_.StageStarted(StageName(Stage::kCalibrate), in_.video.filename().string());
+    const capture::VideoSource source(in_.video, o_.video);
+    const cv::Size image(source.info().width, source.info().height);
+    const GravityScale g = ScaleFromFlight(o_, image, track);
+    a_.calibration = g.calibration;
+    for (const auto& w : a_.calibration->warnings) Warn(Stage::kCalibrate, w);
+    if (Writes()) {
+      WriteCalibrationFolder(Folder(Stage::kCalibrate), *a_.calibration, std::nullopt, RunYaml(in_),
+                             Inputs({}));
+    }
+    const double seconds = std::chrono::duration<double>(Clock::now() - started).count();
+    const std::string detail =
+        fmt::format("{:.5f} ± {:.5f} m/px from the flight's fall ({} samples), no tags",
+                    g.scale_m_per_px, g.scale_sd_m_per_px, g.flight_samples);
+    Status(Stage::kCalibrate, StageOutcome::kComputed, detail, seconds);
+    progress_.StageFinished(StageName(Stage::kCalibrate), seconds, detail);
   }
 
   StageResult Kinematics() {
@@ -517,6 +569,10 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
   if (!options.kinematics.dive_date.empty()) s.date = options.kinematics.dive_date;
   s.video_sha256 = a.video_sha256;
   s.board_key = ConfiguredBoard(options);
+  if (a.calibration) {
+    s.scale = DiveSummary::Scale{a.calibration->scale_source, a.calibration->scale_m_per_px,
+                                 a.calibration->scale_sd_m_per_px, a.calibration->board_tip_source};
+  }
   for (const auto& st : a.stages)
     s.stages.push_back({std::string(StageName(st.stage)), st.outcome, st.detail, st.seconds});
   const auto& dive = options.kinematics.dive;

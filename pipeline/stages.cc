@@ -42,7 +42,9 @@ capture::CalibrationResult RunCalibration(const PipelineOptions& o, const fs::pa
         "no calibration targets are configured, so the video cannot be put into metres",
         {.key = "calibration.tags"},
         "list the AprilTags in the plane of the dive under calibration.tags (see "
-        "configs/default.yaml), pass --calibration calibration.json, or --pixels-only");
+        "configs/default.yaml), set calibration.scale: auto or gravity (analyze: metres from the "
+        "flight's fall), "
+        "pass --calibration calibration.json, or --pixels-only");
   }
   return capture::CalibrateVideo(video, o.video, o.calibration);
 }

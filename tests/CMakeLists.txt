@@ -51,6 +51,7 @@ add_executable(divelab_tests
   pipeline/athlete_store_test.cc
   pipeline/stage_folder_test.cc
   pipeline/simulation_check_test.cc
+  pipeline/gravity_scale_test.cc
   e2e/advise_cli_test.cc
   e2e/capture_cli_test.cc
   e2e/digitize_cli_test.cc

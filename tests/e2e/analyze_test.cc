@@ -485,6 +485,57 @@ TEST(SimulationCheck, ABoardOtherThanTheConfiguredFailsTheCheckAndIsNamed) {
   fs::remove_all(copy);
 }
 
+// Metres without targets (issue 26, section 1): the person-drawn forward pike
+// analysed with no calibration.tags, the board tip's pixel given as a coach
+// would click it in the first frame (the tag calibration's, here). The scale
+// is from the flight's fall alone.
+TEST(GravityScale, NoTagsGiveTheTakeoffAndTheRiseFromTheFlightsFall) {
+  const std::string scene = std::string(kHuman) + "forward_dive_pike";
+  const fs::path tagged = Analysed(scene, "blazepose");
+  const Json calibration = ReadJson(tagged / "calibration" / "calibration.json");
+  const fs::path dir =
+      fs::temp_directory_path() / ("divelab_gravity_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // The scene's analysis config without its calibration section.
+  std::ifstream in(SceneDir(scene) / "analyze-blazepose.yaml");
+  std::ostringstream config;
+  bool in_calibration = false;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line[0] != ' ' && line[0] != '#') in_calibration = line == "calibration:";
+    if (!in_calibration) config << line << "\n";
+  }
+  config << "calibration:\n  board_tip: {x_px: " << calibration["board_tip"]["x_px"]
+         << ", y_px: " << calibration["board_tip"]["y_px"] << "}\n";
+  std::ofstream(dir / "pool.yaml") << config.str();
+  const auto r =
+      RunDivelab("analyze " + (SceneDir(scene) / "video.mp4").string() + " --config " +
+                 (dir / "pool.yaml").string() + " --dive 101B --no-report --no-optimise --out " +
+                 (dir / "analysis").string() + " < /dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("the scale is from the flight's fall"), std::string::npos) << r.output;
+  const Json s = ReadJson(dir / "analysis" / "summary.json");
+  ASSERT_TRUE(s["scale"].is_object()) << s.dump();
+  EXPECT_EQ(s["scale"]["source"], "gravity");
+  const double scale = s["scale"]["m_per_px"], sd = s["scale"]["m_per_px_sd"];
+  const double tags = calibration["scale_m_per_px"];
+  EXPECT_NEAR(scale / tags, 1.0, 0.02) << scale << " +- " << sd << " against the tags' " << tags;
+  EXPECT_LE(std::abs(scale - tags), 3 * sd) << scale << " +- " << sd << " against " << tags;
+  const Json truth = ReadJson(SceneDir(scene) / "truth.json");
+  const double vy = s["takeoff_vy_m_per_s"], true_vy = truth["takeoff_cg_vy_m_per_s"];
+  EXPECT_NEAR(vy / true_vy, 1.0, 0.03);
+  const double rise = s["apex_height_m"].get<double>() - s["takeoff_y_m"].get<double>();
+  const double true_rise =
+      truth["apex_height_m"].get<double>() - truth["takeoff_cg_y_m"].get<double>();
+  // The rise also moves with the take-off's time: without a board tag the
+  // toes find it, to a frame, and a frame early starts the rise vy h lower.
+  const double frame_s = 0.01;
+  EXPECT_NEAR(rise, true_rise, 0.03 * true_rise + true_vy * frame_s);
+  std::cout << "gravity scale " << scale << " +- " << sd << " m/px (tags " << tags << "); vy " << vy
+            << " (" << true_vy << "), rise " << rise << " (" << true_rise << ")\n";
+  fs::remove_all(dir);
+}
+
 INSTANTIATE_TEST_SUITE_P(Rendered, HumanScene, ::testing::ValuesIn(kScenes), SceneName);
 
 // The module of a conclusion id ("close" for close.backward_lean_takeoff).

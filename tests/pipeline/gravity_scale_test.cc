@@ -1,0 +1,89 @@
+#include "pipeline/gravity_scale.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "synth/landmark_dive.h"
+
+namespace divelab::pipeline {
+namespace {
+
+// The synthetic forward dive (metres, board tip at the origin) seen by a
+// camera of kScale m/px with the tip at kTip: its pixels only.
+constexpr double kScale = 0.0071;
+const cv::Point2d kTip(640, 360);
+
+LandmarkTrack InPixels(LandmarkTrack t) {
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    t.x_px[l].resize(t.size());
+    t.y_px[l].resize(t.size());
+    for (size_t k = 0; k < t.size(); ++k) {
+      t.x_px[l][k] = kTip.x + t.x_m[l][k] / kScale;
+      t.y_px[l][k] = kTip.y - t.y_m[l][k] / kScale;
+      t.x_m[l][k] = t.y_m[l][k] = std::nan("");
+    }
+  }
+  t.board_tip_x_m.clear();  // no tag on the board
+  t.board_tip_y_m.clear();
+  return t;
+}
+
+TEST(GravityScale, TheFlightsFallGivesTheScaleAndTheGivenTipTheOrigin) {
+  synth::LandmarkDiveOptions so;
+  so.height_m = 1.60;  // not the first guess's stature
+  const auto dive = synth::MakeLandmarkDive(so);
+  LandmarkTrack t = InPixels(dive.track);
+  PipelineOptions o;
+  o.calibration.board_tip_px = kTip;
+  const GravityScale g = ScaleFromFlight(o, {1280, 720}, t);
+  // Noise-free landmarks: the spline's fall is g to a fraction of a per cent,
+  // and the sd holds the pose model's 1.5 cm drift over the flight.
+  EXPECT_NEAR(g.scale_m_per_px / kScale, 1.0, 0.005);
+  EXPECT_GT(g.scale_sd_m_per_px, 0.0);
+  // This flight is 0.5 s long: a 1.5 cm bow in it is 5 % of g.
+  EXPECT_LT(g.scale_sd_m_per_px / g.scale_m_per_px, 0.10);
+  EXPECT_LE(std::abs(g.scale_m_per_px - kScale), 2 * g.scale_sd_m_per_px);
+  EXPECT_GT(std::abs(g.provisional_m_per_px / kScale - 1), 0.05);  // 1.60 m, guessed 1.75
+  EXPECT_EQ(g.calibration.scale_source, "gravity");
+  const int hip = Index(Landmark::kHipR);
+  for (size_t k = 0; k < t.size(); k += 20) {
+    EXPECT_NEAR(t.x_m[hip][k], dive.track.x_m[hip][k], 0.02) << k;
+    EXPECT_NEAR(t.y_m[hip][k], dive.track.y_m[hip][k], 0.02) << k;
+  }
+}
+
+TEST(GravityScale, WithoutTheTipItIsEstimatedAndSaidToBe) {
+  const auto dive = synth::MakeLandmarkDive(synth::LandmarkDiveOptions{});
+  LandmarkTrack t = InPixels(dive.track);
+  const GravityScale g = ScaleFromFlight(PipelineOptions{}, {1280, 720}, t);
+  EXPECT_NEAR(g.scale_m_per_px / kScale, 1.0, 0.01);
+  EXPECT_TRUE(g.board_from_toes);
+  bool said = false;
+  for (const auto& w : g.calibration.warnings)
+    said = said || w.find("calibration.board_tip.x_px") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+TEST(GravityScale, AClipWithoutAFlightIsAnErrorNamingTheKey) {
+  const auto dive = synth::MakeLandmarkDive(synth::LandmarkDiveOptions{});
+  LandmarkTrack t = InPixels(dive.track);
+  // Cut at touchdown: the hurdle's top and the board, no flight after it.
+  const size_t keep = static_cast<size_t>(0.4 * static_cast<double>(t.size()));
+  t.time_s.resize(keep);
+  t.frame.resize(keep);
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    for (auto* v : {&t.x_m[l], &t.y_m[l], &t.confidence[l], &t.x_px[l], &t.y_px[l]})
+      v->resize(keep);
+  }
+  try {
+    ScaleFromFlight(PipelineOptions{}, {1280, 720}, t);
+    ADD_FAILURE() << "scaled a clip without a flight";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("calibration.scale"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace divelab::pipeline
