@@ -11,6 +11,8 @@
 #include "core/body.h"
 #include "core/error.h"
 #include "kinematics/kinematics.h"
+#include "kinematics/segment_model.h"
+#include "kinematics/smoothing.h"
 
 namespace divelab::pipeline {
 
@@ -91,18 +93,86 @@ void FillMetres(const capture::CalibrationResult& c, LandmarkTrack& t) {
   }
 }
 
-// The toes' pixel position in frame k (the mean of the sides seen).
-std::optional<cv::Point2d> ToesPx(const LandmarkTrack& t, size_t k) {
-  cv::Point2d sum(0, 0);
-  int n = 0;
-  for (const Landmark toe : {Landmark::kToeR, Landmark::kToeL}) {
-    const int l = Index(toe);
-    if (!Usable(t, l, k)) continue;
-    sum += cv::Point2d(t.x_px[l][k], t.y_px[l][k]);
-    ++n;
+// The other side's landmark (itself for the ear and the hip, seen once).
+Landmark Twin(Landmark l) {
+  std::string name(LandmarkName(l));
+  if (name.ends_with("_r"))
+    name.back() = 'l';
+  else if (name.ends_with("_l"))
+    name.back() = 'r';
+  return LandmarkFromName(name).value_or(l);
+}
+
+// The board contact from the CG alone (the phases find it from the toes'
+// height above the board, so they cannot be asked before the board is
+// placed): the CG's vertical acceleration in pixels, through the spline,
+// leaves free fall when the board takes the diver (the force rises within a
+// frame or two of the touchdown) and returns to it at take-off (where the
+// force has died away: the crossing comes a few frames early, with the
+// board near rest). The last such stretch before the CG's highest point.
+struct CgContact {
+  size_t first = 0, last = 0;
+};
+
+std::optional<CgContact> ContactFromCg(const PipelineOptions& o, const LandmarkTrack& t,
+                                       double m_per_px) {
+  const auto& k = o.kinematics;
+  const kinematics::SegmentModel model(
+      kinematics::LoadSegmentParameters(k.anthropometrics.table, k.athlete.sex),
+      k.anthropometrics.hand_knuckle_fraction, k.athlete.body_mass_kg);
+  const size_t n = t.size();
+  std::vector<double> v(n, 0.0), w(n, 1.0);
+  for (size_t j = 0; j < n; ++j) {
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      // A far-side point not seen: its near-side twin, as the kinematics do.
+      int use = l;
+      if (!Usable(t, use, j)) use = Index(Twin(static_cast<Landmark>(l)));
+      if (!Usable(t, use, j)) {
+        w[j] = 0;
+        break;
+      }
+      v[j] += model.cg_weights()(l) * t.y_px[use][j];
+    }
+    if (w[j] == 0) v[j] = 0;
   }
-  if (n == 0) return std::nullopt;
-  return sum / n;
+  // A fixed 6 Hz: the criteria under-smooth a pose model's errors, which are
+  // correlated in time, and the board's push is a tenth of a second long.
+  kinematics::SmoothingOptions smoothing;
+  smoothing.spline.criterion = kinematics::SplineCriterion::kFixed;
+  smoothing.spline.fixed_cutoff_hz = 6.0;
+  const auto cg = kinematics::Smooth(smoothing, t.time_s, v, w);
+  size_t apex = 0;
+  for (size_t j = 0; j < n; ++j)
+    if (w[j] > 0 && (w[apex] == 0 || cg.position[j] < cg.position[apex])) apex = j;
+  // Upward metres per s^2: the image's rows point down.
+  auto up = [&](size_t j) { return -cg.acceleration[j] * m_per_px; };
+  constexpr double kAboveFreeFall_m_per_s2 = 3.0;
+  std::optional<CgContact> last;
+  for (size_t j = 0; j < apex; ++j) {
+    if (!(up(j) > -kG + kAboveFreeFall_m_per_s2)) continue;
+    size_t end = j;
+    while (end + 1 < apex && up(end + 1) > -kG + kAboveFreeFall_m_per_s2) ++end;
+    // A stretch of a few frames is noise, not a board.
+    if (t.time_s[end] - t.time_s[j] >= 0.1) last = CgContact{j, end};
+    j = end;
+  }
+  return last;
+}
+
+// The median of the toes' seen positions over samples [k - 1, k + 1]: a
+// pose model's toes are its least sure points.
+std::optional<cv::Point2d> ToesAround(const LandmarkTrack& t, size_t k) {
+  std::vector<double> u, v;
+  for (size_t j = k > 0 ? k - 1 : 0; j <= std::min(k + 1, t.size() - 1); ++j) {
+    for (const Landmark toe : {Landmark::kToeR, Landmark::kToeL}) {
+      const int l = Index(toe);
+      if (!Usable(t, l, j)) continue;
+      u.push_back(t.x_px[l][j]);
+      v.push_back(t.y_px[l][j]);
+    }
+  }
+  if (u.empty()) return std::nullopt;
+  return cv::Point2d(Median(u), Median(v));
 }
 
 }  // namespace
@@ -122,40 +192,39 @@ GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size
   GravityScale out;
   const bool water_right = options.calibration.water_right;
   out.provisional_m_per_px = kProvisionalStature_m * kLegAndTrunkFraction / chain_px;
-  const cv::Point2d centre(image_size.width / 2.0, image_size.height / 2.0);
 
-  // The phases find the board contact from the toes' height above the board
-  // (y = 0): a first origin from the picture alone. Before the flight's apex
-  // (the hip's highest point) the toes are lowest at the board's deepest; the
-  // board's rest level is taken a typical depression above it, near enough
-  // for the phases, which then give the contact's own toes.
-  cv::Point2d origin = centre;
+  // The board's rest level and tip must be given: the phases find the
+  // contact from the toes' height above the board to a few centimetres
+  // (phases.toe_contact_height_m), closer than the toes' own reading in the
+  // frames where the board takes them. Where the CG shows the board contact,
+  // the error suggests the toes' pixel there, for the coach to check.
   const auto& given_tip = options.calibration.board_tip_px;
-  if (given_tip) {
-    origin = *given_tip;
-  } else {
-    const int hip = Index(Landmark::kHipR);
-    size_t apex = 0;
-    double highest = std::numeric_limits<double>::infinity();
-    for (size_t k = 0; k < track.size(); ++k) {
-      if (Usable(track, hip, k) && track.y_px[hip][k] < highest) {
-        highest = track.y_px[hip][k];
-        apex = k;
+  if (!given_tip) {
+    std::string suggestion;
+    if (const auto contact = ContactFromCg(options, track, out.provisional_m_per_px)) {
+      const auto landed = ToesAround(track, contact->first);
+      const auto left = ToesAround(track, contact->last);
+      if (landed && left) {
+        const double contact_px =
+            options.simulate.board_selection.contact_m / out.provisional_m_per_px;
+        suggestion = fmt::format(
+            " (the CG says the board took the diver in frame {} and let go in frame {}; the "
+            "toes there suggest about x_px: {:.0f}, y_px: {:.0f} — check them in frame {})",
+            track.frame[contact->first], track.frame[contact->last],
+            left->x + (water_right ? contact_px : -contact_px), landed->y,
+            track.frame[contact->first]);
       }
     }
-    std::optional<cv::Point2d> lowest;
-    for (size_t k = 0; k < apex; ++k) {
-      const auto toes = ToesPx(track, k);
-      if (toes && (!lowest || toes->y > lowest->y)) lowest = toes;
-    }
-    if (lowest) {
-      constexpr double kTypicalDepression_m = 0.25;
-      const double contact_px =
-          options.simulate.board_selection.contact_m / out.provisional_m_per_px;
-      origin = {lowest->x + (water_right ? contact_px : -contact_px),
-                lowest->y - kTypicalDepression_m / out.provisional_m_per_px};
-    }
+    throw Error(fmt::format("{}: no calibration targets and no board tip: the scale comes from "
+                            "the flight's fall, but the board's place is needed for the phases "
+                            "and the heights{}",
+                            where, suggestion),
+                {.key = "calibration.board_tip"},
+                "give the board's free end at rest in pixels as calibration.board_tip: {x_px, "
+                "y_px} (a frame before the diver lands on it), or list the AprilTags in the "
+                "plane of the dive under calibration.tags");
   }
+  cv::Point2d origin = *given_tip;
 
   // The fall in the provisional units: the per-landmark spline (the body
   // model's free-fall prior would return the g it was given), no board.
@@ -165,7 +234,8 @@ GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size
   // The water's height is in true metres, unknown here: the flight ends with
   // the recording or where the pose is lost.
   ko.entry.board_height_above_water_m = std::nan("");
-  // Twice: the second pass with the scale and the board the first one found.
+  // Twice: the second pass in the corrected units (the phases' thresholds
+  // are in metres).
   double scale = out.provisional_m_per_px;
   for (int pass = 0; pass < 2; ++pass) {
     FillMetres(Similarity(image_size, scale, water_right, origin), track);
@@ -200,55 +270,18 @@ GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size
     scale *= kG / out.fitted_gravity;
     out.scale_m_per_px = scale;
     out.scale_sd_m_per_px = scale * out.fitted_gravity_sd / out.fitted_gravity;
-
-    // The board tip at rest: the toes where the diver leaves the board,
-    // moved board.contact_m toward the water, at the level where they landed
-    // (the board at rest at a hurdle's touchdown; a standing diver has
-    // pressed it down by M g / k).
-    const auto& to = k.phases.takeoff;
-    const auto& from = k.phases.contact_start();
-    const auto takeoff_toes =
-        to.observed ? ToesPx(track, static_cast<size_t>(to.index)) : std::nullopt;
-    const auto contact_toes =
-        from.observed ? ToesPx(track, static_cast<size_t>(from.index)) : std::nullopt;
-    out.board_from_toes = !given_tip && takeoff_toes && contact_toes;
-    if (out.board_from_toes) {
-      const double contact_px = options.simulate.board_selection.contact_m / scale;
-      origin.x = takeoff_toes->x + (water_right ? contact_px : -contact_px);
-      origin.y = contact_toes->y;
-      const double stiffness = options.simulate.simulation.board.stiffness_n_per_m;
-      if (k.phases.approach == kinematics::Approach::kStanding && stiffness > 0)
-        origin.y -= options.kinematics.athlete.body_mass_kg * kG / stiffness / scale;
-    }
   }
   out.calibration = Similarity(image_size, out.scale_m_per_px, water_right, origin);
   capture::CalibrationResult& c = out.calibration;
   c.scale_source = "gravity";
   c.scale_sd_m_per_px = out.scale_sd_m_per_px;
-  c.board_tip_source =
-      given_tip ? "calibration.board_tip (pixels)"
-      : out.board_from_toes
-          ? "estimated: the toes at take-off, board.contact_m toward the water, at their level "
-            "at the board contact's start (no board tag)"
-          : "the picture's centre (no board contact seen)";
+  c.board_tip_source = "calibration.board_tip (pixels)";
   c.warnings.push_back(fmt::format(
       "no calibration targets: the scale is from the flight's fall at g, {:.5f} ± {:.5f} m/px "
       "({:.1f} %; calibration.scale gravity), along the vertical; the horizontal assumes square "
       "pixels and a camera square to the plane of the dive, and the timestamps must be real "
       "time (a slow-motion file scales as the square of its slowing)",
       out.scale_m_per_px, out.scale_sd_m_per_px, 100 * out.scale_sd_m_per_px / out.scale_m_per_px));
-  if (out.board_from_toes) {
-    c.warnings.push_back(
-        "the board tip's place is estimated from the toes (its height from where the phases "
-        "found the contact's start, which needs the board's level: tenths of a metre either "
-        "way), so heights above the board, the board's depression and the entry's distance "
-        "are as uncertain: give the tip's pixel at rest as calibration.board_tip.x_px and "
-        "y_px");
-  } else if (!given_tip) {
-    c.warnings.push_back(
-        "no board contact was seen: heights are from the picture's centre, not the board, and "
-        "the entry's distance is not from the board tip");
-  }
   FillMetres(c, track);
   return out;
 }

@@ -7,7 +7,7 @@
 // proportions puts them near metres, the kinematics' flight fit (per-landmark
 // spline, no free-fall prior, gravity left free) measures the fall in those
 // units, and the ratio to g corrects the scale. The board tip, with no tag
-// to mark it, is put where the toes leave the board plus board.contact_m.
+// to mark it, is given in pixels (calibration.board_tip).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -27,9 +27,6 @@ struct GravityScale {
   double provisional_m_per_px = 0;
   double fitted_gravity = 0, fitted_gravity_sd = 0;
   int flight_samples = 0;
-  /// Whether the board's rest level and tip came from the toes on it (false:
-  /// the picture's centre, no board contact seen).
-  bool board_from_toes = false;
 };
 
 /// The stature the provisional scale assumes (m): only its guess depends on
@@ -38,8 +35,9 @@ inline constexpr double kProvisionalStature_m = 1.75;
 
 /// Fills `track`'s metres (x toward the water, y up, the board tip at rest
 /// at the origin) from its pixels and returns the calibration that maps them.
-/// Throws divelab::Error when the clip shows no flight to scale from or no
-/// body to guess a first scale from.
+/// Throws divelab::Error when the board tip is not given (with the toes'
+/// pixel where the CG shows the board contact, as a suggestion), or the clip
+/// shows no flight to scale from or no body to guess a first scale from.
 GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size,
                              LandmarkTrack& track);
 

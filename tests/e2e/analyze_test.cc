@@ -505,6 +505,16 @@ TEST(GravityScale, NoTagsGiveTheTakeoffAndTheRiseFromTheFlightsFall) {
     if (!line.empty() && line[0] != ' ' && line[0] != '#') in_calibration = line == "calibration:";
     if (!in_calibration) config << line << "\n";
   }
+  // Without the tip: an error that suggests one, and nothing written.
+  std::ofstream(dir / "no-tip.yaml") << config.str();
+  const auto no_tip =
+      RunDivelab("analyze " + (SceneDir(scene) / "video.mp4").string() + " --config " +
+                 (dir / "no-tip.yaml").string() + " --dive 101B --no-report --no-optimise --out " +
+                 (dir / "no-tip").string() + " < /dev/null");
+  EXPECT_EQ(no_tip.exit_code, kExitInput) << no_tip.output;
+  EXPECT_NE(no_tip.output.find("calibration.board_tip"), std::string::npos) << no_tip.output;
+  EXPECT_NE(no_tip.output.find("suggest about x_px"), std::string::npos) << no_tip.output;
+  EXPECT_FALSE(fs::exists(dir / "no-tip")) << "a failed analysis left a folder";
   config << "calibration:\n  board_tip: {x_px: " << calibration["board_tip"]["x_px"]
          << ", y_px: " << calibration["board_tip"]["y_px"] << "}\n";
   std::ofstream(dir / "pool.yaml") << config.str();

@@ -54,16 +54,27 @@ TEST(GravityScale, TheFlightsFallGivesTheScaleAndTheGivenTipTheOrigin) {
   }
 }
 
-TEST(GravityScale, WithoutTheTipItIsEstimatedAndSaidToBe) {
+// Without the tip's pixel the phases could not place the board: an error,
+// which suggests the toes' pixel where the CG shows the board taking them.
+TEST(GravityScale, WithoutTheTipItIsAnErrorThatSuggestsOne) {
   const auto dive = synth::MakeLandmarkDive(synth::LandmarkDiveOptions{});
   LandmarkTrack t = InPixels(dive.track);
-  const GravityScale g = ScaleFromFlight(PipelineOptions{}, {1280, 720}, t);
-  EXPECT_NEAR(g.scale_m_per_px / kScale, 1.0, 0.01);
-  EXPECT_TRUE(g.board_from_toes);
-  bool said = false;
-  for (const auto& w : g.calibration.warnings)
-    said = said || w.find("calibration.board_tip.x_px") != std::string::npos;
-  EXPECT_TRUE(said);
+  PipelineOptions o;
+  o.simulate.board_selection.contact_m = 0;  // the generator lands the toes on the tip
+  try {
+    ScaleFromFlight(o, {1280, 720}, t);
+    ADD_FAILURE() << "scaled without a board tip";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("calibration.board_tip"), std::string::npos) << what;
+    const auto x = what.find("x_px: "), y = what.find("y_px: ");
+    ASSERT_NE(x, std::string::npos) << what;
+    ASSERT_NE(y, std::string::npos) << what;
+    // Within 0.1 m of the tip (14 px): the toes at the touchdown and take-off
+    // the CG finds, a frame or two off.
+    EXPECT_NEAR(std::stod(what.substr(x + 6)), kTip.x, 14) << what;
+    EXPECT_NEAR(std::stod(what.substr(y + 6)), kTip.y, 14) << what;
+  }
 }
 
 TEST(GravityScale, AClipWithoutAFlightIsAnErrorNamingTheKey) {
@@ -77,8 +88,10 @@ TEST(GravityScale, AClipWithoutAFlightIsAnErrorNamingTheKey) {
     for (auto* v : {&t.x_m[l], &t.y_m[l], &t.confidence[l], &t.x_px[l], &t.y_px[l]})
       v->resize(keep);
   }
+  PipelineOptions o;
+  o.calibration.board_tip_px = kTip;
   try {
-    ScaleFromFlight(PipelineOptions{}, {1280, 720}, t);
+    ScaleFromFlight(o, {1280, 720}, t);
     ADD_FAILURE() << "scaled a clip without a flight";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("calibration.scale"), std::string::npos) << e.what();
