@@ -154,18 +154,24 @@ class Detector {
     const auto& a = in_.cg_ay_m_per_s2;
     if (after >= n_ - 1) return std::nan("");
     const int w0 = after + 1, w1 = std::min(n_ - 1, after + 10);
-    double mean = 0, sq = 0;
-    int m = 0;
+    // The free fall's level and spread over the first frames in the air, by
+    // the median and the median absolute deviation: a pose model's misread
+    // leg in one of them (a decimetre in a frame) would widen a standard
+    // deviation enough to walk the take-off back into the press.
+    std::vector<double> air;
     for (int k = w0; k <= w1; ++k) {
-      if (std::isfinite(a[static_cast<size_t>(k)])) mean += a[static_cast<size_t>(k)], ++m;
+      if (std::isfinite(a[static_cast<size_t>(k)])) air.push_back(a[static_cast<size_t>(k)]);
     }
-    if (m < 3) return std::nan("");
-    mean /= m;
-    for (int k = w0; k <= w1; ++k) {
-      if (std::isfinite(a[static_cast<size_t>(k)]))
-        sq += (a[static_cast<size_t>(k)] - mean) * (a[static_cast<size_t>(k)] - mean) / m;
-    }
-    const double tol = std::max(o_.takeoff_acceleration_tolerance_m_per_s2, 3.0 * std::sqrt(sq));
+    if (air.size() < 3) return std::nan("");
+    auto median = [](std::vector<double> v) {
+      const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+      std::nth_element(v.begin(), mid, v.end());
+      return *mid;
+    };
+    const double mean = median(air);
+    for (double& v : air) v = std::abs(v - mean);
+    const double spread = 1.4826 * median(air);
+    const double tol = std::max(o_.takeoff_acceleration_tolerance_m_per_s2, 3.0 * spread);
     int k = after;
     while (k > lowest && std::isfinite(a[static_cast<size_t>(k)]) &&
            a[static_cast<size_t>(k)] - mean <= tol) {

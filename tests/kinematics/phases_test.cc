@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <ostream>
 
 #include "core/error.h"
@@ -69,6 +70,37 @@ INSTANTIATE_TEST_SUITE_P(Synthetic, PhaseDetection,
                                            PhaseCase{"ToesNoisyButterworth", false, 0.002, 5,
                                                      true}),
                          [](const auto& info) { return std::string(info.param.name); });
+
+// A pose model's misread of a leg in one frame just after take-off throws
+// the CG's acceleration there (+60 m/s^2 where it falls at g). The free
+// fall's level and spread over the first frames in the air are robust ones,
+// so the misread does not pass for the free fall beginning earlier: the
+// take-off is where the board's push ends (at sample 50), not back in the
+// press where the push was as large as the misread's widened spread.
+TEST(PhaseDetection, AOneFrameMisreadAfterTakeoffLeavesTheTakeoff) {
+  const int n = 90;
+  PhaseInputs in;
+  for (int k = 0; k < n; ++k) {
+    in.time_s.push_back(0.01 * k);
+    in.frame.push_back(k);
+    // Hurdle flight to sample 10, on the board (0.4 m deep at 30) to 50, then up.
+    const double toe = k < 10    ? 0.3 * (10 - k) / 10.0
+                       : k <= 50 ? -0.4 * std::sin(std::numbers::pi * (k - 10) / 40.0)
+                                 : 0.05 + 0.04 * (k - 50);
+    in.toe_y_m.push_back(toe);
+    // The CG's acceleration: free fall in the air; in contact the board's
+    // push, 8 g at its deepest and falling to none at the take-off.
+    double a = -9.81;
+    if (k >= 10 && k <= 30) a = 70;
+    if (k > 30 && k <= 50) a = 70 - (70 + 9.81) * (k - 30) / 20.0;
+    if (k == 53) a = 60;  // the misread
+    in.cg_ay_m_per_s2.push_back(a);
+    in.cg_vy_m_per_s.push_back(0);
+    in.cg_y_m.push_back(1 + toe);
+  }
+  const DivePhases p = DetectPhases(PhaseOptions{}, in);
+  EXPECT_NEAR(p.takeoff.time_s, 0.50, 0.0101);
+}
 
 TEST(PhaseDetection, NoContactIsAClearError) {
   const std::vector<double> t = {0, 0.01, 0.02, 0.03, 0.04, 0.05};
