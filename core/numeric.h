@@ -2,6 +2,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -33,6 +34,17 @@ inline double CentredMedian(std::vector<double> v) {
   std::nth_element(v.begin(), mid, v.end());
   if (v.size() % 2 == 1) return *mid;
   return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
+/// The jackknife's standard deviation of G replicates of an estimate:
+/// sqrt((G - 1) / G * sum (x_g - mean)^2); NaN for fewer than two.
+inline double JackknifeSd(const std::vector<double>& replicates) {
+  if (replicates.size() < 2) return kNaN;
+  const double g = static_cast<double>(replicates.size());
+  double mean = 0, ss = 0;
+  for (const double v : replicates) mean += v / g;
+  for (const double v : replicates) ss += (v - mean) * (v - mean);
+  return std::sqrt((g - 1) / g * ss);
 }
 
 /// The value at fraction p of the sorted values (index min(n - 1, floor(p n))); NaN for none.

@@ -1072,16 +1072,9 @@ void BoardFromContact(const KinematicsOptions& o, const LandmarkTrack& track, Ki
       out.board.valid = samples > 0;
       out.board.samples = samples;
       out.board.stiffness_n_per_m = k;
-      // The stiffness's sd from the jackknife refits: sqrt((G - 1)/G sum (k_g - mean)^2).
-      const auto& jack = out.body_model.jackknife_board_stiffness_n_per_m;
-      if (jack.size() >= 2 &&
-          std::all_of(jack.begin(), jack.end(), [](double v) { return std::isfinite(v); })) {
-        const double g = static_cast<double>(jack.size());
-        const double mean = std::accumulate(jack.begin(), jack.end(), 0.0) / g;
-        double ss = 0;
-        for (const double v : jack) ss += (v - mean) * (v - mean);
-        out.board.stiffness_sd_n_per_m = std::sqrt((g - 1) / g * ss);
-      }
+      // The stiffness's sd from the jackknife refits (NaN when one has none).
+      out.board.stiffness_sd_n_per_m =
+          JackknifeSd(out.body_model.jackknife_board_stiffness_n_per_m);
       out.board.effective_mass_kg = m;
       out.board.rms_force_residual_n = samples > 0 ? std::sqrt(sum / samples) : 0.0;
       out.board.mean_contact_force_n = samples > 0 ? force / samples : 0.0;

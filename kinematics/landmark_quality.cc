@@ -40,13 +40,6 @@ constexpr std::array<Bone, 16> kBones = {{
     {L::kShoulderL, L::kEarR},
 }};
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  const size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m), v.end());
-  return v[m];
-}
-
 std::string FrameList(const std::vector<long>& frames) {
   std::string out;
   size_t i = 0;

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/numeric.h"
 
 namespace divelab::kinematics {
 
@@ -163,14 +164,9 @@ class Detector {
       if (std::isfinite(a[static_cast<size_t>(k)])) air.push_back(a[static_cast<size_t>(k)]);
     }
     if (air.size() < 3) return std::nan("");
-    auto median = [](std::vector<double> v) {
-      const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-      std::nth_element(v.begin(), mid, v.end());
-      return *mid;
-    };
-    const double mean = median(air);
+    const double mean = Median(air);
     for (double& v : air) v = std::abs(v - mean);
-    const double spread = 1.4826 * median(air);
+    const double spread = 1.4826 * Median(air);
     const double tol = std::max(o_.takeoff_acceleration_tolerance_m_per_s2, 3.0 * spread);
     int k = after;
     while (k > lowest && std::isfinite(a[static_cast<size_t>(k)]) &&

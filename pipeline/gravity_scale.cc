@@ -10,7 +10,9 @@
 
 #include "core/body.h"
 #include "core/error.h"
+#include "core/numeric.h"
 #include "kinematics/kinematics.h"
+#include "kinematics/landmark_quality.h"
 #include "kinematics/segment_model.h"
 #include "kinematics/smoothing.h"
 
@@ -18,7 +20,7 @@ namespace divelab::pipeline {
 
 namespace {
 
-constexpr double kG = 9.81;
+constexpr double kG = kinematics::kGravity_m_per_s2;
 constexpr const char* kNoFlightHint =
     "list the AprilTags in the plane of the dive under calibration.tags, or give a clip that "
     "runs from the board to the water";
@@ -28,13 +30,6 @@ constexpr const char* kNoFlightHint =
 // segments, not heights: a pike or a tuck does not change them, only a limb
 // turned out of the plane does (the median over the clip discounts it).
 constexpr double kLegAndTrunkFraction = 0.246 + 0.245 + 0.288;
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
 
 bool Usable(const LandmarkTrack& t, int l, size_t k) {
   return !t.x_px[l].empty() && std::isfinite(t.x_px[l][k]) && std::isfinite(t.y_px[l][k]) &&
@@ -93,16 +88,6 @@ void FillMetres(const capture::CalibrationResult& c, LandmarkTrack& t) {
   }
 }
 
-// The other side's landmark (itself for the ear and the hip, seen once).
-Landmark Twin(Landmark l) {
-  std::string name(LandmarkName(l));
-  if (name.ends_with("_r"))
-    name.back() = 'l';
-  else if (name.ends_with("_l"))
-    name.back() = 'r';
-  return LandmarkFromName(name).value_or(l);
-}
-
 // The board contact from the CG alone (the phases find it from the toes'
 // height above the board, so they cannot be asked before the board is
 // placed): the CG's vertical acceleration in pixels, through the spline,
@@ -126,7 +111,7 @@ std::optional<CgContact> ContactFromCg(const PipelineOptions& o, const LandmarkT
     for (int l = 0; l < kLandmarkCount; ++l) {
       // A far-side point not seen: its near-side twin, as the kinematics do.
       int use = l;
-      if (!Usable(t, use, j)) use = Index(Twin(static_cast<Landmark>(l)));
+      if (!Usable(t, use, j)) use = Index(kinematics::Counterpart(static_cast<Landmark>(l)));
       if (!Usable(t, use, j)) {
         w[j] = 0;
         break;

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/numeric.h"
 #include "kinematics/flight.h"
 
 namespace divelab::simulate {
@@ -151,12 +152,7 @@ double JackknifeGainSd(const OptimiseOptions& o, const DiverBoardOptions& sim_op
     }
   }
   if (used != nullptr) *used = static_cast<int>(gains.size());
-  if (gains.size() < 2) return std::numeric_limits<double>::quiet_NaN();
-  const double g = static_cast<double>(gains.size());
-  double mean = 0, ss = 0;
-  for (double v : gains) mean += v / g;
-  for (double v : gains) ss += (v - mean) * (v - mean);
-  return std::sqrt((g - 1) / g * ss);
+  return JackknifeSd(gains);
 }
 
 OptimisationResult OptimiseTiming(const OptimiseOptions& o, const DiverBoardOptions& sim_options,
