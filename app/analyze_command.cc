@@ -169,6 +169,13 @@ int RunAnalyzeTracked(const AnalyzeArgs& args, StageTracker& progress) {
   control.from = pipeline::ParseStage(args.from, "--from");
   control.until = pipeline::ParseStage(args.until, "--until");
   control.optimise = !args.flags.no_optimise;
+  // The report's overlay.mp4 draws the same landmarks (and the CG, the phases
+  // and the flight): a second video of them in landmarks/ would cost as much
+  // again (1.7 s and 150 MB on the demo) for nothing new. --no-overlay leaves
+  // out both.
+  const bool report_overlay = !args.flags.no_report && !args.flags.no_overlay &&
+                              !args.pixels_only && control.until == pipeline::Stage::kAdvise;
+  if (report_overlay || args.flags.no_overlay) l.options.digitize.overlay = false;
   control.first_fault = args.fault;
   advise::TerminalIo terminal{&std::cin, &std::cout};
   if (args.interactive) control.terminal = &terminal;

@@ -1,4 +1,4 @@
-// Simulation throughput: one core, and the exhaustive timing grid on all cores.
+// Simulation throughput: one core, and the timing optimisation's joint searches.
 #include <benchmark/benchmark.h>
 
 #include <thread>
@@ -51,23 +51,40 @@ void BM_SimulationHurdleMode(benchmark::State& state) {
 }
 BENCHMARK(BM_SimulationHurdleMode)->Unit(benchmark::kMicrosecond);
 
-// The full optimisation with the +-10-frame exhaustive grid (21^4 simulations).
-void BM_ExhaustiveGrid(benchmark::State& state) {
+// The full optimisation over +-10 frames without the body's check (every
+// point feasible, the largest search): the exhaustive grid (21^4 simulations)
+// on one and two threads, and the coarse-to-fine search on two; then both
+// with the default body check. Arguments: search (0 grid, 1 coarse to
+// fine), threads, body check (0 off, 1 on).
+void BM_JointSearch(benchmark::State& state) {
   simulate::OptimiseOptions o;
-  o.threads = static_cast<int>(state.range(0));
-  o.refine = false;
-  long sims = 0;
-  double grid_s = 0;
+  o.search =
+      state.range(0) == 0 ? simulate::JointSearch::kGrid : simulate::JointSearch::kCoarseToFine;
+  o.threads = static_cast<int>(state.range(1));
+  if (state.range(2) == 0) o.body_margin_m = -1;
+  long points = 0, sims = 0;
+  double grid_s = 0, height = 0;
   for (auto _ : state) {
     const auto r = simulate::OptimiseTiming(o, Board(), SyntheticPerformance());
-    sims = r.grid_simulations;
+    points = r.grid_simulations;
+    sims = r.simulations;
     grid_s = r.grid_seconds;
+    height = r.refined.state.height_m;
   }
-  state.counters["grid_simulations"] = static_cast<double>(sims);
-  state.counters["grid_seconds"] = grid_s;
-  state.counters["simulations_per_second"] = sims / grid_s;
+  state.counters["joint_points"] = static_cast<double>(points);
+  state.counters["simulations"] = static_cast<double>(sims);
+  state.counters["joint_seconds"] = grid_s;
+  state.counters["refined_height_mm"] = 1e3 * height;
 }
-BENCHMARK(BM_ExhaustiveGrid)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_JointSearch)
+    ->ArgNames({"coarse_to_fine", "threads", "body_check"})
+    ->Args({0, 1, 0})
+    ->Args({0, 2, 0})
+    ->Args({1, 2, 0})
+    ->Args({0, 2, 1})
+    ->Args({1, 2, 1})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
 

@@ -78,13 +78,20 @@ Peak PeakOf(const cv::Mat& m) {
 }  // namespace
 
 void BoardTagFollower::Decoded(const cv::Mat& image, long frame, const TagDetection& tag) {
-  const cv::Mat grey = Grey(image);
   // The template holds the black square and the white ring around it, which
   // gives its edges contrast; the reference patch is wider, so that turning
   // it leaves no empty corners in the template.
   half_side_px_ = std::max(4.0, 0.65 * EdgePx(tag));
   const int r = static_cast<int>(std::ceil(1.5 * half_side_px_)) + 2;
-  cv::getRectSubPix(grey, {2 * r + 1, 2 * r + 1}, cv::Point2f(tag.centre), reference_, CV_32F);
+  // Only the patch's neighbourhood is turned grey: the whole frame's
+  // conversion, every frame, was most of the calibration's time.
+  const cv::Rect around =
+      cv::Rect(static_cast<int>(std::floor(tag.centre.x)) - r - 2,
+               static_cast<int>(std::floor(tag.centre.y)) - r - 2, 2 * r + 6, 2 * r + 6) &
+      cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Mat grey = Grey(image(around));
+  cv::getRectSubPix(grey, {2 * r + 1, 2 * r + 1},
+                    cv::Point2f(tag.centre - cv::Point2d(around.x, around.y)), reference_, CV_32F);
   reference_centre_ = {static_cast<double>(r), static_cast<double>(r)};
   last_ = tag;
   last_frame_ = frame;
@@ -93,8 +100,6 @@ void BoardTagFollower::Decoded(const cv::Mat& image, long frame, const TagDetect
 
 std::optional<TagDetection> BoardTagFollower::Find(const cv::Mat& image, long frame) {
   if (!o_.enabled || last_frame_ < 0 || frame - last_frame_ > o_.max_frames) return std::nullopt;
-  cv::Mat grey;
-  Grey(image).convertTo(grey, CV_32F);
   const int h = static_cast<int>(std::round(half_side_px_));
   // Around where the tag was last seen, followed or decoded: the tip moves at
   // most a few m/s, a few pixels per frame.
@@ -102,9 +107,10 @@ std::optional<TagDetection> BoardTagFollower::Find(const cv::Mat& image, long fr
   const cv::Rect window = cv::Rect(static_cast<int>(search_centre_.x) - h - margin,
                                    static_cast<int>(search_centre_.y) - h - margin,
                                    2 * (h + margin) + 1, 2 * (h + margin) + 1) &
-                          cv::Rect(0, 0, grey.cols, grey.rows);
+                          cv::Rect(0, 0, image.cols, image.rows);
   if (window.width <= 2 * h + 2 || window.height <= 2 * h + 2) return std::nullopt;
-  const cv::Mat search = grey(window);
+  cv::Mat search;  // the window only, grey (as in Decoded)
+  Grey(image(window)).convertTo(search, CV_32F);
   const int c = static_cast<int>(reference_centre_.x);
   const cv::Rect whole(c - h, c - h, 2 * h + 1, 2 * h + 1);
   // The whole template and its halves: the half a heel does not cover

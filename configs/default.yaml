@@ -186,14 +186,19 @@ optimise:
   mode: contact            # contact (from the observed touchdown) | hurdle (from the hurdle flight)
   shift_range_s: 0.1       # s, 0..0.5: each pattern is shifted within +- this
   step_s: 0                # s, 0 or 1e-4..0.5: grid step (0: one frame of the recording, but
-                           #   at most 10 steps each way); the exhaustive grid takes at most 20
-  exhaustive: true         # the joint grid over all patterns (21^4 runs for +-10 frames)
+                           #   at most 10 steps each way); a joint search takes at most 20
+  search: coarse_to_fine   # grid | coarse_to_fine | coordinate: the joint search over all patterns'
+                           #   shifts (grid: every point, 21^4 runs for +-10 frames; coarse_to_fine:
+                           #   every 4th step, then hill climbs at halving strides; coordinate:
+                           #   the Jacobi and Gauss-Seidel searches only). optimise.exhaustive
+                           #   true | false, the older key, means grid | coordinate
+  coarse_starts: 8         # 1..1000: coarse_to_fine climbs from this many of the coarse grid's best
   refine: true             # sub-frame refinement from the best grid point
   max_refinement_gain_m: 0.02  # m, 0..0.5: the refinement's answer is kept only when it adds at most this to the best grid point's height
-  threads: 0               # 0..256: worker threads for the grid (0: all cores)
+  threads: 0               # 0..256: worker threads for the joint search (0: all cores)
   max_sweeps: 20           # 1..1000: Gauss-Seidel sweeps at most
-  grid_relative_tolerance: 3.0e-05  # CVODE tolerance while screening the grid (h to ~0.5 mm)
-  confirm_best: 16         # 1..10000: grid points re-simulated at the full tolerance
+  grid_relative_tolerance: 3.0e-05  # CVODE tolerance while screening the joint search (h to ~0.5 mm)
+  confirm_best: 16         # 1..10000: screened points re-simulated at the full tolerance
   body_margin_m: 0.01      # m, <= 1: each segment pair's relative displacement in the contact must
                            #   stay within the recording's range plus this (negative: no check)
 

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <future>
 
 #include <fmt/format.h>
 
@@ -162,6 +163,15 @@ ReportFiles WriteReportFiles(const fs::path& dir, const ReportOptions& options) 
   }
   std::optional<FrameTracks> tracks;
   if (want_video && video) tracks = LoadFrameTracks(dir, data);
+  // The overlay (a decode, a draw and an H.264 encode of every frame) is
+  // written while the key frames and the page are made: it needs nothing of
+  // theirs, and the two together take what the overlay alone did.
+  std::future<void> overlay;
+  if (options.overlay_video && tracks && fs::exists(dir / "landmarks" / "landmarks.csv")) {
+    files.overlay = dir / "overlay.mp4";
+    overlay = std::async(std::launch::async,
+                         [&] { WriteOverlayVideo(*tracks, *video, options, files.overlay); });
+  }
   std::vector<KeyFrame> key_frames;
   if (options.key_frames && tracks) key_frames = DrawKeyFrames(*tracks, data, *video, options);
   files.html = dir / "report.html";
@@ -173,10 +183,7 @@ ReportFiles WriteReportFiles(const fs::path& dir, const ReportOptions& options) 
   else
     files.trc.clear();
   WriteFileAtomically(files.html, RenderReportHtml(data, key_frames, assets));
-  if (options.overlay_video && tracks && fs::exists(dir / "landmarks" / "landmarks.csv")) {
-    files.overlay = dir / "overlay.mp4";
-    WriteOverlayVideo(*tracks, *video, options, files.overlay);
-  }
+  if (overlay.valid()) overlay.get();
   files.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return files;
 }

@@ -7,7 +7,10 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <memory>
 #include <mutex>
+#include <set>
 #include <thread>
 
 #include "core/error.h"
@@ -104,6 +107,188 @@ class BodyRange {
   std::vector<double> lo_, hi_;
 };
 
+// A grid point by its index: digit j (base grid_size, the last pattern
+// fastest) is pattern j's shift, in steps from -steps_each_way.
+using Candidate = std::pair<double, long>;  // screened height (m), grid index
+
+bool Better(const Candidate& a, const Candidate& b) {
+  return a.first > b.first || (a.first == b.first && a.second < b.second);
+}
+
+// Keeps the `keep` best feasible candidates in `best`, best first.
+void KeepBest(std::vector<Candidate>& best, const Candidate& c, int keep) {
+  if (!std::isfinite(c.first)) return;
+  if (static_cast<int>(best.size()) >= keep && !Better(c, best.back())) return;
+  best.insert(std::upper_bound(best.begin(), best.end(), c, Better), c);
+  if (static_cast<int>(best.size()) > keep) best.pop_back();
+}
+
+// Screens grid points: their take-off heights at the screening tolerance,
+// on several threads (each its own simulator, kept from call to call), -inf
+// where the body could not move so.
+class GridScreen {
+ public:
+  GridScreen(const DiverBoardOptions& screening, const Performance& started, SimulationStart mode,
+             const BodyRange& body, int n_patterns, int grid_size, double step_s, int threads)
+      : mode_(mode), body_(body), n_(n_patterns), size_(grid_size), step_s_(step_s) {
+    for (int i = 0; i < std::max(1, threads); ++i)
+      sims_.push_back(std::make_unique<DiverBoardSimulator>(screening, started));
+  }
+
+  int threads() const { return static_cast<int>(sims_.size()); }
+  int patterns() const { return n_; }
+  int size() const { return size_; }
+  long looked_at() const { return looked_at_; }
+  long simulated() const { return simulated_; }
+  long infeasible() const { return infeasible_; }
+
+  int Digit(long index, int j) const {
+    for (int k = n_ - 1; k > j; --k) index /= size_;
+    return static_cast<int>(index % size_);
+  }
+  std::vector<double> Shifts(long index) const {
+    std::vector<double> s(static_cast<size_t>(n_));
+    for (int j = n_ - 1; j >= 0; --j) {
+      s[static_cast<size_t>(j)] = (index % size_ - (size_ - 1) / 2) * step_s_;
+      index /= size_;
+    }
+    return s;
+  }
+  long Index(const std::vector<double>& shifts) const {
+    long index = 0;
+    for (double v : shifts) {
+      const long d = std::lround(v / step_s_) + (size_ - 1) / 2;
+      index = index * size_ + std::clamp<long>(d, 0, size_ - 1);
+    }
+    return index;
+  }
+
+  std::vector<double> Heights(const std::vector<long>& indices) {
+    std::vector<double> h(indices.size(), -std::numeric_limits<double>::infinity());
+    const size_t n = indices.size();
+    const size_t chunk = std::clamp<size_t>(n / (4 * sims_.size()), 1, 64);
+    std::atomic<size_t> next{0};
+    std::atomic<long> simulated{0}, infeasible{0};
+    std::mutex mutex;
+    std::exception_ptr failure;
+    auto worker = [&](DiverBoardSimulator& sim) {
+      try {
+        for (size_t start = next.fetch_add(chunk); start < n; start = next.fetch_add(chunk)) {
+          for (size_t i = start; i < std::min(n, start + chunk); ++i) {
+            const std::vector<double> shifts = Shifts(indices[i]);
+            if (!body_.Feasible(shifts)) {
+              ++infeasible;
+              continue;
+            }
+            h[i] = sim.Run(mode_, shifts).height_m;
+            ++simulated;
+          }
+        }
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failure) failure = std::current_exception();
+        next = n;
+      }
+    };
+    const size_t used = std::min(sims_.size(), (n + chunk - 1) / chunk);
+    std::vector<std::thread> pool;
+    for (size_t t = 1; t < used; ++t) pool.emplace_back(worker, std::ref(*sims_[t]));
+    worker(*sims_[0]);
+    for (auto& th : pool) th.join();
+    if (failure) std::rethrow_exception(failure);
+    looked_at_ += static_cast<long>(n);
+    simulated_ += simulated;
+    infeasible_ += infeasible;
+    return h;
+  }
+
+ private:
+  SimulationStart mode_;
+  const BodyRange& body_;
+  int n_, size_;
+  double step_s_;
+  std::vector<std::unique_ptr<DiverBoardSimulator>> sims_;
+  long looked_at_ = 0, simulated_ = 0, infeasible_ = 0;
+};
+
+// Coarse to fine: the grid at a stride of the largest power of two that fits
+// twice into the steps each way (+-10 steps: every fourth, 5^4 = 625 points),
+// then hill climbs over the 3^n - 1 neighbours at that stride, repeated
+// while one is higher and the stride halved down to one step, from the
+// coarse grid's `coarse_starts` best points and from `starts` (the
+// coordinate searches' answers). The take-off height is a smooth function of
+// the shifts at the scale of a few frames (the patterns are a body's), so
+// the climbs end where the exhaustive grid's optimum is; a test checks it
+// on every shipped scene. Returns the `confirm_best` best points screened.
+std::vector<Candidate> CoarseToFine(GridScreen& screen, const OptimiseOptions& o,
+                                    const std::vector<std::vector<double>>& starts) {
+  const int n = screen.patterns(), size = screen.size(), steps = (size - 1) / 2;
+  std::map<long, double> known;
+  auto heights_of = [&](const std::vector<long>& points) {
+    std::vector<long> fresh;
+    for (long p : points)
+      if (!known.count(p)) fresh.push_back(p);
+    std::sort(fresh.begin(), fresh.end());
+    fresh.erase(std::unique(fresh.begin(), fresh.end()), fresh.end());
+    const std::vector<double> h = screen.Heights(fresh);
+    for (size_t i = 0; i < fresh.size(); ++i) known[fresh[i]] = h[i];
+  };
+  int stride = 1;
+  while (4 * stride <= steps) stride *= 2;
+  // The coarse grid: each digit on steps + k * stride.
+  std::vector<int> digits;
+  for (int d = steps % stride; d < size; d += stride) digits.push_back(d);
+  std::vector<long> coarse{0};
+  for (int j = 0; j < n; ++j) {
+    std::vector<long> next;
+    for (long c : coarse)
+      for (int d : digits) next.push_back(c * size + d);
+    coarse.swap(next);
+  }
+  heights_of(coarse);
+  std::vector<Candidate> seeds;
+  for (long c : coarse) KeepBest(seeds, {known[c], c}, o.coarse_starts);
+  std::vector<long> from;
+  for (const auto& s : seeds) from.push_back(s.second);
+  for (const auto& s : starts) from.push_back(screen.Index(s));
+  heights_of(from);
+  long neighbourhood = 1;
+  for (int j = 0; j < n; ++j) neighbourhood *= 3;
+  std::set<long> climbed;
+  for (long x : from) {
+    if (!climbed.insert(x).second) continue;
+    double hx = known[x];
+    for (int s = stride; s >= 1; s /= 2) {
+      while (true) {
+        std::vector<long> around;
+        for (long m = 0; m < neighbourhood; ++m) {
+          long index = 0, code = m;
+          bool inside = true, moved = false;
+          for (int j = 0; j < n; ++j) {
+            const int step = static_cast<int>(code % 3) - 1;
+            code /= 3;
+            const int d = screen.Digit(x, j) + s * step;
+            inside = inside && d >= 0 && d < size;
+            moved = moved || step != 0;
+            index = index * size + d;
+          }
+          if (inside && moved) around.push_back(index);
+        }
+        heights_of(around);
+        Candidate best{hx, x};
+        for (long p : around)
+          if (Better({known[p], p}, best)) best = {known[p], p};
+        if (!(best.first > hx + 1e-12)) break;
+        x = best.second;
+        hx = best.first;
+      }
+    }
+  }
+  std::vector<Candidate> best;
+  for (const auto& [index, h] : known) KeepBest(best, {h, index}, o.confirm_best);
+  return best;
+}
+
 }  // namespace
 
 void OptimiseOptions::Check() const {
@@ -118,6 +303,7 @@ void OptimiseOptions::Check() const {
     throw Error("must be in (0, 0.01)", {.key = "optimise.grid_relative_tolerance"});
   }
   RequireRange(confirm_best, 1, 10000, "optimise.confirm_best");
+  RequireRange(coarse_starts, 1, 1000, "optimise.coarse_starts");
   if (!(max_refinement_gain_m >= 0 && max_refinement_gain_m <= 0.5)) {
     throw Error(fmt::format("must be in [0, 0.5] m, got {}", max_refinement_gain_m),
                 {.key = "optimise.max_refinement_gain_m"});
@@ -196,14 +382,17 @@ OptimisationResult OptimiseTiming(const OptimiseOptions& o, const DiverBoardOpti
     out.step_s = range_s / kMaxAutoSteps;
   }
   out.steps_each_way = static_cast<int>(std::floor(range_s / out.step_s + 1e-9));
-  if (out.steps_each_way > (o.exhaustive ? kMaxExhaustiveSteps : kMaxSteps)) {
-    throw Error(fmt::format("a step of {} s over +-{} s makes {} grid steps each way; at most {} "
-                            "are searched{}",
-                            out.step_s, range_s, out.steps_each_way,
-                            o.exhaustive ? kMaxExhaustiveSteps : kMaxSteps,
-                            o.exhaustive ? " with the exhaustive joint grid" : ""),
-                {.key = "optimise.step_s"},
-                "use a coarser step (the refinement goes below it), or 0 for the default");
+  if (out.steps_each_way >
+      (o.search != JointSearch::kCoordinate ? kMaxExhaustiveSteps : kMaxSteps)) {
+    throw Error(
+        fmt::format(
+            "a step of {} s over +-{} s makes {} grid steps each way; at most {} "
+            "are searched{}",
+            out.step_s, range_s, out.steps_each_way,
+            o.search != JointSearch::kCoordinate ? kMaxExhaustiveSteps : kMaxSteps,
+            o.search != JointSearch::kCoordinate ? " with a joint search (optimise.search)" : ""),
+        {.key = "optimise.step_s"},
+        "use a coarser step (the refinement goes below it), or 0 for the default");
   }
   const int n_patterns = static_cast<int>(perf.segments()) - 1;
   const int grid_size = 2 * out.steps_each_way + 1;
@@ -285,90 +474,65 @@ OptimisationResult OptimiseTiming(const OptimiseOptions& o, const DiverBoardOpti
   }
   out.gauss_seidel = MakeRow("optimised coordination (Gauss-Seidel)", gs, gs_state, executed);
 
-  // Exhaustive joint grid, in parallel: each worker its own simulator; the
-  // best is the highest h, ties to the lowest grid index (deterministic).
+  // The joint search. Grid points are screened in parallel at the screening
+  // tolerance, each worker with its own simulator; the best `confirm_best`
+  // are re-simulated at the model's. The best is the highest h, ties to the
+  // lowest grid index: the answer does not depend on the scheduling.
   ShiftRow best_row = out.gauss_seidel;
-  if (o.exhaustive) {
+  out.search = o.search == JointSearch::kGrid           ? "grid"
+               : o.search == JointSearch::kCoarseToFine ? "coarse_to_fine"
+                                                        : "coordinate";
+  if (o.search != JointSearch::kCoordinate) {
     long total = 1;
     for (int j = 0; j < n_patterns; ++j) total *= grid_size;
-    const int threads = std::max(
-        1, std::min<int>(
-               o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency()),
-               static_cast<int>(total)));
-    out.threads = threads;
-    std::atomic<long> next{0};
-    std::mutex mutex;
-    // The best few grid points (highest h first; ties to the lowest index).
-    using Candidate = std::pair<double, long>;
-    auto better = [](const Candidate& a, const Candidate& b) {
-      return a.first > b.first || (a.first == b.first && a.second < b.second);
-    };
-    const size_t keep = static_cast<size_t>(o.confirm_best);
-    std::vector<Candidate> best;
-    std::exception_ptr failure;
     DiverBoardOptions screening = sim_options;
     screening.relative_tolerance =
         std::max(sim_options.relative_tolerance, o.grid_relative_tolerance);
     screening.absolute_tolerance = 1e-2 * screening.relative_tolerance;
-    auto decode = [&](long index, std::vector<double>* shifts) {
-      for (int j = n_patterns - 1; j >= 0; --j) {
-        (*shifts)[j] = shift_of(static_cast<int>(index % grid_size));
-        index /= grid_size;
-      }
-    };
+    GridScreen screen(
+        screening, started, o.mode, body, n_patterns, grid_size, out.step_s,
+        o.threads > 0 ? o.threads : static_cast<int>(std::thread::hardware_concurrency()));
+    out.threads = screen.threads();
     const auto t0 = std::chrono::steady_clock::now();
-    auto worker = [&]() {
-      try {
-        DiverBoardSimulator local(screening, started);
-        std::vector<Candidate> mine;
-        std::vector<double> shifts(n_patterns);
-        constexpr long kChunk = 64;
-        for (long start = next.fetch_add(kChunk); start < total; start = next.fetch_add(kChunk)) {
-          for (long index = start; index < std::min(total, start + kChunk); ++index) {
-            decode(index, &shifts);
-            if (!body.Feasible(shifts)) {
-              ++infeasible;
-              continue;
-            }
-            const TakeoffState s = local.Run(o.mode, shifts);
-            mine.push_back({s.height_m, index});
-            std::push_heap(mine.begin(), mine.end(), better);  // min-heap on "better"
-            if (mine.size() > keep) {
-              std::pop_heap(mine.begin(), mine.end(), better);
-              mine.pop_back();
-            }
-          }
-        }
-        std::lock_guard<std::mutex> lock(mutex);
-        best.insert(best.end(), mine.begin(), mine.end());
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failure) failure = std::current_exception();
-        next = total;
+    // The best few points screened (highest h first; ties to the lowest index).
+    std::vector<Candidate> best;
+    if (o.search == JointSearch::kGrid) {
+      // In slices, so that memory stays that of one slice's heights.
+      constexpr long kSlice = 1L << 16;
+      std::vector<long> slice;
+      for (long start = 0; start < total; start += kSlice) {
+        slice.clear();
+        for (long i = start; i < std::min(total, start + kSlice); ++i) slice.push_back(i);
+        const std::vector<double> h = screen.Heights(slice);
+        for (size_t i = 0; i < slice.size(); ++i) KeepBest(best, {h[i], slice[i]}, o.confirm_best);
       }
-    };
-    std::vector<std::thread> pool;
-    for (int i = 0; i < threads; ++i) pool.emplace_back(worker);
-    for (auto& th : pool) th.join();
-    if (failure) std::rethrow_exception(failure);
+    } else {
+      best = CoarseToFine(screen, o, {zero, jacobi_best, gs});
+    }
     out.grid_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out.grid_simulations = total;
-    out.simulations += total;
-    std::sort(best.begin(), best.end(), better);
-    if (best.size() > keep) best.resize(keep);
+    out.grid_simulations = screen.looked_at();
+    out.simulations += screen.simulated();
+    infeasible += screen.infeasible();
     // Confirm the candidates at the model's tolerance and keep the best.
-    std::vector<double> shifts(n_patterns), best_shifts;
+    std::vector<double> best_shifts;
     TakeoffState best_state;
     best_state.height_m = -1e300;
     for (const auto& c : best) {
-      decode(c.second, &shifts);
-      const TakeoffState s = run(shifts);
-      if (s.height_m > best_state.height_m) {
-        best_state = s;
+      if (!std::isfinite(c.first)) continue;  // infeasible
+      const std::vector<double> shifts = screen.Shifts(c.second);
+      const TakeoffState st = run(shifts);
+      if (st.height_m > best_state.height_m) {
+        best_state = st;
         best_shifts = shifts;
       }
     }
-    out.grid = MakeRow("joint optimum (exhaustive grid)", best_shifts, best_state, executed);
+    if (best_shifts.empty()) {  // nothing feasible screened: no shift at all stands
+      best_shifts = zero;
+      best_state = executed;
+    }
+    out.grid = MakeRow(o.search == JointSearch::kGrid ? "joint optimum (exhaustive grid)"
+                                                      : "joint optimum (coarse to fine)",
+                       best_shifts, best_state, executed);
     best_row = out.grid;
     // A coordinate search "missed" when the joint optimum is higher by more
     // than a micrometre of flight height.

@@ -5,8 +5,11 @@
 //    grid, the others as executed; also the whole sequence shifted together.
 //  * Gauss-Seidel (the second): each pattern in turn at the others' best
 //    shifts, repeated until nothing changes.
-//  * Exhaustive: every combination of whole-frame shifts of all patterns
-//    jointly (21^4 = 194,481 simulations for +-10 frames), on all cores.
+//  * The joint search over every combination of whole-step shifts of all
+//    patterns (optimise.search): the exhaustive grid (21^4 = 194,481
+//    simulations for +-10 frames, on all cores), or coarse to fine (a grid of
+//    every fourth step, then hill climbs at halving strides from its best
+//    points and the coordinate searches' answers; a few thousand at most).
 //  * Refinement: sub-frame golden-section searches from the best grid point.
 #pragma once
 
@@ -18,23 +21,33 @@
 
 namespace divelab::simulate {
 
+/// How the shifts of all patterns are searched jointly (optimise.search).
+enum class JointSearch {
+  kGrid,          // every grid point: the reference, slow without the body check
+  kCoordinate,    // none beyond the thesis's coordinate searches (Jacobi, Gauss-Seidel)
+  kCoarseToFine,  // a coarse grid, then hill climbs at halving strides
+};
+
 struct OptimiseOptions {
   SimulationStart mode = SimulationStart::kTouchdown;
   /// Shifts range over [-shift_range_s, +shift_range_s] (s).
   double shift_range_s = 0.10;
   /// Grid step (s); 0: the recording's frame interval.
   double step_s = 0.0;
-  bool exhaustive = true;
+  JointSearch search = JointSearch::kCoarseToFine;
+  /// Coarse to fine: the climbs start from this many of the coarse grid's
+  /// best points (and from the coordinate searches' answers).
+  int coarse_starts = 8;
   bool refine = true;
   /// The refinement's answer is kept only when it adds at most this to the
   /// best grid point's height (m); beyond, between the recorded frames the
   /// height is not a body's smooth function of the timing (the patterns
   /// are interpolated there), and the grid's answer stands.
   double max_refinement_gain_m = 0.02;
-  /// Worker threads for the exhaustive grid; 0: all cores.
+  /// Worker threads for the joint search; 0: all cores.
   int threads = 0;
   int max_sweeps = 20;  // Gauss-Seidel
-  /// The exhaustive grid is screened at this CVODE relative tolerance (the
+  /// The joint search screens at this CVODE relative tolerance (the
   /// take-off height to within ~1.5 mm, 2.5x faster than the model's 1e-7); its best
   /// `confirm_best` points are then re-simulated at the model's tolerance.
   double grid_relative_tolerance = 3e-5;
@@ -67,6 +80,10 @@ struct OptimisationResult {
   ShiftRow jacobi_combined, gauss_seidel, grid, refined;
   int gauss_seidel_sweeps = 0;
   long simulations = 0;
+  /// The joint search: "grid", "coarse_to_fine" or "coordinate" (none); the
+  /// grid points it looked at (simulated, or left out as infeasible), none
+  /// without a joint search.
+  std::string search;
   long grid_simulations = 0;
   double grid_seconds = 0;
   int threads = 1;

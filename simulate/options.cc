@@ -110,7 +110,26 @@ SimulateConfig ReadSimulateConfig(const ConfigSection& root, const std::filesyst
                   {{SimulationStart::kTouchdown, "contact"}, {SimulationStart::kHurdle, "hurdle"}});
   p.shift_range_s = opt.GetDouble("shift_range_s", p.shift_range_s);
   p.step_s = opt.GetDouble("step_s", p.step_s);
-  p.exhaustive = opt.GetBool("exhaustive", p.exhaustive);
+  // optimise.exhaustive (a boolean) is read as an alias of the search it
+  // meant: true the grid, false the coordinate searches alone.
+  if (opt.Has("exhaustive")) {
+    const JointSearch alias =
+        opt.GetBool("exhaustive", true) ? JointSearch::kGrid : JointSearch::kCoordinate;
+    if (opt.Has("search") && opt.GetEnum("search", alias,
+                                         {{JointSearch::kGrid, "grid"},
+                                          {JointSearch::kCoordinate, "coordinate"},
+                                          {JointSearch::kCoarseToFine, "coarse_to_fine"}}) != alias)
+      throw ConfigError(
+          "optimise.exhaustive (an older name) says another search than "
+          "optimise.search",
+          {.key = "optimise.exhaustive"}, "remove optimise.exhaustive");
+    p.search = alias;
+  }
+  p.search = opt.GetEnum("search", p.search,
+                         {{JointSearch::kGrid, "grid"},
+                          {JointSearch::kCoordinate, "coordinate"},
+                          {JointSearch::kCoarseToFine, "coarse_to_fine"}});
+  p.coarse_starts = opt.GetInt("coarse_starts", p.coarse_starts);
   p.refine = opt.GetBool("refine", p.refine);
   p.max_refinement_gain_m = opt.GetDouble("max_refinement_gain_m", p.max_refinement_gain_m);
   p.threads = opt.GetInt("threads", p.threads);

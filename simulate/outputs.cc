@@ -139,10 +139,10 @@ std::string OptimisationTable(const OptimisationResult& r, const Performance& p)
   if (r.grid_simulations > 0) {
     s += line(r.grid, -1);
     s += fmt::format(
-        "  ({} grid simulations in {:.1f} s on {} threads; Jacobi {} the joint "
+        "  ({}: {} grid points in {:.1f} s on {} threads; Jacobi {} the joint "
         "optimum, Gauss-Seidel {})\n",
-        r.grid_simulations, r.grid_seconds, r.threads,
-        r.jacobi_missed_joint_optimum ? "missed" : "found",
+        r.search == "grid" ? "the exhaustive grid" : "coarse to fine", r.grid_simulations,
+        r.grid_seconds, r.threads, r.jacobi_missed_joint_optimum ? "missed" : "found",
         r.gauss_seidel_missed_joint_optimum ? "missed" : "found");
   }
   s += line(r.refined, -1);
@@ -174,6 +174,7 @@ void WriteOptimisationOutputs(const std::filesystem::path& dir, const Optimisati
       {"jacobi_combined", RowJson(r.jacobi_combined, p)},
       {"gauss_seidel", RowJson(r.gauss_seidel, p)},
       {"gauss_seidel_sweeps", r.gauss_seidel_sweeps},
+      {"search", r.search},
       {"grid", r.grid_simulations > 0 ? RowJson(r.grid, p) : Json()},
       {"infeasible_shift_combinations", r.infeasible},
       {"grid_simulations", r.grid_simulations},
@@ -271,6 +272,7 @@ OptimisationResult ReadOptimisationJson(const std::filesystem::path& path,
     r.jacobi_combined = RowFromJson(j.at("jacobi_combined"), patterns);
     r.gauss_seidel = RowFromJson(j.at("gauss_seidel"), patterns);
     r.gauss_seidel_sweeps = j.at("gauss_seidel_sweeps").get<int>();
+    r.search = j.value("search", std::string("grid"));  // written before there was a choice
     r.grid_simulations = j.at("grid_simulations").get<long>();
     if (r.grid_simulations > 0) r.grid = RowFromJson(j.at("grid"), patterns);
     r.grid_seconds = j.at("grid_seconds").get<double>();

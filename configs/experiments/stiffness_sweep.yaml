@@ -14,4 +14,4 @@ board:
   contact_m: 0.2
 optimise:
   shift_range_s: 0.05
-  exhaustive: false
+  search: coordinate

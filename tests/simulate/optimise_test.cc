@@ -36,7 +36,10 @@ OptimiseOptions Small() {
 }
 
 TEST(TimingOptimisation, JointGridIsAtLeastAsGoodAsTheCoordinateSearches) {
-  const OptimisationResult r = OptimiseTiming(Small(), Board(), Synthetic());
+  OptimiseOptions o = Small();
+  o.search = JointSearch::kGrid;
+  const OptimisationResult r = OptimiseTiming(o, Board(), Synthetic());
+  EXPECT_EQ(r.search, "grid");
   EXPECT_EQ(r.grid_simulations, 7 * 7 * 7 * 7);
   EXPECT_EQ(r.jacobi.size(), 5u);  // four patterns and the whole sequence
   EXPECT_DOUBLE_EQ(r.executed.height_ratio, 1.0);
@@ -59,7 +62,7 @@ TEST(TimingOptimisation, JointGridIsAtLeastAsGoodAsTheCoordinateSearches) {
 // onto the knee).
 TEST(TimingOptimisation, TheWrittenResultReadsBackInThePatternsOrder) {
   OptimiseOptions o = Small();
-  o.exhaustive = false;
+  o.search = JointSearch::kCoordinate;
   OptimisationResult r = OptimiseTiming(o, Board(), Synthetic());
   r.refined.shifts_s = {0.01, -0.02, 0.03, -0.01};
   const auto dir = std::filesystem::temp_directory_path() /
@@ -97,6 +100,26 @@ TEST(TimingOptimisation, ARefinementFarAboveTheGridIsPutAside) {
   EXPECT_THROW(OptimiseTiming(o, Board(), Synthetic()), Error);
 }
 
+// The coarse-to-fine search against the exhaustive grid, without the body's
+// check (every point feasible: the largest search): the same best point, in
+// a fraction of the simulations.
+TEST(TimingOptimisation, CoarseToFineFindsTheExhaustiveGridsOptimum) {
+  OptimiseOptions o = Small();
+  o.shift_range_s = 0.05;  // 11^4 = 14,641 grid points, a coarse stride of 2 steps
+  o.body_margin_m = -1;
+  o.refine = false;
+  o.search = JointSearch::kGrid;
+  const OptimisationResult grid = OptimiseTiming(o, Board(), Synthetic());
+  o.search = JointSearch::kCoarseToFine;
+  const OptimisationResult fast = OptimiseTiming(o, Board(), Synthetic());
+  EXPECT_EQ(fast.search, "coarse_to_fine");
+  EXPECT_EQ(grid.grid_simulations, 11 * 11 * 11 * 11);
+  EXPECT_LT(fast.grid_simulations, grid.grid_simulations / 4);
+  EXPECT_EQ(fast.grid.shifts_s, grid.grid.shifts_s);
+  EXPECT_EQ(fast.grid.state.height_m, grid.grid.state.height_m);
+  EXPECT_NE(fast.grid.name.find("coarse to fine"), std::string::npos) << fast.grid.name;
+}
+
 TEST(TimingOptimisation, SameAnswerWithOneOrTwoThreads) {
   OptimiseOptions one = Small(), two = Small();
   one.threads = 1;
@@ -110,7 +133,7 @@ TEST(TimingOptimisation, SameAnswerWithOneOrTwoThreads) {
 TEST(TimingOptimisation, HurdleModeStartsLateEnoughForEveryShift) {
   OptimiseOptions o = Small();
   o.mode = SimulationStart::kHurdle;
-  o.exhaustive = false;
+  o.search = JointSearch::kCoordinate;
   const OptimisationResult r = OptimiseTiming(o, Board(), Synthetic());
   EXPECT_NEAR(r.start_s, Synthetic().time_s.front() + 0.03, 1e-12);
   EXPECT_EQ(r.mode, "hurdle");
@@ -120,7 +143,7 @@ TEST(TimingOptimisation, HurdleModeStartsLateEnoughForEveryShift) {
 TEST(TimingOptimisation, AShiftRangeBeyondTheRecordingIsNarrowedToItWithANote) {
   OptimiseOptions o = Small();
   o.shift_range_s = 0.45;  // touchdown is only 0.4 s into the recording
-  o.exhaustive = false;
+  o.search = JointSearch::kCoordinate;
   const Performance p = Synthetic();
   const OptimisationResult r = OptimiseTiming(o, Board(), p);
   EXPECT_NE(r.narrowed.find("optimise.shift_range_s"), std::string::npos) << r.narrowed;
