@@ -446,7 +446,8 @@ import:
 
 digitize:
   backend: blazepose       # blazepose (markerless, MediaPipe's BlazePose) | markers (coloured markers on the body)
-  overlay: true            # write overlay.mp4 (the video with the landmarks drawn)
+  overlay: true            # write landmarks/overlay.mp4 (the video with the landmarks drawn; analyze
+                           #   only when the report does not write its own overlay.mp4)
   tracking:
     max_gap_s: 0.1         # s: longer gaps are left as gaps (with a warning naming the frames)
     fix_swaps: true        # exchange left and right limbs where that is far more continuous
