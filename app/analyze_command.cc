@@ -83,6 +83,18 @@ void PrintSummary(const DiveSummary& s, const fs::path& out) {
   if (s.dive && s.dive->measured)
     line("Take-off",
          fmt::format("{}; position in the air: {}", s.dive->approach, s.dive->aerial_position));
+  if (s.dive && s.dive->recognised) {
+    const auto& r = *s.dive->recognised;
+    const bool agrees =
+        r.direction_matches_code.value_or(true) && r.somersaults_matches_code.value_or(true);
+    line("The video shows",
+         fmt::format(
+             "{} ({:.2f} somersaults, confidence {:.2f}; direction {:.2f}; position "
+             "{:.2f}){}",
+             r.description, r.somersaults_measured, r.somersaults_confidence,
+             r.direction_confidence, r.position_confidence,
+             s.dive->code ? (agrees ? ": as the code says" : ": NOT what the code says") : ""));
+  }
   for (const MetricDef* m : TerminalMetrics()) {
     const bool predicted =
         m->number == &DiveSummary::entry_distance_m && s.entry_predicted.value_or(false);

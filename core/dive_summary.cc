@@ -293,6 +293,21 @@ constexpr auto kRecordKeys = std::to_array<std::string_view>({
     "dive.approach",
     "dive.aerial_position",
     "dive.aerial_position_matches_code",
+    "dive.recognised",
+    "dive.recognised.direction",
+    "dive.recognised.group_name",
+    "dive.recognised.faces_water",
+    "dive.recognised.direction_confidence",
+    "dive.recognised.somersaults",
+    "dive.recognised.somersaults_measured",
+    "dive.recognised.somersaults_confidence",
+    "dive.recognised.at_entry",
+    "dive.recognised.position",
+    "dive.recognised.position_confidence",
+    "dive.recognised.approach",
+    "dive.recognised.description",
+    "dive.recognised.direction_matches_code",
+    "dive.recognised.somersaults_matches_code",
     "events",
     "events.method",
     "events.*",
@@ -625,6 +640,27 @@ Json DiveSummary::ToJson() const {
                                               ? Json(*dive->aerial_position_matches_code)
                                               : Json(nullptr);
     }
+    if (dive->recognised) {
+      const auto& r = *dive->recognised;
+      static constexpr const char* kGroup[] = {"", "forward", "back", "reverse", "inward"};
+      auto optional_bool = [](const std::optional<bool>& b) {
+        return b ? Json(*b) : Json(nullptr);
+      };
+      d["recognised"] = {{"direction", r.direction},
+                         {"group_name", kGroup[std::clamp(r.direction, 0, 4)]},
+                         {"faces_water", r.faces_water},
+                         {"direction_confidence", r.direction_confidence},
+                         {"somersaults", r.somersaults},
+                         {"somersaults_measured", r.somersaults_measured},
+                         {"somersaults_confidence", r.somersaults_confidence},
+                         {"at_entry", r.at_entry},
+                         {"position", r.position},
+                         {"position_confidence", r.position_confidence},
+                         {"approach", r.approach},
+                         {"description", r.description},
+                         {"direction_matches_code", optional_bool(r.direction_matches_code)},
+                         {"somersaults_matches_code", optional_bool(r.somersaults_matches_code)}};
+    }
     s["dive"] = d;
   }
   if (events) {
@@ -734,6 +770,26 @@ DiveSummary DiveSummary::FromJson(const Json& j, const std::string& where) {
       if (d.contains("aerial_position_matches_code") &&
           d["aerial_position_matches_code"].is_boolean())
         dv.aerial_position_matches_code = d["aerial_position_matches_code"].get<bool>();
+      if (d.contains("recognised") && d["recognised"].is_object()) {
+        const Json& r = d["recognised"];
+        Dive::Recognised rc;
+        rc.direction = r.value("direction", 0);
+        rc.faces_water = r.value("faces_water", true);
+        rc.direction_confidence = r.value("direction_confidence", 0.0);
+        rc.somersaults = r.value("somersaults", 0.0);
+        rc.somersaults_measured = r.value("somersaults_measured", 0.0);
+        rc.somersaults_confidence = r.value("somersaults_confidence", 0.0);
+        rc.at_entry = r.value("at_entry", false);
+        rc.position = r.value("position", "");
+        rc.position_confidence = r.value("position_confidence", 0.0);
+        rc.approach = r.value("approach", "");
+        rc.description = r.value("description", "");
+        for (auto [key, field] :
+             {std::pair{"direction_matches_code", &rc.direction_matches_code},
+              std::pair{"somersaults_matches_code", &rc.somersaults_matches_code}})
+          if (r.contains(key) && r[key].is_boolean()) *field = r[key].get<bool>();
+        dv.recognised = rc;
+      }
       s.dive = dv;
     }
     if (j.contains("events")) {

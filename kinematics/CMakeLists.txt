@@ -9,6 +9,7 @@ add_library(divelab_kinematics
   outputs.cc
   rotation.cc
   phases.cc
+  recognition.cc
   segment_model.cc
   smoothing.cc
 )

@@ -1,4 +1,5 @@
 #include "kinematics/kinematics.h"
+#include "kinematics/recognition.h"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -1214,6 +1215,11 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
   }
   BoardFromContact(o, track, out);
   JudgeBoard(o, out);
+  if (out.dive) {
+    const std::string disagreement =
+        RecognitionDisagreement(RecogniseDive(out, o.athlete.facing), *out.dive);
+    if (!disagreement.empty()) out.warnings.push_back(disagreement);
+  }
   return out;
 }
 

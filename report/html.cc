@@ -97,6 +97,24 @@ std::string Summary(const Json& d) {
                                                               : " — not the dive code's position";
     fact("Position in the air", pos);
   }
+  if (dive.contains("recognised") && dive["recognised"].is_object()) {
+    const Json& r = dive["recognised"];
+    auto number = [&](const char* key) {
+      return r.value(key, Json()).is_number() ? r[key].get<double>() : 0.0;
+    };
+    std::string shown = E(r.value("description", Json())) +
+                        fmt::format(
+                            " ({:.2f} somersaults; confidence: somersaults {:.2f}, "
+                            "direction {:.2f}, position {:.2f})",
+                            number("somersaults_measured"), number("somersaults_confidence"),
+                            number("direction_confidence"), number("position_confidence"));
+    if (r.value("direction_matches_code", Json()) == Json(false) ||
+        r.value("somersaults_matches_code", Json()) == Json(false))
+      shown += " — not what the dive code says";
+    else if (dive.value("code", Json()).is_string())
+      shown += " — as the dive code says";
+    fact("The video shows", shown);
+  }
   const Json& b = d["board"];
   std::string board = E(b.value("file", Json()));
   if (b.contains("model")) board += " · model " + E(b["model"]);

@@ -21,6 +21,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include <opencv2/videoio.hpp>
 
@@ -239,6 +240,42 @@ TEST_P(AnalyzeScene, BlazePoseCompletesWithTheEventsAndTheHeight) {
             << s["landmarks"]["lost_frames"] << "\n";
 }
 
+// The dive recognised from the video (issue 26, section 4): the direction
+// (FINA's group 1-4, or a forward jump), the somersaults to a quarter from
+// upright at take-off to the entry, and the position, on every analysis of
+// the scene (markers, BlazePose on the capsule figure and on the person),
+// each as the code it was rendered from says.
+TEST_P(AnalyzeScene, TheVideoShowsTheDiveItWasRenderedAs) {
+  const std::string code = GetParam().dive;
+  const int direction = code.empty() ? 1 : code[0] - '0';
+  const double somersaults = code.empty() ? 0.0 : 0.5 * (code[2] - '0');
+  const std::string position = code.empty()     ? "straight"
+                               : code[3] == 'B' ? "pike"
+                               : code[3] == 'C' ? "tuck"
+                                                : "straight";
+  const std::string name = GetParam().name;
+  for (const auto& [scene, backend] : std::vector<std::pair<std::string, std::string>>{
+           {name, "markers"}, {name, "blazepose"}, {std::string(kHuman) + name, "blazepose"}}) {
+    const Json d = ReadJson(Analysed(scene, backend) / "summary.json")["dive"];
+    ASSERT_TRUE(d.contains("recognised")) << scene << " " << backend << ": " << d;
+    const Json& r = d["recognised"];
+    std::cout << scene << " " << backend << ": " << r["description"] << ", "
+              << r["somersaults_measured"] << " somersaults (confidence "
+              << r["somersaults_confidence"] << "), direction " << r["direction_confidence"]
+              << ", position " << r["position_confidence"] << "\n";
+    EXPECT_EQ(r["direction"].get<int>(), direction) << scene << " " << backend << ": " << r;
+    EXPECT_NEAR(r["somersaults_measured"].get<double>(), somersaults, 0.25)
+        << scene << " " << backend << ": " << r;
+    EXPECT_EQ(r["somersaults"].get<double>(), somersaults) << scene << " " << backend << ": " << r;
+    EXPECT_EQ(r["position"], position) << scene << " " << backend << ": " << r;
+    if (!code.empty()) {
+      // Told the right code, nothing is flagged.
+      EXPECT_NE(r["direction_matches_code"], Json(false)) << scene << " " << backend;
+      EXPECT_NE(r["somersaults_matches_code"], Json(false)) << scene << " " << backend;
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Rendered, AnalyzeScene, ::testing::ValuesIn(kScenes), SceneName);
 
 // One movement pattern against another over the board contact: their
@@ -443,6 +480,35 @@ TEST(KnownAnswer, TheOptimisationStartsALateAnkleExtensionEarlierByItsDelay) {
   EXPECT_NEAR(moved, -0.04, 0.025);
   EXPECT_NE(opt["advice"].get<std::string>().find("ankle extension"), std::string::npos);
   EXPECT_GT(opt["height_gain_m"].get<double>(), designed["height_gain_m"].get<double>());
+}
+
+// A wrong dive code is named: the person-drawn forward dive pike analysed as
+// a forward 2½ somersaults (the wrong count) and as a reverse dive (the
+// wrong direction); the kinematics warns with both, and the summary says
+// which part disagrees.
+TEST(DiveRecognition, AWrongDiveCodeIsReportedWithWhatTheVideoShows) {
+  const std::string scene = std::string(kHuman) + "forward_dive_pike";
+  const fs::path source = Analysed(scene, "blazepose");
+  for (const auto& [code, wrong_count, wrong_direction] :
+       std::vector<std::tuple<std::string, bool, bool>>{{"105B", true, false},
+                                                        {"301B", false, true}}) {
+    const fs::path copy = fs::temp_directory_path() /
+                          ("divelab_wrong_dive_" + code + "_" + std::to_string(::getpid()));
+    fs::remove_all(copy);
+    fs::copy(source, copy, fs::copy_options::recursive);
+    const auto r =
+        RunDivelab("analyze " + (SceneDir(scene) / "video.mp4").string() + " --config " +
+                   (SceneDir(scene) / "analyze-blazepose.yaml").string() + " --dive " + code +
+                   " --from kinematics --until kinematics --no-report --no-history --out " +
+                   copy.string() + " < /dev/null");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("the video shows a forward dive, pike"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("the code " + code + " says"), std::string::npos) << r.output;
+    const Json rec = ReadJson(copy / "summary.json")["dive"]["recognised"];
+    EXPECT_EQ(rec["somersaults_matches_code"], Json(!wrong_count)) << rec;
+    EXPECT_EQ(rec["direction_matches_code"], Json(!wrong_direction)) << rec;
+    fs::remove_all(copy);
+  }
 }
 
 // The simulation check seen to fail (the issue's section 2): the forward
