@@ -156,7 +156,8 @@ CalibrationOptions ReadCalibrationOptions(const ConfigSection& root) {
   o.scale = s.GetEnum("scale", o.scale,
                       {{ScaleSource::kAuto, "auto"},
                        {ScaleSource::kTags, "tags"},
-                       {ScaleSource::kGravity, "gravity"}});
+                       {ScaleSource::kGravity, "gravity"},
+                       {ScaleSource::kStature, "stature"}});
   o.frame_step = s.GetInt("frame_step", o.frame_step);
   o.ransac_threshold_px = s.GetDouble("ransac_threshold_px", o.ransac_threshold_px);
   o.max_tag_error_px = s.GetDouble("max_tag_error_px", o.max_tag_error_px);

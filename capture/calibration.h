@@ -59,6 +59,7 @@ enum class ScaleSource {
   kAuto,     // the tags when configured, else the flight's fall
   kTags,     // the AprilTags of calibration.tags (an error without them)
   kGravity,  // the flight's fall at g, after the landmarks (tags ignored)
+  kStature,  // athlete.height_m and the body's proportions, after the landmarks
 };
 
 /// Options of the calibration (config section `calibration`).

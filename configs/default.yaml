@@ -4,6 +4,8 @@
 athlete:
   name: ""                 # who dives, for the report ("" unknown)
   body_mass_kg: 70         # kg, 15..200: the diver's body mass
+  height_m: 0              # m, 0 (unknown) or 1.0..2.5: standing height; without calibration
+                           #   targets it gives a scale from the body's proportions (calibration.scale)
   sex: male                # male | female: selects the de Leva table
   facing: auto             # auto | positive_x | negative_x: the way the diver faces
                            #   (auto: where the toes point); sets the sign of joint angles
@@ -404,6 +406,8 @@ calibration:
   family: tag36h11         # AprilTag family: tag36h11 | tag25h9 | tag16h5 | tagStandard41h12 | tagCircle21h7
   water_side: right        # right | left: where the plane's +x (toward the water) points in the image
   camera: static           # static (one homography from all frames) | moving (one per frame)
+  scale: auto              # auto | tags | gravity | stature: where metres come from (auto: the tags
+                           #   when listed, else the flight's fall, with athlete.height_m beside it)
   frame_step: 5            # 1..10000: a static camera looks for its fixed tags in every n-th frame
                            #   (board tags are followed in every frame)
   ransac_threshold_px: 2.0 # px, 0.01..100: corner outlier threshold of the robust fit

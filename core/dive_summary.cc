@@ -546,6 +546,22 @@ std::vector<std::string> WithheldPaths(const std::vector<WithheldNumber>& number
   return paths;
 }
 
+void WidenForScale(DiveSummary& s, double relative_sd) {
+  if (!(relative_sd > 0)) return;
+  for (const auto& m : kCatalogue) {
+    if (m.number == nullptr || m.kind != FieldKind::kNumber || m.sd_key.empty()) continue;
+    // Lengths and their rates scale with metres per pixel, an angular
+    // momentum (kg m^2/s) with its square; times and angles do not.
+    const int power = m.unit == "m" || m.unit == "m/s" || m.unit == "m/s²" ? 1
+                      : m.unit == "kg m²/s"                                ? 2
+                                                                           : 0;
+    auto& number = s.*m.number;
+    if (power == 0 || !number || !std::isfinite(number->value)) continue;
+    const double from_scale = power * relative_sd * std::abs(number->value);
+    number->sd = std::isfinite(number->sd) ? std::hypot(number->sd, from_scale) : from_scale;
+  }
+}
+
 void Withhold(DiveSummary& s, const std::vector<WithheldNumber>& numbers) {
   for (const auto& path : WithheldPaths(numbers)) {
     const MetricDef& m = *P(path);

@@ -24,6 +24,10 @@ void AthleteOptions::Check() const {
     throw Error(fmt::format("must be between 15 and 200 kg, got {}", body_mass_kg),
                 {.key = "athlete.body_mass_kg"});
   }
+  if (!(height_m == 0 || (height_m >= 1.0 && height_m <= 2.5))) {
+    throw Error(fmt::format("must be 0 (unknown) or between 1.0 and 2.5 m, got {}", height_m),
+                {.key = "athlete.height_m"});
+  }
 }
 
 void EntryOptions::Check() const {
@@ -56,6 +60,7 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   if (o.athlete.name.size() > 200 || o.athlete.name.find_first_of("\n\r") != std::string::npos)
     throw ConfigError("must be one line of at most 200 characters", {.key = athlete.Path("name")});
   o.athlete.body_mass_kg = athlete.GetDouble("body_mass_kg", o.athlete.body_mass_kg);
+  o.athlete.height_m = athlete.GetDouble("height_m", o.athlete.height_m);
   o.athlete.sex =
       athlete.GetEnum("sex", o.athlete.sex, {{Sex::kMale, "male"}, {Sex::kFemale, "female"}});
   o.athlete.facing = athlete.GetEnum("facing", o.athlete.facing,

@@ -24,6 +24,9 @@ struct AthleteOptions {
   /// Who dives (for the report and the athlete's history; "" unknown).
   std::string name;
   double body_mass_kg = 70.0;
+  /// Standing height (m); 0: unknown. With it and no calibration targets,
+  /// the body's proportions give a scale (calibration.scale: stature).
+  double height_m = 0.0;
   Sex sex = Sex::kMale;
   Facing facing = Facing::kAuto;
   void Check() const;  // key: athlete.*

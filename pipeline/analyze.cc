@@ -138,7 +138,7 @@ class Controller {
   bool ScaleFromGravity() const {
     if (in_.calibration_json || in_.pixels_only) return false;
     const auto scale = o_.calibration.scale;
-    return scale == capture::ScaleSource::kGravity ||
+    return scale == capture::ScaleSource::kGravity || scale == capture::ScaleSource::kStature ||
            (scale == capture::ScaleSource::kAuto && o_.calibration.tags.empty());
   }
   bool UsesHistory() const { return o_.history.use && !o_.kinematics.athlete.name.empty(); }
@@ -283,7 +283,8 @@ class Controller {
     if (gravity && o_.digitize.backend == "markers") {
       throw ConfigError(
           "the marker backend needs calibration.tags (its colours are found in "
-          "metres); the scale from the flight's fall works with the pose backends",
+          "metres); the scales from the flight's fall and the stature work with the pose "
+          "backends",
           {.key = "calibration.scale"},
           "list the AprilTags under calibration.tags, or use digitize.backend: "
           "blazepose");
@@ -317,7 +318,7 @@ class Controller {
     progress_.StageStarted(StageName(Stage::kCalibrate), in_.video.filename().string());
     const capture::VideoSource source(in_.video, o_.video);
     const cv::Size image(source.info().width, source.info().height);
-    const GravityScale g = ScaleFromFlight(o_, image, track);
+    const GravityScale g = ScaleWithoutTargets(o_, image, track);
     a_.calibration = g.calibration;
     for (const auto& w : a_.calibration->warnings) Warn(Stage::kCalibrate, w);
     if (Writes()) {
@@ -326,8 +327,12 @@ class Controller {
     }
     const double seconds = std::chrono::duration<double>(Clock::now() - started).count();
     const std::string detail =
-        fmt::format("{:.5f} ± {:.5f} m/px from the flight's fall ({} samples), no tags",
-                    g.scale_m_per_px, g.scale_sd_m_per_px, g.flight_samples);
+        g.source == "stature"
+            ? fmt::format("{:.5f} ± {:.5f} m/px from the athlete's height, no tags",
+                          g.scale_m_per_px, g.scale_sd_m_per_px)
+            : fmt::format("{:.5f} ± {:.5f} m/px from the flight's fall ({} samples){}, no tags",
+                          g.scale_m_per_px, g.scale_sd_m_per_px, g.flight_samples,
+                          g.source == "gravity+stature" ? " and the athlete's height" : "");
     Status(Stage::kCalibrate, StageOutcome::kComputed, detail, seconds);
     progress_.StageFinished(StageName(Stage::kCalibrate), seconds, detail);
   }
@@ -738,6 +743,8 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
                                      hurdles,
                                      a.history->min_dives};
   }
+  if (a.calibration && a.calibration->scale_m_per_px > 0)
+    WidenForScale(s, a.calibration->scale_sd_m_per_px / a.calibration->scale_m_per_px);
   s.warnings = a.warnings;
   Withhold(s, a.withheld);
   return s;

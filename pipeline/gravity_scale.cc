@@ -30,6 +30,8 @@ constexpr const char* kNoFlightHint =
 // segments, not heights: a pike or a tuck does not change them, only a limb
 // turned out of the plane does (the median over the clip discounts it).
 constexpr double kLegAndTrunkFraction = 0.246 + 0.245 + 0.288;
+// Real bodies' proportions differ from the average by about this (1 sd).
+constexpr double kProportionSdFraction = 0.05;
 
 bool Usable(const LandmarkTrack& t, int l, size_t k) {
   return !t.x_px[l].empty() && std::isfinite(t.x_px[l][k]) && std::isfinite(t.y_px[l][k]) &&
@@ -37,8 +39,8 @@ bool Usable(const LandmarkTrack& t, int l, size_t k) {
 }
 
 // The near side's ankle-knee-hip-shoulder chain in pixels, per frame where
-// the pose model is sure of all four; its median.
-double ChainLengthPx(const LandmarkTrack& t) {
+// the pose model is sure of all four: their lengths.
+std::vector<double> ChainLengthsPx(const LandmarkTrack& t) {
   std::vector<double> lengths;
   for (const auto side :
        {std::array{Landmark::kAnkleR, Landmark::kKneeR, Landmark::kHipR, Landmark::kShoulderR},
@@ -55,8 +57,10 @@ double ChainLengthPx(const LandmarkTrack& t) {
     }
     if (lengths.size() >= 10) break;  // the right side's (the near one's by default) suffice
   }
-  return Median(lengths);
+  return lengths;
 }
+
+double ChainLengthPx(const LandmarkTrack& t) { return Median(ChainLengthsPx(t)); }
 
 // A similarity of the picture onto the plane: s metres per pixel, x toward the
 // water (the image's right or left), y up, `origin_px` at the origin.
@@ -160,6 +164,43 @@ std::optional<cv::Point2d> ToesAround(const LandmarkTrack& t, size_t k) {
   return cv::Point2d(Median(u), Median(v));
 }
 
+// The board's rest level and tip must be given: the phases find the
+// contact from the toes' height above the board to a few centimetres
+// (phases.toe_contact_height_m), closer than the toes' own reading in the
+// frames where the board takes them. Where the CG shows the board contact,
+// the error suggests the toes' pixel there, for the coach to check.
+cv::Point2d BoardTipAtRest(const PipelineOptions& options, const LandmarkTrack& track,
+                           double m_per_px) {
+  const std::string where = track.source.empty() ? "the landmarks" : track.source;
+  const bool water_right = options.calibration.water_right;
+  const auto& given_tip = options.calibration.board_tip_px;
+  if (!given_tip) {
+    std::string suggestion;
+    if (const auto contact = ContactFromCg(options, track, m_per_px)) {
+      const auto landed = ToesAround(track, contact->first);
+      const auto left = ToesAround(track, contact->last);
+      if (landed && left) {
+        const double contact_px = options.simulate.board_selection.contact_m / m_per_px;
+        suggestion = fmt::format(
+            " (the CG says the board took the diver in frame {} and let go in frame {}; the "
+            "toes there suggest about x_px: {:.0f}, y_px: {:.0f} — check them in frame {})",
+            track.frame[contact->first], track.frame[contact->last],
+            left->x + (water_right ? contact_px : -contact_px), landed->y,
+            track.frame[contact->first]);
+      }
+    }
+    throw Error(fmt::format("{}: no calibration targets and no board tip: the scale comes from "
+                            "the body (its fall or its stature), but the board's place is needed "
+                            "for the phases and the heights{}",
+                            where, suggestion),
+                {.key = "calibration.board_tip"},
+                "give the board's free end at rest in pixels as calibration.board_tip: {x_px, "
+                "y_px} (a frame before the diver lands on it), or list the AprilTags in the "
+                "plane of the dive under calibration.tags");
+  }
+  return *given_tip;
+}
+
 }  // namespace
 
 GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size,
@@ -178,38 +219,7 @@ GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size
   const bool water_right = options.calibration.water_right;
   out.provisional_m_per_px = kProvisionalStature_m * kLegAndTrunkFraction / chain_px;
 
-  // The board's rest level and tip must be given: the phases find the
-  // contact from the toes' height above the board to a few centimetres
-  // (phases.toe_contact_height_m), closer than the toes' own reading in the
-  // frames where the board takes them. Where the CG shows the board contact,
-  // the error suggests the toes' pixel there, for the coach to check.
-  const auto& given_tip = options.calibration.board_tip_px;
-  if (!given_tip) {
-    std::string suggestion;
-    if (const auto contact = ContactFromCg(options, track, out.provisional_m_per_px)) {
-      const auto landed = ToesAround(track, contact->first);
-      const auto left = ToesAround(track, contact->last);
-      if (landed && left) {
-        const double contact_px =
-            options.simulate.board_selection.contact_m / out.provisional_m_per_px;
-        suggestion = fmt::format(
-            " (the CG says the board took the diver in frame {} and let go in frame {}; the "
-            "toes there suggest about x_px: {:.0f}, y_px: {:.0f} — check them in frame {})",
-            track.frame[contact->first], track.frame[contact->last],
-            left->x + (water_right ? contact_px : -contact_px), landed->y,
-            track.frame[contact->first]);
-      }
-    }
-    throw Error(fmt::format("{}: no calibration targets and no board tip: the scale comes from "
-                            "the flight's fall, but the board's place is needed for the phases "
-                            "and the heights{}",
-                            where, suggestion),
-                {.key = "calibration.board_tip"},
-                "give the board's free end at rest in pixels as calibration.board_tip: {x_px, "
-                "y_px} (a frame before the diver lands on it), or list the AprilTags in the "
-                "plane of the dive under calibration.tags");
-  }
-  cv::Point2d origin = *given_tip;
+  const cv::Point2d origin = BoardTipAtRest(options, track, out.provisional_m_per_px);
 
   // The fall in the provisional units: the per-landmark spline (the body
   // model's free-fall prior would return the g it was given), no board.
@@ -228,10 +238,16 @@ GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size
     try {
       k = kinematics::ComputeKinematics(ko, track);
     } catch (const Error& e) {
+      // The second pass only refines the first; its failure (a scale far
+      // off real metres, as a slow-motion file's is, trips the kinematics'
+      // plausibility checks) leaves the first's answer, for the stature to
+      // judge.
+      if (pass > 0) break;
       throw Error(fmt::format("{}: no flight to scale from: {}", where, e.what()),
                   {.key = "calibration.scale"}, kNoFlightHint);
     }
     const kinematics::FlightFit& f = k.flight;
+    if (pass > 0 && (!f.valid || !(f.fitted_gravity_m_per_s2 > 0) || f.samples < 10)) break;
     if (!f.valid || !(f.fitted_gravity_m_per_s2 > 0) || f.samples < 10) {
       throw Error(fmt::format("{}: the clip shows no flight to scale from (calibration.scale: "
                               "gravity needs the diver in the air for a few tenths of a second; "
@@ -258,6 +274,7 @@ GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size
   }
   out.calibration = Similarity(image_size, out.scale_m_per_px, water_right, origin);
   capture::CalibrationResult& c = out.calibration;
+  out.source = "gravity";
   c.scale_source = "gravity";
   c.scale_sd_m_per_px = out.scale_sd_m_per_px;
   c.board_tip_source = "calibration.board_tip (pixels)";
@@ -267,6 +284,146 @@ GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size
       "pixels and a camera square to the plane of the dive, and the timestamps must be real "
       "time (a slow-motion file scales as the square of its slowing)",
       out.scale_m_per_px, out.scale_sd_m_per_px, 100 * out.scale_sd_m_per_px / out.scale_m_per_px));
+  FillMetres(c, track);
+  return out;
+}
+
+StatureScale ScaleFromStature(double height_m, const LandmarkTrack& track) {
+  const std::string where = track.source.empty() ? "the landmarks" : track.source;
+  const std::vector<double> lengths = ChainLengthsPx(track);
+  const double chain_px = Median(lengths);
+  if (lengths.size() < 10 || !(chain_px > 10)) {
+    throw Error(fmt::format("{}: no frame shows the ankle, knee, hip and shoulder of one side "
+                            "surely enough to measure the body (calibration.scale: stature)",
+                            where),
+                {.key = "calibration.scale"},
+                "film the whole diver from the side, or list the AprilTags in the plane of the "
+                "dive under calibration.tags");
+  }
+  std::vector<double> deviation;
+  for (double l : lengths) deviation.push_back(std::abs(l - chain_px));
+  // The median's sd from the frames' spread (limbs turned out of the plane
+  // foreshorten the chain in some), and the proportions' 5 % across people.
+  const double chain_sd_px =
+      1.4826 * Median(deviation) * 1.2533 / std::sqrt(static_cast<double>(lengths.size()));
+  StatureScale out;
+  out.chain_px = chain_px;
+  out.frames = static_cast<int>(lengths.size());
+  out.m_per_px = height_m * kLegAndTrunkFraction / chain_px;
+  out.sd_m_per_px = out.m_per_px * std::hypot(kProportionSdFraction, chain_sd_px / chain_px);
+  return out;
+}
+
+GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_size,
+                                 LandmarkTrack& track) {
+  const double height_m = options.kinematics.athlete.height_m;
+  const bool stature_only = options.calibration.scale == capture::ScaleSource::kStature;
+  if (stature_only && !(height_m > 0)) {
+    throw ConfigError("calibration.scale: stature needs the athlete's standing height",
+                      {.key = "athlete.height_m"},
+                      "set athlete.height_m (m), or calibration.scale: gravity to scale from the "
+                      "flight's fall");
+  }
+  std::optional<StatureScale> stature;
+  if (height_m > 0) stature = ScaleFromStature(height_m, track);
+  // With the stature to fall back on, a fall that cannot be measured (no
+  // flight found at g: a slow-motion file's phases fall at a fraction of it)
+  // leaves the stature's scale, with the reason.
+  std::optional<GravityScale> fall;
+  std::string no_fall;
+  if (!stature_only) {
+    if (!stature) return ScaleFromFlight(options, image_size, track);
+    try {
+      fall = ScaleFromFlight(options, image_size, track);
+    } catch (const Error& e) {
+      no_fall = e.what();
+    }
+  }
+  if (stature_only || !fall) {
+    GravityScale out;
+    out.stature = stature;
+    out.scale_m_per_px = stature->m_per_px;
+    out.scale_sd_m_per_px = stature->sd_m_per_px;
+    out.source = "stature";
+    const cv::Point2d origin = BoardTipAtRest(options, track, out.scale_m_per_px);
+    out.calibration =
+        Similarity(image_size, out.scale_m_per_px, options.calibration.water_right, origin);
+    capture::CalibrationResult& c = out.calibration;
+    c.scale_source = out.source;
+    c.scale_sd_m_per_px = out.scale_sd_m_per_px;
+    c.board_tip_source = "calibration.board_tip (pixels)";
+    c.warnings.push_back(fmt::format(
+        "no calibration targets: the scale is from the athlete's height ({:.2f} m, "
+        "athlete.height_m) and an average body's proportions (ankle to shoulder {:.3f} of it; "
+        "bodies differ by about {:.0f} %), {:.5f} ± {:.5f} m/px ({:.1f} %); the horizontal "
+        "assumes square pixels and a camera square to the plane of the dive",
+        height_m, kLegAndTrunkFraction, 100 * kProportionSdFraction, out.scale_m_per_px,
+        out.scale_sd_m_per_px, 100 * out.scale_sd_m_per_px / out.scale_m_per_px));
+    if (!no_fall.empty())
+      c.warnings.push_back(
+          "the flight's fall could not be measured, so the athlete's height alone gives the "
+          "scale (" +
+          no_fall +
+          "); if the clip is slow motion, set video.frame_rate_hz to the rate it was filmed at "
+          "(the flight fit's gravity shows it: g divided by the square of the slowing)");
+    FillMetres(c, track);
+    return out;
+  }
+  GravityScale out = *fall;
+  out.stature = stature;
+  // Two independent scales: the fall's (which rests on the timestamps) and
+  // the body's (which rests on the height and average proportions).
+  const double g = out.scale_m_per_px, gs = out.scale_sd_m_per_px;
+  const double b = stature->m_per_px, bs = stature->sd_m_per_px;
+  const double apart_sd = std::hypot(gs, bs);
+  capture::CalibrationResult& c = out.calibration;
+  const std::string both = fmt::format(
+      "the flight's fall gives {:.5f} ± {:.5f} m/px, the athlete's height ({:.2f} m) {:.5f} ± "
+      "{:.5f}",
+      g, gs, height_m, b, bs);
+  if (std::abs(g - b) <= 2 * apart_sd) {
+    // They agree: weighted by their variances (the fall's usually dominates).
+    const double wg = 1 / (gs * gs), wb = 1 / (bs * bs);
+    out.scale_m_per_px = (wg * g + wb * b) / (wg + wb);
+    out.scale_sd_m_per_px = 1 / std::sqrt(wg + wb);
+    out.source = "gravity+stature";
+    c.warnings.push_back(fmt::format(
+        "{}: they agree ({:+.1f} %, within twice their sd), and the scale is their weighted "
+        "mean, {:.5f} ± {:.5f} m/px",
+        both, 100 * (g / b - 1), out.scale_m_per_px, out.scale_sd_m_per_px));
+    const cv::Point2d origin = c.board_tip_px;
+    const std::vector<std::string> warnings = c.warnings;
+    c = Similarity(image_size, out.scale_m_per_px, options.calibration.water_right, origin);
+    c.warnings = warnings;
+    c.board_tip_source = "calibration.board_tip (pixels)";
+  } else {
+    // The fall scales as the square of the time base: a file slowed by f
+    // (its timestamps f times real time) falls f^2 too slowly in pixels, and
+    // its gravity scale comes out f^2 too large.
+    const double slowing = std::sqrt(g / b);
+    std::string why;
+    if (slowing > 1.3)
+      why = fmt::format(
+          "the flight falls as if the clip were slow motion at about 1/{:.1f} of real time (a "
+          "240 fps recording played at 30 fps is 1/8): set video.frame_rate_hz to the rate it "
+          "was filmed at, or check athlete.height_m",
+          slowing);
+    else if (slowing < 1 / 1.3)
+      why = fmt::format(
+          "the flight falls as if the clip ran {:.1f} times faster than real time: check the "
+          "file's frame rate (video.frame_rate_hz) and athlete.height_m",
+          1 / slowing);
+    else
+      why = "check athlete.height_m, and that the timestamps are real time (video.frame_rate_hz)";
+    c.warnings.push_back(fmt::format(
+        "{}: they disagree by {:+.1f} % ({:.1f} times their sd); {}. The fall's scale is used",
+        both, 100 * (g / b - 1), std::abs(g - b) / apart_sd, why));
+    out.source = "gravity";
+    out.disagreement = c.warnings.back();
+  }
+  c.scale_source = out.source;
+  c.scale_m_per_px = out.scale_m_per_px;
+  c.scale_sd_m_per_px = out.scale_sd_m_per_px;
   FillMetres(c, track);
   return out;
 }

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 
 #include "capture/calibration.h"
@@ -19,7 +20,17 @@
 
 namespace divelab::pipeline {
 
-/// The scale the flight gave.
+/// The scale from the athlete's stature: ankle to shoulder (the near side's
+/// ankle-knee-hip-shoulder chain, its median over the frames the pose model
+/// is sure of) is 0.779 of standing height on average; bodies differ by about
+/// 5 %, which is most of its sd.
+struct StatureScale {
+  double m_per_px = 0, sd_m_per_px = 0;
+  double chain_px = 0;
+  int frames = 0;
+};
+
+/// The scale the flight gave (and, with athlete.height_m, the stature's).
 struct GravityScale {
   capture::CalibrationResult calibration;  // a similarity: no tags, no lens model
   double scale_m_per_px = 0, scale_sd_m_per_px = 0;
@@ -27,6 +38,11 @@ struct GravityScale {
   double provisional_m_per_px = 0;
   double fitted_gravity = 0, fitted_gravity_sd = 0;
   int flight_samples = 0;
+  /// "gravity", "stature" or "gravity+stature" (the two agreed and were combined).
+  std::string source;
+  std::optional<StatureScale> stature;
+  /// Set when the fall's and the stature's scales disagree (the warning).
+  std::string disagreement;
 };
 
 /// The stature the provisional scale assumes (m): only its guess depends on
@@ -40,5 +56,17 @@ inline constexpr double kProvisionalStature_m = 1.75;
 /// shows no flight to scale from or no body to guess a first scale from.
 GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size,
                              LandmarkTrack& track);
+
+/// The stature's scale alone. Throws divelab::Error (key calibration.scale)
+/// when fewer than 10 frames show the chain.
+StatureScale ScaleFromStature(double height_m, const LandmarkTrack& track);
+
+/// Metres without targets as calibration.scale says: stature (athlete.height_m
+/// required), or gravity (auto without tags) and, with athlete.height_m, the
+/// stature as a second source: combined when they agree within twice their
+/// sd, else a warning that names the likelier cause (a slow-motion file: the
+/// fall scales as the square of the time base) and the fall's scale stands.
+GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_size,
+                                 LandmarkTrack& track);
 
 }  // namespace divelab::pipeline

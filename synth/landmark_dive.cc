@@ -489,7 +489,9 @@ LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
   LandmarkDiveOptions o;
   const auto a = root.Section("athlete");
   o.body_mass_kg = a.GetDouble("body_mass_kg", o.body_mass_kg);
-  o.height_m = a.GetDouble("height_m", o.height_m);
+  // 0 is analyze's "unknown" (configs/default.yaml): the rendered diver then
+  // has the generator's own height.
+  if (const double h = a.GetDouble("height_m", o.height_m); h != 0) o.height_m = h;
   const auto fr = a.GetDoubleList(
       "mass_fractions", std::vector<double>(o.mass_fractions.begin(), o.mass_fractions.end()));
   if (fr.size() != kBodySegmentCount) {

@@ -609,6 +609,36 @@ TEST(GravityScale, NoTagsGiveTheTakeoffAndTheRiseFromTheFlightsFall) {
   EXPECT_NEAR(rise, true_rise, 0.03 * true_rise + true_vy * frame_s);
   std::cout << "gravity scale " << scale << " +- " << sd << " m/px (tags " << tags << "); vy " << vy
             << " (" << true_vy << "), rise " << rise << " (" << true_rise << ")\n";
+
+  // The athlete's height alone (the renderer's 1.75 m): the scale within two
+  // of its sd (5 %, the proportions' spread) of the tags', and the take-off
+  // velocity within two of its sd, which now holds the scale's.
+  const auto h = RunDivelab("analyze " + (SceneDir(scene) / "video.mp4").string() + " --config " +
+                            (dir / "pool.yaml").string() +
+                            " --dive 101B --no-report --no-optimise --no-history"
+                            " --set calibration.scale=stature --set athlete.height_m=1.75 --out " +
+                            (dir / "stature").string() + " < /dev/null");
+  ASSERT_EQ(h.exit_code, 0) << h.output;
+  EXPECT_NE(h.output.find("the scale is from the athlete's height"), std::string::npos) << h.output;
+  const Json st = ReadJson(dir / "stature" / "summary.json");
+  EXPECT_EQ(st["scale"]["source"], "stature");
+  const double st_scale = st["scale"]["m_per_px"], st_sd = st["scale"]["m_per_px_sd"];
+  EXPECT_NEAR(st_sd / st_scale, 0.05, 0.005);
+  EXPECT_LE(std::abs(st_scale - tags), 2 * st_sd) << st_scale << " +- " << st_sd;
+  const double st_vy = st["takeoff_vy_m_per_s"], st_vy_sd = st["takeoff_vy_m_per_s_sd"];
+  EXPECT_GE(st_vy_sd, 0.04 * st_vy) << "the scale's 5 % is not in the take-off velocity's sd";
+  EXPECT_LE(std::abs(st_vy - true_vy), 2 * st_vy_sd) << st_vy << " +- " << st_vy_sd;
+  // Both: told the height under calibration.scale auto, the fall and the
+  // stature agree and are combined.
+  const auto both = RunDivelab("analyze " + (SceneDir(scene) / "video.mp4").string() +
+                               " --config " + (dir / "pool.yaml").string() +
+                               " --dive 101B --no-report --no-optimise --no-history --until "
+                               "kinematics --set athlete.height_m=1.75 --out " +
+                               (dir / "both").string() + " < /dev/null");
+  ASSERT_EQ(both.exit_code, 0) << both.output;
+  EXPECT_EQ(ReadJson(dir / "both" / "summary.json")["scale"]["source"], "gravity+stature");
+  std::cout << "stature scale " << st_scale << " +- " << st_sd << " m/px; vy " << st_vy << " +- "
+            << st_vy_sd << "\n";
   fs::remove_all(dir);
 }
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "capture/calibration.h"
 #include "core/error.h"
 #include "synth/landmark_dive.h"
 
@@ -96,6 +97,72 @@ TEST(GravityScale, AClipWithoutAFlightIsAnErrorNamingTheKey) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("calibration.scale"), std::string::npos) << e.what();
   }
+}
+
+// The athlete's height and an average body's proportions (the generator's
+// body has them): the scale within its 5 % sd; told a height 10 % too
+// tall, a scale 10 % too large, still "within" the proportions' sd — which
+// is why the fall, where there is one, is the better source.
+TEST(StatureScale, TheAthletesHeightGivesTheScaleWithinItsSd) {
+  synth::LandmarkDiveOptions so;
+  so.height_m = 1.60;
+  const auto dive = synth::MakeLandmarkDive(so);
+  PipelineOptions o;
+  o.calibration.board_tip_px = kTip;
+  o.calibration.scale = capture::ScaleSource::kStature;
+  o.kinematics.athlete.height_m = 1.60;
+  LandmarkTrack t = InPixels(dive.track);
+  const GravityScale g = ScaleWithoutTargets(o, {1280, 720}, t);
+  EXPECT_EQ(g.source, "stature");
+  EXPECT_EQ(g.calibration.scale_source, "stature");
+  EXPECT_NEAR(g.scale_sd_m_per_px / g.scale_m_per_px, 0.05, 0.002);
+  EXPECT_LE(std::abs(g.scale_m_per_px - kScale), 2 * g.scale_sd_m_per_px);
+  EXPECT_NEAR(g.scale_m_per_px / kScale, 1.0,
+              0.02);  // the generator's proportions are the average's
+  const int hip = Index(Landmark::kHipR);
+  EXPECT_NEAR(t.y_m[hip][0], dive.track.y_m[hip][0], 0.05);
+  o.kinematics.athlete.height_m = 1.76;
+  LandmarkTrack tall = InPixels(dive.track);
+  EXPECT_NEAR(ScaleWithoutTargets(o, {1280, 720}, tall).scale_m_per_px / g.scale_m_per_px, 1.1,
+              1e-9);
+  // Without a height: an error naming the key.
+  o.kinematics.athlete.height_m = 0;
+  LandmarkTrack none = InPixels(dive.track);
+  try {
+    ScaleWithoutTargets(o, {1280, 720}, none);
+    ADD_FAILURE() << "a stature scale without the stature";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.context().key, "athlete.height_m") << e.what();
+  }
+}
+
+// Both sources: combined when they agree; when the timestamps are not real
+// time the fall's scale moves as the square of the error and the two
+// disagree, with the time base named.
+TEST(StatureScale, TheFallAndTheStatureAreCombinedOrTheirDisagreementNamesTheTimeBase) {
+  synth::LandmarkDiveOptions so;
+  so.height_m = 1.60;
+  const auto dive = synth::MakeLandmarkDive(so);
+  PipelineOptions o;
+  o.calibration.board_tip_px = kTip;
+  o.kinematics.athlete.height_m = 1.60;
+  LandmarkTrack t = InPixels(dive.track);
+  const GravityScale both = ScaleWithoutTargets(o, {1280, 720}, t);
+  EXPECT_EQ(both.source, "gravity+stature");
+  ASSERT_TRUE(both.stature);
+  LandmarkTrack alone = InPixels(dive.track);
+  const GravityScale fall = ScaleFromFlight(o, {1280, 720}, alone);
+  EXPECT_LT(both.scale_sd_m_per_px, fall.scale_sd_m_per_px);
+  EXPECT_NEAR(both.scale_m_per_px / kScale, 1.0, 0.005);
+  EXPECT_TRUE(both.disagreement.empty());
+  // The clip's clock at 0.7 of real time (a file that says 143 fps for a
+  // 100 fps recording): the fall is 1 / 0.49 as fast, its scale 0.49 times.
+  LandmarkTrack fast = InPixels(dive.track);
+  for (double& time : fast.time_s) time *= 0.7;
+  const GravityScale off = ScaleWithoutTargets(o, {1280, 720}, fast);
+  EXPECT_EQ(off.source, "gravity");
+  EXPECT_NE(off.disagreement.find("faster than real time"), std::string::npos) << off.disagreement;
+  EXPECT_NE(off.disagreement.find("video.frame_rate_hz"), std::string::npos) << off.disagreement;
 }
 
 }  // namespace
