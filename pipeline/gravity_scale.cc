@@ -1,6 +1,7 @@
 #include "pipeline/gravity_scale.h"
 
 #include <fmt/format.h>
+#include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
@@ -30,6 +31,12 @@ constexpr const char* kNoFlightHint =
 // segments, not heights: a pike or a tuck does not change them, only a limb
 // turned out of the plane does (the median over the clip discounts it).
 constexpr double kLegAndTrunkFraction = 0.246 + 0.245 + 0.288;
+// A clock off real time by more than this factor either way is an error:
+// body sizes (the provisional scale) are known far better than that.
+constexpr double kMaxClockError = 1.4;
+// With the athlete's own height the fall names a clock off by more than this
+// (its scale is known to 5 %, the slowing to half that).
+constexpr double kStatureClockError = 1.15;
 // Real bodies' proportions differ from the average by about this (1 sd).
 constexpr double kProportionSdFraction = 0.05;
 
@@ -103,27 +110,38 @@ struct CgContact {
   size_t first = 0, last = 0;
 };
 
-std::optional<CgContact> ContactFromCg(const PipelineOptions& o, const LandmarkTrack& t,
-                                       double m_per_px) {
+// The CG's image row per frame (weight 0 where a landmark is not sure).
+struct CgRows {
+  std::vector<double> v, w;
+};
+
+CgRows CgRowsPx(const PipelineOptions& o, const LandmarkTrack& t) {
   const auto& k = o.kinematics;
   const kinematics::SegmentModel model(
       kinematics::LoadSegmentParameters(k.anthropometrics.table, k.athlete.sex),
       k.anthropometrics.hand_knuckle_fraction, k.athlete.body_mass_kg);
   const size_t n = t.size();
-  std::vector<double> v(n, 0.0), w(n, 1.0);
+  CgRows r{std::vector<double>(n, 0.0), std::vector<double>(n, 1.0)};
   for (size_t j = 0; j < n; ++j) {
     for (int l = 0; l < kLandmarkCount; ++l) {
       // A far-side point not seen: its near-side twin, as the kinematics do.
       int use = l;
       if (!Usable(t, use, j)) use = Index(kinematics::Counterpart(static_cast<Landmark>(l)));
       if (!Usable(t, use, j)) {
-        w[j] = 0;
+        r.w[j] = 0;
         break;
       }
-      v[j] += model.cg_weights()(l) * t.y_px[use][j];
+      r.v[j] += model.cg_weights()(l) * t.y_px[use][j];
     }
-    if (w[j] == 0) v[j] = 0;
+    if (r.w[j] == 0) r.v[j] = 0;
   }
+  return r;
+}
+
+std::optional<CgContact> ContactFromCg(const PipelineOptions& o, const LandmarkTrack& t,
+                                       double m_per_px) {
+  const size_t n = t.size();
+  const auto [v, w] = CgRowsPx(o, t);
   // A fixed 6 Hz: the criteria under-smooth a pose model's errors, which are
   // correlated in time, and the board's push is a tenth of a second long.
   kinematics::SmoothingOptions smoothing;
@@ -199,6 +217,99 @@ cv::Point2d BoardTipAtRest(const PipelineOptions& options, const LandmarkTrack& 
                 "plane of the dive under calibration.tags");
   }
   return *given_tip;
+}
+
+// The flight's fall in frames: a parabola in the frame index fitted to the
+// CG's rows around its highest point, grown a frame at a time on either side
+// while the next frame lies on it (within 4 times the fit's RMS, at least
+// 5 px): free fall is a parabola whatever the clock, the board's push and
+// the water are not. Its curvature in px per frame^2; nullopt without 10
+// such frames.
+std::optional<double> FallPerFrameSquared(const CgRows& cg) {
+  const int n = static_cast<int>(cg.v.size());
+  int apex = -1;
+  for (int j = 0; j < n; ++j)
+    if (cg.w[j] > 0 && (apex < 0 || cg.v[j] < cg.v[apex])) apex = j;
+  if (apex < 0) return std::nullopt;
+  std::vector<int> in;
+  auto fit = [&](Eigen::Vector3d* c, double* rms) {
+    Eigen::MatrixXd a(in.size(), 3);
+    Eigen::VectorXd b(in.size());
+    for (size_t i = 0; i < in.size(); ++i) {
+      const double x = in[i] - apex;
+      a.row(static_cast<Eigen::Index>(i)) << 1, x, x * x;
+      b(static_cast<Eigen::Index>(i)) = cg.v[in[i]];
+    }
+    *c = a.colPivHouseholderQr().solve(b);
+    *rms = std::sqrt((a * *c - b).squaredNorm() / static_cast<double>(in.size()));
+  };
+  // Seven frames about it, fewer on a side the clip ends on (a recording
+  // may stop at the apex).
+  const int first = std::max(0, std::min(apex - 3, n - 7)), last = std::min(n - 1, first + 6);
+  for (int j = first; j <= last; ++j)
+    if (cg.w[j] > 0) in.push_back(j);
+  if (in.size() < 5) return std::nullopt;
+  int lo = in.front(), hi = in.back();
+  Eigen::Vector3d c;
+  double rms = 0;
+  fit(&c, &rms);
+  auto on = [&](int j) {
+    const double x = j - apex;
+    return std::abs(c(0) + c(1) * x + c(2) * x * x - cg.v[j]) <= std::max(5.0, 4 * rms);
+  };
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (int side : {-1, 1}) {
+      int j = side < 0 ? lo - 1 : hi + 1;
+      while (j >= 0 && j < n && cg.w[j] == 0 && std::abs(j - (side < 0 ? lo : hi)) < 4) j += side;
+      if (j < 0 || j >= n || cg.w[j] == 0 || !on(j)) continue;
+      in.insert(side < 0 ? in.begin() : in.end(), j);
+      (side < 0 ? lo : hi) = j;
+      fit(&c, &rms);
+      grew = true;
+    }
+  }
+  if (in.size() < 10 || !(c(2) > 0))
+    return std::nullopt;  // rows point down: the fall bends them up
+  return 2 * c(2);
+}
+
+// Before any metres: a clip whose clock is not real time (a phone's slow
+// motion written at the playback rate) falls at g / f^2, and every scale,
+// speed and event after it is wrong. With an average body's size (or the
+// athlete's), the fall says so to far better than that: bodies differ by
+// tens of per cent, slow motion by factors of 2 to 8.
+void RequireRealTime(const PipelineOptions& options, const LandmarkTrack& track, double m_per_px,
+                     bool height_given) {
+  if (track.size() < 2) return;
+  const auto per_frame2 = FallPerFrameSquared(CgRowsPx(options, track));
+  if (!per_frame2) return;  // no fall to judge: the scales' own errors follow
+  std::vector<double> dt;
+  for (size_t k = 1; k < track.size(); ++k) dt.push_back(track.time_s[k] - track.time_s[k - 1]);
+  const double frame_s = Median(dt);
+  if (!(frame_s > 0)) return;
+  const double fall = *per_frame2 / (frame_s * frame_s) * m_per_px;  // m/s^2 by the body's size
+  const double slowing = std::sqrt(kG / fall);
+  if (slowing < kMaxClockError && slowing > 1 / kMaxClockError) return;
+  const double rate_hz = 1 / frame_s, filmed_hz = rate_hz * slowing;
+  static constexpr double kRates[] = {24,  25,  30,  48,  50,  60,  90,  100, 120,
+                                      180, 200, 240, 300, 400, 480, 960, 1000};
+  double nearest = kRates[0];
+  for (double r : kRates)
+    if (std::abs(std::log(r / filmed_hz)) < std::abs(std::log(nearest / filmed_hz))) nearest = r;
+  const std::string where = track.source.empty() ? "the landmarks" : track.source;
+  throw Error(
+      fmt::format("{}: the diver's flight falls at {:.2f} m/s^2 by {} (g is {:.2f}): the clip's "
+                  "clock runs {} ({:.0f} frames a second as read; {:.0f} would make it real "
+                  "time)",
+                  where, fall, height_given ? "the athlete's height" : "an average body's size", kG,
+                  slowing > 1 ? fmt::format("as slow motion at about 1/{:.1f}", slowing)
+                              : fmt::format("{:.1f} times faster than real time", 1 / slowing),
+                  rate_hz, filmed_hz),
+      {.key = "video.frame_rate_hz"},
+      fmt::format("set video.frame_rate_hz to the rate the clip was filmed at (about {:.0f}: a "
+                  "phone's slow motion is 120, 240 or 960)",
+                  nearest));
 }
 
 }  // namespace
@@ -326,6 +437,11 @@ GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_
   }
   std::optional<StatureScale> stature;
   if (height_m > 0) stature = ScaleFromStature(height_m, track);
+  if (const double chain_px = ChainLengthPx(track); stature || chain_px > 10)
+    RequireRealTime(
+        options, track,
+        stature ? stature->m_per_px : kProvisionalStature_m * kLegAndTrunkFraction / chain_px,
+        stature.has_value());
   // With the stature to fall back on, a fall that cannot be measured (no
   // flight found at g: a slow-motion file's phases fall at a fraction of it)
   // leaves the stature's scale, with the reason.
@@ -402,13 +518,13 @@ GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_
     // its gravity scale comes out f^2 too large.
     const double slowing = std::sqrt(g / b);
     std::string why;
-    if (slowing > 1.3)
+    if (slowing > kStatureClockError)
       why = fmt::format(
           "the flight falls as if the clip were slow motion at about 1/{:.1f} of real time (a "
           "240 fps recording played at 30 fps is 1/8): set video.frame_rate_hz to the rate it "
           "was filmed at, or check athlete.height_m",
           slowing);
-    else if (slowing < 1 / 1.3)
+    else if (slowing < 1 / kStatureClockError)
       why = fmt::format(
           "the flight falls as if the clip ran {:.1f} times faster than real time: check the "
           "file's frame rate (video.frame_rate_hz) and athlete.height_m",

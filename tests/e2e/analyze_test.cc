@@ -584,6 +584,17 @@ TEST(GravityScale, NoTagsGiveTheTakeoffAndTheRiseFromTheFlightsFall) {
   config << "calibration:\n  board_tip: {x_px: " << calibration["board_tip"]["x_px"]
          << ", y_px: " << calibration["board_tip"]["y_px"] << "}\n";
   std::ofstream(dir / "pool.yaml") << config.str();
+  // Read as slow motion (the 100 fps file taken for 25 fps): an error naming
+  // video.frame_rate_hz with the rate that makes it real time, nothing written.
+  const auto slow = RunDivelab("analyze " + (SceneDir(scene) / "video.mp4").string() +
+                               " --config " + (dir / "pool.yaml").string() +
+                               " --dive 101B --no-report --no-optimise --no-history"
+                               " --set video.frame_rate_hz=25 --out " +
+                               (dir / "slow").string() + " < /dev/null");
+  EXPECT_EQ(slow.exit_code, kExitInput) << slow.output;
+  EXPECT_NE(slow.output.find("video.frame_rate_hz"), std::string::npos) << slow.output;
+  EXPECT_NE(slow.output.find("slow motion at about 1/4"), std::string::npos) << slow.output;
+  EXPECT_FALSE(fs::exists(dir / "slow")) << "a failed analysis left a folder";
   const auto r =
       RunDivelab("analyze " + (SceneDir(scene) / "video.mp4").string() + " --config " +
                  (dir / "pool.yaml").string() + " --dive 101B --no-report --no-optimise --out " +

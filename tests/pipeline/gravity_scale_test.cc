@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "capture/calibration.h"
 #include "core/error.h"
@@ -155,14 +158,41 @@ TEST(StatureScale, TheFallAndTheStatureAreCombinedOrTheirDisagreementNamesTheTim
   EXPECT_LT(both.scale_sd_m_per_px, fall.scale_sd_m_per_px);
   EXPECT_NEAR(both.scale_m_per_px / kScale, 1.0, 0.005);
   EXPECT_TRUE(both.disagreement.empty());
-  // The clip's clock at 0.7 of real time (a file that says 143 fps for a
-  // 100 fps recording): the fall is 1 / 0.49 as fast, its scale 0.49 times.
+  // The clip's clock at 0.8 of real time (a file that says 125 fps for a
+  // 100 fps recording; within what an average body's size can tell, see
+  // below): the fall is 1 / 0.64 as fast, its scale 0.64 times.
   LandmarkTrack fast = InPixels(dive.track);
-  for (double& time : fast.time_s) time *= 0.7;
+  for (double& time : fast.time_s) time *= 0.8;
   const GravityScale off = ScaleWithoutTargets(o, {1280, 720}, fast);
   EXPECT_EQ(off.source, "gravity");
   EXPECT_NE(off.disagreement.find("faster than real time"), std::string::npos) << off.disagreement;
   EXPECT_NE(off.disagreement.find("video.frame_rate_hz"), std::string::npos) << off.disagreement;
+}
+
+// A clock that is not real time — a phone's slow motion written at its
+// playback rate — is named before any metres are made from it: the fall in
+// frames, at an average body's size, is g over the slowing squared.
+TEST(StatureScale, AClipThatIsNotRealTimeIsAnErrorNamingTheFrameRate) {
+  const auto dive = synth::MakeLandmarkDive(synth::LandmarkDiveOptions{});  // 100 fps
+  PipelineOptions o;
+  o.calibration.board_tip_px = kTip;
+  for (const auto& [stretch, says] : std::vector<std::pair<double, std::string>>{
+           {4.0, "slow motion at about 1/4"}, {0.5, "2.0 times faster than real time"}}) {
+    LandmarkTrack t = InPixels(dive.track);
+    for (double& time : t.time_s) time *= stretch;
+    try {
+      ScaleWithoutTargets(o, {1280, 720}, t);
+      ADD_FAILURE() << "scaled a clip whose clock is " << stretch << " times real time";
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(e.context().key, "video.frame_rate_hz") << what;
+      EXPECT_NE(what.find(says), std::string::npos) << what;
+      EXPECT_NE(what.find("about 100"), std::string::npos) << what;  // the rate it was filmed at
+    }
+  }
+  // Real time passes.
+  LandmarkTrack t = InPixels(dive.track);
+  EXPECT_NO_THROW(ScaleWithoutTargets(o, {1280, 720}, t));
 }
 
 }  // namespace
