@@ -34,6 +34,7 @@ add_executable(divelab_tests
   kinematics/estimation_test.cc
   kinematics/angles_test.cc
   kinematics/recognition_test.cc
+  kinematics/clock_test.cc
   kinematics/body_model_fit_test.cc
   kinematics/misread_test.cc
   kinematics/proportions_test.cc
