@@ -326,13 +326,20 @@ class Controller {
                              Inputs({}));
     }
     const double seconds = std::chrono::duration<double>(Clock::now() - started).count();
+    const std::string vertical =
+        g.roll_sd_deg > 0
+            ? fmt::format(", the fall {:+.1f} ± {:.1f} deg from the image's vertical{}",
+                          g.roll_measured_deg, g.roll_sd_deg,
+                          g.roll_deg != 0 ? " (turned to it)" : "")
+            : std::string();
     const std::string detail =
-        g.source == "stature"
-            ? fmt::format("{:.5f} ± {:.5f} m/px from the athlete's height, no tags",
-                          g.scale_m_per_px, g.scale_sd_m_per_px)
-            : fmt::format("{:.5f} ± {:.5f} m/px from the flight's fall ({} samples){}, no tags",
-                          g.scale_m_per_px, g.scale_sd_m_per_px, g.flight_samples,
-                          g.source == "gravity+stature" ? " and the athlete's height" : "");
+        (g.source == "stature"
+             ? fmt::format("{:.5f} ± {:.5f} m/px from the athlete's height, no tags",
+                           g.scale_m_per_px, g.scale_sd_m_per_px)
+             : fmt::format("{:.5f} ± {:.5f} m/px from the flight's fall ({} samples){}, no tags",
+                           g.scale_m_per_px, g.scale_sd_m_per_px, g.flight_samples,
+                           g.source == "gravity+stature" ? " and the athlete's height" : "")) +
+        vertical;
     Status(Stage::kCalibrate, StageOutcome::kComputed, detail, seconds);
     progress_.StageFinished(StageName(Stage::kCalibrate), seconds, detail);
   }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <optional>
 #include <vector>
 
@@ -37,6 +38,9 @@ constexpr double kMaxClockError = 1.4;
 // With the athlete's own height the fall names a clock off by more than this
 // (its scale is known to 5 %, the slowing to half that).
 constexpr double kStatureClockError = 1.15;
+// A camera turn about its axis below this is left alone: the pose model's CG
+// drift in flight turns the fall by about as much.
+constexpr double kMinRoll_rad = 1.5 * std::numbers::pi / 180;
 // Real bodies' proportions differ from the average by about this (1 sd).
 constexpr double kProportionSdFraction = 0.05;
 
@@ -70,13 +74,19 @@ std::vector<double> ChainLengthsPx(const LandmarkTrack& t) {
 double ChainLengthPx(const LandmarkTrack& t) { return Median(ChainLengthsPx(t)); }
 
 // A similarity of the picture onto the plane: s metres per pixel, x toward the
-// water (the image's right or left), y up, `origin_px` at the origin.
+// water (the image's right or left), y up, `origin_px` at the origin; the
+// picture turned by `roll_rad` first, so that the fall's direction in it
+// (the image's down turned by the roll toward its right) becomes the plane's down.
 capture::CalibrationResult Similarity(cv::Size image, double s, bool water_right,
-                                      cv::Point2d origin_px) {
+                                      cv::Point2d origin_px, double roll_rad = 0) {
   capture::CalibrationResult c;
   c.image_size = image;
   const double sx = water_right ? s : -s;
-  c.pixel_to_plane = cv::Matx33d(sx, 0, -sx * origin_px.x, 0, -s, s * origin_px.y, 0, 0, 1);
+  const double cr = std::cos(roll_rad), sr = std::sin(roll_rad);
+  // x = sx (cr du - sr dv), y = -s (sr du + cr dv), with du, dv from the origin.
+  const double a = sx * cr, b = -sx * sr, d = -s * sr, e = -s * cr;
+  c.pixel_to_plane = cv::Matx33d(a, b, -(a * origin_px.x + b * origin_px.y), d, e,
+                                 -(d * origin_px.x + e * origin_px.y), 0, 0, 1);
   c.plane_to_pixel = c.pixel_to_plane.inv();
   c.scale_m_per_px = s;
   c.board_tip_px = origin_px;
@@ -112,7 +122,7 @@ struct CgContact {
 
 // The CG's image row per frame (weight 0 where a landmark is not sure).
 struct CgRows {
-  std::vector<double> v, w;
+  std::vector<double> v, w, u;  // rows, weights, columns
 };
 
 CgRows CgRowsPx(const PipelineOptions& o, const LandmarkTrack& t) {
@@ -121,7 +131,7 @@ CgRows CgRowsPx(const PipelineOptions& o, const LandmarkTrack& t) {
       kinematics::LoadSegmentParameters(k.anthropometrics.table, k.athlete.sex),
       k.anthropometrics.hand_knuckle_fraction, k.athlete.body_mass_kg);
   const size_t n = t.size();
-  CgRows r{std::vector<double>(n, 0.0), std::vector<double>(n, 1.0)};
+  CgRows r{std::vector<double>(n, 0.0), std::vector<double>(n, 1.0), std::vector<double>(n, 0.0)};
   for (size_t j = 0; j < n; ++j) {
     for (int l = 0; l < kLandmarkCount; ++l) {
       // A far-side point not seen: its near-side twin, as the kinematics do.
@@ -132,8 +142,9 @@ CgRows CgRowsPx(const PipelineOptions& o, const LandmarkTrack& t) {
         break;
       }
       r.v[j] += model.cg_weights()(l) * t.y_px[use][j];
+      r.u[j] += model.cg_weights()(l) * t.x_px[use][j];
     }
-    if (r.w[j] == 0) r.v[j] = 0;
+    if (r.w[j] == 0) r.v[j] = r.u[j] = 0;
   }
   return r;
 }
@@ -141,7 +152,7 @@ CgRows CgRowsPx(const PipelineOptions& o, const LandmarkTrack& t) {
 std::optional<CgContact> ContactFromCg(const PipelineOptions& o, const LandmarkTrack& t,
                                        double m_per_px) {
   const size_t n = t.size();
-  const auto [v, w] = CgRowsPx(o, t);
+  const auto [v, w, u] = CgRowsPx(o, t);
   // A fixed 6 Hz: the criteria under-smooth a pose model's errors, which are
   // correlated in time, and the board's push is a tenth of a second long.
   kinematics::SmoothingOptions smoothing;
@@ -219,13 +230,48 @@ cv::Point2d BoardTipAtRest(const PipelineOptions& options, const LandmarkTrack& 
   return *given_tip;
 }
 
+// values[frame] ~ c0 + c1 (frame - at) + c2 (frame - at)^2 over `frames`:
+// the coefficients, the residuals' RMS and c2's sd (sigma^2 (A^T A)^-1).
+struct Quadratic {
+  Eigen::Vector3d c;
+  double rms = 0, c2_sd = 0;
+};
+
+Quadratic FitQuadratic(const std::vector<int>& frames, int at, const std::vector<double>& values) {
+  const auto n = static_cast<Eigen::Index>(frames.size());
+  Eigen::MatrixXd a(n, 3);
+  Eigen::VectorXd b(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double x = frames[static_cast<size_t>(i)] - at;
+    a.row(i) << 1, x, x * x;
+    b(i) = values[static_cast<size_t>(frames[static_cast<size_t>(i)])];
+  }
+  Quadratic q;
+  q.c = a.colPivHouseholderQr().solve(b);
+  const double squares = (a * q.c - b).squaredNorm();
+  q.rms = std::sqrt(squares / static_cast<double>(n));
+  if (n > 3) {
+    const Eigen::Matrix3d cov =
+        squares / static_cast<double>(n - 3) * (a.transpose() * a).inverse();
+    q.c2_sd = std::sqrt(std::max(0.0, cov(2, 2)));
+  }
+  return q;
+}
+
 // The flight's fall in frames: a parabola in the frame index fitted to the
 // CG's rows around its highest point, grown a frame at a time on either side
 // while the next frame lies on it (within 4 times the fit's RMS, at least
 // 5 px): free fall is a parabola whatever the clock, the board's push and
-// the water are not. Its curvature in px per frame^2; nullopt without 10
-// such frames.
-std::optional<double> FallPerFrameSquared(const CgRows& cg) {
+// the water are not. Its acceleration in px per frame^2 down the rows and,
+// over the same frames, along the columns (nothing, for a camera square to
+// the vertical: the flight's horizontal speed is constant); nullopt without
+// 10 such frames.
+struct FallInFrames {
+  double rows = 0, columns = 0, columns_sd = 0;
+  int frames = 0;
+};
+
+std::optional<FallInFrames> FallPerFrameSquared(const CgRows& cg) {
   const int n = static_cast<int>(cg.v.size());
   int apex = -1;
   for (int j = 0; j < n; ++j)
@@ -233,15 +279,9 @@ std::optional<double> FallPerFrameSquared(const CgRows& cg) {
   if (apex < 0) return std::nullopt;
   std::vector<int> in;
   auto fit = [&](Eigen::Vector3d* c, double* rms) {
-    Eigen::MatrixXd a(in.size(), 3);
-    Eigen::VectorXd b(in.size());
-    for (size_t i = 0; i < in.size(); ++i) {
-      const double x = in[i] - apex;
-      a.row(static_cast<Eigen::Index>(i)) << 1, x, x * x;
-      b(static_cast<Eigen::Index>(i)) = cg.v[in[i]];
-    }
-    *c = a.colPivHouseholderQr().solve(b);
-    *rms = std::sqrt((a * *c - b).squaredNorm() / static_cast<double>(in.size()));
+    const Quadratic q = FitQuadratic(in, apex, cg.v);
+    *c = q.c;
+    *rms = q.rms;
   };
   // Seven frames about it, fewer on a side the clip ends on (a recording
   // may stop at the apex).
@@ -271,7 +311,15 @@ std::optional<double> FallPerFrameSquared(const CgRows& cg) {
   }
   if (in.size() < 10 || !(c(2) > 0))
     return std::nullopt;  // rows point down: the fall bends them up
-  return 2 * c(2);
+  FallInFrames f;
+  f.rows = 2 * c(2);
+  f.frames = static_cast<int>(in.size());
+  // The columns over the same frames, and the curvature's sd from their
+  // residuals (least squares: sigma^2 (A^T A)^-1).
+  const Quadratic x = FitQuadratic(in, apex, cg.u);
+  f.columns = 2 * x.c(2);
+  f.columns_sd = 2 * x.c2_sd;
+  return f;
 }
 
 // Before any metres: a clip whose clock is not real time (a phone's slow
@@ -279,18 +327,20 @@ std::optional<double> FallPerFrameSquared(const CgRows& cg) {
 // speed and event after it is wrong. With an average body's size (or the
 // athlete's), the fall says so to far better than that: bodies differ by
 // tens of per cent, slow motion by factors of 2 to 8.
-void RequireRealTime(const PipelineOptions& options, const LandmarkTrack& track, double m_per_px,
-                     bool height_given) {
-  if (track.size() < 2) return;
-  const auto per_frame2 = FallPerFrameSquared(CgRowsPx(options, track));
-  if (!per_frame2) return;  // no fall to judge: the scales' own errors follow
+std::optional<FallInFrames> RequireRealTime(const PipelineOptions& options,
+                                            const LandmarkTrack& track, double m_per_px,
+                                            bool height_given) {
+  if (track.size() < 2) return std::nullopt;
+  const auto fall_px = FallPerFrameSquared(CgRowsPx(options, track));
+  if (!fall_px) return std::nullopt;  // no fall to judge: the scales' own errors follow
   std::vector<double> dt;
   for (size_t k = 1; k < track.size(); ++k) dt.push_back(track.time_s[k] - track.time_s[k - 1]);
   const double frame_s = Median(dt);
-  if (!(frame_s > 0)) return;
-  const double fall = *per_frame2 / (frame_s * frame_s) * m_per_px;  // m/s^2 by the body's size
+  if (!(frame_s > 0)) return std::nullopt;
+  // m/s^2 by the body's size
+  const double fall = std::hypot(fall_px->rows, fall_px->columns) / (frame_s * frame_s) * m_per_px;
   const double slowing = std::sqrt(kG / fall);
-  if (slowing < kMaxClockError && slowing > 1 / kMaxClockError) return;
+  if (slowing < kMaxClockError && slowing > 1 / kMaxClockError) return fall_px;
   const double rate_hz = 1 / frame_s, filmed_hz = rate_hz * slowing;
   static constexpr double kRates[] = {24,  25,  30,  48,  50,  60,  90,  100, 120,
                                       180, 200, 240, 300, 400, 480, 960, 1000};
@@ -315,7 +365,7 @@ void RequireRealTime(const PipelineOptions& options, const LandmarkTrack& track,
 }  // namespace
 
 GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size,
-                             LandmarkTrack& track) {
+                             LandmarkTrack& track, double roll_rad) {
   const std::string where = track.source.empty() ? "the landmarks" : track.source;
   const double chain_px = ChainLengthPx(track);
   if (!(chain_px > 10)) {
@@ -344,7 +394,7 @@ GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size
   // are in metres).
   double scale = out.provisional_m_per_px;
   for (int pass = 0; pass < 2; ++pass) {
-    FillMetres(Similarity(image_size, scale, water_right, origin), track);
+    FillMetres(Similarity(image_size, scale, water_right, origin, roll_rad), track);
     kinematics::Kinematics k;
     try {
       k = kinematics::ComputeKinematics(ko, track);
@@ -383,7 +433,7 @@ GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size
     out.scale_m_per_px = scale;
     out.scale_sd_m_per_px = scale * out.fitted_gravity_sd / out.fitted_gravity;
   }
-  out.calibration = Similarity(image_size, out.scale_m_per_px, water_right, origin);
+  out.calibration = Similarity(image_size, out.scale_m_per_px, water_right, origin, roll_rad);
   capture::CalibrationResult& c = out.calibration;
   out.source = "gravity";
   c.scale_source = "gravity";
@@ -437,20 +487,47 @@ GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_
   }
   std::optional<StatureScale> stature;
   if (height_m > 0) stature = ScaleFromStature(height_m, track);
+  std::optional<FallInFrames> fall_px;
   if (const double chain_px = ChainLengthPx(track); stature || chain_px > 10)
-    RequireRealTime(
+    fall_px = RequireRealTime(
         options, track,
         stature ? stature->m_per_px : kProvisionalStature_m * kLegAndTrunkFraction / chain_px,
         stature.has_value());
+  // The vertical from the fall: a camera turned about its axis (a phone held
+  // a little askew) turns the fall away from the image's columns. Turned
+  // back when the turn is clear of its sd and of the pose model's drift (a
+  // CG bowing 1.5 cm sideways over a flight turns the fall by about 1 deg).
+  double roll_rad = 0, roll_sd_rad = 0, roll_measured_rad = 0;
+  if (fall_px) {
+    roll_measured_rad = std::atan2(fall_px->columns, fall_px->rows);
+    roll_sd_rad = fall_px->columns_sd / fall_px->rows;
+    if (std::abs(roll_measured_rad) > std::max(kMinRoll_rad, 2 * roll_sd_rad))
+      roll_rad = roll_measured_rad;
+  }
+  auto note_roll = [&](GravityScale& g) {
+    g.roll_deg = roll_rad * 180 / std::numbers::pi;
+    g.roll_measured_deg = roll_measured_rad * 180 / std::numbers::pi;
+    g.roll_sd_deg = roll_sd_rad * 180 / std::numbers::pi;
+    if (roll_rad != 0)
+      g.calibration.warnings.push_back(fmt::format(
+          "the camera is turned {:+.1f} ± {:.1f} deg about its axis from the vertical the "
+          "flight's fall shows (the image's down turned toward its right): the plane's axes are "
+          "turned with it",
+          g.roll_deg, g.roll_sd_deg));
+  };
   // With the stature to fall back on, a fall that cannot be measured (no
   // flight found at g: a slow-motion file's phases fall at a fraction of it)
   // leaves the stature's scale, with the reason.
   std::optional<GravityScale> fall;
   std::string no_fall;
   if (!stature_only) {
-    if (!stature) return ScaleFromFlight(options, image_size, track);
+    if (!stature) {
+      GravityScale g = ScaleFromFlight(options, image_size, track, roll_rad);
+      note_roll(g);
+      return g;
+    }
     try {
-      fall = ScaleFromFlight(options, image_size, track);
+      fall = ScaleFromFlight(options, image_size, track, roll_rad);
     } catch (const Error& e) {
       no_fall = e.what();
     }
@@ -462,8 +539,8 @@ GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_
     out.scale_sd_m_per_px = stature->sd_m_per_px;
     out.source = "stature";
     const cv::Point2d origin = BoardTipAtRest(options, track, out.scale_m_per_px);
-    out.calibration =
-        Similarity(image_size, out.scale_m_per_px, options.calibration.water_right, origin);
+    out.calibration = Similarity(image_size, out.scale_m_per_px, options.calibration.water_right,
+                                 origin, roll_rad);
     capture::CalibrationResult& c = out.calibration;
     c.scale_source = out.source;
     c.scale_sd_m_per_px = out.scale_sd_m_per_px;
@@ -483,6 +560,7 @@ GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_
           "); if the clip is slow motion, set video.frame_rate_hz to the rate it was filmed at "
           "(the flight fit's gravity shows it: g divided by the square of the slowing)");
     FillMetres(c, track);
+    note_roll(out);
     return out;
   }
   GravityScale out = *fall;
@@ -509,7 +587,8 @@ GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_
         both, 100 * (g / b - 1), out.scale_m_per_px, out.scale_sd_m_per_px));
     const cv::Point2d origin = c.board_tip_px;
     const std::vector<std::string> warnings = c.warnings;
-    c = Similarity(image_size, out.scale_m_per_px, options.calibration.water_right, origin);
+    c = Similarity(image_size, out.scale_m_per_px, options.calibration.water_right, origin,
+                   roll_rad);
     c.warnings = warnings;
     c.board_tip_source = "calibration.board_tip (pixels)";
   } else {
@@ -541,6 +620,7 @@ GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_
   c.scale_m_per_px = out.scale_m_per_px;
   c.scale_sd_m_per_px = out.scale_sd_m_per_px;
   FillMetres(c, track);
+  note_roll(out);
   return out;
 }
 

@@ -43,6 +43,10 @@ struct GravityScale {
   std::optional<StatureScale> stature;
   /// Set when the fall's and the stature's scales disagree (the warning).
   std::string disagreement;
+  /// The camera's turn about its axis from the vertical the fall shows
+  /// (deg, the image's down toward its right positive): as measured, its
+  /// sd, and as applied (0 when within max(1 deg, 2 sd)).
+  double roll_measured_deg = 0, roll_sd_deg = 0, roll_deg = 0;
 };
 
 /// The stature the provisional scale assumes (m): only its guess depends on
@@ -55,7 +59,7 @@ inline constexpr double kProvisionalStature_m = 1.75;
 /// pixel where the CG shows the board contact, as a suggestion), or the clip
 /// shows no flight to scale from or no body to guess a first scale from.
 GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size,
-                             LandmarkTrack& track);
+                             LandmarkTrack& track, double roll_rad = 0);
 
 /// The stature's scale alone. Throws divelab::Error (key calibration.scale)
 /// when fewer than 10 frames show the chain.

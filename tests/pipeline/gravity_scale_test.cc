@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
@@ -193,6 +194,46 @@ TEST(StatureScale, AClipThatIsNotRealTimeIsAnErrorNamingTheFrameRate) {
   // Real time passes.
   LandmarkTrack t = InPixels(dive.track);
   EXPECT_NO_THROW(ScaleWithoutTargets(o, {1280, 720}, t));
+}
+
+// A camera turned about its axis (a phone held askew): the fall's direction
+// in the picture gives the vertical, and the plane's axes are turned to it;
+// a camera square to the vertical is left as it is.
+TEST(GravityScale, TheFallGivesTheVerticalOfATurnedCamera) {
+  synth::LandmarkDiveOptions so;
+  so.flight_s = 0.9;  // the whole flight, as a dive's clip has it
+  const auto dive = synth::MakeLandmarkDive(so);
+  PipelineOptions o;
+  o.calibration.board_tip_px = kTip;
+  const double roll = 4.0 * std::numbers::pi / 180, cr = std::cos(roll), sr = std::sin(roll);
+  LandmarkTrack t = InPixels(dive.track);
+  for (int l = 0; l < kLandmarkCount; ++l) {
+    for (size_t k = 0; k < t.size(); ++k) {
+      // The image's down turned toward its right by the roll.
+      const double x = dive.track.x_m[l][k], y = dive.track.y_m[l][k];
+      t.x_px[l][k] = kTip.x + (cr * x - sr * y) / kScale;
+      t.y_px[l][k] = kTip.y + (-sr * x - cr * y) / kScale;
+    }
+  }
+  const GravityScale g = ScaleWithoutTargets(o, {1280, 720}, t);
+  // The CG the analysis's segment table makes of the landmarks is not the
+  // generator's exactly: as the body folds into the pike it bows sideways a
+  // little, and turns the fall by 0.4 deg here (hence the 1 deg floor).
+  EXPECT_NEAR(g.roll_deg, 4.0, 0.5) << g.roll_measured_deg << " +- " << g.roll_sd_deg;
+  EXPECT_NEAR(g.scale_m_per_px / kScale, 1.0, 0.005);
+  const int hip = Index(Landmark::kHipR);
+  for (size_t k = 0; k < t.size(); k += 20) {
+    EXPECT_NEAR(t.x_m[hip][k], dive.track.x_m[hip][k], 0.02) << k;
+    EXPECT_NEAR(t.y_m[hip][k], dive.track.y_m[hip][k], 0.02) << k;
+  }
+  bool said = false;
+  for (const auto& w : g.calibration.warnings)
+    said = said || w.find("the camera is turned +") != std::string::npos;
+  EXPECT_TRUE(said);
+  LandmarkTrack square = InPixels(dive.track);
+  const GravityScale s = ScaleWithoutTargets(o, {1280, 720}, square);
+  EXPECT_EQ(s.roll_deg, 0.0) << s.roll_measured_deg;
+  EXPECT_LT(std::abs(s.roll_measured_deg), 1.0);
 }
 
 }  // namespace
