@@ -34,15 +34,21 @@ std::string Halves(int halves, const char* one, const char* many) {
 
 }  // namespace
 
-std::string DiveCode::Name() const {
+const char* DirectionName(int direction) {
   static constexpr const char* kDirection[] = {"", "forward", "back", "reverse", "inward"};
+  return direction >= 1 && direction <= 4 ? kDirection[direction] : "";
+}
+
+std::string DiveCode::Movement() const {
   std::string name = flying ? "flying " : "";
-  name += kDirection[direction];
+  name += DirectionName(direction);
   name +=
       half_somersaults == 1 ? " dive" : " " + Halves(half_somersaults, "somersault", "somersaults");
   if (half_twists > 0) name += ", " + Halves(half_twists, "twist", "twists");
-  return name + ", " + DivePositionName(position);
+  return name;
 }
+
+std::string DiveCode::Name() const { return Movement() + ", " + DivePositionName(position); }
 
 DiveCode ParseDiveCode(std::string_view text, const std::string& key) {
   std::string s;

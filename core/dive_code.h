@@ -10,6 +10,7 @@
 // Group 6 (armstand) exists only on the platform.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -47,7 +48,46 @@ struct DiveCode {
   double somersault_deg() const { return 180.0 * half_somersaults; }
   /// The dive's name in words, e.g. "forward 2½ somersaults, pike".
   std::string Name() const;
+  /// The name without the position: "forward 2½ somersaults".
+  std::string Movement() const;
 };
+
+/// FINA's direction in words: 1 "forward", 2 "back", 3 "reverse", 4
+/// "inward"; "" for anything else.
+const char* DirectionName(int direction);
+
+/// What a video shows of a dive, in FINA's terms (kinematics::RecogniseDive
+/// makes it; summary.json's dive.recognised holds it). Confidences are 0..1.
+struct DiveRecognition {
+  bool valid = false;  // a take-off and a flight with the trunk's angle
+  /// FINA's direction: 1 forward, 2 back, 3 reverse, 4 inward; 0 unknown.
+  int direction = 0;
+  bool faces_water = true;  // at take-off, from where the toes point on the board
+  /// +1 the top of the body turns toward the water, -1 toward the board, 0
+  /// too little turn to tell (a jump). Not in summary.json (the direction
+  /// says it).
+  int rotation_sign = 0;
+  double direction_confidence = 0;
+  /// The trunk's somersault angle from upright at take-off to the entry,
+  /// in somersaults (turns of 360 degrees), and the nearest half.
+  double somersaults_measured = 0;
+  int half_somersaults = 0;
+  double somersaults_confidence = 0;
+  /// The angle was read at the entry (else at the flight's last pose).
+  bool at_entry = false;
+  std::string position;  // straight, pike, tuck or unclear
+  double position_confidence = 0;
+  std::string approach;  // hurdle or standing
+  /// The recognised dive in words, e.g. "forward dive, pike".
+  std::string description;
+  /// With a dive code: each part the video tells with a confidence of at
+  /// least kRecognitionFloor, against the code (nullopt: not compared).
+  std::optional<bool> direction_matches_code, somersaults_matches_code;
+};
+
+/// Parts recognised with less confidence than this are reported but not
+/// compared with the dive code.
+inline constexpr double kRecognitionFloor = 0.5;
 
 /// Parses a dive number (case and surrounding spaces ignored). Throws
 /// divelab::Error (config, key `key`) naming what is wrong for anything else:

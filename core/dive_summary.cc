@@ -658,15 +658,14 @@ Json DiveSummary::ToJson() const {
     }
     if (dive->recognised) {
       const auto& r = *dive->recognised;
-      static constexpr const char* kGroup[] = {"", "forward", "back", "reverse", "inward"};
       auto optional_bool = [](const std::optional<bool>& b) {
         return b ? Json(*b) : Json(nullptr);
       };
       d["recognised"] = {{"direction", r.direction},
-                         {"group_name", kGroup[std::clamp(r.direction, 0, 4)]},
+                         {"group_name", DirectionName(r.direction)},
                          {"faces_water", r.faces_water},
                          {"direction_confidence", r.direction_confidence},
-                         {"somersaults", r.somersaults},
+                         {"somersaults", 0.5 * r.half_somersaults},
                          {"somersaults_measured", r.somersaults_measured},
                          {"somersaults_confidence", r.somersaults_confidence},
                          {"at_entry", r.at_entry},
@@ -788,11 +787,12 @@ DiveSummary DiveSummary::FromJson(const Json& j, const std::string& where) {
         dv.aerial_position_matches_code = d["aerial_position_matches_code"].get<bool>();
       if (d.contains("recognised") && d["recognised"].is_object()) {
         const Json& r = d["recognised"];
-        Dive::Recognised rc;
+        DiveRecognition rc;
+        rc.valid = true;
         rc.direction = r.value("direction", 0);
         rc.faces_water = r.value("faces_water", true);
         rc.direction_confidence = r.value("direction_confidence", 0.0);
-        rc.somersaults = r.value("somersaults", 0.0);
+        rc.half_somersaults = static_cast<int>(std::lround(2 * r.value("somersaults", 0.0)));
         rc.somersaults_measured = r.value("somersaults_measured", 0.0);
         rc.somersaults_confidence = r.value("somersaults_confidence", 0.0);
         rc.at_entry = r.value("at_entry", false);

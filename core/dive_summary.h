@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/dive_code.h"
+
 namespace divelab {
 
 /// A JSON number, or null for NaN and infinities (JSON has neither).
@@ -86,21 +88,8 @@ struct DiveSummary {
     bool measured = false;  // the fields below are present
     std::string approach, aerial_position;
     std::optional<bool> aerial_position_matches_code;
-    /// The dive as the video shows it (FINA's direction 1-4, half
-    /// somersaults, position), each with a confidence 0..1; with a code, each
-    /// part told confidently enough against it (nullopt: not compared).
-    struct Recognised {
-      int direction = 0;
-      bool faces_water = true;
-      double direction_confidence = 0;
-      double somersaults = 0, somersaults_measured = 0, somersaults_confidence = 0;
-      bool at_entry = false;
-      std::string position;
-      double position_confidence = 0;
-      std::string approach, description;
-      std::optional<bool> direction_matches_code, somersaults_matches_code;
-    };
-    std::optional<Recognised> recognised;
+    /// The dive as the video shows it.
+    std::optional<DiveRecognition> recognised;
   };
   std::optional<Dive> dive;
 

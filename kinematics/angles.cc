@@ -1,5 +1,6 @@
 #include "kinematics/angles.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -20,17 +21,29 @@ int FacingSign(Facing facing, const std::array<std::vector<double>, kLandmarkCou
                int to) {
   if (facing == Facing::kPositiveX) return 1;
   if (facing == Facing::kNegativeX) return -1;
-  double sum = 0;
+  return ToesFacing(x, from, to).sum >= 0 ? 1 : -1;
+}
+
+ToesEvidence ToesFacing(const std::array<std::vector<double>, kLandmarkCount>& x, int from,
+                        int to) {
+  ToesEvidence e;
   const auto& tr = x[Index(Landmark::kToeR)];
   const auto& ar = x[Index(Landmark::kAnkleR)];
   const auto& tl = x[Index(Landmark::kToeL)];
   const auto& al = x[Index(Landmark::kAnkleL)];
-  const size_t end = to < 0 ? tr.size() : std::min(tr.size(), static_cast<size_t>(to));
+  // A landmark read back without its column is empty: only the samples
+  // all four have.
+  const size_t n = std::min({tr.size(), ar.size(), tl.size(), al.size()});
+  const size_t end = to < 0 ? n : std::min(n, static_cast<size_t>(to));
   for (size_t k = static_cast<size_t>(std::max(0, from)); k < end; ++k) {
-    if (std::isfinite(tr[k]) && std::isfinite(ar[k])) sum += tr[k] - ar[k];
-    if (std::isfinite(tl[k]) && std::isfinite(al[k])) sum += tl[k] - al[k];
+    for (const double d : {tr[k] - ar[k], tl[k] - al[k]}) {
+      if (!std::isfinite(d)) continue;
+      e.sum += d;
+      if (d > 0) ++e.plus;
+      if (d < 0) ++e.minus;
+    }
   }
-  return sum >= 0 ? 1 : -1;
+  return e;
 }
 
 JointAngles ComputeJointAngles(int s, const std::array<std::vector<double>, kLandmarkCount>& x,

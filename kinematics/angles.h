@@ -28,6 +28,16 @@ enum class Facing { kAuto, kPositiveX, kNegativeX };
 int FacingSign(Facing facing, const std::array<std::vector<double>, kLandmarkCount>& x,
                int from = 0, int to = -1);
 
+/// The toes' evidence of the facing in samples [from, to) (to < 0: all):
+/// toe minus ankle along x, summed over both sides (what FacingSign goes
+/// by), and the side-samples pointing +x and -x.
+struct ToesEvidence {
+  double sum = 0;
+  int plus = 0, minus = 0;
+};
+ToesEvidence ToesFacing(const std::array<std::vector<double>, kLandmarkCount>& x, int from = 0,
+                        int to = -1);
+
 struct JointAngles {
   std::vector<std::string> names;           // e.g. "knee_r_deg"
   std::vector<std::vector<double>> values;  // [angle][sample], degrees

@@ -335,4 +335,9 @@ FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeo
   return fit;
 }
 
+std::string ClockInWords(double slowing) {
+  return slowing > 1 ? fmt::format("as slow motion at about 1/{:.1f}", slowing)
+                     : fmt::format("{:.1f} times faster than real time", 1 / slowing);
+}
+
 }  // namespace divelab::kinematics

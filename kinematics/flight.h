@@ -91,4 +91,10 @@ FlightFit FitFlight(const FlightOptions& options, const FlightData& data, int ta
 /// Linear interpolation of a sampled series at time t.
 double InterpolateAt(const std::vector<double>& time_s, const std::vector<double>& v, double t);
 
+/// A clip's clock `slowing` times real time in words: "as slow motion at
+/// about 1/2.0" (slowing 2: its timestamps twice as far apart as the
+/// moments they show) or "2.0 times faster than real time" (slowing 0.5).
+/// A flight falls at g / slowing^2 on such a clock.
+std::string ClockInWords(double slowing);
+
 }  // namespace divelab::kinematics

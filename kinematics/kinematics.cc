@@ -903,15 +903,12 @@ int FitFlights(const KinematicsOptions& o, const LandmarkTrack& track, Kinematic
       std::string clock;
       if (gf > 0 && out.time_s.size() > 1) {
         const double slowing = std::sqrt(kGravity_m_per_s2 / gf);
-        const double rate_hz =
-            static_cast<double>(out.time_s.size() - 1) / (out.time_s.back() - out.time_s.front());
+        const double rate_hz = 1 / MedianFrameInterval(out.time_s);
         if (slowing > 1.2 || slowing < 1 / 1.2)
           clock = fmt::format(
               "; if the scale is right, the clip's clock runs {} (video.frame_rate_hz {:.0f} "
               "would make it real time)",
-              slowing > 1 ? fmt::format("as slow motion at about 1/{:.1f}", slowing)
-                          : fmt::format("{:.1f} times faster than real time", 1 / slowing),
-              rate_hz * slowing);
+              ClockInWords(slowing), rate_hz * slowing);
       }
       out.warnings.push_back(fmt::format(
           "the CG falls at {:.2f} +- {:.2f} m/s^2 in flight, far from 9.81: check the scale "

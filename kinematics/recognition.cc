@@ -55,21 +55,9 @@ TrunkTurn TurnFromUpright(const Kinematics& k) {
 // Which way the toes point up to the take-off: the share of the frames
 // (each side a vote) that agree with the majority.
 std::pair<bool, double> FacesWater(const Kinematics& k) {
-  const auto& x = k.landmark_x_m;
-  const int end =
-      k.phases.takeoff.observed ? k.phases.takeoff.index + 1 : static_cast<int>(x[0].size());
-  int plus = 0, minus = 0;
-  for (auto [toe, ankle] : {std::pair{Landmark::kToeR, Landmark::kAnkleR},
-                            std::pair{Landmark::kToeL, Landmark::kAnkleL}}) {
-    const auto& tx = x[Index(toe)];
-    const auto& ax = x[Index(ankle)];
-    for (int i = 0; i < end && i < static_cast<int>(tx.size()) && i < static_cast<int>(ax.size());
-         ++i) {
-      const double d = tx[static_cast<size_t>(i)] - ax[static_cast<size_t>(i)];
-      if (!std::isfinite(d) || d == 0) continue;
-      (d > 0 ? plus : minus) += 1;
-    }
-  }
+  const ToesEvidence toes =
+      ToesFacing(k.landmark_x_m, 0, k.phases.takeoff.observed ? k.phases.takeoff.index + 1 : -1);
+  const int plus = toes.plus, minus = toes.minus;
   if (plus + minus == 0) return {k.facing_sign > 0, 0.0};
   const bool water = plus >= minus;
   return {water, static_cast<double>(std::max(plus, minus)) / (plus + minus)};
@@ -91,17 +79,11 @@ double PositionConfidence(const AerialPosition& a) {
 }
 
 std::string Describe(int direction, int half_somersaults, const std::string& position) {
-  static constexpr const char* kDirection[] = {"", "forward", "back", "reverse", "inward"};
-  if (half_somersaults == 0)
-    return fmt::format("{} jump, {}", kDirection[std::clamp(direction, 0, 4)], position);
+  if (half_somersaults == 0) return fmt::format("{} jump, {}", DirectionName(direction), position);
   DiveCode d;
   d.direction = std::clamp(direction, 1, 4);
   d.half_somersaults = half_somersaults;
-  d.position = DivePosition::kStraight;
-  std::string name = d.Name();
-  const std::string tail = ", straight";
-  if (name.ends_with(tail)) name.resize(name.size() - tail.size());
-  return name + ", " + position;
+  return d.Movement() + ", " + position;
 }
 
 }  // namespace

@@ -608,21 +608,8 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
     d.measured = true;
     d.approach = kinematics::ApproachName(ph.approach);
     d.aerial_position = k.aerial.name;
-    if (const auto r = kinematics::RecogniseDive(k, options.kinematics.athlete.facing); r.valid) {
-      d.recognised = DiveSummary::Dive::Recognised{r.direction,
-                                                   r.faces_water,
-                                                   r.direction_confidence,
-                                                   0.5 * r.half_somersaults,
-                                                   r.somersaults_measured,
-                                                   r.somersaults_confidence,
-                                                   r.at_entry,
-                                                   r.position,
-                                                   r.position_confidence,
-                                                   r.approach,
-                                                   r.description,
-                                                   r.direction_matches_code,
-                                                   r.somersaults_matches_code};
-    }
+    if (auto r = kinematics::RecogniseDive(k, options.kinematics.athlete.facing); r.valid)
+      d.recognised = std::move(r);
     s.dive = d;
     s.events = DiveSummary::Events{ph.method,
                                    event(ph.touchdown),

@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include "core/body.h"
@@ -73,6 +74,21 @@ std::vector<double> ChainLengthsPx(const LandmarkTrack& t) {
 
 double ChainLengthPx(const LandmarkTrack& t) { return Median(ChainLengthsPx(t)); }
 
+// The chain's lengths when at least `min_frames` frames show it and their
+// median is a body's (over 10 px); else an error naming calibration.scale
+// that says what the body was wanted for.
+std::vector<double> RequireChainLengthsPx(const LandmarkTrack& t, size_t min_frames,
+                                          std::string_view purpose, std::string_view hint) {
+  std::vector<double> lengths = ChainLengthsPx(t);
+  if (lengths.size() < min_frames || !(Median(lengths) > 10)) {
+    throw Error(fmt::format("{}: no frame shows the ankle, knee, hip and shoulder of one side "
+                            "surely enough to {}",
+                            t.source.empty() ? "the landmarks" : t.source, purpose),
+                {.key = "calibration.scale"}, std::string(hint));
+  }
+  return lengths;
+}
+
 // A similarity of the picture onto the plane: s metres per pixel, x toward the
 // water (the image's right or left), y up, `origin_px` at the origin; the
 // picture turned by `roll_rad` first, so that the fall's direction in it
@@ -90,6 +106,19 @@ capture::CalibrationResult Similarity(cv::Size image, double s, bool water_right
   c.plane_to_pixel = c.pixel_to_plane.inv();
   c.scale_m_per_px = s;
   c.board_tip_px = origin_px;
+  return c;
+}
+
+// The calibration a scale without targets makes: the similarity, where its
+// scale came from and its sd, the tip given in pixels.
+capture::CalibrationResult TargetlessCalibration(const PipelineOptions& o, cv::Size image, double s,
+                                                 double sd, const std::string& source,
+                                                 cv::Point2d origin_px, double roll_rad) {
+  capture::CalibrationResult c =
+      Similarity(image, s, o.calibration.water_right, origin_px, roll_rad);
+  c.scale_source = source;
+  c.scale_sd_m_per_px = sd;
+  c.board_tip_source = "calibration.board_tip (pixels)";
   return c;
 }
 
@@ -278,11 +307,6 @@ std::optional<FallInFrames> FallPerFrameSquared(const CgRows& cg) {
     if (cg.w[j] > 0 && (apex < 0 || cg.v[j] < cg.v[apex])) apex = j;
   if (apex < 0) return std::nullopt;
   std::vector<int> in;
-  auto fit = [&](Eigen::Vector3d* c, double* rms) {
-    const Quadratic q = FitQuadratic(in, apex, cg.v);
-    *c = q.c;
-    *rms = q.rms;
-  };
   // Seven frames about it, fewer on a side the clip ends on (a recording
   // may stop at the apex).
   const int first = std::max(0, std::min(apex - 3, n - 7)), last = std::min(n - 1, first + 6);
@@ -290,12 +314,10 @@ std::optional<FallInFrames> FallPerFrameSquared(const CgRows& cg) {
     if (cg.w[j] > 0) in.push_back(j);
   if (in.size() < 5) return std::nullopt;
   int lo = in.front(), hi = in.back();
-  Eigen::Vector3d c;
-  double rms = 0;
-  fit(&c, &rms);
+  Quadratic q = FitQuadratic(in, apex, cg.v);
   auto on = [&](int j) {
     const double x = j - apex;
-    return std::abs(c(0) + c(1) * x + c(2) * x * x - cg.v[j]) <= std::max(5.0, 4 * rms);
+    return std::abs(q.c(0) + q.c(1) * x + q.c(2) * x * x - cg.v[j]) <= std::max(5.0, 4 * q.rms);
   };
   for (bool grew = true; grew;) {
     grew = false;
@@ -305,14 +327,14 @@ std::optional<FallInFrames> FallPerFrameSquared(const CgRows& cg) {
       if (j < 0 || j >= n || cg.w[j] == 0 || !on(j)) continue;
       in.insert(side < 0 ? in.begin() : in.end(), j);
       (side < 0 ? lo : hi) = j;
-      fit(&c, &rms);
+      q = FitQuadratic(in, apex, cg.v);
       grew = true;
     }
   }
-  if (in.size() < 10 || !(c(2) > 0))
+  if (in.size() < 10 || !(q.c(2) > 0))
     return std::nullopt;  // rows point down: the fall bends them up
   FallInFrames f;
-  f.rows = 2 * c(2);
+  f.rows = 2 * q.c(2);
   f.frames = static_cast<int>(in.size());
   // The columns over the same frames, and the curvature's sd from their
   // residuals (least squares: sigma^2 (A^T A)^-1).
@@ -333,9 +355,7 @@ std::optional<FallInFrames> RequireRealTime(const PipelineOptions& options,
   if (track.size() < 2) return std::nullopt;
   const auto fall_px = FallPerFrameSquared(CgRowsPx(options, track));
   if (!fall_px) return std::nullopt;  // no fall to judge: the scales' own errors follow
-  std::vector<double> dt;
-  for (size_t k = 1; k < track.size(); ++k) dt.push_back(track.time_s[k] - track.time_s[k - 1]);
-  const double frame_s = Median(dt);
+  const double frame_s = MedianFrameInterval(track.time_s);
   if (!(frame_s > 0)) return std::nullopt;
   // m/s^2 by the body's size
   const double fall = std::hypot(fall_px->rows, fall_px->columns) / (frame_s * frame_s) * m_per_px;
@@ -353,9 +373,7 @@ std::optional<FallInFrames> RequireRealTime(const PipelineOptions& options,
                   "clock runs {} ({:.0f} frames a second as read; {:.0f} would make it real "
                   "time)",
                   where, fall, height_given ? "the athlete's height" : "an average body's size", kG,
-                  slowing > 1 ? fmt::format("as slow motion at about 1/{:.1f}", slowing)
-                              : fmt::format("{:.1f} times faster than real time", 1 / slowing),
-                  rate_hz, filmed_hz),
+                  kinematics::ClockInWords(slowing), rate_hz, filmed_hz),
       {.key = "video.frame_rate_hz"},
       fmt::format("set video.frame_rate_hz to the rate the clip was filmed at (about {:.0f}: a "
                   "phone's slow motion is 120, 240 or 960)",
@@ -367,15 +385,10 @@ std::optional<FallInFrames> RequireRealTime(const PipelineOptions& options,
 GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size,
                              LandmarkTrack& track, double roll_rad) {
   const std::string where = track.source.empty() ? "the landmarks" : track.source;
-  const double chain_px = ChainLengthPx(track);
-  if (!(chain_px > 10)) {
-    throw Error(fmt::format("{}: no frame shows the ankle, knee, hip and shoulder of one side "
-                            "surely enough to guess a first scale from the body",
-                            where),
-                {.key = "calibration.scale"},
-                "list the AprilTags in the plane of the dive under calibration.tags, or film the "
-                "whole diver from the side");
-  }
+  const double chain_px = Median(RequireChainLengthsPx(
+      track, 1, "guess a first scale from the body",
+      "list the AprilTags in the plane of the dive under calibration.tags, or film the whole "
+      "diver from the side"));
   GravityScale out;
   const bool water_right = options.calibration.water_right;
   out.provisional_m_per_px = kProvisionalStature_m * kLegAndTrunkFraction / chain_px;
@@ -433,12 +446,10 @@ GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size
     out.scale_m_per_px = scale;
     out.scale_sd_m_per_px = scale * out.fitted_gravity_sd / out.fitted_gravity;
   }
-  out.calibration = Similarity(image_size, out.scale_m_per_px, water_right, origin, roll_rad);
-  capture::CalibrationResult& c = out.calibration;
   out.source = "gravity";
-  c.scale_source = "gravity";
-  c.scale_sd_m_per_px = out.scale_sd_m_per_px;
-  c.board_tip_source = "calibration.board_tip (pixels)";
+  out.calibration = TargetlessCalibration(options, image_size, out.scale_m_per_px,
+                                          out.scale_sd_m_per_px, out.source, origin, roll_rad);
+  capture::CalibrationResult& c = out.calibration;
   c.warnings.push_back(fmt::format(
       "no calibration targets: the scale is from the flight's fall at g, {:.5f} ± {:.5f} m/px "
       "({:.1f} %; calibration.scale gravity), along the vertical; the horizontal assumes square "
@@ -450,17 +461,11 @@ GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size
 }
 
 StatureScale ScaleFromStature(double height_m, const LandmarkTrack& track) {
-  const std::string where = track.source.empty() ? "the landmarks" : track.source;
-  const std::vector<double> lengths = ChainLengthsPx(track);
+  const std::vector<double> lengths = RequireChainLengthsPx(
+      track, 10, "measure the body (calibration.scale: stature)",
+      "film the whole diver from the side, or list the AprilTags in the plane of the dive under "
+      "calibration.tags");
   const double chain_px = Median(lengths);
-  if (lengths.size() < 10 || !(chain_px > 10)) {
-    throw Error(fmt::format("{}: no frame shows the ankle, knee, hip and shoulder of one side "
-                            "surely enough to measure the body (calibration.scale: stature)",
-                            where),
-                {.key = "calibration.scale"},
-                "film the whole diver from the side, or list the AprilTags in the plane of the "
-                "dive under calibration.tags");
-  }
   std::vector<double> deviation;
   for (double l : lengths) deviation.push_back(std::abs(l - chain_px));
   // The median's sd from the frames' spread (limbs turned out of the plane
@@ -539,12 +544,9 @@ GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_
     out.scale_sd_m_per_px = stature->sd_m_per_px;
     out.source = "stature";
     const cv::Point2d origin = BoardTipAtRest(options, track, out.scale_m_per_px);
-    out.calibration = Similarity(image_size, out.scale_m_per_px, options.calibration.water_right,
-                                 origin, roll_rad);
+    out.calibration = TargetlessCalibration(options, image_size, out.scale_m_per_px,
+                                            out.scale_sd_m_per_px, out.source, origin, roll_rad);
     capture::CalibrationResult& c = out.calibration;
-    c.scale_source = out.source;
-    c.scale_sd_m_per_px = out.scale_sd_m_per_px;
-    c.board_tip_source = "calibration.board_tip (pixels)";
     c.warnings.push_back(fmt::format(
         "no calibration targets: the scale is from the athlete's height ({:.2f} m, "
         "athlete.height_m) and an average body's proportions (ankle to shoulder {:.3f} of it; "
@@ -585,40 +587,29 @@ GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_
         "{}: they agree ({:+.1f} %, within twice their sd), and the scale is their weighted "
         "mean, {:.5f} ± {:.5f} m/px",
         both, 100 * (g / b - 1), out.scale_m_per_px, out.scale_sd_m_per_px));
-    const cv::Point2d origin = c.board_tip_px;
-    const std::vector<std::string> warnings = c.warnings;
-    c = Similarity(image_size, out.scale_m_per_px, options.calibration.water_right, origin,
-                   roll_rad);
-    c.warnings = warnings;
-    c.board_tip_source = "calibration.board_tip (pixels)";
+    std::vector<std::string> warnings = std::move(c.warnings);
+    c = TargetlessCalibration(options, image_size, out.scale_m_per_px, out.scale_sd_m_per_px,
+                              out.source, c.board_tip_px, roll_rad);
+    c.warnings = std::move(warnings);
   } else {
     // The fall scales as the square of the time base: a file slowed by f
     // (its timestamps f times real time) falls f^2 too slowly in pixels, and
     // its gravity scale comes out f^2 too large.
     const double slowing = std::sqrt(g / b);
     std::string why;
-    if (slowing > kStatureClockError)
+    if (slowing > kStatureClockError || slowing < 1 / kStatureClockError)
       why = fmt::format(
-          "the flight falls as if the clip were slow motion at about 1/{:.1f} of real time (a "
-          "240 fps recording played at 30 fps is 1/8): set video.frame_rate_hz to the rate it "
-          "was filmed at, or check athlete.height_m",
-          slowing);
-    else if (slowing < 1 / kStatureClockError)
-      why = fmt::format(
-          "the flight falls as if the clip ran {:.1f} times faster than real time: check the "
-          "file's frame rate (video.frame_rate_hz) and athlete.height_m",
-          1 / slowing);
+          "the flight falls as if the clip's clock ran {} (a 240 fps recording played at 30 fps "
+          "is slow motion at 1/8): set video.frame_rate_hz to the rate it was filmed at, or "
+          "check athlete.height_m",
+          kinematics::ClockInWords(slowing));
     else
       why = "check athlete.height_m, and that the timestamps are real time (video.frame_rate_hz)";
     c.warnings.push_back(fmt::format(
         "{}: they disagree by {:+.1f} % ({:.1f} times their sd); {}. The fall's scale is used",
         both, 100 * (g / b - 1), std::abs(g - b) / apart_sd, why));
-    out.source = "gravity";
     out.disagreement = c.warnings.back();
   }
-  c.scale_source = out.source;
-  c.scale_m_per_px = out.scale_m_per_px;
-  c.scale_sd_m_per_px = out.scale_sd_m_per_px;
   FillMetres(c, track);
   note_roll(out);
   return out;

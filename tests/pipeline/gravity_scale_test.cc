@@ -103,18 +103,29 @@ TEST(GravityScale, AClipWithoutAFlightIsAnErrorNamingTheKey) {
   }
 }
 
+// The generator's dive of a diver `height_m` tall, and the options that
+// give the tip's pixel and that height.
+synth::LandmarkDive DiveOfHeight(double height_m) {
+  synth::LandmarkDiveOptions so;
+  so.height_m = height_m;
+  return synth::MakeLandmarkDive(so);
+}
+
+PipelineOptions TipAndHeight(double height_m) {
+  PipelineOptions o;
+  o.calibration.board_tip_px = kTip;
+  o.kinematics.athlete.height_m = height_m;
+  return o;
+}
+
 // The athlete's height and an average body's proportions (the generator's
 // body has them): the scale within its 5 % sd; told a height 10 % too
 // tall, a scale 10 % too large, still "within" the proportions' sd — which
 // is why the fall, where there is one, is the better source.
 TEST(StatureScale, TheAthletesHeightGivesTheScaleWithinItsSd) {
-  synth::LandmarkDiveOptions so;
-  so.height_m = 1.60;
-  const auto dive = synth::MakeLandmarkDive(so);
-  PipelineOptions o;
-  o.calibration.board_tip_px = kTip;
+  const auto dive = DiveOfHeight(1.60);
+  PipelineOptions o = TipAndHeight(1.60);
   o.calibration.scale = capture::ScaleSource::kStature;
-  o.kinematics.athlete.height_m = 1.60;
   LandmarkTrack t = InPixels(dive.track);
   const GravityScale g = ScaleWithoutTargets(o, {1280, 720}, t);
   EXPECT_EQ(g.source, "stature");
@@ -144,12 +155,8 @@ TEST(StatureScale, TheAthletesHeightGivesTheScaleWithinItsSd) {
 // time the fall's scale moves as the square of the error and the two
 // disagree, with the time base named.
 TEST(StatureScale, TheFallAndTheStatureAreCombinedOrTheirDisagreementNamesTheTimeBase) {
-  synth::LandmarkDiveOptions so;
-  so.height_m = 1.60;
-  const auto dive = synth::MakeLandmarkDive(so);
-  PipelineOptions o;
-  o.calibration.board_tip_px = kTip;
-  o.kinematics.athlete.height_m = 1.60;
+  const auto dive = DiveOfHeight(1.60);
+  const PipelineOptions o = TipAndHeight(1.60);
   LandmarkTrack t = InPixels(dive.track);
   const GravityScale both = ScaleWithoutTargets(o, {1280, 720}, t);
   EXPECT_EQ(both.source, "gravity+stature");
