@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <future>
@@ -1022,13 +1023,17 @@ void RunSideBySide(int count, const BodyModelOptions& options,
   BodyModelOptions one_thread = options;
   one_thread.threads = 1;
   const BodyModelOptions& each = parallel > 1 ? one_thread : options;
-  for (int i0 = 0; i0 < count; i0 += parallel) {
-    std::vector<std::future<void>> running;
-    for (int i = i0 + 1; i < std::min(count, i0 + parallel); ++i)
-      running.push_back(std::async(std::launch::async, job, i, std::cref(each)));
-    job(i0, each);
-    for (auto& r : running) r.get();
-  }
+  // Each thread takes the next job when it is done with one: the fits differ
+  // in length. Each job writes only its own results, so the order they run
+  // in changes nothing.
+  std::atomic<int> next{0};
+  const auto worker = [&] {
+    for (int i = next++; i < count; i = next++) job(i, each);
+  };
+  std::vector<std::future<void>> running;
+  for (int w = 1; w < parallel; ++w) running.push_back(std::async(std::launch::async, worker));
+  worker();
+  for (auto& r : running) r.get();
 }
 
 // The landmarks of a solution over samples [first, last] (NaN elsewhere),
@@ -1121,30 +1126,43 @@ BodyModelFit FitBodyModel(const BodyModelOptions& options, const BodyModelPriors
     std::vector<double> candidates = options.cutoff_candidates_hz;
     std::sort(candidates.begin(), candidates.end(), std::greater<>());
     double best = std::numeric_limits<double>::infinity();
-    for (double c : candidates) {
-      std::vector<std::pair<double, int>> held_out(static_cast<size_t>(options.cv_folds));
-      // The folds' fits are independent: side by side.
-      RunSideBySide(options.cv_folds, options, [&](int f, const BodyModelOptions& each) {
+    // The folds' fits are independent: side by side, those of as many
+    // candidates at a time as there are threads (three folds on two threads
+    // would leave one idle for a third of the time). A candidate scored past
+    // the stopping point is dropped, so the answer is that of one at a time.
+    const int folds = options.cv_folds;
+    const int at_once = std::max(1, options.threads);
+    bool stopped = false;
+    for (std::size_t c0 = 0; c0 < candidates.size() && !stopped; c0 += at_once) {
+      const int n = static_cast<int>(std::min<std::size_t>(at_once, candidates.size() - c0));
+      std::vector<std::pair<double, int>> held_out(static_cast<size_t>(n * folds));
+      RunSideBySide(n * folds, options, [&](int job, const BodyModelOptions& each) {
+        const double c = candidates[c0 + static_cast<std::size_t>(job / folds)];
+        const int f = job % folds;
         const auto out = [&](int k) {
-          return ((k - first) / options.cv_block_frames) % options.cv_folds == f;
+          return ((k - first) / options.cv_block_frames) % folds == f;
         };
         const Solution s = Solve(each, priors, d, first, last, c, start, out, 25, false);
-        held_out[static_cast<size_t>(f)] = HeldOutLoss(options, d, s, first, out);
+        held_out[static_cast<size_t>(job)] = HeldOutLoss(options, d, s, first, out);
       });
-      double score = 0;
-      int folds = 0;
-      for (const auto& [loss, count] : held_out) {
-        if (count == 0) continue;
-        score += loss;
-        ++folds;
-      }
-      score = folds > 0 ? score / folds : kNaN;
-      fit.cv_scores.emplace_back(c, score);
-      if (score < best) {
-        best = score;
-        cutoff = c;
-      } else if (std::isfinite(best)) {
-        break;
+      for (int i = 0; i < n && !stopped; ++i) {
+        double score = 0;
+        int counted = 0;
+        for (int f = 0; f < folds; ++f) {
+          const auto& [loss, count] = held_out[static_cast<size_t>(i * folds + f)];
+          if (count == 0) continue;
+          score += loss;
+          ++counted;
+        }
+        score = counted > 0 ? score / counted : kNaN;
+        const double c = candidates[c0 + static_cast<std::size_t>(i)];
+        fit.cv_scores.emplace_back(c, score);
+        if (score < best) {
+          best = score;
+          cutoff = c;
+        } else if (std::isfinite(best)) {
+          stopped = true;
+        }
       }
     }
     std::sort(fit.cv_scores.begin(), fit.cv_scores.end());

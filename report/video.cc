@@ -121,7 +121,7 @@ class OverlayWriter {
   OverlayWriter(const fs::path& tmp, cv::Size size, double rate_hz) : size_(size) {
     if (const auto ffmpeg = FindProgram({"ffmpeg"})) {
       const std::string cmd = fmt::format(
-          "'{}' -loglevel error -y -f rawvideo -pix_fmt bgr24 -s {}x{} -r {:.6f} -i - -an "
+          "'{}' -loglevel error -y -f rawvideo -pix_fmt yuv420p -s {}x{} -r {:.6f} -i - -an "
           "-c:v libx264 -preset veryfast -crf 23 -pix_fmt yuv420p -threads 2 -x264-params "
           "threads=2 -fflags +bitexact -flags:v +bitexact -map_metadata -1 -movflags +faststart "
           "-f mp4 '{}'",
@@ -147,8 +147,12 @@ class OverlayWriter {
 
   void Write(const cv::Mat& frame) {
     if (pipe_) {
-      const size_t bytes = frame.total() * frame.elemSize();
-      if (!frame.isContinuous() || fwrite(frame.data, 1, bytes, pipe_) != bytes) failed_ = true;
+      // Converted here, on OpenCV's vectorised and threaded code, rather than
+      // by ffmpeg's single-threaded scaler: half the bytes through the pipe
+      // and a third less of the overlay's time (measured on the demo dive).
+      cv::cvtColor(frame, yuv_, cv::COLOR_BGR2YUV_I420);
+      const size_t bytes = yuv_.total() * yuv_.elemSize();
+      if (fwrite(yuv_.data, 1, bytes, pipe_) != bytes) failed_ = true;
     } else {
       writer_.write(frame);
     }
@@ -169,6 +173,7 @@ class OverlayWriter {
   cv::Size size_;
   FILE* pipe_ = nullptr;
   cv::VideoWriter writer_;
+  cv::Mat yuv_;  // the frame as the pipe takes it (planar 4:2:0)
   bool failed_ = false;
 };
 
