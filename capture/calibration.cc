@@ -583,7 +583,7 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
 
 CalibrationResult CalibrateVideo(const std::filesystem::path& video,
                                  const VideoOptions& video_options,
-                                 const CalibrationOptions& options, long max_frames) {
+                                 const CalibrationOptions& options) {
   options.Check();
   VideoSource source(video, video_options);
   const TagFamily family(options.family);
@@ -599,9 +599,7 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
   std::map<int, BoardTagFollower> followers;
   for (int id : board_ids) followers.emplace(id, BoardTagFollower(options.board_follow));
   long n = 0;
-  while (max_frames <= 0 || n < max_frames) {
-    auto frame = source.Next();
-    if (!frame) break;
+  while (auto frame = source.Next()) {
     const bool whole = options.moving_camera || (n++ % options.frame_step) == 0;
     std::vector<TagDetection> tags;
     if (whole || !have_window) {

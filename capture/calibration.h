@@ -163,11 +163,9 @@ CalibrationResult Calibrate(const CalibrationOptions& options, const std::vector
                             cv::Size image_size);
 
 /// Streams a video, detects tags and calibrates. Memory holds detections only.
-/// `max_frames` > 0 reads only that many frames (1: the first frame's tags,
-/// a calibration to track the diver by while the whole clip's is made).
 CalibrationResult CalibrateVideo(const std::filesystem::path& video,
                                  const VideoOptions& video_options,
-                                 const CalibrationOptions& options, long max_frames = -1);
+                                 const CalibrationOptions& options);
 
 /// calibration.json.
 nlohmann::json CalibrationJson(const CalibrationResult& result);

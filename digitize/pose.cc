@@ -801,14 +801,14 @@ void FillLandmarks(const std::vector<std::optional<BlazePoseLandmarks>>& per_fra
       }
       track.x_px[l].push_back(x);
       track.y_px[l].push_back(y);
+      cv::Point2d m(kNaN, kNaN);
+      if (calibration != nullptr && std::isfinite(x))
+        m = calibration->PixelToPlane({x, y}, track.frame[i]);
+      track.x_m[l].push_back(m.x);
+      track.y_m[l].push_back(m.y);
       track.confidence[l].push_back(conf);
     }
   }
-  for (int l = 0; l < kLandmarkCount; ++l) {
-    track.x_m[l].assign(track.x_px[l].size(), kNaN);
-    track.y_m[l].assign(track.y_px[l].size(), kNaN);
-  }
-  if (calibration != nullptr) MapToPlane(*calibration, track);
   for (int l = 0; l < kLandmarkCount; ++l)
     if (!outside[static_cast<std::size_t>(l)].empty())
       report.warnings.push_back(
@@ -963,18 +963,6 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
   FillLandmarks(per_frame, options, calibration, width, height, video, track, report);
   if (report_out != nullptr) *report_out = report;
   return track;
-}
-
-void MapToPlane(const capture::CalibrationResult& calibration, LandmarkTrack& track) {
-  for (int l = 0; l < kLandmarkCount; ++l) {
-    for (std::size_t i = 0; i < track.x_px[l].size(); ++i) {
-      cv::Point2d m(kNaN, kNaN);
-      if (std::isfinite(track.x_px[l][i]))
-        m = calibration.PixelToPlane({track.x_px[l][i], track.y_px[l][i]}, track.frame[i]);
-      track.x_m[l][i] = m.x;
-      track.y_m[l][i] = m.y;
-    }
-  }
 }
 
 int PoseThreadsPerFrame(const PoseOptions& options) {

@@ -200,11 +200,6 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
                            const capture::CalibrationResult* calibration,
                            PoseReport* report = nullptr, ProgressSink* progress = nullptr);
 
-/// The landmarks' plane coordinates from their pixels through `calibration`
-/// (NaN where a landmark has no pixel). A track made with a first-frame
-/// calibration gets the whole clip's this way.
-void MapToPlane(const capture::CalibrationResult& calibration, LandmarkTrack& track);
-
 /// The OpenCV worker threads each frame of DigitizePose should get so that
 /// its frames in flight share the cores (for cv::setNumThreads, which the
 /// program sets once: it is process-wide).

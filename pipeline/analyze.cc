@@ -6,7 +6,6 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
-#include <future>
 #include <sstream>
 
 #include "advise/lint.h"
@@ -87,28 +86,17 @@ class Controller {
   ProgressSink& progress_;
   Analysis a_;
   std::string config_sha256_;
-  // The calibration while it is made beside the digitize stage
-  // (CalibratesBesideDigitize): the first frame's, and the whole clip's.
-  std::optional<capture::CalibrationResult> first_frame_calibration_;
-  double whole_calibration_s_ = 0;  // written by the calibration's thread, before its result
-  std::future<capture::CalibrationResult> whole_calibration_;  // last: joined first
 
   // What a stage's computation gives: its one-line result, or why it did not run.
   struct StageResult {
     std::string detail;
     bool skipped = false;
-    bool deferred = false;  // still running: its status comes when it is done
     StageResult() = default;
     StageResult(std::string text) : detail(std::move(text)) {}  // NOLINT: a result is its text
     StageResult(const char* text) : detail(text) {}             // NOLINT
     static StageResult Skip(std::string why) {
       StageResult r(std::move(why));
       r.skipped = true;
-      return r;
-    }
-    static StageResult Defer() {
-      StageResult r;
-      r.deferred = true;
       return r;
     }
   };
@@ -268,7 +256,6 @@ class Controller {
       }
       throw;
     }
-    if (result.deferred) return;
     const double seconds = std::chrono::duration<double>(Clock::now() - started).count();
     if (result.skipped) {
       Skipped(s, result.detail);
@@ -278,50 +265,9 @@ class Controller {
     progress_.StageFinished(StageName(s), seconds, result.detail);
   }
 
-  // A static camera's calibration from its tags reads every frame (the board
-  // tag's), about half the pose model's time, on one core; the tracker needs
-  // only the first frame's (the scale of its flight prediction, the water
-  // line that ends the track). So the whole clip's is made on a thread of its
-  // own while the pose model reads the frames (it leaves one of the two cores
-  // about a third idle), and the landmarks are put into metres with it.
-  bool CalibratesBesideDigitize() const {
-    return !in_.calibration_json && !o_.calibration.moving_camera &&
-           o_.digitize.backend == "blazepose" && Stage::kDigitize <= c_.until;
-  }
-
   StageResult Calibrate() {
     if (in_.pixels_only) return StageResult::Skip("--pixels-only");
-    if (CalibratesBesideDigitize()) {
-      whole_calibration_ = std::async(std::launch::async, [this] {
-        const auto started = Clock::now();
-        auto c = RunCalibration(o_, in_.video, std::nullopt);
-        whole_calibration_s_ = std::chrono::duration<double>(Clock::now() - started).count();
-        return c;
-      });
-      try {
-        first_frame_calibration_ = RunCalibration(o_, in_.video, std::nullopt, 1);
-        return StageResult::Defer();
-      } catch (const Error&) {
-        // Too few tags in the first frame: the tracker waits for the whole
-        // clip's calibration (whose error, if it has one, is the one to show).
-      }
-      a_.calibration = whole_calibration_.get();
-    } else {
-      a_.calibration = RunCalibration(o_, in_.video, in_.calibration_json);
-    }
-    return CalibrationDone();
-  }
-
-  // The deferred calibration stage's end, when the digitize stage needs it.
-  const capture::CalibrationResult* FinishDeferredCalibration() {
-    a_.calibration = whole_calibration_.get();
-    const std::string detail = CalibrationDone().detail;
-    Status(Stage::kCalibrate, StageOutcome::kComputed, detail, whole_calibration_s_);
-    progress_.StageFinished(StageName(Stage::kCalibrate), whole_calibration_s_, detail);
-    return &*a_.calibration;
-  }
-
-  StageResult CalibrationDone() {
+    a_.calibration = RunCalibration(o_, in_.video, in_.calibration_json);
     for (const auto& w : a_.calibration->warnings) Warn(Stage::kCalibrate, w);
     if (Writes()) {
       WriteCalibrationFolder(Folder(Stage::kCalibrate), *a_.calibration, in_.calibration_json,
@@ -344,13 +290,8 @@ class Controller {
           "blazepose");
     }
     if (gravity) a_.calibration.reset();
-    const capture::CalibrationResult* tracking = a_.calibration ? &*a_.calibration : nullptr;
-    std::function<const capture::CalibrationResult*()> whole;
-    if (whole_calibration_.valid()) {
-      tracking = &*first_frame_calibration_;
-      whole = [this] { return FinishDeferredCalibration(); };
-    }
-    DigitizeResult r = RunDigitize(o_, in_.video, tracking, &progress_, whole);
+    DigitizeResult r =
+        RunDigitize(o_, in_.video, a_.calibration ? &*a_.calibration : nullptr, &progress_);
     for (const auto& w : r.warnings) Warn(Stage::kDigitize, w);
     if (gravity) ScaleTheLandmarks(r.track);
     if (Writes()) {

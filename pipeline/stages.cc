@@ -32,8 +32,7 @@ std::string Slurp(const fs::path& p) {
 }  // namespace
 
 capture::CalibrationResult RunCalibration(const PipelineOptions& o, const fs::path& video,
-                                          const std::optional<fs::path>& calibration_json,
-                                          long max_frames) {
+                                          const std::optional<fs::path>& calibration_json) {
   if (calibration_json) return capture::LoadCalibrationJson(*calibration_json);
   // A wrong path is named before a missing calibration section: it is the
   // first thing to fix and the cheaper one.
@@ -47,7 +46,7 @@ capture::CalibrationResult RunCalibration(const PipelineOptions& o, const fs::pa
         "flight's fall), "
         "pass --calibration calibration.json, or --pixels-only");
   }
-  return capture::CalibrateVideo(video, o.video, o.calibration, max_frames);
+  return capture::CalibrateVideo(video, o.video, o.calibration);
 }
 
 void WriteCalibrationFolder(const fs::path& folder, const capture::CalibrationResult& calibration,
@@ -81,21 +80,14 @@ void AttachBoardTip(const capture::CalibrationResult& calibration, LandmarkTrack
   }
 }
 
-DigitizeResult RunDigitize(
-    const PipelineOptions& o, const fs::path& video, const capture::CalibrationResult* calibration,
-    ProgressSink* progress,
-    const std::function<const capture::CalibrationResult*()>& whole_calibration) {
+DigitizeResult RunDigitize(const PipelineOptions& o, const fs::path& video,
+                           const capture::CalibrationResult* calibration, ProgressSink* progress) {
   DigitizeResult r;
   if (o.digitize.backend == "blazepose") {
     r.track =
         digitize::DigitizePose(video, o.video, o.digitize.pose, calibration, &r.pose, progress);
     r.warnings = r.pose.warnings;
-    if (whole_calibration) {
-      calibration = whole_calibration();
-      digitize::MapToPlane(*calibration, r.track);
-    }
   } else {
-    if (whole_calibration) calibration = whole_calibration();
     if (calibration == nullptr) {
       throw ConfigError("the marker backend needs a calibration", {.key = "--pixels-only"},
                         "drop --pixels-only, or use digitize.backend: blazepose");

@@ -5,7 +5,6 @@
 #pragma once
 
 #include <filesystem>
-#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -33,11 +32,10 @@ using ManifestInputs = std::map<std::string, std::string>;
 // ---- calibrate -------------------------------------------------------------
 
 /// The calibration: read from `calibration_json` when given, else measured
-/// from the video's AprilTags (the config's calibration section must list
-/// them); `max_frames` > 0 measures from that many first frames only.
+/// from the video's AprilTags (the config's calibration section must list them).
 capture::CalibrationResult RunCalibration(
     const PipelineOptions& options, const std::filesystem::path& video,
-    const std::optional<std::filesystem::path>& calibration_json, long max_frames = -1);
+    const std::optional<std::filesystem::path>& calibration_json);
 /// calibration.json (a copy of the given file, byte for byte, when there was
 /// one), run.yaml, manifest.json.
 void WriteCalibrationFolder(const std::filesystem::path& folder,
@@ -56,15 +54,8 @@ struct DigitizeResult {
 
 /// Landmarks from the video with the configured backend, the board tip's
 /// track attached from the calibration, cleaned up over time.
-///
-/// `whole_calibration`, when given, is called once the pose backend has read
-/// the frames and returns the calibration the landmarks are put into metres
-/// with (the whole clip's, made meanwhile); `calibration` is then only what
-/// the tracker went by (the first frame's).
-DigitizeResult RunDigitize(
-    const PipelineOptions& options, const std::filesystem::path& video,
-    const capture::CalibrationResult* calibration, ProgressSink* progress,
-    const std::function<const capture::CalibrationResult*()>& whole_calibration = nullptr);
+DigitizeResult RunDigitize(const PipelineOptions& options, const std::filesystem::path& video,
+                           const capture::CalibrationResult* calibration, ProgressSink* progress);
 /// landmarks.csv, digitize.json, overlay.mp4 (digitize.overlay), run.yaml, manifest.json.
 void WriteLandmarksFolder(const std::filesystem::path& folder, const DigitizeResult& result,
                           const PipelineOptions& options, const std::filesystem::path& video,
