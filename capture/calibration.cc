@@ -135,6 +135,20 @@ void CalibrationOptions::Check() const {
     throw Error("give the board tip in metres or in pixels, not both",
                 {.key = "calibration.board_tip"});
   }
+  if (length.given() || scale == ScaleSource::kLength) {
+    RequireRange(length.metres, 0.1, 100, "calibration.length.metres", "m");
+    RequireRange(length.sd_m, 0, 0.5 * length.metres, "calibration.length.sd_m", "m");
+    RequireRange(length.point_sd_px, 0, 50, "calibration.length.point_sd_px", "px");
+    const double px = cv::norm(length.to_px - length.from_px);
+    if (!(px >= 20)) {
+      throw Error(fmt::format("the length's two ends are {:.1f} px apart: a known length must "
+                              "span at least 20 px to give a scale",
+                              px),
+                  {.key = "calibration.length.to_px"},
+                  "give its two ends' pixels (from_px, to_px) as a player's or image viewer's "
+                  "cursor shows them, on a frame of the video");
+    }
+  }
   if (intrinsics.valid() && !(intrinsics.fy > 0)) {
     throw Error("must be > 0", {.key = "calibration.intrinsics.fy"});
   }
@@ -157,7 +171,8 @@ CalibrationOptions ReadCalibrationOptions(const ConfigSection& root) {
                       {{ScaleSource::kAuto, "auto"},
                        {ScaleSource::kTags, "tags"},
                        {ScaleSource::kGravity, "gravity"},
-                       {ScaleSource::kStature, "stature"}});
+                       {ScaleSource::kStature, "stature"},
+                       {ScaleSource::kLength, "length"}});
   o.frame_step = s.GetInt("frame_step", o.frame_step);
   o.ransac_threshold_px = s.GetDouble("ransac_threshold_px", o.ransac_threshold_px);
   o.max_tag_error_px = s.GetDouble("max_tag_error_px", o.max_tag_error_px);
@@ -185,6 +200,15 @@ CalibrationOptions ReadCalibrationOptions(const ConfigSection& root) {
   }
   if (tip.Has("x_px") || tip.Has("y_px")) {
     o.board_tip_px = cv::Point2d{tip.GetDouble("x_px", 0.0), tip.GetDouble("y_px", 0.0)};
+  }
+  const ConfigSection len = s.Section("length");
+  o.length.metres = len.GetDouble("metres", o.length.metres);
+  o.length.sd_m = len.GetDouble("sd_m", o.length.sd_m);
+  o.length.point_sd_px = len.GetDouble("point_sd_px", o.length.point_sd_px);
+  for (auto [key, point] : {std::pair{"from_px", &o.length.from_px}, {"to_px", &o.length.to_px}}) {
+    const auto p = len.GetDoubleList(key, {0.0, 0.0});
+    if (p.size() != 2) throw Error("needs [x, y] (px)", {.key = len.Path(key)});
+    *point = {p[0], p[1]};
   }
   const ConfigSection k = s.Section("intrinsics");
   o.intrinsics.fx = k.GetDouble("fx", 0.0);

@@ -60,6 +60,18 @@ enum class ScaleSource {
   kTags,     // the AprilTags of calibration.tags (an error without them)
   kGravity,  // the flight's fall at g, after the landmarks (tags ignored)
   kStature,  // athlete.height_m and the body's proportions, after the landmarks
+  kLength,   // calibration.length: two points in the picture and the metres between them
+};
+
+/// A known length in the plane of the dive (config calibration.length), as a
+/// line calibration: its two ends in the picture and the metres between them
+/// (the board from tip to fulcrum, a lane rope's float spacing). `metres` 0: none.
+struct KnownLength {
+  cv::Point2d from_px, to_px;
+  double metres = 0;
+  double sd_m = 0.005;       // the length's own uncertainty (a tape's reading)
+  double point_sd_px = 1.0;  // each end's, as picked in the picture
+  bool given() const { return metres > 0; }
 };
 
 /// Options of the calibration (config section `calibration`).
@@ -80,6 +92,7 @@ struct CalibrationOptions {
   // frame) or in pixels. The output frame puts the tip at the origin.
   std::optional<cv::Point2d> board_tip_m;
   std::optional<cv::Point2d> board_tip_px;
+  KnownLength length;
   Intrinsics intrinsics;
   DetectorOptions detector;
   BoardTagFollowOptions board_follow;

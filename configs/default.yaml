@@ -406,8 +406,15 @@ calibration:
   family: tag36h11         # AprilTag family: tag36h11 | tag25h9 | tag16h5 | tagStandard41h12 | tagCircle21h7
   water_side: right        # right | left: where the plane's +x (toward the water) points in the image
   camera: static           # static (one homography from all frames) | moving (one per frame)
-  scale: auto              # auto | tags | gravity | stature: where metres come from (auto: the tags
-                           #   when listed, else the flight's fall, with athlete.height_m beside it)
+  scale: auto              # auto | tags | gravity | stature | length: where metres come from (auto:
+                           #   the tags when listed, else the flight's fall, with calibration.length
+                           #   or else athlete.height_m beside it as a check, combined when they agree)
+  length:                  # a known length in the plane of the dive (a line calibration)
+    metres: 0              # m, 0.1..100: the distance between its two ends (0: none given)
+    from_px: [0, 0]        # px: one end in the picture (a frame of the video, as a viewer's cursor shows)
+    to_px: [0, 0]          # px: the other end (at least 20 px away)
+    sd_m: 0.005            # m: the length's own uncertainty
+    point_sd_px: 1.0       # px, 0..50: each end's uncertainty as picked
   frame_step: 5            # 1..10000: a static camera looks for its fixed tags in every n-th frame
                            #   (board tags are followed in every frame)
   ransac_threshold_px: 2.0 # px, 0.01..100: corner outlier threshold of the robust fit

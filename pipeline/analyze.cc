@@ -139,6 +139,7 @@ class Controller {
     if (in_.calibration_json || in_.pixels_only) return false;
     const auto scale = o_.calibration.scale;
     return scale == capture::ScaleSource::kGravity || scale == capture::ScaleSource::kStature ||
+           scale == capture::ScaleSource::kLength ||
            (scale == capture::ScaleSource::kAuto && o_.calibration.tags.empty());
   }
   bool UsesHistory() const { return o_.history.use && !o_.kinematics.athlete.name.empty(); }
@@ -332,13 +333,16 @@ class Controller {
                           g.roll_measured_deg, g.roll_sd_deg,
                           g.roll_deg != 0 ? " (turned to it)" : "")
             : std::string();
+    const std::string second = g.source.ends_with("stature")  ? "the athlete's height"
+                               : g.source.ends_with("length") ? "the known length"
+                                                              : "";
     const std::string detail =
-        (g.source == "stature"
-             ? fmt::format("{:.5f} ± {:.5f} m/px from the athlete's height, no tags",
-                           g.scale_m_per_px, g.scale_sd_m_per_px)
+        (!g.source.starts_with("gravity")
+             ? fmt::format("{:.5f} ± {:.5f} m/px from {}, no tags", g.scale_m_per_px,
+                           g.scale_sd_m_per_px, second)
              : fmt::format("{:.5f} ± {:.5f} m/px from the flight's fall ({} samples){}, no tags",
                            g.scale_m_per_px, g.scale_sd_m_per_px, g.flight_samples,
-                           g.source == "gravity+stature" ? " and the athlete's height" : "")) +
+                           second.empty() ? "" : " and " + second)) +
         vertical;
     Status(Stage::kCalibrate, StageOutcome::kComputed, detail, seconds);
     progress_.StageFinished(StageName(Stage::kCalibrate), seconds, detail);

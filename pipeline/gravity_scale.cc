@@ -298,6 +298,7 @@ Quadratic FitQuadratic(const std::vector<int>& frames, int at, const std::vector
 struct FallInFrames {
   double rows = 0, columns = 0, columns_sd = 0;
   int frames = 0;
+  int span_frames = 0;  // from the first frame fitted to the last
 };
 
 std::optional<FallInFrames> FallPerFrameSquared(const CgRows& cg) {
@@ -336,6 +337,7 @@ std::optional<FallInFrames> FallPerFrameSquared(const CgRows& cg) {
   FallInFrames f;
   f.rows = 2 * q.c(2);
   f.frames = static_cast<int>(in.size());
+  f.span_frames = hi - lo;
   // The columns over the same frames, and the curvature's sd from their
   // residuals (least squares: sigma^2 (A^T A)^-1).
   const Quadratic x = FitQuadratic(in, apex, cg.u);
@@ -351,7 +353,7 @@ std::optional<FallInFrames> FallPerFrameSquared(const CgRows& cg) {
 // tens of per cent, slow motion by factors of 2 to 8.
 std::optional<FallInFrames> RequireRealTime(const PipelineOptions& options,
                                             const LandmarkTrack& track, double m_per_px,
-                                            bool height_given) {
+                                            const char* by_what) {
   if (track.size() < 2) return std::nullopt;
   const auto fall_px = FallPerFrameSquared(CgRowsPx(options, track));
   if (!fall_px) return std::nullopt;  // no fall to judge: the scales' own errors follow
@@ -372,8 +374,7 @@ std::optional<FallInFrames> RequireRealTime(const PipelineOptions& options,
       fmt::format("{}: the diver's flight falls at {:.2f} m/s^2 by {} (g is {:.2f}): the clip's "
                   "clock runs {} ({:.0f} frames a second as read; {:.0f} would make it real "
                   "time)",
-                  where, fall, height_given ? "the athlete's height" : "an average body's size", kG,
-                  kinematics::ClockInWords(slowing), rate_hz, filmed_hz),
+                  where, fall, by_what, kG, kinematics::ClockInWords(slowing), rate_hz, filmed_hz),
       {.key = "video.frame_rate_hz"},
       fmt::format("set video.frame_rate_hz to the rate the clip was filmed at (about {:.0f}: a "
                   "phone's slow motion is 120, 240 or 960)",
@@ -480,32 +481,92 @@ StatureScale ScaleFromStature(double height_m, const LandmarkTrack& track) {
   return out;
 }
 
+LengthScale ScaleFromLength(const capture::KnownLength& length, cv::Size image) {
+  const cv::Rect2d picture(0, 0, image.width, image.height);
+  for (const auto& [key, p] : {std::pair{"from_px", length.from_px}, {"to_px", length.to_px}}) {
+    if (!picture.contains(p)) {
+      throw ConfigError(fmt::format("the known length's end ({:.0f}, {:.0f}) px is outside the "
+                                    "{}x{} picture",
+                                    p.x, p.y, image.width, image.height),
+                        {.key = std::string("calibration.length.") + key},
+                        "give the pixels of its two ends on a frame of this video");
+    }
+  }
+  LengthScale out;
+  out.length_px = cv::norm(length.to_px - length.from_px);
+  out.m_per_px = length.metres / out.length_px;
+  // Both ends picked with sd point_sd_px: the span's sd along it is sqrt(2) of that.
+  out.sd_m_per_px = out.m_per_px * std::hypot(length.sd_m / length.metres,
+                                              std::sqrt(2.0) * length.point_sd_px / out.length_px);
+  return out;
+}
+
+namespace {
+
+// A scale that rests on the picture's lengths, not on its clock: the known
+// length's, or the athlete's height's; the fall's is checked against it.
+struct ReferenceScale {
+  double m_per_px = 0, sd_m_per_px = 0;
+  std::string source;  // "length" or "stature"
+  std::string words;   // what it is, for the messages
+  std::string key;     // the config key to check when it disagrees
+};
+
+}  // namespace
+
 GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_size,
                                  LandmarkTrack& track) {
   const double height_m = options.kinematics.athlete.height_m;
-  const bool stature_only = options.calibration.scale == capture::ScaleSource::kStature;
-  if (stature_only && !(height_m > 0)) {
+  const auto scale = options.calibration.scale;
+  const capture::KnownLength& length = options.calibration.length;
+  const bool reference_only =
+      scale == capture::ScaleSource::kStature || scale == capture::ScaleSource::kLength;
+  if (scale == capture::ScaleSource::kStature && !(height_m > 0)) {
     throw ConfigError("calibration.scale: stature needs the athlete's standing height",
                       {.key = "athlete.height_m"},
                       "set athlete.height_m (m), or calibration.scale: gravity to scale from the "
                       "flight's fall");
   }
+  // The known length, where given, is the picture's scale to far better than
+  // a body's average proportions (5 %): the stature is then left out.
   std::optional<StatureScale> stature;
-  if (height_m > 0) stature = ScaleFromStature(height_m, track);
+  std::optional<LengthScale> known;
+  std::optional<ReferenceScale> reference;
+  if (length.given() && scale != capture::ScaleSource::kStature) {
+    known = ScaleFromLength(length, image_size);
+    reference = ReferenceScale{
+        known->m_per_px, known->sd_m_per_px, "length",
+        fmt::format("the known length ({:.3f} m over {:.0f} px)", length.metres, known->length_px),
+        "calibration.length"};
+  } else if (height_m > 0 && scale != capture::ScaleSource::kLength) {
+    stature = ScaleFromStature(height_m, track);
+    reference = ReferenceScale{stature->m_per_px, stature->sd_m_per_px, "stature",
+                               fmt::format("the athlete's height ({:.2f} m)", height_m),
+                               "athlete.height_m"};
+  }
   std::optional<FallInFrames> fall_px;
-  if (const double chain_px = ChainLengthPx(track); stature || chain_px > 10)
-    fall_px = RequireRealTime(
-        options, track,
-        stature ? stature->m_per_px : kProvisionalStature_m * kLegAndTrunkFraction / chain_px,
-        stature.has_value());
+  const double chain_px = ChainLengthPx(track);
+  const double m_per_px_guess =
+      reference ? reference->m_per_px : kProvisionalStature_m * kLegAndTrunkFraction / chain_px;
+  if (reference || chain_px > 10)
+    fall_px = RequireRealTime(options, track, m_per_px_guess,
+                              reference ? reference->words.c_str() : "an average body's size");
   // The vertical from the fall: a camera turned about its axis (a phone held
   // a little askew) turns the fall away from the image's columns. Turned
-  // back when the turn is clear of its sd and of the pose model's drift (a
-  // CG bowing 1.5 cm sideways over a flight turns the fall by about 1 deg).
+  // back when the turn is clear of its sd, which holds the pose model's
+  // drift: the CG a segment table makes of its landmarks moves sideways by
+  // about cg_systematic_sd_m as the body folds, and a bow of d in the middle
+  // of T frames is a curvature of 8 d / T^2 (on a half-second flight, 3 deg
+  // of turn; on a whole one, 1).
   double roll_rad = 0, roll_sd_rad = 0, roll_measured_rad = 0;
   if (fall_px) {
+    const auto& ko = options.kinematics;
+    const double drift_px =
+        std::max(ko.flight.cg_systematic_sd_m, ko.body_model.cg_systematic_sd_m) / m_per_px_guess;
+    const double span = std::max(1, fall_px->span_frames);
+    const double bow = 8 * drift_px / (span * span);
     roll_measured_rad = std::atan2(fall_px->columns, fall_px->rows);
-    roll_sd_rad = fall_px->columns_sd / fall_px->rows;
+    roll_sd_rad = std::hypot(fall_px->columns_sd, bow) / fall_px->rows;
     if (std::abs(roll_measured_rad) > std::max(kMinRoll_rad, 2 * roll_sd_rad))
       roll_rad = roll_measured_rad;
   }
@@ -520,13 +581,13 @@ GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_
           "turned with it",
           g.roll_deg, g.roll_sd_deg));
   };
-  // With the stature to fall back on, a fall that cannot be measured (no
+  // With a reference to fall back on, a fall that cannot be measured (no
   // flight found at g: a slow-motion file's phases fall at a fraction of it)
-  // leaves the stature's scale, with the reason.
+  // leaves the reference's scale, with the reason.
   std::optional<GravityScale> fall;
   std::string no_fall;
-  if (!stature_only) {
-    if (!stature) {
+  if (!reference_only) {
+    if (!reference) {
       GravityScale g = ScaleFromFlight(options, image_size, track, roll_rad);
       note_roll(g);
       return g;
@@ -537,52 +598,63 @@ GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_
       no_fall = e.what();
     }
   }
-  if (stature_only || !fall) {
+  if (reference_only || !fall) {
     GravityScale out;
     out.stature = stature;
-    out.scale_m_per_px = stature->m_per_px;
-    out.scale_sd_m_per_px = stature->sd_m_per_px;
-    out.source = "stature";
+    out.length = known;
+    out.scale_m_per_px = reference->m_per_px;
+    out.scale_sd_m_per_px = reference->sd_m_per_px;
+    out.source = reference->source;
     const cv::Point2d origin = BoardTipAtRest(options, track, out.scale_m_per_px);
     out.calibration = TargetlessCalibration(options, image_size, out.scale_m_per_px,
                                             out.scale_sd_m_per_px, out.source, origin, roll_rad);
     capture::CalibrationResult& c = out.calibration;
-    c.warnings.push_back(fmt::format(
-        "no calibration targets: the scale is from the athlete's height ({:.2f} m, "
-        "athlete.height_m) and an average body's proportions (ankle to shoulder {:.3f} of it; "
-        "bodies differ by about {:.0f} %), {:.5f} ± {:.5f} m/px ({:.1f} %); the horizontal "
-        "assumes square pixels and a camera square to the plane of the dive",
-        height_m, kLegAndTrunkFraction, 100 * kProportionSdFraction, out.scale_m_per_px,
-        out.scale_sd_m_per_px, 100 * out.scale_sd_m_per_px / out.scale_m_per_px));
+    const std::string percent =
+        fmt::format("{:.5f} ± {:.5f} m/px ({:.1f} %)", out.scale_m_per_px, out.scale_sd_m_per_px,
+                    100 * out.scale_sd_m_per_px / out.scale_m_per_px);
+    if (known)
+      c.warnings.push_back(fmt::format(
+          "no calibration targets: the scale is from the known length in the picture ({:.3f} m "
+          "over {:.0f} px, calibration.length), {}; it holds in the plane of the dive only (a "
+          "length nearer or farther from the camera gives another scale), and the other "
+          "direction assumes square pixels and a camera square to that plane",
+          length.metres, known->length_px, percent));
+    else
+      c.warnings.push_back(fmt::format(
+          "no calibration targets: the scale is from the athlete's height ({:.2f} m, "
+          "athlete.height_m) and an average body's proportions (ankle to shoulder {:.3f} of it; "
+          "bodies differ by about {:.0f} %), {}; the horizontal assumes square pixels and a "
+          "camera square to the plane of the dive",
+          height_m, kLegAndTrunkFraction, 100 * kProportionSdFraction, percent));
     if (!no_fall.empty())
-      c.warnings.push_back(
-          "the flight's fall could not be measured, so the athlete's height alone gives the "
-          "scale (" +
-          no_fall +
-          "); if the clip is slow motion, set video.frame_rate_hz to the rate it was filmed at "
-          "(the flight fit's gravity shows it: g divided by the square of the slowing)");
+      c.warnings.push_back(fmt::format(
+          "the flight's fall could not be measured, so {} alone gives the scale ({}); if the "
+          "clip is slow motion, set video.frame_rate_hz to the rate it was filmed at (the flight "
+          "fit's gravity shows it: g divided by the square of the slowing)",
+          reference->words, no_fall));
     FillMetres(c, track);
     note_roll(out);
     return out;
   }
   GravityScale out = *fall;
   out.stature = stature;
+  out.length = known;
   // Two independent scales: the fall's (which rests on the timestamps) and
-  // the body's (which rests on the height and average proportions).
+  // the reference's (which rests on lengths in the picture).
   const double g = out.scale_m_per_px, gs = out.scale_sd_m_per_px;
-  const double b = stature->m_per_px, bs = stature->sd_m_per_px;
+  const double b = reference->m_per_px, bs = reference->sd_m_per_px;
   const double apart_sd = std::hypot(gs, bs);
   capture::CalibrationResult& c = out.calibration;
   const std::string both = fmt::format(
-      "the flight's fall gives {:.5f} ± {:.5f} m/px, the athlete's height ({:.2f} m) {:.5f} ± "
+      "the flight's fall gives {:.5f} ± {:.5f} m/px, {} {:.5f} ± "
       "{:.5f}",
-      g, gs, height_m, b, bs);
+      g, gs, reference->words, b, bs);
   if (std::abs(g - b) <= 2 * apart_sd) {
-    // They agree: weighted by their variances (the fall's usually dominates).
+    // They agree: weighted by their variances.
     const double wg = 1 / (gs * gs), wb = 1 / (bs * bs);
     out.scale_m_per_px = (wg * g + wb * b) / (wg + wb);
     out.scale_sd_m_per_px = 1 / std::sqrt(wg + wb);
-    out.source = "gravity+stature";
+    out.source = "gravity+" + reference->source;
     c.warnings.push_back(fmt::format(
         "{}: they agree ({:+.1f} %, within twice their sd), and the scale is their weighted "
         "mean, {:.5f} ± {:.5f} m/px",
@@ -601,10 +673,11 @@ GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_
       why = fmt::format(
           "the flight falls as if the clip's clock ran {} (a 240 fps recording played at 30 fps "
           "is slow motion at 1/8): set video.frame_rate_hz to the rate it was filmed at, or "
-          "check athlete.height_m",
-          kinematics::ClockInWords(slowing));
+          "check {}",
+          kinematics::ClockInWords(slowing), reference->key);
     else
-      why = "check athlete.height_m, and that the timestamps are real time (video.frame_rate_hz)";
+      why = fmt::format("check {}, and that the timestamps are real time (video.frame_rate_hz)",
+                        reference->key);
     c.warnings.push_back(fmt::format(
         "{}: they disagree by {:+.1f} % ({:.1f} times their sd); {}. The fall's scale is used",
         both, 100 * (g / b - 1), std::abs(g - b) / apart_sd, why));

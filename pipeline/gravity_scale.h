@@ -30,7 +30,15 @@ struct StatureScale {
   int frames = 0;
 };
 
-/// The scale the flight gave (and, with athlete.height_m, the stature's).
+/// The scale from a known length in the picture (calibration.length): its
+/// sd from the length's own and from each end's as picked in the picture.
+struct LengthScale {
+  double m_per_px = 0, sd_m_per_px = 0;
+  double length_px = 0;
+};
+
+/// The scale the flight gave (and, with athlete.height_m or
+/// calibration.length, the second source's).
 struct GravityScale {
   capture::CalibrationResult calibration;  // a similarity: no tags, no lens model
   double scale_m_per_px = 0, scale_sd_m_per_px = 0;
@@ -38,10 +46,12 @@ struct GravityScale {
   double provisional_m_per_px = 0;
   double fitted_gravity = 0, fitted_gravity_sd = 0;
   int flight_samples = 0;
-  /// "gravity", "stature" or "gravity+stature" (the two agreed and were combined).
+  /// "gravity", "stature", "length", or "gravity+stature" / "gravity+length"
+  /// (the two agreed and were combined).
   std::string source;
   std::optional<StatureScale> stature;
-  /// Set when the fall's and the stature's scales disagree (the warning).
+  std::optional<LengthScale> length;
+  /// Set when the fall's and the second source's scales disagree (the warning).
   std::string disagreement;
   /// The camera's turn about its axis from the vertical the fall shows
   /// (deg, the image's down toward its right positive): as measured, its
@@ -65,11 +75,15 @@ GravityScale ScaleFromFlight(const PipelineOptions& options, cv::Size image_size
 /// when fewer than 10 frames show the chain.
 StatureScale ScaleFromStature(double height_m, const LandmarkTrack& track);
 
+/// The known length's scale. Throws ConfigError (key calibration.length.*)
+/// for an end outside the picture.
+LengthScale ScaleFromLength(const capture::KnownLength& length, cv::Size image);
 /// Metres without targets as calibration.scale says: stature (athlete.height_m
-/// required), or gravity (auto without tags) and, with athlete.height_m, the
-/// stature as a second source: combined when they agree within twice their
-/// sd, else a warning that names the likelier cause (a slow-motion file: the
-/// fall scales as the square of the time base) and the fall's scale stands.
+/// required) or length (calibration.length required) alone, or gravity (auto
+/// without tags) and, with calibration.length or else athlete.height_m, that
+/// as a second source: combined when they agree within twice their sd, else
+/// a warning that names the likelier cause (a slow-motion file: the fall
+/// scales as the square of the time base) and the fall's scale stands.
 GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_size,
                                  LandmarkTrack& track);
 

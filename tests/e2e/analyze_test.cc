@@ -650,6 +650,45 @@ TEST(GravityScale, NoTagsGiveTheTakeoffAndTheRiseFromTheFlightsFall) {
   EXPECT_EQ(ReadJson(dir / "both" / "summary.json")["scale"]["source"], "gravity+stature");
   std::cout << "stature scale " << st_scale << " +- " << st_sd << " m/px; vy " << st_vy << " +- "
             << st_vy_sd << "\n";
+
+  // A known length: 3 m of the board back from its tip, its two ends' pixels
+  // where the tags' calibration puts them (a coach reads them off a frame).
+  // Alone, the scale within twice its sd of the tags' and the take-off
+  // velocity within 3 %; under auto, the fall beside it, the two combined.
+  const auto& h_pp = calibration["plane_to_pixel"];
+  const auto to_pixel = [&](double x, double y) {
+    const double w =
+        h_pp[2][0].get<double>() * x + h_pp[2][1].get<double>() * y + h_pp[2][2].get<double>();
+    return std::pair{
+        (h_pp[0][0].get<double>() * x + h_pp[0][1].get<double>() * y + h_pp[0][2].get<double>()) /
+            w,
+        (h_pp[1][0].get<double>() * x + h_pp[1][1].get<double>() * y + h_pp[1][2].get<double>()) /
+            w};
+  };
+  const auto [ax, ay] = to_pixel(0, 0);
+  const auto [bx, by] = to_pixel(-3.0, 0);
+  std::ofstream(dir / "length.yaml")
+      << config.str()
+      << fmt::format(
+             "  length: {{metres: 3.0, from_px: [{:.1f}, {:.1f}], to_px: [{:.1f}, {:.1f}]}}\n", ax,
+             ay, bx, by);
+  for (const std::string scale : {"length", "auto"}) {
+    const fs::path out = dir / ("length-" + scale);
+    const auto l = RunDivelab("analyze " + (SceneDir(scene) / "video.mp4").string() + " --config " +
+                              (dir / "length.yaml").string() +
+                              " --dive 101B --no-report --no-optimise --no-history --until "
+                              "kinematics --set calibration.scale=" +
+                              scale + " --out " + out.string() + " < /dev/null");
+    ASSERT_EQ(l.exit_code, 0) << l.output;
+    const Json ls = ReadJson(out / "summary.json");
+    EXPECT_EQ(ls["scale"]["source"], scale == "length" ? "length" : "gravity+length");
+    const double l_scale = ls["scale"]["m_per_px"], l_sd = ls["scale"]["m_per_px_sd"];
+    EXPECT_LT(l_sd / l_scale, 0.006) << "a 3 m length picked to a pixel";
+    EXPECT_LE(std::abs(l_scale - tags), 2 * l_sd) << l_scale << " +- " << l_sd << " vs " << tags;
+    EXPECT_NEAR(ls["takeoff_vy_m_per_s"].get<double>() / true_vy, 1.0, 0.03);
+    std::cout << scale << ": length scale " << l_scale << " +- " << l_sd << " m/px; vy "
+              << ls["takeoff_vy_m_per_s"] << "\n";
+  }
   fs::remove_all(dir);
 }
 

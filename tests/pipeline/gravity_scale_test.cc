@@ -243,5 +243,85 @@ TEST(GravityScale, TheFallGivesTheVerticalOfATurnedCamera) {
   EXPECT_LT(std::abs(s.roll_measured_deg), 1.0);
 }
 
+// A known length in the plane of the dive — here 3.5 m of the board from the
+// tip back toward the fulcrum, picked to a pixel at each end — gives the
+// scale to its stated sd (the ends' 1 px over 493 px and the tape's 5 mm:
+// 0.32 %), alone with calibration.scale: length, and beside the fall under
+// auto, where the two agree and are combined, or disagree and name the
+// clock. Ends outside the picture, or too close together, are errors naming
+// the key.
+TEST(LengthScale, AKnownLengthInThePlaneGivesTheScaleWithinItsSd) {
+  const auto dive = synth::MakeLandmarkDive(synth::LandmarkDiveOptions{});
+  PipelineOptions o;
+  o.calibration.board_tip_px = kTip;
+  o.calibration.scale = capture::ScaleSource::kLength;
+  capture::KnownLength& length = o.calibration.length;
+  length.metres = 3.5;
+  // Each end a picking error within its 1 px sd.
+  length.from_px = kTip + cv::Point2d(0.6, -0.4);
+  length.to_px = kTip + cv::Point2d(-3.5 / kScale - 0.7, 0.3);
+  LandmarkTrack t = InPixels(dive.track);
+  const GravityScale g = ScaleWithoutTargets(o, {1280, 720}, t);
+  EXPECT_EQ(g.source, "length") << g.scale_m_per_px / kScale << " roll " << g.roll_deg;
+  EXPECT_EQ(g.calibration.scale_source, "length");
+  // The camera is square, and this flight is half a second long: the CG's
+  // sideways bow as the body folds must not read as a turned camera.
+  EXPECT_EQ(g.roll_deg, 0.0) << g.roll_measured_deg << " +- " << g.roll_sd_deg;
+  ASSERT_TRUE(g.length);
+  const double sd = std::hypot(0.005 / 3.5, std::sqrt(2.0) * 1.0 / (3.5 / kScale));
+  EXPECT_NEAR(g.scale_sd_m_per_px / g.scale_m_per_px, sd, 2e-5);
+  EXPECT_LE(std::abs(g.scale_m_per_px - kScale), 2 * g.scale_sd_m_per_px);
+  const int hip = Index(Landmark::kHipR);
+  for (size_t k = 0; k < t.size(); k += 20) {
+    EXPECT_NEAR(t.x_m[hip][k], dive.track.x_m[hip][k], 0.01) << k;
+    EXPECT_NEAR(t.y_m[hip][k], dive.track.y_m[hip][k], 0.01) << k;
+  }
+
+  // Under auto, the fall beside it: they agree, and the mean is nearer the
+  // length's (the more precise).
+  o.calibration.scale = capture::ScaleSource::kAuto;
+  LandmarkTrack both = InPixels(dive.track);
+  const GravityScale combined = ScaleWithoutTargets(o, {1280, 720}, both);
+  EXPECT_EQ(combined.source, "gravity+length");
+  EXPECT_TRUE(combined.disagreement.empty());
+  EXPECT_LT(combined.scale_sd_m_per_px, g.scale_sd_m_per_px);
+  EXPECT_NEAR(combined.scale_m_per_px / kScale, 1.0, 0.005);
+
+  // The clock at 0.8 of real time: the fall's scale is 0.64 of the length's,
+  // and the disagreement names the clock and the length's key.
+  LandmarkTrack fast = InPixels(dive.track);
+  for (double& time : fast.time_s) time *= 0.8;
+  const GravityScale off = ScaleWithoutTargets(o, {1280, 720}, fast);
+  EXPECT_NE(off.disagreement.find("faster than real time"), std::string::npos) << off.disagreement;
+  EXPECT_NE(off.disagreement.find("calibration.length"), std::string::npos) << off.disagreement;
+
+  // An end outside the 1280x720 picture.
+  length.to_px = {-20, 360};
+  LandmarkTrack outside = InPixels(dive.track);
+  try {
+    ScaleWithoutTargets(o, {1280, 720}, outside);
+    ADD_FAILURE() << "a length with an end outside the picture";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.context().key, "calibration.length.to_px") << e.what();
+  }
+  // Ends 10 px apart: too short to scale by.
+  length.to_px = length.from_px + cv::Point2d(10, 0);
+  try {
+    o.calibration.Check();
+    ADD_FAILURE() << "a 10 px length";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.context().key, "calibration.length.to_px") << e.what();
+  }
+  // calibration.scale: length without one.
+  capture::CalibrationOptions none;
+  none.scale = capture::ScaleSource::kLength;
+  try {
+    none.Check();
+    ADD_FAILURE() << "calibration.scale: length without a length";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.context().key, "calibration.length.metres") << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace divelab::pipeline
