@@ -112,6 +112,17 @@ Lengths LengthsFor(double h) {
   return {0.130 * h, 0.246 * h, 0.245 * h, 0.288 * h, 0.112 * h, 0.186 * h, 0.146 * h, 0.108 * h};
 }
 
+// The average's lengths with the body's own proportions.
+Lengths LengthsFor(const LandmarkDiveOptions& o) {
+  Lengths len = LengthsFor(o.height_m);
+  len.shank *= o.leg_length_factor;
+  len.thigh *= o.leg_length_factor;
+  len.trunk *= o.trunk_length_factor;
+  len.upper_arm *= o.arm_length_factor;
+  len.forearm *= o.arm_length_factor;
+  return len;
+}
+
 using Pose = std::array<Eigen::Vector2d, kLandmarkCount>;
 
 Eigen::Vector2d Dir(double deg) {
@@ -438,6 +449,9 @@ void LandmarkDiveOptions::Check() const {
   // (a flight of 1e6 s or 1e7 samples a second would never finish).
   RequireRange(body_mass_kg, 15, 200, "athlete.body_mass_kg", "kg");
   RequireRange(height_m, 1, 2.5, "athlete.height_m", "m");
+  RequireRange(leg_length_factor, 0.8, 1.2, "athlete.proportions.legs", "");
+  RequireRange(trunk_length_factor, 0.8, 1.2, "athlete.proportions.trunk", "");
+  RequireRange(arm_length_factor, 0.8, 1.2, "athlete.proportions.arms", "");
   RequireRange(hurdle_s, 0.1, 2, "motion.hurdle_s", "s");
   RequireRange(flight_s, 0.05, 3, "motion.flight_s", "s");
   RequireRange(board_stiffness_n_per_m, 1000, 100000, "board.stiffness_n_per_m", "N/m");
@@ -499,6 +513,10 @@ LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
                 {.key = "athlete.mass_fractions"});
   }
   std::copy(fr.begin(), fr.end(), o.mass_fractions.begin());
+  const auto prop = a.Section("proportions");
+  o.leg_length_factor = prop.GetDouble("legs", o.leg_length_factor);
+  o.trunk_length_factor = prop.GetDouble("trunk", o.trunk_length_factor);
+  o.arm_length_factor = prop.GetDouble("arms", o.arm_length_factor);
   const auto m = root.Section("motion");
   o.hurdle_s = m.GetDouble("hurdle_s", o.hurdle_s);
   o.touchdown_vy_m_per_s = m.GetDouble("touchdown_vy_m_per_s", o.touchdown_vy_m_per_s);
@@ -539,9 +557,9 @@ LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
 LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   o.Check();
   // The true body: Dempster's table with the five totals rescaled.
-  const TrueBody body{LengthsFor(o.height_m), TrueSegmentModel(o),
-                      o.body_mass_kg,         o.standing ? kStandingProfiles : kHurdleProfiles,
-                      o.takeoff_lean_deg,     o.ankle_delay_s};
+  const TrueBody body{LengthsFor(o),      TrueSegmentModel(o),
+                      o.body_mass_kg,     o.standing ? kStandingProfiles : kHurdleProfiles,
+                      o.takeoff_lean_deg, o.ankle_delay_s};
   const double M = o.body_mass_kg, mb = o.board_mass_kg, k = o.board_stiffness_n_per_m;
 
   // Board contact: integrate the board (RK4, fine fixed step) from touchdown

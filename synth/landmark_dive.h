@@ -40,6 +40,11 @@ struct LandmarkDiveOptions {
   /// True masses of the five model segments as fractions of body mass
   /// (default: Dempster's, thesis Table 2-1).
   std::array<double, kBodySegmentCount> mass_fractions = {0.100, 0.578, 0.200, 0.093, 0.029};
+  /// A body built unlike the average (config athlete.proportions): the legs'
+  /// (thigh and shank), the trunk's and the arms' lengths times these, at the
+  /// same height_m (what a coach would be told). Real bodies depart from the
+  /// average by about 5 %.
+  double leg_length_factor = 1.0, trunk_length_factor = 1.0, arm_length_factor = 1.0;
   /// Hurdle flight before touchdown (s) and the CG's vertical velocity at touchdown.
   double hurdle_s = 0.40;
   double touchdown_vy_m_per_s = -3.6;

@@ -5,6 +5,8 @@ athlete:
   height_m: 1.75           # m: segment lengths are fractions of height
   mass_fractions: [0.100, 0.578, 0.200, 0.093, 0.029]  # arms, head_and_torso, upper_legs,
                            #   lower_legs, feet: the true masses (Dempster's here)
+  proportions: {legs: 1.0, trunk: 1.0, arms: 1.0}  # 0.8..1.2: those lengths times these at the
+                           #   same height (1: the average body's)
 motion:
   hurdle_s: 0.40           # s of hurdle flight recorded before touchdown
   touchdown_vy_m_per_s: -3.6  # m/s: CG vertical velocity at touchdown (< 0)

@@ -151,6 +151,39 @@ TEST(StatureScale, TheAthletesHeightGivesTheScaleWithinItsSd) {
   }
 }
 
+// Bodies built unlike the average (issue 26, section 6): legs, trunk and
+// arms up to 5 % longer or shorter at the same height. The stature's scale
+// is off by the ankle-to-shoulder chain's departure (legs 5 % long: the
+// chain 3.2 % long in pixels, the scale 3.1 % small),
+// and within its stated sd (the proportions' 5 %) for every one of them.
+TEST(StatureScale, BodiesOfOtherProportionsAreWithinTheStatedSd) {
+  struct Body {
+    double legs, trunk, arms;
+  };
+  for (const Body b :
+       {Body{1.05, 1.0, 1.0}, Body{0.95, 1.0, 1.0}, Body{1.0, 1.05, 0.95}, Body{1.0, 0.95, 1.05},
+        Body{1.05, 1.05, 1.05}, Body{0.95, 0.95, 0.95}, Body{1.05, 0.95, 1.0}}) {
+    synth::LandmarkDiveOptions so;
+    so.height_m = 1.60;
+    so.leg_length_factor = b.legs;
+    so.trunk_length_factor = b.trunk;
+    so.arm_length_factor = b.arms;
+    const auto dive = synth::MakeLandmarkDive(so);
+    PipelineOptions o = TipAndHeight(1.60);
+    o.calibration.scale = capture::ScaleSource::kStature;
+    LandmarkTrack t = InPixels(dive.track);
+    const GravityScale g = ScaleWithoutTargets(o, {1280, 720}, t);
+    // The chain's departure from the average's 0.779 of the height.
+    const double chain = (0.491 * b.legs + 0.288 * b.trunk) / 0.779;
+    EXPECT_NEAR(g.scale_m_per_px / kScale, 1 / chain, 0.01) << b.legs << " " << b.trunk;
+    // (Legs and trunk both 5 % off is the sd exactly: noise-free landmarks
+    // add no scatter of their own; hence the rounding's allowance.)
+    EXPECT_LE(std::abs(g.scale_m_per_px - kScale), g.scale_sd_m_per_px * (1 + 1e-9))
+        << "legs " << b.legs << ", trunk " << b.trunk << ", arms " << b.arms << ": "
+        << g.scale_m_per_px << " +- " << g.scale_sd_m_per_px;
+  }
+}
+
 // Both sources: combined when they agree; when the timestamps are not real
 // time the fall's scale moves as the square of the error and the two
 // disagree, with the time base named.
