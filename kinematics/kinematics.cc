@@ -173,6 +173,31 @@ constexpr double kMaxEntryBridge_s = 0.03;
 // foot keypoint, a hand's breadth at worst.
 constexpr double kEntryPointSd_m = 0.03;
 
+// The fingertip beyond a wrist, the toe beyond an ankle (their indices);
+// -1 for any other landmark.
+int ExtremityBeyond(int l) {
+  using L = Landmark;
+  switch (static_cast<L>(l)) {
+    case L::kWristR:
+      return Index(L::kFingertipR);
+    case L::kWristL:
+      return Index(L::kFingertipL);
+    case L::kAnkleR:
+      return Index(L::kToeR);
+    case L::kAnkleL:
+      return Index(L::kToeL);
+    default:
+      return -1;
+  }
+}
+
+// An entry sd with half a segment's length (dx, dy) added in quadrature
+// (unchanged when the segment is not known).
+double WithHalfTheSegment(double sd, double dx, double dy) {
+  const double segment = std::hypot(dx, dy);
+  return std::isfinite(segment) ? std::hypot(sd, 0.5 * segment) : sd;
+}
+
 // Water contact: the first landmark to cross the water level, measured where
 // the body is seen going in; otherwise the last seen pose carried along the
 // fitted parabola, turning at its last somersault rate.
@@ -233,6 +258,17 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
         const double dy = out.landmark_y_m[which][ku] - out.landmark_y_m[which][ku - 1];
         const double slant = std::min(5.0, std::abs(dx) / std::max(std::abs(dy), 1e-9));
         out.entry.distance_sd_m = kEntryPointSd_m * std::hypot(1.0, slant);
+        // A wrist or an ankle in first, its fingertip or toe still above the
+        // water: the hand or foot points up at the entry, which a diver's
+        // does not. It is the pose model's hand or foot misread (measured on
+        // the person-drawn pike at x264 CRF 28: the wrist in first, 7 cm
+        // behind where the fingertips went in at CRF 18), so the first point
+        // in is known to no better than half that segment's length.
+        if (const int beyond = ExtremityBeyond(which); beyond >= 0) {
+          out.entry.distance_sd_m = WithHalfTheSegment(
+              out.entry.distance_sd_m, out.landmark_x_m[beyond][ku] - out.landmark_x_m[which][ku],
+              out.landmark_y_m[beyond][ku] - out.landmark_y_m[which][ku]);
+        }
         out.entry.point = std::string(LandmarkName(static_cast<Landmark>(which)));
       }
       break;
@@ -310,6 +346,11 @@ void FindEntry(const KinematicsOptions& o, Kinematics& out) {
         // The flight fit's x at the entry, and the body's shape carried on.
         const double tau = time - f.takeoff_time_s;
         out.entry.distance_sd_m = std::hypot(f.x0_sd_m, f.vx0_sd_m_per_s * tau) + 0.05;
+        // As measured: a wrist or ankle first, its hand or foot up.
+        if (const int beyond = ExtremityBeyond(which); beyond >= 0) {
+          const Eigen::Vector2d d = offset[beyond] - offset[which];
+          out.entry.distance_sd_m = WithHalfTheSegment(out.entry.distance_sd_m, d.x(), d.y());
+        }
         out.entry.point = std::string(LandmarkName(static_cast<Landmark>(which)));
         break;
       }

@@ -254,6 +254,44 @@ TEST(Entry, IsWhereTheNearSideGoesInNotAFarPointFittedOffIt) {
   EXPECT_NEAR(misread.entry.time_s, as_seen.entry.time_s, 0.002);
 }
 
+// The near foot read pointing up for the last frames of the flight (a toe
+// the pose model put above the ankle): the ankle goes in first, and the
+// entry's sd holds half the foot's length, since where the toes went in is
+// not known; the distance is within it of the one measured from the toes.
+TEST(Entry, AWristOrAnkleInFirstIsKnownToHalfTheHandOrFoot) {
+  synth::LandmarkDiveOptions so;
+  so.flight_s = 1.4;  // recorded into the water
+  const synth::LandmarkDive dive = synth::MakeLandmarkDive(so);
+  const int toe = Index(L::kToeR), ankle = Index(L::kAnkleR);
+  const double foot = 0.130 * so.height_m;
+  // In the generator's dive the flight phase ends before the feet reach the
+  // water, so the entry is the last poses carried on to it (predicted); a
+  // crossing seen in the frames adds the same half segment.
+  for (const double below : {0.5, 1.0}) {
+    KinematicsOptions ko;
+    ko.entry.board_height_above_water_m = below;
+    const Kinematics as_seen = ComputeKinematics(ko, dive.track);
+    ASSERT_TRUE(as_seen.entry.valid);
+    EXPECT_EQ(as_seen.entry.point.rfind("toe", 0), 0u) << as_seen.entry.point;
+    EXPECT_LT(as_seen.entry.distance_sd_m, 0.1);
+    LandmarkTrack track = dive.track;
+    for (size_t k = 0; k < track.size(); ++k) {
+      if (track.time_s[k] < as_seen.entry.time_s - 0.3) continue;
+      track.x_m[toe][k] = track.x_m[ankle][k];
+      track.y_m[toe][k] = track.y_m[ankle][k] + foot;
+    }
+    const Kinematics misread = ComputeKinematics(ko, track);
+    ASSERT_TRUE(misread.entry.valid);
+    EXPECT_TRUE(misread.entry.predicted) << below;
+    EXPECT_EQ(misread.entry.point, "ankle_r") << below;
+    EXPECT_GE(misread.entry.distance_sd_m, 0.5 * foot * 0.9) << below;
+    EXPECT_LE(std::abs(misread.entry.distance_m - as_seen.entry.distance_m),
+              2 * misread.entry.distance_sd_m)
+        << below << ": " << misread.entry.distance_m << " +- " << misread.entry.distance_sd_m
+        << " against " << as_seen.entry.distance_m;
+  }
+}
+
 TEST(MisreadFlight, AnEntryPredictedFarBeyondTheLastPoseHasATimeButNoPlace) {
   // The pose lost for the last 0.4 s before the water, after the pike and
   // before the kick-out: the body last seen is not the one that goes in.
