@@ -20,3 +20,17 @@ target_link_libraries(kinematics_bench PRIVATE divelab_synth divelab_kinematics 
 add_executable(config_bench config_bench.cc)
 target_link_libraries(config_bench PRIVATE divelab_core benchmark::benchmark)
 target_compile_definitions(config_bench PRIVATE DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# divelab's convolution kernels against XNNPACK's (libxnnpack-dev and
+# libpthreadpool-dev, which scripts/setup installs when it can): built when
+# they are found; the product does not use them.
+find_library(XNNPACK_LIBRARY NAMES XNNPACK)
+find_library(PTHREADPOOL_LIBRARY NAMES pthreadpool)
+find_path(XNNPACK_INCLUDE_DIR xnnpack.h)
+if(XNNPACK_LIBRARY AND PTHREADPOOL_LIBRARY AND XNNPACK_INCLUDE_DIR)
+  add_executable(convolution_bench convolution_bench.cc)
+  target_include_directories(convolution_bench PRIVATE ${XNNPACK_INCLUDE_DIR})
+  target_link_libraries(convolution_bench PRIVATE divelab_digitize benchmark::benchmark
+                        ${XNNPACK_LIBRARY} ${PTHREADPOOL_LIBRARY})
+else()
+  message(STATUS "XNNPACK not found: bench/convolution_bench is not built")
+endif()

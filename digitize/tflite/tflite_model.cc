@@ -1212,4 +1212,20 @@ std::map<std::string, double> TfliteModel::LastRunMsByLayerType() {
   return by_type;
 }
 
+std::vector<ConvolutionLayer> TfliteModel::Convolutions() {
+  const auto& in = input_.shape;  // NHWC
+  const cv::dnn::MatShape input{in.at(0), in.at(3), in.at(1), in.at(2)};
+  std::vector<ConvolutionLayer> out;
+  for (const TfliteLayer& layer : *layers_) {
+    if (layer.type != kDepthwiseLayer && layer.type != kPointwiseLayer &&
+        layer.type != "Convolution")
+      continue;
+    std::vector<cv::dnn::MatShape> ins, outs;
+    net_.getLayerShapes(input, net_.getLayerId(layer.name), ins, outs);
+    if (ins.empty()) continue;
+    out.push_back({layer.type, layer.params, ins.front()});
+  }
+  return out;
+}
+
 }  // namespace divelab::digitize

@@ -56,6 +56,15 @@ enum class PointwiseKernel { kOpenCv, kOpenBlas, kEigen };
 
 struct TfliteLayer;  // one converted layer (internal)
 
+/// One convolution of a converted network, for the benchmarks that compare
+/// kernels on the model's own layers: its OpenCV layer type and parameters
+/// (the weights' blobs shared with the model) and its input's NCHW shape.
+struct ConvolutionLayer {
+  std::string type;
+  cv::dnn::LayerParams params;
+  std::vector<int> input_nchw;
+};
+
 /// A TFLite model converted to an OpenCV DNN network (single input).
 class TfliteModel {
  public:
@@ -92,6 +101,9 @@ class TfliteModel {
   /// Milliseconds the last run spent in each kind of OpenCV layer
   /// ("Convolution", "Padding", ...), for the benchmarks.
   std::map<std::string, double> LastRunMsByLayerType();
+  /// The network's convolutions (divelab's depthwise and matrix-product
+  /// layers and OpenCV's own), in network order.
+  std::vector<ConvolutionLayer> Convolutions();
 
  private:
   TfliteModel() = default;
