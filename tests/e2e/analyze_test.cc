@@ -692,6 +692,42 @@ TEST(GravityScale, NoTagsGiveTheTakeoffAndTheRiseFromTheFlightsFall) {
   fs::remove_all(dir);
 }
 
+// A body built unlike the average (issue 26, section 6): the person-drawn
+// pike with legs 5 % longer and trunk and arms 5 % shorter at the same
+// 1.75 m. Told that height, with no tags, the stature's scale is within its
+// stated sd (the proportions' 5 %) of the tags'.
+TEST(StatureScale, ARenderedBodyOfOtherProportionsIsWithinTheStatedSd) {
+  const fs::path scene = SceneDir("proportions_pike");
+  const fs::path dir =
+      fs::temp_directory_path() / ("divelab_proportions_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "tags.yaml") << Slurp(scene / "calibration.yaml");
+  const auto tagged = RunDivelab(
+      "analyze " + (scene / "video.mp4").string() + " --config " + (dir / "tags.yaml").string() +
+      " --no-history --until calibrate --out " + (dir / "tags").string() + " < /dev/null");
+  ASSERT_EQ(tagged.exit_code, 0) << tagged.output;
+  const Json calibration = ReadJson(dir / "tags" / "calibration" / "calibration.json");
+  const double tags = calibration["scale_m_per_px"];
+  std::ofstream(dir / "pool.yaml")
+      << "calibration:\n  board_tip: {x_px: " << calibration["board_tip"]["x_px"]
+      << ", y_px: " << calibration["board_tip"]["y_px"]
+      << "}\nboard:\n  height_above_water_m: 1.0\n";
+  const auto r = RunDivelab("analyze " + (scene / "video.mp4").string() + " --config " +
+                            (dir / "pool.yaml").string() +
+                            " --dive 101B --no-report --no-optimise --no-history --until kinematics"
+                            " --set calibration.scale=stature --set athlete.height_m=1.75 --out " +
+                            (dir / "stature").string() + " < /dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Json s = ReadJson(dir / "stature" / "summary.json");
+  EXPECT_EQ(s["scale"]["source"], "stature");
+  const double scale = s["scale"]["m_per_px"], sd = s["scale"]["m_per_px_sd"];
+  std::cout << "proportions_pike: stature scale " << scale << " +- " << sd << " m/px, tags " << tags
+            << " (" << fmt::format("{:+.1f}", 100 * (scale / tags - 1)) << " %)\n";
+  EXPECT_LE(std::abs(scale - tags), sd) << scale << " +- " << sd << " against the tags' " << tags;
+  fs::remove_all(dir);
+}
+
 INSTANTIATE_TEST_SUITE_P(Rendered, HumanScene, ::testing::ValuesIn(kScenes), SceneName);
 
 // The module of a conclusion id ("close" for close.backward_lean_takeoff).

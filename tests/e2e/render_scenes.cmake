@@ -7,14 +7,16 @@
 # pose model reads a person closer than capsules; and fault_<cause>/, the
 # person-drawn forward pike with one fault (below); and timing_ankle_late/,
 # the same pike with its ankle extension 0.04 s late (motion.ankle_delay_s),
-# whose best re-timing is known.
+# whose best re-timing is known; and proportions_pike/, the same pike with a
+# body built unlike the average (athlete.proportions), for the stature scale.
 # A scene whose config and renderer sources (synth/) are unchanged is not
 # rendered again: hashing the whole divelab binary instead would re-render
 # every scene after any change anywhere (minutes per scene).
 #   cmake -DDIVELAB=... -DSOURCE=... -DSCENES=... -P render_scenes.cmake
 set(names forward_dive_pike forward_dive_tuck forward_layout_jump back_dive_pike forward_1_5_tuck
     forward_2_5_pike human_forward_dive_pike human_forward_dive_tuck human_forward_layout_jump
-    human_back_dive_pike fault_short fault_long fault_far fault_close timing_ankle_late)
+    human_back_dive_pike fault_short fault_long fault_far fault_close timing_ankle_late
+    proportions_pike)
 file(GLOB renderer_sources "${SOURCE}/synth/*.cc" "${SOURCE}/synth/*.h")
 list(SORT renderer_sources)
 set(binary_hash "")
@@ -63,6 +65,17 @@ foreach(name IN LISTS names)
                    "${config}")
     if(NOT config MATCHES "ankle_delay_s: 0.04")
       message(FATAL_ERROR "timing_ankle_late: no takeoff_lean_deg in configs/synth/forward_dive_pike.yaml")
+    endif()
+  elseif(name STREQUAL "proportions_pike")
+    # Legs 5 % longer, trunk and arms 5 % shorter than the average's at the
+    # same 1.75 m: the ankle-to-shoulder chain 1.3 % long.
+    file(READ "${SOURCE}/configs/synth/forward_dive_pike.yaml" config)
+    set(figure human)
+    set(markers false)
+    string(REPLACE "\n  height_m: 1.75" "\n  height_m: 1.75\n  proportions: {legs: 1.05, trunk: 0.95, arms: 0.95}"
+                   config "${config}")
+    if(NOT config MATCHES "proportions: ")
+      message(FATAL_ERROR "proportions_pike: no height_m: 1.75 in configs/synth/forward_dive_pike.yaml")
     endif()
   else()
     file(READ "${SOURCE}/configs/synth/${name}.yaml" config)
