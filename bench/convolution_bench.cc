@@ -46,21 +46,28 @@ std::vector<digitize::ConvolutionLayer> Layers(int model, bool depthwise) {
   return out;
 }
 
-// The multiply-adds of one layer (for the counter).
-double MultiplyAdds(const digitize::ConvolutionLayer& c) {
+// A layer's output rows and columns, from its input, kernel, padding and
+// strides (as both kernels compute them).
+cv::Size OutputSize(const digitize::ConvolutionLayer& c) {
   const auto& p = c.params;
   const cv::Mat& w = p.blobs.at(0);  // [O, I / group, KH, KW]
-  const int sh = p.get<int>("stride_h", 1), sw = p.get<int>("stride_w", 1);
-  const double out_h = std::ceil(static_cast<double>(c.input_nchw[2]) / sh);
-  const double out_w = std::ceil(static_cast<double>(c.input_nchw[3]) / sw);
-  return static_cast<double>(w.total()) * out_h * out_w;
+  const int kh = p.get<int>("dilation_h", 1) * (w.size[2] - 1) + 1;
+  const int kw = p.get<int>("dilation_w", 1) * (w.size[3] - 1) + 1;
+  const int h = c.input_nchw[2] + p.get<int>("pad_t", 0) + p.get<int>("pad_b", 0);
+  const int wd = c.input_nchw[3] + p.get<int>("pad_l", 0) + p.get<int>("pad_r", 0);
+  return {(wd - kw) / p.get<int>("stride_w", 1) + 1, (h - kh) / p.get<int>("stride_h", 1) + 1};
+}
+
+// The multiply-adds of one layer (for the counter).
+double MultiplyAdds(const digitize::ConvolutionLayer& c) {
+  const cv::Size out = OutputSize(c);
+  return static_cast<double>(c.params.blobs.at(0).total()) * out.area();
 }
 
 void BM_DivelabConvolutions(benchmark::State& state,
                             const std::vector<digitize::ConvolutionLayer>& layers) {
   cv::setNumThreads(1);
   std::vector<cv::dnn::Net> nets;
-  std::vector<cv::Mat> inputs;
   std::mt19937 rng(1);
   std::normal_distribution<float> value(0.0f, 1.0f);
   for (const auto& c : layers) {
@@ -73,7 +80,6 @@ void BM_DivelabConvolutions(benchmark::State& state,
     net.setInput(in);
     net.forward();  // allocations out of the timing
     nets.push_back(net);
-    inputs.push_back(in);
   }
   for (auto _ : state) {
     for (auto& net : nets) benchmark::DoNotOptimize(net.forward());
@@ -108,9 +114,8 @@ void BM_XnnpackConvolutions(benchmark::State& state,
     o.input.resize(static_cast<std::size_t>(in_c) * h * wd);
     for (float& x : o.input) x = value(rng);
     const int sh = p.get<int>("stride_h", 1), sw = p.get<int>("stride_w", 1);
-    const int oh = (h + p.get<int>("pad_t", 0) + p.get<int>("pad_b", 0) - kh) / sh + 1;
-    const int ow = (wd + p.get<int>("pad_l", 0) + p.get<int>("pad_r", 0) - kw) / sw + 1;
-    o.output.resize(static_cast<std::size_t>(out_c) * oh * ow);
+    o.output.resize(static_cast<std::size_t>(out_c) *
+                    static_cast<std::size_t>(OutputSize(c).area()));
     const xnn_status created = xnn_create_convolution2d_nhwc_f32(
         p.get<int>("pad_t", 0), p.get<int>("pad_r", 0), p.get<int>("pad_b", 0),
         p.get<int>("pad_l", 0), kh, kw, sh, sw, p.get<int>("dilation_h", 1),
