@@ -30,7 +30,7 @@ constexpr CommandRegistrar kCommands[] = {
     divelab::app::RegisterOptimize, divelab::app::RegisterExperiment,
     divelab::app::RegisterBoard,    divelab::app::RegisterCalibrate,
     divelab::app::RegisterImport,   divelab::app::RegisterDigitize,
-    divelab::app::RegisterAdvise,
+    divelab::app::RegisterAdvise,   divelab::app::RegisterServe,
 };
 
 // This program's own file, for the batch's analyses (not argv[0]: a batch

@@ -175,11 +175,13 @@ Json LoadSessionData(const fs::path& dir) {
 
 namespace {
 
-std::string SessionScript() {
-  std::string js = ReadInputFile(DataPath("report/web/session.js"), "session report script",
-                                 "restore report/web/ from the repository", ErrorKind::kModel);
+// One of report/web/'s scripts, to be inlined into a page.
+std::string WebScript(const std::string& name, const char* what) {
+  const std::string file = "report/web/" + name;
+  std::string js = ReadInputFile(DataPath(file), what, "restore report/web/ from the repository",
+                                 ErrorKind::kModel);
   if (js.find("</script") != std::string::npos)
-    throw ModelError("report/web/session.js contains an end tag and cannot be inlined", {},
+    throw ModelError(file + " contains an end tag and cannot be inlined", {},
                      "restore report/web/ from the repository");
   return js;
 }
@@ -207,20 +209,29 @@ std::string SessionCsv(const Json& d) {
   return w.text();
 }
 
-std::string SessionHtml(const Json& d, const ReportAssets& assets, const std::string& script) {
+// The page; `live_script` non-empty: the page `divelab serve` serves, with
+// the latest dive at its top and the script that polls for new data (the
+// one address it may fetch: its own server's, `connect-src 'self'`).
+std::string SessionHtml(const Json& d, const ReportAssets& assets, const std::string& script,
+                        const std::string& live_script = "") {
+  const bool live = !live_script.empty();
   const std::string data_script = JsonForScript(d);
   const std::string csp = fmt::format(
-      "default-src 'none'; script-src {} {} {}; style-src 'unsafe-inline'; img-src data:; "
-      "base-uri 'none'; form-action 'none'",
-      CspHash(data_script), CspHash(assets.chart_js), CspHash(script));
+      "default-src 'none'; script-src {} {} {}{}; style-src 'unsafe-inline'; img-src data:; "
+      "{}base-uri 'none'; form-action 'none'",
+      CspHash(data_script), CspHash(assets.chart_js), CspHash(script),
+      live ? " " + CspHash(live_script) : "", live ? "connect-src 'self'; " : "");
   const auto& c = d["counts"];
   std::string h = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">";
   h += "<meta http-equiv=\"Content-Security-Policy\" content=\"" + csp + "\">";
   h += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">";
   h += "<title>Session report</title><style>" + assets.chart_css + "</style><style>" +
-       assets.report_css + "</style></head><body>";
+       assets.report_css + "</style></head>";
+  h += live ? "<body data-poll-ms=\"2000\">" : "<body>";
   h += "<header><h1>Session report</h1><nav><a href=\"#trends\">Trends</a> <a "
        "href=\"#dives\">Dives</a> <a href=\"#faults\">Faults</a></nav></header><main>";
+  // Filled by live.js from the data (the same data it redraws from later).
+  if (live) h += "<section id=\"latest\" class=\"latest\" aria-live=\"polite\"></section>";
   h += "<section id=\"summary\"><p>" + EscapeHtml(d["source"].get<std::string>()) + ": " +
        fmt::format("{} videos, {} analysed, {} failed", c["videos"].get<int>(),
                    c["done"].get<int>(), c["failed"].get<int>());
@@ -277,21 +288,90 @@ std::string SessionHtml(const Json& d, const ReportAssets& assets, const std::st
     }
     h += "</tbody></table>";
   }
-  h += "</section></main><footer>Made by divelab from the batch folder; opens offline, loads "
-       "nothing. <span id=\"self-check\" data-status=\"not run\">Self-check: needs the page's "
+  h += "</section></main><footer>";
+  h += live ? "Served by divelab serve from the session folder. <span id=\"live-status\" "
+              "data-state=\"not run\">Live updates need the page's script.</span> "
+            : "Made by divelab from the batch folder; opens offline, loads nothing. ";
+  h += "<span id=\"self-check\" data-status=\"not run\">Self-check: needs the page's "
        "script.</span></footer>";
   h += "<script type=\"application/json\" id=\"session-data\">" + data_script + "</script>";
   h += "<script>" + assets.chart_js + "</script>";
-  h += "<script>" + script + "</script></body></html>\n";
-  return h;
+  h += "<script>" + script + "</script>";
+  if (live) h += "<script>" + live_script + "</script>";
+  return h + "</body></html>\n";
 }
 
 }  // namespace
 
+Json LoadLiveSessionData(const fs::path& dir) {
+  Json d = LoadSessionData(dir);
+  // The dive analysed last: the newest summary.json of a finished dive.
+  std::optional<fs::file_time_type> newest;
+  const Json* latest_row = nullptr;
+  for (const Json& r : d["rows"]) {
+    if (r["status"] != "done") continue;
+    std::error_code ec;
+    const auto t = fs::last_write_time(dir / r["id"].get<std::string>() / "summary.json", ec);
+    if (ec || (newest && t < *newest)) continue;
+    newest = t, latest_row = &r;
+  }
+  Json latest = nullptr;
+  if (latest_row != nullptr) {
+    const Json& r = *latest_row;
+    const std::string id = r["id"].get<std::string>();
+    try {
+      const DiveSummary s = DiveSummary::Load(dir / id / "summary.json");
+      Json numbers = Json::array();
+      for (const MetricDef* m : HeadlineMetrics()) {
+        if (!m->Of(s)) continue;
+        numbers.push_back({{"key", std::string(m->key)},
+                           {"label", std::string(m->label)},
+                           {"text", m->Format(s)}});
+      }
+      std::string advice;
+      if (s.advice && s.advice->final_conclusion_text) {
+        advice = *s.advice->final_conclusion_text;
+      } else if (s.advice) {
+        advice = fmt::format(
+            "No conclusion yet: {} question(s) the video could not answer; the report asks them.",
+            s.advice->open_questions.size());
+      } else {
+        advice = "No advice: the consultation did not run (see the report).";
+      }
+      latest = {{"id", id},          {"index", r["index"]},          {"athlete", r["athlete"]},
+                {"dive", r["dive"]}, {"report", r["report"]},        {"numbers", numbers},
+                {"advice", advice},  {"warnings", s.warnings.size()}};
+    } catch (const Error&) {
+      // Rewritten or damaged since the table read it: its row says so on
+      // the next poll; the panel waits for a readable one.
+    }
+  }
+  d["latest"] = latest;
+  Json columns = Json::array();
+  for (const MetricDef* m : SessionMetrics())
+    columns.push_back({{"key", std::string(m->key)}, {"digits", m->digits}});
+  d["columns"] = columns;
+  d["generation"] = CspHash(d.dump());
+  return d;
+}
+
+struct LiveSessionPage::Assets {
+  ReportAssets report = LoadReportAssets();
+  std::string session_js = WebScript("session.js", "session report script");
+  std::string live_js = WebScript("live.js", "live session script");
+};
+
+LiveSessionPage::LiveSessionPage() : assets_(std::make_unique<const Assets>()) {}
+LiveSessionPage::~LiveSessionPage() = default;
+
+std::string LiveSessionPage::Render(const Json& live_data) const {
+  return SessionHtml(live_data, assets_->report, assets_->session_js, assets_->live_js);
+}
+
 SessionFiles WriteSessionReport(const fs::path& dir) {
   const Json d = LoadSessionData(dir);
   const ReportAssets assets = LoadReportAssets();
-  const std::string script = SessionScript();
+  const std::string script = WebScript("session.js", "session report script");
   SessionFiles files{dir / "session.html", dir / "session.csv"};
   WriteFileAtomically(files.csv, SessionCsv(d));
   WriteFileAtomically(files.html, SessionHtml(d, assets, script));

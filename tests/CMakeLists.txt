@@ -61,8 +61,9 @@ add_executable(divelab_tests
   e2e/simulate_cli_test.cc
   e2e/hostile_input_test.cc
   e2e/output_and_mapping_errors_test.cc
+  app/session_server_test.cc
 )
-target_link_libraries(divelab_tests PRIVATE divelab_report divelab_pipeline divelab_advise divelab_digitize divelab_capture divelab_synth divelab_simulate divelab_kinematics divelab_core
+target_link_libraries(divelab_tests PRIVATE divelab_server divelab_report divelab_pipeline divelab_advise divelab_digitize divelab_capture divelab_synth divelab_simulate divelab_kinematics divelab_core
                       nlohmann_json::nlohmann_json
                       GTest::gtest GTest::gtest_main)
 target_compile_definitions(divelab_tests PRIVATE

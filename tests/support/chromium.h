@@ -76,6 +76,26 @@ inline std::optional<std::string> RenderedDom(const std::filesystem::path& html)
   return out;
 }
 
+/// The DOM of the page at `url` (a served page) after `virtual_ms` of the
+/// page's own time (its timers run on virtual time; its fetches are real and
+/// pause that clock), or nullopt when Chromium is missing.
+inline std::optional<std::string> RenderedDomOfUrl(const std::string& url, int virtual_ms) {
+  const auto chromium = report::FindChromium();
+  if (!chromium) return std::nullopt;
+  const auto profile = FreshProfile("url");
+  std::string cmd = ChromiumCommand(*chromium, profile);
+  cmd.replace(cmd.find("--virtual-time-budget=15000"), 27,
+              "--virtual-time-budget=" + std::to_string(virtual_ms));
+  cmd += " --dump-dom '" + url + "' 2>/dev/null";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[65536];
+  while (size_t n = fread(buf, 1, sizeof buf, pipe)) out.append(buf, n);
+  pclose(pipe);
+  std::filesystem::remove_all(profile);
+  return out;
+}
+
 /// Saves a screenshot of `html` (width x height CSS px) to `png`; false without Chromium.
 inline bool Screenshot(const std::filesystem::path& html, const std::filesystem::path& png,
                        int width = 1280, int height = 4000) {
