@@ -20,6 +20,7 @@ add_executable(divelab main.cc
   kb_command.cc
   kinematics_command.cc
   optimize_command.cc
+  practice_command.cc
   progress.cc
   report_command.cc
   serve_command.cc

@@ -71,7 +71,7 @@ class Batch {
 
   int Run() {
     const fs::path out = args_.out;
-    session_ = pipeline::ReadSession(args_.session);
+    session_ = args_.given ? *args_.given : pipeline::ReadSession(args_.session);
     // The config is checked once here, so that a mistake in it is one error,
     // not one failure per video.
     std::unique_ptr<Config> config;
@@ -430,7 +430,7 @@ int RunBatch(const BatchArgs& args, const std::string& self) {
                              missing);
     return failed + missing > 0 ? 1 : 0;
   }
-  if (args.session.empty() || args.out.empty()) {
+  if ((args.session.empty() && !args.given) || args.out.empty()) {
     throw ConfigError("batch needs SESSION and --out (or --collect DIR)", {.key = "SESSION"},
                       "divelab batch SESSION --out DIR");
   }

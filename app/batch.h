@@ -3,10 +3,12 @@
 // down, and memory is bounded by --jobs), resumable, shardable for Slurm.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "app/analysis_flags.h"
+#include "pipeline/batch.h"
 
 namespace divelab::app {
 
@@ -16,6 +18,9 @@ struct BatchArgs {
   AnalysisFlags analysis;
   int jobs = 0;  // 0: the cores
   bool retry_failed = false, force = false;
+  /// The session itself, instead of reading `session` (`divelab practice`:
+  /// the dives it cut from a recording).
+  std::optional<pipeline::Session> given;
 };
 
 /// Runs the batch (or, with `collect`, builds the session report and the

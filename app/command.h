@@ -41,6 +41,7 @@ Command RegisterImport(CLI::App& app, const CommandContext& context);
 Command RegisterDigitize(CLI::App& app, const CommandContext& context);
 Command RegisterAdvise(CLI::App& app, const CommandContext& context);
 Command RegisterServe(CLI::App& app, const CommandContext& context);
+Command RegisterPractice(CLI::App& app, const CommandContext& context);
 /// `kb lint` and `kb show`: one entry each, under the `kb` subcommand.
 std::vector<Command> RegisterKb(CLI::App& app, const CommandContext& context);
 

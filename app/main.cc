@@ -24,13 +24,14 @@ using divelab::app::CommandRegistrar;
 
 // The subcommands, in the order --help lists them.
 constexpr CommandRegistrar kCommands[] = {
-    divelab::app::RegisterAnalyze,  divelab::app::RegisterReport,
-    divelab::app::RegisterBatch,    divelab::app::RegisterKinematics,
-    divelab::app::RegisterSynth,    divelab::app::RegisterSimulate,
-    divelab::app::RegisterOptimize, divelab::app::RegisterExperiment,
-    divelab::app::RegisterBoard,    divelab::app::RegisterCalibrate,
-    divelab::app::RegisterImport,   divelab::app::RegisterDigitize,
-    divelab::app::RegisterAdvise,   divelab::app::RegisterServe,
+    divelab::app::RegisterAnalyze,    divelab::app::RegisterReport,
+    divelab::app::RegisterBatch,      divelab::app::RegisterPractice,
+    divelab::app::RegisterKinematics, divelab::app::RegisterSynth,
+    divelab::app::RegisterSimulate,   divelab::app::RegisterOptimize,
+    divelab::app::RegisterExperiment, divelab::app::RegisterBoard,
+    divelab::app::RegisterCalibrate,  divelab::app::RegisterImport,
+    divelab::app::RegisterDigitize,   divelab::app::RegisterAdvise,
+    divelab::app::RegisterServe,
 };
 
 // This program's own file, for the batch's analyses (not argv[0]: a batch

@@ -24,17 +24,37 @@ int RunSynth(const SynthArgs& args) {
   struct SynthOptions {
     synth::LandmarkDiveOptions motion;
     std::optional<synth::SceneOptions> scene;
+    std::optional<synth::PracticeScript> practice;
   };
   const fs::path config_dir =
       args.config.empty() ? fs::current_path() : fs::absolute(args.config).parent_path();
   const auto options = ReadOptions(*config, [&](const ConfigSection& root) {
-    SynthOptions o{synth::ReadLandmarkDiveOptions(root), std::nullopt};
+    SynthOptions o{synth::ReadLandmarkDiveOptions(root), std::nullopt, std::nullopt};
     if (root.Has("scene")) o.scene = synth::ReadSceneOptions(root);
+    // A practice to render (`practice.dives`), not the analysis's `practice` keys.
+    if (root.Section("practice").Has("dives"))
+      o.practice = synth::ReadPracticeScript(root, config_dir);
     // The analysis's keys are known here too (read and checked, not used):
     // one config file, configs/default.yaml included, serves every subcommand.
     (void)pipeline::ReadPipelineOptions(root, config_dir);
     return o;
   });
+  if (options.practice) {
+    if (!options.scene)
+      throw ConfigError("a practice is filmed: it needs a scene section", {.key = "scene"});
+    const fs::path dir(args.out);
+    const auto truth =
+        synth::RenderPractice(*options.scene, *options.practice, dir / "recording.mp4");
+    synth::WritePracticeTruth(dir, *options.scene, truth, config->EffectiveYaml());
+    std::cout << fmt::format(
+        "{} frames ({:.1f} s at {:g} fps): {} dives, {} balks, {} climbs out, "
+        "{} walks\n",
+        truth["frames"].get<long>(), truth["duration_s"].get<double>(),
+        truth["frame_rate_hz"].get<double>(), truth["dives"].size(), truth["balks"].size(),
+        truth["climb_outs"].size(), truth["walks"].size());
+    PrintOutputs(args.out);
+    return 0;
+  }
   auto dive = synth::MakeLandmarkDive(options.motion);
   if (options.scene) {
     const fs::path dir(args.out);

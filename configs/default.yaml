@@ -394,6 +394,20 @@ history:
   hurdle_tolerance_m: 0.03 # m, 0..0.3: hurdle_height_usual from the mean hurdle drop less
                            #   max(1 sd, this)
 
+# --- divelab practice: the dives of one long recording (static camera) ---
+practice:
+  scan:
+    rate_hz: 15              # Hz, 4..120: frames looked at per second (small, against a background model)
+    width_px: 320            # px, 160..1920: the width they are looked at in
+    min_person_height_m: 1.1 # m, 0.3..2: someone on the board reaches this far above it (a walker
+                             #   behind a 1 m board shows only head and shoulders above it)
+    max_flight_s: 2.5        # s, 0.5..5: the longest time from leaving the board to the water
+    min_on_board_s: 0.2      # s, 0..5: the shortest time on the board before a take-off
+  clip:
+    before_takeoff_s: 2.0    # s, 0.5..30: each dive's clip starts this long before the take-off found
+    after_entry_s: 1.0       # s, 0..30: ... and ends this long after the entry found
+                             # (the scan needs board.height_above_water_m: the water's level)
+
 # --- video input and calibration (divelab calibrate) ---
 video:
   frame_rate_hz: 0         # Hz, 0..10000: the true frame rate when the container's is wrong (0: trust the container)

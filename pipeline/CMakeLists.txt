@@ -4,6 +4,7 @@ add_library(divelab_pipeline
   batch.cc
   gravity_scale.cc
   options.cc
+  practice.cc
   stage.cc
   stage_folder.cc
   stages.cc

@@ -231,16 +231,24 @@ std::vector<ConfigOverride> SessionEntry::Overrides() const {
 }
 
 Json SessionEntry::ToJson() const {
-  return Json{{"video", video.string()},
-              {"id", id},
-              {"athlete", athlete},
-              {"dive", dive_code},
-              {"board", board_file},
-              {"fulcrum", fulcrum},
-              {"board_height_m", board_height_m ? Json(*board_height_m) : Json(nullptr)},
-              {"date", date},
-              {"notes", notes},
-              {"config", config}};
+  Json j{{"video", video.string()},
+         {"id", id},
+         {"athlete", athlete},
+         {"dive", dive_code},
+         {"board", board_file},
+         {"fulcrum", fulcrum},
+         {"board_height_m", board_height_m ? Json(*board_height_m) : Json(nullptr)},
+         {"date", date},
+         {"notes", notes},
+         {"config", config}};
+  if (window) {
+    j["recording"] = {{"file", window->recording},
+                      {"clip_start_s", window->clip_start_s},
+                      {"clip_end_s", window->clip_end_s},
+                      {"takeoff_s", window->takeoff_s},
+                      {"entry_s", window->entry_s}};
+  }
+  return j;
 }
 
 SessionEntry SessionEntry::FromJson(const nlohmann::json& e) {
@@ -256,6 +264,12 @@ SessionEntry SessionEntry::FromJson(const nlohmann::json& e) {
   x.date = e.value("date", "");
   x.notes = e.value("notes", "");
   x.config = e.value("config", "");
+  if (e.contains("recording") && e["recording"].is_object()) {
+    const auto& r = e["recording"];
+    x.window = RecordingWindow{r.at("file").get<std::string>(), r.at("clip_start_s").get<double>(),
+                               r.at("clip_end_s").get<double>(), r.at("takeoff_s").get<double>(),
+                               r.at("entry_s").get<double>()};
+  }
   return x;
 }
 
@@ -264,6 +278,7 @@ void WriteSessionJson(const fs::path& batch_dir, const Session& session) {
          {"source", fs::absolute(session.source).lexically_normal().string()},
          {"entries", Json::array()}};
   for (const auto& e : session.entries) s["entries"].push_back(e.ToJson());
+  if (!session.practice.is_null()) s["practice"] = session.practice;
   WriteFileAtomically(batch_dir / "session.json", s.dump(2) + "\n");
 }
 
@@ -289,6 +304,7 @@ Session ReadSessionJson(const fs::path& batch_dir) {
     if (!j.contains("entries") || !j["entries"].is_array())
       throw Error("session.json has no list of entries", {.file = file.string()}, rewrite);
     for (const auto& e : j["entries"]) s.entries.push_back(SessionEntry::FromJson(e));
+    if (j.contains("practice")) s.practice = Json::parse(j["practice"].dump());
     return s;
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("session.json: {}", e.what()), {.file = file.string()}, rewrite);

@@ -28,6 +28,14 @@ struct SessionEntry {
   std::string config;
   std::optional<double> board_height_m;
   std::string where;  // "session.csv line 4", or the folder
+  /// A dive cut from a long recording (`divelab practice`): the recording,
+  /// the clip's window in it and the take-off and entry the scan found
+  /// (seconds on the recording's clock).
+  struct RecordingWindow {
+    std::string recording;
+    double clip_start_s = 0, clip_end_s = 0, takeoff_s = 0, entry_s = 0;
+  };
+  std::optional<RecordingWindow> window;
 
   /// The config keys the manifest's columns set (athlete.name, dive.code, ...).
   std::vector<ConfigOverride> Overrides() const;
@@ -41,8 +49,11 @@ struct SessionEntry {
 
 /// A session: the entries in manifest (or file-name) order.
 struct Session {
-  std::filesystem::path source;  // the folder or the manifest
+  std::filesystem::path source;  // the folder, the manifest, or the recording
   std::vector<SessionEntry> entries;
+  /// `divelab practice`'s scan of the recording (what it found and what it
+  /// rejected, and why); null for other sessions.
+  nlohmann::ordered_json practice;
 };
 
 /// Writes `batch_dir`/session.json (atomically): the session's source and entries.

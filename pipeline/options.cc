@@ -24,6 +24,8 @@ PipelineOptions ReadPipelineOptions(const ConfigSection& root,
   o.advise = advise::ReadAdviseOptions(root, config_dir);
   o.observations = advise::ReadObservationOptions(root);
   o.history = ReadHistoryOptions(root, config_dir);
+  o.practice = ReadPracticeOptions(root);
+  o.practice.board_height_above_water_m = o.kinematics.entry.board_height_above_water_m;
   // The track of the markerless backend ends at the entry (board tip at 0).
   o.digitize.pose.water_y_m = -o.kinematics.entry.board_height_above_water_m;
   // The body model's contact prior: the board the simulation will use.

@@ -17,6 +17,7 @@
 #include "digitize/tracking.h"
 #include "kinematics/kinematics.h"
 #include "pipeline/athlete_store.h"
+#include "pipeline/practice.h"
 #include "simulate/options.h"
 #include "simulate/performance.h"
 
@@ -45,6 +46,8 @@ struct PipelineOptions {
   advise::AdviseOptions advise;
   advise::ObservationOptions observations;
   HistoryOptions history;
+  /// `divelab practice`: the scan of a long recording and its clips.
+  PracticeOptions practice;
   /// The config file's folder: relative paths in it are taken from there.
   std::filesystem::path config_dir;
 };

@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
 
 #include "capture/apriltag.h"
 #include "capture/calibration.h"
@@ -412,6 +414,307 @@ SceneOptions ReadSceneOptions(const ConfigSection& root) {
   return o;
 }
 
+namespace {
+
+// What one instant of a scene shows besides the fixed scenery.
+struct SceneMoment {
+  std::optional<std::array<cv::Point2d, kLandmarkCount>> diver;
+  bool faces_board = false;
+  double board_y = 0;
+  // Someone on the deck behind the board: where, the legs' swing (phase,
+  // stride) or stance (spread), and how far above the deck (below: still in
+  // the water, climbing out).
+  struct Person {
+    double x_m = 0, phase = 0, stride = 0, spread = 0, rise_m = 0;
+  };
+  std::vector<Person> people;
+  bool Empty() const { return !diver && people.empty() && board_y == 0; }
+};
+
+// The scenery drawn once, and each frame drawn over it: the one renderer of
+// a single dive's scene and of a practice.
+class SceneRenderer {
+ public:
+  explicit SceneRenderer(const SceneOptions& o)
+      : o_(o),
+        camera_(o.camera),
+        family_(o.family),
+        width_(o.camera.width),
+        height_(o.camera.height) {
+    const int width = width_, height = height_;
+    // The static background, drawn once.
+    background_.create(height, width);
+    for (int y = 0; y < height; ++y) {
+      const double u = static_cast<double>(y) / height;
+      background_.row(y).setTo(cv::Vec3b(static_cast<uint8_t>(200 - 40 * u),
+                                         static_cast<uint8_t>(195 - 30 * u),
+                                         static_cast<uint8_t>(185 - 25 * u)));
+    }
+    {
+      cv::Mat noise(height, width, CV_8UC3);
+      cv::RNG rng(o.seed);
+      rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(6));
+      cv::GaussianBlur(noise, noise, cv::Size(0, 0), 1.5);
+      cv::Mat3b textured;
+      cv::add(background_, noise, textured);
+      background_ = textured;
+      Painter p(background_, camera_);
+      p.Fill(Rect(-30, kWaterY_m - 8, 30, kWaterY_m), cv::Scalar(150, 110, 40));  // water
+      for (int k = 0; k < 6; ++k) {
+        const double y = kWaterY_m - 0.15 - 0.35 * k;
+        p.Fill(Rect(-30, y - 0.02, 30, y), cv::Scalar(170, 130, 60));
+      }
+      p.Fill(Rect(-30, kWaterY_m - 0.02, 30, kWaterY_m + 0.02),
+             cv::Scalar(210, 200, 190));  // deck edge
+      p.Fill(Rect(-kBoardLength_m - 1.5, kWaterY_m, -kBoardLength_m + 0.8, -0.35),
+             cv::Scalar(120, 125, 130));  // stand
+      p.Fill({{-kFulcrumFromTip_m - 0.25, kWaterY_m},
+              {-kFulcrumFromTip_m + 0.25, kWaterY_m},
+              {-kFulcrumFromTip_m + 0.05, -kBoardThickness_m},
+              {-kFulcrumFromTip_m - 0.05, -kBoardThickness_m}},
+             cv::Scalar(90, 95, 100));  // fulcrum
+    }
+    // The pole, its tags and the towel stand in the plane of the dive, in
+    // front of anyone walking behind: drawn once into a layer laid over each
+    // frame.
+    foreground_ = background_.clone();
+    {
+      Painter p(foreground_, camera_);
+      if (!o.tags.empty()) {
+        const double pole_x = o.tags.front().x_m;
+        p.Fill(Rect(pole_x - 0.03, kWaterY_m, pole_x + 0.03, 2.4), cv::Scalar(60, 60, 60));
+      }
+      for (const auto& t : o.tags) {
+        p.Tag(family_.Pattern(t.id), family_.width_at_border(), {t.x_m, t.y_m}, t.size_m, 0.0,
+              o.camera.water_right);
+      }
+      if (o.occluder && o.tags.size() > 1) {
+        // A towel hung over the right part of the second tag.
+        const auto& t = o.tags[1];
+        p.Fill(Rect(t.x_m + 0.1 * t.size_m, t.y_m - 0.7 * t.size_m, t.x_m + 0.9 * t.size_m,
+                    t.y_m + 0.75 * t.size_m),
+               cv::Scalar(70, 140, 190));
+      }
+    }
+    // The water hides what is below its surface: a diver going in is drawn
+    // behind three quarters of water.
+    {
+      cv::Mat3b w(height, width, cv::Vec3b(0, 0, 0));
+      Painter p(w, camera_);
+      p.Fill(Rect(-30, kWaterY_m - 8, 30, kWaterY_m), cv::Scalar(255, 255, 255));
+      cv::cvtColor(w, water_mask_, cv::COLOR_BGR2GRAY);
+      water_mask_ = water_mask_ > 127;
+    }
+    blended_.create(height, width);
+    {
+      cv::Mat diff;
+      cv::absdiff(foreground_, background_, diff);
+      cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+      foreground_mask_ = diff > 0;
+    }
+    if (o.board_tag) board_pattern_ = family_.Pattern(o.board_tag_id);
+    accumulator_.create(height, width);
+    image_.create(height, width);
+    noise_.create(height, width);
+    frame_.create(height, width);
+  }
+
+  const CameraModel& camera() const { return camera_; }
+
+  // Frame `index` at time t: the moments over the exposure averaged, dimmed,
+  // with the sensor's noise (seeded by the frame's index).
+  const cv::Mat3b& Render(double t, std::size_t index,
+                          const std::function<SceneMoment(double)>& moment_at) {
+    const int samples = o_.exposure_s > 0 ? o_.blur_samples : 1;
+    std::vector<SceneMoment> moments;
+    bool idle = true;
+    for (int k = 0; k < samples; ++k) {
+      const double ts = samples == 1 ? t : t + o_.exposure_s * ((k + 0.5) / samples - 0.5);
+      moments.push_back(moment_at(ts));
+      idle = idle && moments.back().Empty();
+    }
+    // An empty scene (nobody, the board at rest) looks the same every time:
+    // drawn once (a practice is mostly that).
+    if (!idle || idle_image_.empty()) {
+      accumulator_.setTo(cv::Scalar::all(0));
+      for (const auto& m : moments) {
+        Draw(m);
+        cv::accumulate(frame_, accumulator_);
+      }
+      cv::multiply(accumulator_, cv::Scalar::all(o_.brightness / samples), image_);
+      if (idle) image_.copyTo(idle_image_);
+    } else {
+      idle_image_.copyTo(image_);
+    }
+    if (o_.sensor_noise_sd > 0 && noise_field_.empty()) {
+      rng_.state = o_.seed * 1000003ULL + index;
+      rng_.fill(noise_, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(o_.sensor_noise_sd));
+      image_ += noise_;
+    } else if (o_.sensor_noise_sd > 0) {
+      // A window of the larger noise field at an offset drawn per frame.
+      cv::RNG pick(o_.seed * 1000003ULL + index);
+      const int dx = pick.uniform(0, kNoiseMargin), dy = pick.uniform(0, kNoiseMargin);
+      image_ += noise_field_(cv::Rect(dx, dy, width_, height_));
+    }
+    image_.convertTo(frame_, CV_8UC3);
+    return frame_;
+  }
+
+  // From here on, each frame's noise is a window of one field drawn once,
+  // at an offset drawn per frame: the same statistics per frame for a
+  // fraction of the time (a long recording's frames cost mostly the noise).
+  void UseNoiseField() {
+    if (o_.sensor_noise_sd <= 0) return;
+    noise_field_.create(height_ + kNoiseMargin, width_ + kNoiseMargin);
+    cv::RNG rng(o_.seed * 7919ULL + 1);
+    rng.fill(noise_field_, cv::RNG::NORMAL, cv::Scalar::all(0),
+             cv::Scalar::all(o_.sensor_noise_sd));
+  }
+
+ private:
+  void Draw(const SceneMoment& m) {
+    background_.copyTo(frame_);
+    Painter p(frame_, camera_);
+    // People on the deck behind the board: the same figure walking (legs
+    // swinging at `phase`) or standing.
+    for (const auto& person : m.people) {
+      const double bx = person.x_m, deck = kWaterY_m + person.rise_m;
+      const cv::Point2d hip(bx, deck + 0.85), neck(bx, deck + 1.45);
+      const cv::Scalar grey(95, 100, 110);
+      for (double side : {-1.0, 1.0}) {
+        const cv::Point2d foot(bx + side * (person.stride * std::sin(person.phase) + person.spread),
+                               deck + 0.03);
+        p.Fill(Capsule(hip, foot, 0.13), grey);
+      }
+      p.Fill(Capsule(hip, neck, 0.3), cv::Scalar(60, 90, 140));
+      p.Fill(Circle({bx, deck + 1.6}, 0.1), grey);
+    }
+    foreground_.copyTo(frame_, foreground_mask_);
+    // The board, deflected, and the plate with its tag under the tip.
+    Poly board;
+    for (int s = 0; s <= 40; ++s) {
+      const double x = -kBoardLength_m + kBoardLength_m * s / 40.0;
+      board.emplace_back(x, m.board_y * BoardShape(x));
+    }
+    for (int s = 40; s >= 0; --s) {
+      const double x = -kBoardLength_m + kBoardLength_m * s / 40.0;
+      board.emplace_back(x, m.board_y * BoardShape(x) - kBoardThickness_m);
+    }
+    p.Fill(board, cv::Scalar(225, 235, 240));
+    if (o_.board_tag) {
+      const cv::Point2d c = BoardTagCentre(o_, m.board_y);
+      const double rot = BoardTagRotation(o_, m.board_y);
+      const double half = o_.board_tag_size_m * 0.65;
+      Poly plate = {{-half, -half}, {half, -half}, {half, half + 0.05}, {-half, half + 0.05}};
+      for (auto& q : plate) {
+        q = c + cv::Point2d(std::cos(rot) * q.x - std::sin(rot) * q.y,
+                            std::sin(rot) * q.x + std::cos(rot) * q.y);
+      }
+      p.Fill(plate, cv::Scalar(245, 245, 245));
+      p.Tag(board_pattern_, family_.width_at_border(), c, o_.board_tag_size_m, rot,
+            o_.camera.water_right);
+    }
+    if (m.diver) DrawDiver(p, *m.diver, m.faces_board);
+    cv::addWeighted(frame_, 0.25, background_, 0.75, 0.0, blended_);
+    blended_.copyTo(frame_, water_mask_);
+  }
+
+  // The diver: far limbs, trunk and head, near limbs.
+  void DrawDiver(Painter& p, const std::array<cv::Point2d, kLandmarkCount>& landmarks,
+                 bool faces_board) {
+    const cv::Scalar skin(120, 160, 210), skin_far(90, 125, 170), suit(110, 45, 30),
+        suit_far(85, 35, 25);
+    using L = Landmark;
+    auto P = [&](L l) { return landmarks[static_cast<std::size_t>(Index(l))]; };
+    auto limbs = [&](L hip_or_shoulder, L knee, L ankle, L toe, const cv::Scalar& colour,
+                     std::array<double, 3> widths) {
+      p.Fill(Capsule(P(hip_or_shoulder), P(knee), widths[0]), colour);
+      p.Fill(Capsule(P(knee), P(ankle), widths[1]), colour);
+      p.Fill(Capsule(P(ankle), P(toe), widths[2]), colour);
+    };
+    // Markers sit on the skin of their own side: the far (left) side's are
+    // drawn with it and hidden where the near side covers them.
+    auto markers = [&](std::initializer_list<L> which) {
+      if (!o_.markers) return;
+      for (L l : which) {
+        cv::Mat hsv(1, 1, CV_8UC3,
+                    cv::Scalar(static_cast<uint8_t>(Index(l) * 180 / kLandmarkCount), 255, 255));
+        cv::Mat bgr;
+        cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
+        const cv::Vec3b c = bgr.at<cv::Vec3b>(0, 0);
+        p.Fill(Circle(P(l), 0.025, 16), cv::Scalar(c[0], c[1], c[2]));
+      }
+    };
+    if (o_.figure == "human") {
+      DrawHumanDiver(p, landmarks, faces_board ? -1.0 : 1.0, {skin, skin_far, suit, suit_far},
+                     markers);
+      return;
+    }
+    limbs(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, skin_far, {0.09, 0.075, 0.055});
+    limbs(L::kHipR, L::kKneeL, L::kAnkleL, L::kToeL, skin_far, {0.16, 0.11, 0.07});
+    p.Fill(Capsule(P(L::kHipR), P(L::kKneeL) * 0.3 + P(L::kHipR) * 0.7, 0.17), suit_far);
+    markers(
+        {L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, L::kKneeL, L::kAnkleL, L::kToeL});
+    p.Fill(Capsule(P(L::kHipR), P(L::kShoulderR), 0.30), suit);
+    p.Fill(Capsule(P(L::kShoulderR), P(L::kEarR), 0.10), skin);
+    p.Fill(Circle(P(L::kEarR), 0.11), skin);
+    limbs(L::kHipR, L::kKneeR, L::kAnkleR, L::kToeR, skin, {0.16, 0.11, 0.07});
+    p.Fill(Capsule(P(L::kHipR), P(L::kKneeR) * 0.3 + P(L::kHipR) * 0.7, 0.17), suit);
+    limbs(L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, skin, {0.09, 0.075, 0.055});
+    markers({L::kEarR, L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, L::kHipR, L::kKneeR,
+             L::kAnkleR, L::kToeR});
+  }
+
+  static constexpr int kNoiseMargin = 64;
+  const SceneOptions& o_;
+  const CameraModel camera_;
+  const capture::TagFamily family_;
+  const int width_, height_;
+  cv::Mat3b background_, foreground_, blended_, frame_;
+  cv::Mat water_mask_, foreground_mask_, board_pattern_;
+  // Kept between frames: a frame allocates nothing.
+  cv::Mat3f accumulator_, image_, noise_, idle_image_, noise_field_;
+  cv::RNG rng_;
+};
+
+// A video written to a temporary file beside its place and moved there when
+// complete: a failed render leaves no half-written video behind.
+class SceneVideo {
+ public:
+  SceneVideo(const SceneOptions& o, double fps, const std::filesystem::path& video_path)
+      : path_(video_path), tmp_(TemporarySibling(video_path)) {
+    const int fourcc = o.codec == "h264" ? cv::VideoWriter::fourcc('a', 'v', 'c', '1')
+                                         : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
+    EnsureDirectory(video_path.parent_path());
+    writer_.open(tmp_.string(), cv::CAP_FFMPEG, fourcc, fps,
+                 cv::Size(o.camera.width, o.camera.height));
+    if (!writer_.isOpened()) {
+      throw Error(fmt::format("cannot write a {} video", o.codec), {.file = video_path.string()},
+                  "check that OpenCV was built with FFmpeg (libopencv-videoio)");
+    }
+  }
+  ~SceneVideo() {
+    if (!done_) {
+      writer_.release();
+      std::error_code ec;
+      std::filesystem::remove(tmp_, ec);
+    }
+  }
+  void Write(const cv::Mat& frame) { writer_.write(frame); }
+  void Finish() {
+    writer_.release();
+    MoveIntoPlace(tmp_, path_);
+    done_ = true;
+  }
+
+ private:
+  std::filesystem::path path_, tmp_;
+  cv::VideoWriter writer_;
+  bool done_ = false;
+};
+
+}  // namespace
+
 SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const LandmarkDiveOptions& motion,
                        const std::filesystem::path& video_path) {
   o.Check();
@@ -419,224 +722,34 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
     throw Error("a rendered video has evenly spaced frames", {.key = "camera.time_jitter_s"},
                 "set camera.time_jitter_s to 0 for a scene");
   }
-  const CameraModel camera(o.camera);
-  const capture::TagFamily family(o.family);
-  const int width = o.camera.width, height = o.camera.height;
-  const double fps = motion.sample_rate_hz;
-
-  // The static background, drawn once.
-  cv::Mat3b background(height, width);
-  for (int y = 0; y < height; ++y) {
-    const double u = static_cast<double>(y) / height;
-    background.row(y).setTo(cv::Vec3b(static_cast<uint8_t>(200 - 40 * u),
-                                      static_cast<uint8_t>(195 - 30 * u),
-                                      static_cast<uint8_t>(185 - 25 * u)));
-  }
-  {
-    cv::Mat noise(height, width, CV_8UC3);
-    cv::RNG rng(o.seed);
-    rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(6));
-    cv::GaussianBlur(noise, noise, cv::Size(0, 0), 1.5);
-    cv::Mat3b textured;
-    cv::add(background, noise, textured);
-    background = textured;
-    Painter p(background, camera);
-    p.Fill(Rect(-30, kWaterY_m - 8, 30, kWaterY_m), cv::Scalar(150, 110, 40));  // water
-    for (int k = 0; k < 6; ++k) {
-      const double y = kWaterY_m - 0.15 - 0.35 * k;
-      p.Fill(Rect(-30, y - 0.02, 30, y), cv::Scalar(170, 130, 60));
-    }
-    p.Fill(Rect(-30, kWaterY_m - 0.02, 30, kWaterY_m + 0.02),
-           cv::Scalar(210, 200, 190));  // deck edge
-    p.Fill(Rect(-kBoardLength_m - 1.5, kWaterY_m, -kBoardLength_m + 0.8, -0.35),
-           cv::Scalar(120, 125, 130));  // stand
-    p.Fill({{-kFulcrumFromTip_m - 0.25, kWaterY_m},
-            {-kFulcrumFromTip_m + 0.25, kWaterY_m},
-            {-kFulcrumFromTip_m + 0.05, -kBoardThickness_m},
-            {-kFulcrumFromTip_m - 0.05, -kBoardThickness_m}},
-           cv::Scalar(90, 95, 100));  // fulcrum
-  }
-  // The pole, its tags and the towel stand in the plane of the dive, in front
-  // of anyone walking behind: drawn once into a layer laid over each frame.
-  cv::Mat3b foreground = background.clone();
-  {
-    Painter p(foreground, camera);
-    if (!o.tags.empty()) {
-      const double pole_x = o.tags.front().x_m;
-      p.Fill(Rect(pole_x - 0.03, kWaterY_m, pole_x + 0.03, 2.4), cv::Scalar(60, 60, 60));
-    }
-    for (const auto& t : o.tags) {
-      p.Tag(family.Pattern(t.id), family.width_at_border(), {t.x_m, t.y_m}, t.size_m, 0.0,
-            o.camera.water_right);
-    }
-    if (o.occluder && o.tags.size() > 1) {
-      // A towel hung over the right part of the second tag.
-      const auto& t = o.tags[1];
-      p.Fill(Rect(t.x_m + 0.1 * t.size_m, t.y_m - 0.7 * t.size_m, t.x_m + 0.9 * t.size_m,
-                  t.y_m + 0.75 * t.size_m),
-             cv::Scalar(70, 140, 190));
-    }
-  }
-  // The water hides what is below its surface: a diver going in is drawn
-  // behind three quarters of water.
-  cv::Mat water_mask;
-  {
-    cv::Mat3b w(height, width, cv::Vec3b(0, 0, 0));
-    Painter p(w, camera);
-    p.Fill(Rect(-30, kWaterY_m - 8, 30, kWaterY_m), cv::Scalar(255, 255, 255));
-    cv::cvtColor(w, water_mask, cv::COLOR_BGR2GRAY);
-    water_mask = water_mask > 127;
-  }
-  cv::Mat3b blended(height, width);
-  cv::Mat foreground_mask;
-  {
-    cv::Mat diff;
-    cv::absdiff(foreground, background, diff);
-    cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
-    foreground_mask = diff > 0;
-  }
-
+  SceneRenderer renderer(o);
+  const CameraModel& camera = renderer.camera();
   SceneTruth truth;
   truth.plane_to_pixel = camera.plane_to_pixel();
   truth.scale_m_per_px = camera.ScaleAtCentre();
   for (const auto& t : o.tags) truth.tags.push_back({t.id, {}});
   if (o.board_tag) truth.tags.push_back({o.board_tag_id, {}});
 
-  const int fourcc = o.codec == "h264" ? cv::VideoWriter::fourcc('a', 'v', 'c', '1')
-                                       : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
-  // Unique: two renders into one folder must not write one temporary file.
-  const auto tmp = TemporarySibling(video_path).string();
-  // A failed render leaves no half-written video behind.
-  struct RemoveOnFailure {
-    std::string path;
-    bool done = false;
-    ~RemoveOnFailure() {
-      if (!done) std::filesystem::remove(path);
-    }
-  } guard{tmp};
-  EnsureDirectory(video_path.parent_path());
-  cv::VideoWriter writer(tmp, cv::CAP_FFMPEG, fourcc, fps, cv::Size(width, height));
-  if (!writer.isOpened()) {
-    throw Error(fmt::format("cannot write a {} video", o.codec), {.file = video_path.string()},
-                "check that OpenCV was built with FFmpeg (libopencv-videoio)");
-  }
-  const cv::Mat board_pattern = o.board_tag ? family.Pattern(o.board_tag_id) : cv::Mat();
-  const cv::Scalar skin(120, 160, 210), skin_far(90, 125, 170), suit(110, 45, 30),
-      suit_far(85, 35, 25);
+  SceneVideo video(o, motion.sample_rate_hz, video_path);
   DiveAt at{dive, {}, 0};
   auto& track = dive.track;
   for (int l = 0; l < kLandmarkCount; ++l) {
     track.x_px[l].assign(track.size(), 0.0);
     track.y_px[l].assign(track.size(), 0.0);
   }
-  cv::Mat3f accumulator(height, width);
-  cv::Mat3b frame(height, width);
+  const auto moment_at = [&](double ts) {
+    at.Set(ts);
+    SceneMoment m{at.landmarks, motion.faces_board, at.board_y, {}};
+    const double since = ts - track.time_s.front() - o.bystander_from_s;
+    if (o.bystander && since >= 0) {
+      // Someone walking along the deck from the water side.
+      m.people.push_back({3.5 - 1.3 * since, 2 * kPi * 1.8 * ts, 0.25, 0, 0});
+    }
+    if (o.deck_person) m.people.push_back({o.deck_person_x_m, 0, 0, 0.12, 0});
+    return m;
+  };
   for (std::size_t i = 0; i < track.size(); ++i) {
-    const double t = track.time_s[i];
-    accumulator.setTo(cv::Scalar::all(0));
-    const int samples = o.exposure_s > 0 ? o.blur_samples : 1;
-    for (int k = 0; k < samples; ++k) {
-      const double ts = samples == 1 ? t : t + o.exposure_s * ((k + 0.5) / samples - 0.5);
-      at.Set(ts);
-      background.copyTo(frame);
-      Painter p(frame, camera);
-      // People on the deck behind the board: the same figure walking (legs
-      // swinging at `phase`) or standing.
-      auto person = [&](double bx, double phase, double stride, double spread) {
-        const cv::Point2d hip(bx, kWaterY_m + 0.85), neck(bx, kWaterY_m + 1.45);
-        const cv::Scalar grey(95, 100, 110);
-        for (double side : {-1.0, 1.0}) {
-          const cv::Point2d foot(bx + side * (stride * std::sin(phase) + spread), kWaterY_m + 0.03);
-          p.Fill(Capsule(hip, foot, 0.13), grey);
-        }
-        p.Fill(Capsule(hip, neck, 0.3), cv::Scalar(60, 90, 140));
-        p.Fill(Circle({bx, kWaterY_m + 1.6}, 0.1), grey);
-      };
-      const double since = ts - track.time_s.front() - o.bystander_from_s;
-      if (o.bystander && since >= 0) {
-        // Someone walking along the deck from the water side.
-        person(3.5 - 1.3 * since, 2 * kPi * 1.8 * ts, 0.25, 0);
-      }
-      if (o.deck_person) person(o.deck_person_x_m, 0, 0, 0.12);
-      foreground.copyTo(frame, foreground_mask);
-      // The board, deflected, and the plate with its tag under the tip.
-      Poly board;
-      for (int s = 0; s <= 40; ++s) {
-        const double x = -kBoardLength_m + kBoardLength_m * s / 40.0;
-        board.emplace_back(x, at.board_y * BoardShape(x));
-      }
-      for (int s = 40; s >= 0; --s) {
-        const double x = -kBoardLength_m + kBoardLength_m * s / 40.0;
-        board.emplace_back(x, at.board_y * BoardShape(x) - kBoardThickness_m);
-      }
-      p.Fill(board, cv::Scalar(225, 235, 240));
-      if (o.board_tag) {
-        const cv::Point2d c = BoardTagCentre(o, at.board_y);
-        const double rot = BoardTagRotation(o, at.board_y);
-        const double half = o.board_tag_size_m * 0.65;
-        Poly plate = {{-half, -half}, {half, -half}, {half, half + 0.05}, {-half, half + 0.05}};
-        for (auto& q : plate) {
-          q = c + cv::Point2d(std::cos(rot) * q.x - std::sin(rot) * q.y,
-                              std::sin(rot) * q.x + std::cos(rot) * q.y);
-        }
-        p.Fill(plate, cv::Scalar(245, 245, 245));
-        p.Tag(board_pattern, family.width_at_border(), c, o.board_tag_size_m, rot,
-              o.camera.water_right);
-      }
-      // The diver: far limbs, trunk and head, near limbs.
-      using L = Landmark;
-      auto P = [&](L l) { return at.landmarks[static_cast<std::size_t>(Index(l))]; };
-      auto limbs = [&](L hip_or_shoulder, L knee, L ankle, L toe, const cv::Scalar& colour,
-                       std::array<double, 3> widths) {
-        p.Fill(Capsule(P(hip_or_shoulder), P(knee), widths[0]), colour);
-        p.Fill(Capsule(P(knee), P(ankle), widths[1]), colour);
-        p.Fill(Capsule(P(ankle), P(toe), widths[2]), colour);
-      };
-      // Markers sit on the skin of their own side: the far (left) side's are
-      // drawn with it and hidden where the near side covers them.
-      auto markers = [&](std::initializer_list<L> which) {
-        if (!o.markers) return;
-        for (L l : which) {
-          cv::Mat hsv(1, 1, CV_8UC3,
-                      cv::Scalar(static_cast<uint8_t>(Index(l) * 180 / kLandmarkCount), 255, 255));
-          cv::Mat bgr;
-          cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
-          const cv::Vec3b c = bgr.at<cv::Vec3b>(0, 0);
-          p.Fill(Circle(P(l), 0.025, 16), cv::Scalar(c[0], c[1], c[2]));
-        }
-      };
-      if (o.figure == "human") {
-        DrawHumanDiver(p, at.landmarks, motion.faces_board ? -1.0 : 1.0,
-                       {skin, skin_far, suit, suit_far}, markers);
-      } else {
-        limbs(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, skin_far,
-              {0.09, 0.075, 0.055});
-        limbs(L::kHipR, L::kKneeL, L::kAnkleL, L::kToeL, skin_far, {0.16, 0.11, 0.07});
-        p.Fill(Capsule(P(L::kHipR), P(L::kKneeL) * 0.3 + P(L::kHipR) * 0.7, 0.17), suit_far);
-        markers({L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, L::kKneeL, L::kAnkleL,
-                 L::kToeL});
-        p.Fill(Capsule(P(L::kHipR), P(L::kShoulderR), 0.30), suit);
-        p.Fill(Capsule(P(L::kShoulderR), P(L::kEarR), 0.10), skin);
-        p.Fill(Circle(P(L::kEarR), 0.11), skin);
-        limbs(L::kHipR, L::kKneeR, L::kAnkleR, L::kToeR, skin, {0.16, 0.11, 0.07});
-        p.Fill(Capsule(P(L::kHipR), P(L::kKneeR) * 0.3 + P(L::kHipR) * 0.7, 0.17), suit);
-        limbs(L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, skin, {0.09, 0.075, 0.055});
-        markers({L::kEarR, L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, L::kHipR,
-                 L::kKneeR, L::kAnkleR, L::kToeR});
-      }
-      cv::addWeighted(frame, 0.25, background, 0.75, 0.0, blended);
-      blended.copyTo(frame, water_mask);
-      cv::accumulate(frame, accumulator);
-    }
-    cv::Mat3f image = accumulator * (o.brightness / samples);
-    if (o.sensor_noise_sd > 0) {
-      cv::Mat3f noise(height, width);
-      cv::RNG rng(o.seed * 1000003ULL + i);
-      rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(o.sensor_noise_sd));
-      image += noise;
-    }
-    image.convertTo(frame, CV_8UC3);
-    writer.write(frame);
+    video.Write(renderer.Render(track.time_s[i], i, moment_at));
 
     // Ground truth of this frame.
     for (int l = 0; l < kLandmarkCount; ++l) {
@@ -662,11 +775,58 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
       truth.tags.back().corners_px.push_back(px);
     }
   }
-  writer.release();
-  MoveIntoPlace(tmp, video_path);
-  guard.done = true;
+  video.Finish();
   return truth;
 }
+
+namespace {
+
+// The entry: the first landmark to reach the water after the apex (null when
+// none does within the track).
+nlohmann::ordered_json EntryTruth(const LandmarkDive& dive) {
+  const auto& track = dive.track;
+  const auto& dt = dive.truth;
+  const double apex_t = dt.takeoff_s + dt.takeoff_cg_vy_m_per_s / 9.81;
+  for (std::size_t i = 1; i < track.size(); ++i) {
+    if (track.time_s[i] <= apex_t) continue;
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      const double y0 = track.y_m[l][i - 1], y1 = track.y_m[l][i];
+      if (y0 > kWaterY_m && y1 <= kWaterY_m) {
+        const double u = (y0 - kWaterY_m) / (y0 - y1);
+        return {{"time_s", track.time_s[i - 1] + u * (track.time_s[i] - track.time_s[i - 1])},
+                {"distance_m", track.x_m[l][i - 1] + u * (track.x_m[l][i] - track.x_m[l][i - 1])},
+                {"point", std::string(LandmarkName(static_cast<Landmark>(l)))},
+                {"water_y_m", kWaterY_m}};
+      }
+    }
+  }
+  return nullptr;
+}
+
+// A calibration section for the drawn tags, ready for `divelab calibrate`.
+std::string CalibrationYaml(const SceneOptions& scene, const CameraModel& camera) {
+  std::string calib = fmt::format(
+      "# calibration for the tags drawn in this scene (divelab synth)\ncalibration:\n  family: "
+      "{}\n  "
+      "water_side: {}\n  tags:\n",
+      scene.family, scene.camera.water_right ? "right" : "left");
+  for (const auto& t : scene.tags) {
+    calib += fmt::format("    - {{id: {}, size_m: {}, x_m: {}, y_m: {}}}\n", t.id, t.size_m, t.x_m,
+                         t.y_m);
+  }
+  if (scene.board_tag) {
+    calib += fmt::format("  board_tags:\n    - {{id: {}, size_m: {}, tip_offset_m: [{}, {}]}}\n",
+                         scene.board_tag_id, scene.board_tag_size_m, -scene.board_tag_x_m,
+                         scene.board_tag_drop_m);
+  }
+  if (const capture::Intrinsics lens = camera.Lens(); lens.valid()) {
+    calib += fmt::format("  intrinsics: {{fx: {}, fy: {}, cx: {}, cy: {}, distortion: [{}]}}\n",
+                         lens.fx, lens.fy, lens.cx, lens.cy, fmt::join(lens.distortion, ", "));
+  }
+  return calib;
+}
+
+}  // namespace
 
 void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
                      const LandmarkDiveOptions& motion, const SceneOptions& scene,
@@ -709,26 +869,7 @@ void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
     h.push_back(
         {truth.plane_to_pixel(r, 0), truth.plane_to_pixel(r, 1), truth.plane_to_pixel(r, 2)});
   const auto& dt = dive.truth;
-  // The entry: the first landmark to reach the water after the apex.
-  nlohmann::ordered_json entry = nullptr;
-  {
-    const double apex_t = dt.takeoff_s + dt.takeoff_cg_vy_m_per_s / 9.81;
-    for (std::size_t i = 1; i < track.size() && entry.is_null(); ++i) {
-      if (track.time_s[i] <= apex_t) continue;
-      for (int l = 0; l < kLandmarkCount; ++l) {
-        const double y0 = track.y_m[l][i - 1], y1 = track.y_m[l][i];
-        if (y0 > kWaterY_m && y1 <= kWaterY_m) {
-          const double u = (y0 - kWaterY_m) / (y0 - y1);
-          entry = {
-              {"time_s", track.time_s[i - 1] + u * (track.time_s[i] - track.time_s[i - 1])},
-              {"distance_m", track.x_m[l][i - 1] + u * (track.x_m[l][i] - track.x_m[l][i - 1])},
-              {"point", std::string(LandmarkName(static_cast<Landmark>(l)))},
-              {"water_y_m", kWaterY_m}};
-          break;
-        }
-      }
-    }
-  }
+  const nlohmann::ordered_json entry = EntryTruth(dive);
   const char* position = motion.flight_position == FlightPosition::kPike     ? "pike"
                          : motion.flight_position == FlightPosition::kTuck   ? "tuck"
                          : motion.flight_position == FlightPosition::kLayout ? "straight"
@@ -745,25 +886,7 @@ void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
   json["tags"] = tags;
   json["frame_rate_hz"] = motion.sample_rate_hz;
   json["frames"] = track.size();
-  // A calibration section for the drawn tags, ready for `divelab calibrate`.
-  std::string calib = fmt::format(
-      "# calibration for the tags drawn in this scene (divelab synth)\ncalibration:\n  family: "
-      "{}\n  "
-      "water_side: {}\n  tags:\n",
-      scene.family, scene.camera.water_right ? "right" : "left");
-  for (const auto& t : scene.tags) {
-    calib += fmt::format("    - {{id: {}, size_m: {}, x_m: {}, y_m: {}}}\n", t.id, t.size_m, t.x_m,
-                         t.y_m);
-  }
-  if (scene.board_tag) {
-    calib += fmt::format("  board_tags:\n    - {{id: {}, size_m: {}, tip_offset_m: [{}, {}]}}\n",
-                         scene.board_tag_id, scene.board_tag_size_m, -scene.board_tag_x_m,
-                         scene.board_tag_drop_m);
-  }
-  if (const capture::Intrinsics lens = camera.Lens(); lens.valid()) {
-    calib += fmt::format("  intrinsics: {{fx: {}, fy: {}, cx: {}, cy: {}, distortion: [{}]}}\n",
-                         lens.fx, lens.fy, lens.cx, lens.cy, fmt::join(lens.distortion, ", "));
-  }
+  const std::string calib = CalibrationYaml(scene, camera);
   EnsureDirectory(dir);
   WriteFileAtomically(dir / "landmarks.csv",
                       "# synthetic scene made by `divelab synth` (see README)\n" +
@@ -771,6 +894,270 @@ void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
   WriteFileAtomically(dir / "segments.csv", w.text());
   WriteFileAtomically(dir / "truth.json", json.dump(2) + "\n");
   WriteFileAtomically(dir / "calibration.yaml", calib);
+  WriteRunYaml(dir, effective_config_yaml);
+}
+
+}  // namespace divelab::synth
+
+namespace divelab::synth {
+
+namespace {
+
+// The time a dive's diver is in view: from its first sample to the end of
+// its track and the second it takes to sink out of sight.
+constexpr double kSinkS = 1.0;
+// How fast people walk on the board and the deck (m/s), and how long a climb
+// out of the water takes.
+constexpr double kWalkMPerS = 1.0;
+constexpr double kClimbS = 2.0;
+
+// A standing take-off's diver walks out along the board to where the dive
+// begins (the board bending under them as they pass the fulcrum), as a diver
+// does; a hurdle's diver comes into the picture in the hurdle's flight.
+double WalkInS(const PracticeScript::Dive& d) {
+  return d.motion.standing ? (d.motion.contact_x_m - (-kBoardLength_m - 0.6)) / 1.0 : 0.0;
+}
+
+double DiveEnd(const PracticeScript::Dive& d, const LandmarkDive& dive) {
+  return d.start_s + (dive.track.time_s.back() - dive.track.time_s.front()) + kSinkS;
+}
+
+// A balk's times: out to the tip, standing, back past the board's end.
+struct BalkTimes {
+  double walk_out_s, turn_s, end_s;
+};
+constexpr double kBalkFromX_m = -kBoardLength_m - 0.6, kBalkTipX_m = -0.35;
+BalkTimes TimesOf(const PracticeScript::Balk& b) {
+  const double walk = (kBalkTipX_m - kBalkFromX_m) / kWalkMPerS;
+  return {b.start_s + walk, b.start_s + walk + b.stand_s, b.start_s + 2 * walk + b.stand_s};
+}
+double ClimbEnd(const PracticeScript::ClimbOut& c) { return c.start_s + kClimbS + 6.0 / 1.3; }
+double WalkEnd(const PracticeScript::Walk& w) {
+  return w.start_s + 10.0 / std::abs(w.speed_m_per_s);
+}
+
+}  // namespace
+
+void PracticeScript::Check() const {
+  if (!(duration_s > 0 && duration_s <= 4 * 3600))
+    throw ConfigError("must be in (0, 14400] s", {.key = "practice.duration_s"});
+  if (!(rate_hz >= 10 && rate_hz <= 1000))
+    throw ConfigError("must be in [10, 1000] Hz", {.key = "practice.rate_hz"});
+  // The diver on the board: dives and balks one at a time.
+  std::vector<std::pair<double, double>> board;
+  for (std::size_t k = 0; k < dives.size(); ++k) {
+    const double from = dives[k].start_s - WalkInS(dives[k]);
+    if (!(from >= 0 && dives[k].start_s + 5 <= duration_s))
+      throw ConfigError(
+          "starts outside the recording (it needs 5 s before its end, and a standing take-off "
+          "the walk out along the board before it)",
+          {.key = fmt::format("practice.dives.{}.start_s", k)});
+    board.emplace_back(from, dives[k].start_s + 5);
+  }
+  for (std::size_t k = 0; k < balks.size(); ++k) {
+    const BalkTimes t = TimesOf(balks[k]);
+    if (!(balks[k].start_s >= 0 && t.end_s <= duration_s && balks[k].stand_s >= 0))
+      throw ConfigError("lies outside the recording",
+                        {.key = fmt::format("practice.balks.{}.start_s", k)});
+    board.emplace_back(balks[k].start_s, t.end_s);
+  }
+  std::sort(board.begin(), board.end());
+  for (std::size_t k = 1; k < board.size(); ++k)
+    if (board[k].first < board[k - 1].second)
+      throw ConfigError(fmt::format("two people on the board at {:.1f} s: dives take 5 s, a balk "
+                                    "its walks and its stand",
+                                    board[k].first),
+                        {.key = "practice"});
+}
+
+PracticeScript ReadPracticeScript(const ConfigSection& root,
+                                  const std::filesystem::path& config_dir) {
+  const ConfigSection p = root.Section("practice");
+  PracticeScript s;
+  s.duration_s = p.GetDouble("duration_s", s.duration_s);
+  s.rate_hz = p.GetDouble("rate_hz", s.rate_hz);
+  for (const ConfigSection& d : p.GetMaps("dives")) {
+    PracticeScript::Dive dive;
+    const std::string file = d.GetString("config", "");
+    if (file.empty())
+      throw ConfigError("each dive needs its synth config", {.key = d.Path("config")});
+    const auto path =
+        std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : config_dir / file;
+    // Only its motion is read (its picture is the practice's), so its other
+    // sections are not checked here: `divelab synth` on it checks them.
+    auto config = Config::Load(path);
+    try {
+      dive.motion = ReadLandmarkDiveOptions(config->Root());
+    } catch (const Error& e) {
+      throw Error(e.what(), {.file = path.string(), .key = e.context().key}, e.hint(), e.kind());
+    }
+    dive.motion.sample_rate_hz = s.rate_hz;
+    dive.motion.start_time_s = 0;
+    dive.name = d.GetString("name", path.stem().string());
+    dive.start_s = d.GetDouble("start_s", 0);
+    s.dives.push_back(std::move(dive));
+  }
+  for (const ConfigSection& b : p.GetMaps("balks"))
+    s.balks.push_back({b.GetDouble("start_s", 0), b.GetDouble("stand_s", 3)});
+  for (const ConfigSection& c : p.GetMaps("climb_outs"))
+    s.climb_outs.push_back({c.GetDouble("start_s", 0), c.GetDouble("x_m", 3.4)});
+  for (const ConfigSection& w : p.GetMaps("walks"))
+    s.walks.push_back({w.GetDouble("start_s", 0), w.GetDouble("from_x_m", 4.8),
+                       w.GetDouble("speed_m_per_s", -1.3)});
+  s.Check();
+  return s;
+}
+
+nlohmann::ordered_json RenderPractice(const SceneOptions& o, const PracticeScript& script,
+                                      const std::filesystem::path& video_path) {
+  o.Check();
+  script.Check();
+  using Json = nlohmann::ordered_json;
+  std::vector<LandmarkDive> dives;
+  for (const auto& d : script.dives) dives.push_back(MakeLandmarkDive(d.motion));
+  // The balking diver's stance: the first dive's athlete standing still on
+  // the loaded board, as a standing take-off begins.
+  std::array<cv::Point2d, kLandmarkCount> stance{};
+  double stance_board_y = 0;
+  if (!script.balks.empty()) {
+    LandmarkDiveOptions standing =
+        script.dives.empty() ? LandmarkDiveOptions{} : script.dives.front().motion;
+    standing.standing = true;
+    standing.faces_board = false;
+    const LandmarkDive still = MakeLandmarkDive(standing);
+    double toe_x = 0;
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      stance[static_cast<std::size_t>(l)] = {still.track.x_m[l][0], still.track.y_m[l][0]};
+      if (static_cast<Landmark>(l) == Landmark::kToeR) toe_x = still.track.x_m[l][0];
+    }
+    for (auto& q : stance) q.x -= toe_x;  // toes at x = 0
+    stance_board_y = still.truth.board_y_m.front();
+  }
+  std::vector<DiveAt> at;
+  for (const auto& d : dives) at.push_back({d, {}, 0});
+
+  SceneRenderer renderer(o);
+  renderer.UseNoiseField();
+  SceneVideo video(o, script.rate_hz, video_path);
+  const auto moment_at = [&](double t) {
+    SceneMoment m;
+    for (std::size_t k = 0; k < dives.size(); ++k) {
+      const auto& d = script.dives[k];
+      const auto& ts = dives[k].track.time_s;
+      const double local = t - d.start_s + ts.front();
+      if (local < ts.front() && t >= d.start_s - WalkInS(d)) {
+        // Walking out: the first sample's stance, further back.
+        at[k].Set(ts.front());
+        const double back = kWalkMPerS * (d.start_s - t);
+        const double x = d.motion.contact_x_m - back;
+        const double out = std::clamp((x + kFulcrumFromTip_m) / kFulcrumFromTip_m, 0.0, 1.0);
+        const double first_board_y = dives[k].truth.board_y_m.front();
+        m.board_y = first_board_y * out * out;
+        auto lm = at[k].landmarks;
+        for (auto& q : lm) q += cv::Point2d(-back, m.board_y * BoardShape(x) - first_board_y);
+        m.diver = lm;
+        m.faces_board = d.motion.faces_board;
+        continue;
+      }
+      if (local < ts.front() || t > DiveEnd(d, dives[k])) continue;
+      at[k].Set(std::min(local, ts.back()));
+      auto lm = at[k].landmarks;
+      if (local > ts.back()) {
+        // Under the water, going down at the speed it went in, or faster.
+        const std::size_t n = ts.size();
+        const double vy =
+            std::min(-2.0, (dives[k].truth.cg_y_m[n - 1] - dives[k].truth.cg_y_m[n - 2]) /
+                               (ts[n - 1] - ts[n - 2]));
+        for (auto& q : lm) q.y += vy * (local - ts.back());
+      }
+      m.diver = lm;
+      m.faces_board = d.motion.faces_board;
+      m.board_y = local <= ts.back() ? at[k].board_y : 0;
+    }
+    for (const auto& b : script.balks) {
+      const BalkTimes bt = TimesOf(b);
+      if (t < b.start_s || t > bt.end_s) continue;
+      const double x = t < bt.walk_out_s ? kBalkFromX_m + kWalkMPerS * (t - b.start_s)
+                       : t < bt.turn_s   ? kBalkTipX_m
+                                         : kBalkTipX_m - kWalkMPerS * (t - bt.turn_s);
+      // The board bends under them as far as they stand out past the fulcrum.
+      const double out =
+          std::clamp((x - kBalkTipX_m + kFulcrumFromTip_m) / kFulcrumFromTip_m, 0.0, 1.0);
+      m.board_y = stance_board_y * out * out;
+      auto lm = stance;
+      for (auto& q : lm) q += cv::Point2d(x, m.board_y * BoardShape(x) - stance_board_y);
+      m.diver = lm;
+    }
+    for (const auto& c : script.climb_outs) {
+      if (t < c.start_s || t > ClimbEnd(c)) continue;
+      const double u = t - c.start_s;
+      if (u < kClimbS) {
+        m.people.push_back({c.x_m, 0, 0, 0.05, -1.7 * (1 - u / kClimbS)});
+      } else {
+        const double w = u - kClimbS;
+        m.people.push_back({c.x_m + 1.3 * w, 2 * kPi * 1.8 * w, 0.25, 0, 0});
+      }
+    }
+    for (const auto& w : script.walks) {
+      if (t < w.start_s || t > WalkEnd(w)) continue;
+      const double u = t - w.start_s;
+      m.people.push_back({w.from_x_m + w.speed_m_per_s * u, 2 * kPi * 1.8 * u, 0.25, 0, 0});
+    }
+    return m;
+  };
+  const auto frames = static_cast<std::size_t>(std::floor(script.duration_s * script.rate_hz));
+  for (std::size_t i = 0; i < frames; ++i) {
+    const double t = static_cast<double>(i) / script.rate_hz;
+    video.Write(renderer.Render(t, i, moment_at));
+  }
+  video.Finish();
+
+  Json truth{{"frame_rate_hz", script.rate_hz},
+             {"frames", frames},
+             {"duration_s", static_cast<double>(frames) / script.rate_hz}};
+  Json jd = Json::array();
+  for (std::size_t k = 0; k < dives.size(); ++k) {
+    const auto& d = script.dives[k];
+    const double offset = d.start_s - dives[k].track.time_s.front();
+    const auto& dt = dives[k].truth;
+    Json entry = EntryTruth(dives[k]);
+    if (!entry.is_null()) entry["time_s"] = entry["time_s"].get<double>() + offset;
+    jd.push_back({{"name", d.name},
+                  {"start_s", d.start_s},
+                  {"walk_in_from_s", d.start_s - WalkInS(d)},
+                  {"touchdown_s", dt.touchdown_s + offset},
+                  {"takeoff_s", dt.takeoff_s + offset},
+                  {"entry", entry},
+                  {"end_s", DiveEnd(d, dives[k])},
+                  {"takeoff_vy_m_per_s", dt.takeoff_cg_vy_m_per_s},
+                  {"apex_height_m", dt.apex_height_m}});
+  }
+  truth["dives"] = jd;
+  Json jb = Json::array();
+  for (const auto& b : script.balks) {
+    const BalkTimes bt = TimesOf(b);
+    jb.push_back({{"start_s", b.start_s},
+                  {"at_tip_s", bt.walk_out_s},
+                  {"turn_s", bt.turn_s},
+                  {"end_s", bt.end_s}});
+  }
+  truth["balks"] = jb;
+  Json jc = Json::array();
+  for (const auto& c : script.climb_outs)
+    jc.push_back({{"start_s", c.start_s}, {"x_m", c.x_m}, {"end_s", ClimbEnd(c)}});
+  truth["climb_outs"] = jc;
+  Json jw = Json::array();
+  for (const auto& w : script.walks) jw.push_back({{"start_s", w.start_s}, {"end_s", WalkEnd(w)}});
+  truth["walks"] = jw;
+  return truth;
+}
+
+void WritePracticeTruth(const std::filesystem::path& dir, const SceneOptions& scene,
+                        const nlohmann::ordered_json& truth,
+                        const std::string& effective_config_yaml) {
+  EnsureDirectory(dir);
+  WriteFileAtomically(dir / "truth.json", truth.dump(2) + "\n");
+  WriteFileAtomically(dir / "calibration.yaml", CalibrationYaml(scene, CameraModel(scene.camera)));
   WriteRunYaml(dir, effective_config_yaml);
 }
 

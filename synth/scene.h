@@ -11,6 +11,7 @@
 #pragma once
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -83,5 +84,59 @@ SceneTruth RenderScene(const SceneOptions& options, LandmarkDive& dive,
 void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
                      const LandmarkDiveOptions& motion, const SceneOptions& scene,
                      const SceneTruth& truth, const std::string& effective_config_yaml);
+
+/// A practice filmed by one camera: dives with idle time between them, and
+/// what a scan must not take for a dive (config section `practice` of a
+/// synth config; `divelab synth` renders it into recording.mp4).
+struct PracticeScript {
+  double duration_s = 180;
+  double rate_hz = 60;
+  /// A dive: its motion (read from its own synth config, sampled at rate_hz)
+  /// and when its first sample, the hurdle's start or the standing press's,
+  /// is on the recording's clock. The diver appears there, as in every
+  /// rendered dive, and after the entry sinks out of sight under the water.
+  struct Dive {
+    std::string name;
+    LandmarkDiveOptions motion;
+    double start_s = 0;
+  };
+  /// Someone who walks out to the tip, stands, and walks back off the board.
+  struct Balk {
+    double start_s = 0, stand_s = 3;
+  };
+  /// Someone who climbs out of the water onto the deck at x_m (beside the
+  /// board's tip, along the plane) and walks away along it.
+  struct ClimbOut {
+    double start_s = 0, x_m = 3.4;
+  };
+  /// Someone walking along the deck behind the board.
+  struct Walk {
+    double start_s = 0, from_x_m = 4.8, speed_m_per_s = -1.3;
+  };
+  std::vector<Dive> dives;
+  std::vector<Balk> balks;
+  std::vector<ClimbOut> climb_outs;
+  std::vector<Walk> walks;
+  /// Throws divelab::ConfigError naming the key (events overlapping, or
+  /// outside the recording).
+  void Check() const;
+};
+
+/// Reads section `practice`; each dive's `config` is a synth config file
+/// (its motion, athlete and board; relative to `config_dir`).
+PracticeScript ReadPracticeScript(const ConfigSection& root,
+                                  const std::filesystem::path& config_dir);
+
+/// Renders the practice into `video_path` (streaming, one frame at a time)
+/// and returns its truth: per dive the recording's times of its start,
+/// touchdown (or press start), take-off and entry, and its numbers; the
+/// times of the balks, climbs and walks.
+nlohmann::ordered_json RenderPractice(const SceneOptions& options, const PracticeScript& script,
+                                      const std::filesystem::path& video_path);
+
+/// Writes truth.json (RenderPractice's), calibration.yaml and run.yaml.
+void WritePracticeTruth(const std::filesystem::path& dir, const SceneOptions& scene,
+                        const nlohmann::ordered_json& truth,
+                        const std::string& effective_config_yaml);
 
 }  // namespace divelab::synth

@@ -2,11 +2,12 @@ include(GoogleTest)
 if(DIVELAB_TSAN)
   # The tests that run code on several threads: the optimisation grid's
   # worker pool, the pose backend's frame pairs and the body model's folds
-  # and refits side by side (scripts/test selects them by name; the rest of
-  # these files repeat single-threaded code).
+  # and refits side by side, the session server's bounded pool
+  # (scripts/test selects them by name; the rest of these files repeat
+  # single-threaded code).
   add_executable(divelab_thread_tests digitize/pose_test.cc simulate/optimise_test.cc
-                                      kinematics/body_model_fit_test.cc)
-  target_link_libraries(divelab_thread_tests PRIVATE divelab_digitize divelab_capture divelab_synth
+                                      kinematics/body_model_fit_test.cc app/session_server_test.cc)
+  target_link_libraries(divelab_thread_tests PRIVATE divelab_server divelab_report divelab_digitize divelab_capture divelab_synth
                         divelab_simulate divelab_kinematics divelab_core GTest::gtest GTest::gtest_main)
   target_compile_definitions(divelab_thread_tests PRIVATE DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(divelab_thread_tests DISCOVERY_TIMEOUT 60)
@@ -81,7 +82,7 @@ if(DIVELAB_BUILD_E2E)
            COMMAND ${CMAKE_COMMAND} -DDIVELAB=$<TARGET_FILE:divelab> -DSOURCE=${CMAKE_SOURCE_DIR}
                    -DSCENES=${DIVELAB_TEST_SCENES} -P ${CMAKE_CURRENT_SOURCE_DIR}/e2e/render_scenes.cmake)
   set_tests_properties(render_scenes PROPERTIES FIXTURES_SETUP scenes LABELS e2e TIMEOUT 900)
-  add_executable(divelab_e2e_tests e2e/analyze_test.cc e2e/markerless_test.cc)
+  add_executable(divelab_e2e_tests e2e/analyze_test.cc e2e/markerless_test.cc e2e/practice_test.cc)
   target_link_libraries(divelab_e2e_tests PRIVATE divelab_report divelab_pipeline divelab_digitize divelab_kinematics divelab_core
                         nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   target_compile_definitions(divelab_e2e_tests PRIVATE

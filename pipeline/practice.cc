@@ -1,0 +1,301 @@
+#include "pipeline/practice.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/background_segm.hpp>
+
+#include "core/error.h"
+
+namespace divelab::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::ordered_json;
+
+// Where the moving things of one looked-at frame are, as flags.
+struct Sample {
+  double time_s = 0;
+  bool on_board = false;  // someone standing or pressing on the board
+  double on_board_x_m = 0;
+  bool in_air = false;    // someone above the board's level, in front of or over its end
+  bool in_water = false;  // something at the water line in front of the board
+  bool on_deck = false;   // someone on the deck (their feet at the water's level, off the board)
+};
+
+// A run of samples with one flag, gaps shorter than `bridge_s` closed.
+struct Run {
+  double start_s = 0, end_s = 0;
+};
+std::vector<Run> RunsOf(const std::vector<Sample>& samples, bool Sample::*flag, double bridge_s) {
+  std::vector<Run> runs;
+  for (const Sample& s : samples) {
+    if (!(s.*flag)) continue;
+    if (!runs.empty() && s.time_s - runs.back().end_s <= bridge_s)
+      runs.back().end_s = s.time_s;
+    else
+      runs.push_back({s.time_s, s.time_s});
+  }
+  return runs;
+}
+
+}  // namespace
+
+void PracticeOptions::Check() const {
+  if (!(scan_rate_hz >= 4 && scan_rate_hz <= 120))
+    throw ConfigError("must be in [4, 120] Hz: a flight must be seen in several frames",
+                      {.key = "practice.scan.rate_hz"});
+  if (scan_width_px < 160 || scan_width_px > 1920)
+    throw ConfigError("must be in [160, 1920] px", {.key = "practice.scan.width_px"});
+  if (!(min_person_height_m >= 0.3 && min_person_height_m <= 2.0))
+    throw ConfigError("must be in [0.3, 2] m", {.key = "practice.scan.min_person_height_m"});
+  if (!(max_flight_s >= 0.5 && max_flight_s <= 5))
+    throw ConfigError("must be in [0.5, 5] s", {.key = "practice.scan.max_flight_s"});
+  if (!(min_on_board_s >= 0 && min_on_board_s <= 5))
+    throw ConfigError("must be in [0, 5] s", {.key = "practice.scan.min_on_board_s"});
+  if (!(before_takeoff_s >= 0.5 && before_takeoff_s <= 30))
+    throw ConfigError("must be in [0.5, 30] s: the analysis needs the board contact",
+                      {.key = "practice.clip.before_takeoff_s"});
+  if (!(after_entry_s >= 0 && after_entry_s <= 30))
+    throw ConfigError("must be in [0, 30] s", {.key = "practice.clip.after_entry_s"});
+}
+
+void PracticeOptions::CheckBoardHeight() const {
+  if (!(std::isfinite(board_height_above_water_m) && board_height_above_water_m > 0 &&
+        board_height_above_water_m <= 10.5))
+    throw ConfigError(
+        "a practice is scanned for entries into the water: give the board's height above it "
+        "(1 or 3 for springboards)",
+        {.key = "board.height_above_water_m"});
+}
+
+PracticeOptions ReadPracticeOptions(const ConfigSection& root) {
+  PracticeOptions o;
+  const ConfigSection p = root.Section("practice");
+  const ConfigSection scan = p.Section("scan");
+  o.scan_rate_hz = scan.GetDouble("rate_hz", o.scan_rate_hz);
+  o.scan_width_px = scan.GetInt("width_px", o.scan_width_px);
+  o.min_person_height_m = scan.GetDouble("min_person_height_m", o.min_person_height_m);
+  o.max_flight_s = scan.GetDouble("max_flight_s", o.max_flight_s);
+  o.min_on_board_s = scan.GetDouble("min_on_board_s", o.min_on_board_s);
+  const ConfigSection clip = p.Section("clip");
+  o.before_takeoff_s = clip.GetDouble("before_takeoff_s", o.before_takeoff_s);
+  o.after_entry_s = clip.GetDouble("after_entry_s", o.after_entry_s);
+  o.Check();
+  return o;
+}
+
+PracticeScan ScanPractice(const fs::path& video, const capture::VideoOptions& video_options,
+                          const capture::CalibrationResult& calibration, const PracticeOptions& o) {
+  o.Check();
+  o.CheckBoardHeight();
+  if (calibration.moving_camera)
+    throw ConfigError("a practice is scanned from a camera that stays still",
+                      {.key = "calibration.camera"}, "set calibration.camera: static");
+  capture::VideoSource source(video, video_options);
+  const auto& info = source.info();
+  const double rate = info.rate_hz > 0 ? info.rate_hz : 30;
+  const long step = std::max(1L, std::lround(rate / o.scan_rate_hz));
+  const double shrink = static_cast<double>(o.scan_width_px) / info.width;
+  const cv::Size small(o.scan_width_px,
+                       std::max(1, static_cast<int>(std::lround(info.height * shrink))));
+  const double water_y = -o.board_height_above_water_m;
+  const double metres_per_px = calibration.scale_m_per_px / shrink;
+  // The background: a person standing still for some seconds stays
+  // foreground (the background's share must fall to 60 % before a new look
+  // joins it: about 14 s at this learning rate).
+  const double history_s = 20;
+  auto background =
+      cv::createBackgroundSubtractorMOG2(static_cast<int>(history_s * rate / step), 25.0, false);
+  background->setBackgroundRatio(0.6);
+  const double learning = step / (history_s * rate);
+  // The picture's first second trains the model quickly.
+  const long warm_up_samples = std::max(3L, std::lround(rate / step));
+
+  PracticeScan scan;
+  std::vector<Sample> samples;
+  cv::Mat tiny, mask;
+  const cv::Mat open_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3});
+  const cv::Mat close_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7});
+  long index = 0;
+  // A blob's point, small-image pixels -> plane metres.
+  const auto plane = [&](double x, double y) {
+    return calibration.PixelToPlane({x / shrink, y / shrink});
+  };
+  while (auto frame = source.Next(index % step == 0)) {
+    const long i = index++;
+    scan.duration_s = frame->time_s;
+    if (i % step != 0) continue;
+    // In colour: skin and a swimsuit against a grey wall differ more in hue
+    // than in brightness.
+    cv::resize(frame->image, tiny, small, 0, 0, cv::INTER_AREA);
+    const long n = scan.frames_looked_at++;
+    background->apply(tiny, mask, n < warm_up_samples ? 0.5 : learning);
+    if (n < warm_up_samples) continue;
+    cv::morphologyEx(mask, mask, cv::MORPH_OPEN, open_kernel);
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, close_kernel);
+    cv::Mat labels, stats, centroids;
+    const int count = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8);
+    // One person shows as several blobs where parts of them look like the
+    // background (legs against a grey wall) or where the board hides a band
+    // of them: blobs one above the other with a gap of less than 0.6 m are
+    // taken as one.
+    std::vector<cv::Rect> blobs;
+    for (int c = 1; c < count; ++c)
+      blobs.emplace_back(stats.at<int>(c, cv::CC_STAT_LEFT), stats.at<int>(c, cv::CC_STAT_TOP),
+                         stats.at<int>(c, cv::CC_STAT_WIDTH), stats.at<int>(c, cv::CC_STAT_HEIGHT));
+    for (bool merged = true; merged;) {
+      merged = false;
+      for (size_t a = 0; a < blobs.size() && !merged; ++a) {
+        for (size_t b = a + 1; b < blobs.size() && !merged; ++b) {
+          const cv::Rect& p = blobs[a];
+          const cv::Rect& q = blobs[b];
+          const bool overlap_x = p.x < q.x + q.width && q.x < p.x + p.width;
+          const int gap_px = std::max(p.y, q.y) - std::min(p.y + p.height, q.y + q.height);
+          if (overlap_x && gap_px * metres_per_px < 0.6) {
+            blobs[a] = p | q;
+            blobs.erase(blobs.begin() + static_cast<long>(b));
+            merged = true;
+          }
+        }
+      }
+    }
+    Sample s;
+    s.time_s = frame->time_s;
+    for (const cv::Rect& r : blobs) {
+      const double cx = r.x + 0.5 * r.width;
+      const cv::Point2d bottom = plane(cx, r.y + r.height), upper = plane(cx, r.y);
+      const double height_m = upper.y - bottom.y,
+                   width_m = std::abs(plane(r.x + r.width, r.y + r.height).x -
+                                      plane(r.x, r.y + r.height).x);
+      // Noise, a ripple, a bird: smaller than a forearm.
+      if (height_m < 0.25 && width_m < 0.25) continue;
+      if (bottom.x > -5.5 && bottom.x < 0.6 && bottom.y > -0.8 && bottom.y < 0.35 &&
+          height_m >= o.min_person_height_m) {
+        s.on_board = true;
+        s.on_board_x_m = bottom.x;
+      } else if (bottom.y >= 0.35 && bottom.x > -1.5 && bottom.x < 5 && height_m >= 0.4) {
+        s.in_air = true;
+      }
+      if (bottom.y <= water_y + 0.4 && upper.y >= water_y - 0.2 && bottom.x > -0.8 &&
+          bottom.x < 6 && !(height_m >= 1.2 && bottom.y >= water_y - 0.15)) {
+        s.in_water = true;  // at the water line, not standing on the deck
+      } else if (bottom.y < water_y + 0.4 && height_m >= 1.2) {
+        s.on_deck = true;
+      }
+    }
+    samples.push_back(s);
+  }
+  if (!source.warning().empty()) {
+    scan.rejected.push_back({scan.duration_s, scan.duration_s, "recording", source.warning()});
+  }
+
+  // A dive: on the board, then in the air, then in the water, in that order
+  // and soon after each other.
+  const double gap = 2.5 / o.scan_rate_hz;
+  const auto board_runs = RunsOf(samples, &Sample::on_board, gap);
+  const auto air_runs = RunsOf(samples, &Sample::in_air, gap);
+  const auto water_runs = RunsOf(samples, &Sample::in_water, gap);
+  std::vector<Run> dive_spans, balks;
+  for (const Run& b : board_runs) {
+    // A diver going down past the board's end looks like someone on it.
+    if (!scan.dives.empty() && b.start_s <= scan.dives.back().entry_s + 0.5) continue;
+    if (b.end_s - b.start_s < o.min_on_board_s) continue;
+    // The take-off: the last look on the board; then the air within half a
+    // second, and the water within the longest flight.
+    const auto air = std::find_if(air_runs.begin(), air_runs.end(), [&](const Run& a) {
+      return a.end_s > b.end_s && a.start_s <= b.end_s + 0.6;
+    });
+    const auto water = std::find_if(water_runs.begin(), water_runs.end(), [&](const Run& w) {
+      return w.start_s > b.end_s && w.start_s <= b.end_s + o.max_flight_s;
+    });
+    if (air == air_runs.end() || water == water_runs.end()) {
+      balks.push_back(b);
+      continue;
+    }
+    FoundDive d;
+    d.on_board_s = b.start_s;
+    // Half a look after the last look on the board: the take-off lies
+    // between them.
+    d.takeoff_s = b.end_s + 0.5 / o.scan_rate_hz;
+    d.entry_s = water->start_s;
+    d.clip_start_s = std::max(0.0, d.takeoff_s - o.before_takeoff_s);
+    d.clip_end_s = std::min(scan.duration_s, d.entry_s + o.after_entry_s);
+    scan.dives.push_back(d);
+    // What follows the entry (the splash, the diver surfacing and swimming
+    // away) belongs to the dive.
+    dive_spans.push_back({b.start_s, water->end_s + 3.0});
+  }
+  // Everything else that moved, outside the dives, as activities: looks
+  // less than 1.5 s apart are one (a walker's legs at the water's edge,
+  // then the whole walker on the deck).
+  struct Activity {
+    Run span;
+    bool board = false, deck = false, water = false;
+    double water_first_s = 1e300, deck_first_s = 1e300;
+  };
+  std::vector<Activity> activities;
+  const auto within = [](const std::vector<Run>& runs, double t, double before, double after) {
+    return std::any_of(runs.begin(), runs.end(), [&](const Run& r) {
+      return t >= r.start_s - before && t <= r.end_s + after;
+    });
+  };
+  for (const Sample& sm : samples) {
+    const bool board = sm.on_board && within(balks, sm.time_s, 0, 0);
+    if (!(board || sm.on_deck || sm.in_water) || within(dive_spans, sm.time_s, 0.5, 0)) continue;
+    if (activities.empty() || sm.time_s - activities.back().span.end_s > 1.5)
+      activities.push_back({{sm.time_s, sm.time_s}});
+    Activity& a = activities.back();
+    a.span.end_s = sm.time_s;
+    a.board = a.board || board;
+    a.deck = a.deck || sm.on_deck;
+    a.water = a.water || sm.in_water;
+    if (sm.in_water) a.water_first_s = std::min(a.water_first_s, sm.time_s);
+    if (sm.on_deck) a.deck_first_s = std::min(a.deck_first_s, sm.time_s);
+  }
+  for (const Activity& a : activities) {
+    if (a.board) {
+      scan.rejected.push_back(
+          {a.span.start_s, a.span.end_s, "balk",
+           fmt::format("someone on the board who did not take off into the water within {:.1f} s "
+                       "of leaving it (a balk, or walking the board)",
+                       o.max_flight_s)});
+    } else if (a.water && a.deck && a.water_first_s + 0.3 < a.deck_first_s) {
+      scan.rejected.push_back({a.span.start_s, a.span.end_s, "climb_out",
+                               "someone coming out of the water onto the deck: not a dive"});
+    } else if (a.deck) {
+      scan.rejected.push_back({a.span.start_s, a.span.end_s, "deck",
+                               "someone on the deck, not on the board: not a dive"});
+    } else if (a.span.end_s - a.span.start_s >= 0.3) {
+      scan.rejected.push_back({a.span.start_s, a.span.end_s, "water",
+                               "movement in the water without a take-off from the board before "
+                               "it (someone swimming)"});
+    }
+  }
+  std::sort(
+      scan.rejected.begin(), scan.rejected.end(),
+      [](const RejectedActivity& a, const RejectedActivity& b) { return a.start_s < b.start_s; });
+  return scan;
+}
+
+Json PracticeScanJson(const PracticeScan& scan) {
+  Json dives = Json::array();
+  for (const auto& d : scan.dives)
+    dives.push_back({{"on_board_s", d.on_board_s},
+                     {"takeoff_s", d.takeoff_s},
+                     {"entry_s", d.entry_s},
+                     {"clip_start_s", d.clip_start_s},
+                     {"clip_end_s", d.clip_end_s}});
+  Json rejected = Json::array();
+  for (const auto& r : scan.rejected)
+    rejected.push_back(
+        {{"start_s", r.start_s}, {"end_s", r.end_s}, {"what", r.what}, {"why", r.why}});
+  return {{"duration_s", scan.duration_s},
+          {"frames_looked_at", scan.frames_looked_at},
+          {"dives", dives},
+          {"rejected", rejected}};
+}
+
+}  // namespace divelab::pipeline

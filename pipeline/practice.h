@@ -1,0 +1,89 @@
+// A whole practice from one recording: a fast scan that finds each dive in a
+// long video from a static camera (someone on the board, off it into the
+// air, into the water) and tells it from what is not one (a balk, people on
+// the deck, someone climbing out), and the time window of the recording each
+// dive is analysed from.
+//
+// The scan looks at a few frames a second, small and grey, against a
+// background model (OpenCV's MOG2), and measures each moving blob in the
+// plane of the dive through the calibration: its feet and its top in metres
+// from the board's tip. That is what makes "on the board" different from
+// "walking on the deck behind it", which the picture alone cannot tell.
+#pragma once
+
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "capture/calibration.h"
+#include "capture/video_source.h"
+#include "core/config.h"
+
+namespace divelab::pipeline {
+
+/// Options of the scan and of the clips (config section `practice`).
+struct PracticeOptions {
+  /// Frames looked at per second (practice.scan.rate_hz) and their width
+  /// (practice.scan.width_px): enough to see a flight of half a second.
+  double scan_rate_hz = 15;
+  int scan_width_px = 320;
+  /// The smallest height above the board (m) of someone standing or pressing
+  /// on it (practice.scan.min_person_height_m): above it a walker behind a
+  /// 1 m board shows only head and shoulders.
+  double min_person_height_m = 1.1;
+  /// The longest time from leaving the board to the water (s;
+  /// practice.scan.max_flight_s): a 3 m flight lasts about 1.4 s.
+  double max_flight_s = 2.5;
+  /// Shortest time on the board before a take-off (s; practice.scan.min_on_board_s).
+  double min_on_board_s = 0.2;
+  /// The clip analysed: from this long before the take-off to this long
+  /// after the entry (practice.clip.before_takeoff_s, after_entry_s).
+  double before_takeoff_s = 2.0;
+  double after_entry_s = 1.0;
+  /// The board's top at rest above the water (m; board.height_above_water_m,
+  /// read with the kinematics' options; NaN: not given).
+  double board_height_above_water_m = std::numeric_limits<double>::quiet_NaN();
+  void Check() const;  // error keys: practice.*
+  /// The scan needs the water: board.height_above_water_m given.
+  void CheckBoardHeight() const;
+};
+
+/// Reads section `practice` (the board's height is the kinematics').
+PracticeOptions ReadPracticeOptions(const ConfigSection& root);
+
+/// One dive found: when it left the board and entered the water, and the
+/// clip to analyse (recording seconds, on the video's clock).
+struct FoundDive {
+  double on_board_s = 0, takeoff_s = 0, entry_s = 0;
+  double clip_start_s = 0, clip_end_s = 0;
+};
+
+/// Something that moved but was not a dive, and why.
+struct RejectedActivity {
+  double start_s = 0, end_s = 0;
+  std::string what;  // "balk", "climb_out", "deck", "water"
+  std::string why;
+};
+
+/// What the scan found.
+struct PracticeScan {
+  std::vector<FoundDive> dives;
+  std::vector<RejectedActivity> rejected;
+  double duration_s = 0;
+  long frames_looked_at = 0;
+};
+
+/// Scans `video` (static camera, calibrated by `calibration`). Streams: one
+/// small frame in memory at a time (plus the background model).
+PracticeScan ScanPractice(const std::filesystem::path& video,
+                          const capture::VideoOptions& video_options,
+                          const capture::CalibrationResult& calibration,
+                          const PracticeOptions& options);
+
+/// The scan as JSON (session.json's `practice` section).
+nlohmann::ordered_json PracticeScanJson(const PracticeScan& scan);
+
+}  // namespace divelab::pipeline
