@@ -4,8 +4,13 @@
 // analyses a session: one process per dive, resumable, failures isolated,
 // the session report at the end, the recording's times in session.json.
 #include <fmt/format.h>
+#include <pthread.h>
 #include <spawn.h>
 #include <sys/wait.h>
+
+#include <csignal>
+#include <functional>
+#include <future>
 
 #include <chrono>
 #include <cmath>
@@ -15,6 +20,7 @@
 #include "app/batch.h"
 #include "app/cli_support.h"
 #include "app/command.h"
+#include "app/session_server.h"
 #include "capture/calibration.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -34,7 +40,30 @@ struct PracticeArgs {
   BatchArgs batch;
   std::string recording;
   bool scan_only = false;
+  /// The divers in the order they take turns (--divers "Ann,Ben"): dive k
+  /// is the (k mod n)-th's.
+  std::string divers;
+  /// Serve the session folder while the dives are analysed (--serve).
+  bool serve = false;
+  SessionServerOptions server;
 };
+
+std::vector<std::string> SplitNames(const std::string& list) {
+  std::vector<std::string> names;
+  size_t start = 0;
+  while (start <= list.size()) {
+    const size_t end = std::min(list.find(',', start), list.size());
+    std::string name = list.substr(start, end - start);
+    const size_t a = name.find_first_not_of(' '), b = name.find_last_not_of(' ');
+    name = a == std::string::npos ? "" : name.substr(a, b - a + 1);
+    if (name.empty())
+      throw ConfigError("--divers has an empty name", {.key = "--divers"},
+                        "give the names separated by commas: --divers \"Ann,Ben\"");
+    names.push_back(name);
+    start = end + 1;
+  }
+  return names;
+}
 
 // The first seconds of the recording calibrate the whole (a camera on a
 // tripod); where the targets are hidden then, the error says so.
@@ -110,6 +139,43 @@ fs::path CutClip(const fs::path& recording, const std::string& recording_sha256,
   return clip;
 }
 
+// Serves `dir` while `work` runs, then until SIGINT or SIGTERM. The
+// server's threads never take those signals (they are blocked when the
+// threads start); the batch's own handler has them while it runs, so that a
+// Ctrl-C then stops the analyses as in `divelab batch`.
+int ServeWhile(const fs::path& dir, const SessionServerOptions& options,
+               const std::function<int()>& work) {
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  SessionServer server(dir, options);
+  server.Bind();
+  auto serving = std::async(std::launch::async, [&server] { server.Serve(); });
+  std::cout << "serving " << dir.string() << " at " << server.Url() << std::endl;
+  pthread_sigmask(SIG_UNBLOCK, &stop_signals, nullptr);
+  int rc = 0;
+  try {
+    rc = work();
+  } catch (...) {
+    do server.Stop();
+    while (serving.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready);
+    throw;
+  }
+  // The batch leaves its handler in place: back to waiting for the signal.
+  signal(SIGINT, SIG_DFL);
+  signal(SIGTERM, SIG_DFL);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+  std::cout << "every dive analysed; still serving at " << server.Url() << " (Ctrl-C stops)"
+            << std::endl;
+  int signal_number = 0;
+  sigwait(&stop_signals, &signal_number);
+  do server.Stop();
+  while (serving.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready);
+  return rc;
+}
+
 int RunPractice(PracticeArgs& args, const std::string& self) {
   const fs::path recording = fs::absolute(args.recording), out = fs::absolute(args.batch.out);
   if (!fs::is_regular_file(recording))
@@ -153,6 +219,8 @@ int RunPractice(PracticeArgs& args, const std::string& self) {
                 "see practice.json for what moved and why it was not taken for a dive; check "
                 "board.height_above_water_m and the calibration");
   }
+  const std::vector<std::string> divers =
+      args.divers.empty() ? std::vector<std::string>{} : SplitNames(args.divers);
   const std::string sha = Sha256OfFile(recording);
   pipeline::Session session;
   session.source = recording;
@@ -165,10 +233,17 @@ int RunPractice(PracticeArgs& args, const std::string& self) {
     e.where = fmt::format("{} at {:.2f} s", recording.filename().string(), d.takeoff_s);
     e.window = pipeline::SessionEntry::RecordingWindow{recording.string(), d.clip_start_s,
                                                        d.clip_end_s, d.takeoff_s, d.entry_s};
+    if (!divers.empty()) e.athlete = divers[k % divers.size()];
     session.entries.push_back(std::move(e));
   }
+  if (!args.serve) {
+    args.batch.given = std::move(session);
+    return RunBatch(args.batch, self);
+  }
+  // The page is there before the first dive is analysed.
+  pipeline::WriteSessionJson(out, session);
   args.batch.given = std::move(session);
-  return RunBatch(args.batch, self);
+  return ServeWhile(out, args.server, [&] { return RunBatch(args.batch, self); });
 }
 
 }  // namespace
@@ -193,6 +268,16 @@ Command RegisterPractice(CLI::App& app, const CommandContext& context) {
   cmd->add_flag("--retry-failed", args->batch.retry_failed,
                 "analyse the dives that failed before again");
   cmd->add_flag("--force", args->batch.force, "analyse every dive again");
+  cmd->add_option("--divers", args->divers,
+                  "the divers in the order they take turns, comma-separated (\"Ann,Ben\": dives "
+                  "1, 3, 5... are Ann's): names the dives for the session and the athlete store");
+  cmd->add_flag("--serve", args->serve,
+                "serve the session folder as `divelab serve` does while the dives are analysed, "
+                "and after until Ctrl-C");
+  cmd->add_option("--port", args->server.port, "with --serve: TCP port")->capture_default_str();
+  cmd->add_option("--bind", args->server.bind_address,
+                  "with --serve: address to listen on (not loopback: behind an access token)")
+      ->capture_default_str();
   args->batch.analysis.Register(cmd);
   const std::string self = context.self;
   return {cmd, [args, self] { return RunPractice(*args, self); }};
