@@ -39,6 +39,13 @@ std::string Text(const Json& j, const char* key) {
   return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : "";
 }
 
+// "at 2:05.3": a take-off's time in the recording, as a video player shows it.
+std::string RecordingTime(double s) {
+  const double tenths = std::round(s * 10) / 10;
+  return fmt::format("at {}:{:04.1f}", static_cast<long>(tenths) / 60,
+                     tenths - 60.0 * static_cast<double>(static_cast<long>(tenths) / 60));
+}
+
 std::string Cell(const Json& v, int digits) {
   if (!v.is_number()) return "–";
   return fmt::format("{:.{}f}", v.get<double>(), digits);
@@ -63,6 +70,8 @@ Json LoadSessionData(const fs::path& dir) {
              {"dive", e.dive_code},
              {"date", e.date},
              {"notes", e.notes}};
+    // A dive cut from a long recording (`divelab practice`): when, in it.
+    row["recording_takeoff_s"] = e.window ? Json(e.window->takeoff_s) : Json(nullptr);
     // One dive's damaged record fails that dive's row only; the rest of the
     // session is still reported.
     std::optional<Json> record;
@@ -190,7 +199,7 @@ std::string SessionCsv(const Json& d) {
   std::vector<std::string> header = {"index", "id",     "video", "athlete",    "dive",
                                      "date",  "status", "stage", "error_kind", "message"};
   for (const MetricDef* m : SessionMetrics()) header.emplace_back(m->key);
-  header.insert(header.end(), {"final_conclusion", "notes", "report"});
+  header.insert(header.end(), {"final_conclusion", "notes", "report", "recording_takeoff_s"});
   CsvWriter w(header);
   for (const auto& r : d["rows"]) {
     std::vector<std::string> cells = {std::to_string(r["index"].get<int>())};
@@ -204,6 +213,8 @@ std::string SessionCsv(const Json& d) {
     }
     for (const char* k : {"final_conclusion", "notes", "report"})
       cells.push_back(CsvField(r[k].get<std::string>()));
+    const Json& at = r["recording_takeoff_s"];
+    cells.push_back(at.is_number() ? FormatNumber(at.get<double>()) : "");
     w.AddCells(cells);
   }
   return w.text();
@@ -258,8 +269,10 @@ std::string SessionHtml(const Json& d, const ReportAssets& assets, const std::st
     h += fmt::format("<td>{}</td>", r["index"].get<int>());
     const std::string id = EscapeHtml(r["id"].get<std::string>());
     const std::string link = r["report"].get<std::string>();
-    h += "<td>" + (link.empty() ? id : "<a href=\"" + EscapeHtml(link) + "\">" + id + "</a>") +
-         "</td>";
+    h += "<td>" + (link.empty() ? id : "<a href=\"" + EscapeHtml(link) + "\">" + id + "</a>");
+    if (const Json& at = r["recording_takeoff_s"]; at.is_number())
+      h += " <span class=\"at\">" + RecordingTime(at.get<double>()) + "</span>";
+    h += "</td>";
     for (const char* k : {"athlete", "dive", "date"})
       h += "<td>" + EscapeHtml(r[k].get<std::string>()) + "</td>";
     std::string st = EscapeHtml(status);

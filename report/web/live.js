@@ -75,6 +75,13 @@
       } else {
         id.textContent = r.id;
       }
+      if (typeof r.recording_takeoff_s === 'number') {
+        const tenths = Math.round(r.recording_takeoff_s * 10) / 10;
+        const minutes = Math.floor(tenths / 60);
+        const seconds = (tenths - 60 * minutes).toFixed(1);
+        id.appendChild(document.createTextNode(' '));
+        id.appendChild(el('span', 'at ' + minutes + ':' + (seconds < 10 ? '0' : '') + seconds, 'at'));
+      }
       tr.appendChild(id);
       ['athlete', 'dive', 'date'].forEach(function (k) { tr.appendChild(el('td', r[k])); });
       let st = r.status;

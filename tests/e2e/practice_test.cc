@@ -76,6 +76,9 @@ TEST(Practice, EveryDiveIsFoundNoneInventedAndEachMeasuresAsWhenAlone) {
     EXPECT_NEAR(w["entry_s"].get<double>(), entry, 0.25) << t["name"];
   }
 
+  // The session page says where in the recording each dive is.
+  EXPECT_EQ(CountOccurrences(Slurp(out / "session.html"), "<span class=\"at\">at "), dives.size());
+
   // Rejected: the balk, each climb out and each walk, each as what it was,
   // and nothing else; none of it overlapping a dive.
   const Json& rejected = session["practice"]["rejected"];
