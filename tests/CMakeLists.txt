@@ -55,6 +55,7 @@ add_executable(divelab_tests
   pipeline/stage_folder_test.cc
   pipeline/simulation_check_test.cc
   pipeline/gravity_scale_test.cc
+  pipeline/practice_test.cc
   e2e/advise_cli_test.cc
   e2e/capture_cli_test.cc
   e2e/digitize_cli_test.cc
