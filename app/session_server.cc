@@ -194,6 +194,8 @@ struct SessionServer::Impl {
   report::LiveSessionPage page;
   httplib::Server http;
   int port = 0;
+  // Set from the caller's thread, read on the server's: behind a mutex.
+  std::mutex on_response_mutex;
   std::function<void(const std::string&, const std::string&, int)> on_response;
 
   std::mutex live_mutex;
@@ -367,9 +369,14 @@ SessionServer::SessionServer(const fs::path& session_dir, SessionServerOptions o
         Plain(res, 500, "divelab serve: internal error answering this request");
       });
   http.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
-    if (!impl_->on_response) return;
+    std::function<void(const std::string&, const std::string&, int)> callback;
+    {
+      std::lock_guard lock(impl_->on_response_mutex);
+      callback = impl_->on_response;
+    }
+    if (!callback) return;
     const auto below = impl_->BelowToken(req.path);
-    impl_->on_response(req.method, below ? *below : std::string("(no token)"), res.status);
+    callback(req.method, below ? *below : std::string("(no token)"), res.status);
   });
 }
 
@@ -416,6 +423,7 @@ const std::string& SessionServer::token() const { return impl_->options.token; }
 
 void SessionServer::OnResponse(
     std::function<void(const std::string&, const std::string&, int)> callback) {
+  std::lock_guard lock(impl_->on_response_mutex);
   impl_->on_response = std::move(callback);
 }
 

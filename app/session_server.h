@@ -67,7 +67,7 @@ class SessionServer {
   /// The access token ("" on loopback without one).
   const std::string& token() const;
   /// Called after each response (method, path without the token, status),
-  /// on the server's threads: the -v access log.
+  /// on the server's threads: the -v access log. May be set while serving.
   void OnResponse(std::function<void(const std::string&, const std::string&, int)> callback);
 
  private:
