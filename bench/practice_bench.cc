@@ -35,9 +35,9 @@ const Recording& PracticeAt(int height) {
   static std::map<int, Recording> made;
   if (auto it = made.find(height); it != made.end()) return it->second;
   const int width = height * 16 / 9;
-  const fs::path dir = fs::temp_directory_path() / ("divelab_practice_bench_" +
-                                                    std::to_string(::getpid()) + "_" +
-                                                    std::to_string(height));
+  const fs::path dir =
+      fs::temp_directory_path() /
+      ("divelab_practice_bench_" + std::to_string(::getpid()) + "_" + std::to_string(height));
   fs::create_directories(dir);
   const std::string scene_yaml =
       "scene:\n  width: " + std::to_string(width) + "\n  height: " + std::to_string(height) +
@@ -49,7 +49,8 @@ const Recording& PracticeAt(int height) {
       "         board_tag: true, board_tag_id: 20, board_tag_size_m: 0.16}\n";
   const std::string practice_yaml =
       "practice:\n  duration_s: 30\n  rate_hz: 60\n"
-      "  dives:\n    - {config: " DIVELAB_SOURCE_DIR "/configs/synth/forward_dive_pike.yaml, "
+      "  dives:\n    - {config: " DIVELAB_SOURCE_DIR
+      "/configs/synth/forward_dive_pike.yaml, "
       "start_s: 12}\n"
       "  climb_outs:\n    - {start_s: 19}\n  walks:\n    - {start_s: 3}\n";
   auto config = Config::FromString(scene_yaml + practice_yaml, "bench.yaml");
