@@ -16,6 +16,14 @@
 
 namespace divelab::app {
 
+sigset_t StopSignals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  return set;
+}
+
 namespace fs = std::filesystem;
 
 LoadedConfig LoadConfig(const std::string& path, const std::vector<ConfigOverride>& overrides) {

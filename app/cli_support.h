@@ -2,6 +2,8 @@
 // text and manifest inputs of a stage folder, the warnings and outputs printed.
 #pragma once
 
+#include <signal.h>
+
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <memory>
@@ -15,6 +17,10 @@
 #include "simulate/performance.h"
 
 namespace divelab::app {
+
+/// SIGINT and SIGTERM: what stops a command that runs until told to (taken
+/// with sigwait by the commands that serve).
+sigset_t StopSignals();
 
 /// The options of every stage from one file, read by the one reader.
 struct LoadedConfig {

@@ -10,7 +10,6 @@
 
 #include <csignal>
 #include <functional>
-#include <future>
 
 #include <chrono>
 #include <cmath>
@@ -145,24 +144,13 @@ fs::path CutClip(const fs::path& recording, const std::string& recording_sha256,
 // Ctrl-C then stops the analyses as in `divelab batch`.
 int ServeWhile(const fs::path& dir, const SessionServerOptions& options,
                const std::function<int()>& work) {
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
+  const sigset_t stop_signals = StopSignals();
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   SessionServer server(dir, options);
-  server.Bind();
-  auto serving = std::async(std::launch::async, [&server] { server.Serve(); });
+  server.Start();
   std::cout << "serving " << dir.string() << " at " << server.Url() << std::endl;
   pthread_sigmask(SIG_UNBLOCK, &stop_signals, nullptr);
-  int rc = 0;
-  try {
-    rc = work();
-  } catch (...) {
-    do server.Stop();
-    while (serving.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready);
-    throw;
-  }
+  const int rc = work();  // a throw stops the server on its way out
   // The batch leaves its handler in place: back to waiting for the signal.
   signal(SIGINT, SIG_DFL);
   signal(SIGTERM, SIG_DFL);
@@ -171,8 +159,7 @@ int ServeWhile(const fs::path& dir, const SessionServerOptions& options,
             << std::endl;
   int signal_number = 0;
   sigwait(&stop_signals, &signal_number);
-  do server.Stop();
-  while (serving.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready);
+  server.Stop();
   return rc;
 }
 

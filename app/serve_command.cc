@@ -4,9 +4,9 @@
 #include <spdlog/spdlog.h>
 
 #include <csignal>
-#include <future>
 #include <iostream>
 
+#include "app/cli_support.h"
 #include "app/command.h"
 #include "app/session_server.h"
 
@@ -22,18 +22,14 @@ int RunServe(const ServeArgs& args) {
   // SIGINT and SIGTERM are taken by this thread with sigwait, not by a
   // handler: stopping the server is not something a handler may do. Blocked
   // before the server's threads start, so that they inherit the mask.
-  sigset_t stop_signals;
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
+  const sigset_t stop_signals = StopSignals();
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
 
   SessionServer server(args.dir, args.options);
-  server.Bind();
   server.OnResponse([](const std::string& method, const std::string& path, int status) {
     spdlog::info("serve: {} {} {}", method, path, status);
   });
-  auto serving = std::async(std::launch::async, [&server] { server.Serve(); });
+  server.Start();
   std::cout << "serving " << args.dir << " at " << server.Url() << "\n";
   if (!server.token().empty())
     std::cout << "the address holds an access token: share it only with the coaches who should "
@@ -41,11 +37,7 @@ int RunServe(const ServeArgs& args) {
   std::cout << "Ctrl-C stops" << std::endl;
   int signal = 0;
   sigwait(&stop_signals, &signal);
-  // Stop until it has: a stop that came before the server was listening
-  // would otherwise be lost.
-  do server.Stop();
-  while (serving.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready);
-  serving.get();
+  server.Stop();
   std::cerr << "serve: stopped (" << (signal == SIGINT ? "SIGINT" : "SIGTERM") << ")\n";
   return 0;
 }

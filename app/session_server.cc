@@ -12,6 +12,7 @@
 #include <condition_variable>
 #include <deque>
 #include <fstream>
+#include <future>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -194,6 +195,7 @@ struct SessionServer::Impl {
   report::LiveSessionPage page;
   httplib::Server http;
   int port = 0;
+  std::future<void> serving;  // Start()'s thread
   // Set from the caller's thread, read on the server's: behind a mutex.
   std::mutex on_response_mutex;
   std::function<void(const std::string&, const std::string&, int)> on_response;
@@ -380,9 +382,15 @@ SessionServer::SessionServer(const fs::path& session_dir, SessionServerOptions o
   });
 }
 
-SessionServer::~SessionServer() { Stop(); }
+SessionServer::~SessionServer() {
+  try {
+    Stop();
+  } catch (const Error&) {
+    // The serving thread's own failure: nothing to do about it here.
+  }
+}
 
-int SessionServer::Bind() {
+int SessionServer::Start() {
   Impl& s = *impl_;
   const std::string& host = s.options.bind_address;
   if (s.options.port == 0) {
@@ -395,16 +403,20 @@ int SessionServer::Bind() {
                         {.key = "--port"},
                         "the port may be in use (another divelab serve?) or the address not this "
                         "machine's: choose another --port or --bind");
+  s.serving = std::async(std::launch::async, [&http = s.http] {
+    if (!http.listen_after_bind() && http.is_running())
+      throw ResourceError("the server stopped listening");
+  });
   return s.port;
 }
 
-void SessionServer::Serve() {
-  if (!impl_->http.listen_after_bind() && impl_->http.is_running())
-    throw ResourceError("the server stopped listening");
-}
-
 void SessionServer::Stop() {
-  if (impl_) impl_->http.stop();
+  if (!impl_ || !impl_->serving.valid()) return;
+  // httplib's stop() does nothing until the thread is listening: asked again
+  // until the thread has ended.
+  do impl_->http.stop();
+  while (impl_->serving.wait_for(std::chrono::milliseconds(20)) != std::future_status::ready);
+  impl_->serving.get();
 }
 
 std::string SessionServer::Url() const {

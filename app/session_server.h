@@ -46,7 +46,7 @@ bool IsLoopbackAddress(std::string_view address);
 std::optional<std::filesystem::path> ResolveInside(const std::filesystem::path& root,
                                                    std::string_view url_path);
 
-/// The server. Bind(), then Serve() (blocks until Stop()).
+/// The server: Start() serves on a thread of its own until Stop().
 class SessionServer {
  public:
   /// Throws divelab::Error when `session_dir` is not a session folder (no
@@ -56,11 +56,12 @@ class SessionServer {
   SessionServer(const SessionServer&) = delete;
   SessionServer& operator=(const SessionServer&) = delete;
 
-  /// Binds the address; returns the port. divelab::ResourceError when it
-  /// cannot (in use, not this machine's address).
-  int Bind();
-  /// Serves until Stop() (from another thread).
-  void Serve();
+  /// Binds the address and serves on a thread of its own (which inherits
+  /// the caller's signal mask); returns the port. divelab::ResourceError
+  /// when it cannot bind (in use, not this machine's address).
+  int Start();
+  /// Stops serving and waits for the serving thread; a stop that comes
+  /// before the thread is listening is not lost. Idempotent.
   void Stop();
   /// The address to open: "http://HOST:PORT/" or ".../TOKEN/".
   std::string Url() const;

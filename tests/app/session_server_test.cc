@@ -86,18 +86,12 @@ struct SessionFolder {
   }
 };
 
-// A server on a free port, serving on its own thread until the test ends.
+// A server on a free port, serving until the test ends.
 struct Running {
   SessionServer server;
   int port = 0;
-  std::future<void> serving;
   Running(const fs::path& dir, SessionServerOptions options) : server(dir, options) {
-    port = server.Bind();
-    serving = std::async(std::launch::async, [this] { server.Serve(); });
-  }
-  ~Running() {
-    do server.Stop();
-    while (serving.wait_for(std::chrono::milliseconds(20)) != std::future_status::ready);
+    port = server.Start();
   }
 };
 
@@ -382,7 +376,7 @@ TEST(SessionServer, BadOptionsAndFoldersAreNamedErrors) {
   same.port = first.port;
   SessionServer second(f.dir, same);
   try {
-    second.Bind();
+    second.Start();
     ADD_FAILURE() << "bound a port in use";
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::kResource);
