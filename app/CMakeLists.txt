@@ -21,6 +21,8 @@ add_executable(divelab main.cc
   kinematics_command.cc
   optimize_command.cc
   practice_command.cc
+  practice_live.cc
+  practice_support.cc
   progress.cc
   report_command.cc
   serve_command.cc

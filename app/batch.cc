@@ -154,7 +154,7 @@ class Batch {
         to_run.size(), skipped_done_, skipped_failed_,
         skipped_failed_ > 0 ? " (--retry-failed runs them again)" : "", jobs_, threads_per_job_);
 
-    InstallSignalHandlers();
+    InstallStopHandlers();
     started_ = Clock::now();
     size_t next = 0;
     std::map<pid_t, Job> running;
@@ -180,7 +180,10 @@ class Batch {
         throw InternalError(fmt::format("waitpid: {}", std::strerror(errno)));
       }
       const auto it = running.find(pid);
-      if (it == running.end()) continue;
+      if (it == running.end()) {
+        if (args_.on_other_child) args_.on_other_child(pid, status);
+        continue;
+      }
       const Job job = it->second;
       running.erase(it);
       if (g_stop_signal.load() != 0) continue;  // interrupted: not a result
@@ -258,15 +261,6 @@ class Batch {
            {"no_overlay", args_.analysis.no_overlay},
            {"history", UsesHistory() ? store_.string() : ""}};
     return s.dump();
-  }
-
-  static void InstallSignalHandlers() {
-    struct sigaction sa {};
-    sa.sa_handler = OnStopSignal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = 0;  // no SA_RESTART: waitpid returns EINTR and the loop sees the signal
-    ::sigaction(SIGINT, &sa, nullptr);
-    ::sigaction(SIGTERM, &sa, nullptr);
   }
 
   static void StopAll(const std::map<pid_t, Job>& running) {
@@ -404,6 +398,17 @@ void WriteAnalysisStatus(const std::string& file, int exit_code, const std::stri
   const Json j{{"exit_code", exit_code}, {"kind", kind}, {"message", message}, {"stage", stage}};
   WriteFileAtomically(file, j.dump(2) + "\n");
 }
+
+void InstallStopHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: a wait returns EINTR and the loop sees the signal
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+}
+
+int StopSignalReceived() { return g_stop_signal.load(); }
 
 int RunBatch(const BatchArgs& args, const std::string& self) {
   if (!args.collect.empty()) {

@@ -3,6 +3,9 @@
 // down, and memory is bounded by --jobs), resumable, shardable for Slurm.
 #pragma once
 
+#include <sys/types.h>
+
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,7 +24,17 @@ struct BatchArgs {
   /// The session itself, instead of reading `session` (`divelab practice`:
   /// the dives it cut from a recording).
   std::optional<pipeline::Session> given;
+  /// A child of this process that is not one of the batch's analyses ended
+  /// (the batch waits for any child): its pid and wait status (a live
+  /// practice's recorder).
+  std::function<void(pid_t, int)> on_other_child;
 };
+
+/// SIGINT and SIGTERM noted, not acted on at once: a batch and a live
+/// practice stop at their next step (a wait or a sleep is interrupted).
+void InstallStopHandlers();
+/// The stop signal noted since the program started (0: none).
+int StopSignalReceived();
 
 /// Runs the batch (or, with `collect`, builds the session report and the
 /// athlete store from the shards' folders). `self` is this program's path.

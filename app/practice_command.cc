@@ -4,12 +4,6 @@
 // analyses a session: one process per dive, resumable, failures isolated,
 // the session report at the end, the recording's times in session.json.
 #include <fmt/format.h>
-#include <pthread.h>
-#include <spawn.h>
-#include <sys/wait.h>
-
-#include <csignal>
-#include <functional>
 
 #include <chrono>
 #include <cmath>
@@ -19,7 +13,7 @@
 #include "app/batch.h"
 #include "app/cli_support.h"
 #include "app/command.h"
-#include "app/session_server.h"
+#include "app/practice_support.h"
 #include "capture/calibration.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -27,143 +21,21 @@
 #include "pipeline/options.h"
 #include "pipeline/practice.h"
 
-extern char** environ;
-
 namespace divelab::app {
 namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-struct PracticeArgs {
-  BatchArgs batch;
-  std::string recording;
-  bool scan_only = false;
-  /// The divers in the order they take turns (--divers "Ann,Ben"): dive k
-  /// is the (k mod n)-th's.
-  std::string divers;
-  /// Serve the session folder while the dives are analysed (--serve).
-  bool serve = false;
-  SessionServerOptions server;
-};
-
-std::vector<std::string> SplitNames(const std::string& list) {
-  std::vector<std::string> names;
-  size_t start = 0;
-  while (start <= list.size()) {
-    const size_t end = std::min(list.find(',', start), list.size());
-    std::string name = list.substr(start, end - start);
-    const size_t a = name.find_first_not_of(' '), b = name.find_last_not_of(' ');
-    name = a == std::string::npos ? "" : name.substr(a, b - a + 1);
-    if (name.empty())
-      throw ConfigError("--divers has an empty name", {.key = "--divers"},
-                        "give the names separated by commas: --divers \"Ann,Ben\"");
-    names.push_back(name);
-    start = end + 1;
-  }
-  return names;
-}
-
 // The first seconds of the recording calibrate the whole (a camera on a
 // tripod); where the targets are hidden then, the error says so.
 constexpr double kCalibrationSpanS = 5.0;
 
-// Runs `argv` (no shell: the paths are the user's), waits; its exit status.
-int Run(const std::vector<std::string>& argv) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawnp(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) return -1;
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-// The clip of one dive, re-encoded so that it starts on the frame asked for
-// (a stream copy could start only at a key frame), nearly losslessly (CRF
-// 12: the analysis must read what the recording shows). Kept when the same
-// window of the same recording was cut before.
-fs::path CutClip(const fs::path& recording, const std::string& recording_sha256,
-                 const pipeline::FoundDive& d, const fs::path& dir, const std::string& id) {
-  const fs::path clip = dir / (id + ".mp4"), record = dir / (id + ".json");
-  const Json want{
-      {"recording_sha256", recording_sha256}, {"start_s", d.clip_start_s}, {"end_s", d.clip_end_s}};
-  if (fs::exists(clip)) {
-    std::ifstream in(record);
-    try {
-      if (in && Json::parse(in) == want) return clip;
-    } catch (const nlohmann::json::exception&) {
-      // Damaged: cut again.
-    }
-  }
-  EnsureDirectory(dir);
-  const fs::path tmp = TemporarySibling(clip);
-  const int rc = Run({"ffmpeg",
-                      "-nostdin",
-                      "-v",
-                      "error",
-                      "-y",
-                      "-ss",
-                      fmt::format("{:.6f}", d.clip_start_s),
-                      "-i",
-                      recording.string(),
-                      "-t",
-                      fmt::format("{:.6f}", d.clip_end_s - d.clip_start_s),
-                      "-map",
-                      "0:v:0",
-                      "-c:v",
-                      "libx264",
-                      "-preset",
-                      "veryfast",
-                      "-crf",
-                      "12",
-                      "-pix_fmt",
-                      "yuv420p",
-                      "-an",
-                      "-f",
-                      "mp4",
-                      tmp.string()});
-  if (rc != 0) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw ResourceError(
-        fmt::format("ffmpeg could not cut {:.2f}..{:.2f} s of the recording (exit {})",
-                    d.clip_start_s, d.clip_end_s, rc),
-        {.file = recording.string()},
-        "check that ffmpeg is installed (scripts/setup) and the disk");
-  }
-  MoveIntoPlace(tmp, clip);
-  WriteFileAtomically(record, want.dump(2) + "\n");
-  return clip;
-}
-
-// Serves `dir` while `work` runs, then until SIGINT or SIGTERM. The
-// server's threads never take those signals (they are blocked when the
-// threads start); the batch's own handler has them while it runs, so that a
-// Ctrl-C then stops the analyses as in `divelab batch`.
-int ServeWhile(const fs::path& dir, const SessionServerOptions& options,
-               const std::function<int()>& work) {
-  const sigset_t stop_signals = StopSignals();
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
-  SessionServer server(dir, options);
-  server.Start();
-  std::cout << "serving " << dir.string() << " at " << server.Url() << std::endl;
-  pthread_sigmask(SIG_UNBLOCK, &stop_signals, nullptr);
-  const int rc = work();  // a throw stops the server on its way out
-  // The batch leaves its handler in place: back to waiting for the signal.
-  signal(SIGINT, SIG_DFL);
-  signal(SIGTERM, SIG_DFL);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
-  std::cout << "every dive analysed; still serving at " << server.Url() << " (Ctrl-C stops)"
-            << std::endl;
-  int signal_number = 0;
-  sigwait(&stop_signals, &signal_number);
-  server.Stop();
-  return rc;
-}
-
 int RunPractice(PracticeArgs& args, const std::string& self) {
+  if (args.live) return RunLivePractice(args, self);
+  if (capture::IsLiveSource(args.recording))
+    throw Error(fmt::format("\"{}\" is a camera or a stream, not a file", args.recording),
+                {.key = "RECORDING"}, "add --live to record it and analyse its dives as they come");
   const fs::path recording = fs::absolute(args.recording), out = fs::absolute(args.batch.out);
   if (!fs::is_regular_file(recording))
     throw Error("the recording does not exist", {.file = recording.string()});
@@ -207,7 +79,7 @@ int RunPractice(PracticeArgs& args, const std::string& self) {
                 "board.height_above_water_m and the calibration");
   }
   const std::vector<std::string> divers =
-      args.divers.empty() ? std::vector<std::string>{} : SplitNames(args.divers);
+      args.divers.empty() ? std::vector<std::string>{} : SplitDiverNames(args.divers);
   const std::string sha = Sha256OfFile(recording);
   pipeline::Session session;
   session.source = recording;
@@ -216,7 +88,8 @@ int RunPractice(PracticeArgs& args, const std::string& self) {
     const auto& d = scan.dives[k];
     pipeline::SessionEntry e;
     e.id = fmt::format("dive-{:02}", k + 1);
-    e.video = CutClip(recording, sha, d, out / "clips", e.id);
+    e.video = CutClip({.input = recording.string(), .identity = {{"recording_sha256", sha}}},
+                      d.clip_start_s, d.clip_end_s, out / "clips", e.id);
     e.where = fmt::format("{} at {:.2f} s", recording.filename().string(), d.takeoff_s);
     e.window = pipeline::SessionEntry::RecordingWindow{recording.string(), d.clip_start_s,
                                                        d.clip_end_s, d.takeoff_s, d.entry_s};
@@ -242,7 +115,14 @@ Command RegisterPractice(CLI::App& app, const CommandContext& context) {
       "a whole practice from one recording (static camera): finds every dive, cuts each into "
       "its own clip and analyses them as `batch` does; session.json keeps each dive's time in "
       "the recording and what the scan rejected, and why");
-  cmd->add_option("RECORDING", args->recording, "the recording (one video file)")->required();
+  cmd->add_option("RECORDING", args->recording,
+                  "the recording (one video file); with --live a camera (/dev/video0) or a "
+                  "stream (udp://..., http://..., rtsp://...)")
+      ->required();
+  cmd->add_flag("--live", args->live,
+                "record RECORDING (a camera or a stream) into the session folder in segments "
+                "and analyse each dive as soon as the diver is in the water; until the source "
+                "stops or Ctrl-C; run again to go on");
   AddOutFolder(cmd, args->batch.out,
                "the session folder: practice.json, clips/, one analysis "
                "folder per dive");

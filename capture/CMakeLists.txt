@@ -6,6 +6,7 @@ add_library(divelab_capture
   board_tag_follower.cc
   calibration.cc
   frame_prefetcher.cc
+  live_recording.cc
   video_source.cc
 )
 target_link_libraries(divelab_capture PUBLIC divelab_core ${OpenCV_LIBS} apriltag::apriltag apriltag::apriltag-utils

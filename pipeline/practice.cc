@@ -15,15 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-// Where the moving things of one looked-at frame are, as flags.
-struct Sample {
-  double time_s = 0;
-  bool on_board = false;  // someone standing or pressing on the board
-  double on_board_x_m = 0;
-  bool in_air = false;    // someone above the board's level, in front of or over its end
-  bool in_water = false;  // something at the water line in front of the board
-  bool on_deck = false;   // someone on the deck (their feet at the water's level, off the board)
-};
+using Sample = ScanSample;
 
 // A run of samples with one flag, gaps shorter than `bridge_s` closed.
 struct Run {
@@ -60,6 +52,7 @@ void PracticeOptions::Check() const {
                       {.key = "practice.clip.before_takeoff_s"});
   if (!(after_entry_s >= 0 && after_entry_s <= 30))
     throw ConfigError("must be in [0, 30] s", {.key = "practice.clip.after_entry_s"});
+  live.Check();
 }
 
 void PracticeOptions::CheckBoardHeight() const {
@@ -83,17 +76,26 @@ PracticeOptions ReadPracticeOptions(const ConfigSection& root) {
   const ConfigSection clip = p.Section("clip");
   o.before_takeoff_s = clip.GetDouble("before_takeoff_s", o.before_takeoff_s);
   o.after_entry_s = clip.GetDouble("after_entry_s", o.after_entry_s);
+  const ConfigSection live = p.Section("live");
+  o.live.segment_s = live.GetDouble("segment_s", o.live.segment_s);
+  o.live.stall_s = live.GetDouble("stall_s", o.live.stall_s);
   o.Check();
   return o;
 }
 
-PracticeScan ScanPractice(const fs::path& video, const capture::VideoOptions& video_options,
-                          const capture::CalibrationResult& calibration, const PracticeOptions& o) {
-  o.Check();
-  o.CheckBoardHeight();
-  if (calibration.moving_camera)
+PracticeScanner::PracticeScanner(const capture::CalibrationResult& calibration,
+                                 PracticeOptions options)
+    : calibration_(calibration), options_(std::move(options)) {
+  options_.Check();
+  options_.CheckBoardHeight();
+  if (calibration_.moving_camera)
     throw ConfigError("a practice is scanned from a camera that stays still",
                       {.key = "calibration.camera"}, "set calibration.camera: static");
+}
+
+void PracticeScanner::Scan(const fs::path& video, const capture::VideoOptions& video_options,
+                           double offset_s) {
+  const PracticeOptions& o = options_;
   capture::VideoSource source(video, video_options);
   const auto& info = source.info();
   const double rate = info.rate_hz > 0 ? info.rate_hz : 30;
@@ -102,37 +104,39 @@ PracticeScan ScanPractice(const fs::path& video, const capture::VideoOptions& vi
   const cv::Size small(o.scan_width_px,
                        std::max(1, static_cast<int>(std::lround(info.height * shrink))));
   const double water_y = -o.board_height_above_water_m;
-  const double metres_per_px = calibration.scale_m_per_px / shrink;
+  const double metres_per_px = calibration_.scale_m_per_px / shrink;
   // The background: a person standing still for some seconds stays
   // foreground (the background's share must fall to 60 % before a new look
   // joins it: about 14 s at this learning rate).
   const double history_s = 20;
-  auto background =
-      cv::createBackgroundSubtractorMOG2(static_cast<int>(history_s * rate / step), 25.0, false);
-  background->setBackgroundRatio(0.6);
+  if (!background_) {
+    background_ =
+        cv::createBackgroundSubtractorMOG2(static_cast<int>(history_s * rate / step), 25.0, false);
+    background_->setBackgroundRatio(0.6);
+  }
   const double learning = step / (history_s * rate);
   // The picture's first second trains the model quickly.
   const long warm_up_samples = std::max(3L, std::lround(rate / step));
 
-  PracticeScan scan;
-  std::vector<Sample> samples;
   cv::Mat tiny, mask;
   const cv::Mat open_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3});
   const cv::Mat close_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7});
   long index = 0;
   // A blob's point, small-image pixels -> plane metres.
   const auto plane = [&](double x, double y) {
-    return calibration.PixelToPlane({x / shrink, y / shrink});
+    return calibration_.PixelToPlane({x / shrink, y / shrink});
   };
   while (auto frame = source.Next(index % step == 0)) {
     const long i = index++;
-    scan.duration_s = frame->time_s;
+    const double time_s = offset_s + frame->time_s;
+    duration_s_ = std::max(duration_s_, time_s);
     if (i % step != 0) continue;
     // In colour: skin and a swimsuit against a grey wall differ more in hue
     // than in brightness.
     cv::resize(frame->image, tiny, small, 0, 0, cv::INTER_AREA);
-    const long n = scan.frames_looked_at++;
-    background->apply(tiny, mask, n < warm_up_samples ? 0.5 : learning);
+    ++frames_looked_at_;
+    const long n = model_samples_++;
+    background_->apply(tiny, mask, n < warm_up_samples ? 0.5 : learning);
     if (n < warm_up_samples) continue;
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN, open_kernel);
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, close_kernel);
@@ -163,7 +167,7 @@ PracticeScan ScanPractice(const fs::path& video, const capture::VideoOptions& vi
       }
     }
     Sample s;
-    s.time_s = frame->time_s;
+    s.time_s = time_s;
     for (const cv::Rect& r : blobs) {
       const double cx = r.x + 0.5 * r.width;
       const cv::Point2d bottom = plane(cx, r.y + r.height), upper = plane(cx, r.y);
@@ -186,12 +190,24 @@ PracticeScan ScanPractice(const fs::path& video, const capture::VideoOptions& vi
         s.on_deck = true;
       }
     }
-    samples.push_back(s);
+    samples_.push_back(s);
   }
-  if (!source.warning().empty()) {
-    scan.rejected.push_back({scan.duration_s, scan.duration_s, "recording", source.warning()});
-  }
+  if (!source.warning().empty())
+    warnings_.push_back(fmt::format("{}: {}", video.filename().string(), source.warning()));
+}
 
+PracticeScan PracticeScanner::Result(bool still_recording) const {
+  const PracticeOptions& o = options_;
+  const std::vector<Sample>& samples = samples_;
+  PracticeScan scan;
+  scan.duration_s = duration_s_;
+  scan.frames_looked_at = frames_looked_at_;
+  for (const std::string& w : warnings_)
+    scan.rejected.push_back({duration_s_, duration_s_, "recording", w});
+  // While recording, what began in the last seconds may still become a dive
+  // (or the end of one).
+  const double open_from_s = still_recording ? duration_s_ - o.max_flight_s - o.after_entry_s - 3.5
+                                             : std::numeric_limits<double>::infinity();
   // A dive: on the board, then in the air, then in the water, in that order
   // and soon after each other.
   const double gap = 2.5 / o.scan_rate_hz;
@@ -212,9 +228,11 @@ PracticeScan ScanPractice(const fs::path& video, const capture::VideoOptions& vi
       return w.start_s > b.end_s && w.start_s <= b.end_s + o.max_flight_s;
     });
     if (air == air_runs.end() || water == water_runs.end()) {
+      if (b.end_s >= open_from_s) break;
       balks.push_back(b);
       continue;
     }
+    if (still_recording && water->start_s + o.after_entry_s > duration_s_) break;
     FoundDive d;
     d.on_board_s = b.start_s;
     // Half a look after the last look on the board: the take-off lies
@@ -256,6 +274,7 @@ PracticeScan ScanPractice(const fs::path& video, const capture::VideoOptions& vi
     if (sm.on_deck) a.deck_first_s = std::min(a.deck_first_s, sm.time_s);
   }
   for (const Activity& a : activities) {
+    if (a.span.end_s >= open_from_s) break;
     if (a.board) {
       scan.rejected.push_back(
           {a.span.start_s, a.span.end_s, "balk",
@@ -278,6 +297,41 @@ PracticeScan ScanPractice(const fs::path& video, const capture::VideoOptions& vi
       scan.rejected.begin(), scan.rejected.end(),
       [](const RejectedActivity& a, const RejectedActivity& b) { return a.start_s < b.start_s; });
   return scan;
+}
+
+PracticeScan ScanPractice(const fs::path& video, const capture::VideoOptions& video_options,
+                          const capture::CalibrationResult& calibration, const PracticeOptions& o) {
+  PracticeScanner scanner(calibration, o);
+  scanner.Scan(video, video_options);
+  return scanner.Result();
+}
+
+Json PracticeScanner::SamplesJson() const {
+  // Compact: one array per sample (an hour at 15 Hz is 54,000 of them).
+  Json samples = Json::array();
+  for (const Sample& s : samples_)
+    samples.push_back({s.time_s, s.on_board, s.on_board_x_m, s.in_air, s.in_water, s.on_deck});
+  return {{"duration_s", duration_s_},
+          {"frames_looked_at", frames_looked_at_},
+          {"warnings", warnings_},
+          {"samples", samples}};
+}
+
+void PracticeScanner::RestoreSamples(const Json& json) {
+  try {
+    samples_.clear();
+    for (const Json& a : json.at("samples"))
+      samples_.push_back({a.at(0).get<double>(), a.at(1).get<bool>(), a.at(2).get<double>(),
+                          a.at(3).get<bool>(), a.at(4).get<bool>(), a.at(5).get<bool>()});
+    duration_s_ = json.at("duration_s").get<double>();
+    frames_looked_at_ = json.at("frames_looked_at").get<long>();
+    warnings_ = json.at("warnings").get<std::vector<std::string>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(fmt::format("the scan's saved samples are damaged ({})", e.what()), {},
+                "delete the file to look at the recording again");
+  }
+  background_.reset();
+  model_samples_ = 0;
 }
 
 Json PracticeScanJson(const PracticeScan& scan) {

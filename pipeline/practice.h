@@ -17,8 +17,10 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/video/background_segm.hpp>
 
 #include "capture/calibration.h"
+#include "capture/live_recording.h"
 #include "capture/video_source.h"
 #include "core/config.h"
 
@@ -43,6 +45,8 @@ struct PracticeOptions {
   /// after the entry (practice.clip.before_takeoff_s, after_entry_s).
   double before_takeoff_s = 2.0;
   double after_entry_s = 1.0;
+  /// A live source's recording (practice.live.*).
+  capture::LiveRecordingOptions live;
   /// The board's top at rest above the water (m; board.height_above_water_m,
   /// read with the kinematics' options; NaN: not given).
   double board_height_above_water_m = std::numeric_limits<double>::quiet_NaN();
@@ -76,8 +80,54 @@ struct PracticeScan {
   long frames_looked_at = 0;
 };
 
-/// Scans `video` (static camera, calibrated by `calibration`). Streams: one
-/// small frame in memory at a time (plus the background model).
+/// What one looked-at frame showed: the scan's evidence, kept so that a
+/// live practice restarted goes on from it without looking again.
+struct ScanSample {
+  double time_s = 0;
+  bool on_board = false;  // someone standing or pressing on the board
+  double on_board_x_m = 0;
+  bool in_air = false;    // someone above the board's level, in front of or over its end
+  bool in_water = false;  // something at the water line in front of the board
+  bool on_deck = false;   // someone on the deck (their feet at the water's level, off the board)
+};
+
+/// The scan, fed the recording one piece after another (a live recording's
+/// segments) or whole. The background model carries over from one piece to
+/// the next; one small frame is in memory at a time.
+class PracticeScanner {
+ public:
+  /// Throws ConfigError for a moving camera or options out of range.
+  PracticeScanner(const capture::CalibrationResult& calibration, PracticeOptions options);
+
+  /// Looks at `video`, a piece of the recording whose first frame is at
+  /// `offset_s` on the recording's clock.
+  void Scan(const std::filesystem::path& video, const capture::VideoOptions& video_options,
+            double offset_s = 0);
+
+  /// What was looked at so far, and the same given back (a restart): the
+  /// background is then learnt afresh from the next piece.
+  nlohmann::ordered_json SamplesJson() const;
+  void RestoreSamples(const nlohmann::ordered_json& json);
+  double duration_s() const { return duration_s_; }
+
+  /// The dives and the rest from everything looked at so far. With
+  /// `still_recording`, what may still become a dive is left out: a dive is
+  /// given only once its clip lies inside what was looked at, and nothing in
+  /// the last seconds is rejected yet.
+  PracticeScan Result(bool still_recording = false) const;
+
+ private:
+  capture::CalibrationResult calibration_;
+  PracticeOptions options_;
+  cv::Ptr<cv::BackgroundSubtractorMOG2> background_;
+  long model_samples_ = 0;  // frames the background has learnt from
+  std::vector<ScanSample> samples_;
+  std::vector<std::string> warnings_;
+  double duration_s_ = 0;
+  long frames_looked_at_ = 0;
+};
+
+/// Scans `video` (static camera, calibrated by `calibration`) whole.
 PracticeScan ScanPractice(const std::filesystem::path& video,
                           const capture::VideoOptions& video_options,
                           const capture::CalibrationResult& calibration,
