@@ -138,7 +138,14 @@ class TakeScan {
     bool scanned = false;
     for (; scanned_ < segments_.size(); ++scanned_) {
       const auto& s = segments_[scanned_];
-      scanner_->Scan(s.path, video_, s.start_s);
+      try {
+        scanner_->Scan(s.path, video_, s.start_s);
+      } catch (const Error& e) {
+        // One damaged segment (a crash as it was written) is a gap in the
+        // recording, not the end of the practice.
+        std::cerr << fmt::format("practice: {} cannot be read, skipped: {}\n",
+                                 s.path.filename().string(), e.what());
+      }
       scanned = true;
     }
     if (scanned) {
@@ -226,19 +233,6 @@ class LivePractice {
                         "stop it first, or give another --out");
     state_ = ReadState(out_, args_.recording);
     InstallStopHandlers();
-    // What an earlier run left: its take scanned to its end, its dives cut
-    // and analysed.
-    for (Take& t : state_.takes) {
-      if (t.closed) continue;
-      TakeScan scan(t.Dir(out_), options_);
-      if (scan.Update(true)) Register(t, scan, scan.Result(false));
-      t.closed = true;
-      if (t.ended_because.empty()) t.ended_because = "the run recording it stopped";
-      WriteState(out_, state_);
-    }
-    WriteOutputs();
-    if (Analyse() >= 128) return Stopped();
-
     Take take;
     take.number = static_cast<int>(state_.takes.size()) + 1;
     take.started_unix_s = UnixNow();
@@ -247,20 +241,35 @@ class LivePractice {
                         : take.started_unix_s - state_.takes.front().started_unix_s +
                               state_.takes.front().offset_s;
     const fs::path dir = take.Dir(out_);
-    fs::remove_all(dir);  // a take that never got a segment
+    // A take number is reused only when its take recorded nothing.
+    fs::remove_all(dir);
     capture::LiveRecorder recorder(args_.recording, dir, options_.practice.live);
     recorder_ = &recorder;
+    state_.takes.push_back(take);
+    WriteState(out_, state_);
     std::cerr << fmt::format("practice: recording {} into {} (take {})\n", args_.recording,
                              dir.string(), take.number);
+    // What an earlier run left, while this one records: its take scanned
+    // to its end, its dives cut and analysed.
+    for (Take& t : state_.takes) {
+      if (t.closed || t.number == take.number) continue;
+      TakeScan earlier(t.Dir(out_), options_);
+      if (earlier.Update(true)) Register(t, earlier, earlier.Result(false));
+      t.closed = true;
+      if (t.ended_because.empty()) t.ended_because = "the run recording it stopped";
+      WriteState(out_, state_);
+    }
+    WriteOutputs();
+    if (Analyse() >= 128) return Stopped();
+
     TakeScan scan(dir, options_);
-    bool listed = false;
+    bool got_video = false;
     size_t written = 0;
     while (StopSignalReceived() == 0) {
       const bool running = recorder.Running();
       if (scan.Update(!running)) {
-        if (!listed) {
-          state_.takes.push_back(take);
-          listed = true;
+        if (!got_video) {
+          got_video = true;
           std::cerr << "practice: the source is recording; dives are analysed as they end\n";
         }
         if (Register(state_.takes.back(), scan, scan.Result(running))) {
@@ -278,9 +287,11 @@ class LivePractice {
     }
     recorder.Stop();
     recorder_ = nullptr;
-    if (!listed) {
-      if (StopSignalReceived() != 0) return Stopped();
+    if (!got_video && capture::ReadRecordedSegments(dir, true).empty()) {
+      state_.takes.pop_back();
+      WriteState(out_, state_);
       fs::remove_all(dir);
+      if (StopSignalReceived() != 0) return Stopped();
       throw ResourceError(
           fmt::format("no video came from {}: {}", args_.recording, recorder.end_reason()),
           {.file = args_.recording},

@@ -23,6 +23,9 @@ using Clock = std::chrono::steady_clock;
 
 constexpr const char* kList = "segments.csv";
 constexpr const char* kLog = "recorder.log";
+// FFmpeg writes nothing while it probes a source that has just started
+// (up to its analyzeduration, 5 s, and longer on a slow link).
+constexpr double kFirstDataGraceS = 15.0;
 
 fs::path PartPath(const fs::path& dir, size_t index) {
   return dir / fmt::format("part-{:05}.ts", index);
@@ -93,7 +96,11 @@ std::vector<RecordedSegment> ReadRecordedSegments(const fs::path& dir, bool with
                   {.file = (dir / kList).string(), .line = number},
                   "the recording was written by another program, or the disk is damaged");
     }
-    if (!fs::exists(s.path)) continue;
+    // A segment closed before any packet reached it (a stop while FFmpeg
+    // was still probing the source) holds nothing.
+    std::error_code ec;
+    const auto size = fs::file_size(s.path, ec);
+    if (ec || size == 0 || !(s.end_s > s.start_s)) continue;
     segments.push_back(std::move(s));
   }
   if (with_unlisted) {
@@ -204,7 +211,7 @@ bool LiveRecorder::Running() {
     last_bytes_ = bytes;
     last_progress_ = Clock::now();
   } else if (std::chrono::duration<double>(Clock::now() - last_progress_).count() >
-             options_.stall_s) {
+             options_.stall_s + (bytes == 0 ? kFirstDataGraceS : 0.0)) {
     end_reason_ = fmt::format(
         "no data from the source for {:.0f} s (a camera unplugged, a stream that stopped)",
         options_.stall_s);

@@ -4,14 +4,28 @@
 // and none invented, each clip has the margins asked for, what was not a
 // dive is listed with what it was, and each dive's numbers are those of the
 // same dive rendered alone and analysed alone.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include <functional>
 
 #include "tests/e2e/cli_support.h"
+
+extern char** environ;
 
 namespace divelab::testing_support {
 namespace {
@@ -134,6 +148,171 @@ TEST(Practice, EveryDiveIsFoundNoneInventedAndEachMeasuresAsWhenAlone) {
         << dives[k]["name"];
   }
   fs::remove_all(work);
+}
+
+// --- Live: the rendered practice streamed over UDP MPEG-TS on loopback ---
+
+int FreeUdpPort() {
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t n = sizeof a;
+  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
+  close(fd);
+  return ntohs(a.sin_port);
+}
+
+// Starts a shell command line in the background, its output in `log`; the
+// pid is the command's own (exec), so that a signal reaches it.
+pid_t StartShell(const std::string& command, const fs::path& log) {
+  const std::string line = "exec " + command + " > " + log.string() + " 2>&1 < /dev/null";
+  const char* argv[] = {"/bin/sh", "-c", line.c_str(), nullptr};
+  pid_t pid = 0;
+  EXPECT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  return pid;
+}
+
+int WaitExit(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+bool WaitFor(const std::function<bool()>& done, double seconds) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  return true;
+}
+
+// The recording from `from_s` (a key frame: a stream is copied from one)
+// for `seconds`, sent as a camera's encoder would, at twice real time (the
+// test's time; bench/practice_live_bench streams in real time).
+void Stream(double from_s, double seconds, int port) {
+  const auto r = RunShell(fmt::format(
+      "ffmpeg -nostdin -v error -ss {} -readrate 2 -t {} -i {} -map 0:v:0 -c copy -f mpegts "
+      "'udp://127.0.0.1:{}?pkt_size=1316'",
+      from_s, seconds, (Scene("practice") / "recording.mp4").string(), port));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+}
+
+class PracticeLive : public CliTest {
+ protected:
+  void SetUp() override {
+    CliTest::SetUp();
+    port_ = FreeUdpPort();
+    cfg_ = WriteConfig(dir_);
+    std::ofstream(cfg_, std::ios::app) << "practice:\n  live:\n    stall_s: 3\n";
+    out_ = dir_ / "session";
+  }
+  // divelab practice --live on the port, in the background, once it listens.
+  pid_t StartLive(const std::string& log, const std::string& prefix = "") {
+    const fs::path file = dir_ / log;
+    const pid_t pid = StartShell(
+        prefix + DIVELAB_BINARY + (" practice udp://127.0.0.1:" + std::to_string(port_)) +
+            " --live --config " + cfg_.string() + " --no-report -j 2 --out " + out_.string(),
+        file);
+    EXPECT_TRUE(
+        WaitFor([&] { return Slurp(file).find("practice: recording") != std::string::npos; }, 60))
+        << Slurp(file);
+    // FFmpeg listens once its socket is bound (a busy machine starts it late).
+    const std::string bound = fmt::format(":{:04X} ", port_);
+    EXPECT_TRUE(
+        WaitFor([&] { return Slurp("/proc/net/udp").find(bound) != std::string::npos; }, 30));
+    return pid;
+  }
+  std::string Status(const std::string& id) const {
+    if (!fs::exists(out_ / id / "batch.json")) return "";
+    return Read(out_ / id / "batch.json").value("status", "");
+  }
+  int port_ = 0;
+  fs::path cfg_, out_;
+};
+
+// The stream begins at the recording's key frame at 8.333 s: the first
+// take's clock is the recording's less that.
+constexpr double kStreamStartS = 25.0 / 3.0;
+
+TEST_F(PracticeLive, ADiveStoppedMidAnalysisIsFinishedAfterARestartAndNoFinishedDiveIsRedone) {
+  const Json truth = Read(Scene("practice") / "truth.json");
+  // Take 1: the first two dives (8.33..49.96 s of the recording); SIGTERM
+  // as the second one's analysis starts, the recording still going.
+  const pid_t first = StartLive("first.log");
+  std::thread stream([&] { Stream(kStreamStartS + 0.01, 41.6, port_); });
+  const bool second_started =
+      WaitFor([&] { return fs::exists(out_ / "dive-02" / "analyze.log"); }, 180);
+  kill(first, SIGTERM);
+  const int first_rc = WaitExit(first);
+  stream.join();
+  ASSERT_TRUE(second_started) << Slurp(dir_ / "first.log");
+  EXPECT_EQ(first_rc, 128 + SIGTERM) << Slurp(dir_ / "first.log");
+  EXPECT_EQ(Status("dive-01"), "done") << Slurp(dir_ / "first.log");
+  EXPECT_EQ(Status("dive-02"), "") << "the interrupted analysis is not taken as finished";
+  const auto dive1_written = fs::last_write_time(out_ / "dive-01" / "summary.json");
+  const Json state = Read(out_ / "live.json");
+  ASSERT_EQ(state["takes"].size(), 1u);
+  EXPECT_FALSE(state["takes"][0]["closed"].get<bool>());
+
+  // Take 2: the restart finishes dive 2 while it records what follows (a
+  // climb out, no dive), then the stream stops: a camera unplugged.
+  const pid_t second = StartLive("second.log");
+  Stream(50.01, 8.0, port_);
+  EXPECT_EQ(WaitExit(second), 0) << Slurp(dir_ / "second.log");
+  EXPECT_NE(Slurp(dir_ / "second.log").find("no data from the source for 3 s"), std::string::npos)
+      << Slurp(dir_ / "second.log");
+
+  const Json session = Read(out_ / "session.json");
+  ASSERT_EQ(session["entries"].size(), 2u) << session["practice"].dump(2);
+  EXPECT_EQ(Status("dive-01"), "done");
+  EXPECT_EQ(Status("dive-02"), "done") << Slurp(dir_ / "second.log");
+  EXPECT_EQ(fs::last_write_time(out_ / "dive-01" / "summary.json"), dive1_written)
+      << "a finished dive is not analysed again";
+  for (size_t k = 0; k < 2; ++k) {
+    const Json& t = truth["dives"][k];
+    const Json& w = session["entries"][k]["recording"];
+    EXPECT_NEAR(w["takeoff_s"].get<double>() + kStreamStartS, t["takeoff_s"].get<double>(), 0.25)
+        << t["name"];
+    EXPECT_NEAR(w["entry_s"].get<double>() + kStreamStartS, t["entry"]["time_s"].get<double>(),
+                0.25)
+        << t["name"];
+    const Json summary =
+        Read(out_ / session["entries"][k]["id"].get<std::string>() / "summary.json");
+    EXPECT_NEAR(summary["takeoff_vy_m_per_s"].get<double>(), t["takeoff_vy_m_per_s"].get<double>(),
+                2 * summary["takeoff_vy_m_per_s_sd"].get<double>())
+        << t["name"];
+  }
+  const Json& takes = session["practice"]["live"]["takes"];
+  ASSERT_EQ(takes.size(), 2u);
+  EXPECT_EQ(takes[0]["ended_because"], "stopped by a signal");
+  EXPECT_NE(takes[1]["ended_because"].get<std::string>().find("no data"), std::string::npos);
+}
+
+TEST_F(PracticeLive, AFullDiskStopsWithAClearErrorAndTheNextRunGoesOn) {
+  // A file-size limit between a segment (about 120 kB) and a dive's clip
+  // (about 330 kB): the recording goes on, the cut fails.
+  const pid_t limited = StartLive("limited.log", "prlimit --fsize=200000 ");
+  Stream(kStreamStartS + 0.01, 8.4, port_);  // the first dive
+  const int rc = WaitExit(limited);
+  const std::string log = Slurp(dir_ / "limited.log");
+  EXPECT_EQ(rc, kExitResource) << log;
+  EXPECT_NE(log.find("could not cut"), std::string::npos) << log;
+  EXPECT_NE(log.find("file-size limit"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out_ / "clips" / "dive-01.mp4"));
+  if (fs::exists(out_ / "clips"))
+    for (const auto& f : fs::directory_iterator(out_ / "clips"))
+      ADD_FAILURE() << "left behind: " << f.path();
+  EXPECT_GE(Slurp(out_ / "recording" / "take-01" / "segments.csv").size(), 20u);
+
+  // Room again: the dive recorded before is cut and analysed.
+  const pid_t again = StartLive("again.log");
+  Stream(kStreamStartS + 8.34, 6.0, port_);
+  EXPECT_EQ(WaitExit(again), 0) << Slurp(dir_ / "again.log");
+  EXPECT_EQ(Status("dive-01"), "done") << Slurp(dir_ / "again.log");
+  EXPECT_EQ(Read(out_ / "session.json")["entries"].size(), 1u);
 }
 
 }  // namespace
