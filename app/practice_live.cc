@@ -132,7 +132,7 @@ class TakeScan {
   // one left open by a recorder that died too). False until the first
   // segment has calibrated the take.
   bool Update(bool to_the_end) {
-    segments_ = capture::ReadRecordedSegments(dir_, to_the_end);
+    segments_ = clock_.Place(capture::ReadRecordedSegments(dir_, to_the_end));
     if (segments_.empty()) return false;
     if (!scanner_) Begin();
     bool scanned = false;
@@ -212,6 +212,7 @@ class TakeScan {
   const pipeline::PipelineOptions& options_;
   capture::VideoOptions video_;
   std::vector<capture::RecordedSegment> segments_;
+  capture::SegmentClock clock_;
   std::unique_ptr<pipeline::PracticeScanner> scanner_;
   size_t scanned_ = 0;
 };

@@ -2,8 +2,6 @@
 
 #include <fmt/format.h>
 #include <pthread.h>
-#include <spawn.h>
-#include <sys/wait.h>
 
 #include <csignal>
 #include <fstream>
@@ -12,36 +10,11 @@
 #include "app/cli_support.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
-
-extern char** environ;
+#include "core/subprocess.h"
 
 namespace divelab::app {
-namespace {
-
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
-
-// Runs `argv` (no shell: the paths are the user's) in `cwd` (empty: here),
-// waits; its exit status.
-int Run(const std::vector<std::string>& argv, const fs::path& cwd) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  if (!cwd.empty()) posix_spawn_file_actions_addchdir_np(&actions, cwd.c_str());
-  pid_t pid = 0;
-  const int spawned = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (spawned != 0) return -1;
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return -1;  // a stop signal waits for the cut to end
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-}  // namespace
 
 std::vector<std::string> SplitDiverNames(const std::string& list) {
   std::vector<std::string> names;
@@ -83,7 +56,7 @@ fs::path CutClip(const ClipInput& from, double start_s, double end_s, const fs::
   argv.insert(argv.end(),
               {"-t", duration, "-map", "0:v:0", "-c:v", "libx264", "-preset", "veryfast", "-crf",
                "12", "-pix_fmt", "yuv420p", "-an", "-f", "mp4", tmp.string()});
-  const int rc = Run(argv, from.working_dir);
+  const int rc = RunProgram(argv, from.working_dir);
   if (rc != 0) {
     std::error_code ec;
     fs::remove(tmp, ec);

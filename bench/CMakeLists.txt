@@ -37,3 +37,10 @@ endif()
 add_executable(practice_bench practice_bench.cc)
 target_link_libraries(practice_bench PRIVATE divelab_pipeline divelab_synth benchmark::benchmark)
 target_compile_definitions(practice_bench PRIVATE DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_executable(practice_live_bench practice_live_bench.cc)
+target_link_libraries(practice_live_bench PRIVATE benchmark::benchmark fmt::fmt
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(practice_live_bench PRIVATE DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           DIVELAB_BINARY="$<TARGET_FILE:divelab>"
+                           DIVELAB_TEST_SCENES="${CMAKE_BINARY_DIR}/test-scenes")
+add_dependencies(practice_live_bench divelab)

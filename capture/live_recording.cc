@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/subprocess.h"
 
 namespace divelab::capture {
 namespace {
@@ -70,6 +71,38 @@ void LiveRecordingOptions::Check() const {
     throw ConfigError("must be in [0.5, 60] s", {.key = "practice.live.segment_s"});
   if (!(stall_s >= 1 && stall_s <= 600))
     throw ConfigError("must be in [1, 600] s", {.key = "practice.live.stall_s"});
+}
+
+std::vector<RecordedSegment> SegmentClock::Place(std::vector<RecordedSegment> listed) {
+  for (auto& s : listed) {
+    const std::string name = s.path.filename().string();
+    if (!first_frame_s_.contains(name)) {
+      std::string out;
+      const int rc = RunProgram({"ffprobe", "-v", "error", "-show_entries", "format=start_time",
+                                 "-of", "default=noprint_wrappers=1:nokey=1", s.path.string()},
+                                {}, &out);
+      double t = std::numeric_limits<double>::quiet_NaN();
+      try {
+        t = std::stod(out);
+      } catch (const std::exception&) {
+        // Not a number: said below.
+      }
+      if (rc != 0 || !std::isfinite(t))
+        throw ResourceError("the recorded segment's timestamps cannot be read (ffprobe)",
+                            {.file = s.path.string()},
+                            "check that ffprobe is installed (scripts/setup) and the disk");
+      first_frame_s_[name] = t;
+    }
+  }
+  if (listed.empty()) return listed;
+  const double zero = first_frame_s_.at(listed.front().path.filename().string());
+  for (size_t k = 0; k < listed.size(); ++k) {
+    const double start = first_frame_s_.at(listed[k].path.filename().string()) - zero;
+    listed[k].end_s += start - listed[k].start_s;  // NaN (still open) stays NaN
+    listed[k].start_s = start;
+    if (k > 0) listed[k - 1].end_s = start;
+  }
+  return listed;
 }
 
 bool IsLiveSource(const std::string& source) {

@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,6 +41,22 @@ struct RecordedSegment {
 /// from the last listed end, its end unknown (NaN).
 std::vector<RecordedSegment> ReadRecordedSegments(const std::filesystem::path& dir,
                                                   bool with_unlisted = false);
+
+/// Places segments on the recording's clock by their own timestamps: each
+/// starts where its first frame is, against the first segment's first
+/// frame, and ends where the next starts. FFmpeg's segment list counts from
+/// the first packet's decoding time, which a B-frame delay puts before the
+/// first frame (two frames for x264's defaults), and the scan and the clips
+/// go by the frames. Each segment is probed once (ffprobe).
+class SegmentClock {
+ public:
+  /// `listed` as ReadRecordedSegments gives them; throws ResourceError when
+  /// a segment's timestamps cannot be read.
+  std::vector<RecordedSegment> Place(std::vector<RecordedSegment> listed);
+
+ private:
+  std::map<std::string, double> first_frame_s_;  // by file name
+};
 
 /// Whether `source` names a live source rather than a file: a URL
 /// (scheme://...) or a device (/dev/...).

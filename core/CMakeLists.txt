@@ -11,6 +11,7 @@ add_library(divelab_core
   dive_code.cc
   dive_summary.cc
   run_yaml.cc
+  subprocess.cc
   landmark_track.cc
 )
 target_compile_definitions(divelab_core PRIVATE DIVELAB_SOURCE_DATA_ROOT="${DIVELAB_SOURCE_DATA_ROOT}")

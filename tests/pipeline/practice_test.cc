@@ -7,8 +7,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <thread>
+
+#include "capture/live_recording.h"
 
 #include "core/config.h"
 #include "core/error.h"
@@ -94,6 +99,50 @@ TEST(PracticeScan, FindsTheDiveAndTellsTheWalkerAndTheClimberFromIt) {
   EXPECT_EQ(scan.rejected[1].what, "climb_out");
   EXPECT_NEAR(scan.rejected[1].start_s, 12.0, 0.5);
   EXPECT_NEAR(scan.duration_s, 17.0, 0.05);
+
+  // Live: the same practice as a camera's stream (a key frame a second),
+  // recorded by FFmpeg into segments and scanned one segment at a time.
+  // While recording, the dive is given only once its clip's end is in; at
+  // the end the scan is the whole file's, look for look.
+  const fs::path stream = dir / "stream.ts";
+  ASSERT_EQ(
+      std::system(("ffmpeg -nostdin -v error -i " + (dir / "recording.mp4").string() +
+                   " -c:v libx264 -preset veryfast -crf 14 -g 30 -f mpegts " + stream.string())
+                      .c_str()),
+      0);
+  capture::LiveRecordingOptions live;
+  live.segment_s = 2;
+  {
+    capture::LiveRecorder recorder(stream.string(), dir / "take", live);
+    while (recorder.Running()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    EXPECT_FALSE(recorder.failed()) << recorder.end_reason();
+    EXPECT_EQ(recorder.end_reason(), "the source ended");
+  }
+  capture::SegmentClock clock;
+  const auto segments = clock.Place(capture::ReadRecordedSegments(dir / "take"));
+  ASSERT_GE(segments.size(), 7u);  // 17 s in segments of 2 s, cut at key frames
+  EXPECT_NEAR(segments.back().end_s, 17.0, 0.1);
+  const PracticeScan whole = ScanPractice(stream, {}, calibration, o);
+  PracticeScanner pieces(calibration, o);
+  for (const auto& segment : segments) {
+    EXPECT_NEAR(segment.start_s, pieces.duration_s() + (pieces.duration_s() > 0 ? 1.0 / 30 : 0),
+                1e-3)
+        << "segments follow each other";
+    pieces.Scan(segment.path, {}, segment.start_s);
+    const PracticeScan so_far = pieces.Result(true);
+    const bool clip_in = pieces.duration_s() >= whole.dives[0].entry_s + o.after_entry_s;
+    EXPECT_EQ(so_far.dives.size(), clip_in ? 1u : 0u) << "at " << pieces.duration_s() << " s";
+  }
+  const PracticeScan last = pieces.Result(false);
+  ASSERT_EQ(last.dives.size(), whole.dives.size());
+  EXPECT_NEAR(last.dives[0].takeoff_s, whole.dives[0].takeoff_s, 1.5 / 15);
+  EXPECT_NEAR(last.dives[0].entry_s, whole.dives[0].entry_s, 1.5 / 15);
+  EXPECT_EQ(last.rejected.size(), whole.rejected.size()) << PracticeScanJson(last).dump(2);
+
+  // Kept and given back (a restart): the same result.
+  PracticeScanner restored(calibration, o);
+  restored.RestoreSamples(pieces.SamplesJson());
+  EXPECT_EQ(PracticeScanJson(restored.Result()).dump(), PracticeScanJson(last).dump());
   fs::remove_all(dir);
 }
 
