@@ -425,6 +425,12 @@ class LivePractice {
   int Analyse() {
     if (args_.scan_only || state_.dives.empty() || analysed_ == state_.dives.size()) return 0;
     BatchArgs batch = args_.batch;
+    // Live, a dive or two wait at a time: each gets the cores its share
+    // (batch gives a job cores / jobs threads).
+    if (batch.jobs == 0) {
+      const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      batch.jobs = std::clamp(static_cast<int>(state_.dives.size() - analysed_), 1, cores);
+    }
     batch.given = SessionNow();
     batch.on_other_child = [this](pid_t pid, int status) {
       if (recorder_ != nullptr && pid == recorder_->pid()) recorder_->Reaped(status);

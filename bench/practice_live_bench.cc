@@ -8,13 +8,9 @@
 //   build/bench/practice_live_bench            (about 4 minutes)
 // The practice is the e2e tests' render (build/test-scenes/practice) when
 // there is one; else it is rendered first (minutes).
-#include <arpa/inet.h>
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
-#include <netinet/in.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -27,33 +23,13 @@
 #include <thread>
 #include <vector>
 
-extern char** environ;
+#include "tests/support/live_stream.h"
 
 namespace {
 
+using namespace divelab::testing_support;
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-pid_t Start(const std::string& command) {
-  const std::string line = "exec " + command;
-  const char* argv[] = {"/bin/sh", "-c", line.c_str(), nullptr};
-  pid_t pid = 0;
-  if (posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ) != 0)
-    return -1;
-  return pid;
-}
-
-int FreeUdpPort() {
-  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t n = sizeof a;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
-  close(fd);
-  return ntohs(a.sin_port);
-}
 
 std::string Slurp(const fs::path& p) {
   std::ifstream in(p);
@@ -93,19 +69,17 @@ void BM_LivePracticeReportLatency(benchmark::State& state) {
         << "rotation:\n  inertia: rods\npractice:\n  live:\n    stall_s: 5\n";
     const int port = FreeUdpPort();
     const fs::path out = work / "session";
-    const pid_t live = Start(fmt::format(
+    const pid_t live = StartInBackground(fmt::format(
         "{} practice udp://127.0.0.1:{} --live --config {} --no-history --out {} > {} 2>&1",
         DIVELAB_BINARY, port, (work / "config.yaml").string(), out.string(),
         (work / "live.log").string()));
     // Once FFmpeg's socket is bound.
-    const std::string bound = fmt::format(":{:04X} ", port);
-    while (Slurp("/proc/net/udp").find(bound) == std::string::npos)
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    while (!UdpPortBound(port)) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     const auto stream_start = Clock::now();
-    const pid_t stream =
-        Start(fmt::format("ffmpeg -nostdin -v error -re -i {} -map 0:v:0 -c copy -f mpegts "
-                          "'udp://127.0.0.1:{}?pkt_size=1316'",
-                          (practice / "recording.mp4").string(), port));
+    const pid_t stream = StartInBackground(
+        fmt::format("ffmpeg -nostdin -v error -re -i {} -map 0:v:0 -c copy -f mpegts "
+                    "'udp://127.0.0.1:{}?pkt_size=1316'",
+                    (practice / "recording.mp4").string(), port));
     // Each report as it appears.
     const size_t n = truth["dives"].size();
     std::vector<double> reported_s(n, -1);

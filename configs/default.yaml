@@ -407,6 +407,10 @@ practice:
     before_takeoff_s: 2.0    # s, 0.5..30: each dive's clip starts this long before the take-off found
     after_entry_s: 1.0       # s, 0..30: ... and ends this long after the entry found
                              # (the scan needs board.height_above_water_m: the water's level)
+  live:                      # divelab practice SOURCE --live (a camera or a stream)
+    segment_s: 2.0           # s, 0.5..60: the recording's segments (a copied stream is cut at
+                             #   its key frames, so at least a GOP); a dive is seen this late at most
+    stall_s: 10.0            # s, 1..600: no data for this long and the source is taken as gone
 
 # --- video input and calibration (divelab calibrate) ---
 video:

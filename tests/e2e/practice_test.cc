@@ -4,12 +4,8 @@
 // and none invented, each clip has the margins asked for, what was not a
 // dive is listed with what it was, and each dive's numbers are those of the
 // same dive rendered alone and analysed alone.
-#include <arpa/inet.h>
 #include <gtest/gtest.h>
-#include <netinet/in.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -24,8 +20,7 @@
 #include <functional>
 
 #include "tests/e2e/cli_support.h"
-
-extern char** environ;
+#include "tests/support/live_stream.h"
 
 namespace divelab::testing_support {
 namespace {
@@ -152,25 +147,10 @@ TEST(Practice, EveryDiveIsFoundNoneInventedAndEachMeasuresAsWhenAlone) {
 
 // --- Live: the rendered practice streamed over UDP MPEG-TS on loopback ---
 
-int FreeUdpPort() {
-  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  socklen_t n = sizeof a;
-  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
-  close(fd);
-  return ntohs(a.sin_port);
-}
-
-// Starts a shell command line in the background, its output in `log`; the
-// pid is the command's own (exec), so that a signal reaches it.
+// The command in the background, its output in `log`.
 pid_t StartShell(const std::string& command, const fs::path& log) {
-  const std::string line = "exec " + command + " > " + log.string() + " 2>&1 < /dev/null";
-  const char* argv[] = {"/bin/sh", "-c", line.c_str(), nullptr};
-  pid_t pid = 0;
-  EXPECT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, const_cast<char**>(argv), environ), 0);
+  const pid_t pid = StartInBackground(command + " > " + log.string() + " 2>&1 < /dev/null");
+  EXPECT_GT(pid, 0);
   return pid;
 }
 
@@ -313,6 +293,23 @@ TEST_F(PracticeLive, AFullDiskStopsWithAClearErrorAndTheNextRunGoesOn) {
   EXPECT_EQ(WaitExit(again), 0) << Slurp(dir_ / "again.log");
   EXPECT_EQ(Status("dive-01"), "done") << Slurp(dir_ / "again.log");
   EXPECT_EQ(Read(out_ / "session.json")["entries"].size(), 1u);
+}
+
+TEST_F(PracticeLive, ASourceThatGivesNothingIsAClearErrorAndAStreamNeedsLive) {
+  const auto missing =
+      RunDivelab("practice file://" + (dir_ / "no-such-camera.ts").string() + " --live --config " +
+                 cfg_.string() + " --out " + out_.string() + " < /dev/null");
+  EXPECT_EQ(missing.exit_code, kExitResource) << missing.output;
+  EXPECT_NE(missing.output.find("no video came from"), std::string::npos) << missing.output;
+  EXPECT_NE(missing.output.find("No such file or directory"), std::string::npos)
+      << "FFmpeg's own words" << missing.output;
+  EXPECT_FALSE(fs::exists(out_ / "recording" / "take-01")) << "a take that recorded nothing";
+  EXPECT_EQ(Read(out_ / "live.json")["takes"].size(), 0u);
+
+  const auto no_live = RunDivelab("practice udp://127.0.0.1:" + std::to_string(port_) +
+                                  " --config " + cfg_.string() + " --out " + out_.string());
+  EXPECT_NE(no_live.exit_code, 0);
+  EXPECT_NE(no_live.output.find("add --live"), std::string::npos) << no_live.output;
 }
 
 }  // namespace
