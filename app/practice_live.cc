@@ -143,8 +143,8 @@ class TakeScan {
       } catch (const Error& e) {
         // One damaged segment (a crash as it was written) is a gap in the
         // recording, not the end of the practice.
-        std::cerr << fmt::format("practice: {} cannot be read, skipped: {}\n",
-                                 s.path.filename().string(), e.what());
+        std::cerr << fmt::format("practice: {} skipped: {}\n", s.path.filename().string(),
+                                 e.what());
       }
       scanned = true;
     }

@@ -103,8 +103,26 @@ void PracticeScanner::Scan(const fs::path& video, const capture::VideoOptions& v
   const double shrink = static_cast<double>(o.scan_width_px) / info.width;
   const cv::Size small(o.scan_width_px,
                        std::max(1, static_cast<int>(std::lround(info.height * shrink))));
+  // A stream may change its picture size (an adaptive stream, a camera
+  // reconfigured): the same view at another size is scaled to the
+  // calibration's pixels; another view is not this calibration's.
+  const cv::Size calibrated = calibration_.image_size.area() > 0
+                                  ? calibration_.image_size
+                                  : cv::Size(info.width, info.height);
+  const double to_calibration = static_cast<double>(calibrated.width) / info.width;
+  if (std::abs(to_calibration * info.height / calibrated.height - 1) > 0.01)
+    throw Error(fmt::format("the picture is {}x{} here but was calibrated at {}x{}: another "
+                            "view, not the same one at another size",
+                            info.width, info.height, calibrated.width, calibrated.height),
+                {.file = video.string()},
+                "start again so that the new picture is calibrated (a new take)");
+  if (background_ && small != model_size_) {
+    background_.reset();  // learnt afresh at the new size
+    model_samples_ = 0;
+  }
+  model_size_ = small;
   const double water_y = -o.board_height_above_water_m;
-  const double metres_per_px = calibration_.scale_m_per_px / shrink;
+  const double metres_per_px = calibration_.scale_m_per_px * to_calibration / shrink;
   // The background: a person standing still for some seconds stays
   // foreground (the background's share must fall to 60 % before a new look
   // joins it: about 14 s at this learning rate).
@@ -124,7 +142,7 @@ void PracticeScanner::Scan(const fs::path& video, const capture::VideoOptions& v
   long index = 0;
   // A blob's point, small-image pixels -> plane metres.
   const auto plane = [&](double x, double y) {
-    return calibration_.PixelToPlane({x / shrink, y / shrink});
+    return calibration_.PixelToPlane({x / shrink * to_calibration, y / shrink * to_calibration});
   };
   while (auto frame = source.Next(index % step == 0)) {
     const long i = index++;

@@ -121,6 +121,7 @@ class PracticeScanner {
   PracticeOptions options_;
   cv::Ptr<cv::BackgroundSubtractorMOG2> background_;
   long model_samples_ = 0;  // frames the background has learnt from
+  cv::Size model_size_;
   std::vector<ScanSample> samples_;
   std::vector<std::string> warnings_;
   double duration_s_ = 0;

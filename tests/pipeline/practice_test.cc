@@ -139,6 +139,19 @@ TEST(PracticeScan, FindsTheDiveAndTellsTheWalkerAndTheClimberFromIt) {
   EXPECT_NEAR(last.dives[0].entry_s, whole.dives[0].entry_s, 1.5 / 15);
   EXPECT_EQ(last.rejected.size(), whole.rejected.size()) << PracticeScanJson(last).dump(2);
 
+  // The same view at half the size (an adaptive stream): scaled to the
+  // calibration's pixels, the same dive.
+  const fs::path half = dir / "half.ts";
+  ASSERT_EQ(std::system(("ffmpeg -nostdin -v error -i " + stream.string() +
+                         " -vf scale=480:270 -c:v libx264 -preset veryfast -crf 14 -f mpegts " +
+                         half.string())
+                            .c_str()),
+            0);
+  const PracticeScan halved = ScanPractice(half, {}, calibration, o);
+  ASSERT_EQ(halved.dives.size(), 1u) << PracticeScanJson(halved).dump(2);
+  EXPECT_NEAR(halved.dives[0].takeoff_s, whole.dives[0].takeoff_s, 1.5 / 15);
+  EXPECT_NEAR(halved.dives[0].entry_s, whole.dives[0].entry_s, 1.5 / 15);
+
   // Kept and given back (a restart): the same result.
   PracticeScanner restored(calibration, o);
   restored.RestoreSamples(pieces.SamplesJson());
