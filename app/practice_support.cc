@@ -56,7 +56,7 @@ fs::path CutClip(const ClipInput& from, double start_s, double end_s, const fs::
   argv.insert(argv.end(),
               {"-t", duration, "-map", "0:v:0", "-c:v", "libx264", "-preset", "veryfast", "-crf",
                "12", "-pix_fmt", "yuv420p", "-an", "-f", "mp4", tmp.string()});
-  const int rc = RunProgram(argv, from.working_dir);
+  const int rc = RunProgram(argv, {.working_dir = from.working_dir});
   if (rc != 0) {
     std::error_code ec;
     fs::remove(tmp, ec);

@@ -80,7 +80,7 @@ std::vector<RecordedSegment> SegmentClock::Place(std::vector<RecordedSegment> li
       std::string out;
       const int rc = RunProgram({"ffprobe", "-v", "error", "-show_entries", "format=start_time",
                                  "-of", "default=noprint_wrappers=1:nokey=1", s.path.string()},
-                                {}, &out);
+                                {.standard_output = &out});
       double t = std::numeric_limits<double>::quiet_NaN();
       try {
         t = std::stod(out);

@@ -12,8 +12,8 @@ extern char** environ;
 
 namespace divelab {
 
-int RunProgram(const std::vector<std::string>& argv, const std::filesystem::path& working_dir,
-               std::string* standard_output) {
+int RunProgram(const std::vector<std::string>& argv, const ProgramOptions& options) {
+  std::string* standard_output = options.standard_output;
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -21,7 +21,13 @@ int RunProgram(const std::vector<std::string>& argv, const std::filesystem::path
   if (standard_output != nullptr && pipe2(pipe_fds, O_CLOEXEC) != 0) return -1;
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  if (!working_dir.empty()) posix_spawn_file_actions_addchdir_np(&actions, working_dir.c_str());
+  if (!options.working_dir.empty())
+    posix_spawn_file_actions_addchdir_np(&actions, options.working_dir.c_str());
+  if (options.quiet) {
+    if (standard_output == nullptr)
+      posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  }
   if (standard_output != nullptr) posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], 1);
   pid_t pid = 0;
   const int spawned = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
@@ -46,7 +52,8 @@ int RunProgram(const std::vector<std::string>& argv, const std::filesystem::path
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) return -1;
   }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status)
+                           : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
 }  // namespace divelab

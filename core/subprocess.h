@@ -8,11 +8,19 @@
 
 namespace divelab {
 
-/// Runs `argv` (argv[0] looked up on PATH) in `working_dir` (empty: here)
-/// and waits for it, a signal meanwhile included. Its standard output goes
-/// to `standard_output` when given (else it is inherited). Returns its exit
-/// status, or -1 when it could not be started or was killed by a signal.
-int RunProgram(const std::vector<std::string>& argv, const std::filesystem::path& working_dir = {},
-               std::string* standard_output = nullptr);
+/// How a program is run.
+struct ProgramOptions {
+  std::filesystem::path working_dir;  // empty: here
+  /// Its standard output, when given (else inherited).
+  std::string* standard_output = nullptr;
+  /// Its output and errors go nowhere (a chatty program whose exit status
+  /// says enough).
+  bool quiet = false;
+};
+
+/// Runs `argv` (argv[0] looked up on PATH) and waits for it, a signal
+/// meanwhile included. Returns its exit status, 128 + the signal that
+/// killed it, or -1 when it could not be started.
+int RunProgram(const std::vector<std::string>& argv, const ProgramOptions& options = {});
 
 }  // namespace divelab

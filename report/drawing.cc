@@ -1,9 +1,6 @@
 // The tracks the drawings need, by frame, and the pose drawing shared by the
 // key frames and the overlay video.
-#include <fcntl.h>
 #include <openssl/evp.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <opencv2/imgproc.hpp>
@@ -15,8 +12,6 @@
 #include "core/error.h"
 #include "core/input_file.h"
 #include "report/report_internal.h"
-
-extern char** environ;
 
 namespace divelab::report {
 namespace fs = std::filesystem;
@@ -237,26 +232,6 @@ std::string Base64(std::string_view bytes) {
                                 static_cast<int>(bytes.size()));
   out.resize(static_cast<size_t>(n));
   return out;
-}
-
-int RunProgram(const std::vector<std::string>& argv) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  // The program's chatter (Chromium's is loud) goes nowhere; its exit status says.
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
-  const int rc = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return -1;
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status)
-                           : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
 std::optional<fs::path> FindProgram(const std::vector<std::string>& names) {

@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/hash.h"
 #include "core/input_file.h"
+#include "core/subprocess.h"
 #include "report/report_internal.h"
 
 namespace divelab::report {
@@ -122,7 +123,8 @@ void RenderPdf(const fs::path& html, const fs::path& pdf) {
        "--no-first-run", "--disable-background-networking", "--disable-component-update",
        "--disable-sync", "--user-data-dir=" + profile.string(), "--no-pdf-header-footer",
        "--run-all-compositor-stages-before-draw", "--virtual-time-budget=10000",
-       "--print-to-pdf=" + tmp.string(), "file://" + fs::absolute(html).string()});
+       "--print-to-pdf=" + tmp.string(), "file://" + fs::absolute(html).string()},
+      {.quiet = true});  // Chromium's chatter goes nowhere; its exit status says
   std::error_code ec;
   fs::remove_all(profile, ec);
   if (rc != 0 || !fs::exists(tmp) || fs::file_size(tmp) == 0) {

@@ -80,9 +80,6 @@ std::string CspHash(std::string_view script);
 /// Base64 of bytes (for data: URIs).
 std::string Base64(std::string_view bytes);
 
-/// Runs `argv` (no shell), waits; returns the exit status (-1: could not start).
-int RunProgram(const std::vector<std::string>& argv);
-
 /// The first of `names` found on PATH.
 std::optional<std::filesystem::path> FindProgram(const std::vector<std::string>& names);
 
