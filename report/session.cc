@@ -242,7 +242,9 @@ std::string SessionHtml(const Json& d, const ReportAssets& assets, const std::st
   h += "<header><h1>Session report</h1><nav><a href=\"#trends\">Trends</a> <a "
        "href=\"#dives\">Dives</a> <a href=\"#faults\">Faults</a></nav></header><main>";
   // Filled by live.js from the data (the same data it redraws from later).
-  if (live) h += "<section id=\"latest\" class=\"latest\" aria-live=\"polite\"></section>";
+  if (live)
+    h += "<p id=\"recording\" class=\"recording\" hidden></p>"
+         "<section id=\"latest\" class=\"latest\" aria-live=\"polite\"></section>";
   h += "<section id=\"summary\"><p>" + EscapeHtml(d["source"].get<std::string>()) + ": " +
        fmt::format("{} videos, {} analysed, {} failed", c["videos"].get<int>(),
                    c["done"].get<int>(), c["failed"].get<int>());
@@ -365,6 +367,26 @@ Json LoadLiveSessionData(const fs::path& dir) {
     columns.push_back({{"key", std::string(m->key)}, {"digits", m->digits}});
   d["columns"] = columns;
   d["generation"] = CspHash(d.dump());
+  // A live practice's recording (session.json's practice.live): outside the
+  // generation, since it changes with every segment and redraws nothing else.
+  d["recording"] = nullptr;
+  try {
+    std::ifstream in(dir / "session.json");
+    const Json session = Json::parse(in);
+    const Json* takes = nullptr;
+    if (session.contains("practice") && session["practice"].is_object() &&
+        session["practice"].contains("live"))
+      takes = &session["practice"]["live"]["takes"];
+    if (takes != nullptr && takes->is_array() && !takes->empty()) {
+      const Json& t = takes->back();
+      d["recording"] = {{"take", t.value("take", 0)},
+                        {"recorded_s", t.value("duration_s", 0.0)},
+                        {"ended_because", t.value("ended_because", std::string{})},
+                        {"dives", session["entries"].size()}};
+    }
+  } catch (const std::exception&) {
+    // Being rewritten: the next poll reads it.
+  }
   return d;
 }
 

@@ -117,6 +117,25 @@
     section.appendChild(table);
   }
 
+  // A live practice: whether the camera is still recording, for how long.
+  function renderRecording(r) {
+    const p = document.getElementById('recording');
+    if (!p) return;
+    if (!r) {
+      p.hidden = true;
+      return;
+    }
+    const s = Math.round(r.recorded_s);
+    const clock = Math.floor(s / 60) + ':' + String(s % 60).padStart(2, '0');
+    const dives = r.dives + (r.dives === 1 ? ' dive' : ' dives') + ' found';
+    const still = r.ended_because === 'still recording';
+    p.textContent = still
+        ? 'Recording take ' + r.take + ': ' + clock + ' so far, ' + dives + '.'
+        : 'Take ' + r.take + ' ended after ' + clock + ' (' + r.ended_because + '); ' + dives + '.';
+    p.setAttribute('data-state', still ? 'recording' : 'ended');
+    p.hidden = false;
+  }
+
   function setStatus(text, state) {
     status.textContent = text;
     status.setAttribute('data-state', state);
@@ -142,6 +161,7 @@
           renderFaults(d);
           if (window.divelabSession) window.divelabSession.update(d);
         }
+        renderRecording(d.recording);
         setStatus('Live: checked at ' + new Date().toLocaleTimeString() + '.', 'live');
       })
       .catch(function (e) {
@@ -151,6 +171,7 @@
   }
 
   renderLatest(data);
+  renderRecording(data.recording);
   setStatus('Live: updates as dives complete.', 'live');
   setTimeout(poll, intervalMs);
 })();

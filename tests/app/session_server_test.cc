@@ -66,6 +66,22 @@ struct SessionFolder {
   }
   ~SessionFolder() { fs::remove_all(root); }
 
+  // session.json as a live practice leaves it: one take, recorded for
+  // `seconds`, still recording or ended.
+  void Recording(double seconds, const std::string& ended_because) const {
+    std::ifstream in(dir / "session.json");
+    Json session = Json::parse(in);
+    in.close();
+    session["practice"] = {{"live",
+                            {{"source", "udp://0.0.0.0:5000"},
+                             {"takes", Json::array({{{"take", 1},
+                                                     {"folder", "recording/take-01"},
+                                                     {"offset_s", 0.0},
+                                                     {"duration_s", seconds},
+                                                     {"ended_because", ended_because}}})}}}};
+    Write(dir / "session.json", session.dump());
+  }
+
   // Marks dive `id` analysed, with take-off velocity `vy` and its advice.
   void Finish(const std::string& id, double vy) const {
     Write(dir / id / "summary.json",
@@ -352,6 +368,34 @@ TEST(SessionServer, ADiveThatCompletesAppearsOnTheOpenPage) {
             std::string::npos);
   EXPECT_EQ(testing_support::SelfCheckAttribute(*dom, "data-status"), "pass")
       << testing_support::SelfCheckAttribute(*dom, "data-result");
+}
+
+TEST(SessionServer, ALivePracticeShowsItsRecordingWithoutRedrawingTheDives) {
+  const SessionFolder f("recording");
+  f.Recording(12.3, "still recording");
+  Running r(f.dir, AnyPort());
+  const Json d = Json::parse(Get(r.port, "/.divelab/live.json").body);
+  ASSERT_TRUE(d["recording"].is_object()) << d.dump();
+  EXPECT_EQ(d["recording"]["take"], 1);
+  EXPECT_EQ(d["recording"]["recorded_s"], 12.3);
+  EXPECT_EQ(d["recording"]["dives"], 3);
+  EXPECT_EQ(d["recording"]["ended_because"], "still recording");
+  // A segment later: the recording moves, the dives' generation does not
+  // (the page redraws nothing else).
+  f.Recording(74.6, "still recording");
+  const Json d2 = Json::parse(Get(r.port, "/.divelab/live.json").body);
+  EXPECT_EQ(d2["recording"]["recorded_s"], 74.6);
+  EXPECT_EQ(d2["generation"], d["generation"]);
+
+  const auto dom = testing_support::RenderedDomOfUrl(r.server.Url(), 4000);
+  if (!dom) GTEST_SKIP() << "Chromium is not installed (scripts/setup installs Debian's chromium)";
+  EXPECT_NE(dom->find("Recording take 1: 1:15 so far, 3 dives found."), std::string::npos)
+      << dom->substr(0, 2000);
+  f.Recording(80.0, "no data from the source for 10 s (a camera unplugged, a stream that stopped)");
+  const auto ended = testing_support::RenderedDomOfUrl(r.server.Url(), 4000);
+  ASSERT_TRUE(ended);
+  EXPECT_NE(ended->find("Take 1 ended after 1:20 (no data from the source for 10 s"),
+            std::string::npos);
 }
 
 TEST(SessionServer, BadOptionsAndFoldersAreNamedErrors) {
