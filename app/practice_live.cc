@@ -18,6 +18,7 @@
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "app/practice_support.h"
@@ -134,7 +135,7 @@ class TakeScan {
   bool Update(bool to_the_end) {
     segments_ = clock_.Place(capture::ReadRecordedSegments(dir_, to_the_end));
     if (segments_.empty()) return false;
-    if (!scanner_) Begin();
+    if (!scanner_ && !Begin(to_the_end)) return false;
     bool scanned = false;
     for (; scanned_ < segments_.size(); ++scanned_) {
       const auto& s = segments_[scanned_];
@@ -185,27 +186,48 @@ class TakeScan {
   }
 
  private:
-  void Begin() {
-    // The take's first segment calibrates it (the camera may have been
-    // moved between takes).
-    const auto calibration =
-        capture::CalibrateVideo(segments_.front().path, video_, options_.calibration);
-    scanner_ = std::make_unique<pipeline::PracticeScanner>(calibration, options_.practice);
+  // Calibrates the take from its first segment in which the targets are
+  // seen (the camera may have been moved between takes; someone may stand
+  // in front of the tags as recording starts): false while none has yet.
+  bool Begin(bool to_the_end) {
+    std::optional<capture::CalibrationResult> calibration;
+    for (; !calibration && calibrating_ < segments_.size(); ++calibrating_) {
+      const bool last_try = calibrating_ + 1 >= kCalibrationTries ||
+                            (to_the_end && calibrating_ + 1 == segments_.size());
+      try {
+        calibration =
+            capture::CalibrateVideo(segments_[calibrating_].path, video_, options_.calibration);
+      } catch (Error& e) {
+        if (last_try)
+          throw e.WithHint(fmt::format("no calibration from the take's first {} segment(s) ({})",
+                                       calibrating_ + 1, dir_.string()));
+        std::cerr << fmt::format("practice: {} does not calibrate ({}); trying the next\n",
+                                 segments_[calibrating_].path.filename().string(), e.what());
+      }
+    }
+    if (!calibration) return false;
+    scanner_ = std::make_unique<pipeline::PracticeScanner>(*calibration, options_.practice);
+    return Restore();
+  }
+
+  // What a run before looked at, when its samples are for these segments.
+  bool Restore() {
     const fs::path saved = dir_ / "scan.json";
-    if (!fs::exists(saved)) return;
+    if (!fs::exists(saved)) return true;
     std::ifstream in(saved);
     Json j;
     try {
       j = Json::parse(in);
     } catch (const nlohmann::json::exception&) {
-      return;  // cut short by a crash: look again
+      return true;  // cut short by a crash: look again
     }
     const size_t n = j.value("segments_scanned", size_t{0});
     if (n == 0 || n > segments_.size() ||
         segments_[n - 1].path.filename().string() != j.value("segment_last", std::string{}))
-      return;
+      return true;
     scanner_->RestoreSamples(j);
     scanned_ = n;
+    return true;
   }
 
   fs::path dir_;
@@ -215,6 +237,10 @@ class TakeScan {
   capture::SegmentClock clock_;
   std::unique_ptr<pipeline::PracticeScanner> scanner_;
   size_t scanned_ = 0;
+  size_t calibrating_ = 0;  // the next segment to calibrate from
+  // Segments tried for a calibration before the take is given up (about
+  // 10 s of a 2 s segment stream).
+  static constexpr size_t kCalibrationTries = 5;
 };
 
 class LivePractice {

@@ -27,6 +27,9 @@ constexpr const char* kLog = "recorder.log";
 // FFmpeg writes nothing while it probes a source that has just started
 // (up to its analyzeduration, 5 s, and longer on a slow link).
 constexpr double kFirstDataGraceS = 15.0;
+// FFmpeg's own read timeout (stall_s) ends a silent source cleanly; the
+// watchdog is for a recorder stuck elsewhere.
+constexpr double kWatchdogMarginS = 5.0;
 
 fs::path PartPath(const fs::path& dir, size_t index) {
   return dir / fmt::format("part-{:05}.ts", index);
@@ -40,14 +43,26 @@ std::vector<std::string> RecorderArguments(const std::string& source, const fs::
   std::vector<std::string> a = {"ffmpeg", "-nostdin", "-hide_banner", "-loglevel", "warning"};
   const bool device = source.rfind("/dev/", 0) == 0;
   std::string input = source;
+  const auto add_to_url = [&](const std::string& key, const std::string& value) {
+    if (input.find(key + "=") != std::string::npos) return;  // the user's own
+    input += (input.find('?') == std::string::npos ? "?" : "&") + key + "=" + value;
+  };
+  const std::string stall_us = fmt::format("{}", std::llround(o.stall_s * 1e6));
   if (device) {
     a.insert(a.end(), {"-f", "v4l2"});
-  } else if (source.rfind("udp://", 0) == 0 && source.find("fifo_size") == std::string::npos) {
+  } else {
+    // A source that sends nothing ends FFmpeg's read after stall_s, so that
+    // it closes its last segment itself (a signal cannot interrupt that read
+    // without aborting the close).
+    a.insert(a.end(), {"-rw_timeout", stall_us});
+  }
+  if (source.rfind("udp://", 0) == 0) {
+    add_to_url("timeout", stall_us);
     // FFmpeg's UDP default buffer drops packets of an HD stream when the
     // reader is late for a moment (a busy core): a larger one, and a late
     // read is not fatal.
-    input += (source.find('?') == std::string::npos ? "?" : "&");
-    input += "fifo_size=1000000&overrun_nonfatal=1";
+    add_to_url("fifo_size", "1000000");
+    add_to_url("overrun_nonfatal", "1");
   }
   a.insert(a.end(), {"-i", input, "-map", "0:v:0", "-an"});
   if (device) {
@@ -207,7 +222,10 @@ void LiveRecorder::Ended(int wait_status) {
     return;
   }
   if (WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0) {
-    end_reason_ = "the source ended";
+    end_reason_ = fmt::format(
+        "the source stopped sending (it ended, or sent nothing for {:.0f} s: a camera unplugged, "
+        "a stream that stopped)",
+        options_.stall_s);
   } else if (WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 127 &&
              ReadRecordedSegments(dir_).empty() && LogTail().empty()) {
     failed_ = true;
@@ -244,7 +262,7 @@ bool LiveRecorder::Running() {
     last_bytes_ = bytes;
     last_progress_ = Clock::now();
   } else if (std::chrono::duration<double>(Clock::now() - last_progress_).count() >
-             options_.stall_s + (bytes == 0 ? kFirstDataGraceS : 0.0)) {
+             options_.stall_s + kWatchdogMarginS + (bytes == 0 ? kFirstDataGraceS : 0.0)) {
     end_reason_ = fmt::format(
         "no data from the source for {:.0f} s (a camera unplugged, a stream that stopped)",
         options_.stall_s);
@@ -257,19 +275,26 @@ bool LiveRecorder::Running() {
 void LiveRecorder::Stop() {
   if (pid_ < 0) return;
   stopping_ = true;
-  // SIGINT: FFmpeg closes the open segment and its list, as at a Ctrl-C.
-  kill(pid_, SIGINT);
+  // SIGINT: FFmpeg closes the open segment and its list, as at a Ctrl-C. One
+  // ends its loop at the next packet; a read that waits for a source that
+  // sends nothing is interrupted only by a second (FFmpeg counts them).
   int status = 0;
-  for (int i = 0; i < 100; ++i) {
-    const pid_t r = waitpid(pid_, &status, WNOHANG);
-    if (r == pid_ || r < 0) {
-      Ended(status);
-      return;
+  const auto wait_for = [&](int tenths) {
+    for (int i = 0; i < tenths * 2; ++i) {
+      const pid_t r = waitpid(pid_, &status, WNOHANG);
+      if (r == pid_ || r < 0) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    return false;
+  };
+  kill(pid_, SIGINT);
+  if (!wait_for(10)) {
+    kill(pid_, SIGINT);
+    if (!wait_for(40)) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, &status, 0);
+    }
   }
-  kill(pid_, SIGKILL);
-  waitpid(pid_, &status, 0);
   Ended(status);
 }
 

@@ -242,7 +242,7 @@ TEST_F(PracticeLive, ADiveStoppedMidAnalysisIsFinishedAfterARestartAndNoFinished
   const pid_t second = StartLive("second.log");
   Stream(50.01, 8.0, port_);
   EXPECT_EQ(WaitExit(second), 0) << Slurp(dir_ / "second.log");
-  EXPECT_NE(Slurp(dir_ / "second.log").find("no data from the source for 3 s"), std::string::npos)
+  EXPECT_NE(Slurp(dir_ / "second.log").find("sent nothing for 3 s"), std::string::npos)
       << Slurp(dir_ / "second.log");
 
   const Json session = Read(out_ / "session.json");
@@ -268,7 +268,10 @@ TEST_F(PracticeLive, ADiveStoppedMidAnalysisIsFinishedAfterARestartAndNoFinished
   const Json& takes = session["practice"]["live"]["takes"];
   ASSERT_EQ(takes.size(), 2u);
   EXPECT_EQ(takes[0]["ended_because"], "stopped by a signal");
-  EXPECT_NE(takes[1]["ended_because"].get<std::string>().find("no data"), std::string::npos);
+  EXPECT_NE(takes[1]["ended_because"].get<std::string>().find("sent nothing"), std::string::npos);
+  // The source's last seconds are in the recording: it closed its last
+  // segment itself when the stream stopped (8 s streamed).
+  EXPECT_NEAR(takes[1]["duration_s"].get<double>(), 8.0, 0.2);
 }
 
 TEST_F(PracticeLive, AFullDiskStopsWithAClearErrorAndTheNextRunGoesOn) {

@@ -116,7 +116,8 @@ TEST(PracticeScan, FindsTheDiveAndTellsTheWalkerAndTheClimberFromIt) {
     capture::LiveRecorder recorder(stream.string(), dir / "take", live);
     while (recorder.Running()) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     EXPECT_FALSE(recorder.failed()) << recorder.end_reason();
-    EXPECT_EQ(recorder.end_reason(), "the source ended");
+    EXPECT_EQ(recorder.end_reason().rfind("the source stopped sending", 0), 0u)
+        << recorder.end_reason();
   }
   capture::SegmentClock clock;
   const auto segments = clock.Place(capture::ReadRecordedSegments(dir / "take"));
