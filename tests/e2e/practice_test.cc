@@ -172,11 +172,12 @@ bool WaitFor(const std::function<bool()>& done, double seconds) {
 // The recording from `from_s` (a key frame: a stream is copied from one)
 // for `seconds`, sent as a camera's encoder would, at twice real time (the
 // test's time; bench/practice_live_bench streams in real time).
-void Stream(double from_s, double seconds, int port) {
+void Stream(double from_s, double seconds, int port,
+            const fs::path& video = Scene("practice") / "recording.mp4") {
   const auto r = RunShell(fmt::format(
       "ffmpeg -nostdin -v error -ss {} -readrate 2 -t {} -i {} -map 0:v:0 -c copy -f mpegts "
       "'udp://127.0.0.1:{}?pkt_size=1316'",
-      from_s, seconds, (Scene("practice") / "recording.mp4").string(), port));
+      from_s, seconds, video.string(), port));
   ASSERT_EQ(r.exit_code, 0) << r.output;
 }
 
@@ -190,19 +191,18 @@ class PracticeLive : public CliTest {
     out_ = dir_ / "session";
   }
   // divelab practice --live on the port, in the background, once it listens.
-  pid_t StartLive(const std::string& log, const std::string& prefix = "") {
+  pid_t StartLive(const std::string& log, const std::string& prefix = "",
+                  const std::string& more = "") {
     const fs::path file = dir_ / log;
     const pid_t pid = StartShell(
         prefix + DIVELAB_BINARY + (" practice udp://127.0.0.1:" + std::to_string(port_)) +
-            " --live --config " + cfg_.string() + " --no-report -j 2 --out " + out_.string(),
+            " --live --config " + cfg_.string() + " --no-report -j 2 --out " + out_.string() + more,
         file);
     EXPECT_TRUE(
         WaitFor([&] { return Slurp(file).find("practice: recording") != std::string::npos; }, 60))
         << Slurp(file);
     // FFmpeg listens once its socket is bound (a busy machine starts it late).
-    const std::string bound = fmt::format(":{:04X} ", port_);
-    EXPECT_TRUE(
-        WaitFor([&] { return Slurp("/proc/net/udp").find(bound) != std::string::npos; }, 30));
+    EXPECT_TRUE(WaitFor([&] { return UdpPortBound(port_); }, 30));
     return pid;
   }
   std::string Status(const std::string& id) const {
@@ -296,6 +296,33 @@ TEST_F(PracticeLive, AFullDiskStopsWithAClearErrorAndTheNextRunGoesOn) {
   EXPECT_EQ(WaitExit(again), 0) << Slurp(dir_ / "again.log");
   EXPECT_EQ(Status("dive-01"), "done") << Slurp(dir_ / "again.log");
   EXPECT_EQ(Read(out_ / "session.json")["entries"].size(), 1u);
+}
+
+TEST_F(PracticeLive, ATakeCalibratesOnceTheTagsAreInView) {
+  // The first dive's stretch of the practice with every tag covered for its
+  // first 4.5 s (someone standing in front of them as recording starts), as
+  // a camera would send it (a key frame a second).
+  const fs::path covered = dir_ / "covered.ts";
+  const auto made = RunShell(fmt::format(
+      "ffmpeg -nostdin -v error -ss {} -t 10 -i {} -vf \"{}\" -c:v libx264 -preset veryfast "
+      "-crf 14 -g 60 -f mpegts {}",
+      kStreamStartS, (Scene("practice") / "recording.mp4").string(),
+      "drawbox=enable='lt(t,4.5)':x=850:y=220:w=90:h=400:color=gray:t=fill,"
+      "drawbox=enable='lt(t,4.5)':x=100:y=320:w=70:h=140:color=gray:t=fill,"
+      "drawbox=enable='lt(t,4.5)':x=590:y=495:w=45:h=45:color=gray:t=fill",
+      covered.string()));
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  const pid_t live = StartLive("covered.log", "", " --scan-only");
+  Stream(0, 10, port_, covered);
+  EXPECT_EQ(WaitExit(live), 0) << Slurp(dir_ / "covered.log");
+  const std::string log = Slurp(dir_ / "covered.log");
+  EXPECT_NE(log.find("part-00000.ts does not calibrate"), std::string::npos) << log;
+  const Json found = Read(out_ / "practice.json")["dives"];
+  ASSERT_EQ(found.size(), 1u) << log;
+  const Json truth = Read(Scene("practice") / "truth.json")["dives"][0];
+  EXPECT_NEAR(found[0]["takeoff_s"].get<double>() + kStreamStartS, truth["takeoff_s"].get<double>(),
+              0.25);
+  EXPECT_FALSE(fs::exists(out_ / "dive-01")) << "--scan-only analyses nothing";
 }
 
 TEST_F(PracticeLive, ASourceThatGivesNothingIsAClearErrorAndAStreamNeedsLive) {
