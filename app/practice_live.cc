@@ -280,10 +280,18 @@ class LivePractice {
     // to its end, its dives cut and analysed.
     for (Take& t : state_.takes) {
       if (t.closed || t.number == take.number) continue;
-      TakeScan earlier(t.Dir(out_), options_);
-      if (earlier.Update(true)) Register(t, earlier, earlier.Result(false));
-      t.closed = true;
       if (t.ended_because.empty()) t.ended_because = "the run recording it stopped";
+      try {
+        TakeScan earlier(t.Dir(out_), options_);
+        if (earlier.Update(true)) Register(t, earlier, earlier.Result(false));
+      } catch (const Error& e) {
+        // A take that cannot be scanned (its tags never seen) would stop
+        // every run after: it is left out, and says why.
+        if (e.kind() == ErrorKind::kResource) throw;  // the disk: not the take's fault
+        std::cerr << fmt::format("practice: take {} is left out: {}\n", t.number, e.what());
+        t.ended_because += fmt::format("; left out: {}", e.what());
+      }
+      t.closed = true;
       WriteState(out_, state_);
     }
     WriteOutputs();
