@@ -61,14 +61,6 @@ struct LiveState {
   std::vector<LiveDive> dives;
 };
 
-Json FoundJson(const pipeline::FoundDive& d) {
-  return {{"on_board_s", d.on_board_s},
-          {"takeoff_s", d.takeoff_s},
-          {"entry_s", d.entry_s},
-          {"clip_start_s", d.clip_start_s},
-          {"clip_end_s", d.clip_end_s}};
-}
-
 void WriteState(const fs::path& out, const LiveState& s) {
   Json takes = Json::array(), dives = Json::array();
   for (const Take& t : s.takes)
@@ -78,7 +70,7 @@ void WriteState(const fs::path& out, const LiveState& s) {
                      {"closed", t.closed},
                      {"ended_because", t.ended_because}});
   for (const LiveDive& d : s.dives)
-    dives.push_back({{"id", d.id}, {"take", d.take}, {"found", FoundJson(d.found)}});
+    dives.push_back({{"id", d.id}, {"take", d.take}, {"found", pipeline::FoundDiveJson(d.found)}});
   const Json j{{"source", s.source}, {"takes", takes}, {"dives", dives}};
   WriteFileAtomically(out / "live.json", j.dump(2) + "\n");
 }

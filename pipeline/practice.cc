@@ -352,14 +352,17 @@ void PracticeScanner::RestoreSamples(const Json& json) {
   model_samples_ = 0;
 }
 
+Json FoundDiveJson(const FoundDive& d) {
+  return {{"on_board_s", d.on_board_s},
+          {"takeoff_s", d.takeoff_s},
+          {"entry_s", d.entry_s},
+          {"clip_start_s", d.clip_start_s},
+          {"clip_end_s", d.clip_end_s}};
+}
+
 Json PracticeScanJson(const PracticeScan& scan) {
   Json dives = Json::array();
-  for (const auto& d : scan.dives)
-    dives.push_back({{"on_board_s", d.on_board_s},
-                     {"takeoff_s", d.takeoff_s},
-                     {"entry_s", d.entry_s},
-                     {"clip_start_s", d.clip_start_s},
-                     {"clip_end_s", d.clip_end_s}});
+  for (const auto& d : scan.dives) dives.push_back(FoundDiveJson(d));
   Json rejected = Json::array();
   for (const auto& r : scan.rejected)
     rejected.push_back(

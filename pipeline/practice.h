@@ -134,6 +134,9 @@ PracticeScan ScanPractice(const std::filesystem::path& video,
                           const capture::CalibrationResult& calibration,
                           const PracticeOptions& options);
 
+/// One dive found as JSON (its times as they are).
+nlohmann::ordered_json FoundDiveJson(const FoundDive& dive);
+
 /// The scan as JSON (session.json's `practice` section).
 nlohmann::ordered_json PracticeScanJson(const PracticeScan& scan);
 
