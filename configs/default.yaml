@@ -140,6 +140,8 @@ rotation:
 dive:
   code: ""                 # FINA dive number, e.g. 105B, 201A, 5337D ("" unknown; --dive sets it)
   date: ""                 # YYYY-MM-DD, the day of the dive, for the report ("" unknown)
+  surface: springboard     # springboard | floor: a dry-land jump (no board; take-off, flight and
+                           #   landing on a rigid floor at y = 0; see README "Dry-land jumps")
 
 estimation:
   segment_masses: true     # estimate the five segment masses from the flight phase

@@ -732,7 +732,7 @@ void FindPhases(const KinematicsOptions& o, const LandmarkTrack& track, const Se
     pin.toe_x_m[k] =
         right_lower ? sm.px[Index(Landmark::kToeR)][k] : sm.px[Index(Landmark::kToeL)][k];
   }
-  if (!out.board_tip_y_m.empty()) {
+  if (!out.board_tip_y_m.empty() && o.phases.surface != Surface::kFloor) {
     pin.board_y_m = out.board_tip_y_m;
     pin.board_raw_y_m = track.board_tip_y_m;
   }
@@ -858,6 +858,81 @@ void RequireUprightOnTheBoard(const LandmarkTrack& track, const Kinematics& out)
                   : "x must be along the board and y up (are the two columns exchanged?)");
 }
 
+// On a rigid floor the take-off is where the floor's push ends and the CG
+// starts to fall freely. The smoothed acceleration places it a frame or so
+// off (the smoother spreads the push's end over its kernel, and the joints'
+// stopping after it rings through every landmark); the raw CG does better.
+// Before the take-off it runs above the flight's parabola carried back, by
+// (c / 6) (t0 - t)^3 while the push dies away linearly, and on it after:
+// t0 and c >= 0 by least squares over the samples from kTakeoffWindow_s
+// before the fit's first to its first few, t0 on a 0.1 ms grid. NaN when
+// the raw CG is too sparse there.
+constexpr double kTakeoffWindow_s = 0.08;
+double TakeoffFromTheFall(const Kinematics& out) {
+  const FlightFit& f = out.flight;
+  const auto& t = out.time_s;
+  const int n = static_cast<int>(t.size());
+  const double frame = MedianFrameInterval(t);
+  const int back = std::max(4, static_cast<int>(std::lround(kTakeoffWindow_s / frame)));
+  const int ahead = std::max(3, static_cast<int>(std::lround(0.03 / frame)));
+  const int from = std::max(0, f.first_index - back),
+            to = std::min({n - 1, f.first_index + ahead, f.last_index});
+  std::vector<double> time, residual;
+  for (int k = from; k <= to; ++k) {
+    const double y = out.raw_cg_y_m[static_cast<size_t>(k)];
+    if (!std::isfinite(y) || out.cg_confidence[static_cast<size_t>(k)] <= 0) continue;
+    time.push_back(t[static_cast<size_t>(k)]);
+    residual.push_back(y - f.CgY(t[static_cast<size_t>(k)]));
+  }
+  if (time.size() < 6) return kNaN;
+  double best = kNaN, best_sse = std::numeric_limits<double>::infinity();
+  for (double t0 = t[static_cast<size_t>(from)]; t0 <= t[static_cast<size_t>(f.first_index)];
+       t0 += 1e-4) {
+    double pp = 0, pr = 0;
+    for (size_t i = 0; i < time.size(); ++i) {
+      const double d = std::max(0.0, t0 - time[i]), phi = d * d * d / 6;
+      pp += phi * phi;
+      pr += phi * residual[i];
+    }
+    const double c = pp > 0 ? std::max(0.0, pr / pp) : 0.0;
+    double sse = 0;
+    for (size_t i = 0; i < time.size(); ++i) {
+      const double d = std::max(0.0, t0 - time[i]);
+      const double e = residual[i] - c * d * d * d / 6;
+      sse += e * e;
+    }
+    if (sse < best_sse) best_sse = sse, best = t0;
+  }
+  return best;
+}
+
+// The take-off from the fall, and the flight fitted again from it, until
+// it moves by less than 0.5 ms (a take-off found early puts samples still
+// on the floor into the fit, which the next round leaves out). It stays
+// within a frame and a half of the phases' take-off: further, the raw CG
+// is not what moved it.
+void RefineFloorTakeoff(const FlightOptions& flight, const FlightData& data, Kinematics& out) {
+  const double frame = MedianFrameInterval(out.time_s);
+  const double found = out.phases.takeoff.time_s;
+  for (int round = 0; round < 4 && out.flight.valid; ++round) {
+    const double t0 = TakeoffFromTheFall(out);
+    if (!std::isfinite(t0) || std::abs(t0 - found) > 1.5 * frame) return;
+    const double moved = std::abs(t0 - out.phases.takeoff.time_s);
+    int k = 0;
+    while (k + 1 < static_cast<int>(out.time_s.size()) &&
+           out.time_s[static_cast<size_t>(k + 1)] <= t0)
+      ++k;
+    Event& e = out.phases.takeoff;
+    e.index = k;
+    e.frame = out.frame[static_cast<size_t>(k)];
+    e.time_s = t0;
+    const FlightFit refit = FitFlight(flight, data, k, t0, out.phases.flight_end.index);
+    if (!refit.valid) return;
+    out.flight = refit;
+    if (moved < 5e-4) return;
+  }
+}
+
 // The flight: the fit, then the entry, then the fit again without the frames
 // after the entry (the body goes under the water); the hurdle's free fall
 // into the touchdown; the check that the CG falls at g. Returns the last
@@ -873,6 +948,7 @@ int FitFlights(const KinematicsOptions& o, const LandmarkTrack& track, Kinematic
   if (out.phases.takeoff.observed) {
     out.flight = FitFlight(flight, flight_data, out.phases.takeoff.index, out.phases.takeoff.time_s,
                            out.phases.flight_end.index);
+    if (o.phases.surface == Surface::kFloor) RefineFloorTakeoff(flight, flight_data, out);
     if (out.flight.valid && !std::isnan(o.entry.board_height_above_water_m)) {
       FindEntry(o, out);
       if (out.entry.valid && !out.entry.predicted && out.phases.entry.index > 0) {
@@ -959,6 +1035,61 @@ int FitFlights(const KinematicsOptions& o, const LandmarkTrack& track, Kinematic
     }
   }
   return flight_to;
+}
+
+// The value of `v` at time `time` (linear between samples; NaN outside).
+double ValueAt(const std::vector<double>& time_s, const std::vector<double>& v, double time) {
+  const auto it = std::lower_bound(time_s.begin(), time_s.end(), time);
+  if (it == time_s.end() || (it == time_s.begin() && *it > time)) return kNaN;
+  const auto k = static_cast<size_t>(it - time_s.begin());
+  if (k == 0) return v[0];
+  const double u = (time - time_s[k - 1]) / (time_s[k] - time_s[k - 1]);
+  return v[k - 1] + u * (v[k] - v[k - 1]);
+}
+
+// A dry-land jump: the rise from the parabola and from the flight time, the
+// landing posture's difference, and whether the two rises agree.
+void MeasureFloorJump(Kinematics& out) {
+  const DivePhases& ph = out.phases;
+  const FlightFit& f = out.flight;
+  FloorJump& j = out.jump;
+  if (!f.valid || !ph.takeoff.observed || !ph.landing.observed) return;
+  const double frame = MedianFrameInterval(out.time_s);
+  j.flight_time_s = ph.landing.time_s - ph.takeoff.time_s;
+  j.flight_time_sd_s = std::sqrt(2.0) * frame / std::sqrt(12.0);
+  const double g = kGravity_m_per_s2, T = j.flight_time_s;
+  if (!(T > 0)) return;
+  j.rise_m = f.apex_height_m - f.y0_m;
+  // The apex and the take-off height share the take-off's position, so the
+  // rise's sd is the velocity's share: v dv / g.
+  j.rise_sd_m = std::abs(f.vy0_m_per_s) * f.vy0_sd_m_per_s / g;
+  j.flight_time_rise_m = g * T * T / 8;
+  j.flight_time_rise_sd_m = g * T / 4 * j.flight_time_sd_s;
+  auto above_toes = [&](double time) {
+    return ValueAt(out.time_s, out.cg_y.y_m, time) - ValueAt(out.time_s, out.toe_y.y_m, time);
+  };
+  j.landing_offset_m = above_toes(ph.landing.time_s) - above_toes(ph.takeoff.time_s);
+  // Two CG heights over the toes, each as uncertain as the fit's take-off height.
+  j.landing_offset_sd_m = std::sqrt(2.0) * f.y0_sd_m;
+  if (!std::isfinite(j.landing_offset_m)) return;
+  const double v = (j.landing_offset_m + g * T * T / 2) / T;
+  j.corrected_flight_time_rise_m = v * v / (2 * g);
+  const double dv = std::hypot(j.landing_offset_sd_m / T,
+                               (g / 2 - j.landing_offset_m / (T * T)) * j.flight_time_sd_s);
+  j.corrected_flight_time_rise_sd_m = std::abs(v) * dv / g;
+  const double allowed =
+      2 * std::hypot(j.rise_sd_m, j.corrected_flight_time_rise_sd_m);
+  j.agree = std::abs(j.rise_m - j.corrected_flight_time_rise_m) <= allowed;
+  j.valid = true;
+  if (!j.agree) {
+    out.warnings.push_back(fmt::format(
+        "the jump's rise from the flight parabola ({:.3f} m) and from the flight time ({:.3f} s: "
+        "{:.3f} m, the landing posture {:+.3f} m allowed for) differ by {:.3f} m, more than "
+        "twice their combined sd ({:.3f} m): check the scale (athlete.height_m, a known length) "
+        "and the frame rate (video.frame_rate_hz)",
+        j.rise_m, T, j.corrected_flight_time_rise_m, j.landing_offset_m,
+        j.rise_m - j.corrected_flight_time_rise_m, allowed));
+  }
 }
 
 // A pose model's body may be built unlike the diver (its keypoints are not
@@ -1266,8 +1397,12 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
     out.rotation.median_sd_kg_m2_per_s =
         AngularMomentumSd(o, out.rotation, out.body_model.held_angular_momentum);
   }
-  BoardFromContact(o, track, out);
-  JudgeBoard(o, out);
+  if (o.phases.surface == Surface::kFloor) {
+    MeasureFloorJump(out);
+  } else {
+    BoardFromContact(o, track, out);
+    JudgeBoard(o, out);
+  }
   if (out.dive) {
     const std::string disagreement =
         RecognitionDisagreement(RecogniseDive(out, o.athlete.facing), *out.dive);

@@ -64,6 +64,31 @@ struct Entry {
   double cg_vx_m_per_s = 0, cg_vy_m_per_s = 0;
 };
 
+/// A dry-land jump's height, two ways (dive.surface: floor). With a scale
+/// from the stature or a known length they are independent, so their
+/// agreement checks the scale; with the scale from the flight's fall they
+/// agree by construction and the flight time checks only the time base.
+struct FloorJump {
+  bool valid = false;
+  /// Landing minus take-off (s), each event known to a uniform frame.
+  double flight_time_s = 0, flight_time_sd_s = 0;
+  /// The CG's rise from take-off to the apex, from the flight parabola.
+  double rise_m = 0, rise_sd_m = 0;
+  /// g T^2 / 8: the rise if the CG came down to its take-off height.
+  double flight_time_rise_m = 0, flight_time_rise_sd_m = 0;
+  /// The CG's height above the toes at the landing minus at the take-off
+  /// (m): a body landing more bent has its CG lower, and g T^2 / 8 then
+  /// overstates the rise.
+  double landing_offset_m = 0, landing_offset_sd_m = 0;
+  /// The flight time's rise allowing for it: the take-off velocity that
+  /// comes down landing_offset_m above the take-off height after T,
+  /// v = (offset + g T^2 / 2) / T, gives v^2 / 2g.
+  double corrected_flight_time_rise_m = 0, corrected_flight_time_rise_sd_m = 0;
+  /// The parabola's and the corrected flight time's rises within twice
+  /// their combined sd.
+  bool agree = true;
+};
+
 struct Kinematics {
   std::string source;
   std::vector<double> time_s;
@@ -106,6 +131,8 @@ struct Kinematics {
   /// CG's height and vertical velocity at touchdown); invalid without a hurdle in view.
   FlightFit hurdle;
   Entry entry;
+  /// On the floor: the jump's height from the parabola and the flight time.
+  FloorJump jump;
   RotationResult rotation;
   AerialPosition aerial;
   std::optional<DiveCode> dive;

@@ -224,6 +224,10 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   const ConfigSection dive = root.Section("dive");
   const std::string code = dive.GetString("code", "");
   if (!code.empty()) o.dive = ParseDiveCode(code, dive.Path("code"));
+  o.phases.surface = dive.GetEnum("surface", o.phases.surface,
+                                  {{Surface::kSpringboard, "springboard"}, {Surface::kFloor, "floor"}});
+  // A floor has no water under it: the flight ends in the landing.
+  if (o.phases.surface == Surface::kFloor) o.entry.board_height_above_water_m = kNaN;
   o.dive_date = dive.GetString("date", "");
   if (!o.dive_date.empty() && !IsIsoDate(o.dive_date))
     throw ConfigError("must be a date as YYYY-MM-DD, got '" + o.dive_date + "'",

@@ -175,6 +175,7 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
               {"flight_end", EventJson(ph.flight_end)},
               {"entry", EventJson(ph.entry)},
               {"entry_predicted", ph.entry_predicted},
+              {"landing", EventJson(ph.landing)},
               {"hurdle_flight_s", ph.approach == Approach::kHurdle
                                       ? Number(ph.touchdown.time_s - ph.hurdle_start.time_s)
                                       : Json(nullptr)},
@@ -246,6 +247,20 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
         {"body_angle_deg", Number(r.entry.valid ? r.entry.body_angle_deg : kNaN)},
         {"cg_vx_m_per_s", Number(r.entry.valid ? r.entry.cg_vx_m_per_s : kNaN)},
         {"cg_vy_m_per_s", Number(r.entry.valid ? r.entry.cg_vy_m_per_s : kNaN)}}}};
+  if (r.jump.valid) {
+    const FloorJump& j = r.jump;
+    flight["jump"] = {{"flight_time_s", j.flight_time_s},
+                      {"flight_time_sd_s", j.flight_time_sd_s},
+                      {"rise_m", j.rise_m},
+                      {"rise_sd_m", j.rise_sd_m},
+                      {"flight_time_rise_m", j.flight_time_rise_m},
+                      {"flight_time_rise_sd_m", j.flight_time_rise_sd_m},
+                      {"landing_offset_m", j.landing_offset_m},
+                      {"landing_offset_sd_m", j.landing_offset_sd_m},
+                      {"corrected_flight_time_rise_m", j.corrected_flight_time_rise_m},
+                      {"corrected_flight_time_rise_sd_m", j.corrected_flight_time_rise_sd_m},
+                      {"agree", j.agree}};
+  }
 
   const RotationResult& ro = r.rotation;
   Json rotation_json{
@@ -514,6 +529,7 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     ph.flight_end = event("flight_end");
     ph.entry = event("entry");
     ph.entry_predicted = events.at("entry_predicted").get<bool>();
+    if (events.contains("landing")) ph.landing = event("landing");
     for (const auto& w : events.at("warnings")) k.warnings.push_back(w.get<std::string>());
     if (events.contains("dive"))
       k.dive = ParseDiveCode(events.at("dive").at("code").get<std::string>());
@@ -576,6 +592,22 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     k.entry.body_unknown = k.entry.predicted && !std::isfinite(k.entry.distance_m);
     k.entry.cg_vx_m_per_s = Num(entry.at("cg_vx_m_per_s"));
     k.entry.cg_vy_m_per_s = Num(entry.at("cg_vy_m_per_s"));
+    if (flight.contains("jump")) {
+      const Json& jj = flight.at("jump");
+      FloorJump& j = k.jump;
+      j.valid = true;
+      j.flight_time_s = Num(jj.at("flight_time_s"));
+      j.flight_time_sd_s = Num(jj.at("flight_time_sd_s"));
+      j.rise_m = Num(jj.at("rise_m"));
+      j.rise_sd_m = Num(jj.at("rise_sd_m"));
+      j.flight_time_rise_m = Num(jj.at("flight_time_rise_m"));
+      j.flight_time_rise_sd_m = Num(jj.at("flight_time_rise_sd_m"));
+      j.landing_offset_m = Num(jj.at("landing_offset_m"));
+      j.landing_offset_sd_m = Num(jj.at("landing_offset_sd_m"));
+      j.corrected_flight_time_rise_m = Num(jj.at("corrected_flight_time_rise_m"));
+      j.corrected_flight_time_rise_sd_m = Num(jj.at("corrected_flight_time_rise_sd_m"));
+      j.agree = jj.at("agree").get<bool>();
+    }
 
     RotationResult& ro = k.rotation;
     ro.inertia_model = rotation.at("inertia_model").get<std::string>();

@@ -23,6 +23,10 @@ const char* ApproachName(Approach approach) {
   return "auto";
 }
 
+const char* SurfaceName(Surface surface) {
+  return surface == Surface::kFloor ? "floor" : "springboard";
+}
+
 void PhaseOptions::Check() const {
   if (!(toe_height_on_board_m >= 0 && toe_height_on_board_m < 0.1)) {
     throw Error(fmt::format("must be in [0, 0.1) m, got {}", toe_height_on_board_m),
@@ -80,7 +84,10 @@ class Detector {
       throw InternalError("DetectPhases: inputs of different lengths");
     }
     const bool cg = static_cast<int>(in_.cg_ay_m_per_s2.size()) == n_;
-    if (BoardUsable()) {
+    if (o_.surface == Surface::kFloor) {
+      p_.method = cg ? "floor+cg" : "floor";
+      FromToes(cg);
+    } else if (BoardUsable()) {
       p_.method = cg ? "board+cg" : "board";
       FromBoard(cg);
     } else {
@@ -352,13 +359,15 @@ class Detector {
   // ---- toes ----------------------------------------------------------------
 
   double Gap(int k) const {
-    const bool board = static_cast<int>(in_.board_y_m.size()) == n_;
+    const bool board =
+        o_.surface != Surface::kFloor && static_cast<int>(in_.board_y_m.size()) == n_;
     const double board_y = board && std::isfinite(in_.board_y_m[static_cast<size_t>(k)])
                                ? in_.board_y_m[static_cast<size_t>(k)]
                                : 0.0;
     return in_.toe_y_m[static_cast<size_t>(k)] - board_y - o_.toe_height_on_board_m;
   }
   bool OverBoard(int k) const {
+    if (o_.surface == Surface::kFloor) return true;  // the floor has no end
     if (o_.max_toe_beyond_tip_m <= 0 || static_cast<int>(in_.toe_x_m.size()) != n_) return true;
     const double x = in_.toe_x_m[static_cast<size_t>(k)];
     return !std::isfinite(x) || x <= o_.max_toe_beyond_tip_m;
@@ -373,20 +382,34 @@ class Detector {
     const double h = o_.toe_contact_height_m;
     std::vector<double> gap(static_cast<size_t>(n_));
     for (int k = 0; k < n_; ++k) gap[static_cast<size_t>(k)] = Gap(k);
-    // Board contact = the longest run of frames with the toes on the board.
+    // Board contact = the longest run of frames with the toes on the board;
+    // on the floor, the run before the longest time in the air (standing
+    // after the landing is no take-off).
     int best_start = -1, best_len = 0;
-    for (int k = 0; k < n_;) {
-      if (OnBoard(k)) {
-        int j = k;
-        while (j < n_ && OnBoard(j)) ++j;
-        if (j - k > best_len) {
-          best_len = j - k;
-          best_start = k;
+    if (o_.surface == Surface::kFloor) {
+      FloorContact(&best_start, &best_len);
+    } else {
+      for (int k = 0; k < n_;) {
+        if (OnBoard(k)) {
+          int j = k;
+          while (j < n_ && OnBoard(j)) ++j;
+          if (j - k > best_len) {
+            best_len = j - k;
+            best_start = k;
+          }
+          k = j;
+        } else {
+          ++k;
         }
-        k = j;
-      } else {
-        ++k;
       }
+    }
+    if (best_len < o_.min_contact_frames && o_.surface == Surface::kFloor) {
+      throw Error(fmt::format("no jump found: the toes are never off the floor after {} frames "
+                              "on it (within {} m of y = 0)",
+                              o_.min_contact_frames, h),
+                  {.key = "phases.toe_contact_height_m"},
+                  "check that y is in metres with the origin on the floor (y up), that the "
+                  "recording holds a take-off, or that dive.surface is right");
     }
     if (best_len < o_.min_contact_frames) {
       throw Error(fmt::format("no board contact found: the toes are never within {} m of the "
@@ -400,8 +423,11 @@ class Detector {
     int to = best_start + best_len - 1;
     const int gap_end = to;
 
-    // Maximum depression: lowest toe during contact.
-    const auto& depth = in_.toe_y_m;
+    // Maximum depression: lowest toe during contact; on the floor, where
+    // the toes stay put, the bottom of the CG's dip.
+    const bool floor = o_.surface == Surface::kFloor;
+    const auto& depth =
+        floor && static_cast<int>(in_.cg_y_m.size()) == n_ ? in_.cg_y_m : in_.toe_y_m;
     int lowest = td;
     for (int k = td; k <= to; ++k) {
       if (depth[static_cast<size_t>(k)] < depth[static_cast<size_t>(lowest)]) lowest = k;
@@ -410,6 +436,7 @@ class Detector {
     // Standing or hurdle: the contact run starting with the recording and a CG
     // at rest at the start means the diver was standing.
     Approach approach = o_.approach;
+    if (approach == Approach::kAuto && floor) approach = Approach::kStanding;
     if (approach == Approach::kAuto) {
       approach = Approach::kHurdle;
       if (td == 0 && static_cast<int>(in_.cg_vy_m_per_s.size()) == n_) {
@@ -478,12 +505,55 @@ class Detector {
     }
     SetMaxDepression(depth, lowest, p_.contact_start().index, to);
     p_.flight_end = Make(n_ - 1, false);
+    p_.landing = Make(n_ - 1, false);
     for (int k = gap_end + 1; k < n_; ++k) {
-      if (OnBoard(k)) {  // landed on the board again (a jump series)
+      if (OnBoard(k)) {  // landed on the board again (a jump series), or on the floor
         p_.flight_end = Make(k - 1, true);
+        if (o_.surface == Surface::kFloor) p_.landing = Landing(gap, k);
         break;
       }
     }
+    if (o_.surface == Surface::kFloor && !p_.landing.observed)
+      p_.warnings.push_back("the recording ends before the landing");
+  }
+
+  // The floor: the longest run off the floor (toes above the contact
+  // height) that follows min_contact_frames on it; the contact is the run
+  // on the floor before it. A step or a walk keeps one foot down (the lower
+  // toe stays on the floor), so it is no time in the air.
+  void FloorContact(int* start, int* length) const {
+    int best_air = 0;
+    for (int k = 0; k < n_;) {
+      if (!OnBoard(k)) {
+        ++k;
+        continue;
+      }
+      int j = k;
+      while (j < n_ && OnBoard(j)) ++j;  // [k, j) on the floor
+      int air = j;
+      while (air < n_ && !OnBoard(air)) ++air;  // [j, air) in the air
+      if (j - k >= o_.min_contact_frames && air - j > best_air && j < n_) {
+        best_air = air - j;
+        *start = k;
+        *length = j - k;
+      }
+      k = j;
+    }
+  }
+
+  // Where the toes come back down to their height on the floor after the
+  // flight, `first` being the first sample within the contact height: their
+  // last approach (the two samples before it) carried on to that height. A
+  // crossing of the smoothed toes lands late: the smoother rounds the
+  // impact's corner.
+  Event Landing(const std::vector<double>& gap, int first) const {
+    if (first < 2) return Make(first, true);
+    const double g1 = gap[static_cast<size_t>(first - 1)], g2 = gap[static_cast<size_t>(first - 2)];
+    const double v = (g1 - g2) / (t(first - 1) - t(first - 2));
+    if (!(v < 0) || !std::isfinite(g1)) return Make(first, true);
+    const double time =
+        std::clamp(t(first - 1) - g1 / v, t(first - 1), t(std::min(n_ - 1, first + 1)));
+    return MakeAt(time, true);
   }
 };
 
@@ -507,7 +577,7 @@ std::string PhaseAt(const DivePhases& p, int k) {
   if (k <= p.takeoff.index) return "contact";
   if (entered && k >= p.entry.index) return "after";
   if (k <= p.flight_end.index) return "flight";
-  return "after";
+  return p.landing.observed ? "landing" : "after";
 }
 
 }  // namespace divelab::kinematics

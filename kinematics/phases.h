@@ -28,7 +28,18 @@ enum class Approach {
 };
 const char* ApproachName(Approach approach);
 
+/// What the diver takes off from (config key dive.surface).
+enum class Surface {
+  kSpringboard,
+  kFloor,  // dry land: a rigid floor at y = 0, a standing start, a landing on it
+};
+const char* SurfaceName(Surface surface);
+
 struct PhaseOptions {
+  /// Set from dive.surface. On the floor there is no board: the phases come
+  /// from the toes and the CG alone, the flight is the longest time in the
+  /// air after a stretch on the floor, and it ends in a landing.
+  Surface surface = Surface::kSpringboard;
   /// Height of the toe landmark above the board surface when the foot stands
   /// on it (m): 0 for a marker at the toe tip, ~0.01-0.02 for a pose model's
   /// foot-index keypoint. Touchdown is interpolated where the toe reaches it.
@@ -82,6 +93,10 @@ struct DivePhases {
   /// flight because the water line or the body was not in view.
   Event entry;
   bool entry_predicted = false;
+  /// On the floor: the toes back down on it after the flight (interpolated
+  /// to where they reach their height on the floor); not observed when the
+  /// recording ends in the air.
+  Event landing;
   std::string method;  // "toes", "toes+cg", "board" or "board+cg"
   std::vector<std::string> warnings;
   /// The start of the contact that ends in the take-off: touchdown, or the
@@ -114,6 +129,11 @@ struct PhaseInputs {
 /// lowest point; take-off is where the tip rises through its rest level (plus
 /// board_takeoff_lift_m), refined by the CG's return to free fall when the CG
 /// agrees within a frame and a half.
+///
+/// On the floor (options.surface), the flight is the longest run of samples
+/// with the toes off the floor that follows at least min_contact_frames on
+/// it; the contact is that run on the floor, and the landing the first
+/// sample on the floor after the flight.
 ///
 /// Without a board, board contact is the longest run of samples with the toes
 /// on the board (within toe_contact_height_m above it, not below the deepest

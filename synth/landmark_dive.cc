@@ -24,15 +24,23 @@ constexpr double kG = 9.81;
 
 // A joint-angle profile: keyframes (time from touchdown, degrees) joined by the
 // quintic smoothstep, so the angle is C2 and its accelerations stay continuous.
+// A jump's drive off a rigid floor (the segment ending at key `drive`)
+// starts as the quintic does but ends at full extension still moving (at
+// twice the mean rate, the body held there against the joints' stops),
+// u^3 / 2 + 2 u^4 - 3 u^5 / 2: a jumper extends fast to the end, so the
+// take-off (the CG decelerating at g) comes at 98 % of the extension, not
+// half-way as with a symmetric profile, and the body lands in its take-off
+// posture.
 struct Profile {
   std::vector<std::pair<double, double>> keys;
+  size_t drive = 0;
   double operator()(double t) const {
     if (t <= keys.front().first) return keys.front().second;
     if (t >= keys.back().first) return keys.back().second;
     for (size_t i = 1; i < keys.size(); ++i) {
       if (t <= keys[i].first) {
         const double u = (t - keys[i - 1].first) / (keys[i].first - keys[i - 1].first);
-        const double s = u * u * u * (10 - 15 * u + 6 * u * u);
+        const double s = i == drive ? u * u * u * (0.5 + 2 * u - 1.5 * u * u) : u * u * u * (10 - 15 * u + 6 * u * u);
         return keys[i - 1].second + s * (keys[i].second - keys[i - 1].second);
       }
     }
@@ -77,6 +85,8 @@ const Profile kElbowBend{{{-0.40, 0}, {0.14, 20}, {0.32, 10}, {0.52, 0}, {0.90, 
 const Profile kWristBend{{{-0.40, 0}, {0.20, 15}, {0.52, 0}, {0.90, 10}}};
 
 constexpr double kLeftArmLag_s = 0.02;
+// How soon a dry-land jumper's joints stop extending after the take-off (s).
+constexpr double kJointStop_s = 0.03;
 
 // A standing press (back and inward dives), time from the start of the press:
 // the knees dip as the arms swing down and back, then the legs drive and the
@@ -91,6 +101,28 @@ const Profile kStandUpperArm{{{0.0, 180}, {0.35, 215}, {0.70, 15}}};
 const Profile kStandElbowBend{{{0.0, 5}, {0.35, 10}, {0.70, 5}}};
 const Profile kStandWristBend{{{0.0, 0}, {0.35, 10}, {0.70, 0}}};
 
+// Jumps from the floor, time from the start of the press. A countermovement
+// jump: a deep dip (slow enough that the CG never falls faster than g) with
+// the arms swinging down and back, then the drive, the arms through to
+// overhead. A squat jump: the same drive from the bottom of the dip (held
+// still before 0), a little slower without the stretch before it.
+const Profile kCmjFoot{{{0.0, 112}, {0.55, 104}, {0.85, 152}}, 2};
+const Profile kCmjShank{{{0.0, 0}, {0.55, 36}, {0.85, 0}}, 2};
+const Profile kCmjThigh{{{0.0, 0}, {0.55, -60}, {0.85, 0}}, 2};
+const Profile kCmjTrunk{{{0.0, 0}, {0.55, 38}, {0.85, -4}}, 2};
+const Profile kCmjHeadRel{{{0.0, 0}, {0.85, -6}}};
+const Profile kCmjUpperArm{{{0.0, 180}, {0.55, 225}, {0.85, 10}}, 2};
+const Profile kCmjElbowBend{{{0.0, 5}, {0.55, 10}, {0.85, 5}}, 2};
+const Profile kCmjWristBend{{{0.0, 0}, {0.55, 10}, {0.85, 0}}, 2};
+const Profile kSquatFoot{{{0.0, 104}, {0.34, 152}}, 1};
+const Profile kSquatShank{{{0.0, 36}, {0.34, 0}}, 1};
+const Profile kSquatThigh{{{0.0, -60}, {0.34, 0}}, 1};
+const Profile kSquatTrunk{{{0.0, 38}, {0.34, -4}}, 1};
+const Profile kSquatHeadRel{{{0.0, 0}, {0.34, -6}}};
+const Profile kSquatUpperArm{{{0.0, 225}, {0.34, 10}}, 1};
+const Profile kSquatElbowBend{{{0.0, 10}, {0.34, 5}}, 1};
+const Profile kSquatWristBend{{{0.0, 10}, {0.34, 0}}, 1};
+
 struct Profiles {
   const Profile &foot, &shank, &thigh, &trunk, &head, &upper_arm, &elbow, &wrist;
   // The recoil, over which the whole body may lean about the toes
@@ -102,6 +134,30 @@ const Profiles kHurdleProfiles{kFoot,     kShank,     kThigh,     kTrunk, kHeadR
 const Profiles kStandingProfiles{
     kStandFoot,     kStandShank,     kStandThigh,     kStandTrunk, kStandHeadRel,
     kStandUpperArm, kStandElbowBend, kStandWristBend, 0.35,        0.66};
+const Profiles kCmjProfiles{kCmjFoot,     kCmjShank,     kCmjThigh,     kCmjTrunk, kCmjHeadRel,
+                            kCmjUpperArm, kCmjElbowBend, kCmjWristBend, 0.55,      0.85};
+const Profiles kSquatProfiles{
+    kSquatFoot,     kSquatShank,     kSquatThigh,     kSquatTrunk, kSquatHeadRel,
+    kSquatUpperArm, kSquatElbowBend, kSquatWristBend, 0.0,         0.34};
+
+// A landing on the floor, time from the toes' touching down, from the pose
+// the body held in the air: the heels come down, the knees and hips bend to
+// take up the fall, then the diver stands up with the arms coming down.
+struct LandingProfiles {
+  Profile foot, shank, thigh, trunk, head, upper_arm, elbow, wrist;
+  Profiles profiles{foot, shank, thigh, trunk, head, upper_arm, elbow, wrist, 0.0, 0.7};
+  LandingProfiles(const Profiles& air, double t)
+      : foot{{{0.0, air.foot(t)}, {0.10, 114}, {0.70, 112}}},
+        shank{{{0.0, air.shank(t)}, {0.24, 30}, {0.70, 0}}},
+        thigh{{{0.0, air.thigh(t)}, {0.24, -50}, {0.70, 0}}},
+        trunk{{{0.0, air.trunk(t)}, {0.24, 28}, {0.70, 0}}},
+        head{{{0.0, air.head(t)}, {0.70, 0}}},
+        upper_arm{{{0.0, air.upper_arm(t)}, {0.30, 110}, {0.70, 180}}},
+        elbow{{{0.0, air.elbow(t)}, {0.70, 5}}},
+        wrist{{{0.0, air.wrist(t)}, {0.70, 0}}} {}
+  LandingProfiles(const LandingProfiles&) = delete;
+  LandingProfiles& operator=(const LandingProfiles&) = delete;
+};
 
 struct Lengths {
   double foot, shank, thigh, trunk, neck, upper_arm, forearm, hand;
@@ -493,6 +549,21 @@ void LandmarkDiveOptions::Check() const {
   if (!(contact_x_m >= -1.0 && contact_x_m <= 0.2)) {
     throw Error("must be in [-1, 0.2] m (negative: on the board)", {.key = "motion.contact_x_m"});
   }
+  if (floor && !standing) {
+    throw Error("a jump from the floor starts standing", {.key = "motion.takeoff"},
+                "set motion.takeoff: standing (or dive.surface: springboard)");
+  }
+  if (squat_jump && !floor) {
+    throw Error("a squat jump is a dry-land jump", {.key = "motion.jump"},
+                "set dive.surface: floor, or motion.jump: countermovement");
+  }
+  if (floor && !(landing_s >= 0 && landing_s <= 3)) {
+    throw Error("must be in [0, 3] s", {.key = "motion.landing_s"});
+  }
+  if (floor && flight_position != FlightPosition::kHold) {
+    throw Error("a jump from the floor keeps its own shape in the air (hold)",
+                {.key = "motion.flight_position"});
+  }
   if (flight_position == FlightPosition::kHold && takeoff_angular_momentum_kg_m2_per_s != 0) {
     throw Error("a rotation needs a flight position (layout, pike or tuck)",
                 {.key = "motion.takeoff_angular_momentum_kg_m2_per_s"});
@@ -538,10 +609,15 @@ LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
   o.ankle_delay_s = m.GetDouble("ankle_delay_s", o.ankle_delay_s);
   o.takeoff_angular_momentum_kg_m2_per_s =
       m.GetDouble("takeoff_angular_momentum_kg_m2_per_s", o.takeoff_angular_momentum_kg_m2_per_s);
+  o.squat_jump = m.GetEnum("jump", o.squat_jump, {{false, "countermovement"}, {true, "squat"}});
+  o.landing_s = m.GetDouble("landing_s", o.landing_s);
+  o.floor = root.Section("dive").GetEnum("surface", o.floor,
+                                         {{false, "springboard"}, {true, "floor"}});
+  if (o.floor) o.track_board_tip = false;
   const auto b = root.Section("board");
   o.board_stiffness_n_per_m = b.GetDouble("stiffness_n_per_m", o.board_stiffness_n_per_m);
   o.board_mass_kg = b.GetDouble("effective_mass_kg", o.board_mass_kg);
-  o.track_board_tip = b.GetBool("track_tip", o.track_board_tip);
+  if (!o.floor) o.track_board_tip = b.GetBool("track_tip", o.track_board_tip);
   const auto c = root.Section("camera");
   o.sample_rate_hz = c.GetDouble("sample_rate_hz", o.sample_rate_hz);
   o.start_time_s = c.GetDouble("start_time_s", o.start_time_s);
@@ -557,9 +633,12 @@ LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
 LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   o.Check();
   // The true body: Dempster's table with the five totals rescaled.
-  const TrueBody body{LengthsFor(o),      TrueSegmentModel(o),
-                      o.body_mass_kg,     o.standing ? kStandingProfiles : kHurdleProfiles,
-                      o.takeoff_lean_deg, o.ankle_delay_s};
+  const Profiles& profiles = o.squat_jump ? kSquatProfiles
+                             : o.floor    ? kCmjProfiles
+                             : o.standing ? kStandingProfiles
+                                          : kHurdleProfiles;
+  const TrueBody body{LengthsFor(o),  TrueSegmentModel(o), o.body_mass_kg,
+                      profiles,       o.takeoff_lean_deg,  o.ankle_delay_s};
   const double M = o.body_mass_kg, mb = o.board_mass_kg, k = o.board_stiffness_n_per_m;
 
   // Board contact: integrate the board (RK4, fine fixed step) from touchdown
@@ -588,7 +667,33 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   contact.push_back(s);
   double t_low = t_td, y_low = 0, peak_force = 0, min_force = 1e300;
   double t_to = -1;
-  for (int step = 0; step < 200000; ++step) {
+  if (o.floor) {
+    // A rigid floor: the toes stay at y = 0 and the floor's push is what
+    // accelerates the CG, M (o'' + g). It can only push: a dip that falls
+    // faster than g would leave the floor, which no jump here means to do.
+    double cg_low = body.Offset(rel(s.t)).y();
+    for (int step = 0; step < 200000; ++step) {
+      const double t = s.t + dt;
+      const double force = M * (body.OffsetDdot(rel(t)).y() + kG);
+      const double cg_y = body.Offset(rel(t)).y();
+      if (cg_y < cg_low) cg_low = cg_y, t_low = t;
+      if (force <= 0) {
+        if (body.OffsetDot(rel(t)).y() <= 0) {
+          throw Error(fmt::format("synthetic jump: the dip at {:.3f} s falls faster than g", t),
+                      {.key = "motion.jump"});
+        }
+        const double f0 = M * (body.OffsetDdot(rel(s.t)).y() + kG);
+        t_to = s.t + f0 / (f0 - force) * dt;
+        contact.push_back({t_to, 0.0, 0.0});
+        break;
+      }
+      peak_force = std::max(peak_force, force);
+      min_force = std::min(min_force, force);
+      s = {t, 0.0, 0.0};
+      contact.push_back(s);
+    }
+  }
+  for (int step = 0; step < 200000 && !o.floor; ++step) {
     auto f = [&](double t, double y, double v) {
       return std::array<double, 2>{v, board_acc(t, y)};
     };
@@ -625,7 +730,7 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   const double board_w = std::sqrt(k / mb);
 
   auto board_at = [&](double t) -> std::array<double, 3> {  // y, v, a
-    if (!o.standing && t <= t_td) return {0, 0, 0};
+    if (o.floor || (!o.standing && t <= t_td)) return {0, 0, 0};
     const double t_contact = o.standing ? o.start_time_s : t_td;
     if (t >= t_to) {  // free vibration of the unloaded board
       const double tau = t - t_to;
@@ -655,6 +760,48 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   truth.min_contact_force_n = min_force;
   truth.segment_mass_kg = body.model.body_segment_mass_kg();
 
+  // A dry-land jump: in the air the joints run on from the take-off's
+  // motion and stop within a few hundredths of a second, as a jumper's do
+  // once the push is over, then come back to the take-off's posture by the
+  // landing, coming to rest as the toes touch: profile time runs on by
+  // p(tau) = s (1 - exp(-tau / s)) (1 - (tau / T)^2)^2, with T = 2 vy / g
+  // the flight that lands at the take-off's CG height. The toes' return to
+  // y = 0 on the way down is found on a fine grid and interpolated.
+  const double air_s = 2 * cg_vy_to / kG;
+  auto pose_time = [&](double t) {
+    if (!o.floor || t <= t_to) return rel(t);
+    const double tau = std::min(t - t_to, air_s), u = tau / air_s;
+    return rel(t_to) + kJointStop_s * (1 - std::exp(-tau / kJointStop_s)) * (1 - u * u) * (1 - u * u);
+  };
+  double t_land = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d toe_land(0, 0);
+  if (o.floor) {
+    auto toe_y = [&](double tau) {
+      return cg_y_to + cg_vy_to * tau - 0.5 * kG * tau * tau -
+             body.Offset(pose_time(t_to + tau)).y();
+    };
+    double prev = toe_y(0.02);
+    for (double tau = 0.02 + dt; tau < 5; tau += dt) {
+      const double y = toe_y(tau);
+      if (y <= 0 && cg_vy_to - kG * tau < 0) {
+        const double at = tau - dt + prev / (prev - y) * dt;
+        t_land = t_to + at;
+        toe_land = {cg_x_to + cg_vx_to * at - body.Offset(pose_time(t_land)).x(), 0.0};
+        break;
+      }
+      prev = y;
+    }
+    if (!std::isfinite(t_land)) throw Error("synthetic jump: the diver never lands");
+  }
+  const LandingProfiles landing_profiles(body.profiles,
+                                         std::isfinite(t_land) ? pose_time(t_land) : 0.0);
+  const TrueBody landing{body.len, body.model, M, landing_profiles.profiles};
+  if (o.floor) {
+    truth.floor = true;
+    truth.landing_s = t_land;
+    truth.landing_cg_y_m = landing.Offset(0.0).y();
+  }
+
   const double facing = o.faces_board ? -1.0 : 1.0;
   std::optional<FlightMotion> flight;
   if (o.flight_position != FlightPosition::kHold) {
@@ -664,7 +811,7 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   Noise noise(o.seed);
   kinematics::LandmarkTrack& track = dive.track;
   track.source = "synthetic";
-  const double t_end = t_to + o.flight_s;
+  const double t_end = o.floor ? t_land + o.landing_s : t_to + o.flight_s;
   const int n = static_cast<int>(std::floor((t_end - o.start_time_s) * o.sample_rate_hz)) + 1;
   for (int l = 0; l < kLandmarkCount; ++l) {
     track.x_m[l].resize(n);
@@ -677,8 +824,9 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
     if (i > 0) t += noise.Uniform(o.time_jitter_s);
     track.time_s.push_back(t);
     track.frame.push_back(i);
-    const Pose pose = body.PoseAt(rel(t));
-    const Eigen::Vector2d off = body.Offset(rel(t));
+    const bool landed = t >= t_land;
+    const Pose pose = landed ? landing.PoseAt(t - t_land) : body.PoseAt(pose_time(t));
+    const Eigen::Vector2d off = landed ? landing.Offset(t - t_land) : body.Offset(pose_time(t));
     Eigen::Vector2d cg, toe;
     double vy = 0, ay = 0;
     std::string phase;
@@ -693,6 +841,12 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
       phase = "hurdle";
       if (toe.y() < -1e-9)
         throw Error("synthetic dive: the toes pass through the board in the hurdle");
+    } else if (landed) {
+      toe = toe_land;
+      cg = toe + off;
+      vy = landing.OffsetDot(t - t_land).y();
+      ay = landing.OffsetDdot(t - t_land).y();
+      phase = "landing";
     } else if (t <= t_to) {
       toe = {0.0, board[0]};
       cg = toe + off;
@@ -749,6 +903,19 @@ nlohmann::ordered_json TruthJson(const LandmarkDiveTruth& t) {
                            : Json{{"touchdown", t.touchdown_s},
                                   {"max_depression", t.max_depression_s},
                                   {"takeoff", t.takeoff_s}};
+  if (t.floor) {
+    events["landing"] = t.landing_s;
+    return Json{{"surface", "floor"},
+                {"events_s", events},
+                {"segment_mass_kg", masses},
+                {"takeoff_cg_y_m", t.takeoff_cg_y_m},
+                {"takeoff_cg_vy_m_per_s", t.takeoff_cg_vy_m_per_s},
+                {"apex_height_m", t.apex_height_m},
+                {"rise_m", t.apex_height_m - t.takeoff_cg_y_m},
+                {"flight_time_s", t.landing_s - t.takeoff_s},
+                {"landing_cg_y_m", t.landing_cg_y_m},
+                {"peak_contact_force_n", t.peak_contact_force_n}};
+  }
   return Json{{"events_s", events},
               {"segment_mass_kg", masses},
               {"takeoff_cg_y_m", t.takeoff_cg_y_m},

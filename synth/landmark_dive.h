@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -89,6 +90,16 @@ struct LandmarkDiveOptions {
   /// later (s; negative: earlier): a dive whose ankle extension is mistimed,
   /// whose best re-timing is known.
   double ankle_delay_s = 0.0;
+  /// A dry-land jump (dive.surface: floor): no board, a standing start on a
+  /// rigid floor at y = 0 (the contact force is M (a_CG + g); take-off where
+  /// it reaches zero), and the recording ends landing_s after the toes come
+  /// back down to the floor, the knees and hips absorbing the landing.
+  bool floor = false;
+  /// A squat jump (motion.jump: squat): the diver holds the bottom of the
+  /// dip for stand_s and pushes from there, with no countermovement; else
+  /// (countermovement) the standing press's dip. Floor only.
+  bool squat_jump = false;
+  double landing_s = 0.6;
   void Check() const;  // keys: athlete.*, motion.*, board.*, camera.*, noise.*
 };
 
@@ -99,6 +110,12 @@ struct LandmarkDiveTruth {
   /// touchdown_s is the start of the press for a standing take-off.
   double touchdown_s = 0, max_depression_s = 0, takeoff_s = 0;
   bool standing = false;
+  /// A dry-land jump: the toes' return to the floor (s) and the CG's height
+  /// then (m; below the take-off's when the diver lands with the feet
+  /// flexed, above it when the legs are tucked); NaN on a board.
+  bool floor = false;
+  double landing_s = std::numeric_limits<double>::quiet_NaN();
+  double landing_cg_y_m = std::numeric_limits<double>::quiet_NaN();
   std::array<double, kBodySegmentCount> segment_mass_kg{};
   double apex_height_m = 0, takeoff_cg_y_m = 0, takeoff_cg_vy_m_per_s = 0;
   double peak_contact_force_n = 0, min_contact_force_n = 0;
