@@ -862,75 +862,128 @@ void RequireUprightOnTheBoard(const LandmarkTrack& track, const Kinematics& out)
 // starts to fall freely. The smoothed acceleration places it a frame or so
 // off (the smoother spreads the push's end over its kernel, and the joints'
 // stopping after it rings through every landmark); the raw CG does better.
-// Before the take-off it runs above the flight's parabola carried back, by
-// (c / 6) (t0 - t)^3 while the push dies away linearly, and on it after:
-// t0 and c >= 0 by least squares over the samples from kTakeoffWindow_s
-// before the fit's first to its first few, t0 on a 0.1 ms grid. NaN when
-// the raw CG is too sparse there.
-constexpr double kTakeoffWindow_s = 0.08;
-double TakeoffFromTheFall(const Kinematics& out) {
-  const FlightFit& f = out.flight;
-  const auto& t = out.time_s;
-  const int n = static_cast<int>(t.size());
-  const double frame = MedianFrameInterval(t);
-  const int back = std::max(4, static_cast<int>(std::lround(kTakeoffWindow_s / frame)));
-  const int ahead = std::max(3, static_cast<int>(std::lround(0.03 / frame)));
-  const int from = std::max(0, f.first_index - back),
-            to = std::min({n - 1, f.first_index + ahead, f.last_index});
-  std::vector<double> time, residual;
-  for (int k = from; k <= to; ++k) {
-    const double y = out.raw_cg_y_m[static_cast<size_t>(k)];
-    if (!std::isfinite(y) || out.cg_confidence[static_cast<size_t>(k)] <= 0) continue;
-    time.push_back(t[static_cast<size_t>(k)]);
-    residual.push_back(y - f.CgY(t[static_cast<size_t>(k)]));
+// At the take-off the CG's acceleration reaches -g with the push still
+// dying away, and stays there: its jerk steps to zero. So before t0 the CG
+// runs above the flight's parabola carried back, by c3 d^3 + c4 d^4 with
+// d = t0 - t (the push's decline and its curvature; the push, 6 c3 d +
+// 12 c4 d^2, never negative over the window), and on it after. The raw CG
+// from kTakeoffWindow_s before the phases' take-off to the end of the
+// flight (one set of samples for every t0, so their residuals compare) is
+// fitted with y = a + b t - g t^2 / 2 plus that departure by weighted least
+// squares, t0 on a 0.1 ms grid within kTakeoffSearch_s of the phases'
+// take-off (moved on when the best is at its edge); the best t0 has the
+// smallest residual. NaN when the raw CG is too sparse.
+constexpr double kTakeoffWindow_s = 0.1, kTakeoffSearch_s = 0.04;
+
+struct FallSamples {
+  std::vector<double> time, lifted, weight;  // lifted: y + g t^2 / 2 = a + b t + departure
+  double first_s = 0;
+};
+
+// The smallest weighted residual of the fall with its take-off at t0.
+double FallResidual(const FallSamples& f, double t0) {
+  const auto n = static_cast<Eigen::Index>(f.time.size());
+  Eigen::MatrixXd a(n, 4);
+  Eigen::VectorXd y(n), w(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double tk = f.time[static_cast<size_t>(i)], d = std::max(0.0, t0 - tk);
+    a.row(i) << 1.0, tk - t0, d * d * d, d * d * d * d;
+    y(i) = f.lifted[static_cast<size_t>(i)];
+    w(i) = std::sqrt(f.weight[static_cast<size_t>(i)]);
   }
-  if (time.size() < 6) return kNaN;
-  double best = kNaN, best_sse = std::numeric_limits<double>::infinity();
-  for (double t0 = t[static_cast<size_t>(from)]; t0 <= t[static_cast<size_t>(f.first_index)];
-       t0 += 1e-4) {
-    double pp = 0, pr = 0;
-    for (size_t i = 0; i < time.size(); ++i) {
-      const double d = std::max(0.0, t0 - time[i]), phi = d * d * d / 6;
-      pp += phi * phi;
-      pr += phi * residual[i];
-    }
-    const double c = pp > 0 ? std::max(0.0, pr / pp) : 0.0;
-    double sse = 0;
-    for (size_t i = 0; i < time.size(); ++i) {
-      const double d = std::max(0.0, t0 - time[i]);
-      const double e = residual[i] - c * d * d * d / 6;
-      sse += e * e;
-    }
-    if (sse < best_sse) best_sse = sse, best = t0;
+  const Eigen::MatrixXd aw = w.asDiagonal() * a;
+  const Eigen::VectorXd yw = w.asDiagonal() * y;
+  const double reach = std::max(0.0, t0 - f.first_s);
+  double best = std::numeric_limits<double>::infinity();
+  // The full departure, the cubic or the quartic alone, none: the feasible
+  // fit with the smallest residual (the push may not pull).
+  for (const std::vector<int>& cols :
+       std::vector<std::vector<int>>{{0, 1, 2, 3}, {0, 1, 2}, {0, 1, 3}, {0, 1}}) {
+    Eigen::MatrixXd sub(n, static_cast<Eigen::Index>(cols.size()));
+    for (size_t c = 0; c < cols.size(); ++c) sub.col(static_cast<Eigen::Index>(c)) = aw.col(cols[c]);
+    const Eigen::VectorXd p = sub.colPivHouseholderQr().solve(yw);
+    double c3 = 0, c4 = 0;
+    for (size_t c = 2; c < cols.size(); ++c)
+      (cols[c] == 2 ? c3 : c4) = p(static_cast<Eigen::Index>(c));
+    if (c3 < 0 || c3 + 2 * c4 * reach < 0 || (cols.size() == 3 && cols[2] == 3 && c4 < 0)) continue;
+    best = std::min(best, (yw - sub * p).squaredNorm());
   }
   return best;
 }
 
-// The take-off from the fall, and the flight fitted again from it, until
-// it moves by less than 0.5 ms (a take-off found early puts samples still
-// on the floor into the fit, which the next round leaves out). It stays
-// within a frame and a half of the phases' take-off: further, the raw CG
-// is not what moved it.
-void RefineFloorTakeoff(const FlightOptions& flight, const FlightData& data, Kinematics& out) {
-  const double frame = MedianFrameInterval(out.time_s);
-  const double found = out.phases.takeoff.time_s;
-  for (int round = 0; round < 4 && out.flight.valid; ++round) {
-    const double t0 = TakeoffFromTheFall(out);
-    if (!std::isfinite(t0) || std::abs(t0 - found) > 1.5 * frame) return;
-    const double moved = std::abs(t0 - out.phases.takeoff.time_s);
-    int k = 0;
-    while (k + 1 < static_cast<int>(out.time_s.size()) &&
-           out.time_s[static_cast<size_t>(k + 1)] <= t0)
-      ++k;
-    Event& e = out.phases.takeoff;
-    e.index = k;
-    e.frame = out.frame[static_cast<size_t>(k)];
-    e.time_s = t0;
-    const FlightFit refit = FitFlight(flight, data, k, t0, out.phases.flight_end.index);
-    if (!refit.valid) return;
-    out.flight = refit;
-    if (moved < 5e-4) return;
+struct FallTakeoff {
+  double time_s = kNaN;
+  /// Its sd: the half-width of the t0 over which the residual stays within
+  /// one residual variance of its least (the profile's one-sd interval), at
+  /// least a grid step.
+  double sd_s = kNaN;
+};
+
+FallTakeoff TakeoffFromTheFall(const Kinematics& out) {
+  const auto& t = out.time_s;
+  const int n = static_cast<int>(t.size());
+  const double g = kGravity_m_per_s2;
+  const int last = out.phases.flight_end.index;
+  double centre = out.phases.takeoff.time_s;
+  for (int round = 0; round < 3; ++round) {
+    FallSamples f;
+    f.first_s = centre - kTakeoffWindow_s;
+    for (int k = 0; k <= last && k < n; ++k) {
+      const double tk = t[static_cast<size_t>(k)];
+      const double y = out.raw_cg_y_m[static_cast<size_t>(k)];
+      const double w = out.cg_confidence[static_cast<size_t>(k)];
+      if (tk < f.first_s || !std::isfinite(y) || !(w > 0)) continue;
+      f.time.push_back(tk);
+      f.lifted.push_back(y + g * tk * tk / 2);
+      f.weight.push_back(w);
+    }
+    if (f.time.size() < 10) return {};
+    const double step = 1e-4;
+    const int steps = static_cast<int>(std::lround(2 * kTakeoffSearch_s / step));
+    std::vector<double> sse(static_cast<size_t>(steps + 1));
+    size_t best = 0;
+    for (int i = 0; i <= steps; ++i) {
+      sse[static_cast<size_t>(i)] = FallResidual(f, centre - kTakeoffSearch_s + i * step);
+      if (sse[static_cast<size_t>(i)] < sse[best]) best = static_cast<size_t>(i);
+    }
+    if (!std::isfinite(sse[best])) return {};
+    const double at = centre - kTakeoffSearch_s + static_cast<double>(best) * step;
+    if (std::abs(at - centre) >= kTakeoffSearch_s - 1e-3 && round < 2) {
+      centre = at;  // at the edge: the take-off lies further on
+      continue;
+    }
+    double total_weight = 0;
+    for (double w : f.weight) total_weight += w;
+    const double m = static_cast<double>(f.time.size());
+    const double variance = sse[best] / (m - 4) * m / total_weight;
+    size_t lo = best, hi = best;
+    while (lo > 0 && sse[lo - 1] <= sse[best] + variance) --lo;
+    while (hi + 1 < sse.size() && sse[hi + 1] <= sse[best] + variance) ++hi;
+    return {at, std::max(step, 0.5 * static_cast<double>(hi - lo) * step)};
   }
+  return {};
+}
+
+// The take-off from the fall, and the flight fitted again from it: its
+// take-off height and velocity carry the take-off's own uncertainty (a
+// take-off dt late finds the CG v dt higher and g dt slower).
+void RefineFloorTakeoff(const FlightOptions& flight, const FlightData& data, Kinematics& out) {
+  const FallTakeoff fall = TakeoffFromTheFall(out);
+  if (!std::isfinite(fall.time_s)) return;
+  const double t0 = fall.time_s;
+  int k = 0;
+  while (k + 1 < static_cast<int>(out.time_s.size()) && out.time_s[static_cast<size_t>(k + 1)] <= t0)
+    ++k;
+  FlightFit refit = FitFlight(flight, data, k, t0, out.phases.flight_end.index);
+  if (!refit.valid) return;
+  refit.vy0_sd_m_per_s = std::hypot(refit.vy0_sd_m_per_s, kGravity_m_per_s2 * fall.sd_s);
+  refit.y0_sd_m = std::hypot(refit.y0_sd_m, refit.vy0_m_per_s * fall.sd_s);
+  Event& e = out.phases.takeoff;
+  e.index = k;
+  e.frame = out.frame[static_cast<size_t>(k)];
+  e.time_s = t0;
+  out.flight = refit;
+  out.jump.takeoff_sd_s = fall.sd_s;
 }
 
 // The flight: the fit, then the entry, then the fit again without the frames
@@ -1056,7 +1109,10 @@ void MeasureFloorJump(Kinematics& out) {
   if (!f.valid || !ph.takeoff.observed || !ph.landing.observed) return;
   const double frame = MedianFrameInterval(out.time_s);
   j.flight_time_s = ph.landing.time_s - ph.takeoff.time_s;
-  j.flight_time_sd_s = std::sqrt(2.0) * frame / std::sqrt(12.0);
+  // The landing to a uniform frame; the take-off to its fall's sd (or a
+  // uniform frame when the fall did not place it).
+  const double uniform = frame / std::sqrt(12.0);
+  j.flight_time_sd_s = std::hypot(uniform, j.takeoff_sd_s > 0 ? j.takeoff_sd_s : uniform);
   const double g = kGravity_m_per_s2, T = j.flight_time_s;
   if (!(T > 0)) return;
   j.rise_m = f.apex_height_m - f.y0_m;

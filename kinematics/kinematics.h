@@ -70,7 +70,10 @@ struct Entry {
 /// agree by construction and the flight time checks only the time base.
 struct FloorJump {
   bool valid = false;
-  /// Landing minus take-off (s), each event known to a uniform frame.
+  /// The take-off's sd (s) where the CG's fall placed it (see
+  /// kinematics.cc, TakeoffFromTheFall); 0 when it did not.
+  double takeoff_sd_s = 0;
+  /// Landing minus take-off (s) and its sd.
   double flight_time_s = 0, flight_time_sd_s = 0;
   /// The CG's rise from take-off to the apex, from the flight parabola.
   double rise_m = 0, rise_sd_m = 0;

@@ -249,7 +249,8 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
         {"cg_vy_m_per_s", Number(r.entry.valid ? r.entry.cg_vy_m_per_s : kNaN)}}}};
   if (r.jump.valid) {
     const FloorJump& j = r.jump;
-    flight["jump"] = {{"flight_time_s", j.flight_time_s},
+    flight["jump"] = {{"takeoff_sd_s", j.takeoff_sd_s},
+                      {"flight_time_s", j.flight_time_s},
                       {"flight_time_sd_s", j.flight_time_sd_s},
                       {"rise_m", j.rise_m},
                       {"rise_sd_m", j.rise_sd_m},
@@ -596,6 +597,7 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
       const Json& jj = flight.at("jump");
       FloorJump& j = k.jump;
       j.valid = true;
+      j.takeoff_sd_s = Num(jj.at("takeoff_sd_s"));
       j.flight_time_s = Num(jj.at("flight_time_s"));
       j.flight_time_sd_s = Num(jj.at("flight_time_sd_s"));
       j.rise_m = Num(jj.at("rise_m"));

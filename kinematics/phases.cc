@@ -543,16 +543,21 @@ class Detector {
 
   // Where the toes come back down to their height on the floor after the
   // flight, `first` being the first sample within the contact height: their
-  // last approach (the two samples before it) carried on to that height. A
-  // crossing of the smoothed toes lands late: the smoother rounds the
-  // impact's corner.
+  // last approach carried on to that height, from samples at least
+  // kApproachGap_s before the impact at a high frame rate (the smoother
+  // rounds the impact's corner over a few hundredths of a second, so a
+  // crossing of the smoothed toes, or their last samples' slope, lands late
+  // or early).
+  static constexpr double kApproachGap_s = 0.008;
   Event Landing(const std::vector<double>& gap, int first) const {
-    if (first < 2) return Make(first, true);
-    const double g1 = gap[static_cast<size_t>(first - 1)], g2 = gap[static_cast<size_t>(first - 2)];
-    const double v = (g1 - g2) / (t(first - 1) - t(first - 2));
-    if (!(v < 0) || !std::isfinite(g1)) return Make(first, true);
+    const int step = std::max(1, static_cast<int>(std::lround(kApproachGap_s / FrameStep())));
+    const int b = first - 1 - (step > 1 ? step : 0), a = b - step;
+    if (a < 0) return Make(first, true);
+    const double gb = gap[static_cast<size_t>(b)], ga = gap[static_cast<size_t>(a)];
+    const double v = (gb - ga) / (t(b) - t(a));
+    if (!(v < 0) || !std::isfinite(gb)) return Make(first, true);
     const double time =
-        std::clamp(t(first - 1) - g1 / v, t(first - 1), t(std::min(n_ - 1, first + 1)));
+        std::clamp(t(b) - gb / v, t(first - 1), t(std::min(n_ - 1, first + 1 + step)));
     return MakeAt(time, true);
   }
 };
