@@ -802,15 +802,19 @@ Solution Solve(const BodyModelOptions& o, const BodyModelPriors& priors, const D
   }
   // The toes on the board.
   if (physics && o.contact_toe_sd_m > 0 && !priors.board_y_m.empty()) {
-    const int from = std::max(first, priors.contact_first);
-    const int to = std::min(last, priors.contact_last);
-    for (int k = from; k <= to; ++k) {
-      if (!std::isfinite(priors.board_y_m[k])) continue;
-      auto* cost =
-          new ceres::AutoDiffCostFunction<ToeOnBoardResidual, 2, kPoseSize, kLengthCount, 1>(
-              new ToeOnBoardResidual{priors.board_y_m[k], 1.0 / o.contact_toe_sd_m});
-      problem.AddResidualBlock(cost, new ceres::HuberLoss(3.0), s.pose[k - first].data(), len,
-                               &s.toe_offset);
+    for (const auto& [window_first, window_last] :
+         {std::pair{priors.contact_first, priors.contact_last},
+          std::pair{priors.landed_first, priors.landed_last}}) {
+      const int from = std::max(first, window_first);
+      const int to = std::min(last, window_last);
+      for (int k = from; k <= to; ++k) {
+        if (!std::isfinite(priors.board_y_m[k])) continue;
+        auto* cost =
+            new ceres::AutoDiffCostFunction<ToeOnBoardResidual, 2, kPoseSize, kLengthCount, 1>(
+                new ToeOnBoardResidual{priors.board_y_m[k], 1.0 / o.contact_toe_sd_m});
+        problem.AddResidualBlock(cost, new ceres::HuberLoss(3.0), s.pose[k - first].data(), len,
+                                 &s.toe_offset);
+      }
     }
   }
   // The board's force in contact.

@@ -118,6 +118,9 @@ struct BodyModelPriors {
   /// Samples [first, last] in board contact, and the board surface's height
   /// under the toes per sample (NaN where unknown); first > last: none.
   int contact_first = 0, contact_last = -1;
+  /// Samples [first, last] back on the floor after a dry-land jump's
+  /// landing, where the toes are held to board_y_m too (first > last: none).
+  int landed_first = 0, landed_last = -1;
   std::vector<double> board_y_m;
   /// The contact-force prior (none when empty): the tracked tip per sample
   /// in contact, position and acceleration (NaN where unknown), the

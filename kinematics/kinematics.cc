@@ -598,7 +598,20 @@ void FitBody(const KinematicsOptions& o, const LandmarkTrack& track,
       priors.contact_last = ph.takeoff.index;
     }
   }
-  if (!out.board_tip_y_m.empty()) {
+  if (o.phases.surface == Surface::kFloor && ph.takeoff.observed) {
+    // The floor is at y = 0 under the toes while they stand on it, before
+    // the take-off and from two samples after the landing (the first
+    // pass's landing may be a sample early); the free fall stops a sample
+    // before the first pass's flight end, where it may already be landing.
+    priors.board_y_m.assign(track.size(), 0.0);
+    priors.flight_first = ph.takeoff.index + 2;
+    priors.contact_last = ph.takeoff.index - 1;
+    priors.flight_last = std::max(priors.flight_first, ph.flight_end.index - 1);
+    if (ph.landing.observed) {
+      priors.landed_first = ph.landing.index + 2;
+      priors.landed_last = static_cast<int>(track.size()) - 1;
+    }
+  } else if (!out.board_tip_y_m.empty()) {
     priors.board_y_m = out.board_tip_y_m;
     // The smoothed tip bridges short losses; a tip lost for most of the
     // contact gives the toes nothing to follow, and the coach is told.
@@ -859,97 +872,129 @@ void RequireUprightOnTheBoard(const LandmarkTrack& track, const Kinematics& out)
 }
 
 // On a rigid floor the take-off is where the floor's push ends and the CG
-// starts to fall freely. The smoothed acceleration places it a frame or so
-// off (the smoother spreads the push's end over its kernel, and the joints'
-// stopping after it rings through every landmark); the raw CG does better.
-// At the take-off the CG's acceleration reaches -g with the push still
-// dying away, and stays there: its jerk steps to zero. So before t0 the CG
-// runs above the flight's parabola carried back, by c3 d^3 + c4 d^4 with
-// d = t0 - t (the push's decline and its curvature; the push, 6 c3 d +
-// 12 c4 d^2, never negative over the window), and on it after. The raw CG
-// from kTakeoffWindow_s before the phases' take-off to the end of the
-// flight (one set of samples for every t0, so their residuals compare) is
-// fitted with y = a + b t - g t^2 / 2 plus that departure by weighted least
-// squares, t0 on a 0.1 ms grid within kTakeoffSearch_s of the phases'
-// take-off (moved on when the best is at its edge); the best t0 has the
-// smallest residual. NaN when the raw CG is too sparse.
-constexpr double kTakeoffWindow_s = 0.1, kTakeoffSearch_s = 0.04;
+// starts to fall freely, the landing where the floor starts to push again.
+// The smoothed acceleration places the take-off a frame or so off (the
+// smoother spreads the push's end over its kernel, and the joints' stopping
+// after it rings through every landmark), and a pose model's toe keypoint
+// (the ball of the foot) comes down to the floor only when the foot is
+// flat, after the landing. The CG does better: on the floor it runs above
+// the flight's parabola carried on, and on it in the air.
+//  * At the take-off the acceleration reaches -g with the push still dying
+//    away and stays there (the jerk steps to zero): before t0 the CG is
+//    above the parabola by c3 d^3 + c4 d^4, d = t0 - t (the push's decline
+//    and its curvature).
+//  * At the landing the push starts at once (the heels strike): after t1
+//    the CG is above it by c2 d^2 + c3 d^3, d = t - t1.
+// The push may not pull: the excess acceleration the departure gives stays
+// >= 0 over the window. The raw CG from the flight and a window on the
+// floor beside the event (kTakeoffWindow_s, or kLandingWindow_s: the
+// landing's push rises to its peak within a few hundredths of a second,
+// which the two powers follow no further) (one set of samples for every candidate time,
+// so their residuals compare) is fitted with y = a + b t - g t^2 / 2 plus
+// the departure by weighted least squares, the event on a 0.1 ms grid
+// within kFallSearch_s of the first guess (moved on when the best is at the
+// edge); the best has the smallest residual, its sd the half-width of the
+// times whose residual stays within one residual variance of it.
+constexpr double kTakeoffWindow_s = 0.1, kLandingWindow_s = 0.05, kFallSearch_s = 0.04;
+constexpr double kLandingSd_s = 0.004;
+
+enum class FloorEvent { kTakeoff, kLanding };
 
 struct FallSamples {
   std::vector<double> time, lifted, weight;  // lifted: y + g t^2 / 2 = a + b t + departure
-  double first_s = 0;
+  double reach_s = 0;                        // how far the window reaches onto the floor
 };
 
-// The smallest weighted residual of the fall with its take-off at t0.
-double FallResidual(const FallSamples& f, double t0) {
+// The smallest weighted residual of the fall with the event at `at`.
+double FallResidual(const FallSamples& f, FloorEvent event, double at) {
+  const bool takeoff = event == FloorEvent::kTakeoff;
+  const int p = takeoff ? 3 : 2;  // the departure's lower power
   const auto n = static_cast<Eigen::Index>(f.time.size());
   Eigen::MatrixXd a(n, 4);
-  Eigen::VectorXd y(n), w(n);
+  Eigen::VectorXd yw(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double tk = f.time[static_cast<size_t>(i)], d = std::max(0.0, t0 - tk);
-    a.row(i) << 1.0, tk - t0, d * d * d, d * d * d * d;
-    y(i) = f.lifted[static_cast<size_t>(i)];
-    w(i) = std::sqrt(f.weight[static_cast<size_t>(i)]);
+    const double tk = f.time[static_cast<size_t>(i)];
+    const double d = std::max(0.0, takeoff ? at - tk : tk - at);
+    const double w = std::sqrt(f.weight[static_cast<size_t>(i)]);
+    a.row(i) << w, w * (tk - at), w * std::pow(d, p), w * std::pow(d, p + 1);
+    yw(i) = w * f.lifted[static_cast<size_t>(i)];
   }
-  const Eigen::MatrixXd aw = w.asDiagonal() * a;
-  const Eigen::VectorXd yw = w.asDiagonal() * y;
-  const double reach = std::max(0.0, t0 - f.first_s);
+  // The excess acceleration: p (p - 1) c_p d^(p-2) + (p + 1) p c_(p+1) d^(p-1),
+  // linear in d for these powers' second derivatives (a constant and d, or
+  // d and d^2 over the window's [0, reach]): checked at both ends.
+  auto pushes = [&](double cp, double cq) {
+    auto excess = [&](double d) {
+      return p * (p - 1) * cp * std::pow(d, p - 2) + (p + 1) * p * cq * std::pow(d, p - 1);
+    };
+    return excess(takeoff ? 1e-3 : 0.0) >= 0 && excess(f.reach_s) >= 0;
+  };
   double best = std::numeric_limits<double>::infinity();
-  // The full departure, the cubic or the quartic alone, none: the feasible
-  // fit with the smallest residual (the push may not pull).
+  // The full departure, its lower or higher power alone, none: the feasible
+  // fit with the smallest residual.
   for (const std::vector<int>& cols :
        std::vector<std::vector<int>>{{0, 1, 2, 3}, {0, 1, 2}, {0, 1, 3}, {0, 1}}) {
     Eigen::MatrixXd sub(n, static_cast<Eigen::Index>(cols.size()));
-    for (size_t c = 0; c < cols.size(); ++c) sub.col(static_cast<Eigen::Index>(c)) = aw.col(cols[c]);
-    const Eigen::VectorXd p = sub.colPivHouseholderQr().solve(yw);
-    double c3 = 0, c4 = 0;
-    for (size_t c = 2; c < cols.size(); ++c)
-      (cols[c] == 2 ? c3 : c4) = p(static_cast<Eigen::Index>(c));
-    if (c3 < 0 || c3 + 2 * c4 * reach < 0 || (cols.size() == 3 && cols[2] == 3 && c4 < 0)) continue;
-    best = std::min(best, (yw - sub * p).squaredNorm());
+    for (size_t c = 0; c < cols.size(); ++c) sub.col(static_cast<Eigen::Index>(c)) = a.col(cols[c]);
+    const Eigen::VectorXd q = sub.colPivHouseholderQr().solve(yw);
+    double cp = 0, cq = 0;
+    for (size_t c = 2; c < cols.size(); ++c) (cols[c] == 2 ? cp : cq) = q(static_cast<Eigen::Index>(c));
+    if (!pushes(cp, cq)) continue;
+    best = std::min(best, (yw - sub * q).squaredNorm());
   }
   return best;
 }
 
-struct FallTakeoff {
+struct FallEvent {
   double time_s = kNaN;
-  /// Its sd: the half-width of the t0 over which the residual stays within
-  /// one residual variance of its least (the profile's one-sd interval), at
-  /// least a grid step.
-  double sd_s = kNaN;
+  double sd_s = kNaN;  // at least the grid's step
 };
 
-FallTakeoff TakeoffFromTheFall(const Kinematics& out) {
+// The event from the CG over the flight (take-off to landing as the
+// phases have them) and the floor beside it.
+FallEvent EventFromTheFall(const Kinematics& out, FloorEvent event, double guess) {
   const auto& t = out.time_s;
   const int n = static_cast<int>(t.size());
   const double g = kGravity_m_per_s2;
-  const int last = out.phases.flight_end.index;
-  double centre = out.phases.takeoff.time_s;
+  const bool takeoff = event == FloorEvent::kTakeoff;
+  const double window = takeoff ? kTakeoffWindow_s : kLandingWindow_s;
+  // Which CG: the smoothed one, but for the take-off under the body model
+  // the raw one. The fitted body is held to free fall after the first
+  // pass's take-off and its toes to the floor before it, so its CG would
+  // put the take-off back where the first pass had it; a spline knows no
+  // events. At the landing the raw keypoints carry the pose model's misreads
+  // where the feet and knees move fastest, and the fit's free fall ends a
+  // sample before the first pass's landing, its toes' hold two after.
+  const std::vector<double>& cg =
+      takeoff && out.body_model.fitted() ? out.raw_cg_y_m : out.cg_y.y_m;
+  double centre = guess;
   for (int round = 0; round < 3; ++round) {
+    // The flight between the other event and this one's window.
+    const double from = takeoff ? centre - window : out.phases.takeoff.time_s;
+    const double to = takeoff ? out.phases.landing.time_s : centre + window;
     FallSamples f;
-    f.first_s = centre - kTakeoffWindow_s;
-    for (int k = 0; k <= last && k < n; ++k) {
+    f.reach_s = window + kFallSearch_s;
+    for (int k = 0; k < n; ++k) {
       const double tk = t[static_cast<size_t>(k)];
-      const double y = out.raw_cg_y_m[static_cast<size_t>(k)];
+      const double y = cg[static_cast<size_t>(k)];
       const double w = out.cg_confidence[static_cast<size_t>(k)];
-      if (tk < f.first_s || !std::isfinite(y) || !(w > 0)) continue;
+      if (tk < from || tk > to || !std::isfinite(y) || !(w > 0)) continue;
       f.time.push_back(tk);
       f.lifted.push_back(y + g * tk * tk / 2);
       f.weight.push_back(w);
     }
     if (f.time.size() < 10) return {};
     const double step = 1e-4;
-    const int steps = static_cast<int>(std::lround(2 * kTakeoffSearch_s / step));
+    const int steps = static_cast<int>(std::lround(2 * kFallSearch_s / step));
     std::vector<double> sse(static_cast<size_t>(steps + 1));
     size_t best = 0;
     for (int i = 0; i <= steps; ++i) {
-      sse[static_cast<size_t>(i)] = FallResidual(f, centre - kTakeoffSearch_s + i * step);
+      sse[static_cast<size_t>(i)] = FallResidual(f, event, centre - kFallSearch_s + i * step);
       if (sse[static_cast<size_t>(i)] < sse[best]) best = static_cast<size_t>(i);
     }
     if (!std::isfinite(sse[best])) return {};
-    const double at = centre - kTakeoffSearch_s + static_cast<double>(best) * step;
-    if (std::abs(at - centre) >= kTakeoffSearch_s - 1e-3 && round < 2) {
-      centre = at;  // at the edge: the take-off lies further on
+    const double at = centre - kFallSearch_s + static_cast<double>(best) * step;
+    if (std::abs(at - centre) >= kFallSearch_s - 1e-3 && round < 2) {
+      centre = at;  // at the edge: the event lies further on
       continue;
     }
     double total_weight = 0;
@@ -964,26 +1009,60 @@ FallTakeoff TakeoffFromTheFall(const Kinematics& out) {
   return {};
 }
 
-// The take-off from the fall, and the flight fitted again from it: its
-// take-off height and velocity carry the take-off's own uncertainty (a
-// take-off dt late finds the CG v dt higher and g dt slower).
-void RefineFloorTakeoff(const FlightOptions& flight, const FlightData& data, Kinematics& out) {
-  const FallTakeoff fall = TakeoffFromTheFall(out);
-  if (!std::isfinite(fall.time_s)) return;
-  const double t0 = fall.time_s;
+// The last sample at or before `time`.
+int SampleAtOrBefore(const std::vector<double>& time_s, double time) {
   int k = 0;
-  while (k + 1 < static_cast<int>(out.time_s.size()) && out.time_s[static_cast<size_t>(k + 1)] <= t0)
-    ++k;
-  FlightFit refit = FitFlight(flight, data, k, t0, out.phases.flight_end.index);
+  while (k + 1 < static_cast<int>(time_s.size()) && time_s[static_cast<size_t>(k + 1)] <= time) ++k;
+  return k;
+}
+
+// A dry-land jump's take-off and landing from the fall, each found with the
+// other's latest estimate (twice, so that the first guess's landing no
+// longer lets landed samples into the take-off's flight), and the flight
+// fitted again between them: its take-off height and velocity carry the
+// take-off's own uncertainty (a take-off dt late finds the CG v dt higher
+// and g dt slower).
+void RefineFloorEvents(const FlightOptions& flight, const FlightData& data, Kinematics& out) {
+  DivePhases& ph = out.phases;
+  FallEvent takeoff, landing;
+  for (int round = 0; round < 2; ++round) {
+    const FallEvent up = EventFromTheFall(out, FloorEvent::kTakeoff, ph.takeoff.time_s);
+    if (std::isfinite(up.time_s)) {
+      takeoff = up;
+      const int k = SampleAtOrBefore(out.time_s, up.time_s);
+      ph.takeoff.index = k;
+      ph.takeoff.frame = out.frame[static_cast<size_t>(k)];
+      ph.takeoff.time_s = up.time_s;
+    }
+    if (!ph.landing.observed) break;
+    const FallEvent down = EventFromTheFall(out, FloorEvent::kLanding, ph.landing.time_s);
+    if (std::isfinite(down.time_s)) {
+      landing = down;
+      const int k = SampleAtOrBefore(out.time_s, down.time_s);
+      ph.flight_end = Event{out.time_s[static_cast<size_t>(k)], out.frame[static_cast<size_t>(k)],
+                            k, true};
+      ph.landing = Event{down.time_s, out.frame[static_cast<size_t>(std::min(
+                                          k + 1, static_cast<int>(out.time_s.size()) - 1))],
+                         std::min(k + 1, static_cast<int>(out.time_s.size()) - 1), true};
+    }
+  }
+  FlightFit refit = FitFlight(flight, data, ph.takeoff.index, ph.takeoff.time_s, ph.flight_end.index);
   if (!refit.valid) return;
-  refit.vy0_sd_m_per_s = std::hypot(refit.vy0_sd_m_per_s, kGravity_m_per_s2 * fall.sd_s);
-  refit.y0_sd_m = std::hypot(refit.y0_sd_m, refit.vy0_m_per_s * fall.sd_s);
-  Event& e = out.phases.takeoff;
-  e.index = k;
-  e.frame = out.frame[static_cast<size_t>(k)];
-  e.time_s = t0;
+  // The residual's profile understates an event's sd on a smoothed CG (its
+  // residuals are correlated): at least a uniform frame, and for the
+  // landing kLandingSd_s, the scatter of the landings found on the
+  // generator's jumps at 60 to 240 fps (whose push rises over a few
+  // hundredths of a second, as a landing's does).
+  const double uniform = MedianFrameInterval(out.time_s) / std::sqrt(12.0);
+  takeoff.sd_s = std::max(takeoff.sd_s, uniform);
+  landing.sd_s = std::max({landing.sd_s, uniform, kLandingSd_s});
+  if (std::isfinite(takeoff.sd_s)) {
+    refit.vy0_sd_m_per_s = std::hypot(refit.vy0_sd_m_per_s, kGravity_m_per_s2 * takeoff.sd_s);
+    refit.y0_sd_m = std::hypot(refit.y0_sd_m, refit.vy0_m_per_s * takeoff.sd_s);
+    out.jump.takeoff_sd_s = takeoff.sd_s;
+  }
+  if (std::isfinite(landing.sd_s)) out.jump.landing_sd_s = landing.sd_s;
   out.flight = refit;
-  out.jump.takeoff_sd_s = fall.sd_s;
 }
 
 // The flight: the fit, then the entry, then the fit again without the frames
@@ -1001,7 +1080,7 @@ int FitFlights(const KinematicsOptions& o, const LandmarkTrack& track, Kinematic
   if (out.phases.takeoff.observed) {
     out.flight = FitFlight(flight, flight_data, out.phases.takeoff.index, out.phases.takeoff.time_s,
                            out.phases.flight_end.index);
-    if (o.phases.surface == Surface::kFloor) RefineFloorTakeoff(flight, flight_data, out);
+    if (o.phases.surface == Surface::kFloor) RefineFloorEvents(flight, flight_data, out);
     if (out.flight.valid && !std::isnan(o.entry.board_height_above_water_m)) {
       FindEntry(o, out);
       if (out.entry.valid && !out.entry.predicted && out.phases.entry.index > 0) {
@@ -1109,10 +1188,11 @@ void MeasureFloorJump(Kinematics& out) {
   if (!f.valid || !ph.takeoff.observed || !ph.landing.observed) return;
   const double frame = MedianFrameInterval(out.time_s);
   j.flight_time_s = ph.landing.time_s - ph.takeoff.time_s;
-  // The landing to a uniform frame; the take-off to its fall's sd (or a
-  // uniform frame when the fall did not place it).
+  // Each event to its fall's sd, or a uniform frame where the fall did not
+  // place it.
   const double uniform = frame / std::sqrt(12.0);
-  j.flight_time_sd_s = std::hypot(uniform, j.takeoff_sd_s > 0 ? j.takeoff_sd_s : uniform);
+  j.flight_time_sd_s = std::hypot(j.takeoff_sd_s > 0 ? j.takeoff_sd_s : uniform,
+                                  j.landing_sd_s > 0 ? j.landing_sd_s : uniform);
   const double g = kGravity_m_per_s2, T = j.flight_time_s;
   if (!(T > 0)) return;
   j.rise_m = f.apex_height_m - f.y0_m;
@@ -1121,11 +1201,12 @@ void MeasureFloorJump(Kinematics& out) {
   j.rise_sd_m = std::abs(f.vy0_m_per_s) * f.vy0_sd_m_per_s / g;
   j.flight_time_rise_m = g * T * T / 8;
   j.flight_time_rise_sd_m = g * T / 4 * j.flight_time_sd_s;
-  auto above_toes = [&](double time) {
-    return ValueAt(out.time_s, out.cg_y.y_m, time) - ValueAt(out.time_s, out.toe_y.y_m, time);
-  };
-  j.landing_offset_m = above_toes(ph.landing.time_s) - above_toes(ph.takeoff.time_s);
-  // Two CG heights over the toes, each as uncertain as the fit's take-off height.
+  // The toes are on the floor at both events, so the posture's difference is
+  // that of the CG's heights (a pose model's toe keypoint, the ball of the
+  // foot, sits higher on a pointed foot than on a flat one: no help here).
+  j.landing_offset_m = ValueAt(out.time_s, out.cg_y.y_m, ph.landing.time_s) -
+                       ValueAt(out.time_s, out.cg_y.y_m, ph.takeoff.time_s);
+  // Two CG heights, each as uncertain as the fit's take-off height.
   j.landing_offset_sd_m = std::sqrt(2.0) * f.y0_sd_m;
   if (!std::isfinite(j.landing_offset_m)) return;
   const double v = (j.landing_offset_m + g * T * T / 2) / T;

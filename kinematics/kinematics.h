@@ -73,15 +73,17 @@ struct FloorJump {
   /// The take-off's sd (s) where the CG's fall placed it (see
   /// kinematics.cc, TakeoffFromTheFall); 0 when it did not.
   double takeoff_sd_s = 0;
+  /// The same for the landing.
+  double landing_sd_s = 0;
   /// Landing minus take-off (s) and its sd.
   double flight_time_s = 0, flight_time_sd_s = 0;
   /// The CG's rise from take-off to the apex, from the flight parabola.
   double rise_m = 0, rise_sd_m = 0;
   /// g T^2 / 8: the rise if the CG came down to its take-off height.
   double flight_time_rise_m = 0, flight_time_rise_sd_m = 0;
-  /// The CG's height above the toes at the landing minus at the take-off
-  /// (m): a body landing more bent has its CG lower, and g T^2 / 8 then
-  /// overstates the rise.
+  /// The CG's height at the landing minus at the take-off (m; the toes on
+  /// the floor at both): a body landing more bent has its CG lower, and
+  /// g T^2 / 8 then overstates the rise.
   double landing_offset_m = 0, landing_offset_sd_m = 0;
   /// The flight time's rise allowing for it: the take-off velocity that
   /// comes down landing_offset_m above the take-off height after T,

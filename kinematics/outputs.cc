@@ -250,6 +250,7 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
   if (r.jump.valid) {
     const FloorJump& j = r.jump;
     flight["jump"] = {{"takeoff_sd_s", j.takeoff_sd_s},
+                      {"landing_sd_s", j.landing_sd_s},
                       {"flight_time_s", j.flight_time_s},
                       {"flight_time_sd_s", j.flight_time_sd_s},
                       {"rise_m", j.rise_m},
@@ -598,6 +599,7 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
       FloorJump& j = k.jump;
       j.valid = true;
       j.takeoff_sd_s = Num(jj.at("takeoff_sd_s"));
+      j.landing_sd_s = Num(jj.at("landing_sd_s"));
       j.flight_time_s = Num(jj.at("flight_time_s"));
       j.flight_time_sd_s = Num(jj.at("flight_time_sd_s"));
       j.rise_m = Num(jj.at("rise_m"));

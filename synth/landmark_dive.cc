@@ -34,13 +34,18 @@ constexpr double kG = 9.81;
 struct Profile {
   std::vector<std::pair<double, double>> keys;
   size_t drive = 0;
+  /// A landing's catch (the segment ending at this key): it starts moving
+  /// at once and eases out, 1 - (1 - u)^3.
+  size_t catching = 0;
   double operator()(double t) const {
     if (t <= keys.front().first) return keys.front().second;
     if (t >= keys.back().first) return keys.back().second;
     for (size_t i = 1; i < keys.size(); ++i) {
       if (t <= keys[i].first) {
         const double u = (t - keys[i - 1].first) / (keys[i].first - keys[i - 1].first);
-        const double s = i == drive ? u * u * u * (0.5 + 2 * u - 1.5 * u * u) : u * u * u * (10 - 15 * u + 6 * u * u);
+        const double s = i == catching ? 1 - (1 - u) * (1 - u) * (1 - u)
+                         : i == drive  ? u * u * u * (0.5 + 2 * u - 1.5 * u * u)
+                                       : u * u * u * (10 - 15 * u + 6 * u * u);
         return keys[i - 1].second + s * (keys[i].second - keys[i - 1].second);
       }
     }
@@ -128,6 +133,9 @@ struct Profiles {
   // The recoil, over which the whole body may lean about the toes
   // (motion.takeoff_lean_deg), which sends the diver out toward the water.
   double lean_from, lean_to;
+  // The far arm swings this much later (s). A dry-land jumper's arms move
+  // together: one pose at the landing, from which the catch starts.
+  double left_arm_lag_s = kLeftArmLag_s;
 };
 const Profiles kHurdleProfiles{kFoot,     kShank,     kThigh,     kTrunk, kHeadRel,
                                kUpperArm, kElbowBend, kWristBend, 0.30,   0.46};
@@ -135,28 +143,38 @@ const Profiles kStandingProfiles{
     kStandFoot,     kStandShank,     kStandThigh,     kStandTrunk, kStandHeadRel,
     kStandUpperArm, kStandElbowBend, kStandWristBend, 0.35,        0.66};
 const Profiles kCmjProfiles{kCmjFoot,     kCmjShank,     kCmjThigh,     kCmjTrunk, kCmjHeadRel,
-                            kCmjUpperArm, kCmjElbowBend, kCmjWristBend, 0.55,      0.85};
+                            kCmjUpperArm, kCmjElbowBend, kCmjWristBend, 0.55,      0.85, 0.0};
 const Profiles kSquatProfiles{
     kSquatFoot,     kSquatShank,     kSquatThigh,     kSquatTrunk, kSquatHeadRel,
-    kSquatUpperArm, kSquatElbowBend, kSquatWristBend, 0.0,         0.34};
+    kSquatUpperArm, kSquatElbowBend, kSquatWristBend, 0.0,         0.34,        0.0};
 
 // A landing on the floor, time from the toes' touching down, from the pose
-// the body held in the air: the heels come down, the knees and hips bend to
-// take up the fall, then the diver stands up with the arms coming down.
+// the body held in the air: the heels come down and the knees and hips bend
+// to take up the fall over catch_s, then the diver stands up with the arms
+// coming down. The catch starts at the speed of the fall (its segment eases
+// out only, 1 - (1 - u)^3), so the CG comes down without a jump in its
+// velocity and decelerates from the touchdown.
 struct LandingProfiles {
   Profile foot, shank, thigh, trunk, head, upper_arm, elbow, wrist;
-  Profiles profiles{foot, shank, thigh, trunk, head, upper_arm, elbow, wrist, 0.0, 0.7};
-  LandingProfiles(const Profiles& air, double t)
-      : foot{{{0.0, air.foot(t)}, {0.10, 114}, {0.70, 112}}},
-        shank{{{0.0, air.shank(t)}, {0.24, 30}, {0.70, 0}}},
-        thigh{{{0.0, air.thigh(t)}, {0.24, -50}, {0.70, 0}}},
-        trunk{{{0.0, air.trunk(t)}, {0.24, 28}, {0.70, 0}}},
-        head{{{0.0, air.head(t)}, {0.70, 0}}},
-        upper_arm{{{0.0, air.upper_arm(t)}, {0.30, 110}, {0.70, 180}}},
-        elbow{{{0.0, air.elbow(t)}, {0.70, 5}}},
-        wrist{{{0.0, air.wrist(t)}, {0.70, 0}}} {}
+  Profiles profiles{foot, shank, thigh, trunk, head, upper_arm, elbow, wrist, 0.0, 1.0, 0.0};
+  LandingProfiles(const Profiles& air, double t, double catch_s)
+      : foot{Keys(air.foot(t), 112, 112, catch_s)},
+        shank{Keys(air.shank(t), 32, 0, catch_s)},
+        thigh{Keys(air.thigh(t), -52, 0, catch_s)},
+        trunk{Keys(air.trunk(t), 30, 0, catch_s)},
+        head{Keys(air.head(t), -4, 0, catch_s)},
+        upper_arm{Keys(air.upper_arm(t), 100, 180, catch_s)},
+        elbow{Keys(air.elbow(t), 8, 5, catch_s)},
+        wrist{Keys(air.wrist(t), 5, 0, catch_s)} {}
   LandingProfiles(const LandingProfiles&) = delete;
   LandingProfiles& operator=(const LandingProfiles&) = delete;
+
+ private:
+  static Profile Keys(double from, double dip, double stand, double catch_s) {
+    Profile p{{{0.0, from}, {catch_s, dip}, {catch_s + 0.5, stand}}};
+    p.catching = 1;
+    return p;
+  }
 };
 
 struct Lengths {
@@ -214,7 +232,7 @@ Pose PoseAt(const Lengths& len, double t, const Profiles& pr = kHurdleProfiles,
     p[Index(f)] = p[Index(w)] + len.hand * Dir(hd);
   };
   arm(L::kShoulderR, L::kElbowR, L::kWristR, L::kFingertipR, t);
-  arm(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, t - kLeftArmLag_s);
+  arm(L::kShoulderL, L::kElbowL, L::kWristL, L::kFingertipL, t - pr.left_arm_lag_s);
   if (lean_deg != 0) {
     // Clockwise about the toes (toward +x, the way the diver faces).
     const double a =
@@ -793,8 +811,20 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
     }
     if (!std::isfinite(t_land)) throw Error("synthetic jump: the diver never lands");
   }
-  const LandingProfiles landing_profiles(body.profiles,
-                                         std::isfinite(t_land) ? pose_time(t_land) : 0.0);
+  // The catch lasts as long as makes its first motion the fall's speed (the
+  // toes stop, the CG does not): with a catch of 1 s the CG starts down at
+  // dO/dt, so catch_s = dO/dt / vy at the touchdown.
+  const double air_pose_time = std::isfinite(t_land) ? pose_time(t_land) : 0.0;
+  double catch_s = 0.25;
+  if (o.floor) {
+    const LandingProfiles unit(body.profiles, air_pose_time, 1.0);
+    const TrueBody probe{body.len, body.model, M, unit.profiles};
+    const double h = 1e-5;
+    const double rate = (probe.Offset(h).y() - probe.Offset(0.0).y()) / h;
+    const double vy_land = cg_vy_to - kG * (t_land - t_to);
+    catch_s = std::clamp(rate / vy_land, 0.1, 0.6);
+  }
+  const LandingProfiles landing_profiles(body.profiles, air_pose_time, catch_s);
   const TrueBody landing{body.len, body.model, M, landing_profiles.profiles};
   if (o.floor) {
     truth.floor = true;

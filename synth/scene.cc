@@ -362,6 +362,9 @@ void SceneOptions::Check() const {
   if (!(bystander_from_s >= 0)) throw Error("must be >= 0 s", {.key = "scene.bystander_from_s"});
   if (!(std::abs(deck_person_x_m) <= 20))
     throw Error("must be within 20 m of the tip", {.key = "scene.deck_person_x_m"});
+  if (floor && board_tag)
+    throw Error("a floor has no board to carry a tag", {.key = "scene.tags.board_tag"},
+                "set scene.tags.board_tag: false for dive.surface: floor");
 }
 
 SceneOptions ReadSceneOptions(const ConfigSection& root) {
@@ -410,6 +413,8 @@ SceneOptions ReadSceneOptions(const ConfigSection& root) {
   o.board_tag = t.GetBool("board_tag", o.board_tag);
   o.board_tag_id = t.GetInt("board_tag_id", o.board_tag_id);
   o.board_tag_size_m = t.GetDouble("board_tag_size_m", o.board_tag_size_m);
+  o.floor = root.Section("dive").GetEnum("surface", o.floor,
+                                         {{false, "springboard"}, {true, "floor"}});
   o.Check();
   return o;
 }
@@ -459,6 +464,18 @@ class SceneRenderer {
       cv::add(background_, noise, textured);
       background_ = textured;
       Painter p(background_, camera_);
+      if (o.floor) {
+        // A gym: a wooden floor, a skirting board along the wall behind.
+        p.Fill(Rect(-30, -8, 30, 0), cv::Scalar(95, 140, 175));
+        for (int k = 0; k < 8; ++k) {
+          const double y = -0.12 - 0.3 * k;
+          p.Fill(Rect(-30, y - 0.015, 30, y), cv::Scalar(80, 120, 150));
+        }
+        p.Fill(Rect(-30, 0, 30, 0.12), cv::Scalar(200, 205, 210));
+      }
+    }
+    if (!o.floor) {
+      Painter p(background_, camera_);
       p.Fill(Rect(-30, kWaterY_m - 8, 30, kWaterY_m), cv::Scalar(150, 110, 40));  // water
       for (int k = 0; k < 6; ++k) {
         const double y = kWaterY_m - 0.15 - 0.35 * k;
@@ -482,7 +499,8 @@ class SceneRenderer {
       Painter p(foreground_, camera_);
       if (!o.tags.empty()) {
         const double pole_x = o.tags.front().x_m;
-        p.Fill(Rect(pole_x - 0.03, kWaterY_m, pole_x + 0.03, 2.4), cv::Scalar(60, 60, 60));
+        p.Fill(Rect(pole_x - 0.03, o.floor ? 0.0 : kWaterY_m, pole_x + 0.03, 2.4),
+               cv::Scalar(60, 60, 60));
       }
       for (const auto& t : o.tags) {
         p.Tag(family_.Pattern(t.id), family_.width_at_border(), {t.x_m, t.y_m}, t.size_m, 0.0,
@@ -498,7 +516,7 @@ class SceneRenderer {
     }
     // The water hides what is below its surface: a diver going in is drawn
     // behind three quarters of water.
-    {
+    if (!o.floor) {
       cv::Mat3b w(height, width, cv::Vec3b(0, 0, 0));
       Painter p(w, camera_);
       p.Fill(Rect(-30, kWaterY_m - 8, 30, kWaterY_m), cv::Scalar(255, 255, 255));
@@ -578,7 +596,7 @@ class SceneRenderer {
     // People on the deck behind the board: the same figure walking (legs
     // swinging at `phase`) or standing.
     for (const auto& person : m.people) {
-      const double bx = person.x_m, deck = kWaterY_m + person.rise_m;
+      const double bx = person.x_m, deck = (o_.floor ? 0.0 : kWaterY_m) + person.rise_m;
       const cv::Point2d hip(bx, deck + 0.85), neck(bx, deck + 1.45);
       const cv::Scalar grey(95, 100, 110);
       for (double side : {-1.0, 1.0}) {
@@ -590,6 +608,10 @@ class SceneRenderer {
       p.Fill(Circle({bx, deck + 1.6}, 0.1), grey);
     }
     foreground_.copyTo(frame_, foreground_mask_);
+    if (o_.floor) {
+      if (m.diver) DrawDiver(p, *m.diver, m.faces_board);
+      return;
+    }
     // The board, deflected, and the plate with its tag under the tip.
     Poly board;
     for (int s = 0; s <= 40; ++s) {

@@ -54,10 +54,13 @@ struct SceneOptions {
   double board_tag_x_m = -0.20;    // its centre relative to the tip, along the board
   double board_tag_drop_m = 0.12;  // ... and below the board's top surface
   uint64_t seed = 7;
+  /// A dry-land jump (dive.surface: floor): a gym floor at y = 0 instead of
+  /// the board and the water; the people walk on the floor.
+  bool floor = false;
   void Check() const;
 };
 
-/// Reads section `scene`.
+/// Reads section `scene` (and dive.surface).
 SceneOptions ReadSceneOptions(const ConfigSection& root);
 
 /// Where a tag's corners are in each frame (recorded pixels), for tests.
