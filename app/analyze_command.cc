@@ -73,7 +73,7 @@ class StageTracker final : public ProgressSink {
 // catalogue's terminal list.
 void PrintSummary(const DiveSummary& s, const fs::path& out) {
   size_t width = 0;
-  for (const MetricDef* m : TerminalMetrics()) width = std::max(width, m->label.size());
+  for (const MetricDef* m : TerminalMetrics(s.OnFloor())) width = std::max(width, m->label.size());
   auto line = [&](std::string_view label, const std::string& text) {
     std::cout << fmt::format("{:<{}}  {}\n", label, width, text);
   };
@@ -95,7 +95,7 @@ void PrintSummary(const DiveSummary& s, const fs::path& out) {
              r.direction_confidence, r.position_confidence,
              s.dive->code ? (agrees ? ": as the code says" : ": NOT what the code says") : ""));
   }
-  for (const MetricDef* m : TerminalMetrics()) {
+  for (const MetricDef* m : TerminalMetrics(s.OnFloor())) {
     const bool predicted =
         m->number == &DiveSummary::entry_distance_m && s.entry_predicted.value_or(false);
     line(m->label, m->Format(s, true) + (predicted ? " (predicted)" : ""));

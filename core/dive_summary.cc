@@ -20,9 +20,14 @@ using S = DiveSummary;
 using K = FieldKind;
 using Sec = SummarySection;
 
+// The rise is v^2 / 2g: its sd is the take-off velocity's share, v dv / g
+// (the apex and the take-off height share the take-off's position).
 std::optional<Measured> FlightRise(const DiveSummary& s) {
   if (!s.apex_height_m || !s.takeoff_y_m) return std::nullopt;
-  return Measured{s.apex_height_m->value - s.takeoff_y_m->value, kNaN};
+  const double sd = s.takeoff_vy_m_per_s ? std::abs(s.takeoff_vy_m_per_s->value) *
+                                               s.takeoff_vy_m_per_s->sd / 9.81
+                                         : kNaN;
+  return Measured{s.apex_height_m->value - s.takeoff_y_m->value, sd};
 }
 
 // What a human diver can make (issue "Hardening II"): wide ranges, meant to
@@ -121,6 +126,28 @@ const std::array kCatalogue = {
               .digits = 3,
               .number = &S::board_depression_m,
               .plausible = {-0.02, 1.0}},
+    MetricDef{.key = "flight_time_s",
+              .sd_key = "flight_time_s_sd",
+              .label = "Flight time (take-off to landing)",
+              .unit = "s",
+              .digits = 3,
+              .number = &S::flight_time_s,
+              .plausible = {0.05, 1.5}},
+    MetricDef{.key = "flight_time_rise_m",
+              .sd_key = "flight_time_rise_m_sd",
+              .label = "CG rise from the flight time (g T²/8)",
+              .unit = "m",
+              .digits = 2,
+              .trends = true,
+              .number = &S::flight_time_rise_m,
+              .plausible = {0.0, 1.5}},
+    MetricDef{.key = "landing_cg_offset_m",
+              .sd_key = "landing_cg_offset_m_sd",
+              .label = "CG at the landing above its take-off height",
+              .unit = "m",
+              .digits = 2,
+              .number = &S::landing_cg_offset_m,
+              .plausible = {-0.8, 0.5}},
     MetricDef{.key = "entry_time_s",
               .label = "Entry time",
               .unit = "s",
@@ -290,6 +317,7 @@ constexpr auto kRecordKeys = std::to_array<std::string_view>({
     "dive",
     "dive.code",
     "dive.name",
+    "dive.surface",
     "dive.approach",
     "dive.aerial_position",
     "dive.aerial_position_matches_code",
@@ -366,14 +394,14 @@ constexpr auto kRecordKeys = std::to_array<std::string_view>({
     "landmarks.substituted_by_landmark.*",
 });
 
-constexpr std::array<std::string_view, 5> kEventNames = {"touchdown", "press_start",
-                                                         "max_depression", "takeoff", "entry"};
+constexpr std::array<std::string_view, 6> kEventNames = {
+    "touchdown", "press_start", "max_depression", "takeoff", "entry", "landing"};
 
 // The events in kEventNames' order (const or not, as the events are).
 template <typename Events>
 auto* EventOf(Events& e, size_t i) {
-  decltype(&e.touchdown) all[] = {&e.touchdown, &e.press_start, &e.max_depression, &e.takeoff,
-                                  &e.entry};
+  decltype(&e.touchdown) all[] = {&e.touchdown, &e.press_start, &e.max_depression,
+                                  &e.takeoff,   &e.entry,       &e.landing};
   return all[i];
 }
 
@@ -597,12 +625,16 @@ DiveSummary DiveSummary::Load(const std::filesystem::path& file) {
   return FromJson(j, file.string());
 }
 
-std::span<const MetricDef* const> HeadlineMetrics() {
+std::span<const MetricDef* const> HeadlineMetrics(bool floor) {
   static const auto t =
       Table({"apex_height_m", "takeoff_vy_m_per_s", "takeoff_vx_m_per_s", "touchdown_vy_m_per_s",
              "board_depression_m", "contact_time_s", "hurdle_apex_height_m", "entry_distance_m",
              "angular_momentum_kg_m2_per_s", "somersault_rate_deg_per_s"});
-  return t;
+  static const auto on_floor =
+      Table({"flight_rise_m", "flight_time_rise_m", "flight_time_s", "landing_cg_offset_m",
+             "takeoff_vy_m_per_s", "takeoff_vx_m_per_s", "apex_height_m",
+             "angular_momentum_kg_m2_per_s"});
+  return floor ? on_floor : t;
 }
 
 std::span<const MetricDef* const> SessionMetrics() {
@@ -613,11 +645,14 @@ std::span<const MetricDef* const> SessionMetrics() {
   return t;
 }
 
-std::span<const MetricDef* const> TerminalMetrics() {
+std::span<const MetricDef* const> TerminalMetrics(bool floor) {
   static const auto t =
       Table({"takeoff_vy_m_per_s", "apex_height_m", "touchdown_vy_m_per_s", "board_depression_m",
              "contact_time_s", "entry_distance_m", "angular_momentum_kg_m2_per_s"});
-  return t;
+  static const auto on_floor =
+      Table({"takeoff_vy_m_per_s", "flight_rise_m", "flight_time_rise_m", "flight_time_s",
+             "landing_cg_offset_m", "angular_momentum_kg_m2_per_s"});
+  return floor ? on_floor : t;
 }
 std::span<const std::string_view> SummaryRecordKeys() { return kRecordKeys; }
 
@@ -650,6 +685,7 @@ Json DiveSummary::ToJson() const {
   if (dive) {
     Json d = {{"code", OptionalText(dive->code)}, {"name", OptionalText(dive->name)}};
     if (dive->measured) {
+      d["surface"] = dive->surface;
       d["approach"] = dive->approach;
       d["aerial_position"] = dive->aerial_position;
       d["aerial_position_matches_code"] = dive->aerial_position_matches_code
@@ -780,6 +816,7 @@ DiveSummary DiveSummary::FromJson(const Json& j, const std::string& where) {
       dv.code = TextOrNull(d, "code");
       dv.name = TextOrNull(d, "name");
       dv.measured = d.contains("approach");
+      dv.surface = d.value("surface", "springboard");
       dv.approach = d.value("approach", "");
       dv.aerial_position = d.value("aerial_position", "");
       if (d.contains("aerial_position_matches_code") &&

@@ -90,12 +90,14 @@ struct DiveSummary {
     std::optional<bool> aerial_position_matches_code;
     /// The dive as the video shows it.
     std::optional<DiveRecognition> recognised;
+    /// What the diver took off from: "springboard" or "floor" (dive.surface).
+    std::string surface = "springboard";
   };
   std::optional<Dive> dive;
 
   struct Events {
     std::string method;
-    SummaryEvent touchdown, press_start, max_depression, takeoff, entry;
+    SummaryEvent touchdown, press_start, max_depression, takeoff, entry, landing;
     double event_time_sd_s = 0;
   };
   std::optional<Events> events;
@@ -105,6 +107,10 @@ struct DiveSummary {
       apex_time_s, flight_frames_used, flight_frames, fitted_gravity_m_per_s2;
   std::optional<Measured> touchdown_vy_m_per_s, hurdle_apex_height_m;
   std::optional<Measured> contact_time_s, board_depression_m;
+  // A dry-land jump: the flight's time (landing minus take-off), the rise
+  // it gives (g T^2 / 8) and the CG's height at the landing above the
+  // take-off's (what g T^2 / 8 assumes zero).
+  std::optional<Measured> flight_time_s, flight_time_rise_m, landing_cg_offset_m;
   std::optional<Measured> entry_time_s, entry_distance_m;
   std::optional<bool> entry_predicted;
   std::optional<std::string> entry_point;
@@ -187,6 +193,8 @@ struct DiveSummary {
 
   /// The stage's record; null when the summary has none.
   const StageRecord* Stage(std::string_view name) const;
+  /// A dry-land jump (dive.surface: floor).
+  bool OnFloor() const { return dive && dive->surface == "floor"; }
 };
 
 /// Where a number sits in summary.json.
@@ -258,12 +266,14 @@ const MetricDef* FindMetric(std::string_view key);
 /// The entry of a DiveSummary field (`MetricOf(&DiveSummary::apex_height_m).key`).
 const MetricDef& MetricOf(std::optional<Measured> DiveSummary::*field);
 
-/// The headline table of a dive's report, in its order.
-std::span<const MetricDef* const> HeadlineMetrics();
+/// The headline table of a dive's report, in its order; a dry-land jump's
+/// (`floor`) has the flight's rise two ways and no board.
+std::span<const MetricDef* const> HeadlineMetrics(bool floor = false);
 /// The numbers a session compares, in session.csv's column order.
 std::span<const MetricDef* const> SessionMetrics();
-/// The numbers `divelab analyze` prints at the end, in order.
-std::span<const MetricDef* const> TerminalMetrics();
+/// The numbers `divelab analyze` prints at the end, in order (`floor`: a
+/// dry-land jump's).
+std::span<const MetricDef* const> TerminalMetrics(bool floor = false);
 
 /// The numbers of `s` outside their plausible ranges, in catalogue order.
 std::vector<WithheldNumber> ImplausibleNumbers(const DiveSummary& s, const DiverContext& diver);

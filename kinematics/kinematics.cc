@@ -890,8 +890,9 @@ void RequireUprightOnTheBoard(const LandmarkTrack& track, const Kinematics& out)
 // floor beside the event (kTakeoffWindow_s, or kLandingWindow_s: the
 // landing's push rises to its peak within a few hundredths of a second,
 // which the two powers follow no further) (one set of samples for every candidate time,
-// so their residuals compare) is fitted with y = a + b t - g t^2 / 2 plus
-// the departure by weighted least squares, the event on a 0.1 ms grid
+// so their residuals compare) is fitted with a parabola plus the departure
+// by weighted least squares (the parabola's curvature free: a scale from
+// the stature is known to a few per cent, and so then is g in its metres), the event on a 0.1 ms grid
 // within kFallSearch_s of the first guess (moved on when the best is at the
 // edge); the best has the smallest residual, its sd the half-width of the
 // times whose residual stays within one residual variance of it.
@@ -910,13 +911,13 @@ double FallResidual(const FallSamples& f, FloorEvent event, double at) {
   const bool takeoff = event == FloorEvent::kTakeoff;
   const int p = takeoff ? 3 : 2;  // the departure's lower power
   const auto n = static_cast<Eigen::Index>(f.time.size());
-  Eigen::MatrixXd a(n, 4);
+  Eigen::MatrixXd a(n, 5);
   Eigen::VectorXd yw(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double tk = f.time[static_cast<size_t>(i)];
-    const double d = std::max(0.0, takeoff ? at - tk : tk - at);
+    const double tk = f.time[static_cast<size_t>(i)], u = tk - at;
+    const double d = std::max(0.0, takeoff ? -u : u);
     const double w = std::sqrt(f.weight[static_cast<size_t>(i)]);
-    a.row(i) << w, w * (tk - at), w * std::pow(d, p), w * std::pow(d, p + 1);
+    a.row(i) << w, w * u, w * std::pow(d, p), w * std::pow(d, p + 1), w * u * u;
     yw(i) = w * f.lifted[static_cast<size_t>(i)];
   }
   // The excess acceleration: p (p - 1) c_p d^(p-2) + (p + 1) p c_(p+1) d^(p-1),
@@ -932,12 +933,12 @@ double FallResidual(const FallSamples& f, FloorEvent event, double at) {
   // The full departure, its lower or higher power alone, none: the feasible
   // fit with the smallest residual.
   for (const std::vector<int>& cols :
-       std::vector<std::vector<int>>{{0, 1, 2, 3}, {0, 1, 2}, {0, 1, 3}, {0, 1}}) {
+       std::vector<std::vector<int>>{{0, 1, 4, 2, 3}, {0, 1, 4, 2}, {0, 1, 4, 3}, {0, 1, 4}}) {
     Eigen::MatrixXd sub(n, static_cast<Eigen::Index>(cols.size()));
     for (size_t c = 0; c < cols.size(); ++c) sub.col(static_cast<Eigen::Index>(c)) = a.col(cols[c]);
     const Eigen::VectorXd q = sub.colPivHouseholderQr().solve(yw);
     double cp = 0, cq = 0;
-    for (size_t c = 2; c < cols.size(); ++c) (cols[c] == 2 ? cp : cq) = q(static_cast<Eigen::Index>(c));
+    for (size_t c = 3; c < cols.size(); ++c) (cols[c] == 2 ? cp : cq) = q(static_cast<Eigen::Index>(c));
     if (!pushes(cp, cq)) continue;
     best = std::min(best, (yw - sub * q).squaredNorm());
   }
@@ -1000,7 +1001,7 @@ FallEvent EventFromTheFall(const Kinematics& out, FloorEvent event, double guess
     double total_weight = 0;
     for (double w : f.weight) total_weight += w;
     const double m = static_cast<double>(f.time.size());
-    const double variance = sse[best] / (m - 4) * m / total_weight;
+    const double variance = sse[best] / (m - 5) * m / total_weight;
     size_t lo = best, hi = best;
     while (lo > 0 && sse[lo - 1] <= sse[best] + variance) --lo;
     while (hi + 1 < sse.size() && sse[hi + 1] <= sse[best] + variance) ++hi;

@@ -446,6 +446,10 @@ class Controller {
 
   StageResult Advise() {
     if (!a_.kinematics) return StageResult::Skip("no kinematics");
+    if (o_.kinematics.phases.surface == kinematics::Surface::kFloor)
+      return StageResult::Skip(
+          "a dry-land jump (dive.surface: floor): the knowledge base's questions and advice are "
+          "about springboard dives");
     AdviceInputs in;
     in.kinematics = &*a_.kinematics;
     in.answers = in_.answers;
@@ -610,6 +614,7 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
       d.aerial_position_matches_code = k.aerial.name == DivePositionName(k.dive->position);
     }
     d.measured = true;
+    d.surface = kinematics::SurfaceName(options.kinematics.phases.surface);
     d.approach = kinematics::ApproachName(ph.approach);
     d.aerial_position = k.aerial.name;
     if (auto r = kinematics::RecogniseDive(k, options.kinematics.athlete.facing); r.valid)
@@ -621,6 +626,7 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
                                    event(ph.max_depression),
                                    event(ph.takeoff),
                                    event(ph.entry),
+                                   event(ph.landing),
                                    event_sd};
     const auto& f = k.flight;
     if (f.valid) {
@@ -644,6 +650,11 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
       // The smoothed tip at its lowest; the tag tracks it to a few millimetres.
       s.board_depression_m =
           Measured{-k.board_tip_y_m[static_cast<size_t>(ph.max_depression.index)], 0.004};
+    }
+    if (k.jump.valid) {
+      s.flight_time_s = Measured{k.jump.flight_time_s, k.jump.flight_time_sd_s};
+      s.flight_time_rise_m = Measured{k.jump.flight_time_rise_m, k.jump.flight_time_rise_sd_m};
+      s.landing_cg_offset_m = Measured{k.jump.landing_offset_m, k.jump.landing_offset_sd_m};
     }
     if (k.entry.valid) {
       s.entry_time_s = Measured{k.entry.time_s};
@@ -701,6 +712,13 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
     s.height_gain_m = Measured{r.refined.state.height_m - r.executed.state.height_m, r.gain_sd_m};
     s.optimised_shifts_s = r.refined.shifts_s;
     s.timing_advice = TimingAdvice(r.refined.shifts_s, *s.height_gain_m);
+    // On the floor the re-timing is of prescribed motion on a rigid ground:
+    // what the muscles could do at another timing is not in it.
+    if (options.kinematics.phases.surface == kinematics::Surface::kFloor)
+      s.timing_advice =
+          "Exploratory (the recorded movements re-timed on a rigid floor; whether the muscles "
+          "could make them at that timing is not modelled): " +
+          s.timing_advice;
   }
   if (a.consultation && a.knowledge_base) {
     const auto& r = *a.consultation;
@@ -827,6 +845,8 @@ SimulationComparison CompareSimulation(const simulate::ReproductionCheck& check,
 }
 
 std::string ConfiguredBoard(const PipelineOptions& options) {
+  // A dry-land jump's history is the floor's: no board file, no height.
+  if (options.kinematics.phases.surface == kinematics::Surface::kFloor) return "floor";
   return BoardKey(options.simulate.board_selection.file,
                   options.kinematics.entry.board_height_above_water_m);
 }

@@ -109,6 +109,15 @@ capture::CalibrationResult Similarity(cv::Size image, double s, bool water_right
   return c;
 }
 
+//  On the floor (a dry-land jump) the origin is the floor under the toes
+// while the diver stands and pushes off (the CG's stretch on the ground
+// before the flight): the median of the toes' pixels there.
+bool FloorOriginFromTheToes(const PipelineOptions& options) {
+  return options.kinematics.phases.surface == kinematics::Surface::kFloor &&
+         !options.calibration.board_tip_px;
+}
+
+
 // The calibration a scale without targets makes: the similarity, where its
 // scale came from and its sd, the tip given in pixels.
 capture::CalibrationResult TargetlessCalibration(const PipelineOptions& o, cv::Size image, double s,
@@ -118,7 +127,8 @@ capture::CalibrationResult TargetlessCalibration(const PipelineOptions& o, cv::S
       Similarity(image, s, o.calibration.water_right, origin_px, roll_rad);
   c.scale_source = source;
   c.scale_sd_m_per_px = sd;
-  c.board_tip_source = "calibration.board_tip (pixels)";
+  c.board_tip_source = FloorOriginFromTheToes(o) ? "the floor under the standing toes"
+                                                  : "calibration.board_tip (pixels)";
   return c;
 }
 
@@ -227,11 +237,33 @@ std::optional<cv::Point2d> ToesAround(const LandmarkTrack& t, size_t k) {
 // (phases.toe_contact_height_m), closer than the toes' own reading in the
 // frames where the board takes them. Where the CG shows the board contact,
 // the error suggests the toes' pixel there, for the coach to check.
+
 cv::Point2d BoardTipAtRest(const PipelineOptions& options, const LandmarkTrack& track,
                            double m_per_px) {
   const std::string where = track.source.empty() ? "the landmarks" : track.source;
   const bool water_right = options.calibration.water_right;
   const auto& given_tip = options.calibration.board_tip_px;
+  if (FloorOriginFromTheToes(options)) {
+    std::vector<double> u, v;
+    if (const auto contact = ContactFromCg(options, track, m_per_px)) {
+      for (size_t j = contact->first; j <= contact->last; ++j)
+        for (const Landmark toe : {Landmark::kToeR, Landmark::kToeL}) {
+          const int l = Index(toe);
+          if (!Usable(track, l, j)) continue;
+          u.push_back(track.x_px[l][j]);
+          v.push_back(track.y_px[l][j]);
+        }
+    }
+    if (u.size() < 6) {
+      throw Error(fmt::format("{}: no calibration targets, and the toes are not seen standing on "
+                              "the floor before the jump, which would place the floor",
+                              where),
+                  {.key = "calibration.board_tip"},
+                  "give the floor under the toes in pixels as calibration.board_tip: {x_px, "
+                  "y_px}, or list the AprilTags in the plane of the jump under calibration.tags");
+    }
+    return {Median(u), Median(v)};
+  }
   if (!given_tip) {
     std::string suggestion;
     if (const auto contact = ContactFromCg(options, track, m_per_px)) {

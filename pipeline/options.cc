@@ -31,6 +31,13 @@ PipelineOptions ReadPipelineOptions(const ConfigSection& root,
   // The body model's contact prior: the board the simulation will use.
   o.kinematics.contact_board_stiffness_n_per_m = o.simulate.simulation.board.stiffness_n_per_m;
   o.kinematics.contact_board_effective_mass_kg = o.simulate.simulation.board.effective_mass_kg;
+  if (o.kinematics.phases.surface == kinematics::Surface::kFloor) {
+    // A dry-land jump: the floor is the simulation's rigid ground and no
+    // board force is fitted.
+    o.simulate.simulation.rigid_floor = true;
+    o.kinematics.contact_board_stiffness_n_per_m = 0;
+    o.kinematics.contact_board_effective_mass_kg = 0;
+  }
   if (o.kinematics.phases.board_takeoff_lift_m < 0) {
     // A board of effective mass m_b and stiffness k cannot follow a diver in
     // free fall above m_b g / k (the lift where the contact force vanishes).

@@ -326,7 +326,7 @@ Json PlainWarnings(const DiveSummary& s) {
 
 Json Headlines(const DiveSummary& s) {
   Json out = Json::array();
-  for (const MetricDef* m : HeadlineMetrics()) {
+  for (const MetricDef* m : HeadlineMetrics(s.OnFloor())) {
     Json j = {{"key", std::string(m->key)},
               {"label", std::string(m->label)},
               {"unit", std::string(m->unit)},

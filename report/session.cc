@@ -337,7 +337,7 @@ Json LoadLiveSessionData(const fs::path& dir) {
     try {
       const DiveSummary s = DiveSummary::Load(dir / id / "summary.json");
       Json numbers = Json::array();
-      for (const MetricDef* m : HeadlineMetrics()) {
+      for (const MetricDef* m : HeadlineMetrics(s.OnFloor())) {
         if (!m->Of(s)) continue;
         numbers.push_back({{"key", std::string(m->key)},
                            {"label", std::string(m->label)},

@@ -161,13 +161,18 @@ struct DiverBoardSimulator::Impl {
     const LumpedBoard& b = options.board;
     const double spring = -b.stiffness_n_per_m * yb - b.damping_n_s_per_m * vb;
     double feet_a = 0, force = 0;
-    if (phase == Phase::kContact) {
+    if (phase == Phase::kContact && options.rigid_floor) {
+      // The toes stand on the floor; the feet move over them by h(t).
+      *board_a = 0;
+      feet_a = ha;
+      force = mass * (feet_a + kG) + weighted;
+    } else if (phase == Phase::kContact) {
       // The toes ride the board; the feet move over them by h(t).
       *board_a = (-mass * kG + spring - weighted - mass * ha) / (mass + b.effective_mass_kg);
       feet_a = *board_a + ha;
       force = mass * (feet_a + kG) + weighted;
     } else {
-      *board_a = spring / b.effective_mass_kg;
+      *board_a = options.rigid_floor ? 0.0 : spring / b.effective_mass_kg;
       feet_a = -kG - weighted / mass;
     }
     for (int i = 0; i < n; ++i) a[i] = feet_a + d[i];
@@ -196,9 +201,15 @@ struct DiverBoardSimulator::Impl {
     } else if (self->phase == Phase::kContact) {
       double board_a = 0;
       const double force = self->Accelerations(t, y, self->work.data(), &board_a);
-      if (self->options.depart_on_zero_force) g[kZeroForceRoot] = force;
-      if (self->options.depart_at_board_rest) g[kBoardRestRoot] = y[2 * n];
-      g[kMaxDepressionRoot] = y[2 * n + 1];
+      if (self->options.rigid_floor) {
+        // The floor only pushes; the dip's bottom is where the CG turns up.
+        g[kZeroForceRoot] = force;
+        g[kMaxDepressionRoot] = self->Cg(y, n);
+      } else {
+        if (self->options.depart_on_zero_force) g[kZeroForceRoot] = force;
+        if (self->options.depart_at_board_rest) g[kBoardRestRoot] = y[2 * n];
+        g[kMaxDepressionRoot] = y[2 * n + 1];
+      }
     }
     return 0;
   }
@@ -279,6 +290,7 @@ namespace {
 // The board under a standing diver at the start of the press: as tracked, or
 // the static deflection M g / k below rest.
 double StandingBoardY(const DiverBoardSimulator::Impl& s) {
+  if (s.options.rigid_floor) return 0.0;
   if (std::isfinite(s.perf.board_y_at_start_m)) return s.perf.board_y_at_start_m;
   return -s.mass * kG / s.options.board.stiffness_n_per_m;
 }
@@ -352,6 +364,7 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
     }
   }
   TakeoffState out;
+  if (s.options.rigid_floor) out.max_depression_s = t0;  // a squat jump starts at its bottom
   const double t_end = t0 + s.options.max_duration_s;
   const LumpedBoard& board = s.options.board;
 
@@ -427,14 +440,17 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
       if (found[kMaxDepressionRoot] != 0 && !max_depression_seen) {
         max_depression_seen = true;
         out.max_depression_s = t;
-        out.max_depression_m = y[2 * n];
+        out.max_depression_m = y[2 * n];  // on the floor, 0
       }
       // Departure only in the recoil: a contact force brushing zero while the
       // board still goes down (the legs flexing fast just after touchdown) is
       // a momentary unloading the lumped model cannot separate on, not a
       // take-off 10 ms after landing.
-      const bool depart =
-          max_depression_seen && (found[kZeroForceRoot] != 0 || found[kBoardRestRoot] != 0);
+      // On the floor, a push that vanishes with the CG going up (a squat
+      // jump has no dip whose bottom would be seen).
+      const bool recoil =
+          max_depression_seen || (s.options.rigid_floor && s.Cg(y.data(), n) > 0);
+      const bool depart = recoil && (found[kZeroForceRoot] != 0 || found[kBoardRestRoot] != 0);
       if (depart) {
         departed = true;
         out.takeoff_s = t;

@@ -47,6 +47,11 @@ struct DiverBoardOptions {
   double max_duration_s = 3.0;
   /// Pattern values needed outside the recording: an error, or zero.
   OutsideData outside_data = OutsideData::kError;
+  /// A dry-land jump (dive.surface: floor): the toes on a rigid floor at
+  /// y = 0, which pushes with M (a_CG + g) - nothing bends, so the take-off
+  /// is where that push reaches zero with the CG going up. The board's
+  /// options are not used.
+  bool rigid_floor = false;
   void Check() const;  // keys: simulate.*, board.*
 };
 

@@ -35,6 +35,7 @@ DiveSummary Full() {
                                  {0.6, 18, true},
                                  {0.86, 26, true},
                                  {2.0, 60, true},
+                                 {2.4, 72, true},
                                  0.01};
   for (const auto& m : MetricCatalogue()) {
     if (m.number != nullptr) s.*m.number = Measured{1.25, 0.05};
