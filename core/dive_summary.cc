@@ -24,9 +24,9 @@ using Sec = SummarySection;
 // (the apex and the take-off height share the take-off's position).
 std::optional<Measured> FlightRise(const DiveSummary& s) {
   if (!s.apex_height_m || !s.takeoff_y_m) return std::nullopt;
-  const double sd = s.takeoff_vy_m_per_s ? std::abs(s.takeoff_vy_m_per_s->value) *
-                                               s.takeoff_vy_m_per_s->sd / 9.81
-                                         : kNaN;
+  const double sd = s.takeoff_vy_m_per_s
+                        ? std::abs(s.takeoff_vy_m_per_s->value) * s.takeoff_vy_m_per_s->sd / 9.81
+                        : kNaN;
   return Measured{s.apex_height_m->value - s.takeoff_y_m->value, sd};
 }
 

@@ -892,10 +892,10 @@ void RequireUprightOnTheBoard(const LandmarkTrack& track, const Kinematics& out)
 // which the two powers follow no further) (one set of samples for every candidate time,
 // so their residuals compare) is fitted with a parabola plus the departure
 // by weighted least squares (the parabola's curvature free: a scale from
-// the stature is known to a few per cent, and so then is g in its metres), the event on a 0.1 ms grid
-// within kFallSearch_s of the first guess (moved on when the best is at the
-// edge); the best has the smallest residual, its sd the half-width of the
-// times whose residual stays within one residual variance of it.
+// the stature is known to a few per cent, and so then is g in its metres), the event on a 0.1 ms
+// grid within kFallSearch_s of the first guess (moved on when the best is at the edge); the best
+// has the smallest residual, its sd the half-width of the times whose residual stays within one
+// residual variance of it.
 constexpr double kTakeoffWindow_s = 0.1, kLandingWindow_s = 0.05, kFallSearch_s = 0.04;
 constexpr double kLandingSd_s = 0.004;
 
@@ -938,7 +938,8 @@ double FallResidual(const FallSamples& f, FloorEvent event, double at) {
     for (size_t c = 0; c < cols.size(); ++c) sub.col(static_cast<Eigen::Index>(c)) = a.col(cols[c]);
     const Eigen::VectorXd q = sub.colPivHouseholderQr().solve(yw);
     double cp = 0, cq = 0;
-    for (size_t c = 3; c < cols.size(); ++c) (cols[c] == 2 ? cp : cq) = q(static_cast<Eigen::Index>(c));
+    for (size_t c = 3; c < cols.size(); ++c)
+      (cols[c] == 2 ? cp : cq) = q(static_cast<Eigen::Index>(c));
     if (!pushes(cp, cq)) continue;
     best = std::min(best, (yw - sub * q).squaredNorm());
   }
@@ -1040,14 +1041,16 @@ void RefineFloorEvents(const FlightOptions& flight, const FlightData& data, Kine
     if (std::isfinite(down.time_s)) {
       landing = down;
       const int k = SampleAtOrBefore(out.time_s, down.time_s);
-      ph.flight_end = Event{out.time_s[static_cast<size_t>(k)], out.frame[static_cast<size_t>(k)],
-                            k, true};
-      ph.landing = Event{down.time_s, out.frame[static_cast<size_t>(std::min(
-                                          k + 1, static_cast<int>(out.time_s.size()) - 1))],
-                         std::min(k + 1, static_cast<int>(out.time_s.size()) - 1), true};
+      ph.flight_end =
+          Event{out.time_s[static_cast<size_t>(k)], out.frame[static_cast<size_t>(k)], k, true};
+      ph.landing = Event{
+          down.time_s,
+          out.frame[static_cast<size_t>(std::min(k + 1, static_cast<int>(out.time_s.size()) - 1))],
+          std::min(k + 1, static_cast<int>(out.time_s.size()) - 1), true};
     }
   }
-  FlightFit refit = FitFlight(flight, data, ph.takeoff.index, ph.takeoff.time_s, ph.flight_end.index);
+  FlightFit refit =
+      FitFlight(flight, data, ph.takeoff.index, ph.takeoff.time_s, ph.flight_end.index);
   if (!refit.valid) return;
   // The residual's profile understates an event's sd on a smoothed CG (its
   // residuals are correlated): at least a uniform frame, and for the
@@ -1215,8 +1218,7 @@ void MeasureFloorJump(Kinematics& out) {
   const double dv = std::hypot(j.landing_offset_sd_m / T,
                                (g / 2 - j.landing_offset_m / (T * T)) * j.flight_time_sd_s);
   j.corrected_flight_time_rise_sd_m = std::abs(v) * dv / g;
-  const double allowed =
-      2 * std::hypot(j.rise_sd_m, j.corrected_flight_time_rise_sd_m);
+  const double allowed = 2 * std::hypot(j.rise_sd_m, j.corrected_flight_time_rise_sd_m);
   j.agree = std::abs(j.rise_m - j.corrected_flight_time_rise_m) <= allowed;
   j.valid = true;
   if (!j.agree) {

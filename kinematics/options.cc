@@ -224,8 +224,9 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   const ConfigSection dive = root.Section("dive");
   const std::string code = dive.GetString("code", "");
   if (!code.empty()) o.dive = ParseDiveCode(code, dive.Path("code"));
-  o.phases.surface = dive.GetEnum("surface", o.phases.surface,
-                                  {{Surface::kSpringboard, "springboard"}, {Surface::kFloor, "floor"}});
+  o.phases.surface =
+      dive.GetEnum("surface", o.phases.surface,
+                   {{Surface::kSpringboard, "springboard"}, {Surface::kFloor, "floor"}});
   // A floor has no water under it: the flight ends in the landing.
   if (o.phases.surface == Surface::kFloor) o.entry.board_height_above_water_m = kNaN;
   o.dive_date = dive.GetString("date", "");

@@ -2,6 +2,7 @@
 // by ReadKinematicsOutputs (a resumed analysis, `divelab simulate DIR`).
 #include <fmt/format.h>
 
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -23,6 +24,22 @@ using Json = nlohmann::ordered_json;
 
 // JSON has no NaN: an unknown number is written as null.
 Json Number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+// flight.json's `jump`: one list of its numbers for the writer and the reader.
+constexpr std::array<std::pair<const char*, double FloorJump::*>, 12> kJumpFields = {{
+    {"takeoff_sd_s", &FloorJump::takeoff_sd_s},
+    {"landing_sd_s", &FloorJump::landing_sd_s},
+    {"flight_time_s", &FloorJump::flight_time_s},
+    {"flight_time_sd_s", &FloorJump::flight_time_sd_s},
+    {"rise_m", &FloorJump::rise_m},
+    {"rise_sd_m", &FloorJump::rise_sd_m},
+    {"flight_time_rise_m", &FloorJump::flight_time_rise_m},
+    {"flight_time_rise_sd_m", &FloorJump::flight_time_rise_sd_m},
+    {"landing_offset_m", &FloorJump::landing_offset_m},
+    {"landing_offset_sd_m", &FloorJump::landing_offset_sd_m},
+    {"corrected_flight_time_rise_m", &FloorJump::corrected_flight_time_rise_m},
+    {"corrected_flight_time_rise_sd_m", &FloorJump::corrected_flight_time_rise_sd_m},
+}};
 
 Json EventJson(const Event& e) {
   return Json{{"time_s", Number(e.time_s)}, {"frame", e.frame}, {"observed", e.observed}};
@@ -248,20 +265,10 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
         {"cg_vx_m_per_s", Number(r.entry.valid ? r.entry.cg_vx_m_per_s : kNaN)},
         {"cg_vy_m_per_s", Number(r.entry.valid ? r.entry.cg_vy_m_per_s : kNaN)}}}};
   if (r.jump.valid) {
-    const FloorJump& j = r.jump;
-    flight["jump"] = {{"takeoff_sd_s", j.takeoff_sd_s},
-                      {"landing_sd_s", j.landing_sd_s},
-                      {"flight_time_s", j.flight_time_s},
-                      {"flight_time_sd_s", j.flight_time_sd_s},
-                      {"rise_m", j.rise_m},
-                      {"rise_sd_m", j.rise_sd_m},
-                      {"flight_time_rise_m", j.flight_time_rise_m},
-                      {"flight_time_rise_sd_m", j.flight_time_rise_sd_m},
-                      {"landing_offset_m", j.landing_offset_m},
-                      {"landing_offset_sd_m", j.landing_offset_sd_m},
-                      {"corrected_flight_time_rise_m", j.corrected_flight_time_rise_m},
-                      {"corrected_flight_time_rise_sd_m", j.corrected_flight_time_rise_sd_m},
-                      {"agree", j.agree}};
+    Json jump = Json::object();
+    for (const auto& [key, field] : kJumpFields) jump[key] = r.jump.*field;
+    jump["agree"] = r.jump.agree;
+    flight["jump"] = jump;
   }
 
   const RotationResult& ro = r.rotation;
@@ -598,18 +605,7 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
       const Json& jj = flight.at("jump");
       FloorJump& j = k.jump;
       j.valid = true;
-      j.takeoff_sd_s = Num(jj.at("takeoff_sd_s"));
-      j.landing_sd_s = Num(jj.at("landing_sd_s"));
-      j.flight_time_s = Num(jj.at("flight_time_s"));
-      j.flight_time_sd_s = Num(jj.at("flight_time_sd_s"));
-      j.rise_m = Num(jj.at("rise_m"));
-      j.rise_sd_m = Num(jj.at("rise_sd_m"));
-      j.flight_time_rise_m = Num(jj.at("flight_time_rise_m"));
-      j.flight_time_rise_sd_m = Num(jj.at("flight_time_rise_sd_m"));
-      j.landing_offset_m = Num(jj.at("landing_offset_m"));
-      j.landing_offset_sd_m = Num(jj.at("landing_offset_sd_m"));
-      j.corrected_flight_time_rise_m = Num(jj.at("corrected_flight_time_rise_m"));
-      j.corrected_flight_time_rise_sd_m = Num(jj.at("corrected_flight_time_rise_sd_m"));
+      for (const auto& [key, field] : kJumpFields) j.*field = Num(jj.at(key));
       j.agree = jj.at("agree").get<bool>();
     }
 

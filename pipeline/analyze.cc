@@ -620,14 +620,9 @@ DiveSummary Summarise(const PipelineOptions& options, const AnalysisInputs& inpu
     if (auto r = kinematics::RecogniseDive(k, options.kinematics.athlete.facing); r.valid)
       d.recognised = std::move(r);
     s.dive = d;
-    s.events = DiveSummary::Events{ph.method,
-                                   event(ph.touchdown),
-                                   event(ph.press_start),
-                                   event(ph.max_depression),
-                                   event(ph.takeoff),
-                                   event(ph.entry),
-                                   event(ph.landing),
-                                   event_sd};
+    s.events = DiveSummary::Events{
+        ph.method,         event(ph.touchdown), event(ph.press_start), event(ph.max_depression),
+        event(ph.takeoff), event(ph.entry),     event(ph.landing),     event_sd};
     const auto& f = k.flight;
     if (f.valid) {
       s.takeoff_y_m = Measured{f.y0_m, f.y0_sd_m};

@@ -117,7 +117,6 @@ bool FloorOriginFromTheToes(const PipelineOptions& options) {
          !options.calibration.board_tip_px;
 }
 
-
 // The calibration a scale without targets makes: the similarity, where its
 // scale came from and its sd, the tip given in pixels.
 capture::CalibrationResult TargetlessCalibration(const PipelineOptions& o, cv::Size image, double s,
@@ -128,7 +127,7 @@ capture::CalibrationResult TargetlessCalibration(const PipelineOptions& o, cv::S
   c.scale_source = source;
   c.scale_sd_m_per_px = sd;
   c.board_tip_source = FloorOriginFromTheToes(o) ? "the floor under the standing toes"
-                                                  : "calibration.board_tip (pixels)";
+                                                 : "calibration.board_tip (pixels)";
   return c;
 }
 

@@ -394,6 +394,13 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
     s.FeetOverToes(t, &h, &hv, &ha);
     y[2 * n] = StandingBoardY(s);
     y[2 * n + 1] = y[2 * n - 1] - hv;
+    if (s.options.rigid_floor) {
+      // The toes stand still on the floor: every segment's velocity is its
+      // relative one over the feet, the feet's the motion over the toes.
+      const double shift = hv - y[2 * n - 1];
+      for (int i = 0; i < n; ++i) y[n + i] += shift;
+      y[2 * n + 1] = 0;
+    }
     out.touchdown_s = t;
     s.phase = Phase::kContact;
     s.cvode->Restart(t, y.data());
@@ -448,8 +455,7 @@ TakeoffState DiverBoardSimulator::Run(SimulationStart start, const std::vector<d
       // take-off 10 ms after landing.
       // On the floor, a push that vanishes with the CG going up (a squat
       // jump has no dip whose bottom would be seen).
-      const bool recoil =
-          max_depression_seen || (s.options.rigid_floor && s.Cg(y.data(), n) > 0);
+      const bool recoil = max_depression_seen || (s.options.rigid_floor && s.Cg(y.data(), n) > 0);
       const bool depart = recoil && (found[kZeroForceRoot] != 0 || found[kBoardRestRoot] != 0);
       if (depart) {
         departed = true;

@@ -143,10 +143,19 @@ const Profiles kStandingProfiles{
     kStandFoot,     kStandShank,     kStandThigh,     kStandTrunk, kStandHeadRel,
     kStandUpperArm, kStandElbowBend, kStandWristBend, 0.35,        0.66};
 const Profiles kCmjProfiles{kCmjFoot,     kCmjShank,     kCmjThigh,     kCmjTrunk, kCmjHeadRel,
-                            kCmjUpperArm, kCmjElbowBend, kCmjWristBend, 0.55,      0.85, 0.0};
-const Profiles kSquatProfiles{
-    kSquatFoot,     kSquatShank,     kSquatThigh,     kSquatTrunk, kSquatHeadRel,
-    kSquatUpperArm, kSquatElbowBend, kSquatWristBend, 0.0,         0.34,        0.0};
+                            kCmjUpperArm, kCmjElbowBend, kCmjWristBend, 0.55,      0.85,
+                            0.0};
+const Profiles kSquatProfiles{kSquatFoot,
+                              kSquatShank,
+                              kSquatThigh,
+                              kSquatTrunk,
+                              kSquatHeadRel,
+                              kSquatUpperArm,
+                              kSquatElbowBend,
+                              kSquatWristBend,
+                              0.0,
+                              0.34,
+                              0.0};
 
 // A landing on the floor, time from the toes' touching down, from the pose
 // the body held in the air: the heels come down and the knees and hips bend
@@ -629,8 +638,8 @@ LandmarkDiveOptions ReadLandmarkDiveOptions(const ConfigSection& root) {
       m.GetDouble("takeoff_angular_momentum_kg_m2_per_s", o.takeoff_angular_momentum_kg_m2_per_s);
   o.squat_jump = m.GetEnum("jump", o.squat_jump, {{false, "countermovement"}, {true, "squat"}});
   o.landing_s = m.GetDouble("landing_s", o.landing_s);
-  o.floor = root.Section("dive").GetEnum("surface", o.floor,
-                                         {{false, "springboard"}, {true, "floor"}});
+  o.floor =
+      root.Section("dive").GetEnum("surface", o.floor, {{false, "springboard"}, {true, "floor"}});
   if (o.floor) o.track_board_tip = false;
   const auto b = root.Section("board");
   o.board_stiffness_n_per_m = b.GetDouble("stiffness_n_per_m", o.board_stiffness_n_per_m);
@@ -655,8 +664,8 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
                              : o.floor    ? kCmjProfiles
                              : o.standing ? kStandingProfiles
                                           : kHurdleProfiles;
-  const TrueBody body{LengthsFor(o),  TrueSegmentModel(o), o.body_mass_kg,
-                      profiles,       o.takeoff_lean_deg,  o.ankle_delay_s};
+  const TrueBody body{LengthsFor(o), TrueSegmentModel(o), o.body_mass_kg,
+                      profiles,      o.takeoff_lean_deg,  o.ankle_delay_s};
   const double M = o.body_mass_kg, mb = o.board_mass_kg, k = o.board_stiffness_n_per_m;
 
   // Board contact: integrate the board (RK4, fine fixed step) from touchdown
@@ -789,7 +798,8 @@ LandmarkDive MakeLandmarkDive(const LandmarkDiveOptions& o) {
   auto pose_time = [&](double t) {
     if (!o.floor || t <= t_to) return rel(t);
     const double tau = std::min(t - t_to, air_s), u = tau / air_s;
-    return rel(t_to) + kJointStop_s * (1 - std::exp(-tau / kJointStop_s)) * (1 - u * u) * (1 - u * u);
+    return rel(t_to) +
+           kJointStop_s * (1 - std::exp(-tau / kJointStop_s)) * (1 - u * u) * (1 - u * u);
   };
   double t_land = std::numeric_limits<double>::infinity();
   Eigen::Vector2d toe_land(0, 0);

@@ -413,8 +413,8 @@ SceneOptions ReadSceneOptions(const ConfigSection& root) {
   o.board_tag = t.GetBool("board_tag", o.board_tag);
   o.board_tag_id = t.GetInt("board_tag_id", o.board_tag_id);
   o.board_tag_size_m = t.GetDouble("board_tag_size_m", o.board_tag_size_m);
-  o.floor = root.Section("dive").GetEnum("surface", o.floor,
-                                         {{false, "springboard"}, {true, "floor"}});
+  o.floor =
+      root.Section("dive").GetEnum("surface", o.floor, {{false, "springboard"}, {true, "floor"}});
   o.Check();
   return o;
 }

@@ -29,14 +29,9 @@ DiveSummary Full() {
   s.stages = {{"calibrate", StageOutcome::kComputed, "ok", 0.5},
               {"optimise", StageOutcome::kSkipped, "--no-optimise", 0}};
   s.dive = DiveSummary::Dive{"101B", "forward dive, pike", true, "hurdle", "pike", true};
-  s.events = DiveSummary::Events{"events",
-                                 {0.4, 12, true},
-                                 {0.38, 11, false},
-                                 {0.6, 18, true},
-                                 {0.86, 26, true},
-                                 {2.0, 60, true},
-                                 {2.4, 72, true},
-                                 0.01};
+  s.events =
+      DiveSummary::Events{"events",         {0.4, 12, true}, {0.38, 11, false}, {0.6, 18, true},
+                          {0.86, 26, true}, {2.0, 60, true}, {2.4, 72, true},   0.01};
   for (const auto& m : MetricCatalogue()) {
     if (m.number != nullptr) s.*m.number = Measured{1.25, 0.05};
     if (m.flag != nullptr) s.*m.flag = true;

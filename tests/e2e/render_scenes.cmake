@@ -8,7 +8,9 @@
 # person-drawn forward pike with one fault (below); and timing_ankle_late/,
 # the same pike with its ankle extension 0.04 s late (motion.ankle_delay_s),
 # whose best re-timing is known; and proportions_pike/, the same pike with a
-# body built unlike the average (athlete.proportions), for the stature scale.
+# body built unlike the average (athlete.proportions), for the stature scale;
+# and human_dry_land_jump/, a countermovement jump in a gym (dive.surface:
+# floor) drawn as a person.
 # A scene whose config and renderer sources (synth/) are unchanged is not
 # rendered again: hashing the whole divelab binary instead would re-render
 # every scene after any change anywhere (minutes per scene).
@@ -16,7 +18,7 @@
 set(names forward_dive_pike forward_dive_tuck forward_layout_jump back_dive_pike forward_1_5_tuck
     forward_2_5_pike human_forward_dive_pike human_forward_dive_tuck human_forward_layout_jump
     human_back_dive_pike fault_short fault_long fault_far fault_close timing_ankle_late
-    proportions_pike)
+    proportions_pike human_dry_land_jump)
 file(GLOB renderer_sources "${SOURCE}/synth/*.cc" "${SOURCE}/synth/*.h")
 list(SORT renderer_sources)
 set(binary_hash "")

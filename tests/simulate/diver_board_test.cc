@@ -118,6 +118,43 @@ TEST(DiverBoardModel, ImpossibleFramesBeforeTheContactAreLeftOut) {
   EXPECT_EQ(p.time_s.back(), clean.time_s.back());
 }
 
+// A dry-land jump on the rigid floor (the floor's push M (a_CG + g), the
+// take-off where it vanishes): driven by the generator's own movement
+// patterns (markers' 2 mm noise) it leaves the floor as the jumper did, and
+// the timing optimisation runs on it.
+TEST(DiverBoardModel, ARigidFloorGivesTheJumpersTakeoff) {
+  for (const bool squat : {false, true}) {
+    SCOPED_TRACE(squat ? "squat jump" : "countermovement jump");
+    synth::LandmarkDiveOptions so;
+    so.floor = so.standing = true;
+    so.squat_jump = squat;
+    so.track_board_tip = false;
+    so.landmark_noise_sd_m = 0.002;
+    const auto dive = synth::MakeLandmarkDive(so);
+    kinematics::KinematicsOptions ko;
+    ko.phases.surface = kinematics::Surface::kFloor;
+    const auto k = kinematics::ComputeKinematics(ko, dive.track);
+    const Performance p = PerformanceFromKinematics(k);
+    DiverBoardOptions o;
+    o.rigid_floor = true;
+    DiverBoardSimulator sim(o, p);
+    Trajectory tr;
+    const TakeoffState s = sim.Run(SimulationStart::kTouchdown, {0, 0, 0, 0}, &tr);
+    EXPECT_NEAR(s.cg_vy_m_per_s, dive.truth.takeoff_cg_vy_m_per_s,
+                0.05 * dive.truth.takeoff_cg_vy_m_per_s);
+    EXPECT_NEAR(s.takeoff_s, dive.truth.takeoff_s, 0.03);
+    for (size_t i = 0; i < tr.time_s.size(); ++i) {
+      EXPECT_EQ(tr.board_y_m[i], 0.0);  // nothing bends
+      // In the push the floor only pushes until the take-off. (In the dip
+      // the smoothed patterns may ask for a fall a little faster than g for
+      // a frame or two, which the prescribed motion carries through.)
+      if (tr.phase[i] == "contact" && tr.cg_vy_m_per_s[i] > 0) {
+        EXPECT_GE(tr.contact_force_n[i], -1e-6) << tr.time_s[i];
+      }
+    }
+  }
+}
+
 TEST(DiverBoardModel, ReproducesItsOwnMotionThroughTheKinematicsStage) {
   // Thesis Fig. 2-22 check: simulate from movement patterns, extract the
   // patterns again from the simulated segment trajectories, simulate again.
