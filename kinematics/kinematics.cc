@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -1173,16 +1175,6 @@ int FitFlights(const KinematicsOptions& o, const LandmarkTrack& track, Kinematic
   return flight_to;
 }
 
-// The value of `v` at time `time` (linear between samples; NaN outside).
-double ValueAt(const std::vector<double>& time_s, const std::vector<double>& v, double time) {
-  const auto it = std::lower_bound(time_s.begin(), time_s.end(), time);
-  if (it == time_s.end() || (it == time_s.begin() && *it > time)) return kNaN;
-  const auto k = static_cast<size_t>(it - time_s.begin());
-  if (k == 0) return v[0];
-  const double u = (time - time_s[k - 1]) / (time_s[k] - time_s[k - 1]);
-  return v[k - 1] + u * (v[k] - v[k - 1]);
-}
-
 // A dry-land jump: the rise from the parabola and from the flight time, the
 // landing posture's difference, and whether the two rises agree.
 void MeasureFloorJump(Kinematics& out) {
@@ -1208,8 +1200,8 @@ void MeasureFloorJump(Kinematics& out) {
   // The toes are on the floor at both events, so the posture's difference is
   // that of the CG's heights (a pose model's toe keypoint, the ball of the
   // foot, sits higher on a pointed foot than on a flat one: no help here).
-  j.landing_offset_m = ValueAt(out.time_s, out.cg_y.y_m, ph.landing.time_s) -
-                       ValueAt(out.time_s, out.cg_y.y_m, ph.takeoff.time_s);
+  j.landing_offset_m = InterpolateAt(out.time_s, out.cg_y.y_m, ph.landing.time_s) -
+                       InterpolateAt(out.time_s, out.cg_y.y_m, ph.takeoff.time_s);
   // Two CG heights, each as uncertain as the fit's take-off height.
   j.landing_offset_sd_m = std::sqrt(2.0) * f.y0_sd_m;
   if (!std::isfinite(j.landing_offset_m)) return;

@@ -109,7 +109,7 @@ capture::CalibrationResult Similarity(cv::Size image, double s, bool water_right
   return c;
 }
 
-//  On the floor (a dry-land jump) the origin is the floor under the toes
+// On the floor (a dry-land jump) the origin is the floor under the toes
 // while the diver stands and pushes off (the CG's stretch on the ground
 // before the flight): the median of the toes' pixels there.
 bool FloorOriginFromTheToes(const PipelineOptions& options) {
@@ -215,11 +215,12 @@ std::optional<CgContact> ContactFromCg(const PipelineOptions& o, const LandmarkT
   return last;
 }
 
-// The median of the toes' seen positions over samples [k - 1, k + 1]: a
-// pose model's toes are its least sure points.
-std::optional<cv::Point2d> ToesAround(const LandmarkTrack& t, size_t k) {
+// The median of the toes' seen positions over samples [first, last], when
+// at least `fewest` of them are seen.
+std::optional<cv::Point2d> ToesOver(const LandmarkTrack& t, size_t first, size_t last,
+                                    size_t fewest) {
   std::vector<double> u, v;
-  for (size_t j = k > 0 ? k - 1 : 0; j <= std::min(k + 1, t.size() - 1); ++j) {
+  for (size_t j = first; j <= last; ++j) {
     for (const Landmark toe : {Landmark::kToeR, Landmark::kToeL}) {
       const int l = Index(toe);
       if (!Usable(t, l, j)) continue;
@@ -227,33 +228,32 @@ std::optional<cv::Point2d> ToesAround(const LandmarkTrack& t, size_t k) {
       v.push_back(t.y_px[l][j]);
     }
   }
-  if (u.empty()) return std::nullopt;
+  if (u.size() < fewest || u.empty()) return std::nullopt;
   return cv::Point2d(Median(u), Median(v));
+}
+
+// The median of the toes' seen positions over samples [k - 1, k + 1]: a
+// pose model's toes are its least sure points.
+std::optional<cv::Point2d> ToesAround(const LandmarkTrack& t, size_t k) {
+  return ToesOver(t, k > 0 ? k - 1 : 0, std::min(k + 1, t.size() - 1), 1);
 }
 
 // The board's rest level and tip must be given: the phases find the
 // contact from the toes' height above the board to a few centimetres
 // (phases.toe_contact_height_m), closer than the toes' own reading in the
 // frames where the board takes them. Where the CG shows the board contact,
-// the error suggests the toes' pixel there, for the coach to check.
-
+// the error suggests the toes' pixel there, for the coach to check. On the
+// floor (FloorOriginFromTheToes) it is the floor under the standing toes.
 cv::Point2d BoardTipAtRest(const PipelineOptions& options, const LandmarkTrack& track,
                            double m_per_px) {
   const std::string where = track.source.empty() ? "the landmarks" : track.source;
   const bool water_right = options.calibration.water_right;
   const auto& given_tip = options.calibration.board_tip_px;
   if (FloorOriginFromTheToes(options)) {
-    std::vector<double> u, v;
-    if (const auto contact = ContactFromCg(options, track, m_per_px)) {
-      for (size_t j = contact->first; j <= contact->last; ++j)
-        for (const Landmark toe : {Landmark::kToeR, Landmark::kToeL}) {
-          const int l = Index(toe);
-          if (!Usable(track, l, j)) continue;
-          u.push_back(track.x_px[l][j]);
-          v.push_back(track.y_px[l][j]);
-        }
-    }
-    if (u.size() < 6) {
+    std::optional<cv::Point2d> floor;
+    if (const auto contact = ContactFromCg(options, track, m_per_px))
+      floor = ToesOver(track, contact->first, contact->last, 6);
+    if (!floor) {
       throw Error(fmt::format("{}: no calibration targets, and the toes are not seen standing on "
                               "the floor before the jump, which would place the floor",
                               where),
@@ -261,7 +261,7 @@ cv::Point2d BoardTipAtRest(const PipelineOptions& options, const LandmarkTrack& 
                   "give the floor under the toes in pixels as calibration.board_tip: {x_px, "
                   "y_px}, or list the AprilTags in the plane of the jump under calibration.tags");
     }
-    return {Median(u), Median(v)};
+    return *floor;
   }
   if (!given_tip) {
     std::string suggestion;
