@@ -51,19 +51,21 @@ int RunPractice(PracticeArgs& args, const std::string& self) {
   const auto scan = pipeline::ScanPractice(recording, options.video, calibration, options.practice);
   const double scan_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const char* what = options.practice.floor ? "jump" : "dive";
   std::cerr << fmt::format(
-      "practice: {} dive(s) found in {:.1f} s of recording, {} movement(s) that were not dives "
+      "practice: {} {}(s) found in {:.1f} s of recording, {} movement(s) that were not {}s "
       "(scanned in {:.1f} s, {:.1f}x real time)\n",
-      scan.dives.size(), scan.duration_s, scan.rejected.size(), scan_s,
+      scan.dives.size(), what, scan.duration_s, scan.rejected.size(), what, scan_s,
       scan.duration_s / std::max(scan_s, 1e-3));
   for (size_t k = 0; k < scan.dives.size(); ++k) {
     const auto& d = scan.dives[k];
-    std::cerr << fmt::format(
-        "  dive {}: take-off {:.2f} s, entry {:.2f} s; clip {:.2f}..{:.2f} s\n", k + 1, d.takeoff_s,
-        d.entry_s, d.clip_start_s, d.clip_end_s);
+    std::cerr << fmt::format("  {} {}: take-off {:.2f} s, {} {:.2f} s; clip {:.2f}..{:.2f} s\n",
+                             d.dry_land ? "jump" : "dive", k + 1, d.takeoff_s,
+                             d.dry_land ? "landing" : "entry", d.entry_s, d.clip_start_s,
+                             d.clip_end_s);
   }
   for (const auto& r : scan.rejected)
-    std::cerr << fmt::format("  not a dive, {:.1f}..{:.1f} s: {}\n", r.start_s, r.end_s, r.why);
+    std::cerr << fmt::format("  not a {}, {:.1f}..{:.1f} s: {}\n", what, r.start_s, r.end_s, r.why);
 
   EnsureDirectory(out);
   Json practice = pipeline::PracticeScanJson(scan);
@@ -74,9 +76,14 @@ int RunPractice(PracticeArgs& args, const std::string& self) {
     return 0;
   }
   if (scan.dives.empty()) {
-    throw Error("the scan found no dive in the recording", {.file = recording.string()},
-                "see practice.json for what moved and why it was not taken for a dive; check "
-                "board.height_above_water_m and the calibration");
+    throw Error(options.practice.floor ? "the scan found no jump in the recording"
+                                       : "the scan found no dive in the recording",
+                {.file = recording.string()},
+                options.practice.floor
+                    ? "see practice.json for what moved and why it was not taken for a jump; "
+                      "check the calibration (the floor is y = 0 in its plane)"
+                    : "see practice.json for what moved and why it was not taken for a dive; "
+                      "check board.height_above_water_m and the calibration");
   }
   const std::vector<std::string> divers =
       args.divers.empty() ? std::vector<std::string>{} : SplitDiverNames(args.divers);

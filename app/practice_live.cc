@@ -90,11 +90,8 @@ LiveState ReadState(const fs::path& out, const std::string& source) {
                          t.at("ended_because").get<std::string>()});
     for (const Json& d : j.at("dives")) {
       const Json& f = d.at("found");
-      s.dives.push_back({d.at("id").get<std::string>(),
-                         d.at("take").get<int>(),
-                         {f.at("on_board_s").get<double>(), f.at("takeoff_s").get<double>(),
-                          f.at("entry_s").get<double>(), f.at("clip_start_s").get<double>(),
-                          f.at("clip_end_s").get<double>()}});
+      s.dives.push_back(
+          {d.at("id").get<std::string>(), d.at("take").get<int>(), pipeline::FoundDiveFromJson(f)});
     }
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("the live practice's state is damaged ({})", e.what()),
@@ -377,9 +374,9 @@ class LivePractice {
       const ClipInput in = scan.ClipOf(d.clip_start_s, d.clip_end_s, &local_start);
       CutClip(in, local_start, local_start + d.clip_end_s - d.clip_start_s, out_ / "clips",
               dive.id);
-      std::cerr << fmt::format("practice: {} (take {}): take-off {:.2f} s, entry {:.2f} s\n",
-                               dive.id, take.number, take.offset_s + d.takeoff_s,
-                               take.offset_s + d.entry_s);
+      std::cerr << fmt::format("practice: {} (take {}): take-off {:.2f} s, {} {:.2f} s\n", dive.id,
+                               take.number, take.offset_s + d.takeoff_s,
+                               d.dry_land ? "landing" : "entry", take.offset_s + d.entry_s);
       state_.dives.push_back(dive);
       added = true;
     }

@@ -29,11 +29,14 @@ int RunSynth(const SynthArgs& args) {
   const fs::path config_dir =
       args.config.empty() ? fs::current_path() : fs::absolute(args.config).parent_path();
   const auto options = ReadOptions(*config, [&](const ConfigSection& root) {
-    SynthOptions o{synth::ReadLandmarkDiveOptions(root), std::nullopt, std::nullopt};
+    SynthOptions o;
     if (root.Has("scene")) o.scene = synth::ReadSceneOptions(root);
-    // A practice to render (`practice.dives`), not the analysis's `practice` keys.
+    // A practice to render (`practice.dives`), not the analysis's `practice`
+    // keys; its motions are its dives' own.
     if (root.Section("practice").Has("dives"))
       o.practice = synth::ReadPracticeScript(root, config_dir);
+    else
+      o.motion = synth::ReadLandmarkDiveOptions(root);
     // The analysis's keys are known here too (read and checked, not used):
     // one config file, configs/default.yaml included, serves every subcommand.
     (void)pipeline::ReadPipelineOptions(root, config_dir);
@@ -47,10 +50,11 @@ int RunSynth(const SynthArgs& args) {
         synth::RenderPractice(*options.scene, *options.practice, dir / "recording.mp4");
     synth::WritePracticeTruth(dir, *options.scene, truth, config->EffectiveYaml());
     std::cout << fmt::format(
-        "{} frames ({:.1f} s at {:g} fps): {} dives, {} balks, {} climbs out, "
+        "{} frames ({:.1f} s at {:g} fps): {} {}, {} balks, {} climbs out, "
         "{} walks\n",
         truth["frames"].get<long>(), truth["duration_s"].get<double>(),
-        truth["frame_rate_hz"].get<double>(), truth["dives"].size(), truth["balks"].size(),
+        truth["frame_rate_hz"].get<double>(), truth["dives"].size(),
+        options.practice->floor ? "jumps" : "dives", truth["balks"].size(),
         truth["climb_outs"].size(), truth["walks"].size());
     PrintOutputs(args.out);
     return 0;

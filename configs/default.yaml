@@ -405,6 +405,8 @@ practice:
                              #   behind a 1 m board shows only head and shoulders above it)
     max_flight_s: 2.5        # s, 0.5..5: the longest time from leaving the board to the water
     min_on_board_s: 0.2      # s, 0..5: the shortest time on the board before a take-off
+    max_jump_flight_s: 1.2   # s, 0.2..3: dive.surface floor: the longest time a jump's feet are
+                             #   off the floor (longer: someone behind the plane, or on a box)
   clip:
     before_takeoff_s: 2.0    # s, 0.5..30: each dive's clip starts this long before the take-off found
     after_entry_s: 1.0       # s, 0..30: ... and ends this long after the entry found

@@ -33,7 +33,8 @@ PipelineOptions ReadPipelineOptions(const ConfigSection& root,
   o.kinematics.contact_board_effective_mass_kg = o.simulate.simulation.board.effective_mass_kg;
   if (o.kinematics.phases.surface == kinematics::Surface::kFloor) {
     // A dry-land jump: the floor is the simulation's rigid ground and no
-    // board force is fitted.
+    // board force is fitted; a practice is scanned for jumps off the floor.
+    o.practice.floor = true;
     o.simulate.simulation.rigid_floor = true;
     o.kinematics.contact_board_stiffness_n_per_m = 0;
     o.kinematics.contact_board_effective_mass_kg = 0;

@@ -47,6 +47,8 @@ void PracticeOptions::Check() const {
     throw ConfigError("must be in [0.5, 5] s", {.key = "practice.scan.max_flight_s"});
   if (!(min_on_board_s >= 0 && min_on_board_s <= 5))
     throw ConfigError("must be in [0, 5] s", {.key = "practice.scan.min_on_board_s"});
+  if (!(max_jump_flight_s >= 0.2 && max_jump_flight_s <= 3))
+    throw ConfigError("must be in [0.2, 3] s", {.key = "practice.scan.max_jump_flight_s"});
   if (!(before_takeoff_s >= 0.5 && before_takeoff_s <= 30))
     throw ConfigError("must be in [0.5, 30] s: the analysis needs the board contact",
                       {.key = "practice.clip.before_takeoff_s"});
@@ -56,6 +58,7 @@ void PracticeOptions::Check() const {
 }
 
 void PracticeOptions::CheckBoardHeight() const {
+  if (floor) return;
   if (!(std::isfinite(board_height_above_water_m) && board_height_above_water_m > 0 &&
         board_height_above_water_m <= 10.5))
     throw ConfigError(
@@ -73,6 +76,7 @@ PracticeOptions ReadPracticeOptions(const ConfigSection& root) {
   o.min_person_height_m = scan.GetDouble("min_person_height_m", o.min_person_height_m);
   o.max_flight_s = scan.GetDouble("max_flight_s", o.max_flight_s);
   o.min_on_board_s = scan.GetDouble("min_on_board_s", o.min_on_board_s);
+  o.max_jump_flight_s = scan.GetDouble("max_jump_flight_s", o.max_jump_flight_s);
   const ConfigSection clip = p.Section("clip");
   o.before_takeoff_s = clip.GetDouble("before_takeoff_s", o.before_takeoff_s);
   o.after_entry_s = clip.GetDouble("after_entry_s", o.after_entry_s);
@@ -194,6 +198,25 @@ void PracticeScanner::Scan(const fs::path& video, const capture::VideoOptions& v
                                       plane(r.x, r.y + r.height).x);
       // Noise, a ripple, a bird: smaller than a forearm.
       if (height_m < 0.25 && width_m < 0.25) continue;
+      if (o.floor) {
+        // The floor is y = 0: feet within a hand's breadth of it stand on
+        // it (the blob's foot is blurred by a pixel or two of the small
+        // picture); a jump's feet clear it by more within 0.1 s.
+        constexpr double kOnFloor_m = 0.1;
+        if (std::abs(bottom.y) <= kOnFloor_m && height_m >= o.min_person_height_m) {
+          s.on_board = true;
+          s.on_board_x_m = bottom.x;
+        } else if (bottom.y > kOnFloor_m && bottom.y < 2.5 && height_m >= 0.4 && r.x > 1 &&
+                   r.x + r.width < small.width - 1) {
+          // (Not at the picture's side: there part of someone walking in or
+          // out, an arm or a back, shows without their feet.)
+          s.in_air = true;
+          s.in_air_x_m = bottom.x;
+        } else if (bottom.y < -kOnFloor_m && height_m >= o.min_person_height_m) {
+          s.on_deck = true;
+        }
+        continue;
+      }
       if (bottom.x > -5.5 && bottom.x < 0.6 && bottom.y > -0.8 && bottom.y < 0.35 &&
           height_m >= o.min_person_height_m) {
         s.on_board = true;
@@ -214,7 +237,116 @@ void PracticeScanner::Scan(const fs::path& video, const capture::VideoOptions& v
     warnings_.push_back(fmt::format("{}: {}", video.filename().string(), source.warning()));
 }
 
+PracticeScan PracticeScanner::FloorResult(bool still_recording) const {
+  const PracticeOptions& o = options_;
+  const std::vector<Sample>& samples = samples_;
+  PracticeScan scan;
+  scan.duration_s = duration_s_;
+  scan.frames_looked_at = frames_looked_at_;
+  for (const std::string& w : warnings_)
+    scan.rejected.push_back({duration_s_, duration_s_, "recording", w});
+  const double open_from_s = still_recording
+                                 ? duration_s_ - o.max_jump_flight_s - o.after_entry_s - 3
+                                 : std::numeric_limits<double>::infinity();
+  // A jump: standing on the floor, the feet above it for no longer than a
+  // flight, and back on the floor where they left it; the look before and
+  // the look after each within a gap of the flight.
+  const double gap = 2.5 / o.scan_rate_hz;
+  const auto air_runs = RunsOf(samples, &Sample::in_air, gap);
+  const auto standing_runs = RunsOf(samples, &Sample::on_board, gap);
+  std::vector<Run> jump_spans;
+  for (const Run& a : air_runs) {
+    if (a.end_s >= open_from_s) break;
+    const auto before = std::find_if(samples.rbegin(), samples.rend(), [&](const Sample& s) {
+      return s.on_board && s.time_s < a.start_s;
+    });
+    const auto after = std::find_if(samples.begin(), samples.end(), [&](const Sample& s) {
+      return s.on_board && s.time_s > a.end_s;
+    });
+    // Where the one in the air was, half way through.
+    const auto middle = std::find_if(samples.begin(), samples.end(), [&](const Sample& s) {
+      return s.in_air && s.time_s >= 0.5 * (a.start_s + a.end_s);
+    });
+    const bool stood_before = before != samples.rend() && a.start_s - before->time_s <= gap;
+    const bool stood_after = after != samples.end() && after->time_s - a.end_s <= gap;
+    const double flight_s = a.end_s - a.start_s;
+    std::string why;
+    if (flight_s > o.max_jump_flight_s) {
+      why = fmt::format(
+          "something above the floor for {:.1f} s, longer than a jump's flight ({:.1f} s, "
+          "practice.scan.max_jump_flight_s): someone behind the plane of the jump, or on a box",
+          flight_s, o.max_jump_flight_s);
+    } else if (!stood_before || !stood_after) {
+      why =
+          "something above the floor without someone standing on it just before and just "
+          "after: not a jump from the floor";
+    } else if (std::abs(after->on_board_x_m - before->on_board_x_m) > 1.5 ||
+               std::abs(middle->in_air_x_m - before->on_board_x_m) > 1.5) {
+      why = "off the floor in one place and back on it in another: not one jump";
+    } else if (flight_s < 0.5 / o.scan_rate_hz) {
+      why = fmt::format("the feet above the floor in one look only ({:.2f} s): a step, not a jump",
+                        1.0 / o.scan_rate_hz);
+    }
+    if (!why.empty()) {
+      scan.rejected.push_back({a.start_s, a.end_s, "air", why});
+      continue;
+    }
+    if (still_recording && after->time_s + o.after_entry_s > duration_s_) break;
+    FoundDive d;
+    d.dry_land = true;
+    const auto stood = std::find_if(standing_runs.begin(), standing_runs.end(), [&](const Run& r) {
+      return before->time_s >= r.start_s && before->time_s <= r.end_s;
+    });
+    d.on_board_s = stood == standing_runs.end() ? before->time_s : stood->start_s;
+    // Half way between the looks either side: the take-off and the landing
+    // lie between them.
+    d.takeoff_s = 0.5 * (before->time_s + a.start_s);
+    d.entry_s = 0.5 * (a.end_s + after->time_s);
+    d.clip_start_s = std::max(0.0, d.takeoff_s - o.before_takeoff_s);
+    d.clip_end_s = std::min(scan.duration_s, d.entry_s + o.after_entry_s);
+    scan.dives.push_back(d);
+    jump_spans.push_back({d.clip_start_s, d.clip_end_s});
+  }
+  // Everything else that moved, outside the jumps' clips, as activities:
+  // people walking or standing on the floor who never left it (the jumpers'
+  // walks onto the mark and off among them), and people in front of the
+  // plane.
+  struct Activity {
+    Run span;
+    bool air = false;
+  };
+  std::vector<Activity> activities;
+  const auto within = [](const std::vector<Run>& runs, double t) {
+    return std::any_of(runs.begin(), runs.end(),
+                       [&](const Run& r) { return t >= r.start_s && t <= r.end_s; });
+  };
+  for (const Sample& sm : samples) {
+    if (!(sm.on_board || sm.on_deck || sm.in_air) || within(jump_spans, sm.time_s)) continue;
+    if (activities.empty() || sm.time_s - activities.back().span.end_s > 1.5)
+      activities.push_back({{sm.time_s, sm.time_s}});
+    activities.back().span.end_s = sm.time_s;
+    activities.back().air = activities.back().air || sm.in_air;
+  }
+  for (const Activity& a : activities) {
+    if (a.span.end_s >= open_from_s) break;
+    // What was in the air is listed already, with why it was not a jump.
+    const bool listed =
+        a.air && std::any_of(scan.rejected.begin(), scan.rejected.end(), [&](const auto& r) {
+          return r.what == "air" && r.start_s <= a.span.end_s && r.end_s >= a.span.start_s;
+        });
+    if (listed && a.span.end_s - a.span.start_s < 1.0) continue;
+    scan.rejected.push_back({a.span.start_s, a.span.end_s, "walk",
+                             "someone walking or standing on the floor without leaving it: "
+                             "not a jump"});
+  }
+  std::sort(
+      scan.rejected.begin(), scan.rejected.end(),
+      [](const RejectedActivity& a, const RejectedActivity& b) { return a.start_s < b.start_s; });
+  return scan;
+}
+
 PracticeScan PracticeScanner::Result(bool still_recording) const {
+  if (options_.floor) return FloorResult(still_recording);
   const PracticeOptions& o = options_;
   const std::vector<Sample>& samples = samples_;
   PracticeScan scan;
@@ -328,7 +460,8 @@ Json PracticeScanner::SamplesJson() const {
   // Compact: one array per sample (an hour at 15 Hz is 54,000 of them).
   Json samples = Json::array();
   for (const Sample& s : samples_)
-    samples.push_back({s.time_s, s.on_board, s.on_board_x_m, s.in_air, s.in_water, s.on_deck});
+    samples.push_back(
+        {s.time_s, s.on_board, s.on_board_x_m, s.in_air, s.in_water, s.on_deck, s.in_air_x_m});
   return {{"duration_s", duration_s_},
           {"frames_looked_at", frames_looked_at_},
           {"warnings", warnings_},
@@ -340,7 +473,8 @@ void PracticeScanner::RestoreSamples(const Json& json) {
     samples_.clear();
     for (const Json& a : json.at("samples"))
       samples_.push_back({a.at(0).get<double>(), a.at(1).get<bool>(), a.at(2).get<double>(),
-                          a.at(3).get<bool>(), a.at(4).get<bool>(), a.at(5).get<bool>()});
+                          a.at(3).get<bool>(), a.at(4).get<bool>(), a.at(5).get<bool>(),
+                          a.size() > 6 ? a.at(6).get<double>() : 0.0});
     duration_s_ = json.at("duration_s").get<double>();
     frames_looked_at_ = json.at("frames_looked_at").get<long>();
     warnings_ = json.at("warnings").get<std::vector<std::string>>();
@@ -353,11 +487,26 @@ void PracticeScanner::RestoreSamples(const Json& json) {
 }
 
 Json FoundDiveJson(const FoundDive& d) {
+  if (d.dry_land)
+    return {
+        {"surface", "floor"},     {"on_floor_s", d.on_board_s},     {"takeoff_s", d.takeoff_s},
+        {"landing_s", d.entry_s}, {"clip_start_s", d.clip_start_s}, {"clip_end_s", d.clip_end_s}};
   return {{"on_board_s", d.on_board_s},
           {"takeoff_s", d.takeoff_s},
           {"entry_s", d.entry_s},
           {"clip_start_s", d.clip_start_s},
           {"clip_end_s", d.clip_end_s}};
+}
+
+FoundDive FoundDiveFromJson(const Json& j) {
+  FoundDive d;
+  d.dry_land = j.value("surface", "springboard") == "floor";
+  d.on_board_s = j.at(d.dry_land ? "on_floor_s" : "on_board_s").get<double>();
+  d.takeoff_s = j.at("takeoff_s").get<double>();
+  d.entry_s = j.at(d.dry_land ? "landing_s" : "entry_s").get<double>();
+  d.clip_start_s = j.at("clip_start_s").get<double>();
+  d.clip_end_s = j.at("clip_end_s").get<double>();
+  return d;
 }
 
 Json PracticeScanJson(const PracticeScan& scan) {

@@ -41,6 +41,11 @@ struct PracticeOptions {
   double max_flight_s = 2.5;
   /// Shortest time on the board before a take-off (s; practice.scan.min_on_board_s).
   double min_on_board_s = 0.2;
+  /// A dry-land practice (dive.surface: floor): the longest time a jump's
+  /// feet are off the floor (s; practice.scan.max_jump_flight_s). A rise of
+  /// 1 m takes 0.9 s; longer above the floor is someone behind the plane
+  /// of the jump, or standing on a box.
+  double max_jump_flight_s = 1.2;
   /// The clip analysed: from this long before the take-off to this long
   /// after the entry (practice.clip.before_takeoff_s, after_entry_s).
   double before_takeoff_s = 2.0;
@@ -50,8 +55,13 @@ struct PracticeOptions {
   /// The board's top at rest above the water (m; board.height_above_water_m,
   /// read with the kinematics' options; NaN: not given).
   double board_height_above_water_m = std::numeric_limits<double>::quiet_NaN();
+  /// Jumps from the floor (dive.surface: floor, read with the kinematics'
+  /// options): the scan looks for feet leaving the floor at y = 0 and coming
+  /// back to it, not for a board and water.
+  bool floor = false;
   void Check() const;  // error keys: practice.*
-  /// The scan needs the water: board.height_above_water_m given.
+  /// The scan of a springboard practice needs the water:
+  /// board.height_above_water_m given (nothing on the floor).
   void CheckBoardHeight() const;
 };
 
@@ -59,10 +69,13 @@ struct PracticeOptions {
 PracticeOptions ReadPracticeOptions(const ConfigSection& root);
 
 /// One dive found: when it left the board and entered the water, and the
-/// clip to analyse (recording seconds, on the video's clock).
+/// clip to analyse (recording seconds, on the video's clock). A dry-land
+/// jump's `entry_s` is its landing (the flight's end either way), written
+/// as `landing_s`.
 struct FoundDive {
   double on_board_s = 0, takeoff_s = 0, entry_s = 0;
   double clip_start_s = 0, clip_end_s = 0;
+  bool dry_land = false;
 };
 
 /// Something that moved but was not a dive, and why.
@@ -81,7 +94,10 @@ struct PracticeScan {
 };
 
 /// What one looked-at frame showed: the scan's evidence, kept so that a
-/// live practice restarted goes on from it without looking again.
+/// live practice restarted goes on from it without looking again. On the
+/// floor, "the board" is the floor: on_board is someone standing on it
+/// (feet at y = 0), in_air their feet above it, on_deck someone whose feet
+/// are below it (nearer the camera than the plane of the jump).
 struct ScanSample {
   double time_s = 0;
   bool on_board = false;  // someone standing or pressing on the board
@@ -89,6 +105,7 @@ struct ScanSample {
   bool in_air = false;    // someone above the board's level, in front of or over its end
   bool in_water = false;  // something at the water line in front of the board
   bool on_deck = false;   // someone on the deck (their feet at the water's level, off the board)
+  double in_air_x_m = 0;  // where (along the plane) the one in the air is
 };
 
 /// The scan, fed the recording one piece after another (a live recording's
@@ -117,6 +134,7 @@ class PracticeScanner {
   PracticeScan Result(bool still_recording = false) const;
 
  private:
+  PracticeScan FloorResult(bool still_recording) const;
   capture::CalibrationResult calibration_;
   PracticeOptions options_;
   cv::Ptr<cv::BackgroundSubtractorMOG2> background_;
@@ -136,6 +154,9 @@ PracticeScan ScanPractice(const std::filesystem::path& video,
 
 /// One dive found as JSON (its times as they are).
 nlohmann::ordered_json FoundDiveJson(const FoundDive& dive);
+
+/// The same read back (throws nlohmann::json's exception where it is not).
+FoundDive FoundDiveFromJson(const nlohmann::ordered_json& json);
 
 /// The scan as JSON (session.json's `practice` section).
 nlohmann::ordered_json PracticeScanJson(const PracticeScan& scan);

@@ -936,12 +936,64 @@ constexpr double kClimbS = 2.0;
 // A standing take-off's diver walks out along the board to where the dive
 // begins (the board bending under them as they pass the fulcrum), as a diver
 // does; a hurdle's diver comes into the picture in the hurdle's flight.
+// A dry-land practice: the jumper walks onto the mark from the left, stands,
+// jumps and lands, straightens up, stands a moment and walks on out of the
+// picture to the right.
+constexpr double kFloorWalkIn_m = 3.0, kFloorWalkOut_m = 3.5;
+constexpr double kRecoverS = 0.8, kStandAfterS = 0.7;
+
 double WalkInS(const PracticeScript::Dive& d) {
+  if (d.motion.floor) return kFloorWalkIn_m / kWalkMPerS;
   return d.motion.standing ? (d.motion.contact_x_m - (-kBoardLength_m - 0.6)) / 1.0 : 0.0;
 }
 
 double DiveEnd(const PracticeScript::Dive& d, const LandmarkDive& dive) {
-  return d.start_s + (dive.track.time_s.back() - dive.track.time_s.front()) + kSinkS;
+  const double track_s = dive.track.time_s.back() - dive.track.time_s.front();
+  if (d.motion.floor)
+    return d.start_s + track_s + kRecoverS + kStandAfterS + kFloorWalkOut_m / kWalkMPerS;
+  return d.start_s + track_s + kSinkS;
+}
+
+// How long a dive keeps its diver in the picture after its start, at most,
+// for the check that two never overlap (before the motion is made): a dive
+// 5 s; a jump its stand, at most 2 s of dip, drive and flight, its landing,
+// and the walk off.
+double BusyAfterStartS(const PracticeScript::Dive& d) {
+  if (!d.motion.floor) return 5;
+  return d.motion.stand_s + 2 + d.motion.landing_s + kRecoverS + kStandAfterS +
+         kFloorWalkOut_m / kWalkMPerS;
+}
+
+using Figure = std::array<cv::Point2d, kLandmarkCount>;
+
+Figure Shifted(Figure f, double dx_m) {
+  for (auto& q : f) q.x += dx_m;
+  return f;
+}
+
+// Walking: `walked_m` into a walk of `total_m` along +x from `stance`
+// (standing, the toes on the floor). The body glides; the feet step, one
+// swinging forward, lifted up to 10 cm, while the other stays on the floor.
+// The stride grows over the first step and shrinks over the last, so that
+// the walk starts and ends in the stance.
+Figure Stepping(Figure f, double walked_m, double total_m) {
+  constexpr double kStep_m = 0.7, kLift_m = 0.10;
+  const double c = walked_m / kStep_m, n = std::floor(c), s = c - n;
+  const double amplitude = std::clamp(std::min(walked_m, total_m - walked_m) / kStep_m, 0.0, 1.0);
+  const bool right_swings = static_cast<long>(n) % 2 == 0;
+  const double lift = amplitude * kLift_m * std::sin(kPi * s);
+  for (const bool right : {true, false}) {
+    const bool swings = right == right_swings;
+    const double dx = amplitude * kStep_m * (swings ? s - 0.5 : 0.5 - s);
+    const double dy = swings ? lift : 0.0;
+    const auto at = [&](Landmark l) -> cv::Point2d& { return f[static_cast<std::size_t>(l)]; };
+    // The swinging knee bends forward.
+    at(right ? Landmark::kKneeR : Landmark::kKneeL) +=
+        cv::Point2d(0.5 * dx + (swings ? 0.6 * lift : 0.0), 0.5 * dy);
+    at(right ? Landmark::kAnkleR : Landmark::kAnkleL) += cv::Point2d(dx, dy);
+    at(right ? Landmark::kToeR : Landmark::kToeL) += cv::Point2d(dx, dy);
+  }
+  return f;
 }
 
 // A balk's times: out to the tip, standing, back past the board's end.
@@ -949,9 +1001,11 @@ struct BalkTimes {
   double walk_out_s, turn_s, end_s;
 };
 constexpr double kBalkFromX_m = -kBoardLength_m - 0.6, kBalkTipX_m = -0.35;
-BalkTimes TimesOf(const PracticeScript::Balk& b) {
-  const double walk = (kBalkTipX_m - kBalkFromX_m) / kWalkMPerS;
-  return {b.start_s + walk, b.start_s + walk + b.stand_s, b.start_s + 2 * walk + b.stand_s};
+// On the floor: onto the mark from the left, and on out to the right.
+BalkTimes TimesOf(const PracticeScript::Balk& b, bool floor) {
+  const double in = (floor ? kFloorWalkIn_m : kBalkTipX_m - kBalkFromX_m) / kWalkMPerS;
+  const double out = (floor ? kFloorWalkOut_m : kBalkTipX_m - kBalkFromX_m) / kWalkMPerS;
+  return {b.start_s + in, b.start_s + in + b.stand_s, b.start_s + in + b.stand_s + out};
 }
 double ClimbEnd(const PracticeScript::ClimbOut& c) { return c.start_s + kClimbS + 6.0 / 1.3; }
 double WalkEnd(const PracticeScript::Walk& w) {
@@ -968,16 +1022,29 @@ void PracticeScript::Check() const {
   // The diver on the board: dives and balks one at a time.
   std::vector<std::pair<double, double>> board;
   for (std::size_t k = 0; k < dives.size(); ++k) {
+    if (dives[k].motion.floor != floor)
+      throw ConfigError(floor ? "a dry-land practice's jumps are jumps from the floor"
+                              : "a jump from the floor in a practice on the springboard",
+                        {.key = fmt::format("practice.dives.{}.config", k)},
+                        "give every jump's config and the practice's the same dive.surface");
     const double from = dives[k].start_s - WalkInS(dives[k]);
-    if (!(from >= 0 && dives[k].start_s + 5 <= duration_s))
+    const double busy = BusyAfterStartS(dives[k]);
+    if (!(from >= 0 && dives[k].start_s + busy <= duration_s))
       throw ConfigError(
-          "starts outside the recording (it needs 5 s before its end, and a standing take-off "
-          "the walk out along the board before it)",
+          fmt::format("starts outside the recording (it needs {:.1f} s before its end, and a "
+                      "standing take-off the walk onto its place before it)",
+                      busy),
           {.key = fmt::format("practice.dives.{}.start_s", k)});
-    board.emplace_back(from, dives[k].start_s + 5);
+    board.emplace_back(from, dives[k].start_s + busy);
   }
+  if (floor && !climb_outs.empty())
+    throw ConfigError("a dry-land practice has no water to climb out of",
+                      {.key = "practice.climb_outs"});
+  if (floor && !balks.empty() && dives.empty())
+    throw ConfigError("a dry-land practice's balk is its first jumper's: give a jump",
+                      {.key = "practice.balks"});
   for (std::size_t k = 0; k < balks.size(); ++k) {
-    const BalkTimes t = TimesOf(balks[k]);
+    const BalkTimes t = TimesOf(balks[k], floor);
     if (!(balks[k].start_s >= 0 && t.end_s <= duration_s && balks[k].stand_s >= 0))
       throw ConfigError("lies outside the recording",
                         {.key = fmt::format("practice.balks.{}.start_s", k)});
@@ -996,6 +1063,8 @@ PracticeScript ReadPracticeScript(const ConfigSection& root,
                                   const std::filesystem::path& config_dir) {
   const ConfigSection p = root.Section("practice");
   PracticeScript s;
+  s.floor =
+      root.Section("dive").GetEnum("surface", s.floor, {{false, "springboard"}, {true, "floor"}});
   s.duration_s = p.GetDouble("duration_s", s.duration_s);
   s.rate_hz = p.GetDouble("rate_hz", s.rate_hz);
   for (const ConfigSection& d : p.GetMaps("dives")) {
@@ -1015,6 +1084,22 @@ PracticeScript ReadPracticeScript(const ConfigSection& root,
     }
     dive.motion.sample_rate_hz = s.rate_hz;
     dive.motion.start_time_s = 0;
+    // Filmed: the picture carries the noise, not the drawn body.
+    dive.motion.landmark_noise_sd_m = 0;
+    dive.motion.board_noise_sd_m = 0;
+    dive.motion.time_jitter_s = 0;
+    // The practice's own pacing of a standing start: how long the diver
+    // stands before the press or dip, and a jump's time on the floor after
+    // landing before straightening up.
+    dive.motion.stand_s = d.GetDouble("stand_s", dive.motion.stand_s);
+    dive.motion.landing_s = d.GetDouble("landing_s", dive.motion.landing_s);
+    try {
+      dive.motion.Check();
+    } catch (const Error& e) {
+      throw ConfigError(
+          e.what(),
+          {.key = d.Path(e.context().key == "motion.landing_s" ? "landing_s" : "stand_s")});
+    }
     dive.name = d.GetString("name", path.stem().string());
     dive.start_s = d.GetDouble("start_s", 0);
     s.dives.push_back(std::move(dive));
@@ -1034,6 +1119,9 @@ nlohmann::ordered_json RenderPractice(const SceneOptions& o, const PracticeScrip
                                       const std::filesystem::path& video_path) {
   o.Check();
   script.Check();
+  if (script.floor != o.floor)
+    throw ConfigError("the practice and its picture disagree on the surface",
+                      {.key = "dive.surface"});
   using Json = nlohmann::ordered_json;
   std::vector<LandmarkDive> dives;
   for (const auto& d : script.dives) dives.push_back(MakeLandmarkDive(d.motion));
@@ -1067,6 +1155,39 @@ nlohmann::ordered_json RenderPractice(const SceneOptions& o, const PracticeScrip
       const auto& d = script.dives[k];
       const auto& ts = dives[k].track.time_s;
       const double local = t - d.start_s + ts.front();
+      if (script.floor) {
+        if (t < d.start_s - WalkInS(d) || t > DiveEnd(d, dives[k])) continue;
+        m.faces_board = d.motion.faces_board;
+        at[k].Set(ts.front());
+        const Figure first = at[k].landmarks;
+        const double track_end = d.start_s + (ts.back() - ts.front());
+        if (t < d.start_s) {  // walking onto the mark
+          const double left = kWalkMPerS * (d.start_s - t);
+          m.diver = Shifted(Stepping(first, kFloorWalkIn_m - left, kFloorWalkIn_m), -left);
+          continue;
+        }
+        at[k].Set(std::min(local, ts.back()));
+        if (t <= track_end) {
+          m.diver = at[k].landmarks;
+          continue;
+        }
+        // Landed: up from the catch into the stance where the toes are, a
+        // moment standing, then on out of the picture.
+        const std::size_t toe = static_cast<std::size_t>(Index(Landmark::kToeR));
+        const Figure caught = at[k].landmarks;
+        const Figure standing = Shifted(first, caught[toe].x - first[toe].x);
+        const double u = t - track_end;
+        if (u < kRecoverS) {
+          const double v = u / kRecoverS, w = v * v * (3 - 2 * v);
+          Figure f;
+          for (std::size_t l = 0; l < f.size(); ++l) f[l] = caught[l] * (1 - w) + standing[l] * w;
+          m.diver = f;
+        } else {
+          const double walked = kWalkMPerS * std::max(0.0, u - kRecoverS - kStandAfterS);
+          m.diver = Shifted(Stepping(standing, walked, kFloorWalkOut_m), walked);
+        }
+        continue;
+      }
       if (local < ts.front() && t >= d.start_s - WalkInS(d)) {
         // Walking out: the first sample's stance, further back.
         at[k].Set(ts.front());
@@ -1097,8 +1218,20 @@ nlohmann::ordered_json RenderPractice(const SceneOptions& o, const PracticeScrip
       m.board_y = local <= ts.back() ? at[k].board_y : 0;
     }
     for (const auto& b : script.balks) {
-      const BalkTimes bt = TimesOf(b);
+      const BalkTimes bt = TimesOf(b, script.floor);
       if (t < b.start_s || t > bt.end_s) continue;
+      if (script.floor) {
+        // Onto the first jumper's mark, a stand, and on out without jumping.
+        const double mark = script.dives.front().motion.contact_x_m;
+        if (t < bt.walk_out_s) {
+          const double left = kWalkMPerS * (bt.walk_out_s - t);
+          m.diver = Shifted(Stepping(stance, kFloorWalkIn_m - left, kFloorWalkIn_m), mark - left);
+        } else {
+          const double walked = kWalkMPerS * std::max(0.0, t - bt.turn_s);
+          m.diver = Shifted(Stepping(stance, walked, kFloorWalkOut_m), mark + walked);
+        }
+        continue;
+      }
       const double x = t < bt.walk_out_s ? kBalkFromX_m + kWalkMPerS * (t - b.start_s)
                        : t < bt.turn_s   ? kBalkTipX_m
                                          : kBalkTipX_m - kWalkMPerS * (t - bt.turn_s);
@@ -1142,6 +1275,18 @@ nlohmann::ordered_json RenderPractice(const SceneOptions& o, const PracticeScrip
     const auto& d = script.dives[k];
     const double offset = d.start_s - dives[k].track.time_s.front();
     const auto& dt = dives[k].truth;
+    if (script.floor) {
+      jd.push_back({{"name", d.name},
+                    {"start_s", d.start_s},
+                    {"walk_in_from_s", d.start_s - WalkInS(d)},
+                    {"takeoff_s", dt.takeoff_s + offset},
+                    {"landing_s", dt.landing_s + offset},
+                    {"end_s", DiveEnd(d, dives[k])},
+                    {"takeoff_vy_m_per_s", dt.takeoff_cg_vy_m_per_s},
+                    {"rise_m", dt.apex_height_m - dt.takeoff_cg_y_m},
+                    {"flight_time_s", dt.landing_s - dt.takeoff_s}});
+      continue;
+    }
     Json entry = EntryTruth(dives[k]);
     if (!entry.is_null()) entry["time_s"] = entry["time_s"].get<double>() + offset;
     jd.push_back({{"name", d.name},
@@ -1157,7 +1302,7 @@ nlohmann::ordered_json RenderPractice(const SceneOptions& o, const PracticeScrip
   truth["dives"] = jd;
   Json jb = Json::array();
   for (const auto& b : script.balks) {
-    const BalkTimes bt = TimesOf(b);
+    const BalkTimes bt = TimesOf(b, script.floor);
     jb.push_back({{"start_s", b.start_s},
                   {"at_tip_s", bt.walk_out_s},
                   {"turn_s", bt.turn_s},

@@ -116,6 +116,11 @@ struct PracticeScript {
   struct Walk {
     double start_s = 0, from_x_m = 4.8, speed_m_per_s = -1.3;
   };
+  /// A dry-land practice (dive.surface: floor): jumps from the floor, each
+  /// jumper walking onto the mark from the left and on off to the right
+  /// after landing; a balk walks onto the first jump's mark, stands and walks
+  /// on; no climbs out of the water.
+  bool floor = false;
   std::vector<Dive> dives;
   std::vector<Balk> balks;
   std::vector<ClimbOut> climb_outs;

@@ -145,6 +145,81 @@ TEST(Practice, EveryDiveIsFoundNoneInventedAndEachMeasuresAsWhenAlone) {
   fs::remove_all(work);
 }
 
+// A dry-land session (configs/synth/dry_land_practice.yaml: a minute at 60
+// fps, dive.surface: floor): three jumps, each jumper stepping onto the mark
+// and off it again, among a balk (onto the mark, a stand, off without
+// jumping) and people walking along the floor. Every jump is found and
+// analysed; no step or walk is taken for one; each jump's flight measures
+// as its truth.
+TEST(Practice, EveryJumpOfADryLandSessionIsFoundAndNoStepIsTakenForOne) {
+  const Json truth = Read(Scene("dry_land_practice") / "truth.json");
+  const fs::path work =
+      fs::temp_directory_path() / ("divelab_dry_land_practice_" + std::to_string(getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  const fs::path cfg = work / "config.yaml", out = work / "session";
+  std::ofstream(cfg) << Slurp(Scene("dry_land_practice") / "calibration.yaml")
+                     << "athlete:\n  body_mass_kg: 62\ndive:\n  surface: floor\n";
+  const auto r = RunDivelab("practice " + (Scene("dry_land_practice") / "recording.mp4").string() +
+                            " --config " + cfg.string() + " --no-report -j 2 --out " +
+                            out.string() + " < /dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  const Json session = Read(out / "session.json");
+  const Json& found = session["practice"]["dives"];
+  const Json& jumps = truth["dives"];
+  ASSERT_EQ(found.size(), jumps.size()) << session["practice"].dump(2);
+  ASSERT_EQ(session["entries"].size(), jumps.size());
+  // A look every 1/15 s (practice.scan.rate_hz): the take-off and the
+  // landing within two looks; the clip's margins (2 s before the take-off,
+  // 1 s after the landing: practice.clip.*) within 0.5 s.
+  for (size_t k = 0; k < jumps.size(); ++k) {
+    const Json& t = jumps[k];
+    const double takeoff = t["takeoff_s"], landing = t["landing_s"];
+    EXPECT_EQ(found[k]["surface"], "floor");
+    EXPECT_NEAR(found[k]["takeoff_s"].get<double>(), takeoff, 2.0 / 15) << k;
+    EXPECT_NEAR(found[k]["landing_s"].get<double>(), landing, 2.0 / 15) << k;
+    EXPECT_NEAR(takeoff - found[k]["clip_start_s"].get<double>(), 2.0, 0.5) << k;
+    EXPECT_NEAR(found[k]["clip_end_s"].get<double>() - landing, 1.0, 0.5) << k;
+  }
+  // Rejected: the walkers and the balk as people who walked or stood on the
+  // floor, nothing as something in the air, nothing during a flight.
+  const Json& rejected = session["practice"]["rejected"];
+  for (const char* kind : {"walks", "balks"}) {
+    for (const Json& e : truth[kind]) {
+      bool seen = false;
+      for (const Json& x : rejected)
+        seen = seen || (x["what"] == "walk" &&
+                        Overlap({e["start_s"], e["end_s"]}, {x["start_s"], x["end_s"]}));
+      EXPECT_TRUE(seen) << kind << " at " << e["start_s"] << " s: " << rejected.dump(2);
+    }
+  }
+  for (const Json& x : rejected) {
+    EXPECT_EQ(x["what"], "walk") << x.dump();
+    for (const Json& t : jumps)
+      EXPECT_FALSE(Overlap({x["start_s"], x["end_s"]}, {t["takeoff_s"], t["landing_s"]}))
+          << x.dump();
+  }
+  // Each jump analysed as a jump from the floor: its flight time and the
+  // rise from it (g T^2 / 8), and the rise from the take-off velocity, as
+  // its truth within three of their sds.
+  for (size_t k = 0; k < jumps.size(); ++k) {
+    const Json& t = jumps[k];
+    const Json s = Read(out / session["entries"][k]["id"].get<std::string>() / "summary.json");
+    ASSERT_EQ(s["dive"]["surface"], "floor") << k;
+    EXPECT_NEAR(s["flight_time_s"].get<double>(), t["flight_time_s"].get<double>(),
+                3 * s["flight_time_s_sd"].get<double>())
+        << k;
+    EXPECT_NEAR(s["flight_time_rise_m"].get<double>(), t["rise_m"].get<double>(),
+                3 * s["flight_time_rise_m_sd"].get<double>())
+        << k;
+    EXPECT_NEAR(s["takeoff_vy_m_per_s"].get<double>(), t["takeoff_vy_m_per_s"].get<double>(),
+                3 * s["takeoff_vy_m_per_s_sd"].get<double>())
+        << k;
+  }
+  fs::remove_all(work);
+}
+
 // --- Live: the rendered practice streamed over UDP MPEG-TS on loopback ---
 
 // The command in the background, its output in `log`.

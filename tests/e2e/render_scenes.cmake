@@ -10,7 +10,7 @@
 # whose best re-timing is known; and proportions_pike/, the same pike with a
 # body built unlike the average (athlete.proportions), for the stature scale;
 # and human_dry_land_jump/, a countermovement jump in a gym (dive.surface:
-# floor) drawn as a person.
+# floor) drawn as a person; and the two practices (below).
 # A scene whose config and renderer sources (synth/) are unchanged is not
 # rendered again: hashing the whole divelab binary instead would re-render
 # every scene after any change anywhere (minutes per scene).
@@ -122,6 +122,13 @@ endforeach()
 # SCENES/practice/; and each of its dives rendered alone in the same picture
 # at the same rate, into SCENES/practice_alone_<k>/ (k from 1), against which
 # the practice's analyses are compared.
+# The dry-land session (configs/synth/dry_land_practice.yaml): a minute at
+# 60 fps, three jumps from the floor among a balk and people walking, into
+# SCENES/dry_land_practice/.
+file(READ "${SOURCE}/configs/synth/dry_land_practice.yaml" dry_land_practice)
+string(REPLACE "config: " "config: ${SOURCE}/configs/synth/" dry_land_practice
+               "${dry_land_practice}")
+render_once(dry_land_practice "${dry_land_practice}")
 file(READ "${SOURCE}/configs/synth/practice.yaml" practice)
 string(REPLACE "config: " "config: ${SOURCE}/configs/synth/" practice_here "${practice}")
 render_once(practice "${practice_here}")

@@ -41,6 +41,11 @@ TEST(PracticeOptions, EachBadValueNamesItsKey) {
   PracticeOptions slow;
   slow.scan_rate_hz = 2;
   EXPECT_EQ(key_of(slow, false), "practice.scan.rate_hz");
+  PracticeOptions on_the_floor;
+  on_the_floor.floor = true;  // no water: no height above it needed
+  EXPECT_EQ(key_of(on_the_floor, true), "(accepted)");
+  on_the_floor.max_jump_flight_s = 0.1;
+  EXPECT_EQ(key_of(on_the_floor, false), "practice.scan.max_jump_flight_s");
   PracticeOptions short_clip;
   short_clip.before_takeoff_s = 0.1;
   EXPECT_EQ(key_of(short_clip, false), "practice.clip.before_takeoff_s");

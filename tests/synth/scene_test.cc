@@ -8,6 +8,7 @@
 #include "../capture/scene_support.h"
 #include "capture/calibration.h"
 #include "core/config.h"
+#include "core/error.h"
 #include "synth/landmark_dive.h"
 #include "synth/scene.h"
 
@@ -172,6 +173,39 @@ TEST(SceneRendering, TheHardSceneStillCalibrates) {
   EXPECT_NEAR(r.scale_m_per_px / s.truth.scale_m_per_px - 1, 0.0, 0.003);
   EXPECT_LT(r.rms_error_px, 0.5);
   std::filesystem::remove_all(root);
+}
+
+// A dry-land practice (dive.surface: floor) takes jumps from the floor
+// only, has no water to climb out of, and keeps each jumper's walk onto the
+// mark and off it inside the recording; each error names its key.
+TEST(PracticeScript, ADryLandPracticeTakesOnlyJumpsFromTheFloor) {
+  const auto key_of = [](const std::string& body) {
+    auto config = Config::FromString(
+        "dive:\n  surface: floor\npractice:\n  duration_s: 30\n" + body, "practice.yaml");
+    try {
+      ReadPracticeScript(config->Root(), DIVELAB_SOURCE_DIR "/configs/synth");
+    } catch (const Error& e) {
+      return e.context().key;
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(key_of("  dives:\n    - {config: floor_squat_jump.yaml, start_s: 5}\n"), "(accepted)");
+  EXPECT_EQ(key_of("  dives:\n    - {config: forward_dive_pike.yaml, start_s: 5}\n"),
+            "practice.dives.0.config");
+  EXPECT_EQ(key_of("  dives:\n    - {config: floor_squat_jump.yaml, start_s: 5}\n"
+                   "  climb_outs:\n    - {start_s: 20}\n"),
+            "practice.climb_outs");
+  // The walk onto the mark takes 3 s; the jump, its landing and the walk off
+  // about 8 s.
+  EXPECT_EQ(key_of("  dives:\n    - {config: floor_squat_jump.yaml, start_s: 2}\n"),
+            "practice.dives.0.start_s");
+  EXPECT_EQ(key_of("  dives:\n    - {config: floor_squat_jump.yaml, start_s: 24}\n"),
+            "practice.dives.0.start_s");
+  EXPECT_EQ(key_of("  dives:\n    - {config: floor_squat_jump.yaml, start_s: 5, stand_s: -1}\n"),
+            "practice.dives.0.stand_s");
+  EXPECT_EQ(key_of("  dives:\n    - {config: floor_squat_jump.yaml, start_s: 5}\n"
+                   "    - {config: floor_squat_jump.yaml, start_s: 10}\n"),
+            "practice");
 }
 
 }  // namespace
