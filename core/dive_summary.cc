@@ -579,10 +579,12 @@ void WidenForScale(DiveSummary& s, double relative_sd) {
   for (const auto& m : kCatalogue) {
     if (m.number == nullptr || m.kind != FieldKind::kNumber || m.sd_key.empty()) continue;
     // Lengths and their rates scale with metres per pixel, an angular
-    // momentum (kg m^2/s) with its square; times and angles do not.
-    const int power = m.unit == "m" || m.unit == "m/s" || m.unit == "m/s²" ? 1
-                      : m.unit == "kg m²/s"                                ? 2
-                                                                           : 0;
+    // momentum (kg m^2/s) with its square; times and angles do not, nor
+    // g T^2 / 8, a length from the clock alone.
+    const int power = m.number == &DiveSummary::flight_time_rise_m           ? 0
+                      : m.unit == "m" || m.unit == "m/s" || m.unit == "m/s²" ? 1
+                      : m.unit == "kg m²/s"                                  ? 2
+                                                                             : 0;
     auto& number = s.*m.number;
     if (power == 0 || !number || !std::isfinite(number->value)) continue;
     const double from_scale = power * relative_sd * std::abs(number->value);

@@ -284,7 +284,8 @@ std::string MetricPath(const MetricDef& m);
 std::string WithheldSentence(const WithheldNumber& w);
 /// Makes each withheld number unknown in `s` (its value and sd NaN: null in
 /// summary.json) and records it in s.withheld (once per key).
-/// Widens the sd of every length (m, m/s, m/s²) by the scale's relative sd,
+/// Widens the sd of every length (m, m/s, m/s²; not g T²/8, the flight
+/// time's) by the scale's relative sd,
 /// and of an angular momentum by twice it: a scale known to 5 % (the
 /// athlete's stature) makes a take-off velocity known to no better. Tags'
 /// scales have no sd of their own (their reprojection is the check).

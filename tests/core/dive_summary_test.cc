@@ -174,8 +174,12 @@ TEST(DiveSummary, AWrongTypeIsAnErrorNamingTheFile) {
 }
 
 TEST(MetricCatalogue, TheTablesShowLabelledNumbersWithUnits) {
-  for (const auto view : {HeadlineMetrics(), SessionMetrics(), TerminalMetrics()}) {
-    EXPECT_GE(view.size(), 7u);
+  // A dry-land jump's tables are shorter: no board, no entry.
+  for (const auto& [view, at_least] :
+       {std::pair{HeadlineMetrics(), 7u}, std::pair{SessionMetrics(), 7u},
+        std::pair{TerminalMetrics(), 7u}, std::pair{HeadlineMetrics(true), 5u},
+        std::pair{TerminalMetrics(true), 5u}}) {
+    EXPECT_GE(view.size(), at_least);
     for (const MetricDef* m : view) {
       EXPECT_FALSE(m->label.empty()) << m->key;
       EXPECT_FALSE(m->unit.empty()) << m->key;
@@ -210,6 +214,33 @@ TEST(MetricCatalogue, TheFlightRiseIsTheApexAboveTheTakeoff) {
   ASSERT_TRUE(rise.Of(s).has_value());
   EXPECT_NEAR(rise.Of(s)->value, 1.20, 1e-12);
   EXPECT_EQ(&Metric("optimisation.height_gain_m"), &MetricOf(&DiveSummary::height_gain_m));
+}
+
+// The rise's sd is the take-off velocity's share, v dv / g.
+TEST(MetricCatalogue, TheFlightRiseCarriesTheTakeoffVelocitysSd) {
+  DiveSummary s;
+  s.apex_height_m = Measured{1.5, 0.01};
+  s.takeoff_y_m = Measured{1.0, 0.01};
+  s.takeoff_vy_m_per_s = Measured{3.13, 0.05};
+  EXPECT_NEAR(Metric("flight_rise_m").Of(s)->sd, 3.13 * 0.05 / 9.81, 1e-12);
+}
+
+// A scale known to 5 % widens every length by 5 % of it, but not g T^2 / 8,
+// which comes from the clock alone; a dry-land jump's tables show it.
+TEST(MetricCatalogue, TheScalesSdWidensLengthsButNotTheFlightTimesRise) {
+  DiveSummary s;
+  s.apex_height_m = Measured{1.5, 0.01};
+  s.flight_time_rise_m = Measured{0.5, 0.008};
+  s.flight_time_s = Measured{0.64, 0.005};
+  WidenForScale(s, 0.05);
+  EXPECT_NEAR(s.apex_height_m->sd, std::hypot(0.01, 0.075), 1e-12);
+  EXPECT_DOUBLE_EQ(s.flight_time_rise_m->sd, 0.008);
+  EXPECT_DOUBLE_EQ(s.flight_time_s->sd, 0.005);
+  const auto floor = TerminalMetrics(true);
+  EXPECT_NE(std::find(floor.begin(), floor.end(), &MetricOf(&DiveSummary::flight_time_rise_m)),
+            floor.end());
+  EXPECT_EQ(std::find(floor.begin(), floor.end(), &MetricOf(&DiveSummary::board_depression_m)),
+            floor.end());
 }
 
 TEST(StageOutcome, NamesReadBack) {
