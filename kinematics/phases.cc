@@ -411,6 +411,7 @@ class Detector {
                   "check that y is in metres with the origin on the floor (y up), that the "
                   "recording holds a take-off, or that dive.surface is right");
     }
+    if (o_.surface == Surface::kFloor) WarnOfAFloorThatGives(gap, best_start, best_len);
     if (best_len < o_.min_contact_frames) {
       throw Error(fmt::format("no board contact found: the toes are never within {} m of the "
                               "board surface for {} frames",
@@ -515,6 +516,26 @@ class Detector {
     }
     if (o_.surface == Surface::kFloor && !p_.landing.observed)
       p_.warnings.push_back("the recording ends before the landing");
+  }
+
+  // A floor does not give: toes well below it for several frames on it (a
+  // springboard's press analysed as a floor, or a floor that is not y = 0)
+  // make every number of the jump suspect, though they still come out.
+  // 0.15 m is three times the worst toe noise seen on a rendered jump.
+  void WarnOfAFloorThatGives(const std::vector<double>& gap, int start, int length) {
+    constexpr double kGive_m = 0.15;
+    int below = 0, lowest = start;
+    for (int k = start; k < start + length; ++k) {
+      const double g = gap[static_cast<size_t>(k)];
+      if (g < -kGive_m) ++below;
+      if (g < gap[static_cast<size_t>(lowest)]) lowest = k;
+    }
+    if (below < 3) return;
+    p_.warnings.push_back(fmt::format(
+        "the toes go {:.2f} m below the floor while on it (at {:.2f} s), which a floor does not "
+        "do: a springboard (set dive.surface: springboard), or the floor is not at y = 0 (check "
+        "the calibration's origin)",
+        -gap[static_cast<size_t>(lowest)], t(lowest)));
   }
 
   // The floor: the longest run off the floor (toes above the contact

@@ -158,5 +158,29 @@ TEST(FloorJumpErrors, ARecordingEndingInTheAirHasNoFlightTime) {
   EXPECT_NEAR(k.flight.apex_height_m, dive.truth.apex_height_m, 0.02);
 }
 
+// A standing jump off a springboard analysed as a jump from the floor: the
+// toes ride the board 0.1-0.3 m down, which a floor does not do, and the
+// coach is told (the numbers still come out); a jump from the floor is not.
+TEST(FloorJumpErrors, ToesGoingFarBelowTheFloorAreWarnedOf) {
+  const auto gives = [](const Kinematics& k) {
+    return std::any_of(k.warnings.begin(), k.warnings.end(), [](const std::string& w) {
+      return w.find("below the floor while on it") != std::string::npos;
+    });
+  };
+  synth::LandmarkDiveOptions board;
+  board.standing = true;
+  board.track_board_tip = false;
+  board.body_mass_kg = 62;
+  board.height_m = 1.68;
+  board.landmark_noise_sd_m = 0.002;
+  const synth::LandmarkDive on_board = synth::MakeLandmarkDive(board);
+  const auto lowest =
+      *std::min_element(on_board.truth.board_y_m.begin(), on_board.truth.board_y_m.end());
+  ASSERT_LT(lowest, -0.2) << "the board goes down";
+  EXPECT_TRUE(gives(ComputeKinematics(OnTheFloor(62), on_board.track)));
+  EXPECT_FALSE(
+      gives(ComputeKinematics(OnTheFloor(62), synth::MakeLandmarkDive(Jump(true, 100, 3)).track)));
+}
+
 }  // namespace
 }  // namespace divelab::kinematics
