@@ -33,6 +33,13 @@ std::vector<Run> RunsOf(const std::vector<Sample>& samples, bool Sample::*flag, 
   return runs;
 }
 
+// The rejected movements in the order they began.
+void SortByStart(std::vector<RejectedActivity>& rejected) {
+  std::sort(
+      rejected.begin(), rejected.end(),
+      [](const RejectedActivity& a, const RejectedActivity& b) { return a.start_s < b.start_s; });
+}
+
 }  // namespace
 
 void PracticeOptions::Check() const {
@@ -237,14 +244,19 @@ void PracticeScanner::Scan(const fs::path& video, const capture::VideoOptions& v
     warnings_.push_back(fmt::format("{}: {}", video.filename().string(), source.warning()));
 }
 
-PracticeScan PracticeScanner::FloorResult(bool still_recording) const {
-  const PracticeOptions& o = options_;
-  const std::vector<Sample>& samples = samples_;
+PracticeScan PracticeScanner::Started() const {
   PracticeScan scan;
   scan.duration_s = duration_s_;
   scan.frames_looked_at = frames_looked_at_;
   for (const std::string& w : warnings_)
     scan.rejected.push_back({duration_s_, duration_s_, "recording", w});
+  return scan;
+}
+
+PracticeScan PracticeScanner::FloorResult(bool still_recording) const {
+  const PracticeOptions& o = options_;
+  const std::vector<Sample>& samples = samples_;
+  PracticeScan scan = Started();
   const double open_from_s = still_recording
                                  ? duration_s_ - o.max_jump_flight_s - o.after_entry_s - 3
                                  : std::numeric_limits<double>::infinity();
@@ -339,9 +351,7 @@ PracticeScan PracticeScanner::FloorResult(bool still_recording) const {
                              "someone walking or standing on the floor without leaving it: "
                              "not a jump"});
   }
-  std::sort(
-      scan.rejected.begin(), scan.rejected.end(),
-      [](const RejectedActivity& a, const RejectedActivity& b) { return a.start_s < b.start_s; });
+  SortByStart(scan.rejected);
   return scan;
 }
 
@@ -349,11 +359,7 @@ PracticeScan PracticeScanner::Result(bool still_recording) const {
   if (options_.floor) return FloorResult(still_recording);
   const PracticeOptions& o = options_;
   const std::vector<Sample>& samples = samples_;
-  PracticeScan scan;
-  scan.duration_s = duration_s_;
-  scan.frames_looked_at = frames_looked_at_;
-  for (const std::string& w : warnings_)
-    scan.rejected.push_back({duration_s_, duration_s_, "recording", w});
+  PracticeScan scan = Started();
   // While recording, what began in the last seconds may still become a dive
   // (or the end of one).
   const double open_from_s = still_recording ? duration_s_ - o.max_flight_s - o.after_entry_s - 3.5
@@ -443,9 +449,7 @@ PracticeScan PracticeScanner::Result(bool still_recording) const {
                                "it (someone swimming)"});
     }
   }
-  std::sort(
-      scan.rejected.begin(), scan.rejected.end(),
-      [](const RejectedActivity& a, const RejectedActivity& b) { return a.start_s < b.start_s; });
+  SortByStart(scan.rejected);
   return scan;
 }
 

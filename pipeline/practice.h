@@ -135,6 +135,8 @@ class PracticeScanner {
 
  private:
   PracticeScan FloorResult(bool still_recording) const;
+  // The result before any dive: the recording's length and its warnings.
+  PracticeScan Started() const;
   capture::CalibrationResult calibration_;
   PracticeOptions options_;
   cv::Ptr<cv::BackgroundSubtractorMOG2> background_;

@@ -49,6 +49,20 @@ fs::path WriteConfig(const fs::path& dir) {
   return cfg;
 }
 
+// An empty folder of the system's temporary one, named for this process.
+fs::path FreshWorkDir(const std::string& prefix) {
+  const fs::path work = fs::temp_directory_path() / (prefix + std::to_string(getpid()));
+  fs::remove_all(work);
+  fs::create_directories(work);
+  return work;
+}
+
+// `divelab practice` on a rendered scene's recording, two jobs, no reports.
+auto RunPracticeOn(const std::string& scene, const fs::path& cfg, const fs::path& out) {
+  return RunDivelab("practice " + (Scene(scene) / "recording.mp4").string() + " --config " +
+                    cfg.string() + " --no-report -j 2 --out " + out.string() + " < /dev/null");
+}
+
 struct Window {
   double start_s, end_s;
 };
@@ -58,14 +72,9 @@ bool Overlap(const Window& a, const Window& b) {
 
 TEST(Practice, EveryDiveIsFoundNoneInventedAndEachMeasuresAsWhenAlone) {
   const Json truth = Read(Scene("practice") / "truth.json");
-  const fs::path work =
-      fs::temp_directory_path() / ("divelab_practice_" + std::to_string(getpid()));
-  fs::remove_all(work);
-  fs::create_directories(work);
+  const fs::path work = FreshWorkDir("divelab_practice_");
   const fs::path cfg = WriteConfig(work), out = work / "session";
-  const auto r =
-      RunDivelab("practice " + (Scene("practice") / "recording.mp4").string() + " --config " +
-                 cfg.string() + " --no-report -j 2 --out " + out.string() + " < /dev/null");
+  const auto r = RunPracticeOn("practice", cfg, out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
 
   // Found: one clip per dive, and its margins as asked (2 s before the
@@ -153,16 +162,11 @@ TEST(Practice, EveryDiveIsFoundNoneInventedAndEachMeasuresAsWhenAlone) {
 // as its truth.
 TEST(Practice, EveryJumpOfADryLandSessionIsFoundAndNoStepIsTakenForOne) {
   const Json truth = Read(Scene("dry_land_practice") / "truth.json");
-  const fs::path work =
-      fs::temp_directory_path() / ("divelab_dry_land_practice_" + std::to_string(getpid()));
-  fs::remove_all(work);
-  fs::create_directories(work);
+  const fs::path work = FreshWorkDir("divelab_dry_land_practice_");
   const fs::path cfg = work / "config.yaml", out = work / "session";
   std::ofstream(cfg) << Slurp(Scene("dry_land_practice") / "calibration.yaml")
                      << "athlete:\n  body_mass_kg: 62\ndive:\n  surface: floor\n";
-  const auto r = RunDivelab("practice " + (Scene("dry_land_practice") / "recording.mp4").string() +
-                            " --config " + cfg.string() + " --no-report -j 2 --out " +
-                            out.string() + " < /dev/null");
+  const auto r = RunPracticeOn("dry_land_practice", cfg, out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
 
   const Json session = Read(out / "session.json");
