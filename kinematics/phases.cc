@@ -377,6 +377,19 @@ class Detector {
     return std::isfinite(g) && g <= o_.toe_contact_height_m && g >= -o_.max_board_depression_m &&
            OverBoard(k);
   }
+  // Toes below the board's reach for one or two samples between samples on
+  // the board: the bottom of a deep press read a few centimetres low (a pose
+  // model at 25 fps in a small picture), not a diver in the water, who does
+  // not come back up onto the board.
+  bool DeeperForAMoment(int k) const {
+    const auto deeper = [&](int j) {
+      const double g = Gap(j);
+      return std::isfinite(g) && g < -o_.max_board_depression_m && OverBoard(j);
+    };
+    if (k == 0 || !deeper(k) || !OnBoard(k - 1)) return false;
+    if (k + 1 < n_ && OnBoard(k + 1)) return true;
+    return k + 2 < n_ && deeper(k + 1) && OnBoard(k + 2);
+  }
 
   void FromToes(bool cg) {
     const double h = o_.toe_contact_height_m;
@@ -392,7 +405,7 @@ class Detector {
       for (int k = 0; k < n_;) {
         if (OnBoard(k)) {
           int j = k;
-          while (j < n_ && OnBoard(j)) ++j;
+          while (j < n_ && (OnBoard(j) || DeeperForAMoment(j))) ++j;
           if (j - k > best_len) {
             best_len = j - k;
             best_start = k;
@@ -451,10 +464,28 @@ class Detector {
     p_.approach = approach;
 
     p_.takeoff = Make(to, to < n_ - 1);
-    if (to < n_ - 1) p_.takeoff.time_s = Crossing(gap, to, to + 1, 0.0);
+    // The toes ride the board's tip up to the lift where a board of its
+    // effective mass can no longer follow a diver in free fall (FromBoard's
+    // departure); a floor does not move.
+    if (to < n_ - 1) p_.takeoff.time_s = Crossing(gap, to, to + 1, floor ? 0.0 : Lift());
     if (cg && gap_end < n_ - 1) {
       const double time = CgTakeoff(lowest, gap_end);
-      if (std::isfinite(time) && time < p_.takeoff.time_s) {
+      // As on a tracked board (FromBoard): the toes ride the board, and a
+      // point contact cannot leave it below its rest level, so the CG's
+      // return to free fall counts between the toes' rise through that level
+      // and their leaving it. Earlier is the smoothing rounding the kink, or
+      // a noisy CG's acceleration taken for free fall back into the press
+      // (a back dive's take-off 0.18 s early, at 100 fps without a board
+      // track; a 25 fps pike's a frame early).
+      const double tol = o_.board_rest_tolerance_m;
+      int k0 = gap_end;
+      while (k0 > lowest + 1 && std::isfinite(gap[static_cast<size_t>(k0 - 1)]) &&
+             gap[static_cast<size_t>(k0 - 1)] >= -tol) {
+        --k0;
+      }
+      const double t_rest = k0 > lowest + 1 ? Crossing(gap, k0 - 1, k0, -tol) : t(lowest);
+      if (std::isfinite(time) && std::isfinite(t_rest) && time >= t_rest &&
+          time < p_.takeoff.time_s) {
         p_.takeoff = MakeAt(time, true);
         if (p_.takeoff.index > 0 && t(p_.takeoff.index) > time + 1e-12) {
           p_.takeoff = Make(p_.takeoff.index - 1, true);
