@@ -1,5 +1,7 @@
 #include "capture/calibration.h"
 
+#include "capture/camera_registration.h"
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -149,6 +151,17 @@ void CalibrationOptions::Check() const {
                   "cursor shows them, on a frame of the video");
     }
   }
+  registration.Check();
+  if (registered_camera && intrinsics.valid() &&
+      std::any_of(intrinsics.distortion.begin(), intrinsics.distortion.end(),
+                  [](double k) { return k != 0; })) {
+    throw Error(
+        "a registered camera is registered in the recorded pixels: its lens must be "
+        "free of distortion",
+        {.key = "calibration.intrinsics.distortion"},
+        "undistort the video first (ffmpeg's lenscorrection) or use calibration.camera: "
+        "moving with tags in every frame");
+  }
   if (intrinsics.valid() && !(intrinsics.fy > 0)) {
     throw Error("must be > 0", {.key = "calibration.intrinsics.fy"});
   }
@@ -166,7 +179,10 @@ CalibrationOptions ReadCalibrationOptions(const ConfigSection& root) {
   CalibrationOptions o;
   o.family = s.GetString("family", o.family);
   o.water_right = s.GetEnum("water_side", o.water_right, {{true, "right"}, {false, "left"}});
-  o.moving_camera = s.GetEnum("camera", o.moving_camera, {{false, "static"}, {true, "moving"}});
+  const int camera = s.GetEnum("camera", 0, {{0, "static"}, {1, "moving"}, {2, "registered"}});
+  o.moving_camera = camera == 1;
+  o.registered_camera = camera == 2;
+  o.registration = ReadRegistrationOptions(root);
   o.scale = s.GetEnum("scale", o.scale,
                       {{ScaleSource::kAuto, "auto"},
                        {ScaleSource::kTags, "tags"},
@@ -235,7 +251,9 @@ CalibrationOptions ReadCalibrationOptions(const ConfigSection& root) {
 
 cv::Point2d CalibrationResult::PixelToPlane(const cv::Point2d& px, long frame) const {
   const cv::Point2d u = UndistortPoints(intrinsics, {px}).front();
-  if (!moving_camera) return Apply(pixel_to_plane, u);
+  // A registered camera's own pixel_to_plane is its first frame's: where no
+  // frame is named (a scale at the picture's centre), that one.
+  if (!moving_camera || (registered_camera && frame < 0)) return Apply(pixel_to_plane, u);
   for (const auto& f : frames) {
     if (f.frame == frame) {
       if (!f.calibrated) {
@@ -609,6 +627,19 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
                                  const VideoOptions& video_options,
                                  const CalibrationOptions& options) {
   options.Check();
+  // A registered camera: every frame's motion first (its own pass over the
+  // video), then the tags as for a still camera, each frame's carried into
+  // the first frame's pixels.
+  std::optional<CameraRegistration> registration;
+  if (options.registered_camera) {
+    registration = RegisterCamera(video, video_options, options.registration, options.intrinsics);
+  }
+  std::size_t registered_at = 0;
+  const auto to_first = [&](long frame_index) {
+    const auto& f = registration->frames;
+    while (registered_at + 1 < f.size() && f[registered_at].frame < frame_index) ++registered_at;
+    return f[registered_at].frame == frame_index ? f[registered_at].to_first : cv::Matx33d::eye();
+  };
   VideoSource source(video, video_options);
   const TagFamily family(options.family);
   const TagDetector detector(family, options.detector);
@@ -667,6 +698,17 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
                               static_cast<int>(box.width + 2 * margin),
                               static_cast<int>(box.height + 2 * margin));
     }
+    if (registration) {
+      const cv::Matx33d h = to_first(frame->index);
+      const auto move = [&](cv::Point2d& p) {
+        const cv::Vec3d v = h * cv::Vec3d(p.x, p.y, 1);
+        p = {v[0] / v[2], v[1] / v[2]};
+      };
+      for (auto& d : tags) {
+        for (auto& c : d.corners) move(c);
+        move(d.centre);
+      }
+    }
     frames.push_back({frame->index, frame->time_s, std::move(tags)});
   }
   if (frames.empty()) {
@@ -679,6 +721,26 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
   }
   CalibrationResult r = Calibrate(options, frames, {source.info().width, source.info().height});
   if (!source.warning().empty()) r.warnings.push_back(source.warning());
+  if (registration) {
+    // The tags calibrated the first frame's pixels; each frame reaches them
+    // through its registration.
+    r.moving_camera = true;
+    r.registered_camera = true;
+    r.frames.clear();
+    for (const auto& f : registration->frames) {
+      r.frames.push_back({f.frame, f.time_s, f.inliers, true, r.pixel_to_plane * f.to_first});
+      r.registration_rms_px = std::max(r.registration_rms_px, f.rms_px);
+    }
+    const long chained = std::count_if(registration->frames.begin(), registration->frames.end(),
+                                       [](const FrameRegistration& f) { return f.chained; });
+    if (chained > 0) {
+      r.warnings.push_back(fmt::format(
+          "the camera's view moved so far from the first frame's that {} frame(s) are registered "
+          "through the frames before them (their error adds up)",
+          chained));
+    }
+    for (const auto& w : registration->warnings) r.warnings.push_back(w);
+  }
   return r;
 }
 
@@ -728,7 +790,10 @@ nlohmann::json CalibrationJson(const CalibrationResult& r) {
          {"cy", r.intrinsics.cy},
          {"distortion", r.intrinsics.distortion}};
   }
-  return {{"camera", r.moving_camera ? "moving" : "static"},
+  return {{"camera", r.registered_camera ? "registered"
+                     : r.moving_camera   ? "moving"
+                                         : "static"},
+          {"registration_rms_px", r.registration_rms_px},
           {"image_size", {r.image_size.width, r.image_size.height}},
           {"intrinsics", k},
           {"pixel_to_plane", matrix(r.pixel_to_plane)},
@@ -773,7 +838,9 @@ CalibrationResult LoadCalibrationJson(const std::filesystem::path& path) {
   };
   CalibrationResult r;
   try {
-    r.moving_camera = j.at("camera").get<std::string>() == "moving";
+    r.registered_camera = j.at("camera").get<std::string>() == "registered";
+    r.moving_camera = r.registered_camera || j.at("camera").get<std::string>() == "moving";
+    r.registration_rms_px = j.value("registration_rms_px", 0.0);
     r.image_size = {j.at("image_size").at(0).get<int>(), j.at("image_size").at(1).get<int>()};
     r.pixel_to_plane = matrix(j.at("pixel_to_plane"), "pixel_to_plane");
     r.plane_to_pixel = matrix(j.at("plane_to_pixel"), "plane_to_pixel");

@@ -74,12 +74,28 @@ struct KnownLength {
   bool given() const { return metres > 0; }
 };
 
+/// Options of the registration (config section calibration.registration).
+struct RegistrationOptions {
+  int features = 3000;               // ORB features looked for in each frame
+  double ransac_threshold_px = 1.5;  // a match farther off the homography is an outlier
+  int min_inliers = 40;              // fewer: the frame is not registered
+  void Check() const;                // keys: calibration.registration.*
+};
+
+/// Reads section calibration.registration.
+RegistrationOptions ReadRegistrationOptions(const ConfigSection& root);
+
 /// Options of the calibration (config section `calibration`).
 struct CalibrationOptions {
   ScaleSource scale = ScaleSource::kAuto;
   std::string family = "tag36h11";
   bool water_right = true;  // the plane's +x points to the image's right
   bool moving_camera = false;
+  /// calibration.camera: registered: a camera that pans, tilts or zooms,
+  /// its frames registered to the first (capture/camera_registration.h); the
+  /// tags calibrate the first frame's pixels.
+  bool registered_camera = false;
+  RegistrationOptions registration;
   // A static camera looks for its fixed tags in every n-th frame; board tags
   // are followed in every frame (in a window around their last position).
   int frame_step = 5;
@@ -127,7 +143,9 @@ struct TagReport {
 
 /// The calibration: a homography (per frame for a moving camera).
 struct CalibrationResult {
-  bool moving_camera = false;
+  bool moving_camera = false;  // a homography per frame (from tags or registered)
+  bool registered_camera = false;
+  double registration_rms_px = 0;  // the registration's inliers, largest frame's
   cv::Size image_size;
   Intrinsics intrinsics;
   cv::Matx33d plane_to_pixel = cv::Matx33d::eye();  // metres -> undistorted pixels

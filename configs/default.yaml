@@ -427,7 +427,13 @@ video:
 calibration:
   family: tag36h11         # AprilTag family: tag36h11 | tag25h9 | tag16h5 | tagStandard41h12 | tagCircle21h7
   water_side: right        # right | left: where the plane's +x (toward the water) points in the image
-  camera: static           # static (one homography from all frames) | moving (one per frame)
+  camera: static           # static (one homography from all frames) | moving (one per frame, from
+                           #   tags in every frame) | registered (a camera that pans, tilts or zooms:
+                           #   each frame registered to the first, the tags calibrating the first's pixels)
+  registration:            # calibration.camera: registered
+    features: 3000         # 200..50000: ORB features looked for in each frame
+    ransac_threshold_px: 1.5  # px, 0..10: a match farther off the frame's homography is an outlier
+    min_inliers: 40        # 8..5000: fewer agreeing matches and the frame cannot be registered
   scale: auto              # auto | tags | gravity | stature | length: where metres come from (auto:
                            #   the tags when listed, else the flight's fall, with calibration.length
                            #   or else athlete.height_m beside it as a check, combined when they agree)

@@ -365,6 +365,13 @@ void SceneOptions::Check() const {
   if (floor && board_tag)
     throw Error("a floor has no board to carry a tag", {.key = "scene.tags.board_tag"},
                 "set scene.tags.board_tag: false for dive.surface: floor");
+  if (!(std::abs(pan_deg_per_s) <= 40))
+    throw Error("must be within 40 deg/s", {.key = "scene.camera_path.pan_deg_per_s"});
+  if (!(std::abs(zoom_per_s) <= 0.3))
+    throw Error("must be within 0.3 a second", {.key = "scene.camera_path.zoom_per_s"});
+  if (MovesTheCamera() && !camera.distortion.empty())
+    throw Error("a camera path is drawn for an undistorted lens", {.key = "scene.distortion"},
+                "set scene.distortion: [] with scene.camera_path");
 }
 
 SceneOptions ReadSceneOptions(const ConfigSection& root) {
@@ -381,6 +388,9 @@ SceneOptions ReadSceneOptions(const ConfigSection& root) {
   c.pan_deg = v.GetDouble("pan_deg", c.pan_deg);
   c.roll_deg = v.GetDouble("roll_deg", c.roll_deg);
   c.distortion = v.GetDoubleList("distortion", {});
+  const ConfigSection path = v.Section("camera_path");
+  o.pan_deg_per_s = path.GetDouble("pan_deg_per_s", o.pan_deg_per_s);
+  o.zoom_per_s = path.GetDouble("zoom_per_s", o.zoom_per_s);
   c.water_right = v.GetEnum("water_side", c.water_right, {{true, "right"}, {false, "left"}});
   o.codec = v.GetEnum("codec", o.codec, {"h264", "mjpg"});
   o.sensor_noise_sd = v.GetDouble("sensor_noise_sd", o.sensor_noise_sd);
@@ -744,8 +754,23 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
     throw Error("a rendered video has evenly spaced frames", {.key = "camera.time_jitter_s"},
                 "set camera.time_jitter_s to 0 for a scene");
   }
-  SceneRenderer renderer(o);
-  const CameraModel& camera = renderer.camera();
+  // A moving camera: the still camera's picture drawn larger by a margin
+  // that holds every frame's view, each frame cut from it through the pan
+  // and zoom's homography.
+  const CameraModel camera(o.camera);
+  const double duration_s = dive.track.time_s.back() - dive.track.time_s.front();
+  SceneOptions drawn = o;
+  int margin = 0;
+  if (o.MovesTheCamera()) {
+    const double turn = std::abs(o.pan_deg_per_s) * duration_s * kPi / 180;
+    const double widest = std::min(1.0, 1 + o.zoom_per_s * duration_s);
+    margin = static_cast<int>(std::ceil(o.camera.focal_px * std::tan(turn) / widest +
+                                        (1 / widest - 1) * 0.5 * o.camera.width)) +
+             16;
+    drawn.camera.width += 2 * margin;
+    drawn.camera.height += 2 * margin;
+  }
+  SceneRenderer renderer(drawn);
   SceneTruth truth;
   truth.plane_to_pixel = camera.plane_to_pixel();
   truth.scale_m_per_px = camera.ScaleAtCentre();
@@ -770,12 +795,37 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
     if (o.deck_person) m.people.push_back({o.deck_person_x_m, 0, 0, 0.12, 0});
     return m;
   };
+  const cv::Matx33d k = camera.CameraMatrix(), k_inv = k.inv();
+  cv::Mat moved;
   for (std::size_t i = 0; i < track.size(); ++i) {
-    video.Write(renderer.Render(track.time_s[i], i, moment_at));
+    const cv::Mat& frame = renderer.Render(track.time_s[i], i, moment_at);
+    cv::Matx33d h = cv::Matx33d::eye();
+    if (o.MovesTheCamera()) {
+      const double t = track.time_s[i] - track.time_s.front();
+      const double a = o.pan_deg_per_s * t * kPi / 180, zoom = 1 + o.zoom_per_s * t;
+      // A ray of the first frame turned by the pan (about the camera's
+      // vertical axis) and seen with the focal length zoomed.
+      const cv::Matx33d turn(std::cos(a), 0, -std::sin(a), 0, 1, 0, std::sin(a), 0, std::cos(a));
+      const cv::Matx33d zoomed(zoom * k(0, 0), 0, k(0, 2), 0, zoom * k(1, 1), k(1, 2), 0, 0, 1);
+      h = zoomed * turn * k_inv;
+      const cv::Matx33d from_drawn = h * cv::Matx33d(1, 0, -margin, 0, 1, -margin, 0, 0, 1);
+      cv::warpPerspective(frame, moved, from_drawn, {o.camera.width, o.camera.height},
+                          cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      truth.camera_motion.push_back(h);
+      video.Write(moved);
+    } else {
+      video.Write(frame);
+    }
+    const auto project = [&](const cv::Point2d& m) {
+      const cv::Point2d q = camera.Project(m);
+      if (!o.MovesTheCamera()) return q;
+      const cv::Vec3d v = h * cv::Vec3d(q.x, q.y, 1);
+      return cv::Point2d(v[0] / v[2], v[1] / v[2]);
+    };
 
     // Ground truth of this frame.
     for (int l = 0; l < kLandmarkCount; ++l) {
-      const cv::Point2d q = camera.Project({track.x_m[l][i], track.y_m[l][i]});
+      const cv::Point2d q = project({track.x_m[l][i], track.y_m[l][i]});
       track.x_px[l][i] = q.x;
       track.y_px[l][i] = q.y;
     }
@@ -783,7 +833,7 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
       const auto corners = capture::TargetCorners({o.tags[k].x_m, o.tags[k].y_m}, o.tags[k].size_m,
                                                   0.0, o.camera.water_right);
       std::array<cv::Point2d, 4> px;
-      for (std::size_t c = 0; c < 4; ++c) px[c] = camera.Project(corners[c]);
+      for (std::size_t c = 0; c < 4; ++c) px[c] = project(corners[c]);
       truth.tags[k].corners_px.push_back(px);
     }
     if (o.board_tag) {
@@ -793,7 +843,7 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
       const double rot = BoardTagRotation(o, board_y) * 180 / kPi;
       const auto corners = capture::TargetCorners(c, o.board_tag_size_m, rot, o.camera.water_right);
       std::array<cv::Point2d, 4> px;
-      for (std::size_t q = 0; q < 4; ++q) px[q] = camera.Project(corners[q]);
+      for (std::size_t q = 0; q < 4; ++q) px[q] = project(corners[q]);
       truth.tags.back().corners_px.push_back(px);
     }
   }
@@ -830,8 +880,9 @@ std::string CalibrationYaml(const SceneOptions& scene, const CameraModel& camera
   std::string calib = fmt::format(
       "# calibration for the tags drawn in this scene (divelab synth)\ncalibration:\n  family: "
       "{}\n  "
-      "water_side: {}\n  tags:\n",
-      scene.family, scene.camera.water_right ? "right" : "left");
+      "water_side: {}\n{}  tags:\n",
+      scene.family, scene.camera.water_right ? "right" : "left",
+      scene.MovesTheCamera() ? "  camera: registered   # the camera pans and zooms\n" : "");
   for (const auto& t : scene.tags) {
     calib += fmt::format("    - {{id: {}, size_m: {}, x_m: {}, y_m: {}}}\n", t.id, t.size_m, t.x_m,
                          t.y_m);
@@ -871,7 +922,11 @@ void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
     std::vector<std::string> row = {std::to_string(track.frame[i]), FormatNumber(track.time_s[i]),
                                     dive.truth.phase[i]};
     auto add_point = [&](const Eigen::Vector2d& m) {
-      const cv::Point2d px = camera.Project({m.x(), m.y()});
+      cv::Point2d px = camera.Project({m.x(), m.y()});
+      if (!truth.camera_motion.empty()) {
+        const cv::Vec3d v = truth.camera_motion[i] * cv::Vec3d(px.x, px.y, 1);
+        px = {v[0] / v[2], v[1] / v[2]};
+      }
       for (double v : {m.x(), m.y(), px.x, px.y}) row.push_back(FormatNumber(v));
     };
     Eigen::Matrix<double, kLandmarkCount, 2> lm;
@@ -905,6 +960,18 @@ void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
       {"width", scene.camera.width},       {"height", scene.camera.height},
       {"focal_px", scene.camera.focal_px}, {"distortion", scene.camera.distortion},
       {"plane_to_undistorted_pixel", h},   {"scale_m_per_px_at_centre", truth.scale_m_per_px}};
+  if (!truth.camera_motion.empty()) {
+    // Per frame, the first frame's pixels -> this frame's.
+    nlohmann::ordered_json path = nlohmann::ordered_json::array();
+    for (const auto& m : truth.camera_motion) {
+      nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+      for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
+      path.push_back(rows);
+    }
+    json["camera"]["pan_deg_per_s"] = scene.pan_deg_per_s;
+    json["camera"]["zoom_per_s"] = scene.zoom_per_s;
+    json["camera"]["first_frame_to_frame"] = path;
+  }
   json["tags"] = tags;
   json["frame_rate_hz"] = motion.sample_rate_hz;
   json["frames"] = track.size();

@@ -57,6 +57,13 @@ struct SceneOptions {
   /// A dry-land jump (dive.surface: floor): a gym floor at y = 0 instead of
   /// the board and the water; the people walk on the floor.
   bool floor = false;
+  /// The camera turning and zooming while it films (scene.camera_path): a
+  /// pan about its vertical axis at this rate (deg/s, + to the right) and
+  /// the focal length growing by this fraction a second (+ zooms in), from
+  /// the first frame. A camera that turns about its centre: each frame is
+  /// the still camera's picture through a homography (no parallax).
+  double pan_deg_per_s = 0, zoom_per_s = 0;
+  bool MovesTheCamera() const { return pan_deg_per_s != 0 || zoom_per_s != 0; }
   void Check() const;
 };
 
@@ -74,6 +81,9 @@ struct SceneTruth {
   double scale_m_per_px = 0;
   cv::Matx33d plane_to_pixel;
   std::vector<cv::Point2d> board_tag_centre_m;  // per frame
+  /// With scene.camera_path, per frame: the first frame's (undistorted)
+  /// pixels -> this frame's.
+  std::vector<cv::Matx33d> camera_motion;
 };
 
 /// Renders `dive` into `video_path` and fills `dive.track`'s px columns.

@@ -16,6 +16,7 @@ endif()
 add_executable(divelab_tests
   capture/board_tag_follower_test.cc
   capture/calibration_test.cc
+  capture/camera_registration_test.cc
   capture/video_source_test.cc
   core/config_test.cc
   core/dive_summary_test.cc

@@ -11,6 +11,7 @@
 #include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 
 #include <cmath>
 #include <filesystem>
@@ -689,6 +690,178 @@ TEST(GravityScale, NoTagsGiveTheTakeoffAndTheRiseFromTheFlightsFall) {
     std::cout << scale << ": length scale " << l_scale << " +- " << l_sd << " m/px; vy "
               << ls["takeoff_vy_m_per_s"] << "\n";
   }
+  fs::remove_all(dir);
+}
+
+// A real somersault at low resolution (issue 26, sections 3 and 4): the
+// forward 2 1/2 pike at 456x256 and 25 fps (about 30 deg of turn a frame),
+// its shutter open 12 ms, its tags too small to read, analysed as a coach's
+// broadcast clip is: no tags, the scale from the flight's fall, the board's
+// tip clicked in the first frame. The diver is tracked through the
+// somersaults to the entry and the dive is recognised; the take-off comes
+// from the toes (no board is tracked).
+TEST(LowResolution, ATwoAndAHalfAt25FpsIn456x256IsTrackedToTheEntryAndRecognised) {
+  const fs::path scene = SceneDir("lowres_forward_2_5_pike");
+  const Json truth = ReadJson(scene / "truth.json");
+  const Json& h = truth["camera"]["plane_to_undistorted_pixel"];  // no lens distortion
+  const double true_scale = truth["camera"]["scale_m_per_px_at_centre"];
+  const fs::path dir = fs::temp_directory_path() / ("divelab_lowres_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "clip.yaml")
+      << "athlete:\n  body_mass_kg: 70\nboard:\n"
+      << "  height_above_water_m: 1.0\ncalibration:\n"
+      << "  board_tip: {x_px: " << h[0][2].get<double>() / h[2][2].get<double>()
+      << ", y_px: " << h[1][2].get<double>() / h[2][2].get<double>() << "}\n";
+  const auto r =
+      RunDivelab("analyze " + (scene / "video.mp4").string() + " --config " +
+                 (dir / "clip.yaml").string() + " --no-report --no-optimise --no-history --out " +
+                 (dir / "analysis").string() + " < /dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Json s = ReadJson(dir / "analysis" / "summary.json");
+  EXPECT_EQ(s["scale"]["source"], "gravity");
+  EXPECT_NEAR(s["scale"]["m_per_px"].get<double>() / true_scale, 1.0, 0.03);
+
+  // Recognised: forward, 2 1/2 somersaults (measured within a quarter), pike.
+  const Json& seen = s["dive"]["recognised"];
+  EXPECT_EQ(seen["group_name"], "forward") << seen;
+  EXPECT_DOUBLE_EQ(seen["somersaults"].get<double>(), 2.5) << seen;
+  EXPECT_NEAR(seen["somersaults_measured"].get<double>(), 2.5, 0.25) << seen;
+  EXPECT_EQ(seen["position"], "pike") << seen;
+
+  // Tracked: a pose in at least 95 % of the flight's frames, the near
+  // side's median error under 5 % of the body's height, and the entry to a
+  // frame (0.04 s).
+  const double takeoff = truth["events_s"]["takeoff"], entry = truth["entry"]["time_s"];
+  const CsvTable got = ReadCsv(dir / "analysis" / "landmarks" / "landmarks.csv");
+  const CsvTable want = ReadCsv(scene / "landmarks.csv");
+  ASSERT_EQ(got.rows.size(), want.rows.size());
+  const size_t time = ColumnOf(got, "time_s"), pose = ColumnOf(got, "pose");
+  const double body_px = 1.75 / true_scale;
+  size_t flight = 0, posed = 0;
+  std::vector<double> frame_errors;
+  for (size_t i = 0; i < got.rows.size(); ++i) {
+    const double t = std::stod(got.rows[i][time]);
+    if (t < takeoff || t > entry) continue;
+    ++flight;
+    if (got.rows[i][pose] != "seen") continue;
+    ++posed;
+    std::vector<double> errors;
+    for (const char* l :
+         {"ear_r", "shoulder_r", "elbow_r", "wrist_r", "hip_r", "knee_r", "ankle_r", "toe_r"}) {
+      const std::string x = std::string(l) + "_x_px", y = std::string(l) + "_y_px";
+      const std::string& gx = got.rows[i][ColumnOf(got, x)];
+      if (gx.empty()) continue;
+      errors.push_back(std::hypot(
+          std::stod(gx) - std::stod(want.rows[i][ColumnOf(want, x)]),
+          std::stod(got.rows[i][ColumnOf(got, y)]) - std::stod(want.rows[i][ColumnOf(want, y)])));
+    }
+    if (errors.empty()) continue;
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    frame_errors.push_back(errors[errors.size() / 2]);
+  }
+  ASSERT_GT(flight, 25u) << "1.2 s of flight at 25 fps";
+  EXPECT_GE(static_cast<double>(posed), 0.95 * static_cast<double>(flight))
+      << posed << " of " << flight << " flight frames";
+  ASSERT_FALSE(frame_errors.empty());
+  std::nth_element(frame_errors.begin(), frame_errors.begin() + frame_errors.size() / 2,
+                   frame_errors.end());
+  const double median = frame_errors[frame_errors.size() / 2];
+  EXPECT_LT(median, 0.05 * body_px) << median << " px of a " << body_px << " px body";
+  ASSERT_TRUE(s["events"]["entry"]["observed"].get<bool>());
+  EXPECT_NEAR(s["events"]["entry"]["time_s"].get<double>(), entry, 0.04);
+
+  // Measured: the take-off velocity within 3 % of the truth (a frame of the
+  // take-off's time, 0.04 s, would be 0.39 m/s of it: the toes' rise
+  // through the board's lift is interpolated within the frame), the apex and
+  // the entry distance within two of their sds.
+  const double true_vy = truth["takeoff_cg_vy_m_per_s"];
+  EXPECT_NEAR(s["takeoff_vy_m_per_s"].get<double>() / true_vy, 1.0, 0.03);
+  EXPECT_NEAR(s["apex_height_m"].get<double>(), truth["apex_height_m"].get<double>(),
+              2 * s["apex_height_m_sd"].get<double>());
+  EXPECT_NEAR(s["entry_distance_m"].get<double>(), truth["entry"]["distance_m"].get<double>(),
+              2 * s["entry_distance_m_sd"].get<double>());
+  std::cout << "25 fps 456x256: pose in " << posed << " of " << flight
+            << " flight frames, near-side median error " << median << " px ("
+            << 100 * median / body_px << " % of the body); vy " << s["takeoff_vy_m_per_s"] << " ("
+            << true_vy << "), apex " << s["apex_height_m"] << " (" << truth["apex_height_m"]
+            << "), " << seen["description"] << "\n";
+  fs::remove_all(dir);
+}
+
+// A camera that pans and zooms (issue 26, section 2): the person-drawn
+// forward pike filmed turning right at 4 deg/s and zooming in by 8 % a
+// second (about 200 px of pan and 17 % of zoom over the clip), analysed with
+// calibration.camera: registered. Each frame's registration to the first
+// against the camera's true motion: within 2 px on the static points; the
+// take-off velocity within 3 % and the flight's rise within 5 cm.
+TEST(RegisteredCamera, APanningZoomingCameraGivesTheDiveAsAStillOneWould) {
+  const fs::path scene = SceneDir("panning_forward_dive_pike");
+  const Json truth = ReadJson(scene / "truth.json");
+  const fs::path dir =
+      fs::temp_directory_path() / ("divelab_registered_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "pool.yaml")
+      << Slurp(scene / "calibration.yaml") << "athlete:\n  body_mass_kg: 70\nboard:\n"
+      << "  height_above_water_m: 1.0\n";
+  const auto r = RunDivelab("analyze " + (scene / "video.mp4").string() + " --config " +
+                            (dir / "pool.yaml").string() +
+                            " --dive 101B --no-report --no-optimise --no-history --out " +
+                            (dir / "analysis").string() + " < /dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Json cal = ReadJson(dir / "analysis" / "calibration" / "calibration.json");
+  ASSERT_EQ(cal["camera"], "registered");
+  const auto matrix = [](const Json& m) {
+    cv::Matx33d h;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) h(i, j) = m[i][j].get<double>();
+    return h;
+  };
+  const auto apply = [](const cv::Matx33d& h, double x, double y) {
+    const cv::Vec3d v = h * cv::Vec3d(x, y, 1);
+    return cv::Point2d(v[0] / v[2], v[1] / v[2]);
+  };
+  const cv::Matx33d first_inv = matrix(cal["pixel_to_plane"]).inv();
+  const Json& path = truth["camera"]["first_frame_to_frame"];
+  const Json& frames = cal["frames"];
+  ASSERT_EQ(frames.size(), path.size());
+  // The static points: the tags' corners and points along the board's
+  // fixed end and the water's edge, where they are in each frame's picture.
+  const cv::Matx33d plane_to_first = matrix(truth["camera"]["plane_to_undistorted_pixel"]);
+  std::vector<cv::Point2d> still;
+  for (const Json& tag : truth["tags"]) {
+    const double half = tag["size_m"].get<double>() / 2;
+    for (const auto& [dx, dy] :
+         {std::pair{-half, -half}, {half, -half}, {half, half}, {-half, half}})
+      still.emplace_back(tag["x_m"].get<double>() + dx, tag["y_m"].get<double>() + dy);
+  }
+  for (const cv::Point2d p : {cv::Point2d(-4.5, 0), cv::Point2d(-3.5, 0), cv::Point2d(-4, -1),
+                              cv::Point2d(3, -1), cv::Point2d(5, -1)})
+    still.push_back(p);
+  const double w = truth["camera"]["width"], h = truth["camera"]["height"];
+  double worst = 0;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const cv::Matx33d estimated = first_inv * matrix(frames[k]["pixel_to_plane"]);
+    const cv::Matx33d plane_to_frame = matrix(path[k]) * plane_to_first;
+    for (const cv::Point2d& m : still) {
+      const cv::Point2d in_frame = apply(plane_to_frame, m.x, m.y);
+      if (in_frame.x < 0 || in_frame.y < 0 || in_frame.x > w - 1 || in_frame.y > h - 1) continue;
+      worst = std::max(worst, cv::norm(apply(estimated, in_frame.x, in_frame.y) -
+                                       apply(plane_to_first, m.x, m.y)));
+    }
+  }
+  EXPECT_LE(worst, 2.0) << "px, the registration's worst error on the static points";
+  const Json s = ReadJson(dir / "analysis" / "summary.json");
+  const double true_vy = truth["takeoff_cg_vy_m_per_s"];
+  EXPECT_NEAR(s["takeoff_vy_m_per_s"].get<double>() / true_vy, 1.0, 0.03);
+  const double rise = s["apex_height_m"].get<double>() - s["takeoff_y_m"].get<double>();
+  const double true_rise =
+      truth["apex_height_m"].get<double>() - truth["takeoff_cg_y_m"].get<double>();
+  EXPECT_NEAR(rise, true_rise, 0.05);
+  std::cout << "registered camera: worst registration error " << worst << " px; vy "
+            << s["takeoff_vy_m_per_s"] << " (" << true_vy << "), rise " << rise << " (" << true_rise
+            << ")\n";
   fs::remove_all(dir);
 }
 

@@ -10,7 +10,10 @@
 # whose best re-timing is known; and proportions_pike/, the same pike with a
 # body built unlike the average (athlete.proportions), for the stature scale;
 # and human_dry_land_jump/, a countermovement jump in a gym (dive.surface:
-# floor) drawn as a person; and the two practices (below).
+# floor) drawn as a person; and lowres_forward_2_5_pike/, the 2 1/2 pike at
+# 456x256 and 25 fps, blurred, drawn as a person; and
+# panning_forward_dive_pike/, the person-drawn pike filmed panning and
+# zooming; and the two practices (below).
 # A scene whose config and renderer sources (synth/) are unchanged is not
 # rendered again: hashing the whole divelab binary instead would re-render
 # every scene after any change anywhere (minutes per scene).
@@ -18,7 +21,7 @@
 set(names forward_dive_pike forward_dive_tuck forward_layout_jump back_dive_pike forward_1_5_tuck
     forward_2_5_pike human_forward_dive_pike human_forward_dive_tuck human_forward_layout_jump
     human_back_dive_pike fault_short fault_long fault_far fault_close timing_ankle_late
-    proportions_pike human_dry_land_jump)
+    proportions_pike human_dry_land_jump lowres_forward_2_5_pike panning_forward_dive_pike)
 file(GLOB renderer_sources "${SOURCE}/synth/*.cc" "${SOURCE}/synth/*.h")
 list(SORT renderer_sources)
 set(binary_hash "")
@@ -92,6 +95,35 @@ foreach(name IN LISTS names)
     if(NOT config MATCHES "ankle_delay_s: 0.04")
       message(FATAL_ERROR "timing_ankle_late: no takeoff_lean_deg in configs/synth/forward_dive_pike.yaml")
     endif()
+  elseif(name STREQUAL "panning_forward_dive_pike")
+    # The person-drawn forward pike filmed by a camera that pans right at
+    # 4 deg/s and zooms in by 8 % a second (scene.camera_path).
+    file(READ "${SOURCE}/configs/synth/forward_dive_pike.yaml" config)
+    set(figure human)
+    set(markers false)
+    string(REPLACE "\n  tilt_deg: 0" "\n  tilt_deg: 0\n  camera_path: {pan_deg_per_s: 4, zoom_per_s: 0.08}"
+                   config "${config}")
+    if(NOT config MATCHES "camera_path: ")
+      message(FATAL_ERROR "panning_forward_dive_pike: no tilt_deg: 0 in configs/synth/forward_dive_pike.yaml")
+    endif()
+  elseif(name STREQUAL "lowres_forward_2_5_pike")
+    # The forward 2 1/2 pike as broadcast or an old phone gives it: 456x256
+    # at 25 fps (about 30 deg of turn a frame in the somersaults), a shutter
+    # open 12 ms (motion blur), the tags too small to read (7-10 px).
+    file(READ "${SOURCE}/configs/synth/forward_2_5_pike.yaml" config)
+    set(figure human)
+    set(markers false)
+    foreach(pair "width: 1280|width: 456" "height: 720|height: 256"
+                 "focal_px: 1400 |focal_px: 499 " "sample_rate_hz: 60 |sample_rate_hz: 25 "
+                 "exposure_s: 0.002|exposure_s: 0.012" "blur_samples: 2|blur_samples: 6")
+      string(REPLACE "|" ";" pair "${pair}")
+      list(GET pair 0 from)
+      list(GET pair 1 to)
+      string(REPLACE "\n  ${from}" "\n  ${to}" config "${config}")
+      if(NOT config MATCHES "\n  ${to}")
+        message(FATAL_ERROR "lowres_forward_2_5_pike: no '${from}' in configs/synth/forward_2_5_pike.yaml")
+      endif()
+    endforeach()
   elseif(name STREQUAL "proportions_pike")
     # Legs 5 % longer, trunk and arms 5 % shorter than the average's at the
     # same 1.75 m: the ankle-to-shoulder chain 1.3 % long.

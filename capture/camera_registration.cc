@@ -1,0 +1,353 @@
+#include "capture/camera_registration.h"
+
+#include <fmt/format.h>
+
+#include <ceres/ceres.h>
+#include <algorithm>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+
+namespace divelab::capture {
+namespace {
+
+struct Features {
+  std::vector<cv::Point2d> points;  // undistorted
+  cv::Mat descriptors;
+};
+
+Features Detect(const cv::Ptr<cv::ORB>& orb, int per_cell, const cv::Mat& image,
+                const Intrinsics& lens) {
+  cv::Mat grey;
+  if (image.channels() == 3)
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  else
+    grey = image;
+  // Spread over the picture: the strongest corners of a few high-contrast
+  // things (a pole of tags) would take most of the features and hold the
+  // homography only near them, leaving the picture's far side (the board,
+  // the stands) free to drift by tens of pixels. So many corners are found
+  // and each cell of an 8 x 6 grid keeps its strongest share.
+  std::vector<cv::KeyPoint> found;
+  orb->detect(grey, found);
+  constexpr int kColumns = 8, kRows = 6;
+  std::vector<std::vector<cv::KeyPoint>> cells(kColumns * kRows);
+  for (const auto& k : found) {
+    const int cx = std::clamp(static_cast<int>(k.pt.x * kColumns / grey.cols), 0, kColumns - 1);
+    const int cy = std::clamp(static_cast<int>(k.pt.y * kRows / grey.rows), 0, kRows - 1);
+    cells[static_cast<size_t>(cy * kColumns + cx)].push_back(k);
+  }
+  std::vector<cv::KeyPoint> keys;
+  const int share = std::max(8, per_cell);
+  for (auto& cell : cells) {
+    cv::KeyPointsFilter::retainBest(cell, share);
+    keys.insert(keys.end(), cell.begin(), cell.end());
+  }
+  Features f;
+  orb->compute(grey, keys, f.descriptors);
+  std::vector<cv::Point2d> raw;
+  raw.reserve(keys.size());
+  for (const auto& k : keys) raw.emplace_back(k.pt.x, k.pt.y);
+  f.points = lens.valid() ? UndistortPoints(lens, raw) : raw;
+  return f;
+}
+
+struct Fit {
+  cv::Matx33d h = cv::Matx33d::eye();  // from -> to
+  int inliers = 0;
+  double rms_px = 0;
+  std::vector<cv::Point2d> from, to;          // the inliers
+  std::vector<cv::Point2d> all_from, all_to;  // every match that passed the ratio test
+};
+
+// The homography taking `from`'s features onto `to`'s: matches that are
+// each other's best by Lowe's ratio (0.8), then RANSAC.
+Fit Match(const Features& from, const Features& to, const RegistrationOptions& o) {
+  Fit fit;
+  if (from.descriptors.empty() || to.descriptors.empty()) return fit;
+  cv::BFMatcher matcher(cv::NORM_HAMMING);
+  std::vector<std::vector<cv::DMatch>> knn;
+  matcher.knnMatch(from.descriptors, to.descriptors, knn, 2);
+  std::vector<cv::Point2f> a, b;
+  for (const auto& m : knn) {
+    if (m.size() < 2 || m[0].distance >= 0.8f * m[1].distance) continue;
+    a.emplace_back(from.points[static_cast<size_t>(m[0].queryIdx)]);
+    b.emplace_back(to.points[static_cast<size_t>(m[0].trainIdx)]);
+  }
+  for (size_t i = 0; i < a.size(); ++i) {
+    fit.all_from.emplace_back(a[i]);
+    fit.all_to.emplace_back(b[i]);
+  }
+  if (static_cast<int>(a.size()) < o.min_inliers) return fit;
+  cv::Mat mask;
+  const cv::Mat h = cv::findHomography(a, b, cv::RANSAC, o.ransac_threshold_px, mask, 4000, 0.999);
+  if (h.empty()) return fit;
+  fit.h = cv::Matx33d(h);
+  double sum = 0;
+  for (int i = 0; i < mask.rows; ++i) {
+    if (!mask.at<uchar>(i)) continue;
+    const cv::Vec3d v =
+        fit.h * cv::Vec3d(a[static_cast<size_t>(i)].x, a[static_cast<size_t>(i)].y, 1);
+    sum += std::pow(v[0] / v[2] - b[static_cast<size_t>(i)].x, 2) +
+           std::pow(v[1] / v[2] - b[static_cast<size_t>(i)].y, 2);
+    ++fit.inliers;
+    fit.from.emplace_back(a[static_cast<size_t>(i)]);
+    fit.to.emplace_back(b[static_cast<size_t>(i)]);
+  }
+  fit.rms_px = fit.inliers > 0 ? std::sqrt(sum / fit.inliers) : 0;
+  return fit;
+}
+
+// A camera on a pan-and-tilt head, zooming: a frame's pixel p goes to the
+// first frame's K R K_s^-1 p, K the first frame's camera matrix (focal f,
+// the picture's centre), K_s its focal zoomed by s, R the tilt and the pan.
+// Two angles and a zoom per frame and one focal length for all: the eight
+// free numbers of a homography, or a roll besides, let the few features of
+// a pool (a pole of tags, the board, the water's edge) leave the picture's
+// far side loose by tens of pixels (a roll of 1 deg is 11 px at the edge of
+// a 1280 px picture), which the features did not pin.
+struct TurnResidual {
+  TurnResidual(cv::Point2d from, cv::Point2d to, cv::Point2d centre)
+      : from_(from), to_(to), centre_(centre) {}
+  template <typename T>
+  bool operator()(const T* turn, const T* zoom, const T* focal, T* residual) const {
+    const T& f = focal[0];
+    const T fs = f * zoom[0];
+    const T x = (T(from_.x) - T(centre_.x)) / fs, y = (T(from_.y) - T(centre_.y)) / fs;
+    // Tilt about the camera's horizontal axis, then pan about its vertical.
+    const T ct = cos(turn[0]), st = sin(turn[0]), cp = cos(turn[1]), sp = sin(turn[1]);
+    const T y1 = ct * y - st, z1 = st * y + ct;
+    const T turned[3] = {cp * x + sp * z1, y1, -sp * x + cp * z1};
+    residual[0] = f * turned[0] / turned[2] + T(centre_.x) - T(to_.x);
+    residual[1] = f * turned[1] / turned[2] + T(centre_.y) - T(to_.y);
+    return true;
+  }
+
+ private:
+  cv::Point2d from_, to_, centre_;
+};
+
+// A pan-and-tilt head turns smoothly: each frame's tilt, pan and zoom
+// between its neighbours', to within a second difference of kSmoothPx at
+// the picture's edge (a pan accelerating at 50 deg/s^2 moves 0.1 px a frame
+// squared at 100 fps, 2 px at 25 fps). A frame whose own matches are few
+// (a splash, the diver across the picture) takes its turn from them.
+constexpr double kSmoothPx = 1.0;
+// Below this the registration's motion is the features' noise (0.2 px at
+// the corners of a rendered still 1280x720 clip).
+constexpr double kStillPx = 0.5;
+struct SmoothTurn {
+  explicit SmoothTurn(double half_width_px) : half_width_px_(half_width_px) {}
+  template <typename T>
+  bool operator()(const T* ta, const T* za, const T* tb, const T* zb, const T* tc, const T* zc,
+                  const T* focal, T* residual) const {
+    for (int i = 0; i < 2; ++i) residual[i] = focal[0] * (ta[i] - 2.0 * tb[i] + tc[i]) / kSmoothPx;
+    residual[2] = half_width_px_ * (za[0] - 2.0 * zb[0] + zc[0]) / kSmoothPx;
+    return true;
+  }
+
+ private:
+  double half_width_px_;
+};
+
+cv::Matx33d TurnHomography(const double turn[2], double zoom, double focal, cv::Point2d c) {
+  const double ct = std::cos(turn[0]), st = std::sin(turn[0]), cp = std::cos(turn[1]),
+               sp = std::sin(turn[1]);
+  const cv::Matx33d tilt(1, 0, 0, 0, ct, -st, 0, st, ct), pan(cp, 0, sp, 0, 1, 0, -sp, 0, cp);
+  const cv::Matx33d r = pan * tilt;
+  const cv::Matx33d k(focal, 0, c.x, 0, focal, c.y, 0, 0, 1);
+  const cv::Matx33d ks_inv = cv::Matx33d(focal * zoom, 0, c.x, 0, focal * zoom, c.y, 0, 0, 1).inv();
+  return k * r * ks_inv;
+}
+
+}  // namespace
+
+void RegistrationOptions::Check() const {
+  if (features < 200 || features > 50000)
+    throw ConfigError("must be in [200, 50000]", {.key = "calibration.registration.features"});
+  if (!(ransac_threshold_px > 0 && ransac_threshold_px <= 10))
+    throw ConfigError("must be in (0, 10] px",
+                      {.key = "calibration.registration.ransac_threshold_px"});
+  if (min_inliers < 8 || min_inliers > 5000)
+    throw ConfigError("must be in [8, 5000]", {.key = "calibration.registration.min_inliers"});
+}
+
+RegistrationOptions ReadRegistrationOptions(const ConfigSection& root) {
+  const ConfigSection s = root.Section("calibration").Section("registration");
+  RegistrationOptions o;
+  o.features = s.GetInt("features", o.features);
+  o.ransac_threshold_px = s.GetDouble("ransac_threshold_px", o.ransac_threshold_px);
+  o.min_inliers = s.GetInt("min_inliers", o.min_inliers);
+  o.Check();
+  return o;
+}
+
+CameraRegistration RegisterCamera(const std::filesystem::path& video,
+                                  const VideoOptions& video_options, const RegistrationOptions& o,
+                                  const Intrinsics& lens) {
+  o.Check();
+  VideoSource source(video, video_options);
+  // Four times the corners wanted, then spread (Detect); a low FAST
+  // threshold finds the faint texture of walls and water too.
+  const cv::Ptr<cv::ORB> orb =
+      cv::ORB::create(4 * o.features, 1.2f, 8, 31, 0, 2, cv::ORB::HARRIS_SCORE, 31, 8);
+  const int per_cell = o.features / 48;
+  CameraRegistration r;
+  // Each frame's matches to the first (at most kKept of them: a clip's
+  // registration holds a few kilobytes a frame), for the turn model.
+  constexpr size_t kKept = 150, kKeptMatches = 600;
+  using Pairs = std::vector<std::pair<cv::Point2d, cv::Point2d>>;
+  std::vector<Pairs> pairs, matches;
+  Features first, previous;
+  cv::Matx33d previous_to_first = cv::Matx33d::eye();
+  const cv::Point2d centre((source.info().width - 1) / 2.0, (source.info().height - 1) / 2.0);
+  while (auto frame = source.Next()) {
+    FrameRegistration f;
+    f.frame = frame->index;
+    f.time_s = frame->time_s;
+    Features here = Detect(orb, per_cell, frame->image, lens);
+    pairs.emplace_back();
+    matches.emplace_back();
+    if (r.frames.empty()) {
+      first = here;
+      f.inliers = static_cast<int>(here.points.size());
+    } else {
+      Fit fit = Match(here, first, o);
+      if (fit.inliers < o.min_inliers) {
+        // The first frame's view is left behind: through the previous frame.
+        const Fit step = Match(here, previous, o);
+        if (step.inliers < o.min_inliers) {
+          throw Error(fmt::format("frame {} cannot be registered to the ones before it ({} and {} "
+                                  "matches agree with one camera motion, {} needed): the camera "
+                                  "turns too fast, or too little in the picture stands still",
+                                  frame->index, fit.inliers, step.inliers, o.min_inliers),
+                      {.file = video.string(), .key = "calibration.camera", .frame = frame->index},
+                      "film with a slower pan, or lower calibration.registration.min_inliers");
+        }
+        fit.h = previous_to_first * step.h;
+        fit.inliers = step.inliers;
+        fit.rms_px = step.rms_px;
+        f.chained = true;
+      } else {
+        const size_t stride = std::max<size_t>(1, fit.from.size() / kKept);
+        for (size_t k = 0; k < fit.from.size(); k += stride)
+          pairs.back().emplace_back(fit.from[k], fit.to[k]);
+        const size_t every = std::max<size_t>(1, fit.all_from.size() / kKeptMatches);
+        for (size_t k = 0; k < fit.all_from.size(); k += every)
+          matches.back().emplace_back(fit.all_from[k], fit.all_to[k]);
+      }
+      f.to_first = fit.h;
+      f.inliers = fit.inliers;
+      f.rms_px = fit.rms_px;
+    }
+    previous = std::move(here);
+    previous_to_first = f.to_first;
+    r.frames.push_back(f);
+  }
+  if (r.frames.empty())
+    throw Error("no frame of the video could be read to register", {.file = video.string()});
+
+  // The turn model over the frames matched to the first: one focal length,
+  // each frame's turn and zoom (Ceres, a bundle adjustment's structure:
+  // the frames' blocks eliminated, the focal left). The homographies' inliers
+  // are its data; a Huber loss keeps a stray match from pulling.
+  double focal = 1.2 * std::max(source.info().width, source.info().height);
+  std::vector<std::array<double, 3>> turns(r.frames.size(), {0, 0, 1});  // tilt, pan, zoom
+  // Twice: on the homographies' inliers, then on the matches the first
+  // round's turn model keeps (a loose homography's inliers hold some wrong
+  // matches and miss right ones at the picture's far side).
+  for (int round = 0; round < 2; ++round) {
+    ceres::Problem problem;
+    for (size_t k = 1; k < r.frames.size(); ++k) {
+      if (pairs[k].size() < static_cast<size_t>(o.min_inliers) / 2) continue;
+      for (const auto& [from, to] : pairs[k]) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TurnResidual, 2, 2, 1, 1>(
+                                     new TurnResidual(from, to, centre)),
+                                 new ceres::HuberLoss(o.ransac_threshold_px), turns[k].data(),
+                                 turns[k].data() + 2, &focal);
+      }
+    }
+    if (problem.NumResidualBlocks() == 0) break;
+    const bool smooth = r.frames.size() >= 3;
+    if (smooth) {
+      for (size_t k = 1; k + 1 < r.frames.size(); ++k) {
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<SmoothTurn, 3, 2, 1, 2, 1, 2, 1, 1>(
+                new SmoothTurn(0.5 * source.info().width)),
+            nullptr, turns[k - 1].data(), turns[k - 1].data() + 2, turns[k].data(),
+            turns[k].data() + 2, turns[k + 1].data(), turns[k + 1].data() + 2, &focal);
+      }
+      // The first frame is the reference.
+      problem.SetParameterBlockConstant(turns[0].data());
+      problem.SetParameterBlockConstant(turns[0].data() + 2);
+    }
+    problem.SetParameterLowerBound(&focal, 0, 0.2 * source.info().width);
+    ceres::Solver::Options so;
+    // The frames' blocks are chained by the smoothness: a sparse problem.
+    so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+    so.max_num_iterations = 100;
+    so.num_threads = 1;  // the same answer on any machine
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    r.focal_px = focal;
+    for (size_t k = 1; k < r.frames.size(); ++k) {
+      FrameRegistration& f = r.frames[k];
+      const bool own = pairs[k].size() >= static_cast<size_t>(o.min_inliers) / 2;
+      // A chained frame without matches to the first keeps its chain unless
+      // the smoothness carries its neighbours' turn to it.
+      if (!own && !(smooth && problem.HasParameterBlock(turns[k].data()))) continue;
+      if (!own) {
+        f.to_first = TurnHomography(turns[k].data(), turns[k][2], focal, centre);
+        continue;
+      }
+      f.to_first = TurnHomography(turns[k].data(), turns[k][2], focal, centre);
+      const auto error = [&](const std::pair<cv::Point2d, cv::Point2d>& p) {
+        const cv::Vec3d v = f.to_first * cv::Vec3d(p.first.x, p.first.y, 1);
+        return std::hypot(v[0] / v[2] - p.second.x, v[1] / v[2] - p.second.y);
+      };
+      if (round == 0) {
+        Pairs kept;
+        for (const auto& p : matches[k])
+          if (error(p) <= o.ransac_threshold_px) kept.push_back(p);
+        if (kept.size() >= static_cast<size_t>(o.min_inliers) / 2) pairs[k] = std::move(kept);
+      }
+      double sum = 0;
+      for (const auto& p : pairs[k]) sum += error(p) * error(p);
+      f.rms_px = std::sqrt(sum / static_cast<double>(pairs[k].size()));
+      f.inliers = static_cast<int>(pairs[k].size());
+    }
+  }
+  // A camera that did not move: its frames are the first frame's exactly,
+  // not a few tenths of a pixel of noise in the features (no drift).
+  double moved_px = 0;
+  for (const FrameRegistration& f : r.frames) {
+    for (const cv::Point2d corner : {cv::Point2d(0, 0), cv::Point2d(2 * centre.x, 0),
+                                     cv::Point2d(0, 2 * centre.y), 2 * centre}) {
+      const cv::Vec3d v = f.to_first * cv::Vec3d(corner.x, corner.y, 1);
+      moved_px = std::max(moved_px, std::hypot(v[0] / v[2] - corner.x, v[1] / v[2] - corner.y));
+    }
+  }
+  if (moved_px < kStillPx) {
+    for (FrameRegistration& f : r.frames) f.to_first = cv::Matx33d::eye();
+    r.warnings.push_back(fmt::format(
+        "the camera did not move (its picture's corners stay within {:.2f} px of the first "
+        "frame's): calibration.camera static would do",
+        moved_px));
+  }
+  for (const FrameRegistration& f : r.frames) {
+    const cv::Vec3d c = f.to_first * cv::Vec3d(centre.x, centre.y, 1);
+    r.largest_motion_px =
+        std::max(r.largest_motion_px, std::hypot(c[0] / c[2] - centre.x, c[1] / c[2] - centre.y));
+    const double zoom = std::sqrt(std::abs(cv::determinant(
+        cv::Matx22d(f.to_first(0, 0), f.to_first(0, 1), f.to_first(1, 0), f.to_first(1, 1)))));
+    if (std::abs(std::log(zoom)) > std::abs(std::log(r.largest_zoom))) r.largest_zoom = zoom;
+  }
+  if (!source.warning().empty()) r.warnings.push_back(source.warning());
+  return r;
+}
+
+}  // namespace divelab::capture
