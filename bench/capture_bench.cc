@@ -1,13 +1,17 @@
-// Frames per second of video decoding alone and of decoding plus AprilTag
-// detection, at 1280x720 and 1920x1080 (rendered synthetic dives, H.264).
+// Frames per second of video decoding alone, of decoding plus AprilTag
+// detection, at 1280x720 and 1920x1080, and of a panning and zooming camera's
+// registration (calibration.camera: registered) at 1280x720 (rendered
+// synthetic dives, H.264).
 //   build/bench/capture_bench --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 
 #include "capture/apriltag.h"
+#include "capture/camera_registration.h"
 #include "capture/video_source.h"
 #include "core/config.h"
 #include "synth/landmark_dive.h"
@@ -17,14 +21,16 @@ namespace {
 
 using namespace divelab;
 
-// One rendered video per resolution, made on first use and kept for the run.
-const std::filesystem::path& Video(int height) {
+// One rendered video per resolution (negative: the camera panning at 4 deg/s
+// and zooming in by 8 % a second), made on first use and kept for the run.
+const std::filesystem::path& Video(int height_or_panning) {
   static std::map<int, std::filesystem::path> videos;
-  auto it = videos.find(height);
+  auto it = videos.find(height_or_panning);
   if (it != videos.end()) return it->second;
-  const int width = height * 16 / 9;
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("divelab_bench_" + std::to_string(::getpid()) + "_" + std::to_string(height));
+  const int height = std::abs(height_or_panning), width = height * 16 / 9;
+  const auto dir =
+      std::filesystem::temp_directory_path() /
+      ("divelab_bench_" + std::to_string(::getpid()) + "_" + std::to_string(height_or_panning));
   std::filesystem::create_directories(dir);
   const std::string yaml =
       "motion: {flight_s: 0.9, flight_position: pike, entry: head, kickout_s: 0.55,\n"
@@ -32,7 +38,8 @@ const std::filesystem::path& Video(int height) {
       "scene:\n  width: " +
       std::to_string(width) + "\n  height: " + std::to_string(height) +
       "\n  focal_px: " + std::to_string(1400 * height / 720) +
-      "\n  distance_m: 10\n  aim_x_m: 0.0\n  aim_y_m: 1.0\n"
+      "\n  distance_m: 10\n  aim_x_m: 0.0\n  aim_y_m: 1.0\n" +
+      (height_or_panning < 0 ? "  camera_path: {pan_deg_per_s: 4, zoom_per_s: 0.08}\n" : "") +
       "  tags: {pole_x_m: 1.8, ids: [0, 1, 2, 3, 4], heights_m: [-0.6, 0.0, 0.6, 1.2, 1.8],\n"
       "         size_m: 0.2, extra: [[5, 0.2, -3.6, 0.5], [6, 0.2, -3.6, 1.1]]}\n";
   auto config = Config::FromString(yaml, "bench.yaml");
@@ -46,7 +53,7 @@ const std::filesystem::path& Video(int height) {
   auto dive = synth::MakeLandmarkDive(motion);
   const auto path = dir / "video.mp4";
   synth::RenderScene(scene, dive, motion, path);
-  return videos.emplace(height, path).first->second;
+  return videos.emplace(height_or_panning, path).first->second;
 }
 
 void BM_Decode(benchmark::State& state) {
@@ -84,6 +91,21 @@ void BM_DecodeAndDetect(benchmark::State& state) {
       static_cast<double>(tags) / static_cast<double>(std::max(frames, 1L));
 }
 
+// Decoding and registering each frame to the first (ORB, matching, the turn
+// model), the video of a panning camera.
+void BM_Register(benchmark::State& state) {
+  const auto& path = Video(-static_cast<int>(state.range(0)));
+  long frames = 0;
+  for (auto _ : state) {
+    const auto r = capture::RegisterCamera(path, {}, {}, {});
+    frames += static_cast<long>(r.frames.size());
+    benchmark::DoNotOptimize(r.frames.back().to_first);
+  }
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
+}
+
+BENCHMARK(BM_Register)->Arg(720)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Decode)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond)->UseRealTime();
 // Args: height, quad_decimate, threads.
 BENCHMARK(BM_DecodeAndDetect)
