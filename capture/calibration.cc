@@ -20,12 +20,12 @@
 
 namespace divelab::capture {
 
-namespace {
-
 cv::Point2d Apply(const cv::Matx33d& h, const cv::Point2d& p) {
   const cv::Vec3d v = h * cv::Vec3d(p.x, p.y, 1.0);
   return {v[0] / v[2], v[1] / v[2]};
 }
+
+namespace {
 
 cv::Matx33d Translation(double dx, double dy) { return {1, 0, dx, 0, 1, dy, 0, 0, 1}; }
 
@@ -700,13 +700,9 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
     }
     if (registration) {
       const cv::Matx33d h = to_first(frame->index);
-      const auto move = [&](cv::Point2d& p) {
-        const cv::Vec3d v = h * cv::Vec3d(p.x, p.y, 1);
-        p = {v[0] / v[2], v[1] / v[2]};
-      };
       for (auto& d : tags) {
-        for (auto& c : d.corners) move(c);
-        move(d.centre);
+        for (auto& c : d.corners) c = Apply(h, c);
+        d.centre = Apply(h, d.centre);
       }
     }
     frames.push_back({frame->index, frame->time_s, std::move(tags)});

@@ -48,6 +48,8 @@ struct Intrinsics {
   bool valid() const { return fx > 0; }
 };
 
+/// A homography applied to a point (divided through by its third coordinate).
+cv::Point2d Apply(const cv::Matx33d& h, const cv::Point2d& p);
 /// Applies the lens model to an ideal (undistorted) pixel; identity without one.
 cv::Point2d DistortPoint(const Intrinsics& lens, const cv::Point2d& undistorted_px);
 /// Removes the lens model from recorded pixels; identity without one.

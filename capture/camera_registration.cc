@@ -89,10 +89,9 @@ Fit Match(const Features& from, const Features& to, const RegistrationOptions& o
   double sum = 0;
   for (int i = 0; i < mask.rows; ++i) {
     if (!mask.at<uchar>(i)) continue;
-    const cv::Vec3d v =
-        fit.h * cv::Vec3d(a[static_cast<size_t>(i)].x, a[static_cast<size_t>(i)].y, 1);
-    sum += std::pow(v[0] / v[2] - b[static_cast<size_t>(i)].x, 2) +
-           std::pow(v[1] / v[2] - b[static_cast<size_t>(i)].y, 2);
+    const cv::Point2d e = Apply(fit.h, cv::Point2d(a[static_cast<size_t>(i)])) -
+                          cv::Point2d(b[static_cast<size_t>(i)]);
+    sum += e.dot(e);
     ++fit.inliers;
     fit.from.emplace_back(a[static_cast<size_t>(i)]);
     fit.to.emplace_back(b[static_cast<size_t>(i)]);
@@ -251,9 +250,9 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
     throw Error("no frame of the video could be read to register", {.file = video.string()});
 
   // The turn model over the frames matched to the first: one focal length,
-  // each frame's turn and zoom (Ceres, a bundle adjustment's structure:
-  // the frames' blocks eliminated, the focal left). The homographies' inliers
-  // are its data; a Huber loss keeps a stray match from pulling.
+  // each frame's tilt, pan and zoom (Ceres), tied to its neighbours by the
+  // smoothness. The homographies' inliers are its data; a Huber loss keeps a
+  // stray match from pulling.
   double focal = 1.2 * std::max(source.info().width, source.info().height);
   std::vector<std::array<double, 3>> turns(r.frames.size(), {0, 0, 1});  // tilt, pan, zoom
   // Twice: on the homographies' inliers, then on the matches the first
@@ -300,14 +299,10 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
       // A chained frame without matches to the first keeps its chain unless
       // the smoothness carries its neighbours' turn to it.
       if (!own && !(smooth && problem.HasParameterBlock(turns[k].data()))) continue;
-      if (!own) {
-        f.to_first = TurnHomography(turns[k].data(), turns[k][2], focal, centre);
-        continue;
-      }
       f.to_first = TurnHomography(turns[k].data(), turns[k][2], focal, centre);
+      if (!own) continue;
       const auto error = [&](const std::pair<cv::Point2d, cv::Point2d>& p) {
-        const cv::Vec3d v = f.to_first * cv::Vec3d(p.first.x, p.first.y, 1);
-        return std::hypot(v[0] / v[2] - p.second.x, v[1] / v[2] - p.second.y);
+        return cv::norm(Apply(f.to_first, p.first) - p.second);
       };
       if (round == 0) {
         Pairs kept;
@@ -327,8 +322,7 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
   for (const FrameRegistration& f : r.frames) {
     for (const cv::Point2d corner : {cv::Point2d(0, 0), cv::Point2d(2 * centre.x, 0),
                                      cv::Point2d(0, 2 * centre.y), 2 * centre}) {
-      const cv::Vec3d v = f.to_first * cv::Vec3d(corner.x, corner.y, 1);
-      moved_px = std::max(moved_px, std::hypot(v[0] / v[2] - corner.x, v[1] / v[2] - corner.y));
+      moved_px = std::max(moved_px, cv::norm(Apply(f.to_first, corner) - corner));
     }
   }
   if (moved_px < kStillPx) {
@@ -338,14 +332,9 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
         "frame's): calibration.camera static would do",
         moved_px));
   }
-  for (const FrameRegistration& f : r.frames) {
-    const cv::Vec3d c = f.to_first * cv::Vec3d(centre.x, centre.y, 1);
+  for (const FrameRegistration& f : r.frames)
     r.largest_motion_px =
-        std::max(r.largest_motion_px, std::hypot(c[0] / c[2] - centre.x, c[1] / c[2] - centre.y));
-    const double zoom = std::sqrt(std::abs(cv::determinant(
-        cv::Matx22d(f.to_first(0, 0), f.to_first(0, 1), f.to_first(1, 0), f.to_first(1, 1)))));
-    if (std::abs(std::log(zoom)) > std::abs(std::log(r.largest_zoom))) r.largest_zoom = zoom;
-  }
+        std::max(r.largest_motion_px, cv::norm(Apply(f.to_first, centre) - centre));
   if (!source.warning().empty()) r.warnings.push_back(source.warning());
   return r;
 }

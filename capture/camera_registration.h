@@ -36,7 +36,6 @@ struct CameraRegistration {
   std::vector<FrameRegistration> frames;
   double focal_px = 0;           // the turn model's focal length (0: not fitted)
   double largest_motion_px = 0;  // how far the image centre moved, at most
-  double largest_zoom = 1;       // the largest scale change from the first frame (>= 1 or <= 1)
   std::vector<std::string> warnings;
 };
 

@@ -818,9 +818,7 @@ SceneTruth RenderScene(const SceneOptions& o, LandmarkDive& dive, const Landmark
     }
     const auto project = [&](const cv::Point2d& m) {
       const cv::Point2d q = camera.Project(m);
-      if (!o.MovesTheCamera()) return q;
-      const cv::Vec3d v = h * cv::Vec3d(q.x, q.y, 1);
-      return cv::Point2d(v[0] / v[2], v[1] / v[2]);
+      return o.MovesTheCamera() ? capture::Apply(h, q) : q;
     };
 
     // Ground truth of this frame.
@@ -923,10 +921,7 @@ void WriteSceneTruth(const std::filesystem::path& dir, const LandmarkDive& dive,
                                     dive.truth.phase[i]};
     auto add_point = [&](const Eigen::Vector2d& m) {
       cv::Point2d px = camera.Project({m.x(), m.y()});
-      if (!truth.camera_motion.empty()) {
-        const cv::Vec3d v = truth.camera_motion[i] * cv::Vec3d(px.x, px.y, 1);
-        px = {v[0] / v[2], v[1] / v[2]};
-      }
+      if (!truth.camera_motion.empty()) px = capture::Apply(truth.camera_motion[i], px);
       for (double v : {m.x(), m.y(), px.x, px.y}) row.push_back(FormatNumber(v));
     };
     Eigen::Matrix<double, kLandmarkCount, 2> lm;
