@@ -717,26 +717,9 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
   }
   CalibrationResult r = Calibrate(options, frames, {source.info().width, source.info().height});
   if (!source.warning().empty()) r.warnings.push_back(source.warning());
-  if (registration) {
-    // The tags calibrated the first frame's pixels; each frame reaches them
-    // through its registration.
-    r.moving_camera = true;
-    r.registered_camera = true;
-    r.frames.clear();
-    for (const auto& f : registration->frames) {
-      r.frames.push_back({f.frame, f.time_s, f.inliers, true, r.pixel_to_plane * f.to_first});
-      r.registration_rms_px = std::max(r.registration_rms_px, f.rms_px);
-    }
-    const long chained = std::count_if(registration->frames.begin(), registration->frames.end(),
-                                       [](const FrameRegistration& f) { return f.chained; });
-    if (chained > 0) {
-      r.warnings.push_back(fmt::format(
-          "the camera's view moved so far from the first frame's that {} frame(s) are registered "
-          "through the frames before them (their error adds up)",
-          chained));
-    }
-    for (const auto& w : registration->warnings) r.warnings.push_back(w);
-  }
+  // The tags calibrated the first frame's pixels; each frame reaches them
+  // through its registration.
+  if (registration) ExtendToEveryFrame(*registration, r);
   return r;
 }
 

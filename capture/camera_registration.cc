@@ -19,6 +19,39 @@ struct Features {
   cv::Mat descriptors;
 };
 
+// The aperture problem: a point on a straight edge (the water's edge, the
+// board's top, a lane line, uniform in a rendered or blurred picture) is
+// found again anywhere along the edge, so its match says nothing about the
+// motion along it, and a RANSAC threshold of a pixel or two lets it through.
+// Such matches hold the picture's scale along the edge near 1 whatever the
+// zoom (a 456x256 pan's horizontal scale 10 % astray, the turn model's focal
+// length half the true one). So a feature is kept only where the image's
+// structure tensor over its patch has both directions: its smaller
+// eigenvalue at least kCornerRatio of the larger.
+constexpr double kCornerRatio = 0.15;
+bool IsCorner(const cv::Mat& grey, const cv::KeyPoint& k) {
+  const int half = std::max(3, static_cast<int>(std::lround(k.size / 8)));
+  const int cx = static_cast<int>(std::lround(k.pt.x)), cy = static_cast<int>(std::lround(k.pt.y));
+  if (cx - half - 1 < 0 || cy - half - 1 < 0 || cx + half + 1 >= grey.cols ||
+      cy + half + 1 >= grey.rows)
+    return false;
+  double xx = 0, yy = 0, xy = 0;
+  for (int y = cy - half; y <= cy + half; ++y) {
+    const uchar* row = grey.ptr<uchar>(y);
+    const uchar* up = grey.ptr<uchar>(y - 1);
+    const uchar* down = grey.ptr<uchar>(y + 1);
+    for (int x = cx - half; x <= cx + half; ++x) {
+      const double gx = 0.5 * (row[x + 1] - row[x - 1]), gy = 0.5 * (down[x] - up[x]);
+      xx += gx * gx;
+      yy += gy * gy;
+      xy += gx * gy;
+    }
+  }
+  const double mean = 0.5 * (xx + yy);
+  const double spread = std::sqrt(std::max(0.0, mean * mean - (xx * yy - xy * xy)));
+  return mean - spread >= kCornerRatio * (mean + spread) && mean > 0;
+}
+
 Features Detect(const cv::Ptr<cv::ORB>& orb, int per_cell, const cv::Mat& image,
                 const Intrinsics& lens) {
   cv::Mat grey;
@@ -36,6 +69,7 @@ Features Detect(const cv::Ptr<cv::ORB>& orb, int per_cell, const cv::Mat& image,
   constexpr int kColumns = 8, kRows = 6;
   std::vector<std::vector<cv::KeyPoint>> cells(kColumns * kRows);
   for (const auto& k : found) {
+    if (!IsCorner(grey, k)) continue;
     const int cx = std::clamp(static_cast<int>(k.pt.x * kColumns / grey.cols), 0, kColumns - 1);
     const int cy = std::clamp(static_cast<int>(k.pt.y * kRows / grey.rows), 0, kRows - 1);
     cells[static_cast<size_t>(cy * kColumns + cx)].push_back(k);
@@ -129,6 +163,39 @@ struct TurnResidual {
   cv::Point2d from_, to_, centre_;
 };
 
+// A frame registered only through the one before it (the first frame's view
+// left behind): its features and their matches in the previous frame must
+// land on the same pixel of the first frame, each through its own frame's
+// turn. Without this such frames were held by the smoothness alone, which
+// extrapolates the last matched frames' turn (8 px astray at the corners of
+// a 456x256 pan after a second).
+struct StepResidual {
+  StepResidual(cv::Point2d here, cv::Point2d before, cv::Point2d centre)
+      : here_(here, centre), before_(before, centre) {}
+  template <typename T>
+  bool operator()(const T* turn, const T* zoom, const T* turn_before, const T* zoom_before,
+                  const T* focal, T* residual) const {
+    T a[2], b[2];
+    here_(turn, zoom, focal, a);
+    before_(turn_before, zoom_before, focal, b);
+    residual[0] = a[0] - b[0];
+    residual[1] = a[1] - b[1];
+    return true;
+  }
+
+ private:
+  // Each end as a match to the origin (0, 0): its residual is where it lands.
+  struct End {
+    End(cv::Point2d p, cv::Point2d centre) : turn(p, cv::Point2d(0, 0), centre) {}
+    template <typename T>
+    void operator()(const T* t, const T* z, const T* f, T* out) const {
+      turn(t, z, f, out);
+    }
+    TurnResidual turn;
+  };
+  End here_, before_;
+};
+
 // A pan-and-tilt head turns smoothly: each frame's tilt, pan and zoom
 // between its neighbours', to within a second difference of kSmoothPx at
 // the picture's edge (a pan accelerating at 50 deg/s^2 moves 0.1 px a frame
@@ -138,6 +205,20 @@ constexpr double kSmoothPx = 1.0;
 // Below this the registration's motion is the features' noise (0.2 px at
 // the corners of a rendered still 1280x720 clip).
 constexpr double kStillPx = 0.5;
+// The focal length's guess as a prior on its logarithm (below, where it is
+// added).
+struct FocalPrior {
+  FocalPrior(double guess, double weight) : guess_(guess), weight_(weight) {}
+  template <typename T>
+  bool operator()(const T* focal, T* residual) const {
+    residual[0] = weight_ * log(focal[0] / guess_);
+    return true;
+  }
+
+ private:
+  double guess_, weight_;
+};
+
 struct SmoothTurn {
   explicit SmoothTurn(double half_width_px) : half_width_px_(half_width_px) {}
   template <typename T>
@@ -199,10 +280,21 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
   // registration holds a few kilobytes a frame), for the turn model.
   constexpr size_t kKept = 150, kKeptMatches = 600;
   using Pairs = std::vector<std::pair<cv::Point2d, cv::Point2d>>;
-  std::vector<Pairs> pairs, matches;
+  std::vector<Pairs> pairs, matches, steps;  // steps: a chained frame's to its keyframe
   Features first, previous;
   cv::Matx33d previous_to_first = cv::Matx33d::eye();
   const cv::Point2d centre((source.info().width - 1) / 2.0, (source.info().height - 1) / 2.0);
+  // A frame's matches to the first: its RANSAC inliers (the turn model's
+  // first data) and every match that passed the ratio test (the second
+  // round's, kept where the first round's turn model agrees).
+  const auto keep = [&](const Fit& fit, bool inliers) {
+    const size_t stride = std::max<size_t>(1, fit.from.size() / kKept);
+    for (size_t k = 0; inliers && k < fit.from.size(); k += stride)
+      pairs.back().emplace_back(fit.from[k], fit.to[k]);
+    const size_t every = std::max<size_t>(1, fit.all_from.size() / kKeptMatches);
+    for (size_t k = 0; k < fit.all_from.size(); k += every)
+      matches.back().emplace_back(fit.all_from[k], fit.all_to[k]);
+  };
   while (auto frame = source.Next()) {
     FrameRegistration f;
     f.frame = frame->index;
@@ -210,6 +302,7 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
     Features here = Detect(orb, per_cell, frame->image, lens);
     pairs.emplace_back();
     matches.emplace_back();
+    steps.emplace_back();
     if (r.frames.empty()) {
       first = here;
       f.inliers = static_cast<int>(here.points.size());
@@ -226,17 +319,19 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
                       {.file = video.string(), .key = "calibration.camera", .frame = frame->index},
                       "film with a slower pan, or lower calibration.registration.min_inliers");
         }
+        const size_t stride = std::max<size_t>(1, step.from.size() / kKept);
+        for (size_t k = 0; k < step.from.size(); k += stride)
+          steps.back().emplace_back(step.from[k], step.to[k]);
+        // Its matches to the first frame are too few for a homography of
+        // its own, not for the turn model's three numbers: they hold the
+        // frame to the first where they agree with it.
+        keep(fit, fit.inliers >= o.min_inliers / 2);
         fit.h = previous_to_first * step.h;
         fit.inliers = step.inliers;
         fit.rms_px = step.rms_px;
         f.chained = true;
       } else {
-        const size_t stride = std::max<size_t>(1, fit.from.size() / kKept);
-        for (size_t k = 0; k < fit.from.size(); k += stride)
-          pairs.back().emplace_back(fit.from[k], fit.to[k]);
-        const size_t every = std::max<size_t>(1, fit.all_from.size() / kKeptMatches);
-        for (size_t k = 0; k < fit.all_from.size(); k += every)
-          matches.back().emplace_back(fit.all_from[k], fit.all_to[k]);
+        keep(fit, true);
       }
       f.to_first = fit.h;
       f.inliers = fit.inliers;
@@ -254,6 +349,7 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
   // smoothness. The homographies' inliers are its data; a Huber loss keeps a
   // stray match from pulling.
   double focal = 1.2 * std::max(source.info().width, source.info().height);
+  const double guess = focal;
   std::vector<std::array<double, 3>> turns(r.frames.size(), {0, 0, 1});  // tilt, pan, zoom
   // Twice: on the homographies' inliers, then on the matches the first
   // round's turn model keeps (a loose homography's inliers hold some wrong
@@ -267,6 +363,15 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
                                      new TurnResidual(from, to, centre)),
                                  new ceres::HuberLoss(o.ransac_threshold_px), turns[k].data(),
                                  turns[k].data() + 2, &focal);
+      }
+    }
+    for (size_t k = 1; k < r.frames.size(); ++k) {
+      for (const auto& [here, before] : steps[k]) {
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<StepResidual, 2, 2, 1, 2, 1, 1>(
+                                     new StepResidual(here, before, centre)),
+                                 new ceres::HuberLoss(o.ransac_threshold_px), turns[k].data(),
+                                 turns[k].data() + 2, turns[k - 1].data(), turns[k - 1].data() + 2,
+                                 &focal);
       }
     }
     if (problem.NumResidualBlocks() == 0) break;
@@ -284,6 +389,18 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
       problem.SetParameterBlockConstant(turns[0].data() + 2);
     }
     problem.SetParameterLowerBound(&focal, 0, 0.2 * source.info().width);
+    // The focal length shows only in the perspective of a turn (a 10 deg
+    // pan stretches the picture's far side 1.5 % more than its near side),
+    // which a small picture's few features barely see: left free, their
+    // noise took a 456x256 pan's focal length to half the true one and its
+    // horizontal scale 10 % astray. So a guess of it (a 45 deg field of
+    // view) holds it, as strongly as all the data hold it elsewhere at
+    // a factor e from the guess: the data move it where the turns show it
+    // (a 1280x720 pan's, 1.4 % from the truth).
+    const double weight = std::sqrt(static_cast<double>(problem.NumResidualBlocks()));
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<FocalPrior, 1, 1>(new FocalPrior(guess, weight)), nullptr,
+        &focal);
     ceres::Solver::Options so;
     // The frames' blocks are chained by the smoothness: a sparse problem.
     so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -300,7 +417,6 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
       // the smoothness carries its neighbours' turn to it.
       if (!own && !(smooth && problem.HasParameterBlock(turns[k].data()))) continue;
       f.to_first = TurnHomography(turns[k].data(), turns[k][2], focal, centre);
-      if (!own) continue;
       const auto error = [&](const std::pair<cv::Point2d, cv::Point2d>& p) {
         return cv::norm(Apply(f.to_first, p.first) - p.second);
       };
@@ -310,6 +426,9 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
           if (error(p) <= o.ransac_threshold_px) kept.push_back(p);
         if (kept.size() >= static_cast<size_t>(o.min_inliers) / 2) pairs[k] = std::move(kept);
       }
+      // A chained frame's matches to the first that agree with its turn
+      // hold it in the second round where they are enough.
+      if (pairs[k].size() < static_cast<size_t>(o.min_inliers) / 2) continue;
       double sum = 0;
       for (const auto& p : pairs[k]) sum += error(p) * error(p);
       f.rms_px = std::sqrt(sum / static_cast<double>(pairs[k].size()));
@@ -337,6 +456,25 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
         std::max(r.largest_motion_px, cv::norm(Apply(f.to_first, centre) - centre));
   if (!source.warning().empty()) r.warnings.push_back(source.warning());
   return r;
+}
+
+void ExtendToEveryFrame(const CameraRegistration& registration, CalibrationResult& r) {
+  r.moving_camera = true;
+  r.registered_camera = true;
+  r.frames.clear();
+  for (const auto& f : registration.frames) {
+    r.frames.push_back({f.frame, f.time_s, f.inliers, true, r.pixel_to_plane * f.to_first});
+    r.registration_rms_px = std::max(r.registration_rms_px, f.rms_px);
+  }
+  const long chained = std::count_if(registration.frames.begin(), registration.frames.end(),
+                                     [](const FrameRegistration& f) { return f.chained; });
+  if (chained > 0) {
+    r.warnings.push_back(fmt::format(
+        "the camera's view moved so far from the first frame's that {} frame(s) are registered "
+        "through the frames before them (their error adds up)",
+        chained));
+  }
+  for (const auto& w : registration.warnings) r.warnings.push_back(w);
 }
 
 }  // namespace divelab::capture

@@ -48,4 +48,10 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
                                   const VideoOptions& video_options,
                                   const RegistrationOptions& options, const Intrinsics& lens);
 
+/// A calibration of the first frame's pixels made one of every frame's:
+/// each frame's pixels reach the first's through its registration. Adds
+/// the registration's warnings, and one for frames registered only through
+/// the frames before them (their error adds up).
+void ExtendToEveryFrame(const CameraRegistration& registration, CalibrationResult& calibration);
+
 }  // namespace divelab::capture

@@ -377,18 +377,29 @@ class Detector {
     return std::isfinite(g) && g <= o_.toe_contact_height_m && g >= -o_.max_board_depression_m &&
            OverBoard(k);
   }
-  // Toes below the board's reach for one or two samples between samples on
-  // the board: the bottom of a deep press read a few centimetres low (a pose
-  // model at 25 fps in a small picture), not a diver in the water, who does
-  // not come back up onto the board.
+  // Toes below the board's reach for a moment between samples on the
+  // board: the bottom of a deep press read a few centimetres low (a pose
+  // model at 25 fps in a small picture reads it low for four frames), not a
+  // diver in the water, who does not come back up onto the board. A moment
+  // is at most a quarter of a second from the last sample on the board to
+  // the next (about half a press), or two samples where the times are not
+  // known.
   bool DeeperForAMoment(int k) const {
     const auto deeper = [&](int j) {
       const double g = Gap(j);
       return std::isfinite(g) && g < -o_.max_board_depression_m && OverBoard(j);
     };
-    if (k == 0 || !deeper(k) || !OnBoard(k - 1)) return false;
-    if (k + 1 < n_ && OnBoard(k + 1)) return true;
-    return k + 2 < n_ && deeper(k + 1) && OnBoard(k + 2);
+    if (!deeper(k)) return false;
+    int first = k, after = k + 1;
+    while (first > 0 && deeper(first - 1)) --first;
+    while (after < n_ && deeper(after)) ++after;
+    if (first == 0 || after >= n_ || !OnBoard(first - 1) || !OnBoard(after)) return false;
+    constexpr double kMoment_s = 0.25;
+    if (static_cast<int>(in_.time_s.size()) == n_) {
+      return in_.time_s[static_cast<size_t>(after)] - in_.time_s[static_cast<size_t>(first - 1)] <=
+             kMoment_s + 1e-9;
+    }
+    return after - first <= 2;
   }
 
   void FromToes(bool cg) {

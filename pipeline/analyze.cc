@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "advise/lint.h"
+#include "capture/camera_registration.h"
 #include "capture/video_source.h"
 #include "core/atomic_file.h"
 #include "core/data_path.h"
@@ -319,7 +320,15 @@ class Controller {
     progress_.StageStarted(StageName(Stage::kCalibrate), in_.video.filename().string());
     const capture::VideoSource source(in_.video, o_.video);
     const cv::Size image(source.info().width, source.info().height);
-    const GravityScale g = ScaleWithoutTargets(o_, image, track);
+    // A camera that turns: every frame registered to the first (a pass of
+    // its own over the video), the scale found in the first frame's pixels.
+    const GravityScale g =
+        o_.calibration.registered_camera
+            ? ScaleWithoutTargets(
+                  o_, image, track,
+                  capture::RegisterCamera(in_.video, o_.video, o_.calibration.registration,
+                                          o_.calibration.intrinsics))
+            : ScaleWithoutTargets(o_, image, track);
     a_.calibration = g.calibration;
     for (const auto& w : a_.calibration->warnings) Warn(Stage::kCalibrate, w);
     if (Writes()) {

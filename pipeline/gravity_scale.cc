@@ -719,4 +719,34 @@ GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_
   return out;
 }
 
+GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_size,
+                                 LandmarkTrack& track,
+                                 const capture::CameraRegistration& registration) {
+  // The fall is a parabola in the first frame's pixels only: a pan adds its
+  // drift to the flight's columns and a zoom stretches its rows. The scale
+  // is found there; `track` keeps the pixels each frame showed.
+  LandmarkTrack first = track;
+  std::size_t at = 0;
+  const auto& frames = registration.frames;
+  for (size_t k = 0; k < first.size(); ++k) {
+    while (at + 1 < frames.size() && frames[at].frame < first.frame[k]) ++at;
+    if (frames.empty() || frames[at].frame != first.frame[k]) {
+      throw InternalError(
+          fmt::format("frame {} of the landmarks was not registered", first.frame[k]));
+    }
+    for (int l = 0; l < kLandmarkCount; ++l) {
+      if (first.x_px[l].empty() || !std::isfinite(first.x_px[l][k])) continue;
+      const cv::Point2d p =
+          capture::Apply(frames[at].to_first, {first.x_px[l][k], first.y_px[l][k]});
+      first.x_px[l][k] = p.x;
+      first.y_px[l][k] = p.y;
+    }
+  }
+  GravityScale g = ScaleWithoutTargets(options, image_size, first);
+  track.x_m = first.x_m;
+  track.y_m = first.y_m;
+  capture::ExtendToEveryFrame(registration, g.calibration);
+  return g;
+}
+
 }  // namespace divelab::pipeline

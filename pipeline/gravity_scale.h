@@ -15,6 +15,7 @@
 #include <string>
 
 #include "capture/calibration.h"
+#include "capture/camera_registration.h"
 #include "core/landmark_track.h"
 #include "pipeline/options.h"
 
@@ -86,5 +87,13 @@ LengthScale ScaleFromLength(const capture::KnownLength& length, cv::Size image);
 /// scales as the square of the time base) and the fall's scale stands.
 GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_size,
                                  LandmarkTrack& track);
+
+/// The same for a camera that pans, tilts or zooms (calibration.camera:
+/// registered): the scale is found in the first frame's pixels, each
+/// frame's landmarks carried there by its registration, and the calibration
+/// maps every frame's own pixels (those `track` keeps) to the plane.
+GravityScale ScaleWithoutTargets(const PipelineOptions& options, cv::Size image_size,
+                                 LandmarkTrack& track,
+                                 const capture::CameraRegistration& registration);
 
 }  // namespace divelab::pipeline

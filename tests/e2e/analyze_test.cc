@@ -693,14 +693,63 @@ TEST(GravityScale, NoTagsGiveTheTakeoffAndTheRiseFromTheFlightsFall) {
   fs::remove_all(dir);
 }
 
-// A real somersault at low resolution (issue 26, sections 3 and 4): the
+// The registration's worst error (px) over a rendered moving camera's
+// static points: the tags' corners and points along the board's fixed end
+// and the water's edge, where they are in each frame's picture, carried to
+// the first frame's by the analysis' calibration and by the truth.
+double WorstRegistrationErrorPx(const fs::path& scene, const fs::path& analysis) {
+  const Json truth = ReadJson(scene / "truth.json");
+  const Json cal = ReadJson(analysis / "calibration" / "calibration.json");
+  EXPECT_EQ(cal["camera"], "registered");
+  const auto matrix = [](const Json& m) {
+    cv::Matx33d h;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) h(i, j) = m[i][j].get<double>();
+    return h;
+  };
+  const auto apply = [](const cv::Matx33d& h, double x, double y) {
+    const cv::Vec3d v = h * cv::Vec3d(x, y, 1);
+    return cv::Point2d(v[0] / v[2], v[1] / v[2]);
+  };
+  const cv::Matx33d first_inv = matrix(cal["pixel_to_plane"]).inv();
+  const Json& path = truth["camera"]["first_frame_to_frame"];
+  const Json& frames = cal["frames"];
+  EXPECT_EQ(frames.size(), path.size());
+  const cv::Matx33d plane_to_first = matrix(truth["camera"]["plane_to_undistorted_pixel"]);
+  std::vector<cv::Point2d> still;
+  for (const Json& tag : truth["tags"]) {
+    const double half = tag["size_m"].get<double>() / 2;
+    for (const auto& [dx, dy] :
+         {std::pair{-half, -half}, {half, -half}, {half, half}, {-half, half}})
+      still.emplace_back(tag["x_m"].get<double>() + dx, tag["y_m"].get<double>() + dy);
+  }
+  for (const cv::Point2d p : {cv::Point2d(-4.5, 0), cv::Point2d(-3.5, 0), cv::Point2d(-4, -1),
+                              cv::Point2d(3, -1), cv::Point2d(5, -1)})
+    still.push_back(p);
+  const double w = truth["camera"]["width"], h = truth["camera"]["height"];
+  double worst = 0;
+  for (size_t k = 0; k < std::min(frames.size(), path.size()); ++k) {
+    const cv::Matx33d estimated = first_inv * matrix(frames[k]["pixel_to_plane"]);
+    const cv::Matx33d plane_to_frame = matrix(path[k]) * plane_to_first;
+    for (const cv::Point2d& m : still) {
+      const cv::Point2d in_frame = apply(plane_to_frame, m.x, m.y);
+      if (in_frame.x < 0 || in_frame.y < 0 || in_frame.x > w - 1 || in_frame.y > h - 1) continue;
+      worst = std::max(worst, cv::norm(apply(estimated, in_frame.x, in_frame.y) -
+                                       apply(plane_to_first, m.x, m.y)));
+    }
+  }
+  return worst;
+}
+
+// A real somersault at low resolution (issue 26, sections 2, 3 and 4): the
 // forward 2 1/2 pike at 456x256 and 25 fps (about 30 deg of turn a frame),
-// its shutter open 12 ms, its tags too small to read, analysed as a coach's
-// broadcast clip is: no tags, the scale from the flight's fall, the board's
-// tip clicked in the first frame. The diver is tracked through the
-// somersaults to the entry and the dive is recognised; the take-off comes
-// from the toes (no board is tracked).
-TEST(LowResolution, ATwoAndAHalfAt25FpsIn456x256IsTrackedToTheEntryAndRecognised) {
+// its shutter open 12 ms, its tags too small to read, filmed by a camera
+// that pans 4 deg/s and zooms in 8 % a second, analysed as a coach's
+// broadcast clip is: no tags, the camera registered, the scale from the
+// flight's fall, the board's tip clicked in the first frame. The diver is
+// tracked through the somersaults to the entry and the dive is recognised;
+// the take-off comes from the toes (no board is tracked).
+TEST(LowResolution, APanningTwoAndAHalfAt25FpsIn456x256IsTrackedToTheEntryAndRecognised) {
   const fs::path scene = SceneDir("lowres_forward_2_5_pike");
   const Json truth = ReadJson(scene / "truth.json");
   const Json& h = truth["camera"]["plane_to_undistorted_pixel"];  // no lens distortion
@@ -710,7 +759,7 @@ TEST(LowResolution, ATwoAndAHalfAt25FpsIn456x256IsTrackedToTheEntryAndRecognised
   fs::create_directories(dir);
   std::ofstream(dir / "clip.yaml")
       << "athlete:\n  body_mass_kg: 70\nboard:\n"
-      << "  height_above_water_m: 1.0\ncalibration:\n"
+      << "  height_above_water_m: 1.0\ncalibration:\n  camera: registered\n"
       << "  board_tip: {x_px: " << h[0][2].get<double>() / h[2][2].get<double>()
       << ", y_px: " << h[1][2].get<double>() / h[2][2].get<double>() << "}\n";
   const auto r =
@@ -721,6 +770,11 @@ TEST(LowResolution, ATwoAndAHalfAt25FpsIn456x256IsTrackedToTheEntryAndRecognised
   const Json s = ReadJson(dir / "analysis" / "summary.json");
   EXPECT_EQ(s["scale"]["source"], "gravity");
   EXPECT_NEAR(s["scale"]["m_per_px"].get<double>() / true_scale, 1.0, 0.03);
+  // Registered: 4 px at most on the static points (measured 3.6, at the
+  // board's fixed end on the picture's edge, where the features are
+  // fewest; the 1280x720 pan's bound is 2 px with nine times the pixels).
+  const double worst = WorstRegistrationErrorPx(scene, dir / "analysis");
+  EXPECT_LE(worst, 4.0) << "px, the registration's worst error on the static points";
 
   // Recognised: forward, 2 1/2 somersaults (measured within a quarter), pike.
   const Json& seen = s["dive"]["recognised"];
@@ -781,8 +835,8 @@ TEST(LowResolution, ATwoAndAHalfAt25FpsIn456x256IsTrackedToTheEntryAndRecognised
               2 * s["apex_height_m_sd"].get<double>());
   EXPECT_NEAR(s["entry_distance_m"].get<double>(), truth["entry"]["distance_m"].get<double>(),
               2 * s["entry_distance_m_sd"].get<double>());
-  std::cout << "25 fps 456x256: pose in " << posed << " of " << flight
-            << " flight frames, near-side median error " << median << " px ("
+  std::cout << "25 fps 456x256, panning: registration within " << worst << " px; pose in " << posed
+            << " of " << flight << " flight frames, near-side median error " << median << " px ("
             << 100 * median / body_px << " % of the body); vy " << s["takeoff_vy_m_per_s"] << " ("
             << true_vy << "), apex " << s["apex_height_m"] << " (" << truth["apex_height_m"]
             << "), " << seen["description"] << "\n";
@@ -810,47 +864,7 @@ TEST(RegisteredCamera, APanningZoomingCameraGivesTheDiveAsAStillOneWould) {
                             " --dive 101B --no-report --no-optimise --no-history --out " +
                             (dir / "analysis").string() + " < /dev/null");
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const Json cal = ReadJson(dir / "analysis" / "calibration" / "calibration.json");
-  ASSERT_EQ(cal["camera"], "registered");
-  const auto matrix = [](const Json& m) {
-    cv::Matx33d h;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) h(i, j) = m[i][j].get<double>();
-    return h;
-  };
-  const auto apply = [](const cv::Matx33d& h, double x, double y) {
-    const cv::Vec3d v = h * cv::Vec3d(x, y, 1);
-    return cv::Point2d(v[0] / v[2], v[1] / v[2]);
-  };
-  const cv::Matx33d first_inv = matrix(cal["pixel_to_plane"]).inv();
-  const Json& path = truth["camera"]["first_frame_to_frame"];
-  const Json& frames = cal["frames"];
-  ASSERT_EQ(frames.size(), path.size());
-  // The static points: the tags' corners and points along the board's
-  // fixed end and the water's edge, where they are in each frame's picture.
-  const cv::Matx33d plane_to_first = matrix(truth["camera"]["plane_to_undistorted_pixel"]);
-  std::vector<cv::Point2d> still;
-  for (const Json& tag : truth["tags"]) {
-    const double half = tag["size_m"].get<double>() / 2;
-    for (const auto& [dx, dy] :
-         {std::pair{-half, -half}, {half, -half}, {half, half}, {-half, half}})
-      still.emplace_back(tag["x_m"].get<double>() + dx, tag["y_m"].get<double>() + dy);
-  }
-  for (const cv::Point2d p : {cv::Point2d(-4.5, 0), cv::Point2d(-3.5, 0), cv::Point2d(-4, -1),
-                              cv::Point2d(3, -1), cv::Point2d(5, -1)})
-    still.push_back(p);
-  const double w = truth["camera"]["width"], h = truth["camera"]["height"];
-  double worst = 0;
-  for (size_t k = 0; k < frames.size(); ++k) {
-    const cv::Matx33d estimated = first_inv * matrix(frames[k]["pixel_to_plane"]);
-    const cv::Matx33d plane_to_frame = matrix(path[k]) * plane_to_first;
-    for (const cv::Point2d& m : still) {
-      const cv::Point2d in_frame = apply(plane_to_frame, m.x, m.y);
-      if (in_frame.x < 0 || in_frame.y < 0 || in_frame.x > w - 1 || in_frame.y > h - 1) continue;
-      worst = std::max(worst, cv::norm(apply(estimated, in_frame.x, in_frame.y) -
-                                       apply(plane_to_first, m.x, m.y)));
-    }
-  }
+  const double worst = WorstRegistrationErrorPx(scene, dir / "analysis");
   EXPECT_LE(worst, 2.0) << "px, the registration's worst error on the static points";
   const Json s = ReadJson(dir / "analysis" / "summary.json");
   const double true_vy = truth["takeoff_cg_vy_m_per_s"];

@@ -11,7 +11,7 @@
 # body built unlike the average (athlete.proportions), for the stature scale;
 # and human_dry_land_jump/, a countermovement jump in a gym (dive.surface:
 # floor) drawn as a person; and lowres_forward_2_5_pike/, the 2 1/2 pike at
-# 456x256 and 25 fps, blurred, drawn as a person; and
+# 456x256 and 25 fps, blurred, panning and zooming, drawn as a person; and
 # panning_forward_dive_pike/, the person-drawn pike filmed panning and
 # zooming; and the two practices (below).
 # A scene whose config and renderer sources (synth/) are unchanged is not
@@ -109,7 +109,8 @@ foreach(name IN LISTS names)
   elseif(name STREQUAL "lowres_forward_2_5_pike")
     # The forward 2 1/2 pike as broadcast or an old phone gives it: 456x256
     # at 25 fps (about 30 deg of turn a frame in the somersaults), a shutter
-    # open 12 ms (motion blur), the tags too small to read (7-10 px).
+    # open 12 ms (motion blur), the tags too small to read (7-10 px), the
+    # camera panning 4 deg/s and zooming in 8 % a second.
     file(READ "${SOURCE}/configs/synth/forward_2_5_pike.yaml" config)
     set(figure human)
     set(markers false)
@@ -124,6 +125,11 @@ foreach(name IN LISTS names)
         message(FATAL_ERROR "lowres_forward_2_5_pike: no '${from}' in configs/synth/forward_2_5_pike.yaml")
       endif()
     endforeach()
+    string(REPLACE "\n  tilt_deg: 0" "\n  tilt_deg: 0\n  camera_path: {pan_deg_per_s: 4, zoom_per_s: 0.08}"
+                   config "${config}")
+    if(NOT config MATCHES "camera_path: ")
+      message(FATAL_ERROR "lowres_forward_2_5_pike: no tilt_deg: 0 in configs/synth/forward_2_5_pike.yaml")
+    endif()
   elseif(name STREQUAL "proportions_pike")
     # Legs 5 % longer, trunk and arms 5 % shorter than the average's at the
     # same 1.75 m: the ankle-to-shoulder chain 1.3 % long.

@@ -102,6 +102,34 @@ TEST(PhaseDetection, AOneFrameMisreadAfterTakeoffLeavesTheTakeoff) {
   EXPECT_NEAR(p.takeoff.time_s, 0.50, 0.0101);
 }
 
+// A 25 fps press 0.55 m deep whose bottom a pose model reads 0.15 m low
+// for four frames (beyond phases.max_board_depression_m 0.6): a moment
+// below the board's reach, the contact goes on to the take-off; toes that
+// go that deep and stay there (the water) end it.
+TEST(PhaseDetection, APressReadTooDeepForAMomentStaysOnTheBoard) {
+  PhaseInputs in;
+  const int n = 30;
+  for (int k = 0; k < n; ++k) {
+    in.time_s.push_back(0.04 * k);
+    in.frame.push_back(k);
+    // Hurdle to sample 5, the press to sample 17, then up.
+    double toe = k < 5     ? 0.1 * (5 - k)
+                 : k <= 17 ? -0.55 * std::sin(std::numbers::pi * (k - 5) / 12.0)
+                           : 0.2 * (k - 17);
+    if (k >= 9 && k <= 12) toe -= 0.15;
+    in.toe_y_m.push_back(toe);
+  }
+  const DivePhases p = DetectPhases(PhaseOptions{}, in);
+  EXPECT_EQ(p.touchdown.index, 5);
+  EXPECT_EQ(p.takeoff.index, 17);
+
+  // The same toes never coming back up: the contact is the press down to
+  // the first sample deeper than the board can go.
+  for (int k = 9; k < n; ++k) in.toe_y_m[static_cast<size_t>(k)] = -0.7 - 0.1 * (k - 9);
+  const DivePhases sunk = DetectPhases(PhaseOptions{}, in);
+  EXPECT_EQ(sunk.takeoff.index, 8);
+}
+
 TEST(PhaseDetection, NoContactIsAClearError) {
   const std::vector<double> t = {0, 0.01, 0.02, 0.03, 0.04, 0.05};
   const std::vector<long> f = {0, 1, 2, 3, 4, 5};
