@@ -773,6 +773,7 @@ nlohmann::json CalibrationJson(const CalibrationResult& r) {
                      : r.moving_camera   ? "moving"
                                          : "static"},
           {"registration_rms_px", r.registration_rms_px},
+          {"registration_focal_px", r.registration_focal_px},
           {"image_size", {r.image_size.width, r.image_size.height}},
           {"intrinsics", k},
           {"pixel_to_plane", matrix(r.pixel_to_plane)},
@@ -820,6 +821,7 @@ CalibrationResult LoadCalibrationJson(const std::filesystem::path& path) {
     r.registered_camera = j.at("camera").get<std::string>() == "registered";
     r.moving_camera = r.registered_camera || j.at("camera").get<std::string>() == "moving";
     r.registration_rms_px = j.value("registration_rms_px", 0.0);
+    r.registration_focal_px = j.value("registration_focal_px", 0.0);
     r.image_size = {j.at("image_size").at(0).get<int>(), j.at("image_size").at(1).get<int>()};
     r.pixel_to_plane = matrix(j.at("pixel_to_plane"), "pixel_to_plane");
     r.plane_to_pixel = matrix(j.at("plane_to_pixel"), "plane_to_pixel");

@@ -147,7 +147,8 @@ struct TagReport {
 struct CalibrationResult {
   bool moving_camera = false;  // a homography per frame (from tags or registered)
   bool registered_camera = false;
-  double registration_rms_px = 0;  // the registration's inliers, largest frame's
+  double registration_rms_px = 0;    // the registration's inliers, largest frame's
+  double registration_focal_px = 0;  // the turn model's focal length (0: none fitted)
   cv::Size image_size;
   Intrinsics intrinsics;
   cv::Matx33d plane_to_pixel = cv::Matx33d::eye();  // metres -> undistorted pixels

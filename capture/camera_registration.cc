@@ -462,6 +462,7 @@ void ExtendToEveryFrame(const CameraRegistration& registration, CalibrationResul
   r.moving_camera = true;
   r.registered_camera = true;
   r.frames.clear();
+  r.registration_focal_px = registration.focal_px;
   for (const auto& f : registration.frames) {
     r.frames.push_back({f.frame, f.time_s, f.inliers, true, r.pixel_to_plane * f.to_first});
     r.registration_rms_px = std::max(r.registration_rms_px, f.rms_px);
