@@ -4,6 +4,7 @@ find_package(Threads REQUIRED)
 find_package(Ceres REQUIRED)
 add_library(divelab_capture
   apriltag.cc
+  board_line.cc
   board_tag_follower.cc
   camera_registration.cc
   calibration.cc

@@ -183,6 +183,7 @@ CalibrationOptions ReadCalibrationOptions(const ConfigSection& root) {
   o.moving_camera = camera == 1;
   o.registered_camera = camera == 2;
   o.registration = ReadRegistrationOptions(root);
+  o.board_line = ReadBoardLineOptions(root);
   o.scale = s.GetEnum("scale", o.scale,
                       {{ScaleSource::kAuto, "auto"},
                        {ScaleSource::kTags, "tags"},

@@ -87,6 +87,25 @@ struct RegistrationOptions {
 /// Reads section calibration.registration.
 RegistrationOptions ReadRegistrationOptions(const ConfigSection& root);
 
+/// calibration.board_line: the board's end followed in the picture where no
+/// board tag is (capture/board_line.h).
+struct BoardLineOptions {
+  bool enabled = true;
+  double near_m = 0.30, far_m = 0.90;  // the columns, behind the tip at rest
+  int columns = 7;
+  double search_down_m = 0.85, search_up_m = 0.35;  // from the board at rest
+  double strip_half_height_m = 0.15;                // the matched strip: board and around it
+  double min_score = 0.75;  // a column matched worse (a body in front) is left out
+  int min_columns = 3;      // fewer: the frame has no tip
+  /// The board's free end to its fulcrum (m), from the board model; 0:
+  /// unknown, the end taken as straight over the columns.
+  double free_length_m = 0;
+  void Check() const;  // keys: calibration.board_line.*
+};
+
+/// Reads section calibration.board_line.
+BoardLineOptions ReadBoardLineOptions(const ConfigSection& root);
+
 /// Options of the calibration (config section `calibration`).
 struct CalibrationOptions {
   ScaleSource scale = ScaleSource::kAuto;
@@ -98,6 +117,7 @@ struct CalibrationOptions {
   /// tags calibrate the first frame's pixels.
   bool registered_camera = false;
   RegistrationOptions registration;
+  BoardLineOptions board_line;
   // A static camera looks for its fixed tags in every n-th frame; board tags
   // are followed in every frame (in a window around their last position).
   int frame_step = 5;

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "advise/lint.h"
+#include "capture/board_line.h"
 #include "capture/camera_registration.h"
 #include "capture/video_source.h"
 #include "core/atomic_file.h"
@@ -296,6 +297,7 @@ class Controller {
         RunDigitize(o_, in_.video, a_.calibration ? &*a_.calibration : nullptr, &progress_);
     for (const auto& w : r.warnings) Warn(Stage::kDigitize, w);
     if (gravity) ScaleTheLandmarks(r.track);
+    const std::string board = FollowTheBoard(r.track);
     if (Writes()) {
       ManifestInputs inputs = Inputs({});
       const fs::path calibration = Folder(Stage::kCalibrate) / "calibration.json";
@@ -310,7 +312,39 @@ class Controller {
     a_.landmarks = ParseLandmarkCsv(LandmarkCsvText(r.track), r.track.source);
     long seen = 0;
     for (size_t k = 0; k < a_.landmarks->size(); ++k) seen += a_.landmarks->lost(k) ? 0 : 1;
-    return fmt::format("{} frames, person seen in {}", a_.landmarks->size(), seen);
+    return fmt::format("{} frames, person seen in {}{}", a_.landmarks->size(), seen, board);
+  }
+
+  // A springboard without a board tag: its end followed in the picture
+  // (capture/board_line.h), so the phases and the contact physics have the
+  // board's depression. Returns what to add to the stage's line.
+  std::string FollowTheBoard(LandmarkTrack& track) {
+    if (!a_.calibration || track.has_board() || !o_.calibration.board_line.enabled ||
+        o_.kinematics.phases.surface == kinematics::Surface::kFloor) {
+      return "";
+    }
+    capture::BoardLineOptions line = o_.calibration.board_line;
+    line.free_length_m = o_.simulate.free_length_m;
+    const auto board = capture::TrackBoardLine(in_.video, o_.video, *a_.calibration, line);
+    const size_t n = track.size();
+    track.board_tip_x_m.assign(n, std::nan(""));
+    track.board_tip_y_m.assign(n, std::nan(""));
+    size_t j = 0, found = 0;
+    for (size_t k = 0; k < n; ++k) {
+      while (j < board.size() && board[j].frame < track.frame[k]) ++j;
+      if (j >= board.size() || board[j].frame != track.frame[k] || !board[j].found) continue;
+      track.board_tip_x_m[k] = board[j].tip_m.x;
+      track.board_tip_y_m[k] = board[j].tip_m.y;
+      ++found;
+    }
+    if (2 * found < n) {
+      Warn(Stage::kDigitize,
+           fmt::format("the board's end was followed in the picture in only {} of {} frames (no "
+                       "board tag; a body in front of the board, or a first frame that does not "
+                       "show it unloaded): the phases come from the toes where it is missing",
+                       found, n));
+    }
+    return fmt::format(", the board's end followed in the picture in {}", found);
   }
 
   // calibration.scale gravity: the calibration stage's work, done on the

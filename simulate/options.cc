@@ -141,6 +141,11 @@ SimulateConfig ReadSimulateConfig(const ConfigSection& root, const std::filesyst
 
   o.board = ResolveBoard(s, dir);
   o.Check();
+  if (s.model != BoardModel::kLumped) {
+    const BoardDefinition def =
+        LoadBoardDefinition(FindConfiguredPath(s.file, dir, "board.file").string());
+    c.free_length_m = FulcrumSetting(def, s.fulcrum, "board.fulcrum");
+  }
   return c;
 }
 

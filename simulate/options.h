@@ -44,6 +44,8 @@ struct SimulateConfig {
   DiverBoardOptions simulation;  // .board resolved from the selection
   OptimiseOptions optimise;
   ReproductionCheck check;
+  /// The board's free end to its fulcrum (m; 0 for board.model lumped).
+  double free_length_m = 0;
 };
 
 /// Reads the sections board, simulate and optimise, loads the board file

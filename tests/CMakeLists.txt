@@ -14,6 +14,7 @@ if(DIVELAB_TSAN)
   return()
 endif()
 add_executable(divelab_tests
+  capture/board_line_test.cc
   capture/board_tag_follower_test.cc
   capture/calibration_test.cc
   capture/camera_registration_test.cc

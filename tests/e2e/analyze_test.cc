@@ -748,7 +748,7 @@ double WorstRegistrationErrorPx(const fs::path& scene, const fs::path& analysis)
 // broadcast clip is: no tags, the camera registered, the scale from the
 // flight's fall, the board's tip clicked in the first frame. The diver is
 // tracked through the somersaults to the entry and the dive is recognised;
-// the take-off comes from the toes (no board is tracked).
+// the board, without a tag, is followed in the picture.
 TEST(LowResolution, APanningTwoAndAHalfAt25FpsIn456x256IsTrackedToTheEntryAndRecognised) {
   const fs::path scene = SceneDir("lowres_forward_2_5_pike");
   const Json truth = ReadJson(scene / "truth.json");
@@ -775,6 +775,32 @@ TEST(LowResolution, APanningTwoAndAHalfAt25FpsIn456x256IsTrackedToTheEntryAndRec
   // fewest; the 1280x720 pan's bound is 2 px with nine times the pixels).
   const double worst = WorstRegistrationErrorPx(scene, dir / "analysis");
   EXPECT_LE(worst, 4.0) << "px, the registration's worst error on the static points";
+
+  // The board, with no tag on it, followed in the picture: its tip within
+  // a pixel (RMS, 0.02 m) of the truth over the clip, the depression within
+  // two, and the phases from it.
+  {
+    const CsvTable got_board = ReadCsv(dir / "analysis" / "landmarks" / "landmarks.csv");
+    const CsvTable true_board = ReadCsv(scene / "landmarks.csv");
+    const size_t g = ColumnOf(got_board, "board_tip_y_m"),
+                 w = ColumnOf(true_board, "board_tip_y_m");
+    double sum = 0, deepest = 0;
+    size_t n = 0;
+    for (size_t i = 0; i < std::min(got_board.rows.size(), true_board.rows.size()); ++i) {
+      if (got_board.rows[i][g].empty()) continue;
+      const double e = std::stod(got_board.rows[i][g]) - std::stod(true_board.rows[i][w]);
+      sum += e * e;
+      ++n;
+      deepest = std::min(deepest, std::stod(true_board.rows[i][w]));
+    }
+    ASSERT_GT(n, 0.9 * static_cast<double>(true_board.rows.size())) << "frames with the tip";
+    EXPECT_LE(std::sqrt(sum / static_cast<double>(n)), true_scale) << "m, the tip's RMS error";
+    EXPECT_EQ(s["events"]["method"], "board+cg");
+    EXPECT_NEAR(s["board_depression_m"].get<double>(), -deepest, 2 * true_scale);
+    std::cout << "board followed: tip RMS error " << std::sqrt(sum / static_cast<double>(n))
+              << " m in " << n << " frames, depression " << s["board_depression_m"] << " ("
+              << -deepest << ")\n";
+  }
 
   // Recognised: forward, 2 1/2 somersaults (measured within a quarter), pike.
   const Json& seen = s["dive"]["recognised"];

@@ -11,7 +11,8 @@
 # body built unlike the average (athlete.proportions), for the stature scale;
 # and human_dry_land_jump/, a countermovement jump in a gym (dive.surface:
 # floor) drawn as a person; and lowres_forward_2_5_pike/, the 2 1/2 pike at
-# 456x256 and 25 fps, blurred, panning and zooming, drawn as a person; and
+# 456x256 and 25 fps, blurred, panning and zooming, no board tag, drawn as a
+# person; and
 # panning_forward_dive_pike/, the person-drawn pike filmed panning and
 # zooming; and the two practices (below).
 # A scene whose config and renderer sources (synth/) are unchanged is not
@@ -110,7 +111,8 @@ foreach(name IN LISTS names)
     # The forward 2 1/2 pike as broadcast or an old phone gives it: 456x256
     # at 25 fps (about 30 deg of turn a frame in the somersaults), a shutter
     # open 12 ms (motion blur), the tags too small to read (7-10 px), the
-    # camera panning 4 deg/s and zooming in 8 % a second.
+    # camera panning 4 deg/s and zooming in 8 % a second, no tag on the
+    # board (its end is followed in the picture).
     file(READ "${SOURCE}/configs/synth/forward_2_5_pike.yaml" config)
     set(figure human)
     set(markers false)
@@ -129,6 +131,10 @@ foreach(name IN LISTS names)
                    config "${config}")
     if(NOT config MATCHES "camera_path: ")
       message(FATAL_ERROR "lowres_forward_2_5_pike: no tilt_deg: 0 in configs/synth/forward_2_5_pike.yaml")
+    endif()
+    string(REGEX REPLACE "\n    board_tag: true[^\n]*" "\n    board_tag: false" config "${config}")
+    if(NOT config MATCHES "board_tag: false")
+      message(FATAL_ERROR "lowres_forward_2_5_pike: no board_tag: true in configs/synth/forward_2_5_pike.yaml")
     endif()
   elseif(name STREQUAL "proportions_pike")
     # Legs 5 % longer, trunk and arms 5 % shorter than the average's at the
