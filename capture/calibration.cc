@@ -270,6 +270,14 @@ cv::Point2d CalibrationResult::PlaneToPixel(const cv::Point2d& m) const {
   return DistortPoint(intrinsics, Apply(plane_to_pixel, m));
 }
 
+std::optional<cv::Point2d> CalibrationResult::PlaneToPixel(const cv::Point2d& m, long frame) const {
+  if (!moving_camera || frame < 0) return PlaneToPixel(m);
+  const auto it = std::lower_bound(frames.begin(), frames.end(), frame,
+                                   [](const PerFrame& f, long k) { return f.frame < k; });
+  if (it == frames.end() || it->frame != frame || !it->calibrated) return std::nullopt;
+  return DistortPoint(intrinsics, Apply(it->pixel_to_plane.inv(), m));
+}
+
 namespace {
 
 using TargetsById = std::map<int, const TagTarget*>;

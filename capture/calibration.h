@@ -210,6 +210,10 @@ struct CalibrationResult {
   cv::Point2d PixelToPlane(const cv::Point2d& px, long frame = -1) const;
   /// Plane metres -> recorded pixel (distortion applied), static camera.
   cv::Point2d PlaneToPixel(const cv::Point2d& m) const;
+  /// The same in `frame`'s picture (a moving or registered camera; the
+  /// first frame's, or a static camera's, for frame < 0); none for a frame
+  /// the calibration does not map.
+  std::optional<cv::Point2d> PlaneToPixel(const cv::Point2d& m, long frame) const;
 };
 
 /// Calibrates from tag detections (all frames looked at, in order).

@@ -434,6 +434,16 @@ calibration:
     features: 3000         # 200..50000: ORB features looked for in each frame
     ransac_threshold_px: 1.5  # px, 0..10: a match farther off the frame's homography is an outlier
     min_inliers: 40        # 8..5000: fewer agreeing matches and the frame cannot be registered
+  board_line:              # a springboard with no board tag: its free end followed in the picture
+    enabled: true          # false: the phases from the toes and the CG alone
+    near_m: 0.3            # m behind the tip at rest: the columns matched (clear of the feet)...
+    far_m: 0.9             #   ...to here (0 < near_m < far_m <= 3), where the board stays straight
+    columns: 7             # 3..50 columns between them
+    search_down_m: 0.85    # m, 0..2: how far below its rest the board is looked for
+    search_up_m: 0.35      # m, 0..1: how far above (the recoil)
+    strip_half_height_m: 0.15  # m, 0.03..0.5: each column's strip, the board and around it
+    min_score: 0.75        # 0..1: a column matched worse (a body in front of it) is left out
+    min_columns: 3         # 2..columns: fewer columns that agree and the frame has no tip
   scale: auto              # auto | tags | gravity | stature | length: where metres come from (auto:
                            #   the tags when listed, else the flight's fall, with calibration.length
                            #   or else athlete.height_m beside it as a check, combined when they agree)

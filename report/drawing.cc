@@ -58,10 +58,10 @@ std::optional<double> Cell(const CsvTable& t, size_t row, const std::optional<si
 
 }  // namespace
 
-std::optional<cv::Point2d> FrameTracks::ToPixel(double x_m, double y_m) const {
+std::optional<cv::Point2d> FrameTracks::ToPixel(double x_m, double y_m, long frame) const {
   if (!calibration || !std::isfinite(x_m) || !std::isfinite(y_m)) return std::nullopt;
-  const cv::Point2d p = calibration->PlaneToPixel({x_m, y_m});
-  if (!std::isfinite(p.x) || !std::isfinite(p.y)) return std::nullopt;
+  const auto p = calibration->PlaneToPixel({x_m, y_m}, frame);
+  if (!p || !std::isfinite(p->x) || !std::isfinite(p->y)) return std::nullopt;
   return p;
 }
 
@@ -97,7 +97,7 @@ FrameTracks LoadFrameTracks(const fs::path& dir, const nlohmann::ordered_json& d
     }
     if (tip_x && tip_y) {
       const auto x = Cell(lm, r, tip_x), y = Cell(lm, r, tip_y);
-      if (x && y) fr.board_tip_px = t.ToPixel(*x, *y);
+      if (x && y) fr.board_tip_px = t.ToPixel(*x, *y, static_cast<long>(*f));
     }
     t.frames[static_cast<long>(*f)] = std::move(fr);
   }
@@ -114,7 +114,7 @@ FrameTracks LoadFrameTracks(const fs::path& dir, const nlohmann::ordered_json& d
       if (it == t.frames.end()) continue;
       if (pc) it->second.phase = k.rows[r][*pc];
       const auto x = Cell(k, r, cx), y = Cell(k, r, cy);
-      if (x && y) it->second.cg_px = t.ToPixel(*x, *y);
+      if (x && y) it->second.cg_px = t.ToPixel(*x, *y, static_cast<long>(*f));
       for (const char* joint : {"shoulder", "elbow", "hip", "knee", "ankle"}) {
         const auto a = Cell(k, r, k.Column(std::string(joint) + "_" + t.near_side + "_deg"));
         if (a) it->second.angles_deg[joint] = *a;
@@ -140,7 +140,7 @@ FrameTracks LoadFrameTracks(const fs::path& dir, const nlohmann::ordered_json& d
         const std::string name(LandmarkName(l));
         const auto x = Cell(s, r, s.Column(name + "_x_m")), y = Cell(s, r, s.Column(name + "_y_m"));
         if (!x || !y) continue;
-        if (const auto p = t.ToPixel(*x, *y))
+        if (const auto p = t.ToPixel(*x, *y, static_cast<long>(*f)))
           it->second.points[static_cast<size_t>(i)] =
               FrameTracks::Point{p->x, p->y, 0, false, true};
       }

@@ -47,8 +47,10 @@ struct FrameTracks {
     const auto it = frames.find(frame);
     return it == frames.end() ? nullptr : &it->second;
   }
-  /// Plane metres -> pixels, when the analysis was calibrated.
-  std::optional<cv::Point2d> ToPixel(double x_m, double y_m) const;
+  /// Plane metres -> pixels of `frame`'s picture (a camera that moves has
+  /// its own per frame; -1: the first frame's), when the analysis was
+  /// calibrated.
+  std::optional<cv::Point2d> ToPixel(double x_m, double y_m, long frame = -1) const;
 };
 
 /// The body side facing the camera ("r" or "l"): the one with fewer

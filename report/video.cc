@@ -214,8 +214,8 @@ void WriteOverlayVideo(const FrameTracks& tracks, const fs::path& video,
         for (double dt = 0; dt <= 0.5; dt += 0.02) {
           const double t = now + dt - fl.takeoff_time_s;
           if (now + dt > fl.end_time_s) break;
-          if (const auto p =
-                  tracks.ToPixel(fl.x_m + fl.vx * t, fl.y_m + fl.vy * t - 0.5 * fl.g * t * t))
+          if (const auto p = tracks.ToPixel(fl.x_m + fl.vx * t,
+                                            fl.y_m + fl.vy * t - 0.5 * fl.g * t * t, f->index))
             ahead.emplace_back(static_cast<int>(std::lround(p->x)),
                                static_cast<int>(std::lround(p->y)));
         }
@@ -230,9 +230,36 @@ void WriteOverlayVideo(const FrameTracks& tracks, const fs::path& video,
                          static_cast<int>(14 * line), static_cast<int>(line), cv::LINE_AA);
         }
       }
+      // A registered camera: where the first frame's view is in this one
+      // (the frame every landmark is carried to), and how far it moved.
+      std::string moved;
+      if (tracks.calibration && tracks.calibration->registered_camera) {
+        const auto& c = *tracks.calibration;
+        std::vector<cv::Point> view;
+        double shift = 0;
+        const cv::Point2d centre(0.5 * info.width, 0.5 * info.height);
+        for (const cv::Point2d corner :
+             {cv::Point2d(0, 0), cv::Point2d(info.width, 0), cv::Point2d(info.width, info.height),
+              cv::Point2d(0, info.height), centre}) {
+          const auto p = c.PlaneToPixel(c.PixelToPlane(corner, -1), f->index);
+          if (!p) break;
+          if (corner == centre)
+            shift = cv::norm(*p - centre);
+          else
+            view.emplace_back(static_cast<int>(std::lround(p->x)),
+                              static_cast<int>(std::lround(p->y)));
+        }
+        if (view.size() == 4) {
+          cv::polylines(image, view, true, {200, 200, 200}, static_cast<int>(line), cv::LINE_AA);
+          moved = fmt::format("camera moved {:.0f} px", shift);
+        }
+      }
       const std::string phase = fr && !fr->phase.empty() ? PhaseLabel(fr->phase) : "no pose";
       Caption(image, fmt::format("{}   t = {:.2f} s   frame {}", phase, now, f->index),
               {static_cast<int>(12 * line), static_cast<int>(30 * line)}, 0.7 * line);
+      if (!moved.empty())
+        Caption(image, moved, {static_cast<int>(12 * line), static_cast<int>(58 * line)},
+                0.6 * line);
       writer.Write(image);
     }
     writer.Finish();

@@ -307,5 +307,32 @@ TEST(CalibrationOptionsRead, BadValuesNameTheirKey) {
       std::string::npos);
 }
 
+// A camera that moves maps the plane into each frame's own picture (the
+// overlay draws the CG, the board's tip and the parabola there): a frame
+// whose view moved 40 px right sees a plane point 40 px left of where the
+// first frame does; a frame the calibration does not map has no pixel.
+TEST(CalibrationResultMapping, APlanePointIsDrawnInEachFramesOwnPicture) {
+  CalibrationResult c;
+  c.moving_camera = c.registered_camera = true;
+  c.pixel_to_plane = cv::Matx33d(0.01, 0, -6.4, 0, -0.01, 3.6, 0, 0, 1);
+  c.plane_to_pixel = c.pixel_to_plane.inv();
+  // Frame 1's pixel p is the first frame's p + (40, 0).
+  const cv::Matx33d to_first(1, 0, 40, 0, 1, 0, 0, 0, 1);
+  c.frames = {{0, 0.0, 10, true, c.pixel_to_plane},
+              {1, 0.04, 10, true, c.pixel_to_plane * to_first},
+              {2, 0.08, 0, false, c.pixel_to_plane}};
+  const cv::Point2d m(0.5, 1.0);
+  const cv::Point2d first = c.PlaneToPixel(m);
+  ASSERT_TRUE(c.PlaneToPixel(m, 0));
+  EXPECT_NEAR(cv::norm(*c.PlaneToPixel(m, 0) - first), 0, 1e-9);
+  ASSERT_TRUE(c.PlaneToPixel(m, 1));
+  EXPECT_NEAR(c.PlaneToPixel(m, 1)->x, first.x - 40, 1e-9);
+  EXPECT_NEAR(c.PlaneToPixel(m, 1)->y, first.y, 1e-9);
+  EXPECT_FALSE(c.PlaneToPixel(m, 2));
+  EXPECT_FALSE(c.PlaneToPixel(m, 7));
+  // Round trip through the frame's own pixel.
+  EXPECT_NEAR(cv::norm(c.PixelToPlane(*c.PlaneToPixel(m, 1), 1) - m), 0, 1e-9);
+}
+
 }  // namespace
 }  // namespace divelab::capture
