@@ -741,6 +741,23 @@ double WorstRegistrationErrorPx(const fs::path& scene, const fs::path& analysis)
   return worst;
 }
 
+// A moving camera's clip analysed as a coach has it: registered, no tags,
+// the board's tip clicked in the first frame (the truth's), into
+// dir/analysis.
+CliResult AnalyzeRegisteredWithoutTags(const fs::path& scene, const fs::path& dir) {
+  const Json truth = ReadJson(scene / "truth.json");
+  const Json& h = truth["camera"]["plane_to_undistorted_pixel"];
+  std::ofstream(dir / "clip.yaml")
+      << "athlete:\n  body_mass_kg: 70\nboard:\n"
+      << "  height_above_water_m: 1.0\ncalibration:\n  camera: registered\n"
+      << "  board_tip: {x_px: " << h[0][2].get<double>() / h[2][2].get<double>()
+      << ", y_px: " << h[1][2].get<double>() / h[2][2].get<double>() << "}\n";
+  return RunDivelab("analyze " + (scene / "video.mp4").string() + " --config " +
+                    (dir / "clip.yaml").string() +
+                    " --no-report --no-optimise --no-history --out " + (dir / "analysis").string() +
+                    " < /dev/null");
+}
+
 // A real somersault at low resolution (issue 26, sections 2, 3 and 4): the
 // forward 2 1/2 pike at 456x256 and 25 fps (about 30 deg of turn a frame),
 // its shutter open 12 ms, its tags too small to read, filmed by a camera
@@ -752,20 +769,11 @@ double WorstRegistrationErrorPx(const fs::path& scene, const fs::path& analysis)
 TEST(LowResolution, APanningTwoAndAHalfAt25FpsIn456x256IsTrackedToTheEntryAndRecognised) {
   const fs::path scene = SceneDir("lowres_forward_2_5_pike");
   const Json truth = ReadJson(scene / "truth.json");
-  const Json& h = truth["camera"]["plane_to_undistorted_pixel"];  // no lens distortion
   const double true_scale = truth["camera"]["scale_m_per_px_at_centre"];
   const fs::path dir = fs::temp_directory_path() / ("divelab_lowres_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  std::ofstream(dir / "clip.yaml")
-      << "athlete:\n  body_mass_kg: 70\nboard:\n"
-      << "  height_above_water_m: 1.0\ncalibration:\n  camera: registered\n"
-      << "  board_tip: {x_px: " << h[0][2].get<double>() / h[2][2].get<double>()
-      << ", y_px: " << h[1][2].get<double>() / h[2][2].get<double>() << "}\n";
-  const auto r =
-      RunDivelab("analyze " + (scene / "video.mp4").string() + " --config " +
-                 (dir / "clip.yaml").string() + " --no-report --no-optimise --no-history --out " +
-                 (dir / "analysis").string() + " < /dev/null");
+  const auto r = AnalyzeRegisteredWithoutTags(scene, dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Json s = ReadJson(dir / "analysis" / "summary.json");
   EXPECT_EQ(s["scale"]["source"], "gravity");
@@ -902,6 +910,45 @@ TEST(RegisteredCamera, APanningZoomingCameraGivesTheDiveAsAStillOneWould) {
   std::cout << "registered camera: worst registration error " << worst << " px; vy "
             << s["takeoff_vy_m_per_s"] << " (" << true_vy << "), rise " << rise << " (" << true_rise
             << ")\n";
+  fs::remove_all(dir);
+}
+
+// The same panning clip as a coach has it: no tags, no board tag in the
+// config, the board's tip clicked in the first frame. The camera is
+// registered after the landmarks, the scale comes from the flight's fall in
+// the first frame's pixels, and the board's end is followed in the picture:
+// the take-off velocity within 3 %, the rise within 5 cm (issue 26's bound
+// for a panning camera), the board's depression within 2 px.
+TEST(RegisteredCamera, WithoutTagsTheFallScalesAPanningCameraAndTheBoardIsFollowed) {
+  const fs::path scene = SceneDir("panning_forward_dive_pike");
+  const Json truth = ReadJson(scene / "truth.json");
+  const double true_scale = truth["camera"]["scale_m_per_px_at_centre"];
+  const fs::path dir =
+      fs::temp_directory_path() / ("divelab_registered_notags_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto r = AnalyzeRegisteredWithoutTags(scene, dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Json s = ReadJson(dir / "analysis" / "summary.json");
+  EXPECT_EQ(s["scale"]["source"], "gravity");
+  const double worst = WorstRegistrationErrorPx(scene, dir / "analysis");
+  EXPECT_LE(worst, 2.0) << "px, the registration's worst error on the static points";
+  const double true_vy = truth["takeoff_cg_vy_m_per_s"];
+  EXPECT_NEAR(s["takeoff_vy_m_per_s"].get<double>() / true_vy, 1.0, 0.03);
+  const double rise = s["apex_height_m"].get<double>() - s["takeoff_y_m"].get<double>();
+  const double true_rise =
+      truth["apex_height_m"].get<double>() - truth["takeoff_cg_y_m"].get<double>();
+  EXPECT_NEAR(rise, true_rise, 0.05);
+  EXPECT_EQ(s["events"]["method"], "board+cg");
+  const CsvTable board = ReadCsv(scene / "landmarks.csv");
+  double deepest = 0;
+  for (const auto& row : board.rows)
+    deepest = std::min(deepest, std::stod(row[ColumnOf(board, "board_tip_y_m")]));
+  EXPECT_NEAR(s["board_depression_m"].get<double>(), -deepest, 2 * true_scale);
+  std::cout << "registered camera without tags: worst registration error " << worst << " px; scale "
+            << s["scale"]["m_per_px"] << " (" << true_scale << "); vy " << s["takeoff_vy_m_per_s"]
+            << " (" << true_vy << "), rise " << rise << " (" << true_rise << "), depression "
+            << s["board_depression_m"] << " (" << -deepest << ")\n";
   fs::remove_all(dir);
 }
 
