@@ -1,6 +1,7 @@
 // Frames per second of video decoding alone, of decoding plus AprilTag
 // detection, at 1280x720 and 1920x1080, and of a panning and zooming camera's
-// registration (calibration.camera: registered) at 1280x720 (rendered
+// registration (calibration.camera: registered) at 1280x720, and of the
+// board's end followed in the picture (no board tag) at 1280x720 (rendered
 // synthetic dives, H.264).
 //   build/bench/capture_bench --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
@@ -11,6 +12,7 @@
 #include <map>
 
 #include "capture/apriltag.h"
+#include "capture/board_line.h"
 #include "capture/camera_registration.h"
 #include "capture/video_source.h"
 #include "core/config.h"
@@ -23,8 +25,12 @@ using namespace divelab;
 
 // One rendered video per resolution (negative: the camera panning at 4 deg/s
 // and zooming in by 8 % a second), made on first use and kept for the run.
-const std::filesystem::path& Video(int height_or_panning) {
-  static std::map<int, std::filesystem::path> videos;
+struct Rendered {
+  std::filesystem::path path;
+  synth::SceneTruth truth;
+};
+const Rendered& Render(int height_or_panning) {
+  static std::map<int, Rendered> videos;
   auto it = videos.find(height_or_panning);
   if (it != videos.end()) return it->second;
   const int height = std::abs(height_or_panning), width = height * 16 / 9;
@@ -52,9 +58,10 @@ const std::filesystem::path& Video(int height_or_panning) {
   });
   auto dive = synth::MakeLandmarkDive(motion);
   const auto path = dir / "video.mp4";
-  synth::RenderScene(scene, dive, motion, path);
-  return videos.emplace(height_or_panning, path).first->second;
+  const synth::SceneTruth truth = synth::RenderScene(scene, dive, motion, path);
+  return videos.emplace(height_or_panning, Rendered{path, truth}).first->second;
 }
+const std::filesystem::path& Video(int height_or_panning) { return Render(height_or_panning).path; }
 
 void BM_Decode(benchmark::State& state) {
   const auto& path = Video(static_cast<int>(state.range(0)));
@@ -105,7 +112,27 @@ void BM_Register(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
 }
 
+// Decoding and following the board's end in the picture (no board tag:
+// capture/board_line.h), a still camera's video, its calibration the
+// renderer's (the tip at rest at the origin).
+void BM_BoardLine(benchmark::State& state) {
+  const Rendered& r = Render(static_cast<int>(state.range(0)));
+  capture::CalibrationResult c;
+  c.plane_to_pixel = r.truth.plane_to_pixel;
+  c.pixel_to_plane = r.truth.plane_to_pixel.inv();
+  c.scale_m_per_px = r.truth.scale_m_per_px;
+  long frames = 0;
+  for (auto _ : state) {
+    const auto track = capture::TrackBoardLine(r.path, {}, c, {});
+    frames += static_cast<long>(track.size());
+    benchmark::DoNotOptimize(track.back().tip_m);
+  }
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
+}
+
 BENCHMARK(BM_Register)->Arg(720)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BoardLine)->Arg(720)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Decode)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond)->UseRealTime();
 // Args: height, quad_decimate, threads.
 BENCHMARK(BM_DecodeAndDetect)

@@ -72,12 +72,20 @@ struct GreyStrip {
   cv::Mat pixels;
   int top = 0;
 };
-GreyStrip Strip(const cv::Mat& grey, double x, double y0, double y1) {
+// Only the strips are made grey: the whole picture's conversion would be
+// most of the work (a 1280x720 frame's takes a millisecond).
+GreyStrip Strip(const cv::Mat& image, double x, double y0, double y1) {
   const int cx = static_cast<int>(std::lround(x));
   const int top = std::max(0, static_cast<int>(std::floor(y0)));
-  const int bottom = std::min(grey.rows - 1, static_cast<int>(std::ceil(y1)));
-  if (cx - 1 < 0 || cx + 1 >= grey.cols || bottom <= top) return {};
-  return {grey(cv::Rect(cx - 1, top, 3, bottom - top + 1)), top};
+  const int bottom = std::min(image.rows - 1, static_cast<int>(std::ceil(y1)));
+  if (cx - 1 < 0 || cx + 1 >= image.cols || bottom <= top) return {};
+  const cv::Mat roi = image(cv::Rect(cx - 1, top, 3, bottom - top + 1));
+  GreyStrip s{{}, top};
+  if (roi.channels() == 3)
+    cv::cvtColor(roi, s.pixels, cv::COLOR_BGR2GRAY);
+  else
+    s.pixels = roi.clone();
+  return s;
 }
 
 double Median(std::vector<double> v) {
@@ -116,12 +124,8 @@ std::vector<BoardLineSample> TrackBoardLine(const std::filesystem::path& video,
   std::vector<cv::Mat> strips;  // the first frame's, one per column
   std::vector<double> inside;   // the board's rest row within its strip
   std::vector<BoardLineSample> out;
-  cv::Mat grey;
   while (auto frame = source.Next()) {
-    if (frame->image.channels() == 3)
-      cv::cvtColor(frame->image, grey, cv::COLOR_BGR2GRAY);
-    else
-      grey = frame->image;
+    const cv::Mat& image = frame->image;
     const FrameMap map = frame_map(frame->index);
     BoardLineSample s;
     s.frame = frame->index;
@@ -132,10 +136,10 @@ std::vector<BoardLineSample> TrackBoardLine(const std::filesystem::path& video,
         const cv::Point2d p = map.ToPixel({-d, 0});
         // A strip cut by the picture's edge would hold the board off its
         // centre: such a column is not used.
-        const GreyStrip strip = Strip(grey, p.x, p.y - half, p.y + half);
+        const GreyStrip strip = Strip(image, p.x, p.y - half, p.y + half);
         const bool whole = strip.pixels.rows == static_cast<int>(std::ceil(p.y + half)) -
                                                     static_cast<int>(std::floor(p.y - half)) + 1;
-        strips.push_back(whole ? strip.pixels.clone() : cv::Mat());
+        strips.push_back(whole ? strip.pixels : cv::Mat());
         inside.push_back(p.y - strip.top);
       }
       s.found = true;
@@ -150,7 +154,7 @@ std::vector<BoardLineSample> TrackBoardLine(const std::filesystem::path& video,
     for (size_t j = 0; j < behind.size(); ++j) {
       if (strips[j].empty()) continue;
       const cv::Point2d rest = map.ToPixel({-behind[j], 0});
-      const GreyStrip search = Strip(grey, rest.x, rest.y - half - up, rest.y + half + down);
+      const GreyStrip search = Strip(image, rest.x, rest.y - half - up, rest.y + half + down);
       const cv::Mat& region = search.pixels;
       if (region.empty() || region.rows <= strips[j].rows) continue;
       cv::Mat score;

@@ -435,6 +435,72 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
       f.inliers = static_cast<int>(pairs[k].size());
     }
   }
+  // Parallax: a camera that moves sideways (a phone carried along the deck)
+  // shifts the near things against the far ones, which no turn holds. The
+  // turn model keeps one depth (the most features); another depth's matches
+  // to the first frame are its outliers, agreeing among themselves on a
+  // motion of their own that parts from the turn's more and more as the
+  // camera travels. A walker or the diver gives a handful of such matches;
+  // a repeated pattern (a pole of tags, one matched to its neighbour) gives
+  // a motion of its own too, but a fixed period apart from the turn's, not
+  // a growing one: so the second motion must be found in many frames and
+  // part further from the turn the later the frame (rank correlation).
+  std::vector<std::pair<double, double>> parted;  // frame index, px apart
+  for (size_t k = 1; k < r.frames.size(); ++k) {
+    const FrameRegistration& f = r.frames[k];
+    std::vector<cv::Point2f> a, b;
+    for (const auto& [from, to] : matches[k]) {
+      if (cv::norm(Apply(f.to_first, from) - to) <= 3 * o.ransac_threshold_px) continue;
+      a.emplace_back(from);
+      b.emplace_back(to);
+    }
+    const size_t enough =
+        std::max<size_t>(static_cast<size_t>(o.min_inliers) / 2, pairs[k].size() / 4);
+    if (a.size() < std::max<size_t>(enough, 8)) continue;
+    cv::Mat mask;
+    const cv::Mat h = cv::findHomography(a, b, cv::RANSAC, o.ransac_threshold_px, mask, 2000, 0.99);
+    if (h.empty() || static_cast<size_t>(cv::countNonZero(mask)) < enough) continue;
+    std::vector<double> apart;
+    for (int i = 0; i < mask.rows; ++i) {
+      if (!mask.at<uchar>(i)) continue;
+      const cv::Point2d p(a[static_cast<size_t>(i)]);
+      apart.push_back(cv::norm(Apply(cv::Matx33d(h), p) - Apply(f.to_first, p)));
+    }
+    std::nth_element(apart.begin(), apart.begin() + static_cast<long>(apart.size() / 2),
+                     apart.end());
+    parted.emplace_back(static_cast<double>(k), apart[apart.size() / 2]);
+  }
+  if (parted.size() >= std::max<size_t>(5, r.frames.size() / 5)) {
+    // Spearman's rank correlation of the frame and how far apart.
+    const auto ranks = [&](auto value) {
+      std::vector<size_t> order(parted.size());
+      for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+      std::sort(order.begin(), order.end(),
+                [&](size_t x, size_t y) { return value(parted[x]) < value(parted[y]); });
+      std::vector<double> rank(parted.size());
+      for (size_t i = 0; i < order.size(); ++i) rank[order[i]] = static_cast<double>(i);
+      return rank;
+    };
+    const auto rf = ranks([](const auto& p) { return p.first; });
+    const auto rd = ranks([](const auto& p) { return p.second; });
+    const double n = static_cast<double>(parted.size());
+    double d2 = 0;
+    for (size_t i = 0; i < parted.size(); ++i) d2 += (rf[i] - rd[i]) * (rf[i] - rd[i]);
+    const double rho = 1 - 6 * d2 / (n * (n * n - 1));
+    if (rho >= 0.7) {
+      double most = 0;
+      for (const auto& p : parted) most = std::max(most, p.second);
+      for (const auto& p : parted)
+        r.parallax_frames.push_back(r.frames[static_cast<size_t>(p.first)].frame);
+      r.warnings.push_back(fmt::format(
+          "the picture moves two ways in {} of {} frames, parting by up to {:.0f} px as the clip "
+          "goes on: the camera moved sideways, not only turned, and the near and far things "
+          "shift against each other (parallax), which no registration holds; the plane of the "
+          "dive is registered only as well as its own features led. Film from a tripod head "
+          "that turns, or from a fixed camera (calibration.camera static)",
+          parted.size(), r.frames.size(), most));
+    }
+  }
   // A camera that did not move: its frames are the first frame's exactly,
   // not a few tenths of a pixel of noise in the features (no drift).
   double moved_px = 0;

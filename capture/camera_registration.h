@@ -36,6 +36,9 @@ struct CameraRegistration {
   std::vector<FrameRegistration> frames;
   double focal_px = 0;           // the turn model's focal length (0: not fitted)
   double largest_motion_px = 0;  // how far the image centre moved, at most
+  /// Frames whose picture moves two ways, parting further frame by frame
+  /// (parallax: the camera moved sideways); set, with a warning, when many.
+  std::vector<long> parallax_frames;
   std::vector<std::string> warnings;
 };
 

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
@@ -92,6 +93,7 @@ TEST(CameraRegistration, APanAndAZoomAreFoundToAFractionOfAPixel) {
   EXPECT_GT(r.largest_motion_px, 100);
   EXPECT_NEAR(r.focal_px, kFocal, 0.05 * kFocal);
   EXPECT_LT(WorstError(r, 6, 0.1), 1.0);
+  EXPECT_TRUE(r.parallax_frames.empty()) << "a turn has no parallax";
   fs::remove(video);
 }
 
@@ -115,6 +117,36 @@ TEST(CameraRegistration, AFrameSharingNothingWithTheOthersIsAnErrorNamingIt) {
     EXPECT_NE(std::string(e.what()).find("cannot be registered"), std::string::npos) << e.what();
   }
   fs::remove(video);
+}
+
+// A camera carried sideways past two depths: the far wall (the top 60 % of
+// the picture) slides 2 px a frame, the near things (the bottom 40 %)
+// 5 px. No turn holds both; the warning names the parallax.
+TEST(CameraRegistration, ACameraMovingSidewaysIsWarnedOfItsParallax) {
+  const fs::path path =
+      fs::temp_directory_path() / ("divelab_parallax_" + std::to_string(::getpid()) + ".avi");
+  {
+    cv::VideoWriter out(path.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25,
+                        {kWidth, kHeight});
+    const cv::Mat world = World();
+    cv::Mat near;
+    cv::flip(world, near, -1);  // another texture for the near layer
+    const int split = kHeight * 6 / 10;
+    for (int i = 0; i < 40; ++i) {
+      cv::Mat frame(kHeight, kWidth, CV_8UC3);
+      world(cv::Rect(2 * i, 0, kWidth, split)).copyTo(frame(cv::Rect(0, 0, kWidth, split)));
+      near(cv::Rect(5 * i, split, kWidth, kHeight - split))
+          .copyTo(frame(cv::Rect(0, split, kWidth, kHeight - split)));
+      out.write(frame);
+    }
+  }
+  const CameraRegistration r = RegisterCamera(path, {}, {}, {});
+  fs::remove(path);
+  EXPECT_GT(r.parallax_frames.size(), 10u);
+  const bool warned = std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+    return w.find("parallax") != std::string::npos;
+  });
+  EXPECT_TRUE(warned);
 }
 
 }  // namespace turning
