@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "core/config.h"
 #include "core/error.h"
@@ -108,17 +109,18 @@ std::vector<BoardLineSample> TrackBoardLine(const std::filesystem::path& video,
   std::vector<double> behind;
   for (int j = 0; j < o.columns; ++j)
     behind.push_back(o.near_m + (o.far_m - o.near_m) * j / (o.columns - 1));
-  const auto frame_map = [&](long frame) {
+  // A moving camera's frame that its calibration does not map has no tip.
+  const auto frame_map = [&](long frame) -> std::optional<FrameMap> {
     if (!calibration.moving_camera || calibration.frames.empty())
       return FrameMap(calibration, calibration.pixel_to_plane);
     const auto it =
         std::lower_bound(calibration.frames.begin(), calibration.frames.end(), frame,
                          [](const CalibrationResult::PerFrame& f, long k) { return f.frame < k; });
     if (it == calibration.frames.end() || it->frame != frame || !it->calibrated)
-      return FrameMap(calibration, calibration.pixel_to_plane);
+      return std::nullopt;
     return FrameMap(calibration, it->pixel_to_plane);
   };
-  // The plane's water side: the tip's x is 0 and the board lies at x < 0.
+  // The tip at rest is the plane's origin and the board lies at x < 0.
   const double half = o.strip_half_height_m / m_per_px;
   const double down = o.search_down_m / m_per_px, up = o.search_up_m / m_per_px;
   std::vector<cv::Mat> strips;  // the first frame's, one per column
@@ -126,10 +128,15 @@ std::vector<BoardLineSample> TrackBoardLine(const std::filesystem::path& video,
   std::vector<BoardLineSample> out;
   while (auto frame = source.Next()) {
     const cv::Mat& image = frame->image;
-    const FrameMap map = frame_map(frame->index);
+    const std::optional<FrameMap> mapped = frame_map(frame->index);
     BoardLineSample s;
     s.frame = frame->index;
     s.time_s = frame->time_s;
+    if (!mapped) {
+      out.push_back(s);
+      continue;
+    }
+    const FrameMap& map = *mapped;
     if (strips.empty()) {
       // The first frame: the board at rest, the tip at the origin.
       for (const double d : behind) {
