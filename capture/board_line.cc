@@ -9,6 +9,7 @@
 
 #include "core/config.h"
 #include "core/error.h"
+#include "core/numeric.h"
 
 namespace divelab::capture {
 
@@ -50,22 +51,20 @@ BoardLineOptions ReadBoardLineOptions(const ConfigSection& root) {
 
 namespace {
 
-// A frame's plane -> recorded pixel and back.
-struct FrameMap {
-  const CalibrationResult& c;
-  cv::Matx33d pixel_to_plane;
-  cv::Matx33d plane_to_pixel;
-  FrameMap(const CalibrationResult& calibration, const cv::Matx33d& h)
-      : c(calibration), pixel_to_plane(h), plane_to_pixel(h.inv()) {}
-  cv::Point2d ToPixel(const cv::Point2d& m) const {
-    const cv::Point2d u = Apply(plane_to_pixel, m);
-    return c.intrinsics.valid() ? DistortPoint(c.intrinsics, u) : u;
-  }
-  cv::Point2d ToPlane(const cv::Point2d& px) const {
-    const cv::Point2d u = c.intrinsics.valid() ? UndistortPoints(c.intrinsics, {px})[0] : px;
-    return Apply(pixel_to_plane, u);
-  }
+// The least-squares line y = intercept + slope x through `points`; none
+// when their x do not spread.
+struct Line {
+  double intercept = 0, slope = 0;
 };
+std::optional<Line> FitLine(const std::vector<cv::Point2d>& points) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const double n = static_cast<double>(points.size());
+  for (const auto& p : points) sx += p.x, sy += p.y, sxx += p.x * p.x, sxy += p.x * p.y;
+  const double det = n * sxx - sx * sx;
+  if (!(std::abs(det) > 1e-12)) return std::nullopt;
+  const double slope = (n * sxy - sx * sy) / det;
+  return Line{(sy - slope * sx) / n, slope};
+}
 
 // The grey strip 3 px wide centred on column x from row y0 to y1, clipped
 // to the picture (empty when the column leaves it), and its top row.
@@ -89,12 +88,6 @@ GreyStrip Strip(const cv::Mat& image, double x, double y0, double y1) {
   return s;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 }  // namespace
 
 std::vector<BoardLineSample> TrackBoardLine(const std::filesystem::path& video,
@@ -109,17 +102,6 @@ std::vector<BoardLineSample> TrackBoardLine(const std::filesystem::path& video,
   std::vector<double> behind;
   for (int j = 0; j < o.columns; ++j)
     behind.push_back(o.near_m + (o.far_m - o.near_m) * j / (o.columns - 1));
-  // A moving camera's frame that its calibration does not map has no tip.
-  const auto frame_map = [&](long frame) -> std::optional<FrameMap> {
-    if (!calibration.moving_camera || calibration.frames.empty())
-      return FrameMap(calibration, calibration.pixel_to_plane);
-    const auto it =
-        std::lower_bound(calibration.frames.begin(), calibration.frames.end(), frame,
-                         [](const CalibrationResult::PerFrame& f, long k) { return f.frame < k; });
-    if (it == calibration.frames.end() || it->frame != frame || !it->calibrated)
-      return std::nullopt;
-    return FrameMap(calibration, it->pixel_to_plane);
-  };
   // The tip at rest is the plane's origin and the board lies at x < 0.
   const double half = o.strip_half_height_m / m_per_px;
   const double down = o.search_down_m / m_per_px, up = o.search_up_m / m_per_px;
@@ -128,19 +110,21 @@ std::vector<BoardLineSample> TrackBoardLine(const std::filesystem::path& video,
   std::vector<BoardLineSample> out;
   while (auto frame = source.Next()) {
     const cv::Mat& image = frame->image;
-    const std::optional<FrameMap> mapped = frame_map(frame->index);
     BoardLineSample s;
     s.frame = frame->index;
     s.time_s = frame->time_s;
-    if (!mapped) {
+    // A moving camera's frame that its calibration does not map has no tip.
+    const auto to_pixel = [&](double behind_m) {
+      return calibration.PlaneToPixel({-behind_m, 0}, frame->index);
+    };
+    if (!to_pixel(0)) {
       out.push_back(s);
       continue;
     }
-    const FrameMap& map = *mapped;
     if (strips.empty()) {
       // The first frame: the board at rest, the tip at the origin.
       for (const double d : behind) {
-        const cv::Point2d p = map.ToPixel({-d, 0});
+        const cv::Point2d p = *to_pixel(d);
         // A strip cut by the picture's edge would hold the board off its
         // centre: such a column is not used.
         const GreyStrip strip = Strip(image, p.x, p.y - half, p.y + half);
@@ -160,7 +144,7 @@ std::vector<BoardLineSample> TrackBoardLine(const std::filesystem::path& video,
     std::vector<double> along;        // the column's rest distance behind the tip
     for (size_t j = 0; j < behind.size(); ++j) {
       if (strips[j].empty()) continue;
-      const cv::Point2d rest = map.ToPixel({-behind[j], 0});
+      const cv::Point2d rest = *to_pixel(behind[j]);
       const GreyStrip search = Strip(image, rest.x, rest.y - half - up, rest.y + half + down);
       const cv::Mat& region = search.pixels;
       if (region.empty() || region.rows <= strips[j].rows) continue;
@@ -180,7 +164,8 @@ std::vector<BoardLineSample> TrackBoardLine(const std::filesystem::path& video,
         if (curve < 0) offset += 0.5 * (a - c) / curve;
       }
       const double row = search.top + offset + inside[j];
-      points.push_back(map.ToPlane({static_cast<double>(std::lround(rest.x)), row}));
+      points.push_back(
+          calibration.PixelToPlane({static_cast<double>(std::lround(rest.x)), row}, frame->index));
       along.push_back(behind[j]);
     }
     if (static_cast<int>(points.size()) >= o.min_columns) {
@@ -194,7 +179,7 @@ std::vector<BoardLineSample> TrackBoardLine(const std::filesystem::path& video,
         for (size_t q = p + 1; q < points.size(); ++q)
           if (std::abs(points[q].x - points[p].x) > 1e-9)
             slopes.push_back((points[q].y - points[p].y) / (points[q].x - points[p].x));
-      const double b0 = Median(slopes);
+      const double b0 = slopes.empty() ? 0.0 : Median(slopes);
       for (const auto& p : points) intercepts.push_back(p.y - b0 * p.x);
       const double a0 = Median(intercepts);
       std::vector<double> off;
@@ -208,12 +193,11 @@ std::vector<BoardLineSample> TrackBoardLine(const std::filesystem::path& video,
         kept_along.push_back(along[p]);
       }
       if (static_cast<int>(kept.size()) >= o.min_columns) {
-        double sx = 0, sy = 0, sxx = 0, sxy = 0;
+        const std::optional<Line> fit = FitLine(kept);
+        const double b = fit ? fit->slope : b0;
         const double n = static_cast<double>(kept.size());
-        for (const auto& p : kept) sx += p.x, sy += p.y, sxx += p.x * p.x, sxy += p.x * p.y;
-        const double det = n * sxx - sx * sx;
-        const double b = std::abs(det) > 1e-12 ? (n * sxy - sx * sy) / det : b0;
-        const double a = (sy - b * sx) / n;
+        double a = 0;
+        for (const auto& p : kept) a += (p.y - b * p.x) / n;
         double sum = 0;
         for (const auto& p : kept) sum += std::pow(p.y - (a + b * p.x), 2) / (1 + b * b);
         // The tip: the nearest column's point carried along the line by its
@@ -229,16 +213,10 @@ std::vector<BoardLineSample> TrackBoardLine(const std::filesystem::path& video,
         // the end short by the line's end through the cubic term (2 % of the
         // depression over 0.3..0.9 m of a 2 m board, 0.6 % of a 3 m one).
         if (o.free_length_m > 0) {
-          double cx = 0, cy = 0, cxx = 0, cxy = 0;
-          for (size_t p = 0; p < kept.size(); ++p) {
-            const double x = -kept_along[p], y = 0.5 * std::pow(kept_along[p] / o.free_length_m, 3);
-            cx += x, cy += y, cxx += x * x, cxy += x * y;
-          }
-          const double cdet = n * cxx - cx * cx;
-          if (std::abs(cdet) > 1e-12) {
-            const double slope = (n * cxy - cx * cy) / cdet, short_by = (cy - slope * cx) / n;
-            s.tip_m.y = a / (1 + short_by);
-          }
+          std::vector<cv::Point2d> cubic;
+          for (const double d : kept_along)
+            cubic.emplace_back(-d, 0.5 * std::pow(d / o.free_length_m, 3));
+          if (const auto short_by = FitLine(cubic)) s.tip_m.y = a / (1 + short_by->intercept);
         }
         s.found = true;
         s.columns = static_cast<int>(kept.size());

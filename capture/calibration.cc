@@ -255,15 +255,19 @@ cv::Point2d CalibrationResult::PixelToPlane(const cv::Point2d& px, long frame) c
   // A registered camera's own pixel_to_plane is its first frame's: where no
   // frame is named (a scale at the picture's centre), that one.
   if (!moving_camera || (registered_camera && frame < 0)) return Apply(pixel_to_plane, u);
-  for (const auto& f : frames) {
-    if (f.frame == frame) {
-      if (!f.calibrated) {
-        throw Error("this frame has too few calibration tags for a homography", {.frame = frame});
-      }
-      return Apply(f.pixel_to_plane, u);
-    }
+  const PerFrame* f = FrameAt(frame);
+  if (!f) throw Error("frame not in the calibration", {.frame = frame});
+  if (!f->calibrated) {
+    throw Error("this frame has too few calibration tags for a homography", {.frame = frame});
   }
-  throw Error("frame not in the calibration", {.frame = frame});
+  return Apply(f->pixel_to_plane, u);
+}
+
+const CalibrationResult::PerFrame* CalibrationResult::FrameAt(long frame) const {
+  // In the order the video gave them.
+  const auto it = std::lower_bound(frames.begin(), frames.end(), frame,
+                                   [](const PerFrame& f, long k) { return f.frame < k; });
+  return it == frames.end() || it->frame != frame ? nullptr : &*it;
 }
 
 cv::Point2d CalibrationResult::PlaneToPixel(const cv::Point2d& m) const {
@@ -272,10 +276,9 @@ cv::Point2d CalibrationResult::PlaneToPixel(const cv::Point2d& m) const {
 
 std::optional<cv::Point2d> CalibrationResult::PlaneToPixel(const cv::Point2d& m, long frame) const {
   if (!moving_camera || frame < 0) return PlaneToPixel(m);
-  const auto it = std::lower_bound(frames.begin(), frames.end(), frame,
-                                   [](const PerFrame& f, long k) { return f.frame < k; });
-  if (it == frames.end() || it->frame != frame || !it->calibrated) return std::nullopt;
-  return DistortPoint(intrinsics, Apply(it->pixel_to_plane.inv(), m));
+  const PerFrame* f = FrameAt(frame);
+  if (!f || !f->calibrated) return std::nullopt;
+  return DistortPoint(intrinsics, Apply(f->pixel_to_plane.inv(), m));
 }
 
 namespace {

@@ -214,6 +214,8 @@ struct CalibrationResult {
   /// first frame's, or a static camera's, for frame < 0); none for a frame
   /// the calibration does not map.
   std::optional<cv::Point2d> PlaneToPixel(const cv::Point2d& m, long frame) const;
+  /// `frame`'s entry in `frames`, or none.
+  const PerFrame* FrameAt(long frame) const;
 };
 
 /// Calibrates from tag detections (all frames looked at, in order).

@@ -743,8 +743,10 @@ double WorstRegistrationErrorPx(const fs::path& scene, const fs::path& analysis)
 
 // A moving camera's clip analysed as a coach has it: registered, no tags,
 // the board's tip clicked in the first frame (the truth's), into
-// dir/analysis.
+// dir/analysis (dir made afresh).
 CliResult AnalyzeRegisteredWithoutTags(const fs::path& scene, const fs::path& dir) {
+  fs::remove_all(dir);
+  fs::create_directories(dir);
   const Json truth = ReadJson(scene / "truth.json");
   const Json& h = truth["camera"]["plane_to_undistorted_pixel"];
   std::ofstream(dir / "clip.yaml")
@@ -771,8 +773,6 @@ TEST(LowResolution, APanningTwoAndAHalfAt25FpsIn456x256IsTrackedToTheEntryAndRec
   const Json truth = ReadJson(scene / "truth.json");
   const double true_scale = truth["camera"]["scale_m_per_px_at_centre"];
   const fs::path dir = fs::temp_directory_path() / ("divelab_lowres_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
   const auto r = AnalyzeRegisteredWithoutTags(scene, dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Json s = ReadJson(dir / "analysis" / "summary.json");
@@ -925,8 +925,6 @@ TEST(RegisteredCamera, WithoutTagsTheFallScalesAPanningCameraAndTheBoardIsFollow
   const double true_scale = truth["camera"]["scale_m_per_px_at_centre"];
   const fs::path dir =
       fs::temp_directory_path() / ("divelab_registered_notags_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
   const auto r = AnalyzeRegisteredWithoutTags(scene, dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Json s = ReadJson(dir / "analysis" / "summary.json");
