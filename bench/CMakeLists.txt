@@ -4,7 +4,8 @@ add_executable(simulate_bench simulate_bench.cc)
 target_link_libraries(simulate_bench PRIVATE divelab_synth divelab_simulate divelab_kinematics
                       benchmark::benchmark)
 add_executable(capture_bench capture_bench.cc)
-target_link_libraries(capture_bench PRIVATE divelab_synth divelab_capture benchmark::benchmark)
+target_link_libraries(capture_bench PRIVATE divelab_synth divelab_digitize divelab_capture
+                      benchmark::benchmark)
 add_executable(pose_bench pose_bench.cc)
 target_link_libraries(pose_bench PRIVATE divelab_digitize benchmark::benchmark)
 target_compile_definitions(pose_bench PRIVATE DIVELAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

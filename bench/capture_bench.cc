@@ -1,8 +1,9 @@
 // Frames per second of video decoding alone, of decoding plus AprilTag
 // detection, at 1280x720 and 1920x1080, and of a panning and zooming camera's
 // registration (calibration.camera: registered) at 1280x720, and of the
-// board's end followed in the picture (no board tag) at 1280x720 (rendered
-// synthetic dives, H.264).
+// board's end followed in the picture (no board tag) at 1280x720, and of the
+// silhouette fallback for a tenth of the flight's frames lost by the pose
+// model at 1280x720 (rendered synthetic dives, H.264).
 //   build/bench/capture_bench --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 #include <unistd.h>
@@ -16,6 +17,7 @@
 #include "capture/camera_registration.h"
 #include "capture/video_source.h"
 #include "core/config.h"
+#include "digitize/silhouette.h"
 #include "synth/landmark_dive.h"
 #include "synth/scene.h"
 
@@ -28,6 +30,7 @@ using namespace divelab;
 struct Rendered {
   std::filesystem::path path;
   synth::SceneTruth truth;
+  LandmarkTrack track;  // the motion's landmarks (m), one row per frame
 };
 const Rendered& Render(int height_or_panning) {
   static std::map<int, Rendered> videos;
@@ -59,7 +62,7 @@ const Rendered& Render(int height_or_panning) {
   auto dive = synth::MakeLandmarkDive(motion);
   const auto path = dir / "video.mp4";
   const synth::SceneTruth truth = synth::RenderScene(scene, dive, motion, path);
-  return videos.emplace(height_or_panning, Rendered{path, truth}).first->second;
+  return videos.emplace(height_or_panning, Rendered{path, truth, dive.track}).first->second;
 }
 const std::filesystem::path& Video(int height_or_panning) { return Render(height_or_panning).path; }
 
@@ -112,15 +115,21 @@ void BM_Register(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
 }
 
+// A still camera's calibration, the renderer's (the tip at rest at the origin).
+capture::CalibrationResult StillCalibration(const Rendered& r) {
+  capture::CalibrationResult c;
+  c.plane_to_pixel = r.truth.plane_to_pixel;
+  c.pixel_to_plane = r.truth.plane_to_pixel.inv();
+  c.scale_m_per_px = r.truth.scale_m_per_px;
+  return c;
+}
+
 // Decoding and following the board's end in the picture (no board tag:
 // capture/board_line.h), a still camera's video, its calibration the
 // renderer's (the tip at rest at the origin).
 void BM_BoardLine(benchmark::State& state) {
   const Rendered& r = Render(static_cast<int>(state.range(0)));
-  capture::CalibrationResult c;
-  c.plane_to_pixel = r.truth.plane_to_pixel;
-  c.pixel_to_plane = r.truth.plane_to_pixel.inv();
-  c.scale_m_per_px = r.truth.scale_m_per_px;
+  const capture::CalibrationResult c = StillCalibration(r);
   long frames = 0;
   for (auto _ : state) {
     const auto track = capture::TrackBoardLine(r.path, {}, c, {});
@@ -131,8 +140,45 @@ void BM_BoardLine(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
 }
 
+// The silhouette fallback (digitize/silhouette.h): one pass over the video
+// for the background's pictures and the windows of the lost frames and
+// their seen neighbours; a tenth of the flight's frames taken from the
+// pose, a still camera's video, its calibration the renderer's.
+void BM_Silhouette(benchmark::State& state) {
+  const Rendered& r = Render(static_cast<int>(state.range(0)));
+  const capture::CalibrationResult c = StillCalibration(r);
+  LandmarkTrack base = r.track;
+  base.pose.assign(base.size(), PoseStatus::kSeen);
+  // The flight: the frames whose lowest landmark is above the board.
+  std::vector<size_t> flight;
+  for (size_t k = 0; k < base.size(); ++k) {
+    double lowest = INFINITY;
+    for (int l = 0; l < kLandmarkCount; ++l) lowest = std::min(lowest, base.y_m[l][k]);
+    if (lowest > 0.1) flight.push_back(k);
+  }
+  const size_t lose = std::max<size_t>(1, flight.size() / 10);
+  for (size_t i = 0; i < lose; ++i) {
+    const size_t k = flight[flight.size() / 2 - lose / 2 + i];
+    base.pose[k] = PoseStatus::kLost;
+    for (int l = 0; l < kLandmarkCount; ++l) base.x_m[l][k] = base.y_m[l][k] = NAN;
+  }
+  long frames = 0, measured = 0;
+  for (auto _ : state) {
+    LandmarkTrack track = base;
+    const auto report = digitize::MeasureSilhouettes(r.path, {}, {}, c, track);
+    frames += static_cast<long>(track.size());
+    measured = static_cast<long>(report.lost_frames.size());
+    benchmark::DoNotOptimize(track.silhouette_x_m.data());
+  }
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
+  state.counters["lost"] = static_cast<double>(lose);
+  state.counters["measured"] = static_cast<double>(measured);
+}
+
 BENCHMARK(BM_Register)->Arg(720)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_BoardLine)->Arg(720)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Silhouette)->Arg(720)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Decode)->Arg(720)->Arg(1080)->Unit(benchmark::kMillisecond)->UseRealTime();
 // Args: height, quad_decimate, threads.
 BENCHMARK(BM_DecodeAndDetect)

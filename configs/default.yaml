@@ -22,6 +22,8 @@ input:
                            #   counterpart (see far_side); of a near-side one an error naming the
                            #   landmark and frames (a pose model's track: the counterpart stands
                            #   in, or the frames count as without a pose)
+  silhouette_window_s: 0.3 # s, (0, 2]: the seen frames this close either side of a run of lost
+                           #   frames relate the silhouette's centroid to the CG there
   near_side: right         # right | left | auto: the body side facing the camera (our *_r
                            #   landmarks by divelab's convention; auto: the more confident side)
   far_side: substitute     # substitute | error: a far-side landmark hidden longer than max_gap_s
@@ -530,3 +532,8 @@ digitize:
     min_detector_score: 0.5  # 0..1: the detector's person score a candidate needs to be tried
     prediction: physics    # physics (centre on a parabola, turn at a constant rate) | constant_speed
     track_horizon_s: 0.5   # s, (0, 5]: a lost track is searched for along its predicted path this long
+  silhouette:              # where the pose model lost the diver: the silhouette (background subtraction)
+    enabled: true          #   gives a CG there, with a larger sd (see README, "The silhouette where the pose fails")
+    background_frames: 15  # >= 3: pictures sampled over the clip whose per-pixel median is the background
+    min_difference: 25     # (0, 255): least colour difference from the background that counts as the body
+    reference_window_s: 0.3  # s, (0, 2]: seen frames this close to a lost one are measured too

@@ -52,12 +52,20 @@ LandmarkTrack FromTable(const CsvTable& table) {
   const auto board_col = table.Column("board_tip_y_m");
   const auto board_x_col = table.Column("board_tip_x_m");
   const auto pose_col = table.Column("pose");
+  const auto sil_x_col = table.Column("silhouette_x_m");
+  const auto sil_y_col = table.Column("silhouette_y_m");
+  if (sil_x_col.has_value() != sil_y_col.has_value()) {
+    throw Error(fmt::format("'{}' needs its partner column '{}'",
+                            sil_x_col ? "silhouette_x_m" : "silhouette_y_m",
+                            sil_x_col ? "silhouette_y_m" : "silhouette_x_m"),
+                {.file = table.source, .line = table.header_line});
+  }
 
   // Every other column must be <landmark><suffix>.
   for (size_t c = 0; c < table.header.size(); ++c) {
     const std::string& name = table.header[c];
     if (name == "time_s" || name == "frame" || name == "board_tip_y_m" || name == "board_tip_x_m" ||
-        name == "pose") {
+        name == "pose" || name == "silhouette_x_m" || name == "silhouette_y_m") {
       continue;
     }
     bool ok = false;
@@ -80,7 +88,7 @@ LandmarkTrack FromTable(const CsvTable& table) {
                   {.file = table.source, .line = table.header_line},
                   "columns are time_s, frame, pose, <landmark>_x_m, <landmark>_y_m, "
                   "<landmark>_conf, <landmark>_x_px, <landmark>_y_px, <landmark>_filled, "
-                  "board_tip_x_m and board_tip_y_m");
+                  "board_tip_x_m, board_tip_y_m, silhouette_x_m and silhouette_y_m");
     }
   }
 
@@ -130,6 +138,10 @@ LandmarkTrack FromTable(const CsvTable& table) {
   if (board_col) track.board_tip_y_m.assign(n, kNaN);
   if (board_x_col) track.board_tip_x_m.assign(n, kNaN);
   if (pose_col) track.pose.assign(n, PoseStatus::kSeen);
+  if (sil_x_col) {
+    track.silhouette_x_m.assign(n, kNaN);
+    track.silhouette_y_m.assign(n, kNaN);
+  }
 
   for (size_t r = 0; r < n; ++r) {
     const int line = table.line_numbers[r];
@@ -221,6 +233,20 @@ LandmarkTrack FromTable(const CsvTable& table) {
       const auto b = ParseCsvNumber(table, r, *board_col);
       if (b) track.board_tip_y_m[r] = *b;
     }
+    if (sil_x_col) {
+      const auto x = ParseCsvNumber(table, r, *sil_x_col);
+      const auto y = ParseCsvNumber(table, r, *sil_y_col);
+      if (x.has_value() != y.has_value()) {
+        throw Error(
+            "a silhouette centroid needs both silhouette_x_m and silhouette_y_m",
+            {.file = table.source, .line = line, .key = x ? "silhouette_y_m" : "silhouette_x_m"},
+            "give both cells or neither");
+      }
+      if (x) {
+        track.silhouette_x_m[r] = *x;
+        track.silhouette_y_m[r] = *y;
+      }
+    }
   }
   if (const auto fault = FindTrackFault(track)) {
     throw Error(fault->message,
@@ -296,6 +322,13 @@ std::optional<TrackFault> FindTrackFault(const LandmarkTrack& t) {
         }
       }
     }
+    for (const auto* c : {&t.silhouette_x_m, &t.silhouette_y_m}) {
+      if (r < c->size() && std::isfinite((*c)[r]) && std::abs((*c)[r]) > kMaxPlaneDistanceM) {
+        return TrackFault{r, c == &t.silhouette_x_m ? "silhouette_x_m" : "silhouette_y_m",
+                          fmt::format("{} m from the board tip", (*c)[r]),
+                          "give positions in metres in the plane of the dive"};
+      }
+    }
     for (const auto* tip : {&t.board_tip_x_m, &t.board_tip_y_m}) {
       if (r < tip->size() && std::isfinite((*tip)[r]) && std::abs((*tip)[r]) > 10) {
         return TrackFault{r, tip == &t.board_tip_x_m ? "board_tip_x_m" : "board_tip_y_m",
@@ -350,6 +383,10 @@ std::string LandmarkCsvText(const LandmarkTrack& track) {
   }
   if (!track.board_tip_x_m.empty()) header.push_back("board_tip_x_m");
   if (track.has_board()) header.push_back("board_tip_y_m");
+  if (track.has_silhouette()) {
+    header.push_back("silhouette_x_m");
+    header.push_back("silhouette_y_m");
+  }
   // A track that breaks its invariants is never written: every reader of
   // landmarks.csv would reject it.
   CheckTrack(track);
@@ -372,6 +409,10 @@ std::string LandmarkCsvText(const LandmarkTrack& track) {
     }
     if (!track.board_tip_x_m.empty()) add(track.board_tip_x_m[k]);
     if (track.has_board()) add(track.board_tip_y_m[k]);
+    if (track.has_silhouette()) {
+      add(track.silhouette_x_m[k]);
+      add(track.silhouette_y_m[k]);
+    }
     w.AddCells(row);
   }
   return w.text();

@@ -11,6 +11,9 @@
 //   board_tip_y_m    optional; the tracked board tip (m), enables board-based phases
 //                    and the board parameter estimate
 //   board_tip_x_m    optional; its horizontal position (m)
+//   silhouette_x_m, silhouette_y_m   optional; the centroid of the diver's
+//                    silhouette (m) where digitize measured it (frames the pose
+//                    missed, and the seen frames beside them that relate it to the CG)
 //   pose             optional; per frame "seen", "predicted" or "lost": whether the
 //                    digitiser found the person in this frame (lost frames carry no
 //                    landmarks and are not gaps of any one landmark)
@@ -48,6 +51,12 @@ struct LandmarkTrack {
   std::vector<double> board_tip_x_m;
   /// Per frame; empty when the producer does not say (every frame seen).
   std::vector<PoseStatus> pose;
+  /// The diver's silhouette centroid (m), from background subtraction
+  /// (digitize/silhouette.h); empty when not measured, NaN in a frame it
+  /// was not. The kinematics stage relates it to the CG in the seen frames
+  /// and uses it, with its larger sd, where the pose was lost.
+  std::vector<double> silhouette_x_m, silhouette_y_m;
+  bool has_silhouette() const { return !silhouette_x_m.empty(); }
   /// Image positions (px), when known (written, not read: the kinematics
   /// stage works in metres). Empty vectors when unknown.
   std::array<std::vector<double>, kLandmarkCount> x_px, y_px;

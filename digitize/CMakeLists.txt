@@ -23,7 +23,8 @@ find_library(OPENBLAS_LIBRARY openblas
   PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread NO_DEFAULT_PATH REQUIRED)
 # tflite/: the inference engine (the model loader, its layers and kernels);
 # the rest: the pose backend on it, the marker backend, imports, tracking.
-add_library(divelab_digitize import.cc markers.cc person_detector.cc pose.cc tracking.cc
+add_library(divelab_digitize import.cc markers.cc median_background.cc person_detector.cc pose.cc
+            silhouette.cc tracking.cc
             tflite/depthwise_layer.cc tflite/pointwise_layer.cc tflite/tflite_model.cc)
 add_dependencies(divelab_digitize divelab_tflite_schema)
 target_include_directories(divelab_digitize SYSTEM PUBLIC ${TFLITE_GENERATED_DIR})

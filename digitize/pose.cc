@@ -16,6 +16,7 @@
 #include "core/data_path.h"
 #include "core/error.h"
 #include "core/numeric.h"
+#include "digitize/median_background.h"
 #include "digitize/person_detector.h"
 
 namespace divelab::digitize {
@@ -84,27 +85,15 @@ class PersonFinder {
       if (wanted) samples.push_back(Small(frame->image));
     }
     if (samples.size() < 3) return;  // too few frames to tell motion from background
-    background_ = cv::Mat(samples[0].size(), CV_8UC3);
-    std::vector<unsigned char> values(samples.size());
-    const int n = samples[0].rows * samples[0].cols * 3;
-    for (int k = 0; k < n; ++k) {
-      for (std::size_t s = 0; s < samples.size(); ++s) values[s] = samples[s].data[k];
-      std::nth_element(values.begin(), values.begin() + static_cast<long>(values.size() / 2),
-                       values.end());
-      background_.data[k] = values[values.size() / 2];
-    }
+    background_ = PerPixelMedian(samples);
   }
 
   // Bounding boxes (full-resolution pixels) of moving regions, largest first.
   std::vector<cv::Rect2d> Candidates(const cv::Mat& bgr) const {
     std::vector<cv::Rect2d> boxes;
     if (background_.empty()) return boxes;
-    cv::Mat small = Small(bgr), diff, mask;
-    cv::absdiff(small, background_, diff);
-    std::vector<cv::Mat> channels;
-    cv::split(diff, channels);
-    cv::max(channels[0], channels[1], mask);
-    cv::max(mask, channels[2], mask);
+    const cv::Mat small = Small(bgr);
+    cv::Mat mask = ColourDifference(small, background_);
     cv::threshold(mask, mask, options_.foreground_threshold, 255, cv::THRESH_BINARY);
     const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3});
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN, kernel);

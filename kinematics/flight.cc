@@ -125,7 +125,8 @@ FlightFit FitFlight(const FlightOptions& options, const FlightData& d, int takeo
     if (std::isfinite(cy[static_cast<size_t>(k)]) && std::isfinite(cx[static_cast<size_t>(k)]) &&
         c >= options.min_cg_confidence && c > 0) {
       use.push_back(k);
-      confidence.push_back(c);
+      confidence.push_back(
+          c * (d.sample_weight != nullptr ? (*d.sample_weight)[static_cast<size_t>(k)] : 1.0));
     } else {
       ++fit.skipped_samples;
     }

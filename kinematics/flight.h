@@ -79,6 +79,9 @@ struct FlightData {
   const std::vector<double>* cg_confidence = nullptr;  // null: every known sample counts fully
   const std::vector<double>* smoothed_y_m = nullptr;
   const std::vector<double>* smoothed_vy_m_per_s = nullptr;
+  // Per sample, a weight beside the confidence (a CG from the silhouette
+  // is less certain than one from the pose); null: 1. Not a threshold.
+  const std::vector<double>* sample_weight = nullptr;
 };
 
 /// Fits the flight parabola to the CG samples after take-off, from

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <numeric>
+#include <optional>
 
 #include "core/atomic_file.h"
 #include "core/csv.h"
@@ -833,6 +834,215 @@ void CentresOfMass(const KinematicsOptions& o, SegmentModel& model, const Smooth
   }
 }
 
+namespace silhouette {
+
+// The silhouette centroid's offset from the pose's CG in seen frames.
+struct Offset {
+  double t, x, y;
+};
+
+// The offset at the ends of a gap: the median of the three seen frames
+// nearest it on that side, at their median time.
+Offset End(const std::vector<Offset>& side, bool last_three) {
+  const size_t m = std::min<size_t>(3, side.size());
+  std::vector<double> t, x, y;
+  for (size_t i = 0; i < m; ++i) {
+    const Offset& o = side[last_three ? side.size() - 1 - i : i];
+    t.push_back(o.t);
+    x.push_back(o.x);
+    y.push_back(o.y);
+  }
+  return {Median(t), Median(x), Median(y)};
+}
+
+// The offset across a gap: a straight line between its ends, or the one
+// end's offset held.
+Offset Across(const std::optional<Offset>& before, const std::optional<Offset>& after, double t) {
+  if (before && after) {
+    const double u = (t - before->t) / (after->t - before->t);
+    return {t, before->x + u * (after->x - before->x), before->y + u * (after->y - before->y)};
+  }
+  return before ? Offset{t, before->x, before->y} : Offset{t, after->x, after->y};
+}
+
+// How well that predicts a gap of `length` samples inside the seen frames
+// themselves: the RMS error (each axis) over every such gap that has three
+// seen frames either side (or on the one side a one-sided gap has); NaN
+// where none fits.
+double CrossValidated(const std::vector<Offset>& side, size_t length, bool two_sided,
+                      bool gap_after) {
+  double square = 0;
+  long count = 0;
+  for (size_t p = 0; p + length <= side.size(); ++p) {
+    const bool room_before = p >= 3, room_after = p + length + 3 <= side.size();
+    std::optional<Offset> before, after;
+    if (two_sided) {
+      if (!room_before || !room_after) continue;
+      before =
+          End({side.begin() + static_cast<long>(p) - 3, side.begin() + static_cast<long>(p)}, true);
+      after = End({side.begin() + static_cast<long>(p + length),
+                   side.begin() + static_cast<long>(p + length + 3)},
+                  false);
+    } else if (gap_after) {
+      if (!room_before) continue;
+      before =
+          End({side.begin() + static_cast<long>(p) - 3, side.begin() + static_cast<long>(p)}, true);
+    } else {
+      if (!room_after) continue;
+      after = End({side.begin() + static_cast<long>(p + length),
+                   side.begin() + static_cast<long>(p + length + 3)},
+                  false);
+    }
+    for (size_t i = p; i < p + length; ++i) {
+      const Offset o = Across(before, after, side[i].t);
+      square += std::pow(o.x - side[i].x, 2) + std::pow(o.y - side[i].y, 2);
+      count += 2;
+    }
+  }
+  return count > 0 ? std::sqrt(square / static_cast<double>(count)) : std::nan("");
+}
+
+}  // namespace silhouette
+
+// Where the pose was lost, the CG from the diver's silhouette
+// (digitize/silhouette.h): its centroid plus its offset from the pose's CG,
+// which turns and changes with the body (a pike's centroid and CG part by
+// 10 cm), taken from the seen frames either side of each lost run and
+// drawn straight across it (held from the one side at a run's end). Its sd
+// has three parts: the pose CG's own scatter; how well drawing straight
+// across a gap that long predicts the seen frames' own offsets (a
+// cross-validation); and, at a run with both sides, how far the offset's
+// far end departs from where its near side was heading, spread over the
+// gap as a bridge (largest at its middle). The flight fit weighs each
+// sample by the pose CG's scatter over that sd, squared, as a
+// least-squares fit of samples with two sds would.
+void CgFromSilhouettes(const KinematicsOptions& o, const LandmarkTrack& track, Kinematics& out) {
+  using silhouette::Offset;
+  const size_t n = out.time_s.size();
+  out.cg_from_silhouette.assign(n, 0);
+  out.silhouette_sd_m.assign(n, std::nan(""));
+  if (!track.has_silhouette()) return;
+  auto has_silhouette = [&](size_t k) {
+    return std::isfinite(track.silhouette_x_m[k]) && std::isfinite(track.silhouette_y_m[k]);
+  };
+  auto reference = [&](size_t k) {
+    return has_silhouette(k) && !out.pose_lost[k] && std::isfinite(out.raw_cg_x_m[k]) &&
+           std::isfinite(out.raw_cg_y_m[k]);
+  };
+  auto offset = [&](size_t k) {
+    return Offset{out.time_s[k], out.raw_cg_x_m[k] - track.silhouette_x_m[k],
+                  out.raw_cg_y_m[k] - track.silhouette_y_m[k]};
+  };
+  std::vector<double> scatter;
+  for (size_t k = 0; k < n; ++k) {
+    if (reference(k) && std::isfinite(out.cg_x_m[k]) && std::isfinite(out.cg_y.y_m[k])) {
+      scatter.push_back(out.raw_cg_x_m[k] - out.cg_x_m[k]);
+      scatter.push_back(out.raw_cg_y_m[k] - out.cg_y.y_m[k]);
+    }
+  }
+  auto spread = [](std::vector<double> v) {
+    const double centre = Median(v);
+    for (double& x : v) x = std::abs(x - centre);
+    return 1.4826 * Median(v);
+  };
+  const double pose_sd = scatter.size() >= 6 ? std::max(spread(scatter), 1e-3) : std::nan("");
+  std::vector<long> unrelated;
+  for (size_t k = 0; k < n;) {
+    if (!(out.pose_lost[k] && has_silhouette(k))) {
+      ++k;
+      continue;
+    }
+    size_t end = k;
+    while (end < n && out.pose_lost[end] && has_silhouette(end)) ++end;
+    const double window = o.input.silhouette_window_s;
+    std::vector<Offset> before, after;
+    for (size_t j = 0; j < n; ++j) {
+      if (!reference(j)) continue;
+      if (j < k && out.time_s[j] >= out.time_s[k] - window) before.push_back(offset(j));
+      if (j >= end && out.time_s[j] <= out.time_s[end - 1] + window) after.push_back(offset(j));
+    }
+    const bool two_sided = before.size() >= 3 && after.size() >= 3;
+    const size_t length = end - k;
+    std::optional<Offset> near_before, near_after;
+    if (before.size() >= 3) near_before = silhouette::End(before, true);
+    if (after.size() >= 3) near_after = silhouette::End(after, false);
+    if (two_sided) {
+      // Drawn straight across: only the ends count.
+    } else if (near_before) {
+      near_after.reset();
+    }
+    double cv = std::nan("");
+    if (near_before || near_after) {
+      std::vector<double> errors;
+      for (const auto* side : {&before, &after}) {
+        const double e = silhouette::CrossValidated(*side, length, two_sided, !near_after);
+        if (std::isfinite(e)) errors.push_back(e);
+      }
+      if (!errors.empty()) cv = *std::max_element(errors.begin(), errors.end());
+    }
+    if (!std::isfinite(cv) || !std::isfinite(pose_sd)) {
+      for (size_t j = k; j < end; ++j) unrelated.push_back(out.frame[j]);
+      k = end;
+      continue;
+    }
+    // Where the near side's own trend (a line through its seen frames)
+    // would have put the far end, against where it is.
+    double departure = 0;
+    if (two_sided) {
+      Eigen::MatrixXd a(static_cast<Eigen::Index>(before.size()), 2);
+      Eigen::MatrixXd b(static_cast<Eigen::Index>(before.size()), 2);
+      for (size_t i = 0; i < before.size(); ++i) {
+        const auto r = static_cast<Eigen::Index>(i);
+        a(r, 0) = 1;
+        a(r, 1) = before[i].t - near_before->t;
+        b(r, 0) = before[i].x;
+        b(r, 1) = before[i].y;
+      }
+      const Eigen::MatrixXd line = a.colPivHouseholderQr().solve(b);
+      const double dt = near_after->t - near_before->t;
+      departure = std::hypot(near_after->x - (line(0, 0) + line(1, 0) * dt),
+                             near_after->y - (line(0, 1) + line(1, 1) * dt)) /
+                  std::sqrt(2.0);
+    }
+    std::vector<double> c;
+    for (size_t j = 0; j < n; ++j)
+      if (reference(j) && out.time_s[j] >= out.time_s[k] - window &&
+          out.time_s[j] <= out.time_s[end - 1] + window)
+        c.push_back(out.cg_confidence[j]);
+    for (size_t j = k; j < end; ++j) {
+      const Offset at = silhouette::Across(near_before, near_after, out.time_s[j]);
+      const double u =
+          two_sided
+              ? std::clamp((out.time_s[j] - near_before->t) / (near_after->t - near_before->t), 0.0,
+                           1.0)
+              : 0.0;
+      const double sd =
+          std::sqrt(pose_sd * pose_sd + cv * cv + departure * departure * u * (1 - u));
+      out.raw_cg_x_m[j] = track.silhouette_x_m[j] + at.x;
+      out.raw_cg_y_m[j] = track.silhouette_y_m[j] + at.y;
+      out.silhouette_sd_m[j] = sd;
+      out.cg_from_silhouette[j] = 1;
+      out.cg_confidence[j] = Median(c);
+      out.silhouette_frames.push_back(out.frame[j]);
+      out.silhouette_cg_sd_m = std::max(out.silhouette_cg_sd_m, sd);
+    }
+    k = end;
+  }
+  out.silhouette_pose_sd_m = std::isfinite(pose_sd) ? pose_sd : 0;
+  if (!unrelated.empty()) {
+    out.warnings.push_back(fmt::format(
+        "the diver's silhouette was measured in lost frames {}, but too few seen frames beside "
+        "them relate it to the CG: those frames have no CG",
+        FrameRanges(unrelated)));
+  }
+  if (!out.silhouette_frames.empty()) {
+    out.warnings.push_back(fmt::format(
+        "the pose was lost in frames {}: their CG comes from the diver's silhouette, within "
+        "{:.0f} mm (sd; the pose's CG scatters {:.0f} mm), weighed accordingly in the flight's fit",
+        FrameRanges(out.silhouette_frames), 1000 * out.silhouette_cg_sd_m, 1000 * pose_sd));
+  }
+}
+
 // A diver stands on the board head up. Landmarks whose y points down, or
 // whose x and y are exchanged, still give phases and a flight, and numbers
 // that look like results (a negative apex, a body falling upward): the
@@ -1076,8 +1286,21 @@ void RefineFloorEvents(const FlightOptions& flight, const FlightData& data, Kine
 // into the touchdown; the check that the CG falls at g. Returns the last
 // frame of the flight in the air.
 int FitFlights(const KinematicsOptions& o, const LandmarkTrack& track, Kinematics& out) {
-  const FlightData flight_data{&out.time_s,        &out.raw_cg_x_m, &out.raw_cg_y_m,
-                               &out.cg_confidence, &out.cg_y.y_m,   &out.cg_y.vy_m_per_s};
+  std::vector<double> weight;
+  if (!out.silhouette_frames.empty()) {
+    weight.assign(out.time_s.size(), 1.0);
+    for (size_t k = 0; k < weight.size(); ++k) {
+      if (out.cg_from_silhouette[k])
+        weight[k] = std::pow(out.silhouette_pose_sd_m / out.silhouette_sd_m[k], 2);
+    }
+  }
+  const FlightData flight_data{&out.time_s,
+                               &out.raw_cg_x_m,
+                               &out.raw_cg_y_m,
+                               &out.cg_confidence,
+                               &out.cg_y.y_m,
+                               &out.cg_y.vy_m_per_s,
+                               weight.empty() ? nullptr : &weight};
   // A CG from the body model carries the pose model's keypoint offsets.
   FlightOptions flight = o.flight;
   if (out.body_model.fitted())
@@ -1519,6 +1742,7 @@ Kinematics ComputeKinematics(const KinematicsOptions& options, const LandmarkTra
   for (const auto& w : out.phases.warnings) out.warnings.push_back(w);
   const MeasuredLandmarks measured = Measured(prepared, sm, n);
   CentresOfMass(o, model, sm, measured, out);
+  CgFromSilhouettes(o, track, out);
   out.angles = ComputeJointAngles(out.facing_sign, sm.px, sm.py);
 
   const int flight_to = FitFlights(o, track, out);

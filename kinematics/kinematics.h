@@ -119,8 +119,16 @@ struct Kinematics {
   std::vector<double> cg_x_m, cg_vx_m_per_s, cg_ax_m_per_s2;
   /// The contact point with the board: the mean of the two toes (smoothed).
   VerticalKinematics toe_y;
-  /// CG from the unsmoothed landmarks (NaN where a landmark is missing).
+  /// CG from the unsmoothed landmarks (NaN where a landmark is missing;
+  /// from the silhouette where the pose was lost and it was measured).
   std::vector<double> raw_cg_x_m, raw_cg_y_m;
+  /// Frames whose raw CG came from the diver's silhouette; per sample, the
+  /// sd of that CG (m, each axis; NaN elsewhere); the largest of them; and
+  /// the pose CG's own scatter, against which the flight fit weighs them.
+  std::vector<long> silhouette_frames;
+  std::vector<uint8_t> cg_from_silhouette;
+  std::vector<double> silhouette_sd_m;
+  double silhouette_cg_sd_m = 0, silhouette_pose_sd_m = 0;
   JointAngles angles;
   /// [pattern][sample], m/s^2.
   std::array<std::vector<double>, kMovementPatternCount> movement_patterns;

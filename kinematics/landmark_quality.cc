@@ -60,6 +60,10 @@ void InputOptions::Check() const {
     throw Error(fmt::format("must be in [0, 1), got {}", min_confidence),
                 {.key = "input.min_confidence"});
   }
+  if (!(silhouette_window_s > 0 && silhouette_window_s <= 2)) {
+    throw Error(fmt::format("must be in (0, 2] s, got {}", silhouette_window_s),
+                {.key = "input.silhouette_window_s"});
+  }
   if (!(max_gap_s >= 0 && max_gap_s <= 1)) {
     throw Error(fmt::format("must be in [0, 1] s, got {}", max_gap_s), {.key = "input.max_gap_s"});
   }

@@ -42,6 +42,9 @@ struct InputOptions {
   double min_confidence = 0.2;
   /// Longest run of missing samples of one landmark that may be bridged (s).
   double max_gap_s = 0.10;
+  /// Where the pose was lost and the silhouette measured: the seen frames
+  /// this close (s) either side of a lost run relate its centroid to the CG.
+  double silhouette_window_s = 0.3;
   /// Which body side faces the camera: right (our *_r landmarks), left, or
   /// auto (the side the digitiser was more confident about).
   NearSide near_side = NearSide::kRight;

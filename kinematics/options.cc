@@ -78,6 +78,7 @@ KinematicsOptions ReadKinematicsOptions(const ConfigSection& root) {
   const ConfigSection input = root.Section("input");
   o.input.min_confidence = input.GetDouble("min_confidence", o.input.min_confidence);
   o.input.max_gap_s = input.GetDouble("max_gap_s", o.input.max_gap_s);
+  o.input.silhouette_window_s = input.GetDouble("silhouette_window_s", o.input.silhouette_window_s);
   o.input.near_side = input.GetEnum(
       "near_side", o.input.near_side,
       {{NearSide::kAuto, "auto"}, {NearSide::kRight, "right"}, {NearSide::kLeft, "left"}});

@@ -85,7 +85,10 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
   for (size_t k = 0; k < n; ++k) {
     std::vector<std::string> c = {std::to_string(r.frame[k]), FormatNumber(r.time_s[k]),
                                   PhaseAt(r.phases, static_cast<int>(k)),
-                                  !r.pose_lost.empty() && r.pose_lost[k] ? "lost" : "seen"};
+                                  !r.cg_from_silhouette.empty() && r.cg_from_silhouette[k]
+                                      ? "silhouette"
+                                  : !r.pose_lost.empty() && r.pose_lost[k] ? "lost"
+                                                                           : "seen"};
     for (int b = 0; b < kBodySegmentCount; ++b) {
       c.push_back(FormatNumber(r.segments[b].y_m[k]));
       c.push_back(FormatNumber(r.segments[b].vy_m_per_s[k]));
@@ -315,6 +318,9 @@ void WriteKinematicsOutputs(const std::filesystem::path& dir, const Kinematics& 
       {"near_side", r.near_right ? "right" : "left"},
       {"landmarks",
        {{"lost_frames", r.lost_frames},
+        {"silhouette_frames", r.silhouette_frames},
+        {"silhouette_cg_sd_m", r.silhouette_cg_sd_m},
+        {"silhouette_pose_cg_sd_m", r.silhouette_pose_sd_m},
         {"misread_leg_frames", r.misread_leg_frames},
         {"misread_flight_frames", r.misread_flight_frames},
         {"substituted_samples", substituted},
@@ -477,9 +483,14 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
   k.toe_y.ay_m_per_s2 = reader.Column(kin, "toe_ay_m_per_s2", true);
   const auto pose_col = kin.Column("pose");
   if (pose_col) {
-    for (size_t r = 0; r < n; ++r) k.pose_lost.push_back(kin.rows[r][*pose_col] == "lost");
+    for (size_t r = 0; r < n; ++r) {
+      const std::string& pose = kin.rows[r][*pose_col];
+      k.pose_lost.push_back(pose == "lost" || pose == "silhouette");
+      k.cg_from_silhouette.push_back(pose == "silhouette");
+    }
   } else {
     k.pose_lost.assign(n, 0);
+    k.cg_from_silhouette.assign(n, 0);
   }
   // The angle columns: every header of the form *_deg that is not a rotation column.
   for (size_t c = 0; c < kin.header.size(); ++c) {
@@ -634,6 +645,11 @@ Kinematics ReadKinematicsOutputs(const std::filesystem::path& dir) {
     k.near_right = params.at("near_side").get<std::string>() == "right";
     k.lost_frames = params.at("landmarks").at("lost_frames").get<long>();
     k.misread_leg_frames = params.at("landmarks").value("misread_leg_frames", 0L);
+    if (params.at("landmarks").contains("silhouette_frames")) {
+      k.silhouette_frames = params.at("landmarks").at("silhouette_frames").get<std::vector<long>>();
+      k.silhouette_cg_sd_m = params.at("landmarks").value("silhouette_cg_sd_m", 0.0);
+      k.silhouette_pose_sd_m = params.at("landmarks").value("silhouette_pose_cg_sd_m", 0.0);
+    }
     k.misread_flight_frames = params.at("landmarks").value("misread_flight_frames", 0L);
     for (int l = 0; l < kLandmarkCount; ++l) {
       const std::string name(LandmarkName(static_cast<Landmark>(l)));

@@ -296,7 +296,11 @@ class Controller {
     DigitizeResult r =
         RunDigitize(o_, in_.video, a_.calibration ? &*a_.calibration : nullptr, &progress_);
     for (const auto& w : r.warnings) Warn(Stage::kDigitize, w);
-    if (gravity) ScaleTheLandmarks(r.track);
+    if (gravity) {
+      ScaleTheLandmarks(r.track);
+      MeasureSilhouettes(o_, in_.video, *a_.calibration, r);
+      for (const auto& w : r.silhouette.warnings) Warn(Stage::kDigitize, w);
+    }
     const std::string board = FollowTheBoard(r.track);
     if (Writes()) {
       ManifestInputs inputs = Inputs({});
@@ -312,7 +316,12 @@ class Controller {
     a_.landmarks = ParseLandmarkCsv(LandmarkCsvText(r.track), r.track.source);
     long seen = 0;
     for (size_t k = 0; k < a_.landmarks->size(); ++k) seen += a_.landmarks->lost(k) ? 0 : 1;
-    return fmt::format("{} frames, person seen in {}{}", a_.landmarks->size(), seen, board);
+    const std::string silhouette =
+        r.silhouette.lost_frames.empty()
+            ? ""
+            : fmt::format(", the silhouette in {} lost", r.silhouette.lost_frames.size());
+    return fmt::format("{} frames, person seen in {}{}{}", a_.landmarks->size(), seen, board,
+                       silhouette);
   }
 
   // A springboard without a board tag: its end followed in the picture

@@ -17,6 +17,7 @@ PipelineOptions ReadPipelineOptions(const ConfigSection& root,
   o.digitize.pose = digitize::ReadPoseOptions(root);
   o.digitize.markers = digitize::ReadMarkerOptions(root);
   o.digitize.tracking = digitize::ReadTrackingOptions(root);
+  o.digitize.silhouette = digitize::ReadSilhouetteOptions(root);
   o.import = digitize::ReadImportOptions(root);
   o.kinematics = kinematics::ReadKinematicsOptions(root);
   o.simulate = simulate::ReadSimulateConfig(root, config_dir);
@@ -28,6 +29,7 @@ PipelineOptions ReadPipelineOptions(const ConfigSection& root,
   o.practice.board_height_above_water_m = o.kinematics.entry.board_height_above_water_m;
   // The track of the markerless backend ends at the entry (board tip at 0).
   o.digitize.pose.water_y_m = -o.kinematics.entry.board_height_above_water_m;
+  o.digitize.silhouette.water_y_m = o.digitize.pose.water_y_m;
   // The body model's contact prior: the board the simulation will use.
   o.kinematics.contact_board_stiffness_n_per_m = o.simulate.simulation.board.stiffness_n_per_m;
   o.kinematics.contact_board_effective_mass_kg = o.simulate.simulation.board.effective_mass_kg;

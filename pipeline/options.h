@@ -14,6 +14,7 @@
 #include "digitize/import.h"
 #include "digitize/markers.h"
 #include "digitize/pose.h"
+#include "digitize/silhouette.h"
 #include "digitize/tracking.h"
 #include "kinematics/kinematics.h"
 #include "pipeline/athlete_store.h"
@@ -30,6 +31,7 @@ struct DigitizeOptions {
   digitize::PoseOptions pose;
   digitize::MarkerOptions markers;
   digitize::TrackingOptions tracking;
+  digitize::SilhouetteOptions silhouette;
   /// Write overlay.mp4 (the video with the landmarks drawn) beside landmarks.csv.
   bool overlay = true;
 };

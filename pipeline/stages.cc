@@ -97,7 +97,16 @@ DigitizeResult RunDigitize(const PipelineOptions& o, const fs::path& video,
   if (calibration != nullptr) AttachBoardTip(*calibration, r.track);
   r.tracking = digitize::CleanTrack(r.track, o.digitize.tracking);
   for (const auto& w : r.tracking.warnings) r.warnings.push_back(w);
+  if (calibration != nullptr) MeasureSilhouettes(o, video, *calibration, r);
   return r;
+}
+
+void MeasureSilhouettes(const PipelineOptions& o, const fs::path& video,
+                        const capture::CalibrationResult& calibration, DigitizeResult& r) {
+  if (!o.digitize.silhouette.enabled) return;
+  r.silhouette =
+      digitize::MeasureSilhouettes(video, o.video, o.digitize.silhouette, calibration, r.track);
+  for (const auto& w : r.silhouette.warnings) r.warnings.push_back(w);
 }
 
 void WriteLandmarksFolder(const fs::path& folder, const DigitizeResult& r, const PipelineOptions& o,
@@ -124,6 +133,10 @@ void WriteLandmarksFolder(const fs::path& folder, const DigitizeResult& r, const
                     {"filled_samples", r.tracking.filled_samples},
                     {"swapped_frames", r.tracking.swapped_frames.size()},
                     {"board_tip_tracked", r.track.has_board()},
+                    {"silhouette",
+                     {{"lost_frames", r.silhouette.lost_frames},
+                      {"reference_frames", r.silhouette.reference_frames},
+                      {"missed_frames", r.silhouette.missed_frames}}},
                     {"warnings", r.warnings}};
   WriteFileAtomically(writer.path() / "digitize.json", report.dump(2) + "\n");
   if (o.digitize.overlay) {

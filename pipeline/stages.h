@@ -47,10 +47,16 @@ void WriteCalibrationFolder(const std::filesystem::path& folder,
 
 struct DigitizeResult {
   LandmarkTrack track;
-  digitize::PoseReport pose;          // the BlazePose backend's report
-  digitize::TrackingReport tracking;  // the clean-up's (swaps, filled gaps)
+  digitize::PoseReport pose;              // the BlazePose backend's report
+  digitize::TrackingReport tracking;      // the clean-up's (swaps, filled gaps)
+  digitize::SilhouetteReport silhouette;  // the frames the silhouette served
   std::vector<std::string> warnings;
 };
+
+/// The silhouette fallback (digitize.silhouette) on a track in metres:
+/// the lost frames' silhouette centroids and the seen frames' beside them.
+void MeasureSilhouettes(const PipelineOptions& options, const std::filesystem::path& video,
+                        const capture::CalibrationResult& calibration, DigitizeResult& result);
 
 /// Landmarks from the video with the configured backend, the board tip's
 /// track attached from the calibration, cleaned up over time.

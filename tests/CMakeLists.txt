@@ -87,7 +87,7 @@ if(DIVELAB_BUILD_E2E)
                    -DSCENES=${DIVELAB_TEST_SCENES} -P ${CMAKE_CURRENT_SOURCE_DIR}/e2e/render_scenes.cmake)
   set_tests_properties(render_scenes PROPERTIES FIXTURES_SETUP scenes LABELS e2e TIMEOUT 900)
   add_executable(divelab_e2e_tests e2e/analyze_test.cc e2e/markerless_test.cc e2e/practice_test.cc
-                 e2e/dry_land_test.cc)
+                 e2e/dry_land_test.cc e2e/silhouette_test.cc)
   target_link_libraries(divelab_e2e_tests PRIVATE divelab_report divelab_pipeline divelab_digitize divelab_kinematics divelab_core
                         nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   target_compile_definitions(divelab_e2e_tests PRIVATE
