@@ -241,6 +241,7 @@ SilhouetteReport MeasureSilhouettes(const std::filesystem::path& video,
   // The background's pictures, spread evenly over the clip.
   std::map<long, size_t> sample_of_frame;
   const int count = std::min<int>(options.background_frames, static_cast<int>(n));
+  if (count < 3) return report;  // too short a clip for a background
   for (int i = 0; i < count; ++i) {
     const size_t k =
         static_cast<size_t>(std::lround(static_cast<double>(i) * (n - 1) / (count - 1)));

@@ -1031,8 +1031,9 @@ void CgFromSilhouettes(const KinematicsOptions& o, const LandmarkTrack& track, K
   out.silhouette_pose_sd_m = std::isfinite(pose_sd) ? pose_sd : 0;
   if (!unrelated.empty()) {
     out.warnings.push_back(fmt::format(
-        "the diver's silhouette was measured in lost frames {}, but too few seen frames beside "
-        "them relate it to the CG: those frames have no CG",
+        "the diver's silhouette is known in frames {}, where the pose was lost or set aside, but "
+        "too few seen frames beside them (input.silhouette_window_s) relate it to the CG: those "
+        "frames have no CG",
         FrameRanges(unrelated)));
   }
   if (!out.silhouette_frames.empty()) {

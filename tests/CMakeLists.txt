@@ -25,6 +25,7 @@ add_executable(divelab_tests
   digitize/markers_test.cc
   digitize/person_detector_test.cc
   digitize/pose_test.cc
+  digitize/silhouette_test.cc
   digitize/somersault_test.cc
   digitize/tflite/tflite_model_test.cc
   digitize/tracking_test.cc
