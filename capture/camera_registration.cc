@@ -271,9 +271,13 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
   o.Check();
   VideoSource source(video, video_options);
   // Four times the corners wanted, then spread (Detect); a low FAST
-  // threshold finds the faint texture of walls and water too.
+  // threshold finds the faint texture of walls and water too. Four pyramid
+  // levels (scales to 1.2^3 = 1.7 times the first frame's; a frame zoomed
+  // further is matched through the one before it): with eight the pass took
+  // 2.06 s on BM_Register and 1.43 s with four, the rendered pans' static
+  // points as close (1.80 and 1.76 px at 1280x720); with three, 2.14 px.
   const cv::Ptr<cv::ORB> orb =
-      cv::ORB::create(4 * o.features, 1.2f, 8, 31, 0, 2, cv::ORB::HARRIS_SCORE, 31, 8);
+      cv::ORB::create(4 * o.features, 1.2f, 4, 31, 0, 2, cv::ORB::HARRIS_SCORE, 31, 8);
   const int per_cell = o.features / 48;
   CameraRegistration r;
   // Each frame's matches to the first (at most kKept of them: a clip's
