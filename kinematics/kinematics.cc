@@ -956,21 +956,20 @@ void CgFromSilhouettes(const KinematicsOptions& o, const LandmarkTrack& track, K
     while (end < n && out.pose_lost[end] && has_silhouette(end)) ++end;
     const double window = o.input.silhouette_window_s;
     std::vector<Offset> before, after;
+    std::vector<double> confidences;
     for (size_t j = 0; j < n; ++j) {
       if (!reference(j)) continue;
-      if (j < k && out.time_s[j] >= out.time_s[k] - window) before.push_back(offset(j));
-      if (j >= end && out.time_s[j] <= out.time_s[end - 1] + window) after.push_back(offset(j));
+      const bool is_before = j < k && out.time_s[j] >= out.time_s[k] - window;
+      const bool is_after = j >= end && out.time_s[j] <= out.time_s[end - 1] + window;
+      if (is_before) before.push_back(offset(j));
+      if (is_after) after.push_back(offset(j));
+      if (is_before || is_after) confidences.push_back(out.cg_confidence[j]);
     }
     const bool two_sided = before.size() >= 3 && after.size() >= 3;
     const size_t length = end - k;
     std::optional<Offset> near_before, near_after;
     if (before.size() >= 3) near_before = silhouette::End(before, true);
     if (after.size() >= 3) near_after = silhouette::End(after, false);
-    if (two_sided) {
-      // Drawn straight across: only the ends count.
-    } else if (near_before) {
-      near_after.reset();
-    }
     double cv = std::nan("");
     if (near_before || near_after) {
       std::vector<double> errors;
@@ -1004,11 +1003,7 @@ void CgFromSilhouettes(const KinematicsOptions& o, const LandmarkTrack& track, K
                              near_after->y - (line(0, 1) + line(1, 1) * dt)) /
                   std::sqrt(2.0);
     }
-    std::vector<double> c;
-    for (size_t j = 0; j < n; ++j)
-      if (reference(j) && out.time_s[j] >= out.time_s[k] - window &&
-          out.time_s[j] <= out.time_s[end - 1] + window)
-        c.push_back(out.cg_confidence[j]);
+    const double confidence = Median(confidences);
     for (size_t j = k; j < end; ++j) {
       const Offset at = silhouette::Across(near_before, near_after, out.time_s[j]);
       const double u =
@@ -1022,7 +1017,7 @@ void CgFromSilhouettes(const KinematicsOptions& o, const LandmarkTrack& track, K
       out.raw_cg_y_m[j] = track.silhouette_y_m[j] + at.y;
       out.silhouette_sd_m[j] = sd;
       out.cg_from_silhouette[j] = 1;
-      out.cg_confidence[j] = Median(c);
+      out.cg_confidence[j] = confidence;
       out.silhouette_frames.push_back(out.frame[j]);
       out.silhouette_cg_sd_m = std::max(out.silhouette_cg_sd_m, sd);
     }
