@@ -8,6 +8,13 @@
 //                  resident memory (the stages stream the video)
 // Counters: seconds per stage, the clip's duration, the ratio of wall time to
 // the clip's duration, and the peak resident set (MB) after the run.
+//   BM_AnalyzeWithoutTags/C  the demo dive as a coach's clip without tags (the
+//                  scale from the flight's fall, the board's tip clicked, the
+//                  board's end followed in the picture), with the report and
+//                  the overlay: C = 0 filmed still, C = 1 by a camera panning
+//                  4 deg/s and zooming 8 % a second (calibration.camera:
+//                  registered): the two's wall times give what the registration
+//                  adds to analyze (issue 26)
 //   BM_Report      the report of a 3 s standing dive (1280x720, 100 fps; analysed
 //                  once, without optimisation): report.html with its five key
 //                  frames, report_data.json and landmarks.trc; counters: the
@@ -28,6 +35,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 
 #include "core/config.h"
@@ -70,6 +80,30 @@ Clip RenderClip(Config& config, const std::string& name) {
   return Clip{dir, dive.track.time_s.back() - dive.track.time_s.front()};
 }
 
+// The demo dive, filmed still or panning and zooming (scene.camera_path), with
+// a config without tags: notags.yaml.
+Clip RenderWithoutTags(bool panning) {
+  const fs::path demo = fs::path(DIVELAB_SOURCE_DIR) / "configs/synth/forward_dive_pike.yaml";
+  std::string yaml = (std::ostringstream() << std::ifstream(demo).rdbuf()).str();
+  const std::string tilt = "\n  tilt_deg: 0";
+  const size_t at = yaml.find(tilt);
+  if (at == std::string::npos) throw std::runtime_error("no tilt_deg: 0 in " + demo.string());
+  if (panning)
+    yaml.insert(at + tilt.size(), "\n  camera_path: {pan_deg_per_s: 4, zoom_per_s: 0.08}");
+  const std::string name = panning ? "panning" : "still";
+  Clip clip = RenderClip(*Config::FromString(yaml, name + ".yaml"), name);
+  // The board's tip where the first frame shows it (the plane's origin).
+  const auto truth = nlohmann::json::parse(std::ifstream(clip.dir / "truth.json"));
+  const auto& h = truth["camera"]["plane_to_undistorted_pixel"];
+  const double w = h[2][2].get<double>();
+  std::ofstream(clip.dir / "notags.yaml")
+      << "board:\n  height_above_water_m: 1.0\ncalibration:\n  camera: "
+      << (panning ? "registered" : "static")
+      << "\n  board_tip: {x_px: " << h[0][2].get<double>() / w
+      << ", y_px: " << h[1][2].get<double>() / w << "}\n";
+  return clip;
+}
+
 // A standing pike dive with the demo scene's tags and board tag, `stand_s`
 // on the board before the press, at `height` lines and `fps`.
 Clip RenderStanding(const std::string& name, int height, double fps, double stand_s) {
@@ -105,9 +139,14 @@ double PeakRssMb() {
 }
 
 // One analysis of a rendered clip into clip.dir/analysis (replaced).
-pipeline::Analysis AnalyseClip(const Clip& clip, bool optimise) {
+// With `config_file` and `report_after` as `divelab analyze` with its report:
+// then the report draws the overlay, and digitize does not draw one too.
+pipeline::Analysis AnalyseClip(const Clip& clip, bool optimise,
+                               const std::string& config_file = "analyze.yaml",
+                               bool report_after = false) {
   std::unique_ptr<Config> config;
-  const auto options = pipeline::LoadPipelineOptions((clip.dir / "analyze.yaml").string(), &config);
+  auto options = pipeline::LoadPipelineOptions((clip.dir / config_file).string(), &config);
+  if (report_after) options.digitize.overlay = false;
   pipeline::AnalysisInputs in;
   in.video = clip.dir / "video.mp4";
   in.out_dir = clip.dir / "analysis";
@@ -170,6 +209,29 @@ BENCHMARK(BM_Batch)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->Iterations(1)->Us
 
 void BM_Analyze(benchmark::State& state) { RunAnalysis(state, Short(), state.range(0) != 0); }
 BENCHMARK(BM_Analyze)->Arg(0)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
+
+// Wall time of the whole command's work: the analysis, then the report and
+// the overlay (as `divelab analyze` writes them).
+void BM_AnalyzeWithoutTags(benchmark::State& state) {
+  static const Clip still = RenderWithoutTags(false), panning = RenderWithoutTags(true);
+  const Clip& clip = state.range(0) != 0 ? panning : still;
+  double wall = 0;
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    AnalyseClip(clip, false, "notags.yaml", true);
+    report::WriteReport(clip.dir / "analysis", report::ReportOptions{});
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  state.counters["wall_s"] = wall / static_cast<double>(state.iterations());
+  state.counters["wall_per_clip_s"] =
+      wall / static_cast<double>(state.iterations()) / clip.duration_s;
+}
+BENCHMARK(BM_AnalyzeWithoutTags)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 // Run alone (--benchmark_filter) for a peak RSS of this analysis only.
 void BM_AnalyzeLong(benchmark::State& state) {

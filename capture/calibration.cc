@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <future>
 #include <map>
 #include <numbers>
 #include <opencv2/calib3d.hpp>
@@ -639,19 +640,16 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
                                  const VideoOptions& video_options,
                                  const CalibrationOptions& options) {
   options.Check();
-  // A registered camera: every frame's motion first (its own pass over the
-  // video), then the tags as for a still camera, each frame's carried into
-  // the first frame's pixels.
-  std::optional<CameraRegistration> registration;
+  // A registered camera: every frame's motion (a pass of its own over the
+  // video, on a thread beside the tags' pass: the tag detector keeps one core
+  // busy, the registration's features the other), then each frame's tags
+  // carried into the first frame's pixels.
+  std::future<CameraRegistration> registering;
   if (options.registered_camera) {
-    registration = RegisterCamera(video, video_options, options.registration, options.intrinsics);
+    registering = std::async(std::launch::async, [&] {
+      return RegisterCamera(video, video_options, options.registration, options.intrinsics);
+    });
   }
-  std::size_t registered_at = 0;
-  const auto to_first = [&](long frame_index) {
-    const auto& f = registration->frames;
-    while (registered_at + 1 < f.size() && f[registered_at].frame < frame_index) ++registered_at;
-    return f[registered_at].frame == frame_index ? f[registered_at].to_first : cv::Matx33d::eye();
-  };
   VideoSource source(video, video_options);
   const TagFamily family(options.family);
   const TagDetector detector(family, options.detector);
@@ -710,14 +708,21 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
                               static_cast<int>(box.width + 2 * margin),
                               static_cast<int>(box.height + 2 * margin));
     }
-    if (registration) {
-      const cv::Matx33d h = to_first(frame->index);
-      for (auto& d : tags) {
+    frames.push_back({frame->index, frame->time_s, std::move(tags)});
+  }
+  std::optional<CameraRegistration> registration;
+  if (registering.valid()) {
+    registration = registering.get();
+    std::size_t at = 0;
+    const auto& motion = registration->frames;
+    for (FrameTags& f : frames) {
+      while (at + 1 < motion.size() && motion[at].frame < f.frame) ++at;
+      const cv::Matx33d h = motion[at].frame == f.frame ? motion[at].to_first : cv::Matx33d::eye();
+      for (auto& d : f.tags) {
         for (auto& c : d.corners) c = Apply(h, c);
         d.centre = Apply(h, d.centre);
       }
     }
-    frames.push_back({frame->index, frame->time_s, std::move(tags)});
   }
   if (frames.empty()) {
     throw Error(fmt::format("no frame of the file could be read inside the range video.start_s.."

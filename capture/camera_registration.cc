@@ -4,11 +4,17 @@
 
 #include <ceres/ceres.h>
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "capture/frame_prefetcher.h"
 #include "core/error.h"
 
 namespace divelab::capture {
@@ -97,19 +103,70 @@ struct Fit {
   std::vector<cv::Point2d> all_from, all_to;  // every match that passed the ratio test
 };
 
-// The homography taking `from`'s features onto `to`'s: matches that are
-// each other's best by Lowe's ratio (0.8), then RANSAC.
+// An ORB descriptor's 256 bits as four words.
+using Bits = std::array<std::uint64_t, 4>;
+std::vector<Bits> Words(const cv::Mat& descriptors) {
+  if (descriptors.type() != CV_8U || descriptors.cols != static_cast<int>(sizeof(Bits)))
+    throw InternalError("ORB descriptors are expected as rows of 32 bytes");
+  std::vector<Bits> words(static_cast<size_t>(descriptors.rows));
+  for (int i = 0; i < descriptors.rows; ++i)
+    std::memcpy(words[static_cast<size_t>(i)].data(), descriptors.ptr(i), sizeof(Bits));
+  return words;
+}
+
+// The nearest and the second nearest of `train` to each of `query`, by
+// Hamming distance. Written out rather than cv::BFMatcher's knnMatch, which
+// calls a dispatched distance function per pair (about 9 ns a pair here,
+// 3.3 ms for two frames of 600 features, a third of the registration's
+// time); cloned for the POPCNT instruction, which baseline x86-64 code may
+// not assume, so each pair is a few cycles.
+struct Nearest {
+  size_t at = 0;
+  int distance = std::numeric_limits<int>::max(), second = std::numeric_limits<int>::max();
+};
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("popcnt", "default")))
+#endif
+void FindNearest(const std::vector<Bits>& query, const std::vector<Bits>& train,
+                 std::vector<Nearest>& out) {
+  out.assign(query.size(), Nearest{});
+  for (size_t i = 0; i < query.size(); ++i) {
+    const Bits& q = query[i];
+    Nearest n;
+    for (size_t j = 0; j < train.size(); ++j) {
+      const Bits& t = train[j];
+      const int d = std::popcount(q[0] ^ t[0]) + std::popcount(q[1] ^ t[1]) +
+                    std::popcount(q[2] ^ t[2]) + std::popcount(q[3] ^ t[3]);
+      if (d < n.distance) {
+        n.second = n.distance;
+        n.distance = d;
+        n.at = j;
+      } else if (d < n.second) {
+        n.second = d;
+      }
+    }
+    out[i] = n;
+  }
+}
+
+// The homography taking `from`'s features onto `to`'s: each feature's
+// nearest descriptor in `to`, kept where it is nearer than the second
+// nearest by Lowe's ratio (0.8), then RANSAC. The ratio test reads only the
+// two distances and a tie for the nearest fails it, so the matches are the
+// ones knnMatch gave.
 Fit Match(const Features& from, const Features& to, const RegistrationOptions& o) {
   Fit fit;
   if (from.descriptors.empty() || to.descriptors.empty()) return fit;
-  cv::BFMatcher matcher(cv::NORM_HAMMING);
-  std::vector<std::vector<cv::DMatch>> knn;
-  matcher.knnMatch(from.descriptors, to.descriptors, knn, 2);
+  std::vector<Nearest> nearest;
+  FindNearest(Words(from.descriptors), Words(to.descriptors), nearest);
   std::vector<cv::Point2f> a, b;
-  for (const auto& m : knn) {
-    if (m.size() < 2 || m[0].distance >= 0.8f * m[1].distance) continue;
-    a.emplace_back(from.points[static_cast<size_t>(m[0].queryIdx)]);
-    b.emplace_back(to.points[static_cast<size_t>(m[0].trainIdx)]);
+  for (size_t i = 0; i < nearest.size(); ++i) {
+    const Nearest& n = nearest[i];
+    if (to.descriptors.rows < 2 ||
+        static_cast<float>(n.distance) >= 0.8f * static_cast<float>(n.second))
+      continue;
+    a.emplace_back(from.points[i]);
+    b.emplace_back(to.points[n.at]);
   }
   for (size_t i = 0; i < a.size(); ++i) {
     fit.all_from.emplace_back(a[i]);
@@ -270,6 +327,7 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
                                   const Intrinsics& lens) {
   o.Check();
   VideoSource source(video, video_options);
+  const VideoInfo info = source.info();
   // Four times the corners wanted, then spread (Detect); a low FAST
   // threshold finds the faint texture of walls and water too. Four pyramid
   // levels (scales to 1.2^3 = 1.7 times the first frame's; a frame zoomed
@@ -287,7 +345,7 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
   std::vector<Pairs> pairs, matches, steps;  // steps: a chained frame's to its keyframe
   Features first, previous;
   cv::Matx33d previous_to_first = cv::Matx33d::eye();
-  const cv::Point2d centre((source.info().width - 1) / 2.0, (source.info().height - 1) / 2.0);
+  const cv::Point2d centre((info.width - 1) / 2.0, (info.height - 1) / 2.0);
   // A frame's matches to the first: its RANSAC inliers (the turn model's
   // first data) and every match that passed the ratio test (the second
   // round's, kept where the first round's turn model agrees).
@@ -299,51 +357,57 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
     for (size_t k = 0; k < fit.all_from.size(); k += every)
       matches.back().emplace_back(fit.all_from[k], fit.all_to[k]);
   };
-  while (auto frame = source.Next()) {
-    FrameRegistration f;
-    f.frame = frame->index;
-    f.time_s = frame->time_s;
-    Features here = Detect(orb, per_cell, frame->image, lens);
-    pairs.emplace_back();
-    matches.emplace_back();
-    steps.emplace_back();
-    if (r.frames.empty()) {
-      first = here;
-      f.inliers = static_cast<int>(here.points.size());
-    } else {
-      Fit fit = Match(here, first, o);
-      if (fit.inliers < o.min_inliers) {
-        // The first frame's view is left behind: through the previous frame.
-        const Fit step = Match(here, previous, o);
-        if (step.inliers < o.min_inliers) {
-          throw Error(fmt::format("frame {} cannot be registered to the ones before it ({} and {} "
-                                  "matches agree with one camera motion, {} needed): the camera "
-                                  "turns too fast, or too little in the picture stands still",
-                                  frame->index, fit.inliers, step.inliers, o.min_inliers),
-                      {.file = video.string(), .key = "calibration.camera", .frame = frame->index},
-                      "film with a slower pan, or lower calibration.registration.min_inliers");
-        }
-        const size_t stride = std::max<size_t>(1, step.from.size() / kKept);
-        for (size_t k = 0; k < step.from.size(); k += stride)
-          steps.back().emplace_back(step.from[k], step.to[k]);
-        // Its matches to the first frame are too few for a homography of
-        // its own, not for the turn model's three numbers: they hold the
-        // frame to the first where they agree with it.
-        keep(fit, fit.inliers >= o.min_inliers / 2);
-        fit.h = previous_to_first * step.h;
-        fit.inliers = step.inliers;
-        fit.rms_px = step.rms_px;
-        f.chained = true;
+  // Decoding a frame ahead while the features of this one are found: ORB
+  // leaves the second core idle for part of each frame.
+  {
+    FramePrefetcher frames(source, 2);
+    while (auto frame = frames.Next()) {
+      FrameRegistration f;
+      f.frame = frame->index;
+      f.time_s = frame->time_s;
+      Features here = Detect(orb, per_cell, frame->image, lens);
+      pairs.emplace_back();
+      matches.emplace_back();
+      steps.emplace_back();
+      if (r.frames.empty()) {
+        first = here;
+        f.inliers = static_cast<int>(here.points.size());
       } else {
-        keep(fit, true);
+        Fit fit = Match(here, first, o);
+        if (fit.inliers < o.min_inliers) {
+          // The first frame's view is left behind: through the previous frame.
+          const Fit step = Match(here, previous, o);
+          if (step.inliers < o.min_inliers) {
+            throw Error(
+                fmt::format("frame {} cannot be registered to the ones before it ({} and {} "
+                            "matches agree with one camera motion, {} needed): the camera "
+                            "turns too fast, or too little in the picture stands still",
+                            frame->index, fit.inliers, step.inliers, o.min_inliers),
+                {.file = video.string(), .key = "calibration.camera", .frame = frame->index},
+                "film with a slower pan, or lower calibration.registration.min_inliers");
+          }
+          const size_t stride = std::max<size_t>(1, step.from.size() / kKept);
+          for (size_t k = 0; k < step.from.size(); k += stride)
+            steps.back().emplace_back(step.from[k], step.to[k]);
+          // Its matches to the first frame are too few for a homography of
+          // its own, not for the turn model's three numbers: they hold the
+          // frame to the first where they agree with it.
+          keep(fit, fit.inliers >= o.min_inliers / 2);
+          fit.h = previous_to_first * step.h;
+          fit.inliers = step.inliers;
+          fit.rms_px = step.rms_px;
+          f.chained = true;
+        } else {
+          keep(fit, true);
+        }
+        f.to_first = fit.h;
+        f.inliers = fit.inliers;
+        f.rms_px = fit.rms_px;
       }
-      f.to_first = fit.h;
-      f.inliers = fit.inliers;
-      f.rms_px = fit.rms_px;
+      previous = std::move(here);
+      previous_to_first = f.to_first;
+      r.frames.push_back(f);
     }
-    previous = std::move(here);
-    previous_to_first = f.to_first;
-    r.frames.push_back(f);
   }
   if (r.frames.empty())
     throw Error("no frame of the video could be read to register", {.file = video.string()});
@@ -352,7 +416,7 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
   // each frame's tilt, pan and zoom (Ceres), tied to its neighbours by the
   // smoothness. The homographies' inliers are its data; a Huber loss keeps a
   // stray match from pulling.
-  double focal = 1.2 * std::max(source.info().width, source.info().height);
+  double focal = 1.2 * std::max(info.width, info.height);
   const double guess = focal;
   std::vector<std::array<double, 3>> turns(r.frames.size(), {0, 0, 1});  // tilt, pan, zoom
   // Twice: on the homographies' inliers, then on the matches the first
@@ -384,7 +448,7 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
       for (size_t k = 1; k + 1 < r.frames.size(); ++k) {
         problem.AddResidualBlock(
             new ceres::AutoDiffCostFunction<SmoothTurn, 3, 2, 1, 2, 1, 2, 1, 1>(
-                new SmoothTurn(0.5 * source.info().width)),
+                new SmoothTurn(0.5 * info.width)),
             nullptr, turns[k - 1].data(), turns[k - 1].data() + 2, turns[k].data(),
             turns[k].data() + 2, turns[k + 1].data(), turns[k + 1].data() + 2, &focal);
       }
@@ -392,7 +456,7 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
       problem.SetParameterBlockConstant(turns[0].data());
       problem.SetParameterBlockConstant(turns[0].data() + 2);
     }
-    problem.SetParameterLowerBound(&focal, 0, 0.2 * source.info().width);
+    problem.SetParameterLowerBound(&focal, 0, 0.2 * info.width);
     // The focal length shows only in the perspective of a turn (a 10 deg
     // pan stretches the picture's far side 1.5 % more than its near side),
     // which a small picture's few features barely see: left free, their
@@ -461,8 +525,12 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
     const size_t enough =
         std::max<size_t>(static_cast<size_t>(o.min_inliers) / 2, pairs[k].size() / 4);
     if (a.size() < std::max<size_t>(enough, 8)) continue;
+    // At most 500 tries: a second motion holding a third of these matches
+    // is missed in a frame 1 time in 500, and it must show in many frames;
+    // the outliers of a turn alone ran the 2000 tries every frame (0.1 s a
+    // clip) for nothing.
     cv::Mat mask;
-    const cv::Mat h = cv::findHomography(a, b, cv::RANSAC, o.ransac_threshold_px, mask, 2000, 0.99);
+    const cv::Mat h = cv::findHomography(a, b, cv::RANSAC, o.ransac_threshold_px, mask, 500, 0.99);
     if (h.empty() || static_cast<size_t>(cv::countNonZero(mask)) < enough) continue;
     std::vector<double> apart;
     for (int i = 0; i < mask.rows; ++i) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <future>
 #include <sstream>
 
 #include "advise/lint.h"
@@ -293,11 +294,21 @@ class Controller {
           "blazepose");
     }
     if (gravity) a_.calibration.reset();
+    // A camera that turns, without tags: its registration needs nothing of
+    // the landmarks', so it runs on a thread beside the pose model, which
+    // leaves part of the second core idle (the ORB features take it).
+    std::future<capture::CameraRegistration> registering;
+    if (gravity && o_.calibration.registered_camera) {
+      registering = std::async(std::launch::async, [this] {
+        return capture::RegisterCamera(in_.video, o_.video, o_.calibration.registration,
+                                       o_.calibration.intrinsics);
+      });
+    }
     DigitizeResult r =
         RunDigitize(o_, in_.video, a_.calibration ? &*a_.calibration : nullptr, &progress_);
     for (const auto& w : r.warnings) Warn(Stage::kDigitize, w);
     if (gravity) {
-      ScaleTheLandmarks(r.track);
+      ScaleTheLandmarks(r.track, registering);
       MeasureSilhouettes(o_, in_.video, *a_.calibration, r);
       for (const auto& w : r.silhouette.warnings) Warn(Stage::kDigitize, w);
     }
@@ -358,20 +369,17 @@ class Controller {
 
   // calibration.scale gravity: the calibration stage's work, done on the
   // digitize stage's pixels; its folder is written before the landmarks'.
-  void ScaleTheLandmarks(LandmarkTrack& track) {
+  void ScaleTheLandmarks(LandmarkTrack& track,
+                         std::future<capture::CameraRegistration>& registering) {
     const auto started = Clock::now();
     progress_.StageStarted(StageName(Stage::kCalibrate), in_.video.filename().string());
     const capture::VideoSource source(in_.video, o_.video);
     const cv::Size image(source.info().width, source.info().height);
-    // A camera that turns: every frame registered to the first (a pass of
-    // its own over the video), the scale found in the first frame's pixels.
-    const GravityScale g =
-        o_.calibration.registered_camera
-            ? ScaleWithoutTargets(
-                  o_, image, track,
-                  capture::RegisterCamera(in_.video, o_.video, o_.calibration.registration,
-                                          o_.calibration.intrinsics))
-            : ScaleWithoutTargets(o_, image, track);
+    // A camera that turns: every frame registered to the first (begun
+    // beside digitize), the scale found in the first frame's pixels.
+    const GravityScale g = registering.valid()
+                               ? ScaleWithoutTargets(o_, image, track, registering.get())
+                               : ScaleWithoutTargets(o_, image, track);
     a_.calibration = g.calibration;
     for (const auto& w : a_.calibration->warnings) Warn(Stage::kCalibrate, w);
     if (Writes()) {

@@ -119,6 +119,28 @@ TEST_F(CalibrationOnScenes, BoardTipIsTrackedInEveryFrameBetweenTheWholeSearches
   }
 }
 
+// calibration.camera: registered on a camera that never moved: the frames'
+// motion (found on a thread beside the tags' pass) is the identity, so the
+// tags, carried into the first frame's pixels, calibrate as a static
+// camera's do, to the same homography and the same board tip in every frame.
+TEST_F(CalibrationOnScenes, ARegisteredCameraThatStaysStillCalibratesAsAStaticOne) {
+  const auto o = CalibrationFor(Plain());
+  auto registered = o;
+  registered.registered_camera = true;
+  const auto still = CalibrateVideo(Plain().video, {}, o);
+  const auto r = CalibrateVideo(Plain().video, {}, registered);
+  EXPECT_TRUE(r.registered_camera);
+  for (int i = 0; i < 9; ++i)
+    EXPECT_NEAR(r.pixel_to_plane.val[i], still.pixel_to_plane.val[i],
+                1e-9 * (1 + std::abs(still.pixel_to_plane.val[i])));
+  ASSERT_EQ(r.board_tip_track.size(), still.board_tip_track.size());
+  for (size_t i = 0; i < r.board_tip_track.size(); ++i)
+    EXPECT_EQ(r.board_tip_track[i].tip_m, still.board_tip_track[i].tip_m) << i;
+  EXPECT_TRUE(std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+    return w.find("did not move") != std::string::npos;
+  }));
+}
+
 TEST_F(CalibrationOnScenes, DetectedCornersSitOnTheTrueCorners) {
   // Pixel conventions agree: the detector's corners match the projected
   // corners of the rendered tags (OpenCV convention, centres at integers).
