@@ -725,6 +725,12 @@ std::vector<double> SmoothBoardTip(const KinematicsOptions& o, const LandmarkTra
   }
   if (present >= 6) {
     out.board_tip_y_m = Smooth(o.smoothing, track.time_s, board_y, board_w).position;
+    // Before the board is first found and after it is last, the smoothing's
+    // continuation is a parabola, not the board (one lost in its press would
+    // be drawn on down by metres, and read as the deepest depression): none.
+    const auto seen = [&](size_t k) { return board_w[k] > 0; };
+    for (size_t k = 0; k < n && !seen(k); ++k) out.board_tip_y_m[k] = std::nan("");
+    for (size_t k = n; k-- > 0 && !seen(k);) out.board_tip_y_m[k] = std::nan("");
   } else {
     out.warnings.push_back("the board tip is tracked in fewer than 6 frames: not used");
   }

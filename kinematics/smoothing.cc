@@ -503,15 +503,43 @@ SmoothedSignal Smooth(const SmoothingOptions& options, const std::vector<double>
   SmoothedSignal out;
   const int n = static_cast<int>(t.size());
   if (options.method == SmoothingMethod::kSpline) {
-    SplineSmoother smoother(t, y, w);
-    const SplineFit fit = smoother.Fit(options.spline);
+    // Fitted over the samples from the first weighted one to the last, and
+    // continued beyond them as the quadratic it is there (a natural spline
+    // of this order has no third or fourth derivative past its data): the
+    // same answer as fitting over every sample, but the pivots of a long
+    // unweighted run at an end (a board followed in only its first 61 of 217
+    // frames) are the penalty's alone and were lost to rounding beside the
+    // data's, a negative pivot and no kinematics at all.
+    if (t.size() != y.size() || t.size() != w.size())
+      throw InternalError("a signal's times, values and weights differ in length");
+    int first = 0, last = n - 1;
+    while (first < last && w[static_cast<size_t>(first)] == 0) ++first;
+    while (last > first && w[static_cast<size_t>(last)] == 0) --last;
+    if (last - first < 2 * kDegree) first = 0, last = n - 1;  // too few: the spline's own error
+    for (int k = 1; k < n; ++k) {
+      if (!(t[static_cast<size_t>(k)] > t[static_cast<size_t>(k - 1)]))
+        throw Error("sample times must increase strictly", {.frame = k});
+    }
+    const auto part = [&](const std::vector<double>& v) {
+      return std::vector<double>(v.begin() + first, v.begin() + last + 1);
+    };
+    const SplineFit fit = [&] {
+      try {
+        return SplineSmoother(part(t), part(y), part(w)).Fit(options.spline);
+      } catch (Error& e) {
+        if (e.context().frame >= 0) e.WithFrame(e.context().frame + first);
+        throw;
+      }
+    }();
     out.position.resize(n);
     out.velocity.resize(n);
     out.acceleration.resize(n);
     for (int k = 0; k < n; ++k) {
-      const Eigen::Vector3d pva = fit.spline.EvaluateAll(t[k]);
-      out.position[k] = pva(0);
-      out.velocity[k] = pva(1);
+      const int inside = std::clamp(k, first, last);
+      const Eigen::Vector3d pva = fit.spline.EvaluateAll(t[static_cast<size_t>(inside)]);
+      const double dt = t[static_cast<size_t>(k)] - t[static_cast<size_t>(inside)];
+      out.position[k] = pva(0) + dt * pva(1) + 0.5 * dt * dt * pva(2);
+      out.velocity[k] = pva(1) + dt * pva(2);
       out.acceleration[k] = pva(2);
     }
     out.lambda_s5 = fit.lambda_s5;

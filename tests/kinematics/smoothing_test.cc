@@ -164,6 +164,48 @@ TEST(QuinticSmoothingSpline, CostPerCriterionEvaluationIsBounded) {
   EXPECT_LE(fit.criterion_evaluations, 41 + 45);
 }
 
+// A board followed in only its first 61 of 217 frames (a press, decelerating
+// uniformly, then lost): the whole-span system failed on it (a negative
+// pivot past the data). Smoothed over the frames it was seen in, within 4
+// noise sds of the truth there, and continued past them as the parabola a
+// natural spline of this order is beyond its data (no third derivative); the
+// same with an unweighted run before the data too.
+TEST(QuinticSmoothingSpline, ASignalSeenInPartIsFittedThereAndContinuedAsAParabola) {
+  constexpr double kNoiseM = 0.001, kDecelerationM_per_s2 = 3.3;
+  for (const int from : {0, 50}) {
+    const int n = 217, to = from + 61;
+    std::vector<double> t(n), y(n, 0.0), w(n, 0.0), truth(n);
+    std::mt19937 rng(11);
+    std::normal_distribution<double> noise(0, kNoiseM);
+    for (int k = 0; k < n; ++k) {
+      t[k] = 0.01 * k;
+      const double u = t[k] - t[static_cast<size_t>(from)];
+      truth[k] = -0.5 * kDecelerationM_per_s2 * u * u;
+      if (k >= from && k < to) {
+        y[k] = truth[k] + noise(rng);
+        w[k] = 1;
+      }
+    }
+    SmoothingOptions o;
+    o.method = SmoothingMethod::kSpline;
+    const SmoothedSignal s = Smooth(o, t, y, w);
+    for (int k = from; k < to; ++k) EXPECT_NEAR(s.position[k], truth[k], 4 * kNoiseM) << k;
+    EXPECT_NEAR(s.acceleration[to - 1], -kDecelerationM_per_s2, 0.1 * kDecelerationM_per_s2);
+    for (const int end : {from, to - 1}) {
+      for (int k = 0; k < n; ++k) {
+        if ((end == from && k >= from) || (end == to - 1 && k <= end)) continue;
+        const double dt = t[k] - t[static_cast<size_t>(end)];
+        EXPECT_NEAR(s.acceleration[k], s.acceleration[end], 1e-9) << k;
+        EXPECT_NEAR(s.velocity[k], s.velocity[end] + dt * s.acceleration[end], 1e-9) << k;
+        EXPECT_NEAR(s.position[k],
+                    s.position[end] + dt * s.velocity[end] + 0.5 * dt * dt * s.acceleration[end],
+                    1e-9)
+            << k;
+      }
+    }
+  }
+}
+
 TEST(QuinticSmoothingSpline, RejectsTooFewSamples) {
   EXPECT_THROW(SplineSmoother({0, 1, 2, 3, 4}, {0, 1, 2, 3, 4}, {1, 1, 1, 1, 1}), Error);
 }
