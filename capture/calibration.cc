@@ -663,8 +663,15 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
   bool have_window = false;
   std::map<int, BoardTagFollower> followers;
   for (int id : board_ids) followers.emplace(id, BoardTagFollower(options.board_follow));
+  // A camera taken as still that moved fails the calibration in ways that
+  // do not say so (the tags' corners, seen in many places, "on one line"):
+  // how far the picture moved, for the error's hint.
+  std::optional<CameraMotionCheck> motion;
+  if (!options.moving_camera && !options.registered_camera)
+    motion.emplace(options.registration, options.intrinsics);
   long n = 0;
   while (auto frame = source.Next()) {
+    if (motion) motion->Look(frame->image, frame->index, frame->time_s);
     const bool whole = options.moving_camera || (n++ % options.frame_step) == 0;
     std::vector<TagDetection> tags;
     if (whole || !have_window) {
@@ -732,7 +739,16 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
                 "check that the file is the recorded video (ffprobe shows its streams) and the "
                 "video section's trimming");
   }
-  CalibrationResult r = Calibrate(options, frames, {source.info().width, source.info().height});
+  CalibrationResult r = [&] {
+    try {
+      return Calibrate(options, frames, {source.info().width, source.info().height});
+    } catch (Error& e) {
+      if (motion && !motion->Warning().empty())
+        e.WithHint(motion->Warning() + (e.hint().empty() ? "" : "; else: " + e.hint()));
+      throw;
+    }
+  }();
+  if (motion && !motion->Warning().empty()) r.warnings.push_back(motion->Warning());
   if (!source.warning().empty()) r.warnings.push_back(source.warning());
   // The tags calibrated the first frame's pixels; each frame reaches them
   // through its registration.

@@ -18,12 +18,17 @@
 #include "core/error.h"
 
 namespace divelab::capture {
-namespace {
-
+namespace internal {
+// A frame's features (not in the anonymous namespace: CameraMotionCheck's
+// state holds the first frame's).
 struct Features {
   std::vector<cv::Point2d> points;  // undistorted
   cv::Mat descriptors;
 };
+}  // namespace internal
+
+namespace {
+using internal::Features;
 
 // The aperture problem: a point on a straight edge (the water's edge, the
 // board's top, a lane line, uniform in a rendered or blurred picture) is
@@ -594,6 +599,71 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
         std::max(r.largest_motion_px, cv::norm(Apply(f.to_first, centre) - centre));
   if (!source.warning().empty()) r.warnings.push_back(source.warning());
   return r;
+}
+
+struct CameraMotionCheck::State {
+  RegistrationOptions options;
+  Intrinsics lens;
+  double every_s = 0.5;
+  cv::Ptr<cv::ORB> orb;
+  Features first;
+  bool have_first = false;
+  double next_s = 0;
+  double moved_px = 0;
+  long moved_at = -1;
+};
+
+CameraMotionCheck::CameraMotionCheck(const RegistrationOptions& options, const Intrinsics& lens,
+                                     double every_s)
+    : state_(std::make_unique<State>()) {
+  options.Check();
+  state_->options = options;
+  state_->lens = lens;
+  state_->every_s = every_s;
+  // As RegisterCamera's (there: why these numbers).
+  state_->orb =
+      cv::ORB::create(4 * options.features, 1.2f, 4, 31, 0, 2, cv::ORB::HARRIS_SCORE, 31, 8);
+}
+
+CameraMotionCheck::~CameraMotionCheck() = default;
+
+void CameraMotionCheck::Look(const cv::Mat& image, long frame, double time_s) {
+  State& s = *state_;
+  if (s.have_first && time_s < s.next_s) return;
+  s.next_s = time_s + s.every_s;
+  Features here = Detect(s.orb, s.options.features / 48, image, s.lens);
+  if (!s.have_first) {
+    s.first = std::move(here);
+    s.have_first = true;
+    return;
+  }
+  // Too few matches to the first (a cut, a splash across the picture) is
+  // not a measure of motion: left out.
+  const Fit fit = Match(here, s.first, s.options);
+  if (fit.inliers < s.options.min_inliers) return;
+  const double w = image.cols - 1, h = image.rows - 1;
+  for (const cv::Point2d corner :
+       {cv::Point2d(0, 0), cv::Point2d(w, 0), cv::Point2d(0, h), cv::Point2d(w, h)}) {
+    const double moved = cv::norm(Apply(fit.h, corner) - corner);
+    if (moved > s.moved_px) {
+      s.moved_px = moved;
+      s.moved_at = frame;
+    }
+  }
+}
+
+double CameraMotionCheck::moved_px() const { return state_->moved_px; }
+long CameraMotionCheck::moved_at_frame() const { return state_->moved_at; }
+
+std::string CameraMotionCheck::Warning(double limit_px) const {
+  if (!(state_->moved_px > limit_px)) return "";
+  return fmt::format(
+      "{} {:.0f} px against the first frame's (frame {}): the camera "
+      "turned, zoomed or was moved, but calibration.camera is static, so every frame is read "
+      "through the first frame's scale and position and the diver's motion includes the "
+      "camera's. For a camera that pans or zooms set calibration.camera: registered; film from a "
+      "fixed tripod for static",
+      kWarningStart, state_->moved_px, state_->moved_at);
 }
 
 void ExtendToEveryFrame(const CameraRegistration& registration, CalibrationResult& r) {

@@ -12,6 +12,9 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -50,6 +53,42 @@ struct CameraRegistration {
 CameraRegistration RegisterCamera(const std::filesystem::path& video,
                                   const VideoOptions& video_options,
                                   const RegistrationOptions& options, const Intrinsics& lens);
+
+/// Whether a camera taken as still (calibration.camera: static) moved: a
+/// frame every `every_s` seconds is registered to the first with the same
+/// features and matching as RegisterCamera, and the measure is how far the
+/// picture's corners moved. A few milliseconds a look; fed the frames of a
+/// pass that decodes them anyway.
+class CameraMotionCheck {
+ public:
+  explicit CameraMotionCheck(const RegistrationOptions& options = {}, const Intrinsics& lens = {},
+                             double every_s = 0.5);
+  ~CameraMotionCheck();
+  CameraMotionCheck(const CameraMotionCheck&) = delete;
+  CameraMotionCheck& operator=(const CameraMotionCheck&) = delete;
+
+  /// Registers `image` to the first frame looked at, when one is due.
+  void Look(const cv::Mat& image, long frame, double time_s);
+  /// The picture's corners' largest shift against the first frame (px), and
+  /// in which frame.
+  double moved_px() const;
+  long moved_at_frame() const;
+  /// A warning saying what to set when the picture moved more than
+  /// `limit_px`; empty otherwise.
+  std::string Warning(double limit_px = kCameraMovedPx) const;
+
+  /// A still camera's picture moves less (a rendered still clip: its
+  /// features' noise, 0.2 px; a phone on a tripod in the wind, a pixel or
+  /// two); 5 px is 3.5 cm in the plane of a dive filmed at 0.007 m/px.
+  static constexpr double kCameraMovedPx = 5.0;
+  /// How Warning() begins (a calibration that already says it, the
+  /// landmarks need not say it again).
+  static constexpr std::string_view kWarningStart = "the picture moved by up to";
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 /// A calibration of the first frame's pixels made one of every frame's:
 /// each frame's pixels reach the first's through its registration. Adds

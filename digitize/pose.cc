@@ -12,6 +12,7 @@
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "capture/camera_registration.h"
 #include "capture/frame_prefetcher.h"
 #include "core/data_path.h"
 #include "core/error.h"
@@ -853,6 +854,10 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
   // Decoded ahead on a thread of its own (two pairs), so that the next pair
   // is ready when this one is done; decode_s is then the time spent waiting.
   capture::FramePrefetcher frames(source, 4);
+  // Whether the camera moved: a wrong calibration.camera is a coach's
+  // likely mistake, and nothing downstream could tell it from the diver's
+  // motion.
+  capture::CameraMotionCheck motion;
   for (;;) {
     std::vector<capture::VideoFrame> pair;
     started = Clock::now();
@@ -916,6 +921,7 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
       report.rejected_candidates += search[k].rejected;
       report.detector_runs += search[k].detector_runs;
       width = pair[k].image.cols, height = pair[k].image.rows;
+      motion.Look(pair[k].image, pair[k].index, pair[k].time_s);
       if (!found[k]) lost_frames.push_back(pair[k].index);
       // Frames from the track's end on are lost, whatever was tried there.
       if (follower.end_frame() >= 0 && pair[k].index >= follower.end_frame()) tracked[k] = false;
@@ -929,6 +935,8 @@ LandmarkTrack DigitizePose(const std::filesystem::path& video,
     }
   }
   report.track_end_frame = follower.end_frame();
+  report.camera_moved_px = motion.moved_px();
+  report.camera_moved_warning = motion.Warning();
   report.frames = static_cast<long>(per_frame.size());
   report.frames_with_person = report.frames - static_cast<long>(lost_frames.size());
   if (report.frames_with_person == 0) {

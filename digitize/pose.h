@@ -183,6 +183,11 @@ struct PoseReport {
   // at a time on two cores).
   double background_s = 0, decode_s = 0, estimate_s = 0;
   std::vector<std::string> warnings;  // person partly out of frame, lost, ...
+  // How far the picture moved against the first frame (capture's
+  // CameraMotionCheck, a frame every half second), and what to say of it
+  // where the calibration takes the camera as still (empty: it did not move).
+  double camera_moved_px = 0;
+  std::string camera_moved_warning;
 };
 
 /// Runs the backend over a video. Pixels for every frame; metres through

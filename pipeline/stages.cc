@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "advise/lint.h"
 #include "advise/render.h"
+#include "capture/camera_registration.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/hash.h"
@@ -87,6 +89,18 @@ DigitizeResult RunDigitize(const PipelineOptions& o, const fs::path& video,
     r.track =
         digitize::DigitizePose(video, o.video, o.digitize.pose, calibration, &r.pose, progress);
     r.warnings = r.pose.warnings;
+    // A camera taken as still (by the calibration given, or else by the
+    // config: without tags the calibration comes after the landmarks).
+    const bool still = calibration != nullptr
+                           ? !calibration->registered_camera && !calibration->moving_camera
+                           : !o.calibration.registered_camera && !o.calibration.moving_camera;
+    const bool said = calibration != nullptr &&
+                      std::any_of(calibration->warnings.begin(), calibration->warnings.end(),
+                                  [](const std::string& w) {
+                                    return w.starts_with(capture::CameraMotionCheck::kWarningStart);
+                                  });
+    if (still && !said && !r.pose.camera_moved_warning.empty())
+      r.warnings.push_back(r.pose.camera_moved_warning);
   } else {
     if (calibration == nullptr) {
       throw ConfigError("the marker backend needs a calibration", {.key = "--pixels-only"},
@@ -126,6 +140,7 @@ void WriteLandmarksFolder(const fs::path& folder, const DigitizeResult& r, const
                     {"detector_runs", r.pose.detector_runs},
                     {"rejected_candidates", r.pose.rejected_candidates},
                     {"track_end_frame", r.pose.track_end_frame},
+                    {"camera_moved_px", r.pose.camera_moved_px},
                     {"seconds",
                      {{"background", r.pose.background_s},
                       {"decode", r.pose.decode_s},

@@ -119,6 +119,43 @@ TEST(CameraRegistration, AFrameSharingNothingWithTheOthersIsAnErrorNamingIt) {
   fs::remove(video);
 }
 
+// A camera taken as still that pans and zooms: the check registers a frame
+// every half second to the first and says how far the picture's corners
+// moved (within 2 px of the true motion's) and what to set; a still one and
+// a frame of noise (not comparable: left out) say nothing.
+TEST(CameraMotionCheck, APanningCameraTakenAsStillIsMeasuredAndNamed) {
+  const auto check = [](const fs::path& video) {
+    auto c = std::make_unique<CameraMotionCheck>();
+    VideoSource source(video, {});
+    while (auto f = source.Next()) c->Look(f->image, f->index, f->time_s);
+    return c;
+  };
+  const fs::path pan = Film("divelab_check_pan", 6, 0.1);
+  const auto moved = check(pan);
+  // The frames looked at: 0, 13, 26, 39 (every 0.5 s or more at 25 fps).
+  double truth = 0;
+  for (const int frame : {13, 26, 39}) {
+    const cv::Matx33d back = Motion(frame / 25.0, 6, 0.1).inv();
+    for (const cv::Vec3d& p :
+         {cv::Vec3d(0, 0, 1), cv::Vec3d(kWidth - 1, 0, 1), cv::Vec3d(0, kHeight - 1, 1),
+          cv::Vec3d(kWidth - 1, kHeight - 1, 1)}) {
+      const cv::Vec3d q = back * p;
+      truth = std::max(truth, std::hypot(q[0] / q[2] - p[0], q[1] / q[2] - p[1]));
+    }
+  }
+  EXPECT_GT(truth, 100);
+  EXPECT_NEAR(moved->moved_px(), truth, 2.0);
+  EXPECT_EQ(moved->moved_at_frame(), 39);
+  EXPECT_NE(moved->Warning().find("calibration.camera: registered"), std::string::npos)
+      << moved->Warning();
+  const fs::path still = Film("divelab_check_still", 0, 0, 13);
+  const auto kept = check(still);
+  EXPECT_LT(kept->moved_px(), 1.0);
+  EXPECT_TRUE(kept->Warning().empty()) << kept->Warning();
+  fs::remove(pan);
+  fs::remove(still);
+}
+
 // A camera carried sideways past two depths: the far wall (the top 60 % of
 // the picture) slides 2 px a frame, the near things (the bottom 40 %)
 // 5 px. No turn holds both; the warning names the parallax.

@@ -744,20 +744,29 @@ double WorstRegistrationErrorPx(const fs::path& scene, const fs::path& analysis)
 // A moving camera's clip analysed as a coach has it: registered, no tags,
 // the board's tip clicked in the first frame (the truth's), into
 // dir/analysis (dir made afresh).
-CliResult AnalyzeRegisteredWithoutTags(const fs::path& scene, const fs::path& dir) {
+CliResult AnalyzeRegisteredWithoutTags(const fs::path& scene, const fs::path& dir,
+                                       const std::string& camera = "registered") {
   fs::remove_all(dir);
   fs::create_directories(dir);
   const Json truth = ReadJson(scene / "truth.json");
   const Json& h = truth["camera"]["plane_to_undistorted_pixel"];
   std::ofstream(dir / "clip.yaml")
       << "athlete:\n  body_mass_kg: 70\nboard:\n"
-      << "  height_above_water_m: 1.0\ncalibration:\n  camera: registered\n"
+      << "  height_above_water_m: 1.0\ncalibration:\n  camera: " << camera << "\n"
       << "  board_tip: {x_px: " << h[0][2].get<double>() / h[2][2].get<double>()
       << ", y_px: " << h[1][2].get<double>() / h[2][2].get<double>() << "}\n";
   return RunDivelab("analyze " + (scene / "video.mp4").string() + " --config " +
                     (dir / "clip.yaml").string() +
                     " --no-report --no-optimise --no-history --out " + (dir / "analysis").string() +
                     " < /dev/null");
+}
+
+// Whether a summary says the camera moved while taken as still.
+bool SaysTheCameraMoved(const Json& summary) {
+  for (const auto& w : summary["warnings"])
+    if (w.get<std::string>().find("set calibration.camera: registered") != std::string::npos)
+      return true;
+  return false;
 }
 
 // A real somersault at low resolution (issue 26, sections 2, 3 and 4): the
@@ -929,6 +938,7 @@ TEST(RegisteredCamera, WithoutTagsTheFallScalesAPanningCameraAndTheBoardIsFollow
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Json s = ReadJson(dir / "analysis" / "summary.json");
   EXPECT_EQ(s["scale"]["source"], "gravity");
+  EXPECT_FALSE(SaysTheCameraMoved(s)) << "registered: its motion is accounted for";
   const double worst = WorstRegistrationErrorPx(scene, dir / "analysis");
   EXPECT_LE(worst, 2.0) << "px, the registration's worst error on the static points";
   const double true_vy = truth["takeoff_cg_vy_m_per_s"];
@@ -947,6 +957,22 @@ TEST(RegisteredCamera, WithoutTagsTheFallScalesAPanningCameraAndTheBoardIsFollow
             << s["scale"]["m_per_px"] << " (" << true_scale << "); vy " << s["takeoff_vy_m_per_s"]
             << " (" << true_vy << "), rise " << rise << " (" << true_rise << "), depression "
             << s["board_depression_m"] << " (" << -deepest << ")\n";
+  fs::remove_all(dir);
+}
+
+// The same panning clip with the camera left as static (a coach's likely
+// slip): the analysis runs (a board followed in only its first 61 frames no
+// longer stops the kinematics), and says that the picture moved and what to
+// set, instead of numbers that quietly include the camera's motion.
+TEST(RegisteredCamera, APanningClipTakenAsStillSaysTheCameraMoved) {
+  const fs::path scene = SceneDir("panning_forward_dive_pike");
+  const fs::path dir =
+      fs::temp_directory_path() / ("divelab_pan_as_still_" + std::to_string(::getpid()));
+  const auto r = AnalyzeRegisteredWithoutTags(scene, dir, "static");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(SaysTheCameraMoved(ReadJson(dir / "analysis" / "summary.json"))) << r.output;
+  const Json digitize = ReadJson(dir / "analysis" / "landmarks" / "digitize.json");
+  EXPECT_GT(digitize["camera_moved_px"].get<double>(), 100);
   fs::remove_all(dir);
 }
 
