@@ -631,7 +631,15 @@ void CameraMotionCheck::Look(const cv::Mat& image, long frame, double time_s) {
   State& s = *state_;
   if (s.have_first && time_s < s.next_s) return;
   s.next_s = time_s + s.every_s;
-  Features here = Detect(s.orb, s.options.features / 48, image, s.lens);
+  // Half size past 1000 px across: a quarter of the work (16 ms a look at
+  // 1280x720 in full), a pixel of precision at most against a 5 px limit.
+  // (The lens model is for the full picture: undistorted at full size.)
+  const bool halve = image.cols >= 1000 && !s.lens.valid();
+  cv::Mat small;
+  if (halve) cv::resize(image, small, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+  const cv::Mat& looked = halve ? small : image;
+  const double scale = halve ? 2.0 : 1.0;
+  Features here = Detect(s.orb, s.options.features / 48, looked, s.lens);
   if (!s.have_first) {
     s.first = std::move(here);
     s.have_first = true;
@@ -641,10 +649,10 @@ void CameraMotionCheck::Look(const cv::Mat& image, long frame, double time_s) {
   // not a measure of motion: left out.
   const Fit fit = Match(here, s.first, s.options);
   if (fit.inliers < s.options.min_inliers) return;
-  const double w = image.cols - 1, h = image.rows - 1;
+  const double w = looked.cols - 1, h = looked.rows - 1;
   for (const cv::Point2d corner :
        {cv::Point2d(0, 0), cv::Point2d(w, 0), cv::Point2d(0, h), cv::Point2d(w, h)}) {
-    const double moved = cv::norm(Apply(fit.h, corner) - corner);
+    const double moved = scale * cv::norm(Apply(fit.h, corner) - corner);
     if (moved > s.moved_px) {
       s.moved_px = moved;
       s.moved_at = frame;
