@@ -6,6 +6,11 @@
 //                  board, the longest stand the renderer makes, then the dive: about
 //                  700 frames, 4.3 GB of decoded frames): the process's peak
 //                  resident memory (the stages stream the video)
+//   BM_AnalyzeMinute  a minute at 1920x1080: the demo dive scaled up with its first
+//                  frame held 57.8 s before it (ffmpeg's tpad; 6,001 frames at 100
+//                  fps), run as `divelab analyze` (the optimisation, the report and
+//                  the overlay): its wall time and the peak resident memory of the
+//                  divelab process and the encoder it starts (issue 30: under 500 MB)
 // Counters: seconds per stage, the clip's duration, the ratio of wall time to
 // the clip's duration, and the peak resident set (MB) after the run.
 //   BM_AnalyzeWithoutTags/C  the demo dive as a coach's clip without tags (the
@@ -28,6 +33,7 @@
 //   build/bench/analyze_bench --benchmark_filter=BM_AnalyzeLong   (minutes: renders 1800 frames)
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -232,6 +238,52 @@ BENCHMARK(BM_AnalyzeWithoutTags)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
+
+// Runs `command` through /bin/sh, and returns the peak resident memory (MB)
+// of it and of the processes it waited for (wait4's; the largest one's, not
+// their sum).
+double RunForPeakRssMb(const std::string& command) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  int status = 0;
+  rusage usage{};
+  if (pid < 0 || ::wait4(pid, &status, 0, &usage) != pid || !WIFEXITED(status) ||
+      WEXITSTATUS(status) != 0)
+    throw std::runtime_error("failed: " + command);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+void BM_AnalyzeMinute(benchmark::State& state) {
+  static const fs::path dir = [] {
+    const fs::path d = Short().dir / "minute";
+    fs::create_directories(d);
+    const std::string pad = "ffmpeg -v error -y -i " + (Short().dir / "video.mp4").string() +
+                            " -vf scale=1920:1080,tpad=start_duration=57.84:start_mode=clone "
+                            "-c:v libx264 -crf 18 -preset veryfast -pix_fmt yuv420p " +
+                            (d / "video.mp4").string();
+    if (std::system(pad.c_str()) != 0) throw std::runtime_error("failed: " + pad);
+    return d;
+  }();
+  const std::string analyze =
+      std::string(DIVELAB_BINARY) + " analyze " + (dir / "video.mp4").string() + " --config " +
+      (Short().dir / "analyze.yaml").string() + " --dive 101B --no-history --out " +
+      (dir / "analysis").string() + " < /dev/null > /dev/null 2>&1";
+  double wall = 0, peak = 0;
+  for (auto _ : state) {
+    fs::remove_all(dir / "analysis");
+    const auto start = std::chrono::steady_clock::now();
+    peak = std::max(peak, RunForPeakRssMb(analyze));
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  const double runs = static_cast<double>(state.iterations());
+  state.counters["wall_s"] = wall / runs;
+  state.counters["wall_per_clip_s"] = wall / runs / 60.0;
+  state.counters["peak_rss_mb"] = peak;
+}
+BENCHMARK(BM_AnalyzeMinute)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 // Run alone (--benchmark_filter) for a peak RSS of this analysis only.
 void BM_AnalyzeLong(benchmark::State& state) {
