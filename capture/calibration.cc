@@ -721,10 +721,10 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
   if (registering.valid()) {
     registration = registering.get();
     std::size_t at = 0;
-    const auto& motion = registration->frames;
+    const auto& turns = registration->frames;
     for (FrameTags& f : frames) {
-      while (at + 1 < motion.size() && motion[at].frame < f.frame) ++at;
-      const cv::Matx33d h = motion[at].frame == f.frame ? motion[at].to_first : cv::Matx33d::eye();
+      while (at + 1 < turns.size() && turns[at].frame < f.frame) ++at;
+      const cv::Matx33d h = turns[at].frame == f.frame ? turns[at].to_first : cv::Matx33d::eye();
       for (auto& d : f.tags) {
         for (auto& c : d.corners) c = Apply(h, c);
         d.centre = Apply(h, d.centre);
@@ -739,16 +739,16 @@ CalibrationResult CalibrateVideo(const std::filesystem::path& video,
                 "check that the file is the recorded video (ffprobe shows its streams) and the "
                 "video section's trimming");
   }
+  const std::string moved = motion ? motion->Warning() : "";
   CalibrationResult r = [&] {
     try {
       return Calibrate(options, frames, {source.info().width, source.info().height});
     } catch (Error& e) {
-      if (motion && !motion->Warning().empty())
-        e.WithHint(motion->Warning() + (e.hint().empty() ? "" : "; else: " + e.hint()));
+      if (!moved.empty()) e.WithHint(moved + (e.hint().empty() ? "" : "; else: " + e.hint()));
       throw;
     }
   }();
-  if (motion && !motion->Warning().empty()) r.warnings.push_back(motion->Warning());
+  if (!moved.empty()) r.warnings.push_back(moved);
   if (!source.warning().empty()) r.warnings.push_back(source.warning());
   // The tags calibrated the first frame's pixels; each frame reaches them
   // through its registration.

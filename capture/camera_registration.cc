@@ -100,6 +100,17 @@ Features Detect(const cv::Ptr<cv::ORB>& orb, int per_cell, const cv::Mat& image,
   return f;
 }
 
+// The feature finder of RegisterCamera and CameraMotionCheck. Four times
+// the corners wanted, then spread (Detect); a low FAST threshold finds the
+// faint texture of walls and water too. Four pyramid levels (scales to
+// 1.2^3 = 1.7 times the first frame's; a frame zoomed further is matched
+// through the one before it): with eight the registration took 2.06 s on
+// BM_Register and 1.43 s with four, the rendered pans' static points as
+// close (1.80 and 1.76 px at 1280x720); with three, 2.14 px.
+cv::Ptr<cv::ORB> MakeOrb(const RegistrationOptions& o) {
+  return cv::ORB::create(4 * o.features, 1.2f, 4, 31, 0, 2, cv::ORB::HARRIS_SCORE, 31, 8);
+}
+
 struct Fit {
   cv::Matx33d h = cv::Matx33d::eye();  // from -> to
   int inliers = 0;
@@ -333,14 +344,7 @@ CameraRegistration RegisterCamera(const std::filesystem::path& video,
   o.Check();
   VideoSource source(video, video_options);
   const VideoInfo info = source.info();
-  // Four times the corners wanted, then spread (Detect); a low FAST
-  // threshold finds the faint texture of walls and water too. Four pyramid
-  // levels (scales to 1.2^3 = 1.7 times the first frame's; a frame zoomed
-  // further is matched through the one before it): with eight the pass took
-  // 2.06 s on BM_Register and 1.43 s with four, the rendered pans' static
-  // points as close (1.80 and 1.76 px at 1280x720); with three, 2.14 px.
-  const cv::Ptr<cv::ORB> orb =
-      cv::ORB::create(4 * o.features, 1.2f, 4, 31, 0, 2, cv::ORB::HARRIS_SCORE, 31, 8);
+  const cv::Ptr<cv::ORB> orb = MakeOrb(o);
   const int per_cell = o.features / 48;
   CameraRegistration r;
   // Each frame's matches to the first (at most kKept of them: a clip's
@@ -620,9 +624,7 @@ CameraMotionCheck::CameraMotionCheck(const RegistrationOptions& options, const I
   state_->options = options;
   state_->lens = lens;
   state_->every_s = every_s;
-  // As RegisterCamera's (there: why these numbers).
-  state_->orb =
-      cv::ORB::create(4 * options.features, 1.2f, 4, 31, 0, 2, cv::ORB::HARRIS_SCORE, 31, 8);
+  state_->orb = MakeOrb(options);
 }
 
 CameraMotionCheck::~CameraMotionCheck() = default;
